@@ -1,0 +1,6 @@
+add_subdirectory(core)
+foreach(module can_bus proprio suspension planner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

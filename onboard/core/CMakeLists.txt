@@ -1,0 +1,15 @@
+# Real-time core: containers, clocks, timing, allocation counting, parameters, node runner.
+add_library(polibot_core
+  src/alloc_counter.cpp src/clock.cpp src/params.cpp src/realtime.cpp src/timing_stats.cpp)
+target_include_directories(polibot_core PUBLIC include ${CMAKE_SOURCE_DIR}/firmware/can/include)
+target_link_libraries(polibot_core PUBLIC yaml-cpp)
+
+# The LCM side of the core: live node runner and LCM-log sinks (used by processes and replay).
+add_library(polibot_node_runner src/node_runner.cpp src/lcm_sinks.cpp)
+target_include_directories(polibot_node_runner PUBLIC include)
+target_link_libraries(polibot_node_runner PUBLIC polibot_core polibot_lcmtypes PkgConfig::LCM)
+# polibot_can_bus is defined later (onboard/can_bus); target names resolve at generate time.
+if(EXISTS ${CMAKE_SOURCE_DIR}/onboard/can_bus/CMakeLists.txt)
+  target_link_libraries(polibot_node_runner PUBLIC polibot_can_bus)
+  target_compile_definitions(polibot_node_runner PRIVATE POLIBOT_HAVE_CAN_BUS=1)
+endif()

@@ -1,0 +1,279 @@
+#include "polibot/core/node_runner.hpp"
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <polibot/clock_t.hpp>
+#include <polibot/health_t.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <lcm/lcm-cpp.hpp>
+
+#include "polibot/core/alloc_counter.hpp"
+#include "polibot/core/clock.hpp"
+#include "polibot/core/lcm_sinks.hpp"
+#include "polibot/core/realtime.hpp"
+#include "polibot/core/timing_stats.hpp"
+
+#ifdef POLIBOT_HAVE_CAN_BUS
+#include "polibot/can_bus/can_transport.hpp"
+#endif
+
+namespace polibot::core {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+constexpr int kMaxCounters = 64;
+constexpr int kCanBatch = 64;
+constexpr int64_t kHealthPeriodUs = 1000000;
+
+// Routes raw LCM messages to the node; POLIBOT_CLOCK also drives the simulation clock.
+class LcmRouter {
+ public:
+  LcmRouter(Node& node, ManualClock* sim_clock, const Clock& clock)
+      : node_(node), sim_clock_(sim_clock), clock_(clock) {}
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    if (sim_clock_ && channel == "POLIBOT_CLOCK") {
+      polibot::clock_t msg;
+      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) sim_clock_->set(msg.utime);
+      if (!node_subscribed_to_clock_) return;
+    }
+    node_.on_lcm(channel.c_str(), static_cast<const uint8_t*>(rbuf->data),
+                 static_cast<int>(rbuf->data_size), clock_.now_us());
+  }
+  bool node_subscribed_to_clock_ = false;
+
+ private:
+  Node& node_;
+  ManualClock* sim_clock_;
+  const Clock& clock_;
+};
+
+class NullCanSink final : public CanSink {
+ public:
+  bool send(const can::CanFrame&) override {
+    ++dropped;
+    return false;
+  }
+  int64_t dropped = 0;
+};
+
+#ifdef POLIBOT_HAVE_CAN_BUS
+class TransportCanSink final : public CanSink {
+ public:
+  explicit TransportCanSink(can_bus::CanTransport& t) : transport_(t) {}
+  bool send(const can::CanFrame& frame) override { return transport_.send(frame); }
+
+ private:
+  can_bus::CanTransport& transport_;
+};
+#endif
+
+void usage(const char* process_name) {
+  std::fprintf(stderr,
+               "usage: polibot-%s [--params FILE] [--lcm URL] [--can URL] [--clock system|sim]\n"
+               "                  [--duration S] [--rt-priority P] [--no-mlock]\n",
+               process_name);
+}
+
+}  // namespace
+
+int run_node(Node& node, const NodeRunnerOptions& options) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  const RealtimeResult rt = setup_realtime(options.lock_memory, options.fifo_priority);
+  if (!rt.warnings.empty()) std::fprintf(stderr, "[%s] warning: %s\n", node.name(), rt.warnings.c_str());
+
+  lcm::LCM lcm(options.lcm_url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "[%s] error: cannot open LCM provider '%s'\n", node.name(),
+                 options.lcm_url.c_str());
+    return 2;
+  }
+  SystemClock system_clock;
+  ManualClock sim_clock;
+  const Clock& clock = options.sim_clock ? static_cast<const Clock&>(sim_clock) : system_clock;
+  LcmRouter router(node, options.sim_clock ? &sim_clock : nullptr, clock);
+  // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
+  for (const auto& ch : node.lcm_channels()) {
+    if (ch == "POLIBOT_CLOCK") router.node_subscribed_to_clock_ = true;
+    lcm.subscribe(ch, &LcmRouter::on_message, &router);
+  }
+  if (options.sim_clock && !router.node_subscribed_to_clock_)
+    lcm.subscribe("POLIBOT_CLOCK", &LcmRouter::on_message, &router);
+
+  LcmSink lcm_sink(lcm);
+  NullCanSink null_can;
+  CanSink* can_sink = &null_can;
+#ifdef POLIBOT_HAVE_CAN_BUS
+  std::unique_ptr<can_bus::CanTransport> transport;
+  std::unique_ptr<TransportCanSink> transport_sink;
+  try {
+    transport = can_bus::open_can_transport(options.can_url);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[%s] error: CAN transport '%s': %s\n", node.name(),
+                 options.can_url.c_str(), e.what());
+    return 2;
+  }
+  transport_sink = std::make_unique<TransportCanSink>(*transport);
+  can_sink = transport_sink.get();
+  can::CanFrame frames[kCanBatch];
+#endif
+  NodeOutputs outputs{lcm_sink, *can_sink};
+
+  // Health message prepared at init: only numbers change in the loop.
+  polibot::health_t health;
+  health.process = node.name();
+  health.pid = static_cast<int32_t>(getpid());
+  health.period_us = node.period_us();
+  Counter counters[kMaxCounters];
+  const int n_counters = node.counters(counters, kMaxCounters);
+  health.n_counters = n_counters + 2;
+  health.counter_names.reserve(health.n_counters);
+  for (int i = 0; i < n_counters; ++i) health.counter_names.push_back(counters[i].name);
+  health.counter_names.push_back("lcm_publish_failures");
+  health.counter_names.push_back("clock_backwards");
+  health.counter_values.assign(health.n_counters, 0);
+  health.detail.reserve(128);
+
+  TimingStats stats;
+  const int64_t period = node.period_us();
+  int64_t steps = 0, overruns = 0, allocs_in_steps = 0;
+  int64_t start_time = -1, next_step = -1, next_health = -1;
+  const int64_t duration_us = static_cast<int64_t>(options.duration_s * 1e6);
+  std::fprintf(stderr, "[%s] running: period %lld us, clock %s, lcm %s, can %s\n", node.name(),
+               static_cast<long long>(period), options.sim_clock ? "sim" : "system",
+               options.lcm_url.c_str(), options.can_url.c_str());
+
+  while (!g_stop.load()) {
+    int64_t now = clock.now_us();
+    if (options.sim_clock && now == 0) now = -1;  // no POLIBOT_CLOCK yet
+    if (now >= 0 && next_step < 0) {
+      start_time = now;
+      next_step = now;
+      next_health = now + kHealthPeriodUs;
+    }
+    // Step at every period boundary that has passed (sim time may jump several periods).
+    int guard = 0;
+    while (next_step >= 0 && now >= next_step && guard++ < 100) {
+      const int64_t t0 = SystemClock::monotonic_us();
+      AllocationScope scope;
+      node.step(next_step, outputs);
+      allocs_in_steps += static_cast<int64_t>(scope.allocations());
+      const int64_t dt = SystemClock::monotonic_us() - t0;
+      stats.add(dt);
+      ++steps;
+      if (dt > period) ++overruns;
+      next_step += period;
+      if (!options.sim_clock && now - next_step > 10 * period) {
+        overruns += (now - next_step) / period;  // fell far behind: skip, count, resync
+        next_step = now + period;
+      }
+    }
+    if (next_health >= 0 && now >= next_health) {
+      next_health += kHealthPeriodUs;
+      const int n = node.counters(counters, kMaxCounters);
+      for (int i = 0; i < std::min(n, n_counters); ++i) health.counter_values[i] = counters[i].value;
+      health.counter_values[n_counters] = lcm_sink.failures();
+      health.counter_values[n_counters + 1] = sim_clock.backwards_count();
+      health.utime = now;
+      health.steps = steps;
+      health.overruns = overruns;
+      health.latency_p50_us = static_cast<int32_t>(stats.percentile(50));
+      health.latency_p99_us = static_cast<int32_t>(stats.percentile(99));
+      health.latency_max_us = static_cast<int32_t>(stats.max_us());
+      health.cpu_s = process_cpu_seconds();
+      health.max_rss_kb = process_max_rss_kb();
+      health.heap_allocs_in_steps = allocs_in_steps;
+      health.state = allocs_in_steps > 0 || overruns > steps / 10 ? polibot::health_t::STATE_DEGRADED
+                                                                  : polibot::health_t::STATE_OK;
+      lcm_sink.publish("POLIBOT_HEALTH", health);
+      stats.reset();
+    }
+    if (duration_us > 0 && start_time >= 0 && now - start_time >= duration_us) break;
+
+    // Wait for input until the next step is due (system clock) or for the next message (sim).
+    int timeout_ms = 10;
+    if (!options.sim_clock && next_step >= 0)
+      timeout_ms = static_cast<int>(std::clamp<int64_t>((next_step - clock.now_us()) / 1000, 0, 10));
+    pollfd fds[2];
+    int nfds = 0;
+    fds[nfds++] = pollfd{lcm.getFileno(), POLLIN, 0};
+#ifdef POLIBOT_HAVE_CAN_BUS
+    const bool read_can = node.wants_can() && transport->poll_fd() >= 0;
+    if (read_can) fds[nfds++] = pollfd{transport->poll_fd(), POLLIN, 0};
+#endif
+    const int ready = poll(fds, nfds, timeout_ms);
+    if (ready <= 0) continue;
+    if (fds[0].revents & POLLIN) lcm.handleTimeout(0);
+#ifdef POLIBOT_HAVE_CAN_BUS
+    if (read_can && (fds[1].revents & POLLIN)) {
+      const int n = transport->receive(frames, kCanBatch, 0);
+      for (int i = 0; i < n; ++i) {
+        // Frames are stamped on the node clock (sim time in sim mode).
+        if (options.sim_clock) frames[i].timestamp_us = clock.now_us();
+        node.on_can(frames[i]);
+      }
+    }
+#endif
+  }
+  std::fprintf(stderr, "[%s] stopped after %lld steps (%lld overruns, %lld allocations in steps)\n",
+               node.name(), static_cast<long long>(steps), static_cast<long long>(overruns),
+               static_cast<long long>(allocs_in_steps));
+  return 0;
+}
+
+int run_node_main(int argc, char** argv, const char* process_name,
+                  const std::string& default_params_path, const NodeFactory& factory) {
+  NodeRunnerOptions options;
+  options.params_path = default_params_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "polibot-%s: %s needs a value\n", process_name, flag);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--params") options.params_path = value("--params");
+    else if (a == "--lcm") options.lcm_url = value("--lcm");
+    else if (a == "--can") options.can_url = value("--can");
+    else if (a == "--clock") {
+      const std::string m = value("--clock");
+      if (m != "system" && m != "sim") {
+        std::fprintf(stderr, "polibot-%s: --clock must be system or sim, got '%s'\n", process_name, m.c_str());
+        return 2;
+      }
+      options.sim_clock = m == "sim";
+    } else if (a == "--duration") options.duration_s = std::atof(value("--duration").c_str());
+    else if (a == "--rt-priority") options.fifo_priority = std::atoi(value("--rt-priority").c_str());
+    else if (a == "--no-mlock") options.lock_memory = false;
+    else if (a == "--help" || a == "-h") {
+      usage(process_name);
+      return 0;
+    } else {
+      std::fprintf(stderr, "polibot-%s: unknown argument '%s'\n", process_name, a.c_str());
+      usage(process_name);
+      return 2;
+    }
+  }
+  std::unique_ptr<Node> node;
+  try {
+    ParamReader params = ParamReader::from_file(options.params_path);
+    node = factory(params);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "polibot-%s: configuration error: %s\n", process_name, e.what());
+    return 2;
+  }
+  return run_node(*node, options);
+}
+
+}  // namespace polibot::core

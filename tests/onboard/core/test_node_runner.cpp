@@ -1,0 +1,109 @@
+// The live node runner over real LCM (UDP multicast inside a private network namespace).
+#include <gtest/gtest.h>
+
+#include <polibot/clock_t.hpp>
+#include <polibot/health_t.hpp>
+
+#include <atomic>
+#include <lcm/lcm-cpp.hpp>
+#include <thread>
+#include <vector>
+
+#include "polibot/core/node_runner.hpp"
+
+namespace {
+
+const char* kUrl = "udpm://239.255.76.67:7667?ttl=0";
+
+class CountingNode : public polibot::core::Node {
+ public:
+  const char* name() const override { return "test_node"; }
+  int64_t period_us() const override { return 10000; }
+  std::vector<std::string> lcm_channels() const override { return {"TEST_IN"}; }
+  void on_lcm(const char*, const uint8_t*, int, int64_t) override { ++received; }
+  void step(int64_t now_us, polibot::core::NodeOutputs&) override {
+    if (step_times.size() < step_times.capacity()) step_times.push_back(now_us);
+  }
+  int counters(polibot::core::Counter* out, int max) const override {
+    if (max < 1) return 0;
+    out[0] = {"received", received.load()};
+    return 1;
+  }
+  std::atomic<int64_t> received{0};
+  std::vector<int64_t> step_times = [] {
+    std::vector<int64_t> v;
+    v.reserve(10000);
+    return v;
+  }();
+};
+
+struct HealthListener {
+  void on_health(const lcm::ReceiveBuffer*, const std::string&, const polibot::health_t* msg) {
+    messages.push_back(*msg);
+  }
+  std::vector<polibot::health_t> messages;
+};
+
+}  // namespace
+
+TEST(NodeRunner, SystemClockStepsPeriodicallyAndPublishesHealth) {
+  CountingNode node;
+  polibot::core::NodeRunnerOptions opt;
+  opt.lcm_url = kUrl;
+  opt.duration_s = 2.2;
+  opt.lock_memory = false;
+  lcm::LCM listener(kUrl);
+  ASSERT_TRUE(listener.good());
+  HealthListener h;
+  listener.subscribe("POLIBOT_HEALTH", &HealthListener::on_health, &h);
+  std::thread runner([&] { polibot::core::run_node(node, opt); });
+  lcm::LCM pub(kUrl);
+  for (int i = 0; i < 20; ++i) {
+    uint8_t payload[4] = {1, 2, 3, 4};
+    pub.publish("TEST_IN", payload, 4);
+    listener.handleTimeout(100);
+  }
+  while (listener.handleTimeout(300) > 0) {
+  }
+  runner.join();
+  while (listener.handleTimeout(50) > 0) {
+  }
+  // 2.2 s at 100 Hz: about 220 steps, each 10 ms apart on the system clock.
+  ASSERT_GT(node.step_times.size(), 150u);
+  for (size_t i = 1; i < node.step_times.size(); ++i)
+    EXPECT_EQ(node.step_times[i] - node.step_times[i - 1], 10000);
+  EXPECT_GE(node.received.load(), 15);
+  ASSERT_GE(h.messages.size(), 1u);
+  const auto& last = h.messages.back();
+  EXPECT_EQ(last.process, "test_node");
+  EXPECT_EQ(last.heap_allocs_in_steps, 0);
+  EXPECT_GT(last.steps, 50);
+  ASSERT_GE(last.n_counters, 1);
+  EXPECT_EQ(last.counter_names[0], "received");
+}
+
+TEST(NodeRunner, SimClockStepsOnSimulatedTime) {
+  CountingNode node;
+  polibot::core::NodeRunnerOptions opt;
+  opt.lcm_url = kUrl;
+  opt.sim_clock = true;
+  opt.duration_s = 0.5;  // of simulated time
+  opt.lock_memory = false;
+  std::thread runner([&] { polibot::core::run_node(node, opt); });
+  lcm::LCM pub(kUrl);
+  // Simulated time runs 10 ms per message, much faster than wall time.
+  for (int i = 1; i <= 80 && node.step_times.size() < 51; ++i) {
+    polibot::clock_t c;
+    c.utime = 1000000 + i * 10000;
+    c.realtime_factor = 10;
+    pub.publish("POLIBOT_CLOCK", &c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  runner.join();
+  ASSERT_GE(node.step_times.size(), 40u);
+  EXPECT_GE(node.step_times.front(), 1000000);
+  for (size_t i = 1; i < node.step_times.size(); ++i)
+    EXPECT_EQ(node.step_times[i] - node.step_times[i - 1], 10000);
+  // The runner stops after 0.5 s of simulated time.
+  EXPECT_LE(node.step_times.back() - node.step_times.front(), 510000);
+}

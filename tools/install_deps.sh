@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian package and PyPI package the project needs. Idempotent:
+# it does nothing (and needs no network) when everything is already there.
+set -euo pipefail
+
+DEBIAN_PACKAGES=(
+  build-essential cmake ninja-build pkg-config clang-format
+  libeigen3-dev libopencv-dev libgdal-dev gdal-bin
+  liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libjchart2d-java default-jdk-headless
+  libompl-dev libbullet-dev libgtest-dev libgmock-dev
+  can-utils liblinear-dev liblinear-tools libyaml-cpp-dev
+  qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
+  iproute2 util-linux python3-pip python3-venv
+)
+PYTHON_PACKAGES=(cantools python-can)
+
+missing=()
+for p in "${DEBIAN_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "[deps] installing: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "[deps] Debian packages: all present"
+fi
+
+# The HIL test boots a stock Debian kernel inside qemu; the package is downloaded (not installed)
+# into build/hil/kernel by tools/hil/make_vm.sh, so nothing here.
+
+PY=${PYTHON:-python3}
+for p in "${PYTHON_PACKAGES[@]}"; do
+  mod=${p//-/_}; [ "$p" = "python-can" ] && mod=can
+  if ! "$PY" -c "import $mod" 2>/dev/null; then
+    echo "[deps] pip install $p"
+    "$PY" -m pip install -q "$p" || "$PY" -m pip install -q --break-system-packages "$p"
+  fi
+done
+echo "[deps] done"
