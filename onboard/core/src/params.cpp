@@ -144,6 +144,28 @@ std::vector<double> ParamReader::get_double_list(const std::string& key, double 
   return out;
 }
 
+std::vector<std::string> ParamReader::get_string_list(const std::string& key) {
+  YAML::Node v = lookup(key, true);
+  if (!v.IsSequence()) fail(key, "expected a list of strings");
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].IsScalar()) fail(key, "element " + std::to_string(i) + " is not a string");
+    out.push_back(v[i].Scalar());
+  }
+  return out;
+}
+
+std::vector<ParamReader> ParamReader::get_map_list(const std::string& key) {
+  YAML::Node v = lookup(key, true);
+  if (!v.IsSequence()) fail(key, "expected a list of mappings");
+  std::vector<ParamReader> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!v[i].IsMap()) fail(key, "element " + std::to_string(i) + " is not a mapping");
+    out.emplace_back(v[i], source_, full_key(key) + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
 ParamReader ParamReader::child(const std::string& key) {
   YAML::Node v = lookup(key, true);
   if (!v.IsMap()) fail(key, "expected a mapping");

@@ -44,6 +44,10 @@ class ParamReader {
   // A list of numbers; expected_size < 0 means any length >= 1.
   std::vector<double> get_double_list(const std::string& key, double min, double max,
                                       int expected_size = -1);
+  // A list of strings (e.g. a command line).
+  std::vector<std::string> get_string_list(const std::string& key);
+  // A list of mappings; each element must be finish()ed too. Element keys read "key[i].sub".
+  std::vector<ParamReader> get_map_list(const std::string& key);
   // A nested mapping. The child must be finish()ed too.
   ParamReader child(const std::string& key);
   bool has(const std::string& key) const;

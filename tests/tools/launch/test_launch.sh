@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# polibot-launch: restarts a dying process with a log line and a counter, stops the stack when the
+# stop_when process ends, stops everything cleanly on SIGTERM, and rejects a bad stack file.
+set -euo pipefail
+launch="$POLIBOT_BUILD_DIR/bin/polibot-launch"
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+# 1. restart counting and stop_when
+cat > "$tmp/stack.yaml" <<YAML
+grace_period_s: 1
+stop_when: main
+processes:
+  - name: flaky
+    command: [sh, -c, "sleep 0.2; exit 3"]
+    max_restarts: 2
+  - name: main
+    command: [sh, -c, "sleep 2"]
+  - name: sleeper
+    command: [sleep, "100"]
+YAML
+set +e; out="$("$launch" "$tmp/stack.yaml" 2>&1)"; rc=$?; set -e
+echo "$out"
+echo "$out" | grep -q "flaky exited with status 3: restart 1/2" || fail "no restart line"
+echo "$out" | grep -q "restarted 2 times already: giving up" || fail "no give-up line"
+# giving up on flaky stops the stack before main ends: exit code 1
+[ "$rc" = 1 ] || fail "expected exit 1 after giving up, got $rc"
+echo "$out" | grep -q "sleeper stopped" || fail "sleeper was not stopped"
+echo "$out" | grep -q "restarts: flaky=2 main=0 sleeper=0" || fail "restart counters"
+
+# 2. SIGTERM stops all processes cleanly
+cat > "$tmp/stack2.yaml" <<YAML
+processes:
+  - name: a
+    command: [sleep, "100"]
+  - name: b
+    command: [sleep, "100"]
+YAML
+"$launch" "$tmp/stack2.yaml" > "$tmp/out2" 2>&1 & lp=$!
+sleep 0.5; kill -TERM $lp; wait $lp || true
+cat "$tmp/out2"
+grep -q "signal received" "$tmp/out2" || fail "signal not handled"
+[ "$(grep -c 'stopped (killed by signal Terminated)' "$tmp/out2")" = 2 ] || fail "children not terminated"
+pgrep -f "sleep 100" >/dev/null && { pkill -f "sleep 100"; fail "orphan children left"; } || true
+
+# 3. configuration errors name the key
+printf 'processes:\n  - name: x\n    comand: [true]\n' > "$tmp/bad.yaml"
+set +e; out="$("$launch" "$tmp/bad.yaml" 2>&1)"; rc=$?; set -e
+[ "$rc" = 2 ] || fail "bad stack should exit 2"
+echo "$out" | grep -q "processes\[0\].command" || fail "error does not name the key: $out"
+echo "3 passed, 0 failed"

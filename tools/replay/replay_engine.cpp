@@ -1,0 +1,167 @@
+#include "replay_engine.hpp"
+
+#include <algorithm>
+#include <deque>
+#include <lcm/lcm-cpp.hpp>
+#include <set>
+#include <stdexcept>
+
+#include "polibot/can_bus/can_transport.hpp"
+#include "polibot/core/lcm_sinks.hpp"
+
+namespace polibot::replay {
+namespace {
+
+// Collects a node's outputs: writes them to the output log and queues them for the other nodes.
+class RoutingSink final : public core::MessageSink {
+ public:
+  RoutingSink(core::LcmLogSink& log, std::vector<core::Node*>& nodes,
+              std::vector<std::set<std::string>>& subscriptions, int64_t& count)
+      : log_(log), nodes_(nodes), subscriptions_(subscriptions), count_(count) {}
+  void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
+    log_.publish_raw(channel, data, size, utime);
+    ++count_;
+    // Deliver immediately, in node order: deterministic, and the same as a live stack on one host
+    // where the message arrives before the next step of the subscriber.
+    for (size_t i = 0; i < nodes_.size(); ++i)
+      if (i != self_ && subscriptions_[i].count(channel)) nodes_[i]->on_lcm(channel, data, size, utime);
+  }
+  size_t self_ = 0;
+
+ private:
+  core::LcmLogSink& log_;
+  std::vector<core::Node*>& nodes_;
+  std::vector<std::set<std::string>>& subscriptions_;
+  int64_t& count_;
+};
+
+class CandumpSink final : public core::CanSink {
+ public:
+  CandumpSink(can_bus::CandumpLogWriter* w, int64_t& count) : writer_(w), count_(count) {}
+  bool send(const can::CanFrame& f) override {
+    ++count_;
+    return writer_ ? writer_->write(f) : true;
+  }
+
+ private:
+  can_bus::CandumpLogWriter* writer_;
+  int64_t& count_;
+};
+
+}  // namespace
+
+ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
+                       const std::vector<std::string>& produced_channels,
+                       const std::string& out_lcm_log, const std::string& out_candump) {
+  ReplayStats st;
+  std::unique_ptr<can_bus::CanTransport> can_in;
+  if (!in.candump_path.empty()) can_in = can_bus::open_can_transport("candump:" + in.candump_path);
+  std::unique_ptr<lcm::LogFile> lcm_in;
+  if (!in.lcm_log_path.empty()) {
+    lcm_in = std::make_unique<lcm::LogFile>(in.lcm_log_path, "r");
+    if (!lcm_in->good()) throw std::runtime_error("cannot read LCM log " + in.lcm_log_path);
+  }
+  if (!can_in && !lcm_in) throw std::runtime_error("nothing to replay: give a candump log and/or an LCM log");
+
+  core::LcmLogSink log(out_lcm_log);
+  std::unique_ptr<can_bus::CandumpLogWriter> can_out;
+  if (!out_candump.empty()) can_out = std::make_unique<can_bus::CandumpLogWriter>(out_candump, "vcan0");
+
+  std::vector<std::set<std::string>> subs(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i)
+    for (const auto& c : nodes[i]->lcm_channels()) subs[i].insert(c);
+  const std::set<std::string> produced(produced_channels.begin(), produced_channels.end());
+
+  std::vector<std::unique_ptr<RoutingSink>> sinks;
+  CandumpSink can_sink(can_out.get(), st.can_frames_out);
+  std::vector<core::NodeOutputs> outputs;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    sinks.push_back(std::make_unique<RoutingSink>(log, nodes, subs, st.messages_out));
+    sinks.back()->self_ = i;
+  }
+  for (size_t i = 0; i < nodes.size(); ++i) outputs.push_back(core::NodeOutputs{*sinks[i], can_sink});
+
+  // One-event lookahead on each input.
+  can::CanFrame frame{};
+  bool have_frame = false, can_done = !can_in;
+  const lcm::LogEvent* event = nullptr;
+  bool lcm_done = !lcm_in;
+  auto next_frame = [&] {
+    have_frame = false;
+    while (!can_done) {
+      const int n = can_in->receive(&frame, 1, 0);
+      if (n < 0) {
+        can_done = true;
+        return;
+      }
+      if (n == 1) {
+        have_frame = true;
+        return;
+      }
+    }
+  };
+  auto next_event = [&] {
+    event = lcm_done ? nullptr : lcm_in->readNextEvent();
+    if (!event) lcm_done = true;
+  };
+  next_frame();
+  next_event();
+
+  std::vector<int64_t> next_step(nodes.size(), -1);
+  int64_t t0 = -1;
+  auto step_until = [&](int64_t t) {
+    // Step nodes at every boundary <= t, boundaries in increasing order across nodes.
+    while (true) {
+      int best = -1;
+      for (size_t i = 0; i < nodes.size(); ++i)
+        if (next_step[i] >= 0 && next_step[i] <= t && (best < 0 || next_step[i] < next_step[best]))
+          best = static_cast<int>(i);
+      if (best < 0) return;
+      nodes[best]->step(next_step[best], outputs[best]);
+      ++st.steps;
+      next_step[best] += nodes[best]->period_us();
+    }
+  };
+
+  const int64_t skip_us = static_cast<int64_t>(in.start_offset_s * 1e6);
+  const int64_t dur_us = static_cast<int64_t>(in.duration_s * 1e6);
+  while (have_frame || event) {
+    const bool take_can = have_frame && (!event || frame.timestamp_us <= event->timestamp);
+    const int64_t t = take_can ? frame.timestamp_us : event->timestamp;
+    if (t0 < 0) {
+      t0 = t;
+      st.first_time_us = t;
+    }
+    if (t - t0 < skip_us) {
+      take_can ? next_frame() : next_event();
+      continue;
+    }
+    if (dur_us > 0 && t - t0 - skip_us > dur_us) break;
+    if (next_step[0] < 0)
+      for (auto& n : next_step) n = t;
+    step_until(t);
+    st.last_time_us = t;
+    if (take_can) {
+      ++st.can_frames;
+      for (auto* n : nodes)
+        if (n->wants_can()) n->on_can(frame);
+      next_frame();
+    } else {
+      ++st.lcm_events_in;
+      const std::string ch = event->channel;
+      if (produced.count(ch)) {
+        ++st.lcm_events_dropped;
+      } else {
+        for (size_t i = 0; i < nodes.size(); ++i)
+          if (subs[i].count(ch))
+            nodes[i]->on_lcm(ch.c_str(), static_cast<const uint8_t*>(event->data), event->datalen,
+                             event->timestamp);
+      }
+      next_event();
+    }
+  }
+  if (can_out) can_out->flush();
+  return st;
+}
+
+}  // namespace polibot::replay
