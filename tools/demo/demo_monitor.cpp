@@ -1,0 +1,358 @@
+// polibot-demo-monitor: watches a running stack over LCM, prints progress on the console (distance
+// to goal, terrain felt vs the simulator's ground truth, replans), and when the planner reports
+// GOAL_REACHED / NO_PATH (or the time limit passes) writes the summary (summary.json) and a report
+// picture (report.png: map with material patches, planned and driven paths coloured by predicted
+// terrain difficulty, KPI timelines). Exit code 0 when the goal was reached, 1 otherwise.
+//
+//   polibot-demo-monitor --dtm dtm.tif --materials materials.tif --out DIR [--timeout-sim S]
+//                        [--timeout-wall S] [--lcm URL]
+#include <polibot/health_t.hpp>
+#include <polibot/path_t.hpp>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/sim_ground_truth_t.hpp>
+#include <polibot/suspension_state_t.hpp>
+#include <polibot/terrain_class_t.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "polibot/planner/dtm.hpp"
+
+namespace {
+
+struct Sample {
+  double t_s, x, y, dist_goal, pitch_pred, pitch_meas;
+  int difficulty;  // predicted at that time (-1 unknown)
+};
+
+const char* kMaterialNames[] = {"paved", "gravel", "sand"};
+
+class Monitor {
+ public:
+  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const polibot::sim_ground_truth_t* m) {
+    truth_ = *m;
+    have_truth_ = true;
+    if (t0_ < 0) t0_ = m->utime;
+    // Ground-truth material history for window labelling (both tracks on the same material).
+    truth_hist_.push_back({m->utime, m->material[0] == m->material[1] ? m->material[0] : (int8_t)-2});
+    if (truth_hist_.size() > 4000) truth_hist_.erase(truth_hist_.begin(), truth_hist_.begin() + 1000);
+    if (samples_.empty() || m->utime - last_sample_ >= 200000) {
+      last_sample_ = m->utime;
+      samples_.push_back({(m->utime - t0_) * 1e-6, m->pose.position_m[0], m->pose.position_m[1],
+                          status_.distance_to_goal_m, susp_.pitch_predicted_rad,
+                          m->pose.rpy_rad[1], last_difficulty_});
+    }
+  }
+  void on_terrain(const lcm::ReceiveBuffer*, const std::string&, const polibot::terrain_class_t* m) {
+    ++windows_;
+    last_terrain_ = *m;
+    last_difficulty_ = m->difficulty;
+    if (m->class_id == polibot::terrain_class_t::CLASS_UNKNOWN) {
+      ++unknown_windows_;
+      reasons_[m->reason_detail.empty() ? std::to_string(m->reason) : m->reason_detail]++;
+      return;
+    }
+    // Label: the material under both tracks during the whole window, if it is one material.
+    int label = -1;
+    bool mixed = false;
+    for (const auto& h : truth_hist_) {
+      if (h.first < m->window_start_utime || h.first > m->utime) continue;
+      if (h.second < 0) mixed = true;
+      else if (label < 0) label = h.second;
+      else if (label != h.second) mixed = true;
+    }
+    if (label < 0 || mixed) {
+      ++mixed_windows_;
+      return;
+    }
+    ++labelled_windows_;
+    const bool correct = m->class_name == kMaterialNames[label];
+    correct_ += correct;
+    confusion_[std::string(kMaterialNames[label]) + "->" + m->class_name]++;
+  }
+  void on_suspension(const lcm::ReceiveBuffer*, const std::string&, const polibot::suspension_state_t* m) {
+    susp_ = *m;
+    ++susp_msgs_;
+    if (m->status != polibot::suspension_state_t::STATUS_OK) return;
+    const double err = std::fabs(m->pitch_predicted_rad - m->pitch_measured_rad);
+    pitch_err_sum_ += err;
+    pitch_err_max_ = std::max(pitch_err_max_, err);
+    ++pitch_n_;
+    for (int s = 0; s < 2; ++s) {
+      min_tension_ = std::min({min_tension_, m->side[s].tension_n[0], m->side[s].tension_n[1]});
+      sigma_sum_ += m->side[s].sigma_n;
+    }
+    low_tension_ += m->low_tension_warning;
+    lost_contact_ += m->lost_contact_warning;
+  }
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const polibot::planner_status_t* m) {
+    status_ = *m;
+    have_status_ = true;
+  }
+  void on_path(const lcm::ReceiveBuffer*, const std::string&, const polibot::path_t* m) {
+    if (global_paths_.empty() || global_paths_.back().utime != m->utime) global_paths_.push_back(*m);
+    if (global_paths_.size() > 50) global_paths_.erase(global_paths_.begin());
+  }
+  void on_health(const lcm::ReceiveBuffer*, const std::string&, const polibot::health_t* m) {
+    health_[m->process] = *m;
+  }
+
+  void print_progress(double wall_s) {
+    const double t = have_truth_ ? (truth_.utime - t0_) * 1e-6 : 0;
+    static const char* states[] = {"IDLE", "PLANNING", "DRIVING", "REPLANNING", "GOAL_REACHED", "NO_PATH"};
+    const int st = have_status_ ? std::clamp<int>(status_.state, 0, 5) : 0;
+    const int mat = have_truth_ ? truth_.material[0] : -1;
+    std::printf("[demo] t=%6.1fs (wall %5.1fs)  %-12s to goal %7.1f m  driven %7.1f m  terrain felt: %-7s (true %-6s)  replans %d\n",
+                t, wall_s, states[st], status_.distance_to_goal_m,
+                have_truth_ ? truth_.distance_travelled_m : 0.0,
+                windows_ ? last_terrain_.class_name.c_str() : "-", mat >= 0 && mat < 3 ? kMaterialNames[mat] : "-",
+                status_.n_replans);
+    std::fflush(stdout);
+  }
+  bool finished() const {
+    return have_status_ && (status_.state == polibot::planner_status_t::STATE_GOAL_REACHED ||
+                            status_.state == polibot::planner_status_t::STATE_NO_PATH);
+  }
+  bool reached() const {
+    return have_status_ && status_.state == polibot::planner_status_t::STATE_GOAL_REACHED;
+  }
+  double sim_time_s() const { return have_truth_ ? (truth_.utime - t0_) * 1e-6 : 0.0; }
+
+  void write_summary(const std::string& dir, double wall_s, const std::string& end_reason) {
+    const bool reached = have_status_ && status_.state == polibot::planner_status_t::STATE_GOAL_REACHED;
+    std::ostringstream j;
+    j.setf(std::ios::fixed);
+    j.precision(4);
+    j << "{\n  \"goal_reached\": " << (reached ? "true" : "false") << ",\n";
+    j << "  \"end_reason\": \"" << end_reason << "\",\n";
+    j << "  \"planner_reason_detail\": \"" << status_.reason_detail << "\",\n";
+    j << "  \"distance_travelled_m\": " << (have_truth_ ? truth_.distance_travelled_m : 0.0) << ",\n";
+    j << "  \"final_distance_to_goal_m\": " << status_.distance_to_goal_m << ",\n";
+    j << "  \"sim_time_s\": " << sim_time_s() << ",\n  \"wall_time_s\": " << wall_s << ",\n";
+    j << "  \"replans\": " << status_.n_replans << ",\n";
+    j << "  \"terrain\": {\"windows\": " << windows_ << ", \"unknown\": " << unknown_windows_
+      << ", \"labelled\": " << labelled_windows_ << ", \"mixed_material_windows\": " << mixed_windows_
+      << ", \"accuracy\": " << (labelled_windows_ ? double(correct_) / labelled_windows_ : 0.0)
+      << ", \"confusion\": {";
+    bool first = true;
+    for (const auto& [k, v] : confusion_) {
+      j << (first ? "" : ", ") << "\"" << k << "\": " << v;
+      first = false;
+    }
+    j << "}, \"unknown_reasons\": {";
+    first = true;
+    for (const auto& [k, v] : reasons_) {
+      j << (first ? "" : ", ") << "\"" << k << "\": " << v;
+      first = false;
+    }
+    j << "}},\n";
+    j << "  \"suspension\": {\"messages\": " << susp_msgs_ << ", \"ok_solves\": " << pitch_n_
+      << ", \"pitch_error_mean_deg\": " << (pitch_n_ ? pitch_err_sum_ / pitch_n_ * 180 / M_PI : 0.0)
+      << ", \"pitch_error_max_deg\": " << pitch_err_max_ * 180 / M_PI
+      << ", \"min_track_tension_n\": " << (pitch_n_ ? min_tension_ : 0.0)
+      << ", \"mean_sigma_n\": " << (pitch_n_ ? sigma_sum_ / (2 * pitch_n_) : 0.0)
+      << ", \"low_tension_fraction\": " << (pitch_n_ ? double(low_tension_) / pitch_n_ : 0.0)
+      << ", \"lost_contact_fraction\": " << (pitch_n_ ? double(lost_contact_) / pitch_n_ : 0.0) << "},\n";
+    j << "  \"processes\": {";
+    first = true;
+    for (const auto& [name, h] : health_) {
+      j << (first ? "\n" : ",\n") << "    \"" << name << "\": {\"cpu_s\": " << h.cpu_s
+        << ", \"cpu_percent\": " << (wall_s > 0 ? 100.0 * h.cpu_s / wall_s : 0.0)
+        << ", \"peak_rss_kb\": " << h.max_rss_kb << ", \"steps\": " << h.steps
+        << ", \"overruns\": " << h.overruns << ", \"latency_p99_us\": " << h.latency_p99_us
+        << ", \"latency_max_us\": " << h.latency_max_us
+        << ", \"heap_allocs_in_steps\": " << h.heap_allocs_in_steps << "}";
+      first = false;
+    }
+    j << "\n  }\n}\n";
+    std::ofstream(dir + "/summary.json") << j.str();
+    std::printf("\n[demo] ===== summary =====\n%s", j.str().c_str());
+  }
+
+  void write_report(const std::string& dir, const polibot::planner::Dtm* dtm) {
+    const int map_px = 700;
+    const int plot_h = 160;
+    cv::Mat img(map_px + 3 * plot_h + 40, map_px, CV_8UC3, cv::Scalar(255, 255, 255));
+    double scale = 1.0, extent_x = 1, extent_y = 1;
+    if (dtm && dtm->rows > 0) {
+      extent_x = dtm->width_m();
+      extent_y = dtm->height_extent_m();
+      scale = map_px / std::max(extent_x, extent_y);
+      // Hillshade tinted by material.
+      cv::Mat map(dtm->rows, dtm->cols, CV_8UC3);
+      const double res = dtm->resolution_m;
+      for (int r = 0; r < dtm->rows; ++r)
+        for (int c = 0; c < dtm->cols; ++c) {
+          const int cr = std::min(r + 1, dtm->rows - 1), cc = std::min(c + 1, dtm->cols - 1);
+          const double h = dtm->height_m[dtm->index(r, c)];
+          double dzx = (dtm->height_m[dtm->index(r, cc)] - h) / res;
+          double dzy = (dtm->height_m[dtm->index(cr, c)] - h) / res;
+          if (!std::isfinite(dzx)) dzx = 0;
+          if (!std::isfinite(dzy)) dzy = 0;
+          const double shade = std::clamp(0.75 - 0.9 * (dzx + dzy), 0.2, 1.0);
+          cv::Vec3d base(170, 170, 170);
+          const int8_t m = dtm->material.empty() ? -1 : dtm->material[dtm->index(r, c)];
+          if (m == 1) base = cv::Vec3d(120, 160, 200);   // gravel: tan (BGR)
+          if (m == 2) base = cv::Vec3d(110, 200, 240);   // sand: yellow
+          map.at<cv::Vec3b>(dtm->rows - 1 - r, c) =
+              cv::Vec3b(base[0] * shade, base[1] * shade, base[2] * shade);
+        }
+      cv::Mat resized;
+      cv::resize(map, resized, cv::Size(int(extent_x * scale), int(extent_y * scale)), 0, 0, cv::INTER_AREA);
+      resized.copyTo(img(cv::Rect(0, 0, resized.cols, resized.rows)));
+    }
+    auto to_px = [&](double x, double y) { return cv::Point(int(x * scale), int((extent_y - y) * scale)); };
+    if (!global_paths_.empty()) {
+      for (size_t k = 0; k < global_paths_.size(); ++k) {
+        const auto& p = global_paths_[k];
+        const bool last = k + 1 == global_paths_.size();
+        for (int i = 1; i < p.n_points; ++i)
+          cv::line(img, to_px(p.x_m[i - 1], p.y_m[i - 1]), to_px(p.x_m[i], p.y_m[i]),
+                   last ? cv::Scalar(200, 60, 0) : cv::Scalar(230, 180, 150), last ? 2 : 1);
+      }
+    }
+    const cv::Scalar diff_colour[] = {cv::Scalar(0, 180, 0), cv::Scalar(0, 170, 255), cv::Scalar(0, 0, 230)};
+    for (size_t i = 1; i < samples_.size(); ++i) {
+      const int d = samples_[i].difficulty;
+      cv::line(img, to_px(samples_[i - 1].x, samples_[i - 1].y), to_px(samples_[i].x, samples_[i].y),
+               d >= 0 && d <= 2 ? diff_colour[d] : cv::Scalar(80, 80, 80), 3);
+    }
+    if (have_status_) cv::circle(img, to_px(status_.goal_m[0], status_.goal_m[1]), 7, cv::Scalar(200, 0, 200), 2);
+    cv::putText(img, "driven path: green low / orange medium / red high predicted difficulty; blue: planned",
+                cv::Point(5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+    // KPI timelines.
+    auto plot = [&](int row, const char* title, auto getter, auto getter2, double lo, double hi) {
+      const int y0 = map_px + 30 + row * plot_h;
+      cv::rectangle(img, cv::Rect(40, y0, map_px - 50, plot_h - 30), cv::Scalar(0, 0, 0), 1);
+      cv::putText(img, title, cv::Point(45, y0 + 12), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+      if (samples_.size() < 2) return;
+      const double tmax = std::max(1.0, samples_.back().t_s);
+      auto pt = [&](double t, double v) {
+        return cv::Point(40 + int(t / tmax * (map_px - 50)),
+                         y0 + plot_h - 30 - int(std::clamp((v - lo) / (hi - lo), 0.0, 1.0) * (plot_h - 30)));
+      };
+      for (size_t i = 1; i < samples_.size(); ++i) {
+        cv::line(img, pt(samples_[i - 1].t_s, getter(samples_[i - 1])), pt(samples_[i].t_s, getter(samples_[i])),
+                 cv::Scalar(200, 0, 0), 1);
+        cv::line(img, pt(samples_[i - 1].t_s, getter2(samples_[i - 1])), pt(samples_[i].t_s, getter2(samples_[i])),
+                 cv::Scalar(0, 0, 200), 1);
+      }
+      cv::putText(img, cv::format("%.0f s", tmax), cv::Point(map_px - 50, y0 + plot_h - 15),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 1);
+    };
+    double dmax = 1;
+    for (const auto& s : samples_) dmax = std::max(dmax, s.dist_goal);
+    plot(0, "distance to goal [m]", [](const Sample& s) { return s.dist_goal; },
+         [](const Sample& s) { return s.dist_goal; }, 0.0, dmax);
+    plot(1, "pitch [deg]: blue measured, red predicted by the suspension model",
+         [](const Sample& s) { return s.pitch_meas * 180 / M_PI; },
+         [](const Sample& s) { return s.pitch_pred * 180 / M_PI; }, -20.0, 20.0);
+    plot(2, "predicted terrain difficulty (0 low, 1 medium, 2 high, -1 unknown)",
+         [](const Sample& s) { return double(s.difficulty); }, [](const Sample& s) { return double(s.difficulty); },
+         -1.0, 2.0);
+    cv::imwrite(dir + "/report.png", img);
+  }
+
+ private:
+  polibot::sim_ground_truth_t truth_{};
+  polibot::planner_status_t status_{};
+  polibot::suspension_state_t susp_{};
+  polibot::terrain_class_t last_terrain_{};
+  bool have_truth_ = false, have_status_ = false;
+  int64_t t0_ = -1, last_sample_ = 0;
+  std::vector<std::pair<int64_t, int8_t>> truth_hist_;
+  std::vector<Sample> samples_;
+  std::vector<polibot::path_t> global_paths_;
+  std::map<std::string, polibot::health_t> health_;
+  std::map<std::string, int> confusion_, reasons_;
+  int windows_ = 0, unknown_windows_ = 0, labelled_windows_ = 0, mixed_windows_ = 0, correct_ = 0;
+  int last_difficulty_ = -1;
+  int64_t susp_msgs_ = 0, pitch_n_ = 0, low_tension_ = 0, lost_contact_ = 0;
+  double pitch_err_sum_ = 0, pitch_err_max_ = 0, min_tension_ = 1e12, sigma_sum_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dtm_path, materials_path, out_dir = ".", url = "udpm://239.255.76.67:7667?ttl=0";
+  double timeout_sim = 600, timeout_wall = 240;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
+    if (a == "--dtm") dtm_path = next();
+    else if (a == "--materials") materials_path = next();
+    else if (a == "--out") out_dir = next();
+    else if (a == "--lcm") url = next();
+    else if (a == "--timeout-sim") timeout_sim = std::atof(next().c_str());
+    else if (a == "--timeout-wall") timeout_wall = std::atof(next().c_str());
+    else {
+      std::fprintf(stderr, "polibot-demo-monitor: unknown argument '%s'\n", a.c_str());
+      return 2;
+    }
+  }
+  std::filesystem::create_directories(out_dir);
+  std::unique_ptr<polibot::planner::Dtm> dtm;
+  if (!dtm_path.empty()) {
+    try {
+      dtm = std::make_unique<polibot::planner::Dtm>(polibot::planner::load_dtm(dtm_path));
+      if (!materials_path.empty()) polibot::planner::load_material_map(*dtm, materials_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "polibot-demo-monitor: %s (report without map)\n", e.what());
+      dtm.reset();
+    }
+  }
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "polibot-demo-monitor: cannot open LCM %s\n", url.c_str());
+    return 2;
+  }
+  Monitor mon;
+  lcm.subscribe("POLIBOT_SIM_TRUTH", &Monitor::on_truth, &mon);
+  lcm.subscribe("POLIBOT_TERRAIN", &Monitor::on_terrain, &mon);
+  lcm.subscribe("POLIBOT_SUSPENSION", &Monitor::on_suspension, &mon);
+  lcm.subscribe("POLIBOT_PLANNER_STATUS", &Monitor::on_status, &mon);
+  lcm.subscribe("POLIBOT_PATH_GLOBAL", &Monitor::on_path, &mon);
+  lcm.subscribe("POLIBOT_HEALTH", &Monitor::on_health, &mon);
+  const auto start = std::chrono::steady_clock::now();
+  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  double next_print = 2.0;
+  std::string end_reason = "timeout";
+  double finished_at = -1;
+  while (true) {
+    lcm.handleTimeout(100);
+    const double w = wall();
+    if (w >= next_print) {
+      mon.print_progress(w);
+      next_print += 2.0;
+    }
+    if (mon.finished() && finished_at < 0) finished_at = w;
+    if (finished_at >= 0 && w - finished_at > 1.5) {  // collect the last health reports
+      end_reason = "planner finished";
+      break;
+    }
+    if (mon.sim_time_s() > timeout_sim) {
+      end_reason = "simulated-time limit";
+      break;
+    }
+    if (w > timeout_wall) {
+      end_reason = "wall-time limit";
+      break;
+    }
+  }
+  mon.print_progress(wall());
+  mon.write_summary(out_dir, wall(), end_reason);
+  mon.write_report(out_dir, dtm.get());
+  std::printf("[demo] wrote %s/summary.json and %s/report.png\n", out_dir.c_str(), out_dir.c_str());
+  return mon.reached() ? 0 : 1;
+}

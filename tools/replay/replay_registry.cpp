@@ -1,0 +1,40 @@
+#include "replay_registry.hpp"
+
+#include <stdexcept>
+
+#include "polibot/core/params.hpp"
+#ifdef POLIBOT_HAVE_PROPRIO
+#include "polibot/proprio/proprio_node.hpp"
+#endif
+
+namespace polibot::replay {
+
+namespace {
+std::string param_file(const std::string& given, const char* default_rel) {
+  return given.empty() ? std::string(POLIBOT_SOURCE_DIR) + "/" + default_rel : given;
+}
+}  // namespace
+
+MadeNode make_node(const std::string& name, const std::string& params_path) {
+  MadeNode m;
+#ifdef POLIBOT_HAVE_PROPRIO
+  if (name == "proprio") {
+    auto cfg = proprio::load_proprio_params(param_file(params_path, "onboard/proprio/params/proprio.yaml"));
+    auto model = proprio::load_configured_model(cfg);
+    m.node = std::make_unique<proprio::ProprioNode>(cfg, model);
+    m.produced_channels = {"POLIBOT_TERRAIN", "POLIBOT_SENSORS"};
+    return m;
+  }
+#endif
+  throw std::runtime_error("unknown node '" + name + "' (available: " + available_nodes() + ")");
+}
+
+std::string available_nodes() {
+  std::string s;
+#ifdef POLIBOT_HAVE_PROPRIO
+  s += "proprio ";
+#endif
+  return s;
+}
+
+}  // namespace polibot::replay

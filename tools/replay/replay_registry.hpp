@@ -1,0 +1,21 @@
+#pragma once
+// The onboard nodes polibot-replay can run, built from their process parameter files.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "polibot/core/node.hpp"
+
+namespace polibot::replay {
+
+struct MadeNode {
+  std::unique_ptr<core::Node> node;
+  std::vector<std::string> produced_channels;  // LCM channels this node publishes
+};
+
+// params_path "" = the process's default parameter file in the source tree. Throws for an
+// unknown name or invalid parameters.
+MadeNode make_node(const std::string& name, const std::string& params_path);
+std::string available_nodes();
+
+}  // namespace polibot::replay

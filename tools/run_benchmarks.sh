@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# make bench: every benchmark executable (build/bin/polibot-bench-*) and the full-length reports.
+# Results (stdout of each, plus JSON where a tool writes one) go to BUILD/bench/.
+set -uo pipefail
+build="${1:-build}"
+out="$build/bench"; mkdir -p "$out"
+status=0
+run() {
+  local name="$1"; shift
+  echo "=== $name: $*"
+  local t0=$(date +%s.%N)
+  if "$@" 2>&1 | tee "$out/$name.txt"; then :; else echo "!!! $name failed"; status=1; fi
+  echo "=== $name took $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}') s"
+}
+for b in "$build"/bin/polibot-bench-*; do
+  [ -x "$b" ] || continue
+  n="$(basename "$b")"
+  run "$n" taskset -c 0 "$b" --json "$out/$n.json"
+done
+# Full-length validation / evaluation reports (the tests run reduced versions).
+[ -x "$build/bin/polibot-sim" ] && run sim-validate "$build/bin/polibot-sim" validate --json "$out/sim_validate.json"
+[ -x "$build/bin/polibot-suspension-model" ] && run suspension-validate "$build/bin/polibot-suspension-model" validate --json "$out/suspension_validate.json"
+[ -x "$build/bin/polibot-terrain" ] && [ -d ../shared/data/vulpi ] && run terrain-eval-vulpi "$build/bin/polibot-terrain" eval --data ../shared/data/vulpi --json "$out/terrain_eval_vulpi.json"
+[ -x "$build/bin/polibot-bench-latency" ] || true
+echo "benchmark outputs in $out"
+exit $status
