@@ -38,14 +38,19 @@ class LcmRouter {
  public:
   LcmRouter(Node& node, ManualClock* sim_clock, const Clock& clock)
       : node_(node), sim_clock_(sim_clock), clock_(clock) {}
-  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
-    if (sim_clock_ && channel == "POLIBOT_CLOCK") {
+  // C-API callback: the C++ wrapper builds a std::string per message (a heap allocation on every
+  // receive); the C API hands us the channel as const char*, so receiving allocates nothing.
+  static void on_message(const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
+    static_cast<LcmRouter*>(self)->route(rbuf, channel);
+  }
+  void route(const lcm_recv_buf_t* rbuf, const char* channel) {
+    if (sim_clock_ && std::strcmp(channel, "POLIBOT_CLOCK") == 0) {
       polibot::clock_t msg;
       if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) sim_clock_->set(msg.utime);
       if (!node_subscribed_to_clock_) return;
     }
-    node_.on_lcm(channel.c_str(), static_cast<const uint8_t*>(rbuf->data),
-                 static_cast<int>(rbuf->data_size), clock_.now_us());
+    node_.on_lcm(channel, static_cast<const uint8_t*>(rbuf->data), static_cast<int>(rbuf->data_size),
+                 clock_.now_us());
   }
   bool node_subscribed_to_clock_ = false;
 
@@ -104,10 +109,10 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
   for (const auto& ch : node.lcm_channels()) {
     if (ch == "POLIBOT_CLOCK") router.node_subscribed_to_clock_ = true;
-    lcm.subscribe(ch, &LcmRouter::on_message, &router);
+    lcm_subscribe(lcm.getUnderlyingLCM(), ch.c_str(), &LcmRouter::on_message, &router);
   }
   if (options.sim_clock && !router.node_subscribed_to_clock_)
-    lcm.subscribe("POLIBOT_CLOCK", &LcmRouter::on_message, &router);
+    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &LcmRouter::on_message, &router);
 
   LcmSink lcm_sink(lcm);
   NullCanSink null_can;
@@ -212,7 +217,7 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
 #endif
     const int ready = poll(fds, nfds, timeout_ms);
     if (ready <= 0) continue;
-    if (fds[0].revents & POLLIN) lcm.handleTimeout(0);
+    if (fds[0].revents & POLLIN) lcm_handle_timeout(lcm.getUnderlyingLCM(), 0);
 #ifdef POLIBOT_HAVE_CAN_BUS
     if (read_can && (fds[1].revents & POLLIN)) {
       const int n = transport->receive(frames, kCanBatch, 0);

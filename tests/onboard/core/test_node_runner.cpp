@@ -38,8 +38,10 @@ class CountingNode : public polibot::core::Node {
 };
 
 struct HealthListener {
-  void on_health(const lcm::ReceiveBuffer*, const std::string&, const polibot::health_t* msg) {
-    messages.push_back(*msg);
+  static void on_health(const lcm_recv_buf_t* rbuf, const char*, void* self) {
+    polibot::health_t msg;
+    if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0)
+      static_cast<HealthListener*>(self)->messages.push_back(msg);
   }
   std::vector<polibot::health_t> messages;
 };
@@ -55,7 +57,7 @@ TEST(NodeRunner, SystemClockStepsPeriodicallyAndPublishesHealth) {
   lcm::LCM listener(kUrl);
   ASSERT_TRUE(listener.good());
   HealthListener h;
-  listener.subscribe("POLIBOT_HEALTH", &HealthListener::on_health, &h);
+  lcm_subscribe(listener.getUnderlyingLCM(), "POLIBOT_HEALTH", &HealthListener::on_health, &h);
   std::thread runner([&] { polibot::core::run_node(node, opt); });
   lcm::LCM pub(kUrl);
   for (int i = 0; i < 20; ++i) {
