@@ -282,6 +282,19 @@ class Monitor {
   double pitch_err_sum_ = 0, pitch_err_max_ = 0, min_tension_ = 1e12, sigma_sum_ = 0;
 };
 
+// Typed subscription through the LCM C API (see docs/CONVENTIONS.md: the C++ wrapper trips UBSan).
+template <class M, void (Monitor::*Handler)(const lcm::ReceiveBuffer*, const std::string&, const M*)>
+void subscribe(lcm::LCM& lcm, const char* channel, Monitor* mon) {
+  lcm_subscribe(
+      lcm.getUnderlyingLCM(), channel,
+      [](const lcm_recv_buf_t* rb, const char* ch, void* self) {
+        M msg{};
+        if (msg.decode(rb->data, 0, static_cast<int>(rb->data_size)) <= 0) return;
+        (static_cast<Monitor*>(self)->*Handler)(nullptr, ch, &msg);
+      },
+      mon);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -318,12 +331,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   Monitor mon;
-  lcm.subscribe("POLIBOT_SIM_TRUTH", &Monitor::on_truth, &mon);
-  lcm.subscribe("POLIBOT_TERRAIN", &Monitor::on_terrain, &mon);
-  lcm.subscribe("POLIBOT_SUSPENSION", &Monitor::on_suspension, &mon);
-  lcm.subscribe("POLIBOT_PLANNER_STATUS", &Monitor::on_status, &mon);
-  lcm.subscribe("POLIBOT_PATH_GLOBAL", &Monitor::on_path, &mon);
-  lcm.subscribe("POLIBOT_HEALTH", &Monitor::on_health, &mon);
+  subscribe<polibot::sim_ground_truth_t, &Monitor::on_truth>(lcm, "POLIBOT_SIM_TRUTH", &mon);
+  subscribe<polibot::terrain_class_t, &Monitor::on_terrain>(lcm, "POLIBOT_TERRAIN", &mon);
+  subscribe<polibot::suspension_state_t, &Monitor::on_suspension>(lcm, "POLIBOT_SUSPENSION", &mon);
+  subscribe<polibot::planner_status_t, &Monitor::on_status>(lcm, "POLIBOT_PLANNER_STATUS", &mon);
+  subscribe<polibot::path_t, &Monitor::on_path>(lcm, "POLIBOT_PATH_GLOBAL", &mon);
+  subscribe<polibot::health_t, &Monitor::on_health>(lcm, "POLIBOT_HEALTH", &mon);
   const auto start = std::chrono::steady_clock::now();
   auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   double next_print = 2.0;

@@ -1,0 +1,23 @@
+#pragma once
+// Subcommands of polibot-plan (tools/plan). Each returns the process exit code and throws
+// std::runtime_error for bad arguments.
+#include <map>
+#include <string>
+#include <vector>
+
+namespace polibot::plan_tool {
+
+struct Args {
+  Args(int argc, char** argv, int first);
+  bool has(const std::string& k) const;
+  std::string str(const std::string& k, const std::string& def = "") const;
+  double num(const std::string& k, double def = 0, bool required = false) const;
+  std::vector<double> nums(const std::string& k, size_t n) const;
+  std::map<std::string, std::vector<std::string>> kv;
+};
+
+int cmd_generate(const Args& args);
+int cmd_plan(const Args& args);
+int cmd_bench(const Args& args);
+
+}  // namespace polibot::plan_tool
