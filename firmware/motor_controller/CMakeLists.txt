@@ -1,0 +1,4 @@
+add_library(polibot_fw_motor_controller STATIC src/motor_controller.cpp)
+target_include_directories(polibot_fw_motor_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(polibot_fw_motor_controller PUBLIC polibot_can_codec)
+polibot_firmware_flags(polibot_fw_motor_controller)

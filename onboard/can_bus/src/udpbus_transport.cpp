@@ -1,0 +1,244 @@
+// "udpbus:" — a user-space CAN bus for machines without AF_CAN (CI, laptops): every frame is one
+// UDP datagram to a multicast group on the loopback interface, TTL 0 (never routed off the host),
+// IP_MULTICAST_LOOP on so every socket on the host, in any process, receives it. Each transport
+// has a random 64-bit sender id and drops its own datagrams, so it behaves like a CAN controller
+// (no echo of its own frames). A per-sender sequence number detects datagrams lost in the kernel
+// (socket buffer overflow) and counts them as dropped.
+//
+// Datagram (40 bytes, little-endian): "PCAN" | version 1 | flags | dlc | 0 | sender_id u64 |
+// seq u32 | can id u32 | timestamp_us i64 | data[8].
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/random.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "transports.hpp"
+
+namespace polibot::can_bus {
+namespace {
+
+constexpr size_t kDatagramBytes = 40;
+constexpr uint8_t kVersion = 1;
+
+void put_u32(uint8_t* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
+}
+void put_u64(uint8_t* p, uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
+}
+uint32_t get_u32(const uint8_t* p) {
+  uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+uint64_t get_u64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+
+uint64_t make_sender_id() {
+  static std::atomic<uint64_t> instance{0};
+  uint64_t r = 0;
+  if (getrandom(&r, sizeof r, GRND_NONBLOCK) != static_cast<ssize_t>(sizeof r)) r = 0;
+  // pid + instance keep ids unique even without entropy.
+  return r ^ (static_cast<uint64_t>(getpid()) << 32) ^ (instance.fetch_add(1) + 1);
+}
+
+class UdpBusTransport final : public CanTransport {
+ public:
+  UdpBusTransport(const std::string& url, const std::string& spec)
+      : url_(url), sender_id_(make_sender_id()) {
+    std::string host = "239.255.76.68";
+    int port = 7668;
+    if (!spec.empty()) {
+      const size_t colon = spec.rfind(':');
+      if (colon == std::string::npos) fail("expected udpbus:<multicast group>:<port>");
+      host = spec.substr(0, colon);
+      const std::string port_text = spec.substr(colon + 1);
+      char* end = nullptr;
+      const long p = std::strtol(port_text.c_str(), &end, 10);
+      if (port_text.empty() || *end != '\0' || p < 1 || p > 65535)
+        fail("bad port '" + port_text + "'");
+      port = static_cast<int>(p);
+    }
+    std::memset(&group_, 0, sizeof group_);
+    group_.sin_family = AF_INET;
+    group_.sin_port = htons(static_cast<uint16_t>(port));
+    if (inet_pton(AF_INET, host.c_str(), &group_.sin_addr) != 1)
+      fail("bad IPv4 address '" + host + "'");
+    if (!IN_MULTICAST(ntohl(group_.sin_addr.s_addr)))
+      fail("'" + host + "' is not a multicast group");
+
+    fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) fail_errno("socket(AF_INET, SOCK_DGRAM)");
+    const int one = 1;
+    const int zero = 0;
+    if (setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) < 0) fail_errno("SO_REUSEADDR");
+    if (setsockopt(fd_, SOL_SOCKET, SO_REUSEPORT, &one, sizeof one) < 0) fail_errno("SO_REUSEPORT");
+    const int rcvbuf = 1 << 20;  // ~26k datagrams: seconds of a 100 Hz rover bus
+    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);  // best effort
+    // Bind to the group address: only datagrams to this group and port reach us.
+    if (bind(fd_, reinterpret_cast<const sockaddr*>(&group_), sizeof group_) < 0)
+      fail_errno("bind");
+    ip_mreq mreq{};
+    mreq.imr_multiaddr = group_.sin_addr;
+    in_addr loopback{};
+    loopback.s_addr = htonl(INADDR_LOOPBACK);
+    mreq.imr_interface = loopback;
+    if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
+      // Loopback without the MULTICAST flag (default namespace on some hosts): let the kernel
+      // pick the interface; TTL 0 still keeps every datagram on this host.
+      mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+      if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
+        fail_errno("IP_ADD_MEMBERSHIP");
+      }
+    } else {
+      if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &loopback, sizeof loopback) < 0) {
+        fail_errno("IP_MULTICAST_IF");
+      }
+    }
+    const unsigned char ttl = 0;
+    if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) < 0)
+      fail_errno("IP_MULTICAST_TTL");
+    const unsigned char loop = 1;
+    if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) < 0)
+      fail_errno("IP_MULTICAST_LOOP");
+#ifdef IP_MULTICAST_ALL
+    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero);
+#endif
+    (void)zero;
+  }
+  ~UdpBusTransport() override {
+    if (fd_ >= 0) close(fd_);
+  }
+
+  bool send(const CanFrame& f) override {
+    uint8_t d[kDatagramBytes] = {
+        'P', 'C', 'A', 'N', kVersion, f.flags, f.dlc > 8 ? uint8_t{8} : f.dlc, 0};
+    put_u64(d + 8, sender_id_);
+    put_u32(d + 16, seq_);
+    put_u32(d + 20, f.id);
+    put_u64(d + 24, static_cast<uint64_t>(f.timestamp_us));
+    std::memcpy(d + 32, f.data, 8);
+    const ssize_t n = sendto(fd_, d, sizeof d, MSG_DONTWAIT,
+                             reinterpret_cast<const sockaddr*>(&group_), sizeof group_);
+    if (n != static_cast<ssize_t>(sizeof d)) {
+      ++stats_.tx_errors;
+      return false;
+    }
+    ++seq_;
+    ++stats_.tx;
+    return true;
+  }
+
+  int receive(CanFrame* out, int max_frames, int timeout_ms) override {
+    int n = 0;
+    bool waited = false;
+    while (n < max_frames) {
+      uint8_t d[kDatagramBytes + 1];
+      const ssize_t r = recv(fd_, d, sizeof d, MSG_DONTWAIT);
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        if (errno != EAGAIN && errno != EWOULDBLOCK) {
+          ++stats_.rx_errors;
+          break;
+        }
+        if (n > 0 || waited || timeout_ms == 0) break;
+        pollfd p{fd_, POLLIN, 0};
+        waited = true;
+        if (poll(&p, 1, timeout_ms) <= 0) break;
+        continue;
+      }
+      if (r != static_cast<ssize_t>(kDatagramBytes) || std::memcmp(d, "PCAN", 4) != 0 ||
+          d[4] != kVersion || d[6] > 8) {
+        ++stats_.rx_errors;
+        continue;
+      }
+      const uint64_t sender = get_u64(d + 8);
+      if (sender == sender_id_) continue;  // our own frame, looped back
+      note_sequence(sender, get_u32(d + 16));
+      CanFrame& f = out[n++];
+      f.flags = d[5];
+      f.dlc = d[6];
+      f.id = get_u32(d + 20);
+      f.timestamp_us = static_cast<int64_t>(get_u64(d + 24));
+      std::memcpy(f.data, d + 32, 8);
+      ++stats_.rx;
+      if (f.flags & CanFrame::kFlagError) ++stats_.error_frames;
+    }
+    return n;
+  }
+
+  int poll_fd() const override { return fd_; }
+  const char* name() const override { return url_.c_str(); }
+  Stats stats() const override { return stats_; }
+
+ private:
+  [[noreturn]] void fail(const std::string& why) {
+    if (fd_ >= 0) close(fd_);
+    fd_ = -1;
+    throw std::runtime_error("CAN bus URL '" + url_ + "': " + why);
+  }
+  [[noreturn]] void fail_errno(const char* what) {
+    fail(std::string(what) + " failed: " + detail::errno_text(errno));
+  }
+
+  // Fixed table of the senders seen recently; a sequence gap means datagrams were lost.
+  void note_sequence(uint64_t sender, uint32_t seq) {
+    int slot = -1, oldest = 0;
+    for (int i = 0; i < kSenders; ++i) {
+      if (senders_[i].used && senders_[i].id == sender) {
+        slot = i;
+        break;
+      }
+      if (senders_[i].last_use < senders_[oldest].last_use) oldest = i;
+    }
+    ++use_clock_;
+    if (slot < 0) {
+      senders_[oldest] = Sender{true, sender, seq, use_clock_};
+      return;
+    }
+    Sender& s = senders_[slot];
+    const uint32_t gap = seq - s.next_seq_expected();
+    if (gap != 0 && gap < 0x80000000u) stats_.dropped += gap;
+    s.last_seq = seq;
+    s.last_use = use_clock_;
+  }
+
+  struct Sender {
+    bool used = false;
+    uint64_t id = 0;
+    uint32_t last_seq = 0;
+    uint64_t last_use = 0;
+    uint32_t next_seq_expected() const { return last_seq + 1; }
+  };
+  static constexpr int kSenders = 32;
+
+  std::string url_;
+  uint64_t sender_id_;
+  int fd_ = -1;
+  sockaddr_in group_{};
+  uint32_t seq_ = 0;
+  Sender senders_[kSenders];
+  uint64_t use_clock_ = 0;
+  Stats stats_;
+};
+
+}  // namespace
+
+namespace detail {
+std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec) {
+  return std::make_unique<UdpBusTransport>(url, spec);
+}
+}  // namespace detail
+
+}  // namespace polibot::can_bus

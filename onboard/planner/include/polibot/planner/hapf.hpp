@@ -1,0 +1,111 @@
+#pragma once
+// Global HAPF planner (thesis §3.3.2-3.3.3), library polibot_planner: Laplace field with Dirichlet
+// start/goal and Neumann walls, streamlines from N initial headings, costs c1-c4 (Eqs. 3.58-3.61)
+// normalized over the candidates, weighted total (Eq. 3.55), best path.
+//
+// Completeness: before solving, the start and goal are checked (off map, inside an obstacle) and an
+// 8-connected component test (no corner cutting, the same couplings as the Laplace stencil)
+// decides reachability: an unreachable goal is NO_PATH at once, detected and not timed out.
+//
+// Vanishing gradient: the field is solved in double precision by the multigrid-PCG solver to a
+// relative residual of 1e-10; streamlines use only the gradient direction (unit steps), and where
+// the interpolated gradient is too small or a step would not decrease φ or would come closer than
+// one cell to an obstacle centre, the step falls back to discrete steepest descent between cell
+// centres, which always progresses because every free cell's potential is a positive-weight
+// average of its neighbours (discrete maximum principle).
+#include <array>
+#include <string>
+#include <vector>
+
+#include "polibot/planner/laplace.hpp"
+#include "polibot/planner/planning_grid.hpp"
+#include "polibot/planner/sinkage_model.hpp"
+
+namespace polibot::planner {
+
+struct HapfParams {
+  int n_headings = 12;                  // N initial headings
+  double phi_start = 1e3;               // Eq. 3.51
+  double phi_goal = -1e3;               // Eq. 3.52
+  std::array<double, 4> weights = {0.25, 0.25, 0.25, 0.25};  // w1..w4 (Eqs. 3.55-3.57)
+  double step_cells = 0.5;              // streamline step
+  double start_offset_cells = 1.5;      // first point along each heading
+  double min_clearance_cells = 1.0;     // streamline points keep at least this from obstacle centres
+  LaplaceSettings solver;
+};
+
+enum class PlanStatus {
+  kOk = 0,
+  kNoPath,          // goal not reachable from start (different components)
+  kStartOffMap,
+  kGoalOffMap,
+  kStartInObstacle,
+  kGoalInObstacle,
+  kSolverFailed,
+};
+const char* plan_status_name(PlanStatus s);
+
+struct PathMetrics {
+  double length_m = 0;         // L
+  double min_clearance_m = 0;  // d, distance to the nearest obstacle cell centre
+  double mean_slope = 0;       // sl, mean absolute slope (rise over run), length-weighted
+  double mean_sinkage_m = 0;   // Za, length-weighted
+};
+
+struct CandidatePath {
+  double heading_rad = 0;
+  bool reached_goal = false;
+  std::vector<std::array<double, 2>> points;  // map frame, m, start first
+  PathMetrics metrics;
+  std::array<double, 4> c = {0, 0, 0, 0};      // c1..c4 normalized (Eqs. 3.58-3.61)
+  double total = 0;                            // C (Eq. 3.55)
+  bool duplicate = false;                      // same as an earlier candidate (within a cell)
+};
+
+struct GlobalPlan {
+  PlanStatus status = PlanStatus::kSolverFailed;
+  std::string detail;
+  std::vector<CandidatePath> candidates;
+  int best = -1;                 // index into candidates
+  SolveStats solve;
+  const CandidatePath* best_path() const { return best >= 0 ? &candidates[best] : nullptr; }
+};
+
+// Metrics of a polyline on the grid (used for candidates and for re-costing a followed path).
+PathMetrics path_metrics(const PlanningGrid& grid, const std::vector<std::array<double, 2>>& pts,
+                         const SinkageModel& sinkage);
+PathMetrics path_metrics(const PlanningGrid& grid, const std::array<double, 2>* pts, size_t n,
+                         const SinkageModel& sinkage);
+// Normalizes c1..c4 over the candidates that reached the goal and sets total and best.
+void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& weights,
+                      int* best);
+
+class GlobalPlanner {
+ public:
+  GlobalPlanner(int max_rows, int max_cols);
+  GlobalPlan plan(const PlanningGrid& grid, const double start_m[2], const double goal_m[2],
+                  const HapfParams& params, const SinkageModel& sinkage);
+  // The last solved potential (rows*cols, row-major) and its size.
+  const std::vector<double>& phi() const { return phi_; }
+  int rows() const { return rows_; }
+  int cols() const { return cols_; }
+  // φ at a map point, bilinear over open cells (walls mirrored); false if off map / all blocked.
+  bool sample_phi(const PlanningGrid& grid, double x_m, double y_m, double* phi) const;
+
+ private:
+  LaplaceSolver solver_;
+  std::vector<double> phi_;
+  std::vector<uint8_t> type_;
+  std::vector<int32_t> labels_;
+  int rows_ = 0, cols_ = 0;
+};
+
+// Streamline of -∇φ from (x0, y0) (map metres) until within goal_tol_m of goal or max_points.
+// phi is rows*cols on grid. Returns true when the goal was reached. Appends to *out (which is
+// cleared first); never allocates beyond out's capacity when out->capacity() >= max_points.
+bool trace_streamline(const PlanningGrid& grid, const double* phi, double x0, double y0,
+                      const double goal_m[2], double goal_tol_m, double step_cells,
+                      double min_clearance_cells, int max_points,
+                      std::vector<std::array<double, 2>>* out);
+
+}  // namespace polibot::planner

@@ -1,0 +1,142 @@
+#pragma once
+// The onboard planner process's Node (library polibot_planner_node): global HAPF plan at start and
+// on replanning, local rolling-grid planning every step (10 Hz), drive commands over CAN.
+//
+// Inputs: POLIBOT_POSE (pose_t), POLIBOT_TERRAIN_PATCH (terrain_patch_t), POLIBOT_TERRAIN
+// (terrain_class_t). Outputs: POLIBOT_PLANNER_STATUS, POLIBOT_PATH_GLOBAL (on change),
+// POLIBOT_PATH_LOCAL, POLIBOT_DRIVE_COMMAND, and CAN MOTOR_CMD (0x100) every step.
+// States: IDLE (no pose yet) -> PLANNING -> DRIVING <-> REPLANNING -> GOAL_REACHED, or NO_PATH
+// with a reason (goal unreachable, start/goal in an obstacle or off the map, solver failure).
+// Terrain-aware replanning: a terrain class sets the material of the cells under and ahead of the
+// rover; when the weighted cost of the remaining path rises by more than the threshold
+// (normalized like Eqs. 3.58-3.61 with the candidate set's ranges), the planner replans.
+// The steady-state step (DRIVING without replanning) does no heap allocation.
+#include <polibot/drive_command_t.hpp>
+#include <polibot/path_t.hpp>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/pose_t.hpp>
+#include <polibot/terrain_class_t.hpp>
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "polibot/can/polibot_codec.hpp"
+#include "polibot/core/node.hpp"
+#include "polibot/core/params.hpp"
+#include "polibot/planner/hapf.hpp"
+#include "polibot/planner/kinematics.hpp"
+#include "polibot/planner/local_planner.hpp"
+#include "polibot/planner/sinkage_model.hpp"
+
+namespace polibot::planner {
+
+class TerrainPatchDecoder;
+
+struct PlannerNodeConfig {
+  // map
+  std::string dtm_path;            // empty: the embedded synthetic Mars terrain
+  std::string materials_path;      // optional material GeoTIFF
+  uint64_t synthetic_seed = 1;
+  int downsample = 2;
+  double alpha_rad = 20.0 * M_PI / 180.0;
+  bool goal_from_map = true;       // synthetic map: use its goal when goal_m is not given
+  double goal_m[2] = {0, 0};
+  std::string thesis_reference;    // shared/data/thesis-reference.json (vehicle numbers)
+  HapfParams hapf;
+  LocalPlannerParams local;
+  // drive
+  double max_speed_m_s = 0.4;
+  double max_yaw_rate_rad_s = 0.6;
+  double yaw_gain = 1.5;
+  double turn_in_place_rad = 45.0 * M_PI / 180.0;
+  double pursuit_lookahead_m = 1.0;
+  double goal_tolerance_m = 1.0;
+  double slow_down_m = 3.0;
+  double max_sprocket_rad_s = 6.0;
+  double track_slip = 0.0;
+  double pose_timeout_s = 0.5;
+  // replanning
+  double replan_cost_threshold = 0.25;
+  double terrain_ahead_m = 3.0;
+  double terrain_radius_m = 1.5;
+  double replan_min_interval_s = 5.0;
+  int stuck_cycles_replan = 30;    // local planner without a path this many cycles -> replan
+  std::array<BekkerParams, 3> bekker;  // paved, gravel, sand (sand from the thesis reference)
+  double gravity_m_s2 = 3.721;
+};
+
+// Reads onboard/planner/params/planner.yaml (every key validated; ParamError names the key).
+PlannerNodeConfig read_planner_config(core::ParamReader& params);
+
+class PlannerNode final : public core::Node {
+ public:
+  using MonotonicUs = std::function<int64_t()>;
+  // Loads the map and prepares all buffers. Throws std::runtime_error / ParamError on bad input
+  // (missing DTM, goal off the map or in an obstacle). monotonic_us (optional) times the solves
+  // for the status message; without it those fields are 0 (deterministic replay).
+  explicit PlannerNode(const PlannerNodeConfig& config, MonotonicUs monotonic_us = nullptr);
+  ~PlannerNode() override;
+  const char* name() const override { return "planner"; }
+  int64_t period_us() const override { return 100000; }
+  std::vector<std::string> lcm_channels() const override;
+  void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;
+  void step(int64_t now_us, core::NodeOutputs& out) override;
+  int counters(core::Counter* out, int max) const override;
+
+  // For tests and tools.
+  int8_t state() const { return status_.state; }
+  const PlanningGrid& grid() const { return grid_; }
+  const GlobalPlan& last_plan() const { return plan_; }
+  const std::vector<std::array<double, 2>>& global_path() const { return gpath_; }
+  const LocalPlanner& local() const { return *local_; }
+  const planner_status_t& status() const { return status_; }
+
+ private:
+  void plan_global(double x, double y, int8_t state_while, int8_t reason);
+  void apply_terrain_class();
+  double remaining_cost() const;
+  void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
+               core::NodeOutputs& out);
+  void publish_path(const char* channel, const std::vector<std::array<double, 2>>& pts, int8_t kind,
+                    double cost, int64_t now_us, core::NodeOutputs& out);
+  size_t closest_global_index(double x, double y) const;
+
+  PlannerNodeConfig cfg_;
+  MonotonicUs mono_;
+  PlanningGrid grid_;
+  std::vector<int8_t> plan_material_;   // material at plan time (for the cost-rise test)
+  std::unique_ptr<GlobalPlanner> gplanner_;
+  std::unique_ptr<LocalPlanner> local_;
+  std::unique_ptr<SinkageModel> sinkage_;
+  BekkerSinkageModel* bekker_ = nullptr;  // when the built-in model is used
+  TrackKinematics kin_;
+  GlobalPlan plan_;
+  std::vector<std::array<double, 2>> gpath_;
+  std::array<double, 4> cost_scale_ = {1, 1, 1, 1};
+  double cost_at_plan_ = 0;
+  can::Encoder encoder_;
+  // inputs
+  pose_t pose_{};
+  bool have_pose_ = false;
+  int64_t pose_rx_us_ = 0;
+  std::unique_ptr<TerrainPatchDecoder> patch_;
+  bool patch_new_ = false;
+  terrain_class_t terrain_{};
+  bool terrain_new_ = false;
+  // outputs (preallocated)
+  planner_status_t status_{};
+  path_t path_msg_{};
+  drive_command_t drive_{};
+  bool global_dirty_ = false;
+  bool planned_ = false;
+  int64_t last_replan_us_ = 0;
+  int stuck_ = 0;
+  // counters
+  int64_t n_decode_errors_ = 0, n_steps_ = 0, n_can_fail_ = 0, n_stale_pose_ = 0, n_replans_ = 0;
+  int64_t n_local_fail_ = 0;
+};
+
+}  // namespace polibot::planner

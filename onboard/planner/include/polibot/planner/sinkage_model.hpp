@@ -1,0 +1,61 @@
+#pragma once
+// Sinkage for cost c4 (Eq. 3.61), behind a small interface so the planner does not depend on who
+// computes it. SuspensionSinkageModel (built when the target polibot_sinkage exists) forwards to the
+// suspension engineer's SinkageService (Eqs. 3.72-3.76 with the suspension model); BekkerSinkageModel
+// is the stand-in: rigid track, uniform pressure, load transfer of Eqs. 3.74-3.75 at steady
+// straight driving, Bekker's equation 3.76 on the heavier track.
+#include <array>
+#include <memory>
+#include <string>
+
+namespace polibot::planner {
+
+class SinkageModel {
+ public:
+  virtual ~SinkageModel() = default;
+  // long/lat slope angles δ, γ (Eqs. 3.72-3.73), rad; material kMaterial* (-1 unknown). Returns
+  // sinkage >= 0, m. Must not allocate (used in the local cycle).
+  virtual double sinkage_m(double long_slope_rad, double lat_slope_rad, int material) const = 0;
+};
+
+struct BekkerParams {
+  double n = 1.0;        // sinkage exponent
+  double k_c = 0.0;      // cohesive modulus, kN/m^(n+1)
+  double k_phi = 0.0;    // frictional modulus, kN/m^(n+2)
+  bool rigid = false;    // no sinkage (paved / bedrock)
+};
+
+struct VehicleParams {
+  double mass_kg = 0;            // m
+  double gravity_m_s2 = 3.721;   // g (Mars by default)
+  double cog_height_m = 0;       // h, above ground
+  double track_gauge_m = 0;      // B, distance between the tracks
+  double track_width_m = 0;      // b, contact width
+  double contact_length_m = 0;   // first to last road wheel
+  double sprocket_radius_m = 0;  // R
+  double gearbox_ratio = 0;      // τ, motor speed / sprocket speed
+};
+
+// Reads the vehicle numbers from shared/data/thesis-reference.json (mass, CoG height, track gauge,
+// width, road-wheel span, sprocket diameter, gearbox ratio). Throws std::runtime_error naming the key.
+VehicleParams load_vehicle_params(const std::string& thesis_reference_json);
+// Regolith Bekker parameters of thesis §4.3 from the same file.
+BekkerParams load_regolith_bekker(const std::string& thesis_reference_json);
+
+class BekkerSinkageModel final : public SinkageModel {
+ public:
+  // materials[0..2] = paved, gravel, sand.
+  BekkerSinkageModel(const VehicleParams& v, const std::array<BekkerParams, 3>& materials);
+  double sinkage_m(double long_slope_rad, double lat_slope_rad, int material) const override;
+  void set_material(int material, const BekkerParams& p);
+  const BekkerParams& material(int m) const { return mat_[m < 0 || m > 2 ? 0 : m]; }
+
+ private:
+  VehicleParams v_;
+  std::array<BekkerParams, 3> mat_;
+};
+
+// The service of polibot_sinkage when it is linked, else nullptr.
+std::unique_ptr<SinkageModel> make_suspension_sinkage_model();
+
+}  // namespace polibot::planner

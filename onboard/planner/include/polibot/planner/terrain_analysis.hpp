@@ -1,0 +1,42 @@
+#pragma once
+// Terrain analysis shared by the planner and the map generator (library polibot_maps):
+// down-sampling, the slope map (thesis Eqs. 3.44-3.46), the obstacle rule (Eq. 3.47),
+// 8-connected components and a clearance (distance-to-obstacle) transform.
+#include <cstdint>
+#include <vector>
+
+#include "polibot/planner/dtm.hpp"
+
+namespace polibot::planner {
+
+// Block-average down-sampling by an integer factor (thesis: 0.98 m -> 2.94 m, factor 3). Unknown
+// cells are ignored in the average; a block with no known cell stays unknown. The material is the
+// worst (highest code) known material of the block, so soft patches never vanish.
+Dtm downsample(const Dtm& dtm, int factor);
+
+struct SlopeMap {
+  int rows = 0, cols = 0;
+  std::vector<float> slx;   // SlX, dZ/dx (Eq. 3.45), rise over run
+  std::vector<float> sly;   // SlY, dZ/dy (Eq. 3.46)
+  std::vector<float> sl;    // Sl, absolute slope (Eq. 3.44), rise over run
+};
+
+// Central differences over 2a (the thesis prints /a, a typo for the central difference), one-sided at
+// borders and next to unknown cells; cells with no known neighbour on an axis get 0 on that axis.
+// Unknown cells get 0 slope (they are obstacles anyway).
+SlopeMap compute_slope(const Dtm& dtm);
+
+// Eq. 3.47: obstacle where Sl > tan(alpha) (the thesis prints tan^-1, meaning the slope whose angle
+// is alpha), and wherever the height is unknown. alpha_rad default 20 deg.
+std::vector<uint8_t> obstacle_map(const Dtm& dtm, const SlopeMap& slope, double alpha_rad);
+
+// 8-connected labels of free cells (obstacle == 0); obstacles get -1. Diagonal moves between two
+// blocked orthogonal neighbours are not allowed (no corner cutting). Returns the number of labels.
+int label_components(const std::vector<uint8_t>& obstacle, int rows, int cols,
+                     std::vector<int32_t>* labels);
+
+// Euclidean distance (cells) from every cell centre to the nearest obstacle cell centre; borders of
+// the map are not obstacles. Uses OpenCV's exact distance transform.
+std::vector<float> clearance_cells(const std::vector<uint8_t>& obstacle, int rows, int cols);
+
+}  // namespace polibot::planner

@@ -1,0 +1,239 @@
+#include "polibot/planner/dtm.hpp"
+
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+namespace polibot::planner {
+namespace {
+
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+constexpr double kNoDataOut = -32768.0;
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error("DTM '" + path + "': " + what);
+}
+
+struct DatasetCloser {
+  void operator()(GDALDataset* d) const { GDALClose(d); }
+};
+using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+DatasetPtr open_raster(const std::string& path) {
+  GDALAllRegister();
+  auto* ds = static_cast<GDALDataset*>(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY,
+                                                  nullptr, nullptr, nullptr));
+  if (!ds) fail(path, std::string("GDAL cannot open it: ") + CPLGetLastErrorMsg());
+  return DatasetPtr(ds);
+}
+
+std::string lower(std::string s) {
+  for (auto& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return s;
+}
+
+GDALDataset* create_geotiff(const std::string& path, int cols, int rows, GDALDataType type) {
+  GDALAllRegister();
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  if (!drv) throw std::runtime_error("GDAL has no GTiff driver");
+  char** opts = nullptr;
+  opts = CSLSetNameValue(opts, "COMPRESS", "DEFLATE");
+  GDALDataset* ds = drv->Create(path.c_str(), cols, rows, 1, type, opts);
+  CSLDestroy(opts);
+  if (!ds) fail(path, std::string("cannot create: ") + CPLGetLastErrorMsg());
+  return ds;
+}
+
+void set_georef(GDALDataset* ds, const Dtm& dtm) {
+  // North-up: GDAL's row 0 is the top (highest y) row.
+  double gt[6] = {dtm.geo_x0, dtm.resolution_m, 0.0, dtm.geo_y0 + dtm.rows * dtm.resolution_m, 0.0,
+                  -dtm.resolution_m};
+  ds->SetGeoTransform(gt);
+  if (!dtm.projection_wkt.empty()) ds->SetProjection(dtm.projection_wkt.c_str());
+}
+
+}  // namespace
+
+int Dtm::col_of(double x_m) const { return static_cast<int>(std::floor(x_m / resolution_m)); }
+int Dtm::row_of(double y_m) const { return static_cast<int>(std::floor(y_m / resolution_m)); }
+
+void Dtm::resize(int rows_, int cols_, double resolution) {
+  rows = rows_;
+  cols = cols_;
+  resolution_m = resolution;
+  const size_t n = static_cast<size_t>(rows) * cols;
+  height_m.assign(n, 0.0f);
+  known.assign(n, 1);
+  material.assign(n, kMaterialUnknown);
+}
+
+double vertical_unit_to_m(const std::string& unit_in) {
+  const std::string u = lower(unit_in);
+  if (u.empty() || u == "m" || u == "metre" || u == "meter" || u == "metres" || u == "meters")
+    return 1.0;
+  if (u == "ft" || u == "foot" || u == "feet" || u == "international foot") return 0.3048;
+  if (u == "us-ft" || u == "us survey foot" || u == "ftus" || u == "us_survey_foot")
+    return 1200.0 / 3937.0;
+  if (u == "cm" || u == "centimetre" || u == "centimeter") return 0.01;
+  if (u == "mm" || u == "millimetre" || u == "millimeter") return 0.001;
+  if (u == "km" || u == "kilometre" || u == "kilometer") return 1000.0;
+  throw std::runtime_error("unknown vertical unit '" + unit_in + "'");
+}
+
+Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
+  DatasetPtr ds = open_raster(path);
+  const int cols = ds->GetRasterXSize();
+  const int rows = ds->GetRasterYSize();
+  if (cols < 3 || rows < 3) fail(path, "raster smaller than 3x3");
+  if (options.band < 1 || options.band > ds->GetRasterCount())
+    fail(path, "band " + std::to_string(options.band) + " does not exist");
+  GDALRasterBand* band = ds->GetRasterBand(options.band);
+
+  // ---- horizontal: pixel size in metres ----
+  double gt[6] = {0, 1, 0, 0, 0, 1};
+  const bool georef = ds->GetGeoTransform(gt) == CE_None;
+  double dx_m = 0, dy_m = 0;
+  bool north_up = true;
+  Dtm dtm;
+  if (georef) {
+    if (gt[2] != 0.0 || gt[4] != 0.0) fail(path, "rotated geotransform is not supported");
+    north_up = gt[5] < 0;
+    double unit_m = 1.0;
+    const OGRSpatialReference* srs = ds->GetSpatialRef();
+    if (srs && srs->IsGeographic()) {
+      // Degrees -> metres on the CRS's own body (Mars CRSs carry the Mars radius).
+      OGRErr err = OGRERR_NONE;
+      const double radius = srs->GetSemiMajor(&err);
+      const double lat_c = (gt[3] + gt[5] * rows * 0.5) * M_PI / 180.0;
+      dx_m = std::fabs(gt[1]) * M_PI / 180.0 * radius * std::cos(lat_c);
+      dy_m = std::fabs(gt[5]) * M_PI / 180.0 * radius;
+    } else {
+      if (srs && srs->IsProjected()) unit_m = srs->GetLinearUnits();
+      dx_m = std::fabs(gt[1]) * unit_m;
+      dy_m = std::fabs(gt[5]) * unit_m;
+    }
+    dtm.geo_x0 = gt[0];
+    dtm.geo_y0 = north_up ? gt[3] + gt[5] * rows : gt[3];
+    if (const char* wkt = ds->GetProjectionRef()) dtm.projection_wkt = wkt;
+  } else {
+    if (options.pixel_size_m <= 0) fail(path, "no georeferencing and no pixel_size_m given");
+    dx_m = dy_m = options.pixel_size_m;
+    north_up = true;  // image convention: first line is the top
+  }
+  if (!(dx_m > 0) || std::fabs(dx_m - dy_m) > 0.01 * std::max(dx_m, dy_m))
+    fail(path, "pixels are not square (" + std::to_string(dx_m) + " x " + std::to_string(dy_m) +
+                   " m): reproject it first (gdalwarp -tr)");
+
+  // ---- vertical: scale/offset, unit, nodata ----
+  int has_scale = 0, has_offset = 0, has_nodata = 0;
+  double scale = band->GetScale(&has_scale);
+  double offset = band->GetOffset(&has_offset);
+  if (!has_scale) scale = 1.0;
+  if (!has_offset) offset = 0.0;
+  const double nodata = band->GetNoDataValue(&has_nodata);
+  const std::string driver = ds->GetDriver() ? ds->GetDriver()->GetDescription() : "";
+  const bool is_png = driver == "PNG";
+  const char* unit_c = band->GetUnitType();
+  std::string unit = unit_c ? unit_c : "";
+  if (unit.empty()) unit = options.default_vertical_unit;
+  double unit_m = 0;
+  try {
+    unit_m = vertical_unit_to_m(unit);
+  } catch (const std::exception& e) {
+    fail(path, e.what());
+  }
+
+  std::vector<double> raw(static_cast<size_t>(rows) * cols);
+  if (band->RasterIO(GF_Read, 0, 0, cols, rows, raw.data(), cols, rows, GDT_Float64, 0, 0) !=
+      CE_None)
+    fail(path, std::string("read failed: ") + CPLGetLastErrorMsg());
+
+  dtm.resize(rows, cols, dx_m);
+  for (int fr = 0; fr < rows; ++fr) {
+    const int r = north_up ? rows - 1 - fr : fr;
+    for (int c = 0; c < cols; ++c) {
+      const double v = raw[static_cast<size_t>(fr) * cols + c];
+      const size_t i = dtm.index(r, c);
+      const bool missing = std::isnan(v) || (has_nodata && v == nodata) || v < -1e30 || v > 1e30;
+      if (missing) {
+        dtm.height_m[i] = kNan;
+        dtm.known[i] = 0;
+        continue;
+      }
+      double h = (v * scale + offset) * unit_m;
+      if (is_png) h = h * options.png_scale_m + options.png_offset_m;
+      dtm.height_m[i] = static_cast<float>(h);
+    }
+  }
+  return dtm;
+}
+
+void save_dtm_geotiff(const Dtm& dtm, const std::string& path) {
+  if (dtm.height_m.size() != static_cast<size_t>(dtm.rows) * dtm.cols)
+    fail(path, "height_m size does not match rows*cols");
+  DatasetPtr ds(create_geotiff(path, dtm.cols, dtm.rows, GDT_Float32));
+  set_georef(ds.get(), dtm);
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  band->SetNoDataValue(kNoDataOut);
+  band->SetUnitType("m");
+  std::vector<float> out(dtm.height_m.size());
+  for (int r = 0; r < dtm.rows; ++r)
+    for (int c = 0; c < dtm.cols; ++c) {
+      const size_t i = dtm.index(r, c);
+      const bool ok = dtm.known.empty() || dtm.known[i];
+      out[static_cast<size_t>(dtm.rows - 1 - r) * dtm.cols + c] =
+          ok ? dtm.height_m[i] : static_cast<float>(kNoDataOut);
+    }
+  if (band->RasterIO(GF_Write, 0, 0, dtm.cols, dtm.rows, out.data(), dtm.cols, dtm.rows,
+                     GDT_Float32, 0, 0) != CE_None)
+    fail(path, std::string("write failed: ") + CPLGetLastErrorMsg());
+}
+
+void save_material_map(const Dtm& dtm, const std::string& path) {
+  if (dtm.material.size() != static_cast<size_t>(dtm.rows) * dtm.cols)
+    fail(path, "material size does not match rows*cols");
+  DatasetPtr ds(create_geotiff(path, dtm.cols, dtm.rows, GDT_Byte));
+  set_georef(ds.get(), dtm);
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  band->SetNoDataValue(255);
+  band->SetDescription("material: 0 paved/bedrock, 1 gravel, 2 sand/regolith, 255 unknown");
+  std::vector<uint8_t> out(dtm.material.size());
+  for (int r = 0; r < dtm.rows; ++r)
+    for (int c = 0; c < dtm.cols; ++c) {
+      const int8_t m = dtm.material[dtm.index(r, c)];
+      out[static_cast<size_t>(dtm.rows - 1 - r) * dtm.cols + c] =
+          m < 0 ? 255 : static_cast<uint8_t>(m);
+    }
+  if (band->RasterIO(GF_Write, 0, 0, dtm.cols, dtm.rows, out.data(), dtm.cols, dtm.rows, GDT_Byte,
+                     0, 0) != CE_None)
+    fail(path, std::string("write failed: ") + CPLGetLastErrorMsg());
+}
+
+void load_material_map(Dtm& dtm, const std::string& path) {
+  DatasetPtr ds = open_raster(path);
+  if (ds->GetRasterXSize() != dtm.cols || ds->GetRasterYSize() != dtm.rows)
+    fail(path, "material map is " + std::to_string(ds->GetRasterXSize()) + "x" +
+                   std::to_string(ds->GetRasterYSize()) + ", DTM is " + std::to_string(dtm.cols) +
+                   "x" + std::to_string(dtm.rows));
+  double gt[6] = {0, 1, 0, 0, 0, -1};
+  const bool north_up = ds->GetGeoTransform(gt) != CE_None || gt[5] < 0;
+  std::vector<uint8_t> raw(static_cast<size_t>(dtm.rows) * dtm.cols);
+  if (ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, dtm.cols, dtm.rows, raw.data(), dtm.cols,
+                                     dtm.rows, GDT_Byte, 0, 0) != CE_None)
+    fail(path, "read failed");
+  dtm.material.assign(raw.size(), kMaterialUnknown);
+  for (int fr = 0; fr < dtm.rows; ++fr) {
+    const int r = north_up ? dtm.rows - 1 - fr : fr;
+    for (int c = 0; c < dtm.cols; ++c) {
+      const uint8_t v = raw[static_cast<size_t>(fr) * dtm.cols + c];
+      dtm.material[dtm.index(r, c)] = v <= kMaterialSand ? static_cast<int8_t>(v) : kMaterialUnknown;
+    }
+  }
+}
+
+}  // namespace polibot::planner

@@ -1,0 +1,369 @@
+#include "polibot/planner/hapf.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "polibot/planner/terrain_analysis.hpp"
+
+namespace polibot::planner {
+namespace {
+
+constexpr int kDr[8] = {0, 0, 1, -1, 1, 1, -1, -1};
+constexpr int kDc[8] = {1, -1, 0, 0, 1, -1, 1, -1};
+
+inline double phi_or(const PlanningGrid& g, const double* phi, int r, int c, double centre) {
+  return g.blocked(r, c) ? centre : phi[g.index(r, c)];  // Neumann mirror
+}
+
+// Cell-centred gradient (per cell), walls mirrored.
+inline void cell_gradient(const PlanningGrid& g, const double* phi, int r, int c, double* gx,
+                          double* gy) {
+  const double p = phi[g.index(r, c)];
+  *gx = 0.5 * (phi_or(g, phi, r, c + 1, p) - phi_or(g, phi, r, c - 1, p));
+  *gy = 0.5 * (phi_or(g, phi, r + 1, c, p) - phi_or(g, phi, r - 1, c, p));
+}
+
+// Bilinear over the (up to) four open cell centres around point (x, y) in cell units.
+template <class F>
+bool bilinear(const PlanningGrid& g, double x, double y, F&& f) {
+  const double u = x - 0.5, v = y - 0.5;
+  const int c0 = static_cast<int>(std::floor(u)), r0 = static_cast<int>(std::floor(v));
+  const double fu = u - c0, fv = v - r0;
+  double wsum = 0;
+  for (int dr = 0; dr <= 1; ++dr)
+    for (int dc = 0; dc <= 1; ++dc) {
+      const int r = r0 + dr, c = c0 + dc;
+      if (g.blocked(r, c)) continue;
+      const double w = (dc ? fu : 1 - fu) * (dr ? fv : 1 - fv);
+      if (w <= 0) continue;
+      f(r, c, w);
+      wsum += w;
+    }
+  return wsum > 0;
+}
+
+bool phi_at(const PlanningGrid& g, const double* phi, double x, double y, double* out) {
+  double acc = 0, ws = 0;
+  const bool ok = bilinear(g, x, y, [&](int r, int c, double w) {
+    acc += w * phi[g.index(r, c)];
+    ws += w;
+  });
+  if (!ok) {
+    const int r = static_cast<int>(std::floor(y)), c = static_cast<int>(std::floor(x));
+    if (g.blocked(r, c)) return false;
+    *out = phi[g.index(r, c)];
+    return true;
+  }
+  *out = acc / ws;
+  return true;
+}
+
+bool grad_at(const PlanningGrid& g, const double* phi, double x, double y, double* gx, double* gy) {
+  double ax = 0, ay = 0, ws = 0;
+  const bool ok = bilinear(g, x, y, [&](int r, int c, double w) {
+    double cx, cy;
+    cell_gradient(g, phi, r, c, &cx, &cy);
+    ax += w * cx;
+    ay += w * cy;
+    ws += w;
+  });
+  if (!ok) return false;
+  *gx = ax / ws;
+  *gy = ay / ws;
+  return true;
+}
+
+}  // namespace
+
+const char* plan_status_name(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kOk: return "OK";
+    case PlanStatus::kNoPath: return "NO_PATH";
+    case PlanStatus::kStartOffMap: return "START_OFF_MAP";
+    case PlanStatus::kGoalOffMap: return "GOAL_OFF_MAP";
+    case PlanStatus::kStartInObstacle: return "START_IN_OBSTACLE";
+    case PlanStatus::kGoalInObstacle: return "GOAL_IN_OBSTACLE";
+    case PlanStatus::kSolverFailed: return "SOLVER_FAILED";
+  }
+  return "?";
+}
+
+bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, double y0,
+                      const double goal_m[2], double goal_tol_m, double step_cells,
+                      double min_clear, int max_points, std::vector<std::array<double, 2>>* out) {
+  out->clear();
+  const double res = g.resolution_m;
+  double x = x0 / res, y = y0 / res;  // cell units
+  const double gx_goal = goal_m[0] / res, gy_goal = goal_m[1] / res, tol = goal_tol_m / res;
+  if (g.blocked(static_cast<int>(std::floor(y)), static_cast<int>(std::floor(x)))) return false;
+  out->push_back({x0, y0});
+  double cur_phi = 0;
+  if (!phi_at(g, phi, x, y, &cur_phi)) return false;
+  while (static_cast<int>(out->size()) < max_points) {
+    if (std::hypot(x - gx_goal, y - gy_goal) <= tol) {
+      out->push_back({goal_m[0], goal_m[1]});
+      return true;
+    }
+    bool moved = false;
+    double ddx, ddy;
+    if (grad_at(g, phi, x, y, &ddx, &ddy)) {
+      const double n = std::hypot(ddx, ddy);
+      if (n > 1e-12 && std::isfinite(n)) {
+        const double qx = x - step_cells * ddx / n, qy = y - step_cells * ddy / n;
+        double qphi;
+        const int qr = static_cast<int>(std::floor(qy)), qc = static_cast<int>(std::floor(qx));
+        const double need = std::min(min_clear, g.clearance_at(x, y, min_clear));
+        if (!g.blocked(qr, qc) && phi_at(g, phi, qx, qy, &qphi) && qphi < cur_phi &&
+            g.clearance_at(qx, qy, min_clear) >= need - 1e-9) {
+          x = qx;
+          y = qy;
+          cur_phi = qphi;
+          moved = true;
+        }
+      }
+    }
+    if (!moved) {
+      // Discrete steepest descent to the lowest coupled neighbour centre.
+      const int r = static_cast<int>(std::floor(y)), c = static_cast<int>(std::floor(x));
+      const double here = phi[g.index(r, c)];
+      double best = std::min(here, cur_phi);
+      int bk = -1;
+      for (int k = 0; k < 8; ++k) {
+        const int rr = r + kDr[k], cc = c + kDc[k];
+        if (g.blocked(rr, cc)) continue;
+        if (k >= 4 && (g.blocked(rr, c) || g.blocked(r, cc))) continue;
+        const double v = phi[g.index(rr, cc)];
+        if (v < best) {
+          best = v;
+          bk = k;
+        }
+      }
+      if (bk < 0) {
+        if (here < cur_phi && (std::fabs(x - (c + 0.5)) > 1e-9 || std::fabs(y - (r + 0.5)) > 1e-9)) {
+          x = c + 0.5;  // centre of the current cell first
+          y = r + 0.5;
+          cur_phi = here;
+        } else {
+          return false;  // stuck (unconverged field)
+        }
+      } else {
+        x = c + kDc[bk] + 0.5;
+        y = r + kDr[bk] + 0.5;
+        cur_phi = best;
+      }
+    }
+    out->push_back({x * res, y * res});
+  }
+  return false;
+}
+
+PathMetrics path_metrics(const PlanningGrid& g, const std::vector<std::array<double, 2>>& pts,
+                         const SinkageModel& sinkage) {
+  return path_metrics(g, pts.data(), pts.size(), sinkage);
+}
+
+PathMetrics path_metrics(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n_pts,
+                         const SinkageModel& sinkage) {
+  PathMetrics m;
+  if (n_pts == 0) return m;
+  const double res = g.resolution_m;
+  double min_clear = std::numeric_limits<double>::infinity();
+  double slope_acc = 0, sink_acc = 0, len = 0;
+  for (size_t i = 0; i < n_pts; ++i) {
+    min_clear = std::min(min_clear, g.clearance_at(pts[i][0] / res, pts[i][1] / res, 1e6));
+    if (i + 1 == n_pts) break;
+    const double dx = pts[i + 1][0] - pts[i][0], dy = pts[i + 1][1] - pts[i][1];
+    const double l = std::hypot(dx, dy);
+    if (l <= 0) continue;
+    const double mx = 0.5 * (pts[i][0] + pts[i + 1][0]), my = 0.5 * (pts[i][1] + pts[i + 1][1]);
+    const int r = std::clamp(g.row_of(my), 0, g.rows - 1), c = std::clamp(g.col_of(mx), 0, g.cols - 1);
+    const size_t k = g.index(r, c);
+    const double th = std::atan2(dy, dx);
+    const double delta = std::atan(g.slx[k] * std::cos(th) + g.sly[k] * std::sin(th));   // Eq. 3.72
+    const double gamma = std::atan(-g.slx[k] * std::sin(th) + g.sly[k] * std::cos(th));  // Eq. 3.73
+    slope_acc += l * g.sl[k];
+    sink_acc += l * sinkage.sinkage_m(delta, gamma, g.material[k]);
+    len += l;
+  }
+  m.length_m = len;
+  m.min_clearance_m = std::isfinite(min_clear) ? min_clear * res : 0.0;
+  m.mean_slope = len > 0 ? slope_acc / len : 0.0;
+  m.mean_sinkage_m = len > 0 ? sink_acc / len : 0.0;
+  return m;
+}
+
+void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& w, int* best) {
+  double lo[4], hi[4];
+  for (int k = 0; k < 4; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+  }
+  auto raw = [](const CandidatePath& p, int k) {
+    switch (k) {
+      case 0: return p.metrics.min_clearance_m;
+      case 1: return p.metrics.length_m;
+      case 2: return p.metrics.mean_slope;
+      default: return p.metrics.mean_sinkage_m;
+    }
+  };
+  for (const auto& p : cands)
+    if (p.reached_goal)
+      for (int k = 0; k < 4; ++k) {
+        lo[k] = std::min(lo[k], raw(p, k));
+        hi[k] = std::max(hi[k], raw(p, k));
+      }
+  *best = -1;
+  double best_total = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < cands.size(); ++i) {
+    auto& p = cands[i];
+    if (!p.reached_goal) {
+      p.c = {1, 1, 1, 1};
+      p.total = 1;
+      continue;
+    }
+    for (int k = 0; k < 4; ++k) {
+      const double range = hi[k] - lo[k];
+      const double v = raw(p, k);
+      // c1 rewards clearance (Eq. 3.58); c2..c4 penalize length, slope, sinkage (Eqs. 3.59-3.61).
+      p.c[k] = range > 0 ? (k == 0 ? (hi[k] - v) / range : (v - lo[k]) / range) : 0.0;
+    }
+    p.total = w[0] * p.c[0] + w[1] * p.c[1] + w[2] * p.c[2] + w[3] * p.c[3];  // Eq. 3.55
+    if (p.total < best_total - 1e-15) {
+      best_total = p.total;
+      *best = static_cast<int>(i);
+    }
+  }
+}
+
+GlobalPlanner::GlobalPlanner(int max_rows, int max_cols) : solver_(max_rows, max_cols) {}
+
+bool GlobalPlanner::sample_phi(const PlanningGrid& grid, double x_m, double y_m, double* out) const {
+  if (rows_ != grid.rows || cols_ != grid.cols || !grid.contains(x_m, y_m)) return false;
+  return phi_at(grid, phi_.data(), x_m / grid.resolution_m, y_m / grid.resolution_m, out);
+}
+
+GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const double goal[2],
+                               const HapfParams& P, const SinkageModel& sinkage) {
+  GlobalPlan out;
+  auto fail = [&](PlanStatus s, const std::string& d) {
+    out.status = s;
+    out.detail = d;
+    return out;
+  };
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f) m, map is %.2f x %.2f m", start[0], start[1],
+                g.cols * g.resolution_m, g.rows * g.resolution_m);
+  if (!std::isfinite(start[0]) || !std::isfinite(start[1]) || !g.contains(start[0], start[1]))
+    return fail(PlanStatus::kStartOffMap, std::string("start off the map: ") + buf);
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f) m, map is %.2f x %.2f m", goal[0], goal[1],
+                g.cols * g.resolution_m, g.rows * g.resolution_m);
+  if (!std::isfinite(goal[0]) || !std::isfinite(goal[1]) || !g.contains(goal[0], goal[1]))
+    return fail(PlanStatus::kGoalOffMap, std::string("goal off the map: ") + buf);
+  const int sr = g.row_of(start[1]), sc = g.col_of(start[0]);
+  const int gr = g.row_of(goal[1]), gc = g.col_of(goal[0]);
+  if (g.obstacle[g.index(sr, sc)])
+    return fail(PlanStatus::kStartInObstacle, "start cell (row " + std::to_string(sr) + ", col " +
+                                                  std::to_string(sc) + ") is an obstacle");
+  if (g.obstacle[g.index(gr, gc)])
+    return fail(PlanStatus::kGoalInObstacle, "goal cell (row " + std::to_string(gr) + ", col " +
+                                                 std::to_string(gc) + ") is an obstacle");
+  label_components(g.obstacle, g.rows, g.cols, &labels_);
+  if (labels_[g.index(sr, sc)] != labels_[g.index(gr, gc)])
+    return fail(PlanStatus::kNoPath, "goal unreachable: start and goal are in different connected "
+                                     "components of the obstacle map");
+  if (sr == gr && sc == gc) {
+    CandidatePath p;
+    p.reached_goal = true;
+    p.points = {{start[0], start[1]}, {goal[0], goal[1]}};
+    p.metrics = path_metrics(g, p.points, sinkage);
+    out.candidates.push_back(p);
+    out.best = 0;
+    out.status = PlanStatus::kOk;
+    return out;
+  }
+  rows_ = g.rows;
+  cols_ = g.cols;
+  const size_t n = static_cast<size_t>(rows_) * cols_;
+  type_.assign(n, kCellFree);
+  phi_.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    if (g.obstacle[i]) type_[i] = kCellObstacle;
+  type_[g.index(sr, sc)] = kCellDirichlet;
+  phi_[g.index(sr, sc)] = P.phi_start;  // Eq. 3.51
+  type_[g.index(gr, gc)] = kCellDirichlet;
+  phi_[g.index(gr, gc)] = P.phi_goal;   // Eq. 3.52
+  out.solve = solver_.solve(rows_, cols_, type_.data(), phi_.data(), P.solver);
+  if (!out.solve.converged) {
+    std::snprintf(buf, sizeof buf, "Laplace solver did not converge: residual %.3g after %d iterations",
+                  out.solve.relative_residual, out.solve.iterations);
+    return fail(PlanStatus::kSolverFailed, buf);
+  }
+  const int max_points = static_cast<int>(8 * (rows_ + cols_) / P.step_cells) + 16;
+  const double tol_m = g.resolution_m;
+  for (int k = 0; k < P.n_headings; ++k) {
+    CandidatePath p;
+    p.heading_rad = 2 * M_PI * k / P.n_headings;
+    const double x0 = (sc + 0.5) * g.resolution_m +
+                      P.start_offset_cells * g.resolution_m * std::cos(p.heading_rad);
+    const double y0 = (sr + 0.5) * g.resolution_m +
+                      P.start_offset_cells * g.resolution_m * std::sin(p.heading_rad);
+    std::vector<std::array<double, 2>> line;
+    line.reserve(max_points);
+    // A heading whose first point comes closer to an obstacle than the start itself is unusable.
+    const double res = g.resolution_m;
+    const double need = std::min(P.min_clearance_cells, g.clearance_at(start[0] / res, start[1] / res));
+    if (g.clearance_at(x0 / res, y0 / res) < need - 1e-9) {
+      out.candidates.push_back(std::move(p));
+      continue;
+    }
+    p.reached_goal = trace_streamline(g, phi_.data(), x0, y0, goal, tol_m, P.step_cells,
+                                      P.min_clearance_cells, max_points, &line);
+    if (p.reached_goal) {
+      p.points.reserve(line.size() + 1);
+      p.points.push_back({start[0], start[1]});
+      p.points.insert(p.points.end(), line.begin(), line.end());
+      p.metrics = path_metrics(g, p.points, sinkage);
+    }
+    out.candidates.push_back(std::move(p));
+  }
+  // Fallback candidate: steepest descent from the start cell centre itself.
+  bool any = false;
+  for (const auto& c : out.candidates) any = any || c.reached_goal;
+  if (!any) {
+    CandidatePath p;
+    p.heading_rad = -1;
+    std::vector<std::array<double, 2>> line;
+    p.reached_goal = trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m,
+                                      (sr + 0.5) * g.resolution_m, goal, tol_m, P.step_cells,
+                                      P.min_clearance_cells, max_points, &line);
+    if (p.reached_goal) {
+      p.points.push_back({start[0], start[1]});
+      p.points.insert(p.points.end(), line.begin(), line.end());
+      p.metrics = path_metrics(g, p.points, sinkage);
+    }
+    out.candidates.push_back(std::move(p));
+  }
+  // Mark duplicates (every resampled point within one cell of an earlier candidate's).
+  auto at = [](const CandidatePath& p, double s) {
+    const size_t i = static_cast<size_t>(s * (p.points.size() - 1));
+    return p.points[i];
+  };
+  for (size_t i = 0; i < out.candidates.size(); ++i)
+    for (size_t j = 0; j < i && out.candidates[i].reached_goal; ++j) {
+      if (!out.candidates[j].reached_goal || out.candidates[j].duplicate) continue;
+      bool same = true;
+      for (int s = 0; s <= 20 && same; ++s) {
+        const auto a = at(out.candidates[i], s / 20.0), b = at(out.candidates[j], s / 20.0);
+        same = std::hypot(a[0] - b[0], a[1] - b[1]) <= g.resolution_m;
+      }
+      if (same) out.candidates[i].duplicate = true;
+    }
+  score_candidates(out.candidates, P.weights, &out.best);
+  if (out.best < 0)
+    return fail(PlanStatus::kSolverFailed, "no streamline reached the goal");
+  out.status = PlanStatus::kOk;
+  return out;
+}
+
+}  // namespace polibot::planner

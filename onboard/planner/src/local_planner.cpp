@@ -1,0 +1,322 @@
+#include "polibot/planner/local_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace polibot::planner {
+namespace {
+inline int floor_div(double v, double res) { return static_cast<int>(std::floor(v / res)); }
+inline int pmod(int a, int n) {
+  const int m = a % n;
+  return m < 0 ? m + n : m;
+}
+}  // namespace
+
+LocalPlanner::LocalPlanner(const LocalPlannerParams& p, int max_path_points)
+    : p_(p),
+      n_(static_cast<int>(std::lround(p.window_m / p.resolution_m))),
+      max_path_points_(max_path_points),
+      solver_(std::max(3, n_), std::max(3, n_)) {
+  if (n_ < 8) throw std::runtime_error("local planner: window_m / resolution_m must be >= 8 cells");
+  if (max_path_points < 4) throw std::runtime_error("local planner: max_path_points must be >= 4");
+  const size_t cells = static_cast<size_t>(n_) * n_;
+  ring_height_.assign(cells, std::numeric_limits<float>::quiet_NaN());
+  ring_seen_.assign(cells, 0);
+  ring_phi_.assign(cells, 0.0);
+  ring_phi_valid_.assign(cells, 0);
+  grid_.rows = grid_.cols = n_;
+  grid_.resolution_m = p.resolution_m;
+  grid_.obstacle.assign(cells, 0);
+  grid_.slx.assign(cells, 0.f);
+  grid_.sly.assign(cells, 0.f);
+  grid_.sl.assign(cells, 0.f);
+  grid_.material.assign(cells, kMaterialUnknown);
+  grid_.clearance.assign(cells, 0.f);
+  type_.assign(cells, kCellFree);
+  phi_.assign(cells, 0.0);
+  phi_total_.assign(cells, 0.0);
+  sources_.reserve(p.max_sources);
+  blocks_ = (n_ + 3) / 4;
+  block_used_.assign(static_cast<size_t>(blocks_) * blocks_, 0);
+  path_.reserve(max_path_points);
+  trace_.reserve(max_path_points);
+}
+
+void LocalPlanner::set_global(const PlanningGrid* grid, const GlobalPlanner* planner,
+                              const std::vector<std::array<double, 2>>* path, const double goal[2],
+                              double phi_goal) {
+  ggrid_ = grid;
+  gplanner_ = planner;
+  gpath_ = path;
+  goal_[0] = goal[0];
+  goal_[1] = goal[1];
+  phi_goal_ = phi_goal;
+  std::fill(ring_phi_valid_.begin(), ring_phi_valid_.end(), 0);
+}
+
+size_t LocalPlanner::ring_index(int wr, int wc) const {
+  return static_cast<size_t>(pmod(wr, n_)) * n_ + pmod(wc, n_);
+}
+
+void LocalPlanner::reset_ring_cell(int wr, int wc) {
+  const size_t i = ring_index(wr, wc);
+  ring_height_[i] = std::numeric_limits<float>::quiet_NaN();
+  ring_seen_[i] = 0;
+  ring_phi_valid_[i] = 0;
+}
+
+void LocalPlanner::recenter(int wr0, int wc0) {
+  if (placed_ && wr0 == r0_ && wc0 == c0_) return;
+  if (!placed_ || std::abs(wr0 - r0_) >= n_ || std::abs(wc0 - c0_) >= n_) {
+    for (int r = 0; r < n_; ++r)
+      for (int c = 0; c < n_; ++c) reset_ring_cell(wr0 + r, wc0 + c);
+  } else {
+    // Only the world rows/cols that enter the window are reset; the rest stays in place.
+    for (int r = 0; r < n_; ++r) {
+      const int wr = wr0 + r;
+      const bool row_new = wr < r0_ || wr >= r0_ + n_;
+      for (int c = 0; c < n_; ++c) {
+        const int wc = wc0 + c;
+        if (row_new || wc < c0_ || wc >= c0_ + n_) reset_ring_cell(wr, wc);
+      }
+    }
+  }
+  r0_ = wr0;
+  c0_ = wc0;
+  placed_ = true;
+  ++shifts_;
+}
+
+void LocalPlanner::place(double x, double y) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return;
+  recenter(floor_div(y, p_.resolution_m) - n_ / 2, floor_div(x, p_.resolution_m) - n_ / 2);
+}
+
+void LocalPlanner::ingest_patch(const TerrainPatchView& pt) {
+  if (!placed_ || pt.height_m == nullptr || pt.resolution_m <= 0) return;
+  const double res = p_.resolution_m;
+  // For each window cell inside the patch, the nearest patch cell.
+  const double x_lo = pt.origin_x_m - 0.5 * pt.resolution_m, y_lo = pt.origin_y_m - 0.5 * pt.resolution_m;
+  const int c_first = std::max(c0_, floor_div(x_lo, res)), r_first = std::max(r0_, floor_div(y_lo, res));
+  const int c_last = std::min(c0_ + n_ - 1, floor_div(x_lo + pt.cols * pt.resolution_m, res));
+  const int r_last = std::min(r0_ + n_ - 1, floor_div(y_lo + pt.rows * pt.resolution_m, res));
+  for (int wr = r_first; wr <= r_last; ++wr)
+    for (int wc = c_first; wc <= c_last; ++wc) {
+      const double x = (wc + 0.5) * res, y = (wr + 0.5) * res;
+      const int pc = static_cast<int>(std::lround((x - pt.origin_x_m) / pt.resolution_m));
+      const int pr = static_cast<int>(std::lround((y - pt.origin_y_m) / pt.resolution_m));
+      if (pc < 0 || pr < 0 || pc >= pt.cols || pr >= pt.rows) continue;
+      const float h = pt.height_m[static_cast<size_t>(pr) * pt.row_stride + pc];
+      if (!std::isfinite(h) || h == pt.unknown_height) continue;
+      const size_t i = ring_index(wr, wc);
+      ring_height_[i] = h;
+      ring_seen_[i] = 1;
+    }
+}
+
+bool LocalPlanner::global_obstacle_at(double x, double y) const {
+  if (!ggrid_ || !ggrid_->contains(x, y)) return true;
+  return ggrid_->obstacle[ggrid_->index(ggrid_->row_of(y), ggrid_->col_of(x))] != 0;
+}
+
+double LocalPlanner::global_phi_at(double x, double y, bool* ok) const {
+  double v = 0;
+  *ok = gplanner_ && ggrid_ && gplanner_->sample_phi(*ggrid_, x, y, &v);
+  return *ok ? v : 0.0;
+}
+
+void LocalPlanner::chamfer_clearance() {
+  // Two-pass 3-4 chamfer distance (cells): allocation-free stand-in for the exact transform.
+  auto& d = grid_.clearance;
+  const float big = 1e6f;
+  for (size_t i = 0; i < d.size(); ++i) d[i] = grid_.obstacle[i] ? 0.f : big;
+  const float a = 1.0f, b = 1.41421356f;
+  for (int r = 0; r < n_; ++r)
+    for (int c = 0; c < n_; ++c) {
+      float& v = d[grid_.index(r, c)];
+      if (c > 0) v = std::min(v, d[grid_.index(r, c - 1)] + a);
+      if (r > 0) {
+        v = std::min(v, d[grid_.index(r - 1, c)] + a);
+        if (c > 0) v = std::min(v, d[grid_.index(r - 1, c - 1)] + b);
+        if (c + 1 < n_) v = std::min(v, d[grid_.index(r - 1, c + 1)] + b);
+      }
+    }
+  for (int r = n_ - 1; r >= 0; --r)
+    for (int c = n_ - 1; c >= 0; --c) {
+      float& v = d[grid_.index(r, c)];
+      if (c + 1 < n_) v = std::min(v, d[grid_.index(r, c + 1)] + a);
+      if (r + 1 < n_) {
+        v = std::min(v, d[grid_.index(r + 1, c)] + a);
+        if (c + 1 < n_) v = std::min(v, d[grid_.index(r + 1, c + 1)] + b);
+        if (c > 0) v = std::min(v, d[grid_.index(r + 1, c - 1)] + b);
+      }
+    }
+}
+
+LocalCycleResult LocalPlanner::cycle(double x, double y) {
+  LocalCycleResult out;
+  path_.clear();
+  if (!ggrid_ || !gplanner_ || !std::isfinite(x) || !std::isfinite(y)) return out;
+  const double res = p_.resolution_m;
+  recenter(floor_div(y, res) - n_ / 2, floor_div(x, res) - n_ / 2);
+
+  // 1. obstacles: slope rule on perceived heights, global map elsewhere.
+  const double limit = std::tan(p_.alpha_rad);
+  auto h_at = [&](int r, int c, float* h) {
+    if (r < 0 || c < 0 || r >= n_ || c >= n_) return false;
+    const size_t i = ring_index(r0_ + r, c0_ + c);
+    if (!ring_seen_[i]) return false;
+    *h = ring_height_[i];
+    return true;
+  };
+  out.new_obstacle_cells = 0;
+  sources_.clear();
+  std::fill(block_used_.begin(), block_used_.end(), 0);
+  for (int r = 0; r < n_; ++r)
+    for (int c = 0; c < n_; ++c) {
+      const size_t li = grid_.index(r, c);
+      const double wx = (c0_ + c + 0.5) * res, wy = (r0_ + r + 0.5) * res;
+      const bool g_obs = global_obstacle_at(wx, wy);
+      float h = 0, hl = 0, hr = 0, hd = 0, hu = 0;
+      uint8_t obs;
+      if (h_at(r, c, &h)) {
+        const bool L = h_at(r, c - 1, &hl), R = h_at(r, c + 1, &hr);
+        const bool D = h_at(r - 1, c, &hd), U = h_at(r + 1, c, &hu);
+        const double gx = (L && R) ? (hr - hl) / (2 * res) : R ? (hr - h) / res : L ? (h - hl) / res : 0.0;
+        const double gy = (D && U) ? (hu - hd) / (2 * res) : U ? (hu - h) / res : D ? (h - hd) / res : 0.0;
+        grid_.slx[li] = static_cast<float>(gx);
+        grid_.sly[li] = static_cast<float>(gy);
+        grid_.sl[li] = static_cast<float>(std::sqrt(gx * gx + gy * gy));  // Eq. 3.44
+        obs = grid_.sl[li] > limit ? 1 : 0;                              // Eq. 3.47
+        // Off the global map stays an obstacle whatever was perceived.
+        if (!ggrid_->contains(wx, wy)) obs = 1;
+      } else {
+        grid_.slx[li] = grid_.sly[li] = grid_.sl[li] = 0.f;
+        obs = g_obs ? 1 : 0;
+      }
+      grid_.obstacle[li] = obs;
+      if (obs && !g_obs) {
+        ++out.new_obstacle_cells;
+        // One provisional source per 4x4-cell block (1 m at 0.25 m) of new obstacles.
+        const size_t b = static_cast<size_t>(r / 4) * blocks_ + c / 4;
+        if (!block_used_[b] && static_cast<int>(sources_.size()) < p_.max_sources) {
+          block_used_[b] = 1;
+          sources_.push_back({wx, wy});
+        }
+      }
+    }
+  out.n_sources = static_cast<int>(sources_.size());
+  // Keep the rover's own cell open (it is where we are; a false positive must not trap us).
+  const int rr = floor_div(y, res) - r0_, rc = floor_div(x, res) - c0_;
+  grid_.obstacle[grid_.index(rr, rc)] = 0;
+  chamfer_clearance();
+
+  // 2. Laplace on the window: Dirichlet border from the global field, goal inside.
+  for (int r = 0; r < n_; ++r)
+    for (int c = 0; c < n_; ++c) {
+      const size_t li = grid_.index(r, c);
+      const size_t ri = ring_index(r0_ + r, c0_ + c);
+      const double wx = (c0_ + c + 0.5) * res, wy = (r0_ + r + 0.5) * res;
+      if (grid_.obstacle[li]) {
+        type_[li] = kCellObstacle;
+        phi_[li] = 0;
+        continue;
+      }
+      const bool border = r == 0 || c == 0 || r == n_ - 1 || c == n_ - 1;
+      if (border) {
+        bool ok;
+        const double v = global_phi_at(wx, wy, &ok);
+        type_[li] = ok ? kCellDirichlet : kCellObstacle;
+        phi_[li] = v;
+        continue;
+      }
+      type_[li] = kCellFree;
+      if (ring_phi_valid_[ri]) {
+        phi_[li] = ring_phi_[ri];
+      } else {
+        bool ok;
+        phi_[li] = global_phi_at(wx, wy, &ok);
+      }
+    }
+  const int gr = floor_div(goal_[1], res) - r0_, gc = floor_div(goal_[0], res) - c0_;
+  if (gr >= 0 && gc >= 0 && gr < n_ && gc < n_ && !grid_.obstacle[grid_.index(gr, gc)]) {
+    type_[grid_.index(gr, gc)] = kCellDirichlet;
+    phi_[grid_.index(gr, gc)] = phi_goal_;
+  }
+  LaplaceSettings st;
+  st.tolerance = p_.tolerance;
+  st.max_iterations = p_.max_iterations;
+  const SolveStats ss = solver_.solve(n_, n_, type_.data(), phi_.data(), st);
+  out.iterations = ss.iterations;
+  out.relative_residual = ss.relative_residual;
+  for (int r = 0; r < n_; ++r)
+    for (int c = 0; c < n_; ++c) {
+      const size_t li = grid_.index(r, c), ri = ring_index(r0_ + r, c0_ + c);
+      const bool valid = type_[li] == kCellFree && solver_.reached(r, c);
+      ring_phi_[ri] = phi_[li];
+      ring_phi_valid_[ri] = valid ? 1 : 0;
+    }
+
+  // 3. provisional sources and sink (Eq. 3.77), scaled by the field's gradient at the rover.
+  const double lx = x - c0_ * res, ly = y - r0_ * res;  // rover in window frame
+  double grad_ref = 0;
+  {
+    const int r = rr, c = rc;
+    const double pc = phi_[grid_.index(r, c)];
+    auto at = [&](int a, int b) {
+      return (a < 0 || b < 0 || a >= n_ || b >= n_ || grid_.obstacle[grid_.index(a, b)]) ? pc
+                                                                                     : phi_[grid_.index(a, b)];
+    };
+    grad_ref = std::hypot(at(r, c + 1) - at(r, c - 1), at(r + 1, c) - at(r - 1, c)) / (2 * res);
+    if (!(grad_ref > 0)) grad_ref = 1e-6;
+  }
+  // Deviation from the global path.
+  double best_d2 = std::numeric_limits<double>::infinity();
+  size_t best_i = 0;
+  if (gpath_ && !gpath_->empty()) {
+    for (size_t i = 0; i < gpath_->size(); ++i) {
+      const double dx = (*gpath_)[i][0] - x, dy = (*gpath_)[i][1] - y;
+      if (dx * dx + dy * dy < best_d2) {
+        best_d2 = dx * dx + dy * dy;
+        best_i = i;
+      }
+    }
+    out.deviation_m = std::sqrt(best_d2);
+    if (out.deviation_m > p_.deviation_m) {
+      double acc = 0;
+      size_t j = best_i;
+      while (j + 1 < gpath_->size() && acc < p_.lookahead_m) {
+        acc += std::hypot((*gpath_)[j + 1][0] - (*gpath_)[j][0], (*gpath_)[j + 1][1] - (*gpath_)[j][1]);
+        ++j;
+      }
+      out.sink_active = true;
+      out.sink_m[0] = (*gpath_)[j][0];
+      out.sink_m[1] = (*gpath_)[j][1];
+    }
+  }
+  std::copy(phi_.begin(), phi_.end(), phi_total_.begin());
+  auto add_local = [&](double sx, double sy, double nu, double d0) {
+    const int k = static_cast<int>(std::ceil(d0 / res));
+    const int sc = floor_div(sx, res) - c0_, sr = floor_div(sy, res) - r0_;
+    for (int r = std::max(0, sr - k); r <= std::min(n_ - 1, sr + k); ++r)
+      for (int c = std::max(0, sc - k); c <= std::min(n_ - 1, sc + k); ++c) {
+        const double d = std::max(0.5 * res, std::hypot((c0_ + c + 0.5) * res - sx, (r0_ + r + 0.5) * res - sy));
+        if (d < d0) phi_total_[grid_.index(r, c)] += nu * std::log(d0 / d);  // Eq. 3.77
+      }
+  };
+  for (const auto& s : sources_) add_local(s[0], s[1], p_.source_strength * grad_ref * p_.source_d0_m, p_.source_d0_m);
+  if (out.sink_active)
+    add_local(out.sink_m[0], out.sink_m[1], -p_.sink_strength * grad_ref * p_.sink_d0_m, p_.sink_d0_m);
+
+  // 4. the local path.
+  const double goal_w[2] = {goal_[0] - c0_ * res, goal_[1] - r0_ * res};
+  const int max_pts = std::min(max_path_points_, static_cast<int>(p_.path_length_m / (0.5 * res)) + 2);
+  trace_streamline(grid_, phi_total_.data(), lx, ly, goal_w, res, 0.5, 1.0, max_pts, &trace_);
+  for (const auto& q : trace_) path_.push_back({q[0] + c0_ * res, q[1] + r0_ * res});
+  out.ok = path_.size() >= 2;
+  return out;
+}
+
+}  // namespace polibot::planner

@@ -1,0 +1,467 @@
+#include "polibot/planner/planner_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#include "polibot/planner/mars_terrain.hpp"
+#include "terrain_patch_decoder.hpp"
+
+namespace polibot::planner {
+namespace {
+constexpr const char* kChPose = "POLIBOT_POSE";
+constexpr const char* kChPatch = "POLIBOT_TERRAIN_PATCH";
+constexpr const char* kChTerrain = "POLIBOT_TERRAIN";
+constexpr const char* kChStatus = "POLIBOT_PLANNER_STATUS";
+constexpr const char* kChGlobal = "POLIBOT_PATH_GLOBAL";
+constexpr const char* kChLocal = "POLIBOT_PATH_LOCAL";
+constexpr const char* kChDrive = "POLIBOT_DRIVE_COMMAND";
+
+double wrap(double a) {
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a < -M_PI) a += 2 * M_PI;
+  return a;
+}
+
+// Material from the classifier's class name, else from its difficulty (Table 4.4 scale).
+int material_of(const terrain_class_t& t) {
+  if (t.class_id == terrain_class_t::CLASS_UNKNOWN) return kMaterialUnknown;
+  const char* n = t.class_name.c_str();
+  auto has = [&](const char* s) { return std::strstr(n, s) != nullptr; };
+  if (has("sand") || has("regolith") || has("UNPLOUGHED") || has("unploughed")) return kMaterialSand;
+  if (has("gravel") || has("dirt") || has("DIRT") || has("PLOUGHED") || has("ploughed")) return kMaterialGravel;
+  if (has("paved") || has("concrete") || has("CONCRETE") || has("asphalt") || has("bedrock")) return kMaterialPaved;
+  switch (t.difficulty) {
+    case terrain_class_t::DIFFICULTY_LOW: return kMaterialPaved;
+    case terrain_class_t::DIFFICULTY_MEDIUM: return kMaterialGravel;
+    case terrain_class_t::DIFFICULTY_HIGH: return kMaterialSand;
+    default: return kMaterialUnknown;
+  }
+}
+
+void set_detail(planner_status_t& s, const char* text) {
+  s.reason_detail.assign(text, std::min<size_t>(std::strlen(text), s.reason_detail.capacity()));
+}
+}  // namespace
+
+PlannerNodeConfig read_planner_config(core::ParamReader& r) {
+  PlannerNodeConfig c;
+  {
+    core::ParamReader m = r.child("map");
+    c.dtm_path = m.has("dtm") ? m.get_path("dtm") : "";
+    c.materials_path = m.has("materials") ? m.get_path("materials") : "";
+    c.synthetic_seed = static_cast<uint64_t>(m.get_int("synthetic_seed", 0, 1LL << 40, 1));
+    c.downsample = static_cast<int>(m.get_int("downsample", 1, 16, 2));
+    c.alpha_rad = m.get_double("max_safe_slope_deg", 1.0, 60.0, 20.0) * M_PI / 180.0;
+    m.finish();
+  }
+  if (r.has("goal_m")) {
+    const auto g = r.get_double_list("goal_m", -1e7, 1e7, 2);
+    c.goal_m[0] = g[0];
+    c.goal_m[1] = g[1];
+    c.goal_from_map = false;
+  } else if (!c.dtm_path.empty()) {
+    throw core::ParamError(r.source() + ": goal_m is required when map.dtm is given");
+  }
+  c.thesis_reference = r.get_path("thesis_reference");
+  {
+    core::ParamReader h = r.child("hapf");
+    c.hapf.n_headings = static_cast<int>(h.get_int("n_headings", 1, 360, 12));
+    const auto w = h.get_double_list("weights", 0.0, 1.0, 4);
+    double sum = 0;
+    for (int k = 0; k < 4; ++k) sum += c.hapf.weights[k] = w[k];
+    if (std::fabs(sum - 1.0) > 1e-6)
+      throw core::ParamError(h.full_key("weights") + ": weights must sum to 1 (Eq. 3.56)");
+    c.hapf.solver.tolerance = h.get_double("tolerance", 1e-14, 1e-3, 1e-10);
+    c.hapf.solver.max_iterations = static_cast<int>(h.get_int("max_iterations", 1, 100000, 400));
+    h.finish();
+  }
+  {
+    core::ParamReader l = r.child("local");
+    c.local.window_m = l.get_double("window_m", 4.0, 200.0, 40.0);
+    c.local.max_iterations = static_cast<int>(l.get_int("max_iterations", 1, 1000, 4));
+    c.local.tolerance = l.get_double("tolerance", 1e-14, 1e-2, 1e-8);
+    c.local.source_strength = l.get_double("source_strength", 0.0, 1e3, 1.0);
+    c.local.source_d0_m = l.get_double("source_d0_m", 0.05, 50.0, 1.5);
+    c.local.sink_strength = l.get_double("sink_strength", 0.0, 1e3, 2.0);
+    c.local.sink_d0_m = l.get_double("sink_d0_m", 0.05, 100.0, 8.0);
+    c.local.deviation_m = l.get_double("deviation_m", 0.0, 100.0, 1.0);
+    c.local.lookahead_m = l.get_double("lookahead_m", 0.0, 100.0, 5.0);
+    c.local.path_length_m = l.get_double("path_length_m", 1.0, 100.0, 10.0);
+    l.finish();
+  }
+  {
+    core::ParamReader d = r.child("drive");
+    c.max_speed_m_s = d.get_double("max_speed_m_s", 0.0, 2.0, 0.4);
+    c.max_yaw_rate_rad_s = d.get_double("max_yaw_rate_rad_s", 0.0, 5.0, 0.6);
+    c.yaw_gain = d.get_double("yaw_gain", 0.0, 20.0, 1.5);
+    c.turn_in_place_rad = d.get_double("turn_in_place_deg", 0.0, 180.0, 45.0) * M_PI / 180.0;
+    c.pursuit_lookahead_m = d.get_double("lookahead_m", 0.05, 20.0, 1.0);
+    c.goal_tolerance_m = d.get_double("goal_tolerance_m", 0.05, 20.0, 1.0);
+    c.slow_down_m = d.get_double("slow_down_m", 0.0, 50.0, 3.0);
+    c.max_sprocket_rad_s = d.get_double("max_sprocket_rad_s", 0.1, 32.0, 6.0);
+    c.track_slip = d.get_double("track_slip", 0.0, 0.9, 0.0);
+    c.pose_timeout_s = d.get_double("pose_timeout_s", 0.01, 10.0, 0.5);
+    d.finish();
+  }
+  {
+    core::ParamReader p = r.child("replan");
+    c.replan_cost_threshold = p.get_double("cost_increase_threshold", 0.0, 10.0, 0.25);
+    c.terrain_ahead_m = p.get_double("terrain_ahead_m", 0.0, 50.0, 3.0);
+    c.terrain_radius_m = p.get_double("terrain_radius_m", 0.0, 50.0, 1.5);
+    c.replan_min_interval_s = p.get_double("min_interval_s", 0.0, 600.0, 5.0);
+    c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
+    p.finish();
+  }
+  {
+    core::ParamReader b = r.child("bekker");
+    c.gravity_m_s2 = b.get_double("gravity_m_s2", 0.1, 30.0, 3.721);
+    c.bekker[kMaterialPaved].rigid = true;
+    core::ParamReader g = b.child("gravel");
+    c.bekker[kMaterialGravel].n = g.get_double("n", 0.1, 3.0);
+    c.bekker[kMaterialGravel].k_c = g.get_double("k_c", 0.0, 1e6);
+    c.bekker[kMaterialGravel].k_phi = g.get_double("k_phi", 0.0, 1e7);
+    g.finish();
+    b.finish();
+  }
+  r.finish();
+  c.bekker[kMaterialSand] = load_regolith_bekker(c.thesis_reference);
+  return c;
+}
+
+PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono) : cfg_(cfg), mono_(std::move(mono)) {
+  // Map.
+  Dtm dtm;
+  if (cfg_.dtm_path.empty()) {
+    MarsTerrainParams mp;
+    mp.seed = cfg_.synthetic_seed;
+    const MarsTerrain t = generate_mars_scenario(mp);
+    dtm = t.dtm;
+    if (cfg_.goal_from_map) {
+      cfg_.goal_m[0] = t.goal_m[0];
+      cfg_.goal_m[1] = t.goal_m[1];
+    }
+  } else {
+    dtm = load_dtm(cfg_.dtm_path);
+  }
+  if (!cfg_.materials_path.empty()) load_material_map(dtm, cfg_.materials_path);
+  grid_ = make_planning_grid(dtm, cfg_.downsample, cfg_.alpha_rad);
+  if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
+    throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
+                           std::to_string(cfg_.goal_m[1]) + ") is off the map");
+  if (grid_.obstacle[grid_.index(grid_.row_of(cfg_.goal_m[1]), grid_.col_of(cfg_.goal_m[0]))])
+    throw core::ParamError("planner: goal_m is inside an obstacle");
+  cfg_.local.resolution_m = dtm.resolution_m;
+  cfg_.local.alpha_rad = cfg_.alpha_rad;
+  // Vehicle and sinkage.
+  VehicleParams v = load_vehicle_params(cfg_.thesis_reference);
+  v.gravity_m_s2 = cfg_.gravity_m_s2;
+  kin_.sprocket_radius_m = v.sprocket_radius_m;
+  kin_.track_gauge_m = v.track_gauge_m;
+  kin_.gearbox_ratio = v.gearbox_ratio;
+  kin_.slip_left = kin_.slip_right = cfg_.track_slip;
+  kin_.max_sprocket_rad_s = cfg_.max_sprocket_rad_s;
+  sinkage_ = make_suspension_sinkage_model();
+  if (!sinkage_) {
+    auto b = std::make_unique<BekkerSinkageModel>(v, cfg_.bekker);
+    bekker_ = b.get();
+    sinkage_ = std::move(b);
+  }
+  gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
+  patch_ = std::make_unique<TerrainPatchDecoder>();
+  local_ = std::make_unique<LocalPlanner>(cfg_.local, path_t::MAX_POINTS);
+  gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
+  // Strings decoded/assigned in the loop get their capacity now (no allocation later).
+  terrain_.class_name.reserve(256);
+  terrain_.reason_detail.reserve(256);
+  status_.reason_detail.reserve(256);
+  status_.state = planner_status_t::STATE_IDLE;
+  status_.reason = planner_status_t::REASON_NO_POSE;
+  status_.goal_m[0] = cfg_.goal_m[0];
+  status_.goal_m[1] = cfg_.goal_m[1];
+  status_.terrain_difficulty = terrain_class_t::DIFFICULTY_UNKNOWN;
+  set_detail(status_, "waiting for POLIBOT_POSE");
+}
+
+PlannerNode::~PlannerNode() = default;
+
+std::vector<std::string> PlannerNode::lcm_channels() const { return {kChPose, kChPatch, kChTerrain}; }
+
+void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t utime) {
+  if (std::strcmp(ch, kChPose) == 0) {
+    if (pose_.decode(data, 0, size) < 0) {
+      ++n_decode_errors_;
+      return;
+    }
+    have_pose_ = true;
+    pose_rx_us_ = utime;
+  } else if (std::strcmp(ch, kChPatch) == 0) {
+    if (!patch_->decode(data, size)) {
+      ++n_decode_errors_;
+      return;
+    }
+    patch_new_ = true;
+  } else if (std::strcmp(ch, kChTerrain) == 0) {
+    if (size > 4096 || terrain_.decode(data, 0, size) < 0) {
+      ++n_decode_errors_;
+      return;
+    }
+    terrain_new_ = true;
+  }
+}
+
+size_t PlannerNode::closest_global_index(double x, double y) const {
+  size_t best = 0;
+  double bd = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < gpath_.size(); ++i) {
+    const double d = std::hypot(gpath_[i][0] - x, gpath_[i][1] - y);
+    if (d < bd) {
+      bd = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+double PlannerNode::remaining_cost() const {
+  if (gpath_.size() < 2) return 0;
+  const size_t i0 = std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
+  const PathMetrics m = path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
+  // Weighted raw costs scaled by the candidate ranges of the plan (c1 rewards clearance).
+  return -cfg_.hapf.weights[0] * m.min_clearance_m / cost_scale_[0] +
+         cfg_.hapf.weights[1] * m.length_m / cost_scale_[1] +
+         cfg_.hapf.weights[2] * m.mean_slope / cost_scale_[2] +
+         cfg_.hapf.weights[3] * m.mean_sinkage_m / cost_scale_[3];
+}
+
+void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t reason) {
+  status_.state = state_while;
+  status_.reason = reason;
+  const int64_t t0 = mono_ ? mono_() : 0;
+  const double start[2] = {x, y};
+  plan_ = gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_);
+  status_.global_solve_ms = mono_ ? (mono_() - t0) / 1000.0 : 0.0;
+  planned_ = true;
+  if (plan_.status != PlanStatus::kOk) {
+    status_.state = planner_status_t::STATE_NO_PATH;
+    switch (plan_.status) {
+      case PlanStatus::kNoPath: status_.reason = planner_status_t::REASON_GOAL_UNREACHABLE; break;
+      case PlanStatus::kStartInObstacle: status_.reason = planner_status_t::REASON_START_IN_OBSTACLE; break;
+      case PlanStatus::kGoalInObstacle: status_.reason = planner_status_t::REASON_GOAL_IN_OBSTACLE; break;
+      case PlanStatus::kStartOffMap:
+      case PlanStatus::kGoalOffMap: status_.reason = planner_status_t::REASON_OFF_MAP; break;
+      default: status_.reason = planner_status_t::REASON_SOLVER_FAILED; break;
+    }
+    set_detail(status_, plan_.detail.c_str());
+    gpath_.clear();
+    global_dirty_ = true;
+    return;
+  }
+  const CandidatePath& best = *plan_.best_path();
+  gpath_.assign(best.points.begin(), best.points.end());
+  // Scales for the cost-rise test: the candidate set's ranges (as the normalization uses).
+  double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
+  for (const auto& c : plan_.candidates) {
+    if (!c.reached_goal) continue;
+    const double v[4] = {c.metrics.min_clearance_m, c.metrics.length_m, c.metrics.mean_slope, c.metrics.mean_sinkage_m};
+    for (int k = 0; k < 4; ++k) {
+      lo[k] = std::min(lo[k], v[k]);
+      hi[k] = std::max(hi[k], v[k]);
+    }
+  }
+  const double fallback[4] = {grid_.resolution_m, std::max(1.0, best.metrics.length_m * 0.1), 0.05,
+                              std::max(1e-4, best.metrics.mean_sinkage_m)};
+  for (int k = 0; k < 4; ++k) cost_scale_[k] = hi[k] - lo[k] > 1e-12 ? hi[k] - lo[k] : fallback[k];
+  cost_at_plan_ = remaining_cost();
+  local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
+  status_.state = planner_status_t::STATE_DRIVING;
+  status_.reason = reason;
+  for (int k = 0; k < 4; ++k) status_.path_costs[k] = best.c[k];
+  status_.path_total_cost = best.total;
+  set_detail(status_, reason == planner_status_t::REASON_NONE ? "planned" : "replanned");
+  global_dirty_ = true;
+}
+
+void PlannerNode::apply_terrain_class() {
+  terrain_new_ = false;
+  status_.terrain_difficulty = terrain_.difficulty;
+  const int mat = material_of(terrain_);
+  if (mat == kMaterialUnknown) return;
+  // Cells under the rover and in the patch ahead take the felt material.
+  const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
+  const double res = grid_.resolution_m;
+  const int k = static_cast<int>(std::ceil((cfg_.terrain_ahead_m + cfg_.terrain_radius_m) / res)) + 1;
+  const int r0 = grid_.row_of(y), c0 = grid_.col_of(x);
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      const double cx = (c + 0.5) * res - x, cy = (r + 0.5) * res - y;
+      // distance from the segment rover -> rover + ahead along the heading
+      const double along = std::clamp(cx * std::cos(yaw) + cy * std::sin(yaw), 0.0, cfg_.terrain_ahead_m);
+      const double dx = cx - along * std::cos(yaw), dy = cy - along * std::sin(yaw);
+      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m) grid_.material[grid_.index(r, c)] = static_cast<int8_t>(mat);
+    }
+}
+
+void PlannerNode::command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
+                          core::NodeOutputs& out) {
+  const TrackSpeeds t = track_speeds(kin_, mode == drive_command_t::MODE_STOP ? 0.0 : v,
+                                     mode == drive_command_t::MODE_STOP ? 0.0 : omega);
+  drive_.utime = now_us;
+  drive_.v_m_s = t.v_m_s;
+  drive_.omega_rad_s = t.omega_rad_s;
+  drive_.sprocket_speed_rad_s[0] = t.sprocket_rad_s[0];
+  drive_.sprocket_speed_rad_s[1] = t.sprocket_rad_s[1];
+  drive_.enable = enable;
+  drive_.mode = mode;
+  out.lcm.publish(kChDrive, drive_);
+  can::MotorCommand mc{};
+  mc.speed_target_rad_s[0] = t.sprocket_rad_s[0];
+  mc.speed_target_rad_s[1] = t.sprocket_rad_s[1];
+  mc.enable = enable;
+  mc.mode = mode == drive_command_t::MODE_STOP ? can::kModeStop : can::kModeSpeed;
+  can::CanFrame f{};
+  if (!encoder_.encode(mc, f)) {
+    ++n_can_fail_;
+  } else {
+    f.timestamp_us = now_us;
+    if (!out.can.send(f)) ++n_can_fail_;
+  }
+  status_.commanded_v_m_s = t.v_m_s;
+  status_.commanded_omega_rad_s = t.omega_rad_s;
+}
+
+void PlannerNode::publish_path(const char* ch, const std::vector<std::array<double, 2>>& pts,
+                               int8_t kind, double cost, int64_t now_us, core::NodeOutputs& out) {
+  path_msg_.utime = now_us;
+  path_msg_.kind = kind;
+  const size_t n = pts.size();
+  const size_t m = std::min<size_t>(n, path_t::MAX_POINTS);
+  double len = 0;
+  for (size_t i = 0; i + 1 < n; ++i) len += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
+  for (size_t j = 0; j < m; ++j) {
+    // Evenly decimated, last point kept.
+    const size_t i = m > 1 ? j * (n - 1) / (m - 1) : 0;
+    path_msg_.x_m[j] = static_cast<float>(pts[i][0]);
+    path_msg_.y_m[j] = static_cast<float>(pts[i][1]);
+  }
+  path_msg_.n_points = static_cast<int16_t>(m);
+  path_msg_.length_m = len;
+  path_msg_.cost = cost;
+  out.lcm.publish(ch, path_msg_);
+}
+
+void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
+  ++n_steps_;
+  const int64_t t0 = mono_ ? mono_() : 0;
+  status_.utime = now_us;
+  const bool pose_fresh = have_pose_ && now_us - pose_rx_us_ <= static_cast<int64_t>(cfg_.pose_timeout_s * 1e6);
+  const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
+  bool drive = false;
+  double v = 0, omega = 0;
+  if (!pose_fresh) {
+    if (have_pose_) ++n_stale_pose_;
+    if (status_.state == planner_status_t::STATE_DRIVING || status_.state == planner_status_t::STATE_IDLE) {
+      status_.reason = planner_status_t::REASON_NO_POSE;
+      set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
+    }
+  } else if (!planned_) {
+    plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
+  } else if (status_.state == planner_status_t::STATE_DRIVING ||
+             status_.state == planner_status_t::STATE_REPLANNING) {
+    status_.state = planner_status_t::STATE_DRIVING;
+    if (terrain_new_) {
+      apply_terrain_class();
+      const double now_cost = remaining_cost();
+      const bool may = (now_us - last_replan_us_) >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
+      if (may && now_cost - cost_at_plan_ > cfg_.replan_cost_threshold) {
+        last_replan_us_ = now_us;
+        ++n_replans_;
+        ++status_.n_replans;
+        plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
+        if (status_.state == planner_status_t::STATE_DRIVING) status_.state = planner_status_t::STATE_REPLANNING;
+      }
+    }
+    const double dgoal = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
+    if (dgoal <= cfg_.goal_tolerance_m) {
+      status_.state = planner_status_t::STATE_GOAL_REACHED;
+      status_.reason = planner_status_t::REASON_NONE;
+      set_detail(status_, "goal reached");
+    } else if (status_.state != planner_status_t::STATE_NO_PATH) {
+      if (patch_new_) {
+        const TerrainPatchView pv = patch_->view();
+        local_->place(x, y);
+        local_->ingest_patch(pv);
+        patch_new_ = false;
+      }
+      const int64_t tl = mono_ ? mono_() : 0;
+      const LocalCycleResult lr = local_->cycle(x, y);
+      status_.local_cycle_us = mono_ ? static_cast<double>(mono_() - tl) : 0.0;
+      status_.local_iterations = lr.iterations;
+      status_.n_local_obstacles = lr.new_obstacle_cells;
+      // Pursuit point: on the local path, else on the global path.
+      const std::vector<std::array<double, 2>>& follow = lr.ok ? local_->path() : gpath_;
+      if (!lr.ok) ++n_local_fail_;
+      stuck_ = lr.ok ? 0 : stuck_ + 1;
+      size_t i = lr.ok ? 0 : closest_global_index(x, y);
+      double acc = 0;
+      while (i + 1 < follow.size() && acc < cfg_.pursuit_lookahead_m) {
+        acc += std::hypot(follow[i + 1][0] - follow[i][0], follow[i + 1][1] - follow[i][1]);
+        ++i;
+      }
+      if (!follow.empty()) {
+        const double tx = follow[i][0], ty = follow[i][1];
+        const double e = wrap(std::atan2(ty - y, tx - x) - yaw);
+        if (std::fabs(e) > cfg_.turn_in_place_rad) {
+          v = 0;  // motion primitive: turn on the spot
+          omega = std::copysign(cfg_.max_yaw_rate_rad_s, e);
+        } else {
+          omega = std::clamp(cfg_.yaw_gain * e, -cfg_.max_yaw_rate_rad_s, cfg_.max_yaw_rate_rad_s);
+          const double slow = cfg_.slow_down_m > 0 ? std::min(1.0, dgoal / cfg_.slow_down_m) : 1.0;
+          v = cfg_.max_speed_m_s * std::cos(e) * std::max(0.2, slow);
+        }
+        drive = true;
+      }
+      if (stuck_ >= cfg_.stuck_cycles_replan &&
+          now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
+        stuck_ = 0;
+        last_replan_us_ = now_us;
+        ++n_replans_;
+        ++status_.n_replans;
+        plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_NEW_OBSTACLE);
+      }
+      // Remaining length along the local-then-global path.
+      const size_t gi = closest_global_index(x, y);
+      double rem = 0;
+      for (size_t k = gi; k + 1 < gpath_.size(); ++k)
+        rem += std::hypot(gpath_[k + 1][0] - gpath_[k][0], gpath_[k + 1][1] - gpath_[k][1]);
+      status_.path_remaining_m = rem;
+      publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us, out);
+    }
+    status_.distance_to_goal_m = dgoal;
+  }
+  if (pose_fresh) status_.distance_to_goal_m = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
+  if (global_dirty_) {
+    publish_path(kChGlobal, gpath_, path_t::KIND_GLOBAL, status_.path_total_cost, now_us, out);
+    global_dirty_ = false;
+  }
+  if (drive)
+    command(v, omega, true, drive_command_t::MODE_SPEED, now_us, out);
+  else
+    command(0, 0, status_.state != planner_status_t::STATE_IDLE, drive_command_t::MODE_STOP, now_us, out);
+  if (mono_ && status_.local_cycle_us <= 0) status_.local_cycle_us = static_cast<double>(mono_() - t0);
+  out.lcm.publish(kChStatus, status_);
+}
+
+int PlannerNode::counters(core::Counter* out, int max) const {
+  const core::Counter all[] = {{"steps", n_steps_},           {"lcm_decode_errors", n_decode_errors_},
+                               {"can_send_failures", n_can_fail_}, {"stale_pose_steps", n_stale_pose_},
+                               {"replans", n_replans_},       {"local_no_path_cycles", n_local_fail_}};
+  const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
+  for (int i = 0; i < n; ++i) out[i] = all[i];
+  return n;
+}
+
+}  // namespace polibot::planner

@@ -1,0 +1,22 @@
+# polibot_proprio: pure terrain-learning library (signals, streaming moments, model, classifier).
+add_library(polibot_proprio STATIC
+  src/signals.cpp src/windowed_moments.cpp src/model.cpp src/classifier.cpp src/pipeline.cpp)
+target_include_directories(polibot_proprio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+# polibot_proprio_node: the Node (CAN decode -> 100 Hz samples -> POLIBOT_TERRAIN/SENSORS).
+add_library(polibot_proprio_node STATIC src/can_sampler.cpp src/proprio_node.cpp)
+target_include_directories(polibot_proprio_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(polibot_proprio_node PUBLIC polibot_proprio polibot_core polibot_can_codec
+  polibot_lcmtypes yaml-cpp)
+target_compile_definitions(polibot_proprio_node PUBLIC
+  POLIBOT_PROPRIO_DEFAULT_PARAMS="${CMAKE_CURRENT_SOURCE_DIR}/params/proprio.yaml")
+
+# The process needs the lead's run_node_main (onboard/core/include/polibot/core/node_runner.hpp).
+if(EXISTS ${POLIBOT_SOURCE_DIR}/onboard/core/include/polibot/core/node_runner.hpp)
+  add_executable(polibot-proprio src/proprio_main.cpp)
+  target_link_libraries(polibot-proprio PRIVATE polibot_proprio_node polibot_node_runner)
+endif()
+
+add_executable(polibot-bench-proprio bench/bench_proprio.cpp)
+target_link_libraries(polibot-bench-proprio PRIVATE polibot_proprio)
+set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-proprio)

@@ -1,0 +1,217 @@
+// polibot-bench-proprio: online cost of the proprioceptive terrain pipeline (one core).
+//  1. sliding-window moments of 20 signals at every 100 Hz sample: streaming (WindowedMoments)
+//     vs recomputing each window from scratch (two passes over the window), same data, same run,
+//     for windows of 200 (default), 500 and 1000 samples; and the node's schedule (hop 100);
+//  2. us per 100 Hz sample for all 20 signals (Eqs. 3.9-3.18 + streaming update + validity);
+//  3. us per classification (standardization + one-vs-one linear SVM) for 3 classes x 18 features
+//     (thesis best set) and 4 classes x 80 features (about the largest model within 4 KiB).
+// Prints a table and exits 1 if a goal is missed (>= 100x, <= 2 us/sample, <= 5 us/classification).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "polibot/proprio/classifier.hpp"
+#include "polibot/proprio/pipeline.hpp"
+#include "polibot/proprio/windowed_moments.hpp"
+
+using namespace polibot::proprio;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double us_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+SignalInputs random_inputs(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0, 1);
+  SignalInputs in;
+  in.fx_n = 20 + 5 * n(rng);
+  in.fz_n = 250 + 30 * n(rng);
+  in.td_nm = 8 + 2 * n(rng);
+  in.current_a = 5 + n(rng);
+  in.pwm = 0.3 + 0.01 * n(rng);
+  in.bus_v = 24 + 0.1 * n(rng);
+  in.speed_rad_s[0] = 1 + 0.05 * n(rng);
+  in.speed_rad_s[1] = 1 + 0.05 * n(rng);
+  for (int a = 0; a < 3; ++a) {
+    in.accel_m_s2[a] = (a == 2 ? 9.81 : 0) + 0.3 * n(rng);
+    in.gyro_rad_s[a] = 0.05 * n(rng);
+  }
+  in.inputs = kAllInputs;
+  return in;
+}
+
+Model random_model(int classes, int features, std::mt19937_64& rng) {
+  std::normal_distribution<float> n(0, 1);
+  Model m;
+  m.signal_table_crc = signal_table_crc();
+  m.signal_mask = (1u << kNumSignals) - 1;
+  m.window_samples = 200;
+  m.hop_samples = 100;
+  m.rate_hz = 100;
+  for (int c = 0; c < classes; ++c) {
+    m.class_names.push_back("class" + std::to_string(c));
+    m.difficulty.push_back(kDifficultyUnknown);
+  }
+  for (int f = 0; f < features; ++f) {
+    m.feature_index.push_back(static_cast<uint8_t>(f * kNumFeatures / features));
+    m.mean.push_back(n(rng));
+    m.scale.push_back(1.0f + std::fabs(n(rng)));
+  }
+  for (int p = 0; p < m.n_pairs(); ++p) {
+    for (int f = 0; f < features; ++f) m.weights.push_back(n(rng));
+    m.bias.push_back(n(rng));
+  }
+  return m;
+}
+volatile double g_sink = 0;
+
+// The from-scratch alternative: a plain ring of samples (copy only) and a two-pass recompute.
+struct ScratchWindow {
+  ScratchWindow(int c, int n) : channels(c), window(n), ring(static_cast<size_t>(c) * n) {}
+  void push(const double* x) {
+    std::copy(x, x + channels, &ring[static_cast<size_t>(next) * channels]);
+    next = (next + 1) % window;
+    if (count < window) ++count;
+  }
+  void moments(int ch, double out[4]) const {  // two passes, two contiguous ring segments
+    const int head = count < window ? 0 : next, first = std::min(count, window - head);
+    const double* base = ring.data() + ch;
+    const size_t st = static_cast<size_t>(channels);
+    double sum = 0;
+    for (int i = 0; i < first; ++i) sum += base[(head + i) * st];
+    for (int i = 0; i < count - first; ++i) sum += base[i * st];
+    const double mean = sum / count;
+    double m2 = 0, m3 = 0, m4 = 0;
+    auto acc = [&](double x) {
+      const double d = x - mean, d2 = d * d;
+      m2 += d2;
+      m3 += d2 * d;
+      m4 += d2 * d2;
+    };
+    for (int i = 0; i < first; ++i) acc(base[(head + i) * st]);
+    for (int i = 0; i < count - first; ++i) acc(base[i * st]);
+    finish_moments(mean, m2 / count, m3 / count, m4 / count, mean * mean + m2 / count, out);
+  }
+  int channels, window;
+  std::vector<double> ring;
+  int next = 0, count = 0;
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int samples = argc > 1 ? std::atoi(argv[1]) : 60000;  // 10 min at 100 Hz
+  std::mt19937_64 rng(42);
+  std::vector<double> data(static_cast<size_t>(samples) * kNumSignals);
+  {
+    const VehicleConstants k;
+    for (int i = 0; i < samples; ++i) {
+      SignalInputs in = random_inputs(rng);
+      compute_signals(in, k, &data[static_cast<size_t>(i) * kNumSignals]);
+    }
+  }
+  bool ok = true;
+  // 1. streaming vs from scratch: moments of the window ending at every sample (hop 1), for the
+  //    default 2 s window and longer ones (the ratio grows with N: O(1) vs O(N) per sample).
+  double out[4];
+  std::printf("sliding-window moments of 20 signals, a window ending at every 100 Hz sample:\n");
+  std::printf("  %8s %14s %14s %9s\n", "window", "streaming", "from scratch", "speed-up");
+  double speedup_default = 0;
+  for (int window : {200, 500, 1000}) {
+    WindowedMoments stream(kNumSignals, window);
+    ScratchWindow scratch(kNumSignals, window);
+    auto t0 = Clock::now();
+    for (int i = 0; i < samples; ++i) {
+      stream.push(&data[static_cast<size_t>(i) * kNumSignals]);
+      for (int s = 0; s < kNumSignals; ++s) {
+        stream.moments(s, out);
+        g_sink = g_sink + out[3];
+      }
+    }
+    const double per_stream = us_since(t0) / samples;
+    const int scratch_samples = samples / 10;  // slow path: a tenth of the samples is enough
+    t0 = Clock::now();
+    for (int i = 0; i < scratch_samples; ++i) {
+      scratch.push(&data[static_cast<size_t>(i) * kNumSignals]);
+      for (int s = 0; s < kNumSignals; ++s) {
+        scratch.moments(s, out);
+        g_sink = g_sink + out[3];
+      }
+    }
+    const double per_scratch = us_since(t0) / scratch_samples;
+    std::printf("  %8d %11.3f us %11.3f us %8.1fx%s\n", window, per_stream, per_scratch,
+                per_scratch / per_stream, window == 200 ? "   <- default 2 s window (goal >= 100x)" : "");
+    if (window == 200) speedup_default = per_scratch / per_stream;
+  }
+  ok = ok && speedup_default >= 100;
+  // 1b. the node's actual schedule: one window published every hop (100 samples) of a 200-sample
+  //     window. Streaming: 100 O(1) updates + one extraction; scratch: store 100 samples + one
+  //     two-pass recompute.
+  {
+    WindowedMoments stream(kNumSignals, 200);
+    ScratchWindow scratch(kNumSignals, 200);
+    const int hop = 100, windows = samples / hop;
+    auto t0 = Clock::now();
+    for (int i = 0; i < windows * hop; ++i) {
+      stream.push(&data[static_cast<size_t>(i) * kNumSignals]);
+      if ((i + 1) % hop == 0)
+        for (int s = 0; s < kNumSignals; ++s) {
+          stream.moments(s, out);
+          g_sink = g_sink + out[3];
+        }
+    }
+    const double per_stream = us_since(t0) / windows;
+    t0 = Clock::now();
+    for (int i = 0; i < windows * hop; ++i) {
+      scratch.push(&data[static_cast<size_t>(i) * kNumSignals]);
+      if ((i + 1) % hop == 0)
+        for (int s = 0; s < kNumSignals; ++s) {
+          scratch.moments(s, out);
+          g_sink = g_sink + out[3];
+        }
+    }
+    const double per_scratch = us_since(t0) / windows;
+    std::printf("per published window at hop 100 / window 200 (incl. the 100 sample updates): streaming %.3f us, from scratch %.3f us (%.1fx)\n",
+                per_stream, per_scratch, per_scratch / per_stream);
+  }
+
+  // 2. full per-sample path of the node's pipeline (no model: signals + streaming + flags).
+  PipelineConfig pc;
+  TerrainPipeline pipe(pc, nullptr);
+  std::vector<SignalInputs> ins(4096);
+  for (auto& in : ins) in = random_inputs(rng);
+  WindowReport rep;
+  auto t0 = Clock::now();
+  for (int i = 0; i < samples; ++i) {
+    if (pipe.push(ins[i & 4095], kAllInputs, i * 10000LL, rep)) g_sink = g_sink + rep.features[5];
+  }
+  const double per_sample = us_since(t0) / samples;
+  std::printf("per 100 Hz sample, all 20 signals + moments update (+ window every hop): %.3f us  (goal <= 2 us)\n",
+              per_sample);
+  ok = ok && per_sample <= 2.0;
+
+  // 3. classification.
+  const int shapes[2][2] = {{3, 18}, {4, 80}};
+  for (const auto& sh : shapes) {
+    Model m = random_model(sh[0], sh[1], rng);
+    Classifier clf(m, 1e300);
+    std::vector<double> feats(kNumFeatures);
+    Classification res;
+    const int reps = 200000;
+    t0 = Clock::now();
+    for (int r = 0; r < reps; ++r) {
+      feats[r % kNumFeatures] = static_cast<double>(r & 7);
+      clf.classify(feats.data(), res);
+      g_sink = g_sink + res.confidence;
+    }
+    const double per = us_since(t0) / reps;
+    std::printf("classification %d classes x %2d features (%zu B model): %.3f us  (goal <= 5 us)\n",
+                sh[0], sh[1], m.serialize().size(), per);
+    ok = ok && per <= 5.0;
+  }
+  std::printf("%s\n", ok ? "ALL GOALS MET" : "GOAL MISSED");
+  return ok ? 0 : 1;
+}

@@ -1,0 +1,75 @@
+#pragma once
+// Sample -> 20 signals -> streaming windowed moments -> per-hop window report with classification.
+// Used identically by the onboard node (live CAN) and by polibot-terrain (logs, CSV datasets), so
+// both produce the same features and classes for the same samples.
+//
+// A window is classified only if every one of its samples is valid for the model: all inputs the
+// model needs present (else MISSING_SENSOR, or STALE_SENSOR when seen before but not fresh), no
+// out-of-range input (OUT_OF_RANGE), rover moving (NOT_MOVING); otherwise the class is UNKNOWN.
+// Reports come every hop_samples samples; before the window is full they say WARMUP.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "polibot/proprio/classifier.hpp"
+#include "polibot/proprio/signals.hpp"
+#include "polibot/proprio/windowed_moments.hpp"
+
+namespace polibot::proprio {
+
+struct PipelineConfig {
+  int window_samples = 200;  // 2 s at 100 Hz (thesis ws = 2 s)
+  int hop_samples = 100;
+  double rate_hz = 100;
+  VehicleConstants vehicle;
+  double max_abs_z = 10;  // see Classifier
+  // Inputs a window needs when there is no model (datasets: the inputs the dataset has).
+  uint32_t required_inputs = kAllInputs;
+};
+
+struct WindowReport {
+  int64_t start_us = 0, end_us = 0;  // times of the oldest / newest sample in the window
+  int n_samples = 0;
+  uint32_t signal_mask = 0;          // signals whose inputs were fresh in every sample
+  uint32_t invalid_samples = 0;      // samples with any problem for the model
+  double features[kNumFeatures] = {};  // all SiMj (0 for signals not in signal_mask)
+  Classification result;
+};
+
+class TerrainPipeline {
+ public:
+  // model may be null: windows are then reported with reason NO_MODEL. Throws ModelError if the
+  // model does not match the configuration (window, hop, rate, signal table).
+  TerrainPipeline(const PipelineConfig& config, const Model* model);
+  // One sample at time t_us. ever_seen: inputs received at least once (to tell missing from
+  // stale). Returns true when a hop completed and `out` was filled. No allocation.
+  bool push(const SignalInputs& in, uint32_t ever_seen, int64_t t_us, WindowReport& out);
+  void reset();
+  // Inputs the model needs (kAllInputs without a model).
+  uint32_t required_inputs() const { return required_inputs_; }
+  const PipelineConfig& config() const { return config_; }
+  bool has_model() const { return classifier_ != nullptr; }
+  const Classifier* classifier() const { return classifier_.get(); }
+  // Last computed signal values (for diagnostics).
+  const double* last_signals() const { return last_signals_; }
+
+ private:
+  // Per-sample flag bits, counted over the window.
+  enum : int { kBitMissing = 8, kBitStale, kBitOutOfRange, kBitNotMoving, kNumBits };
+  PipelineConfig config_;
+  std::unique_ptr<Classifier> classifier_;
+  uint32_t required_inputs_ = kAllInputs;
+  WindowedMoments moments_;
+  std::vector<uint16_t> flag_ring_;
+  std::vector<int64_t> time_ring_;
+  int ring_head_ = 0, ring_count_ = 0;
+  int bit_counts_[kNumBits] = {};
+  uint32_t missing_inputs_seen_ = 0, stale_inputs_seen_ = 0;  // most recent offenders
+  int64_t samples_total_ = 0;
+  double last_signals_[kNumSignals] = {};
+};
+
+// Human-readable list of input names in a mask, e.g. "load cell, IMU gyro" (no allocation).
+void describe_inputs(uint32_t inputs, char* out, int size);
+
+}  // namespace polibot::proprio

@@ -1,0 +1,44 @@
+# Suspension module (thesis 3.2.2, 3.3.4, 4.2.1-4.2.3, App. A-D).
+#  polibot_geometry          geometry file loader + kinematics (shared with the simulator)
+#  polibot_suspension_model  quasi-static inverse kinematic model (21 x 21), X-shaped model
+#  polibot_sinkage           sinkage service for the planner (cost c4)
+#  polibot_suspension_node   the Node of the onboard process; polibot-suspension the process
+set(POLIBOT_SUSPENSION_PARAMS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/params)
+
+add_library(polibot_geometry src/geometry.cpp)
+target_include_directories(polibot_geometry PUBLIC include)
+target_link_libraries(polibot_geometry PUBLIC polibot_core)
+target_compile_definitions(polibot_geometry PRIVATE
+  POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/model.cpp)
+  set(model_sources src/model.cpp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/xshaped.cpp)
+    list(APPEND model_sources src/xshaped.cpp)
+  endif()
+  add_library(polibot_suspension_model ${model_sources})
+  target_include_directories(polibot_suspension_model PUBLIC include)
+  target_link_libraries(polibot_suspension_model PUBLIC polibot_geometry Eigen3::Eigen)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sinkage.cpp)
+  add_library(polibot_sinkage src/sinkage.cpp)
+  target_include_directories(polibot_sinkage PUBLIC include)
+  target_link_libraries(polibot_sinkage PUBLIC polibot_geometry PRIVATE polibot_suspension_model)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/suspension_node.cpp)
+  add_library(polibot_suspension_node src/suspension_node.cpp)
+  target_include_directories(polibot_suspension_node PUBLIC include)
+  target_link_libraries(polibot_suspension_node PUBLIC polibot_suspension_model polibot_sinkage
+    polibot_core polibot_lcmtypes)
+  target_compile_definitions(polibot_suspension_node PRIVATE
+    POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
+  add_executable(polibot-suspension src/suspension_main.cpp)
+  target_link_libraries(polibot-suspension PRIVATE polibot_suspension_node polibot_node_runner)
+  target_compile_definitions(polibot-suspension PRIVATE
+    POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/bench_suspension.cpp)
+  add_executable(polibot-bench-suspension src/bench_suspension.cpp)
+  target_link_libraries(polibot-bench-suspension PRIVATE polibot_suspension_model polibot_sinkage)
+  set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-suspension)
+endif()

@@ -1,0 +1,32 @@
+# Polibot simulator (issue 3).
+#  polibot_sim_model: Bullet vehicle model + terrain + geometry adapter (pure physics, no I/O)
+#  polibot_sim:       simulation loop with firmware in the loop, sensors, CAN frames, LCM messages
+#  polibot-sim:       the process (run a scenario realtime/lockstep, validate)
+#  polibot-bench-sim: lockstep real-time-factor benchmark
+add_library(polibot_sim_model STATIC src/vehicle_geometry.cpp src/terrain.cpp src/vehicle.cpp)
+target_include_directories(polibot_sim_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(polibot_sim_model PUBLIC polibot_core PkgConfig::BULLET PRIVATE polibot_maps)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation.cpp)
+  add_library(polibot_sim STATIC src/simulation.cpp src/scenario.cpp src/validation.cpp)
+  target_include_directories(polibot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(polibot_sim PUBLIC polibot_sim_model polibot_fw_motor_controller
+    polibot_fw_sensor_node polibot_can_codec polibot_core polibot_lcmtypes)
+  target_compile_definitions(polibot_sim PRIVATE
+    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
+
+  add_executable(polibot-sim src/main.cpp)
+  target_link_libraries(polibot-sim PRIVATE polibot_sim polibot_can_bus polibot_node_runner PkgConfig::LCM)
+  target_compile_definitions(polibot-sim PRIVATE
+    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
+
+  add_executable(polibot-bench-sim src/bench.cpp)
+  target_link_libraries(polibot-bench-sim PRIVATE polibot_sim polibot_can_bus)
+  target_compile_definitions(polibot-bench-sim PRIVATE
+    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
+  set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-sim)
+endif()
+
+add_executable(polibot-sim-probe EXCLUDE_FROM_ALL src/probe.cpp)
+target_link_libraries(polibot-sim-probe PRIVATE polibot_sim_model)
+target_compile_definitions(polibot-sim-probe PRIVATE POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")

@@ -1,0 +1,120 @@
+#pragma once
+// One simulated Polibot with its firmware in the loop. The simulation exchanges ONLY CAN frames
+// with the onboard stack: sensor/status frames out (motor controllers, IMU node, load-cell node,
+// each at its own rate, packed by the project codec), MOTOR_CMD frames in (receive_can(), or the
+// scenario's scripted profile, which is encoded as MOTOR_CMD frames by a built-in command node and
+// goes through the same path). LCM messages (clock, ground truth, noisy pose, perceived terrain
+// patch, health) go to a polibot::core::MessageSink.
+//
+//   Simulation sim(scenario, params);
+//   while (!sim.done()) sim.step(&can_sink, &lcm_sink);     // one physics step
+//
+// Deterministic: the same scenario, params, seed and received frames give bit-identical frames
+// and messages (single-threaded Bullet world rebuilt per Simulation, fixed step, seeded noise).
+// Construction allocates and throws (ParamError / runtime_error naming the key or file);
+// step() does not allocate and does not throw.
+#include <cstdint>
+#include <memory>
+#include <random>
+
+#include "polibot/can/can_frame.hpp"
+#include "polibot/can/polibot_codec.hpp"
+#include "polibot/core/node.hpp"
+#include "polibot/firmware/motor_controller.hpp"
+#include "polibot/firmware/sensor_node.hpp"
+#include "polibot/sim/scenario.hpp"
+#include "polibot/sim/terrain.hpp"
+#include "polibot/sim/vehicle.hpp"
+
+namespace polibot::sim {
+
+// One sample of the validation signals (hull CoG, world frame), recorded every physics step.
+struct RideSample {
+  double t_s;
+  double x_a_m;          // vehicle reference point A, x
+  double cog_vz_m_s;     // vertical velocity of the CoG
+  double cog_vx_m_s;     // forward velocity (along the initial heading)
+  double pitch_rate_rad_s;  // body y rate
+};
+
+class Simulation {
+ public:
+  Simulation(const Scenario& scenario, const SimParams& params);
+  ~Simulation();
+
+  // A CAN frame from the bus (MOTOR_CMD is used, everything else is ignored by the firmware).
+  void receive_can(const can::CanFrame& frame);
+  // One physics step. Frames the firmware sends go to `can` and LCM messages to `lcm` (either
+  // may be null). Returns the number of CAN frames emitted.
+  int step(core::CanSink* can, core::MessageSink* lcm);
+  bool done() const { return now_us_ >= duration_us_; }
+  int64_t now_us() const { return now_us_; }
+  int64_t step_us() const { return dt_us_; }
+  // Wall-clock real-time factor for the clock message (set by the process), -.
+  void set_realtime_factor(double rtf) { realtime_factor_ = rtf; }
+
+  const Vehicle& vehicle() const { return *vehicle_; }
+  const Terrain& terrain() const { return *terrain_; }
+  const Scenario& scenario() const { return scenario_; }
+  const firmware::MotorController& motor_controller(int side) const { return *mc_[side]; }
+  // Latest ride sample (updated every step).
+  const RideSample& ride() const { return ride_; }
+  uint64_t frames_sent() const { return frames_sent_; }
+  uint64_t commands_received() const { return commands_received_; }
+  // Health report fields for the process.
+  int64_t steps() const { return steps_; }
+
+ private:
+  void scripted_command(core::CanSink* can);
+  void sense(core::CanSink* can, core::MessageSink* lcm);
+  void publish_lcm(core::MessageSink* lcm);
+  int flush_tx(core::CanSink* can);
+
+  Scenario scenario_;
+  SimParams params_;
+  std::unique_ptr<Terrain> terrain_;
+  VehicleGeometry geometry_;
+  std::unique_ptr<Vehicle> vehicle_;
+  std::unique_ptr<firmware::MotorController> mc_[2];
+  std::unique_ptr<firmware::ImuNode> imu_;
+  std::unique_ptr<firmware::LoadCellNode> load_cell_;
+  can::Encoder command_encoder_;  // the scripted command source ("onboard" node)
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  // sensor biases
+  double accel_bias_[3] = {}, gyro_bias_[3] = {}, current_bias_[2] = {};
+  double force_bias_[2] = {}, torque_bias_ = 0.0;
+  double pose_offset_[3] = {};  // slowly varying localisation error (random walk)
+  // state
+  int64_t now_us_ = 0;
+  int64_t dt_us_ = 1000;
+  int64_t duration_us_ = 0;
+  int64_t settle_us_ = 0;
+  int64_t sensor_period_us_ = 10000;
+  int64_t next_sensor_us_ = 0;
+  int64_t next_pose_us_ = 0;
+  int64_t next_patch_us_ = 0;
+  int64_t next_health_us_ = 0;
+  int64_t next_command_us_ = 0;
+  double duty_[2] = {};
+  double bus_voltage_v_ = 24.0;
+  double temperature_c_[2] = {};
+  double prev_imu_vel_[3] = {};
+  double prev_cog_vel_[3] = {};
+  bool have_prev_ = false;
+  bool locked_applied_ = false;
+  double distance_m_ = 0.0;
+  double last_pos_[2] = {};
+  double heading0_[2] = {1.0, 0.0};
+  double realtime_factor_ = 0.0;
+  RideSample ride_{};
+  uint64_t frames_sent_ = 0;
+  uint64_t commands_received_ = 0;
+  int64_t steps_ = 0;
+  static constexpr int kTxMax = 32;
+  can::CanFrame tx_[kTxMax];
+  struct LcmBuffers;
+  std::unique_ptr<LcmBuffers> lcm_;
+};
+
+}  // namespace polibot::sim

@@ -1,0 +1,140 @@
+#pragma once
+// Polibot multibody model in Bullet (double precision): hull + per side the front swing arm FSA
+// (hinge D, carries idler W2 and road wheel W3), the middle bogie BFA (hinge F on the hull, W4) and
+// BRA (hinged to BFA at F, W5) with spring S1 between them, and the rear swing arm RSA (hinge E,
+// W6). Springs S1..S3 follow Eq. 3.38 (rigid below preload = the arm rests on its full-extension
+// stop, a hinge limit; linear k above it; viscous damper in parallel).
+//
+// Track formulation (equivalent, not discrete shoes; see vehicle.cpp for the justification):
+//  - the belt is the convex envelope of W1..W6 in the side plane; its length L is computed each
+//    step and the tension T = max(0, T_pre + k_belt (L - L_nom)) acts on every wrapped wheel as
+//    T (u_out + u_in): this is what keeps the track length and loads FSA/RSA/bogie as in Eq. 3.36;
+//  - ground contact acts on the belt where it wraps the wheels (arc contact) and on the straight
+//    belt spans between wheels (span contact, bridging gaps and strips);
+//  - friction is computed from the slip between belt surface speed r_s*omega_s and the ground;
+//    its along-track sum is the sprocket load (tension difference T1 - T2), its reaction drives
+//    the hull; the tight-side tension excess loads W6 (forward) or W2 (reverse);
+//  - one belt/sprocket degree of freedom per side (motor rotor and belt inertia reflected).
+// Terramechanics per contact: pressure p = k z (Bekker, n = 1), Adams-style damping, regularised
+// Coulomb friction (mu_s at v_stiction, mu_d beyond v_friction), rolling resistance.
+//
+// The model allocates at construction only; step() is allocation-free and deterministic
+// (single-threaded Bullet world, fixed step, fixed creation order).
+#include <memory>
+
+#include "polibot/sim/terrain.hpp"
+#include "polibot/sim/vehicle_geometry.hpp"
+
+class btDiscreteDynamicsWorld;
+class btRigidBody;
+class btHingeConstraint;
+class btCollisionShape;
+class btDefaultCollisionConfiguration;
+class btCollisionDispatcher;
+class btBroadphaseInterface;
+class btSequentialImpulseConstraintSolver;
+
+namespace polibot::sim {
+
+struct MotorParams {
+  double kt_nm_a = 0.06;        // torque constant
+  double ke_v_s_rad = 0.06;     // back-EMF constant
+  double resistance_ohm = 0.25; // armature + driver resistance
+  double gear_ratio = 30.0;     // tau
+  double efficiency = 0.85;     // gearbox
+  double rotor_inertia_kg_m2 = 1.5e-4;
+  double coulomb_friction_nm = 0.02;   // motor shaft
+  double viscous_friction_nm_s = 2e-5; // motor shaft
+};
+
+struct VehicleParams {
+  double total_mass_kg = 97.0;              // section 4.2.4.1
+  double inertia_kg_m2[3] = {8.1, 6.3, 10.1};  // Table 4.12, whole vehicle about its CoG
+  double arm_mass_kg[4] = {2.5, 1.2, 1.2, 1.5};  // FSA (with W2, W3), BFA (W4), BRA (W5), RSA (W6)
+  double arm_gyration_m = 0.06;
+  double spring_damping_n_s_m = 800.0;      // 0.8 N s/mm, section 4.2.4.2
+  double spring_preload_n[3] = {-1, -1, -1};  // S1..S3 override; < 0: geometry file value
+  double spring_min_length_fraction = 0.45;  // bump stop at this fraction of L_max
+  double belt_stiffness_n_m = 3e5;          // steel-cord belt, E*A/L (Table 3.11 scale)
+  // Tension at L_nom. The geometry file states 150 N (multibody initial tension); with this
+  // model 600 N at L_nom (about 340 N once settled) reproduces Table 4.7 (pitch, theta1..4,
+  // spring forces of the geometry reconstruction), so that is the default. < 0: file value.
+  double belt_pretension_n = 600.0;
+  double belt_mass_kg = 3.0;
+  double sprocket_radius_m = 0.1;           // W1 pitch radius used for belt speed
+  double span_modulus_max_n_m2 = 1.5e5;     // belt-span compliance cap (tension / bending)
+  int wheel_samples = 24;
+  int span_samples = 10;
+  int solver_iterations = 20;
+  MotorParams motor;
+};
+
+struct SideTruth {
+  double joint_rad[4] = {};       // theta1..theta4 (BRA, BFA, RSA, FSA), hull-relative, rad
+  double normal_load_n[4] = {};   // N3..N6
+  double tension_n[2] = {};       // T1 (tight), T2 (slack)
+  double sinkage_m = 0.0;
+  double slip = 0.0;
+  double sprocket_speed_rad_s = 0.0;
+  double motor_angle_rad = 0.0;   // motor shaft, integrated
+  double current_a = 0.0;
+  double drive_torque_nm = 0.0;   // sprocket shaft (gearbox output)
+  double spring_force_n[3] = {};
+  double spring_length_m[3] = {};
+  double track_length_m = 0.0;
+  double w3_axle_force_hull[2] = {};  // x (longitudinal), z (vertical), N, force on the W3 axle
+  double traction_n = 0.0;
+  int8_t material = 0;
+  int contacts = 0;
+};
+
+struct Pose3 {
+  double x = 0, y = 0, yaw = 0;
+};
+
+class Vehicle {
+ public:
+  Vehicle(const VehicleParams& params, const VehicleGeometry& geometry, const Terrain& terrain,
+          const Pose3& start);
+  ~Vehicle();
+  Vehicle(const Vehicle&) = delete;
+  Vehicle& operator=(const Vehicle&) = delete;
+
+  // One physics step of dt with the motor PWM duties (-1..1, left, right) and bus voltage.
+  void step(double dt, const double duty[2], double bus_voltage_v);
+  // Fix every suspension hinge at its current angle (locked-suspension mode).
+  void lock_suspension();
+  bool locked() const { return locked_; }
+
+  // Hull kinematics at the vehicle reference point A (sprocket line centre) and at the CoG.
+  void hull_position(double out[3]) const;        // point A, world
+  void cog_position(double out[3]) const;         // total vehicle CoG estimate (hull CoG), world
+  void hull_quaternion(double wxyz[4]) const;     // body to world
+  void hull_velocity(double out[3]) const;        // CoG linear velocity, world
+  void point_velocity(const double p_body[3], double out[3]) const;  // p in vehicle frame (A origin)
+  void hull_angular_velocity_body(double out[3]) const;
+  void hull_rpy(double out[3]) const;
+  double battery_current_a() const { return battery_current_a_; }
+  const SideTruth& side(int s) const { return side_[s]; }
+  double sim_time_s() const { return time_s_; }
+  const Terrain& terrain() const { return terrain_; }
+  const VehicleGeometry& geometry() const { return geo_; }
+  const VehicleParams& params() const { return p_; }
+  double hull_mass_kg() const { return hull_mass_; }
+
+ private:
+  struct Impl;
+  void build(const Pose3& start);
+  void side_forces(int s, double dt, const double duty[2], double vbus);
+  VehicleParams p_;
+  VehicleGeometry geo_;
+  const Terrain& terrain_;
+  std::unique_ptr<Impl> impl_;
+  SideTruth side_[2];
+  double hull_mass_ = 0.0;
+  double battery_current_a_ = 0.0;
+  double time_s_ = 0.0;
+  bool locked_ = false;
+};
+
+}  // namespace polibot::sim

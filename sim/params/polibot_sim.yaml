@@ -1,0 +1,96 @@
+# polibot-sim parameters (read with polibot::core::ParamReader; every key required).
+# The linkage geometry is NOT here: it comes from the shared geometry file
+# (onboard/suspension/params/polibot_geometry.yaml), one source of truth with the suspension model.
+vehicle:
+  total_mass_kg: 97.0                 # section 4.2.4.1 (measured, = multibody)
+  inertia_kg_m2: [8.1, 6.3, 10.1]     # Table 4.12 Ixx, Iyy, Izz (whole vehicle, about the CoG)
+  arm_mass_kg: [2.5, 1.2, 1.2, 1.5]   # FSA (+W2, W3), BFA (+W4), BRA (+W5), RSA (+W6); ASSUMED
+  arm_gyration_m: 0.06
+  spring_damping_n_s_m: 800.0         # 0.8 N s/mm (section 4.2.4.2)
+  # S1 (middle), S2 (rear), S3 (front) preloads of the multibody model (section 4.2.4.2:
+  # front 180 N, middle 130 N, rear 0 N); -1 would take the geometry file's (Table 4.6) values.
+  spring_preload_n: [130.0, 0.0, 180.0]
+  spring_min_length_fraction: 0.45    # bump stop at 0.45 L_max (not stated; beyond the static range)
+  belt_stiffness_n_m: 300000.0        # steel-cord belt E*A/L: 550 MPa x 120x9 mm^2 / 2 m (Table 3.11 data)
+  belt_pretension_n: 600.0            # tension at L_nom; settles to ~350 N, reproduces Table 4.7
+  belt_mass_kg: 3.0
+  sprocket_radius_m: 0.1              # W1 diameter 200 mm (section 3.2.1)
+  span_modulus_max_n_m2: 150000.0     # belt span between wheels: tension/bending compliance cap
+  wheel_samples: 24                   # terrain samples across each wheel's footprint
+  span_samples: 10                    # terrain samples along each belt span
+  solver_iterations: 20
+  motor:                              # 350 W, 24 V brushed DC (section 3.2.1); constants ASSUMED
+    kt_nm_a: 0.06                     #   for a 350 W / 24 V / ~3800 rpm no-load motor
+    ke_v_s_rad: 0.06
+    resistance_ohm: 0.25
+    gear_ratio: 30.0                  # tau (section 3.2.1)
+    efficiency: 0.85                  # eta_motor (thesis constants)
+    rotor_inertia_kg_m2: 0.00015
+    coulomb_friction_nm: 0.02
+    viscous_friction_nm_s: 0.00002
+
+# Ground materials. Hard ground friction 0.9 / 0.7 (section 4.2.4.2 contact, v_s 0.1, v_f 0.5 m/s).
+# contact_pressure_modulus: p = k z for hard ground (track rubber compliance); sand uses Bekker
+# k_c, k_phi with n = 1 (thesis regolith values, read as standard Bekker units).
+materials:
+  paved:
+    track_width_m: 0.127
+    contact_pressure_modulus_n_m3: 2.2e7
+    damping_n_s_m: 800.0
+    mu_static: 0.9
+    mu_dynamic: 0.7
+    v_stiction_m_s: 0.1
+    v_friction_m_s: 0.5
+    rolling_resistance: 0.04
+    roughness_rms_m: 0.0003
+    roughness_corr_m: 0.05
+  gravel:
+    track_width_m: 0.127
+    contact_pressure_modulus_n_m3: 4.0e6
+    damping_n_s_m: 600.0
+    mu_static: 0.75
+    mu_dynamic: 0.6
+    v_stiction_m_s: 0.15
+    v_friction_m_s: 0.6
+    rolling_resistance: 0.07
+    roughness_rms_m: 0.002
+    roughness_corr_m: 0.03
+  sand:
+    track_width_m: 0.127
+    bekker_k_c_n_m2: 1400.0
+    bekker_k_phi_n_m3: 820000.0
+    damping_n_s_m: 300.0
+    mu_static: 0.6
+    mu_dynamic: 0.5
+    v_stiction_m_s: 0.25
+    v_friction_m_s: 0.8
+    rolling_resistance: 0.11
+    roughness_rms_m: 0.001
+    roughness_corr_m: 0.1
+
+sensors:
+  rate_hz: 100.0
+  accel_noise_m_s2: 0.03
+  accel_bias_m_s2: 0.05
+  gyro_noise_rad_s: 0.002
+  gyro_bias_rad_s: 0.003
+  current_noise_a: 0.05
+  current_bias_a: 0.05
+  voltage_noise_v: 0.01
+  force_noise_n: 1.0
+  force_bias_n: 2.0
+  torque_noise_nm: 0.05
+  torque_bias_nm: 0.05
+  pose_noise_m: 0.02
+  pose_yaw_noise_rad: 0.005
+  imu_position_m: [0.0, 0.0, -0.05]
+
+battery_voltage_v: 25.2
+battery_resistance_ohm: 0.03
+ambient_temperature_c: 20.0
+motor_thermal_resistance_k_w: 1.5
+motor_thermal_time_s: 600.0
+watchdog_timeout_s: 0.3
+pose_rate_hz: 50.0
+patch_rate_hz: 2.0
+patch_size_m: 40.0

@@ -1,0 +1,14 @@
+# Training-data run: paved, 0.15 m/s reverse (Table 4.1 speeds).
+name: paved_0.15_rev
+seed: 103
+duration_s: 31.0
+settle_s: 1.0
+suspension: unlocked
+start: {x_m: 28.000, y_m: 0.0, yaw_deg: 0.0}
+terrain:
+  type: flat
+  length_m: 30.0
+  material: 0
+commands:
+  t_s: [0.0]
+  v_m_s: [-0.15]

@@ -1,0 +1,15 @@
+# Step down: height = W3 diameter, at 0.5 m/s (Table 4.16).
+name: step
+seed: 1
+duration_s: 7.0
+settle_s: 1.0
+suspension: unlocked
+start: {x_m: 1.920, y_m: 0.0, yaw_deg: 0.0}
+terrain:
+  type: step
+  length_m: 10.0
+  feature_x_m: 3.0
+  height_m: 0.13
+commands:
+  t_s: [0.0]
+  v_m_s: [0.5]

@@ -1,0 +1,19 @@
+# Track of rigid strips (65-125 mm high, 60 mm wide, 100 mm apart) at 0.2 m/s (section 4.2.4.2).
+name: strips_0.2
+seed: 1
+duration_s: 21.0
+settle_s: 1.0
+suspension: unlocked
+start: {x_m: 2.420, y_m: 0.0, yaw_deg: 0.0}
+terrain:
+  type: strips
+  length_m: 10.0
+  feature_x_m: 3.0
+  h_min_m: 0.065
+  h_max_m: 0.125
+  strip_width_m: 0.06
+  gap_m: 0.1
+  strip_count: 16
+commands:
+  t_s: [0.0]
+  v_m_s: [0.2]

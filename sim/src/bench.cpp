@@ -1,0 +1,91 @@
+// polibot-bench-sim: lockstep real-time factor of the full simulator (vehicle + terrain contact +
+// firmware in the loop + sensors + CAN frame output into a candump log), and the fidelity/speed
+// trade-off of the step size and contact sampling: for each variant it prints the RTF and the
+// bounce-acceleration RMS on the bump scenario (fidelity indicator vs the 1 ms / 24-sample
+// reference). Also runs the full validation (polibot-sim validate equivalent) when asked.
+//
+//   polibot-bench-sim [--seconds S] [--validate-json FILE]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "polibot/can_bus/can_transport.hpp"
+#include "polibot/sim/simulation.hpp"
+#include "polibot/sim/validation.hpp"
+
+namespace {
+struct LogSink final : polibot::core::CanSink {
+  polibot::can_bus::CandumpLogWriter* log;
+  bool send(const polibot::can::CanFrame& f) override { return log->write(f); }
+};
+
+struct Result {
+  double rtf, ba_rms;
+};
+
+Result run(const std::string& scenario, polibot::sim::SimParams params, double dt, int wheel_samples,
+           int span_samples, double seconds) {
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario);
+  sc.physics_dt_s = dt;
+  if (seconds > 0) sc.duration_s = seconds;
+  params.vehicle.wheel_samples = wheel_samples;
+  params.vehicle.span_samples = span_samples;
+  polibot::sim::Simulation sim(sc, params);
+  polibot::can_bus::CandumpLogWriter log("/dev/null", "vcan0");
+  LogSink sink;
+  sink.log = &log;
+  std::vector<double> vz;
+  const auto t0 = std::chrono::steady_clock::now();
+  int64_t k = 0;
+  const int64_t decim = 10000 / sim.step_us();
+  while (!sim.done()) {
+    sim.step(&sink, nullptr);
+    if (++k % decim == 0) vz.push_back(sim.ride().cog_vz_m_s);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double s2 = 0;
+  int n = 0;
+  for (size_t i = 1; i < vz.size(); ++i) {
+    const double a = (vz[i] - vz[i - 1]) / 0.01;
+    s2 += a * a;
+    ++n;
+  }
+  return {sc.duration_s / wall, n ? std::sqrt(s2 / n) : 0.0};
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  double seconds = -1;
+  std::string validate_json;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--validate-json") && i + 1 < argc) validate_json = argv[++i];
+  }
+  const std::string dir = POLIBOT_SOURCE_DIR "/sim/scenarios/";
+  const polibot::sim::SimParams params = polibot::sim::load_sim_params(polibot::sim::default_params_path());
+  std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
+  const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples, params.vehicle.span_samples, seconds);
+  std::printf("flat 0.1 m/s, dt 1 ms, %d/%d samples: RTF %.1f (goal >= 20)\n", params.vehicle.wheel_samples,
+              params.vehicle.span_samples, ref.rtf);
+  std::printf("# fidelity/speed trade-off on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2)\n");
+  std::printf("%8s %8s %8s %8s %10s\n", "dt_ms", "wheel_n", "span_n", "RTF", "BA_rms");
+  const double dts[] = {0.0005, 0.001, 0.002};
+  const int samples[][2] = {{12, 6}, {24, 10}, {48, 20}};
+  for (double dt : dts)
+    for (const auto& s : samples) {
+      const Result r = run(dir + "bump.yaml", params, dt, s[0], s[1], -1);
+      std::printf("%8.2f %8d %8d %8.1f %10.4f\n", dt * 1e3, s[0], s[1], r.rtf, r.ba_rms);
+    }
+  if (!validate_json.empty()) {
+    polibot::sim::ValidationOptions o;
+    o.scenario_dir = POLIBOT_SOURCE_DIR "/sim/scenarios";
+    o.params_path = polibot::sim::default_params_path();
+    o.reference_json = POLIBOT_SHARED_DIR "/data/thesis-reference.json";
+    std::ofstream(validate_json) << polibot::sim::run_validation(o);
+  }
+  return 0;
+}

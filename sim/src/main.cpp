@@ -1,0 +1,179 @@
+// polibot-sim: the Polibot simulator process.
+//
+//   polibot-sim --scenario FILE [--params FILE] [--can URL|none] [--lcm URL|none]
+//               [--mode realtime|lockstep] [--duration S] [--speed-factor X]
+//               [--candump FILE] [--lcm-log FILE]
+//   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
+//
+// realtime: paced to the wall clock (x speed-factor); lockstep: as fast as possible, deterministic
+// when the commands come from the scenario's scripted profile (same scenario + seed -> the same
+// bytes in the candump log). CAN frames leave through a CanTransport (default the user-space bus
+// udpbus:239.255.76.68:7668), MOTOR_CMD frames arrive through it.
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "polibot/can_bus/can_transport.hpp"
+#include "polibot/core/lcm_sinks.hpp"
+#include "polibot/sim/simulation.hpp"
+#include "polibot/sim/validation.hpp"
+
+namespace {
+
+using polibot::can::CanFrame;
+
+struct BusSink final : polibot::core::CanSink {
+  polibot::can_bus::CanTransport* transport = nullptr;
+  polibot::can_bus::CandumpLogWriter* log = nullptr;
+  uint64_t failures = 0;
+  bool send(const CanFrame& f) override {
+    bool ok = true;
+    if (transport && !transport->send(f)) ok = false;
+    if (log && !log->write(f)) ok = false;
+    if (!ok) ++failures;
+    return ok;
+  }
+};
+
+struct TeeSink final : polibot::core::MessageSink {
+  polibot::core::MessageSink* a = nullptr;
+  polibot::core::MessageSink* b = nullptr;
+  void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
+    if (a) a->publish_raw(channel, data, size, utime);
+    if (b) b->publish_raw(channel, data, size, utime);
+  }
+};
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: polibot-sim --scenario FILE [--params FILE] [--can URL|none] [--lcm URL|none]\n"
+               "                   [--mode realtime|lockstep] [--duration S] [--speed-factor X]\n"
+               "                   [--candump FILE] [--lcm-log FILE]\n"
+               "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
+  return 2;
+}
+
+int validate(int argc, char** argv) {
+  polibot::sim::ValidationOptions o;
+  o.scenario_dir = POLIBOT_SOURCE_DIR "/sim/scenarios";
+  o.params_path = polibot::sim::default_params_path();
+  o.reference_json = POLIBOT_SHARED_DIR "/data/thesis-reference.json";
+  std::string json_path;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error(a + ": missing value");
+      return argv[++i];
+    };
+    if (a == "--json") json_path = next();
+    else if (a == "--reduced") o.reduced = true;
+    else if (a == "--scenario-dir") o.scenario_dir = next();
+    else if (a == "--params") o.params_path = next();
+    else if (a == "--reference") o.reference_json = next();
+    else return usage();
+  }
+  if (json_path.empty()) return usage();
+  const std::string js = polibot::sim::run_validation(o);
+  std::ofstream f(json_path);
+  if (!f) throw std::runtime_error("cannot write " + json_path);
+  f << js;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
+  std::string scenario_path, params_path = polibot::sim::default_params_path();
+  std::string can_url = polibot::can_bus::kDefaultBusUrl, lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string mode = "realtime", candump_path, lcm_log_path;
+  double duration = -1.0, speed_factor = 1.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error(a + ": missing value");
+      return argv[++i];
+    };
+    if (a == "--scenario") scenario_path = next();
+    else if (a == "--params") params_path = next();
+    else if (a == "--can") can_url = next();
+    else if (a == "--lcm") lcm_url = next();
+    else if (a == "--mode") mode = next();
+    else if (a == "--duration") duration = std::stod(next());
+    else if (a == "--speed-factor") speed_factor = std::stod(next());
+    else if (a == "--candump") candump_path = next();
+    else if (a == "--lcm-log") lcm_log_path = next();
+    else return usage();
+  }
+  if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0) return usage();
+
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path);
+  if (duration > 0) sc.duration_s = duration;
+  const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
+  polibot::sim::Simulation sim(sc, params);
+
+  std::unique_ptr<polibot::can_bus::CanTransport> transport;
+  if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);
+  std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
+  if (!candump_path.empty()) candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(candump_path, "vcan0");
+  BusSink bus;
+  bus.transport = transport.get();
+  bus.log = candump.get();
+
+  std::unique_ptr<lcm::LCM> lcm;
+  std::unique_ptr<polibot::core::LcmSink> lcm_sink;
+  std::unique_ptr<polibot::core::LcmLogSink> log_sink;
+  if (lcm_url != "none") {
+    lcm = std::make_unique<lcm::LCM>(lcm_url);
+    if (!lcm->good()) throw std::runtime_error("LCM init failed for " + lcm_url);
+    lcm_sink = std::make_unique<polibot::core::LcmSink>(*lcm);
+  }
+  if (!lcm_log_path.empty()) log_sink = std::make_unique<polibot::core::LcmLogSink>(lcm_log_path);
+  TeeSink tee;
+  tee.a = lcm_sink.get();
+  tee.b = log_sink.get();
+  polibot::core::MessageSink* out = (tee.a || tee.b) ? &tee : nullptr;
+
+  const bool realtime = mode == "realtime";
+  CanFrame rx[64];
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto last_rtf_wall = wall0;
+  int64_t last_rtf_sim = 0;
+  while (!sim.done()) {
+    if (transport) {
+      const int n = transport->receive(rx, 64, 0);
+      for (int i = 0; i < n; ++i) sim.receive_can(rx[i]);
+    }
+    sim.step(&bus, out);
+    if (sim.now_us() % 10000 == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      const double dw = std::chrono::duration<double>(now - last_rtf_wall).count();
+      if (dw >= 1.0) {
+        sim.set_realtime_factor((sim.now_us() - last_rtf_sim) * 1e-6 / dw);
+        last_rtf_wall = now;
+        last_rtf_sim = sim.now_us();
+      }
+      if (realtime) {
+        const auto target = wall0 + std::chrono::microseconds(static_cast<int64_t>(sim.now_us() / speed_factor));
+        std::this_thread::sleep_until(target);
+      }
+    }
+  }
+  if (candump) candump->flush();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::fprintf(stderr, "polibot-sim: %s %.1f s simulated in %.2f s wall (RTF %.1f), %llu CAN frames, %llu commands\n",
+               sc.name.c_str(), sim.now_us() * 1e-6, wall, sim.now_us() * 1e-6 / wall,
+               static_cast<unsigned long long>(sim.frames_sent()),
+               static_cast<unsigned long long>(sim.commands_received()));
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "polibot-sim: %s\n", e.what());
+  return 1;
+}

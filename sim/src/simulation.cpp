@@ -1,0 +1,322 @@
+#include "polibot/sim/simulation.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "polibot/clock_t.hpp"
+#include "polibot/health_t.hpp"
+#include "polibot/pose_t.hpp"
+#include "polibot/sim_ground_truth_t.hpp"
+#include "polibot/terrain_patch_t.hpp"
+
+namespace polibot::sim {
+
+struct Simulation::LcmBuffers {
+  polibot::clock_t clock{};
+  polibot::sim_ground_truth_t truth{};
+  polibot::pose_t pose{};
+  polibot::terrain_patch_t patch{};
+  polibot::health_t health{};
+};
+
+namespace {
+constexpr double kG = 9.81;
+// Body-to-world rotation from a w,x,y,z quaternion, applied transposed (world -> body).
+void world_to_body(const double q[4], const double v[3], double out[3]) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                          {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                          {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+  for (int i = 0; i < 3; ++i) out[i] = R[0][i] * v[0] + R[1][i] * v[1] + R[2][i] * v[2];
+}
+}  // namespace
+
+Simulation::Simulation(const Scenario& scenario, const SimParams& params)
+    : scenario_(scenario), params_(params), rng_(scenario.seed), lcm_(std::make_unique<LcmBuffers>()) {
+  {
+    core::ParamReader root = core::ParamReader::from_file(scenario_.source);
+    core::ParamReader tr = root.child("terrain");
+    terrain_ = std::make_unique<Terrain>(Terrain::from_params(tr, params_.materials, scenario_.seed));
+    tr.finish();
+  }
+  if (scenario_.start_from_terrain) {
+    if (!terrain_->has_start()) throw core::ParamError(scenario_.source + ": start.from_terrain: the terrain offers no start pose");
+    scenario_.start.x = terrain_->start()[0];
+    scenario_.start.y = terrain_->start()[1];
+    scenario_.start.yaw = terrain_->start()[2];
+  }
+  geometry_ = load_vehicle_geometry(scenario_.geometry_path);
+  vehicle_ = std::make_unique<Vehicle>(params_.vehicle, geometry_, *terrain_, scenario_.start);
+  for (int s = 0; s < 2; ++s) {
+    firmware::MotorControllerConfig cfg;
+    cfg.side = s == 0 ? can::Side::Left : can::Side::Right;
+    cfg.node_id = s == 0 ? can::kNodeMcLeft : can::kNodeMcRight;
+    cfg.gear_ratio = params_.vehicle.motor.gear_ratio;
+    cfg.watchdog_timeout_us = static_cast<int64_t>(params_.watchdog_timeout_s * 1e6);
+    cfg.status12_period_us = static_cast<int64_t>(1e6 / params_.sensor_rate_hz);
+    mc_[s] = std::make_unique<firmware::MotorController>(cfg);
+  }
+  firmware::SensorNodeConfig ncfg;
+  ncfg.sample_period_us = static_cast<int64_t>(1e6 / params_.sensor_rate_hz);
+  imu_ = std::make_unique<firmware::ImuNode>(ncfg);
+  load_cell_ = std::make_unique<firmware::LoadCellNode>(ncfg);
+  dt_us_ = static_cast<int64_t>(std::llround(scenario_.physics_dt_s * 1e6));
+  duration_us_ = static_cast<int64_t>(std::llround(scenario_.duration_s * 1e6));
+  settle_us_ = static_cast<int64_t>(std::llround(scenario_.settle_s * 1e6));
+  sensor_period_us_ = ncfg.sample_period_us;
+  const SensorNoise& n = params_.noise;
+  for (int i = 0; i < 3; ++i) accel_bias_[i] = n.accel_bias_m_s2 * normal_(rng_);
+  for (int i = 0; i < 3; ++i) gyro_bias_[i] = n.gyro_bias_rad_s * normal_(rng_);
+  for (int i = 0; i < 2; ++i) current_bias_[i] = n.current_bias_a * normal_(rng_);
+  for (int i = 0; i < 2; ++i) force_bias_[i] = n.force_bias_n * normal_(rng_);
+  torque_bias_ = n.torque_bias_nm * normal_(rng_);
+  for (double& t : temperature_c_) t = params_.ambient_temperature_c;
+  bus_voltage_v_ = params_.battery_voltage_v;
+  heading0_[0] = std::cos(scenario_.start.yaw);
+  heading0_[1] = std::sin(scenario_.start.yaw);
+  double a[3];
+  vehicle_->hull_position(a);
+  last_pos_[0] = a[0];
+  last_pos_[1] = a[1];
+  next_command_us_ = settle_us_;
+
+  // LCM messages: sizes and strings fixed here so publishing never allocates.
+  LcmBuffers& L = *lcm_;
+  L.health.process = "sim";
+  L.health.pid = static_cast<int32_t>(getpid());
+  L.health.detail = "running";
+  L.health.period_us = dt_us_;
+  const char* names[] = {"can_frames_sent", "motor_commands_received", "mc_left_faults",
+                         "mc_right_faults", "imu_sample_errors", "loadcell_sample_errors"};
+  L.health.n_counters = 6;
+  L.health.counter_names.assign(std::begin(names), std::end(names));
+  L.health.counter_values.assign(6, 0);
+  const double res = terrain_->patch_resolution_m();
+  const int cells = std::min(160, std::max(1, static_cast<int>(std::lround(params_.patch_size_m / res))));
+  L.patch.rows = static_cast<int16_t>(cells);
+  L.patch.cols = static_cast<int16_t>(cells);
+  L.patch.resolution_m = res;
+  for (auto& row : L.patch.height_m)
+    for (float& h : row) h = polibot::terrain_patch_t::UNKNOWN_HEIGHT;
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::receive_can(const can::CanFrame& frame) {
+  if (frame.id == can::kIdMotorCmd) ++commands_received_;
+  for (auto& mc : mc_) mc->on_can(frame);
+}
+
+void Simulation::scripted_command(core::CanSink* can) {
+  const CommandProfile& cp = scenario_.commands;
+  if (!cp.scripted || now_us_ < next_command_us_) return;
+  next_command_us_ += static_cast<int64_t>(std::llround(cp.period_s * 1e6));
+  const double t = (now_us_ - settle_us_) * 1e-6;
+  if (t >= cp.end_s) return;
+  int k = -1;
+  for (size_t i = 0; i < cp.t_s.size(); ++i)
+    if (cp.t_s[i] <= t) k = static_cast<int>(i);
+  const double v = k >= 0 ? cp.v_m_s[k] : 0.0;
+  const double w = k >= 0 ? cp.yaw_rate_rad_s[k] : 0.0;
+  const double half_b = 0.5 * geometry_.track_gauge_m, rs = params_.vehicle.sprocket_radius_m;
+  can::MotorCommand cmd{};
+  cmd.speed_target_rad_s[0] = (v - w * half_b) / rs;
+  cmd.speed_target_rad_s[1] = (v + w * half_b) / rs;
+  cmd.enable = true;
+  cmd.mode = can::kModeSpeed;
+  can::CanFrame f;
+  if (!command_encoder_.encode(cmd, f)) return;
+  f.timestamp_us = now_us_;
+  // The scripted command goes on the bus like the planner's would, and into the firmware.
+  if (can) can->send(f);
+  ++frames_sent_;
+  receive_can(f);
+}
+
+int Simulation::flush_tx(core::CanSink* can) {
+  int total = 0;
+  auto drain = [&](auto& node) {
+    const int n = node.poll_tx(now_us_, tx_, kTxMax);
+    for (int i = 0; i < n; ++i)
+      if (can) can->send(tx_[i]);
+    total += n;
+  };
+  drain(*mc_[0]);
+  drain(*mc_[1]);
+  drain(*imu_);
+  drain(*load_cell_);
+  frames_sent_ += total;
+  return total;
+}
+
+int Simulation::step(core::CanSink* can, core::MessageSink* lcm) {
+  ++steps_;
+  if (scenario_.locked && !locked_applied_ && now_us_ >= settle_us_) {
+    vehicle_->lock_suspension();
+    locked_applied_ = true;
+  }
+  scripted_command(can);
+  // Firmware control step with the measurements it would read: encoder, current, bus voltage.
+  const MotorParams& mo = params_.vehicle.motor;
+  for (int s = 0; s < 2; ++s) {
+    const SideTruth& tr = vehicle_->side(s);
+    const double counts = std::floor(tr.motor_angle_rad / (2.0 * M_PI) * 4096.0);
+    const int32_t enc = static_cast<int32_t>(static_cast<uint32_t>(static_cast<int64_t>(counts)));
+    duty_[s] = mc_[s]->control_step(now_us_, enc, tr.current_a, bus_voltage_v_, temperature_c_[s]);
+  }
+  vehicle_->step(scenario_.physics_dt_s, duty_, bus_voltage_v_);
+  now_us_ += dt_us_;
+  // Battery and motor temperatures (first-order thermal model of the winding).
+  bus_voltage_v_ = params_.battery_voltage_v - params_.battery_resistance_ohm * vehicle_->battery_current_a();
+  for (int s = 0; s < 2; ++s) {
+    const double i = vehicle_->side(s).current_a;
+    const double t_ss = params_.ambient_temperature_c + params_.motor_thermal_resistance_k_w * i * i * mo.resistance_ohm;
+    temperature_c_[s] += (t_ss - temperature_c_[s]) * scenario_.physics_dt_s / params_.motor_thermal_time_s;
+  }
+  // Ride sample at the CoG.
+  double v[3], w[3], a[3];
+  vehicle_->hull_velocity(v);
+  vehicle_->hull_angular_velocity_body(w);
+  vehicle_->hull_position(a);
+  ride_.t_s = now_us_ * 1e-6;
+  ride_.x_a_m = a[0] * heading0_[0] + a[1] * heading0_[1];
+  ride_.cog_vz_m_s = v[2];
+  ride_.cog_vx_m_s = v[0] * heading0_[0] + v[1] * heading0_[1];
+  ride_.pitch_rate_rad_s = w[1];
+  distance_m_ += std::hypot(a[0] - last_pos_[0], a[1] - last_pos_[1]);
+  last_pos_[0] = a[0];
+  last_pos_[1] = a[1];
+
+  if (now_us_ >= next_sensor_us_) {
+    sense(can, lcm);
+    next_sensor_us_ += sensor_period_us_;
+  }
+  const int n = flush_tx(can);
+  if (lcm) publish_lcm(lcm);
+  return n;
+}
+
+void Simulation::sense(core::CanSink* /*can*/, core::MessageSink* /*lcm*/) {
+  const SensorNoise& n = params_.noise;
+  double q[4];
+  vehicle_->hull_quaternion(q);
+  // IMU: specific force = mean acceleration over the sample period minus gravity, in the body frame.
+  double vel[3];
+  vehicle_->point_velocity(n.imu_position_m, vel);
+  const double T = sensor_period_us_ * 1e-6;
+  double f_world[3] = {0.0, 0.0, kG};
+  if (have_prev_)
+    for (int i = 0; i < 3; ++i) f_world[i] += (vel[i] - prev_imu_vel_[i]) / T;
+  for (int i = 0; i < 3; ++i) prev_imu_vel_[i] = vel[i];
+  have_prev_ = true;
+  double f_body[3], gyro[3];
+  world_to_body(q, f_world, f_body);
+  vehicle_->hull_angular_velocity_body(gyro);
+  double accel_meas[3], gyro_meas[3];
+  for (int i = 0; i < 3; ++i) {
+    accel_meas[i] = f_body[i] + accel_bias_[i] + n.accel_noise_m_s2 * normal_(rng_);
+    gyro_meas[i] = gyro[i] + gyro_bias_[i] + n.gyro_noise_rad_s * normal_(rng_);
+  }
+  imu_->sample(now_us_, accel_meas, gyro_meas);
+  const SideTruth& left = vehicle_->side(0);
+  const double fx = left.w3_axle_force_hull[0] + force_bias_[0] + n.force_noise_n * normal_(rng_);
+  const double fz = left.w3_axle_force_hull[1] + force_bias_[1] + n.force_noise_n * normal_(rng_);
+  const double td = left.drive_torque_nm + torque_bias_ + n.torque_noise_nm * normal_(rng_);
+  load_cell_->sample(now_us_, fx, fz, td);
+}
+
+void Simulation::publish_lcm(core::MessageSink* lcm) {
+  LcmBuffers& L = *lcm_;
+  const bool sensor_tick = (now_us_ % sensor_period_us_) == 0;
+  if (!sensor_tick) return;
+  const Vehicle& veh = *vehicle_;
+  // POLIBOT_CLOCK every sensor tick.
+  L.clock.utime = now_us_;
+  L.clock.realtime_factor = realtime_factor_;
+  lcm->publish("POLIBOT_CLOCK", L.clock);
+  // Ground truth.
+  polibot::pose_t& p = L.truth.pose;
+  p.utime = now_us_;
+  veh.hull_position(p.position_m);
+  veh.hull_quaternion(p.orientation);
+  veh.hull_rpy(p.rpy_rad);
+  veh.hull_velocity(p.velocity_m_s);
+  veh.hull_angular_velocity_body(p.angular_velocity_rad_s);
+  p.position_std_m = 0.0;
+  L.truth.utime = now_us_;
+  for (int s = 0; s < 2; ++s) {
+    const SideTruth& t = veh.side(s);
+    for (int k = 0; k < 4; ++k) {
+      L.truth.joint_rad[s][k] = t.joint_rad[k];
+      L.truth.normal_load_n[s][k] = t.normal_load_n[k];
+    }
+    L.truth.track_tension_n[s][0] = t.tension_n[0];
+    L.truth.track_tension_n[s][1] = t.tension_n[1];
+    L.truth.sinkage_m[s] = t.sinkage_m;
+    L.truth.slip[s] = std::isfinite(t.slip) ? std::clamp(t.slip, -10.0, 10.0) : 0.0;
+    L.truth.material[s] = t.contacts > 0 ? t.material : polibot::sim_ground_truth_t::MATERIAL_UNKNOWN;
+  }
+  L.truth.distance_travelled_m = distance_m_;
+  lcm->publish("POLIBOT_SIM_TRUTH", L.truth);
+  // Localisation-source pose (noisy), 50 Hz.
+  if (now_us_ >= next_pose_us_) {
+    next_pose_us_ += static_cast<int64_t>(1e6 / params_.pose_rate_hz);
+    L.pose = p;
+    const SensorNoise& n = params_.noise;
+    for (int i = 0; i < 2; ++i) {
+      pose_offset_[i] = 0.99 * pose_offset_[i] + 0.14 * n.pose_noise_m * normal_(rng_);
+      L.pose.position_m[i] += pose_offset_[i] + 0.5 * n.pose_noise_m * normal_(rng_);
+    }
+    L.pose.position_m[2] += 0.5 * n.pose_noise_m * normal_(rng_);
+    L.pose.rpy_rad[2] += n.pose_yaw_noise_rad * normal_(rng_);
+    const double cy = std::cos(0.5 * L.pose.rpy_rad[2]), sy = std::sin(0.5 * L.pose.rpy_rad[2]);
+    const double cp = std::cos(0.5 * L.pose.rpy_rad[1]), spp = std::sin(0.5 * L.pose.rpy_rad[1]);
+    const double cr = std::cos(0.5 * L.pose.rpy_rad[0]), sr = std::sin(0.5 * L.pose.rpy_rad[0]);
+    L.pose.orientation[0] = cr * cp * cy + sr * spp * sy;
+    L.pose.orientation[1] = sr * cp * cy - cr * spp * sy;
+    L.pose.orientation[2] = cr * spp * cy + sr * cp * sy;
+    L.pose.orientation[3] = cr * cp * sy - sr * spp * cy;
+    L.pose.position_std_m = n.pose_noise_m;
+    lcm->publish("POLIBOT_POSE", L.pose);
+  }
+  // Perceived terrain patch centred on the rover, 2 Hz.
+  if (now_us_ >= next_patch_us_) {
+    next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
+    const double res = L.patch.resolution_m;
+    const int cells = L.patch.rows;
+    // Snap the window to the terrain grid so cells coincide with DTM cells.
+    const double c0x = (std::floor(p.position_m[0] / res - 0.5 * cells) + 0.5) * res;
+    const double c0y = (std::floor(p.position_m[1] / res - 0.5 * cells) + 0.5) * res;
+    L.patch.utime = now_us_;
+    L.patch.origin_m[0] = c0x;
+    L.patch.origin_m[1] = c0y;
+    const Terrain& ter = *terrain_;
+    for (int r = 0; r < cells; ++r)
+      for (int c = 0; c < cells; ++c) {
+        const double x = c0x + c * res, y = c0y + r * res;
+        const bool inside = x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
+        L.patch.height_m[r][c] = inside ? static_cast<float>(ter.base_height(x, y))
+                                        : polibot::terrain_patch_t::UNKNOWN_HEIGHT;
+      }
+    lcm->publish("POLIBOT_TERRAIN_PATCH", L.patch);
+  }
+  // Health, 1 Hz.
+  if (now_us_ >= next_health_us_) {
+    next_health_us_ += 1000000;
+    L.health.utime = now_us_;
+    const uint8_t faults = static_cast<uint8_t>(mc_[0]->faults() | mc_[1]->faults());
+    L.health.state = faults ? polibot::health_t::STATE_DEGRADED : polibot::health_t::STATE_OK;
+    L.health.steps = steps_;
+    L.health.counter_values[0] = static_cast<int64_t>(frames_sent_);
+    L.health.counter_values[1] = static_cast<int64_t>(commands_received_);
+    L.health.counter_values[2] = mc_[0]->faults();
+    L.health.counter_values[3] = mc_[1]->faults();
+    L.health.counter_values[4] = static_cast<int64_t>(imu_->sample_errors());
+    L.health.counter_values[5] = static_cast<int64_t>(load_cell_->sample_errors());
+    lcm->publish("POLIBOT_HEALTH", L.health);
+  }
+}
+
+}  // namespace polibot::sim

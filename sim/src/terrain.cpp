@@ -1,0 +1,281 @@
+#include "polibot/sim/terrain.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "polibot/planner/dtm.hpp"
+#include "polibot/planner/mars_terrain.hpp"
+
+namespace polibot::sim {
+namespace {
+
+uint64_t mix(uint64_t z) {  // splitmix64 finaliser: a cheap, well-distributed integer hash
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+// Value in [-1, 1) at integer lattice point (i, j) for a seed.
+double lattice(int64_t i, int64_t j, uint64_t seed) {
+  const uint64_t h = mix(seed ^ mix(static_cast<uint64_t>(i) * 0x632BE59BD9B4E019ull ^
+                                    static_cast<uint64_t>(j)));
+  return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}
+
+}  // namespace
+
+Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
+                             uint64_t seed) {
+  Terrain t;
+  for (int i = 0; i < kMaterialCount; ++i) t.materials_[i] = materials[i];
+  t.seed_ = seed;
+  t.type_ = r.get_enum("type", {"flat", "bump", "ditch", "step", "iso8608", "strips", "dtm"});
+  t.default_material_ = static_cast<int8_t>(
+      r.get_int("material", 0, kMaterialCount - 1, 0));  // 0 paved, 1 gravel, 2 sand
+  t.patch_resolution_m_ = r.get_double("patch_resolution_m", 0.01, 10.0, 0.25);
+  if (r.has("patches")) {
+    core::ParamReader p = r.child("patches");
+    const auto x0 = p.get_double_list("x_min_m", -1e6, 1e6);
+    const auto x1 = p.get_double_list("x_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
+    const auto y0 = p.get_double_list("y_min_m", -1e6, 1e6, static_cast<int>(x0.size()));
+    const auto y1 = p.get_double_list("y_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
+    const auto m = p.get_double_list("material", 0, kMaterialCount - 1, static_cast<int>(x0.size()));
+    p.finish();
+    for (size_t i = 0; i < x0.size(); ++i)
+      t.patches_.push_back({x0[i], x1[i], y0[i], y1[i], static_cast<int8_t>(m[i])});
+  }
+
+  if (t.type_ == "dtm") {
+    planner::DtmLoadOptions opt;
+    opt.pixel_size_m = r.get_double("pixel_size_m", 0.0, 1000.0, 1.0);
+    opt.png_scale_m = r.get_double("png_scale_m", 1e-9, 1000.0, 0.001);
+    auto expand = [](std::string path) {
+      // "${POLIBOT_MAP_DIR}/..." -> $POLIBOT_MAP_DIR (default /tmp/polibot_maps)
+      const std::string key = "${POLIBOT_MAP_DIR}";
+      if (path.rfind(key, 0) == 0) {
+        const char* env = std::getenv("POLIBOT_MAP_DIR");
+        path = std::string(env && *env ? env : "/tmp/polibot_maps") + path.substr(key.size());
+      }
+      return path;
+    };
+    const std::string dtm_path = expand(r.get_string("dtm_file"));
+    const std::string mat_path = r.has("material_file") ? expand(r.get_string("material_file")) : "";
+    const bool generate = r.get_bool("generate_mars_if_missing", false);
+    const int64_t mars_seed = r.get_int("mars_seed", 0, INT64_MAX, 1);
+    if (generate) {
+      // The planner's seeded synthetic Mars map (same seed -> same map): written once so the
+      // planner and the simulator load the same files; its start pose is offered to the scenario.
+      planner::MarsTerrainParams mp;
+      mp.seed = static_cast<uint64_t>(mars_seed);
+      const planner::MarsTerrain mars = planner::generate_mars_scenario(mp);
+      t.has_start_ = true;
+      t.start_[0] = mars.start_m[0];
+      t.start_[1] = mars.start_m[1];
+      t.start_[2] = mars.start_yaw_rad;
+      std::error_code ec;
+      if (!std::filesystem::exists(dtm_path) || (!mat_path.empty() && !std::filesystem::exists(mat_path))) {
+        std::filesystem::create_directories(std::filesystem::path(dtm_path).parent_path(), ec);
+        if (!mat_path.empty()) std::filesystem::create_directories(std::filesystem::path(mat_path).parent_path(), ec);
+        planner::save_dtm_geotiff(mars.dtm, dtm_path);
+        if (!mat_path.empty()) planner::save_material_map(mars.dtm, mat_path);
+      }
+    }
+    planner::Dtm dtm = planner::load_dtm(dtm_path, opt);
+    if (!mat_path.empty()) planner::load_material_map(dtm, mat_path);
+    t.is_dtm_ = true;
+    t.rows_ = dtm.rows;
+    t.cols_ = dtm.cols;
+    t.res_ = dtm.resolution_m;
+    t.grid_.resize(dtm.height_m.size());
+    // Unknown cells (nodata) become the lowest known height: the rover never drives there
+    // because the planner treats them as unknown, and the physics stays finite.
+    float lowest = 0.0f;
+    bool any = false;
+    for (size_t i = 0; i < dtm.height_m.size(); ++i)
+      if (dtm.known[i] && std::isfinite(dtm.height_m[i])) {
+        lowest = any ? std::min(lowest, dtm.height_m[i]) : dtm.height_m[i];
+        any = true;
+      }
+    for (size_t i = 0; i < dtm.height_m.size(); ++i)
+      t.grid_[i] = (dtm.known[i] && std::isfinite(dtm.height_m[i])) ? dtm.height_m[i] : lowest;
+    t.grid_material_.resize(t.grid_.size(), t.default_material_);
+    if (dtm.material.size() == t.grid_.size())
+      for (size_t i = 0; i < t.grid_.size(); ++i)
+        t.grid_material_[i] = dtm.material[i] >= 0 ? dtm.material[i] : t.default_material_;
+    t.x_min_ = 0.0;
+    t.y_min_ = 0.0;
+    t.x_max_ = dtm.width_m();
+    t.y_max_ = dtm.height_extent_m();
+    t.patch_resolution_m_ = t.res_;
+    return t;
+  }
+
+  // Procedural profiles along x, constant across y.
+  const double length = r.get_double("length_m", 1.0, 10000.0, 30.0);
+  const double width = r.get_double("width_m", 1.0, 10000.0, 6.0);
+  t.x_min_ = 0.0;
+  t.x_max_ = length;
+  t.y_min_ = -0.5 * width;
+  t.y_max_ = 0.5 * width;
+  t.profile_dx_ = r.get_double("profile_resolution_m", 0.0005, 0.1, 0.002);
+  t.feature_x_m_ = r.get_double("feature_x_m", 0.0, length, 0.0);
+  const int n = static_cast<int>(std::ceil(length / t.profile_dx_)) + 2;
+  t.profile_.assign(n, 0.0);
+  auto x_of = [&](int i) { return t.profile_x0_ + i * t.profile_dx_; };
+  if (t.type_ == "bump") {
+    // Eq. 4.12: z = H/2 (1 + cos(2 pi (x - x0) / W)) for |x - x0| <= W/2.
+    const double hh = r.get_double("height_m", 0.0, 1.0, 0.035);
+    const double w = r.get_double("bump_width_m", 0.001, 10.0, 0.070);
+    t.feature_len_m_ = w;
+    for (int i = 0; i < n; ++i) {
+      const double u = x_of(i) - t.feature_x_m_;
+      if (std::abs(u) <= 0.5 * w) t.profile_[i] = 0.5 * hh * (1.0 + std::cos(2.0 * M_PI * u / w));
+    }
+  } else if (t.type_ == "ditch") {
+    const double depth = r.get_double("depth_m", 0.0, 2.0, 0.065);
+    const double len = r.get_double("ditch_length_m", 0.01, 10.0, 0.40);
+    t.feature_len_m_ = len;
+    for (int i = 0; i < n; ++i) {
+      const double u = x_of(i) - t.feature_x_m_;
+      if (u >= 0.0 && u <= len) t.profile_[i] = -depth;
+    }
+  } else if (t.type_ == "step") {
+    const double hh = r.get_double("height_m", 0.0, 2.0, 0.130);
+    for (int i = 0; i < n; ++i)
+      if (x_of(i) >= t.feature_x_m_) t.profile_[i] = -hh;
+  } else if (t.type_ == "strips") {
+    // Track of rigid strips (section 4.2.4.2): strip_width wide, gap apart, heights between
+    // h_min and h_max. Fig. 4.23's exact sequence is not in the text: heights rise by equal
+    // steps from h_min to h_max and fall back (DESIGN), so consecutive strips differ a little.
+    const double hmin = r.get_double("h_min_m", 0.0, 1.0, 0.065);
+    const double hmax = r.get_double("h_max_m", 0.0, 1.0, 0.125);
+    const double sw = r.get_double("strip_width_m", 0.005, 1.0, 0.060);
+    const double gap = r.get_double("gap_m", 0.005, 1.0, 0.100);
+    const int count = static_cast<int>(r.get_int("strip_count", 1, 10000, 40));
+    t.feature_len_m_ = count * (sw + gap);
+    const int half = std::max(1, count / 2);
+    for (int k = 0; k < count; ++k) {
+      const int up = k < half ? k : count - 1 - k;
+      const double hk = hmin + (hmax - hmin) * std::min(1.0, static_cast<double>(up) / std::max(1, half - 1));
+      const double xs = t.feature_x_m_ + k * (sw + gap);
+      for (int i = 0; i < n; ++i)
+        if (x_of(i) >= xs && x_of(i) < xs + sw) t.profile_[i] = hk;
+    }
+  } else if (t.type_ == "iso8608") {
+    // ISO 8608 displacement PSD Gd(n) = Gd(n0) (n/n0)^-2, n0 = 0.1 cycles/m; classes A..H have
+    // Gd(n0) = 16e-6 * 4^k m^3 (geometric means). Realised as a sum of cosines with seeded random
+    // phases over [n_min, n_max] (standard ISO 8608 Annex method).
+    const std::string cls = r.get_enum("iso_class", {"A", "B", "C", "D", "E", "F", "G", "H"}, "F");
+    const double n_min = r.get_double("n_min_cycles_m", 1e-4, 10.0, 0.11);
+    const double n_max = r.get_double("n_max_cycles_m", 0.01, 1000.0, 10.0);
+    const int harmonics = static_cast<int>(r.get_int("harmonics", 10, 100000, 2000));
+    const double len = r.get_double("profile_length_m", 0.1, 10000.0, length - t.feature_x_m_);
+    t.feature_len_m_ = len;
+    const double gd0 = 16e-6 * std::pow(4.0, cls[0] - 'A');
+    const double n0 = 0.1;
+    std::mt19937_64 rng(seed ^ 0x150860ull);
+    std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+    const double dn = (n_max - n_min) / harmonics;
+    std::vector<double> amp(harmonics), nn(harmonics), ph(harmonics);
+    for (int k = 0; k < harmonics; ++k) {
+      nn[k] = n_min + (k + 0.5) * dn;
+      amp[k] = std::sqrt(2.0 * gd0 * (n0 / nn[k]) * (n0 / nn[k]) * dn);
+      ph[k] = phase(rng);
+    }
+    // Fade in over 1 m so the profile starts at zero height.
+    for (int i = 0; i < n; ++i) {
+      const double u = x_of(i) - t.feature_x_m_;
+      if (u < 0.0 || u > len) continue;
+      double z = 0.0;
+      for (int k = 0; k < harmonics; ++k) z += amp[k] * std::cos(2.0 * M_PI * nn[k] * u + ph[k]);
+      const double fade = std::min({1.0, u / 1.0, (len - u) / 1.0});
+      t.profile_[i] = z * fade;
+    }
+  }
+  return t;
+}
+
+double Terrain::profile_rms_m() const {
+  if (profile_.empty() || feature_len_m_ <= 0.0) return 0.0;
+  const int i0 = std::max(0, static_cast<int>((feature_x_m_ + 1.0 - profile_x0_) / profile_dx_));
+  const int i1 = std::min(static_cast<int>(profile_.size()),
+                          static_cast<int>((feature_x_m_ + feature_len_m_ - 1.0 - profile_x0_) / profile_dx_));
+  double s = 0.0, s2 = 0.0;
+  int cnt = 0;
+  for (int i = i0; i < i1; ++i) {
+    s += profile_[i];
+    s2 += profile_[i] * profile_[i];
+    ++cnt;
+  }
+  if (cnt == 0) return 0.0;
+  const double mean = s / cnt;
+  return std::sqrt(std::max(0.0, s2 / cnt - mean * mean));
+}
+
+double Terrain::profile_at(double x) const {
+  const double u = (x - profile_x0_) / profile_dx_;
+  if (u <= 0.0) return profile_.front();
+  const int i = static_cast<int>(u);
+  if (i >= static_cast<int>(profile_.size()) - 1) return profile_.back();
+  const double f = u - i;
+  return profile_[i] * (1.0 - f) + profile_[i + 1] * f;
+}
+
+double Terrain::base_height(double x, double y) const {
+  if (!is_dtm_) return profile_at(x);
+  // Bilinear between cell centres, clamped at the borders.
+  double u = x / res_ - 0.5, v = y / res_ - 0.5;
+  u = std::clamp(u, 0.0, static_cast<double>(cols_ - 1));
+  v = std::clamp(v, 0.0, static_cast<double>(rows_ - 1));
+  const int c0 = std::min(static_cast<int>(u), cols_ - 2 < 0 ? 0 : cols_ - 2);
+  const int r0 = std::min(static_cast<int>(v), rows_ - 2 < 0 ? 0 : rows_ - 2);
+  const int c1 = std::min(c0 + 1, cols_ - 1), r1 = std::min(r0 + 1, rows_ - 1);
+  const double fu = u - c0, fv = v - r0;
+  const double h00 = grid_[static_cast<size_t>(r0) * cols_ + c0];
+  const double h01 = grid_[static_cast<size_t>(r0) * cols_ + c1];
+  const double h10 = grid_[static_cast<size_t>(r1) * cols_ + c0];
+  const double h11 = grid_[static_cast<size_t>(r1) * cols_ + c1];
+  return (h00 * (1 - fu) + h01 * fu) * (1 - fv) + (h10 * (1 - fu) + h11 * fu) * fv;
+}
+
+int8_t Terrain::material(double x, double y) const {
+  if (is_dtm_) {
+    const int c = std::clamp(static_cast<int>(std::floor(x / res_)), 0, cols_ - 1);
+    const int rr = std::clamp(static_cast<int>(std::floor(y / res_)), 0, rows_ - 1);
+    int8_t m = grid_material_[static_cast<size_t>(rr) * cols_ + c];
+    for (const Patch& p : patches_)
+      if (x >= p.x0 && x < p.x1 && y >= p.y0 && y < p.y1) m = p.m;
+    return m;
+  }
+  int8_t m = default_material_;
+  for (const Patch& p : patches_)
+    if (x >= p.x0 && x < p.x1 && y >= p.y0 && y < p.y1) m = p.m;
+  return m;
+}
+
+double Terrain::roughness(double x, double y, const MaterialProps& p) const {
+  if (p.roughness_rms_m <= 0.0) return 0.0;
+  // Value noise on a lattice of spacing corr with smoothstep interpolation (rms of the
+  // interpolated field ~ 0.52 of the lattice rms 1/sqrt(3); scaled back to roughness_rms).
+  const double u = x / p.roughness_corr_m, v = y / p.roughness_corr_m;
+  const double fu0 = std::floor(u), fv0 = std::floor(v);
+  const int64_t i = static_cast<int64_t>(fu0), j = static_cast<int64_t>(fv0);
+  double fu = u - fu0, fv = v - fv0;
+  fu = fu * fu * (3.0 - 2.0 * fu);
+  fv = fv * fv * (3.0 - 2.0 * fv);
+  const uint64_t s = seed_ * 0x2545F4914F6CDD1Dull + static_cast<uint64_t>(p.roughness_corr_m * 1e6);
+  const double a = lattice(i, j, s), b = lattice(i + 1, j, s);
+  const double c = lattice(i, j + 1, s), d = lattice(i + 1, j + 1, s);
+  const double val = (a * (1 - fu) + b * fu) * (1 - fv) + (c * (1 - fu) + d * fu) * fv;
+  return val * p.roughness_rms_m * 3.3;  // 3.3 ~ 1 / (0.52 / sqrt(3))
+}
+
+double Terrain::height(double x, double y) const {
+  return base_height(x, y) + roughness(x, y, props(material(x, y)));
+}
+
+}  // namespace polibot::sim

@@ -1,0 +1,714 @@
+// Polibot vehicle model. See vehicle.hpp for the contract.
+//
+// Why an equivalent track instead of discrete shoes: the thesis' Adams model uses 56 segments per
+// track joined by 6x6 Timoshenko force fields (Table 3.11, 32 400 N/mm longitudinal stiffness);
+// in Bullet 56 hinged shoes per track run at RTF ~0.7 (issue 3), far below the RTF >= 20 goal, and
+// the stiff segment coupling needs a sub-millisecond step. What the shoes contribute to the ride
+// and to the proprioceptive signals is (1) a nearly inextensible loop whose tension loads the
+// swing arms (thesis Eq. 3.34 / 3.36: T1, T2 act on FSA, RSA and the bogie), (2) a contact patch
+// that bridges the gaps between road wheels and wraps the idler for obstacle attack, and (3) a
+// single surface speed r*omega imposed by the sprocket, so that every ground force ends up as
+// sprocket torque. The envelope belt below reproduces exactly these three effects with one
+// degree of freedom per side and costs a few microseconds per step; what it omits is shoe-scale
+// vibration (26 mm pitch polygon effect) and belt sag dynamics.
+#include "polibot/sim/vehicle.hpp"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace polibot::sim {
+namespace {
+
+enum Arm { kFsa = 0, kBfa = 1, kBra = 2, kRsa = 3 };
+constexpr int kNoBody = -1;  // hull
+constexpr double kG = 9.81;
+
+struct V2 {
+  double x = 0, z = 0;
+};
+inline V2 operator+(V2 a, V2 b) { return {a.x + b.x, a.z + b.z}; }
+inline V2 operator-(V2 a, V2 b) { return {a.x - b.x, a.z - b.z}; }
+inline V2 operator*(V2 a, double s) { return {a.x * s, a.z * s}; }
+inline double dot(V2 a, V2 b) { return a.x * b.x + a.z * b.z; }
+inline double cross(V2 a, V2 b) { return a.x * b.z - a.z * b.x; }
+inline double norm(V2 a) { return std::sqrt(dot(a, a)); }
+V2 rot_y(V2 p, V2 pivot, double phi) {
+  // Rotation about +y (x forward, y left, z up): x' = x cos + z sin, z' = -x sin + z cos.
+  const V2 q = p - pivot;
+  return pivot + V2{q.x * std::cos(phi) + q.z * std::sin(phi), -q.x * std::sin(phi) + q.z * std::cos(phi)};
+}
+
+// Belt envelope of up to 6 circles traversed clockwise (side view, x forward, z up).
+struct Belt {
+  int n = 0;
+  int idx[6] = {};
+  V2 normal[6];      // outward normal of span k (from idx[k] to idx[k+1])
+  V2 p_from[6], p_to[6];  // tangent points of span k
+  V2 dir[6];         // unit direction of span k
+  double span_len[6] = {};
+  double wrap[6] = {};  // wrap angle at idx[k]
+  double length = 0.0;
+};
+
+void belt_spans(Belt& b, const V2* c, const double* r) {
+  for (int k = 0; k < b.n; ++k) {
+    const int a = b.idx[k], e = b.idx[(k + 1) % b.n];
+    const V2 d = c[e] - c[a];
+    const double dist = std::max(1e-9, norm(d));
+    const V2 u = d * (1.0 / dist);
+    const V2 nl{-u.z, u.x};
+    const double sg = std::clamp((r[a] - r[e]) / dist, -0.999, 0.999);
+    const double cg = std::sqrt(1.0 - sg * sg);
+    const V2 nn = nl * cg + u * sg;
+    b.normal[k] = nn;
+    b.p_from[k] = c[a] + nn * r[a];
+    b.p_to[k] = c[e] + nn * r[e];
+    b.span_len[k] = std::sqrt(std::max(0.0, dist * dist - (r[a] - r[e]) * (r[a] - r[e])));
+    const V2 sd = b.p_to[k] - b.p_from[k];
+    const double sl = std::max(1e-9, norm(sd));
+    b.dir[k] = sd * (1.0 / sl);
+  }
+  b.length = 0.0;
+  for (int k = 0; k < b.n; ++k) {
+    const V2 nin = b.normal[(k + b.n - 1) % b.n], nout = b.normal[k];
+    b.wrap[k] = -std::atan2(cross(nin, nout), dot(nin, nout));
+    b.length += b.span_len[k] + r[b.idx[k]] * std::max(0.0, b.wrap[k]);
+  }
+}
+
+void compute_belt(Belt& b, const V2* c, const double* r) {
+  b.n = 6;
+  for (int i = 0; i < 6; ++i) b.idx[i] = i;
+  for (int iter = 0; iter < 3; ++iter) {
+    belt_spans(b, c, r);
+    // A middle road wheel that the envelope does not wrap (pushed up inside the loop) leaves it.
+    int worst = -1;
+    double worst_wrap = -1e-9;
+    for (int k = 0; k < b.n; ++k) {
+      const int w = b.idx[k];
+      if (w >= 2 && w <= 5 && b.wrap[k] < worst_wrap) {
+        worst_wrap = b.wrap[k];
+        worst = k;
+      }
+    }
+    if (worst < 0) return;
+    for (int k = worst; k + 1 < b.n; ++k) b.idx[k] = b.idx[k + 1];
+    --b.n;
+  }
+  belt_spans(b, c, r);
+}
+
+// Smooth friction coefficient vs slip speed (Adams STEP-like): 0 -> mu_s over [0, v_s] with zero
+// slope at v_s, then mu_s -> mu_d over [v_s, v_f].
+double friction_mu(double v, const MaterialProps& m) {
+  if (v < m.v_stiction_m_s) {
+    const double u = v / m.v_stiction_m_s;
+    return m.mu_static * u * (2.0 - u);
+  }
+  if (v < m.v_friction_m_s) {
+    const double u = (v - m.v_stiction_m_s) / (m.v_friction_m_s - m.v_stiction_m_s);
+    return m.mu_static + (m.mu_dynamic - m.mu_static) * u * u * (3.0 - 2.0 * u);
+  }
+  return m.mu_dynamic;
+}
+
+btVector3 bt(double x, double y, double z) { return btVector3(x, y, z); }
+
+}  // namespace
+
+struct Vehicle::Impl {
+  btDefaultCollisionConfiguration* config = nullptr;
+  btCollisionDispatcher* dispatcher = nullptr;
+  btBroadphaseInterface* broadphase = nullptr;
+  btSequentialImpulseConstraintSolver* solver = nullptr;
+  btDiscreteDynamicsWorld* world = nullptr;
+  btCollisionShape* shape = nullptr;
+  btRigidBody* hull = nullptr;
+  btRigidBody* arm[2][4] = {};
+  btHingeConstraint* hinge[2][4] = {};  // D: hull-FSA, F: hull-BFA, F: BFA-BRA, E: hull-RSA
+  btVector3 hull_com_v;                 // hull CoM in the vehicle frame (origin A)
+  btVector3 arm_com_v[2][4];            // arm CoMs in the vehicle frame at construction
+  // Per side: wheel carrier (-1 hull, else Arm) and wheel-centre offset from the carrier CoM.
+  int wheel_body[6] = {kNoBody, kFsa, kFsa, kBfa, kBra, kRsa};
+  btVector3 wheel_local[2][6];
+  // Springs: S1 (J on BFA, H on BRA), S2 (C on hull, L on RSA), S3 (B on hull, N on FSA).
+  int spring_body[3][2] = {{kBfa, kBra}, {kNoBody, kRsa}, {kNoBody, kFsa}};
+  btVector3 spring_local[2][3][2];
+  double spring_preload[3] = {};
+  double omega[2] = {};        // sprocket speed, rad/s
+  double motor_angle[2] = {};  // motor shaft angle, rad
+  double belt_inertia = 0.0;   // reflected to the sprocket, kg m^2
+  double pretension = 0.0;
+  // scratch (fixed size)
+  Belt belt[2];
+
+  btRigidBody* body(int s, int b) const { return b == kNoBody ? hull : arm[s][b]; }
+  btVector3 world_point(int s, int b, const btVector3& local) const {
+    return body(s, b)->getCenterOfMassTransform() * local;
+  }
+  btVector3 velocity_at(int s, int b, const btVector3& wp) const {
+    btRigidBody* rb = body(s, b);
+    return rb->getVelocityInLocalPoint(wp - rb->getCenterOfMassPosition());
+  }
+  void force_at(int s, int b, const btVector3& f, const btVector3& wp) {
+    btRigidBody* rb = body(s, b);
+    rb->applyForce(f, wp - rb->getCenterOfMassPosition());
+  }
+};
+
+Vehicle::Vehicle(const VehicleParams& params, const VehicleGeometry& geometry, const Terrain& terrain,
+                 const Pose3& start)
+    : p_(params), geo_(geometry), terrain_(terrain), impl_(std::make_unique<Impl>()) {
+  if (p_.total_mass_kg <= 0 || p_.sprocket_radius_m <= 0 || p_.wheel_samples < 4 ||
+      p_.wheel_samples > 64 || p_.span_samples < 2 || p_.span_samples > 64)
+    throw std::runtime_error("vehicle params: invalid mass, sprocket radius or sample counts");
+  build(start);
+}
+
+Vehicle::~Vehicle() {
+  Impl& m = *impl_;
+  if (m.world) {
+    for (int s = 0; s < 2; ++s)
+      for (int a = 0; a < 4; ++a) {
+        m.world->removeConstraint(m.hinge[s][a]);
+        delete m.hinge[s][a];
+      }
+    for (int s = 0; s < 2; ++s)
+      for (int a = 0; a < 4; ++a) {
+        m.world->removeRigidBody(m.arm[s][a]);
+        delete m.arm[s][a];
+      }
+    m.world->removeRigidBody(m.hull);
+    delete m.hull;
+  }
+  delete m.world;
+  delete m.solver;
+  delete m.broadphase;
+  delete m.dispatcher;
+  delete m.config;
+  delete m.shape;
+}
+
+void Vehicle::build(const Pose3& start) {
+  Impl& m = *impl_;
+  m.config = new btDefaultCollisionConfiguration();
+  m.dispatcher = new btCollisionDispatcher(m.config);
+  m.broadphase = new btDbvtBroadphase();
+  m.solver = new btSequentialImpulseConstraintSolver();
+  m.world = new btDiscreteDynamicsWorld(m.dispatcher, m.broadphase, m.solver, m.config);
+  m.world->setGravity(bt(0, 0, -kG));
+  m.world->getSolverInfo().m_numIterations = p_.solver_iterations;
+  m.world->getDispatchInfo().m_deterministicOverlappingPairs = true;
+  // Bodies never collide in Bullet: ground contact is the terramechanics below.
+  m.shape = new btSphereShape(0.05);
+
+  const double half_gauge = 0.5 * geo_.track_gauge_m;
+  auto v3 = [&](Point2 p, int s) { return bt(p.x, s == 0 ? half_gauge : -half_gauge, p.z); };
+
+  // Arm CoMs: mean of the hinge and the wheel centres it carries (arms are short links).
+  double arm_total = 0.0;
+  for (int a = 0; a < 4; ++a) arm_total += 2.0 * p_.arm_mass_kg[a];
+  hull_mass_ = p_.total_mass_kg - arm_total;
+  if (hull_mass_ < 0.5 * p_.total_mass_kg) throw std::runtime_error("vehicle params: arm masses too large");
+  for (int s = 0; s < 2; ++s) {
+    m.arm_com_v[s][kFsa] = (v3(geo_.hinge_d, s) + v3(geo_.wheel[1], s) + v3(geo_.wheel[2], s)) / 3.0;
+    m.arm_com_v[s][kBfa] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[3], s)) / 3.0;
+    m.arm_com_v[s][kBra] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[4], s)) / 3.0;
+    m.arm_com_v[s][kRsa] = (v3(geo_.hinge_e, s) + 2.0 * v3(geo_.wheel[5], s)) / 3.0;
+  }
+  // Hull CoM such that the whole vehicle's CoG is the stated one (Tables 4.6 / 4.11).
+  btVector3 cog_total = bt(geo_.cog.x, 0.0, geo_.cog.z);
+  btVector3 moment = cog_total * p_.total_mass_kg;
+  for (int s = 0; s < 2; ++s)
+    for (int a = 0; a < 4; ++a) moment -= m.arm_com_v[s][a] * p_.arm_mass_kg[a];
+  m.hull_com_v = moment / hull_mass_;
+  // Hull inertia: Table 4.12 (whole vehicle about its CoG) minus the arms' share (point masses +
+  // own gyration), so the assembled vehicle has the stated inertia.
+  double I[3] = {p_.inertia_kg_m2[0], p_.inertia_kg_m2[1], p_.inertia_kg_m2[2]};
+  for (int s = 0; s < 2; ++s)
+    for (int a = 0; a < 4; ++a) {
+      const btVector3 d = m.arm_com_v[s][a] - cog_total;
+      const double ma = p_.arm_mass_kg[a], g2 = p_.arm_gyration_m * p_.arm_gyration_m;
+      I[0] -= ma * (d.y() * d.y() + d.z() * d.z() + g2);
+      I[1] -= ma * (d.x() * d.x() + d.z() * d.z() + g2);
+      I[2] -= ma * (d.x() * d.x() + d.y() * d.y() + g2);
+    }
+  {
+    const btVector3 d = m.hull_com_v - cog_total;
+    I[0] -= hull_mass_ * (d.y() * d.y() + d.z() * d.z());
+    I[1] -= hull_mass_ * (d.x() * d.x() + d.z() * d.z());
+    I[2] -= hull_mass_ * (d.x() * d.x() + d.y() * d.y());
+  }
+  for (double& i : I) i = std::max(i, 0.3);
+
+  // Initial placement: A above the terrain at the calibration height, calibration pitch.
+  const double z0 = terrain_.height(start.x, start.y) + geo_.calibration_z_a_m + 0.005;
+  btTransform vehicle_to_world;
+  vehicle_to_world.setIdentity();
+  btQuaternion q_yaw(bt(0, 0, 1), start.yaw);
+  btQuaternion q_pitch(bt(0, 1, 0), geo_.calibration_pitch_rad);  // thesis theta > 0: nose down
+  vehicle_to_world.setRotation(q_yaw * q_pitch);
+  vehicle_to_world.setOrigin(bt(start.x, start.y, z0));
+
+  auto make_body = [&](double mass, const btVector3& inertia, const btVector3& com_v) {
+    btTransform t;
+    t.setIdentity();
+    t.setRotation(vehicle_to_world.getRotation());
+    t.setOrigin(vehicle_to_world * com_v);
+    btRigidBody::btRigidBodyConstructionInfo info(mass, nullptr, m.shape, inertia);
+    info.m_startWorldTransform = t;
+    info.m_linearDamping = 0.0;
+    info.m_angularDamping = 0.0;
+    auto* b = new btRigidBody(info);
+    b->setActivationState(DISABLE_DEACTIVATION);
+    m.world->addRigidBody(b, 0, 0);
+    return b;
+  };
+  m.hull = make_body(hull_mass_, bt(I[0], I[1], I[2]), m.hull_com_v);
+  for (int s = 0; s < 2; ++s)
+    for (int a = 0; a < 4; ++a) {
+      const double ma = p_.arm_mass_kg[a];
+      const double ia = ma * p_.arm_gyration_m * p_.arm_gyration_m;
+      m.arm[s][a] = make_body(ma, bt(ia, ia, ia), m.arm_com_v[s][a]);
+    }
+
+  // Wheel centres and spring points relative to their carriers' CoMs.
+  for (int s = 0; s < 2; ++s) {
+    for (int w = 0; w < 6; ++w) {
+      const btVector3 com = m.wheel_body[w] == kNoBody ? m.hull_com_v : m.arm_com_v[s][m.wheel_body[w]];
+      m.wheel_local[s][w] = v3(geo_.wheel[w], s) - com;
+    }
+    const Point2 pts[3][2] = {{geo_.j, geo_.h}, {geo_.c, geo_.l}, {geo_.b, geo_.n}};
+    for (int k = 0; k < 3; ++k)
+      for (int e = 0; e < 2; ++e) {
+        const int b = m.spring_body[k][e];
+        const btVector3 com = b == kNoBody ? m.hull_com_v : m.arm_com_v[s][b];
+        m.spring_local[s][k][e] = v3(pts[k][e], s) - com;
+      }
+  }
+  for (int k = 0; k < 3; ++k)
+    m.spring_preload[k] = p_.spring_preload_n[k] >= 0 ? p_.spring_preload_n[k] : geo_.spring[k].preload_n;
+  m.pretension = p_.belt_pretension_n >= 0 ? p_.belt_pretension_n : geo_.pretension_n;
+
+  // Hinges along the vehicle y axis. Frame z -> body y; identical world frames -> angle 0 now.
+  const btQuaternion z_to_y(bt(1, 0, 0), -M_PI / 2);
+  auto hinge = [&](btRigidBody* a, const btVector3& a_com, btRigidBody* b, const btVector3& b_com,
+                   const btVector3& pivot_v) {
+    btTransform fa, fb;
+    fa.setIdentity();
+    fa.setRotation(z_to_y);
+    fa.setOrigin(pivot_v - a_com);
+    fb.setIdentity();
+    fb.setRotation(z_to_y);
+    fb.setOrigin(pivot_v - b_com);
+    auto* h = new btHingeConstraint(*a, *b, fa, fb);
+    m.world->addConstraint(h, true);
+    return h;
+  };
+  // Limit angles from the springs: the full-extension stop (L = L_max, Eq. 3.38 rigid below
+  // preload) and a bump stop (L = L_max - stroke). phi rotates the child about the hinge.
+  auto limits = [&](V2 fixed_pt, V2 moving_pt, V2 pivot, const SpringGeometry& sg, double* lo,
+                    double* hi) {
+    auto len = [&](double phi) { return norm(rot_y(moving_pt, pivot, phi) - fixed_pt); };
+    const double l0 = len(0.0);
+    const double l_ext = sg.l_max_m, l_bump = sg.l_max_m * p_.spring_min_length_fraction;
+    const double dir = len(1e-4) > l0 ? 1.0 : -1.0;  // direction of extension
+    auto solve = [&](double target, double sgn) {
+      double a = 0.0, b = 0.0;
+      for (int i = 1; i <= 200; ++i) {  // march to bracket, then bisect
+        b = sgn * 0.005 * i;
+        if ((len(b) - target) * (len(a) - target) <= 0.0) break;
+        a = b;
+      }
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (a + b);
+        if ((len(mid) - target) * (len(a) - target) <= 0.0) b = mid; else a = mid;
+      }
+      return 0.5 * (a + b);
+    };
+    const double phi_ext = l0 < l_ext ? solve(l_ext, dir) : 0.0;
+    const double phi_bump = solve(l_bump, -dir);
+    *lo = std::min(phi_ext, phi_bump);
+    *hi = std::max(phi_ext, phi_bump);
+    if (std::getenv("POLIBOT_SIM_DEBUG"))
+      std::fprintf(stderr, "limits: l0 %.4f lmax %.4f dir %+.0f ext %.4f bump %.4f\n", l0, l_ext, dir, phi_ext, phi_bump);
+  };
+  auto p2 = [](Point2 p) { return V2{p.x, p.z}; };
+  for (int s = 0; s < 2; ++s) {
+    m.hinge[s][kFsa] = hinge(m.hull, m.hull_com_v, m.arm[s][kFsa], m.arm_com_v[s][kFsa], v3(geo_.hinge_d, s));
+    m.hinge[s][kBfa] = hinge(m.hull, m.hull_com_v, m.arm[s][kBfa], m.arm_com_v[s][kBfa], v3(geo_.hinge_f, s));
+    m.hinge[s][kBra] = hinge(m.arm[s][kBfa], m.arm_com_v[s][kBfa], m.arm[s][kBra], m.arm_com_v[s][kBra], v3(geo_.hinge_f, s));
+    m.hinge[s][kRsa] = hinge(m.hull, m.hull_com_v, m.arm[s][kRsa], m.arm_com_v[s][kRsa], v3(geo_.hinge_e, s));
+    double lo, hi;
+    limits(p2(geo_.b), p2(geo_.n), p2(geo_.hinge_d), geo_.spring[2], &lo, &hi);
+    m.hinge[s][kFsa]->setLimit(lo, hi, 0.9, 0.3, 1.0);
+    limits(p2(geo_.c), p2(geo_.l), p2(geo_.hinge_e), geo_.spring[1], &lo, &hi);
+    m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, 1.0);
+    limits(p2(geo_.j), p2(geo_.h), p2(geo_.hinge_f), geo_.spring[0], &lo, &hi);
+    m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, 1.0);
+    m.hinge[s][kBfa]->setLimit(-0.7, 0.7, 0.9, 0.3, 1.0);  // bogie rocking range (sanity stop)
+  }
+  const MotorParams& mp = p_.motor;
+  m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
+                   p_.belt_mass_kg * p_.sprocket_radius_m * p_.sprocket_radius_m;
+}
+
+void Vehicle::lock_suspension() {
+  Impl& m = *impl_;
+  for (int s = 0; s < 2; ++s)
+    for (int a = 0; a < 4; ++a) {
+      const double phi = m.hinge[s][a]->getHingeAngle();
+      m.hinge[s][a]->setLimit(phi, phi, 0.9, 0.3, 1.0);
+    }
+  locked_ = true;
+}
+
+void Vehicle::step(double dt, const double duty[2], double bus_voltage_v) {
+  battery_current_a_ = 0.0;
+  for (int s = 0; s < 2; ++s) side_forces(s, dt, duty, bus_voltage_v);
+  impl_->world->stepSimulation(dt, 0, dt);
+  time_s_ += dt;
+}
+
+void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
+  Impl& m = *impl_;
+  SideTruth& tr = side_[s];
+  const btTransform& hull_t = m.hull->getCenterOfMassTransform();
+  const btMatrix3x3& R = hull_t.getBasis();
+  const btVector3 ex = R.getColumn(0), ez = R.getColumn(2);
+  // Vehicle-frame origin (A) in world.
+  const btVector3 a_world = hull_t * (-m.hull_com_v);
+  // Heading in the horizontal plane (contact sampling direction) and lateral axis.
+  btVector3 es(ex.x(), ex.y(), 0.0);
+  if (es.length2() < 1e-12) es = bt(1, 0, 0);
+  es.normalize();
+  const btVector3 zw = bt(0, 0, 1);
+
+  // ---- wheel centres (world and side-plane 2D hull coordinates) ----
+  btVector3 wc[6];
+  V2 c2[6];
+  for (int w = 0; w < 6; ++w) {
+    wc[w] = m.world_point(s, m.wheel_body[w], m.wheel_local[s][w]);
+    const btVector3 d = wc[w] - a_world;
+    c2[w] = V2{d.dot(ex), d.dot(ez)};
+  }
+  // 2D hull (x, z) -> world direction
+  auto to_world = [&](V2 v) { return ex * v.x + ez * v.z; };
+  const double* r = geo_.radius_m;
+
+  // ---- belt length and base tension ----
+  Belt& belt = m.belt[s];
+  compute_belt(belt, c2, r);
+  tr.track_length_m = belt.length;
+  const double t_base = std::max(0.0, m.pretension + p_.belt_stiffness_n_m * (belt.length - geo_.track_length_m));
+
+  // ---- ground contact ----
+  const double vb = p_.sprocket_radius_m * m.omega[s];  // belt surface speed relative to hull
+  double sum_ft = 0.0;       // along-track ground force on the belt (forward > 0), N
+  double sum_slope = 0.0;    // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
+  double sum_rr = 0.0;       // rolling-resistance normal-load weighted sum, N
+  double wheel_n[6] = {};    // normal load attributed to each wheel, N
+  double sink_sum = 0.0;
+  int sink_cnt = 0;
+  int contacts = 0;
+  btVector3 w3_force(0, 0, 0);  // external force on the W3 wheel (load cell)
+  int mat_votes[kMaterialCount] = {};
+
+  auto friction = [&](const btVector3& vel, const btVector3& n3, const btVector3& t3, double fn,
+                      const MaterialProps& mp, const btVector3& point) {
+    const double vt = vel.dot(t3) - vb;
+    const btVector3 lat = n3.cross(t3);
+    const double vl = vel.dot(lat);
+    const double sp = std::sqrt(vt * vt + vl * vl);
+    double ratio;  // mu / |v|, finite at 0
+    if (sp < 1e-9) ratio = 2.0 * mp.mu_static / mp.v_stiction_m_s;
+    else ratio = friction_mu(sp, mp) / sp;
+    const double ft = -ratio * fn * vt;
+    const double fl = -ratio * fn * vl;
+    // Lateral friction reaches the hull through the wheel flanges and arms, the along-track part
+    // through the belt (below): both are applied at the contact point on the hull.
+    m.force_at(s, kNoBody, t3 * ft + lat * fl, point);
+    sum_ft += ft;
+    sum_slope += fn * 2.0 * mp.mu_static / mp.v_stiction_m_s;
+    sum_rr += mp.rolling_resistance * fn;
+  };
+
+  // Arc contact of the belt wrapped on wheels W2..W6.
+  const int nw = p_.wheel_samples;
+  for (int w = 1; w < 6; ++w) {
+    const double rw = r[w];
+    const btVector3& c = wc[w];
+    double best_d2 = 1e30;
+    double best_s = 0.0, best_z = 0.0;
+    double prev_s = 0.0, prev_h = 0.0;
+    double h_centre = -1e30;
+    for (int k = 0; k < nw; ++k) {
+      const double sk = -rw + (k + 0.5) * (2.0 * rw / nw);
+      const btVector3 q = c + es * sk;
+      const double hk = terrain_.height(q.x(), q.y());
+      if (std::abs(sk) <= rw / nw) h_centre = std::max(h_centre, hk);
+      if (k > 0) {
+        // distance from (0, c.z) to the segment (prev_s, prev_h)-(sk, hk)
+        const double dx = sk - prev_s, dz = hk - prev_h;
+        double u = ((0.0 - prev_s) * dx + (c.z() - prev_h) * dz) / (dx * dx + dz * dz);
+        u = std::clamp(u, 0.0, 1.0);
+        const double px = prev_s + u * dx, pz = prev_h + u * dz;
+        const double d2 = px * px + (c.z() - pz) * (c.z() - pz);
+        if (d2 < best_d2) {
+          best_d2 = d2;
+          best_s = px;
+          best_z = pz;
+        }
+      }
+      prev_s = sk;
+      prev_h = hk;
+    }
+    double delta, ns, nz;
+    if (h_centre > c.z()) {  // centre below the surface: push straight up
+      delta = rw + (h_centre - c.z());
+      ns = 0.0;
+      nz = 1.0;
+    } else {
+      const double d = std::sqrt(best_d2);
+      delta = rw - d;
+      if (d > 1e-12) {
+        ns = (0.0 - best_s) / d;
+        nz = (c.z() - best_z) / d;
+      } else {
+        ns = 0.0;
+        nz = 1.0;
+      }
+    }
+    if (delta <= 0.0) continue;
+    delta = std::min(delta, rw);
+    const btVector3 n3 = es * ns + zw * nz;
+    const btVector3 t3 = es * nz - zw * ns;  // (n_z, -n_s): forward along the belt
+    const btVector3 cp = c - n3 * rw;
+    const int8_t mat = terrain_.material(cp.x(), cp.y());
+    const MaterialProps& mp = terrain_.props(mat);
+    ++mat_votes[mat];
+    const int carrier = m.wheel_body[w];
+    const btVector3 vel_c = m.velocity_at(s, carrier, c);
+    const double delta_dot = -vel_c.dot(n3);
+    double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
+                mp.damping_n_s_m * std::min(1.0, delta / 0.001) * delta_dot;
+    fn = std::max(0.0, fn);
+    if (fn <= 0.0) continue;
+    m.force_at(s, carrier, n3 * fn, c);
+    if (w == 2) w3_force += n3 * fn;
+    wheel_n[w] += fn;
+    if (w >= 2) {
+      sink_sum += delta;
+      ++sink_cnt;
+    }
+    ++contacts;
+    friction(m.velocity_at(s, carrier, cp), n3, t3, fn, mp, cp);
+  }
+
+  // Span contact: straight belt spans (not the top run) pressed onto terrain that rises between
+  // wheels. Line pressure q = min(modulus, span cap) * depth along the span normal.
+  const int ns_samples = p_.span_samples;
+  for (int k = 0; k < belt.n; ++k) {
+    const int wa = belt.idx[k], wb = belt.idx[(k + 1) % belt.n];
+    if (wa == 0) continue;  // top run W1 -> W2 never touches ground
+    const btVector3 n3_out = to_world(belt.normal[k]);
+    const double down = -n3_out.z();
+    if (down < 0.2) continue;  // span faces upward / sideways: cannot rest on the ground
+    const btVector3 p0 = wc[wa] + to_world(belt.p_from[k] - c2[wa]);
+    const btVector3 p1 = wc[wb] + to_world(belt.p_to[k] - c2[wb]);
+    const double seg = belt.span_len[k] / ns_samples;
+    btVector3 t3 = to_world(belt.dir[k]);
+    if (t3.dot(es) < 0) t3 = -t3;  // forward along the belt
+    const btVector3 n3 = -n3_out;   // force on the belt from the ground points inward
+    for (int i = 0; i < ns_samples; ++i) {
+      const double t = (i + 0.5) / ns_samples;
+      const btVector3 q = p0 + (p1 - p0) * t;
+      const double hq = terrain_.height(q.x(), q.y());
+      const double depth = (hq - q.z()) * down;
+      if (depth <= 0.0) continue;
+      const int8_t mat = terrain_.material(q.x(), q.y());
+      const MaterialProps& mp = terrain_.props(mat);
+      const double modulus = std::min(mp.modulus_n_m2, p_.span_modulus_max_n_m2);
+      const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
+      const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
+      const btVector3 vq = va * (1.0 - t) + vbv * t;
+      const double depth_dot = -vq.dot(n3);
+      double fn = modulus * depth * seg +
+                  mp.damping_n_s_m * (seg / 0.1) * std::min(1.0, depth / 0.001) * depth_dot;
+      fn = std::max(0.0, fn);
+      if (fn <= 0.0) continue;
+      m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
+      m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
+      if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
+      if (wb == 2) w3_force += n3 * (fn * t);
+      wheel_n[wa] += fn * (1.0 - t);
+      wheel_n[wb] += fn * t;
+      ++mat_votes[mat];
+      ++contacts;
+      friction(vq, n3, t3, fn, mp, q);
+    }
+  }
+
+  // ---- belt tension on the wrapped wheels ----
+  // Tight-side excess: ground traction sum_ft enters the belt on the lower run and reaches the
+  // sprocket through the rear incline (forward drive) or through the front spans (reverse).
+  const double dT = std::abs(sum_ft);
+  double t_tight = t_base + dT;
+  for (int k = 0; k < belt.n; ++k) {
+    // span k from idx[k] to idx[k+1] with tension t_base; pulls both ends toward each other.
+    const int wa = belt.idx[k], wb = belt.idx[(k + 1) % belt.n];
+    const btVector3 u = to_world(belt.dir[k]);
+    double tk = t_base;
+    const bool rear_incline = (wb == 0);
+    const bool front_top = (wa == 0);
+    if (sum_ft > 0 && rear_incline) tk += dT;
+    if (sum_ft < 0 && front_top) tk += dT;
+    m.force_at(s, m.wheel_body[wa], u * tk, wc[wa]);
+    m.force_at(s, m.wheel_body[wb], -u * tk, wc[wb]);
+    if (wa == 2) w3_force += u * tk;
+    if (wb == 2) w3_force -= u * tk;
+  }
+  // The lower-run part of the tight side: on the wheel next to the sprocket the excess also pulls
+  // along the adjacent span (W6 forward in forward drive, W2 down to W3 in reverse); the hull
+  // takes the opposite force (the ground friction on the hull closes the balance).
+  if (dT > 0.0 && belt.n >= 3) {
+    const int k_adj = sum_ft > 0 ? belt.n - 2 : 1;  // span W5->W6 (into the last wheel) / W2->W3
+    const int w_end = sum_ft > 0 ? belt.idx[belt.n - 1] : belt.idx[1];
+    btVector3 u = to_world(belt.dir[k_adj]);  // direction of that span in traversal order
+    const btVector3 pull = sum_ft > 0 ? -u * dT : u * dT;  // toward the lower run
+    m.force_at(s, m.wheel_body[w_end], pull, wc[w_end]);
+    m.force_at(s, kNoBody, -pull, wc[w_end]);
+  }
+
+  // ---- springs S1..S3 (Eq. 3.38 + damper) ----
+  for (int k = 0; k < 3; ++k) {
+    const int b0 = m.spring_body[k][0], b1 = m.spring_body[k][1];
+    const btVector3 p0 = m.world_point(s, b0, m.spring_local[s][k][0]);
+    const btVector3 p1 = m.world_point(s, b1, m.spring_local[s][k][1]);
+    btVector3 d = p1 - p0;
+    const double len = d.length();
+    if (len < 1e-9) continue;
+    d /= len;
+    const double ldot = (m.velocity_at(s, b1, p1) - m.velocity_at(s, b0, p0)).dot(d);
+    const SpringGeometry& sg = geo_.spring[k];
+    double f = m.spring_preload[k];  // at (or beyond) L_max the stop carries the rest
+    if (len < sg.l_max_m) f += sg.stiffness_n_m * (sg.l_max_m - len) - p_.spring_damping_n_s_m * ldot;
+    f = std::max(0.0, f);
+    m.force_at(s, b1, d * f, p1);
+    m.force_at(s, b0, -d * f, p0);
+    tr.spring_force_n[k] = f;
+    tr.spring_length_m[k] = len;
+  }
+
+  // ---- motor, gearbox and belt degree of freedom (semi-implicit) ----
+  const MotorParams& mo = p_.motor;
+  const double omega_m = mo.gear_ratio * m.omega[s];
+  const double u_mot = std::clamp(duty[s], -1.0, 1.0) * vbus;
+  const double i_a = (u_mot - mo.ke_v_s_rad * omega_m) / mo.resistance_ohm;
+  const double tau_motor = mo.kt_nm_a * i_a - mo.coulomb_friction_nm * std::tanh(omega_m / 2.0) -
+                           mo.viscous_friction_nm_s * omega_m;
+  const double tau_out = mo.gear_ratio * mo.efficiency * tau_motor;
+  const double rs = p_.sprocket_radius_m;
+  const double tau_rr = rs * sum_rr * std::tanh(vb / 0.01);
+  const double tau_net = tau_out - rs * sum_ft - tau_rr;
+  const double slope = mo.gear_ratio * mo.gear_ratio * mo.efficiency *
+                           (mo.kt_nm_a * mo.ke_v_s_rad / mo.resistance_ohm + mo.viscous_friction_nm_s) +
+                       rs * rs * sum_slope + rs * sum_rr * rs / 0.01;
+  m.omega[s] += dt * tau_net / (m.belt_inertia + dt * slope);
+  m.motor_angle[s] += dt * mo.gear_ratio * m.omega[s];
+  battery_current_a_ += duty[s] * i_a;
+
+  // ---- truth ----
+  tr.sprocket_speed_rad_s = m.omega[s];
+  tr.motor_angle_rad = m.motor_angle[s];
+  tr.current_a = i_a;
+  tr.drive_torque_nm = tau_out;
+  tr.traction_n = sum_ft;
+  tr.tension_n[0] = t_tight;
+  tr.tension_n[1] = t_base;
+  for (int w = 2; w < 6; ++w) tr.normal_load_n[w - 2] = wheel_n[w];
+  tr.sinkage_m = sink_cnt > 0 ? sink_sum / sink_cnt : 0.0;
+  const double v_fwd = m.hull->getLinearVelocity().dot(es);
+  tr.slip = std::abs(vb) > 1e-3 ? 1.0 - v_fwd / vb : 0.0;
+  tr.contacts = contacts;
+  int best = 0;
+  for (int i = 1; i < kMaterialCount; ++i)
+    if (mat_votes[i] > mat_votes[best]) best = i;
+  tr.material = static_cast<int8_t>(best);
+  tr.w3_axle_force_hull[0] = w3_force.dot(ex);
+  tr.w3_axle_force_hull[1] = w3_force.dot(ez);
+  // Suspension angles in the thesis convention (Fig. 3.13, X rearward, absolute in the side plane).
+  auto sp = [&](const btVector3& p) {
+    const btVector3 d = p - a_world;
+    return V2{-d.dot(es), d.z()};  // thesis X (rearward), Z (up)
+  };
+  auto hinge_w = [&](Point2 h, int body) {
+    const btVector3 com = body == kNoBody ? m.hull_com_v : m.arm_com_v[s][body];
+    const double hy = s == 0 ? 0.5 * geo_.track_gauge_m : -0.5 * geo_.track_gauge_m;
+    return m.world_point(s, body, bt(h.x, hy, h.z) - com);
+  };
+  const V2 F = sp(hinge_w(geo_.hinge_f, kNoBody)), E = sp(hinge_w(geo_.hinge_e, kNoBody));
+  const V2 D = sp(hinge_w(geo_.hinge_d, kNoBody));
+  const V2 I = sp(wc[4]), K = sp(wc[3]), M = sp(wc[5]);
+  const V2 N = sp(m.world_point(s, kFsa, m.spring_local[s][2][1]));
+  tr.joint_rad[0] = std::atan2(I.x - F.x, -(I.z - F.z));
+  tr.joint_rad[1] = std::atan2(-(K.x - F.x), K.z - F.z) - geo_.alpha1_rad;
+  tr.joint_rad[2] = std::atan2(M.x - E.x, -(M.z - E.z));
+  tr.joint_rad[3] = std::atan2(-(N.x - D.x), N.z - D.z);
+}
+
+void Vehicle::hull_position(double out[3]) const {
+  const btVector3 a = impl_->hull->getCenterOfMassTransform() * (-impl_->hull_com_v);
+  out[0] = a.x();
+  out[1] = a.y();
+  out[2] = a.z();
+}
+void Vehicle::cog_position(double out[3]) const {
+  const btVector3 c = impl_->hull->getCenterOfMassPosition();
+  out[0] = c.x();
+  out[1] = c.y();
+  out[2] = c.z();
+}
+void Vehicle::hull_quaternion(double wxyz[4]) const {
+  const btQuaternion q = impl_->hull->getOrientation();
+  wxyz[0] = q.w();
+  wxyz[1] = q.x();
+  wxyz[2] = q.y();
+  wxyz[3] = q.z();
+}
+void Vehicle::hull_velocity(double out[3]) const {
+  const btVector3 v = impl_->hull->getLinearVelocity();
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+void Vehicle::point_velocity(const double p_body[3], double out[3]) const {
+  const btTransform& t = impl_->hull->getCenterOfMassTransform();
+  const btVector3 wp = t * (bt(p_body[0], p_body[1], p_body[2]) - impl_->hull_com_v);
+  const btVector3 v = impl_->hull->getVelocityInLocalPoint(wp - t.getOrigin());
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+void Vehicle::hull_angular_velocity_body(double out[3]) const {
+  const btVector3 w = impl_->hull->getAngularVelocity();
+  const btMatrix3x3& R = impl_->hull->getCenterOfMassTransform().getBasis();
+  const btVector3 wb = R.transpose() * w;
+  out[0] = wb.x();
+  out[1] = wb.y();
+  out[2] = wb.z();
+}
+void Vehicle::hull_rpy(double out[3]) const {
+  btScalar yaw, pitch, roll;
+  impl_->hull->getCenterOfMassTransform().getBasis().getEulerZYX(yaw, pitch, roll);
+  out[0] = roll;
+  out[1] = pitch;
+  out[2] = yaw;
+}
+
+}  // namespace polibot::sim

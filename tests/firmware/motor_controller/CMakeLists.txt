@@ -1,0 +1,2 @@
+polibot_add_gtest(test_fw_motor_controller test_motor_controller.cpp
+  LIBS polibot_fw_motor_controller polibot_core)

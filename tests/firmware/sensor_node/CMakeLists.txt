@@ -1,0 +1,1 @@
+polibot_add_gtest(test_fw_sensor_node test_sensor_node.cpp LIBS polibot_fw_sensor_node polibot_core)

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# polibot-candecode prints a candump log with physical units and names rejected frames.
+set -euo pipefail
+bin=$1
+log=$(mktemp /tmp/polibot_candecode_XXXXXX.log)
+trap 'rm -f "$log"' EXIT
+# MC_L_STATUS3: Temperature raw 65 (25 degC), Faults 0x08, State 0, counter 0, CRC computed below.
+python3 - "$log" <<'PY'
+import sys
+def crc8(b):
+    c = 0xFF
+    for x in b:
+        c ^= x
+        for _ in range(8):
+            c = ((c << 1) ^ 0x1D) & 0xFF if c & 0x80 else (c << 1) & 0xFF
+    return c ^ 0xFF
+def frame(i, d):
+    d = bytes(d[:7])
+    return d + bytes([crc8(bytes([i & 0xFF, i >> 8]) + d)])
+with open(sys.argv[1], "w") as f:
+    f.write("(1690000000.000100) vcan0 130#%s\n" % frame(0x130, [65, 8, 0, 0, 0, 0, 0]).hex().upper())
+    bad = bytearray(frame(0x140, [1, 0, 0, 0, 0, 0, 0])); bad[7] ^= 1
+    f.write("(1690000000.000200) vcan0 140#%s\n" % bytes(bad).hex().upper())
+PY
+out=$("$bin" "$log" 2>&1)
+echo "$out"
+grep -q "MC_L_STATUS3" <<<"$out"
+grep -q "Temperature=25 degC" <<<"$out"
+grep -q "Faults=\[command_watchdog\]" <<<"$out"
+grep -q "State=Disabled" <<<"$out"
+grep -q "IMU_ACCEL .*REJECTED bad_checksum" <<<"$out"
+grep -q "1 accepted, 1 rejected" <<<"$out"
+echo OK

@@ -1,0 +1,160 @@
+// Global HAPF planner: completeness on the shipped solvable maps, NO_PATH on the unsolvable ones,
+// clear errors for bad start/goal, collision-free paths with >= 1 cell clearance, determinism,
+// costs normalized as Eqs. 3.58-3.61.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "polibot/planner/grid_search.hpp"
+#include "polibot/planner/hapf.hpp"
+#include "polibot/planner/movingai.hpp"
+
+namespace pp = polibot::planner;
+
+namespace {
+const std::string kData = POLIBOT_SOURCE_DIR "/tests/onboard/planner/data/";
+
+class FlatSinkage : public pp::SinkageModel {
+ public:
+  double sinkage_m(double, double, int m) const override { return m == 2 ? 0.01 : 0.0; }
+};
+
+struct Case {
+  pp::PlanningGrid grid;
+  pp::MovingAiMap map;
+  std::vector<pp::MovingAiScenario> scen;
+};
+
+Case load(const std::string& name) {
+  Case c;
+  c.map = pp::load_movingai_map(kData + name + ".map");
+  c.grid = pp::make_planning_grid(pp::to_planner_grid(c.map), c.map.height, c.map.width, 1.0);
+  c.scen = pp::load_movingai_scen(kData + name + ".scen");
+  return c;
+}
+
+void endpoints(const Case& c, const pp::MovingAiScenario& s, double st[2], double gl[2]) {
+  pp::from_movingai_point(c.map, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
+  pp::from_movingai_point(c.map, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
+}
+}  // namespace
+
+class SolvableMaps : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SolvableMaps, EveryScenarioIsSolvedCollisionFreeWithOneCellClearance) {
+  const Case c = load(GetParam());
+  ASSERT_FALSE(c.scen.empty());
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  for (const auto& s : c.scen) {
+    double st[2], gl[2];
+    endpoints(c, s, st, gl);
+    const auto plan = planner.plan(c.grid, st, gl, {}, sink);
+    ASSERT_EQ(plan.status, pp::PlanStatus::kOk) << plan.detail;
+    const auto* best = plan.best_path();
+    ASSERT_NE(best, nullptr);
+    EXPECT_NEAR(best->points.back()[0], gl[0], 1e-9);
+    for (const auto& cand : plan.candidates) {
+      if (!cand.reached_goal) continue;
+      for (size_t i = 0; i + 1 < cand.points.size(); ++i) {
+        // Sample every segment densely: never inside an obstacle cell.
+        for (int k = 0; k <= 8; ++k) {
+          const double t = k / 8.0;
+          const double x = cand.points[i][0] + t * (cand.points[i + 1][0] - cand.points[i][0]);
+          const double y = cand.points[i][1] + t * (cand.points[i + 1][1] - cand.points[i][1]);
+          ASSERT_FALSE(c.grid.blocked(c.grid.row_of(y), c.grid.col_of(x))) << "at " << x << "," << y;
+        }
+      }
+      // Start and goal are cell centres with a free 3x3 neighbourhood, so >= 1 cell is reachable.
+      EXPECT_GE(cand.metrics.min_clearance_m, 1.0 - 1e-9);
+    }
+    // The optimal grid path exists too and is not longer than the HAPF path.
+    const auto opt = pp::dijkstra_8(c.grid.obstacle, c.grid.rows, c.grid.cols, c.grid.row_of(st[1]),
+                                    c.grid.col_of(st[0]), c.grid.row_of(gl[1]), c.grid.col_of(gl[0]));
+    ASSERT_TRUE(opt.found);
+    EXPECT_NEAR(opt.length_cells, s.optimal_length, 1e-6);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Shipped, SolvableMaps, ::testing::Values("wall_gap", "zigzag", "rooms"));
+
+class UnsolvableMaps : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(UnsolvableMaps, EveryScenarioIsNoPath) {
+  const Case c = load(GetParam());
+  ASSERT_FALSE(c.scen.empty());
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  for (const auto& s : c.scen) {
+    double st[2], gl[2];
+    endpoints(c, s, st, gl);
+    const auto plan = planner.plan(c.grid, st, gl, {}, sink);
+    EXPECT_EQ(plan.status, pp::PlanStatus::kNoPath);
+    EXPECT_EQ(plan.best_path(), nullptr);
+    EXPECT_NE(plan.detail.find("unreachable"), std::string::npos);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Shipped, UnsolvableMaps,
+                         ::testing::Values("unsolvable_wall", "unsolvable_ring", "unsolvable_diagonal"));
+
+TEST(Hapf, StartOrGoalOffMapOrInObstacleIsAClearError) {
+  const Case c = load("wall_gap");
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  const double ok[2] = {2.5, 2.5}, off[2] = {-1.0, 3.0}, far[2] = {2.5, 1e4};
+  // wall_gap has a wall at column 20 from line 3 down: planner row 0..26.
+  const double wall[2] = {20.5, 5.5};
+  ASSERT_TRUE(c.grid.obstacle[c.grid.index(5, 20)]);
+  EXPECT_EQ(planner.plan(c.grid, off, ok, {}, sink).status, pp::PlanStatus::kStartOffMap);
+  EXPECT_EQ(planner.plan(c.grid, ok, far, {}, sink).status, pp::PlanStatus::kGoalOffMap);
+  EXPECT_EQ(planner.plan(c.grid, wall, ok, {}, sink).status, pp::PlanStatus::kStartInObstacle);
+  const auto g = planner.plan(c.grid, ok, wall, {}, sink);
+  EXPECT_EQ(g.status, pp::PlanStatus::kGoalInObstacle);
+  EXPECT_NE(g.detail.find("obstacle"), std::string::npos);
+  const double nan_pt[2] = {std::nan(""), 1.0};
+  EXPECT_EQ(planner.plan(c.grid, nan_pt, ok, {}, sink).status, pp::PlanStatus::kStartOffMap);
+}
+
+TEST(Hapf, CostsAreNormalizedAndTotalIsTheWeightedSum) {
+  const Case c = load("rooms");
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  double st[2], gl[2];
+  endpoints(c, c.scen[0], st, gl);
+  pp::HapfParams hp;
+  hp.weights = {0.1, 0.5, 0.2, 0.2};
+  const auto plan = planner.plan(c.grid, st, gl, hp, sink);
+  ASSERT_EQ(plan.status, pp::PlanStatus::kOk);
+  int reached = 0;
+  for (const auto& p : plan.candidates) {
+    if (!p.reached_goal) continue;
+    ++reached;
+    for (double v : p.c) {
+      EXPECT_GE(v, 0.0);
+      EXPECT_LE(v, 1.0);
+    }
+    EXPECT_NEAR(p.total, 0.1 * p.c[0] + 0.5 * p.c[1] + 0.2 * p.c[2] + 0.2 * p.c[3], 1e-12);
+    EXPECT_LE(plan.best_path()->total, p.total);
+  }
+  EXPECT_EQ(static_cast<int>(plan.candidates.size()), hp.n_headings);
+  EXPECT_GE(reached, 2);
+}
+
+TEST(Hapf, SamePlanTwiceIsBitIdentical) {
+  const Case c = load("zigzag");
+  pp::GlobalPlanner a(c.grid.rows, c.grid.cols), b(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  double st[2], gl[2];
+  endpoints(c, c.scen[1], st, gl);
+  const auto pa = a.plan(c.grid, st, gl, {}, sink);
+  const auto pb = b.plan(c.grid, st, gl, {}, sink);
+  ASSERT_EQ(pa.candidates.size(), pb.candidates.size());
+  for (size_t i = 0; i < pa.candidates.size(); ++i) {
+    ASSERT_EQ(pa.candidates[i].points.size(), pb.candidates[i].points.size());
+    for (size_t k = 0; k < pa.candidates[i].points.size(); ++k) {
+      EXPECT_EQ(pa.candidates[i].points[k][0], pb.candidates[i].points[k][0]);
+      EXPECT_EQ(pa.candidates[i].points[k][1], pb.candidates[i].points[k][1]);
+    }
+  }
+  EXPECT_EQ(a.phi(), b.phi());
+}

@@ -1,0 +1,329 @@
+// The planner Node driven directly (on_lcm / step with recording sinks): states, outputs, CAN
+// frames, closed-loop driving to the goal on a small synthetic map, NO_PATH cases, terrain-aware
+// replanning, zero allocations in the steady-state step, determinism, parameter validation.
+#include <gtest/gtest.h>
+#include <polibot/drive_command_t.hpp>
+#include <polibot/path_t.hpp>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/pose_t.hpp>
+#include <polibot/terrain_class_t.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "polibot/can/polibot_codec.hpp"
+#include "polibot/core/alloc_counter.hpp"
+#include "polibot/core/lcm_sinks.hpp"
+#include "polibot/planner/kinematics.hpp"
+#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/planner/planner_node.hpp"
+
+namespace pp = polibot::planner;
+using polibot::core::NodeOutputs;
+using polibot::core::RecordingSink;
+
+namespace {
+const std::string kRef = POLIBOT_SHARED_DIR "/data/thesis-reference.json";
+
+class RecordingCan : public polibot::core::CanSink {
+ public:
+  explicit RecordingCan(size_t cap = 100000) { frames.reserve(cap); }
+  bool send(const polibot::can::CanFrame& f) override {
+    if (frames.size() < frames.capacity()) frames.push_back(f);
+    return true;
+  }
+  std::vector<polibot::can::CanFrame> frames;
+};
+
+struct Scenario {
+  std::string dir;
+  pp::MarsTerrain terrain;
+};
+
+// A small synthetic map saved as GeoTIFF + materials (60 m at 0.25 m, start-goal 35-45 m).
+const Scenario& small_scenario() {
+  static Scenario s = [] {
+    Scenario out;
+    out.dir = (std::filesystem::temp_directory_path() / ("pb_node_" + std::to_string(::getpid()))).string();
+    std::filesystem::create_directories(out.dir);
+    pp::MarsTerrainParams p;
+    p.seed = 3;
+    p.size_m = 60;
+    p.min_start_goal_m = 35;
+    p.max_start_goal_m = 45;
+    p.blocking_crater_radius_m = 6;
+    p.crater_radius_max_m = 5;
+    p.n_craters = 4;
+    p.n_rock_fields = 2;
+    out.terrain = pp::generate_mars_scenario(p);
+    pp::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
+    pp::save_material_map(out.terrain.dtm, out.dir + "/materials.tif");
+    return out;
+  }();
+  return s;
+}
+
+pp::PlannerNodeConfig small_config() {
+  const Scenario& s = small_scenario();
+  std::string yaml =
+      "map: {dtm: " + s.dir + "/dtm.tif, materials: " + s.dir + "/materials.tif, downsample: 2}\n"
+      "goal_m: [" + std::to_string(s.terrain.goal_m[0]) + ", " + std::to_string(s.terrain.goal_m[1]) + "]\n"
+      "thesis_reference: " + kRef + "\n"
+      "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\n"
+      "local: {window_m: 20}\n"
+      "drive: {}\nreplan: {}\nbekker: {gravel: {n: 1.0, k_c: 10.0, k_phi: 5000.0}}\n";
+  auto r = polibot::core::ParamReader::from_string(yaml, "test.yaml");
+  return pp::read_planner_config(r);
+}
+
+std::vector<uint8_t> encode_pose(double x, double y, double yaw, int64_t t) {
+  polibot::pose_t p{};
+  p.utime = t;
+  p.position_m[0] = x;
+  p.position_m[1] = y;
+  p.rpy_rad[2] = yaw;
+  p.orientation[0] = std::cos(yaw / 2);
+  p.orientation[3] = std::sin(yaw / 2);
+  std::vector<uint8_t> buf(p.getEncodedSize());
+  p.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+
+template <class M>
+M last_of(const RecordingSink& s, const std::string& ch) {
+  auto all = s.decode_all<M>(ch);
+  EXPECT_FALSE(all.empty()) << ch;
+  return all.empty() ? M{} : all.back();
+}
+
+struct Sim {
+  double x, y, yaw;
+  int64_t t = 0;
+};
+
+// Drives the node in closed loop with the kinematic model (Eqs. 3.65-3.71) for up to n steps.
+int drive(pp::PlannerNode& node, Sim& sim, RecordingSink& lcm, RecordingCan& can, int n) {
+  NodeOutputs out{lcm, can};
+  const pp::TrackKinematics k = [] {
+    pp::TrackKinematics kk;
+    const auto v = pp::load_vehicle_params(kRef);
+    kk.sprocket_radius_m = v.sprocket_radius_m;
+    kk.track_gauge_m = v.track_gauge_m;
+    return kk;
+  }();
+  for (int i = 0; i < n; ++i) {
+    const auto pose = encode_pose(sim.x, sim.y, sim.yaw, sim.t);
+    node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
+    lcm.clear();
+    node.step(sim.t, out);
+    if (node.state() == polibot::planner_status_t::STATE_GOAL_REACHED ||
+        node.state() == polibot::planner_status_t::STATE_NO_PATH)
+      return i;
+    const auto cmd = last_of<polibot::drive_command_t>(lcm, "POLIBOT_DRIVE_COMMAND");
+    double v, w;
+    pp::body_speeds(k, cmd.sprocket_speed_rad_s[0], cmd.sprocket_speed_rad_s[1], &v, &w);
+    for (int s = 0; s < 10; ++s) pp::integrate_pose(v, w, 0.01, &sim.x, &sim.y, &sim.yaw);
+    sim.t += 100000;
+  }
+  return n;
+}
+}  // namespace
+
+TEST(PlannerNode, IdleWithoutPoseSendsStopFrame) {
+  pp::PlannerNode node(small_config());
+  RecordingSink lcm;
+  RecordingCan can;
+  NodeOutputs out{lcm, can};
+  node.step(1000, out);
+  const auto st = last_of<polibot::planner_status_t>(lcm, "POLIBOT_PLANNER_STATUS");
+  EXPECT_EQ(st.state, +polibot::planner_status_t::STATE_IDLE);
+  EXPECT_EQ(st.reason, +polibot::planner_status_t::REASON_NO_POSE);
+  ASSERT_EQ(can.frames.size(), 1u);
+  polibot::can::Decoder dec;
+  polibot::can::DecodedFrame f;
+  ASSERT_EQ(dec.decode(can.frames[0], f), polibot::can::Reject::None);
+  EXPECT_EQ(f.kind, polibot::can::FrameKind::MotorCommand);
+  EXPECT_EQ(f.motor_command.mode, polibot::can::kModeStop);
+  EXPECT_EQ(f.motor_command.speed_target_rad_s[0], 0.0);
+}
+
+TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
+  const auto& sc = small_scenario();
+  auto cfg = small_config();
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  // First step: global plan published, state DRIVING.
+  {
+    NodeOutputs out{lcm, can};
+    const auto pose = encode_pose(sim.x, sim.y, sim.yaw, 0);
+    node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 0);
+    node.step(0, out);
+    const auto g = last_of<polibot::path_t>(lcm, "POLIBOT_PATH_GLOBAL");
+    EXPECT_GT(g.n_points, 2);
+    EXPECT_NEAR(g.x_m[g.n_points - 1], sc.terrain.goal_m[0], 1e-3);
+    EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_DRIVING);
+  }
+  const double limit = cfg.max_sprocket_rad_s;
+  const int steps = drive(node, sim, lcm, can, 3000);
+  EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_GOAL_REACHED) << "after " << steps << " steps";
+  EXPECT_LE(std::hypot(sim.x - sc.terrain.goal_m[0], sim.y - sc.terrain.goal_m[1]), cfg.goal_tolerance_m + 0.1);
+  // Every MOTOR_CMD frame decodes and stays within the sprocket limit.
+  polibot::can::Decoder dec;
+  int n = 0;
+  for (const auto& fr : can.frames) {
+    polibot::can::DecodedFrame f;
+    ASSERT_EQ(dec.decode(fr, f), polibot::can::Reject::None);
+    ASSERT_LE(std::fabs(f.motor_command.speed_target_rad_s[0]), limit + 1e-3);
+    ASSERT_LE(std::fabs(f.motor_command.speed_target_rad_s[1]), limit + 1e-3);
+    ++n;
+  }
+  EXPECT_GT(n, 10);
+}
+
+TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
+  const auto& sc = small_scenario();
+  // Enclose the goal in a cliff ring (steep walls) and save the map.
+  pp::Dtm d = sc.terrain.dtm;
+  for (int r = 0; r < d.rows; ++r)
+    for (int c = 0; c < d.cols; ++c) {
+      const double dist = std::hypot(d.x_of(c) - sc.terrain.goal_m[0], d.y_of(r) - sc.terrain.goal_m[1]);
+      if (dist > 3.0 && dist < 4.0) d.height_m[d.index(r, c)] += 5.0f;
+    }
+  const std::string path = sc.dir + "/ring.tif";
+  pp::save_dtm_geotiff(d, path);
+  auto cfg = small_config();
+  cfg.dtm_path = path;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], 0};
+  drive(node, sim, lcm, can, 3);
+  EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_NO_PATH);
+  EXPECT_EQ(node.status().reason, +polibot::planner_status_t::REASON_GOAL_UNREACHABLE);
+  // Stop commands from then on.
+  NodeOutputs out{lcm, can};
+  lcm.clear();
+  node.step(sim.t + 100000, out);
+  const auto cmd = last_of<polibot::drive_command_t>(lcm, "POLIBOT_DRIVE_COMMAND");
+  EXPECT_EQ(cmd.mode, +polibot::drive_command_t::MODE_STOP);
+}
+
+TEST(PlannerNode, StartInObstacleAndGoalOffMapAreClearErrors) {
+  const auto& sc = small_scenario();
+  pp::PlannerNode node(small_config());
+  const auto& g = node.grid();
+  // Find an obstacle cell for the start.
+  int oi = -1;
+  for (size_t i = 0; i < g.obstacle.size() && oi < 0; ++i)
+    if (g.obstacle[i]) oi = static_cast<int>(i);
+  ASSERT_GE(oi, 0);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{(oi % g.cols + 0.5) * g.resolution_m, (oi / g.cols + 0.5) * g.resolution_m, 0};
+  drive(node, sim, lcm, can, 2);
+  EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_NO_PATH);
+  EXPECT_EQ(node.status().reason, +polibot::planner_status_t::REASON_START_IN_OBSTACLE);
+  auto cfg = small_config();
+  cfg.goal_m[0] = -5.0;
+  EXPECT_THROW(pp::PlannerNode bad(cfg), polibot::core::ParamError);
+  (void)sc;
+}
+
+TEST(PlannerNode, SteadyStateStepDoesNotAllocate) {
+  const auto& sc = small_scenario();
+  pp::PlannerNode node(small_config());
+  RecordingSink lcm(16);
+  RecordingCan can(4);
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 20);  // plan + warm-up
+  ASSERT_EQ(node.state(), +polibot::planner_status_t::STATE_DRIVING);
+  // Preencode inputs (encoding allocates), then count only on_lcm + step.
+  std::vector<std::vector<uint8_t>> poses;
+  for (int i = 0; i < 20; ++i) poses.push_back(encode_pose(sim.x + 0.01 * i, sim.y, sim.yaw, sim.t + i * 100000));
+  polibot::terrain_class_t tc{};
+  tc.class_id = 0;
+  tc.class_name = "paved";
+  tc.reason_detail = "";
+  tc.difficulty = 0;
+  std::vector<uint8_t> tbuf(tc.getEncodedSize());
+  tc.encode(tbuf.data(), 0, static_cast<int>(tbuf.size()));
+  class NullSink : public polibot::core::MessageSink {
+   public:
+    void publish_raw(const char*, const uint8_t*, int, int64_t) override { ++n; }
+    int n = 0;
+  } null_lcm;
+  NodeOutputs out{null_lcm, can};
+  polibot::core::AllocationScope scope;
+  for (int i = 0; i < 20; ++i) {
+    const int64_t t = sim.t + i * 100000;
+    node.on_lcm("POLIBOT_POSE", poses[i].data(), static_cast<int>(poses[i].size()), t);
+    if (i == 10) node.on_lcm("POLIBOT_TERRAIN", tbuf.data(), static_cast<int>(tbuf.size()), t);
+    node.step(t, out);
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_GT(null_lcm.n, 20);
+}
+
+TEST(PlannerNode, SameInputsGiveIdenticalOutputs) {
+  const auto& sc = small_scenario();
+  std::vector<std::vector<uint8_t>> runs[2];
+  for (int k = 0; k < 2; ++k) {
+    pp::PlannerNode node(small_config());
+    RecordingSink lcm;
+    RecordingCan can;
+    Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+    NodeOutputs out{lcm, can};
+    for (int i = 0; i < 30; ++i) {
+      const auto pose = encode_pose(sim.x + 0.05 * i, sim.y + 0.02 * i, sim.yaw, i * 100000);
+      node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), i * 100000);
+      node.step(i * 100000, out);
+    }
+    for (const auto& m : lcm.messages()) runs[k].push_back(m.data);
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  for (size_t i = 0; i < runs[0].size(); ++i) EXPECT_EQ(runs[0][i], runs[1][i]) << "message " << i;
+}
+
+TEST(PlannerNode, SandFeltAheadRaisesTheCostAndReplans) {
+  const auto& sc = small_scenario();
+  auto cfg = small_config();
+  cfg.replan_min_interval_s = 0;
+  cfg.replan_cost_threshold = 0.05;
+  cfg.terrain_ahead_m = 30.0;  // the felt class covers the path ahead
+  cfg.terrain_radius_m = 3.0;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 2);
+  ASSERT_EQ(node.status().n_replans, 0);
+  polibot::terrain_class_t tc{};
+  tc.class_id = 2;
+  tc.class_name = "sand";
+  tc.difficulty = polibot::terrain_class_t::DIFFICULTY_HIGH;
+  std::vector<uint8_t> buf(tc.getEncodedSize());
+  tc.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
+  drive(node, sim, lcm, can, 1);
+  EXPECT_GE(node.status().n_replans, 1);
+  EXPECT_EQ(node.status().reason, +polibot::planner_status_t::REASON_COST_INCREASE);
+}
+
+TEST(PlannerNode, ShippedParameterFileIsValidAndUnknownKeysFail) {
+  auto r = polibot::core::ParamReader::from_file(POLIBOT_SOURCE_DIR "/onboard/planner/params/planner.yaml");
+  const auto cfg = pp::read_planner_config(r);
+  EXPECT_EQ(cfg.hapf.n_headings, 12);
+  EXPECT_TRUE(cfg.dtm_path.empty());
+  auto bad = polibot::core::ParamReader::from_string(
+      "map: {}\nthesis_reference: " + kRef + "\nhapf: {weights: [0.25,0.25,0.25,0.25], bogus: 1}\n"
+      "local: {}\ndrive: {}\nreplan: {}\nbekker: {gravel: {n: 1, k_c: 1, k_phi: 1}}\n", "bad.yaml");
+  try {
+    pp::read_planner_config(bad);
+    FAIL();
+  } catch (const polibot::core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("bogus"), std::string::npos);
+  }
+}

@@ -1,0 +1,1 @@
+polibot_add_gtest(test_suspension_geometry test_geometry.cpp LIBS polibot_geometry)

@@ -1,0 +1,30 @@
+#pragma once
+// Reconstruction of the Fig. A.1 dimensions (not in the thesis text) from the stated ones and the
+// measured baseline configuration (Table 4.7, real robot). See polibot_geometry.yaml.
+#include <string>
+
+#include "polibot/suspension/geometry.hpp"
+
+namespace polibot::suspension_tool {
+
+struct DesignChoices {
+  double bogie_hinge_depth_mm = 163.291;  // d3+d4+d5
+  double arm_hinge_depth_mm = 150.0;      // d3+d4 (D and E)
+  double fsa_hinge_ahead_mm = 60.0;       // d1+d2
+  double alpha3_deg = 42.0;
+  double d1_mm = 40.0;
+  double d3_mm = 40.0;
+  double d14_mm = -60.0;
+  double alpha2_deg = 100.0;
+  double bogie_load_share = 0.5;          // (N4+N5)/W at the calibration point
+};
+
+// Starts from `base` (stated values, springs, radii, calibration block), closes the loops at the
+// calibration configuration and solves d7, d8, d10, d12 with the model's own equilibrium.
+// Throws std::runtime_error when it cannot.
+suspension::PolibotGeometry reconstruct(const suspension::PolibotGeometry& base,
+                                        const DesignChoices& design);
+// The dimensions/angles blocks of the YAML file for a geometry (mm, deg).
+std::string geometry_yaml_blocks(const suspension::PolibotGeometry& g);
+
+}  // namespace polibot::suspension_tool
