@@ -18,5 +18,5 @@ if(EXISTS ${POLIBOT_SOURCE_DIR}/onboard/core/include/polibot/core/node_runner.hp
 endif()
 
 add_executable(polibot-bench-proprio bench/bench_proprio.cpp)
-target_link_libraries(polibot-bench-proprio PRIVATE polibot_proprio)
+target_link_libraries(polibot-bench-proprio PRIVATE polibot_proprio_node)
 set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-proprio)

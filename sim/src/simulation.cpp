@@ -1,5 +1,7 @@
 #include "polibot/sim/simulation.hpp"
 
+#include "patch_message.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 #include "polibot/health_t.hpp"
 #include "polibot/pose_t.hpp"
 #include "polibot/sim_ground_truth_t.hpp"
-#include "polibot/terrain_patch_t.hpp"
 
 namespace polibot::sim {
 
@@ -17,7 +18,10 @@ struct Simulation::LcmBuffers {
   polibot::clock_t clock{};
   polibot::sim_ground_truth_t truth{};
   polibot::pose_t pose{};
-  polibot::terrain_patch_t patch{};
+  PatchMessage* patch = nullptr;
+  int patch_cells = 0;
+  double patch_res = 0.25;
+  ~LcmBuffers() { patch_destroy(patch); }
   polibot::health_t health{};
 };
 
@@ -95,11 +99,9 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   L.health.counter_values.assign(6, 0);
   const double res = terrain_->patch_resolution_m();
   const int cells = std::min(160, std::max(1, static_cast<int>(std::lround(params_.patch_size_m / res))));
-  L.patch.rows = static_cast<int16_t>(cells);
-  L.patch.cols = static_cast<int16_t>(cells);
-  L.patch.resolution_m = res;
-  for (auto& row : L.patch.height_m)
-    for (float& h : row) h = polibot::terrain_patch_t::UNKNOWN_HEIGHT;
+  L.patch = patch_create(cells, res);
+  L.patch_cells = cells;
+  L.patch_res = res;
 }
 
 Simulation::~Simulation() = default;
@@ -284,23 +286,21 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
   // Perceived terrain patch centred on the rover, 2 Hz.
   if (now_us_ >= next_patch_us_) {
     next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
-    const double res = L.patch.resolution_m;
-    const int cells = L.patch.rows;
+    const double res = L.patch_res;
+    const int cells = L.patch_cells;
     // Snap the window to the terrain grid so cells coincide with DTM cells.
     const double c0x = (std::floor(p.position_m[0] / res - 0.5 * cells) + 0.5) * res;
     const double c0y = (std::floor(p.position_m[1] / res - 0.5 * cells) + 0.5) * res;
-    L.patch.utime = now_us_;
-    L.patch.origin_m[0] = c0x;
-    L.patch.origin_m[1] = c0y;
     const Terrain& ter = *terrain_;
-    for (int r = 0; r < cells; ++r)
+    for (int r = 0; r < cells; ++r) {
+      float* row = patch_row(L.patch, r);
       for (int c = 0; c < cells; ++c) {
         const double x = c0x + c * res, y = c0y + r * res;
         const bool inside = x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
-        L.patch.height_m[r][c] = inside ? static_cast<float>(ter.base_height(x, y))
-                                        : polibot::terrain_patch_t::UNKNOWN_HEIGHT;
+        row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : patch_unknown_height();
       }
-    lcm->publish("POLIBOT_TERRAIN_PATCH", L.patch);
+    }
+    patch_publish(L.patch, lcm, now_us_, c0x, c0y);
   }
   // Health, 1 Hz.
   if (now_us_ >= next_health_us_) {

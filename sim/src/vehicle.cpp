@@ -438,6 +438,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     sum_rr += mp.rolling_resistance * fn;
   };
 
+  auto carrier_mass = [&](int b) { return b == kNoBody ? hull_mass_ : p_.arm_mass_kg[b]; };
   // Arc contact of the belt wrapped on wheels W2..W6.
   const int nw = p_.wheel_samples;
   for (int w = 1; w < 6; ++w) {
@@ -495,8 +496,11 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const int carrier = m.wheel_body[w];
     const btVector3 vel_c = m.velocity_at(s, carrier, c);
     const double delta_dot = -vel_c.dot(n3);
+    // Contact damping is explicit: cap it at 0.4 m/dt of the carrier so it can never reverse
+    // the approach velocity within one step (the cause of contact chatter at 1 ms).
+    const double c_max = 0.4 * carrier_mass(carrier) / dt;
     double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
-                mp.damping_n_s_m * std::min(1.0, delta / 0.001) * delta_dot;
+                std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001) * delta_dot;
     fn = std::max(0.0, fn);
     if (fn <= 0.0) continue;
     m.force_at(s, carrier, n3 * fn, c);
@@ -538,8 +542,11 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
       const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
       const btVector3 vq = va * (1.0 - t) + vbv * t;
       const double depth_dot = -vq.dot(n3);
-      double fn = modulus * depth * seg +
-                  mp.damping_n_s_m * (seg / 0.1) * std::min(1.0, depth / 0.001) * depth_dot;
+      // Span damping per metre = wheel damping / 0.3 m, with the same explicit-stability cap.
+      const double c_span = std::min(mp.damping_n_s_m / 0.3,
+                                     0.4 * std::min(carrier_mass(m.wheel_body[wa]), carrier_mass(m.wheel_body[wb])) / dt /
+                                         std::max(belt.span_len[k], 0.05));
+      double fn = modulus * depth * seg + c_span * seg * std::min(1.0, depth / 0.001) * depth_dot;
       fn = std::max(0.0, fn);
       if (fn <= 0.0) continue;
       m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);

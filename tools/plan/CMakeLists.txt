@@ -1,2 +1,22 @@
-add_executable(polibot-plan plan_main.cpp plan_stub.cpp)
-target_link_libraries(polibot-plan PRIVATE polibot_maps)
+# polibot-plan: offline planning tool (generate / plan / bench vs OMPL, PNG pictures).
+# OMPL's CMake config lists the boost .so dev symlinks (libboost_serialization.so, ...) and "ode"
+# among OMPL_LIBRARIES; on machines without libboost-serialization-dev / libboost-filesystem-dev
+# those files do not exist and linking polibot_ompl fails. libompl.so carries its own dependencies,
+# so only the entries that exist are kept.
+set(_plan_ompl_libs)
+foreach(_lib ${OMPL_LIBRARIES})
+  if(EXISTS ${_lib})
+    list(APPEND _plan_ompl_libs ${_lib})
+  endif()
+endforeach()
+add_library(polibot_plan_ompl INTERFACE)
+target_include_directories(polibot_plan_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(polibot_plan_ompl INTERFACE ${_plan_ompl_libs})
+
+add_library(polibot_plan_tool STATIC plan_commands.cpp)
+target_include_directories(polibot_plan_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(polibot_plan_tool PUBLIC polibot_planner polibot_maps polibot_plan_ompl polibot_opencv)
+target_compile_definitions(polibot_plan_tool PRIVATE POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
+
+add_executable(polibot-plan plan_main.cpp)
+target_link_libraries(polibot-plan PRIVATE polibot_plan_tool)

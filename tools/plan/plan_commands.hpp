@@ -2,6 +2,7 @@
 // Subcommands of polibot-plan (tools/plan). Each returns the process exit code and throws
 // std::runtime_error for bad arguments.
 #include <map>
+#include <ctime>
 #include <string>
 #include <vector>
 

@@ -59,7 +59,39 @@ class UdpBusTransport final : public CanTransport {
       : url_(url), sender_id_(make_sender_id()) {
     std::string host = "239.255.76.68";
     int port = 7668;
-    if (!spec.empty()) {
+    // Optional "?ttl=N&iface=A.B.C.D": a bus spanning computers (e.g. the two-host test over a
+    // veth pair, or a laptop joined to a bench setup): join the group on that interface and let
+    // datagrams cross one hop. Default: loopback, TTL 0 (never leaves the host).
+    int ttl_value = 0;
+    in_addr iface{};
+    iface.s_addr = htonl(INADDR_LOOPBACK);
+    bool explicit_iface = false;
+    std::string spec_main = spec;
+    const size_t q = spec.find('?');
+    if (q != std::string::npos) {
+      spec_main = spec.substr(0, q);
+      std::string rest = spec.substr(q + 1);
+      while (!rest.empty()) {
+        const size_t amp = rest.find('&');
+        const std::string kv = rest.substr(0, amp);
+        rest = amp == std::string::npos ? "" : rest.substr(amp + 1);
+        const size_t eq = kv.find('=');
+        const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        if (key == "ttl") {
+          char* end = nullptr;
+          const long t = std::strtol(value.c_str(), &end, 10);
+          if (value.empty() || *end != '\0' || t < 0 || t > 255) fail("bad ttl '" + value + "'");
+          ttl_value = static_cast<int>(t);
+        } else if (key == "iface") {
+          if (inet_pton(AF_INET, value.c_str(), &iface) != 1) fail("bad iface address '" + value + "'");
+          explicit_iface = true;
+        } else {
+          fail("unknown option '" + key + "' (known: ttl, iface)");
+        }
+      }
+    }
+    if (!spec_main.empty()) {
+      const std::string& spec = spec_main;
       const size_t colon = spec.rfind(':');
       if (colon == std::string::npos) fail("expected udpbus:<multicast group>:<port>");
       host = spec.substr(0, colon);
@@ -91,10 +123,10 @@ class UdpBusTransport final : public CanTransport {
       fail_errno("bind");
     ip_mreq mreq{};
     mreq.imr_multiaddr = group_.sin_addr;
-    in_addr loopback{};
-    loopback.s_addr = htonl(INADDR_LOOPBACK);
+    in_addr loopback = iface;
     mreq.imr_interface = loopback;
     if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
+      if (explicit_iface) fail_errno("IP_ADD_MEMBERSHIP on the given iface");
       // Loopback without the MULTICAST flag (default namespace on some hosts): let the kernel
       // pick the interface; TTL 0 still keeps every datagram on this host.
       mreq.imr_interface.s_addr = htonl(INADDR_ANY);
@@ -106,7 +138,7 @@ class UdpBusTransport final : public CanTransport {
         fail_errno("IP_MULTICAST_IF");
       }
     }
-    const unsigned char ttl = 0;
+    const unsigned char ttl = static_cast<unsigned char>(ttl_value);
     if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) < 0)
       fail_errno("IP_MULTICAST_TTL");
     const unsigned char loop = 1;

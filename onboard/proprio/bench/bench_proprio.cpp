@@ -13,7 +13,9 @@
 #include <random>
 #include <vector>
 
+#include "polibot/can/polibot_codec.hpp"
 #include "polibot/proprio/classifier.hpp"
+#include "polibot/proprio/proprio_node.hpp"
 #include "polibot/proprio/pipeline.hpp"
 #include "polibot/proprio/windowed_moments.hpp"
 
@@ -192,6 +194,52 @@ int main(int argc, char** argv) {
   std::printf("per 100 Hz sample, all 20 signals + moments update (+ window every hop): %.3f us  (goal <= 2 us)\n",
               per_sample);
   ok = ok && per_sample <= 2.0;
+
+  // 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,
+  //     moments, a classification every hop, POLIBOT_SENSORS every 5th tick (into a null sink).
+  {
+    ProprioConfig cfg = load_proprio_params(POLIBOT_PROPRIO_DEFAULT_PARAMS);
+    Model m = random_model(3, 18, rng);
+    ProprioNode node(cfg, m);
+    struct NullSink final : polibot::core::MessageSink {
+      void publish_raw(const char*, const uint8_t*, int, int64_t) override {}
+    } lcm_sink;
+    struct NullCan final : polibot::core::CanSink {
+      bool send(const polibot::can::CanFrame&) override { return true; }
+    } can_sink;
+    polibot::core::NodeOutputs out{lcm_sink, can_sink};
+    polibot::can::Encoder enc;
+    const int ticks = 20000;
+    std::vector<polibot::can::CanFrame> frames;
+    std::normal_distribution<double> n(0, 1);
+    for (int t = 0; t < ticks; ++t) {
+      polibot::can::CanFrame f;
+      const int64_t ts = t * 10000LL;
+      auto add = [&](bool ok) {
+        if (!ok) return;
+        f.timestamp_us = ts;
+        frames.push_back(f);
+      };
+      for (int s = 0; s < 2; ++s) {
+        const auto side = s ? polibot::can::Side::Right : polibot::can::Side::Left;
+        add(enc.encode(polibot::can::MotorStatus1{side, t, 30 + n(rng)}, f));
+        add(enc.encode(polibot::can::MotorStatus2{side, 5 + 0.1 * n(rng), 0.3, 24}, f));
+      }
+      add(enc.encode(polibot::can::ImuAccel{{0.1 * n(rng), 0.1 * n(rng), 9.81 + 0.3 * n(rng)}}, f));
+      add(enc.encode(polibot::can::ImuGyro{{0.01 * n(rng), 0.01 * n(rng), 0.01 * n(rng)}}, f));
+      add(enc.encode(polibot::can::LoadCell{20 + n(rng), 240 + 5 * n(rng), 8 + 0.3 * n(rng)}, f));
+    }
+    size_t i = 0;
+    const auto t0 = Clock::now();
+    for (int t = 0; t < ticks; ++t) {
+      const int64_t ts = t * 10000LL;
+      while (i < frames.size() && frames[i].timestamp_us <= ts) node.on_can(frames[i++]);
+      node.step(ts, out);
+    }
+    const double per_tick = us_since(t0) / ticks;
+    std::printf("whole node per 100 Hz tick (decode %zu frames/tick + sample + 20 signals + moments + per-hop SVM + publish): %.3f us\n",
+                frames.size() / ticks, per_tick);
+  }
 
   // 3. classification.
   const int shapes[2][2] = {{3, 18}, {4, 80}};

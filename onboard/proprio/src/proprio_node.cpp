@@ -155,7 +155,6 @@ int ProprioNode::counters(core::Counter* out, int max) const {
       {"windows", windows_},
       {"windows_classified", windows_classified_},
       {"windows_unknown", windows_unknown_},
-      {"lcm_oversize_drops", 0},
   };
   const int n = std::min<int>(max, sizeof all / sizeof all[0]);
   for (int i = 0; i < n; ++i) out[i] = all[i];

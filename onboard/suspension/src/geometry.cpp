@@ -68,11 +68,15 @@ std::array<double, 3> spring_lengths(const ThesisPoints& pts) {
 }
 
 TrackGeometry compute_track(const PolibotGeometry& g, const ThesisPoints& pts) {
-  TrackGeometry t;
   const std::array<Vec2, 6> cen = {pts[kPointA], pts[kPointO], pts[kPointP],
                                    pts[kPointK], pts[kPointI], pts[kPointM]};
   std::array<double, 6> r;
   for (int i = 0; i < 6; ++i) r[i] = g.wheel_radius_m[i + 1];
+  return compute_track_loop(cen, r);
+}
+
+TrackGeometry compute_track_loop(const std::array<Vec2, 6>& cen, const std::array<double, 6>& r) {
+  TrackGeometry t;
   // Decide how the track meets each wheel.
   std::array<Vec2, 6> c = cen;      // effective centre (kink: the pressing point)
   std::array<double, 6> rho{};      // signed radius: +r inside, -r outside (B.27/B.28), 0 kink

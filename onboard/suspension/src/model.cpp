@@ -1,5 +1,7 @@
 #include "polibot/suspension/model.hpp"
 
+#include "dogleg.hpp"
+
 #include <Eigen/Dense>
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <algorithm>
@@ -87,7 +89,7 @@ double side_load(const PolibotGeometry& g, const ModelInputs& in) {
 
 // The 21 equations given the kinematics (cheap; affine in the forces except FB and Eq. 3.38).
 void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& x,
-              const ModelInputs& in, ModelVector& r) {
+              const ModelInputs& in, bool unilateral_track, ModelVector& r) {
   if (!k.valid) {
     r.setConstant(kInvalidResidual);
     return;
@@ -103,9 +105,13 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
   r[0] = (p[kPointP].x - in.x_cp3_m) / kLenUnit;                               // 3.29
   for (int i = 0; i < 4; ++i)                                                   // 3.30-3.33
     r[1 + i] = fischer_burmeister(k.gap[i] / kLenUnit, N[i] / kForceUnit);
-  // 3.34 as a complementarity: the track cannot push, so either L_track = L_nom with T2 >= 0, or
-  // the track is slack (T2 = 0, L_track <= L_nom).
-  r[5] = fischer_burmeister((g.track_length_m - k.track.length_m) / kLenUnit, t2 / kForceUnit);
+  // 3.34. Thesis: an equality (the track may then carry a negative, i.e. non-physical, tension,
+  // reported as a detracking risk). Optional unilateral form: the track cannot push, so either
+  // L_track = L_nom with T2 >= 0, or it is slack (T2 = 0, L_track <= L_nom).
+  if (unilateral_track)
+    r[5] = fischer_burmeister((g.track_length_m - k.track.length_m) / kLenUnit, t2 / kForceUnit);
+  else
+    r[5] = (k.track.length_m - g.track_length_m) / kLenUnit;
   r[6] = (fsum - in.resistance_n - wx) / kForceUnit;                            // C.1
   r[7] = (N[0] + N[1] + N[2] + N[3] + wz) / kForceUnit;                         // C.2
   // C.3: external forces about P (ground loads at the contact points, weight and F_res at G).
@@ -155,8 +161,6 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
     if (!std::isfinite(r[i])) r[i] = kInvalidResidual;
 }
 
-double max_abs(const ModelVector& v) { return v.cwiseAbs().maxCoeff(); }
-
 }  // namespace
 
 bool SampledTerrain::set(double x0_m, double dx_m, const double* heights_m, int n) {
@@ -191,7 +195,7 @@ SuspensionModel::SuspensionModel(const PolibotGeometry& geometry) : geom_(geomet
 bool SuspensionModel::residual(const ModelVector& x, const ModelInputs& in, ModelVector& r) const {
   Kinematics k;
   compute_kinematics(geom_, x, in, k);
-  assemble(geom_, k, x, in, r);
+  assemble(geom_, k, x, in, opts_.unilateral_track, r);
   return k.valid;
 }
 
@@ -200,7 +204,7 @@ void SuspensionModel::jacobian(const ModelVector& x, const ModelInputs& in, Mode
   Kinematics k0, k1;
   compute_kinematics(geom_, x, in, k0);
   ModelVector r0, rp, rm;
-  assemble(geom_, k0, x, in, r0);
+  assemble(geom_, k0, x, in, opts_.unilateral_track, r0);
   // Kinematic columns: the expensive part (points, track, terrain), steps ~ sqrt(eps) or
   // cbrt(eps) relative to the natural size (0.1 m, 1 rad).
   for (int j = 0; j < kTheta4 + 1; ++j) {
@@ -208,12 +212,12 @@ void SuspensionModel::jacobian(const ModelVector& x, const ModelInputs& in, Mode
     ModelVector xp = x;
     xp[j] += h;
     compute_kinematics(geom_, xp, in, k1);
-    assemble(geom_, k1, xp, in, rp);
+    assemble(geom_, k1, xp, in, opts_.unilateral_track, rp);
     if (central) {
       ModelVector xm = x;
       xm[j] -= h;
       compute_kinematics(geom_, xm, in, k1);
-      assemble(geom_, k1, xm, in, rm);
+      assemble(geom_, k1, xm, in, opts_.unilateral_track, rm);
       jac.col(j) = (rp - rm) / (2.0 * h);
     } else {
       jac.col(j) = (rp - r0) / h;
@@ -225,8 +229,8 @@ void SuspensionModel::jacobian(const ModelVector& x, const ModelInputs& in, Mode
     ModelVector xp = x, xm = x;
     xp[j] += h;
     xm[j] -= h;
-    assemble(geom_, k0, xp, in, rp);
-    assemble(geom_, k0, xm, in, rm);
+    assemble(geom_, k0, xp, in, opts_.unilateral_track, rp);
+    assemble(geom_, k0, xm, in, opts_.unilateral_track, rm);
     jac.col(j) = (rp - rm) / (2.0 * h);
   }
 }
@@ -302,65 +306,17 @@ SuspensionSolution SuspensionModel::solve_warm(const ModelInputs& in,
   SuspensionSolution fail;
   fail.status = SolverStatus::kInvalidInput;
   if (!inputs_valid(in) || !start.allFinite()) return fail;
-  const ModelVector& scale = unknown_scale();
-  ModelVector x = start, r, r_new, p, g, jg, x_new;
-  ModelJacobian jac;
-  if (!residual(x, in, r)) {
-    fail.status = SolverStatus::kNotConverged;
-    fail.residual_norm = max_abs(r);
-    return fail;
-  }
-  double f = 0.5 * r.squaredNorm();
-  double delta = 1.0;  // trust radius in scaled unknowns
-  int it = 0;
-  bool converged = max_abs(r) < opts_.tolerance;
-  while (!converged && it < opts_.max_iterations) {
-    ++it;
-    jacobian(x, in, jac, opts_.central_differences);
-    jac = jac * scale.asDiagonal();  // d r / d(x/scale)
-    Eigen::ColPivHouseholderQR<ModelJacobian> qr(jac);
-    const ModelVector p_gn = qr.solve(-r);
-    g = jac.transpose() * r;
-    if (p_gn.allFinite() && p_gn.norm() <= delta) {
-      p = p_gn;
-    } else {
-      jg = jac * g;
-      const double alpha = g.squaredNorm() / std::max(jg.squaredNorm(), 1e-300);
-      const ModelVector p_sd = -alpha * g;
-      if (!p_gn.allFinite() || p_sd.norm() >= delta) {
-        p = -(delta / std::max(g.norm(), 1e-300)) * g;
-      } else {
-        // Dogleg: p_sd + tau (p_gn - p_sd) with |.| = delta.
-        const ModelVector d = p_gn - p_sd;
-        const double a = d.squaredNorm(), b = 2.0 * p_sd.dot(d),
-                     c = p_sd.squaredNorm() - delta * delta;
-        const double tau = (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a);
-        p = p_sd + tau * d;
-      }
-    }
-    const double pnorm = p.norm();
-    x_new = x + scale.cwiseProduct(p);
-    const bool ok = residual(x_new, in, r_new);
-    const double predicted = f - 0.5 * (r + jac * p).squaredNorm();
-    const double f_new = 0.5 * r_new.squaredNorm();
-    const double rho = (ok && predicted > 0.0) ? (f - f_new) / predicted : -1.0;
-    if (rho < 0.25) {
-      delta = 0.25 * pnorm;
-    } else if (rho > 0.75 && pnorm > 0.99 * delta) {
-      delta = std::min(2.0 * delta, 100.0);
-    }
-    if (ok && rho > 1e-4) {
-      x = x_new;
-      r = r_new;
-      f = f_new;
-    }
-    converged = max_abs(r) < opts_.tolerance;
-    if (delta < 1e-14) break;
-  }
+  ModelVector x = start;
+  const auto res = [&](const ModelVector& v, ModelVector& r) { return residual(v, in, r); };
+  const auto jac = [&](const ModelVector& v, ModelJacobian& j) {
+    jacobian(v, in, j, opts_.central_differences);
+  };
+  const detail::DoglegResult d = detail::dogleg<kNumUnknowns>(
+      x, unknown_scale(), res, jac, opts_.max_iterations, opts_.tolerance);
   SuspensionSolution s = unpack(x, in);
-  s.iterations = it;
-  s.residual_norm = max_abs(r);
-  s.status = converged ? SolverStatus::kConverged : SolverStatus::kNotConverged;
+  s.iterations = d.iterations;
+  s.residual_norm = d.residual_max;
+  s.status = d.converged ? SolverStatus::kConverged : SolverStatus::kNotConverged;
   return s;
 }
 

@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <climits>
-#include <cstring>
-#include <vector>
 #include <cmath>
+#include <cstring>
 #include <map>
+#include <vector>
 
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/firmware/motor_controller.hpp"

@@ -211,3 +211,28 @@ TEST(UdpBus, SendAndReceiveDoNotAllocate) {
   received += receive_n(*b, got, 200 - received > 16 ? 16 : 200 - received);
   EXPECT_EQ(received, 200);
 }
+
+TEST(UdpBus, ExplicitInterfaceAndTtlOptionsWork) {
+  // The two-host form (ttl=1 on a named interface), here on loopback inside the test namespace.
+  auto a = pb::open_can_transport(url(7681) + "?ttl=1&iface=127.0.0.1");
+  auto b = pb::open_can_transport(url(7681) + "?iface=127.0.0.1");
+  ASSERT_TRUE(a->send(frame(0x140, 3, 42)));
+  CanFrame got[2];
+  ASSERT_EQ(receive_n(*b, got, 1), 1);
+  EXPECT_EQ(got[0].id, 0x140u);
+  EXPECT_EQ(got[0].timestamp_us, 42);
+}
+
+TEST(UdpBus, BadOptionsAreClearErrors) {
+  auto message = [](const std::string& u) {
+    try {
+      pb::open_can_transport(u);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(url(7682) + "?ttl=300").find("ttl"), std::string::npos);
+  EXPECT_NE(message(url(7682) + "?iface=not-an-ip").find("iface"), std::string::npos);
+  EXPECT_NE(message(url(7682) + "?colour=red").find("unknown option"), std::string::npos);
+}

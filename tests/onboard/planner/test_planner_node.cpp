@@ -289,7 +289,12 @@ TEST(PlannerNode, SameInputsGiveIdenticalOutputs) {
 
 TEST(PlannerNode, SandFeltAheadRaisesTheCostAndReplans) {
   const auto& sc = small_scenario();
+  // All-paved material map: the felt sand is a surprise along the whole path ahead.
+  pp::Dtm d = sc.terrain.dtm;
+  std::fill(d.material.begin(), d.material.end(), pp::kMaterialPaved);
+  pp::save_material_map(d, sc.dir + "/paved.tif");
   auto cfg = small_config();
+  cfg.materials_path = sc.dir + "/paved.tif";
   cfg.replan_min_interval_s = 0;
   cfg.replan_cost_threshold = 0.05;
   cfg.terrain_ahead_m = 30.0;  // the felt class covers the path ahead

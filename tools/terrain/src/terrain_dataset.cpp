@@ -74,6 +74,7 @@ struct Interp {
   size_t i = 0;
   double at(double q) {
     const auto& T = *t;
+    if (T.size() == 1) return (*y)[0];
     while (i + 2 < T.size() && T[i + 1] < q) ++i;
     if (q <= T[i]) return (*y)[i];
     if (q >= T[i + 1]) return (*y)[i + 1];

@@ -121,6 +121,10 @@ struct TrackGeometry {
   std::array<WheelWrap, 6> wrap{};
 };
 TrackGeometry compute_track(const PolibotGeometry& g, const ThesisPoints& pts);
+// The same for any six-wheel loop ordered like Polibot's: 0 top (sprocket), 1 front idler,
+// 2 first road wheel, 3-4 middle road wheels (may become kinks), 5 last road wheel; centres in
+// the thesis frame, radii > 0 (also used for the X-shaped suspension of Appendix D).
+TrackGeometry compute_track_loop(const std::array<Vec2, 6>& centres, const std::array<double, 6>& radii);
 
 // For the simulator: every hinge, wheel centre and spring end in the SIDE frame (x forward,
 // z up, origin under W3 as above).

@@ -8,7 +8,8 @@
 //   3.30-3.33       wheel i touches the terrain at its lowest point, written as the
 //                   complementarity  gap_i >= 0, N_i >= 0, gap_i * N_i = 0  (Fischer-Burmeister)
 //                   so that a road wheel may lift off (n_cont < 4, section 4.2.2)
-//   3.34 / B.24     L_track = L_nom (with B.27-B.28 and the 2*pi wrap, see geometry.hpp)
+//   3.34 / B.24     L_track = L_nom (with B.27-B.28 and the 2*pi wrap, see geometry.hpp);
+//                   optionally unilateral (slack track), SolverOptions::unilateral_track
 //   C.1             sum F_i = F_res + W sin(delta)      (delta: longitudinal slope, gravity tilt)
 //   C.2             sum N_i = W cos(delta)
 //   C.3             moments of the external forces about P
@@ -132,6 +133,8 @@ struct SolverOptions {
   int max_iterations = 60;
   double tolerance = 1e-8;       // on the max-norm of the scaled residual
   bool central_differences = false;
+  // false: Eq. 3.34 as the thesis writes it (equality); true: the track may go slack.
+  bool unilateral_track = false;
 };
 
 class SuspensionModel {

@@ -1,0 +1,7 @@
+polibot_add_gtest(test_sim
+  test_simulation.cpp
+  LIBS polibot_sim polibot_can_bus polibot_can_codec polibot_core
+  TIMEOUT 300)
+polibot_add_script_test(test_sim_validate_reduced
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validate_reduced.sh
+  TIMEOUT 300)

@@ -1,0 +1,219 @@
+// Simulator behaviour tests (issue 3): determinism, straight driving at the commanded speed,
+// command watchdog, suspension vs locked on the bump, material signatures, CAN output decodes,
+// allocation-free steady-state step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "polibot/can/polibot_codec.hpp"
+#include "polibot/can_bus/can_transport.hpp"
+#include "polibot/core/alloc_counter.hpp"
+#include "polibot/sim/simulation.hpp"
+
+using namespace polibot;
+
+namespace {
+
+const std::string kScenarios = POLIBOT_SOURCE_DIR "/sim/scenarios/";
+
+sim::SimParams params() { return sim::load_sim_params(sim::default_params_path()); }
+
+struct VectorSink final : core::CanSink {
+  std::vector<can::CanFrame> frames;
+  bool send(const can::CanFrame& f) override {
+    frames.push_back(f);
+    return true;
+  }
+};
+struct NullCanSink final : core::CanSink {
+  uint64_t n = 0;
+  bool send(const can::CanFrame&) override {
+    ++n;
+    return true;
+  }
+};
+struct NullMessageSink final : core::MessageSink {
+  uint64_t n = 0;
+  void publish_raw(const char*, const uint8_t*, int, int64_t) override { ++n; }
+};
+struct LogSink final : core::CanSink {
+  can_bus::CandumpLogWriter* log;
+  bool send(const can::CanFrame& f) override { return log->write(f); }
+};
+
+sim::Scenario scenario(const std::string& name, double duration_s) {
+  sim::Scenario s = sim::load_scenario(kScenarios + name + ".yaml");
+  if (duration_s > 0) s.duration_s = duration_s;
+  return s;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string candump_run(const std::string& path) {
+  sim::Simulation s(scenario("gravel_0.1_fwd", 4.0), params());
+  {
+    can_bus::CandumpLogWriter log(path, "vcan0");
+    LogSink sink;
+    sink.log = &log;
+    NullMessageSink lcm;
+    while (!s.done()) s.step(&sink, &lcm);
+    log.flush();
+  }
+  return slurp(path);
+}
+
+}  // namespace
+
+TEST(SimDeterminism, TwoLockstepRunsGiveTheSameCandumpBytes) {
+  const std::string a = candump_run(std::string(POLIBOT_BINARY_DIR) + "/sim_det_a.log");
+  const std::string b = candump_run(std::string(POLIBOT_BINARY_DIR) + "/sim_det_b.log");
+  ASSERT_GT(a.size(), 10000u);
+  EXPECT_TRUE(a == b) << "candump logs differ";
+}
+
+TEST(SimDrive, DrivesStraightAtTheCommandedSpeedOnFlatPaved) {
+  sim::Scenario sc = scenario("flat", 13.0);  // settle 1 s, then 0.1 m/s
+  sim::Simulation s(sc, params());
+  double x_start = 0, y0 = 0, yaw0 = 0;
+  while (!s.done()) {
+    s.step(nullptr, nullptr);
+    if (s.now_us() == 5000000) {  // after the start transient
+      double a[3], rpy[3];
+      s.vehicle().hull_position(a);
+      s.vehicle().hull_rpy(rpy);
+      x_start = a[0];
+      y0 = a[1];
+      yaw0 = rpy[2];
+    }
+  }
+  double a[3], rpy[3];
+  s.vehicle().hull_position(a);
+  s.vehicle().hull_rpy(rpy);
+  const double v = (a[0] - x_start) / 8.0;
+  // Open-loop skid steer (two independent speed loops, no heading control): a few percent of
+  // heading error is what the real rover does too.
+  EXPECT_NEAR(v, 0.1, 0.005) << "mean forward speed";
+  EXPECT_LT(std::abs(a[1] - y0), 0.03 * (a[0] - x_start)) << "lateral drift";
+  EXPECT_LT(std::abs(rpy[2] - yaw0), 2.0 * M_PI / 180.0) << "yaw drift";
+}
+
+TEST(SimDrive, WatchdogStopsTheRoverWhenCommandsStop) {
+  sim::Simulation s(scenario("watchdog", 10.0), params());
+  double v_driving = 0.0;
+  while (!s.done()) {
+    s.step(nullptr, nullptr);
+    if (s.now_us() == 5500000) v_driving = s.ride().cog_vx_m_s;  // commands end at 6 s
+  }
+  EXPECT_GT(v_driving, 0.1);
+  EXPECT_LT(std::abs(s.ride().cog_vx_m_s), 0.005);
+  EXPECT_TRUE(s.motor_controller(0).faults() & can::kFaultCommandWatchdog);
+  EXPECT_TRUE(s.motor_controller(1).faults() & can::kFaultCommandWatchdog);
+}
+
+namespace {
+double bump_acc_rms(bool locked) {
+  sim::Scenario sc = scenario("bump", -1);
+  sc.locked = locked;
+  sim::Simulation s(sc, params());
+  std::vector<double> vz;
+  const double fx = s.terrain().feature_x_m();
+  while (!s.done()) {
+    s.step(nullptr, nullptr);
+    if (s.now_us() % 10000 == 0 && s.ride().x_a_m > fx - 0.6 && s.ride().x_a_m < fx + 0.6)
+      vz.push_back(s.ride().cog_vz_m_s);
+  }
+  double s2 = 0;
+  for (size_t i = 1; i < vz.size(); ++i) s2 += std::pow((vz[i] - vz[i - 1]) / 0.01, 2);
+  return std::sqrt(s2 / std::max<size_t>(1, vz.size() - 1));
+}
+}  // namespace
+
+TEST(SimSuspension, UnlockedSuspensionLowersBounceAccelerationOnTheBump) {
+  const double unlocked = bump_acc_rms(false), locked = bump_acc_rms(true);
+  EXPECT_GT(unlocked, 0.0);
+  EXPECT_LT(unlocked, locked) << "unlocked " << unlocked << " locked " << locked;
+}
+
+namespace {
+struct MaterialRun {
+  double sinkage, current, slip;
+};
+MaterialRun material_run(const std::string& name) {
+  sim::Simulation s(scenario(name, 12.0), params());
+  double sink = 0, cur = 0, slip = 0;
+  int n = 0;
+  while (!s.done()) {
+    s.step(nullptr, nullptr);
+    if (s.now_us() > 6000000 && s.now_us() % 10000 == 0) {
+      sink += 0.5 * (s.vehicle().side(0).sinkage_m + s.vehicle().side(1).sinkage_m);
+      cur += 0.5 * (s.vehicle().side(0).current_a + s.vehicle().side(1).current_a);
+      slip += 0.5 * (s.vehicle().side(0).slip + s.vehicle().side(1).slip);
+      ++n;
+    }
+  }
+  return {sink / n, cur / n, slip / n};
+}
+}  // namespace
+
+TEST(SimMaterials, SandSinksDeeperAndDrawsMoreCurrentThanGravelThanPaved) {
+  const MaterialRun paved = material_run("paved_0.1_fwd");
+  const MaterialRun gravel = material_run("gravel_0.1_fwd");
+  const MaterialRun sand = material_run("sand_0.1_fwd");
+  EXPECT_LT(paved.sinkage, gravel.sinkage);
+  EXPECT_LT(gravel.sinkage, sand.sinkage);
+  EXPECT_LT(paved.current, gravel.current);
+  EXPECT_LT(gravel.current, sand.current);
+  EXPECT_LT(paved.slip, sand.slip);
+}
+
+TEST(SimCan, EveryFrameDecodesWithTheCodecAndCarriesPhysicalValues) {
+  sim::Simulation s(scenario("flat", 4.0), params());
+  VectorSink sink;
+  while (!s.done()) s.step(&sink, nullptr);
+  can::Decoder dec;
+  can::DecodedFrame out;
+  int accel = 0, status1 = 0, load = 0, cmd = 0, heartbeats = 0;
+  double az = 0, fz = 0;
+  for (const auto& f : sink.frames) {
+    ASSERT_EQ(dec.decode(f, out), can::Reject::None) << std::hex << f.id;
+    if (out.kind == can::FrameKind::ImuAccel) {
+      ++accel;
+      az += out.accel.accel_m_s2[2];
+    }
+    if (out.kind == can::FrameKind::MotorStatus1) ++status1;
+    if (out.kind == can::FrameKind::LoadCell) {
+      ++load;
+      fz += out.load_cell.axle_force_z_n;
+    }
+    if (out.kind == can::FrameKind::MotorCommand) ++cmd;
+    if (out.kind == can::FrameKind::Heartbeat) ++heartbeats;
+  }
+  EXPECT_NEAR(accel, 400, 2);    // 100 Hz over 4 s
+  EXPECT_NEAR(status1, 800, 4);  // left + right
+  EXPECT_NEAR(load, 400, 2);
+  EXPECT_GT(cmd, 20);
+  EXPECT_GE(heartbeats, 16);
+  EXPECT_NEAR(az / accel, 9.81, 0.3);  // specific force incl. gravity, body z up
+  EXPECT_GT(fz / load, 20.0);          // W3 carries load
+}
+
+TEST(SimRealtime, SteadyStateStepDoesNotAllocate) {
+  sim::Simulation s(scenario("flat", 6.0), params());
+  NullCanSink can;
+  NullMessageSink lcm;
+  for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);  // past settle, start and first messages
+  core::AllocationScope scope;
+  for (int i = 0; i < 2000; ++i) s.step(&can, &lcm);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_GT(lcm.n, 0u);
+}
