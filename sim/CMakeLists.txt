@@ -5,7 +5,7 @@
 #  polibot-bench-sim: lockstep real-time-factor benchmark
 add_library(polibot_sim_model STATIC src/vehicle_geometry.cpp src/terrain.cpp src/vehicle.cpp)
 target_include_directories(polibot_sim_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(polibot_sim_model PUBLIC polibot_core PkgConfig::BULLET PRIVATE polibot_maps)
+target_link_libraries(polibot_sim_model PUBLIC polibot_core PkgConfig::BULLET PRIVATE polibot_maps polibot_geometry)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation.cpp)
   add_library(polibot_sim STATIC src/simulation.cpp src/scenario.cpp src/validation.cpp

@@ -12,7 +12,7 @@ target_compile_definitions(polibot_geometry PRIVATE
   POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/model.cpp)
-  set(model_sources src/model.cpp)
+  set(model_sources src/model.cpp src/validation.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/xshaped.cpp)
     list(APPEND model_sources src/xshaped.cpp)
   endif()
@@ -26,7 +26,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sinkage.cpp)
   target_link_libraries(polibot_sinkage PUBLIC polibot_geometry PRIVATE polibot_suspension_model)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/suspension_node.cpp)
-  add_library(polibot_suspension_node src/suspension_node.cpp)
+  add_library(polibot_suspension_node src/suspension_node.cpp src/patch_decoder.cpp)
+  # lcm-gen 1.3.1 terrain_patch_t.hpp needs -fpermissive (see src/patch_decoder.hpp).
+  set_source_files_properties(src/patch_decoder.cpp PROPERTIES COMPILE_OPTIONS "-fpermissive;-w")
   target_include_directories(polibot_suspension_node PUBLIC include)
   target_link_libraries(polibot_suspension_node PUBLIC polibot_suspension_model polibot_sinkage
     polibot_core polibot_lcmtypes)

@@ -11,14 +11,16 @@ vehicle:
   # front 180 N, middle 130 N, rear 0 N); -1 would take the geometry file's (Table 4.6) values.
   spring_preload_n: [130.0, 0.0, 180.0]
   spring_min_length_fraction: 0.45    # bump stop at 0.45 L_max (not stated; beyond the static range)
+  max_arm_travel_deg: 11.5            # arm travel stops around the calibration pose (not stated; DESIGN)
   belt_stiffness_n_m: 300000.0        # steel-cord belt E*A/L: 550 MPa x 120x9 mm^2 / 2 m (Table 3.11 data)
   belt_pretension_n: 600.0            # tension at L_nom; settles to ~350 N, reproduces Table 4.7
   belt_mass_kg: 3.0
   sprocket_radius_m: 0.1              # W1 diameter 200 mm (section 3.2.1)
   span_modulus_max_n_m2: 150000.0     # belt span between wheels: tension/bending compliance cap
+  belt_bridge_m: 0.12                 # belt under a road wheel bridges gaps narrower than this (DESIGN)
   wheel_samples: 24                   # terrain samples across each wheel's footprint
   span_samples: 10                    # terrain samples along each belt span
-  solver_iterations: 20
+  solver_iterations: 10                # sequential-impulse iterations (20 changes the validation metrics by < 5 %, costs 25 % RTF)
   motor:                              # 350 W, 24 V brushed DC (section 3.2.1); constants ASSUMED
     kt_nm_a: 0.06                     #   for a 350 W / 24 V / ~3800 rpm no-load motor
     ke_v_s_rad: 0.06

@@ -1,7 +1,7 @@
 # Sinusoidal bump Eq. 4.12 (H 35 mm, W 70 mm) at 0.55 m/s, 900 mm of flat before it (Table 4.14).
 name: bump
 seed: 1
-duration_s: 6.5
+duration_s: 5.5
 settle_s: 1.0
 suspension: unlocked
 start: {x_m: 1.585, y_m: 0.0, yaw_deg: 0.0}
@@ -14,3 +14,4 @@ terrain:
 commands:
   t_s: [0.0]
   v_m_s: [0.55]
+  accel_limit_m_s2: 1.0

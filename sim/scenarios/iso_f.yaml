@@ -16,3 +16,4 @@ terrain:
 commands:
   t_s: [0.0]
   v_m_s: [0.5]
+  accel_limit_m_s2: 1.0

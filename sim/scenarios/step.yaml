@@ -1,7 +1,7 @@
 # Step down: height = W3 diameter, at 0.5 m/s (Table 4.16).
 name: step
 seed: 1
-duration_s: 7.0
+duration_s: 5.5
 settle_s: 1.0
 suspension: unlocked
 start: {x_m: 1.920, y_m: 0.0, yaw_deg: 0.0}
@@ -13,3 +13,4 @@ terrain:
 commands:
   t_s: [0.0]
   v_m_s: [0.5]
+  accel_limit_m_s2: 1.0

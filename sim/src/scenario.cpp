@@ -25,11 +25,13 @@ SimParams load_sim_params(const std::string& path) {
     auto pre = v.get_double_list("spring_preload_n", -1, 1e5, 3);
     for (int i = 0; i < 3; ++i) vp.spring_preload_n[i] = pre[i];
     vp.spring_min_length_fraction = v.get_double("spring_min_length_fraction", 0.05, 0.99);
+    vp.max_arm_travel_rad = v.get_double("max_arm_travel_deg", 0.5, 90) * M_PI / 180.0;
     vp.belt_stiffness_n_m = v.get_double("belt_stiffness_n_m", 1e3, 1e9);
     vp.belt_pretension_n = v.get_double("belt_pretension_n", -1, 1e5);
     vp.belt_mass_kg = v.get_double("belt_mass_kg", 0, 100);
     vp.sprocket_radius_m = v.get_double("sprocket_radius_m", 0.01, 1.0);
     vp.span_modulus_max_n_m2 = v.get_double("span_modulus_max_n_m2", 0, 1e10);
+    vp.belt_bridge_m = v.get_double("belt_bridge_m", 0, 1.0);
     vp.wheel_samples = static_cast<int>(v.get_int("wheel_samples", 4, 64));
     vp.span_samples = static_cast<int>(v.get_int("span_samples", 2, 64));
     vp.solver_iterations = static_cast<int>(v.get_int("solver_iterations", 1, 500));
@@ -139,6 +141,7 @@ Scenario load_scenario(const std::string& path) {
                                                  : std::vector<double>(n, 0.0);
     cp.end_s = c.get_double("end_s", 0, 1e18, 1e18);
     cp.period_s = c.get_double("period_s", 0.001, 10, 0.1);
+    cp.accel_limit_m_s2 = c.get_double("accel_limit_m_s2", 0.01, 100, 0.3);
     for (int i = 1; i < n; ++i)
       if (cp.t_s[i] < cp.t_s[i - 1]) throw core::ParamError(c.full_key("t_s") + ": must be non-decreasing");
     c.finish();

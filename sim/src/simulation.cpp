@@ -42,7 +42,8 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   {
     core::ParamReader root = core::ParamReader::from_file(scenario_.source);
     core::ParamReader tr = root.child("terrain");
-    terrain_ = std::make_unique<Terrain>(Terrain::from_params(tr, params_.materials, scenario_.seed));
+    terrain_ = std::make_unique<Terrain>(
+        Terrain::from_params(tr, params_.materials, scenario_.seed, params_.vehicle.belt_bridge_m));
     tr.finish();
   }
   if (scenario_.start_from_terrain) {
@@ -120,8 +121,11 @@ void Simulation::scripted_command(core::CanSink* can) {
   int k = -1;
   for (size_t i = 0; i < cp.t_s.size(); ++i)
     if (cp.t_s[i] <= t) k = static_cast<int>(i);
-  const double v = k >= 0 ? cp.v_m_s[k] : 0.0;
+  const double v_target = k >= 0 ? cp.v_m_s[k] : 0.0;
   const double w = k >= 0 ? cp.yaw_rate_rad_s[k] : 0.0;
+  const double dv = cp.accel_limit_m_s2 * cp.period_s;
+  script_v_ += std::clamp(v_target - script_v_, -dv, dv);
+  const double v = script_v_;
   const double half_b = 0.5 * geometry_.track_gauge_m, rs = params_.vehicle.sprocket_radius_m;
   can::MotorCommand cmd{};
   cmd.speed_target_rad_s[0] = (v - w * half_b) / rs;

@@ -29,10 +29,13 @@ double lattice(int64_t i, int64_t j, uint64_t seed) {
 }  // namespace
 
 Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
-                             uint64_t seed) {
+                             uint64_t seed, double bridge_m) {
   Terrain t;
   for (int i = 0; i < kMaterialCount; ++i) t.materials_[i] = materials[i];
   t.seed_ = seed;
+  t.noise_.resize(512 * 512);
+  for (size_t i = 0; i < t.noise_.size(); ++i)
+    t.noise_[i] = static_cast<float>(lattice(static_cast<int64_t>(i >> 9), static_cast<int64_t>(i & 511), seed));
   t.type_ = r.get_enum("type", {"flat", "bump", "ditch", "step", "iso8608", "strips", "dtm"});
   t.default_material_ = static_cast<int8_t>(
       r.get_int("material", 0, kMaterialCount - 1, 0));  // 0 paved, 1 gravel, 2 sand
@@ -196,7 +199,37 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       t.profile_[i] = z * fade;
     }
   }
+  // Belt bridging: morphological closing of the profile with a flat element of width bridge_m.
+  const int w = std::max(0, static_cast<int>(std::lround(0.5 * bridge_m / t.profile_dx_)));
+  t.profile_closed_ = t.profile_;
+  if (w > 0) {
+    std::vector<double> dil(n);
+    for (int i = 0; i < n; ++i) {
+      double m = -1e30;
+      for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) m = std::max(m, t.profile_[j]);
+      dil[i] = m;
+    }
+    for (int i = 0; i < n; ++i) {
+      double m = 1e30;
+      for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) m = std::min(m, dil[j]);
+      t.profile_closed_[i] = m;
+    }
+  }
   return t;
+}
+
+double Terrain::closed_at(double x) const {
+  const double u = (x - profile_x0_) / profile_dx_;
+  if (u <= 0.0) return profile_closed_.front();
+  const int i = static_cast<int>(u);
+  if (i >= static_cast<int>(profile_closed_.size()) - 1) return profile_closed_.back();
+  const double f = u - i;
+  return profile_closed_[i] * (1.0 - f) + profile_closed_[i + 1] * f;
+}
+
+double Terrain::wheel_height(double x, double y) const {
+  if (is_dtm_) return height(x, y);
+  return closed_at(x) + roughness(x, y, props(material(x, y)));
 }
 
 double Terrain::profile_rms_m() const {
@@ -267,9 +300,14 @@ double Terrain::roughness(double x, double y, const MaterialProps& p) const {
   double fu = u - fu0, fv = v - fv0;
   fu = fu * fu * (3.0 - 2.0 * fu);
   fv = fv * fv * (3.0 - 2.0 * fv);
-  const uint64_t s = seed_ * 0x2545F4914F6CDD1Dull + static_cast<uint64_t>(p.roughness_corr_m * 1e6);
-  const double a = lattice(i, j, s), b = lattice(i + 1, j, s);
-  const double c = lattice(i, j + 1, s), d = lattice(i + 1, j + 1, s);
+  // Seeded lattice table (512 x 512, periodic: 512 correlation lengths, >= 15 m), offset per
+  // correlation length so materials do not share a pattern.
+  const int64_t off = static_cast<int64_t>(p.roughness_corr_m * 1e4) * 131;
+  auto lat = [&](int64_t a, int64_t b) {
+    return static_cast<double>(noise_[static_cast<size_t>(((a + off) & 511) * 512 + ((b + off) & 511))]);
+  };
+  const double a = lat(i, j), b = lat(i + 1, j);
+  const double c = lat(i, j + 1), d = lat(i + 1, j + 1);
   const double val = (a * (1 - fu) + b * fu) * (1 - fv) + (c * (1 - fu) + d * fu) * fv;
   return val * p.roughness_rms_m * 3.3;  // 3.3 ~ 1 / (0.52 / sqrt(3))
 }

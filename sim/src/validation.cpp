@@ -22,6 +22,7 @@ struct Trace {
   // static configuration at the end of the run (left side)
   double static_vals[7] = {};
   double feature_x = 0.0;
+  double feature_len = 0.0;
   std::string terrain_type;
 };
 
@@ -32,6 +33,7 @@ Trace run(const std::string& file, const SimParams& params, bool locked, double 
   Simulation sim(sc, params);
   Trace tr;
   tr.feature_x = sim.terrain().feature_x_m();
+  tr.feature_len = sim.terrain().feature_length_m();
   tr.terrain_type = sim.terrain().type();
   const auto w0 = std::chrono::steady_clock::now();
   const int64_t decim = 10000 / sim.step_us();
@@ -85,11 +87,15 @@ Stat stats(const std::vector<double>& s) {
   return r;
 }
 
-// Signals inside the window x_A in [x0, x1]: velocity and its 100 Hz difference.
-void window(const Trace& tr, double x0, double x1, std::vector<double>* vz, std::vector<double>* az,
+// Signals inside the window: from the first sample at 95 % of the commanded speed (the thesis
+// runs start at speed) while x_A <= x1 (the run ends once the rear has left the obstacle).
+// Velocity and its 100 Hz difference (what a 100 Hz IMU sees).
+void window(const Trace& tr, double v_cmd, double x0, double x1, std::vector<double>* vz, std::vector<double>* az,
             std::vector<double>* ax, std::vector<double>* wy, std::vector<double>* ay) {
+  bool started = false;
   for (size_t i = 1; i < tr.t.size(); ++i) {
-    if (tr.x[i] < x0 || tr.x[i] > x1) continue;
+    if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
+    if (!started || tr.x[i] < x0 || tr.x[i] > x1) continue;
     const double dt = tr.t[i] - tr.t[i - 1];
     vz->push_back(tr.vz[i]);
     az->push_back((tr.vz[i] - tr.vz[i - 1]) / dt);
@@ -107,10 +113,10 @@ std::string num(double v) {
 }
 
 double ref(const YAML::Node& root, const std::vector<std::string>& path) {
-  YAML::Node n = root;
+  YAML::Node n = YAML::Clone(root);
   for (const auto& k : path) {
     if (!n.IsMap() || !n[k]) return NAN;
-    n = n[k];
+    n.reset(n[k]);  // rebind (operator= would assign into the tree)
   }
   return n.IsScalar() ? n.as<double>() : NAN;
 }
@@ -128,7 +134,7 @@ std::string run_validation(const ValidationOptions& o) {
   double sim_total = 0.0, wall_total = 0.0;
   auto path = [&](const char* f) { return o.scenario_dir + "/" + f; };
   // Front and rear ends of the vehicle relative to A (idler front, W6 rear), for the windows.
-  const double front = 0.48, rear = 0.38;
+  const double rear = 0.38, front = 0.48;
 
   // ---- static (Table 4.7): unlocked and locked give the same rest pose ----
   {
@@ -145,24 +151,28 @@ std::string run_validation(const ValidationOptions& o) {
   struct Case {
     const char* name;
     const char* file;
-    double len;          // feature length along x after feature_x (window end), m
-    double before;       // window start before the front reaches the feature, m
+    double len;          // feature length along x after feature_x, m (1e9: whole run)
+    double v;            // commanded speed, m/s
   };
-  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.1}, {"ditch", "ditch.yaml", 0.4, 0.1},
-                        {"step", "step.yaml", 0.8, 0.1},  {"iso_f", "iso_f.yaml", 1e9, 0.0},
-                        {"strips_0.1", "strips_0.1.yaml", 1e9, 0.0}, {"strips_0.2", "strips_0.2.yaml", 1e9, 0.0}};
+  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.55}, {"ditch", "ditch.yaml", 0.4, 0.1},
+                        {"step", "step.yaml", 0.0, 0.5},  {"iso_f", "iso_f.yaml", 1e9, 0.5},
+                        {"strips_0.1", "strips_0.1.yaml", 1e9, 0.1}, {"strips_0.2", "strips_0.2.yaml", 1e9, 0.2}};
   for (const Case& c : cases) {
-    const bool long_run = std::string(c.name) == "iso_f" || std::string(c.name).rfind("strips", 0) == 0;
-    const double cap = o.reduced && long_run ? 12.0 : -1.0;
+    const double cap = o.reduced && std::string(c.name) == "iso_f" ? 12.0 : -1.0;
     Trace tr[2] = {run(path(c.file), params, false, cap), run(path(c.file), params, true, cap)};
+    const bool n_is_strips = std::string(c.name).rfind("strips", 0) == 0;
     Stat vz[2], az[2], ax[2], wy[2], ay[2];
     for (int l = 0; l < 2; ++l) {
       sim_total += tr[l].sim_s;
       wall_total += tr[l].wall_s;
-      const double x0 = tr[l].feature_x - front - c.before;
-      const double x1 = c.len > 1e8 ? 1e9 : tr[l].feature_x + c.len + rear + 0.1;
+      double x0 = -1e9, x1 = c.len > 1e8 ? 1e9 : tr[l].feature_x + c.len + rear + 0.5;
+      if (n_is_strips) {
+        // Riding on the strips: from the rear wheel past the first strip to the front at the last.
+        x0 = tr[l].feature_x + rear + 0.1;
+        x1 = tr[l].feature_x + tr[l].feature_len - front;
+      }
       std::vector<double> a, b, d, e, f;
-      window(tr[l], long_run ? tr[l].feature_x + 1.0 : x0, x1, &a, &b, &d, &e, &f);
+      window(tr[l], c.v, x0, x1, &a, &b, &d, &e, &f);
       vz[l] = stats(a);
       az[l] = stats(b);
       ax[l] = stats(d);

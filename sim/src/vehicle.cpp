@@ -17,8 +17,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 namespace polibot::sim {
@@ -333,10 +331,11 @@ void Vehicle::build(const Pose3& start) {
     };
     const double phi_ext = l0 < l_ext ? solve(l_ext, dir) : 0.0;
     const double phi_bump = solve(l_bump, -dir);
-    *lo = std::min(phi_ext, phi_bump);
-    *hi = std::max(phi_ext, phi_bump);
-    if (std::getenv("POLIBOT_SIM_DEBUG"))
-      std::fprintf(stderr, "limits: l0 %.4f lmax %.4f dir %+.0f ext %.4f bump %.4f\n", l0, l_ext, dir, phi_ext, phi_bump);
+    // Mechanical travel stops of the arm (not stated in the thesis): +-max_arm_travel around
+    // the calibration pose, inside the spring's own full-extension / bump limits.
+    // Bullet's hinge angle (frame z = body y) is measured opposite to rot_y: negate.
+    *lo = std::max(-std::max(phi_ext, phi_bump), -p_.max_arm_travel_rad);
+    *hi = std::min(-std::min(phi_ext, phi_bump), p_.max_arm_travel_rad);
   };
   auto p2 = [](Point2 p) { return V2{p.x, p.z}; };
   for (int s = 0; s < 2; ++s) {
@@ -351,7 +350,7 @@ void Vehicle::build(const Pose3& start) {
     m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, 1.0);
     limits(p2(geo_.j), p2(geo_.h), p2(geo_.hinge_f), geo_.spring[0], &lo, &hi);
     m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, 1.0);
-    m.hinge[s][kBfa]->setLimit(-0.7, 0.7, 0.9, 0.3, 1.0);  // bogie rocking range (sanity stop)
+    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3, 1.0);  // bogie rocking
   }
   const MotorParams& mp = p_.motor;
   m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
@@ -448,11 +447,18 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     double best_s = 0.0, best_z = 0.0;
     double prev_s = 0.0, prev_h = 0.0;
     double h_centre = -1e30;
-    for (int k = 0; k < nw; ++k) {
-      const double sk = -rw + (k + 0.5) * (2.0 * rw / nw);
+    // Samples anchored to the world along the heading (not to the wheel), so the sampled
+    // terrain polyline does not change shape as the wheel moves over a sharp edge: the contact
+    // depth stays continuous (wheel-anchored samples made steps/strips chatter).
+    const double pitch_s = 2.0 * rw / nw;
+    const double s_c = c.dot(es);
+    const double s_first = std::ceil((s_c - rw) / pitch_s) * pitch_s - s_c;
+    for (int k = 0; k <= nw; ++k) {
+      const double sk = s_first + k * pitch_s;
+      if (sk > rw) break;
       const btVector3 q = c + es * sk;
-      const double hk = terrain_.height(q.x(), q.y());
-      if (std::abs(sk) <= rw / nw) h_centre = std::max(h_centre, hk);
+      const double hk = terrain_.wheel_height(q.x(), q.y());
+      if (std::abs(sk) <= 0.5 * pitch_s) h_centre = std::max(h_centre, hk);
       if (k > 0) {
         // distance from (0, c.z) to the segment (prev_s, prev_h)-(sk, hk)
         const double dx = sk - prev_s, dz = hk - prev_h;
@@ -525,12 +531,29 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     if (down < 0.2) continue;  // span faces upward / sideways: cannot rest on the ground
     const btVector3 p0 = wc[wa] + to_world(belt.p_from[k] - c2[wa]);
     const btVector3 p1 = wc[wb] + to_world(belt.p_to[k] - c2[wb]);
-    const double seg = belt.span_len[k] / ns_samples;
     btVector3 t3 = to_world(belt.dir[k]);
     if (t3.dot(es) < 0) t3 = -t3;  // forward along the belt
     const btVector3 n3 = -n3_out;   // force on the belt from the ground points inward
-    for (int i = 0; i < ns_samples; ++i) {
-      const double t = (i + 0.5) / ns_samples;
+    // Quadrature nodes: both span ends plus world-anchored nodes on a fixed pitch along the
+    // heading in between (trapezoid weights), so the contact force is continuous as the span
+    // slides over sharp terrain edges.
+    const double s0 = p0.dot(es), s1 = p1.dot(es);
+    const double ds = std::abs(s1 - s0);
+    if (ds < 1e-4) continue;
+    const double pitch_sp = 0.2 / ns_samples;
+    const double s_lo = std::min(s0, s1), s_hi = std::max(s0, s1);
+    double node[70];
+    int nn = 0;
+    node[nn++] = s_lo;
+    for (double sg = std::floor(s_lo / pitch_sp + 1.0) * pitch_sp; sg < s_hi && nn < 68; sg += pitch_sp) node[nn++] = sg;
+    node[nn++] = s_hi;
+    const double along = belt.span_len[k] / ds;  // span length per metre of heading
+    for (int i = 0; i < nn; ++i) {
+      const double w_lo = i > 0 ? node[i] - node[i - 1] : 0.0;
+      const double w_hi = i + 1 < nn ? node[i + 1] - node[i] : 0.0;
+      const double seg = 0.5 * (w_lo + w_hi) * along;
+      if (seg <= 0.0) continue;
+      const double t = (node[i] - s0) / (s1 - s0);
       const btVector3 q = p0 + (p1 - p0) * t;
       const double hq = terrain_.height(q.x(), q.y());
       const double depth = (hq - q.z()) * down;

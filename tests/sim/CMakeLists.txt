@@ -5,3 +5,10 @@ polibot_add_gtest(test_sim
 polibot_add_script_test(test_sim_validate_reduced
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validate_reduced.sh
   TIMEOUT 300)
+polibot_add_script_test(test_sim_cli_lockstep_determinism
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_determinism.sh
+  TIMEOUT 120)
+polibot_add_gtest(test_sim_bus test_sim_bus.cpp
+  LIBS polibot_can_bus polibot_can_codec
+  NETNS TIMEOUT 60)
+add_dependencies(test_sim_bus polibot-sim)

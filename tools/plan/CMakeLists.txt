@@ -13,10 +13,15 @@ add_library(polibot_plan_ompl INTERFACE)
 target_include_directories(polibot_plan_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(polibot_plan_ompl INTERFACE ${_plan_ompl_libs})
 
-add_library(polibot_plan_tool STATIC plan_commands.cpp)
+add_library(polibot_plan_tool STATIC plan_commands.cpp plan_generate.cpp)
 target_include_directories(polibot_plan_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(polibot_plan_tool PUBLIC polibot_planner polibot_maps polibot_plan_ompl polibot_opencv)
 target_compile_definitions(polibot_plan_tool PRIVATE POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
 
 add_executable(polibot-plan plan_main.cpp)
 target_link_libraries(polibot-plan PRIVATE polibot_plan_tool)
+
+add_executable(polibot-bench-planner bench_planner.cpp)
+target_link_libraries(polibot-bench-planner PRIVATE polibot_plan_tool polibot_core)
+target_compile_definitions(polibot-bench-planner PRIVATE POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")
+set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-planner)

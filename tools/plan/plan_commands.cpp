@@ -300,8 +300,12 @@ int cmd_bench(const Args& args) {
   }
   const double budget = args.num("budget", 0.5);
   const int max_scen = static_cast<int>(args.num("max-scenarios", 1e9));
-  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(args.num("seed", 1)));
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  static bool seeded = false;  // OMPL accepts one seed per process, before any sampling
+  if (!seeded) {
+    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(args.num("seed", 1)));
+    seeded = true;
+  }
   const pp::MovingAiMap mai = pp::load_movingai_map(map_path);
   const pp::PlanningGrid g = pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
   const auto scen = pp::load_movingai_scen(scen_path);
@@ -328,11 +332,14 @@ int cmd_bench(const Args& args) {
                                     g.col_of(gl[0]));
     const double opt_ms = cpu_ms() - t0;
     const double ref = opt.found ? opt.length_cells : NAN;
-    auto record = [&](const std::string& n, bool solved, double len, double clear, double ms) {
+    // success: a path on a solvable query, a detected NO_PATH on an unsolvable one (sampling
+    // planners cannot detect infeasibility: running out of budget is not a success).
+    auto record = [&](const std::string& n, bool solved, double len, double clear, double ms,
+                      bool detects_no_path = true) {
       Acc& a = acc[n];
       ++a.n;
       a.solved += solved;
-      a.correct += solvable ? solved : !solved;
+      a.correct += solvable ? solved : (!solved && detects_no_path);
       if (solved && opt.found) a.ratio.push_back(len / ref);
       if (solved) a.clear.push_back(clear);
       a.cpu.push_back(ms);
@@ -359,7 +366,8 @@ int cmd_bench(const Args& args) {
     record("hapf_shortest_candidate", b != nullptr, shortest, sh_clear, hapf_ms);
     for (const std::string n : {"rrt_star", "prm_star", "bit_star"}) {
       if (!solvable) {  // nothing to find: they can only run out of time
-        record(n, false, NAN, NAN, budget * 1e3);
+        const auto r = run_ompl(n, g, st[0], st[1], gl[0], gl[1], std::min(budget, 0.1), 1.0);
+        record(n, r.solved, NAN, NAN, r.cpu_ms, false);
         continue;
       }
       const auto r = run_ompl(n, g, st[0], st[1], gl[0], gl[1], budget, 1.0);

@@ -58,6 +58,12 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
     L.b.assign(n, 0);
     L.r.assign(n, 0);
     L.w.assign(n * 8, 0.f);
+    if (levels_.empty()) {
+      L.fdiag.assign(n, 0.f);
+      L.finv.assign(n, 0.f);
+      L.irregular.assign(n, 0);
+      L.mask.assign(n, 0);
+    }
     levels_.push_back(std::move(L));
     if (r <= 1 && c <= 1) break;
     r = (r + 1) / 2;
@@ -70,6 +76,7 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
   coarse_a_.setZero(kCoarseMax, kCoarseMax);
   coarse_rhs_.setZero(kCoarseMax);
   coarse_index_.assign(n0, -1);
+  open_.assign(n0, 0);
 }
 
 bool LaplaceSolver::reached(int r, int c) const {
@@ -84,11 +91,27 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
   const size_t n = static_cast<size_t>(rows + 2) * L.stride;
   std::fill(L.diag.begin(), L.diag.begin() + n, 0.0);
   std::fill(L.w.begin(), L.w.begin() + n * 8, 0.f);
+  std::fill(L.fdiag.begin(), L.fdiag.begin() + n, 0.f);
+  std::fill(L.finv.begin(), L.finv.begin() + n, 0.f);
+  std::fill(L.irregular.begin(), L.irregular.begin() + n, 0);
+  std::fill(L.mask.begin(), L.mask.begin() + n, 0);
   std::fill(pb_.begin(), pb_.begin() + n, 0.0);
   std::fill(px_.begin(), px_.begin() + n, 0.0);
   const size_t cells = static_cast<size_t>(rows) * cols;
   std::fill(reached_.begin(), reached_.begin() + cells, 0);
   cur_cols_ = cols;
+  // Padded open-cell flags make the coupling test branch-light (no bounds checks).
+  const long S = L.stride;
+  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  const long offr[8] = {0, 0, 0, 0, S, S, -S, -S};  // orthogonal cells beside a diagonal move
+  const long offc[8] = {0, 0, 0, 0, 1, -1, 1, -1};
+  std::fill(open_.begin(), open_.begin() + n, 0);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) open_[(r + 1) * S + c + 1] = type[r * cols + c] != kCellObstacle;
+  auto cpl = [&](long p, int k) {
+    return open_[p + off[k]] && (k < 4 || (open_[p + offr[k]] && open_[p + offc[k]]));
+  };
+  auto cell_of = [&](long p) { return static_cast<int>((p / S - 1) * cols + (p % S - 1)); };
   // Flood fill from the Dirichlet cells through the couplings: only reached cells are unknowns.
   size_t head = 0, tail = 0;
   for (size_t i = 0; i < cells; ++i)
@@ -98,10 +121,10 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
     }
   while (head < tail) {
     const int i = queue_[head++];
-    const int r = i / cols, c = i % cols;
+    const long p = static_cast<long>(i / cols + 1) * S + i % cols + 1;
     for (int k = 0; k < 8; ++k) {
-      if (!coupled(rows, cols, type, r, c, k)) continue;
-      const int j = (r + kDr[k]) * cols + c + kDc[k];
+      if (!cpl(p, k)) continue;
+      const int j = cell_of(p + off[k]);
       if (reached_[j] || type[j] != kCellFree) continue;
       reached_[j] = 1;
       queue_[tail++] = j;
@@ -112,18 +135,29 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
     for (int c = 0; c < cols; ++c) {
       const int i = r * cols + c;
       if (type[i] != kCellFree || !reached_[i]) continue;
-      const size_t p = static_cast<size_t>(r + 1) * L.stride + c + 1;
+      const long p = static_cast<long>(r + 1) * S + c + 1;
       double d = 0, b = 0;
+      uint8_t m = 0;
       for (int k = 0; k < 8; ++k) {
-        if (!coupled(rows, cols, type, r, c, k)) continue;
-        const int j = (r + kDr[k]) * cols + c + kDc[k];
+        if (!open_[p + off[k]]) continue;
+        const int j = cell_of(p + off[k]);
+        if (!cpl(p, k)) {
+          // A free neighbour that is not coupled would wrongly enter the constant stencil.
+          if (type[j] == kCellFree && reached_[j]) L.irregular[p] = 1;
+          continue;
+        }
         d += kW[k];
-        if (type[j] == kCellDirichlet)
+        if (type[j] == kCellDirichlet) {
           b += kW[k] * phi[j];
-        else
+        } else {
           L.w[p * 8 + k] = kW[k];
+          m |= static_cast<uint8_t>(1u << k);
+        }
       }
       L.diag[p] = d;
+      L.fdiag[p] = static_cast<float>(d);
+      L.finv[p] = static_cast<float>(1.0 / d);
+      L.mask[p] = m;
       pb_[p] = b;
       px_[p] = std::isfinite(phi[i]) ? phi[i] : 0.0;
       ++active;
@@ -160,8 +194,64 @@ void LaplaceSolver::coarsen(const Level& f, Level& c) {
   c.active = active;
 }
 
+void LaplaceSolver::apply_fine(const Level& L, const std::vector<double>& x,
+                               std::vector<double>& y) const {
+  const long s = L.stride;
+  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  for (int r = 0; r < L.rows; ++r) {
+    long p = (r + 1) * s + 1;
+    for (int c = 0; c < L.cols; ++c, ++p) {
+      double acc;
+      if (L.irregular[p]) {
+        acc = 0;
+        for (int k = 0; k < 8; ++k)
+          if (L.mask[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+      } else {
+        acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] + x[p + s - 1] +
+              x[p - s + 1] + x[p - s - 1];
+      }
+      y[p] = L.finv[p] > 0 ? L.fdiag[p] * x[p] - acc : 0.0;
+    }
+  }
+}
+
+// Gauss-Seidel in four colours (2x2 pattern): cells of one colour never neighbour each other in
+// the 9-point stencil, so each colour sweep has no loop-carried dependence (the lexicographic sweep
+// was latency-bound). Forward = colours 0..3, backward = 3..0, so the V-cycle stays symmetric (PCG).
+void LaplaceSolver::gs_fine(Level& L, bool forward) const {
+  const long s = L.stride;
+  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  double* __restrict x = L.x.data();
+  const double* __restrict b = L.b.data();
+  const float* __restrict inv = L.finv.data();
+  const uint8_t* __restrict irr = L.irregular.data();
+  for (int k4 = 0; k4 < 4; ++k4) {
+    const int colour = forward ? k4 : 3 - k4;
+    const int ry = colour >> 1, cx = colour & 1;
+    for (int r = ry; r < L.rows; r += 2) {
+      long p = (r + 1) * s + 1 + cx;
+      for (int c = cx; c < L.cols; c += 2, p += 2) {
+        double acc;
+        if (irr[p]) {
+          acc = 0;
+          for (int k = 0; k < 8; ++k)
+            if (L.mask[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+        } else {
+          acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] + x[p + s - 1] +
+                x[p - s + 1] + x[p - s - 1];
+        }
+        x[p] = (b[p] + acc) * inv[p];  // inactive: inv = 0, b = 0 -> stays 0
+      }
+    }
+  }
+}
+
 void LaplaceSolver::apply(const Level& L, const std::vector<double>& x,
                           std::vector<double>& y) const {
+  if (&L == &levels_[0]) {
+    apply_fine(L, x, y);
+    return;
+  }
   const int s = L.stride;
   const int off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
   for (int r = 0; r < L.rows; ++r) {
@@ -188,18 +278,26 @@ void LaplaceSolver::residual(const Level& L, const std::vector<double>& x,
 }
 
 void LaplaceSolver::gs_sweep(Level& L, bool forward) const {
+  if (&L == &levels_[0]) {
+    gs_fine(L, forward);
+    return;
+  }
   const int s = L.stride;
   const int off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
-  const long first = static_cast<long>(s) + 1;
-  const long last = static_cast<long>(L.rows) * s + L.cols;
-  const long step = forward ? 1 : -1;
-  for (long p = forward ? first : last; forward ? p <= last : p >= first; p += step) {
-    const double d = L.diag[p];
-    if (d == 0) continue;  // inactive or padding
-    const float* w = &L.w[p * 8];
-    double acc = L.b[p];
-    for (int k = 0; k < 8; ++k) acc += w[k] * L.x[p + off[k]];
-    L.x[p] = acc / d;
+  for (int k4 = 0; k4 < 4; ++k4) {  // four colours, as gs_fine
+    const int colour = forward ? k4 : 3 - k4;
+    const int ry = colour >> 1, cx = colour & 1;
+    for (int r = ry; r < L.rows; r += 2) {
+      size_t p = static_cast<size_t>(r + 1) * s + 1 + cx;
+      for (int c = cx; c < L.cols; c += 2, p += 2) {
+        const double d = L.diag[p];
+        if (d == 0) continue;  // inactive
+        const float* w = &L.w[p * 8];
+        double acc = L.b[p];
+        for (int k = 0; k < 8; ++k) acc += w[k] * L.x[p + off[k]];
+        L.x[p] = acc / d;
+      }
+    }
   }
 }
 

@@ -88,6 +88,8 @@ double BekkerSinkageModel::sinkage_m(double delta, double gamma, int material) c
 namespace {
 class SuspensionSinkageModel final : public SinkageModel {
  public:
+  SuspensionSinkageModel()
+      : service_(polibot::suspension::load_geometry(polibot::suspension::default_geometry_path())) {}
   double sinkage_m(double long_slope_rad, double lat_slope_rad, int material) const override {
     const double z = service_.sinkage_m(long_slope_rad, lat_slope_rad,
                                         polibot::suspension::bekker_for_material(material));

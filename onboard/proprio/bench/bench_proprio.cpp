@@ -15,8 +15,8 @@
 
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/proprio/classifier.hpp"
-#include "polibot/proprio/proprio_node.hpp"
 #include "polibot/proprio/pipeline.hpp"
+#include "polibot/proprio/proprio_node.hpp"
 #include "polibot/proprio/windowed_moments.hpp"
 
 using namespace polibot::proprio;
@@ -145,7 +145,8 @@ int main(int argc, char** argv) {
     }
     const double per_scratch = us_since(t0) / scratch_samples;
     std::printf("  %8d %11.3f us %11.3f us %8.1fx%s\n", window, per_stream, per_scratch,
-                per_scratch / per_stream, window == 200 ? "   <- default 2 s window (goal >= 100x)" : "");
+                per_scratch / per_stream,
+                window == 200 ? "   <- default 2 s window (goal >= 100x)" : "");
     if (window == 200) speedup_default = per_scratch / per_stream;
   }
   ok = ok && speedup_default >= 100;
@@ -176,8 +177,10 @@ int main(int argc, char** argv) {
         }
     }
     const double per_scratch = us_since(t0) / windows;
-    std::printf("per published window at hop 100 / window 200 (incl. the 100 sample updates): streaming %.3f us, from scratch %.3f us (%.1fx)\n",
-                per_stream, per_scratch, per_scratch / per_stream);
+    std::printf(
+        "per published window at hop 100 / window 200 (incl. the 100 sample updates): streaming "
+        "%.3f us, from scratch %.3f us (%.1fx)\n",
+        per_stream, per_scratch, per_scratch / per_stream);
   }
 
   // 2. full per-sample path of the node's pipeline (no model: signals + streaming + flags).
@@ -191,8 +194,10 @@ int main(int argc, char** argv) {
     if (pipe.push(ins[i & 4095], kAllInputs, i * 10000LL, rep)) g_sink = g_sink + rep.features[5];
   }
   const double per_sample = us_since(t0) / samples;
-  std::printf("per 100 Hz sample, all 20 signals + moments update (+ window every hop): %.3f us  (goal <= 2 us)\n",
-              per_sample);
+  std::printf(
+      "per 100 Hz sample, all 20 signals + moments update (+ window every hop): %.3f us  (goal <= "
+      "2 us)\n",
+      per_sample);
   ok = ok && per_sample <= 2.0;
 
   // 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,
@@ -237,8 +242,10 @@ int main(int argc, char** argv) {
       node.step(ts, out);
     }
     const double per_tick = us_since(t0) / ticks;
-    std::printf("whole node per 100 Hz tick (decode %zu frames/tick + sample + 20 signals + moments + per-hop SVM + publish): %.3f us\n",
-                frames.size() / ticks, per_tick);
+    std::printf(
+        "whole node per 100 Hz tick (decode %zu frames/tick + sample + 20 signals + moments + "
+        "per-hop SVM + publish): %.3f us\n",
+        frames.size() / ticks, per_tick);
   }
 
   // 3. classification.

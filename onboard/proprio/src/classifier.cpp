@@ -7,18 +7,26 @@ namespace polibot::proprio {
 
 const char* reason_name(Reason r) {
   switch (r) {
-    case Reason::kOk: return "ok";
-    case Reason::kWarmup: return "warm-up";
-    case Reason::kMissingSensor: return "missing sensor";
-    case Reason::kStaleSensor: return "stale sensor";
-    case Reason::kNotMoving: return "not moving";
-    case Reason::kOutOfRange: return "out of range";
-    case Reason::kNoModel: return "no model";
+    case Reason::kOk:
+      return "ok";
+    case Reason::kWarmup:
+      return "warm-up";
+    case Reason::kMissingSensor:
+      return "missing sensor";
+    case Reason::kStaleSensor:
+      return "stale sensor";
+    case Reason::kNotMoving:
+      return "not moving";
+    case Reason::kOutOfRange:
+      return "out of range";
+    case Reason::kNoModel:
+      return "no model";
   }
   return "?";
 }
 
-Classifier::Classifier(const Model& model, double max_abs_z) : model_(model), max_abs_z_(max_abs_z) {
+Classifier::Classifier(const Model& model, double max_abs_z)
+    : model_(model), max_abs_z_(max_abs_z) {
   model_.validate();
 }
 
@@ -64,7 +72,8 @@ void Classifier::classify(const double* all, Classification& out) const {
   // Most votes wins; a tie goes to the class with the larger summed decision value in its favour.
   int best = 0;
   for (int c = 1; c < k; ++c)
-    if (out.votes[c] > out.votes[best] || (out.votes[c] == out.votes[best] && favour[c] > favour[best]))
+    if (out.votes[c] > out.votes[best] ||
+        (out.votes[c] == out.votes[best] && favour[c] > favour[best]))
       best = c;
   // Confidence: share of possible votes times tanh of the smallest margin among the winner's pairs.
   double min_margin = 1e300;
@@ -76,7 +85,8 @@ void Classifier::classify(const double* all, Classification& out) const {
     }
   out.class_id = best;
   out.difficulty = model_.difficulty[best];
-  out.confidence = (static_cast<double>(out.votes[best]) / (k - 1)) * std::tanh(std::fmax(min_margin, 0.0));
+  out.confidence =
+      (static_cast<double>(out.votes[best]) / (k - 1)) * std::tanh(std::fmax(min_margin, 0.0));
   out.reason = Reason::kOk;
   std::snprintf(out.reason_detail, sizeof out.reason_detail, "ok");
 }

@@ -66,7 +66,8 @@ void Model::validate() const {
   if (f < 1 || f > kNumFeatures) throw ModelError("model: n_features must be 1..80");
   if (static_cast<int>(mean.size()) != f || static_cast<int>(scale.size()) != f)
     throw ModelError("model: mean/scale size");
-  if (static_cast<int>(weights.size()) != n_pairs() * f || static_cast<int>(bias.size()) != n_pairs())
+  if (static_cast<int>(weights.size()) != n_pairs() * f ||
+      static_cast<int>(bias.size()) != n_pairs())
     throw ModelError("model: weights/bias size");
   for (int i = 0; i < f; ++i) {
     if (feature_index[i] >= kNumFeatures) throw ModelError("model: feature index out of range");
@@ -171,7 +172,8 @@ Model Model::parse(const std::vector<uint8_t>& bytes, const std::string& src) {
 Model Model::load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ModelError(path + ": cannot open model file");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   return parse(bytes, path);
 }
 
@@ -179,7 +181,8 @@ void Model::save(const std::string& path) const {
   const std::vector<uint8_t> bytes = serialize();
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw ModelError(path + ": cannot write model file");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
   if (!out) throw ModelError(path + ": write failed");
 }
 

@@ -7,9 +7,9 @@
 namespace polibot::proprio {
 
 void describe_inputs(uint32_t inputs, char* out, int size) {
-  static const char* const kNames[8] = {"load cell",       "left motor current", "left PWM",
-                                        "left bus voltage", "left motor speed",   "right motor speed",
-                                        "IMU accel",       "IMU gyro"};
+  static const char* const kNames[8] = {
+      "load cell",        "left motor current", "left PWM",  "left bus voltage",
+      "left motor speed", "right motor speed",  "IMU accel", "IMU gyro"};
   int pos = 0;
   out[0] = 0;
   for (int b = 0; b < 8 && pos < size - 1; ++b) {
@@ -45,10 +45,14 @@ void TerrainPipeline::reset() {
 
 bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t_us,
                            WindowReport& out) {
-  const uint32_t sflags = compute_signals(in, config_.vehicle, last_signals_);
-  const uint32_t absent = ~in.inputs & kAllInputs;
+  // A stale input (seen before, no fresh frame now) keeps its last value: its signals are computed
+  // from the held value, and the sample is counted as stale. Never-seen inputs give no signal.
+  SignalInputs held = in;
+  held.inputs = (in.inputs | ever_seen) & kAllInputs;
+  const uint32_t sflags = compute_signals(held, config_.vehicle, last_signals_);
+  const uint32_t absent = ~held.inputs & kAllInputs;
   const uint32_t missing = required_inputs_ & ~ever_seen & kAllInputs;
-  const uint32_t stale = required_inputs_ & ever_seen & absent;
+  const uint32_t stale = required_inputs_ & ever_seen & ~in.inputs & kAllInputs;
   if (missing) missing_inputs_seen_ = missing;
   if (stale) stale_inputs_seen_ = stale;
   uint16_t f = static_cast<uint16_t>(absent);
@@ -82,10 +86,10 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
   out.n_samples = ring_count_;
   out.start_us = time_ring_[ring_head_];
   out.end_us = t_us;
-  uint32_t fresh_inputs = 0;
+  uint32_t present_inputs = 0;
   for (int b = 0; b < 8; ++b)
-    if (bit_counts_[b] == 0) fresh_inputs |= 1u << b;
-  out.signal_mask = signals_from_inputs(fresh_inputs);
+    if (bit_counts_[b] == 0) present_inputs |= 1u << b;
+  out.signal_mask = signals_from_inputs(present_inputs);
   for (int s = 0; s < kNumSignals; ++s) {
     double* m = &out.features[s * kNumMoments];
     if ((out.signal_mask & (1u << s)) && ring_count_ > 0) {
@@ -94,16 +98,40 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
       m[0] = m[1] = m[2] = m[3] = 0.0;
     }
   }
+  out.stale_samples = bit_counts_[kBitStale];
 
-  const int bad = bit_counts_[kBitMissing] + bit_counts_[kBitStale] + bit_counts_[kBitOutOfRange] +
-        bit_counts_[kBitNotMoving];
-  out.invalid_samples = static_cast<uint32_t>(bad);
+  // Data validity, independent of the model (datasets keep only kOk windows).
+  char names[128];
+  out.data_reason = Reason::kOk;
+  std::snprintf(out.data_detail, sizeof out.data_detail, "ok");
+  if (ring_count_ < config_.window_samples) {
+    out.data_reason = Reason::kWarmup;
+    std::snprintf(out.data_detail, sizeof out.data_detail, "warm-up: %d of %d samples", ring_count_,
+                  config_.window_samples);
+  } else if (bit_counts_[kBitMissing]) {
+    out.data_reason = Reason::kMissingSensor;
+    describe_inputs(missing_inputs_seen_, names, sizeof names);
+    std::snprintf(out.data_detail, sizeof out.data_detail, "missing: %.80s", names);
+  } else if (bit_counts_[kBitStale] > config_.max_stale_samples) {
+    out.data_reason = Reason::kStaleSensor;
+    describe_inputs(stale_inputs_seen_, names, sizeof names);
+    std::snprintf(out.data_detail, sizeof out.data_detail, "stale in %d samples (limit %d): %.50s",
+                  bit_counts_[kBitStale], config_.max_stale_samples, names);
+  } else if (bit_counts_[kBitOutOfRange]) {
+    out.data_reason = Reason::kOutOfRange;
+    std::snprintf(out.data_detail, sizeof out.data_detail,
+                  "%d samples out of range (non-finite input or F_z below limit)",
+                  bit_counts_[kBitOutOfRange]);
+  } else if (bit_counts_[kBitNotMoving]) {
+    out.data_reason = Reason::kNotMoving;
+    std::snprintf(out.data_detail, sizeof out.data_detail, "not moving in %d samples",
+                  bit_counts_[kBitNotMoving]);
+  }
 
   Classification& r = out.result;
   r.class_id = kClassUnknown;
   r.difficulty = kDifficultyUnknown;
   r.confidence = 0;
-  char names[128];
   if (!classifier_) {
     r.reason = Reason::kNoModel;
     std::snprintf(r.reason_detail, sizeof r.reason_detail, "no model loaded");
@@ -111,34 +139,12 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
     return true;
   }
   classifier_->classify(out.features, r);  // fills votes/decisions/features even if overridden
-  auto unknown = [&r](Reason why) {
+  if (out.data_reason != Reason::kOk) {
     r.class_id = kClassUnknown;
     r.difficulty = kDifficultyUnknown;
     r.confidence = 0;
-    r.reason = why;
-  };
-  if (ring_count_ < config_.window_samples) {
-    unknown(Reason::kWarmup);
-    std::snprintf(r.reason_detail, sizeof r.reason_detail, "warm-up: %d of %d samples",
-                  ring_count_, config_.window_samples);
-  } else if (bit_counts_[kBitMissing]) {
-    unknown(Reason::kMissingSensor);
-    describe_inputs(missing_inputs_seen_, names, sizeof names);
-    std::snprintf(r.reason_detail, sizeof r.reason_detail, "missing: %.80s", names);
-  } else if (bit_counts_[kBitStale]) {
-    unknown(Reason::kStaleSensor);
-    describe_inputs(stale_inputs_seen_, names, sizeof names);
-    std::snprintf(r.reason_detail, sizeof r.reason_detail, "stale in %d samples: %.60s",
-                  bit_counts_[kBitStale], names);
-  } else if (bit_counts_[kBitOutOfRange]) {
-    unknown(Reason::kOutOfRange);
-    std::snprintf(r.reason_detail, sizeof r.reason_detail,
-                  "%d samples out of range (non-finite input or F_z below limit)",
-                  bit_counts_[kBitOutOfRange]);
-  } else if (bit_counts_[kBitNotMoving]) {
-    unknown(Reason::kNotMoving);
-    std::snprintf(r.reason_detail, sizeof r.reason_detail, "not moving in %d samples",
-                  bit_counts_[kBitNotMoving]);
+    r.reason = out.data_reason;
+    std::snprintf(r.reason_detail, sizeof r.reason_detail, "%s", out.data_detail);
   }
   // else: the classifier's own result (OK, or OUT_OF_RANGE for features far outside training)
   return true;

@@ -9,7 +9,8 @@ int main(int argc, char** argv) {
   return polibot::core::run_node_main(
       argc, argv, "proprio", POLIBOT_PROPRIO_DEFAULT_PARAMS,
       [](polibot::core::ParamReader& params) -> std::unique_ptr<polibot::core::Node> {
-        const polibot::proprio::ProprioConfig config = polibot::proprio::read_proprio_params(params);
+        const polibot::proprio::ProprioConfig config =
+            polibot::proprio::read_proprio_params(params);
         const std::optional<polibot::proprio::Model> model =
             polibot::proprio::load_configured_model(config);  // throws on a bad/incompatible model
         if (!model)

@@ -12,8 +12,10 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
   const double window_s = p.get_double("window_s", 0.1, 60);
   const double hop_s = p.get_double("hop_s", 0.01, 60);
   const double sensor_hz = p.get_double("sensor_publish_hz", 0.1, rate);
-  c.sampler.stale_us = static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.001, 10) * 1e6));
+  c.sampler.stale_us =
+      static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.001, 10) * 1e6));
   c.pipeline.max_abs_z = p.get_double("max_abs_z", 1, 1e6);
+  const double max_stale_fraction = p.get_double("max_stale_fraction", 0.0, 0.5, 0.0);
   c.model_path = p.get_path("model_file", std::string());
   c.require_model = p.get_bool("require_model", false);
   core::ParamReader v = p.child("vehicle");
@@ -22,7 +24,7 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
   c.sampler.gear_ratio = v.get_double("gear_ratio", 1, 1000);
   const double kt = v.get_double("motor_torque_constant_nm_per_a", 1e-4, 10);
   const double gear_eff = v.get_double("gearbox_efficiency", 0.1, 1.0);
-  k.torque_per_amp_nm_a = kt * c.sampler.gear_ratio * gear_eff;  // k_T, Eq. 3.15
+  k.torque_per_amp_nm_a = kt * c.sampler.gear_ratio * gear_eff;     // k_T, Eq. 3.15
   k.motor_efficiency = v.get_double("motor_efficiency", 0.1, 1.0);  // eta, Eq. 3.10
   k.track_vertical_stiffness_n_m = v.get_double("track_vertical_stiffness_n_per_mm", 1, 1e7) * 1e3;
   k.fz_min_n = v.get_double("fz_min_n", 0.01, 1e4);
@@ -37,6 +39,8 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
   if (c.pipeline.hop_samples < 1 || c.pipeline.hop_samples > c.pipeline.window_samples)
     throw core::ParamError(p.full_key("hop_s") + ": hop must be 1 sample .. window_s");
   c.sensor_every_steps = std::max(1, static_cast<int>(std::lround(rate / sensor_hz)));
+  c.pipeline.max_stale_samples =
+      static_cast<int>(std::floor(max_stale_fraction * c.pipeline.window_samples));
   return c;
 }
 

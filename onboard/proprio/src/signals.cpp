@@ -120,15 +120,15 @@ uint32_t compute_signals(const SignalInputs& in, const VehicleConstants& k,
       r = 0.5 * k.sprocket_radius_m;
       flags |= kFlagOutOfRange;
     }
-    const double dx = (td - fx * r) / fz_d;          // dx, Eq. 3.11
+    const double dx = (td - fx * r) / fz_d;  // dx, Eq. 3.11
     out[kForceOffset] = dx;
-    out[kMu1] = fx / fz_d;                           // mu_1, Eq. 3.13
-    out[kMu2] = td / (fz_d * r);                     // mu_2, Eq. 3.14 (T_x -> sprocket T_d)
+    out[kMu1] = fx / fz_d;        // mu_1, Eq. 3.13
+    out[kMu2] = td / (fz_d * r);  // mu_2, Eq. 3.14 (T_x -> sprocket T_d)
     if (have & kInCurrent) out[kMu3] = cd * k.torque_per_amp_nm_a / (fz_d * r);  // Eq. 3.15
-    out[kSinkage] = r * (1.0 - std::cos(2.0 * dx / r));  // z, Eq. 3.18
+    out[kSinkage] = r * (1.0 - std::cos(2.0 * dx / r));                          // z, Eq. 3.18
   }
   if ((have & (kInSpeedLeft | kInSpeedRight)) == (kInSpeedLeft | kInSpeedRight)) {
-    const double wm = 0.5 * (wl + wr);  // mean over the two sprockets
+    const double wm = 0.5 * (wl + wr);    // mean over the two sprockets
     out[kSpeedDev] = std::fabs(wl - wm);  // SD, Eq. 3.16
     if (std::fabs(wm) >= k.speed_min_rad_s) {
       out[kSpeedDevNorm] = (wl - wm) / wm;  // SD_n, Eq. 3.17

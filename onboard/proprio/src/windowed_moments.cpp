@@ -6,8 +6,7 @@
 
 namespace polibot::proprio {
 
-WindowedMoments::WindowedMoments(int channels, int window)
-    : channels_(channels), window_(window) {
+WindowedMoments::WindowedMoments(int channels, int window) : channels_(channels), window_(window) {
   if (channels < 1) throw std::invalid_argument("WindowedMoments: channels must be >= 1");
   if (window < 2) throw std::invalid_argument("WindowedMoments: window must be >= 2 samples");
   ring_.assign(static_cast<size_t>(channels) * window, 0.0);
@@ -85,7 +84,7 @@ void finish_moments(double mean, double m2, double m3, double m4, double magnitu
                     double out[4]) {
   out[0] = mean;
   const double var = m2 > 0 ? m2 : 0.0;
-  out[1] = std::sqrt(var);  // sigma (Eq. 3.20 gives sigma^2)
+  out[1] = std::sqrt(var);                        // sigma (Eq. 3.20 gives sigma^2)
   if (!(var > 1e-24 * magnitude2) || var <= 0) {  // sd <= 1e-12 |level|: rounding only
     out[2] = 0.0;
     out[3] = 0.0;
@@ -101,10 +100,10 @@ void WindowedMoments::moments(int ch, double out[4]) const {
   const double inv_n = 1.0 / count_;
   const double d = s.p1 * inv_n, a2 = s.p2 * inv_n, a3 = s.p3 * inv_n, a4 = s.p4 * inv_n;
   const double d2 = d * d;
-  const double m2 = a2 - d2;                                     // Eq. 3.20
+  const double m2 = a2 - d2;  // Eq. 3.20
   const double m3 = a3 - 3 * d * a2 + 2 * d2 * d;
   const double m4 = a4 - 4 * d * a3 + 6 * d2 * a2 - 3 * d2 * d2;
-  const double mean = s.origin + d;                              // Eq. 3.19
+  const double mean = s.origin + d;  // Eq. 3.19
   finish_moments(mean, m2, m3, m4, mean * mean + (m2 > 0 ? m2 : 0), out);
 }
 

@@ -102,8 +102,22 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
   const double fsum = F[0] + F[1] + F[2] + F[3];
   const auto& p = k.p;
 
-  r[0] = (p[kPointP].x - in.x_cp3_m) / kLenUnit;                               // 3.29
-  for (int i = 0; i < 4; ++i)                                                   // 3.30-3.33
+  // External contact force on each wheel's free body: ground (N_i up, F_i forward = -X) at the
+  // lowest wheel point, or for the wall climb the wall force on the idler (N3 +X, F3 +Z).
+  std::array<Vec2, 4> at = k.cp;
+  std::array<Vec2, 4> force;
+  for (int i = 0; i < 4; ++i) force[i] = {-F[i], N[i]};
+  const bool wall = in.wall();
+  if (wall) {
+    at[0] = {p[kPointO].x - g.wheel_radius_m[2], p[kPointO].z};
+    force[0] = {N[0], F[0]};
+    r[0] = (at[0].x - in.wall_x_m) / kLenUnit;
+    r[1] = (p[kPointO].z - in.wall_idler_z_m) / kLenUnit;
+  } else {
+    r[0] = (p[kPointP].x - in.x_cp3_m) / kLenUnit;                             // 3.29
+    r[1] = fischer_burmeister(k.gap[0] / kLenUnit, N[0] / kForceUnit);          // 3.30
+  }
+  for (int i = 1; i < 4; ++i)                                                   // 3.31-3.33
     r[1 + i] = fischer_burmeister(k.gap[i] / kLenUnit, N[i] / kForceUnit);
   // 3.34. Thesis: an equality (the track may then carry a negative, i.e. non-physical, tension,
   // reported as a detracking risk). Optional unilateral form: the track cannot push, so either
@@ -112,11 +126,16 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
     r[5] = fischer_burmeister((g.track_length_m - k.track.length_m) / kLenUnit, t2 / kForceUnit);
   else
     r[5] = (k.track.length_m - g.track_length_m) / kLenUnit;
-  r[6] = (fsum - in.resistance_n - wx) / kForceUnit;                            // C.1
-  r[7] = (N[0] + N[1] + N[2] + N[3] + wz) / kForceUnit;                         // C.2
-  // C.3: external forces about P (ground loads at the contact points, weight and F_res at G).
+  double fx = wx + in.resistance_n, fz = wz;
+  for (int i = 0; i < 4; ++i) {
+    fx += force[i].x;
+    fz += force[i].z;
+  }
+  r[6] = -fx / kForceUnit;                                                      // C.1
+  r[7] = fz / kForceUnit;                                                       // C.2
+  // C.3: external forces about P (contact loads, weight and F_res at G).
   double m = moment(p[kPointP], p[kPointG], wx + in.resistance_n, wz);
-  for (int i = 0; i < 4; ++i) m += moment(p[kPointP], k.cp[i], -F[i], N[i]);
+  for (int i = 0; i < 4; ++i) m += moment(p[kPointP], at[i], force[i].x, force[i].z);
   r[8] = m;
 
   // Track tension per segment: T2 up to W3, then growing by the F_i picked up under each wheel.
@@ -131,25 +150,25 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
   // C.7: FSA + W2 + W3 about D (segment W2-W3 is internal).
   {
     const Vec2& o = p[kPointD];
-    r[9] = moment(o, k.cp[0], -F[0], N[0]) + seg_on_end(o, 0) + seg_on_start(o, 2) +
+    r[9] = moment(o, at[0], force[0].x, force[0].z) + seg_on_end(o, 0) + seg_on_start(o, 2) +
            moment(o, p[kPointN], fs3 * k.spring_dir[2].x, fs3 * k.spring_dir[2].z);
   }
   // C.5: BFA + W4 about F; S1 pushes J away from H.
   {
     const Vec2& o = p[kPointF];
-    r[10] = moment(o, k.cp[1], -F[1], N[1]) + seg_on_end(o, 2) + seg_on_start(o, 3) +
+    r[10] = moment(o, at[1], force[1].x, force[1].z) + seg_on_end(o, 2) + seg_on_start(o, 3) +
             moment(o, p[kPointJ], -fs1 * k.spring_dir[0].x, -fs1 * k.spring_dir[0].z);
   }
   // C.4: BRA + W5 about F.
   {
     const Vec2& o = p[kPointF];
-    r[11] = moment(o, k.cp[2], -F[2], N[2]) + seg_on_end(o, 3) + seg_on_start(o, 4) +
+    r[11] = moment(o, at[2], force[2].x, force[2].z) + seg_on_end(o, 3) + seg_on_start(o, 4) +
             moment(o, p[kPointH], fs1 * k.spring_dir[0].x, fs1 * k.spring_dir[0].z);
   }
   // C.6: RSA + W6 about E.
   {
     const Vec2& o = p[kPointE];
-    r[12] = moment(o, k.cp[3], -F[3], N[3]) + seg_on_end(o, 4) + seg_on_start(o, 5) +
+    r[12] = moment(o, at[3], force[3].x, force[3].z) + seg_on_end(o, 4) + seg_on_start(o, 5) +
             moment(o, p[kPointL], fs2 * k.spring_dir[1].x, fs2 * k.spring_dir[1].z);
   }
   r[13] = (fsum - (t1 - t2)) / kForceUnit;                                       // C.8
@@ -185,6 +204,7 @@ double SampledTerrain::height_m(double x) const {
 }
 
 bool inputs_valid(const ModelInputs& in) {
+  if (in.wall() && !std::isfinite(in.wall_idler_z_m)) return false;
   return in.terrain != nullptr && std::isfinite(in.x_cp3_m) && std::isfinite(in.slope_rad) &&
          std::fabs(in.slope_rad) < 1.5 && std::isfinite(in.resistance_n) &&
          std::isfinite(in.side_load_n) && std::isfinite(in.terrain->height_m(in.x_cp3_m));

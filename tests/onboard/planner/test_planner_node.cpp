@@ -332,3 +332,17 @@ TEST(PlannerNode, ShippedParameterFileIsValidAndUnknownKeysFail) {
     EXPECT_NE(std::string(e.what()).find("bogus"), std::string::npos);
   }
 }
+
+TEST(PlannerNode, IdleStepDoesNotAllocate) {
+  pp::PlannerNode node(small_config());
+  class NullSink : public polibot::core::MessageSink {
+   public:
+    void publish_raw(const char*, const uint8_t*, int, int64_t) override {}
+  } null_lcm;
+  RecordingCan can(4);
+  NodeOutputs out{null_lcm, can};
+  node.step(0, out);
+  polibot::core::AllocationScope scope;
+  for (int i = 1; i < 20; ++i) node.step(i * 100000, out);
+  EXPECT_EQ(scope.allocations(), 0u);
+}

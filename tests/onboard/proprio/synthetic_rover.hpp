@@ -1,13 +1,13 @@
 #pragma once
-// Synthetic rover CAN traffic for tests: the frames the motor controllers, the IMU and the load cell
-// would send at 100 Hz while driving over a sequence of materials, encoded with the project codec,
-// plus POLIBOT_SIM_TRUTH ground truth. Terrain signatures are invented but separable: vibration
-// level, rolling resistance (current, torque, F_x) and slip differ by material. Seeded, deterministic.
-#include <lcm/lcm-cpp.hpp>
-#include <polibot/sim_ground_truth_t.hpp>
-
+// Synthetic rover CAN traffic for tests: the frames the motor controllers, the IMU and the load
+// cell would send at 100 Hz while driving over a sequence of materials, encoded with the project
+// codec, plus POLIBOT_SIM_TRUTH ground truth. Terrain signatures are invented but separable:
+// vibration level, rolling resistance (current, torque, F_x) and slip differ by material. Seeded,
+// deterministic.
 #include <cmath>
 #include <fstream>
+#include <lcm/lcm-cpp.hpp>
+#include <polibot/sim_ground_truth_t.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,12 +17,12 @@
 namespace polibot::proprio::testing {
 
 struct Segment {
-  int material;      // MATERIAL_*
+  int material;  // MATERIAL_*
   double seconds;
 };
 
 struct SynthLog {
-  std::vector<can::CanFrame> frames;     // time-ordered
+  std::vector<can::CanFrame> frames;      // time-ordered
   std::vector<sim_ground_truth_t> truth;  // 100 Hz
 };
 
@@ -48,23 +48,27 @@ inline SynthLog synth_drive(const std::vector<Segment>& segments, double speed_m
       };
       can::CanFrame f;
       for (int side = 0; side < 2; ++side) {
-        can::MotorStatus1 s1{side ? can::Side::Right : can::Side::Left, static_cast<int32_t>(tick * 3),
-                             30 * w_sprocket * (1 + (side ? -1 : 1) * slip[m] * (0.5 + 0.2 * n(rng)))};
+        can::MotorStatus1 s1{
+            side ? can::Side::Right : can::Side::Left, static_cast<int32_t>(tick * 3),
+            30 * w_sprocket * (1 + (side ? -1 : 1) * slip[m] * (0.5 + 0.2 * n(rng)))};
         if (enc.encode(s1, f)) stamp(f, side);
         can::MotorStatus2 s2{side ? can::Side::Right : can::Side::Left,
                              cur[m] + 0.3 * vib[m] * n(rng), 0.2 + 0.02 * cur[m] + 0.005 * n(rng),
                              24.0 + 0.05 * n(rng)};
         if (enc.encode(s2, f)) stamp(f, 2 + side);
         if (tick % 10 == 0) {
-          can::MotorStatus3 s3{side ? can::Side::Right : can::Side::Left, 35.0, 0, can::kStateEnabled};
+          can::MotorStatus3 s3{side ? can::Side::Right : can::Side::Left, 35.0, 0,
+                               can::kStateEnabled};
           if (enc.encode(s3, f)) stamp(f, 4 + side);
         }
       }
-      can::ImuAccel a{{0.05 * n(rng) * (1 + vib[m]), vib[m] * 0.6 * n(rng), 9.81 + vib[m] * n(rng)}};
+      can::ImuAccel a{
+          {0.05 * n(rng) * (1 + vib[m]), vib[m] * 0.6 * n(rng), 9.81 + vib[m] * n(rng)}};
       if (enc.encode(a, f)) stamp(f, 6);
       can::ImuGyro g{{0.2 * vib[m] * n(rng), 0.15 * vib[m] * n(rng), 0.05 * vib[m] * n(rng)}};
       if (enc.encode(g, f)) stamp(f, 7);
-      can::LoadCell lc{fxm[m] + 3 * vib[m] * n(rng), 240 + 40 * vib[m] * n(rng), trq[m] + 0.5 * n(rng)};
+      can::LoadCell lc{fxm[m] + 3 * vib[m] * n(rng), 240 + 40 * vib[m] * n(rng),
+                       trq[m] + 0.5 * n(rng)};
       if (enc.encode(lc, f)) stamp(f, 8);
       sim_ground_truth_t gt{};
       gt.utime = t;
@@ -80,7 +84,8 @@ inline void write_candump(const std::vector<can::CanFrame>& frames, const std::s
   std::ofstream out(path);
   char buf[96];
   for (const can::CanFrame& f : frames) {
-    int n = std::snprintf(buf, sizeof buf, "(%lld.%06lld) vcan0 %03X#", static_cast<long long>(f.timestamp_us / 1000000),
+    int n = std::snprintf(buf, sizeof buf, "(%lld.%06lld) vcan0 %03X#",
+                          static_cast<long long>(f.timestamp_us / 1000000),
                           static_cast<long long>(f.timestamp_us % 1000000), f.id);
     for (int i = 0; i < f.dlc; ++i) n += std::snprintf(buf + n, sizeof buf - n, "%02X", f.data[i]);
     out << buf << "\n";

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 
@@ -31,7 +31,8 @@ TEST(Model, SerializeParseRoundTrip) {
   EXPECT_LE(bytes.size(), kMaxModelBytes);
   const Model p = Model::parse(bytes, "mem");
   EXPECT_EQ(p.class_names, m.class_names);
-  EXPECT_EQ(p.difficulty, (std::vector<int8_t>{kDifficultyLow, kDifficultyMedium, kDifficultyHigh}));
+  EXPECT_EQ(p.difficulty,
+            (std::vector<int8_t>{kDifficultyLow, kDifficultyMedium, kDifficultyHigh}));
   EXPECT_EQ(p.feature_index, m.feature_index);
   EXPECT_EQ(p.weights, m.weights);
   EXPECT_EQ(p.bias, m.bias);

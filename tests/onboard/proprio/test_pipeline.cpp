@@ -148,3 +148,23 @@ TEST(Pipeline, SteadyStatePushAllocatesNothing) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_EQ(reports, 10);
 }
+
+TEST(Pipeline, FewStaleSamplesAreToleratedWithTheLastValueHeld) {
+  const Model m = az_model();
+  PipelineConfig c;
+  c.max_stale_samples = 10;
+  TerrainPipeline p(c, &m);
+  std::mt19937_64 rng(8);
+  WindowReport r;
+  std::vector<WindowReport> reports;
+  for (int i = 0; i < 400; ++i) {
+    SignalInputs in = sample(10.0, rng);
+    if (i >= 250 && i < 255) in.inputs &= ~kInAccel;  // 5 stale samples: values held by the sampler
+    if (p.push(in, kAllInputs, i * 10000, r)) reports.push_back(r);
+  }
+  EXPECT_EQ(reports[2].stale_samples, 5);
+  EXPECT_EQ(reports[2].result.reason, Reason::kOk);
+  EXPECT_EQ(reports[2].result.class_id, 2);
+  EXPECT_NEAR(reports[2].features[kAzMean], 10.0, 0.02);  // held, not zeroed
+  EXPECT_TRUE(reports[2].signal_mask & (1u << kAz));
+}

@@ -198,7 +198,8 @@ TEST(ProprioNode, CorruptFramesAreRejectedAndCounted) {
 
 TEST(ProprioNode, IncompatibleModelFileIsRefusedAtInit) {
   const std::string path = std::string(POLIBOT_BINARY_DIR) + "/test_proprio_bad_window.pbtm";
-  polibot::proprio::testing::one_feature_model(kAz * 4, {"a", "b"}, 0.f, 1.f, /*window=*/150).save(path);
+  polibot::proprio::testing::one_feature_model(kAz * 4, {"a", "b"}, 0.f, 1.f, /*window=*/150)
+      .save(path);
   ProprioConfig c = load_proprio_params(kParams);
   c.model_path = path;
   try {

@@ -3,10 +3,11 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include <polibot/terrain_class_t.hpp>
-
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <polibot/terrain_class_t.hpp>
 #include <random>
 #include <set>
 
@@ -70,8 +71,8 @@ std::vector<int> all_rows(const Dataset& d) {
 }
 
 // Writes a simulator-like run (candump + LCM truth) and returns its paths.
-SimRun write_sim_run(const std::string& dir, const std::string& name, const std::vector<Segment>& segs,
-                     double speed, uint64_t seed) {
+SimRun write_sim_run(const std::string& dir, const std::string& name,
+                     const std::vector<Segment>& segs, double speed, uint64_t seed) {
   const auto log = synth_drive(segs, speed, seed);
   SimRun r;
   r.candump_path = dir + "/" + name + ".log";
@@ -133,7 +134,8 @@ TEST(TerrainFolds, GroupedFoldsNeverSplitARun) {
 
 TEST(TerrainFolds, WindowFoldsAreStratifiedAndSeeded) {
   const Dataset d = toy(3, 100, 1.0, 3);
-  const std::vector<int> a = window_folds(d, 5, 4), b = window_folds(d, 5, 4), c = window_folds(d, 5, 5);
+  const std::vector<int> a = window_folds(d, 5, 4), b = window_folds(d, 5, 4),
+                         c = window_folds(d, 5, 5);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
   for (int cl = 0; cl < 3; ++cl)
@@ -156,6 +158,18 @@ TEST(TerrainTrain, SeparableDataIsLearnedAndTrainingIsDeterministic) {
   EXPECT_LE(m1.serialize().size(), kMaxModelBytes);
 }
 
+TEST(TerrainTrain, CrossValidationIsDeterministicForASeed) {
+  const Dataset d = toy(3, 80, 1.0, 8);
+  const CvResult a = cross_validate(d, {0, 5, 7}, 5, 2, false, 3, TrainOptions{});
+  const CvResult b = cross_validate(d, {0, 5, 7}, 5, 2, false, 3, TrainOptions{});
+  const CvResult g = cross_validate(d, {0, 5, 7}, 5, 2, true, 3, TrainOptions{});
+  EXPECT_EQ(a.accuracy_mean, b.accuracy_mean);
+  for (int t = 0; t < 3; ++t)
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(a.confusion.at(t, p), b.confusion.at(t, p));
+  EXPECT_EQ(a.confusion.total(), 2 * 240);
+  EXPECT_EQ(g.confusion.total(), 2 * 240);
+}
+
 TEST(TerrainTrain, AbsentClassNeverWins) {
   Dataset d = toy(3, 60, 4.0, 6);
   std::vector<int> rows;
@@ -176,7 +190,8 @@ TEST(TerrainSelect, Figure3_8KeepsTheInformativeFeature) {
   for (int f = 0; f < 12; ++f) feats.push_back(f);
   SelectionParams p;
   p.n_train = 1;
-  const SelectionTrace t = select_features(d, rank_by(feats, wb_inverse(d, feats)), p, TrainOptions{}, nullptr, "WB");
+  const SelectionTrace t =
+      select_features(d, rank_by(feats, wb_inverse(d, feats)), p, TrainOptions{}, nullptr, "WB");
   EXPECT_NE(std::find(t.selected.begin(), t.selected.end(), 0), t.selected.end());
   EXPECT_LT(t.selected.size(), feats.size());
   for (size_t i = 1; i < t.f1_history.size(); ++i)
@@ -185,7 +200,8 @@ TEST(TerrainSelect, Figure3_8KeepsTheInformativeFeature) {
 }
 
 TEST(TerrainSelect, DefaultsAreTable3_5) {
-  const YAML::Node ref = YAML::LoadFile(std::string(POLIBOT_SHARED_DIR) + "/data/thesis-reference.json");
+  const YAML::Node ref =
+      YAML::LoadFile(std::string(POLIBOT_SHARED_DIR) + "/data/thesis-reference.json");
   const YAML::Node t = ref["terrain_learning"]["table_3_5_selection"];
   const SelectionParams p;
   EXPECT_EQ(p.n_min, t["n_min"].as<int>());
@@ -218,7 +234,8 @@ TEST(TerrainDataset, SimRunLabelsFromTruthAndDropsMixedWindows) {
   d.save_csv(dir + "/ds.csv");
   const Dataset e = Dataset::load_csv(dir + "/ds.csv");
   ASSERT_EQ(e.windows.size(), d.windows.size());
-  for (size_t i = 0; i < d.windows.size(); ++i) EXPECT_EQ(e.windows[i].features, d.windows[i].features);
+  for (size_t i = 0; i < d.windows.size(); ++i)
+    EXPECT_EQ(e.windows[i].features, d.windows[i].features);
 }
 
 TEST(TerrainTool, DatasetTrainOnCandumpAndLcmLogsWritesALoadableModel) {
@@ -230,17 +247,27 @@ TEST(TerrainTool, DatasetTrainOnCandumpAndLcmLogsWritesALoadableModel) {
     cmd += " --can " + r.candump_path + " --lcm " + r.lcm_path + " --speed 0.1";
   }
   ASSERT_EQ(run(cmd), 0) << cmd;
-  ASSERT_EQ(run(kTool + " train --data " + dir + "/ds.csv --features best --n-train 1 --out " + dir +
-                "/model.pbtm"), 0);
+  ASSERT_EQ(run(kTool + " train --data " + dir + "/ds.csv --features best --n-train 1 --out " +
+                dir + "/model.pbtm"),
+            0);
   const Model m = Model::load(dir + "/model.pbtm");
   EXPECT_EQ(m.class_names, sim_class_names());
   EXPECT_LE(fs::file_size(dir + "/model.pbtm"), kMaxModelBytes);
   ProprioConfig c = load_proprio_params(kParams);
   c.model_path = dir + "/model.pbtm";
   EXPECT_TRUE(load_configured_model(c).has_value());  // polibot-proprio accepts it
+  // classify replays a candump log through the onboard pipeline with the model.
+  const std::string out = dir + "/classify.txt";
+  ASSERT_EQ(std::system((kTool + " classify --can " + dir + "/m2.log --model " + dir +
+                         "/model.pbtm > " + out + " 2>&1").c_str()),
+            0);
+  std::ifstream cls(out);
+  const std::string text((std::istreambuf_iterator<char>(cls)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("sand       difficulty high"), std::string::npos) << text;
   // rank/select run on it too.
   EXPECT_EQ(run(kTool + " rank --data " + dir + "/ds.csv --json " + dir + "/rank.json"), 0);
-  EXPECT_EQ(run(kTool + " select --data " + dir + "/ds.csv --n-train 1 --json " + dir + "/sel.json"), 0);
+  EXPECT_EQ(
+      run(kTool + " select --data " + dir + "/ds.csv --n-train 1 --json " + dir + "/sel.json"), 0);
   EXPECT_TRUE(YAML::LoadFile(dir + "/sel.json")["best"].IsSequence());
   // Bad option is an error.
   EXPECT_NE(run(kTool + " train --data " + dir + "/ds.csv --out x --bogus 1"), 0);
@@ -253,8 +280,11 @@ TEST(TerrainTool, SameFeaturesAndClassesOnlineAndOffline) {
   cfg.pipeline.max_abs_z = 1e300;  // compare every window the dataset keeps
   Dataset train;
   int seed = 40;
-  for (int m : {0, 1, 2}) train.append(dataset_from_sim_run(write_sim_run(dir, "t" + std::to_string(m), {{m, 20.0}}, 0.1, seed++), cfg));
-  const Model model = train_model(train, all_rows(train), train.available_features(), TrainOptions{});
+  for (int m : {0, 1, 2})
+    train.append(dataset_from_sim_run(
+        write_sim_run(dir, "t" + std::to_string(m), {{m, 20.0}}, 0.1, seed++), cfg));
+  const Model model =
+      train_model(train, all_rows(train), train.available_features(), TrainOptions{});
   // A test drive over all three materials, through the node and through the dataset code.
   const auto log = synth_drive({{2, 9.0}, {0, 9.0}, {1, 9.0}}, 0.1, 99);
   SimRun r;
@@ -273,7 +303,8 @@ TEST(TerrainTool, SameFeaturesAndClassesOnlineAndOffline) {
   size_t i = 0;
   for (int64_t tick = log.frames.front().timestamp_us; tick <= log.frames.back().timestamp_us;
        tick += node.period_us()) {
-    while (i < log.frames.size() && log.frames[i].timestamp_us <= tick) node.on_can(log.frames[i++]);
+    while (i < log.frames.size() && log.frames[i].timestamp_us <= tick)
+      node.on_can(log.frames[i++]);
     node.step(tick, out);
   }
   const auto online = sink.decode_all<terrain_class_t>("POLIBOT_TERRAIN");
@@ -306,12 +337,16 @@ TEST(TerrainTool, ExtrapolateTrainsAtOneSpeedAndTestsAnother) {
   int seed = 60;
   for (double v : {0.1, 0.15})
     for (int m : {0, 1, 2}) {
-      const std::string name = "m" + std::to_string(m) + "_v" + std::to_string(static_cast<int>(v * 100));
+      const std::string name =
+          "m" + std::to_string(m) + "_v" + std::to_string(static_cast<int>(v * 100));
       const SimRun r = write_sim_run(dir, name, {{m, 20.0}}, v, seed++);
       manifest << name << ".log " << name << ".lcm " << v << "\n";
     }
   manifest.close();
-  ASSERT_EQ(run(kTool + " extrapolate --data " + dir + "/runs.txt --train-speed 0.1 --test-speed 0.15 --features full --json " + dir + "/x.json"), 0);
+  ASSERT_EQ(run(kTool + " extrapolate --data " + dir +
+                "/runs.txt --train-speed 0.1 --test-speed 0.15 --features full --json " + dir +
+                "/x.json"),
+            0);
   const YAML::Node j = YAML::LoadFile(dir + "/x.json");
   EXPECT_GT(j["n_test_windows"].as<int>(), 0);
   EXPECT_GE(j["accuracy"].as<double>(), 0.0);
@@ -323,12 +358,21 @@ TEST(TerrainTool, VulpiEvalReportsWindowAndGroupedFigures) {
   if (!fs::exists(data)) GTEST_SKIP() << data << " absent";
   const std::string dir = tmp_dir("vulpi");
   const std::string json = dir + "/vulpi.json";
-  ASSERT_EQ(run(kTool + " eval --data " + data + " --json " + json + " --repeats 2 --n-train 1"), 0);
+  ASSERT_EQ(run(kTool + " eval --data " + data + " --json " + json + " --repeats 2 --n-train 1"),
+            0);
   const YAML::Node j = YAML::LoadFile(json);
   for (const char* k : {"accuracy", "accuracy_grouped", "macro_f1", "macro_f1_grouped", "per_class",
                         "n_windows", "n_features_selected", "model_bytes"})
     EXPECT_TRUE(j[k].IsDefined()) << k;
   EXPECT_EQ(j["classes"].size(), 4u);
+  // Husky data: IMU, left/right wheel speed, left current -> S4, S6..S11, S18, S19; no load cell,
+  // PWM or voltage, so those signals are left out, not faked.
+  std::vector<std::string> sig;
+  for (const auto& s : j["signals"]) sig.push_back(s.as<std::string>());
+  EXPECT_EQ(sig,
+            (std::vector<std::string>{"S4", "S6", "S7", "S8", "S9", "S10", "S11", "S18", "S19"}));
+  EXPECT_EQ(j["sets"]["full"]["n_features_selected"].as<int>(), 36);
+  EXPECT_EQ(j["sets"]["direct"]["n_features_selected"].as<int>(), 28);
   EXPECT_EQ(j["per_class"].size(), 4u);
   EXPECT_GT(j["n_windows"].as<int>(), 500);
   for (const char* set : {"direct", "full", "best"}) {

@@ -1,14 +1,13 @@
 #include "terrain_dataset.hpp"
 
-#include <lcm/lcm-cpp.hpp>
-#include <polibot/sim_ground_truth_t.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <polibot/sim_ground_truth_t.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -58,7 +57,8 @@ Table read_csv(const std::string& path) {
       char* end = nullptr;
       const std::string v = trim(cell);
       const double x = std::strtod(v.c_str(), &end);
-      if (end == v.c_str()) throw std::runtime_error(path + ":" + std::to_string(row) + ": not a number");
+      if (end == v.c_str())
+        throw std::runtime_error(path + ":" + std::to_string(row) + ": not a number");
       t.cols[c++].push_back(x);
     }
     if (c != t.cols.size())
@@ -218,7 +218,8 @@ Dataset Dataset::load_csv(const std::string& path) {
   for (const std::string& r : split(meta["runs"])) {
     const size_t at = r.rfind('@');
     d.run_names.push_back(r.substr(0, at));
-    d.run_speed_m_s.push_back(at == std::string::npos ? NAN : std::strtod(r.c_str() + at + 1, nullptr));
+    d.run_speed_m_s.push_back(at == std::string::npos ? NAN
+                                                      : std::strtod(r.c_str() + at + 1, nullptr));
   }
   d.signal_mask = static_cast<uint32_t>(std::stoul(meta["signal_mask"]));
   d.window_samples = std::stoi(meta["window_samples"]);
@@ -273,7 +274,8 @@ Dataset dataset_from_csv_dir(const std::string& dir, const ProprioConfig& config
         return {nullptr, -1, -1};
       };
       const Src gyro[3] = {find({"wx", "gyro_x"}), find({"wy", "gyro_y"}), find({"wz", "gyro_z"})};
-      const Src acc[3] = {find({"ax", "accel_x"}), find({"ay", "accel_y"}), find({"az", "accel_z"})};
+      const Src acc[3] = {find({"ax", "accel_x"}), find({"ay", "accel_y"}),
+                          find({"az", "accel_z"})};
       const Src velL = find({"velL", "speed_left"}), velR = find({"velR", "speed_right"});
       const Src curL = find({"curL", "current_left"}), pwmL = find({"pwmL", "pwm_left"});
       const Src busL = find({"voltL", "bus_voltage_left"});
@@ -297,8 +299,8 @@ Dataset dataset_from_csv_dir(const std::string& dir, const ProprioConfig& config
       // Common time span of every used column, sampled at rate_hz.
       double t0 = -1e300, t1 = 1e300;
       std::vector<Src> used;
-      for (const Src& s : {gyro[0], gyro[1], gyro[2], acc[0], acc[1], acc[2], velL, velR, curL, pwmL,
-                           busL, fx, fz, td})
+      for (const Src& s : {gyro[0], gyro[1], gyro[2], acc[0], acc[1], acc[2], velL, velR, curL,
+                           pwmL, busL, fx, fz, td})
         if (s.t && !s.t->cols[s.time].empty()) {
           used.push_back(s);
           t0 = std::max(t0, s.t->cols[s.time].front());
@@ -344,7 +346,7 @@ Dataset dataset_from_csv_dir(const std::string& dir, const ProprioConfig& config
         }
         const int64_t t_us = static_cast<int64_t>(std::llround(t * 1e6));
         if (!pipe.push(in, inputs, t_us, rep)) continue;
-        if (rep.n_samples < pc.window_samples || rep.invalid_samples > 0) {
+        if (rep.data_reason != Reason::kOk) {
           ++d.dropped_invalid;
           continue;
         }
@@ -462,9 +464,10 @@ Dataset dataset_from_sim_run(const SimRun& run, const ProprioConfig& config) {
     can::CanFrame f;
     while (std::getline(in, line))
       if (parse_candump_line(line, f)) frames.push_back(f);
-    std::stable_sort(frames.begin(), frames.end(), [](const can::CanFrame& a, const can::CanFrame& b) {
-      return a.timestamp_us < b.timestamp_us;
-    });
+    std::stable_sort(frames.begin(), frames.end(),
+                     [](const can::CanFrame& a, const can::CanFrame& b) {
+                       return a.timestamp_us < b.timestamp_us;
+                     });
   }
   // Ground truth: (utime, material left, material right), in time order.
   std::vector<std::array<int64_t, 3>> truth;
@@ -506,7 +509,7 @@ Dataset dataset_from_sim_run(const SimRun& run, const ProprioConfig& config) {
         ++n;
       },
       [&](const WindowReport& rep) {
-        if (rep.n_samples < d.window_samples || rep.invalid_samples > 0) {
+        if (rep.data_reason != Reason::kOk) {
           ++d.dropped_invalid;
           return;
         }

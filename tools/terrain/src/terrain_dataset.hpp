@@ -74,8 +74,7 @@ bool parse_candump_line(const std::string& line, can::CanFrame& frame);
 // Replays frames through a CanSampler + TerrainPipeline like ProprioNode does; calls on_window for
 // every hop report. Ticks: first frame time + k * period, frames with timestamp <= tick first.
 void replay_frames(const std::vector<can::CanFrame>& frames, const proprio::ProprioConfig& config,
-                   const proprio::Model* model,
-                   const std::function<void(int64_t tick_us)>& on_tick,
+                   const proprio::Model* model, const std::function<void(int64_t tick_us)>& on_tick,
                    const std::function<void(const proprio::WindowReport&)>& on_window);
 
 }  // namespace polibot::terrain

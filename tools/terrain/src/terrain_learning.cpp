@@ -100,7 +100,8 @@ Model train_model(const Dataset& d, const std::vector<int>& rows, const std::vec
     const Window& w = d.windows[rows[i]];
     y[i] = w.label;
     ++present[w.label];
-    for (int fi = 0; fi < nf; ++fi) z[i][fi] = (w.features[features[fi]] - m.mean[fi]) / m.scale[fi];
+    for (int fi = 0; fi < nf; ++fi)
+      z[i][fi] = (w.features[features[fi]] - m.mean[fi]) / m.scale[fi];
   }
   for (int a = 0; a < k; ++a)
     for (int b = a + 1; b < k; ++b) {
@@ -175,8 +176,8 @@ std::vector<int> grouped_folds(const Dataset& d, int k, uint64_t seed) {
   for (int c = 0; c < nc; ++c) {
     std::vector<int> runs;
     for (int r = 0; r < nr; ++r) {
-      const int major = static_cast<int>(
-          std::max_element(counts[r].begin(), counts[r].end()) - counts[r].begin());
+      const int major = static_cast<int>(std::max_element(counts[r].begin(), counts[r].end()) -
+                                         counts[r].begin());
       if (major == c && counts[r][c] > 0) runs.push_back(r);
     }
     std::shuffle(runs.begin(), runs.end(), rng);
@@ -296,7 +297,8 @@ std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& feature
 std::vector<int> rank_by(const std::vector<int>& features, const std::vector<double>& score) {
   std::vector<size_t> order(features.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return score[a] > score[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return score[a] > score[b]; });
   std::vector<int> r;
   for (size_t i : order) r.push_back(features[i]);
   return r;
@@ -325,8 +327,9 @@ SelectionTrace select_features(const Dataset& d, const std::vector<int>& ranking
     }
     if (progress && ((i + 1) % 10 == 0 || i + 1 == ranking.size())) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "select %s: %zu/%zu features tried, %zu kept, best macro F1 %.3f",
-                    tag.c_str(), i + 1, ranking.size(), t.selected.size(), best);
+      std::snprintf(buf, sizeof buf,
+                    "select %s: %zu/%zu features tried, %zu kept, best macro F1 %.3f", tag.c_str(),
+                    i + 1, ranking.size(), t.selected.size(), best);
       progress(buf);
     }
   }

@@ -13,9 +13,9 @@
 namespace polibot::terrain {
 
 struct TrainOptions {
-  double C = 1.0;      // box constraint (Table 3.1)
-  double eps = 0.01;   // liblinear dual stopping tolerance
-  unsigned seed = 1;   // liblinear's coordinate-descent order uses rand(): seeded per pair
+  double C = 1.0;     // box constraint (Table 3.1)
+  double eps = 0.01;  // liblinear dual stopping tolerance
+  unsigned seed = 1;  // liblinear's coordinate-descent order uses rand(): seeded per pair
 };
 
 // Trains standardization + one-vs-one linear SVMs on `rows` with `features`. Pairs with a class
@@ -48,12 +48,12 @@ std::vector<int> window_folds(const Dataset& d, int k, uint64_t seed);
 std::vector<int> grouped_folds(const Dataset& d, int k, uint64_t seed);
 
 struct CvResult {
-  Confusion confusion;           // summed over repeats and folds
-  double accuracy_mean = 0;      // mean over repeats of the pooled accuracy
+  Confusion confusion;       // summed over repeats and folds
+  double accuracy_mean = 0;  // mean over repeats of the pooled accuracy
   double macro_f1_mean = 0;
-  double train_ms = 0;           // mean time to train one model
-  double test_us_per_window = 0; // mean classification time per window (online Classifier)
-  size_t model_bytes = 0;        // largest model file of the folds
+  double train_ms = 0;            // mean time to train one model
+  double test_us_per_window = 0;  // mean classification time per window (online Classifier)
+  size_t model_bytes = 0;         // largest model file of the folds
 };
 // repeats x k-fold CV. grouped: run-grouped folds; else stratified window folds. Seeds
 // seed + repeat.
@@ -68,11 +68,11 @@ std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& feature
 // Features sorted by decreasing score (ties: lower feature index first).
 std::vector<int> rank_by(const std::vector<int>& features, const std::vector<double>& score);
 
-struct SelectionParams {  // thesis Table 3.5 (checked against thesis-reference.json in a test)
-  int n_min = 3;          // best set starts with the first n_min - 1 ranked features
-  double f1_min = 0.60;   // a candidate set must reach at least this macro F1
+struct SelectionParams {    // thesis Table 3.5 (checked against thesis-reference.json in a test)
+  int n_min = 3;            // best set starts with the first n_min - 1 ranked features
+  double f1_min = 0.60;     // a candidate set must reach at least this macro F1
   double threshold = 0.05;  // accepted improvement of the macro F1 (absolute)
-  int n_train = 5;        // 5-fold CV repetitions per candidate set
+  int n_train = 5;          // 5-fold CV repetitions per candidate set
   int folds = 5;
   uint64_t seed = 1;
 };

@@ -1,25 +1,26 @@
 // polibot-terrain: offline terrain learning (thesis Sections 3.1.3 and 4.1) on simulator logs and
 // CSV datasets, with the onboard feature code.
 //
-//   polibot-terrain dataset  (--csv-dir DIR [--rate HZ] | --can LOG --lcm LOG [--speed S] | --manifest F) --out DATASET.csv
-//   polibot-terrain rank     --data D [--json F]
-//   polibot-terrain select   --data D [--n-train N] [--json F]
-//   polibot-terrain train    --data D --out MODEL.pbtm [--features best|full|direct|S1M1,...] [--n-train N]
-//   polibot-terrain eval     --data D --json F [--repeats R] [--n-train N] [--png-prefix P]
-//   polibot-terrain extrapolate --data D --train-speed A --test-speed B [--features best|full|direct] [--json F]
+//   polibot-terrain dataset  (--csv-dir DIR [--rate HZ] | --can LOG --lcm LOG [--speed S] |
+//   --manifest F) --out DATASET.csv polibot-terrain rank     --data D [--json F] polibot-terrain
+//   select   --data D [--n-train N] [--json F] polibot-terrain train    --data D --out MODEL.pbtm
+//   [--features best|full|direct|S1M1,...] [--n-train N] polibot-terrain eval     --data D --json F
+//   [--repeats R] [--n-train N] [--png-prefix P] polibot-terrain extrapolate --data D --train-speed
+//   A --test-speed B [--features best|full|direct] [--json F]
 // D is a dataset CSV written by `dataset`, a CSV dataset directory (vulpi layout) or a manifest
 // of simulator runs (lines "candump.log truth.lcm speed_m_s"). Common options: --params FILE
 // (polibot-proprio parameters: window, hop, vehicle constants; default the onboard file),
-// --seed S (default 1). Progress goes to stderr.
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
+// --seed S (default 1), --signals S14,S15,... (restrict the feature sets to these signals, e.g. the
+// load- and speed-normalised ones for speed extrapolation). Progress goes to stderr.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -76,7 +77,33 @@ ProprioConfig load_config(Args& a) {
   return load_proprio_params(a.get("params", POLIBOT_PROPRIO_DEFAULT_PARAMS));
 }
 
+// --signals S14,S15,...: restrict every feature set (direct/full/best) to these signals.
+void restrict_signals(Args& a, Dataset& d) {
+  const std::string list = a.get("signals");
+  if (list.empty()) return;
+  uint32_t mask = 0;
+  std::stringstream ss(list);
+  std::string id;
+  while (std::getline(ss, id, ',')) {
+    int found = -1;
+    for (int i = 0; i < kNumSignals; ++i)
+      if (id == signal_info(i).id) found = i;
+    if (found < 0) throw std::runtime_error("--signals: unknown signal " + id + " (S1..S20)");
+    if (!(d.signal_mask & (1u << found)))
+      throw std::runtime_error("--signals: " + id + " is not in the dataset");
+    mask |= 1u << found;
+  }
+  d.signal_mask = mask;
+}
+
+Dataset load_data_raw(Args& a, const std::string& key);
 Dataset load_data(Args& a, const std::string& key) {
+  Dataset d = load_data_raw(a, key);
+  restrict_signals(a, d);
+  return d;
+}
+
+Dataset load_data_raw(Args& a, const std::string& key) {
   const std::string path = a.need(key);
   const ProprioConfig cfg = load_config(a);
   const double rate = a.num("rate", 50.0);
@@ -162,9 +189,11 @@ void write_confusion_png(const Confusion& c, const std::vector<std::string>& nam
                     cv::FILLED);
       char b[32];
       std::snprintf(b, sizeof b, "%lld", static_cast<long long>(c.at(t, p)));
-      cv::putText(img, b, {r.x + 10, r.y + 35}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+      cv::putText(img, b, {r.x + 10, r.y + 35}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1,
+                  cv::LINE_AA);
       std::snprintf(b, sizeof b, "%.1f%%", 100 * frac);
-      cv::putText(img, b, {r.x + 10, r.y + 65}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+      cv::putText(img, b, {r.x + 10, r.y + 65}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
+                  cv::LINE_AA);
     }
   }
   for (int p = 0; p < k; ++p)
@@ -231,7 +260,8 @@ void write_file(const std::string& path, const std::string& text) {
 
 std::string dataset_summary_json(const Dataset& d) {
   std::string s = "\"n_windows\":" + std::to_string(d.windows.size()) + ",\"classes\":[";
-  for (size_t i = 0; i < d.class_names.size(); ++i) s += (i ? "," : "") + json_str(d.class_names[i]);
+  for (size_t i = 0; i < d.class_names.size(); ++i)
+    s += (i ? "," : "") + json_str(d.class_names[i]);
   s += "],\"n_runs\":" + std::to_string(d.run_names.size()) + ",\"signals\":[";
   bool first = true;
   for (int i = 0; i < kNumSignals; ++i)
@@ -256,7 +286,8 @@ int cmd_dataset(Args& a) {
     a.opts["data"] = {a.get("manifest")};
     d = load_data(a, "data");
   } else {
-    const std::vector<std::string> cans = a.all("can"), lcms = a.all("lcm"), speeds = a.all("speed");
+    const std::vector<std::string> cans = a.all("can"), lcms = a.all("lcm"),
+                                   speeds = a.all("speed");
     if (cans.empty() || cans.size() != lcms.size())
       throw std::runtime_error("dataset: give --csv-dir, --manifest, or --can/--lcm pairs");
     const ProprioConfig cfg = load_config(a);
@@ -274,10 +305,11 @@ int cmd_dataset(Args& a) {
   a.get("params");
   a.finish();
   d.save_csv(out);
-  std::printf("dataset: %zu windows, %zu classes, %zu runs (dropped %lld invalid, %lld mixed) -> %s\n",
-              d.windows.size(), d.class_names.size(), d.run_names.size(),
-              static_cast<long long>(d.dropped_invalid), static_cast<long long>(d.dropped_mixed),
-              out.c_str());
+  std::printf(
+      "dataset: %zu windows, %zu classes, %zu runs (dropped %lld invalid, %lld mixed) -> %s\n",
+      d.windows.size(), d.class_names.size(), d.run_names.size(),
+      static_cast<long long>(d.dropped_invalid), static_cast<long long>(d.dropped_mixed),
+      out.c_str());
   return 0;
 }
 
@@ -296,10 +328,11 @@ int cmd_rank(Args& a) {
   for (size_t r = 0; r < order.size(); ++r) {
     const size_t i = std::find(feats.begin(), feats.end(), order[r]) - feats.begin();
     std::printf("%-7s %-8s %-8s %10.3f %8.3f\n", fname(order[r]).c_str(),
-                signal_info(order[r] / 4).symbol, kMoment[order[r] % 4], wbmax > 0 ? wb[i] / wbmax : 0,
-                pc[i]);
+                signal_info(order[r] / 4).symbol, kMoment[order[r] % 4],
+                wbmax > 0 ? wb[i] / wbmax : 0, pc[i]);
     js += (r ? "," : "") + std::string("{\"feature\":") + json_str(fname(order[r])) +
-          ",\"wb_inv_norm\":" + json_num(wbmax > 0 ? wb[i] / wbmax : 0) + ",\"pc\":" + json_num(pc[i]) + "}";
+          ",\"wb_inv_norm\":" + json_num(wbmax > 0 ? wb[i] / wbmax : 0) +
+          ",\"pc\":" + json_num(pc[i]) + "}";
   }
   js += "]}\n";
   if (!json.empty()) write_file(json, js);
@@ -322,7 +355,8 @@ int cmd_select(Args& a) {
               names(s.best).c_str());
   if (!json.empty())
     write_file(json, "{\"pc\":" + json_features(s.pc) + ",\"wb\":" + json_features(s.wb) +
-                         ",\"best\":" + json_features(s.best) + ",\"seconds\":" + json_num(s.seconds) + "}\n");
+                         ",\"best\":" + json_features(s.best) +
+                         ",\"seconds\":" + json_num(s.seconds) + "}\n");
   return 0;
 }
 
@@ -365,8 +399,8 @@ std::string set_json(const std::string& name, const std::vector<int>& feats, con
          ",\"per_class_grouped\":" + json_per_class(g.confusion, d.class_names) +
          ",\"n_windows\":" + std::to_string(d.windows.size()) +
          ",\"n_features_selected\":" + std::to_string(feats.size()) +
-         ",\"model_bytes\":" + std::to_string(model_bytes) + ",\"features\":" + json_features(feats) +
-         ",\"confusion\":" + json_confusion(w.confusion) +
+         ",\"model_bytes\":" + std::to_string(model_bytes) +
+         ",\"features\":" + json_features(feats) + ",\"confusion\":" + json_confusion(w.confusion) +
          ",\"confusion_grouped\":" + json_confusion(g.confusion) +
          ",\"training_ms_per_model\":" + json_num(w.train_ms) +
          ",\"training_ms_all_windows\":" + json_num(train_all_ms) +
@@ -385,8 +419,8 @@ int cmd_eval(Args& a) {
   a.finish();
   const TrainOptions opt;
   progress("eval: " + std::to_string(d.windows.size()) + " windows, " +
-           std::to_string(d.class_names.size()) + " classes, " + std::to_string(d.run_names.size()) +
-           " runs");
+           std::to_string(d.class_names.size()) + " classes, " +
+           std::to_string(d.run_names.size()) + " runs");
   const Selection sel = run_selection(d, sp, opt);
   std::vector<int> rows(d.windows.size());
   for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
@@ -396,8 +430,19 @@ int cmd_eval(Args& a) {
                    ",\"seed\":" + std::to_string(seed) + ",\"folds\":5";
   std::string sets_js = "\"sets\":{";
   std::string top;
+  struct Row {
+    std::string name;
+    size_t n;
+    double acc, acc_g, f1, f1_g, train_ms, test_us;
+    size_t bytes;
+  };
+  std::vector<Row> table;
   for (size_t si = 0; si < sets.size(); ++si) {
     const auto& [name, feats] = sets[si];
+    if (feats.empty()) {  // e.g. --signals without direct signals: nothing to evaluate
+      progress("eval: " + name + " set is empty (no features with --signals), skipped");
+      continue;
+    }
     progress("eval: " + name + " set (" + std::to_string(feats.size()) + " features): " +
              std::to_string(repeats) + " x 5-fold over windows, then grouped by run");
     const CvResult w = cross_validate(d, feats, 5, repeats, false, seed, opt);
@@ -406,19 +451,45 @@ int cmd_eval(Args& a) {
     const Model all = train_model(d, rows, feats, opt);
     const double train_all_ms = seconds_since(t0) * 1e3;
     const size_t bytes = all.serialize().size();
-    std::printf("%-6s %2zu features: accuracy %.1f %% (windows) / %.1f %% (grouped by run), macro F1 %.3f / %.3f, model %zu B\n",
-                name.c_str(), feats.size(), 100 * w.accuracy_mean, 100 * g.accuracy_mean,
-                w.confusion.macro_f1(), g.confusion.macro_f1(), bytes);
-    sets_js += (si ? "," : "") + set_json(name, feats, d, w, g, bytes, train_all_ms, png);
+    std::printf(
+        "%-6s %2zu features: accuracy %.1f %% (windows) / %.1f %% (grouped by run), macro F1 %.3f "
+        "/ %.3f, model %zu B\n",
+        name.c_str(), feats.size(), 100 * w.accuracy_mean, 100 * g.accuracy_mean,
+        w.confusion.macro_f1(), g.confusion.macro_f1(), bytes);
+    sets_js += (sets_js.back() == '{' ? "" : ",") + set_json(name, feats, d, w, g, bytes, train_all_ms, png);
+    table.push_back({name, feats.size(), w.accuracy_mean, g.accuracy_mean, w.confusion.macro_f1(),
+                     g.confusion.macro_f1(), w.train_ms, w.test_us_per_window, bytes});
     if (name == "best")
-      top = ",\"accuracy\":" + json_num(w.accuracy_mean) + ",\"accuracy_grouped\":" +
-            json_num(g.accuracy_mean) + ",\"macro_f1\":" + json_num(w.confusion.macro_f1()) +
+      top = ",\"accuracy\":" + json_num(w.accuracy_mean) +
+            ",\"accuracy_grouped\":" + json_num(g.accuracy_mean) +
+            ",\"macro_f1\":" + json_num(w.confusion.macro_f1()) +
             ",\"macro_f1_grouped\":" + json_num(g.confusion.macro_f1()) +
             ",\"per_class\":" + json_per_class(w.confusion, d.class_names) +
             ",\"n_features_selected\":" + std::to_string(feats.size()) +
             ",\"model_bytes\":" + std::to_string(bytes);
   }
-  const double windows_total = static_cast<double>(d.windows.size() + d.dropped_invalid + d.dropped_mixed);
+  const double windows_total =
+      static_cast<double>(d.windows.size() + d.dropped_invalid + d.dropped_mixed);
+  const double extraction_us = windows_total > 0 ? d.extraction_s * 1e6 / windows_total : 0;
+  // Table 4.1 layout.
+  std::printf("\n%-36s", "linear SVM, feature set");
+  for (const Row& r : table) std::printf(" %10s", r.name.c_str());
+  std::printf("\n%-36s", "features");
+  for (const Row& r : table) std::printf(" %10zu", r.n);
+  std::printf("\n%-36s", "accuracy, 5-fold over windows [%]");
+  for (const Row& r : table) std::printf(" %10.1f", 100 * r.acc);
+  std::printf("\n%-36s", "accuracy, 5-fold grouped by run [%]");
+  for (const Row& r : table) std::printf(" %10.1f", 100 * r.acc_g);
+  std::printf("\n%-36s", "macro F1 windows / grouped");
+  for (const Row& r : table) std::printf("  %4.2f/%4.2f", r.f1, r.f1_g);
+  std::printf("\n%-36s", "model file [B]");
+  for (const Row& r : table) std::printf(" %10zu", r.bytes);
+  std::printf("\n%-36s", "training time per model [ms]");
+  for (const Row& r : table) std::printf(" %10.2f", r.train_ms);
+  std::printf("\n%-36s", "testing time per window [us]");
+  for (const Row& r : table) std::printf(" %10.3f", r.test_us);
+  std::printf("\n%-36s %10.2f (all 20-signal moments, streaming)\n\n",
+              "feature extraction per window [us]", extraction_us);
   js += top + "," + sets_js + "}";
   js += ",\"selection\":{\"pc\":" + json_features(sel.pc) + ",\"wb\":" + json_features(sel.wb) +
         ",\"union\":" + json_features(sel.best) + ",\"n_train\":" + std::to_string(sp.n_train) +
@@ -426,8 +497,7 @@ int cmd_eval(Args& a) {
         ",\"on_full_dataset\":true,\"seconds\":" + json_num(sel.seconds) + "}";
   js += ",\"timings\":{\"feature_extraction_us_per_sample\":" +
         json_num(d.samples ? d.extraction_s * 1e6 / d.samples : 0) +
-        ",\"feature_extraction_us_per_window\":" +
-        json_num(windows_total > 0 ? d.extraction_s * 1e6 / windows_total : 0) +
+        ",\"feature_extraction_us_per_window\":" + json_num(extraction_us) +
         ",\"total_s\":" + json_num(seconds_since(t_all)) + "}}\n";
   write_file(json, js);
   std::printf("eval: wrote %s and %s_*.png\n", json.c_str(), png.c_str());
@@ -441,7 +511,9 @@ int cmd_extrapolate(Args& a) {
     throw std::runtime_error("extrapolate: --train-speed and --test-speed are required");
   const std::string json = a.get("json");
   const TrainOptions opt;
-  auto match = [](double s, double want) { return std::isfinite(s) && std::fabs(s - want) < 1e-6 + 0.01 * std::fabs(want); };
+  auto match = [](double s, double want) {
+    return std::isfinite(s) && std::fabs(s - want) < 1e-6 + 0.01 * std::fabs(want);
+  };
   std::vector<int> tr, te;
   for (size_t i = 0; i < d.windows.size(); ++i) {
     const double s = d.run_speed_m_s[d.windows[i].run];
@@ -449,7 +521,9 @@ int cmd_extrapolate(Args& a) {
     if (match(s, test_speed)) te.push_back(static_cast<int>(i));
   }
   if (tr.empty() || te.empty())
-    throw std::runtime_error("extrapolate: no windows at the train or test speed (runs need a speed: manifest column 3 or --speed)");
+    throw std::runtime_error(
+        "extrapolate: no windows at the train or test speed (runs need a speed: manifest column 3 "
+        "or --speed)");
   // Features selected on the training speed only (the test speed is unseen).
   Dataset dtr = d;
   dtr.windows.clear();
@@ -468,30 +542,76 @@ int cmd_extrapolate(Args& a) {
     clf.classify(d.windows[i].features.data(), out);
     c.add(d.windows[i].label, out.class_id);
   }
-  std::printf("extrapolate: train %.3g m/s (%zu windows) -> test %.3g m/s (%zu windows): accuracy %.1f %%, macro F1 %.3f\n",
-              train_speed, tr.size(), test_speed, te.size(), 100 * c.accuracy(), c.macro_f1());
+  std::printf(
+      "extrapolate: train %.3g m/s (%zu windows) -> test %.3g m/s (%zu windows): accuracy %.1f %%, "
+      "macro F1 %.3f\n",
+      train_speed, tr.size(), test_speed, te.size(), 100 * c.accuracy(), c.macro_f1());
   for (int k = 0; k < c.k(); ++k)
-    std::printf("  %-12s P %.3f R %.3f F1 %.3f\n", d.class_names[k].c_str(), c.precision(k), c.recall(k), c.f1(k));
+    std::printf("  %-12s P %.3f R %.3f F1 %.3f\n", d.class_names[k].c_str(), c.precision(k),
+                c.recall(k), c.f1(k));
   if (!json.empty())
-    write_file(json, "{\"train_speed\":" + json_num(train_speed) + ",\"test_speed\":" + json_num(test_speed) +
-                         ",\"accuracy\":" + json_num(c.accuracy()) + ",\"macro_f1\":" + json_num(c.macro_f1()) +
-                         ",\"per_class\":" + json_per_class(c, d.class_names) +
-                         ",\"confusion\":" + json_confusion(c) + ",\"n_features_selected\":" +
-                         std::to_string(feats.size()) + ",\"n_train_windows\":" + std::to_string(tr.size()) +
+    write_file(json, "{\"train_speed\":" + json_num(train_speed) + ",\"test_speed\":" +
+                         json_num(test_speed) + ",\"accuracy\":" + json_num(c.accuracy()) +
+                         ",\"macro_f1\":" + json_num(c.macro_f1()) + ",\"per_class\":" +
+                         json_per_class(c, d.class_names) + ",\"confusion\":" + json_confusion(c) +
+                         ",\"n_features_selected\":" + std::to_string(feats.size()) +
+                         ",\"n_train_windows\":" + std::to_string(tr.size()) +
                          ",\"n_test_windows\":" + std::to_string(te.size()) + "}\n");
+  return 0;
+}
+
+// Replays a candump log through the onboard pipeline (as polibot-proprio would see it) and prints
+// one line per window: what the rover "feels".
+int cmd_classify(Args& a) {
+  ProprioConfig cfg = load_config(a);
+  const std::string can_path = a.need("can");
+  const std::string model_path = a.get("model", cfg.model_path);
+  a.finish();
+  cfg.model_path = model_path;
+  cfg.require_model = true;
+  const std::optional<Model> model = load_configured_model(cfg);
+  std::vector<polibot::can::CanFrame> frames;
+  {
+    std::ifstream in(can_path);
+    if (!in) throw std::runtime_error(can_path + ": cannot open candump log");
+    std::string line;
+    polibot::can::CanFrame f;
+    while (std::getline(in, line))
+      if (parse_candump_line(line, f)) frames.push_back(f);
+  }
+  int64_t t0 = frames.empty() ? 0 : frames.front().timestamp_us;
+  int n = 0, ok = 0;
+  std::map<std::string, int> counts;
+  replay_frames(frames, cfg, &*model, nullptr, [&](const WindowReport& rep) {
+    const Classification& c = rep.result;
+    static const char* const kDifficulty[] = {"low", "medium", "high"};
+    const std::string name = c.class_id >= 0 ? model->class_names[c.class_id] : "unknown";
+    std::printf("%8.2f s  %-10s difficulty %-7s confidence %.2f  %s\n", (rep.end_us - t0) * 1e-6,
+                name.c_str(), c.difficulty >= 0 ? kDifficulty[c.difficulty] : "unknown",
+                c.confidence, c.class_id >= 0 ? "" : c.reason_detail);
+    ++n;
+    ok += c.class_id >= 0;
+    ++counts[name];
+  });
+  std::printf("classify: %d windows, %d classified:", n, ok);
+  for (const auto& [k, v] : counts) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\n");
   return 0;
 }
 
 int usage() {
   std::fprintf(stderr,
                "usage: polibot-terrain dataset|rank|select|train|eval|extrapolate [options]\n"
-               "  dataset  (--csv-dir DIR [--rate HZ] | --can LOG --lcm LOG [--speed S] ... | --manifest F) --out DATASET.csv\n"
+               "  dataset  (--csv-dir DIR [--rate HZ] | --can LOG --lcm LOG [--speed S] ... | "
+               "--manifest F) --out DATASET.csv\n"
                "  rank     --data D [--json F]\n"
                "  select   --data D [--n-train N] [--json F]\n"
                "  train    --data D --out MODEL.pbtm [--features best|full|direct|S1M1,...]\n"
                "  eval     --data D --json F [--repeats R] [--n-train N] [--png-prefix P]\n"
                "  extrapolate --data D --train-speed A --test-speed B [--features ...] [--json F]\n"
-               "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default 50)\n");
+               "  classify --can LOG [--model MODEL.pbtm] (replay a candump log through the onboard pipeline)\n"
+               "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default 50),\n"
+               "          --signals S14,S15,... (restrict all feature sets to these signals)\n");
   return 2;
 }
 
@@ -516,6 +636,7 @@ int main(int argc, char** argv) {
     if (a.command == "train") return cmd_train(a);
     if (a.command == "eval") return cmd_eval(a);
     if (a.command == "extrapolate") return cmd_extrapolate(a);
+    if (a.command == "classify") return cmd_classify(a);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-terrain %s: error: %s\n", a.command.c_str(), e.what());
     return 1;

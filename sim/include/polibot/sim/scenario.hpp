@@ -45,6 +45,7 @@ struct CommandProfile {
   std::vector<double> t_s, v_m_s, yaw_rate_rad_s;  // piecewise constant, from t_s[i]
   double end_s = 1e18;                               // no MOTOR_CMD after this time
   double period_s = 0.1;                             // MOTOR_CMD rate of the script (10 Hz)
+  double accel_limit_m_s2 = 0.3;                     // ramp between set points (like a planner)
 };
 
 struct Scenario {

@@ -97,6 +97,7 @@ class Simulation {
   int64_t next_health_us_ = 0;
   int64_t next_command_us_ = 0;
   double duty_[2] = {};
+  double script_v_ = 0.0;  // ramped scripted speed, m/s
   double bus_voltage_v_ = 24.0;
   double temperature_c_[2] = {};
   double prev_imu_vel_[3] = {};

@@ -40,11 +40,16 @@ class Terrain {
  public:
   // `r` is the scenario's `terrain` mapping; `materials` the simulator's material table; `seed`
   // the scenario seed. Reads (and checks) every key; the caller finish()es r.
+  // bridge_m: the belt bridges terrain concavities narrower than this (see wheel_height()).
   static Terrain from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
-                             uint64_t seed);
+                             uint64_t seed, double bridge_m = 0.0);
 
   double height(double x, double y) const;            // with material roughness, m
   double base_height(double x, double y) const;       // without roughness, m
+  // Height the belt wrapped on a road wheel rests on: the base profile closed (dilation then
+  // erosion) over bridge_m, since a tensioned steel-cord belt cannot follow gaps narrower than
+  // that (strips, pits), plus the material roughness. Equals height() for DTM terrain.
+  double wheel_height(double x, double y) const;
   int8_t material(double x, double y) const;          // MaterialId
   const MaterialProps& props(int8_t m) const { return materials_[m < 0 || m >= kMaterialCount ? 0 : m]; }
 
@@ -56,6 +61,7 @@ class Terrain {
   double patch_resolution_m() const { return patch_resolution_m_; }
   // Feature position along x (bump centre / ditch / step edge / profile start), m.
   double feature_x_m() const { return feature_x_m_; }
+  double feature_length_m() const { return feature_len_m_; }
   const std::string& type() const { return type_; }
   // Start pose offered by a generated map (x, y, yaw), if any.
   bool has_start() const { return has_start_; }
@@ -65,14 +71,17 @@ class Terrain {
 
  private:
   double profile_at(double x) const;
+  double closed_at(double x) const;
   double roughness(double x, double y, const MaterialProps& p) const;
   std::string type_;
   MaterialProps materials_[kMaterialCount];
   uint64_t seed_ = 1;
+  std::vector<float> noise_;  // roughness lattice values in [-1, 1)
   // 1-D profile table along x (procedural types)
   double profile_x0_ = 0.0;
   double profile_dx_ = 0.002;
   std::vector<double> profile_;
+  std::vector<double> profile_closed_;
   // DTM grid (type dtm)
   bool is_dtm_ = false;
   int rows_ = 0, cols_ = 0;

@@ -55,6 +55,7 @@ struct VehicleParams {
   double spring_damping_n_s_m = 800.0;      // 0.8 N s/mm, section 4.2.4.2
   double spring_preload_n[3] = {-1, -1, -1};  // S1..S3 override; < 0: geometry file value
   double spring_min_length_fraction = 0.45;  // bump stop at this fraction of L_max
+  double max_arm_travel_rad = 0.2;          // mechanical stops around the calibration pose
   double belt_stiffness_n_m = 3e5;          // steel-cord belt, E*A/L (Table 3.11 scale)
   // Tension at L_nom. The geometry file states 150 N (multibody initial tension); with this
   // model 600 N at L_nom (about 340 N once settled) reproduces Table 4.7 (pitch, theta1..4,
@@ -63,6 +64,7 @@ struct VehicleParams {
   double belt_mass_kg = 3.0;
   double sprocket_radius_m = 0.1;           // W1 pitch radius used for belt speed
   double span_modulus_max_n_m2 = 1.5e5;     // belt-span compliance cap (tension / bending)
+  double belt_bridge_m = 0.12;              // gaps narrower than this are bridged under a wheel
   int wheel_samples = 24;
   int span_samples = 10;
   int solver_iterations = 20;

@@ -4,11 +4,10 @@
 // the shared geometry file (onboard/suspension/params/polibot_geometry.yaml, thesis Fig. 3.13 /
 // Appendix B). One source of truth: the sim never restates a dimension of the linkage.
 //
-// load_vehicle_geometry(path) is the ONLY function that reads the geometry file; it evaluates the
-// loop-closure equations B.1-B.15 at the file's calibration pose. When the suspension library's
-// loader (polibot::suspension::load_geometry) is available it can replace the body of this one
-// function without touching the vehicle model.
-// Errors: throws polibot::core::ParamError naming the key (missing/unknown/out of range).
+// load_vehicle_geometry(path) is the ONLY function that reads the geometry file: it calls the
+// suspension library's loader (polibot::suspension::load_geometry) and side_frame_points() at the
+// file's calibration configuration and re-expresses the points in the hull frame.
+// Errors: throws polibot::core::ParamError naming the key (missing/unknown/out of range/inconsistent).
 #include <string>
 
 namespace polibot::sim {

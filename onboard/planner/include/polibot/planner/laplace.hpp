@@ -70,7 +70,15 @@ class LaplaceSolver {
     std::vector<double> diag, x, b, r;
     std::vector<float> w;  // 8 per padded cell
     int active = 0;
+    // Finest level only: the constant 9-point stencil with x = 0 at inactive cells gives the exact
+    // coupled sum for every "regular" cell, so most cells need no weights (2 B instead of 32 B of
+    // memory traffic per cell). Irregular cells (a diagonal neighbour cut off by an obstacle corner)
+    // use their coupling mask.
+    std::vector<float> fdiag, finv;  // diagonal, 1/diagonal (0 at inactive cells)
+    std::vector<uint8_t> irregular, mask;
   };
+  void apply_fine(const Level& L, const std::vector<double>& x, std::vector<double>& y) const;
+  void gs_fine(Level& L, bool forward) const;
   void build_fine(int rows, int cols, const uint8_t* type, const double* phi);
   void coarsen(const Level& f, Level& c);
   void vcycle(int l);
@@ -84,10 +92,11 @@ class LaplaceSolver {
   std::vector<Level> levels_;
   int n_levels_ = 0;
   std::vector<int32_t> queue_;
+  std::vector<uint8_t> open_;  // padded: 1 = in bounds and not an obstacle
   std::vector<uint8_t> reached_;
   std::vector<double> pb_, pr_, pz_, pp_, pq_, px_;  // PCG vectors on the fine level (padded)
   // Coarsest level: dense Cholesky.
-  static constexpr int kCoarseMax = 300;
+  static constexpr int kCoarseMax = 64;
   Eigen::MatrixXd coarse_a_;
   Eigen::VectorXd coarse_rhs_;
   std::vector<int32_t> coarse_index_;  // padded cell -> dense index or -1

@@ -11,8 +11,8 @@
 namespace polibot::proprio {
 
 struct SamplerConfig {
-  double gear_ratio = 30;       // tau: motor speed = tau * sprocket speed
-  int64_t stale_us = 50000;     // an input older than this at a sample instant is stale
+  double gear_ratio = 30;    // tau: motor speed = tau * sprocket speed
+  int64_t stale_us = 50000;  // an input older than this at a sample instant is stale
 };
 
 // Latest decoded values (for POLIBOT_SENSORS), SI units.
@@ -20,7 +20,8 @@ struct SensorState {
   double accel_m_s2[3] = {}, gyro_rad_s[3] = {};
   double sprocket_rad_s[2] = {}, current_a[2] = {}, pwm[2] = {}, bus_v[2] = {}, temp_c[2] = {};
   double fx_n = 0, fz_n = 0, td_nm = 0;
-  // Time of the newest frame per node: 0 motor L (status1/2), 1 motor R, 2 IMU, 3 load cell; -1 never.
+  // Time of the newest frame per node: 0 motor L (status1/2), 1 motor R, 2 IMU, 3 load cell; -1
+  // never.
   int64_t node_time_us[4] = {-1, -1, -1, -1};
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 // CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) for model-file checksums. Written by hand because
-// none of the project's libraries exposes a plain checksum; 256-entry table built once at compile time.
+// none of the project's libraries exposes a plain checksum; 256-entry table built once at compile
+// time.
 #include <array>
 #include <cstddef>
 #include <cstdint>

@@ -39,11 +39,11 @@ struct Model {
   uint32_t window_samples = 0, hop_samples = 0;
   float rate_hz = 0;
   std::vector<std::string> class_names;
-  std::vector<int8_t> difficulty;        // per class, kDifficulty*
-  std::vector<uint8_t> feature_index;    // selected features
-  std::vector<float> mean, scale;        // per selected feature
-  std::vector<float> weights;            // n_pairs * n_features
-  std::vector<float> bias;               // n_pairs
+  std::vector<int8_t> difficulty;      // per class, kDifficulty*
+  std::vector<uint8_t> feature_index;  // selected features
+  std::vector<float> mean, scale;      // per selected feature
+  std::vector<float> weights;          // n_pairs * n_features
+  std::vector<float> bias;             // n_pairs
 
   int n_classes() const { return static_cast<int>(class_names.size()); }
   int n_features() const { return static_cast<int>(feature_index.size()); }

@@ -3,9 +3,10 @@
 // Used identically by the onboard node (live CAN) and by polibot-terrain (logs, CSV datasets), so
 // both produce the same features and classes for the same samples.
 //
-// A window is classified only if every one of its samples is valid for the model: all inputs the
-// model needs present (else MISSING_SENSOR, or STALE_SENSOR when seen before but not fresh), no
-// out-of-range input (OUT_OF_RANGE), rover moving (NOT_MOVING); otherwise the class is UNKNOWN.
+// A window is classified only if its samples are valid for the model: every input the model needs
+// received (else MISSING_SENSOR), at most max_stale_samples samples with a stale input (seen
+// before but no fresh frame: last value held; else STALE_SENSOR), no out-of-range input
+// (OUT_OF_RANGE), rover moving in every sample (NOT_MOVING); otherwise the class is UNKNOWN.
 // Reports come every hop_samples samples; before the window is full they say WARMUP.
 #include <cstdint>
 #include <memory>
@@ -23,6 +24,9 @@ struct PipelineConfig {
   double rate_hz = 100;
   VehicleConstants vehicle;
   double max_abs_z = 10;  // see Classifier
+  // Stale samples (an input without a fresh frame, last value held) tolerated per window; more
+  // make the window STALE_SENSOR. 0 = strict.
+  int max_stale_samples = 0;
   // Inputs a window needs when there is no model (datasets: the inputs the dataset has).
   uint32_t required_inputs = kAllInputs;
 };
@@ -30,8 +34,10 @@ struct PipelineConfig {
 struct WindowReport {
   int64_t start_us = 0, end_us = 0;  // times of the oldest / newest sample in the window
   int n_samples = 0;
-  uint32_t signal_mask = 0;          // signals whose inputs were fresh in every sample
-  uint32_t invalid_samples = 0;      // samples with any problem for the model
+  uint32_t signal_mask = 0;            // signals whose inputs were fresh in every sample
+  int stale_samples = 0;               // samples with a stale (held) input the model needs
+  Reason data_reason = Reason::kOk;    // window validity regardless of the model
+  char data_detail[96] = "ok";
   double features[kNumFeatures] = {};  // all SiMj (0 for signals not in signal_mask)
   Classification result;
 };

@@ -5,10 +5,9 @@
 // construction (on_can and step). Parameters: params/proprio.yaml.
 #include <memory>
 #include <optional>
-#include <string>
-
 #include <polibot/sensor_summary_t.hpp>
 #include <polibot/terrain_class_t.hpp>
+#include <string>
 
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
@@ -21,8 +20,8 @@ namespace polibot::proprio {
 struct ProprioConfig {
   PipelineConfig pipeline;
   SamplerConfig sampler;
-  int sensor_every_steps = 5;   // 100 Hz / 20 Hz
-  std::string model_path;       // "" = none
+  int sensor_every_steps = 5;  // 100 Hz / 20 Hz
+  std::string model_path;      // "" = none
   bool require_model = false;
 };
 

@@ -34,26 +34,44 @@ inline constexpr int kNumMoments = 4;  // mean, std deviation, skewness, kurtosi
 inline constexpr int kNumFeatures = kNumSignals * kNumMoments;  // SiMj -> index (i-1)*4 + (j-1)
 
 enum Signal : int {
-  kFx = 0, kFz, kTd, kCurrent, kPwm, kAx, kAy, kAz, kGyroX, kGyroY, kGyroZ,
-  kMechPower, kElecPower, kForceOffset, kMu1, kMu2, kMu3, kSpeedDev, kSpeedDevNorm, kSinkage
+  kFx = 0,
+  kFz,
+  kTd,
+  kCurrent,
+  kPwm,
+  kAx,
+  kAy,
+  kAz,
+  kGyroX,
+  kGyroY,
+  kGyroZ,
+  kMechPower,
+  kElecPower,
+  kForceOffset,
+  kMu1,
+  kMu2,
+  kMu3,
+  kSpeedDev,
+  kSpeedDevNorm,
+  kSinkage
 };
 
 // Raw inputs a signal can need (bit mask).
 enum Input : uint32_t {
-  kInLoadCell = 1u << 0,   // F_x, F_z, T_d
-  kInCurrent = 1u << 1,    // left motor current
-  kInPwm = 1u << 2,        // left PWM duty
-  kInBusVoltage = 1u << 3, // left bus voltage
-  kInSpeedLeft = 1u << 4,  // left sprocket speed
-  kInSpeedRight = 1u << 5, // right sprocket speed
+  kInLoadCell = 1u << 0,    // F_x, F_z, T_d
+  kInCurrent = 1u << 1,     // left motor current
+  kInPwm = 1u << 2,         // left PWM duty
+  kInBusVoltage = 1u << 3,  // left bus voltage
+  kInSpeedLeft = 1u << 4,   // left sprocket speed
+  kInSpeedRight = 1u << 5,  // right sprocket speed
   kInAccel = 1u << 6,
   kInGyro = 1u << 7,
 };
 inline constexpr uint32_t kAllInputs = 0xFFu;
 
 struct SignalInfo {
-  const char* id;       // "S1".."S20"
-  const char* symbol;   // thesis symbol
+  const char* id;      // "S1".."S20"
+  const char* symbol;  // thesis symbol
   const char* unit;
   const char* formula;  // short formula / source
   uint32_t inputs;      // Input bits needed

@@ -33,8 +33,8 @@ class WindowedMoments {
   int window() const { return window_; }
   int channels() const { return channels_; }
   bool full() const { return count_ == window_; }
-  // out = {mean, standard deviation, skewness, kurtosis} of channel ch over the samples in the window.
-  // Precondition: count() >= 1.
+  // out = {mean, standard deviation, skewness, kurtosis} of channel ch over the samples in the
+  // window. Precondition: count() >= 1.
   void moments(int ch, double out[4]) const;
   void reset();
 
@@ -52,12 +52,13 @@ class WindowedMoments {
   int channels_, window_;
   std::vector<double> ring_;  // window_ rows of channels_ values
   std::vector<Sums> running_, fresh_;
-  int head_ = 0;   // row of the oldest sample
+  int head_ = 0;  // row of the oldest sample
   int count_ = 0;
   int fresh_count_ = 0;
 };
 
-// Central moments -> {mean, standard deviation, skewness, kurtosis} with the degenerate-window rule above.
+// Central moments -> {mean, standard deviation, skewness, kurtosis} with the degenerate-window rule
+// above.
 void finish_moments(double mean, double m2, double m3, double m4, double magnitude2, double out[4]);
 
 }  // namespace polibot::proprio

@@ -31,7 +31,9 @@
 // Units: m, rad, N. Frames: thesis frame of geometry.hpp.
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "polibot/suspension/geometry.hpp"
 
@@ -109,6 +111,14 @@ struct ModelInputs {
                                             // gravity tilted in the thesis frame (section 3.3.4)
   double resistance_n = 0.0;                // F_res, motion resistance (acts at G, rearward)
   double side_load_n = -1.0;                // W on this track; < 0: half the robot weight
+  // Wall climb (Fig. 4.9): when wall_x_m is finite, the idler W2 presses on a vertical wall at
+  // X = wall_x_m (ahead of the robot, i.e. smaller X) with its centre at Z = wall_idler_z_m.
+  // Eqs. 3.29/3.30 are replaced by X_O - r2 = wall_x_m and Z_O = wall_idler_z_m, and the W3
+  // slots of the unknowns carry the wall contact instead (W3 is off the ground once the idler
+  // climbs): N3 = wall normal force (+X), F3 = wall tangential force (+Z) with F3 = k_c N3.
+  double wall_x_m = std::numeric_limits<double>::quiet_NaN();
+  double wall_idler_z_m = 0.0;
+  bool wall() const { return std::isfinite(wall_x_m); }
 };
 
 enum class SolverStatus : int8_t { kConverged = 0, kNotConverged = 1, kInvalidInput = 2 };

@@ -1,0 +1,10 @@
+#pragma once
+// Builds encoded terrain_patch_t messages for the node tests (own TU: lcm-gen 1.3.1's
+// terrain_patch_t.hpp needs -fpermissive).
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+std::vector<uint8_t> encode_patch(double origin_x, double origin_y, double resolution, int rows,
+                                  int cols, const std::function<float(double x, double y)>& height);
+float patch_unknown_height();

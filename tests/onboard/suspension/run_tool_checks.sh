@@ -1,0 +1,32 @@
+#!/bin/sh
+# make test: polibot-suspension-model validate / sweep / compare-x / wall with the thesis trend
+# checks (--check), and the validate JSON layout of issue 5.
+set -eu
+tool="$POLIBOT_BUILD_DIR/bin/polibot-suspension-model"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+"$tool" validate --json "$out/validate.json"
+python3 - "$out/validate.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+t = d["tables"]
+cases = {"4.7": {"static": ["X_A_mm", "Z_A_mm", "theta_deg", "theta1_deg", "theta2_deg", "theta3_deg", "theta4_deg"]},
+         "4.8": {"payload_80kg": ["Z_A_mm", "theta_deg"]},
+         "4.9": {"under_W3": ["Z_A_mm", "theta_deg"], "under_W6": ["Z_A_mm", "theta_deg"]}}
+for tab, cs in cases.items():
+    for c, vs in cs.items():
+        for v in vs:
+            e = t[tab][c][v]
+            for k in ("ours", "thesis_model", "real"):
+                assert isinstance(e[k], (int, float)), (tab, c, v, k)
+assert d["heldout_mean_rel_err_vs_real_pct"] >= 0
+assert d["baseline_mean_rel_err_vs_real_pct"] <= d["thesis_model_baseline_mean_rel_err_vs_real_pct"]
+print("validate JSON ok; held-out mean rel err vs real %.2f %%" % d["heldout_mean_rel_err_vs_real_pct"])
+PY
+"$tool" sweep --out "$out/sweep" --check
+for f in mass track_length fsa_length; do test -s "$out/sweep/$f.csv"; test -s "$out/sweep/${f}_tension.png"; done
+"$tool" compare-x --out "$out/cx" --check
+test -s "$out/cx/compare_x.csv"; test -s "$out/cx/compare_x_tension.png"
+"$tool" wall --out "$out/wall" --check
+test -s "$out/wall/wall.csv"; test -s "$out/wall/wall_pitch.png"
+echo "suspension tool checks passed"

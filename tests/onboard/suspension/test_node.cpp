@@ -1,0 +1,224 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "patch_encoder.hpp"
+#include "polibot/core/alloc_counter.hpp"
+#include "polibot/core/lcm_sinks.hpp"
+#include "polibot/pose_t.hpp"
+#include "polibot/suspension/suspension_node.hpp"
+
+using namespace polibot::suspension;
+
+namespace {
+constexpr int kOk = polibot::suspension_state_t::STATUS_OK;
+constexpr int kStale = polibot::suspension_state_t::STATUS_STALE;
+constexpr int kNoInput = polibot::suspension_state_t::STATUS_NO_INPUT;
+
+struct NullCan : polibot::core::CanSink {
+  bool send(const polibot::can::CanFrame&) override { return true; }
+};
+// Keeps only the last message (preallocated: usable inside allocation scopes).
+struct LastMessageSink : polibot::core::MessageSink {
+  std::vector<uint8_t> last = std::vector<uint8_t>(512 * 1024);
+  int size = 0;
+  int count = 0;
+  void publish_raw(const char*, const uint8_t* data, int n, int64_t) override {
+    std::memcpy(last.data(), data, n);
+    size = n;
+    ++count;
+  }
+  polibot::suspension_state_t decode() const {
+    polibot::suspension_state_t m;
+    EXPECT_GT(m.decode(last.data(), 0, size), 0);
+    return m;
+  }
+};
+
+SuspensionNodeConfig config() {
+  polibot::core::ParamReader r = polibot::core::ParamReader::from_file(default_suspension_params_path());
+  return read_suspension_params(r);
+}
+
+std::vector<uint8_t> pose_bytes(double x, double y, double yaw, double pitch = 0.0, double roll = 0.0) {
+  polibot::pose_t p{};
+  p.utime = 1;
+  p.position_m[0] = x;
+  p.position_m[1] = y;
+  p.rpy_rad[0] = roll;
+  p.rpy_rad[1] = pitch;
+  p.rpy_rad[2] = yaw;
+  p.orientation[0] = 1.0;
+  std::vector<uint8_t> b(p.getEncodedSize());
+  p.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+
+void all_finite(const polibot::suspension_state_t& m) {
+  for (int s = 0; s < 2; ++s) {
+    const auto& d = m.side[s];
+    const double v[] = {d.x_a_m, d.z_a_m, d.theta_rad, d.joint_rad[0], d.joint_rad[3], d.normal_load_n[0],
+                        d.normal_load_n[3], d.tension_n[0], d.tension_n[1], d.spring_force_n[0],
+                        d.spring_length_m[2], d.sigma_n, d.residual};
+    for (double x : v) EXPECT_TRUE(std::isfinite(x));
+  }
+  EXPECT_TRUE(std::isfinite(m.pitch_predicted_rad));
+  EXPECT_TRUE(std::isfinite(m.pitch_measured_rad));
+  EXPECT_TRUE(std::isfinite(m.sinkage_m[0]) && std::isfinite(m.sinkage_m[1]));
+}
+}  // namespace
+
+TEST(SuspensionNode, ParamsFileIsValid) {
+  const SuspensionNodeConfig c = config();
+  EXPECT_EQ(c.period_us, 50000);  // 20 Hz
+}
+
+TEST(SuspensionNode, BadParamIsNamed) {
+  polibot::core::ParamReader r = polibot::core::ParamReader::from_string(
+      "geometry_file: x.yaml\nperiod_us: 0\n", "bad.yaml");
+  try {
+    read_suspension_params(r);
+    FAIL();
+  } catch (const polibot::core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("period_us"), std::string::npos);
+  }
+}
+
+TEST(SuspensionNode, NoPoseGivesNoInputStatus) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  node.step(1000, out);
+  ASSERT_EQ(sink.count, 1);
+  const auto m = sink.decode();
+  EXPECT_EQ(m.status, kNoInput);
+  all_finite(m);
+}
+
+TEST(SuspensionNode, FlatTerrainWithoutPatchPredictsBaselinePitch) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  const auto pose = pose_bytes(10.0, 20.0, 0.3, 0.07);
+  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 1000);
+  node.step(2000, out);
+  const auto m = sink.decode();
+  EXPECT_EQ(m.status, kOk);
+  const PolibotGeometry g = load_geometry(config().geometry_file);
+  EXPECT_NEAR(m.pitch_predicted_rad, g.calibration_config.theta_rad, 1e-6);
+  EXPECT_DOUBLE_EQ(m.pitch_measured_rad, 0.07);
+  EXPECT_EQ(m.side[0].n_contact, 4);
+  EXPECT_FALSE(m.lost_contact_warning);
+  EXPECT_GT(m.sinkage_m[0], 0.0);  // sand by default
+  all_finite(m);
+}
+
+TEST(SuspensionNode, BumpUnderTheLeftFrontWheelPitchesOnlyTheLeftSide) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  // Rover at (5, 5) heading +x; W3's contact 0.304 m ahead, left track at y = +0.3075.
+  const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double y) {
+    return (std::fabs(x - 5.304) < 0.06 && y > 5.2 && y < 5.4) ? 0.03f : 0.0f;
+  });
+  const auto pose = pose_bytes(5.0, 5.0, 0.0);
+  node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 1000);
+  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 1000);
+  node.step(2000, out);
+  const auto m = sink.decode();
+  EXPECT_EQ(m.status, kOk);
+  EXPECT_LT(m.side[0].theta_rad, m.side[1].theta_rad - 0.01);  // the front rises on the left
+  all_finite(m);
+}
+
+TEST(SuspensionNode, SolverFailureKeepsLastGoodStateAndCounts) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  const auto pose = pose_bytes(5.0, 5.0, 0.0);
+  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 1000);
+  node.step(2000, out);
+  const auto good = sink.decode();
+  // A 40 cm wall under W4 on both tracks: unsolvable.
+  const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double) {
+    return (x < 5.304 - 0.15 && x > 5.304 - 0.3) ? 0.4f : 0.0f;
+  });
+  node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 2500);
+  node.step(3000, out);
+  const auto m = sink.decode();
+  EXPECT_EQ(m.status, kStale);
+  EXPECT_GT(m.solves_failed, 0);
+  EXPECT_DOUBLE_EQ(m.side[0].z_a_m, good.side[0].z_a_m);
+  EXPECT_NE(m.side[0].solver_status, 0);
+  all_finite(m);
+}
+
+TEST(SuspensionNode, GarbageAndNanMessagesAreCountedNotUsed) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  const uint8_t junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  node.on_lcm("POLIBOT_POSE", junk, 8, 1000);
+  node.on_lcm("POLIBOT_TERRAIN_PATCH", junk, 8, 1000);
+  const auto nan_pose = pose_bytes(std::nan(""), 1.0, 0.0);
+  node.on_lcm("POLIBOT_POSE", nan_pose.data(), static_cast<int>(nan_pose.size()), 1000);
+  node.step(2000, out);
+  EXPECT_EQ(sink.decode().status, kNoInput);
+  polibot::core::Counter c[8];
+  const int n = node.counters(c, 8);
+  int64_t bad = -1;
+  for (int i = 0; i < n; ++i)
+    if (std::string(c[i].name) == "bad_messages") bad = c[i].value;
+  EXPECT_EQ(bad, 3);
+}
+
+TEST(SuspensionNode, SteadyStateStepDoesNotAllocate) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double) {
+    return static_cast<float>(0.01 * std::sin(3.0 * x));
+  });
+  node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 1000);
+  std::vector<std::vector<uint8_t>> poses;
+  for (int k = 0; k < 10; ++k) poses.push_back(pose_bytes(5.0 + 0.01 * k, 5.0, 0.01 * k));
+  node.on_lcm("POLIBOT_POSE", poses[0].data(), static_cast<int>(poses[0].size()), 1000);
+  node.step(2000, out);  // warm-up
+  polibot::core::AllocationScope scope;
+  for (int k = 1; k < 10; ++k) {
+    node.on_lcm("POLIBOT_POSE", poses[k].data(), static_cast<int>(poses[k].size()), 2000 + k * 50000);
+    node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 2000 + k * 50000);
+    node.step(2000 + k * 50000 + 10, out);
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(sink.count, 10);
+}
+
+TEST(SuspensionNode, SameInputsGiveIdenticalBytes) {
+  std::vector<uint8_t> a, b;
+  for (auto* dst : {&a, &b}) {
+    SuspensionNode node(config());
+    LastMessageSink sink;
+    NullCan can;
+    polibot::core::NodeOutputs out{sink, can};
+    const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double y) {
+      return static_cast<float>(0.02 * std::sin(2.0 * x) * std::cos(y));
+    });
+    node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 1000);
+    for (int k = 0; k < 5; ++k) {
+      const auto pose = pose_bytes(5.0 + 0.05 * k, 5.0, 0.1);
+      node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 1000 + k * 50000);
+      node.step(1000 + k * 50000 + 5, out);
+    }
+    dst->assign(sink.last.begin(), sink.last.begin() + sink.size);
+  }
+  EXPECT_EQ(a, b);
+}

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# make demo: the main job on the embedded default scenario. The simulator drives Polibot across a
+# synthetic Mars-like terrain while proprio, suspension and planner run as separate processes over
+# LCM and the CAN bus (SocketCAN vcan0 where it exists, the user-space bus otherwise). Console:
+# progress; at the end a summary, written also to build/demo/summary.json, with an LCM log
+# (polibot.lcmlog), a candump log (can.log) and a report picture (report.png) next to it.
+set -euo pipefail
+B="${1:-build}"
+S="$(cd "$(dirname "$0")/../.." && pwd)"
+OUT="$B/demo"
+rm -rf "$OUT"; mkdir -p "$OUT"
+can="udpbus:239.255.76.68:7668"
+if [ -e /sys/class/net/vcan0 ] && grep -q "^can " /proc/modules 2>/dev/null; then can="socketcan:vcan0"; fi
+echo "[demo] CAN transport: $can (SocketCAN needs AF_CAN + vcan0; this kernel: $([ "$can" = udpbus:239.255.76.68:7668 ] && echo 'no AF_CAN, user-space bus' || echo 'vcan0'))"
+bash "$S/tools/demo/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" >/dev/null
+set +e
+"$B/bin/polibot-launch" "$OUT/stack.yaml" --bin-dir "$B/bin" --log-dir "$OUT/logs"
+rc=$?
+set -e
+echo "[demo] outputs: $OUT/summary.json $OUT/report.png $OUT/polibot.lcmlog $OUT/can.log (process logs in $OUT/logs)"
+exit $rc
