@@ -9,6 +9,7 @@
 // tools/run_benchmarks.sh as `polibot-sim validate`.)
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -26,7 +27,7 @@ struct LogSink final : polibot::core::CanSink {
 };
 
 struct Result {
-  double rtf, ba_rms;
+  double rtf, ba_rms, rtf_cpu;  // wall-clock RTF, bounce-acc RMS, RTF on process CPU time
 };
 
 Result run(const std::string& scenario, polibot::sim::SimParams params, double dt, int wheel_samples,
@@ -43,6 +44,7 @@ Result run(const std::string& scenario, polibot::sim::SimParams params, double d
   sink.log = &log;
   std::vector<double> vz;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   int64_t k = 0;
   const int64_t decim = 10000 / sim.step_us();
   while (!sim.done()) {
@@ -50,6 +52,7 @@ Result run(const std::string& scenario, polibot::sim::SimParams params, double d
     if (++k % decim == 0) vz.push_back(sim.ride().cog_vz_m_s);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   double s2 = 0;
   int n = 0;
   for (size_t i = 1; i < vz.size(); ++i) {
@@ -57,7 +60,7 @@ Result run(const std::string& scenario, polibot::sim::SimParams params, double d
     s2 += a * a;
     ++n;
   }
-  return {sc.duration_s / wall, n ? std::sqrt(s2 / n) : 0.0};
+  return {sc.duration_s / wall, n ? std::sqrt(s2 / n) : 0.0, cpu > 0 ? sc.duration_s / cpu : 0.0};
 }
 }  // namespace
 
@@ -73,8 +76,8 @@ int main(int argc, char** argv) {
   const polibot::sim::SimParams params = polibot::sim::load_sim_params(polibot::sim::default_params_path());
   std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
   const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples, params.vehicle.span_samples, seconds);
-  std::printf("flat 0.1 m/s, dt 1 ms, %d/%d samples: RTF %.1f (goal >= 20)\n", params.vehicle.wheel_samples,
-              params.vehicle.span_samples, ref.rtf);
+  std::printf("flat 0.1 m/s, dt 1 ms, %d/%d samples: RTF %.1f wall, %.1f on CPU time (goal >= 20)\n",
+              params.vehicle.wheel_samples, params.vehicle.span_samples, ref.rtf, ref.rtf_cpu);
   std::printf("# fidelity/speed trade-off on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2)\n");
   std::printf("%8s %8s %8s %8s %10s\n", "dt_ms", "wheel_n", "span_n", "RTF", "BA_rms");
   const double dts[] = {0.0005, 0.001, 0.002};
@@ -99,7 +102,7 @@ int main(int argc, char** argv) {
   }
   if (!json.empty()) {
     std::ofstream f(json);
-    f << "{\n  \"realtime_factor\": " << ref.rtf << ",\n  \"realtime_factor_goal\": 20,\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
+    f << "{\n  \"realtime_factor\": " << ref.rtf << ",\n  \"realtime_factor_cpu_time\": " << ref.rtf_cpu << ",\n  \"realtime_factor_goal\": 20,\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
       << "  \"tradeoff_bump\": [\n" << rows << "\n  ]\n}\n";
   }
   if (!validate_json.empty()) {

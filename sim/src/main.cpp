@@ -20,8 +20,11 @@
 #include <string>
 #include <thread>
 
+#include <sys/resource.h>
+
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/core/timing_stats.hpp"
 #include "polibot/sim/simulation.hpp"
 #include "polibot/sim/validation.hpp"
 
@@ -146,12 +149,27 @@ int main(int argc, char** argv) try {
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_rtf_wall = wall0;
   int64_t last_rtf_sim = 0;
+  polibot::core::TimingStats timing;
+  int64_t overruns = 0;
   while (!sim.done()) {
+    const auto s0 = std::chrono::steady_clock::now();
     if (transport) {
       const int n = transport->receive(rx, 64, 0);
       for (int i = 0; i < n; ++i) sim.receive_can(rx[i]);
     }
     sim.step(&bus, out);
+    const int64_t step_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - s0).count();
+    timing.add(step_us);
+    if (realtime && step_us * speed_factor > sim.step_us()) ++overruns;
+    if (sim.now_us() % 1000000 == 0) {  // report interval of the health message
+      rusage ru{};
+      getrusage(RUSAGE_SELF, &ru);
+      sim.set_timing(static_cast<int32_t>(timing.percentile(50)), static_cast<int32_t>(timing.percentile(99)),
+                     static_cast<int32_t>(timing.max_us()), overruns,
+                     ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec),
+                     ru.ru_maxrss);
+      timing.reset();
+    }
     if (sim.now_us() % 10000 == 0) {
       const auto now = std::chrono::steady_clock::now();
       const double dw = std::chrono::duration<double>(now - last_rtf_wall).count();

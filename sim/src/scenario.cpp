@@ -32,6 +32,9 @@ SimParams load_sim_params(const std::string& path) {
     vp.sprocket_radius_m = v.get_double("sprocket_radius_m", 0.01, 1.0);
     vp.span_modulus_max_n_m2 = v.get_double("span_modulus_max_n_m2", 0, 1e10);
     vp.belt_bridge_m = v.get_double("belt_bridge_m", 0, 1.0);
+    vp.belt_envelope_slope = v.get_double("belt_envelope_slope", 0, 100.0);
+    vp.bristle_stiffness_n_m = v.get_double("bristle_stiffness_n_m", 0, 1e7);
+    vp.bristle_damping_n_s_m = v.get_double("bristle_damping_n_s_m", 0, 1e5);
     vp.wheel_samples = static_cast<int>(v.get_int("wheel_samples", 4, 64));
     vp.span_samples = static_cast<int>(v.get_int("span_samples", 2, 64));
     vp.solver_iterations = static_cast<int>(v.get_int("solver_iterations", 1, 500));

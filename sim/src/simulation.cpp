@@ -43,7 +43,8 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
     core::ParamReader root = core::ParamReader::from_file(scenario_.source);
     core::ParamReader tr = root.child("terrain");
     terrain_ = std::make_unique<Terrain>(
-        Terrain::from_params(tr, params_.materials, scenario_.seed, params_.vehicle.belt_bridge_m));
+        Terrain::from_params(tr, params_.materials, scenario_.seed, params_.vehicle.belt_bridge_m,
+                             params_.vehicle.belt_envelope_slope));
     tr.finish();
   }
   if (scenario_.start_from_terrain) {
@@ -106,6 +107,17 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
 }
 
 Simulation::~Simulation() = default;
+
+void Simulation::set_timing(int32_t p50_us, int32_t p99_us, int32_t max_us, int64_t overruns, double cpu_s,
+                            int64_t max_rss_kb) {
+  polibot::health_t& h = lcm_->health;
+  h.latency_p50_us = p50_us;
+  h.latency_p99_us = p99_us;
+  h.latency_max_us = max_us;
+  h.overruns = overruns;
+  h.cpu_s = cpu_s;
+  h.max_rss_kb = max_rss_kb;
+}
 
 void Simulation::receive_can(const can::CanFrame& frame) {
   if (frame.id == can::kIdMotorCmd) ++commands_received_;
@@ -170,7 +182,10 @@ int Simulation::step(core::CanSink* can, core::MessageSink* lcm) {
     const SideTruth& tr = vehicle_->side(s);
     const double counts = std::floor(tr.motor_angle_rad / (2.0 * M_PI) * 4096.0);
     const int32_t enc = static_cast<int32_t>(static_cast<uint32_t>(static_cast<int64_t>(counts)));
-    duty_[s] = mc_[s]->control_step(now_us_, enc, tr.current_a, bus_voltage_v_, temperature_c_[s]);
+    // Current and bus-voltage sensors of the controller: seeded bias + white noise.
+    const double i_meas = tr.current_a + current_bias_[s] + params_.noise.current_noise_a * normal_(rng_);
+    const double v_meas = bus_voltage_v_ + params_.noise.voltage_noise_v * normal_(rng_);
+    duty_[s] = mc_[s]->control_step(now_us_, enc, i_meas, v_meas, temperature_c_[s]);
   }
   vehicle_->step(scenario_.physics_dt_s, duty_, bus_voltage_v_);
   now_us_ += dt_us_;

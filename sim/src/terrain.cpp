@@ -29,7 +29,7 @@ double lattice(int64_t i, int64_t j, uint64_t seed) {
 }  // namespace
 
 Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
-                             uint64_t seed, double bridge_m) {
+                             uint64_t seed, double bridge_m, double envelope_slope) {
   Terrain t;
   for (int i = 0; i < kMaterialCount; ++i) t.materials_[i] = materials[i];
   t.seed_ = seed;
@@ -214,6 +214,21 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) m = std::min(m, dil[j]);
       t.profile_closed_[i] = m;
     }
+  }
+  // Belt enveloping of sharp convex features: the tensioned belt under a road wheel cannot bend
+  // around a corner, it leaves it as a straight ramp, so the wheel sees a slope-limited
+  // dilation h(x) = max_u (h(x + u) - s |u|), |u| <= bridge_m (s = envelope_slope).
+  if (w > 0 && envelope_slope > 0.0) {
+    const int wd = 2 * w;
+    const double ds = envelope_slope * t.profile_dx_;
+    std::vector<double> env(n);
+    for (int i = 0; i < n; ++i) {
+      double m = t.profile_closed_[i];
+      for (int j = std::max(0, i - wd); j <= std::min(n - 1, i + wd); ++j)
+        m = std::max(m, t.profile_closed_[j] - ds * std::abs(j - i));
+      env[i] = m;
+    }
+    t.profile_closed_.swap(env);
   }
   return t;
 }

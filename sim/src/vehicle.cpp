@@ -139,6 +139,7 @@ struct Vehicle::Impl {
   btVector3 spring_local[2][3][2];
   double spring_preload[3] = {};
   double omega[2] = {};        // sprocket speed, rad/s
+  double bristle[2][2] = {};   // lateral stiction bristle deflection, front/rear half, m
   double motor_angle[2] = {};  // motor shaft angle, rad
   double belt_inertia = 0.0;   // reflected to the sprocket, kg m^2
   double pretension = 0.0;
@@ -417,6 +418,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
   int contacts = 0;
   btVector3 w3_force(0, 0, 0);  // external force on the W3 wheel (load cell)
   int mat_votes[kMaterialCount] = {};
+  double lat_force[2] = {};  // lateral friction on the front / rear half of the track, N
 
   auto friction = [&](const btVector3& vel, const btVector3& n3, const btVector3& t3, double fn,
                       const MaterialProps& mp, const btVector3& point) {
@@ -432,6 +434,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     // Lateral friction reaches the hull through the wheel flanges and arms, the along-track part
     // through the belt (below): both are applied at the contact point on the hull.
     m.force_at(s, kNoBody, t3 * ft + lat * fl, point);
+    lat_force[(point - wc[0]).dot(es) > 0.5 * (wc[2] + wc[5] - 2.0 * wc[0]).dot(es) ? 0 : 1] += fl;
     sum_ft += ft;
     sum_slope += fn * 2.0 * mp.mu_static / mp.v_stiction_m_s;
     sum_rr += mp.rolling_resistance * fn;
@@ -581,6 +584,34 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
       ++mat_votes[mat];
       ++contacts;
       friction(vq, n3, t3, fn, mp, q);
+    }
+  }
+
+  // ---- lateral stiction (bristle model) ----
+  // The regularised friction above has no force at zero slip, so a parked rover would creep on
+  // side slopes. Two ground-anchored lateral bristles per track (front half at W3, rear half at
+  // W6) hold it: force -k d - c v, capped at mu_s N minus the lateral friction already acting,
+  // so the total never exceeds Coulomb; the bristle slides (d clamped) beyond that.
+  {
+    const btVector3 lat_h = zw.cross(es);
+    const int pts[2] = {2, 5};
+    const double n_half[2] = {wheel_n[1] + wheel_n[2] + wheel_n[3], wheel_n[4] + wheel_n[5]};
+    for (int k = 0; k < 2; ++k) {
+      double& d = m.bristle[s][k];
+      const btVector3 gp = wc[pts[k]] - zw * r[pts[k]];
+      const double v_lat = m.velocity_at(s, kNoBody, gp).dot(lat_h);
+      const MaterialProps& mp = terrain_.props(tr.material);
+      const double cap = std::max(0.0, mp.mu_static * n_half[k] - std::abs(lat_force[k]));
+      if (n_half[k] <= 0.0 || p_.bristle_stiffness_n_m <= 0.0) {
+        d = 0.0;
+        continue;
+      }
+      d += v_lat * dt;
+      const double d_max = cap / p_.bristle_stiffness_n_m;
+      d = std::clamp(d, -d_max, d_max);
+      double f = -p_.bristle_stiffness_n_m * d - p_.bristle_damping_n_s_m * v_lat;
+      f = std::clamp(f, -cap, cap);
+      m.force_at(s, kNoBody, lat_h * f, gp);
     }
   }
 

@@ -47,7 +47,7 @@ class Monitor {
     // Ground-truth material history for window labelling (both tracks on the same material).
     truth_hist_.push_back({m->utime, m->material[0] == m->material[1] ? m->material[0] : (int8_t)-2});
     if (truth_hist_.size() > 4000) truth_hist_.erase(truth_hist_.begin(), truth_hist_.begin() + 1000);
-    if (samples_.empty() || m->utime - last_sample_ >= 200000) {
+    if (have_status_ && (samples_.empty() || m->utime - last_sample_ >= 200000)) {
       last_sample_ = m->utime;
       samples_.push_back({(m->utime - t0_) * 1e-6, m->pose.position_m[0], m->pose.position_m[1],
                           status_.distance_to_goal_m, susp_.pitch_predicted_rad,
@@ -315,16 +315,6 @@ int main(int argc, char** argv) {
     }
   }
   std::filesystem::create_directories(out_dir);
-  std::unique_ptr<polibot::planner::Dtm> dtm;
-  if (!dtm_path.empty()) {
-    try {
-      dtm = std::make_unique<polibot::planner::Dtm>(polibot::planner::load_dtm(dtm_path));
-      if (!materials_path.empty()) polibot::planner::load_material_map(*dtm, materials_path);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "polibot-demo-monitor: %s (report without map)\n", e.what());
-      dtm.reset();
-    }
-  }
   lcm::LCM lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "polibot-demo-monitor: cannot open LCM %s\n", url.c_str());
@@ -365,6 +355,16 @@ int main(int argc, char** argv) {
   }
   mon.print_progress(wall());
   mon.write_summary(out_dir, wall(), end_reason);
+  std::unique_ptr<polibot::planner::Dtm> dtm;
+  if (!dtm_path.empty()) {
+    try {
+      dtm = std::make_unique<polibot::planner::Dtm>(polibot::planner::load_dtm(dtm_path));
+      if (!materials_path.empty()) polibot::planner::load_material_map(*dtm, materials_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "polibot-demo-monitor: %s (report without map)\n", e.what());
+      dtm.reset();
+    }
+  }
   mon.write_report(out_dir, dtm.get());
   std::printf("[demo] wrote %s/summary.json and %s/report.png\n", out_dir.c_str(), out_dir.c_str());
   return mon.reached() ? 0 : 1;

@@ -45,7 +45,7 @@ processes:
     command: [polibot-planner, --clock, sim, --can, "$can", --lcm, "$lcm", --no-mlock]
     log: planner.log
   - name: logger
-    command: [lcm-logger, --lcm-url=$lcm, --quiet, -f, "$OUT/polibot.lcmlog"]
+    command: [lcm-logger, "--lcm-url=$lcm", --quiet, -f, "$OUT/polibot.lcmlog"]
     restart: false
     log: logger.log
   - name: monitor

@@ -114,6 +114,15 @@ int main(int argc, char** argv) {
                 "  goal <= 50 ms: %s\n",
                 p.rows, p.cols, med, s.iterations, s.levels, s.relative_residual, s.active_cells,
                 verdict(med <= 50));
+    // The same solve to the looser tolerance used for the Jacobi comparison.
+    std::vector<double> phi8 = p.phi;
+    pp::LaplaceSettings st8 = st;
+    st8.tolerance = 1e-8;
+    const auto t8 = CpuClock::now();
+    const auto s8 = solver.solve(p.rows, p.cols, p.type.data(), phi8.data(), st8);
+    const double ms8 = ms_since(t8);
+    std::printf("global solve %dx%d to 1e-8: %.1f ms (%d iterations)\n", p.rows, p.cols, ms8, s8.iterations);
+    js << "  \"global_solve_1e-8\": {\"ms\": " << ms8 << ", \"iterations\": " << s8.iterations << "},\n";
     js << "  \"global_solve\": {\"rows\": " << p.rows << ", \"cols\": " << p.cols << ", \"median_ms\": " << med
        << ", \"iterations\": " << s.iterations << ", \"relative_residual\": " << s.relative_residual
        << ", \"tolerance\": 1e-10, \"goal_ms\": 50},\n";

@@ -20,5 +20,6 @@ struct Args {
 int cmd_generate(const Args& args);
 int cmd_plan(const Args& args);
 int cmd_bench(const Args& args);
+int cmd_drive(const Args& args);
 
 }  // namespace polibot::plan_tool

@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
       "usage: polibot-plan generate --seed N --out DIR [--size M] [--resolution M]\n"
       "       polibot-plan plan (--dem FILE | --map FILE.map) --start X Y --goal X Y --json FILE "
       "[--png PREFIX]\n"
-      "       polibot-plan bench --map FILE.map [--scen FILE.scen] --json FILE [--budget S]\n";
+      "       polibot-plan bench --map FILE.map [--scen FILE.scen] --json FILE [--budget S]\n"
+      "       polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]\n";
   if (argc < 2) {
     std::fputs(usage, stderr);
     return 2;
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
     if (cmd == "generate") return cmd_generate(args);
     if (cmd == "plan") return cmd_plan(args);
     if (cmd == "bench") return cmd_bench(args);
+    if (cmd == "drive") return cmd_drive(args);
     std::fputs(usage, stderr);
     return 2;
   } catch (const std::exception& e) {

@@ -70,6 +70,13 @@ std::string default_reference() {
 #endif
 }
 
+// Shortest decimal form of a table-key number (80 -> "80", 55 -> "55").
+std::string fmt_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 double rel_err_pct(double value, double ref) { return 100.0 * (value - ref) / ref; }
 
 // ---------------------------------------------------------------- plotting (OpenCV drawing)
@@ -152,9 +159,10 @@ double var_of(const SuspensionSolution& s, const std::string& v) {
 
 int cmd_validate(const Args& a) {
   const PolibotGeometry g = load_geometry(a.get("geometry", default_geometry_path()));
-  const YAML::Node ref = YAML::LoadFile(a.get("reference", default_reference()));
-  // Payload mass and obstacle height are the experiment's inputs (section 4.2.1 text).
-  const double payload_kg = 80.0, obstacle_m = 0.055;
+  const std::string ref_path = a.get("reference", default_reference());
+  const YAML::Node ref = YAML::LoadFile(ref_path);
+  double payload_kg = 0.0, obstacle_m = 0.0;  // experiment inputs, from the table key names
+  validation_inputs_from_reference(ref_path, payload_kg, obstacle_m);
   const ValidationScenarios s = run_validation_scenarios(g, payload_kg, obstacle_m);
   std::ostringstream js;
   js.setf(std::ios::fixed);
@@ -172,12 +180,12 @@ int cmd_validate(const Args& a) {
                     t47["analytical_model"][i].as<double>(), t47["real_robot"][i].as<double>(),
                     s.baseline.ok()});
   }
-  const YAML::Node t48 = ref["table_4_8_payload_80kg"];
+  const YAML::Node t48 = ref["table_4_8_payload_" + fmt_number(payload_kg) + "kg"];
   for (const char* v : {"Z_A_mm", "theta_deg"})
-    rows.push_back({"4.8", "payload_80kg", v, var_of(s.payload, v),
+    rows.push_back({"4.8", "payload_" + fmt_number(payload_kg) + "kg", v, var_of(s.payload, v),
                     t48[v]["analytical_model"].as<double>(), t48[v]["real_robot"].as<double>(),
                     s.payload.ok()});
-  const YAML::Node t49 = ref["table_4_9_obstacle_55mm"];
+  const YAML::Node t49 = ref["table_4_9_obstacle_" + fmt_number(obstacle_m * 1e3) + "mm"];
   for (const char* kase : {"under_W3", "under_W6"})
     for (const char* v : {"Z_A_mm", "theta_deg"})
       rows.push_back({"4.9", kase, v,
@@ -378,8 +386,18 @@ int cmd_sweep(const Args& a) {
       {"shorter track lifts a wheel (Fig. 4.14)", std::isfinite(first_below4(track, -1))},
       {"longer FSA lifts a wheel (Fig. 4.15)", std::isfinite(first_below4(fsa, +1))},
   };
-  std::printf("tension vanishes at mass factor %.3f; n_cont < 4 from track factor %.4f, d11 factor %.4f\n",
-              mass_t0, first_below4(track, -1), first_below4(fsa, +1));
+  auto lifted = [](const std::vector<SweepPoint>& v, double param) {  // wheels with N_i <= 0.5 N
+    std::string w;
+    for (const auto& p : v)
+      if (p.param == param)
+        for (int i = 0; i < 4; ++i)
+          if (p.s.normal_n[i] <= 0.5) w += "W" + std::to_string(i + 3) + " ";
+    return w.empty() ? std::string("none") : w;
+  };
+  std::printf("tension vanishes at mass factor %.3f; n_cont < 4 from track factor %.4f (lifted: %s), "
+              "d11 factor %.4f (lifted: %s); the thesis lifts W6\n",
+              mass_t0, first_below4(track, -1), lifted(track, first_below4(track, -1)).c_str(),
+              first_below4(fsa, +1), lifted(fsa, first_below4(fsa, +1)).c_str());
   bool pass = true;
   for (const auto& c : checks) {
     std::printf("[%s] %s\n", c.ok ? "ok" : "FAIL", c.what);
@@ -418,7 +436,7 @@ int cmd_compare_x(const Args& a) {
   std::ofstream f(dir + "/compare_x.csv");
   f << "step_mm,fraction_of_radius,polibot_theta_deg,polibot_ncont,polibot_sigmaN,polibot_T_N,"
        "xshaped_theta_deg,xshaped_ncont,xshaped_sigmaN,xshaped_T_N\n";
-  Series pT{"Polibot", {}, {}, cv::Scalar(0, 0, 0)}, xT{"X-shaped", {}, {}, cv::Scalar(0, 0, 0), true};
+  Series pT{"Polibot (solid)", {}, {}, cv::Scalar(0, 0, 0)}, xT{"X-shaped (dashed)", {}, {}, cv::Scalar(0, 0, 0), true};
   Series pS = pT, xS = xT, pN = pT, xN = xT, pTh = pT, xTh = xT;
   ModelVector x = SuspensionModel::pack(base);
   XShapedModel::Vector xv = xm.initial_guess();

@@ -17,6 +17,7 @@
 #include "polibot/core/clock.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/realtime.hpp"
+#include "polibot/core/ring_buffer.hpp"
 #include "polibot/core/timing_stats.hpp"
 
 #ifdef POLIBOT_HAVE_CAN_BUS
@@ -130,6 +131,13 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   transport_sink = std::make_unique<TransportCanSink>(*transport);
   can_sink = transport_sink.get();
   can::CanFrame frames[kCanBatch];
+  // In sim-clock mode frames are delivered in time order up to each step time (like replay), so a
+  // step at sim time T sees exactly the frames stamped <= T however the OS interleaves the LCM
+  // clock and the CAN datagrams. The user-space bus carries the sender's (simulation) timestamps;
+  // SocketCAN stamps with the kernel's wall clock, so there frames get the sim time of arrival.
+  const bool bus_has_sim_time = options.can_url.rfind("udpbus:", 0) == 0;
+  RingBuffer<can::CanFrame> pending(8192);
+  int64_t pending_overflow = 0;
 #endif
   NodeOutputs outputs{lcm_sink, *can_sink};
 
@@ -168,6 +176,10 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
     // Step at every period boundary that has passed (sim time may jump several periods).
     int guard = 0;
     while (next_step >= 0 && now >= next_step && guard++ < 100) {
+#ifdef POLIBOT_HAVE_CAN_BUS
+      can::CanFrame f;
+      while (!pending.empty() && pending.oldest().timestamp_us <= next_step && pending.pop(f)) node.on_can(f);
+#endif
       const int64_t t0 = SystemClock::monotonic_us();
       AllocationScope scope;
       node.step(next_step, outputs);
@@ -217,14 +229,31 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
 #endif
     const int ready = poll(fds, nfds, timeout_ms);
     if (ready <= 0) continue;
-    if (fds[0].revents & POLLIN) lcm_handle_timeout(lcm.getUnderlyingLCM(), 0);
+    // Everything that is there now: all LCM messages (the sim clock advances), then every CAN
+    // frame (the simulator sends a tick's frames before that tick's clock message).
+    if (fds[0].revents & POLLIN) {
+      while (lcm_handle_timeout(lcm.getUnderlyingLCM(), 0) > 0) {
+      }
+    }
 #ifdef POLIBOT_HAVE_CAN_BUS
-    if (read_can && (fds[1].revents & POLLIN)) {
-      const int n = transport->receive(frames, kCanBatch, 0);
-      for (int i = 0; i < n; ++i) {
-        // Frames are stamped on the node clock (sim time in sim mode).
-        if (options.sim_clock) frames[i].timestamp_us = clock.now_us();
-        node.on_can(frames[i]);
+    if (read_can) {
+      while (true) {
+        const int n = transport->receive(frames, kCanBatch, 0);
+        if (n <= 0) break;
+        for (int i = 0; i < n; ++i) {
+          if (!options.sim_clock) {
+            node.on_can(frames[i]);
+            continue;
+          }
+          if (!bus_has_sim_time) frames[i].timestamp_us = clock.now_us();
+          if (pending.full()) {
+            can::CanFrame oldest;
+            pending.pop(oldest);
+            node.on_can(oldest);
+            ++pending_overflow;
+          }
+          pending.push(frames[i]);
+        }
       }
     }
 #endif

@@ -398,6 +398,7 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
       }
       const int64_t tl = mono_ ? mono_() : 0;
       const LocalCycleResult lr = local_->cycle(x, y);
+      last_local_ = lr;
       status_.local_cycle_us = mono_ ? static_cast<double>(mono_() - tl) : 0.0;
       status_.local_iterations = lr.iterations;
       status_.n_local_obstacles = lr.new_obstacle_cells;

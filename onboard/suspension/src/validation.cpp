@@ -1,5 +1,10 @@
 #include "polibot/suspension/validation.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include <regex>
+#include <stdexcept>
+
 namespace polibot::suspension {
 
 ValidationScenarios run_validation_scenarios(const PolibotGeometry& g, double payload_kg,
@@ -33,6 +38,26 @@ ValidationScenarios run_validation_scenarios(const PolibotGeometry& g, double pa
   i6.terrain = &under_w6;
   s.obstacle_w6 = m.solve(i6, &xb);
   return s;
+}
+
+void validation_inputs_from_reference(const std::string& json_path, double& payload_kg,
+                                      double& obstacle_m) {
+  const YAML::Node ref = YAML::LoadFile(json_path);
+  bool have_payload = false, have_obstacle = false;
+  const std::regex payload("table_4_8_payload_([0-9.]+)kg"), obstacle("table_4_9_obstacle_([0-9.]+)mm");
+  for (const auto& kv : ref) {
+    const std::string key = kv.first.as<std::string>();
+    std::smatch m;
+    if (std::regex_match(key, m, payload)) {
+      payload_kg = std::stod(m[1]);
+      have_payload = true;
+    } else if (std::regex_match(key, m, obstacle)) {
+      obstacle_m = 1e-3 * std::stod(m[1]);
+      have_obstacle = true;
+    }
+  }
+  if (!have_payload || !have_obstacle)
+    throw std::runtime_error(json_path + ": no table_4_8_payload_<N>kg / table_4_9_obstacle_<N>mm keys");
 }
 
 }  // namespace polibot::suspension

@@ -1,7 +1,7 @@
 polibot_add_gtest(test_planner_maps test_dtm.cpp test_movingai.cpp test_mars_terrain.cpp
   LIBS polibot_maps GDAL::GDAL TIMEOUT 120)
 polibot_add_gtest(test_planner_laplace test_laplace.cpp LIBS polibot_planner polibot_core TIMEOUT 120)
-polibot_add_gtest(test_planner_hapf test_hapf.cpp LIBS polibot_planner TIMEOUT 120)
+polibot_add_gtest(test_planner_hapf test_hapf.cpp test_terrain_kinematics.cpp LIBS polibot_planner TIMEOUT 120)
 polibot_add_gtest(test_planner_node test_planner_node.cpp
   LIBS polibot_planner_node polibot_node_runner polibot_can_codec TIMEOUT 180)
 polibot_add_gtest(test_planner_local test_local_planner.cpp LIBS polibot_planner polibot_core TIMEOUT 60)

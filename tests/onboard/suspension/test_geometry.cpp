@@ -110,3 +110,62 @@ TEST(SuspensionGeometry, OutOfRangeIsNamed) {
     EXPECT_NE(std::string(e.what()).find("wheel_radius_mm.r3"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+double seg_line_distance(const Vec2& a, const Vec2& b, const Vec2& c) {
+  const double dx = b.x - a.x, dz = b.z - a.z;
+  return std::fabs((c.x - a.x) * dz - (c.z - a.z) * dx) / std::hypot(dx, dz);
+}
+}  // namespace
+
+TEST(SuspensionGeometry, ConvexLoopIsPolygonPerimeterPlusOneTurn) {
+  // Equal wheels on a convex hexagon (counter-clockwise): L = perimeter + 2 pi r (B.18-B.24).
+  const double r = 0.05;
+  std::array<Vec2, 6> c;
+  for (int i = 0; i < 6; ++i) c[i] = {std::cos(M_PI / 2 + i * M_PI / 3), std::sin(M_PI / 2 + i * M_PI / 3)};
+  const TrackGeometry t = compute_track_loop(c, {r, r, r, r, r, r});
+  ASSERT_TRUE(t.valid);
+  EXPECT_NEAR(t.length_m, 6.0 + 2 * M_PI * r, 1e-12);
+}
+
+TEST(SuspensionGeometry, ConcaveIdlerUsesCrossedTangents) {
+  // Idler (index 1) pulled inside the loop: the track runs on its outside (B.27-B.28).
+  const double r = 0.05;
+  std::array<Vec2, 6> c = {Vec2{0.3, 0.4}, Vec2{-0.05, 0.15}, Vec2{-0.3, 0.05},
+                           Vec2{0.0, 0.05}, Vec2{0.3, 0.05}, Vec2{0.6, 0.05}};
+  const std::array<double, 6> rad = {r, r, r, r, r, r};
+  const TrackGeometry t = compute_track_loop(c, rad);
+  ASSERT_TRUE(t.valid);
+  EXPECT_EQ(t.wrap[1], WheelWrap::kOutside);
+  // Every segment is tangent to both of its wheels and starts/ends on them.
+  for (int k = 0; k < 6; ++k) {
+    const int a = k, b = (k + 1) % 6;
+    if (t.wrap[a] == WheelWrap::kKink || t.wrap[b] == WheelWrap::kKink) continue;
+    EXPECT_NEAR(seg_line_distance(t.seg_start[k], t.seg_end[k], c[a]), r, 1e-12) << k;
+    EXPECT_NEAR(seg_line_distance(t.seg_start[k], t.seg_end[k], c[b]), r, 1e-12) << k;
+    EXPECT_NEAR(std::hypot(t.seg_start[k].x - c[a].x, t.seg_start[k].z - c[a].z), r, 1e-12);
+    EXPECT_NEAR(std::hypot(t.seg_end[k].x - c[b].x, t.seg_end[k].z - c[b].z), r, 1e-12);
+  }
+  // The track tangent turns by one full turn: inside arcs minus outside arcs (2 pi wrap).
+  double turn = 0.0;
+  for (int i = 0; i < 6; ++i) turn += (t.wrap[i] == WheelWrap::kOutside ? -1 : 1) * t.arc_m[i] / r;
+  EXPECT_NEAR(turn, 2 * M_PI, 1e-9);
+}
+
+TEST(SuspensionGeometry, LiftedMiddleWheelBecomesAKinkAndLengthIsContinuous) {
+  const double r = 0.065;
+  auto loop = [&](double lift) {
+    std::array<Vec2, 6> c = {Vec2{0.3, 0.3}, Vec2{-0.1, 0.12}, Vec2{0.0, r},
+                             Vec2{0.2, r + lift}, Vec2{0.4, r}, Vec2{0.63, r}};
+    return compute_track_loop(c, {0.1, 0.04, r, r, r, r});
+  };
+  const TrackGeometry up = loop(1e-3), flat = loop(0.0), down = loop(-1e-3);
+  EXPECT_EQ(up.wrap[3], WheelWrap::kKink);
+  EXPECT_EQ(down.wrap[3], WheelWrap::kInside);
+  EXPECT_GT(down.arc_m[3], 0.0);
+  // Both sides lengthen the track by a second-order amount: no jump at the transition.
+  EXPECT_NEAR(up.length_m, flat.length_m, 1e-4);
+  EXPECT_NEAR(down.length_m, flat.length_m, 1e-4);
+  EXPECT_GE(up.length_m, flat.length_m - 1e-12);
+  EXPECT_GE(down.length_m, flat.length_m - 1e-12);
+}

@@ -86,9 +86,16 @@ TEST(SuspensionModel, BaselineWithinThesisModelsOwnAverageError) {
 
 TEST(SuspensionModel, HeldOutTablesReportedWithTheAchievedBound) {
   const YAML::Node ref = reference();
-  const ValidationScenarios v = run_validation_scenarios(geometry(), 80.0, 0.055);
+  double payload_kg = 0, obstacle_m = 0;
+  validation_inputs_from_reference(POLIBOT_SHARED_DIR "/data/thesis-reference.json", payload_kg, obstacle_m);
+  const ValidationScenarios v = run_validation_scenarios(geometry(), payload_kg, obstacle_m);
   ASSERT_TRUE(v.all_ok());
-  const YAML::Node t48 = ref["table_4_8_payload_80kg"], t49 = ref["table_4_9_obstacle_55mm"];
+  YAML::Node t48, t49;
+  for (const auto& kv : ref) {
+    const std::string k = kv.first.as<std::string>();
+    if (k.rfind("table_4_8_", 0) == 0) t48 = kv.second;
+    if (k.rfind("table_4_9_", 0) == 0) t49 = kv.second;
+  }
   const SuspensionSolution* cases[3] = {&v.payload, &v.obstacle_w3, &v.obstacle_w6};
   const YAML::Node refs[3] = {t48, t49["under_W3"], t49["under_W6"]};
   double ours = 0, thesis = 0;

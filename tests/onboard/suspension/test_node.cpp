@@ -202,6 +202,18 @@ TEST(SuspensionNode, SteadyStateStepDoesNotAllocate) {
   EXPECT_EQ(sink.count, 10);
 }
 
+TEST(SuspensionNode, NoInputStepDoesNotAllocate) {
+  SuspensionNode node(config());
+  LastMessageSink sink;
+  NullCan can;
+  polibot::core::NodeOutputs out{sink, can};
+  node.step(1000, out);
+  polibot::core::AllocationScope scope;
+  for (int k = 1; k < 10; ++k) node.step(1000 + k * 50000, out);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(sink.count, 10);
+}
+
 TEST(SuspensionNode, SameInputsGiveIdenticalBytes) {
   std::vector<uint8_t> a, b;
   for (auto* dst : {&a, &b}) {

@@ -63,6 +63,9 @@ class Simulation {
   uint64_t commands_received() const { return commands_received_; }
   // Health report fields for the process.
   int64_t steps() const { return steps_; }
+  // Step-timing statistics the process measured (published on the next POLIBOT_HEALTH).
+  void set_timing(int32_t p50_us, int32_t p99_us, int32_t max_us, int64_t overruns, double cpu_s,
+                  int64_t max_rss_kb);
 
  private:
   void scripted_command(core::CanSink* can);

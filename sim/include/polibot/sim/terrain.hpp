@@ -40,15 +40,17 @@ class Terrain {
  public:
   // `r` is the scenario's `terrain` mapping; `materials` the simulator's material table; `seed`
   // the scenario seed. Reads (and checks) every key; the caller finish()es r.
-  // bridge_m: the belt bridges terrain concavities narrower than this (see wheel_height()).
+  // bridge_m: the belt bridges terrain concavities narrower than this; envelope_slope: it leaves
+  // sharp convex corners as ramps of at most this slope within 2 bridge_m (see wheel_height()).
   static Terrain from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
-                             uint64_t seed, double bridge_m = 0.0);
+                             uint64_t seed, double bridge_m = 0.0, double envelope_slope = 0.0);
 
   double height(double x, double y) const;            // with material roughness, m
   double base_height(double x, double y) const;       // without roughness, m
   // Height the belt wrapped on a road wheel rests on: the base profile closed (dilation then
   // erosion) over bridge_m, since a tensioned steel-cord belt cannot follow gaps narrower than
-  // that (strips, pits), plus the material roughness. Equals height() for DTM terrain.
+  // that (strips, pits), then slope-limited around sharp corners (the belt runs off an edge or
+  // onto a bump as a ramp), plus the material roughness. Equals height() for DTM terrain.
   double wheel_height(double x, double y) const;
   int8_t material(double x, double y) const;          // MaterialId
   const MaterialProps& props(int8_t m) const { return materials_[m < 0 || m >= kMaterialCount ? 0 : m]; }

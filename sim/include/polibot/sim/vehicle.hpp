@@ -15,8 +15,12 @@
 //    its along-track sum is the sprocket load (tension difference T1 - T2), its reaction drives
 //    the hull; the tight-side tension excess loads W6 (forward) or W2 (reverse);
 //  - one belt/sprocket degree of freedom per side (motor rotor and belt inertia reflected).
-// Terramechanics per contact: pressure p = k z (Bekker, n = 1), Adams-style damping, regularised
-// Coulomb friction (mu_s at v_stiction, mu_d beyond v_friction), rolling resistance.
+// Terramechanics per contact (no Bullet collision shapes at all): wheel arcs use the nearest point
+// of a world-anchored terrain polyline (Terrain::wheel_height: belt bridging + enveloping),
+// pressure p = k z (Bekker, n = 1) integrated over the chord, Adams-style damping capped for
+// explicit stability, regularised Coulomb friction (mu_s at v_stiction, mu_d beyond v_friction),
+// rolling resistance per material.
+// Lateral stiction: ground-anchored bristles per track half (friction has no force at zero slip).
 //
 // The model allocates at construction only; step() is allocation-free and deterministic
 // (single-threaded Bullet world, fixed step, fixed creation order).
@@ -65,6 +69,9 @@ struct VehicleParams {
   double sprocket_radius_m = 0.1;           // W1 pitch radius used for belt speed
   double span_modulus_max_n_m2 = 1.5e5;     // belt-span compliance cap (tension / bending)
   double belt_bridge_m = 0.12;              // gaps narrower than this are bridged under a wheel
+  double belt_envelope_slope = 0.6;         // max ramp slope of the belt over sharp corners (0: off)
+  double bristle_stiffness_n_m = 20000.0;   // lateral stiction bristle per track half (0: off)
+  double bristle_damping_n_s_m = 300.0;
   int wheel_samples = 24;
   int span_samples = 10;
   int solver_iterations = 20;

@@ -76,6 +76,8 @@ class LocalPlanner {
   LocalCycleResult cycle(double x_m, double y_m);
   // The last local path (map frame), rover first.
   const std::vector<std::array<double, 2>>& path() const { return path_; }
+  // Provisional sources (new obstacles) of the last cycle, map frame.
+  const std::vector<std::array<double, 2>>& sources() const { return sources_; }
   // Window origin (lower-left corner, map frame) and size in cells.
   double origin_x_m() const { return c0_ * p_.resolution_m; }
   double origin_y_m() const { return r0_ * p_.resolution_m; }

@@ -93,6 +93,7 @@ class PlannerNode final : public core::Node {
   const std::vector<std::array<double, 2>>& global_path() const { return gpath_; }
   const LocalPlanner& local() const { return *local_; }
   const planner_status_t& status() const { return status_; }
+  const LocalCycleResult& last_local() const { return last_local_; }
 
  private:
   void plan_global(double x, double y, int8_t state_while, int8_t reason);
@@ -134,6 +135,7 @@ class PlannerNode final : public core::Node {
   bool planned_ = false;
   int64_t last_replan_us_ = 0;
   int stuck_ = 0;
+  LocalCycleResult last_local_;
   // counters
   int64_t n_decode_errors_ = 0, n_steps_ = 0, n_can_fail_ = 0, n_stale_pose_ = 0, n_replans_ = 0;
   int64_t n_local_fail_ = 0;
