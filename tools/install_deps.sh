@@ -7,7 +7,8 @@ DEBIAN_PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
   libeigen3-dev libopencv-dev libgdal-dev gdal-bin
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libjchart2d-java default-jdk-headless
-  libompl-dev libbullet-dev libgtest-dev libgmock-dev
+  libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+  libbullet-dev libgtest-dev libgmock-dev
   can-utils liblinear-dev liblinear-tools libyaml-cpp-dev
   qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
   iproute2 util-linux python3-pip python3-venv

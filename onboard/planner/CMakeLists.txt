@@ -38,9 +38,6 @@ endif()
 
 # The onboard process: node library (tests drive it directly) and the executable.
 add_library(polibot_planner_node STATIC src/planner_node.cpp src/terrain_patch_decoder.cpp)
-# lcm-gen 1.3.1 emits a non-constexpr in-class float constant in terrain_patch_t.hpp; only the
-# decoder's translation unit includes it, built permissively (see terrain_patch_decoder.hpp).
-set_source_files_properties(src/terrain_patch_decoder.cpp PROPERTIES COMPILE_OPTIONS "-fpermissive;-w")
 target_include_directories(polibot_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(polibot_planner_node PUBLIC polibot_planner polibot_core polibot_lcmtypes
   polibot_can_codec)

@@ -99,6 +99,7 @@ class Monitor {
   void on_status(const lcm::ReceiveBuffer*, const std::string&, const polibot::planner_status_t* m) {
     status_ = *m;
     have_status_ = true;
+    if (initial_distance_ < 0 && m->distance_to_goal_m > 0) initial_distance_ = m->distance_to_goal_m;
   }
   void on_path(const lcm::ReceiveBuffer*, const std::string&, const polibot::path_t* m) {
     if (global_paths_.empty() || global_paths_.back().utime != m->utime) global_paths_.push_back(*m);
@@ -138,6 +139,7 @@ class Monitor {
     j << "  \"end_reason\": \"" << end_reason << "\",\n";
     j << "  \"planner_reason_detail\": \"" << status_.reason_detail << "\",\n";
     j << "  \"distance_travelled_m\": " << (have_truth_ ? truth_.distance_travelled_m : 0.0) << ",\n";
+    j << "  \"initial_distance_to_goal_m\": " << initial_distance_ << ",\n";
     j << "  \"final_distance_to_goal_m\": " << status_.distance_to_goal_m << ",\n";
     j << "  \"sim_time_s\": " << sim_time_s() << ",\n  \"wall_time_s\": " << wall_s << ",\n";
     j << "  \"replans\": " << status_.n_replans << ",\n";
@@ -278,6 +280,7 @@ class Monitor {
   std::map<std::string, int> confusion_, reasons_;
   int windows_ = 0, unknown_windows_ = 0, labelled_windows_ = 0, mixed_windows_ = 0, correct_ = 0;
   int last_difficulty_ = -1;
+  double initial_distance_ = -1;
   int64_t susp_msgs_ = 0, pitch_n_ = 0, low_tension_ = 0, lost_contact_ = 0;
   double pitch_err_sum_ = 0, pitch_err_max_ = 0, min_tension_ = 1e12, sigma_sum_ = 0;
 };

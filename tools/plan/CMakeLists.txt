@@ -23,8 +23,6 @@ add_library(polibot_plan_drive STATIC plan_drive.cpp patch_encoder.cpp)
 target_link_libraries(polibot_plan_drive PUBLIC polibot_plan_tool polibot_planner_node polibot_node_runner
   polibot_opencv)
 target_compile_definitions(polibot_plan_drive PRIVATE POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")
-# lcm-gen 1.3.1 terrain_patch_t.hpp needs -fpermissive (see patch_encoder.hpp).
-set_source_files_properties(patch_encoder.cpp PROPERTIES COMPILE_OPTIONS "-fpermissive;-w")
 
 add_executable(polibot-plan plan_main.cpp)
 target_link_libraries(polibot-plan PRIVATE polibot_plan_drive)

@@ -5,7 +5,10 @@
 namespace polibot::core {
 
 void LcmSink::publish_raw(const char* channel, const uint8_t* data, int size, int64_t /*utime*/) {
-  if (lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) ++failures_;
+  // C API: lcm::LCM::publish takes a std::string, which allocates for channel names longer than
+  // the small-string buffer (15 chars, e.g. POLIBOT_SUSPENSION) on every publish.
+  if (lcm_publish(lcm_.getUnderlyingLCM(), channel, data, static_cast<unsigned int>(size)) != 0)
+    ++failures_;
 }
 
 LcmLogSink::LcmLogSink(const std::string& path) : log_(new lcm::LogFile(path, "w")) {

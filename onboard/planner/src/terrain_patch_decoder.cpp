@@ -29,7 +29,7 @@ TerrainPatchView TerrainPatchDecoder::view() const {
   v.cols = std::clamp<int>(m.cols, 0, 160);
   v.row_stride = 160;  // height_m[160][160]
   v.height_m = &m.height_m[0][0];
-  v.unknown_height = -9999.0f;  // terrain_patch_t::UNKNOWN_HEIGHT (not odr-usable as generated)
+  v.unknown_height = static_cast<float>(terrain_patch_t::UNKNOWN_HEIGHT);
   return v;
 }
 

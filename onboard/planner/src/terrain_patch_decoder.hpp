@@ -1,7 +1,6 @@
 #pragma once
-// Decodes terrain_patch_t into preallocated memory. Isolated in its own translation unit because
-// lcm-gen 1.3.1 emits `static const float UNKNOWN_HEIGHT = -9999.0;` in terrain_patch_t.hpp, which
-// GCC rejects without -fpermissive (constexpr needed): only this file is built with it.
+// Decodes terrain_patch_t into preallocated memory (the 100 KiB message is decoded once into a
+// member, never on the stack).
 #include <cstdint>
 #include <memory>
 
