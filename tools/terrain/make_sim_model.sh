@@ -6,7 +6,10 @@
 #   2. polibot-terrain dataset (manifest of the runs) -> dataset CSV;
 #   3. polibot-terrain eval (generalization, Table 4.1 layout) and extrapolate 0.1 -> 0.15 m/s
 #      (Table 4.3), on all signals and on the load/speed-normalised ones (S14..S17, S19, S20);
-#   4. polibot-terrain train -> the model file polibot-proprio loads: all 24 features of the
+#   4. the same for the rough-terrain runs at the demo's speeds (train_rough_*.yaml, ISO 8608 class
+#      C profiles at 0.25 and 0.4 m/s): the shipped model is trained on campaign + rough runs, so
+#      it covers the conditions the planner drives in;
+#   5. polibot-terrain train -> the model file polibot-proprio loads: all 24 features of the
 #      normalised signals (generalizes across speed: see sim_extrapolate_normalised.json); the
 #      thesis-style best set of all signals is written too (terrain_best_all_signals.pbtm).
 # usage: make_sim_model.sh BUILD_DIR OUT_DIR [MODEL_PATH]
@@ -31,6 +34,18 @@ for f in "$SRC"/sim/scenarios/paved_*.yaml "$SRC"/sim/scenarios/gravel_*.yaml "$
   echo "$name.log $name.lcm $speed" >> "$MANIFEST"
 done
 "$TERRAIN" dataset --manifest "$MANIFEST" --out "$OUT/sim_dataset.csv"
+ROUGH=$OUT/runs_all.txt
+cp "$MANIFEST" "$ROUGH"
+for f in "$SRC"/sim/scenarios/train_rough_*.yaml; do
+  [ -f "$f" ] || continue
+  name=$(basename "$f" .yaml)
+  speed=$(echo "$name" | sed -n 's/^.*_\([0-9.]*\)$/\1/p')
+  echo "[make_sim_model] $name (speed $speed m/s)" >&2
+  "$SIM" --scenario "$f" --mode lockstep --can none --lcm none \
+    --candump "$OUT/$name.log" --lcm-log "$OUT/$name.lcm" >&2
+  echo "$name.log $name.lcm $speed" >> "$ROUGH"
+done
+"$TERRAIN" dataset --manifest "$ROUGH" --out "$OUT/sim_dataset_all.csv"
 NORM=S14,S15,S16,S17,S19,S20
 "$TERRAIN" eval --data "$OUT/sim_dataset.csv" --json "$OUT/sim_eval.json"
 "$TERRAIN" eval --data "$OUT/sim_dataset.csv" --signals $NORM --json "$OUT/sim_eval_normalised.json"
@@ -38,6 +53,7 @@ NORM=S14,S15,S16,S17,S19,S20
   --json "$OUT/sim_extrapolate.json"
 "$TERRAIN" extrapolate --data "$OUT/sim_dataset.csv" --train-speed 0.1 --test-speed 0.15 \
   --signals $NORM --features full --json "$OUT/sim_extrapolate_normalised.json"
+"$TERRAIN" eval --data "$OUT/sim_dataset_all.csv" --signals $NORM --json "$OUT/sim_eval_all_normalised.json"
 "$TERRAIN" train --data "$OUT/sim_dataset.csv" --features best --out "$OUT/terrain_best_all_signals.pbtm"
-"$TERRAIN" train --data "$OUT/sim_dataset.csv" --signals $NORM --features full --out "$MODEL"
+"$TERRAIN" train --data "$OUT/sim_dataset_all.csv" --signals $NORM --features full --out "$MODEL"
 echo "[make_sim_model] model: $MODEL" >&2
