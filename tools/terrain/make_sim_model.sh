@@ -45,6 +45,13 @@ for f in "$SRC"/sim/scenarios/train_rough_*.yaml; do
     --candump "$OUT/$name.log" --lcm-log "$OUT/$name.lcm" >&2
   echo "$name.log $name.lcm $speed" >> "$ROUGH"
 done
+# Traverses of the whole stack on Mars maps other than the demo's (seeds 2 and 3; the demo drives
+# map 1): the slopes, crater rims and mixed patches the planner meets.
+MARS_SEEDS=${MARS_SEEDS:-"2 3"}
+if [ -n "$MARS_SEEDS" ]; then
+  sh "$SRC/tools/terrain/make_mars_training.sh" "$BUILD" "$OUT" $MARS_SEEDS
+  cat "$OUT/runs_mars.txt" >> "$ROUGH"
+fi
 "$TERRAIN" dataset --manifest "$ROUGH" --out "$OUT/sim_dataset_all.csv"
 NORM=S14,S15,S16,S17,S19,S20
 "$TERRAIN" eval --data "$OUT/sim_dataset.csv" --json "$OUT/sim_eval.json"
