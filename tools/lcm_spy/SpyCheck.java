@@ -57,6 +57,8 @@ public class SpyCheck {
           String type = typeCol >= 0 ? String.valueOf(m.getValueAt(r, typeCol)) : "";
           String num = numCol >= 0 ? String.valueOf(m.getValueAt(r, numCol)) : "?";
           String undec = undecCol >= 0 ? String.valueOf(m.getValueAt(r, undecCol)) : "0";
+          // LCM_SELF_TEST is liblcm's own start-up self-test message (not a stack channel).
+          if (ch.equals("LCM_SELF_TEST")) continue;
           seen.add(ch);
           boolean ok = type != null && !type.isEmpty() && !type.equals("null") && undec.trim().equals("0");
           if (!ok) bad[0]++;
