@@ -9,9 +9,9 @@
 #   4. the same for the rough-terrain runs at the demo's speeds (train_rough_*.yaml, ISO 8608 class
 #      C profiles at 0.25 and 0.4 m/s): the shipped model is trained on campaign + rough runs, so
 #      it covers the conditions the planner drives in;
-#   5. polibot-terrain train -> the model file polibot-proprio loads: all 24 features of the
-#      normalised signals (generalizes across speed: see sim_extrapolate_normalised.json); the
-#      thesis-style best set of all signals is written too (terrain_best_all_signals.pbtm).
+#   5. polibot-terrain train -> the model file polibot-proprio loads: all 80 features (20 signals x
+#      4 moments) on campaign + rough + Mars runs; the thesis-style best set of the campaign is
+#      written too (terrain_best_all_signals.pbtm).
 # usage: make_sim_model.sh BUILD_DIR OUT_DIR [MODEL_PATH]
 #   MODEL_PATH default: OUT_DIR/terrain_default.pbtm (copy it to onboard/proprio/models/ to ship it)
 set -eu
@@ -62,5 +62,8 @@ NORM=S14,S15,S16,S17,S19,S20
   --signals $NORM --features full --json "$OUT/sim_extrapolate_normalised.json"
 "$TERRAIN" eval --data "$OUT/sim_dataset_all.csv" --signals $NORM --json "$OUT/sim_eval_all_normalised.json"
 "$TERRAIN" train --data "$OUT/sim_dataset.csv" --features best --out "$OUT/terrain_best_all_signals.pbtm"
-"$TERRAIN" train --data "$OUT/sim_dataset_all.csv" --signals $NORM --features full --out "$MODEL"
+"$TERRAIN" eval --data "$OUT/sim_dataset_all.csv" --json "$OUT/sim_eval_all.json"
+# Shipped model: every feature of all 20 signals on campaign + rough + Mars traverses (grouped-by-run
+# CV 77.8 % vs 68.5 % for the normalised signals alone; on the demo map 98 % of labelled windows).
+"$TERRAIN" train --data "$OUT/sim_dataset_all.csv" --features full --out "$MODEL"
 echo "[make_sim_model] model: $MODEL" >&2

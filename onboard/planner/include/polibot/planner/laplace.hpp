@@ -12,12 +12,19 @@
 //
 // Solvers, all in double precision:
 //  - solve_jacobi(): the thesis's plain Jacobi iteration (Eq. 3.50), the reference.
-//  - LaplaceSolver: conjugate gradients preconditioned by an aggregation multigrid V-cycle
-//    (2x2 aggregation, Galerkin coarse operators, symmetric Gauss-Seidel smoothing, dense Cholesky
-//    on the coarsest level). Its coarse levels also act as the coarse-to-fine pyramid: far from the
-//    endpoints the potential is nearly flat, and the coarse corrections fix exactly those smooth
-//    error components that make plain relaxation stall (the vanishing-gradient problem). The stop
-//    criterion is the relative residual ||b - A φ||2 / ||b||2, the same for every solver.
+//  - LaplaceSolver: conjugate gradients preconditioned by a geometric "black-box" multigrid
+//    V(ν,ν) cycle (Dendy 1982): standard 2:1 coarsening of the grid points, operator-dependent
+//    interpolation (the weights are built from the stencil itself, so a wall neighbour, which has
+//    no coupling, contributes nothing: no interpolation through obstacles or obstacle corners),
+//    Galerkin coarse operators R A P with R = Pᵀ (again 9-point stencils, walls stay impermeable on
+//    every level), four-colour Gauss-Seidel smoothing (forward before, backward after the coarse
+//    correction, so the preconditioner is symmetric) and dense Cholesky on the coarsest level. The
+//    coarse levels fix exactly the smooth error components that make plain relaxation stall far
+//    from the endpoints, where the potential is nearly flat (the vanishing-gradient problem). The
+//    stop criterion is the relative residual ||b - A φ||2 / ||b||2, the same for every solver.
+//    When the cell types equal those of the previous solve (the local planner between terrain
+//    updates), the operator, the hierarchy and the coarse factorization are reused and only the
+//    Dirichlet values and the warm start are read again.
 // The solver owns all its memory, sized at construction for max_rows x max_cols: solve() does no
 // heap allocation (it is used in the 10 Hz local cycle).
 #include <Eigen/Dense>
@@ -33,7 +40,7 @@ constexpr uint8_t kCellDirichlet = 2;
 struct LaplaceSettings {
   double tolerance = 1e-10;  // relative residual
   int max_iterations = 400;  // PCG iterations (or Jacobi sweeps for solve_jacobi)
-  int smoothing_sweeps = 1;  // Gauss-Seidel sweeps before and after each coarse correction
+  int smoothing_sweeps = 2;  // Gauss-Seidel sweeps before and after each coarse correction
 };
 
 struct SolveStats {
@@ -65,36 +72,55 @@ class LaplaceSolver {
  private:
   friend SolveStats solve_jacobi(int, int, const uint8_t*, double*, const LaplaceSettings&);
   friend double laplace_relative_residual(int, int, const uint8_t*, const double*);
+  // One grid level, padded by one ring of inactive cells (stride = cols + 2). Inactive cells
+  // (obstacles, Dirichlet cells, unreached cells, padding) have diag = inv = 0 and x = 0.
   struct Level {
     int rows = 0, cols = 0, stride = 0;
-    std::vector<double> diag, x, b, r;
-    std::vector<float> w;  // 8 per padded cell
     int active = 0;
-    // Finest level only: the constant 9-point stencil with x = 0 at inactive cells gives the exact
-    // coupled sum for every "regular" cell, so most cells need no weights (2 B instead of 32 B of
-    // memory traffic per cell). Irregular cells (a diagonal neighbour cut off by an obstacle corner)
-    // use their coupling mask.
-    std::vector<float> fdiag, finv;  // diagonal, 1/diagonal (0 at inactive cells)
-    std::vector<uint8_t> irregular, mask;
+    std::vector<double> diag, inv, x, b, r;
+    // Coarse levels: the symmetric 9-point Galerkin stencil, stored once per pair of neighbours:
+    // w[0..3][p] = -A(p, p + off) for the E, N, NE, NW neighbours (W, S, SW, SE are read at the
+    // neighbour). Double: with two Dirichlet cells the operator is nearly singular, and rounded
+    // couplings could make a coarse operator indefinite.
+    std::vector<double> w[4];
+    // Interpolation from the next coarser level to this one: pw[q][p] is the weight of coarse point
+    // (r/2 + (q >> 1), c/2 + (q & 1)) at this level's point (r, c).
+    std::vector<float> pw[4];
   };
-  void apply_fine(const Level& L, const std::vector<double>& x, std::vector<double>& y) const;
-  void gs_fine(Level& L, bool forward) const;
   void build_fine(int rows, int cols, const uint8_t* type, const double* phi);
-  void coarsen(const Level& f, Level& c);
-  void vcycle(int l);
-  void residual(const Level& L, const std::vector<double>& x, std::vector<double>& r) const;
-  void apply(const Level& L, const std::vector<double>& x, std::vector<double>& y) const;
-  void gs_sweep(Level& L, bool forward) const;
+  void dirichlet_rhs(const uint8_t* type, const double* phi);
+  void interpolation(int l);
+  void galerkin(int l);
   void coarse_factor();
   void coarse_solve();
+  void vcycle(int l);
+  void smooth(int l, bool forward);
+  void residual(int l);  // L.r = L.b - A L.x
+  void restrict_residual(int l);
+  void prolong_add(int l);
+  // Fine level operator: y = A x (0 at inactive cells).
+  void apply_fine(const double* x, double* y) const;
+  double fine_coef(long p, int k) const;
 
   int max_rows_, max_cols_;
   std::vector<Level> levels_;
   int n_levels_ = 0;
   std::vector<int32_t> queue_;
-  std::vector<uint8_t> open_;  // padded: 1 = in bounds and not an obstacle
+  std::vector<uint8_t> open_;      // padded: 1 = in bounds and not an obstacle
   std::vector<uint8_t> reached_;
+  // Finest level: the constant 9-point stencil (Eq. 3.49) with x = 0 at inactive cells is exact for
+  // every "regular" cell; the few irregular ones (a free neighbour cut off by an obstacle corner) are
+  // recomputed from their coupling mask in a second pass (cells of one colour never neighbour each
+  // other, so the fix-up is exact inside a Gauss-Seidel colour sweep).
+  std::vector<uint8_t> mask_;      // bit k: coupled to neighbour k (an unknown)
+  std::vector<uint8_t> dmask_;     // bit k: coupled to neighbour k (a Dirichlet cell)
+  std::vector<int32_t> irregular_; // padded indices of irregular cells, by colour
+  int irr_begin_[5] = {0, 0, 0, 0, 0};
   std::vector<double> pb_, pr_, pz_, pp_, pq_, px_;  // PCG vectors on the fine level (padded)
+  // Setup reuse: the types of the last solve.
+  std::vector<uint8_t> last_type_;
+  int last_rows_ = -1, last_cols_ = -1;
+  bool setup_valid_ = false;
   // Coarsest level: dense Cholesky.
   static constexpr int kCoarseMax = 64;
   Eigen::MatrixXd coarse_a_;
@@ -102,7 +128,7 @@ class LaplaceSolver {
   std::vector<int32_t> coarse_index_;  // padded cell -> dense index or -1
   int coarse_n_ = 0;
   int cur_cols_ = 0;
-  int sweeps_ = 1;
+  int sweeps_ = 2;
 };
 
 // Plain Jacobi (Eq. 3.50) on the same operator, from the phi given (warm start), until the relative
