@@ -1,47 +1,31 @@
-// Multigrid-preconditioned CG for the 9-point Laplacian (see laplace.hpp). The solver is written by
-// hand because it must be allocation-free and aware of the obstacle topology: Eigen's sparse
-// solvers allocate on every factorization and have no multigrid; coarse operators here come
-// from aggregating fine cells (Galerkin P^T A P with piecewise-constant P), which keeps walls
-// impermeable on every level.
+// Black-box geometric multigrid as the PCG preconditioner for the 9-point Laplacian (see
+// laplace.hpp). Written by hand because it must be allocation-free per solve and aware of the
+// obstacle topology: Eigen's sparse solvers allocate on every factorization and have no multigrid.
+// Reference for the interpolation: J. E. Dendy, "Black box multigrid", J. Comput. Phys. 48 (1982).
 #include "polibot/planner/laplace.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace polibot::planner {
 namespace {
 
 // Neighbour k: (dr, dc). 0..3 orthogonal (weight 4), 4..7 diagonal (weight 1), Eq. 3.49.
+// 0 E, 1 W, 2 N, 3 S, 4 NE, 5 NW, 6 SE, 7 SW (N = +row).
 constexpr int kDr[8] = {0, 0, 1, -1, 1, 1, -1, -1};
 constexpr int kDc[8] = {1, -1, 0, 0, 1, -1, 1, -1};
-constexpr float kW[8] = {4, 4, 4, 4, 1, 1, 1, 1};
-// Over-correction of the piecewise-constant coarse correction: aggregation multigrid under-shoots
-// smooth errors by about half; 1.8 cut PCG iterations from 65 to 24 on a 300x300 test grid.
-constexpr double kCoarseScale = 1.8;
+constexpr double kW[8] = {4, 4, 4, 4, 1, 1, 1, 1};
+// Coarse stencils store E, N, NE, NW (index 0..3) at the cell itself; W, S, SW, SE are the E, N,
+// NE, NW entries of the neighbour in that direction.
 
-int dir_index(int dr, int dc) {
-  for (int k = 0; k < 8; ++k)
-    if (kDr[k] == dr && kDc[k] == dc) return k;
-  return -1;
-}
-
-inline bool open_cell(int rows, int cols, const uint8_t* type, int r, int c) {
-  return r >= 0 && c >= 0 && r < rows && c < cols && type[r * cols + c] != kCellObstacle;
-}
-
-// True when cell (r,c) couples to its neighbour k (both open; diagonals need both orthogonal
-// cells between them open: no leaking through corners).
-inline bool coupled(int rows, int cols, const uint8_t* type, int r, int c, int k) {
-  if (!open_cell(rows, cols, type, r + kDr[k], c + kDc[k])) return false;
-  if (k < 4) return true;
-  return open_cell(rows, cols, type, r + kDr[k], c) && open_cell(rows, cols, type, r, c + kDc[k]);
-}
-
-double dot(const std::vector<double>& a, const std::vector<double>& b, size_t n) {
+double dot(const double* a, const double* b, size_t n) {
   double s = 0;
   for (size_t i = 0; i < n; ++i) s += a[i] * b[i];
   return s;
 }
+
+inline size_t padded_size(int rows, int cols) { return static_cast<size_t>(rows + 2) * (cols + 2); }
 
 }  // namespace
 
@@ -52,18 +36,11 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
     L.rows = r;
     L.cols = c;
     L.stride = c + 2;
-    const size_t n = static_cast<size_t>(r + 2) * (c + 2);
-    L.diag.assign(n, 0);
-    L.x.assign(n, 0);
-    L.b.assign(n, 0);
-    L.r.assign(n, 0);
-    L.w.assign(n * 8, 0.f);
-    if (levels_.empty()) {
-      L.fdiag.assign(n, 0.f);
-      L.finv.assign(n, 0.f);
-      L.irregular.assign(n, 0);
-      L.mask.assign(n, 0);
-    }
+    const size_t n = padded_size(r, c);
+    for (auto* v : {&L.diag, &L.inv, &L.x, &L.b, &L.r}) v->assign(n, 0.0);
+    if (!levels_.empty())
+      for (auto& w : L.w) w.assign(n, 0.0);
+    for (auto& pw : L.pw) pw.assign(n, 0.f);
     levels_.push_back(std::move(L));
     if (r <= 1 && c <= 1) break;
     r = (r + 1) / 2;
@@ -71,43 +48,49 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
   }
   const size_t n0 = levels_[0].diag.size();
   for (auto* v : {&pb_, &pr_, &pz_, &pp_, &pq_, &px_}) v->assign(n0, 0);
-  queue_.assign(static_cast<size_t>(max_rows) * max_cols, 0);
-  reached_.assign(static_cast<size_t>(max_rows) * max_cols, 0);
+  const size_t cells = static_cast<size_t>(max_rows) * max_cols;
+  queue_.assign(cells, 0);
+  reached_.assign(cells, 0);
+  last_type_.assign(cells, 0);
+  irregular_.assign(cells, 0);
+  mask_.assign(n0, 0);
+  dmask_.assign(n0, 0);
+  open_.assign(n0, 0);
   coarse_a_.setZero(kCoarseMax, kCoarseMax);
   coarse_rhs_.setZero(kCoarseMax);
   coarse_index_.assign(n0, -1);
-  open_.assign(n0, 0);
 }
 
 bool LaplaceSolver::reached(int r, int c) const {
-  return r >= 0 && c >= 0 && c < cur_cols_ && reached_[static_cast<size_t>(r) * cur_cols_ + c];
+  return r >= 0 && c >= 0 && c < cur_cols_ && r < last_rows_ &&
+         reached_[static_cast<size_t>(r) * cur_cols_ + c];
 }
+
+double LaplaceSolver::fine_coef(long p, int k) const { return (mask_[p] >> k) & 1u ? kW[k] : 0.0; }
 
 void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const double* phi) {
   Level& L = levels_[0];
   L.rows = rows;
   L.cols = cols;
   L.stride = cols + 2;
-  const size_t n = static_cast<size_t>(rows + 2) * L.stride;
-  std::fill(L.diag.begin(), L.diag.begin() + n, 0.0);
-  std::fill(L.w.begin(), L.w.begin() + n * 8, 0.f);
-  std::fill(L.fdiag.begin(), L.fdiag.begin() + n, 0.f);
-  std::fill(L.finv.begin(), L.finv.begin() + n, 0.f);
-  std::fill(L.irregular.begin(), L.irregular.begin() + n, 0);
-  std::fill(L.mask.begin(), L.mask.begin() + n, 0);
-  std::fill(pb_.begin(), pb_.begin() + n, 0.0);
-  std::fill(px_.begin(), px_.begin() + n, 0.0);
+  const size_t n = padded_size(rows, cols);
+  std::fill_n(L.diag.begin(), n, 0.0);
+  std::fill_n(L.inv.begin(), n, 0.0);
+  std::fill_n(mask_.begin(), n, 0);
+  std::fill_n(dmask_.begin(), n, 0);
   const size_t cells = static_cast<size_t>(rows) * cols;
-  std::fill(reached_.begin(), reached_.begin() + cells, 0);
+  std::fill_n(reached_.begin(), cells, 0);
   cur_cols_ = cols;
   // Padded open-cell flags make the coupling test branch-light (no bounds checks).
   const long S = L.stride;
   const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
   const long offr[8] = {0, 0, 0, 0, S, S, -S, -S};  // orthogonal cells beside a diagonal move
   const long offc[8] = {0, 0, 0, 0, 1, -1, 1, -1};
-  std::fill(open_.begin(), open_.begin() + n, 0);
+  std::fill_n(open_.begin(), n, 0);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) open_[(r + 1) * S + c + 1] = type[r * cols + c] != kCellObstacle;
+  // Coupled: both open; a diagonal also needs both orthogonal cells between them open (no leaking
+  // through obstacle corners).
   auto cpl = [&](long p, int k) {
     return open_[p + off[k]] && (k < 4 || (open_[p + offr[k]] && open_[p + offc[k]]));
   };
@@ -130,195 +113,418 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
       queue_[tail++] = j;
     }
   }
-  int active = 0;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const int i = r * cols + c;
-      if (type[i] != kCellFree || !reached_[i]) continue;
-      const long p = static_cast<long>(r + 1) * S + c + 1;
-      double d = 0, b = 0;
-      uint8_t m = 0;
-      for (int k = 0; k < 8; ++k) {
-        if (!open_[p + off[k]]) continue;
-        const int j = cell_of(p + off[k]);
-        if (!cpl(p, k)) {
-          // A free neighbour that is not coupled would wrongly enter the constant stencil.
-          if (type[j] == kCellFree && reached_[j]) L.irregular[p] = 1;
-          continue;
+  int active = 0, n_irr = 0;
+  // Irregular cells grouped by colour (colour = 2 * (r & 1) + (c & 1)).
+  for (int colour = 0; colour < 4; ++colour) {
+    irr_begin_[colour] = n_irr;
+    for (int r = colour >> 1; r < rows; r += 2)
+      for (int c = colour & 1; c < cols; c += 2) {
+        const int i = r * cols + c;
+        if (type[i] != kCellFree || !reached_[i]) continue;
+        const long p = static_cast<long>(r + 1) * S + c + 1;
+        double d = 0;
+        uint8_t m = 0, dm = 0;
+        bool irregular = false;
+        for (int k = 0; k < 8; ++k) {
+          if (!open_[p + off[k]]) continue;
+          const int j = cell_of(p + off[k]);
+          if (!cpl(p, k)) {
+            // A free neighbour that is not coupled would wrongly enter the constant stencil.
+            if (type[j] == kCellFree && reached_[j]) irregular = true;
+            continue;
+          }
+          d += kW[k];
+          if (type[j] == kCellDirichlet)
+            dm |= static_cast<uint8_t>(1u << k);
+          else
+            m |= static_cast<uint8_t>(1u << k);
         }
-        d += kW[k];
-        if (type[j] == kCellDirichlet) {
-          b += kW[k] * phi[j];
-        } else {
-          L.w[p * 8 + k] = kW[k];
-          m |= static_cast<uint8_t>(1u << k);
-        }
+        L.diag[p] = d;
+        L.inv[p] = 1.0 / d;
+        mask_[p] = m;
+        dmask_[p] = dm;
+        if (irregular) irregular_[n_irr++] = static_cast<int32_t>(p);
+        ++active;
       }
-      L.diag[p] = d;
-      L.fdiag[p] = static_cast<float>(d);
-      L.finv[p] = static_cast<float>(1.0 / d);
-      L.mask[p] = m;
-      pb_[p] = b;
-      px_[p] = std::isfinite(phi[i]) ? phi[i] : 0.0;
-      ++active;
-    }
+  }
+  irr_begin_[4] = n_irr;
   L.active = active;
+  (void)phi;
 }
 
-void LaplaceSolver::coarsen(const Level& f, Level& c) {
-  c.rows = (f.rows + 1) / 2;
-  c.cols = (f.cols + 1) / 2;
-  c.stride = c.cols + 2;
-  const size_t n = static_cast<size_t>(c.rows + 2) * c.stride;
-  std::fill(c.diag.begin(), c.diag.begin() + n, 0.0);
-  std::fill(c.w.begin(), c.w.begin() + n * 8, 0.f);
-  for (int r = 0; r < f.rows; ++r)
-    for (int cc = 0; cc < f.cols; ++cc) {
-      const size_t p = static_cast<size_t>(r + 1) * f.stride + cc + 1;
-      if (f.diag[p] == 0) continue;
-      const int R = r / 2, C = cc / 2;
-      const size_t P = static_cast<size_t>(R + 1) * c.stride + C + 1;
-      c.diag[P] += f.diag[p];
-      for (int k = 0; k < 8; ++k) {
-        const float w = f.w[p * 8 + k];
-        if (w == 0.f) continue;
-        const int R2 = (r + kDr[k]) / 2, C2 = (cc + kDc[k]) / 2;
-        if (R2 == R && C2 == C)
-          c.diag[P] -= w;
-        else
-          c.w[P * 8 + dir_index(R2 - R, C2 - C)] += w;
+// b of the fine level: the Dirichlet neighbours' values moved to the right-hand side; and the warm
+// start (finite values only) for the unknowns.
+void LaplaceSolver::dirichlet_rhs(const uint8_t* type, const double* phi) {
+  const Level& L = levels_[0];
+  const long S = L.stride;
+  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  const size_t n = padded_size(L.rows, L.cols);
+  std::fill_n(pb_.begin(), n, 0.0);
+  std::fill_n(px_.begin(), n, 0.0);
+  const int cols = L.cols;
+  for (int r = 0; r < L.rows; ++r) {
+    const long p0 = static_cast<long>(r + 1) * S + 1;
+    for (int c = 0; c < cols; ++c) {
+      const long p = p0 + c;
+      if (L.diag[p] == 0) continue;
+      const double v = phi[r * cols + c];
+      px_[p] = std::isfinite(v) ? v : 0.0;
+      const uint8_t dm = dmask_[p];
+      if (!dm) continue;
+      double b = 0;
+      for (int k = 0; k < 8; ++k)
+        if (dm & (1u << k)) {
+          const long q = p + off[k];
+          b += kW[k] * phi[(q / S - 1) * cols + (q % S - 1)];
+        }
+      pb_[p] = b;
+    }
+  }
+  (void)type;
+}
+
+// Operator-dependent interpolation weights from level l + 1 to level l (Dendy's black-box rule):
+// a point on a coarse row between two coarse points takes the stencil collapsed along the column
+// (and vice versa); a point between four coarse points averages its eight (already interpolated)
+// neighbours with its own stencil weights. Couplings to walls are zero, so nothing crosses them.
+void LaplaceSolver::interpolation(int l) {
+  Level& L = levels_[l];
+  const long S = L.stride;
+  const size_t n = padded_size(L.rows, L.cols);
+  for (auto& pw : L.pw) std::fill_n(pw.begin(), n, 0.f);
+  auto coef = [&](long p, int k) -> double {
+    if (l == 0) return fine_coef(p, k);
+    switch (k) {
+      case 0: return L.w[0][p];
+      case 1: return L.w[0][p - 1];
+      case 2: return L.w[1][p];
+      case 3: return L.w[1][p - S];
+      case 4: return L.w[2][p];
+      case 5: return L.w[3][p];
+      case 6: return L.w[3][p - S + 1];
+      default: return L.w[2][p - S - 1];
+    }
+  };
+  // Two-parent rule. A parent that is not an unknown (an obstacle at a coarse position) gets no
+  // weight; its share goes to the other parent, so constants are still interpolated exactly along
+  // the wall (zero-flux Neumann, Eq. 3.53) instead of being pulled to zero as at a Dirichlet cell.
+  auto split = [](double a, double b, double den, bool a_on, bool b_on, float* wa, float* wb) {
+    if (!(den > 0)) return;
+    if (!a_on) b += a, a = 0;
+    if (!b_on) a += b, b = 0;
+    if (!a_on && !b_on) return;
+    *wa = static_cast<float>(a / den);
+    *wb = static_cast<float>(b / den);
+  };
+  float* pw0 = L.pw[0].data();
+  float* pw1 = L.pw[1].data();
+  float* pw2 = L.pw[2].data();
+  float* pw3 = L.pw[3].data();
+  for (int r = 0; r < L.rows; ++r)
+    for (int c = 0; c < L.cols; ++c) {
+      const long p = static_cast<long>(r + 1) * S + c + 1;
+      const double d = L.diag[p];
+      if (d == 0) continue;
+      if (!(r & 1) && !(c & 1)) {
+        pw0[p] = 1.f;
+      } else if (!(r & 1)) {  // between W and E coarse points
+        const double cw = coef(p, 1) + coef(p, 5) + coef(p, 7);
+        const double ce = coef(p, 0) + coef(p, 4) + coef(p, 6);
+        const double den = d - coef(p, 2) - coef(p, 3);
+        split(cw, ce, den, L.diag[p - 1] > 0, L.diag[p + 1] > 0, &pw0[p], &pw1[p]);
+      } else if (!(c & 1)) {  // between S and N coarse points
+        const double cs = coef(p, 3) + coef(p, 6) + coef(p, 7);
+        const double cn = coef(p, 2) + coef(p, 4) + coef(p, 5);
+        const double den = d - coef(p, 0) - coef(p, 1);
+        split(cs, cn, den, L.diag[p - S] > 0, L.diag[p + S] > 0, &pw0[p], &pw2[p]);
+      }
+    }
+  for (int r = 1; r < L.rows; r += 2)
+    for (int c = 1; c < L.cols; c += 2) {
+      const long p = static_cast<long>(r + 1) * S + c + 1;
+      const double d = L.diag[p];
+      if (d == 0) continue;
+      const double e = coef(p, 0), w = coef(p, 1), nn = coef(p, 2), s = coef(p, 3);
+      double q0 = w * pw0[p - 1] + s * pw0[p - S] + coef(p, 7) * pw0[p - S - 1];
+      double q1 = e * pw0[p + 1] + s * pw1[p - S] + coef(p, 6) * pw0[p - S + 1];
+      double q2 = w * pw2[p - 1] + nn * pw0[p + S] + coef(p, 5) * pw0[p + S - 1];
+      double q3 = e * pw2[p + 1] + nn * pw1[p + S] + coef(p, 4) * pw0[p + S + 1];
+      // Same for the four-parent rule: weights lost to missing parents (or to neighbours that
+      // have none) are given back in proportion, so the weights sum to (Σ couplings) / diag.
+      const double sum = q0 + q1 + q2 + q3;
+      const double want = e + w + nn + s + coef(p, 4) + coef(p, 5) + coef(p, 6) + coef(p, 7);
+      if (!(sum > 0)) continue;
+      const double scale = want / (sum * d);
+      pw0[p] = static_cast<float>(q0 * scale);
+      pw1[p] = static_cast<float>(q1 * scale);
+      pw2[p] = static_cast<float>(q2 * scale);
+      pw3[p] = static_cast<float>(q3 * scale);
+    }
+}
+
+// Galerkin coarse operator A_c = Pᵀ A P of level l into level l + 1. Every product
+// P(f,I) A(f,g) P(g,J) is added to the slot of the pair {I, J}; each off-diagonal pair is reached
+// from both sides, so the slots get half of each product (exactly symmetric result).
+void LaplaceSolver::galerkin(int l) {
+  const Level& F = levels_[l];
+  Level& C = levels_[l + 1];
+  C.rows = (F.rows + 1) / 2;
+  C.cols = (F.cols + 1) / 2;
+  C.stride = C.cols + 2;
+  const size_t nc = padded_size(C.rows, C.cols);
+  std::fill_n(C.diag.begin(), nc, 0.0);
+  for (auto& w : C.w) std::fill_n(w.begin(), nc, 0.0);
+  const long S = F.stride, SC = C.stride;
+  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  auto coef = [&](long p, int k) -> double {
+    if (l == 0) return fine_coef(p, k);
+    switch (k) {
+      case 0: return F.w[0][p];
+      case 1: return F.w[0][p - 1];
+      case 2: return F.w[1][p];
+      case 3: return F.w[1][p - S];
+      case 4: return F.w[2][p];
+      case 5: return F.w[3][p];
+      case 6: return F.w[3][p - S + 1];
+      default: return F.w[2][p - S - 1];
+    }
+  };
+  double* cd = C.diag.data();
+  double* cw[4] = {C.w[0].data(), C.w[1].data(), C.w[2].data(), C.w[3].data()};
+  const float* pw[4] = {F.pw[0].data(), F.pw[1].data(), F.pw[2].data(), F.pw[3].data()};
+  // v: (A P)(f, J) for J in the 4x4 coarse window starting at (R - 1, C - 1) of f.
+  double v[4][4];
+  for (int r = 0; r < F.rows; ++r)
+    for (int c = 0; c < F.cols; ++c) {
+      const long p = static_cast<long>(r + 1) * S + c + 1;
+      const double d = F.diag[p];
+      if (d == 0) continue;
+      const int R = r >> 1, Cc = c >> 1;
+      std::memset(v, 0, sizeof v);
+      // g = f itself and its 8 neighbours.
+      for (int k = -1; k < 8; ++k) {
+        const double a = k < 0 ? d : -coef(p, k);
+        if (a == 0) continue;
+        const int rg = k < 0 ? r : r + kDr[k], cg = k < 0 ? c : c + kDc[k];
+        const long g = k < 0 ? p : p + off[k];
+        const int br = (rg >> 1) - (R - 1), bc = (cg >> 1) - (Cc - 1);  // in 0..2
+        for (int q = 0; q < 4; ++q) {
+          const float wq = pw[q][g];
+          if (wq == 0.f) continue;
+          v[br + (q >> 1)][bc + (q & 1)] += a * wq;
+        }
+      }
+      for (int q = 0; q < 4; ++q) {
+        const float wi = pw[q][p];
+        if (wi == 0.f) continue;
+        const int ir = 1 + (q >> 1), ic = 1 + (q & 1);  // I in the window
+        const long PI = static_cast<long>(R + (q >> 1) + 1) * SC + Cc + (q & 1) + 1;
+        for (int jr = 0; jr < 4; ++jr)
+          for (int jc = 0; jc < 4; ++jc) {
+            const double val = v[jr][jc];
+            if (val == 0) continue;
+            const int dr = jr - ir, dc = jc - ic;
+            const double x = wi * val;
+            if (dr == 0 && dc == 0) {
+              cd[PI] += x;
+              continue;
+            }
+            // Canonical slot: at the lower cell of the pair, direction E, N, NE or NW.
+            const bool up = dr > 0 || (dr == 0 && dc > 0);
+            const int ur = up ? dr : -dr, uc = up ? dc : -dc;
+            const long base = up ? PI : PI + dr * SC + dc;
+            const int slot = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
+            cw[slot][base] -= 0.5 * x;
+          }
       }
     }
   int active = 0;
-  for (size_t i = 0; i < n; ++i) active += c.diag[i] > 0;
-  c.active = active;
+  for (size_t i = 0; i < nc; ++i) {
+    C.inv[i] = C.diag[i] > 0 ? 1.0 / C.diag[i] : 0.0;
+    active += C.diag[i] > 0;
+  }
+  C.active = active;
 }
 
-void LaplaceSolver::apply_fine(const Level& L, const std::vector<double>& x,
-                               std::vector<double>& y) const {
+void LaplaceSolver::apply_fine(const double* __restrict x, double* __restrict y) const {
+  const Level& L = levels_[0];
   const long s = L.stride;
-  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  const double* __restrict diag = L.diag.data();
   for (int r = 0; r < L.rows; ++r) {
-    long p = (r + 1) * s + 1;
-    for (int c = 0; c < L.cols; ++c, ++p) {
-      double acc;
-      if (L.irregular[p]) {
-        acc = 0;
-        for (int k = 0; k < 8; ++k)
-          if (L.mask[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
-      } else {
-        acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] + x[p + s - 1] +
-              x[p - s + 1] + x[p - s - 1];
-      }
-      y[p] = L.finv[p] > 0 ? L.fdiag[p] * x[p] - acc : 0.0;
+    const long p0 = (r + 1) * s + 1;
+    for (long p = p0; p < p0 + L.cols; ++p) {
+      const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
+                         x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
+      y[p] = diag[p] > 0 ? diag[p] * x[p] - acc : 0.0;
     }
+  }
+  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  for (int i = 0; i < irr_begin_[4]; ++i) {
+    const long p = irregular_[i];
+    double acc = 0;
+    for (int k = 0; k < 8; ++k)
+      if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+    y[p] = diag[p] * x[p] - acc;
   }
 }
 
 // Gauss-Seidel in four colours (2x2 pattern): cells of one colour never neighbour each other in
-// the 9-point stencil, so each colour sweep has no loop-carried dependence (the lexicographic sweep
-// was latency-bound). Forward = colours 0..3, backward = 3..0, so the V-cycle stays symmetric (PCG).
-void LaplaceSolver::gs_fine(Level& L, bool forward) const {
+// the 9-point stencil, so each colour sweep has no loop-carried dependence. Forward = colours
+// 0..3, backward = 3..0, so the V-cycle is symmetric (a valid PCG preconditioner).
+void LaplaceSolver::smooth(int l, bool forward) {
+  Level& L = levels_[l];
   const long s = L.stride;
-  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
   double* __restrict x = L.x.data();
   const double* __restrict b = L.b.data();
-  const float* __restrict inv = L.finv.data();
-  const uint8_t* __restrict irr = L.irregular.data();
+  const double* __restrict inv = L.inv.data();
+  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
   for (int k4 = 0; k4 < 4; ++k4) {
     const int colour = forward ? k4 : 3 - k4;
     const int ry = colour >> 1, cx = colour & 1;
-    for (int r = ry; r < L.rows; r += 2) {
-      long p = (r + 1) * s + 1 + cx;
-      for (int c = cx; c < L.cols; c += 2, p += 2) {
-        double acc;
-        if (irr[p]) {
-          acc = 0;
-          for (int k = 0; k < 8; ++k)
-            if (L.mask[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
-        } else {
-          acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] + x[p + s - 1] +
-                x[p - s + 1] + x[p - s - 1];
+    if (l == 0) {
+      for (int r = ry; r < L.rows; r += 2) {
+        const long p0 = (r + 1) * s + 1;
+        for (long p = p0 + cx; p < p0 + L.cols; p += 2) {
+          const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
+                             x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
+          x[p] = (b[p] + acc) * inv[p];  // inactive: inv = 0, b = 0 -> stays 0
         }
-        x[p] = (b[p] + acc) * inv[p];  // inactive: inv = 0, b = 0 -> stays 0
+      }
+      for (int i = irr_begin_[colour]; i < irr_begin_[colour + 1]; ++i) {
+        const long p = irregular_[i];
+        double acc = b[p];
+        for (int k = 0; k < 8; ++k)
+          if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+        x[p] = acc * inv[p];
+      }
+    } else {
+      const double* __restrict we = L.w[0].data();
+      const double* __restrict wn = L.w[1].data();
+      const double* __restrict wne = L.w[2].data();
+      const double* __restrict wnw = L.w[3].data();
+      for (int r = ry; r < L.rows; r += 2) {
+        const long p0 = (r + 1) * s + 1;
+        for (long p = p0 + cx; p < p0 + L.cols; p += 2) {
+          const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] +
+                             wn[p - s] * x[p - s] + wne[p] * x[p + s + 1] + wne[p - s - 1] * x[p - s - 1] +
+                             wnw[p] * x[p + s - 1] + wnw[p - s + 1] * x[p - s + 1];
+          x[p] = (b[p] + acc) * inv[p];
+        }
       }
     }
   }
 }
 
-void LaplaceSolver::apply(const Level& L, const std::vector<double>& x,
-                          std::vector<double>& y) const {
-  if (&L == &levels_[0]) {
-    apply_fine(L, x, y);
+void LaplaceSolver::residual(int l) {
+  Level& L = levels_[l];
+  if (l == 0) {
+    apply_fine(L.x.data(), L.r.data());
+    const size_t n = padded_size(L.rows, L.cols);
+    for (size_t i = 0; i < n; ++i) L.r[i] = L.b[i] - L.r[i];  // b = 0 = A x at inactive cells
     return;
   }
-  const int s = L.stride;
-  const int off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  const long s = L.stride;
+  const double* __restrict x = L.x.data();
+  const double* __restrict b = L.b.data();
+  const double* __restrict d = L.diag.data();
+  const double* __restrict we = L.w[0].data();
+  const double* __restrict wn = L.w[1].data();
+  const double* __restrict wne = L.w[2].data();
+  const double* __restrict wnw = L.w[3].data();
+  double* __restrict res = L.r.data();
   for (int r = 0; r < L.rows; ++r) {
-    size_t p = static_cast<size_t>(r + 1) * s + 1;
-    for (int c = 0; c < L.cols; ++c, ++p) {
-      const double d = L.diag[p];
-      if (d == 0) {
-        y[p] = 0;
-        continue;
-      }
-      const float* w = &L.w[p * 8];
-      double acc = d * x[p];
-      for (int k = 0; k < 8; ++k) acc -= w[k] * x[p + off[k]];
-      y[p] = acc;
+    const long p0 = (r + 1) * s + 1;
+    for (long p = p0; p < p0 + L.cols; ++p) {
+      const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] +
+                         wn[p - s] * x[p - s] + wne[p] * x[p + s + 1] + wne[p - s - 1] * x[p - s - 1] +
+                         wnw[p] * x[p + s - 1] + wnw[p - s + 1] * x[p - s + 1];
+      res[p] = b[p] + acc - d[p] * x[p];  // inactive: all zero
     }
   }
 }
 
-void LaplaceSolver::residual(const Level& L, const std::vector<double>& x,
-                             std::vector<double>& r) const {
-  apply(L, x, r);
-  const size_t n = static_cast<size_t>(L.rows + 2) * L.stride;
-  for (size_t i = 0; i < n; ++i) r[i] = L.diag[i] > 0 ? L.b[i] - r[i] : 0.0;
+// C.b = Pᵀ L.r.
+void LaplaceSolver::restrict_residual(int l) {
+  const Level& L = levels_[l];
+  Level& C = levels_[l + 1];
+  const size_t nc = padded_size(C.rows, C.cols);
+  std::fill_n(C.b.begin(), nc, 0.0);
+  const long S = L.stride, SC = C.stride;
+  const double* __restrict rr = L.r.data();
+  double* __restrict cb = C.b.data();
+  const float* __restrict p0 = L.pw[0].data();
+  const float* __restrict p1 = L.pw[1].data();
+  const float* __restrict p2 = L.pw[2].data();
+  const float* __restrict p3 = L.pw[3].data();
+  for (int r = 0; r < L.rows; ++r) {
+    const long pr = static_cast<long>(r + 1) * S + 1;
+    const long cr = static_cast<long>((r >> 1) + 1) * SC + 1;
+    for (int c = 0; c < L.cols; ++c) {
+      const long p = pr + c, P = cr + (c >> 1);
+      const double v = rr[p];
+      cb[P] += p0[p] * v;
+      cb[P + 1] += p1[p] * v;
+      cb[P + SC] += p2[p] * v;
+      cb[P + SC + 1] += p3[p] * v;
+    }
+  }
+  // Weights toward points outside the coarse grid are zero, but keep its padding clean.
+  for (int c = 0; c < C.cols + 2; ++c) cb[static_cast<size_t>(C.rows + 1) * SC + c] = 0;
+  for (int r = 0; r < C.rows + 2; ++r) cb[static_cast<size_t>(r) * SC + C.cols + 1] = 0;
 }
 
-void LaplaceSolver::gs_sweep(Level& L, bool forward) const {
-  if (&L == &levels_[0]) {
-    gs_fine(L, forward);
-    return;
-  }
-  const int s = L.stride;
-  const int off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
-  for (int k4 = 0; k4 < 4; ++k4) {  // four colours, as gs_fine
-    const int colour = forward ? k4 : 3 - k4;
-    const int ry = colour >> 1, cx = colour & 1;
-    for (int r = ry; r < L.rows; r += 2) {
-      size_t p = static_cast<size_t>(r + 1) * s + 1 + cx;
-      for (int c = cx; c < L.cols; c += 2, p += 2) {
-        const double d = L.diag[p];
-        if (d == 0) continue;  // inactive
-        const float* w = &L.w[p * 8];
-        double acc = L.b[p];
-        for (int k = 0; k < 8; ++k) acc += w[k] * L.x[p + off[k]];
-        L.x[p] = acc / d;
-      }
+// L.x += P C.x.
+void LaplaceSolver::prolong_add(int l) {
+  Level& L = levels_[l];
+  const Level& C = levels_[l + 1];
+  const long S = L.stride, SC = C.stride;
+  double* __restrict x = L.x.data();
+  const double* __restrict cx = C.x.data();
+  const float* __restrict p0 = L.pw[0].data();
+  const float* __restrict p1 = L.pw[1].data();
+  const float* __restrict p2 = L.pw[2].data();
+  const float* __restrict p3 = L.pw[3].data();
+  for (int r = 0; r < L.rows; ++r) {
+    const long pr = static_cast<long>(r + 1) * S + 1;
+    const long cr = static_cast<long>((r >> 1) + 1) * SC + 1;
+    for (int c = 0; c < L.cols; ++c) {
+      const long p = pr + c, P = cr + (c >> 1);
+      x[p] += p0[p] * cx[P] + p1[p] * cx[P + 1] + p2[p] * cx[P + SC] + p3[p] * cx[P + SC + 1];
     }
   }
 }
 
 void LaplaceSolver::coarse_factor() {
   Level& C = levels_[n_levels_ - 1];
-  const size_t n = static_cast<size_t>(C.rows + 2) * C.stride;
+  const size_t n = padded_size(C.rows, C.cols);
   int m = 0;
   for (size_t i = 0; i < n; ++i) coarse_index_[i] = C.diag[i] > 0 ? m++ : -1;
   coarse_n_ = m;
+  if (m == 0) return;
   coarse_a_.topLeftCorner(m, m).setZero();
-  const int s = C.stride;
-  const int off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  const long s = C.stride;
+  const long off[4] = {1, s, s + 1, s - 1};  // E, N, NE, NW
   for (size_t i = 0; i < n; ++i) {
     const int a = coarse_index_[i];
     if (a < 0) continue;
-    coarse_a_(a, a) = C.diag[i];
-    for (int k = 0; k < 8; ++k) {
-      const float w = C.w[i * 8 + k];
-      if (w == 0.f) continue;
+    coarse_a_(a, a) = n_levels_ == 1 ? C.diag[i] : C.diag[i];
+    for (int k = 0; k < 4; ++k) {
+      const double w = n_levels_ == 1 ? 0.0 : C.w[k][i];
+      if (w == 0) continue;
       const int b = coarse_index_[i + off[k]];
-      if (b >= 0) coarse_a_(a, b) = -w;
+      if (b >= 0) coarse_a_(a, b) = coarse_a_(b, a) = -w;
+    }
+  }
+  if (n_levels_ == 1) {  // the fine level itself is the coarsest: couplings from the mask
+    const long o8[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+    for (size_t i = 0; i < n; ++i) {
+      const int a = coarse_index_[i];
+      if (a < 0) continue;
+      for (int k = 0; k < 8; ++k) {
+        const double w = fine_coef(static_cast<long>(i), k);
+        const int b = w != 0 ? coarse_index_[i + o8[k]] : -1;
+        if (b >= 0) coarse_a_(a, b) = -w;
+      }
     }
   }
   // In-place Cholesky (SPD: every active cell is connected to a Dirichlet cell).
@@ -329,14 +535,16 @@ void LaplaceSolver::coarse_factor() {
 
 void LaplaceSolver::coarse_solve() {
   Level& C = levels_[n_levels_ - 1];
-  const size_t n = static_cast<size_t>(C.rows + 2) * C.stride;
+  const size_t n = padded_size(C.rows, C.cols);
   const int m = coarse_n_;
   for (size_t i = 0; i < n; ++i)
     if (coarse_index_[i] >= 0) coarse_rhs_(coarse_index_[i]) = C.b[i];
-  auto v = coarse_rhs_.head(m);
-  auto A = coarse_a_.topLeftCorner(m, m);
-  A.triangularView<Eigen::Lower>().solveInPlace(v);
-  A.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+  if (m > 0) {
+    auto v = coarse_rhs_.head(m);
+    auto A = coarse_a_.topLeftCorner(m, m);
+    A.triangularView<Eigen::Lower>().solveInPlace(v);
+    A.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
+  }
   for (size_t i = 0; i < n; ++i) C.x[i] = coarse_index_[i] >= 0 ? coarse_rhs_(coarse_index_[i]) : 0.0;
 }
 
@@ -346,25 +554,14 @@ void LaplaceSolver::vcycle(int l) {
     return;
   }
   Level& L = levels_[l];
-  Level& C = levels_[l + 1];
-  const size_t n = static_cast<size_t>(L.rows + 2) * L.stride;
-  std::fill(L.x.begin(), L.x.begin() + n, 0.0);
-  for (int s = 0; s < sweeps_; ++s) gs_sweep(L, true);
-  residual(L, L.x, L.r);
-  const size_t nc = static_cast<size_t>(C.rows + 2) * C.stride;
-  std::fill(C.b.begin(), C.b.begin() + nc, 0.0);
-  for (int r = 0; r < L.rows; ++r)
-    for (int c = 0; c < L.cols; ++c) {
-      const size_t p = static_cast<size_t>(r + 1) * L.stride + c + 1;
-      if (L.diag[p] > 0) C.b[static_cast<size_t>(r / 2 + 1) * C.stride + c / 2 + 1] += L.r[p];
-    }
+  const size_t n = padded_size(L.rows, L.cols);
+  std::fill_n(L.x.begin(), n, 0.0);
+  for (int s = 0; s < sweeps_; ++s) smooth(l, true);
+  residual(l);
+  restrict_residual(l);
   vcycle(l + 1);
-  for (int r = 0; r < L.rows; ++r)
-    for (int c = 0; c < L.cols; ++c) {
-      const size_t p = static_cast<size_t>(r + 1) * L.stride + c + 1;
-      if (L.diag[p] > 0) L.x[p] += kCoarseScale * C.x[static_cast<size_t>(r / 2 + 1) * C.stride + c / 2 + 1];
-    }
-  for (int s = 0; s < sweeps_; ++s) gs_sweep(L, false);
+  prolong_add(l);
+  for (int s = 0; s < sweeps_; ++s) smooth(l, false);
 }
 
 SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double* phi,
@@ -372,51 +569,71 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
   SolveStats out;
   if (rows < 1 || cols < 1 || rows > max_rows_ || cols > max_cols_) return out;
   sweeps_ = std::max(1, st.smoothing_sweeps);
-  build_fine(rows, cols, type, phi);
+  const size_t cells = static_cast<size_t>(rows) * cols;
+  // The operator depends on the cell types only: reuse the whole setup when they are unchanged.
+  const bool reuse = setup_valid_ && rows == last_rows_ && cols == last_cols_ &&
+                     std::memcmp(last_type_.data(), type, cells) == 0;
+  if (!reuse) {
+    setup_valid_ = false;
+    build_fine(rows, cols, type, phi);
+    n_levels_ = 1;
+    while (levels_[n_levels_ - 1].active > kCoarseMax && n_levels_ < static_cast<int>(levels_.size())) {
+      interpolation(n_levels_ - 1);
+      galerkin(n_levels_ - 1);
+      ++n_levels_;
+    }
+    if (levels_[0].active > 0) coarse_factor();
+    std::memcpy(last_type_.data(), type, cells);
+    last_rows_ = rows;
+    last_cols_ = cols;
+    setup_valid_ = true;
+  }
+  dirichlet_rhs(type, phi);
   Level& F = levels_[0];
   out.active_cells = F.active;
-  // Hierarchy down to a coarsest level small enough for the dense factorization.
-  n_levels_ = 1;
-  while (levels_[n_levels_ - 1].active > kCoarseMax && n_levels_ < static_cast<int>(levels_.size())) {
-    coarsen(levels_[n_levels_ - 1], levels_[n_levels_]);
-    ++n_levels_;
-  }
   out.levels = n_levels_;
-  const size_t n = static_cast<size_t>(rows + 2) * F.stride;
+  const size_t n = padded_size(rows, cols);
   if (F.active > 0) {
-    coarse_factor();
-    const double bnorm = std::sqrt(dot(pb_, pb_, n));
+    const double bnorm = std::sqrt(dot(pb_.data(), pb_.data(), n));
     // r = b - A x
-    F.b.swap(pb_);
-    residual(F, px_, pr_);
-    F.b.swap(pb_);
-    double rel = bnorm > 0 ? std::sqrt(dot(pr_, pr_, n)) / bnorm : 0.0;
+    apply_fine(px_.data(), pr_.data());
+    for (size_t i = 0; i < n; ++i) pr_[i] = pb_[i] - pr_[i];
+    double rel = bnorm > 0 ? std::sqrt(dot(pr_.data(), pr_.data(), n)) / bnorm : 0.0;
     int it = 0;
     if (rel > st.tolerance && bnorm > 0) {
       auto precondition = [&]() {  // pz = M^-1 pr
-        std::copy(pr_.begin(), pr_.begin() + n, F.b.begin());
+        F.b.swap(pr_);
         vcycle(0);
-        std::copy(F.x.begin(), F.x.begin() + n, pz_.begin());
+        F.b.swap(pr_);
+        F.x.swap(pz_);
       };
       precondition();
-      std::copy(pz_.begin(), pz_.begin() + n, pp_.begin());
-      double rz = dot(pr_, pz_, n);
+      std::copy_n(pz_.begin(), n, pp_.begin());
+      double rz = dot(pr_.data(), pz_.data(), n);
       for (it = 1; it <= st.max_iterations; ++it) {
-        apply(F, pp_, pq_);
-        const double pq = dot(pp_, pq_, n);
+        apply_fine(pp_.data(), pq_.data());
+        const double pq = dot(pp_.data(), pq_.data(), n);
         if (!(pq > 0)) break;
         const double alpha = rz / pq;
+        double rr = 0;
+        double* __restrict xv = px_.data();
+        double* __restrict rv = pr_.data();
+        const double* __restrict pv = pp_.data();
+        const double* __restrict qv = pq_.data();
         for (size_t i = 0; i < n; ++i) {
-          px_[i] += alpha * pp_[i];
-          pr_[i] -= alpha * pq_[i];
+          xv[i] += alpha * pv[i];
+          rv[i] -= alpha * qv[i];
+          rr += rv[i] * rv[i];
         }
-        rel = std::sqrt(dot(pr_, pr_, n)) / bnorm;
+        rel = std::sqrt(rr) / bnorm;
         if (rel <= st.tolerance) break;
         precondition();
-        const double rz_new = dot(pr_, pz_, n);
+        const double rz_new = dot(pr_.data(), pz_.data(), n);
         const double beta = rz_new / rz;
         rz = rz_new;
-        for (size_t i = 0; i < n; ++i) pp_[i] = pz_[i] + beta * pp_[i];
+        double* __restrict pw = pp_.data();
+        const double* __restrict zv = pz_.data();
+        for (size_t i = 0; i < n; ++i) pw[i] = zv[i] + beta * pw[i];
       }
     }
     out.iterations = std::min(it, st.max_iterations);
@@ -439,21 +656,23 @@ SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
                         const LaplaceSettings& st) {
   LaplaceSolver s(rows, cols);
   s.build_fine(rows, cols, type, phi);
+  s.dirichlet_rhs(type, phi);
   auto& F = s.levels_[0];
-  F.b = s.pb_;
-  const size_t n = static_cast<size_t>(rows + 2) * F.stride;
+  const size_t n = padded_size(rows, cols);
+  const std::vector<double> b = s.pb_;
   std::vector<double> x = s.px_, xn(n, 0.0), r(n, 0.0);
-  const double bnorm = std::sqrt(dot(F.b, F.b, n));
-  const int st_ = F.stride;
-  const int off[8] = {1, -1, st_, -st_, st_ + 1, st_ - 1, -st_ + 1, -st_ - 1};
+  const double bnorm = std::sqrt(dot(b.data(), b.data(), n));
+  const long S = F.stride;
+  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
   SolveStats out;
   out.active_cells = F.active;
   out.levels = 1;
   double rel = 0;
   int it = 0;
   auto relres = [&]() {
-    s.residual(F, x, r);
-    return bnorm > 0 ? std::sqrt(dot(r, r, n)) / bnorm : 0.0;
+    s.apply_fine(x.data(), r.data());
+    for (size_t i = 0; i < n; ++i) r[i] = b[i] - r[i];
+    return bnorm > 0 ? std::sqrt(dot(r.data(), r.data(), n)) / bnorm : 0.0;
   };
   rel = relres();
   while (rel > st.tolerance && it < st.max_iterations) {
@@ -462,9 +681,10 @@ SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
       for (size_t p = 0; p < n; ++p) {
         const double d = F.diag[p];
         if (d == 0) continue;
-        const float* w = &F.w[p * 8];
-        double acc = F.b[p];
-        for (int q = 0; q < 8; ++q) acc += w[q] * x[p + off[q]];
+        double acc = b[p];
+        const uint8_t m = s.mask_[p];
+        for (int q = 0; q < 8; ++q)
+          if (m & (1u << q)) acc += kW[q] * x[p + off[q]];
         xn[p] = acc / d;
       }
       x.swap(xn);
@@ -487,13 +707,13 @@ SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
 double laplace_relative_residual(int rows, int cols, const uint8_t* type, const double* phi) {
   LaplaceSolver s(rows, cols);
   s.build_fine(rows, cols, type, phi);
-  auto& F = s.levels_[0];
-  F.b = s.pb_;
-  const size_t n = static_cast<size_t>(rows + 2) * F.stride;
+  s.dirichlet_rhs(type, phi);
+  const size_t n = padded_size(rows, cols);
   std::vector<double> r(n, 0.0);
-  s.residual(F, s.px_, r);
-  const double bnorm = std::sqrt(dot(F.b, F.b, n));
-  return bnorm > 0 ? std::sqrt(dot(r, r, n)) / bnorm : 0.0;
+  s.apply_fine(s.px_.data(), r.data());
+  for (size_t i = 0; i < n; ++i) r[i] = s.pb_[i] - r[i];
+  const double bnorm = std::sqrt(dot(s.pb_.data(), s.pb_.data(), n));
+  return bnorm > 0 ? std::sqrt(dot(r.data(), r.data(), n)) / bnorm : 0.0;
 }
 
 }  // namespace polibot::planner
