@@ -10,7 +10,6 @@ target_link_libraries(polibot_sim_model PUBLIC polibot_core PkgConfig::BULLET PR
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation.cpp)
   add_library(polibot_sim STATIC src/simulation.cpp src/scenario.cpp src/validation.cpp
     src/patch_message.cpp)
-  set_source_files_properties(src/patch_message.cpp PROPERTIES COMPILE_OPTIONS "-fpermissive;-w")
   target_include_directories(polibot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(polibot_sim PUBLIC polibot_sim_model polibot_fw_motor_controller
     polibot_fw_sensor_node polibot_can_codec polibot_core polibot_lcmtypes)

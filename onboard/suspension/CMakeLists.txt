@@ -27,8 +27,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sinkage.cpp)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/suspension_node.cpp)
   add_library(polibot_suspension_node src/suspension_node.cpp src/patch_decoder.cpp)
-  # lcm-gen 1.3.1 terrain_patch_t.hpp needs -fpermissive (see src/patch_decoder.hpp).
-  set_source_files_properties(src/patch_decoder.cpp PROPERTIES COMPILE_OPTIONS "-fpermissive;-w")
   target_include_directories(polibot_suspension_node PUBLIC include)
   target_link_libraries(polibot_suspension_node PUBLIC polibot_suspension_model polibot_sinkage
     polibot_core polibot_lcmtypes)

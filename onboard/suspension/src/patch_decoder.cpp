@@ -28,7 +28,7 @@ bool PatchDecoder::decode(const uint8_t* data, int size) {
   view_.cols = m.cols;
   view_.heights = &m.height_m[0][0];
   view_.stride = max_cells;
-  view_.unknown = -9999.0f;  // terrain_patch_t::UNKNOWN_HEIGHT (not odr-usable as generated)
+  view_.unknown = static_cast<float>(polibot::terrain_patch_t::UNKNOWN_HEIGHT);
   return true;
 }
 

@@ -1,8 +1,5 @@
 #pragma once
-// terrain_patch_t lives in its own translation unit: lcm-gen 1.3.1 renders its `const float
-// UNKNOWN_HEIGHT` in a form GCC only accepts with -fpermissive (as the planner and the simulator
-// do), so only patch_decoder.cpp is built with it. Allocated once (100 kB); decode() does not
-// allocate.
+// Decodes terrain_patch_t (100 kB) into a member allocated once; decode() does not allocate.
 #include <cstdint>
 #include <memory>
 

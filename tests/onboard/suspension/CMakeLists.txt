@@ -3,8 +3,6 @@ polibot_add_gtest(test_suspension_model test_model.cpp LIBS polibot_suspension_m
 polibot_add_gtest(test_suspension_sinkage test_sinkage.cpp LIBS polibot_sinkage yaml-cpp)
 polibot_add_gtest(test_suspension_node test_node.cpp patch_encoder.cpp
   LIBS polibot_suspension_node polibot_node_runner)
-# lcm-gen 1.3.1 terrain_patch_t.hpp needs -fpermissive (only this helper includes it).
-set_source_files_properties(patch_encoder.cpp PROPERTIES COMPILE_OPTIONS "-fpermissive;-w")
 # Validate / sweep / compare-x / wall of polibot-suspension-model, checked against thesis trends.
 polibot_add_script_test(test_suspension_model_tool
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_tool_checks.sh TIMEOUT 120)
