@@ -12,17 +12,13 @@ import argparse
 import json
 import sys
 
+import os
+
 import cantools
 from can.io import CanutilsLogReader
 
-
-def crc8_j1850(data):
-    crc = 0xFF
-    for byte in data:
-        crc ^= byte
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from polibot_crc import crc8_j1850  # noqa: E402
 
 
 def main():

@@ -28,6 +28,8 @@
 #include <vector>
 
 #include "polibot/planner/dtm.hpp"
+#include "polibot/planner/hapf.hpp"
+#include "polibot/planner/planning_grid.hpp"
 
 namespace {
 
@@ -42,6 +44,10 @@ class Monitor {
  public:
   void on_truth(const lcm::ReceiveBuffer*, const std::string&, const polibot::sim_ground_truth_t* m) {
     truth_ = *m;
+    if (!have_truth_) {
+      start_x_ = m->pose.position_m[0];
+      start_y_ = m->pose.position_m[1];
+    }
     have_truth_ = true;
     if (t0_ < 0) t0_ = m->utime;
     // Ground-truth material history for window labelling (both tracks on the same material).
@@ -182,10 +188,58 @@ class Monitor {
     std::printf("\n[demo] ===== summary =====\n%s", j.str().c_str());
   }
 
+  // Right panel: the harmonic potential of the global plan from the start to the goal (the same
+  // solver and obstacle rule as polibot-planner, default parameters), log-scaled, with obstacles.
+  void draw_potential(cv::Mat& img, const polibot::planner::Dtm& dtm, int map_px, double scale,
+                      double extent_y) {
+    struct NoSinkage final : polibot::planner::SinkageModel {
+      double sinkage_m(double, double, int) const override { return 0.0; }
+    } no_sinkage;
+    const auto grid = polibot::planner::make_planning_grid(dtm, 2, 20.0 * M_PI / 180.0);
+    polibot::planner::GlobalPlanner gp(grid.rows, grid.cols);
+    const double start[2] = {start_x_, start_y_}, goal[2] = {status_.goal_m[0], status_.goal_m[1]};
+    polibot::planner::HapfParams hp;
+    const auto plan = gp.plan(grid, start, goal, hp, no_sinkage);
+    const auto& phi = gp.phi();
+    if (phi.size() != static_cast<size_t>(grid.rows) * grid.cols) return;
+    cv::Mat field(grid.rows, grid.cols, CV_8UC3);
+    for (int r = 0; r < grid.rows; ++r)
+      for (int c = 0; c < grid.cols; ++c) {
+        const size_t i = grid.index(r, c);
+        cv::Vec3b px(40, 40, 40);
+        if (!grid.obstacle[i]) {
+          // signed log scale keeps the structure visible far from the endpoints
+          const double v = phi[i];
+          const double t = 0.5 + 0.5 * std::copysign(std::log10(1 + std::fabs(v)) / 3.0, v);
+          const int band = static_cast<int>(std::floor(t * 24)) % 2;  // iso-potential bands
+          px = cv::Vec3b(static_cast<uint8_t>(255 * (1 - t)), static_cast<uint8_t>(90 + 40 * band),
+                         static_cast<uint8_t>(255 * t));
+        }
+        field.at<cv::Vec3b>(grid.rows - 1 - r, c) = px;
+      }
+    cv::Mat resized;
+    cv::resize(field, resized, cv::Size(int(dtm.width_m() * scale), int(dtm.height_extent_m() * scale)), 0,
+               0, cv::INTER_NEAREST);
+    const int x0 = map_px + 10;
+    resized.copyTo(img(cv::Rect(x0, 0, resized.cols, resized.rows)));
+    auto to_px = [&](double x, double y) { return cv::Point(x0 + int(x * scale), int((extent_y - y) * scale)); };
+    for (const auto& cand : plan.candidates)
+      for (size_t i = 1; i < cand.points.size(); ++i)
+        cv::line(img, to_px(cand.points[i - 1][0], cand.points[i - 1][1]), to_px(cand.points[i][0], cand.points[i][1]),
+                 cv::Scalar(255, 255, 255), 1);
+    if (const auto* best = plan.best_path())
+      for (size_t i = 1; i < best->points.size(); ++i)
+        cv::line(img, to_px(best->points[i - 1][0], best->points[i - 1][1]), to_px(best->points[i][0], best->points[i][1]),
+                 cv::Scalar(0, 255, 0), 2);
+    cv::putText(img, "harmonic potential (log scale, red = start, blue = goal), 12 candidate streamlines, chosen in green",
+                cv::Point(x0 + 5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+  }
+
   void write_report(const std::string& dir, const polibot::planner::Dtm* dtm) {
     const int map_px = 700;
     const int plot_h = 160;
-    cv::Mat img(map_px + 3 * plot_h + 40, map_px, CV_8UC3, cv::Scalar(255, 255, 255));
+    const int plot_w = 2 * map_px + 10;
+    cv::Mat img(map_px + 3 * plot_h + 40, 2 * map_px + 10, CV_8UC3, cv::Scalar(255, 255, 255));
     double scale = 1.0, extent_x = 1, extent_y = 1;
     if (dtm && dtm->rows > 0) {
       extent_x = dtm->width_m();
@@ -231,17 +285,18 @@ class Monitor {
                d >= 0 && d <= 2 ? diff_colour[d] : cv::Scalar(80, 80, 80), 3);
     }
     if (have_status_) cv::circle(img, to_px(status_.goal_m[0], status_.goal_m[1]), 7, cv::Scalar(200, 0, 200), 2);
+    if (dtm && dtm->rows > 0 && have_status_) draw_potential(img, *dtm, map_px, scale, extent_y);
     cv::putText(img, "driven path: green low / orange medium / red high predicted difficulty; blue: planned",
                 cv::Point(5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
     // KPI timelines.
     auto plot = [&](int row, const char* title, auto getter, auto getter2, double lo, double hi) {
       const int y0 = map_px + 30 + row * plot_h;
-      cv::rectangle(img, cv::Rect(40, y0, map_px - 50, plot_h - 30), cv::Scalar(0, 0, 0), 1);
+      cv::rectangle(img, cv::Rect(40, y0, plot_w - 50, plot_h - 30), cv::Scalar(0, 0, 0), 1);
       cv::putText(img, title, cv::Point(45, y0 + 12), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
       if (samples_.size() < 2) return;
       const double tmax = std::max(1.0, samples_.back().t_s);
       auto pt = [&](double t, double v) {
-        return cv::Point(40 + int(t / tmax * (map_px - 50)),
+        return cv::Point(40 + int(t / tmax * (plot_w - 50)),
                          y0 + plot_h - 30 - int(std::clamp((v - lo) / (hi - lo), 0.0, 1.0) * (plot_h - 30)));
       };
       for (size_t i = 1; i < samples_.size(); ++i) {
@@ -250,7 +305,7 @@ class Monitor {
         cv::line(img, pt(samples_[i - 1].t_s, getter2(samples_[i - 1])), pt(samples_[i].t_s, getter2(samples_[i])),
                  cv::Scalar(0, 0, 200), 1);
       }
-      cv::putText(img, cv::format("%.0f s", tmax), cv::Point(map_px - 50, y0 + plot_h - 15),
+      cv::putText(img, cv::format("%.0f s", tmax), cv::Point(plot_w - 50, y0 + plot_h - 15),
                   cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 1);
     };
     double dmax = 1;
@@ -281,6 +336,7 @@ class Monitor {
   int windows_ = 0, unknown_windows_ = 0, labelled_windows_ = 0, mixed_windows_ = 0, correct_ = 0;
   int last_difficulty_ = -1;
   double initial_distance_ = -1;
+  double start_x_ = 0, start_y_ = 0;
   int64_t susp_msgs_ = 0, pitch_n_ = 0, low_tension_ = 0, lost_contact_ = 0;
   double pitch_err_sum_ = 0, pitch_err_max_ = 0, min_tension_ = 1e12, sigma_sum_ = 0;
 };

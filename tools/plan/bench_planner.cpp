@@ -4,7 +4,7 @@
 //   2. fast solver vs plain Jacobi (Eq. 3.50) to the same relative residual on a grid Jacobi finishes
 //   3. local cycle (40 m window at 0.25 m, perceived patches) p50/p99/max and heap allocations
 //   4. HAPF vs OMPL RRT*/PRM*/BIT* and the optimal 8-connected path on the shipped MovingAI maps
-// Usage: polibot-bench-planner [--json FILE] [--budget S] [--quick]
+// Usage: polibot-bench-planner [--json FILE] [--budget S] [--quick] [--only global|jacobi|local|movingai]
 #include <algorithm>
 #include <time.h>
 #include <cmath>
@@ -86,16 +86,19 @@ int main(int argc, char** argv) {
   std::string json_path;
   double budget = 0.3;
   bool quick = false;
+  std::string only;  // run one part: global, jacobi, local or movingai
+  auto part = [&](const char* name) { return only.empty() || only == name; };
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
   }
   std::ostringstream js;
   js << "{\n";
 
   // 1. 680 x 680 global solve (170 m at 0.25 m).
-  {
+  if (part("global")) {
     Problem p = mars_problem(170.0, 1, nullptr, nullptr, nullptr);
     pp::LaplaceSolver solver(p.rows, p.cols);
     pp::LaplaceSettings st;
@@ -128,7 +131,7 @@ int main(int argc, char** argv) {
        << ", \"tolerance\": 1e-10, \"goal_ms\": 50},\n";
   }
   // 2. Fast solver vs Jacobi to the same tolerance (128 x 128, 32 m at 0.25 m).
-  {
+  if (part("jacobi")) {
     Problem p = mars_problem(32.0, 2, nullptr, nullptr, nullptr);
     pp::LaplaceSettings st;
     st.tolerance = 1e-8;
@@ -160,7 +163,7 @@ int main(int argc, char** argv) {
        << sm.iterations << ", \"ratio\": " << ratio << ", \"max_abs_diff\": " << maxdiff << ", \"goal\": 1000},\n";
   }
   // 3. Local cycle on the default demo map.
-  {
+  if (part("local")) {
     pp::PlanningGrid g;
     double st[2], gl[2];
     pp::MarsTerrainParams mp;
@@ -239,6 +242,7 @@ int main(int argc, char** argv) {
   const char* maps[] = {"wall_gap", "zigzag", "rooms", "unsolvable_wall", "unsolvable_ring", "unsolvable_diagonal"};
   bool first = true;
   for (const char* m : maps) {
+    if (!part("movingai")) break;
     const std::string base = std::string(POLIBOT_SOURCE_DIR) + "/tests/onboard/planner/data/" + m;
     const std::string out = std::string("/tmp/polibot_bench_planner_") + m + ".json";
     std::vector<std::string> a = {"bench", "bench", "--map", base + ".map", "--json", out, "--budget",

@@ -54,6 +54,7 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
   last_type_.assign(cells, 0);
   irregular_.assign(cells, 0);
   mask_.assign(n0, 0);
+  irr_row_.assign(2 * static_cast<size_t>(max_rows) + 1, 0);
   dmask_.assign(n0, 0);
   open_.assign(n0, 0);
   coarse_a_.setZero(kCoarseMax, kCoarseMax);
@@ -114,11 +115,11 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
     }
   }
   int active = 0, n_irr = 0;
-  // Irregular cells grouped by colour (colour = 2 * (r & 1) + (c & 1)).
-  for (int colour = 0; colour < 4; ++colour) {
-    irr_begin_[colour] = n_irr;
-    for (int r = colour >> 1; r < rows; r += 2)
-      for (int c = colour & 1; c < cols; c += 2) {
+  // Irregular cells grouped by row and column parity (the smoother's order).
+  for (int r = 0; r < rows; ++r)
+    for (int cx = 0; cx < 2; ++cx) {
+      irr_row_[2 * r + cx] = n_irr;
+      for (int c = cx; c < cols; c += 2) {
         const int i = r * cols + c;
         if (type[i] != kCellFree || !reached_[i]) continue;
         const long p = static_cast<long>(r + 1) * S + c + 1;
@@ -146,8 +147,8 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
         if (irregular) irregular_[n_irr++] = static_cast<int32_t>(p);
         ++active;
       }
-  }
-  irr_begin_[4] = n_irr;
+    }
+  irr_row_[2 * rows] = n_irr;
   L.active = active;
   (void)phi;
 }
@@ -205,14 +206,11 @@ void LaplaceSolver::interpolation(int l) {
       default: return L.w[2][p - S - 1];
     }
   };
-  // Two-parent rule. A parent that is not an unknown (an obstacle at a coarse position) gets no
-  // weight; its share goes to the other parent, so constants are still interpolated exactly along
-  // the wall (zero-flux Neumann, Eq. 3.53) instead of being pulled to zero as at a Dirichlet cell.
-  auto split = [](double a, double b, double den, bool a_on, bool b_on, float* wa, float* wb) {
+  // Two-parent rule: weights (collapsed couplings) / (diagonal minus the collapsed direction).
+  // Weight toward a coarse position that is not an unknown is simply never used (its x is 0):
+  // giving it to the other parent instead was tried and cost 50 % more iterations on rock fields.
+  auto split = [](double a, double b, double den, bool, bool, float* wa, float* wb) {
     if (!(den > 0)) return;
-    if (!a_on) b += a, a = 0;
-    if (!b_on) a += b, b = 0;
-    if (!a_on && !b_on) return;
     *wa = static_cast<float>(a / den);
     *wb = static_cast<float>(b / den);
   };
@@ -249,12 +247,7 @@ void LaplaceSolver::interpolation(int l) {
       double q1 = e * pw0[p + 1] + s * pw1[p - S] + coef(p, 6) * pw0[p - S + 1];
       double q2 = w * pw2[p - 1] + nn * pw0[p + S] + coef(p, 5) * pw0[p + S - 1];
       double q3 = e * pw2[p + 1] + nn * pw1[p + S] + coef(p, 4) * pw0[p + S + 1];
-      // Same for the four-parent rule: weights lost to missing parents (or to neighbours that
-      // have none) are given back in proportion, so the weights sum to (Σ couplings) / diag.
-      const double sum = q0 + q1 + q2 + q3;
-      const double want = e + w + nn + s + coef(p, 4) + coef(p, 5) + coef(p, 6) + coef(p, 7);
-      if (!(sum > 0)) continue;
-      const double scale = want / (sum * d);
+      const double scale = 1.0 / d;
       pw0[p] = static_cast<float>(q0 * scale);
       pw1[p] = static_cast<float>(q1 * scale);
       pw2[p] = static_cast<float>(q2 * scale);
@@ -359,7 +352,7 @@ void LaplaceSolver::apply_fine(const double* __restrict x, double* __restrict y)
     }
   }
   const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
-  for (int i = 0; i < irr_begin_[4]; ++i) {
+  for (int i = 0; i < irr_row_[2 * L.rows]; ++i) {
     const long p = irregular_[i];
     double acc = 0;
     for (int k = 0; k < 8; ++k)
@@ -369,48 +362,67 @@ void LaplaceSolver::apply_fine(const double* __restrict x, double* __restrict y)
 }
 
 // Gauss-Seidel in four colours (2x2 pattern): cells of one colour never neighbour each other in
-// the 9-point stencil, so each colour sweep has no loop-carried dependence. Forward = colours
-// 0..3, backward = 3..0, so the V-cycle is symmetric (a valid PCG preconditioner).
-void LaplaceSolver::smooth(int l, bool forward) {
+// the 9-point stencil, so a colour has no loop-carried dependence. Forward = colours 0..3,
+// backward = 3..0, so the V-cycle is symmetric (a valid PCG preconditioner). The colours are
+// pipelined row by row (even row r + 1, then odd row r), which gives exactly the same result as
+// four separate colour passes but streams the level through the cache once instead of four times.
+void LaplaceSolver::row_smooth(int l, int r, int cx) {
   Level& L = levels_[l];
   const long s = L.stride;
   double* __restrict x = L.x.data();
   const double* __restrict b = L.b.data();
   const double* __restrict inv = L.inv.data();
-  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
-  for (int k4 = 0; k4 < 4; ++k4) {
-    const int colour = forward ? k4 : 3 - k4;
-    const int ry = colour >> 1, cx = colour & 1;
-    if (l == 0) {
-      for (int r = ry; r < L.rows; r += 2) {
-        const long p0 = (r + 1) * s + 1;
-        for (long p = p0 + cx; p < p0 + L.cols; p += 2) {
-          const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
-                             x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
-          x[p] = (b[p] + acc) * inv[p];  // inactive: inv = 0, b = 0 -> stays 0
-        }
+  const long p0 = (r + 1) * s + 1, p1 = p0 + L.cols;
+  if (l == 0) {
+    for (long p = p0 + cx; p < p1; p += 2) {
+      const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
+                         x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
+      x[p] = (b[p] + acc) * inv[p];  // inactive: inv = 0, b = 0 -> stays 0
+    }
+    const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+    const int row_slot = 2 * r + cx;
+    for (int i = irr_row_[row_slot]; i < irr_row_[row_slot + 1]; ++i) {
+      const long p = irregular_[i];
+      double acc = b[p];
+      for (int k = 0; k < 8; ++k)
+        if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+      x[p] = acc * inv[p];
+    }
+    return;
+  }
+  const double* __restrict we = L.w[0].data();
+  const double* __restrict wn = L.w[1].data();
+  const double* __restrict wne = L.w[2].data();
+  const double* __restrict wnw = L.w[3].data();
+  for (long p = p0 + cx; p < p1; p += 2) {
+    const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] + wn[p - s] * x[p - s] +
+                       wne[p] * x[p + s + 1] + wne[p - s - 1] * x[p - s - 1] + wnw[p] * x[p + s - 1] +
+                       wnw[p - s + 1] * x[p - s + 1];
+    x[p] = (b[p] + acc) * inv[p];
+  }
+}
+
+void LaplaceSolver::smooth(int l, bool forward) {
+  const int rows = levels_[l].rows;
+  if (forward) {  // colours 0, 1 (even rows), then 2, 3 (odd rows)
+    row_smooth(l, 0, 0);
+    row_smooth(l, 0, 1);
+    for (int r = 1; r < rows; r += 2) {
+      if (r + 1 < rows) {
+        row_smooth(l, r + 1, 0);
+        row_smooth(l, r + 1, 1);
       }
-      for (int i = irr_begin_[colour]; i < irr_begin_[colour + 1]; ++i) {
-        const long p = irregular_[i];
-        double acc = b[p];
-        for (int k = 0; k < 8; ++k)
-          if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
-        x[p] = acc * inv[p];
+      row_smooth(l, r, 0);
+      row_smooth(l, r, 1);
+    }
+  } else {  // colours 3, 2 (odd rows), then 1, 0 (even rows)
+    for (int r = 1; r < rows + 1; r += 2) {
+      if (r < rows) {
+        row_smooth(l, r, 1);
+        row_smooth(l, r, 0);
       }
-    } else {
-      const double* __restrict we = L.w[0].data();
-      const double* __restrict wn = L.w[1].data();
-      const double* __restrict wne = L.w[2].data();
-      const double* __restrict wnw = L.w[3].data();
-      for (int r = ry; r < L.rows; r += 2) {
-        const long p0 = (r + 1) * s + 1;
-        for (long p = p0 + cx; p < p0 + L.cols; p += 2) {
-          const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] +
-                             wn[p - s] * x[p - s] + wne[p] * x[p + s + 1] + wne[p - s - 1] * x[p - s - 1] +
-                             wnw[p] * x[p + s - 1] + wnw[p - s + 1] * x[p - s + 1];
-          x[p] = (b[p] + acc) * inv[p];
-        }
-      }
+      row_smooth(l, r - 1, 1);
+      row_smooth(l, r - 1, 0);
     }
   }
 }

@@ -6,14 +6,9 @@ log=$(mktemp /tmp/polibot_candecode_XXXXXX.log)
 trap 'rm -f "$log"' EXIT
 # MC_L_STATUS3: Temperature raw 65 (25 degC), Faults 0x08, State 0, counter 0, CRC computed below.
 python3 - "$log" <<'PY'
-import sys
-def crc8(b):
-    c = 0xFF
-    for x in b:
-        c ^= x
-        for _ in range(8):
-            c = ((c << 1) ^ 0x1D) & 0xFF if c & 0x80 else (c << 1) & 0xFF
-    return c ^ 0xFF
+import os, sys
+sys.path.insert(0, os.path.join(os.environ["POLIBOT_SOURCE_DIR"], "tools/can"))
+from polibot_crc import crc8_j1850 as crc8
 def frame(i, d):
     d = bytes(d[:7])
     return d + bytes([crc8(bytes([i & 0xFF, i >> 8]) + d)])

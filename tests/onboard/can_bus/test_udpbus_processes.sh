@@ -9,14 +9,9 @@ url=udpbus:239.255.76.68:17020
 dir=$(mktemp -d /tmp/polibot_udpbus_proc_XXXXXX)
 trap 'rm -rf "$dir"' EXIT
 python3 - "$dir/in.log" <<'PY'
-import sys
-def crc8(b):
-    c = 0xFF
-    for x in b:
-        c ^= x
-        for _ in range(8):
-            c = ((c << 1) ^ 0x1D) & 0xFF if c & 0x80 else (c << 1) & 0xFF
-    return c ^ 0xFF
+import os, sys
+sys.path.insert(0, os.path.join(os.environ["POLIBOT_SOURCE_DIR"], "tools/can"))
+from polibot_crc import crc8_j1850 as crc8
 with open(sys.argv[1], "w") as f:
     for i in range(20):
         # LOADCELL: AxleForceX = i * 0.1 N * 10 -> raw 10*i, counter i % 16

@@ -2,16 +2,11 @@
 """Changes one CAN frame of a candump -L log into another *valid* frame (correct CRC-8 J1850 and
 the same rolling counter): the IMU_ACCEL frame nearest to the given time gets AccelZ += delta.
 Usage: perturb_frame.py IN.log OUT.log TIME_S DELTA_M_S2"""
+import os
 import sys
 
-
-def crc8_j1850(data):
-    crc = 0xFF
-    for b in data:
-        crc ^= b
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-    return crc ^ 0xFF
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../../tools/can"))
+from polibot_crc import frame_checksum  # noqa: E402
 
 
 def main():
@@ -33,7 +28,7 @@ def main():
     az = int.from_bytes(data[4:6], 'little', signed=True) + int(round(delta / 0.001))
     data[4:6] = max(-32768, min(32767, az)).to_bytes(2, 'little', signed=True)
     ident = int(can_id, 16)
-    data[7] = crc8_j1850(bytes([ident & 0xFF, ident >> 8]) + bytes(data[:7]))
+    data[7] = frame_checksum(ident, data)
     lines[best] = f"{ts} {iface} {can_id}#{data.hex().upper()}"
     open(dst, 'w').write('\n'.join(lines) + '\n')
     print(f"perturbed line {best + 1}: {lines[best]}")

@@ -95,6 +95,7 @@ class LaplaceSolver {
   void coarse_solve();
   void vcycle(int l);
   void smooth(int l, bool forward);
+  void row_smooth(int l, int r, int cx);
   void residual(int l);  // L.r = L.b - A L.x
   void restrict_residual(int l);
   void prolong_add(int l);
@@ -114,8 +115,8 @@ class LaplaceSolver {
   // other, so the fix-up is exact inside a Gauss-Seidel colour sweep).
   std::vector<uint8_t> mask_;      // bit k: coupled to neighbour k (an unknown)
   std::vector<uint8_t> dmask_;     // bit k: coupled to neighbour k (a Dirichlet cell)
-  std::vector<int32_t> irregular_; // padded indices of irregular cells, by colour
-  int irr_begin_[5] = {0, 0, 0, 0, 0};
+  std::vector<int32_t> irregular_; // padded indices of irregular cells, by row and column parity
+  std::vector<int32_t> irr_row_;   // irregular_[irr_row_[2 r + parity] ..] of that row and parity
   std::vector<double> pb_, pr_, pz_, pp_, pq_, px_;  // PCG vectors on the fine level (padded)
   // Setup reuse: the types of the last solve.
   std::vector<uint8_t> last_type_;
