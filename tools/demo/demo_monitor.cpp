@@ -227,11 +227,13 @@ class Monitor {
       for (size_t i = 1; i < cand.points.size(); ++i)
         cv::line(img, to_px(cand.points[i - 1][0], cand.points[i - 1][1]), to_px(cand.points[i][0], cand.points[i][1]),
                  cv::Scalar(255, 255, 255), 1);
-    if (const auto* best = plan.best_path())
-      for (size_t i = 1; i < best->points.size(); ++i)
-        cv::line(img, to_px(best->points[i - 1][0], best->points[i - 1][1]), to_px(best->points[i][0], best->points[i][1]),
-                 cv::Scalar(0, 255, 0), 2);
-    cv::putText(img, "harmonic potential (log scale, red = start, blue = goal), 12 candidate streamlines, chosen in green",
+    // The path the planner actually chose (its own cost weights), as it published it.
+    if (!global_paths_.empty()) {
+      const auto& p = global_paths_.front();
+      for (int i = 1; i < p.n_points; ++i)
+        cv::line(img, to_px(p.x_m[i - 1], p.y_m[i - 1]), to_px(p.x_m[i], p.y_m[i]), cv::Scalar(0, 255, 0), 2);
+    }
+    cv::putText(img, "harmonic potential (log scale, red = start, blue = goal), candidate streamlines; green: planner's choice",
                 cv::Point(x0 + 5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
   }
 
