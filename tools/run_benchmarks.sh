@@ -12,10 +12,14 @@ run() {
   if "$@" 2>&1 | tee "$out/$name.txt"; then :; else echo "!!! $name failed"; status=1; fi
   echo "=== $name took $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b-a}') s"
 }
+# One core each (taskset -c 0), as the goals are stated. Sim and planner also write JSON.
 for b in "$build"/bin/polibot-bench-*; do
   [ -x "$b" ] || continue
   n="$(basename "$b")"
-  run "$n" taskset -c 0 "$b" --json "$out/$n.json"
+  case "$n" in
+    polibot-bench-sim|polibot-bench-planner) run "$n" taskset -c 0 "$b" --json "$out/$n.json" ;;
+    *) run "$n" taskset -c 0 "$b" ;;
+  esac
 done
 # Full-length validation / evaluation reports (the tests run reduced versions).
 [ -x "$build/bin/polibot-sim" ] && run sim-validate "$build/bin/polibot-sim" validate --json "$out/sim_validate.json"
