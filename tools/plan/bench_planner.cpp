@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
     pp::SolveStats s;
     for (int k = 0; k < (quick ? 1 : 5); ++k) {
       std::vector<double> phi = p.phi;
+      solver.invalidate_setup();  // time the full solve, setup included (it is reused otherwise)
       const auto t0 = CpuClock::now();
       s = solver.solve(p.rows, p.cols, p.type.data(), phi.data(), st);
       times.push_back(ms_since(t0));
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
     std::vector<double> phi8 = p.phi;
     pp::LaplaceSettings st8 = st;
     st8.tolerance = 1e-8;
+    solver.invalidate_setup();
     const auto t8 = CpuClock::now();
     const auto s8 = solver.solve(p.rows, p.cols, p.type.data(), phi8.data(), st8);
     const double ms8 = ms_since(t8);
@@ -146,6 +148,7 @@ int main(int argc, char** argv) {
     pp::SolveStats sm;
     for (int k = 0; k < 5; ++k) {
       b = p.phi;
+      solver.invalidate_setup();
       t0 = CpuClock::now();
       sm = solver.solve(p.rows, p.cols, p.type.data(), b.data(), st);
       times.push_back(ms_since(t0));
@@ -196,6 +199,9 @@ int main(int argc, char** argv) {
     std::vector<double> cyc;
     const int n = quick ? 200 : 1000;
     cyc.reserve(n);
+    std::vector<double> cyc_patch, cyc_plain;  // cycles with / without a new terrain patch (2 Hz)
+    cyc_patch.reserve(n);
+    cyc_plain.reserve(n);
     uint64_t allocs = 0;
     for (int i = 0; i < n; ++i) {
       const auto& q = path[std::min(path.size() - 1, static_cast<size_t>(i) * path.size() / n)];
@@ -223,6 +229,7 @@ int main(int argc, char** argv) {
       // The first cycles touch the preallocated buffers for the first time (page faults): warm-up.
       if (i >= 5) {
         cyc.push_back(ms_since(c0) * 1000.0);
+        (pv.height_m ? cyc_patch : cyc_plain).push_back(cyc.back());
         allocs += scope.allocations();
       }
     }
@@ -233,6 +240,13 @@ int main(int argc, char** argv) {
                 "(global plan %dx%d took %.0f ms)  goal p99 <= 2000 us, 0 allocations: %s\n",
                 local.cells(), local.cells(), p50, p99, mx, static_cast<unsigned long long>(allocs), g.rows,
                 g.cols, plan_ms, verdict(p99 <= 2000 && allocs == 0));
+    auto pct = [](std::vector<double> v, double q) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v[static_cast<size_t>(q * (v.size() - 1))];
+    };
+    std::printf("  cycles with a new patch: p50 %.0f us p99 %.0f us; without: p50 %.0f us p99 %.0f us\n",
+                pct(cyc_patch, 0.5), pct(cyc_patch, 0.99), pct(cyc_plain, 0.5), pct(cyc_plain, 0.99));
     js << "  \"local_cycle\": {\"cells\": " << local.cells() << ", \"p50_us\": " << p50 << ", \"p99_us\": " << p99
        << ", \"max_us\": " << mx << ", \"allocations\": " << allocs << ", \"cycles\": " << n
        << ", \"goal_p99_us\": 2000, \"demo_global_plan_ms\": " << plan_ms << "},\n";

@@ -49,7 +49,7 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
   const size_t n0 = levels_[0].diag.size();
   for (auto* v : {&pb_, &pr_, &pz_, &pp_, &pq_, &px_}) v->assign(n0, 0);
   const size_t cells = static_cast<size_t>(max_rows) * max_cols;
-  queue_.assign(cells, 0);
+  queue_.assign(n0, 0);
   reached_.assign(cells, 0);
   last_type_.assign(cells, 0);
   irregular_.assign(cells, 0);
@@ -57,6 +57,7 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
   irr_row_.assign(2 * static_cast<size_t>(max_rows) + 1, 0);
   dmask_.assign(n0, 0);
   open_.assign(n0, 0);
+  kind_.assign(n0, 0);
   coarse_a_.setZero(kCoarseMax, kCoarseMax);
   coarse_rhs_.setZero(kCoarseMax);
   coarse_index_.assign(n0, -1);
@@ -79,8 +80,6 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
   std::fill_n(L.inv.begin(), n, 0.0);
   std::fill_n(mask_.begin(), n, 0);
   std::fill_n(dmask_.begin(), n, 0);
-  const size_t cells = static_cast<size_t>(rows) * cols;
-  std::fill_n(reached_.begin(), cells, 0);
   cur_cols_ = cols;
   // Padded open-cell flags make the coupling test branch-light (no bounds checks).
   const long S = L.stride;
@@ -95,24 +94,33 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
   auto cpl = [&](long p, int k) {
     return open_[p + off[k]] && (k < 4 || (open_[p + offr[k]] && open_[p + offc[k]]));
   };
-  auto cell_of = [&](long p) { return static_cast<int>((p / S - 1) * cols + (p % S - 1)); };
   // Flood fill from the Dirichlet cells through the couplings: only reached cells are unknowns.
-  size_t head = 0, tail = 0;
-  for (size_t i = 0; i < cells; ++i)
-    if (type[i] == kCellDirichlet) {
-      reached_[i] = 1;
-      queue_[tail++] = static_cast<int32_t>(i);
+  // Works on padded indices (no divisions); kind_: 0 wall/padding, 1 free, 2 Dirichlet, |4 reached.
+  uint8_t* kind = kind_.data();
+  std::fill_n(kind, n, 0);
+  size_t tail = 0;
+  for (int r = 0; r < rows; ++r) {
+    const uint8_t* tr = type + static_cast<size_t>(r) * cols;
+    uint8_t* kr = kind + (r + 1) * S + 1;
+    for (int c = 0; c < cols; ++c) {
+      kr[c] = tr[c] == kCellFree ? 1 : (tr[c] == kCellDirichlet ? 2 | 4 : 0);
+      if (tr[c] == kCellDirichlet) queue_[tail++] = static_cast<int32_t>((r + 1) * S + c + 1);
     }
+  }
+  size_t head = 0;
   while (head < tail) {
-    const int i = queue_[head++];
-    const long p = static_cast<long>(i / cols + 1) * S + i % cols + 1;
+    const long p = queue_[head++];
     for (int k = 0; k < 8; ++k) {
-      if (!cpl(p, k)) continue;
-      const int j = cell_of(p + off[k]);
-      if (reached_[j] || type[j] != kCellFree) continue;
-      reached_[j] = 1;
-      queue_[tail++] = j;
+      const long q = p + off[k];
+      if (kind[q] != 1 || !cpl(p, k)) continue;
+      kind[q] |= 4;
+      queue_[tail++] = static_cast<int32_t>(q);
     }
+  }
+  for (int r = 0; r < rows; ++r) {
+    const uint8_t* kr = kind + (r + 1) * S + 1;
+    uint8_t* rr = reached_.data() + static_cast<size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c) rr[c] = (kr[c] & 4) ? 1 : 0;
   }
   int active = 0, n_irr = 0;
   // Irregular cells grouped by row and column parity (the smoother's order).
@@ -120,24 +128,23 @@ void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const do
     for (int cx = 0; cx < 2; ++cx) {
       irr_row_[2 * r + cx] = n_irr;
       for (int c = cx; c < cols; c += 2) {
-        const int i = r * cols + c;
-        if (type[i] != kCellFree || !reached_[i]) continue;
         const long p = static_cast<long>(r + 1) * S + c + 1;
+        if (kind[p] != (1 | 4)) continue;  // free and reached
         double d = 0;
         uint8_t m = 0, dm = 0;
         bool irregular = false;
         for (int k = 0; k < 8; ++k) {
-          if (!open_[p + off[k]]) continue;
-          const int j = cell_of(p + off[k]);
+          const uint8_t kq = kind[p + off[k]];
+          if (kq == 0) continue;
           if (!cpl(p, k)) {
             // A free neighbour that is not coupled would wrongly enter the constant stencil.
-            if (type[j] == kCellFree && reached_[j]) irregular = true;
+            if (kq == (1 | 4)) irregular = true;
             continue;
           }
           d += kW[k];
-          if (type[j] == kCellDirichlet)
+          if (kq & 2)
             dm |= static_cast<uint8_t>(1u << k);
-          else
+          else if (kq & 4)
             m |= static_cast<uint8_t>(1u << k);
         }
         L.diag[p] = d;
@@ -339,16 +346,19 @@ void LaplaceSolver::galerkin(int l) {
   C.active = active;
 }
 
-void LaplaceSolver::apply_fine(const double* __restrict x, double* __restrict y) const {
+double LaplaceSolver::apply_fine(const double* __restrict x, double* __restrict y) const {
   const Level& L = levels_[0];
   const long s = L.stride;
   const double* __restrict diag = L.diag.data();
+  double xy = 0;  // x · A x, fused for PCG
   for (int r = 0; r < L.rows; ++r) {
     const long p0 = (r + 1) * s + 1;
     for (long p = p0; p < p0 + L.cols; ++p) {
       const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
                          x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
-      y[p] = diag[p] > 0 ? diag[p] * x[p] - acc : 0.0;
+      const double v = diag[p] > 0 ? diag[p] * x[p] - acc : 0.0;
+      y[p] = v;
+      xy += x[p] * v;
     }
   }
   const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
@@ -357,8 +367,11 @@ void LaplaceSolver::apply_fine(const double* __restrict x, double* __restrict y)
     double acc = 0;
     for (int k = 0; k < 8; ++k)
       if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
-    y[p] = diag[p] * x[p] - acc;
+    const double v = diag[p] * x[p] - acc;
+    xy += x[p] * (v - y[p]);
+    y[p] = v;
   }
+  return xy;
 }
 
 // Gauss-Seidel in four colours (2x2 pattern): cells of one colour never neighbour each other in
@@ -429,10 +442,28 @@ void LaplaceSolver::smooth(int l, bool forward) {
 
 void LaplaceSolver::residual(int l) {
   Level& L = levels_[l];
-  if (l == 0) {
-    apply_fine(L.x.data(), L.r.data());
-    const size_t n = padded_size(L.rows, L.cols);
-    for (size_t i = 0; i < n; ++i) L.r[i] = L.b[i] - L.r[i];  // b = 0 = A x at inactive cells
+  if (l == 0) {  // r = b - A x in one pass (b = 0 = A x at inactive cells)
+    const long s = L.stride;
+    const double* __restrict x = L.x.data();
+    const double* __restrict b = L.b.data();
+    const double* __restrict diag = L.diag.data();
+    double* __restrict res = L.r.data();
+    for (int r = 0; r < L.rows; ++r) {
+      const long p0 = (r + 1) * s + 1;
+      for (long p = p0; p < p0 + L.cols; ++p) {
+        const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
+                           x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
+        res[p] = diag[p] > 0 ? b[p] + acc - diag[p] * x[p] : 0.0;
+      }
+    }
+    const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+    for (int i = 0; i < irr_row_[2 * L.rows]; ++i) {
+      const long p = irregular_[i];
+      double acc = 0;
+      for (int k = 0; k < 8; ++k)
+        if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+      res[p] = b[p] + acc - diag[p] * x[p];
+    }
     return;
   }
   const long s = L.stride;
@@ -455,7 +486,8 @@ void LaplaceSolver::residual(int l) {
   }
 }
 
-// C.b = Pᵀ L.r.
+// C.b = Pᵀ L.r, gathered per coarse point I = (R, C) from the fine points (2R + dr, 2C + dc),
+// dr, dc in {-1, 0, 1}; I is their parent number q = 2 (dr < 0) + (dc < 0).
 void LaplaceSolver::restrict_residual(int l) {
   const Level& L = levels_[l];
   Level& C = levels_[l + 1];
@@ -468,21 +500,18 @@ void LaplaceSolver::restrict_residual(int l) {
   const float* __restrict p1 = L.pw[1].data();
   const float* __restrict p2 = L.pw[2].data();
   const float* __restrict p3 = L.pw[3].data();
-  for (int r = 0; r < L.rows; ++r) {
-    const long pr = static_cast<long>(r + 1) * S + 1;
-    const long cr = static_cast<long>((r >> 1) + 1) * SC + 1;
-    for (int c = 0; c < L.cols; ++c) {
-      const long p = pr + c, P = cr + (c >> 1);
-      const double v = rr[p];
-      cb[P] += p0[p] * v;
-      cb[P + 1] += p1[p] * v;
-      cb[P + SC] += p2[p] * v;
-      cb[P + SC + 1] += p3[p] * v;
+  for (int R = 0; R < C.rows; ++R) {
+    // Fine row 2R (padded index 2R + 1) and its neighbours; padding rows have r = 0 and pw = 0.
+    const long fm = static_cast<long>(2 * R) * S, f0 = fm + S, fp = f0 + S;
+    const long cr = static_cast<long>(R + 1) * SC + 1;
+    for (int Cc = 0; Cc < C.cols; ++Cc) {
+      const long c0 = 2 * Cc + 1;  // padded fine column of 2C
+      const long a = fm + c0, m = f0 + c0, z = fp + c0;
+      cb[cr + Cc] = p3[a - 1] * rr[a - 1] + p2[a] * rr[a] + p2[a + 1] * rr[a + 1] +
+                    p1[m - 1] * rr[m - 1] + p0[m] * rr[m] + p0[m + 1] * rr[m + 1] +
+                    p1[z - 1] * rr[z - 1] + p0[z] * rr[z] + p0[z + 1] * rr[z + 1];
     }
   }
-  // Weights toward points outside the coarse grid are zero, but keep its padding clean.
-  for (int c = 0; c < C.cols + 2; ++c) cb[static_cast<size_t>(C.rows + 1) * SC + c] = 0;
-  for (int r = 0; r < C.rows + 2; ++r) cb[static_cast<size_t>(r) * SC + C.cols + 1] = 0;
 }
 
 // L.x += P C.x.
@@ -519,7 +548,7 @@ void LaplaceSolver::coarse_factor() {
   for (size_t i = 0; i < n; ++i) {
     const int a = coarse_index_[i];
     if (a < 0) continue;
-    coarse_a_(a, a) = n_levels_ == 1 ? C.diag[i] : C.diag[i];
+    coarse_a_(a, a) = C.diag[i];
     for (int k = 0; k < 4; ++k) {
       const double w = n_levels_ == 1 ? 0.0 : C.w[k][i];
       if (w == 0) continue;
@@ -561,12 +590,19 @@ void LaplaceSolver::coarse_solve() {
 }
 
 void LaplaceSolver::vcycle(int l) {
-  if (l == n_levels_ - 1) {
-    coarse_solve();
-    return;
-  }
   Level& L = levels_[l];
   const size_t n = padded_size(L.rows, L.cols);
+  if (l == n_levels_ - 1) {
+    if (coarse_dense_) {
+      coarse_solve();
+      return;
+    }
+    // Level cap reached (LaplaceSettings::max_levels): symmetric Gauss-Seidel on the last level.
+    std::fill_n(L.x.begin(), n, 0.0);
+    for (int s = 0; s < sweeps_; ++s) smooth(l, true);
+    for (int s = 0; s < sweeps_; ++s) smooth(l, false);
+    return;
+  }
   std::fill_n(L.x.begin(), n, 0.0);
   for (int s = 0; s < sweeps_; ++s) smooth(l, true);
   residual(l);
@@ -584,17 +620,22 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
   const size_t cells = static_cast<size_t>(rows) * cols;
   // The operator depends on the cell types only: reuse the whole setup when they are unchanged.
   const bool reuse = setup_valid_ && rows == last_rows_ && cols == last_cols_ &&
+                     st.max_levels == last_max_levels_ &&
                      std::memcmp(last_type_.data(), type, cells) == 0;
   if (!reuse) {
     setup_valid_ = false;
     build_fine(rows, cols, type, phi);
     n_levels_ = 1;
-    while (levels_[n_levels_ - 1].active > kCoarseMax && n_levels_ < static_cast<int>(levels_.size())) {
+    const int cap = st.max_levels > 0 ? st.max_levels : static_cast<int>(levels_.size());
+    while (levels_[n_levels_ - 1].active > kCoarseMax && n_levels_ < static_cast<int>(levels_.size()) &&
+           n_levels_ < cap) {
       interpolation(n_levels_ - 1);
       galerkin(n_levels_ - 1);
       ++n_levels_;
     }
-    if (levels_[0].active > 0) coarse_factor();
+    coarse_dense_ = levels_[n_levels_ - 1].active <= kCoarseMax;
+    if (levels_[0].active > 0 && coarse_dense_) coarse_factor();
+    last_max_levels_ = st.max_levels;
     std::memcpy(last_type_.data(), type, cells);
     last_rows_ = rows;
     last_cols_ = cols;
@@ -623,8 +664,7 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
       std::copy_n(pz_.begin(), n, pp_.begin());
       double rz = dot(pr_.data(), pz_.data(), n);
       for (it = 1; it <= st.max_iterations; ++it) {
-        apply_fine(pp_.data(), pq_.data());
-        const double pq = dot(pp_.data(), pq_.data(), n);
+        const double pq = apply_fine(pp_.data(), pq_.data());
         if (!(pq > 0)) break;
         const double alpha = rz / pq;
         double rr = 0;
@@ -638,7 +678,7 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
           rr += rv[i] * rv[i];
         }
         rel = std::sqrt(rr) / bnorm;
-        if (rel <= st.tolerance) break;
+        if (rel <= st.tolerance || it == st.max_iterations) break;  // no preconditioning left unused
         precondition();
         const double rz_new = dot(pr_.data(), pz_.data(), n);
         const double beta = rz_new / rz;
@@ -676,6 +716,11 @@ SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
   const double bnorm = std::sqrt(dot(b.data(), b.data(), n));
   const long S = F.stride;
   const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  // The reference keeps its original form (the benchmark ratio is defined against it): eight
+  // coupling weights per cell (0 for walls and Dirichlet neighbours), Eq. 3.49.
+  std::vector<float> w(n * 8, 0.f);
+  for (size_t p = 0; p < n; ++p)
+    for (int q = 0; q < 8; ++q) w[p * 8 + q] = static_cast<float>(s.fine_coef(static_cast<long>(p), q));
   SolveStats out;
   out.active_cells = F.active;
   out.levels = 1;
@@ -693,10 +738,9 @@ SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
       for (size_t p = 0; p < n; ++p) {
         const double d = F.diag[p];
         if (d == 0) continue;
+        const float* wp = &w[p * 8];
         double acc = b[p];
-        const uint8_t m = s.mask_[p];
-        for (int q = 0; q < 8; ++q)
-          if (m & (1u << q)) acc += kW[q] * x[p + off[q]];
+        for (int q = 0; q < 8; ++q) acc += wp[q] * x[p + off[q]];
         xn[p] = acc / d;
       }
       x.swap(xn);

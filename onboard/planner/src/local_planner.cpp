@@ -40,6 +40,7 @@ LocalPlanner::LocalPlanner(const LocalPlannerParams& p, int max_path_points)
   sources_.reserve(p.max_sources);
   blocks_ = (n_ + 3) / 4;
   block_used_.assign(static_cast<size_t>(blocks_) * blocks_, 0);
+  for (auto* v : {&ring_row_, &ring_col_, &grow_, &gcol_, &ing_pc_, &ing_rc_}) v->assign(n_, 0);
   path_.reserve(max_path_points);
   trace_.reserve(max_path_points);
 }
@@ -102,18 +103,30 @@ void LocalPlanner::ingest_patch(const TerrainPatchView& pt) {
   const int c_first = std::max(c0_, floor_div(x_lo, res)), r_first = std::max(r0_, floor_div(y_lo, res));
   const int c_last = std::min(c0_ + n_ - 1, floor_div(x_lo + pt.cols * pt.resolution_m, res));
   const int r_last = std::min(r0_ + n_ - 1, floor_div(y_lo + pt.rows * pt.resolution_m, res));
-  for (int wr = r_first; wr <= r_last; ++wr)
-    for (int wc = c_first; wc <= c_last; ++wc) {
-      const double x = (wc + 0.5) * res, y = (wr + 0.5) * res;
-      const int pc = static_cast<int>(std::lround((x - pt.origin_x_m) / pt.resolution_m));
-      const int pr = static_cast<int>(std::lround((y - pt.origin_y_m) / pt.resolution_m));
-      if (pc < 0 || pr < 0 || pc >= pt.cols || pr >= pt.rows) continue;
-      const float h = pt.height_m[static_cast<size_t>(pr) * pt.row_stride + pc];
+  if (r_first > r_last || c_first > c_last) return;
+  // Nearest patch column / row and ring offset, once per window column / row.
+  for (int wc = c_first; wc <= c_last; ++wc) {
+    const double x = (wc + 0.5) * res;
+    const int pc = static_cast<int>(std::lround((x - pt.origin_x_m) / pt.resolution_m));
+    ing_pc_[wc - c_first] = (pc < 0 || pc >= pt.cols) ? -1 : pc;
+    ing_rc_[wc - c_first] = pmod(wc, n_);
+  }
+  for (int wr = r_first; wr <= r_last; ++wr) {
+    const double y = (wr + 0.5) * res;
+    const int pr = static_cast<int>(std::lround((y - pt.origin_y_m) / pt.resolution_m));
+    if (pr < 0 || pr >= pt.rows) continue;
+    const float* src = pt.height_m + static_cast<size_t>(pr) * pt.row_stride;
+    const size_t ring_r = static_cast<size_t>(pmod(wr, n_)) * n_;
+    for (int k = 0; k <= c_last - c_first; ++k) {
+      const int pc = ing_pc_[k];
+      if (pc < 0) continue;
+      const float h = src[pc];
       if (!std::isfinite(h) || h == pt.unknown_height) continue;
-      const size_t i = ring_index(wr, wc);
+      const size_t i = ring_r + ing_rc_[k];
       ring_height_[i] = h;
       ring_seen_[i] = 1;
     }
+  }
 }
 
 bool LocalPlanner::global_obstacle_at(double x, double y) const {
@@ -128,31 +141,37 @@ double LocalPlanner::global_phi_at(double x, double y, bool* ok) const {
 }
 
 void LocalPlanner::chamfer_clearance() {
-  // Two-pass 3-4 chamfer distance (cells): allocation-free stand-in for the exact transform.
-  auto& d = grid_.clearance;
+  // Two-pass chamfer distance (cells, 1 and √2): allocation-free stand-in for the exact transform.
+  // Each row first takes the previous row's three candidates (no dependence along the row, so it
+  // vectorizes), then the one running dependence along the row.
+  float* d = grid_.clearance.data();
+  const uint8_t* obs = grid_.obstacle.data();
+  const int n = n_;
   const float big = 1e6f;
-  for (size_t i = 0; i < d.size(); ++i) d[i] = grid_.obstacle[i] ? 0.f : big;
   const float a = 1.0f, b = 1.41421356f;
-  for (int r = 0; r < n_; ++r)
-    for (int c = 0; c < n_; ++c) {
-      float& v = d[grid_.index(r, c)];
-      if (c > 0) v = std::min(v, d[grid_.index(r, c - 1)] + a);
-      if (r > 0) {
-        v = std::min(v, d[grid_.index(r - 1, c)] + a);
-        if (c > 0) v = std::min(v, d[grid_.index(r - 1, c - 1)] + b);
-        if (c + 1 < n_) v = std::min(v, d[grid_.index(r - 1, c + 1)] + b);
-      }
+  for (int i = 0; i < n * n; ++i) d[i] = obs[i] ? 0.f : big;
+  for (int r = 0; r < n; ++r) {
+    float* row = d + static_cast<size_t>(r) * n;
+    if (r > 0) {
+      const float* up = row - n;
+      row[0] = std::min(row[0], std::min(up[0] + a, up[1] + b));
+      for (int c = 1; c < n - 1; ++c)
+        row[c] = std::min(row[c], std::min(up[c] + a, std::min(up[c - 1], up[c + 1]) + b));
+      row[n - 1] = std::min(row[n - 1], std::min(up[n - 1] + a, up[n - 2] + b));
     }
-  for (int r = n_ - 1; r >= 0; --r)
-    for (int c = n_ - 1; c >= 0; --c) {
-      float& v = d[grid_.index(r, c)];
-      if (c + 1 < n_) v = std::min(v, d[grid_.index(r, c + 1)] + a);
-      if (r + 1 < n_) {
-        v = std::min(v, d[grid_.index(r + 1, c)] + a);
-        if (c + 1 < n_) v = std::min(v, d[grid_.index(r + 1, c + 1)] + b);
-        if (c > 0) v = std::min(v, d[grid_.index(r + 1, c - 1)] + b);
-      }
+    for (int c = 1; c < n; ++c) row[c] = std::min(row[c], row[c - 1] + a);
+  }
+  for (int r = n - 1; r >= 0; --r) {
+    float* row = d + static_cast<size_t>(r) * n;
+    if (r + 1 < n) {
+      const float* dn = row + n;
+      row[0] = std::min(row[0], std::min(dn[0] + a, dn[1] + b));
+      for (int c = 1; c < n - 1; ++c)
+        row[c] = std::min(row[c], std::min(dn[c] + a, std::min(dn[c - 1], dn[c + 1]) + b));
+      row[n - 1] = std::min(row[n - 1], std::min(dn[n - 1] + a, dn[n - 2] + b));
     }
+    for (int c = n - 2; c >= 0; --c) row[c] = std::min(row[c], row[c + 1] + a);
+  }
 }
 
 LocalCycleResult LocalPlanner::cycle(double x, double y) {
@@ -162,28 +181,44 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
   const double res = p_.resolution_m;
   recenter(floor_div(y, res) - n_ / 2, floor_div(x, res) - n_ / 2);
 
-  // 1. obstacles: slope rule on perceived heights, global map elsewhere.
+  // 1. obstacles: slope rule on perceived heights, global map elsewhere. Ring and global-grid
+  // indices are computed once per logical row and column (no modulo or floor per cell).
   const double limit = std::tan(p_.alpha_rad);
-  auto h_at = [&](int r, int c, float* h) {
-    if (r < 0 || c < 0 || r >= n_ || c >= n_) return false;
-    const size_t i = ring_index(r0_ + r, c0_ + c);
-    if (!ring_seen_[i]) return false;
-    *h = ring_height_[i];
-    return true;
-  };
+  const int gcols = ggrid_->cols;
+  for (int i = 0; i < n_; ++i) {
+    ring_row_[i] = static_cast<int32_t>(pmod(r0_ + i, n_) * n_);
+    ring_col_[i] = static_cast<int32_t>(pmod(c0_ + i, n_));
+    const double wy = (r0_ + i + 0.5) * res, wx = (c0_ + i + 0.5) * res;
+    const bool yin = wy >= 0 && wy < ggrid_->rows * ggrid_->resolution_m;
+    const bool xin = wx >= 0 && wx < gcols * ggrid_->resolution_m;
+    grow_[i] = yin ? ggrid_->row_of(wy) : -1;
+    gcol_[i] = xin ? ggrid_->col_of(wx) : -1;
+  }
   out.new_obstacle_cells = 0;
   sources_.clear();
   std::fill(block_used_.begin(), block_used_.end(), 0);
-  for (int r = 0; r < n_; ++r)
+  const uint8_t* seen = ring_seen_.data();
+  const float* hgt = ring_height_.data();
+  const uint8_t* gobs = ggrid_->obstacle.data();
+  for (int r = 0; r < n_; ++r) {
+    const int32_t rr0 = ring_row_[r];
+    const int32_t rd = r > 0 ? ring_row_[r - 1] : -1, ru = r + 1 < n_ ? ring_row_[r + 1] : -1;
+    const int gr = grow_[r];
     for (int c = 0; c < n_; ++c) {
-      const size_t li = grid_.index(r, c);
-      const double wx = (c0_ + c + 0.5) * res, wy = (r0_ + r + 0.5) * res;
-      const bool g_obs = global_obstacle_at(wx, wy);
-      float h = 0, hl = 0, hr = 0, hd = 0, hu = 0;
+      const size_t li = static_cast<size_t>(r) * n_ + c;
+      const int gc = gcol_[c];
+      const bool inside = gr >= 0 && gc >= 0;  // on the global map
+      const bool g_obs = !inside || gobs[static_cast<size_t>(gr) * gcols + gc] != 0;
+      const int32_t cc = ring_col_[c];
+      const size_t i = static_cast<size_t>(rr0) + cc;
       uint8_t obs;
-      if (h_at(r, c, &h)) {
-        const bool L = h_at(r, c - 1, &hl), R = h_at(r, c + 1, &hr);
-        const bool D = h_at(r - 1, c, &hd), U = h_at(r + 1, c, &hu);
+      if (seen[i]) {
+        const float h = hgt[i];
+        const int32_t cl = c > 0 ? ring_col_[c - 1] : -1, cr = c + 1 < n_ ? ring_col_[c + 1] : -1;
+        const bool L = cl >= 0 && seen[rr0 + cl], R = cr >= 0 && seen[rr0 + cr];
+        const bool D = rd >= 0 && seen[rd + cc], U = ru >= 0 && seen[ru + cc];
+        const float hl = L ? hgt[rr0 + cl] : 0.f, hr = R ? hgt[rr0 + cr] : 0.f;
+        const float hd = D ? hgt[rd + cc] : 0.f, hu = U ? hgt[ru + cc] : 0.f;
         const double gx = (L && R) ? (hr - hl) / (2 * res) : R ? (hr - h) / res : L ? (h - hl) / res : 0.0;
         const double gy = (D && U) ? (hu - hd) / (2 * res) : U ? (hu - h) / res : D ? (h - hd) / res : 0.0;
         grid_.slx[li] = static_cast<float>(gx);
@@ -191,7 +226,7 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
         grid_.sl[li] = static_cast<float>(std::sqrt(gx * gx + gy * gy));  // Eq. 3.44
         obs = grid_.sl[li] > limit ? 1 : 0;                              // Eq. 3.47
         // Off the global map stays an obstacle whatever was perceived.
-        if (!ggrid_->contains(wx, wy)) obs = 1;
+        if (!inside) obs = 1;
       } else {
         grid_.slx[li] = grid_.sly[li] = grid_.sl[li] = 0.f;
         obs = g_obs ? 1 : 0;
@@ -203,10 +238,11 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
         const size_t b = static_cast<size_t>(r / 4) * blocks_ + c / 4;
         if (!block_used_[b] && static_cast<int>(sources_.size()) < p_.max_sources) {
           block_used_[b] = 1;
-          sources_.push_back({wx, wy});
+          sources_.push_back({(c0_ + c + 0.5) * res, (r0_ + r + 0.5) * res});
         }
       }
     }
+  }
   out.n_sources = static_cast<int>(sources_.size());
   // Keep the rover's own cell open (it is where we are; a false positive must not trap us).
   const int rr = floor_div(y, res) - r0_, rc = floor_div(x, res) - c0_;
@@ -217,7 +253,7 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
   for (int r = 0; r < n_; ++r)
     for (int c = 0; c < n_; ++c) {
       const size_t li = grid_.index(r, c);
-      const size_t ri = ring_index(r0_ + r, c0_ + c);
+      const size_t ri = static_cast<size_t>(ring_row_[r]) + ring_col_[c];
       const double wx = (c0_ + c + 0.5) * res, wy = (r0_ + r + 0.5) * res;
       if (grid_.obstacle[li]) {
         type_[li] = kCellObstacle;
@@ -248,12 +284,14 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
   LaplaceSettings st;
   st.tolerance = p_.tolerance;
   st.max_iterations = p_.max_iterations;
+  st.max_levels = p_.solver_levels;
+  st.smoothing_sweeps = p_.smoothing_sweeps;
   const SolveStats ss = solver_.solve(n_, n_, type_.data(), phi_.data(), st);
   out.iterations = ss.iterations;
   out.relative_residual = ss.relative_residual;
   for (int r = 0; r < n_; ++r)
     for (int c = 0; c < n_; ++c) {
-      const size_t li = grid_.index(r, c), ri = ring_index(r0_ + r, c0_ + c);
+      const size_t li = grid_.index(r, c), ri = static_cast<size_t>(ring_row_[r]) + ring_col_[c];
       const bool valid = type_[li] == kCellFree && solver_.reached(r, c);
       ring_phi_[ri] = phi_[li];
       ring_phi_valid_[ri] = valid ? 1 : 0;

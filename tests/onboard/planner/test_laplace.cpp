@@ -111,3 +111,69 @@ TEST(Laplace, SolveDoesNotAllocate) {
   solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), {});
   EXPECT_EQ(scope.allocations(), 0u);
 }
+
+TEST(Laplace, ReusedSetupGivesTheSameFieldAsAFreshSolver) {
+  Problem p = make_problem(90, 70, 13, 0.15);
+  pp::LaplaceSolver reused(90, 90);
+  std::vector<double> first = p.phi;
+  reused.solve(p.rows, p.cols, p.type.data(), first.data(), {});
+  // New Dirichlet values, same cell types: the kept operator and hierarchy must be right.
+  for (size_t i = 0; i < p.type.size(); ++i)
+    if (p.type[i] == pp::kCellDirichlet) p.phi[i] = p.phi[i] > 0 ? 700.0 : -300.0;
+  std::vector<double> a = p.phi, b = p.phi;
+  const auto sa = reused.solve(p.rows, p.cols, p.type.data(), a.data(), {});
+  pp::LaplaceSolver fresh(90, 90);
+  const auto sb = fresh.solve(p.rows, p.cols, p.type.data(), b.data(), {});
+  ASSERT_TRUE(sa.converged);
+  ASSERT_TRUE(sb.converged);
+  EXPECT_EQ(sa.levels, sb.levels);
+  EXPECT_EQ(sa.active_cells, sb.active_cells);
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(a[i], b[i]) << i;  // same operator, same start
+}
+
+TEST(Laplace, ChangedObstacleIsNotServedFromTheKeptSetup) {
+  Problem p = make_problem(40, 40, 2, 0.0);
+  pp::LaplaceSolver solver(40, 40);
+  std::vector<double> open_field = p.phi;
+  solver.solve(p.rows, p.cols, p.type.data(), open_field.data(), {});
+  // Wall off a column with one gap: the field must change and still satisfy the new operator.
+  for (int r = 0; r < 36; ++r) p.type[r * 40 + 20] = pp::kCellObstacle;
+  std::vector<double> walled = p.phi;
+  const auto s = solver.solve(p.rows, p.cols, p.type.data(), walled.data(), {});
+  ASSERT_TRUE(s.converged);
+  EXPECT_LE(pp::laplace_relative_residual(p.rows, p.cols, p.type.data(), walled.data()), 1e-10);
+  double max_change = 0;
+  for (size_t i = 0; i < walled.size(); ++i) max_change = std::max(max_change, std::fabs(walled[i] - open_field[i]));
+  EXPECT_GT(max_change, 10.0);
+}
+
+TEST(Laplace, LevelCapStillAgreesWithJacobi) {
+  // The local planner caps the hierarchy (max_levels = 1: symmetric Gauss-Seidel PCG).
+  Problem a = make_problem(40, 36, 7, 0.12);
+  Problem b = a;
+  pp::LaplaceSettings st;
+  st.tolerance = 1e-9;
+  st.max_iterations = 2000000;
+  ASSERT_TRUE(pp::solve_jacobi(a.rows, a.cols, a.type.data(), a.phi.data(), st).converged);
+  pp::LaplaceSolver solver(40, 40);
+  st.max_iterations = 2000;
+  st.max_levels = 1;
+  st.smoothing_sweeps = 1;
+  const auto s = solver.solve(b.rows, b.cols, b.type.data(), b.phi.data(), st);
+  ASSERT_TRUE(s.converged);
+  EXPECT_EQ(s.levels, 1);
+  double max_diff = 0;
+  for (size_t i = 0; i < a.phi.size(); ++i) max_diff = std::max(max_diff, std::fabs(a.phi[i] - b.phi[i]));
+  EXPECT_LT(max_diff, 1e-3);
+}
+
+TEST(Laplace, RebuildingTheSetupDoesNotAllocate) {
+  Problem p = make_problem(160, 160, 17, 0.1);
+  pp::LaplaceSolver solver(160, 160);
+  solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), {});
+  p.type[50 * 160 + 50] = p.type[50 * 160 + 50] == pp::kCellObstacle ? pp::kCellFree : pp::kCellObstacle;
+  polibot::core::AllocationScope scope;
+  const auto s = solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), {});
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_TRUE(s.converged);
+}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Runs the real lcm-spy (tools/lcm-spy's classpath: lcm.jar + jchart2d + build/share/
+# Runs the real lcm-spy through tools/lcm-spy (lcm.jar + jchart2d + build/share/
 # polibot_lcmtypes.jar) under Xvfb while the whole stack publishes (simulator, proprio, suspension,
 # planner), then reads lcm-spy's own channel table: every channel must be decoded with the
 # project's types (no undecodable message). Saves a screenshot. Runs in a private network namespace.
@@ -14,10 +14,8 @@ trap cleanup EXIT
 sleep 1
 channels="POLIBOT_CLOCK POLIBOT_SIM_TRUTH POLIBOT_POSE POLIBOT_TERRAIN_PATCH POLIBOT_SENSORS POLIBOT_TERRAIN POLIBOT_SUSPENSION POLIBOT_PLANNER_STATUS POLIBOT_PATH_GLOBAL POLIBOT_PATH_LOCAL POLIBOT_DRIVE_COMMAND POLIBOT_HEALTH"
 # lcm-spy first (so it sees the planner's one-off global path), then the stack.
-jar="$B/share/polibot_lcmtypes.jar"
-DISPLAY="$display" java -Djava.net.preferIPv4Stack=true \
-  -cp "/usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:$jar:$B/share/polibot_spycheck.jar" \
-  SpyCheck 28 "udpm://239.255.76.67:7667?ttl=0" $channels > "$out/spy_table.txt" 2> "$out/spy.log" & spy=$!
+# tools/lcm-spy itself (run from another directory), in its --check mode.
+(cd / && DISPLAY="$display" POLIBOT_BUILD_DIR="$B" "$S/tools/lcm-spy" --check 28 "udpm://239.255.76.67:7667?ttl=0" $channels > "$out/spy_table.txt" 2> "$out/spy.log") & spy=$!
 sleep 3
 bash "$S/tools/demo/make_stack.sh" "$B" "$out/stack" speed=2 timeout_wall=22 candump=0 >/dev/null
 "$B/bin/polibot-launch" "$out/stack/stack.yaml" --bin-dir "$B/bin" --log-dir "$out/stack/logs" > "$out/launch.log" 2>&1 & launch=$!

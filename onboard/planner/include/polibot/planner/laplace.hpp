@@ -41,6 +41,10 @@ struct LaplaceSettings {
   double tolerance = 1e-10;  // relative residual
   int max_iterations = 400;  // PCG iterations (or Jacobi sweeps for solve_jacobi)
   int smoothing_sweeps = 2;  // Gauss-Seidel sweeps before and after each coarse correction
+  // Most multigrid levels (0 = down to a coarsest level small enough for the dense factorization).
+  // With a cap the last level is smoothed instead of solved: cheaper setup for small, warm-started
+  // problems with a Dirichlet border (the local window), where the operator is well conditioned.
+  int max_levels = 0;
 };
 
 struct SolveStats {
@@ -68,6 +72,8 @@ class LaplaceSolver {
                    const LaplaceSettings& settings);
   // 1 where the last solve() reached the cell from a Dirichlet cell (row-major rows*cols).
   bool reached(int r, int c) const;
+  // Forget the setup kept from the last solve (the next solve rebuilds it; for benchmarks).
+  void invalidate_setup() { setup_valid_ = false; }
 
  private:
   friend SolveStats solve_jacobi(int, int, const uint8_t*, double*, const LaplaceSettings&);
@@ -99,8 +105,8 @@ class LaplaceSolver {
   void residual(int l);  // L.r = L.b - A L.x
   void restrict_residual(int l);
   void prolong_add(int l);
-  // Fine level operator: y = A x (0 at inactive cells).
-  void apply_fine(const double* x, double* y) const;
+  // Fine level operator: y = A x (0 at inactive cells); returns x · y.
+  double apply_fine(const double* x, double* y) const;
   double fine_coef(long p, int k) const;
 
   int max_rows_, max_cols_;
@@ -109,6 +115,7 @@ class LaplaceSolver {
   std::vector<int32_t> queue_;
   std::vector<uint8_t> open_;      // padded: 1 = in bounds and not an obstacle
   std::vector<uint8_t> reached_;
+  std::vector<uint8_t> kind_;      // padded cell kind during build_fine
   // Finest level: the constant 9-point stencil (Eq. 3.49) with x = 0 at inactive cells is exact for
   // every "regular" cell; the few irregular ones (a free neighbour cut off by an obstacle corner) are
   // recomputed from their coupling mask in a second pass (cells of one colour never neighbour each
@@ -122,6 +129,8 @@ class LaplaceSolver {
   std::vector<uint8_t> last_type_;
   int last_rows_ = -1, last_cols_ = -1;
   bool setup_valid_ = false;
+  int last_max_levels_ = 0;
+  bool coarse_dense_ = true;
   // Coarsest level: dense Cholesky.
   static constexpr int kCoarseMax = 64;
   Eigen::MatrixXd coarse_a_;

@@ -30,6 +30,11 @@ struct LocalPlannerParams {
   double alpha_rad = 20.0 * M_PI / 180.0;  // maximum safe slope (Eq. 3.47)
   int max_iterations = 4;          // PCG iterations per cycle (warm-started)
   double tolerance = 1e-8;         // relative residual target
+  // Preconditioner of the local solve (LaplaceSettings::max_levels / smoothing_sweeps). The window
+  // has a Dirichlet border and a warm start, so its error is local and symmetric Gauss-Seidel PCG
+  // (1 level) removes it at a fraction of the multigrid setup cost paid whenever the window moves.
+  int solver_levels = 1;
+  int smoothing_sweeps = 1;
   double source_strength = 1.0;    // ν of sources = strength * |∇φ| at rover * d0 (Eq. 3.77)
   double source_d0_m = 1.5;        // d0 of sources
   double sink_strength = 2.0;      // |ν| of the sink, same scaling
@@ -114,6 +119,9 @@ class LocalPlanner {
   std::vector<double> phi_, phi_total_;
   std::vector<std::array<double, 2>> sources_;
   std::vector<uint8_t> block_used_;
+  // Per logical row / column of the window: ring offset and global-grid index (-1 = off the map).
+  std::vector<int32_t> ring_row_, ring_col_, grow_, gcol_;
+  std::vector<int32_t> ing_pc_, ing_rc_;  // ingest_patch scratch: patch column, ring column
   int blocks_ = 0;
   std::vector<std::array<double, 2>> path_, trace_;
   LaplaceSolver solver_;
