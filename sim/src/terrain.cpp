@@ -199,20 +199,37 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       t.profile_[i] = z * fade;
     }
   }
-  // Belt bridging: morphological closing of the profile with a flat element of width bridge_m.
+  // Belt bridging: the tensioned belt under a road wheel spans a pit (a concavity lower than both
+  // of its supports) narrower than bridge_m as a straight chord between the two supports (taut
+  // string; the belt's sag under the wheel load is neglected), so the wheel sees
+  //   h_b(x) = max(h(x), max over admissible chords a < x < b, b - a <= bridge_m of the line h(a)..h(b)),
+  // a chord being admissible when the profile inside it stays below both ends (it spans a pit; a
+  // chord up the concave foot of a bump is not: there the wheels hold the belt on the ground).
+  // Across a gap between supports of different heights (the strips: 100 mm apart, 65..125 mm
+  // high) the wheel thus rides a ramp from one corner to the other over the whole gap. The former
+  // flat-element closing filled the gap only to the lower support, which turned every height
+  // difference between strips into a steep step (0.6 slope after the enveloping below) that shook
+  // the hull at each strip (VA rms 4-5x the thesis on the strips, unlocked = locked).
   const int w = std::max(0, static_cast<int>(std::lround(0.5 * bridge_m / t.profile_dx_)));
   t.profile_closed_ = t.profile_;
   if (w > 0) {
-    std::vector<double> dil(n);
+    const int wc = 2 * w;
     for (int i = 0; i < n; ++i) {
-      double m = -1e30;
-      for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) m = std::max(m, t.profile_[j]);
-      dil[i] = m;
-    }
-    for (int i = 0; i < n; ++i) {
-      double m = 1e30;
-      for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j) m = std::min(m, dil[j]);
-      t.profile_closed_[i] = m;
+      const double hi = t.profile_[i];
+      double inner_max = -1e30;  // max of the profile strictly inside (i, j)
+      for (int j = i + 2; j <= std::min(n - 1, i + wc); ++j) {
+        inner_max = std::max(inner_max, t.profile_[j - 1]);
+        const double hj = t.profile_[j];
+        if (inner_max >= std::min(hi, hj)) {
+          if (inner_max >= hi) break;  // no longer chord from i spans a pit either
+          continue;
+        }
+        const double slope = (hj - hi) / (j - i);
+        for (int k = i + 1; k < j; ++k) {
+          const double hc = hi + slope * (k - i);
+          if (hc > t.profile_closed_[k]) t.profile_closed_[k] = hc;
+        }
+      }
     }
   }
   // Belt enveloping of sharp convex features: the tensioned belt under a road wheel cannot bend

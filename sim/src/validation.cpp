@@ -151,10 +151,10 @@ std::string run_validation(const ValidationOptions& o) {
   struct Case {
     const char* name;
     const char* file;
-    double len;          // feature length along x after feature_x, m (1e9: whole run)
+    double len;          // feature length along x after feature_x, m (1e9: whole run, < 0: terrain's)
     double v;            // commanded speed, m/s
   };
-  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.55}, {"ditch", "ditch.yaml", 0.4, 0.1},
+  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.55}, {"ditch", "ditch.yaml", -1.0, 0.1},
                         {"step", "step.yaml", 0.0, 0.5},  {"iso_f", "iso_f.yaml", 1e9, 0.5},
                         {"strips_0.1", "strips_0.1.yaml", 1e9, 0.1}, {"strips_0.2", "strips_0.2.yaml", 1e9, 0.2}};
   for (const Case& c : cases) {
@@ -165,7 +165,9 @@ std::string run_validation(const ValidationOptions& o) {
     for (int l = 0; l < 2; ++l) {
       sim_total += tr[l].sim_s;
       wall_total += tr[l].wall_s;
-      double x0 = -1e9, x1 = c.len > 1e8 ? 1e9 : tr[l].feature_x + c.len + rear + 0.5;
+      // len < 0: the obstacle's own length as the terrain built it (the ditch, from its scenario).
+      const double len = c.len < 0 ? tr[l].feature_len : c.len;
+      double x0 = -1e9, x1 = len > 1e8 ? 1e9 : tr[l].feature_x + len + rear + 0.5;
       if (n_is_strips) {
         // Riding on the strips: from the rear wheel past the first strip to the front at the last.
         x0 = tr[l].feature_x + rear + 0.1;

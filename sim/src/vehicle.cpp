@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace polibot::sim {
@@ -25,6 +26,8 @@ namespace {
 enum Arm { kFsa = 0, kBfa = 1, kBra = 2, kRsa = 3 };
 constexpr int kNoBody = -1;  // hull
 constexpr double kG = 9.81;
+static const double kStopRelax = std::getenv("RELAX") ? std::atof(std::getenv("RELAX")) : 1.0;
+static const double kCapMul = std::getenv("CAPM") ? std::atof(std::getenv("CAPM")) : 1.0;
 
 struct V2 {
   double x = 0, z = 0;
@@ -346,12 +349,12 @@ void Vehicle::build(const Pose3& start) {
     m.hinge[s][kRsa] = hinge(m.hull, m.hull_com_v, m.arm[s][kRsa], m.arm_com_v[s][kRsa], v3(geo_.hinge_e, s));
     double lo, hi;
     limits(p2(geo_.b), p2(geo_.n), p2(geo_.hinge_d), geo_.spring[2], &lo, &hi);
-    m.hinge[s][kFsa]->setLimit(lo, hi, 0.9, 0.3, 1.0);
+    m.hinge[s][kFsa]->setLimit(lo, hi, 0.9, 0.3, kStopRelax);
     limits(p2(geo_.c), p2(geo_.l), p2(geo_.hinge_e), geo_.spring[1], &lo, &hi);
-    m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, 1.0);
+    m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, kStopRelax);
     limits(p2(geo_.j), p2(geo_.h), p2(geo_.hinge_f), geo_.spring[0], &lo, &hi);
-    m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, 1.0);
-    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3, 1.0);  // bogie rocking
+    m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, kStopRelax);
+    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3, kStopRelax);  // bogie rocking
   }
   const MotorParams& mp = p_.motor;
   m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
@@ -363,7 +366,7 @@ void Vehicle::lock_suspension() {
   for (int s = 0; s < 2; ++s)
     for (int a = 0; a < 4; ++a) {
       const double phi = m.hinge[s][a]->getHingeAngle();
-      m.hinge[s][a]->setLimit(phi, phi, 0.9, 0.3, 1.0);
+      m.hinge[s][a]->setLimit(phi, phi, 0.9, 0.3, kStopRelax);
     }
   locked_ = true;
 }
@@ -507,7 +510,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const double delta_dot = -vel_c.dot(n3);
     // Contact damping is explicit: cap it at 0.4 m/dt of the carrier so it can never reverse
     // the approach velocity within one step (the cause of contact chatter at 1 ms).
-    const double c_max = 0.4 * carrier_mass(carrier) / dt;
+    const double c_max = kCapMul * 0.4 * carrier_mass(carrier) / dt;
     double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
                 std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001) * delta_dot;
     fn = std::max(0.0, fn);

@@ -63,11 +63,6 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), 
   coarse_index_.assign(n0, -1);
 }
 
-bool LaplaceSolver::reached(int r, int c) const {
-  return r >= 0 && c >= 0 && c < cur_cols_ && r < last_rows_ &&
-         reached_[static_cast<size_t>(r) * cur_cols_ + c];
-}
-
 double LaplaceSolver::fine_coef(long p, int k) const { return (mask_[p] >> k) & 1u ? kW[k] : 0.0; }
 
 void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const double* phi) {
@@ -170,6 +165,7 @@ void LaplaceSolver::dirichlet_rhs(const uint8_t* type, const double* phi) {
   std::fill_n(pb_.begin(), n, 0.0);
   std::fill_n(px_.begin(), n, 0.0);
   const int cols = L.cols;
+  double bnorm2 = 0;
   for (int r = 0; r < L.rows; ++r) {
     const long p0 = static_cast<long>(r + 1) * S + 1;
     for (int c = 0; c < cols; ++c) {
@@ -186,8 +182,10 @@ void LaplaceSolver::dirichlet_rhs(const uint8_t* type, const double* phi) {
           b += kW[k] * phi[(q / S - 1) * cols + (q % S - 1)];
         }
       pb_[p] = b;
+      bnorm2 += b * b;
     }
   }
+  bnorm2_ = bnorm2;
   (void)type;
 }
 
@@ -213,11 +211,12 @@ void LaplaceSolver::interpolation(int l) {
       default: return L.w[2][p - S - 1];
     }
   };
-  // Two-parent rule: weights (collapsed couplings) / (diagonal minus the collapsed direction).
-  // Weight toward a coarse position that is not an unknown is simply never used (its x is 0):
-  // giving it to the other parent instead was tried and cost 50 % more iterations on rock fields.
-  auto split = [](double a, double b, double den, bool, bool, float* wa, float* wb) {
-    if (!(den > 0)) return;
+  // Two-parent rule: weights = collapsed couplings / (diagonal minus the collapsed direction).
+  // A weight toward a coarse position that is not an unknown is never used (its x is 0). Handing
+  // it to the other parent instead (to keep constants exact along walls) was tried and cost 50 %
+  // more iterations on rock fields.
+  auto split = [](double a, double b, double den, float* wa, float* wb) {
+    if (!(den > 0)) return;  // e.g. a one-cell corridor across the coarse direction: smoother only
     *wa = static_cast<float>(a / den);
     *wb = static_cast<float>(b / den);
   };
@@ -236,12 +235,12 @@ void LaplaceSolver::interpolation(int l) {
         const double cw = coef(p, 1) + coef(p, 5) + coef(p, 7);
         const double ce = coef(p, 0) + coef(p, 4) + coef(p, 6);
         const double den = d - coef(p, 2) - coef(p, 3);
-        split(cw, ce, den, L.diag[p - 1] > 0, L.diag[p + 1] > 0, &pw0[p], &pw1[p]);
+        split(cw, ce, den, &pw0[p], &pw1[p]);
       } else if (!(c & 1)) {  // between S and N coarse points
         const double cs = coef(p, 3) + coef(p, 6) + coef(p, 7);
         const double cn = coef(p, 2) + coef(p, 4) + coef(p, 5);
         const double den = d - coef(p, 0) - coef(p, 1);
-        split(cs, cn, den, L.diag[p - S] > 0, L.diag[p + S] > 0, &pw0[p], &pw2[p]);
+        split(cs, cn, den, &pw0[p], &pw2[p]);
       }
     }
   for (int r = 1; r < L.rows; r += 2)
@@ -292,49 +291,47 @@ void LaplaceSolver::galerkin(int l) {
   double* cd = C.diag.data();
   double* cw[4] = {C.w[0].data(), C.w[1].data(), C.w[2].data(), C.w[3].data()};
   const float* pw[4] = {F.pw[0].data(), F.pw[1].data(), F.pw[2].data(), F.pw[3].data()};
-  // v: (A P)(f, J) for J in the 4x4 coarse window starting at (R - 1, C - 1) of f.
-  double v[4][4];
+  // Pair {I, I + (dr, dc)} -> slot and owner offset (canonical: the lower cell, E/N/NE/NW).
+  int slot_of[3][3];
+  long owner_of[3][3];
+  for (int dr = -1; dr <= 1; ++dr)
+    for (int dc = -1; dc <= 1; ++dc) {
+      const bool up = dr > 0 || (dr == 0 && dc > 0);
+      const int ur = up ? dr : -dr, uc = up ? dc : -dc;
+      slot_of[dr + 1][dc + 1] = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
+      owner_of[dr + 1][dc + 1] = up ? 0 : dr * SC + dc;
+    }
   for (int r = 0; r < F.rows; ++r)
     for (int c = 0; c < F.cols; ++c) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
       const double d = F.diag[p];
       if (d == 0) continue;
       const int R = r >> 1, Cc = c >> 1;
-      std::memset(v, 0, sizeof v);
-      // g = f itself and its 8 neighbours.
-      for (int k = -1; k < 8; ++k) {
-        const double a = k < 0 ? d : -coef(p, k);
+      // v: (A P)(f, J) for J in the 4x4 coarse window starting at (R - 1, C - 1).
+      double v[4][4] = {};
+      for (int q = 0; q < 4; ++q) v[1 + (q >> 1)][1 + (q & 1)] += d * pw[q][p];
+      for (int k = 0; k < 8; ++k) {
+        const double a = -coef(p, k);
         if (a == 0) continue;
-        const int rg = k < 0 ? r : r + kDr[k], cg = k < 0 ? c : c + kDc[k];
-        const long g = k < 0 ? p : p + off[k];
-        const int br = (rg >> 1) - (R - 1), bc = (cg >> 1) - (Cc - 1);  // in 0..2
-        for (int q = 0; q < 4; ++q) {
-          const float wq = pw[q][g];
-          if (wq == 0.f) continue;
-          v[br + (q >> 1)][bc + (q & 1)] += a * wq;
-        }
+        const long g = p + off[k];
+        const int br = ((r + kDr[k]) >> 1) - R + 1, bc = ((c + kDc[k]) >> 1) - Cc + 1;  // 0..2
+        v[br][bc] += a * pw[0][g];
+        v[br][bc + 1] += a * pw[1][g];
+        v[br + 1][bc] += a * pw[2][g];
+        v[br + 1][bc + 1] += a * pw[3][g];
       }
       for (int q = 0; q < 4; ++q) {
-        const float wi = pw[q][p];
-        if (wi == 0.f) continue;
+        const double wi = pw[q][p];
+        if (wi == 0) continue;
         const int ir = 1 + (q >> 1), ic = 1 + (q & 1);  // I in the window
         const long PI = static_cast<long>(R + (q >> 1) + 1) * SC + Cc + (q & 1) + 1;
-        for (int jr = 0; jr < 4; ++jr)
-          for (int jc = 0; jc < 4; ++jc) {
-            const double val = v[jr][jc];
-            if (val == 0) continue;
-            const int dr = jr - ir, dc = jc - ic;
-            const double x = wi * val;
-            if (dr == 0 && dc == 0) {
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const double x = wi * v[ir + dr][ic + dc];
+            if (dr == 0 && dc == 0)
               cd[PI] += x;
-              continue;
-            }
-            // Canonical slot: at the lower cell of the pair, direction E, N, NE or NW.
-            const bool up = dr > 0 || (dr == 0 && dc > 0);
-            const int ur = up ? dr : -dr, uc = up ? dc : -dc;
-            const long base = up ? PI : PI + dr * SC + dc;
-            const int slot = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
-            cw[slot][base] -= 0.5 * x;
+            else
+              cw[slot_of[dr + 1][dc + 1]][PI + owner_of[dr + 1][dc + 1]] -= 0.5 * x;
           }
       }
     }
@@ -440,30 +437,40 @@ void LaplaceSolver::smooth(int l, bool forward) {
   }
 }
 
+// r = b - A x on the finest level in one pass (b = 0 = A x at inactive cells); returns r · r.
+double LaplaceSolver::fine_residual(const double* __restrict x, const double* __restrict b,
+                                    double* __restrict res) const {
+  const Level& L = levels_[0];
+  const long s = L.stride;
+  const double* __restrict diag = L.diag.data();
+  double rr = 0;
+  for (int r = 0; r < L.rows; ++r) {
+    const long p0 = (r + 1) * s + 1;
+    for (long p = p0; p < p0 + L.cols; ++p) {
+      const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
+                         x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
+      const double v = diag[p] > 0 ? b[p] + acc - diag[p] * x[p] : 0.0;
+      res[p] = v;
+      rr += v * v;
+    }
+  }
+  const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
+  for (int i = 0; i < irr_row_[2 * L.rows]; ++i) {
+    const long p = irregular_[i];
+    double acc = 0;
+    for (int k = 0; k < 8; ++k)
+      if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
+    const double v = b[p] + acc - diag[p] * x[p];
+    rr += v * v - res[p] * res[p];
+    res[p] = v;
+  }
+  return rr;
+}
+
 void LaplaceSolver::residual(int l) {
   Level& L = levels_[l];
-  if (l == 0) {  // r = b - A x in one pass (b = 0 = A x at inactive cells)
-    const long s = L.stride;
-    const double* __restrict x = L.x.data();
-    const double* __restrict b = L.b.data();
-    const double* __restrict diag = L.diag.data();
-    double* __restrict res = L.r.data();
-    for (int r = 0; r < L.rows; ++r) {
-      const long p0 = (r + 1) * s + 1;
-      for (long p = p0; p < p0 + L.cols; ++p) {
-        const double acc = 4.0 * (x[p + 1] + x[p - 1] + x[p + s] + x[p - s]) + x[p + s + 1] +
-                           x[p + s - 1] + x[p - s + 1] + x[p - s - 1];
-        res[p] = diag[p] > 0 ? b[p] + acc - diag[p] * x[p] : 0.0;
-      }
-    }
-    const long off[8] = {1, -1, s, -s, s + 1, s - 1, -s + 1, -s - 1};
-    for (int i = 0; i < irr_row_[2 * L.rows]; ++i) {
-      const long p = irregular_[i];
-      double acc = 0;
-      for (int k = 0; k < 8; ++k)
-        if (mask_[p] & (1u << k)) acc += kW[k] * x[p + off[k]];
-      res[p] = b[p] + acc - diag[p] * x[p];
-    }
+  if (l == 0) {
+    fine_residual(L.x.data(), L.b.data(), L.r.data());
     return;
   }
   const long s = L.stride;
@@ -647,11 +654,9 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
   out.levels = n_levels_;
   const size_t n = padded_size(rows, cols);
   if (F.active > 0) {
-    const double bnorm = std::sqrt(dot(pb_.data(), pb_.data(), n));
-    // r = b - A x
-    apply_fine(px_.data(), pr_.data());
-    for (size_t i = 0; i < n; ++i) pr_[i] = pb_[i] - pr_[i];
-    double rel = bnorm > 0 ? std::sqrt(dot(pr_.data(), pr_.data(), n)) / bnorm : 0.0;
+    const double bnorm = std::sqrt(bnorm2_);
+    const double rr0 = fine_residual(px_.data(), pb_.data(), pr_.data());  // r = b - A x
+    double rel = bnorm > 0 ? std::sqrt(std::max(0.0, rr0)) / bnorm : 0.0;
     int it = 0;
     if (rel > st.tolerance && bnorm > 0) {
       auto precondition = [&]() {  // pz = M^-1 pr

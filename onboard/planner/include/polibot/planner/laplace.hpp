@@ -22,6 +22,9 @@
 //    coarse levels fix exactly the smooth error components that make plain relaxation stall far
 //    from the endpoints, where the potential is nearly flat (the vanishing-gradient problem). The
 //    stop criterion is the relative residual ||b - A φ||2 / ||b||2, the same for every solver.
+//    Known limit: on rough rock fields the slowest errors live in dead-end pockets behind one- or
+//    two-cell gaps, which a 2:1 coarse grid cannot represent (even the two-grid cycle needs ~30
+//    PCG iterations on the synthetic Mars maps against ~7 on open ground).
 //    When the cell types equal those of the previous solve (the local planner between terrain
 //    updates), the operator, the hierarchy and the coarse factorization are reused and only the
 //    Dirichlet values and the warm start are read again.
@@ -71,7 +74,10 @@ class LaplaceSolver {
   SolveStats solve(int rows, int cols, const uint8_t* type, double* phi,
                    const LaplaceSettings& settings);
   // 1 where the last solve() reached the cell from a Dirichlet cell (row-major rows*cols).
-  bool reached(int r, int c) const;
+  bool reached(int r, int c) const {
+    return r >= 0 && c >= 0 && c < cur_cols_ && r < last_rows_ &&
+           reached_[static_cast<size_t>(r) * cur_cols_ + c];
+  }
   // Forget the setup kept from the last solve (the next solve rebuilds it; for benchmarks).
   void invalidate_setup() { setup_valid_ = false; }
 
@@ -107,6 +113,7 @@ class LaplaceSolver {
   void prolong_add(int l);
   // Fine level operator: y = A x (0 at inactive cells); returns x · y.
   double apply_fine(const double* x, double* y) const;
+  double fine_residual(const double* x, const double* b, double* r) const;  // returns r · r
   double fine_coef(long p, int k) const;
 
   int max_rows_, max_cols_;
@@ -130,6 +137,7 @@ class LaplaceSolver {
   int last_rows_ = -1, last_cols_ = -1;
   bool setup_valid_ = false;
   int last_max_levels_ = 0;
+  double bnorm2_ = 0;  // ||b||² of the fine level (dirichlet_rhs)
   bool coarse_dense_ = true;
   // Coarsest level: dense Cholesky.
   static constexpr int kCoarseMax = 64;
