@@ -172,7 +172,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono) : cfg_(
   }
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
   patch_ = std::make_unique<TerrainPatchDecoder>();
-  local_ = std::make_unique<LocalPlanner>(cfg_.local, path_t::MAX_POINTS);
+  local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
   gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).
   terrain_.class_name.reserve(256);
