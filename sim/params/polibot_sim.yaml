@@ -17,7 +17,7 @@ vehicle:
   belt_mass_kg: 3.0
   sprocket_radius_m: 0.1              # W1 diameter 200 mm (section 3.2.1)
   span_modulus_max_n_m2: 150000.0     # belt span between wheels: tension/bending compliance cap
-  belt_bridge_m: 0.12                 # belt under a road wheel bridges gaps narrower than this (DESIGN)
+  belt_bridge_m: 0.12                 # belt under a road wheel spans pits narrower than this as a taut chord (DESIGN)
   belt_envelope_slope: 0.6            # ...and runs over sharp corners as ramps of at most this slope (DESIGN)
   bristle_stiffness_n_m: 20000.0      # lateral stiction bristle per track half (holds a parked rover)
   bristle_damping_n_s_m: 300.0

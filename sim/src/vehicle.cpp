@@ -17,7 +17,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 
 namespace polibot::sim {
@@ -26,8 +25,12 @@ namespace {
 enum Arm { kFsa = 0, kBfa = 1, kBra = 2, kRsa = 3 };
 constexpr int kNoBody = -1;  // hull
 constexpr double kG = 9.81;
-static const double kStopRelax = std::getenv("RELAX") ? std::atof(std::getenv("RELAX")) : 1.0;
-static const double kCapMul = std::getenv("CAPM") ? std::atof(std::getenv("CAPM")) : 1.0;
+// Restitution of the hinge limits. Bullet's relaxationFactor is the bounce of a hinge limit
+// (btHingeConstraint: the limit row targets -relaxation * incoming angular velocity, scaled by the
+// bias factor, i.e. restitution 0.3 with the former 1.0). The arm travel stops are the shock
+// absorbers' top-out / bump stops (elastomer pads in a hydraulic damper) and the locked mode is a
+// pinned joint: neither returns the impact energy, so 0 (inelastic stop).
+constexpr double kStopRestitution = 0.0;
 
 struct V2 {
   double x = 0, z = 0;
@@ -349,12 +352,12 @@ void Vehicle::build(const Pose3& start) {
     m.hinge[s][kRsa] = hinge(m.hull, m.hull_com_v, m.arm[s][kRsa], m.arm_com_v[s][kRsa], v3(geo_.hinge_e, s));
     double lo, hi;
     limits(p2(geo_.b), p2(geo_.n), p2(geo_.hinge_d), geo_.spring[2], &lo, &hi);
-    m.hinge[s][kFsa]->setLimit(lo, hi, 0.9, 0.3, kStopRelax);
+    m.hinge[s][kFsa]->setLimit(lo, hi, 0.9, 0.3, kStopRestitution);
     limits(p2(geo_.c), p2(geo_.l), p2(geo_.hinge_e), geo_.spring[1], &lo, &hi);
-    m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, kStopRelax);
+    m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, kStopRestitution);
     limits(p2(geo_.j), p2(geo_.h), p2(geo_.hinge_f), geo_.spring[0], &lo, &hi);
-    m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, kStopRelax);
-    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3, kStopRelax);  // bogie rocking
+    m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, kStopRestitution);
+    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3, kStopRestitution);  // bogie rocking
   }
   const MotorParams& mp = p_.motor;
   m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
@@ -366,7 +369,7 @@ void Vehicle::lock_suspension() {
   for (int s = 0; s < 2; ++s)
     for (int a = 0; a < 4; ++a) {
       const double phi = m.hinge[s][a]->getHingeAngle();
-      m.hinge[s][a]->setLimit(phi, phi, 0.9, 0.3, kStopRelax);
+      m.hinge[s][a]->setLimit(phi, phi, 0.9, 0.3, kStopRestitution);
     }
   locked_ = true;
 }
@@ -510,7 +513,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const double delta_dot = -vel_c.dot(n3);
     // Contact damping is explicit: cap it at 0.4 m/dt of the carrier so it can never reverse
     // the approach velocity within one step (the cause of contact chatter at 1 ms).
-    const double c_max = kCapMul * 0.4 * carrier_mass(carrier) / dt;
+    const double c_max = 0.4 * carrier_mass(carrier) / dt;
     double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
                 std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001) * delta_dot;
     fn = std::max(0.0, fn);

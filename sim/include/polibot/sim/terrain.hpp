@@ -47,10 +47,10 @@ class Terrain {
 
   double height(double x, double y) const;            // with material roughness, m
   double base_height(double x, double y) const;       // without roughness, m
-  // Height the belt wrapped on a road wheel rests on: the base profile closed (dilation then
-  // erosion) over bridge_m, since a tensioned steel-cord belt cannot follow gaps narrower than
-  // that (strips, pits), then slope-limited around sharp corners (the belt runs off an edge or
-  // onto a bump as a ramp), plus the material roughness. Equals height() for DTM terrain.
+  // Height the belt wrapped on a road wheel rests on: pits narrower than bridge_m (strips, gaps)
+  // bridged by straight chords between their two supports, since a tensioned steel-cord belt
+  // spans them taut, then slope-limited around sharp corners (the belt runs off an edge or onto a
+  // bump as a ramp), plus the material roughness. Equals height() for DTM terrain.
   double wheel_height(double x, double y) const;
   int8_t material(double x, double y) const;          // MaterialId
   const MaterialProps& props(int8_t m) const { return materials_[m < 0 || m >= kMaterialCount ? 0 : m]; }
