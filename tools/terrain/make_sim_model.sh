@@ -63,7 +63,7 @@ NORM=S14,S15,S16,S17,S19,S20
 "$TERRAIN" eval --data "$OUT/sim_dataset_all.csv" --signals $NORM --json "$OUT/sim_eval_all_normalised.json"
 "$TERRAIN" train --data "$OUT/sim_dataset.csv" --features best --out "$OUT/terrain_best_all_signals.pbtm"
 "$TERRAIN" eval --data "$OUT/sim_dataset_all.csv" --json "$OUT/sim_eval_all.json"
-# Shipped model: every feature of all 20 signals on campaign + rough + Mars traverses (grouped-by-run
-# CV 77.8 % vs 68.5 % for the normalised signals alone; on the demo map 98 % of labelled windows).
+# Shipped model: every feature of all 20 signals on campaign + rough + Mars traverses (it beats the
+# normalised signals alone on slopes and crater rims; see onboard/proprio/models/README.md).
 "$TERRAIN" train --data "$OUT/sim_dataset_all.csv" --features full --out "$MODEL"
 echo "[make_sim_model] model: $MODEL" >&2
