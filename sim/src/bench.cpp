@@ -9,9 +9,9 @@
 // tools/run_benchmarks.sh as `polibot-sim validate`.)
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -30,8 +30,8 @@ struct Result {
   double rtf, ba_rms, rtf_cpu;  // wall-clock RTF, bounce-acc RMS, RTF on process CPU time
 };
 
-Result run(const std::string& scenario, polibot::sim::SimParams params, double dt, int wheel_samples,
-           int span_samples, double seconds, int iterations = -1) {
+Result run(const std::string& scenario, polibot::sim::SimParams params, double dt,
+           int wheel_samples, int span_samples, double seconds, int iterations = -1) {
   if (iterations > 0) params.vehicle.solver_iterations = iterations;
   polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario);
   sc.physics_dt_s = dt;
@@ -68,16 +68,22 @@ int main(int argc, char** argv) {
   double seconds = -1;
   std::string validate_json, json;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
-    else if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc) seconds = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--validate-json") && i + 1 < argc) validate_json = argv[++i];
+    if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json = argv[++i];
+    else if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
+      seconds = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--validate-json") && i + 1 < argc)
+      validate_json = argv[++i];
   }
   const std::string dir = POLIBOT_SOURCE_DIR "/sim/scenarios/";
-  const polibot::sim::SimParams params = polibot::sim::load_sim_params(polibot::sim::default_params_path());
+  const polibot::sim::SimParams params =
+      polibot::sim::load_sim_params(polibot::sim::default_params_path());
   std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
-  const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples, params.vehicle.span_samples, seconds);
-  std::printf("flat 0.1 m/s, dt 1 ms, %d/%d samples: RTF %.1f wall, %.1f on CPU time (goal >= 20)\n",
-              params.vehicle.wheel_samples, params.vehicle.span_samples, ref.rtf, ref.rtf_cpu);
+  const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples,
+                         params.vehicle.span_samples, seconds);
+  std::printf(
+      "flat 0.1 m/s, dt 1 ms, %d/%d samples: RTF %.1f wall, %.1f on CPU time (goal >= 20)\n",
+      params.vehicle.wheel_samples, params.vehicle.span_samples, ref.rtf, ref.rtf_cpu);
   std::printf("# fidelity/speed trade-off on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2)\n");
   std::printf("%8s %8s %8s %8s %10s\n", "dt_ms", "wheel_n", "span_n", "RTF", "BA_rms");
   const double dts[] = {0.0005, 0.001, 0.002};
@@ -88,22 +94,32 @@ int main(int argc, char** argv) {
       const Result r = run(dir + "bump.yaml", params, dt, s[0], s[1], -1);
       std::printf("%8.2f %8d %8d %8.1f %10.4f\n", dt * 1e3, s[0], s[1], r.rtf, r.ba_rms);
       char b[200];
-      std::snprintf(b, sizeof b, "%s    {\"dt_ms\": %.2f, \"wheel_samples\": %d, \"span_samples\": %d, \"rtf\": %.2f, \"bump_ba_rms\": %.4f}",
+      std::snprintf(b, sizeof b,
+                    "%s    {\"dt_ms\": %.2f, \"wheel_samples\": %d, \"span_samples\": %d, \"rtf\": "
+                    "%.2f, \"bump_ba_rms\": %.4f}",
                     rows.empty() ? "" : ",\n", dt * 1e3, s[0], s[1], r.rtf, r.ba_rms);
       rows += b;
     }
   // Constraint-solver iterations at the reference step and sampling.
   for (int it : {5, 10, 20, 40}) {
-    const Result r = run(dir + "bump.yaml", params, 0.001, params.vehicle.wheel_samples, params.vehicle.span_samples, -1, it);
+    const Result r = run(dir + "bump.yaml", params, 0.001, params.vehicle.wheel_samples,
+                         params.vehicle.span_samples, -1, it);
     std::printf("solver iterations %2d: RTF %6.1f  BA_rms %.4f\n", it, r.rtf, r.ba_rms);
     char b[200];
-    std::snprintf(b, sizeof b, ",\n    {\"dt_ms\": 1.0, \"solver_iterations\": %d, \"rtf\": %.2f, \"bump_ba_rms\": %.4f}", it, r.rtf, r.ba_rms);
+    std::snprintf(
+        b, sizeof b,
+        ",\n    {\"dt_ms\": 1.0, \"solver_iterations\": %d, \"rtf\": %.2f, \"bump_ba_rms\": %.4f}",
+        it, r.rtf, r.ba_rms);
     rows += b;
   }
   if (!json.empty()) {
     std::ofstream f(json);
-    f << "{\n  \"realtime_factor\": " << ref.rtf << ",\n  \"realtime_factor_cpu_time\": " << ref.rtf_cpu << ",\n  \"realtime_factor_goal\": 20,\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
-      << "  \"tradeoff_bump\": [\n" << rows << "\n  ]\n}\n";
+    f << "{\n  \"realtime_factor\": " << ref.rtf
+      << ",\n  \"realtime_factor_cpu_time\": " << ref.rtf_cpu
+      << ",\n  \"realtime_factor_goal\": 20,\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors "
+         "+ firmware + CAN -> candump\",\n"
+      << "  \"tradeoff_bump\": [\n"
+      << rows << "\n  ]\n}\n";
   }
   if (!validate_json.empty()) {
     polibot::sim::ValidationOptions o;

@@ -9,18 +9,17 @@
 // when the commands come from the scenario's scripted profile (same scenario + seed -> the same
 // bytes in the candump log). CAN frames leave through a CanTransport (default the user-space bus
 // udpbus:239.255.76.68:7668), MOTOR_CMD frames arrive through it.
-#include <lcm/lcm-cpp.hpp>
+#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
-
-#include <sys/resource.h>
 
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
@@ -55,11 +54,12 @@ struct TeeSink final : polibot::core::MessageSink {
 };
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: polibot-sim --scenario FILE [--params FILE] [--can URL|none] [--lcm URL|none]\n"
-               "                   [--mode realtime|lockstep] [--duration S] [--speed-factor X]\n"
-               "                   [--candump FILE] [--lcm-log FILE]\n"
-               "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
+  std::fprintf(
+      stderr,
+      "usage: polibot-sim --scenario FILE [--params FILE] [--can URL|none] [--lcm URL|none]\n"
+      "                   [--mode realtime|lockstep] [--duration S] [--speed-factor X]\n"
+      "                   [--candump FILE] [--lcm-log FILE]\n"
+      "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
   return 2;
 }
 
@@ -75,12 +75,18 @@ int validate(int argc, char** argv) {
       if (i + 1 >= argc) throw std::runtime_error(a + ": missing value");
       return argv[++i];
     };
-    if (a == "--json") json_path = next();
-    else if (a == "--reduced") o.reduced = true;
-    else if (a == "--scenario-dir") o.scenario_dir = next();
-    else if (a == "--params") o.params_path = next();
-    else if (a == "--reference") o.reference_json = next();
-    else return usage();
+    if (a == "--json")
+      json_path = next();
+    else if (a == "--reduced")
+      o.reduced = true;
+    else if (a == "--scenario-dir")
+      o.scenario_dir = next();
+    else if (a == "--params")
+      o.params_path = next();
+    else if (a == "--reference")
+      o.reference_json = next();
+    else
+      return usage();
   }
   if (json_path.empty()) return usage();
   const std::string js = polibot::sim::run_validation(o);
@@ -95,7 +101,8 @@ int validate(int argc, char** argv) {
 int main(int argc, char** argv) try {
   if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
   std::string scenario_path, params_path = polibot::sim::default_params_path();
-  std::string can_url = polibot::can_bus::kDefaultBusUrl, lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string can_url = polibot::can_bus::kDefaultBusUrl,
+              lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   std::string mode = "realtime", candump_path, lcm_log_path;
   double duration = -1.0, speed_factor = 1.0;
   for (int i = 1; i < argc; ++i) {
@@ -104,18 +111,29 @@ int main(int argc, char** argv) try {
       if (i + 1 >= argc) throw std::runtime_error(a + ": missing value");
       return argv[++i];
     };
-    if (a == "--scenario") scenario_path = next();
-    else if (a == "--params") params_path = next();
-    else if (a == "--can") can_url = next();
-    else if (a == "--lcm") lcm_url = next();
-    else if (a == "--mode") mode = next();
-    else if (a == "--duration") duration = std::stod(next());
-    else if (a == "--speed-factor") speed_factor = std::stod(next());
-    else if (a == "--candump") candump_path = next();
-    else if (a == "--lcm-log") lcm_log_path = next();
-    else return usage();
+    if (a == "--scenario")
+      scenario_path = next();
+    else if (a == "--params")
+      params_path = next();
+    else if (a == "--can")
+      can_url = next();
+    else if (a == "--lcm")
+      lcm_url = next();
+    else if (a == "--mode")
+      mode = next();
+    else if (a == "--duration")
+      duration = std::stod(next());
+    else if (a == "--speed-factor")
+      speed_factor = std::stod(next());
+    else if (a == "--candump")
+      candump_path = next();
+    else if (a == "--lcm-log")
+      lcm_log_path = next();
+    else
+      return usage();
   }
-  if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0) return usage();
+  if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0)
+    return usage();
 
   polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path);
   if (duration > 0) sc.duration_s = duration;
@@ -125,7 +143,8 @@ int main(int argc, char** argv) try {
   std::unique_ptr<polibot::can_bus::CanTransport> transport;
   if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);
   std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
-  if (!candump_path.empty()) candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(candump_path, "vcan0");
+  if (!candump_path.empty())
+    candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(candump_path, "vcan0");
   BusSink bus;
   bus.transport = transport.get();
   bus.log = candump.get();
@@ -158,15 +177,19 @@ int main(int argc, char** argv) try {
       for (int i = 0; i < n; ++i) sim.receive_can(rx[i]);
     }
     sim.step(&bus, out);
-    const int64_t step_us = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - s0).count();
+    const int64_t step_us =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - s0)
+            .count();
     timing.add(step_us);
     if (realtime && step_us * speed_factor > sim.step_us()) ++overruns;
     if (sim.now_us() % 1000000 == 0) {  // report interval of the health message
       rusage ru{};
       getrusage(RUSAGE_SELF, &ru);
-      sim.set_timing(static_cast<int32_t>(timing.percentile(50)), static_cast<int32_t>(timing.percentile(99)),
+      sim.set_timing(static_cast<int32_t>(timing.percentile(50)),
+                     static_cast<int32_t>(timing.percentile(99)),
                      static_cast<int32_t>(timing.max_us()), overruns,
-                     ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec),
+                     ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
+                         1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec),
                      ru.ru_maxrss);
       timing.reset();
     }
@@ -179,14 +202,18 @@ int main(int argc, char** argv) try {
         last_rtf_sim = sim.now_us();
       }
       if (realtime) {
-        const auto target = wall0 + std::chrono::microseconds(static_cast<int64_t>(sim.now_us() / speed_factor));
+        const auto target =
+            wall0 + std::chrono::microseconds(static_cast<int64_t>(sim.now_us() / speed_factor));
         std::this_thread::sleep_until(target);
       }
     }
   }
   if (candump) candump->flush();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::fprintf(stderr, "polibot-sim: %s %.1f s simulated in %.2f s wall (RTF %.1f), %llu CAN frames, %llu commands\n",
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::fprintf(stderr,
+               "polibot-sim: %s %.1f s simulated in %.2f s wall (RTF %.1f), %llu CAN frames, %llu "
+               "commands\n",
                sc.name.c_str(), sim.now_us() * 1e-6, wall, sim.now_us() * 1e-6 / wall,
                static_cast<unsigned long long>(sim.frames_sent()),
                static_cast<unsigned long long>(sim.commands_received()));

@@ -19,8 +19,11 @@ PatchMessage* patch_create(int cells, double resolution_m) {
 }
 void patch_destroy(PatchMessage* p) { delete p; }
 float* patch_row(PatchMessage* p, int row) { return p->msg.height_m[row]; }
-float patch_unknown_height() { return static_cast<float>(polibot::terrain_patch_t::UNKNOWN_HEIGHT); }
-void patch_publish(PatchMessage* p, core::MessageSink* sink, int64_t utime, double origin_x, double origin_y) {
+float patch_unknown_height() {
+  return static_cast<float>(polibot::terrain_patch_t::UNKNOWN_HEIGHT);
+}
+void patch_publish(PatchMessage* p, core::MessageSink* sink, int64_t utime, double origin_x,
+                   double origin_y) {
   p->msg.utime = utime;
   p->msg.origin_m[0] = origin_x;
   p->msg.origin_m[1] = origin_y;

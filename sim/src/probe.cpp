@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   if (argc > 3) sc.locked = std::atoi(argv[3]) != 0;
   SimParams P = load_sim_params(getenv("PARAMS") ? getenv("PARAMS") : default_params_path());
   if (getenv("SD")) P.vehicle.spring_damping_n_s_m = atof(getenv("SD"));
-  if (getenv("CD")) for (auto& m : P.materials) m.damping_n_s_m = atof(getenv("CD"));
+  if (getenv("CD"))
+    for (auto& m : P.materials) m.damping_n_s_m = atof(getenv("CD"));
   if (getenv("KB")) P.vehicle.belt_stiffness_n_m = atof(getenv("KB"));
   if (getenv("IT")) P.vehicle.solver_iterations = atoi(getenv("IT"));
   if (getenv("DT")) sc.physics_dt_s = atof(getenv("DT"));
@@ -26,11 +27,17 @@ int main(int argc, char** argv) {
       v.hull_rpy(rpy);
       const SideTruth& l = v.side(0);
       const SideTruth& r = v.side(1);
-      std::printf("t=%5.2f wy=%7.2f vz=%7.4f x=%.3f y=%.4f z=%.4f pitch=%5.2f yaw=%6.3f vx=%.4f duty=%.3f/%.3f w=%.2f/%.2f i=%.2f/%.2f T=%.0f/%.0f N=%.0f %.0f %.0f %.0f sink=%.4f slip=%.3f flt=%d L=%.5f S=%.0f %.0f %.0f\n",
-                  s.now_us() * 1e-6, s.ride().pitch_rate_rad_s * 57.3, s.ride().cog_vz_m_s, a[0], a[1], a[2], rpy[1] * 57.3, rpy[2] * 57.3, s.ride().cog_vx_m_s,
-                  s.motor_controller(0).duty(), s.motor_controller(1).duty(), l.sprocket_speed_rad_s, r.sprocket_speed_rad_s,
-                  l.current_a, r.current_a, l.tension_n[0], l.tension_n[1], l.normal_load_n[0], l.normal_load_n[1],
-                  l.normal_load_n[2], l.normal_load_n[3], l.sinkage_m, l.slip, s.motor_controller(0).faults(), l.track_length_m, l.spring_force_n[0], l.spring_force_n[1], l.spring_force_n[2]);
+      std::printf(
+          "t=%5.2f wy=%7.2f vz=%7.4f x=%.3f y=%.4f z=%.4f pitch=%5.2f yaw=%6.3f vx=%.4f "
+          "duty=%.3f/%.3f w=%.2f/%.2f i=%.2f/%.2f T=%.0f/%.0f N=%.0f %.0f %.0f %.0f sink=%.4f "
+          "slip=%.3f flt=%d L=%.5f S=%.0f %.0f %.0f\n",
+          s.now_us() * 1e-6, s.ride().pitch_rate_rad_s * 57.3, s.ride().cog_vz_m_s, a[0], a[1],
+          a[2], rpy[1] * 57.3, rpy[2] * 57.3, s.ride().cog_vx_m_s, s.motor_controller(0).duty(),
+          s.motor_controller(1).duty(), l.sprocket_speed_rad_s, r.sprocket_speed_rad_s, l.current_a,
+          r.current_a, l.tension_n[0], l.tension_n[1], l.normal_load_n[0], l.normal_load_n[1],
+          l.normal_load_n[2], l.normal_load_n[3], l.sinkage_m, l.slip,
+          s.motor_controller(0).faults(), l.track_length_m, l.spring_force_n[0],
+          l.spring_force_n[1], l.spring_force_n[2]);
     }
   }
 }

@@ -71,7 +71,8 @@ SimParams load_sim_params(const std::string& path) {
       mp.mu_dynamic = m.get_double("mu_dynamic", 0, 3);
       mp.v_stiction_m_s = m.get_double("v_stiction_m_s", 1e-4, 10);
       mp.v_friction_m_s = m.get_double("v_friction_m_s", 1e-4, 10);
-      if (mp.v_friction_m_s <= mp.v_stiction_m_s) throw core::ParamError(m.full_key("v_friction_m_s") + ": must exceed v_stiction_m_s");
+      if (mp.v_friction_m_s <= mp.v_stiction_m_s)
+        throw core::ParamError(m.full_key("v_friction_m_s") + ": must exceed v_stiction_m_s");
       mp.rolling_resistance = m.get_double("rolling_resistance", 0, 1);
       mp.roughness_rms_m = m.get_double("roughness_rms_m", 0, 0.1);
       mp.roughness_corr_m = m.get_double("roughness_corr_m", 1e-3, 10);
@@ -141,12 +142,13 @@ Scenario load_scenario(const std::string& path) {
     const int n = static_cast<int>(cp.t_s.size());
     cp.v_m_s = c.get_double_list("v_m_s", -2, 2, n);
     cp.yaw_rate_rad_s = c.has("yaw_rate_rad_s") ? c.get_double_list("yaw_rate_rad_s", -5, 5, n)
-                                                 : std::vector<double>(n, 0.0);
+                                                : std::vector<double>(n, 0.0);
     cp.end_s = c.get_double("end_s", 0, 1e18, 1e18);
     cp.period_s = c.get_double("period_s", 0.001, 10, 0.1);
     cp.accel_limit_m_s2 = c.get_double("accel_limit_m_s2", 0.01, 100, 0.3);
     for (int i = 1; i < n; ++i)
-      if (cp.t_s[i] < cp.t_s[i - 1]) throw core::ParamError(c.full_key("t_s") + ": must be non-decreasing");
+      if (cp.t_s[i] < cp.t_s[i - 1])
+        throw core::ParamError(c.full_key("t_s") + ": must be non-decreasing");
     c.finish();
   }
   if (!r.has("terrain")) throw core::ParamError(path + ": terrain: required mapping");

@@ -1,12 +1,11 @@
 #include "polibot/sim/simulation.hpp"
 
-#include "patch_message.hpp"
-
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include "patch_message.hpp"
 #include "polibot/clock_t.hpp"
 #include "polibot/health_t.hpp"
 #include "polibot/pose_t.hpp"
@@ -38,17 +37,22 @@ void world_to_body(const double q[4], const double v[3], double out[3]) {
 }  // namespace
 
 Simulation::Simulation(const Scenario& scenario, const SimParams& params)
-    : scenario_(scenario), params_(params), rng_(scenario.seed), lcm_(std::make_unique<LcmBuffers>()) {
+    : scenario_(scenario),
+      params_(params),
+      rng_(scenario.seed),
+      lcm_(std::make_unique<LcmBuffers>()) {
   {
     core::ParamReader root = core::ParamReader::from_file(scenario_.source);
     core::ParamReader tr = root.child("terrain");
-    terrain_ = std::make_unique<Terrain>(
-        Terrain::from_params(tr, params_.materials, scenario_.seed, params_.vehicle.belt_bridge_m,
-                             params_.vehicle.belt_envelope_slope));
+    terrain_ = std::make_unique<Terrain>(Terrain::from_params(tr, params_.materials, scenario_.seed,
+                                                              params_.vehicle.belt_bridge_m,
+                                                              params_.vehicle.belt_envelope_slope));
     tr.finish();
   }
   if (scenario_.start_from_terrain) {
-    if (!terrain_->has_start()) throw core::ParamError(scenario_.source + ": start.from_terrain: the terrain offers no start pose");
+    if (!terrain_->has_start())
+      throw core::ParamError(scenario_.source +
+                             ": start.from_terrain: the terrain offers no start pose");
     scenario_.start.x = terrain_->start()[0];
     scenario_.start.y = terrain_->start()[1];
     scenario_.start.yaw = terrain_->start()[2];
@@ -95,12 +99,13 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   L.health.detail = "running";
   L.health.period_us = dt_us_;
   const char* names[] = {"can_frames_sent", "motor_commands_received", "mc_left_faults",
-                         "mc_right_faults", "imu_sample_errors", "loadcell_sample_errors"};
+                         "mc_right_faults", "imu_sample_errors",       "loadcell_sample_errors"};
   L.health.n_counters = 6;
   L.health.counter_names.assign(std::begin(names), std::end(names));
   L.health.counter_values.assign(6, 0);
   const double res = terrain_->patch_resolution_m();
-  const int cells = std::min(160, std::max(1, static_cast<int>(std::lround(params_.patch_size_m / res))));
+  const int cells =
+      std::min(160, std::max(1, static_cast<int>(std::lround(params_.patch_size_m / res))));
   L.patch = patch_create(cells, res);
   L.patch_cells = cells;
   L.patch_res = res;
@@ -108,8 +113,8 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
 
 Simulation::~Simulation() = default;
 
-void Simulation::set_timing(int32_t p50_us, int32_t p99_us, int32_t max_us, int64_t overruns, double cpu_s,
-                            int64_t max_rss_kb) {
+void Simulation::set_timing(int32_t p50_us, int32_t p99_us, int32_t max_us, int64_t overruns,
+                            double cpu_s, int64_t max_rss_kb) {
   polibot::health_t& h = lcm_->health;
   h.latency_p50_us = p50_us;
   h.latency_p99_us = p99_us;
@@ -183,18 +188,22 @@ int Simulation::step(core::CanSink* can, core::MessageSink* lcm) {
     const double counts = std::floor(tr.motor_angle_rad / (2.0 * M_PI) * 4096.0);
     const int32_t enc = static_cast<int32_t>(static_cast<uint32_t>(static_cast<int64_t>(counts)));
     // Current and bus-voltage sensors of the controller: seeded bias + white noise.
-    const double i_meas = tr.current_a + current_bias_[s] + params_.noise.current_noise_a * normal_(rng_);
+    const double i_meas =
+        tr.current_a + current_bias_[s] + params_.noise.current_noise_a * normal_(rng_);
     const double v_meas = bus_voltage_v_ + params_.noise.voltage_noise_v * normal_(rng_);
     duty_[s] = mc_[s]->control_step(now_us_, enc, i_meas, v_meas, temperature_c_[s]);
   }
   vehicle_->step(scenario_.physics_dt_s, duty_, bus_voltage_v_);
   now_us_ += dt_us_;
   // Battery and motor temperatures (first-order thermal model of the winding).
-  bus_voltage_v_ = params_.battery_voltage_v - params_.battery_resistance_ohm * vehicle_->battery_current_a();
+  bus_voltage_v_ =
+      params_.battery_voltage_v - params_.battery_resistance_ohm * vehicle_->battery_current_a();
   for (int s = 0; s < 2; ++s) {
     const double i = vehicle_->side(s).current_a;
-    const double t_ss = params_.ambient_temperature_c + params_.motor_thermal_resistance_k_w * i * i * mo.resistance_ohm;
-    temperature_c_[s] += (t_ss - temperature_c_[s]) * scenario_.physics_dt_s / params_.motor_thermal_time_s;
+    const double t_ss = params_.ambient_temperature_c +
+                        params_.motor_thermal_resistance_k_w * i * i * mo.resistance_ohm;
+    temperature_c_[s] +=
+        (t_ss - temperature_c_[s]) * scenario_.physics_dt_s / params_.motor_thermal_time_s;
   }
   // Ride sample at the CoG.
   double v[3], w[3], a[3];
@@ -223,7 +232,8 @@ void Simulation::sense(core::CanSink* /*can*/, core::MessageSink* /*lcm*/) {
   const SensorNoise& n = params_.noise;
   double q[4];
   vehicle_->hull_quaternion(q);
-  // IMU: specific force = mean acceleration over the sample period minus gravity, in the body frame.
+  // IMU: specific force = mean acceleration over the sample period minus gravity, in the body
+  // frame.
   double vel[3];
   vehicle_->point_velocity(n.imu_position_m, vel);
   const double T = sensor_period_us_ * 1e-6;
@@ -277,7 +287,8 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     L.truth.track_tension_n[s][1] = t.tension_n[1];
     L.truth.sinkage_m[s] = t.sinkage_m;
     L.truth.slip[s] = std::isfinite(t.slip) ? std::clamp(t.slip, -10.0, 10.0) : 0.0;
-    L.truth.material[s] = t.contacts > 0 ? t.material : polibot::sim_ground_truth_t::MATERIAL_UNKNOWN;
+    L.truth.material[s] =
+        t.contacts > 0 ? t.material : polibot::sim_ground_truth_t::MATERIAL_UNKNOWN;
   }
   L.truth.distance_travelled_m = distance_m_;
   lcm->publish("POLIBOT_SIM_TRUTH", L.truth);
@@ -315,7 +326,8 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
       float* row = patch_row(L.patch, r);
       for (int c = 0; c < cells; ++c) {
         const double x = c0x + c * res, y = c0y + r * res;
-        const bool inside = x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
+        const bool inside =
+            x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
         row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : patch_unknown_height();
       }
     }

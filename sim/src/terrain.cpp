@@ -1,9 +1,9 @@
 #include "polibot/sim/terrain.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -21,8 +21,8 @@ uint64_t mix(uint64_t z) {  // splitmix64 finaliser: a cheap, well-distributed i
 }
 // Value in [-1, 1) at integer lattice point (i, j) for a seed.
 double lattice(int64_t i, int64_t j, uint64_t seed) {
-  const uint64_t h = mix(seed ^ mix(static_cast<uint64_t>(i) * 0x632BE59BD9B4E019ull ^
-                                    static_cast<uint64_t>(j)));
+  const uint64_t h =
+      mix(seed ^ mix(static_cast<uint64_t>(i) * 0x632BE59BD9B4E019ull ^ static_cast<uint64_t>(j)));
   return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
 
@@ -35,7 +35,8 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   t.seed_ = seed;
   t.noise_.resize(512 * 512);
   for (size_t i = 0; i < t.noise_.size(); ++i)
-    t.noise_[i] = static_cast<float>(lattice(static_cast<int64_t>(i >> 9), static_cast<int64_t>(i & 511), seed));
+    t.noise_[i] = static_cast<float>(
+        lattice(static_cast<int64_t>(i >> 9), static_cast<int64_t>(i & 511), seed));
   t.type_ = r.get_enum("type", {"flat", "bump", "ditch", "step", "iso8608", "strips", "dtm"});
   t.default_material_ = static_cast<int8_t>(
       r.get_int("material", 0, kMaterialCount - 1, 0));  // 0 paved, 1 gravel, 2 sand
@@ -46,7 +47,8 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
     const auto x1 = p.get_double_list("x_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
     const auto y0 = p.get_double_list("y_min_m", -1e6, 1e6, static_cast<int>(x0.size()));
     const auto y1 = p.get_double_list("y_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
-    const auto m = p.get_double_list("material", 0, kMaterialCount - 1, static_cast<int>(x0.size()));
+    const auto m =
+        p.get_double_list("material", 0, kMaterialCount - 1, static_cast<int>(x0.size()));
     p.finish();
     for (size_t i = 0; i < x0.size(); ++i)
       t.patches_.push_back({x0[i], x1[i], y0[i], y1[i], static_cast<int8_t>(m[i])});
@@ -66,7 +68,8 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       return path;
     };
     const std::string dtm_path = expand(r.get_string("dtm_file"));
-    const std::string mat_path = r.has("material_file") ? expand(r.get_string("material_file")) : "";
+    const std::string mat_path =
+        r.has("material_file") ? expand(r.get_string("material_file")) : "";
     const bool generate = r.get_bool("generate_mars_if_missing", false);
     const int64_t mars_seed = r.get_int("mars_seed", 0, INT64_MAX, 1);
     if (generate) {
@@ -80,9 +83,11 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       t.start_[1] = mars.start_m[1];
       t.start_[2] = mars.start_yaw_rad;
       std::error_code ec;
-      if (!std::filesystem::exists(dtm_path) || (!mat_path.empty() && !std::filesystem::exists(mat_path))) {
+      if (!std::filesystem::exists(dtm_path) ||
+          (!mat_path.empty() && !std::filesystem::exists(mat_path))) {
         std::filesystem::create_directories(std::filesystem::path(dtm_path).parent_path(), ec);
-        if (!mat_path.empty()) std::filesystem::create_directories(std::filesystem::path(mat_path).parent_path(), ec);
+        if (!mat_path.empty())
+          std::filesystem::create_directories(std::filesystem::path(mat_path).parent_path(), ec);
         planner::save_dtm_geotiff(mars.dtm, dtm_path);
         if (!mat_path.empty()) planner::save_material_map(mars.dtm, mat_path);
       }
@@ -163,7 +168,8 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
     const int half = std::max(1, count / 2);
     for (int k = 0; k < count; ++k) {
       const int up = k < half ? k : count - 1 - k;
-      const double hk = hmin + (hmax - hmin) * std::min(1.0, static_cast<double>(up) / std::max(1, half - 1));
+      const double hk =
+          hmin + (hmax - hmin) * std::min(1.0, static_cast<double>(up) / std::max(1, half - 1));
       const double xs = t.feature_x_m_ + k * (sw + gap);
       for (int i = 0; i < n; ++i)
         if (x_of(i) >= xs && x_of(i) < xs + sw) t.profile_[i] = hk;
@@ -202,7 +208,8 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   // Belt bridging: the tensioned belt under a road wheel spans a pit (a concavity lower than both
   // of its supports) narrower than bridge_m as a straight chord between the two supports (taut
   // string; the belt's sag under the wheel load is neglected), so the wheel sees
-  //   h_b(x) = max(h(x), max over admissible chords a < x < b, b - a <= bridge_m of the line h(a)..h(b)),
+  //   h_b(x) = max(h(x), max over admissible chords a < x < b, b - a <= bridge_m of the line
+  //   h(a)..h(b)),
   // a chord being admissible when the profile inside it stays below both ends (it spans a pit; a
   // chord up the concave foot of a bump is not: there the wheels hold the belt on the ground).
   // Across a gap between supports of different heights (the strips: 100 mm apart, 65..125 mm
@@ -267,8 +274,9 @@ double Terrain::wheel_height(double x, double y) const {
 double Terrain::profile_rms_m() const {
   if (profile_.empty() || feature_len_m_ <= 0.0) return 0.0;
   const int i0 = std::max(0, static_cast<int>((feature_x_m_ + 1.0 - profile_x0_) / profile_dx_));
-  const int i1 = std::min(static_cast<int>(profile_.size()),
-                          static_cast<int>((feature_x_m_ + feature_len_m_ - 1.0 - profile_x0_) / profile_dx_));
+  const int i1 =
+      std::min(static_cast<int>(profile_.size()),
+               static_cast<int>((feature_x_m_ + feature_len_m_ - 1.0 - profile_x0_) / profile_dx_));
   double s = 0.0, s2 = 0.0;
   int cnt = 0;
   for (int i = i0; i < i1; ++i) {
@@ -336,7 +344,8 @@ double Terrain::roughness(double x, double y, const MaterialProps& p) const {
   // correlation length so materials do not share a pattern.
   const int64_t off = static_cast<int64_t>(p.roughness_corr_m * 1e4) * 131;
   auto lat = [&](int64_t a, int64_t b) {
-    return static_cast<double>(noise_[static_cast<size_t>(((a + off) & 511) * 512 + ((b + off) & 511))]);
+    return static_cast<double>(
+        noise_[static_cast<size_t>(((a + off) & 511) * 512 + ((b + off) & 511))]);
   };
   const double a = lat(i, j), b = lat(i + 1, j);
   const double c = lat(i, j + 1), d = lat(i + 1, j + 1);

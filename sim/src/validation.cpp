@@ -90,8 +90,9 @@ Stat stats(const std::vector<double>& s) {
 // Signals inside the window: from the first sample at 95 % of the commanded speed (the thesis
 // runs start at speed) while x_A <= x1 (the run ends once the rear has left the obstacle).
 // Velocity and its 100 Hz difference (what a 100 Hz IMU sees).
-void window(const Trace& tr, double v_cmd, double x0, double x1, std::vector<double>* vz, std::vector<double>* az,
-            std::vector<double>* ax, std::vector<double>* wy, std::vector<double>* ay) {
+void window(const Trace& tr, double v_cmd, double x0, double x1, std::vector<double>* vz,
+            std::vector<double>* az, std::vector<double>* ax, std::vector<double>* wy,
+            std::vector<double>* ay) {
   bool started = false;
   for (size_t i = 1; i < tr.t.size(); ++i) {
     if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
@@ -141,7 +142,8 @@ std::string run_validation(const ValidationOptions& o) {
     Trace u = run(path("static.yaml"), params, false, -1);
     sim_total += u.sim_s;
     wall_total += u.wall_s;
-    const char* names[7] = {"X_A_mm", "Z_A_mm", "theta_deg", "theta1_deg", "theta2_deg", "theta3_deg", "theta4_deg"};
+    const char* names[7] = {"X_A_mm",     "Z_A_mm",     "theta_deg", "theta1_deg",
+                            "theta2_deg", "theta3_deg", "theta4_deg"};
     const YAML::Node real = thesis["table_4_7_static"]["real_robot"];
     for (int i = 0; i < 7; ++i)
       rows.push_back({"static", names[i], u.static_vals[i], u.static_vals[i],
@@ -151,12 +153,15 @@ std::string run_validation(const ValidationOptions& o) {
   struct Case {
     const char* name;
     const char* file;
-    double len;          // feature length along x after feature_x, m (1e9: whole run, < 0: terrain's)
-    double v;            // commanded speed, m/s
+    double len;  // feature length along x after feature_x, m (1e9: whole run, < 0: terrain's)
+    double v;    // commanded speed, m/s
   };
-  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.55}, {"ditch", "ditch.yaml", -1.0, 0.1},
-                        {"step", "step.yaml", 0.0, 0.5},  {"iso_f", "iso_f.yaml", 1e9, 0.5},
-                        {"strips_0.1", "strips_0.1.yaml", 1e9, 0.1}, {"strips_0.2", "strips_0.2.yaml", 1e9, 0.2}};
+  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.55},
+                        {"ditch", "ditch.yaml", -1.0, 0.1},
+                        {"step", "step.yaml", 0.0, 0.5},
+                        {"iso_f", "iso_f.yaml", 1e9, 0.5},
+                        {"strips_0.1", "strips_0.1.yaml", 1e9, 0.1},
+                        {"strips_0.2", "strips_0.2.yaml", 1e9, 0.2}};
   for (const Case& c : cases) {
     const double cap = o.reduced && std::string(c.name) == "iso_f" ? 12.0 : -1.0;
     Trace tr[2] = {run(path(c.file), params, false, cap), run(path(c.file), params, true, cap)};
@@ -197,17 +202,22 @@ std::string run_validation(const ValidationOptions& o) {
             ref(thesis, {"table_4_14_bump_0p55", "peak_to_peak", "locked", m[i]}));
       }
     } else if (n == "ditch") {
-      add("VA_rms", az[0].rms, az[1].rms, ref(thesis, {"table_4_15_ditch_0p1", "rms", "unlocked", "VA"}),
+      add("VA_rms", az[0].rms, az[1].rms,
+          ref(thesis, {"table_4_15_ditch_0p1", "rms", "unlocked", "VA"}),
           ref(thesis, {"table_4_15_ditch_0p1", "rms", "locked", "VA"}));
-      add("VA_p2p", az[0].p2p, az[1].p2p, ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "unlocked", "VA"}),
+      add("VA_p2p", az[0].p2p, az[1].p2p,
+          ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "unlocked", "VA"}),
           ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "locked", "VA"}));
-      add("LA_rms", ax[0].rms, ax[1].rms, ref(thesis, {"table_4_15_ditch_0p1", "rms", "unlocked", "LA"}),
+      add("LA_rms", ax[0].rms, ax[1].rms,
+          ref(thesis, {"table_4_15_ditch_0p1", "rms", "unlocked", "LA"}),
           ref(thesis, {"table_4_15_ditch_0p1", "rms", "locked", "LA"}));
-      add("LA_p2p", ax[0].p2p, ax[1].p2p, ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "unlocked", "LA"}),
+      add("LA_p2p", ax[0].p2p, ax[1].p2p,
+          ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "unlocked", "LA"}),
           ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "locked", "LA"}));
     } else if (n == "step" || n == "iso_f") {
       const std::string t = n == "step" ? "table_4_16_step_0p5" : "table_4_17_iso_f_0p5";
-      add("VA_rms", az[0].rms, az[1].rms, ref(thesis, {t, "rms", "unlocked", "VA"}), ref(thesis, {t, "rms", "locked", "VA"}));
+      add("VA_rms", az[0].rms, az[1].rms, ref(thesis, {t, "rms", "unlocked", "VA"}),
+          ref(thesis, {t, "rms", "locked", "VA"}));
       add("VA_p2p", az[0].p2p, az[1].p2p, ref(thesis, {t, "peak_to_peak", "unlocked", "VA"}),
           ref(thesis, {t, "peak_to_peak", "locked", "VA"}));
     } else {
@@ -227,8 +237,8 @@ std::string run_validation(const ValidationOptions& o) {
     by[r.scenario].push_back(&r);
   }
   std::ostringstream js;
-  js << "{\n  \"realtime_factor\": " << num(rtf) << ",\n  \"reduced\": " << (o.reduced ? "true" : "false")
-     << ",\n  \"scenarios\": {\n";
+  js << "{\n  \"realtime_factor\": " << num(rtf)
+     << ",\n  \"reduced\": " << (o.reduced ? "true" : "false") << ",\n  \"scenarios\": {\n";
   for (size_t i = 0; i < order.size(); ++i) {
     js << "    \"" << order[i] << "\": {\n";
     const auto& rs = by[order[i]];
@@ -237,23 +247,24 @@ std::string run_validation(const ValidationOptions& o) {
       js << "      \"" << r.metric << "_unlocked\": " << num(r.unlocked) << ",\n"
          << "      \"" << r.metric << "_locked\": " << num(r.locked) << ",\n"
          << "      \"" << r.metric << "_thesis_unlocked\": " << num(r.th_unlocked) << ",\n"
-         << "      \"" << r.metric << "_thesis_locked\": " << num(r.th_locked) << (j + 1 < rs.size() ? ",\n" : "\n");
+         << "      \"" << r.metric << "_thesis_locked\": " << num(r.th_locked)
+         << (j + 1 < rs.size() ? ",\n" : "\n");
     }
     js << "    }" << (i + 1 < order.size() ? ",\n" : "\n");
   }
   js << "  }\n}\n";
 
   if (o.verbose) {
-    std::printf("%-11s %-14s %11s %11s %11s %11s  %s\n", "scenario", "metric", "unlocked", "thesis_u",
-                "locked", "thesis_l", "within +-35%");
+    std::printf("%-11s %-14s %11s %11s %11s %11s  %s\n", "scenario", "metric", "unlocked",
+                "thesis_u", "locked", "thesis_l", "within +-35%");
     for (const Row& r : rows) {
       auto ok = [](double v, double t) {
         if (!std::isfinite(t) || !std::isfinite(v)) return std::string("-");
         return std::abs(v - t) <= 0.35 * std::abs(t) ? std::string("yes") : std::string("NO");
       };
-      std::printf("%-11s %-14s %11.4g %11.4g %11.4g %11.4g  %s/%s\n", r.scenario.c_str(), r.metric.c_str(),
-                  r.unlocked, r.th_unlocked, r.locked, r.th_locked, ok(r.unlocked, r.th_unlocked).c_str(),
-                  ok(r.locked, r.th_locked).c_str());
+      std::printf("%-11s %-14s %11.4g %11.4g %11.4g %11.4g  %s/%s\n", r.scenario.c_str(),
+                  r.metric.c_str(), r.unlocked, r.th_unlocked, r.locked, r.th_locked,
+                  ok(r.unlocked, r.th_unlocked).c_str(), ok(r.locked, r.th_locked).c_str());
     }
     std::printf("lockstep real-time factor over the validation runs: %.1f\n", rtf);
   }

@@ -44,16 +44,17 @@ inline double norm(V2 a) { return std::sqrt(dot(a, a)); }
 V2 rot_y(V2 p, V2 pivot, double phi) {
   // Rotation about +y (x forward, y left, z up): x' = x cos + z sin, z' = -x sin + z cos.
   const V2 q = p - pivot;
-  return pivot + V2{q.x * std::cos(phi) + q.z * std::sin(phi), -q.x * std::sin(phi) + q.z * std::cos(phi)};
+  return pivot +
+         V2{q.x * std::cos(phi) + q.z * std::sin(phi), -q.x * std::sin(phi) + q.z * std::cos(phi)};
 }
 
 // Belt envelope of up to 6 circles traversed clockwise (side view, x forward, z up).
 struct Belt {
   int n = 0;
   int idx[6] = {};
-  V2 normal[6];      // outward normal of span k (from idx[k] to idx[k+1])
+  V2 normal[6];           // outward normal of span k (from idx[k] to idx[k+1])
   V2 p_from[6], p_to[6];  // tangent points of span k
-  V2 dir[6];         // unit direction of span k
+  V2 dir[6];              // unit direction of span k
   double span_len[6] = {};
   double wrap[6] = {};  // wrap angle at idx[k]
   double length = 0.0;
@@ -166,8 +167,8 @@ struct Vehicle::Impl {
   }
 };
 
-Vehicle::Vehicle(const VehicleParams& params, const VehicleGeometry& geometry, const Terrain& terrain,
-                 const Pose3& start)
+Vehicle::Vehicle(const VehicleParams& params, const VehicleGeometry& geometry,
+                 const Terrain& terrain, const Pose3& start)
     : p_(params), geo_(geometry), terrain_(terrain), impl_(std::make_unique<Impl>()) {
   if (p_.total_mass_kg <= 0 || p_.sprocket_radius_m <= 0 || p_.wheel_samples < 4 ||
       p_.wheel_samples > 64 || p_.span_samples < 2 || p_.span_samples > 64)
@@ -219,9 +220,11 @@ void Vehicle::build(const Pose3& start) {
   double arm_total = 0.0;
   for (int a = 0; a < 4; ++a) arm_total += 2.0 * p_.arm_mass_kg[a];
   hull_mass_ = p_.total_mass_kg - arm_total;
-  if (hull_mass_ < 0.5 * p_.total_mass_kg) throw std::runtime_error("vehicle params: arm masses too large");
+  if (hull_mass_ < 0.5 * p_.total_mass_kg)
+    throw std::runtime_error("vehicle params: arm masses too large");
   for (int s = 0; s < 2; ++s) {
-    m.arm_com_v[s][kFsa] = (v3(geo_.hinge_d, s) + v3(geo_.wheel[1], s) + v3(geo_.wheel[2], s)) / 3.0;
+    m.arm_com_v[s][kFsa] =
+        (v3(geo_.hinge_d, s) + v3(geo_.wheel[1], s) + v3(geo_.wheel[2], s)) / 3.0;
     m.arm_com_v[s][kBfa] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[3], s)) / 3.0;
     m.arm_com_v[s][kBra] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[4], s)) / 3.0;
     m.arm_com_v[s][kRsa] = (v3(geo_.hinge_e, s) + 2.0 * v3(geo_.wheel[5], s)) / 3.0;
@@ -285,7 +288,8 @@ void Vehicle::build(const Pose3& start) {
   // Wheel centres and spring points relative to their carriers' CoMs.
   for (int s = 0; s < 2; ++s) {
     for (int w = 0; w < 6; ++w) {
-      const btVector3 com = m.wheel_body[w] == kNoBody ? m.hull_com_v : m.arm_com_v[s][m.wheel_body[w]];
+      const btVector3 com =
+          m.wheel_body[w] == kNoBody ? m.hull_com_v : m.arm_com_v[s][m.wheel_body[w]];
       m.wheel_local[s][w] = v3(geo_.wheel[w], s) - com;
     }
     const Point2 pts[3][2] = {{geo_.j, geo_.h}, {geo_.c, geo_.l}, {geo_.b, geo_.n}};
@@ -297,7 +301,8 @@ void Vehicle::build(const Pose3& start) {
       }
   }
   for (int k = 0; k < 3; ++k)
-    m.spring_preload[k] = p_.spring_preload_n[k] >= 0 ? p_.spring_preload_n[k] : geo_.spring[k].preload_n;
+    m.spring_preload[k] =
+        p_.spring_preload_n[k] >= 0 ? p_.spring_preload_n[k] : geo_.spring[k].preload_n;
   m.pretension = p_.belt_pretension_n >= 0 ? p_.belt_pretension_n : geo_.pretension_n;
 
   // Hinges along the vehicle y axis. Frame z -> body y; identical world frames -> angle 0 now.
@@ -332,7 +337,10 @@ void Vehicle::build(const Pose3& start) {
       }
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (a + b);
-        if ((len(mid) - target) * (len(a) - target) <= 0.0) b = mid; else a = mid;
+        if ((len(mid) - target) * (len(a) - target) <= 0.0)
+          b = mid;
+        else
+          a = mid;
       }
       return 0.5 * (a + b);
     };
@@ -346,10 +354,14 @@ void Vehicle::build(const Pose3& start) {
   };
   auto p2 = [](Point2 p) { return V2{p.x, p.z}; };
   for (int s = 0; s < 2; ++s) {
-    m.hinge[s][kFsa] = hinge(m.hull, m.hull_com_v, m.arm[s][kFsa], m.arm_com_v[s][kFsa], v3(geo_.hinge_d, s));
-    m.hinge[s][kBfa] = hinge(m.hull, m.hull_com_v, m.arm[s][kBfa], m.arm_com_v[s][kBfa], v3(geo_.hinge_f, s));
-    m.hinge[s][kBra] = hinge(m.arm[s][kBfa], m.arm_com_v[s][kBfa], m.arm[s][kBra], m.arm_com_v[s][kBra], v3(geo_.hinge_f, s));
-    m.hinge[s][kRsa] = hinge(m.hull, m.hull_com_v, m.arm[s][kRsa], m.arm_com_v[s][kRsa], v3(geo_.hinge_e, s));
+    m.hinge[s][kFsa] =
+        hinge(m.hull, m.hull_com_v, m.arm[s][kFsa], m.arm_com_v[s][kFsa], v3(geo_.hinge_d, s));
+    m.hinge[s][kBfa] =
+        hinge(m.hull, m.hull_com_v, m.arm[s][kBfa], m.arm_com_v[s][kBfa], v3(geo_.hinge_f, s));
+    m.hinge[s][kBra] = hinge(m.arm[s][kBfa], m.arm_com_v[s][kBfa], m.arm[s][kBra],
+                             m.arm_com_v[s][kBra], v3(geo_.hinge_f, s));
+    m.hinge[s][kRsa] =
+        hinge(m.hull, m.hull_com_v, m.arm[s][kRsa], m.arm_com_v[s][kRsa], v3(geo_.hinge_e, s));
     double lo, hi;
     limits(p2(geo_.b), p2(geo_.n), p2(geo_.hinge_d), geo_.spring[2], &lo, &hi);
     m.hinge[s][kFsa]->setLimit(lo, hi, 0.9, 0.3, kStopRestitution);
@@ -357,7 +369,8 @@ void Vehicle::build(const Pose3& start) {
     m.hinge[s][kRsa]->setLimit(lo, hi, 0.9, 0.3, kStopRestitution);
     limits(p2(geo_.j), p2(geo_.h), p2(geo_.hinge_f), geo_.spring[0], &lo, &hi);
     m.hinge[s][kBra]->setLimit(lo, hi, 0.9, 0.3, kStopRestitution);
-    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3, kStopRestitution);  // bogie rocking
+    m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3,
+                               kStopRestitution);  // bogie rocking
   }
   const MotorParams& mp = p_.motor;
   m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
@@ -411,14 +424,15 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
   Belt& belt = m.belt[s];
   compute_belt(belt, c2, r);
   tr.track_length_m = belt.length;
-  const double t_base = std::max(0.0, m.pretension + p_.belt_stiffness_n_m * (belt.length - geo_.track_length_m));
+  const double t_base =
+      std::max(0.0, m.pretension + p_.belt_stiffness_n_m * (belt.length - geo_.track_length_m));
 
   // ---- ground contact ----
   const double vb = p_.sprocket_radius_m * m.omega[s];  // belt surface speed relative to hull
-  double sum_ft = 0.0;       // along-track ground force on the belt (forward > 0), N
-  double sum_slope = 0.0;    // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
-  double sum_rr = 0.0;       // rolling-resistance normal-load weighted sum, N
-  double wheel_n[6] = {};    // normal load attributed to each wheel, N
+  double sum_ft = 0.0;     // along-track ground force on the belt (forward > 0), N
+  double sum_slope = 0.0;  // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
+  double sum_rr = 0.0;     // rolling-resistance normal-load weighted sum, N
+  double wheel_n[6] = {};  // normal load attributed to each wheel, N
   double sink_sum = 0.0;
   int sink_cnt = 0;
   int contacts = 0;
@@ -433,8 +447,10 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const double vl = vel.dot(lat);
     const double sp = std::sqrt(vt * vt + vl * vl);
     double ratio;  // mu / |v|, finite at 0
-    if (sp < 1e-9) ratio = 2.0 * mp.mu_static / mp.v_stiction_m_s;
-    else ratio = friction_mu(sp, mp) / sp;
+    if (sp < 1e-9)
+      ratio = 2.0 * mp.mu_static / mp.v_stiction_m_s;
+    else
+      ratio = friction_mu(sp, mp) / sp;
     const double ft = -ratio * fn * vt;
     const double fl = -ratio * fn * vl;
     // Lateral friction reaches the hull through the wheel flanges and arms, the along-track part
@@ -542,7 +558,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const btVector3 p1 = wc[wb] + to_world(belt.p_to[k] - c2[wb]);
     btVector3 t3 = to_world(belt.dir[k]);
     if (t3.dot(es) < 0) t3 = -t3;  // forward along the belt
-    const btVector3 n3 = -n3_out;   // force on the belt from the ground points inward
+    const btVector3 n3 = -n3_out;  // force on the belt from the ground points inward
     // Quadrature nodes: both span ends plus world-anchored nodes on a fixed pitch along the
     // heading in between (trapezoid weights), so the contact force is continuous as the span
     // slides over sharp terrain edges.
@@ -554,7 +570,9 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     double node[70];
     int nn = 0;
     node[nn++] = s_lo;
-    for (double sg = std::floor(s_lo / pitch_sp + 1.0) * pitch_sp; sg < s_hi && nn < 68; sg += pitch_sp) node[nn++] = sg;
+    for (double sg = std::floor(s_lo / pitch_sp + 1.0) * pitch_sp; sg < s_hi && nn < 68;
+         sg += pitch_sp)
+      node[nn++] = sg;
     node[nn++] = s_hi;
     const double along = belt.span_len[k] / ds;  // span length per metre of heading
     for (int i = 0; i < nn; ++i) {
@@ -575,9 +593,10 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
       const btVector3 vq = va * (1.0 - t) + vbv * t;
       const double depth_dot = -vq.dot(n3);
       // Span damping per metre = wheel damping / 0.3 m, with the same explicit-stability cap.
-      const double c_span = std::min(mp.damping_n_s_m / 0.3,
-                                     0.4 * std::min(carrier_mass(m.wheel_body[wa]), carrier_mass(m.wheel_body[wb])) / dt /
-                                         std::max(belt.span_len[k], 0.05));
+      const double c_span =
+          std::min(mp.damping_n_s_m / 0.3,
+                   0.4 * std::min(carrier_mass(m.wheel_body[wa]), carrier_mass(m.wheel_body[wb])) /
+                       dt / std::max(belt.span_len[k], 0.05));
       double fn = modulus * depth * seg + c_span * seg * std::min(1.0, depth / 0.001) * depth_dot;
       fn = std::max(0.0, fn);
       if (fn <= 0.0) continue;
@@ -664,7 +683,8 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const double ldot = (m.velocity_at(s, b1, p1) - m.velocity_at(s, b0, p0)).dot(d);
     const SpringGeometry& sg = geo_.spring[k];
     double f = m.spring_preload[k];  // at (or beyond) L_max the stop carries the rest
-    if (len < sg.l_max_m) f += sg.stiffness_n_m * (sg.l_max_m - len) - p_.spring_damping_n_s_m * ldot;
+    if (len < sg.l_max_m)
+      f += sg.stiffness_n_m * (sg.l_max_m - len) - p_.spring_damping_n_s_m * ldot;
     f = std::max(0.0, f);
     m.force_at(s, b1, d * f, p1);
     m.force_at(s, b0, -d * f, p0);
@@ -683,9 +703,10 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
   const double rs = p_.sprocket_radius_m;
   const double tau_rr = rs * sum_rr * std::tanh(vb / 0.01);
   const double tau_net = tau_out - rs * sum_ft - tau_rr;
-  const double slope = mo.gear_ratio * mo.gear_ratio * mo.efficiency *
-                           (mo.kt_nm_a * mo.ke_v_s_rad / mo.resistance_ohm + mo.viscous_friction_nm_s) +
-                       rs * rs * sum_slope + rs * sum_rr * rs / 0.01;
+  const double slope =
+      mo.gear_ratio * mo.gear_ratio * mo.efficiency *
+          (mo.kt_nm_a * mo.ke_v_s_rad / mo.resistance_ohm + mo.viscous_friction_nm_s) +
+      rs * rs * sum_slope + rs * sum_rr * rs / 0.01;
   m.omega[s] += dt * tau_net / (m.belt_inertia + dt * slope);
   m.motor_angle[s] += dt * mo.gear_ratio * m.omega[s];
   battery_current_a_ += duty[s] * i_a;

@@ -3,7 +3,6 @@
 // motor-controller firmware drives the tracks; the status frames it sends back decode with the
 // codec and report the commanded motor speed.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -24,8 +23,9 @@ TEST(SimBus, MotorCommandsOverTheBusDriveTheSimulatedMotors) {
   auto tx = polibot::can_bus::open_can_transport(bus);
   const std::string exe = std::string(POLIBOT_BINARY_DIR) + "/bin/polibot-sim";
   const std::string scen = std::string(POLIBOT_SOURCE_DIR) + "/sim/scenarios/mars_default.yaml";
-  const char* argv[] = {exe.c_str(), "--scenario", scen.c_str(), "--can", bus.c_str(), "--lcm", "none",
-                        "--mode", "realtime", "--speed-factor", "5", "--duration", "25", nullptr};
+  const char* argv[] = {exe.c_str(), "--scenario", scen.c_str(), "--can",    bus.c_str(),
+                        "--lcm",     "none",       "--mode",     "realtime", "--speed-factor",
+                        "5",         "--duration", "25",         nullptr};
   pid_t pid;
   ASSERT_EQ(posix_spawn(&pid, exe.c_str(), nullptr, nullptr, const_cast<char**>(argv), environ), 0);
   polibot::can::Encoder enc;

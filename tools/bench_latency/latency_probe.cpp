@@ -6,13 +6,13 @@
 //    the next MOTOR_CMD frame on the CAN bus.
 // Prints p50 / p99 / max in ms and writes them as JSON.
 //   polibot-latency-probe --duration S [--can URL] [--lcm URL] [--json FILE]
-#include <polibot/terrain_class_t.hpp>
+#include <poll.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
-#include <poll.h>
+#include <polibot/terrain_class_t.hpp>
 #include <string>
 #include <vector>
 
@@ -65,32 +65,40 @@ Probe* g_probe = nullptr;
 
 int main(int argc, char** argv) {
   double duration = 30;
-  std::string can_url = polibot::can_bus::kDefaultBusUrl, lcm_url = "udpm://239.255.76.67:7667?ttl=0", json;
+  std::string can_url = polibot::can_bus::kDefaultBusUrl,
+              lcm_url = "udpm://239.255.76.67:7667?ttl=0", json;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--duration") duration = std::atof(argv[i + 1]);
-    else if (a == "--can") can_url = argv[i + 1];
-    else if (a == "--lcm") lcm_url = argv[i + 1];
-    else if (a == "--json") json = argv[i + 1];
+    if (a == "--duration")
+      duration = std::atof(argv[i + 1]);
+    else if (a == "--can")
+      can_url = argv[i + 1];
+    else if (a == "--lcm")
+      lcm_url = argv[i + 1];
+    else if (a == "--json")
+      json = argv[i + 1];
   }
   Probe probe;
   g_probe = &probe;
   auto bus = polibot::can_bus::open_can_transport(can_url);
   lcm::LCM lcm(lcm_url);
-  lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN",
-                [](const lcm_recv_buf_t* rb, const char*, void*) {
-                  polibot::terrain_class_t m{};
-                  if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) > 0)
-                    g_probe->on_terrain(m.utime, polibot::core::SystemClock::monotonic_us());
-                },
-                nullptr);
-  lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH",
-                [](const lcm_recv_buf_t*, const char*, void*) {
-                  if (g_probe->pending_patch_arrival < 0)
-                    g_probe->pending_patch_arrival = polibot::core::SystemClock::monotonic_us();
-                },
-                nullptr);
-  const int64_t end = polibot::core::SystemClock::monotonic_us() + static_cast<int64_t>(duration * 1e6);
+  lcm_subscribe(
+      lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN",
+      [](const lcm_recv_buf_t* rb, const char*, void*) {
+        polibot::terrain_class_t m{};
+        if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) > 0)
+          g_probe->on_terrain(m.utime, polibot::core::SystemClock::monotonic_us());
+      },
+      nullptr);
+  lcm_subscribe(
+      lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH",
+      [](const lcm_recv_buf_t*, const char*, void*) {
+        if (g_probe->pending_patch_arrival < 0)
+          g_probe->pending_patch_arrival = polibot::core::SystemClock::monotonic_us();
+      },
+      nullptr);
+  const int64_t end =
+      polibot::core::SystemClock::monotonic_us() + static_cast<int64_t>(duration * 1e6);
   polibot::can::CanFrame frames[64];
   while (polibot::core::SystemClock::monotonic_us() < end) {
     pollfd fds[2] = {{lcm.getFileno(), POLLIN, 0}, {bus->poll_fd(), POLLIN, 0}};
@@ -103,12 +111,13 @@ int main(int argc, char** argv) {
     if (fds[0].revents & POLLIN) lcm_handle_timeout(lcm.getUnderlyingLCM(), 0);
   }
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "{\"can_to_terrain_ms\": {\"n\": %zu, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n"
-                " \"patch_to_command_ms\": {\"n\": %zu, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f}}\n",
-                probe.terrain_ms.size(), pct(probe.terrain_ms, 50), pct(probe.terrain_ms, 99),
-                pct(probe.terrain_ms, 100), probe.command_ms.size(), pct(probe.command_ms, 50),
-                pct(probe.command_ms, 99), pct(probe.command_ms, 100));
+  std::snprintf(
+      buf, sizeof buf,
+      "{\"can_to_terrain_ms\": {\"n\": %zu, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f},\n"
+      " \"patch_to_command_ms\": {\"n\": %zu, \"p50\": %.3f, \"p99\": %.3f, \"max\": %.3f}}\n",
+      probe.terrain_ms.size(), pct(probe.terrain_ms, 50), pct(probe.terrain_ms, 99),
+      pct(probe.terrain_ms, 100), probe.command_ms.size(), pct(probe.command_ms, 50),
+      pct(probe.command_ms, 99), pct(probe.command_ms, 100));
   std::printf("%s", buf);
   if (!json.empty()) std::ofstream(json) << buf;
   return probe.terrain_ms.empty() ? 1 : 0;

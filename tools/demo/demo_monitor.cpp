@@ -6,13 +6,6 @@
 //
 //   polibot-demo-monitor --dtm dtm.tif --materials materials.tif --out DIR [--timeout-sim S]
 //                        [--timeout-wall S] [--lcm URL]
-#include <polibot/health_t.hpp>
-#include <polibot/path_t.hpp>
-#include <polibot/planner_status_t.hpp>
-#include <polibot/sim_ground_truth_t.hpp>
-#include <polibot/suspension_state_t.hpp>
-#include <polibot/terrain_class_t.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +16,12 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <polibot/health_t.hpp>
+#include <polibot/path_t.hpp>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/sim_ground_truth_t.hpp>
+#include <polibot/suspension_state_t.hpp>
+#include <polibot/terrain_class_t.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -42,7 +41,8 @@ const char* kMaterialNames[] = {"paved", "gravel", "sand"};
 
 class Monitor {
  public:
-  void on_truth(const lcm::ReceiveBuffer*, const std::string&, const polibot::sim_ground_truth_t* m) {
+  void on_truth(const lcm::ReceiveBuffer*, const std::string&,
+                const polibot::sim_ground_truth_t* m) {
     truth_ = *m;
     if (!have_truth_) {
       start_x_ = m->pose.position_m[0];
@@ -51,16 +51,19 @@ class Monitor {
     have_truth_ = true;
     if (t0_ < 0) t0_ = m->utime;
     // Ground-truth material history for window labelling (both tracks on the same material).
-    truth_hist_.push_back({m->utime, m->material[0] == m->material[1] ? m->material[0] : (int8_t)-2});
-    if (truth_hist_.size() > 4000) truth_hist_.erase(truth_hist_.begin(), truth_hist_.begin() + 1000);
+    truth_hist_.push_back(
+        {m->utime, m->material[0] == m->material[1] ? m->material[0] : (int8_t)-2});
+    if (truth_hist_.size() > 4000)
+      truth_hist_.erase(truth_hist_.begin(), truth_hist_.begin() + 1000);
     if (have_status_ && (samples_.empty() || m->utime - last_sample_ >= 200000)) {
       last_sample_ = m->utime;
       samples_.push_back({(m->utime - t0_) * 1e-6, m->pose.position_m[0], m->pose.position_m[1],
-                          status_.distance_to_goal_m, susp_.pitch_predicted_rad,
-                          m->pose.rpy_rad[1], last_difficulty_});
+                          status_.distance_to_goal_m, susp_.pitch_predicted_rad, m->pose.rpy_rad[1],
+                          last_difficulty_});
     }
   }
-  void on_terrain(const lcm::ReceiveBuffer*, const std::string&, const polibot::terrain_class_t* m) {
+  void on_terrain(const lcm::ReceiveBuffer*, const std::string&,
+                  const polibot::terrain_class_t* m) {
     ++windows_;
     last_terrain_ = *m;
     last_difficulty_ = m->difficulty;
@@ -74,9 +77,12 @@ class Monitor {
     bool mixed = false;
     for (const auto& h : truth_hist_) {
       if (h.first < m->window_start_utime || h.first > m->utime) continue;
-      if (h.second < 0) mixed = true;
-      else if (label < 0) label = h.second;
-      else if (label != h.second) mixed = true;
+      if (h.second < 0)
+        mixed = true;
+      else if (label < 0)
+        label = h.second;
+      else if (label != h.second)
+        mixed = true;
     }
     if (label < 0 || mixed) {
       ++mixed_windows_;
@@ -87,7 +93,8 @@ class Monitor {
     correct_ += correct;
     confusion_[std::string(kMaterialNames[label]) + "->" + m->class_name]++;
   }
-  void on_suspension(const lcm::ReceiveBuffer*, const std::string&, const polibot::suspension_state_t* m) {
+  void on_suspension(const lcm::ReceiveBuffer*, const std::string&,
+                     const polibot::suspension_state_t* m) {
     susp_ = *m;
     ++susp_msgs_;
     if (m->status != polibot::suspension_state_t::STATUS_OK) return;
@@ -102,13 +109,16 @@ class Monitor {
     low_tension_ += m->low_tension_warning;
     lost_contact_ += m->lost_contact_warning;
   }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const polibot::planner_status_t* m) {
+  void on_status(const lcm::ReceiveBuffer*, const std::string&,
+                 const polibot::planner_status_t* m) {
     status_ = *m;
     have_status_ = true;
-    if (initial_distance_ < 0 && m->distance_to_goal_m > 0) initial_distance_ = m->distance_to_goal_m;
+    if (initial_distance_ < 0 && m->distance_to_goal_m > 0)
+      initial_distance_ = m->distance_to_goal_m;
   }
   void on_path(const lcm::ReceiveBuffer*, const std::string&, const polibot::path_t* m) {
-    if (global_paths_.empty() || global_paths_.back().utime != m->utime) global_paths_.push_back(*m);
+    if (global_paths_.empty() || global_paths_.back().utime != m->utime)
+      global_paths_.push_back(*m);
     if (global_paths_.size() > 50) global_paths_.erase(global_paths_.begin());
   }
   void on_health(const lcm::ReceiveBuffer*, const std::string&, const polibot::health_t* m) {
@@ -117,14 +127,17 @@ class Monitor {
 
   void print_progress(double wall_s) {
     const double t = have_truth_ ? (truth_.utime - t0_) * 1e-6 : 0;
-    static const char* states[] = {"IDLE", "PLANNING", "DRIVING", "REPLANNING", "GOAL_REACHED", "NO_PATH"};
+    static const char* states[] = {"IDLE",       "PLANNING",     "DRIVING",
+                                   "REPLANNING", "GOAL_REACHED", "NO_PATH"};
     const int st = have_status_ ? std::clamp<int>(status_.state, 0, 5) : 0;
     const int mat = have_truth_ ? truth_.material[0] : -1;
-    std::printf("[demo] t=%6.1fs (wall %5.1fs)  %-12s to goal %7.1f m  driven %7.1f m  terrain felt: %-7s (true %-6s)  replans %d\n",
-                t, wall_s, states[st], status_.distance_to_goal_m,
-                have_truth_ ? truth_.distance_travelled_m : 0.0,
-                windows_ ? last_terrain_.class_name.c_str() : "-", mat >= 0 && mat < 3 ? kMaterialNames[mat] : "-",
-                status_.n_replans);
+    std::printf(
+        "[demo] t=%6.1fs (wall %5.1fs)  %-12s to goal %7.1f m  driven %7.1f m  terrain felt: %-7s "
+        "(true %-6s)  replans %d\n",
+        t, wall_s, states[st], status_.distance_to_goal_m,
+        have_truth_ ? truth_.distance_travelled_m : 0.0,
+        windows_ ? last_terrain_.class_name.c_str() : "-",
+        mat >= 0 && mat < 3 ? kMaterialNames[mat] : "-", status_.n_replans);
     std::fflush(stdout);
   }
   bool finished() const {
@@ -137,20 +150,23 @@ class Monitor {
   double sim_time_s() const { return have_truth_ ? (truth_.utime - t0_) * 1e-6 : 0.0; }
 
   void write_summary(const std::string& dir, double wall_s, const std::string& end_reason) {
-    const bool reached = have_status_ && status_.state == polibot::planner_status_t::STATE_GOAL_REACHED;
+    const bool reached =
+        have_status_ && status_.state == polibot::planner_status_t::STATE_GOAL_REACHED;
     std::ostringstream j;
     j.setf(std::ios::fixed);
     j.precision(4);
     j << "{\n  \"goal_reached\": " << (reached ? "true" : "false") << ",\n";
     j << "  \"end_reason\": \"" << end_reason << "\",\n";
     j << "  \"planner_reason_detail\": \"" << status_.reason_detail << "\",\n";
-    j << "  \"distance_travelled_m\": " << (have_truth_ ? truth_.distance_travelled_m : 0.0) << ",\n";
+    j << "  \"distance_travelled_m\": " << (have_truth_ ? truth_.distance_travelled_m : 0.0)
+      << ",\n";
     j << "  \"initial_distance_to_goal_m\": " << initial_distance_ << ",\n";
     j << "  \"final_distance_to_goal_m\": " << status_.distance_to_goal_m << ",\n";
     j << "  \"sim_time_s\": " << sim_time_s() << ",\n  \"wall_time_s\": " << wall_s << ",\n";
     j << "  \"replans\": " << status_.n_replans << ",\n";
     j << "  \"terrain\": {\"windows\": " << windows_ << ", \"unknown\": " << unknown_windows_
-      << ", \"labelled\": " << labelled_windows_ << ", \"mixed_material_windows\": " << mixed_windows_
+      << ", \"labelled\": " << labelled_windows_
+      << ", \"mixed_material_windows\": " << mixed_windows_
       << ", \"accuracy\": " << (labelled_windows_ ? double(correct_) / labelled_windows_ : 0.0)
       << ", \"confusion\": {";
     bool first = true;
@@ -171,7 +187,8 @@ class Monitor {
       << ", \"min_track_tension_n\": " << (pitch_n_ ? min_tension_ : 0.0)
       << ", \"mean_sigma_n\": " << (pitch_n_ ? sigma_sum_ / (2 * pitch_n_) : 0.0)
       << ", \"low_tension_fraction\": " << (pitch_n_ ? double(low_tension_) / pitch_n_ : 0.0)
-      << ", \"lost_contact_fraction\": " << (pitch_n_ ? double(lost_contact_) / pitch_n_ : 0.0) << "},\n";
+      << ", \"lost_contact_fraction\": " << (pitch_n_ ? double(lost_contact_) / pitch_n_ : 0.0)
+      << "},\n";
     j << "  \"processes\": {";
     first = true;
     for (const auto& [name, h] : health_) {
@@ -218,23 +235,30 @@ class Monitor {
         field.at<cv::Vec3b>(grid.rows - 1 - r, c) = px;
       }
     cv::Mat resized;
-    cv::resize(field, resized, cv::Size(int(dtm.width_m() * scale), int(dtm.height_extent_m() * scale)), 0,
-               0, cv::INTER_NEAREST);
+    cv::resize(field, resized,
+               cv::Size(int(dtm.width_m() * scale), int(dtm.height_extent_m() * scale)), 0, 0,
+               cv::INTER_NEAREST);
     const int x0 = map_px + 10;
     resized.copyTo(img(cv::Rect(x0, 0, resized.cols, resized.rows)));
-    auto to_px = [&](double x, double y) { return cv::Point(x0 + int(x * scale), int((extent_y - y) * scale)); };
+    auto to_px = [&](double x, double y) {
+      return cv::Point(x0 + int(x * scale), int((extent_y - y) * scale));
+    };
     for (const auto& cand : plan.candidates)
       for (size_t i = 1; i < cand.points.size(); ++i)
-        cv::line(img, to_px(cand.points[i - 1][0], cand.points[i - 1][1]), to_px(cand.points[i][0], cand.points[i][1]),
-                 cv::Scalar(255, 255, 255), 1);
+        cv::line(img, to_px(cand.points[i - 1][0], cand.points[i - 1][1]),
+                 to_px(cand.points[i][0], cand.points[i][1]), cv::Scalar(255, 255, 255), 1);
     // The path the planner actually chose (its own cost weights), as it published it.
     if (!global_paths_.empty()) {
       const auto& p = global_paths_.front();
       for (int i = 1; i < p.n_points; ++i)
-        cv::line(img, to_px(p.x_m[i - 1], p.y_m[i - 1]), to_px(p.x_m[i], p.y_m[i]), cv::Scalar(0, 255, 0), 2);
+        cv::line(img, to_px(p.x_m[i - 1], p.y_m[i - 1]), to_px(p.x_m[i], p.y_m[i]),
+                 cv::Scalar(0, 255, 0), 2);
     }
-    cv::putText(img, "harmonic potential (log scale, red = start, blue = goal), candidate streamlines; green: planner's choice",
-                cv::Point(x0 + 5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+    cv::putText(img,
+                "harmonic potential (log scale, red = start, blue = goal), candidate streamlines; "
+                "green: planner's choice",
+                cv::Point(x0 + 5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0),
+                1);
   }
 
   void write_report(const std::string& dir, const polibot::planner::Dtm* dtm) {
@@ -261,16 +285,19 @@ class Monitor {
           const double shade = std::clamp(0.75 - 0.9 * (dzx + dzy), 0.2, 1.0);
           cv::Vec3d base(170, 170, 170);
           const int8_t m = dtm->material.empty() ? -1 : dtm->material[dtm->index(r, c)];
-          if (m == 1) base = cv::Vec3d(120, 160, 200);   // gravel: tan (BGR)
-          if (m == 2) base = cv::Vec3d(110, 200, 240);   // sand: yellow
+          if (m == 1) base = cv::Vec3d(120, 160, 200);  // gravel: tan (BGR)
+          if (m == 2) base = cv::Vec3d(110, 200, 240);  // sand: yellow
           map.at<cv::Vec3b>(dtm->rows - 1 - r, c) =
               cv::Vec3b(base[0] * shade, base[1] * shade, base[2] * shade);
         }
       cv::Mat resized;
-      cv::resize(map, resized, cv::Size(int(extent_x * scale), int(extent_y * scale)), 0, 0, cv::INTER_AREA);
+      cv::resize(map, resized, cv::Size(int(extent_x * scale), int(extent_y * scale)), 0, 0,
+                 cv::INTER_AREA);
       resized.copyTo(img(cv::Rect(0, 0, resized.cols, resized.rows)));
     }
-    auto to_px = [&](double x, double y) { return cv::Point(int(x * scale), int((extent_y - y) * scale)); };
+    auto to_px = [&](double x, double y) {
+      return cv::Point(int(x * scale), int((extent_y - y) * scale));
+    };
     if (!global_paths_.empty()) {
       for (size_t k = 0; k < global_paths_.size(); ++k) {
         const auto& p = global_paths_[k];
@@ -280,46 +307,56 @@ class Monitor {
                    last ? cv::Scalar(200, 60, 0) : cv::Scalar(230, 180, 150), last ? 2 : 1);
       }
     }
-    const cv::Scalar diff_colour[] = {cv::Scalar(0, 180, 0), cv::Scalar(0, 170, 255), cv::Scalar(0, 0, 230)};
+    const cv::Scalar diff_colour[] = {cv::Scalar(0, 180, 0), cv::Scalar(0, 170, 255),
+                                      cv::Scalar(0, 0, 230)};
     for (size_t i = 1; i < samples_.size(); ++i) {
       const int d = samples_[i].difficulty;
-      cv::line(img, to_px(samples_[i - 1].x, samples_[i - 1].y), to_px(samples_[i].x, samples_[i].y),
+      cv::line(img, to_px(samples_[i - 1].x, samples_[i - 1].y),
+               to_px(samples_[i].x, samples_[i].y),
                d >= 0 && d <= 2 ? diff_colour[d] : cv::Scalar(80, 80, 80), 3);
     }
-    if (have_status_) cv::circle(img, to_px(status_.goal_m[0], status_.goal_m[1]), 7, cv::Scalar(200, 0, 200), 2);
+    if (have_status_)
+      cv::circle(img, to_px(status_.goal_m[0], status_.goal_m[1]), 7, cv::Scalar(200, 0, 200), 2);
     if (dtm && dtm->rows > 0 && have_status_) draw_potential(img, *dtm, map_px, scale, extent_y);
-    cv::putText(img, "driven path: green low / orange medium / red high predicted difficulty; blue: planned",
-                cv::Point(5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+    cv::putText(
+        img,
+        "driven path: green low / orange medium / red high predicted difficulty; blue: planned",
+        cv::Point(5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
     // KPI timelines.
     auto plot = [&](int row, const char* title, auto getter, auto getter2, double lo, double hi) {
       const int y0 = map_px + 30 + row * plot_h;
       cv::rectangle(img, cv::Rect(40, y0, plot_w - 50, plot_h - 30), cv::Scalar(0, 0, 0), 1);
-      cv::putText(img, title, cv::Point(45, y0 + 12), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+      cv::putText(img, title, cv::Point(45, y0 + 12), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                  cv::Scalar(0, 0, 0), 1);
       if (samples_.size() < 2) return;
       const double tmax = std::max(1.0, samples_.back().t_s);
       auto pt = [&](double t, double v) {
-        return cv::Point(40 + int(t / tmax * (plot_w - 50)),
-                         y0 + plot_h - 30 - int(std::clamp((v - lo) / (hi - lo), 0.0, 1.0) * (plot_h - 30)));
+        return cv::Point(
+            40 + int(t / tmax * (plot_w - 50)),
+            y0 + plot_h - 30 - int(std::clamp((v - lo) / (hi - lo), 0.0, 1.0) * (plot_h - 30)));
       };
       for (size_t i = 1; i < samples_.size(); ++i) {
-        cv::line(img, pt(samples_[i - 1].t_s, getter(samples_[i - 1])), pt(samples_[i].t_s, getter(samples_[i])),
-                 cv::Scalar(200, 0, 0), 1);
-        cv::line(img, pt(samples_[i - 1].t_s, getter2(samples_[i - 1])), pt(samples_[i].t_s, getter2(samples_[i])),
-                 cv::Scalar(0, 0, 200), 1);
+        cv::line(img, pt(samples_[i - 1].t_s, getter(samples_[i - 1])),
+                 pt(samples_[i].t_s, getter(samples_[i])), cv::Scalar(200, 0, 0), 1);
+        cv::line(img, pt(samples_[i - 1].t_s, getter2(samples_[i - 1])),
+                 pt(samples_[i].t_s, getter2(samples_[i])), cv::Scalar(0, 0, 200), 1);
       }
       cv::putText(img, cv::format("%.0f s", tmax), cv::Point(plot_w - 50, y0 + plot_h - 15),
                   cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 1);
     };
     double dmax = 1;
     for (const auto& s : samples_) dmax = std::max(dmax, s.dist_goal);
-    plot(0, "distance to goal [m]", [](const Sample& s) { return s.dist_goal; },
-         [](const Sample& s) { return s.dist_goal; }, 0.0, dmax);
-    plot(1, "pitch [deg]: blue measured, red predicted by the suspension model",
-         [](const Sample& s) { return s.pitch_meas * 180 / M_PI; },
-         [](const Sample& s) { return s.pitch_pred * 180 / M_PI; }, -20.0, 20.0);
-    plot(2, "predicted terrain difficulty (0 low, 1 medium, 2 high, -1 unknown)",
-         [](const Sample& s) { return double(s.difficulty); }, [](const Sample& s) { return double(s.difficulty); },
-         -1.0, 2.0);
+    plot(
+        0, "distance to goal [m]", [](const Sample& s) { return s.dist_goal; },
+        [](const Sample& s) { return s.dist_goal; }, 0.0, dmax);
+    plot(
+        1, "pitch [deg]: blue measured, red predicted by the suspension model",
+        [](const Sample& s) { return s.pitch_meas * 180 / M_PI; },
+        [](const Sample& s) { return s.pitch_pred * 180 / M_PI; }, -20.0, 20.0);
+    plot(
+        2, "predicted terrain difficulty (0 low, 1 medium, 2 high, -1 unknown)",
+        [](const Sample& s) { return double(s.difficulty); },
+        [](const Sample& s) { return double(s.difficulty); }, -1.0, 2.0);
     cv::imwrite(dir + "/report.png", img);
   }
 
@@ -344,7 +381,8 @@ class Monitor {
 };
 
 // Typed subscription through the LCM C API (see docs/CONVENTIONS.md: the C++ wrapper trips UBSan).
-template <class M, void (Monitor::*Handler)(const lcm::ReceiveBuffer*, const std::string&, const M*)>
+template <class M,
+          void (Monitor::*Handler)(const lcm::ReceiveBuffer*, const std::string&, const M*)>
 void subscribe(lcm::LCM& lcm, const char* channel, Monitor* mon) {
   lcm_subscribe(
       lcm.getUnderlyingLCM(), channel,
@@ -364,12 +402,18 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--dtm") dtm_path = next();
-    else if (a == "--materials") materials_path = next();
-    else if (a == "--out") out_dir = next();
-    else if (a == "--lcm") url = next();
-    else if (a == "--timeout-sim") timeout_sim = std::atof(next().c_str());
-    else if (a == "--timeout-wall") timeout_wall = std::atof(next().c_str());
+    if (a == "--dtm")
+      dtm_path = next();
+    else if (a == "--materials")
+      materials_path = next();
+    else if (a == "--out")
+      out_dir = next();
+    else if (a == "--lcm")
+      url = next();
+    else if (a == "--timeout-sim")
+      timeout_sim = std::atof(next().c_str());
+    else if (a == "--timeout-wall")
+      timeout_wall = std::atof(next().c_str());
     else {
       std::fprintf(stderr, "polibot-demo-monitor: unknown argument '%s'\n", a.c_str());
       return 2;
@@ -389,7 +433,9 @@ int main(int argc, char** argv) {
   subscribe<polibot::path_t, &Monitor::on_path>(lcm, "POLIBOT_PATH_GLOBAL", &mon);
   subscribe<polibot::health_t, &Monitor::on_health>(lcm, "POLIBOT_HEALTH", &mon);
   const auto start = std::chrono::steady_clock::now();
-  auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   double next_print = 2.0;
   std::string end_reason = "timeout";
   double finished_at = -1;

@@ -88,8 +88,10 @@ int main(int argc, char** argv) {
   std::string log_dir = ".";
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--bin-dir" && i + 1 < argc) bin_dir = argv[++i];
-    else if (a == "--log-dir" && i + 1 < argc) log_dir = argv[++i];
+    if (a == "--bin-dir" && i + 1 < argc)
+      bin_dir = argv[++i];
+    else if (a == "--log-dir" && i + 1 < argc)
+      log_dir = argv[++i];
     else {
       std::fprintf(stderr, "polibot-launch: unknown argument '%s'\n", a.c_str());
       return 2;
@@ -113,19 +115,25 @@ int main(int argc, char** argv) {
       if (!log.empty()) p.log_path = (std::filesystem::path(log_dir) / log).string();
       if (pr.has("env")) p.env = pr.get_string_list("env");
       pr.finish();
-      if (p.command.empty()) throw polibot::core::ParamError(stack_path + ": process '" + p.name + "' has an empty command");
+      if (p.command.empty())
+        throw polibot::core::ParamError(stack_path + ": process '" + p.name +
+                                        "' has an empty command");
       const std::string exe = p.command[0];
-      if (exe.find('/') == std::string::npos && std::filesystem::exists(std::filesystem::path(bin_dir) / exe))
+      if (exe.find('/') == std::string::npos &&
+          std::filesystem::exists(std::filesystem::path(bin_dir) / exe))
         p.command[0] = (std::filesystem::path(bin_dir) / exe).string();
       for (const auto& q : procs)
-        if (q.name == p.name) throw polibot::core::ParamError(stack_path + ": duplicate process name '" + p.name + "'");
+        if (q.name == p.name)
+          throw polibot::core::ParamError(stack_path + ": duplicate process name '" + p.name + "'");
       procs.push_back(p);
     }
     r.finish();
     if (!stop_when.empty()) {
       bool found = false;
       for (const auto& p : procs) found |= p.name == stop_when;
-      if (!found) throw polibot::core::ParamError(stack_path + ": stop_when names unknown process '" + stop_when + "'");
+      if (!found)
+        throw polibot::core::ParamError(stack_path + ": stop_when names unknown process '" +
+                                        stop_when + "'");
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-launch: configuration error: %s\n", e.what());
@@ -133,7 +141,7 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(log_dir);
 
-  struct sigaction sa{};
+  struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
@@ -164,7 +172,8 @@ int main(int argc, char** argv) {
       p.pid = -1;
       const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
       if (p.name == stop_when) {
-        std::printf("[launch] %s %s: stopping the stack (stop_when)\n", p.name.c_str(), describe_status(status).c_str());
+        std::printf("[launch] %s %s: stopping the stack (stop_when)\n", p.name.c_str(),
+                    describe_status(status).c_str());
         if (!clean) exit_code = 1;
         stopping = true;
       } else if (clean || !p.restart) {

@@ -1,12 +1,15 @@
 // polibot-bench-planner: speed and quality goals of issue 6.
 // All times are CPU time of the benchmark thread (CLOCK_THREAD_CPUTIME_ID).
 //   1. global Laplace solve on a 680 x 680 grid (synthetic Mars terrain), one core, median of 5
-//   2. fast solver vs plain Jacobi (Eq. 3.50) to the same relative residual on a grid Jacobi finishes
+//   2. fast solver vs plain Jacobi (Eq. 3.50) to the same relative residual on a grid Jacobi
+//   finishes
 //   3. local cycle (40 m window at 0.25 m, perceived patches) p50/p99/max and heap allocations
 //   4. HAPF vs OMPL RRT*/PRM*/BIT* and the optimal 8-connected path on the shipped MovingAI maps
-// Usage: polibot-bench-planner [--json FILE] [--budget S] [--quick] [--only global|jacobi|local|movingai]
-#include <algorithm>
+// Usage: polibot-bench-planner [--json FILE] [--budget S] [--quick] [--only
+// global|jacobi|local|movingai]
 #include <time.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -25,7 +28,6 @@
 #include "polibot/planner/planning_grid.hpp"
 
 namespace pp = polibot::planner;
-
 
 namespace {
 // CPU time of this thread: the goals are "on one core", and the build machine is shared, so wall
@@ -46,7 +48,8 @@ struct Problem {
   std::vector<double> phi;
 };
 
-Problem mars_problem(double size_m, uint64_t seed, pp::PlanningGrid* grid_out, double st[2], double gl[2]) {
+Problem mars_problem(double size_m, uint64_t seed, pp::PlanningGrid* grid_out, double st[2],
+                     double gl[2]) {
   pp::MarsTerrainParams p;
   p.seed = seed;
   p.size_m = size_m;
@@ -89,10 +92,14 @@ int main(int argc, char** argv) {
   std::string only;  // run one part: global, jacobi, local or movingai
   auto part = [&](const char* name) { return only.empty() || only == name; };
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) budget = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--quick")) quick = true;
-    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
+    if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc)
+      budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only = argv[++i];
   }
   std::ostringstream js;
   js << "{\n";
@@ -114,10 +121,12 @@ int main(int argc, char** argv) {
     }
     std::sort(times.begin(), times.end());
     const double med = times[times.size() / 2];
-    std::printf("global solve %dx%d: %.1f ms median (%d PCG iterations, %d levels, residual %.2g, %d active cells)"
-                "  goal <= 50 ms: %s\n",
-                p.rows, p.cols, med, s.iterations, s.levels, s.relative_residual, s.active_cells,
-                verdict(med <= 50));
+    std::printf(
+        "global solve %dx%d: %.1f ms median (%d PCG iterations, %d levels, residual %.2g, %d "
+        "active cells)"
+        "  goal <= 50 ms: %s\n",
+        p.rows, p.cols, med, s.iterations, s.levels, s.relative_residual, s.active_cells,
+        verdict(med <= 50));
     // The same solve to the looser tolerance used for the Jacobi comparison.
     std::vector<double> phi8 = p.phi;
     pp::LaplaceSettings st8 = st;
@@ -126,10 +135,13 @@ int main(int argc, char** argv) {
     const auto t8 = CpuClock::now();
     const auto s8 = solver.solve(p.rows, p.cols, p.type.data(), phi8.data(), st8);
     const double ms8 = ms_since(t8);
-    std::printf("global solve %dx%d to 1e-8: %.1f ms (%d iterations)\n", p.rows, p.cols, ms8, s8.iterations);
-    js << "  \"global_solve_1e-8\": {\"ms\": " << ms8 << ", \"iterations\": " << s8.iterations << "},\n";
-    js << "  \"global_solve\": {\"rows\": " << p.rows << ", \"cols\": " << p.cols << ", \"median_ms\": " << med
-       << ", \"iterations\": " << s.iterations << ", \"relative_residual\": " << s.relative_residual
+    std::printf("global solve %dx%d to 1e-8: %.1f ms (%d iterations)\n", p.rows, p.cols, ms8,
+                s8.iterations);
+    js << "  \"global_solve_1e-8\": {\"ms\": " << ms8 << ", \"iterations\": " << s8.iterations
+       << "},\n";
+    js << "  \"global_solve\": {\"rows\": " << p.rows << ", \"cols\": " << p.cols
+       << ", \"median_ms\": " << med << ", \"iterations\": " << s.iterations
+       << ", \"relative_residual\": " << s.relative_residual
        << ", \"tolerance\": 1e-10, \"goal_ms\": 50},\n";
   }
   // 2. Fast solver vs Jacobi to the same tolerance (128 x 128, 32 m at 0.25 m).
@@ -158,12 +170,15 @@ int main(int argc, char** argv) {
     double maxdiff = 0;
     for (size_t i = 0; i < a.size(); ++i) maxdiff = std::max(maxdiff, std::fabs(a[i] - b[i]));
     const double ratio = jms / fms;
-    std::printf("jacobi vs fast %dx%d to residual 1e-8: jacobi %.1f ms (%d sweeps), fast %.3f ms (%d its), "
-                "ratio %.0fx, max |dphi| %.2g  goal >= 1000x: %s\n",
-                p.rows, p.cols, jms, sj.iterations, fms, sm.iterations, ratio, maxdiff, verdict(ratio >= 1000));
-    js << "  \"jacobi_ratio\": {\"rows\": " << p.rows << ", \"cols\": " << p.cols << ", \"jacobi_ms\": " << jms
-       << ", \"jacobi_sweeps\": " << sj.iterations << ", \"fast_ms\": " << fms << ", \"fast_iterations\": "
-       << sm.iterations << ", \"ratio\": " << ratio << ", \"max_abs_diff\": " << maxdiff << ", \"goal\": 1000},\n";
+    std::printf(
+        "jacobi vs fast %dx%d to residual 1e-8: jacobi %.1f ms (%d sweeps), fast %.3f ms (%d its), "
+        "ratio %.0fx, max |dphi| %.2g  goal >= 1000x: %s\n",
+        p.rows, p.cols, jms, sj.iterations, fms, sm.iterations, ratio, maxdiff,
+        verdict(ratio >= 1000));
+    js << "  \"jacobi_ratio\": {\"rows\": " << p.rows << ", \"cols\": " << p.cols
+       << ", \"jacobi_ms\": " << jms << ", \"jacobi_sweeps\": " << sj.iterations
+       << ", \"fast_ms\": " << fms << ", \"fast_iterations\": " << sm.iterations
+       << ", \"ratio\": " << ratio << ", \"max_abs_diff\": " << maxdiff << ", \"goal\": 1000},\n";
   }
   // 3. Local cycle on the default demo map.
   if (part("local")) {
@@ -191,10 +206,12 @@ int main(int argc, char** argv) {
     const auto path = plan.best_path()->points;
     pp::LocalPlannerParams lp;
     lp.resolution_m = terr.dtm.resolution_m;
-    if (const char* it = std::getenv("POLIBOT_BENCH_LOCAL_ITERATIONS")) lp.max_iterations = std::atoi(it);
+    if (const char* it = std::getenv("POLIBOT_BENCH_LOCAL_ITERATIONS"))
+      lp.max_iterations = std::atoi(it);
     pp::LocalPlanner local(lp, 1024);
     local.set_global(&g, &planner, &path, gl, -1e3);
-    // Patches: 40 m x 40 m of true heights around the rover (160 x 160 cells), every 5th cycle (2 Hz).
+    // Patches: 40 m x 40 m of true heights around the rover (160 x 160 cells), every 5th cycle (2
+    // Hz).
     std::vector<float> patch(160 * 160);
     std::vector<double> cyc;
     const int n = quick ? 200 : 1000;
@@ -235,32 +252,37 @@ int main(int argc, char** argv) {
     }
     std::vector<double> s = cyc;
     std::sort(s.begin(), s.end());
-    const double p50 = s[s.size() / 2], p99 = s[static_cast<size_t>(0.99 * (s.size() - 1))], mx = s.back();
-    std::printf("local cycle %dx%d window: p50 %.0f us, p99 %.0f us, max %.0f us, heap allocations %llu "
-                "(global plan %dx%d took %.0f ms)  goal p99 <= 2000 us, 0 allocations: %s\n",
-                local.cells(), local.cells(), p50, p99, mx, static_cast<unsigned long long>(allocs), g.rows,
-                g.cols, plan_ms, verdict(p99 <= 2000 && allocs == 0));
+    const double p50 = s[s.size() / 2], p99 = s[static_cast<size_t>(0.99 * (s.size() - 1))],
+                 mx = s.back();
+    std::printf(
+        "local cycle %dx%d window: p50 %.0f us, p99 %.0f us, max %.0f us, heap allocations %llu "
+        "(global plan %dx%d took %.0f ms)  goal p99 <= 2000 us, 0 allocations: %s\n",
+        local.cells(), local.cells(), p50, p99, mx, static_cast<unsigned long long>(allocs), g.rows,
+        g.cols, plan_ms, verdict(p99 <= 2000 && allocs == 0));
     auto pct = [](std::vector<double> v, double q) {
       if (v.empty()) return 0.0;
       std::sort(v.begin(), v.end());
       return v[static_cast<size_t>(q * (v.size() - 1))];
     };
-    std::printf("  cycles with a new patch: p50 %.0f us p99 %.0f us; without: p50 %.0f us p99 %.0f us\n",
-                pct(cyc_patch, 0.5), pct(cyc_patch, 0.99), pct(cyc_plain, 0.5), pct(cyc_plain, 0.99));
-    js << "  \"local_cycle\": {\"cells\": " << local.cells() << ", \"p50_us\": " << p50 << ", \"p99_us\": " << p99
-       << ", \"max_us\": " << mx << ", \"allocations\": " << allocs << ", \"cycles\": " << n
-       << ", \"goal_p99_us\": 2000, \"demo_global_plan_ms\": " << plan_ms << "},\n";
+    std::printf(
+        "  cycles with a new patch: p50 %.0f us p99 %.0f us; without: p50 %.0f us p99 %.0f us\n",
+        pct(cyc_patch, 0.5), pct(cyc_patch, 0.99), pct(cyc_plain, 0.5), pct(cyc_plain, 0.99));
+    js << "  \"local_cycle\": {\"cells\": " << local.cells() << ", \"p50_us\": " << p50
+       << ", \"p99_us\": " << p99 << ", \"max_us\": " << mx << ", \"allocations\": " << allocs
+       << ", \"cycles\": " << n << ", \"goal_p99_us\": 2000, \"demo_global_plan_ms\": " << plan_ms
+       << "},\n";
   }
   // 4. Planning benchmark vs OMPL on the shipped maps (the bench subcommand of polibot-plan).
   js << "  \"movingai\": [";
-  const char* maps[] = {"wall_gap", "zigzag", "rooms", "unsolvable_wall", "unsolvable_ring", "unsolvable_diagonal"};
+  const char* maps[] = {"wall_gap",        "zigzag",          "rooms",
+                        "unsolvable_wall", "unsolvable_ring", "unsolvable_diagonal"};
   bool first = true;
   for (const char* m : maps) {
     if (!part("movingai")) break;
     const std::string base = std::string(POLIBOT_SOURCE_DIR) + "/tests/onboard/planner/data/" + m;
     const std::string out = std::string("/tmp/polibot_bench_planner_") + m + ".json";
-    std::vector<std::string> a = {"bench", "bench", "--map", base + ".map", "--json", out, "--budget",
-                                  std::to_string(budget)};
+    std::vector<std::string> a = {"bench",  "bench", "--map",    base + ".map",
+                                  "--json", out,     "--budget", std::to_string(budget)};
     std::vector<char*> av;
     for (auto& s : a) av.push_back(s.data());
     std::printf("--- %s (OMPL budget %.2f s per query)\n", m, budget);

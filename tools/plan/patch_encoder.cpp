@@ -1,8 +1,7 @@
 #include "patch_encoder.hpp"
 
-#include <polibot/terrain_patch_t.hpp>
-
 #include <memory>
+#include <polibot/terrain_patch_t.hpp>
 
 namespace polibot::plan_tool {
 
@@ -16,7 +15,8 @@ std::vector<uint8_t> encode_terrain_patch(int64_t utime, double ox, double oy, d
   m->rows = static_cast<int16_t>(rows);
   m->cols = static_cast<int16_t>(cols);
   for (int r = 0; r < 160; ++r)
-    for (int c = 0; c < 160; ++c) m->height_m[r][c] = (r < rows && c < cols) ? h[r * cols + c] : -9999.0f;
+    for (int c = 0; c < 160; ++c)
+      m->height_m[r][c] = (r < rows && c < cols) ? h[r * cols + c] : -9999.0f;
   std::vector<uint8_t> buf(m->getEncodedSize());
   m->encode(buf.data(), 0, static_cast<int>(buf.size()));
   return buf;

@@ -1,4 +1,15 @@
 // polibot-plan plan / bench (see plan_main.cpp for the command lines).
+#include "plan_commands.hpp"
+
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 #include <time.h>
 
 #include <algorithm>
@@ -12,19 +23,9 @@
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
-#include <ompl/base/spaces/RealVectorStateSpace.h>
-#include <ompl/geometric/PathGeometric.h>
-#include <ompl/geometric/SimpleSetup.h>
-#include <ompl/geometric/planners/informedtrees/BITstar.h>
-#include <ompl/geometric/planners/prm/PRMstar.h>
-#include <ompl/geometric/planners/rrt/RRTstar.h>
-#include <ompl/util/Console.h>
-#include <ompl/util/RandomNumbers.h>
 #include <sstream>
 #include <stdexcept>
 
-#include "plan_commands.hpp"
 #include "polibot/planner/dtm.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
@@ -68,8 +69,9 @@ cv::Point to_px(const pp::PlanningGrid& g, double x, double y, int scale) {
                    static_cast<int>((g.rows - y / g.resolution_m) * scale));
 }
 
-void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g, const pp::GlobalPlanner& planner,
-                   const pp::GlobalPlan& plan, const pp::GridPath* optimal) {
+void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g,
+                   const pp::GlobalPlanner& planner, const pp::GlobalPlan& plan,
+                   const pp::GridPath* optimal) {
   const int scale = std::max(1, 800 / std::max(g.rows, g.cols));
   // Potential field, sign-preserving log scale so the far field stays visible.
   cv::Mat v(g.rows, g.cols, CV_8U);
@@ -79,7 +81,8 @@ void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g, const p
     for (int c = 0; c < g.cols; ++c) {
       const double p = have ? phi[g.index(r, c)] : 0.0;
       const double t = std::copysign(std::log1p(std::fabs(p)), p) / std::log1p(1e3);  // -1..1
-      v.at<uint8_t>(g.rows - 1 - r, c) = static_cast<uint8_t>(std::clamp(127.5 + 127.5 * t, 0.0, 255.0));
+      v.at<uint8_t>(g.rows - 1 - r, c) =
+          static_cast<uint8_t>(std::clamp(127.5 + 127.5 * t, 0.0, 255.0));
     }
   cv::Mat field;
   cv::applyColorMap(v, field, cv::COLORMAP_JET);
@@ -111,12 +114,13 @@ void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g, const p
   cv::resize(img, img, cv::Size(), scale, scale, cv::INTER_NEAREST);
   auto poly = [&](const std::vector<std::array<double, 2>>& pts, cv::Scalar color, int w) {
     for (size_t i = 0; i + 1 < pts.size(); ++i)
-      cv::line(img, to_px(g, pts[i][0], pts[i][1], scale), to_px(g, pts[i + 1][0], pts[i + 1][1], scale), color, w,
-               cv::LINE_AA);
+      cv::line(img, to_px(g, pts[i][0], pts[i][1], scale),
+               to_px(g, pts[i + 1][0], pts[i + 1][1], scale), color, w, cv::LINE_AA);
   };
   if (optimal && optimal->found) {
     std::vector<std::array<double, 2>> o;
-    for (const auto& c : optimal->cells) o.push_back({(c[1] + 0.5) * g.resolution_m, (c[0] + 0.5) * g.resolution_m});
+    for (const auto& c : optimal->cells)
+      o.push_back({(c[1] + 0.5) * g.resolution_m, (c[0] + 0.5) * g.resolution_m});
     poly(o, cv::Scalar(0, 160, 0), 1);
   }
   for (size_t k = 0; k < plan.candidates.size(); ++k)
@@ -124,8 +128,10 @@ void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g, const p
       poly(plan.candidates[k].points, cv::Scalar(0, 0, 220), 1);
   if (const auto* b = plan.best_path()) {
     poly(b->points, cv::Scalar(220, 60, 0), 2);
-    cv::circle(img, to_px(g, b->points.front()[0], b->points.front()[1], scale), 4, cv::Scalar(0, 200, 0), -1);
-    cv::circle(img, to_px(g, b->points.back()[0], b->points.back()[1], scale), 4, cv::Scalar(0, 0, 255), -1);
+    cv::circle(img, to_px(g, b->points.front()[0], b->points.front()[1], scale), 4,
+               cv::Scalar(0, 200, 0), -1);
+    cv::circle(img, to_px(g, b->points.back()[0], b->points.back()[1], scale), 4,
+               cv::Scalar(0, 0, 255), -1);
   }
   cv::imwrite(prefix + "_paths.png", img);
 }
@@ -137,8 +143,8 @@ struct BaselineResult {
   std::vector<std::array<double, 2>> pts;  // cell units
 };
 
-BaselineResult run_ompl(const std::string& name, const pp::PlanningGrid& g, double sx, double sy, double gx,
-                        double gy, double budget_s, double min_clear) {
+BaselineResult run_ompl(const std::string& name, const pp::PlanningGrid& g, double sx, double sy,
+                        double gx, double gy, double budget_s, double min_clear) {
   auto space = std::make_shared<ob::RealVectorStateSpace>(2);
   ob::RealVectorBounds b(2);
   b.setLow(0, 0);
@@ -163,9 +169,12 @@ BaselineResult run_ompl(const std::string& name, const pp::PlanningGrid& g, doub
   ss.setStartAndGoalStates(start, goal, 0.5);
   auto obj = std::make_shared<ob::PathLengthOptimizationObjective>(ss.getSpaceInformation());
   ss.setOptimizationObjective(obj);
-  if (name == "rrt_star") ss.setPlanner(std::make_shared<og::RRTstar>(ss.getSpaceInformation()));
-  else if (name == "prm_star") ss.setPlanner(std::make_shared<og::PRMstar>(ss.getSpaceInformation()));
-  else ss.setPlanner(std::make_shared<og::BITstar>(ss.getSpaceInformation()));
+  if (name == "rrt_star")
+    ss.setPlanner(std::make_shared<og::RRTstar>(ss.getSpaceInformation()));
+  else if (name == "prm_star")
+    ss.setPlanner(std::make_shared<og::PRMstar>(ss.getSpaceInformation()));
+  else
+    ss.setPlanner(std::make_shared<og::BITstar>(ss.getSpaceInformation()));
   BaselineResult r;
   const double t0 = cpu_ms();
   const ob::PlannerStatus st = ss.solve(budget_s);
@@ -179,7 +188,8 @@ BaselineResult run_ompl(const std::string& name, const pp::PlanningGrid& g, doub
     for (size_t i = 0; i < p.getStateCount(); ++i) {
       const auto* v = p.getState(i)->as<ob::RealVectorStateSpace::StateType>();
       r.pts.push_back({v->values[0], v->values[1]});
-      r.min_clearance_cells = std::min(r.min_clearance_cells, g.clearance_at(v->values[0], v->values[1], 1e6));
+      r.min_clearance_cells =
+          std::min(r.min_clearance_cells, g.clearance_at(v->values[0], v->values[1], 1e6));
     }
   }
   return r;
@@ -195,7 +205,8 @@ double median(std::vector<double> v) {
 
 int cmd_plan(const Args& args) {
   const bool movingai = args.has("map");
-  if (movingai == args.has("dem")) throw std::runtime_error("give exactly one of --dem FILE or --map FILE");
+  if (movingai == args.has("dem"))
+    throw std::runtime_error("give exactly one of --dem FILE or --map FILE");
   pp::PlanningGrid grid;
   pp::MovingAiMap mai;
   if (movingai) {
@@ -233,36 +244,44 @@ int cmd_plan(const Args& args) {
     return "[" + jnum(x) + ", " + jnum(y) + "]";
   };
   std::ostringstream js;
-  js << "{\n  \"status\": \"" << pp::plan_status_name(plan.status) << "\",\n  \"detail\": \"" << plan.detail
-     << "\",\n  \"frame\": \"" << (movingai ? "movingai_cells_y_down" : "map_m_lower_left") << "\",\n";
+  js << "{\n  \"status\": \"" << pp::plan_status_name(plan.status) << "\",\n  \"detail\": \""
+     << plan.detail << "\",\n  \"frame\": \""
+     << (movingai ? "movingai_cells_y_down" : "map_m_lower_left") << "\",\n";
   const auto* best = plan.best_path();
   js << "  \"path\": [";
   if (best)
-    for (size_t i = 0; i < best->points.size(); ++i) js << (i ? ", " : "") << out_pt(best->points[i]);
+    for (size_t i = 0; i < best->points.size(); ++i)
+      js << (i ? ", " : "") << out_pt(best->points[i]);
   js << "],\n";
   js << "  \"length_m\": " << jnum(best ? best->metrics.length_m : NAN) << ",\n";
   js << "  \"min_clearance_m\": " << jnum(best ? best->metrics.min_clearance_m : NAN) << ",\n";
-  js << "  \"costs\": {\"c1\": " << jnum(best ? best->c[0] : NAN) << ", \"c2\": " << jnum(best ? best->c[1] : NAN)
-     << ", \"c3\": " << jnum(best ? best->c[2] : NAN) << ", \"c4\": " << jnum(best ? best->c[3] : NAN)
-     << ", \"total\": " << jnum(best ? best->total : NAN) << ", \"mean_slope\": "
-     << jnum(best ? best->metrics.mean_slope : NAN) << ", \"mean_sinkage_m\": "
-     << jnum(best ? best->metrics.mean_sinkage_m : NAN) << "},\n";
+  js << "  \"costs\": {\"c1\": " << jnum(best ? best->c[0] : NAN)
+     << ", \"c2\": " << jnum(best ? best->c[1] : NAN)
+     << ", \"c3\": " << jnum(best ? best->c[2] : NAN)
+     << ", \"c4\": " << jnum(best ? best->c[3] : NAN)
+     << ", \"total\": " << jnum(best ? best->total : NAN)
+     << ", \"mean_slope\": " << jnum(best ? best->metrics.mean_slope : NAN)
+     << ", \"mean_sinkage_m\": " << jnum(best ? best->metrics.mean_sinkage_m : NAN) << "},\n";
   js << "  \"best_index\": " << plan.best << ",\n  \"candidates\": [\n";
   for (size_t k = 0; k < plan.candidates.size(); ++k) {
     const auto& c = plan.candidates[k];
     js << "    {\"number\": " << k + 1 << ", \"heading_deg\": " << jnum(c.heading_rad * 180 / M_PI)
-       << ", \"reached_goal\": " << (c.reached_goal ? "true" : "false") << ", \"duplicate\": "
-       << (c.duplicate ? "true" : "false") << ", \"c1\": " << jnum(c.c[0]) << ", \"c2\": " << jnum(c.c[1])
-       << ", \"c3\": " << jnum(c.c[2]) << ", \"c4\": " << jnum(c.c[3]) << ", \"total\": " << jnum(c.total)
-       << ", \"length_m\": " << jnum(c.metrics.length_m) << ", \"min_clearance_m\": "
-       << jnum(c.metrics.min_clearance_m) << ", \"mean_slope\": " << jnum(c.metrics.mean_slope)
+       << ", \"reached_goal\": " << (c.reached_goal ? "true" : "false")
+       << ", \"duplicate\": " << (c.duplicate ? "true" : "false") << ", \"c1\": " << jnum(c.c[0])
+       << ", \"c2\": " << jnum(c.c[1]) << ", \"c3\": " << jnum(c.c[2])
+       << ", \"c4\": " << jnum(c.c[3]) << ", \"total\": " << jnum(c.total)
+       << ", \"length_m\": " << jnum(c.metrics.length_m)
+       << ", \"min_clearance_m\": " << jnum(c.metrics.min_clearance_m)
+       << ", \"mean_slope\": " << jnum(c.metrics.mean_slope)
        << ", \"mean_sinkage_m\": " << jnum(c.metrics.mean_sinkage_m) << "}"
        << (k + 1 < plan.candidates.size() ? ",\n" : "\n");
   }
-  js << "  ],\n  \"solve\": {\"iterations\": " << plan.solve.iterations << ", \"relative_residual\": "
-     << jnum(plan.solve.relative_residual) << ", \"levels\": " << plan.solve.levels << "},\n";
-  js << "  \"grid\": {\"rows\": " << grid.rows << ", \"cols\": " << grid.cols << ", \"resolution_m\": "
-     << jnum(grid.resolution_m) << "},\n  \"cpu_ms\": " << jnum(ms) << "\n}\n";
+  js << "  ],\n  \"solve\": {\"iterations\": " << plan.solve.iterations
+     << ", \"relative_residual\": " << jnum(plan.solve.relative_residual)
+     << ", \"levels\": " << plan.solve.levels << "},\n";
+  js << "  \"grid\": {\"rows\": " << grid.rows << ", \"cols\": " << grid.cols
+     << ", \"resolution_m\": " << jnum(grid.resolution_m) << "},\n  \"cpu_ms\": " << jnum(ms)
+     << "\n}\n";
   std::ofstream(args.str("json")) << js.str();
   // Table like Table 4.18.
   std::printf("status %s %s\n", pp::plan_status_name(plan.status), plan.detail.c_str());
@@ -274,18 +293,20 @@ int cmd_plan(const Args& args) {
         std::printf("%-5zu (no path from this heading)\n", k + 1);
         continue;
       }
-      std::printf("%-5zu %-9.5g %-9.5g %-9.5g %-9.5g %-9.5g%s\n", k + 1, c.c[0], c.c[1], c.c[2], c.c[3], c.total,
-                  static_cast<int>(k) == plan.best ? "  <- best" : "");
+      std::printf("%-5zu %-9.5g %-9.5g %-9.5g %-9.5g %-9.5g%s\n", k + 1, c.c[0], c.c[1], c.c[2],
+                  c.c[3], c.total, static_cast<int>(k) == plan.best ? "  <- best" : "");
     }
-    std::printf("best: length %.2f m, min clearance %.2f m, mean slope %.4f, mean sinkage %.3g m, cpu %.1f ms\n",
-                best->metrics.length_m, best->metrics.min_clearance_m, best->metrics.mean_slope,
-                best->metrics.mean_sinkage_m, ms);
+    std::printf(
+        "best: length %.2f m, min clearance %.2f m, mean slope %.4f, mean sinkage %.3g m, cpu %.1f "
+        "ms\n",
+        best->metrics.length_m, best->metrics.min_clearance_m, best->metrics.mean_slope,
+        best->metrics.mean_sinkage_m, ms);
   }
   if (args.has("png")) {
     pp::GridPath opt;
     if (plan.status == pp::PlanStatus::kOk)
-      opt = pp::dijkstra_8(grid.obstacle, grid.rows, grid.cols, grid.row_of(start[1]), grid.col_of(start[0]),
-                           grid.row_of(goal[1]), grid.col_of(goal[0]));
+      opt = pp::dijkstra_8(grid.obstacle, grid.rows, grid.cols, grid.row_of(start[1]),
+                           grid.col_of(start[0]), grid.row_of(goal[1]), grid.col_of(goal[0]));
     draw_pictures(args.str("png"), grid, planner, plan, &opt);
   }
   return plan.status == pp::PlanStatus::kOk ? 0 : 3;
@@ -296,7 +317,8 @@ int cmd_bench(const Args& args) {
   std::string scen_path = args.has("scen") ? args.str("scen") : "";
   if (scen_path.empty()) {
     scen_path = map_path.substr(0, map_path.size() - 4) + ".scen";
-    if (!std::filesystem::exists(scen_path)) throw std::runtime_error("no --scen given and no " + scen_path);
+    if (!std::filesystem::exists(scen_path))
+      throw std::runtime_error("no --scen given and no " + scen_path);
   }
   const double budget = args.num("budget", 0.5);
   const int max_scen = static_cast<int>(args.num("max-scenarios", 1e9));
@@ -307,11 +329,13 @@ int cmd_bench(const Args& args) {
     seeded = true;
   }
   const pp::MovingAiMap mai = pp::load_movingai_map(map_path);
-  const pp::PlanningGrid g = pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
+  const pp::PlanningGrid g =
+      pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
   const auto scen = pp::load_movingai_scen(scen_path);
   auto sink = make_sinkage();
   pp::GlobalPlanner planner(g.rows, g.cols);
-  const std::vector<std::string> names = {"hapf", "grid_optimal", "rrt_star", "prm_star", "bit_star"};
+  const std::vector<std::string> names = {"hapf", "grid_optimal", "rrt_star", "prm_star",
+                                          "bit_star"};
   struct Acc {
     int n = 0, solved = 0, correct = 0;
     std::vector<double> ratio, cpu, clear;
@@ -328,8 +352,8 @@ int cmd_bench(const Args& args) {
     const bool solvable = s.optimal_length >= 0;
     // Optimal grid path first (the reference length).
     double t0 = cpu_ms();
-    const auto opt = pp::dijkstra_8(g.obstacle, g.rows, g.cols, g.row_of(st[1]), g.col_of(st[0]), g.row_of(gl[1]),
-                                    g.col_of(gl[0]));
+    const auto opt = pp::dijkstra_8(g.obstacle, g.rows, g.cols, g.row_of(st[1]), g.col_of(st[0]),
+                                    g.row_of(gl[1]), g.col_of(gl[0]));
     const double opt_ms = cpu_ms() - t0;
     const double ref = opt.found ? opt.length_cells : NAN;
     // success: a path on a solvable query, a detected NO_PATH on an unsolvable one (sampling
@@ -343,20 +367,24 @@ int cmd_bench(const Args& args) {
       if (solved && opt.found) a.ratio.push_back(len / ref);
       if (solved) a.clear.push_back(clear);
       a.cpu.push_back(ms);
-      rows << "    {\"scenario\": " << count - 1 << ", \"planner\": \"" << n << "\", \"solvable\": "
-           << (solvable ? "true" : "false") << ", \"solved\": " << (solved ? "true" : "false")
+      rows << "    {\"scenario\": " << count - 1 << ", \"planner\": \"" << n
+           << "\", \"solvable\": " << (solvable ? "true" : "false")
+           << ", \"solved\": " << (solved ? "true" : "false")
            << ", \"length\": " << jnum(solved ? len : NAN) << ", \"optimal\": " << jnum(ref)
-           << ", \"min_clearance_cells\": " << jnum(solved ? clear : NAN) << ", \"cpu_ms\": " << jnum(ms) << "},\n";
+           << ", \"min_clearance_cells\": " << jnum(solved ? clear : NAN)
+           << ", \"cpu_ms\": " << jnum(ms) << "},\n";
     };
     double opt_clear = 1e9;
-    for (const auto& c : opt.cells) opt_clear = std::min(opt_clear, g.clearance_at(c[1] + 0.5, c[0] + 0.5, 1e6));
+    for (const auto& c : opt.cells)
+      opt_clear = std::min(opt_clear, g.clearance_at(c[1] + 0.5, c[0] + 0.5, 1e6));
     record("grid_optimal", opt.found, ref, opt_clear, opt_ms);
     t0 = cpu_ms();
     const auto plan = planner.plan(g, st, gl, {}, *sink);
     const double hapf_ms = cpu_ms() - t0;
     const auto* b = plan.best_path();
     // HAPF: the chosen path (weights 0.25 each) for length; the shortest candidate as well.
-    record("hapf", b != nullptr, b ? b->metrics.length_m : NAN, b ? b->metrics.min_clearance_m : NAN, hapf_ms);
+    record("hapf", b != nullptr, b ? b->metrics.length_m : NAN,
+           b ? b->metrics.min_clearance_m : NAN, hapf_ms);
     double shortest = INFINITY, sh_clear = NAN;
     for (const auto& c : plan.candidates)
       if (c.reached_goal && c.metrics.length_m < shortest) {
@@ -375,31 +403,35 @@ int cmd_bench(const Args& args) {
     }
   }
   std::ostringstream js;
-  js << "{\n  \"map\": \"" << map_path << "\",\n  \"scen\": \"" << scen_path << "\",\n  \"budget_s\": " << budget
-     << ",\n  \"scenarios\": " << count << ",\n  \"planners\": {\n";
+  js << "{\n  \"map\": \"" << map_path << "\",\n  \"scen\": \"" << scen_path
+     << "\",\n  \"budget_s\": " << budget << ",\n  \"scenarios\": " << count
+     << ",\n  \"planners\": {\n";
   size_t k = 0;
   for (const auto& [n, a] : acc) {
     double minc = INFINITY;
     for (double c : a.clear) minc = std::min(minc, c);
-    js << "    \"" << n << "\": {\"n\": " << a.n << ", \"solved\": " << a.solved << ", \"success_rate\": "
-       << jnum(a.n ? static_cast<double>(a.correct) / a.n : NAN)
+    js << "    \"" << n << "\": {\"n\": " << a.n << ", \"solved\": " << a.solved
+       << ", \"success_rate\": " << jnum(a.n ? static_cast<double>(a.correct) / a.n : NAN)
        << ", \"median_length_ratio\": " << jnum(median(a.ratio)) << ", \"max_length_ratio\": "
        << jnum(a.ratio.empty() ? NAN : *std::max_element(a.ratio.begin(), a.ratio.end()))
        << ", \"min_clearance_cells\": " << jnum(minc) << ", \"mean_slope\": 0"
        << ", \"median_cpu_ms\": " << jnum(median(a.cpu)) << ", \"mean_cpu_ms\": "
-       << jnum(a.cpu.empty() ? NAN : std::accumulate(a.cpu.begin(), a.cpu.end(), 0.0) / a.cpu.size()) << "}"
-       << (++k < acc.size() ? ",\n" : "\n");
+       << jnum(a.cpu.empty() ? NAN
+                             : std::accumulate(a.cpu.begin(), a.cpu.end(), 0.0) / a.cpu.size())
+       << "}" << (++k < acc.size() ? ",\n" : "\n");
   }
   std::string r = rows.str();
   if (r.size() >= 2) r.erase(r.size() - 2, 1);  // trailing comma
   js << "  },\n  \"runs\": [\n" << r << "  ]\n}\n";
   std::ofstream(args.str("json")) << js.str();
-  std::printf("%-24s %5s %8s %10s %10s %10s\n", "planner", "n", "success", "med_ratio", "min_clear", "med_cpu_ms");
+  std::printf("%-24s %5s %8s %10s %10s %10s\n", "planner", "n", "success", "med_ratio", "min_clear",
+              "med_cpu_ms");
   for (const auto& [n, a] : acc) {
     double minc = INFINITY;
     for (double c : a.clear) minc = std::min(minc, c);
     std::printf("%-24s %5d %8.3f %10.4f %10.3f %10.2f\n", n.c_str(), a.n,
-                a.n ? static_cast<double>(a.correct) / a.n : 0.0, median(a.ratio), minc, median(a.cpu));
+                a.n ? static_cast<double>(a.correct) / a.n : 0.0, median(a.ratio), minc,
+                median(a.cpu));
   }
   return 0;
 }

@@ -1,8 +1,8 @@
 #pragma once
 // Subcommands of polibot-plan (tools/plan). Each returns the process exit code and throws
 // std::runtime_error for bad arguments.
-#include <map>
 #include <ctime>
+#include <map>
 #include <string>
 #include <vector>
 

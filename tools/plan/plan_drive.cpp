@@ -3,15 +3,14 @@
 // 40 m patches reveal them. Picture like Figs. 4.47-4.48: global path (red), driven trajectory
 // (blue), local sources (red dots), sinks (blue dots), the unknown rocks (orange).
 //   polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]
-#include <polibot/drive_command_t.hpp>
-#include <polibot/pose_t.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <polibot/drive_command_t.hpp>
+#include <polibot/pose_t.hpp>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -46,7 +45,8 @@ int cmd_drive(const Args& args) {
   const pp::MarsTerrain terr = pp::generate_mars_scenario(mp);
   pp::save_dtm_geotiff(terr.dtm, out + "/dtm.tif");
   pp::save_material_map(terr.dtm, out + "/materials.tif");
-  auto r = core::ParamReader::from_file(std::string(POLIBOT_SOURCE_DIR) + "/onboard/planner/params/planner.yaml");
+  auto r = core::ParamReader::from_file(std::string(POLIBOT_SOURCE_DIR) +
+                                        "/onboard/planner/params/planner.yaml");
   pp::PlannerNodeConfig cfg = pp::read_planner_config(r);
   cfg.dtm_path = out + "/dtm.tif";
   cfg.materials_path = out + "/materials.tif";
@@ -83,7 +83,9 @@ int cmd_drive(const Args& args) {
     for (int rr = 0; rr < truth.rows; ++rr)
       for (int cc = 0; cc < truth.cols; ++cc) {
         const double d = std::hypot(truth.x_of(cc) - q[0], truth.y_of(rr) - q[1]);
-        if (d < 0.6) truth.height_m[truth.index(rr, cc)] += static_cast<float>(0.5 * std::sqrt(1 - d * d / 0.36));
+        if (d < 0.6)
+          truth.height_m[truth.index(rr, cc)] +=
+              static_cast<float>(0.5 * std::sqrt(1 - d * d / 0.36));
       }
   }
   pp::TrackKinematics k;
@@ -99,7 +101,9 @@ int cmd_drive(const Args& args) {
     const int64_t t = step * 100000LL;
     const auto cmd = lcm.decode_all<drive_command_t>("POLIBOT_DRIVE_COMMAND");
     double v = 0, w = 0;
-    if (!cmd.empty()) pp::body_speeds(k, cmd.back().sprocket_speed_rad_s[0], cmd.back().sprocket_speed_rad_s[1], &v, &w);
+    if (!cmd.empty())
+      pp::body_speeds(k, cmd.back().sprocket_speed_rad_s[0], cmd.back().sprocket_speed_rad_s[1], &v,
+                      &w);
     for (int s = 0; s < 10; ++s) pp::integrate_pose(v, w, 0.01, &x, &y, &yaw);
     driven.push_back({x, y});
     lcm.clear();
@@ -108,24 +112,33 @@ int cmd_drive(const Args& args) {
       const int r0 = truth.row_of(y) - 80, c0 = truth.col_of(x) - 80;
       for (int rr = 0; rr < 160; ++rr)
         for (int cc = 0; cc < 160; ++cc)
-          patch[rr * 160 + cc] = truth.in_bounds(r0 + rr, c0 + cc) ? truth.height_m[truth.index(r0 + rr, c0 + cc)] : -9999.f;
-      const auto b = encode_terrain_patch(t, truth.x_of(c0), truth.y_of(r0), truth.resolution_m, 160, 160, patch);
+          patch[rr * 160 + cc] = truth.in_bounds(r0 + rr, c0 + cc)
+                                     ? truth.height_m[truth.index(r0 + rr, c0 + cc)]
+                                     : -9999.f;
+      const auto b = encode_terrain_patch(t, truth.x_of(c0), truth.y_of(r0), truth.resolution_m,
+                                          160, 160, patch);
       node.on_lcm("POLIBOT_TERRAIN_PATCH", b.data(), static_cast<int>(b.size()), t);
     }
     node.step(t, outs);
     // Marks deduplicated on a 0.5 m lattice (sources are re-derived every cycle).
-    auto mark = [](std::set<std::pair<long, long>>& seen, std::vector<std::array<double, 2>>& v, double mx, double my) {
+    auto mark = [](std::set<std::pair<long, long>>& seen, std::vector<std::array<double, 2>>& v,
+                   double mx, double my) {
       if (seen.insert({std::lround(mx * 2), std::lround(my * 2)}).second) v.push_back({mx, my});
     };
     for (const auto& s : node.local().sources()) mark(seen_src, sources, s[0], s[1]);
-    if (node.last_local().sink_active) mark(seen_sink, sinks, node.last_local().sink_m[0], node.last_local().sink_m[1]);
-    if (node.state() == planner_status_t::STATE_GOAL_REACHED || node.state() == planner_status_t::STATE_NO_PATH) break;
+    if (node.last_local().sink_active)
+      mark(seen_sink, sinks, node.last_local().sink_m[0], node.last_local().sink_m[1]);
+    if (node.state() == planner_status_t::STATE_GOAL_REACHED ||
+        node.state() == planner_status_t::STATE_NO_PATH)
+      break;
   }
   double len = 0;
-  for (size_t i = 0; i + 1 < driven.size(); ++i) len += std::hypot(driven[i + 1][0] - driven[i][0], driven[i + 1][1] - driven[i][1]);
+  for (size_t i = 0; i + 1 < driven.size(); ++i)
+    len += std::hypot(driven[i + 1][0] - driven[i][0], driven[i + 1][1] - driven[i][1]);
   double min_rock = 1e9;  // closest approach of the rover centre to an unknown rock's centre
   for (const auto& d : driven)
-    for (const auto& rk : rocks) min_rock = std::min(min_rock, std::hypot(d[0] - rk[0], d[1] - rk[1]));
+    for (const auto& rk : rocks)
+      min_rock = std::min(min_rock, std::hypot(d[0] - rk[0], d[1] - rk[1]));
   // Picture.
   const pp::PlanningGrid& g = node.grid();
   const int scale = std::max(1, 800 / std::max(g.rows, g.cols));
@@ -140,10 +153,15 @@ int cmd_drive(const Args& args) {
     }
   cv::resize(img, img, cv::Size(), scale, scale, cv::INTER_NEAREST);
   auto px = [&](double px_x, double px_y) {
-    return cv::Point(static_cast<int>(px_x / g.resolution_m * scale), static_cast<int>((g.rows - px_y / g.resolution_m) * scale));
+    return cv::Point(static_cast<int>(px_x / g.resolution_m * scale),
+                     static_cast<int>((g.rows - px_y / g.resolution_m) * scale));
   };
-  for (size_t i = 0; i + 1 < global0.size(); ++i) cv::line(img, px(global0[i][0], global0[i][1]), px(global0[i + 1][0], global0[i + 1][1]), cv::Scalar(0, 0, 220), 1, cv::LINE_AA);
-  for (size_t i = 0; i + 1 < driven.size(); i += 1) cv::line(img, px(driven[i][0], driven[i][1]), px(driven[i + 1][0], driven[i + 1][1]), cv::Scalar(220, 60, 0), 2, cv::LINE_AA);
+  for (size_t i = 0; i + 1 < global0.size(); ++i)
+    cv::line(img, px(global0[i][0], global0[i][1]), px(global0[i + 1][0], global0[i + 1][1]),
+             cv::Scalar(0, 0, 220), 1, cv::LINE_AA);
+  for (size_t i = 0; i + 1 < driven.size(); i += 1)
+    cv::line(img, px(driven[i][0], driven[i][1]), px(driven[i + 1][0], driven[i + 1][1]),
+             cv::Scalar(220, 60, 0), 2, cv::LINE_AA);
   for (const auto& s : sources) cv::circle(img, px(s[0], s[1]), 2, cv::Scalar(0, 0, 255), -1);
   for (const auto& s : sinks) cv::circle(img, px(s[0], s[1]), 2, cv::Scalar(255, 0, 0), -1);
   for (const auto& rk : rocks)
@@ -152,14 +170,19 @@ int cmd_drive(const Args& args) {
   cv::imwrite(out + "/drive.png", img);
   const bool reached = node.state() == planner_status_t::STATE_GOAL_REACHED;
   std::ofstream js(out + "/drive.json");
-  js << "{\"reached_goal\": " << (reached ? "true" : "false") << ", \"state\": " << static_cast<int>(node.state())
-     << ", \"steps\": " << step << ", \"sim_time_s\": " << step * 0.1 << ", \"driven_length_m\": " << len
+  js << "{\"reached_goal\": " << (reached ? "true" : "false")
+     << ", \"state\": " << static_cast<int>(node.state()) << ", \"steps\": " << step
+     << ", \"sim_time_s\": " << step * 0.1 << ", \"driven_length_m\": " << len
      << ", \"final_distance_to_goal_m\": " << std::hypot(x - terr.goal_m[0], y - terr.goal_m[1])
      << ", \"n_replans\": " << node.status().n_replans << ", \"source_marks\": " << sources.size()
-     << ", \"sink_marks\": " << sinks.size() << ", \"rock_radius_m\": 0.6, \"min_distance_to_rock_centre_m\": " << min_rock << ", \"can_frames\": " << can.n << "}\n";
-  std::printf("drive: %s after %d steps (%.1f s), driven %.1f m, %d replans, %zu source and %zu sink marks -> %s/drive.png\n",
-              reached ? "goal reached" : "goal NOT reached", step, step * 0.1, len, node.status().n_replans,
-              sources.size(), sinks.size(), out.c_str());
+     << ", \"sink_marks\": " << sinks.size()
+     << ", \"rock_radius_m\": 0.6, \"min_distance_to_rock_centre_m\": " << min_rock
+     << ", \"can_frames\": " << can.n << "}\n";
+  std::printf(
+      "drive: %s after %d steps (%.1f s), driven %.1f m, %d replans, %zu source and %zu sink marks "
+      "-> %s/drive.png\n",
+      reached ? "goal reached" : "goal NOT reached", step, step * 0.1, len, node.status().n_replans,
+      sources.size(), sinks.size(), out.c_str());
   return reached ? 0 : 3;
 }
 

@@ -24,7 +24,8 @@ class RoutingSink final : public core::MessageSink {
     // Deliver immediately, in node order: deterministic, and the same as a live stack on one host
     // where the message arrives before the next step of the subscriber.
     for (size_t i = 0; i < nodes_.size(); ++i)
-      if (i != self_ && subscriptions_[i].count(channel)) nodes_[i]->on_lcm(channel, data, size, utime);
+      if (i != self_ && subscriptions_[i].count(channel))
+        nodes_[i]->on_lcm(channel, data, size, utime);
   }
   size_t self_ = 0;
 
@@ -61,11 +62,13 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
     lcm_in = std::make_unique<lcm::LogFile>(in.lcm_log_path, "r");
     if (!lcm_in->good()) throw std::runtime_error("cannot read LCM log " + in.lcm_log_path);
   }
-  if (!can_in && !lcm_in) throw std::runtime_error("nothing to replay: give a candump log and/or an LCM log");
+  if (!can_in && !lcm_in)
+    throw std::runtime_error("nothing to replay: give a candump log and/or an LCM log");
 
   core::LcmLogSink log(out_lcm_log);
   std::unique_ptr<can_bus::CandumpLogWriter> can_out;
-  if (!out_candump.empty()) can_out = std::make_unique<can_bus::CandumpLogWriter>(out_candump, "vcan0");
+  if (!out_candump.empty())
+    can_out = std::make_unique<can_bus::CandumpLogWriter>(out_candump, "vcan0");
 
   std::vector<std::set<std::string>> subs(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i)
@@ -79,7 +82,8 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
     sinks.push_back(std::make_unique<RoutingSink>(log, nodes, subs, st.messages_out));
     sinks.back()->self_ = i;
   }
-  for (size_t i = 0; i < nodes.size(); ++i) outputs.push_back(core::NodeOutputs{*sinks[i], can_sink});
+  for (size_t i = 0; i < nodes.size(); ++i)
+    outputs.push_back(core::NodeOutputs{*sinks[i], can_sink});
 
   // One-event lookahead on each input.
   can::CanFrame frame{};

@@ -18,8 +18,8 @@
 namespace polibot::replay {
 
 struct ReplayInputs {
-  std::string candump_path;  // may be empty
-  std::string lcm_log_path;  // may be empty
+  std::string candump_path;     // may be empty
+  std::string lcm_log_path;     // may be empty
   double start_offset_s = 0.0;  // skip the first seconds of the logs
   double duration_s = 0.0;      // 0 = to the end
 };

@@ -32,13 +32,20 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--candump") in.candump_path = next();
-    else if (a == "--lcm-log") in.lcm_log_path = next();
-    else if (a == "--nodes") nodes_arg = next();
-    else if (a == "--out") out = next();
-    else if (a == "--out-candump") out_can = next();
-    else if (a == "--start") in.start_offset_s = std::atof(next().c_str());
-    else if (a == "--duration") in.duration_s = std::atof(next().c_str());
+    if (a == "--candump")
+      in.candump_path = next();
+    else if (a == "--lcm-log")
+      in.lcm_log_path = next();
+    else if (a == "--nodes")
+      nodes_arg = next();
+    else if (a == "--out")
+      out = next();
+    else if (a == "--out-candump")
+      out_can = next();
+    else if (a == "--start")
+      in.start_offset_s = std::atof(next().c_str());
+    else if (a == "--duration")
+      in.duration_s = std::atof(next().c_str());
     else if (a == "--params") {
       const std::string kv = next();
       const auto eq = kv.find('=');
@@ -48,11 +55,13 @@ int main(int argc, char** argv) {
       }
       params[kv.substr(0, eq)] = kv.substr(eq + 1);
     } else {
-      std::fprintf(stderr,
-                   "usage: polibot-replay [--candump FILE] [--lcm-log FILE] --nodes a,b --out OUT.lcmlog\n"
-                   "                      [--out-candump FILE] [--params NAME=FILE] [--start S] [--duration S]\n"
-                   "nodes available: %s\n",
-                   polibot::replay::available_nodes().c_str());
+      std::fprintf(
+          stderr,
+          "usage: polibot-replay [--candump FILE] [--lcm-log FILE] --nodes a,b --out OUT.lcmlog\n"
+          "                      [--out-candump FILE] [--params NAME=FILE] [--start S] [--duration "
+          "S]\n"
+          "nodes available: %s\n",
+          polibot::replay::available_nodes().c_str());
       return a == "--help" ? 0 : 2;
     }
   }
@@ -74,12 +83,13 @@ int main(int argc, char** argv) {
       owned.push_back(std::move(made.node));
     }
     const auto st = polibot::replay::run_replay(in, nodes, produced, out, out_can);
-    std::printf("polibot-replay: %lld CAN frames, %lld LCM events in (%lld recorded outputs dropped), "
-                "%lld steps, %lld messages out, %lld CAN frames out, log time %.3f s\n",
-                static_cast<long long>(st.can_frames), static_cast<long long>(st.lcm_events_in),
-                static_cast<long long>(st.lcm_events_dropped), static_cast<long long>(st.steps),
-                static_cast<long long>(st.messages_out), static_cast<long long>(st.can_frames_out),
-                (st.last_time_us - st.first_time_us) * 1e-6);
+    std::printf(
+        "polibot-replay: %lld CAN frames, %lld LCM events in (%lld recorded outputs dropped), "
+        "%lld steps, %lld messages out, %lld CAN frames out, log time %.3f s\n",
+        static_cast<long long>(st.can_frames), static_cast<long long>(st.lcm_events_in),
+        static_cast<long long>(st.lcm_events_dropped), static_cast<long long>(st.steps),
+        static_cast<long long>(st.messages_out), static_cast<long long>(st.can_frames_out),
+        (st.last_time_us - st.first_time_us) * 1e-6);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-replay: %s\n", e.what());
     return 2;

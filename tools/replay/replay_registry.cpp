@@ -25,7 +25,8 @@ MadeNode make_node(const std::string& name, const std::string& params_path) {
   MadeNode m;
 #ifdef POLIBOT_HAVE_PROPRIO
   if (name == "proprio") {
-    auto cfg = proprio::load_proprio_params(param_file(params_path, "onboard/proprio/params/proprio.yaml"));
+    auto cfg = proprio::load_proprio_params(
+        param_file(params_path, "onboard/proprio/params/proprio.yaml"));
     auto model = proprio::load_configured_model(cfg);
     m.node = std::make_unique<proprio::ProprioNode>(cfg, model);
     m.produced_channels = {"POLIBOT_TERRAIN", "POLIBOT_SENSORS"};
@@ -34,7 +35,8 @@ MadeNode make_node(const std::string& name, const std::string& params_path) {
 #endif
 #ifdef POLIBOT_HAVE_SUSPENSION
   if (name == "suspension") {
-    auto r = core::ParamReader::from_file(param_file(params_path, "onboard/suspension/params/suspension.yaml"));
+    auto r = core::ParamReader::from_file(
+        param_file(params_path, "onboard/suspension/params/suspension.yaml"));
     auto cfg = suspension::read_suspension_params(r);
     m.node = std::make_unique<suspension::SuspensionNode>(cfg);
     m.produced_channels = {"POLIBOT_SUSPENSION"};
@@ -43,7 +45,8 @@ MadeNode make_node(const std::string& name, const std::string& params_path) {
 #endif
 #ifdef POLIBOT_HAVE_PLANNER
   if (name == "planner") {
-    auto r = core::ParamReader::from_file(param_file(params_path, "onboard/planner/params/planner.yaml"));
+    auto r = core::ParamReader::from_file(
+        param_file(params_path, "onboard/planner/params/planner.yaml"));
     auto cfg = planner::read_planner_config(r);
     // No monotonic clock: solve timings stay 0 so the replayed output is deterministic.
     m.node = std::make_unique<planner::PlannerNode>(cfg);

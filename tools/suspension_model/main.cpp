@@ -126,8 +126,10 @@ void plot(const std::string& path, const std::string& title, const std::string& 
              cv::Scalar(225, 225, 225));
   }
   cv::putText(img, title, {ml, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0));
-  cv::putText(img, xlabel, {w / 2 - 60, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0));
-  cv::putText(img, ylabel, {ml + 5, mt + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(80, 80, 80));
+  cv::putText(img, xlabel, {w / 2 - 60, h - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              cv::Scalar(0, 0, 0));
+  cv::putText(img, ylabel, {ml + 5, mt + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(80, 80, 80));
   int legend_y = mt + 35;
   for (const auto& s : series) {
     for (size_t i = 1; i < s.x.size(); ++i) {
@@ -139,7 +141,8 @@ void plot(const std::string& path, const std::string& title, const std::string& 
     }
     for (size_t i = 0; i < s.x.size(); ++i)
       if (std::isfinite(s.y[i]))
-        cv::circle(img, {static_cast<int>(px(s.x[i])), static_cast<int>(py(s.y[i]))}, 2, s.color, -1);
+        cv::circle(img, {static_cast<int>(px(s.x[i])), static_cast<int>(py(s.y[i]))}, 2, s.color,
+                   -1);
     cv::putText(img, s.name, {w - mr - 200, legend_y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, s.color);
     legend_y += 18;
   }
@@ -220,8 +223,10 @@ int cmd_validate(const Args& a) {
   ho_thesis /= nh;
   std::printf("baseline (Table 4.7) mean |rel err| vs real: ours %.2f %%, thesis model %.2f %%\n",
               base_ours, base_thesis);
-  std::printf("held-out (Tables 4.8-4.9, Z_A and theta) mean |rel err| vs real: ours %.2f %%, "
-              "thesis model %.2f %%\n", ho_ours, ho_thesis);
+  std::printf(
+      "held-out (Tables 4.8-4.9, Z_A and theta) mean |rel err| vs real: ours %.2f %%, "
+      "thesis model %.2f %%\n",
+      ho_ours, ho_thesis);
   // JSON: tables.<table>.<case>.<var>.{ours, thesis_model, real, ...}
   js << "{\n  \"tables\": {\n";
   std::string last_table, last_case;
@@ -239,7 +244,8 @@ int cmd_validate(const Args& a) {
       js << ",\n";
     }
     js << "        \"" << r.var << "\": {\"ours\": " << r.ours << ", \"thesis_model\": " << r.thesis
-       << ", \"real\": " << r.real << ", \"ours_rel_err_vs_real_pct\": " << rel_err_pct(r.ours, r.real)
+       << ", \"real\": " << r.real
+       << ", \"ours_rel_err_vs_real_pct\": " << rel_err_pct(r.ours, r.real)
        << ", \"thesis_rel_err_vs_real_pct\": " << rel_err_pct(r.thesis, r.real)
        << ", \"solved\": " << (r.ok ? "true" : "false") << "}";
   }
@@ -263,8 +269,9 @@ struct SweepPoint {
   SuspensionSolution s;
 };
 
-std::vector<SweepPoint> sweep(const PolibotGeometry& g0, const std::vector<double>& values,
-                              const std::function<void(PolibotGeometry&, ModelInputs&, double)>& set) {
+std::vector<SweepPoint> sweep(
+    const PolibotGeometry& g0, const std::vector<double>& values,
+    const std::function<void(PolibotGeometry&, ModelInputs&, double)>& set) {
   // March outwards from the point nearest to the nominal value (warm starts on both sides).
   std::vector<SweepPoint> out(values.size());
   FlatTerrain flat;
@@ -297,8 +304,9 @@ std::vector<double> linspace(double a, double b, int n) {
 }
 
 // Non-decreasing (sign +1) / non-increasing (-1) within tol (model noise on plateaus).
-bool monotone(const std::vector<SweepPoint>& pts, const std::function<double(const SuspensionSolution&)>& f,
-              int sign, double tol = 1e-9) {
+bool monotone(const std::vector<SweepPoint>& pts,
+              const std::function<double(const SuspensionSolution&)>& f, int sign,
+              double tol = 1e-9) {
   for (size_t i = 1; i < pts.size(); ++i)
     if (pts[i].s.ok() && pts[i - 1].s.ok() && sign * (f(pts[i].s) - f(pts[i - 1].s)) < -tol)
       return false;
@@ -335,15 +343,15 @@ int cmd_sweep(const Args& a) {
   const std::string dir = a.get("out", ".");
   std::filesystem::create_directories(dir);
   // Relative ranges read like the thesis figures (Figs. 4.10-4.15).
-  const auto mass = sweep(g, linspace(0.8, 1.8, 21), [](PolibotGeometry& gg, ModelInputs& in, double f) {
-    in.side_load_n = f * gg.side_weight_n();
-  });
-  const auto track = sweep(g, linspace(0.997, 1.003, 25), [](PolibotGeometry& gg, ModelInputs&, double f) {
-    gg.track_length_m *= f;
-  });
-  const auto fsa = sweep(g, linspace(0.985, 1.015, 31), [](PolibotGeometry& gg, ModelInputs&, double f) {
-    gg.d_m[11] *= f;
-  });
+  const auto mass =
+      sweep(g, linspace(0.8, 1.8, 21), [](PolibotGeometry& gg, ModelInputs& in, double f) {
+        in.side_load_n = f * gg.side_weight_n();
+      });
+  const auto track =
+      sweep(g, linspace(0.997, 1.003, 25),
+            [](PolibotGeometry& gg, ModelInputs&, double f) { gg.track_length_m *= f; });
+  const auto fsa = sweep(g, linspace(0.985, 1.015, 31),
+                         [](PolibotGeometry& gg, ModelInputs&, double f) { gg.d_m[11] *= f; });
   write_sweep(dir, "mass", "mass_factor", mass);
   write_sweep(dir, "track_length", "track_length_factor", track);
   write_sweep(dir, "fsa_length", "d11_factor", fsa);
@@ -359,7 +367,8 @@ int cmd_sweep(const Args& a) {
     double best = std::nan("");
     for (const auto& p : v)
       if (p.s.ok() && p.s.n_contact < 4 && dir * (p.param - 1.0) > 0)
-        if (!std::isfinite(best) || std::fabs(p.param - 1.0) < std::fabs(best - 1.0)) best = p.param;
+        if (!std::isfinite(best) || std::fabs(p.param - 1.0) < std::fabs(best - 1.0))
+          best = p.param;
     return best;
   };
   struct Check {
@@ -394,10 +403,11 @@ int cmd_sweep(const Args& a) {
           if (p.s.normal_n[i] <= 0.5) w += "W" + std::to_string(i + 3) + " ";
     return w.empty() ? std::string("none") : w;
   };
-  std::printf("tension vanishes at mass factor %.3f; n_cont < 4 from track factor %.4f (lifted: %s), "
-              "d11 factor %.4f (lifted: %s); the thesis lifts W6\n",
-              mass_t0, first_below4(track, -1), lifted(track, first_below4(track, -1)).c_str(),
-              first_below4(fsa, +1), lifted(fsa, first_below4(fsa, +1)).c_str());
+  std::printf(
+      "tension vanishes at mass factor %.3f; n_cont < 4 from track factor %.4f (lifted: %s), "
+      "d11 factor %.4f (lifted: %s); the thesis lifts W6\n",
+      mass_t0, first_below4(track, -1), lifted(track, first_below4(track, -1)).c_str(),
+      first_below4(fsa, +1), lifted(fsa, first_below4(fsa, +1)).c_str());
   bool pass = true;
   for (const auto& c : checks) {
     std::printf("[%s] %s\n", c.ok ? "ok" : "FAIL", c.what);
@@ -412,7 +422,8 @@ int cmd_compare_x(const Args& a) {
   const PolibotGeometry g = load_geometry(a.get("geometry", default_geometry_path()));
   const YAML::Node ref = YAML::LoadFile(a.get("reference", default_reference()));
   const YAML::Node xs = ref["xshaped_comparison_section_4_2_3"];
-  const double thesis_vanish = xs["xshaped_tension_vanishes_at_fraction_of_wheel_radius"].as<double>();
+  const double thesis_vanish =
+      xs["xshaped_tension_vanishes_at_fraction_of_wheel_radius"].as<double>();
   const std::string dir = a.get("out", ".");
   std::filesystem::create_directories(dir);
   const double r = g.wheel_radius_m[3];
@@ -436,7 +447,8 @@ int cmd_compare_x(const Args& a) {
   std::ofstream f(dir + "/compare_x.csv");
   f << "step_mm,fraction_of_radius,polibot_theta_deg,polibot_ncont,polibot_sigmaN,polibot_T_N,"
        "xshaped_theta_deg,xshaped_ncont,xshaped_sigmaN,xshaped_T_N\n";
-  Series pT{"Polibot (solid)", {}, {}, cv::Scalar(0, 0, 0)}, xT{"X-shaped (dashed)", {}, {}, cv::Scalar(0, 0, 0), true};
+  Series pT{"Polibot (solid)", {}, {}, cv::Scalar(0, 0, 0)},
+      xT{"X-shaped (dashed)", {}, {}, cv::Scalar(0, 0, 0), true};
   Series pS = pT, xS = xT, pN = pT, xN = xT, pTh = pT, xTh = xT;
   ModelVector x = SuspensionModel::pack(base);
   XShapedModel::Vector xv = xm.initial_guess();
@@ -485,16 +497,17 @@ int cmd_compare_x(const Args& a) {
        {pS, xS});
   plot(dir + "/compare_x_ncont.png", "Fig. 4.17: wheels in contact", "step height / wheel radius",
        "n_cont", {pN, xN});
-  plot(dir + "/compare_x_theta.png", "Fig. 4.17: pitch", "step height / wheel radius", "theta [deg]",
-       {pTh, xTh});
+  plot(dir + "/compare_x_theta.png", "Fig. 4.17: pitch", "step height / wheel radius",
+       "theta [deg]", {pTh, xTh});
   std::printf("X-shaped tension vanishes at %.3f of the wheel radius (thesis: %.2f)\n", x_vanish,
               thesis_vanish);
   std::printf("Polibot: minimum tension %.1f N over 0..1 r, all four wheels in contact: %s\n",
               polibot_min_t, polibot_all4 ? "yes" : "no");
-  const bool pass = all_ok && std::isfinite(x_vanish) && std::fabs(x_vanish - thesis_vanish) <= 0.15 &&
-                    polibot_min_t > 0.0;
-  std::printf("[%s] X-shaped tension vanishes within 0.15 r of the thesis value; Polibot's stays > 0\n",
-              pass ? "ok" : "FAIL");
+  const bool pass = all_ok && std::isfinite(x_vanish) &&
+                    std::fabs(x_vanish - thesis_vanish) <= 0.15 && polibot_min_t > 0.0;
+  std::printf(
+      "[%s] X-shaped tension vanishes within 0.15 r of the thesis value; Polibot's stays > 0\n",
+      pass ? "ok" : "FAIL");
   return (a.flag("check") && !pass) ? 1 : 0;
 }
 
@@ -543,9 +556,10 @@ int cmd_wall(const Args& a) {
   }
   plot(dir + "/wall_pitch.png", "Fig. 4.9: wall climb", "idler W2 vertical displacement [mm]",
        "pitch [deg]", {th});
-  std::printf("wall: %d/%d checkpoints solved; pitch %.1f deg reached at %.0f mm of idler rise; "
-              "wall normal force < 0 (contact would be lost) from %.0f mm\n",
-              solved, n, stop_deg, reached * 1e3, lost * 1e3);
+  std::printf(
+      "wall: %d/%d checkpoints solved; pitch %.1f deg reached at %.0f mm of idler rise; "
+      "wall normal force < 0 (contact would be lost) from %.0f mm\n",
+      solved, n, stop_deg, reached * 1e3, lost * 1e3);
   // The experiment stopped at the stop pitch; our model loses the wall contact (wall normal force
   // turns negative) or stops converging before that (reported, see the final report).
   const bool pass = monotonic && solved >= 10 && prev < -20.0;
@@ -573,11 +587,12 @@ int main(int argc, char** argv) {
     if (a.command == "compare-x") return cmd_compare_x(a);
     if (a.command == "wall") return cmd_wall(a);
     if (a.command == "reconstruct") return cmd_reconstruct(a);
-    std::fprintf(stderr,
-                 "usage: polibot-suspension-model validate [--json FILE] | sweep --out DIR [--check] |"
-                 " compare-x --out DIR [--check] | wall --out DIR [--check] | reconstruct\n"
-                 "  common: --geometry FILE (default %s) --reference FILE\n",
-                 default_geometry_path().c_str());
+    std::fprintf(
+        stderr,
+        "usage: polibot-suspension-model validate [--json FILE] | sweep --out DIR [--check] |"
+        " compare-x --out DIR [--check] | wall --out DIR [--check] | reconstruct\n"
+        "  common: --geometry FILE (default %s) --reference FILE\n",
+        default_geometry_path().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-suspension-model: %s\n", e.what());

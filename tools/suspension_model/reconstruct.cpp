@@ -49,7 +49,7 @@ PolibotGeometry reconstruct(const PolibotGeometry& base, const DesignChoices& dc
     const double sz = q.z_a_m - h2 * c - (d[1] + d[2]) * s + d[11] * std::cos(t4 + g.alpha_rad[3]);
     const double px = 0.0 - sx, pz = g.wheel_radius_m[3] - sz;  // S->P
     d[13] = std::hypot(px, pz);
-    const double qang = std::atan2(px, -pz);                    // (sin q, -cos q) = S->P / d13
+    const double qang = std::atan2(px, -pz);  // (sin q, -cos q) = S->P / d13
     g.alpha_rad[4] = t4 + g.alpha_rad[3] - qang;
   }
   // Idler offset d12: the track length at the calibration configuration (1-D scan + bisection).
@@ -61,11 +61,15 @@ PolibotGeometry reconstruct(const PolibotGeometry& base, const DesignChoices& dc
         double x0 = a, x1 = b, f0 = fa;
         for (int i = 0; i < 60; ++i) {
           const double xm = 0.5 * (x0 + x1), fm = fun(xm);
-          if ((fm <= 0.0) == (f0 <= 0.0)) { x0 = xm; f0 = fm; } else { x1 = xm; }
+          if ((fm <= 0.0) == (f0 <= 0.0)) {
+            x0 = xm;
+            f0 = fm;
+          } else {
+            x1 = xm;
+          }
         }
         out = 0.5 * (x0 + x1);
         if (std::fabs(fun(out)) < 1e-7) return true;  // a real root, not a jump
-
       }
       a = b;
       fa = fb;
@@ -88,8 +92,8 @@ PolibotGeometry reconstruct(const PolibotGeometry& base, const DesignChoices& dc
   const double nb = 0.5 * dc.bogie_load_share * W;
   const double xp = p0[kPointP].x, xg = p0[kPointG].x;
   // N3 + N6 = W - 2 nb ; N6 (X_M - X_P) = W (X_G - X_P) - nb (X_K + X_I - 2 X_P)
-  const double n6 = (W * (xg - xp) - nb * (p0[kPointK].x + p0[kPointI].x - 2 * xp)) /
-                    (p0[kPointM].x - xp);
+  const double n6 =
+      (W * (xg - xp) - nb * (p0[kPointK].x + p0[kPointI].x - 2 * xp)) / (p0[kPointM].x - xp);
   const double n3 = W - 2 * nb - n6;
   if (!(n3 > 0.0 && n6 > 0.0 && nb > 0.0))
     throw std::runtime_error("reconstruct: bogie share gives a negative wheel load");

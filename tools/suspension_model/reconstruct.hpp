@@ -11,14 +11,14 @@ namespace polibot::suspension_tool {
 // geometry file itself).
 struct DesignChoices {
   double bogie_hinge_depth_mm = 178.7;  // d3+d4+d5
-  double arm_hinge_depth_mm = 126.4;      // d3+d4 (D and E)
-  double fsa_hinge_ahead_mm = 222.5;       // d1+d2
+  double arm_hinge_depth_mm = 126.4;    // d3+d4 (D and E)
+  double fsa_hinge_ahead_mm = 222.5;    // d1+d2
   double alpha3_deg = 57.7;
   double d1_mm = 145.4;
   double d3_mm = 24.3;
   double d14_mm = 63.9;
   double alpha2_deg = 28.2;
-  double bogie_load_share = 0.528;          // (N4+N5)/W at the calibration point
+  double bogie_load_share = 0.528;  // (N4+N5)/W at the calibration point
 };
 
 // Starts from `base` (stated values, springs, radii, calibration block), closes the loops at the

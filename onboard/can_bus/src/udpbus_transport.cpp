@@ -76,14 +76,16 @@ class UdpBusTransport final : public CanTransport {
         const std::string kv = rest.substr(0, amp);
         rest = amp == std::string::npos ? "" : rest.substr(amp + 1);
         const size_t eq = kv.find('=');
-        const std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        const std::string key = kv.substr(0, eq),
+                          value = eq == std::string::npos ? "" : kv.substr(eq + 1);
         if (key == "ttl") {
           char* end = nullptr;
           const long t = std::strtol(value.c_str(), &end, 10);
           if (value.empty() || *end != '\0' || t < 0 || t > 255) fail("bad ttl '" + value + "'");
           ttl_value = static_cast<int>(t);
         } else if (key == "iface") {
-          if (inet_pton(AF_INET, value.c_str(), &iface) != 1) fail("bad iface address '" + value + "'");
+          if (inet_pton(AF_INET, value.c_str(), &iface) != 1)
+            fail("bad iface address '" + value + "'");
           explicit_iface = true;
         } else {
           fail("unknown option '" + key + "' (known: ttl, iface)");

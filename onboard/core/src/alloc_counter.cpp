@@ -49,7 +49,9 @@ void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
   }
 }
 void* operator new(std::size_t size, std::align_val_t a) { return counted_alloc_aligned(size, a); }
-void* operator new[](std::size_t size, std::align_val_t a) { return counted_alloc_aligned(size, a); }
+void* operator new[](std::size_t size, std::align_val_t a) {
+  return counted_alloc_aligned(size, a);
+}
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }

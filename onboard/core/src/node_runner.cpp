@@ -3,15 +3,14 @@
 #include <poll.h>
 #include <unistd.h>
 
-#include <polibot/clock_t.hpp>
-#include <polibot/health_t.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <lcm/lcm-cpp.hpp>
+#include <polibot/clock_t.hpp>
+#include <polibot/health_t.hpp>
 
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/clock.hpp"
@@ -47,11 +46,12 @@ class LcmRouter {
   void route(const lcm_recv_buf_t* rbuf, const char* channel) {
     if (sim_clock_ && std::strcmp(channel, "POLIBOT_CLOCK") == 0) {
       polibot::clock_t msg;
-      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) sim_clock_->set(msg.utime);
+      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0)
+        sim_clock_->set(msg.utime);
       if (!node_subscribed_to_clock_) return;
     }
-    node_.on_lcm(channel, static_cast<const uint8_t*>(rbuf->data), static_cast<int>(rbuf->data_size),
-                 clock_.now_us());
+    node_.on_lcm(channel, static_cast<const uint8_t*>(rbuf->data),
+                 static_cast<int>(rbuf->data_size), clock_.now_us());
   }
   bool node_subscribed_to_clock_ = false;
 
@@ -95,7 +95,8 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   std::signal(SIGTERM, on_signal);
 
   const RealtimeResult rt = setup_realtime(options.lock_memory, options.fifo_priority);
-  if (!rt.warnings.empty()) std::fprintf(stderr, "[%s] warning: %s\n", node.name(), rt.warnings.c_str());
+  if (!rt.warnings.empty())
+    std::fprintf(stderr, "[%s] warning: %s\n", node.name(), rt.warnings.c_str());
 
   lcm::LCM lcm(options.lcm_url);
   if (!lcm.good()) {
@@ -178,7 +179,8 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
     while (next_step >= 0 && now >= next_step && guard++ < 100) {
 #ifdef POLIBOT_HAVE_CAN_BUS
       can::CanFrame f;
-      while (!pending.empty() && pending.oldest().timestamp_us <= next_step && pending.pop(f)) node.on_can(f);
+      while (!pending.empty() && pending.oldest().timestamp_us <= next_step && pending.pop(f))
+        node.on_can(f);
 #endif
       const int64_t t0 = SystemClock::monotonic_us();
       AllocationScope scope;
@@ -197,7 +199,8 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
     if (next_health >= 0 && now >= next_health) {
       next_health += kHealthPeriodUs;
       const int n = node.counters(counters, kMaxCounters);
-      for (int i = 0; i < std::min(n, n_counters); ++i) health.counter_values[i] = counters[i].value;
+      for (int i = 0; i < std::min(n, n_counters); ++i)
+        health.counter_values[i] = counters[i].value;
       health.counter_values[n_counters] = lcm_sink.failures();
       health.counter_values[n_counters + 1] = sim_clock.backwards_count();
       health.utime = now;
@@ -209,8 +212,9 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
       health.cpu_s = process_cpu_seconds();
       health.max_rss_kb = process_max_rss_kb();
       health.heap_allocs_in_steps = allocs_in_steps;
-      health.state = allocs_in_steps > 0 || overruns > steps / 10 ? polibot::health_t::STATE_DEGRADED
-                                                                  : polibot::health_t::STATE_OK;
+      health.state = allocs_in_steps > 0 || overruns > steps / 10
+                         ? polibot::health_t::STATE_DEGRADED
+                         : polibot::health_t::STATE_OK;
       lcm_sink.publish("POLIBOT_HEALTH", health);
       stats.reset();
     }
@@ -219,7 +223,8 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
     // Wait for input until the next step is due (system clock) or for the next message (sim).
     int timeout_ms = 10;
     if (!options.sim_clock && next_step >= 0)
-      timeout_ms = static_cast<int>(std::clamp<int64_t>((next_step - clock.now_us()) / 1000, 0, 10));
+      timeout_ms =
+          static_cast<int>(std::clamp<int64_t>((next_step - clock.now_us()) / 1000, 0, 10));
     pollfd fds[2];
     int nfds = 0;
     fds[nfds++] = pollfd{lcm.getFileno(), POLLIN, 0};
@@ -277,19 +282,26 @@ int run_node_main(int argc, char** argv, const char* process_name,
       }
       return argv[++i];
     };
-    if (a == "--params") options.params_path = value("--params");
-    else if (a == "--lcm") options.lcm_url = value("--lcm");
-    else if (a == "--can") options.can_url = value("--can");
+    if (a == "--params")
+      options.params_path = value("--params");
+    else if (a == "--lcm")
+      options.lcm_url = value("--lcm");
+    else if (a == "--can")
+      options.can_url = value("--can");
     else if (a == "--clock") {
       const std::string m = value("--clock");
       if (m != "system" && m != "sim") {
-        std::fprintf(stderr, "polibot-%s: --clock must be system or sim, got '%s'\n", process_name, m.c_str());
+        std::fprintf(stderr, "polibot-%s: --clock must be system or sim, got '%s'\n", process_name,
+                     m.c_str());
         return 2;
       }
       options.sim_clock = m == "sim";
-    } else if (a == "--duration") options.duration_s = std::atof(value("--duration").c_str());
-    else if (a == "--rt-priority") options.fifo_priority = std::atoi(value("--rt-priority").c_str());
-    else if (a == "--no-mlock") options.lock_memory = false;
+    } else if (a == "--duration")
+      options.duration_s = std::atof(value("--duration").c_str());
+    else if (a == "--rt-priority")
+      options.fifo_priority = std::atoi(value("--rt-priority").c_str());
+    else if (a == "--no-mlock")
+      options.lock_memory = false;
     else if (a == "--help" || a == "-h") {
       usage(process_name);
       return 0;

@@ -123,8 +123,8 @@ std::vector<double> ParamReader::get_double_list(const std::string& key, double 
   YAML::Node v = lookup(key, true);
   if (!v.IsSequence()) fail(key, "expected a list of numbers");
   if (expected_size >= 0 && static_cast<int>(v.size()) != expected_size)
-    fail(key, "expected " + std::to_string(expected_size) + " values, got " +
-                  std::to_string(v.size()));
+    fail(key,
+         "expected " + std::to_string(expected_size) + " values, got " + std::to_string(v.size()));
   if (v.size() == 0) fail(key, "list is empty");
   std::vector<double> out;
   for (std::size_t i = 0; i < v.size(); ++i) {

@@ -26,8 +26,8 @@ using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
 
 DatasetPtr open_raster(const std::string& path) {
   GDALAllRegister();
-  auto* ds = static_cast<GDALDataset*>(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY,
-                                                  nullptr, nullptr, nullptr));
+  auto* ds = static_cast<GDALDataset*>(
+      GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
   if (!ds) fail(path, std::string("GDAL cannot open it: ") + CPLGetLastErrorMsg());
   return DatasetPtr(ds);
 }
@@ -51,8 +51,8 @@ GDALDataset* create_geotiff(const std::string& path, int cols, int rows, GDALDat
 
 void set_georef(GDALDataset* ds, const Dtm& dtm) {
   // North-up: GDAL's row 0 is the top (highest y) row.
-  double gt[6] = {dtm.geo_x0, dtm.resolution_m, 0.0, dtm.geo_y0 + dtm.rows * dtm.resolution_m, 0.0,
-                  -dtm.resolution_m};
+  double gt[6] = {dtm.geo_x0, dtm.resolution_m, 0.0, dtm.geo_y0 + dtm.rows * dtm.resolution_m,
+                  0.0,        -dtm.resolution_m};
   ds->SetGeoTransform(gt);
   if (!dtm.projection_wkt.empty()) ds->SetProjection(dtm.projection_wkt.c_str());
 }
@@ -231,7 +231,8 @@ void load_material_map(Dtm& dtm, const std::string& path) {
     const int r = north_up ? dtm.rows - 1 - fr : fr;
     for (int c = 0; c < dtm.cols; ++c) {
       const uint8_t v = raw[static_cast<size_t>(fr) * dtm.cols + c];
-      dtm.material[dtm.index(r, c)] = v <= kMaterialSand ? static_cast<int8_t>(v) : kMaterialUnknown;
+      dtm.material[dtm.index(r, c)] =
+          v <= kMaterialSand ? static_cast<int8_t>(v) : kMaterialUnknown;
     }
   }
 }

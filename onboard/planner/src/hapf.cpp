@@ -78,13 +78,20 @@ bool grad_at(const PlanningGrid& g, const double* phi, double x, double y, doubl
 
 const char* plan_status_name(PlanStatus s) {
   switch (s) {
-    case PlanStatus::kOk: return "OK";
-    case PlanStatus::kNoPath: return "NO_PATH";
-    case PlanStatus::kStartOffMap: return "START_OFF_MAP";
-    case PlanStatus::kGoalOffMap: return "GOAL_OFF_MAP";
-    case PlanStatus::kStartInObstacle: return "START_IN_OBSTACLE";
-    case PlanStatus::kGoalInObstacle: return "GOAL_IN_OBSTACLE";
-    case PlanStatus::kSolverFailed: return "SOLVER_FAILED";
+    case PlanStatus::kOk:
+      return "OK";
+    case PlanStatus::kNoPath:
+      return "NO_PATH";
+    case PlanStatus::kStartOffMap:
+      return "START_OFF_MAP";
+    case PlanStatus::kGoalOffMap:
+      return "GOAL_OFF_MAP";
+    case PlanStatus::kStartInObstacle:
+      return "START_IN_OBSTACLE";
+    case PlanStatus::kGoalInObstacle:
+      return "GOAL_IN_OBSTACLE";
+    case PlanStatus::kSolverFailed:
+      return "SOLVER_FAILED";
   }
   return "?";
 }
@@ -140,7 +147,8 @@ bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, doubl
         }
       }
       if (bk < 0) {
-        if (here < cur_phi && (std::fabs(x - (c + 0.5)) > 1e-9 || std::fabs(y - (r + 0.5)) > 1e-9)) {
+        if (here < cur_phi &&
+            (std::fabs(x - (c + 0.5)) > 1e-9 || std::fabs(y - (r + 0.5)) > 1e-9)) {
           x = c + 0.5;  // centre of the current cell first
           y = r + 0.5;
           cur_phi = here;
@@ -177,7 +185,8 @@ PathMetrics path_metrics(const PlanningGrid& g, const std::array<double, 2>* pts
     const double l = std::hypot(dx, dy);
     if (l <= 0) continue;
     const double mx = 0.5 * (pts[i][0] + pts[i + 1][0]), my = 0.5 * (pts[i][1] + pts[i + 1][1]);
-    const int r = std::clamp(g.row_of(my), 0, g.rows - 1), c = std::clamp(g.col_of(mx), 0, g.cols - 1);
+    const int r = std::clamp(g.row_of(my), 0, g.rows - 1),
+              c = std::clamp(g.col_of(mx), 0, g.cols - 1);
     const size_t k = g.index(r, c);
     const double th = std::atan2(dy, dx);
     const double delta = std::atan(g.slx[k] * std::cos(th) + g.sly[k] * std::sin(th));   // Eq. 3.72
@@ -193,7 +202,8 @@ PathMetrics path_metrics(const PlanningGrid& g, const std::array<double, 2>* pts
   return m;
 }
 
-void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& w, int* best) {
+void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& w,
+                      int* best) {
   double lo[4], hi[4];
   for (int k = 0; k < 4; ++k) {
     lo[k] = std::numeric_limits<double>::infinity();
@@ -201,10 +211,14 @@ void score_candidates(std::vector<CandidatePath>& cands, const std::array<double
   }
   auto raw = [](const CandidatePath& p, int k) {
     switch (k) {
-      case 0: return p.metrics.min_clearance_m;
-      case 1: return p.metrics.length_m;
-      case 2: return p.metrics.mean_slope;
-      default: return p.metrics.mean_sinkage_m;
+      case 0:
+        return p.metrics.min_clearance_m;
+      case 1:
+        return p.metrics.length_m;
+      case 2:
+        return p.metrics.mean_slope;
+      default:
+        return p.metrics.mean_sinkage_m;
     }
   };
   for (const auto& p : cands)
@@ -238,7 +252,8 @@ void score_candidates(std::vector<CandidatePath>& cands, const std::array<double
 
 GlobalPlanner::GlobalPlanner(int max_rows, int max_cols) : solver_(max_rows, max_cols) {}
 
-bool GlobalPlanner::sample_phi(const PlanningGrid& grid, double x_m, double y_m, double* out) const {
+bool GlobalPlanner::sample_phi(const PlanningGrid& grid, double x_m, double y_m,
+                               double* out) const {
   if (rows_ != grid.rows || cols_ != grid.cols || !grid.contains(x_m, y_m)) return false;
   return phi_at(grid, phi_.data(), x_m / grid.resolution_m, y_m / grid.resolution_m, out);
 }
@@ -270,8 +285,9 @@ GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], con
                                                  std::to_string(gc) + ") is an obstacle");
   label_components(g.obstacle, g.rows, g.cols, &labels_);
   if (labels_[g.index(sr, sc)] != labels_[g.index(gr, gc)])
-    return fail(PlanStatus::kNoPath, "goal unreachable: start and goal are in different connected "
-                                     "components of the obstacle map");
+    return fail(PlanStatus::kNoPath,
+                "goal unreachable: start and goal are in different connected "
+                "components of the obstacle map");
   if (sr == gr && sc == gc) {
     CandidatePath p;
     p.reached_goal = true;
@@ -292,10 +308,11 @@ GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], con
   type_[g.index(sr, sc)] = kCellDirichlet;
   phi_[g.index(sr, sc)] = P.phi_start;  // Eq. 3.51
   type_[g.index(gr, gc)] = kCellDirichlet;
-  phi_[g.index(gr, gc)] = P.phi_goal;   // Eq. 3.52
+  phi_[g.index(gr, gc)] = P.phi_goal;  // Eq. 3.52
   out.solve = solver_.solve(rows_, cols_, type_.data(), phi_.data(), P.solver);
   if (!out.solve.converged) {
-    std::snprintf(buf, sizeof buf, "Laplace solver did not converge: residual %.3g after %d iterations",
+    std::snprintf(buf, sizeof buf,
+                  "Laplace solver did not converge: residual %.3g after %d iterations",
                   out.solve.relative_residual, out.solve.iterations);
     return fail(PlanStatus::kSolverFailed, buf);
   }
@@ -312,7 +329,8 @@ GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], con
     line.reserve(max_points);
     // A heading whose first point comes closer to an obstacle than the start itself is unusable.
     const double res = g.resolution_m;
-    const double need = std::min(P.min_clearance_cells, g.clearance_at(start[0] / res, start[1] / res));
+    const double need =
+        std::min(P.min_clearance_cells, g.clearance_at(start[0] / res, start[1] / res));
     if (g.clearance_at(x0 / res, y0 / res) < need - 1e-9) {
       out.candidates.push_back(std::move(p));
       continue;
@@ -334,9 +352,9 @@ GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], con
     CandidatePath p;
     p.heading_rad = -1;
     std::vector<std::array<double, 2>> line;
-    p.reached_goal = trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m,
-                                      (sr + 0.5) * g.resolution_m, goal, tol_m, P.step_cells,
-                                      P.min_clearance_cells, max_points, &line);
+    p.reached_goal =
+        trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m, (sr + 0.5) * g.resolution_m,
+                         goal, tol_m, P.step_cells, P.min_clearance_cells, max_points, &line);
     if (p.reached_goal) {
       p.points.push_back({start[0], start[1]});
       p.points.insert(p.points.end(), line.begin(), line.end());
@@ -360,8 +378,7 @@ GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], con
       if (same) out.candidates[i].duplicate = true;
     }
   score_candidates(out.candidates, P.weights, &out.best);
-  if (out.best < 0)
-    return fail(PlanStatus::kSolverFailed, "no streamline reached the goal");
+  if (out.best < 0) return fail(PlanStatus::kSolverFailed, "no streamline reached the goal");
   out.status = PlanStatus::kOk;
   return out;
 }

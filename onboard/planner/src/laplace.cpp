@@ -29,7 +29,8 @@ inline size_t padded_size(int rows, int cols) { return static_cast<size_t>(rows 
 
 }  // namespace
 
-LaplaceSolver::LaplaceSolver(int max_rows, int max_cols) : max_rows_(max_rows), max_cols_(max_cols) {
+LaplaceSolver::LaplaceSolver(int max_rows, int max_cols)
+    : max_rows_(max_rows), max_cols_(max_cols) {
   int r = max_rows, c = max_cols;
   while (true) {
     Level L;
@@ -201,14 +202,22 @@ void LaplaceSolver::interpolation(int l) {
   auto coef = [&](long p, int k) -> double {
     if (l == 0) return fine_coef(p, k);
     switch (k) {
-      case 0: return L.w[0][p];
-      case 1: return L.w[0][p - 1];
-      case 2: return L.w[1][p];
-      case 3: return L.w[1][p - S];
-      case 4: return L.w[2][p];
-      case 5: return L.w[3][p];
-      case 6: return L.w[3][p - S + 1];
-      default: return L.w[2][p - S - 1];
+      case 0:
+        return L.w[0][p];
+      case 1:
+        return L.w[0][p - 1];
+      case 2:
+        return L.w[1][p];
+      case 3:
+        return L.w[1][p - S];
+      case 4:
+        return L.w[2][p];
+      case 5:
+        return L.w[3][p];
+      case 6:
+        return L.w[3][p - S + 1];
+      default:
+        return L.w[2][p - S - 1];
     }
   };
   // Two-parent rule: weights = collapsed couplings / (diagonal minus the collapsed direction).
@@ -278,14 +287,22 @@ void LaplaceSolver::galerkin(int l) {
   auto coef = [&](long p, int k) -> double {
     if (l == 0) return fine_coef(p, k);
     switch (k) {
-      case 0: return F.w[0][p];
-      case 1: return F.w[0][p - 1];
-      case 2: return F.w[1][p];
-      case 3: return F.w[1][p - S];
-      case 4: return F.w[2][p];
-      case 5: return F.w[3][p];
-      case 6: return F.w[3][p - S + 1];
-      default: return F.w[2][p - S - 1];
+      case 0:
+        return F.w[0][p];
+      case 1:
+        return F.w[0][p - 1];
+      case 2:
+        return F.w[1][p];
+      case 3:
+        return F.w[1][p - S];
+      case 4:
+        return F.w[2][p];
+      case 5:
+        return F.w[3][p];
+      case 6:
+        return F.w[3][p - S + 1];
+      default:
+        return F.w[2][p - S - 1];
     }
   };
   double* cd = C.diag.data();
@@ -405,8 +422,9 @@ void LaplaceSolver::row_smooth(int l, int r, int cx) {
   const double* __restrict wne = L.w[2].data();
   const double* __restrict wnw = L.w[3].data();
   for (long p = p0 + cx; p < p1; p += 2) {
-    const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] + wn[p - s] * x[p - s] +
-                       wne[p] * x[p + s + 1] + wne[p - s - 1] * x[p - s - 1] + wnw[p] * x[p + s - 1] +
+    const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] +
+                       wn[p - s] * x[p - s] + wne[p] * x[p + s + 1] +
+                       wne[p - s - 1] * x[p - s - 1] + wnw[p] * x[p + s - 1] +
                        wnw[p - s + 1] * x[p - s + 1];
     x[p] = (b[p] + acc) * inv[p];
   }
@@ -486,8 +504,9 @@ void LaplaceSolver::residual(int l) {
     const long p0 = (r + 1) * s + 1;
     for (long p = p0; p < p0 + L.cols; ++p) {
       const double acc = we[p] * x[p + 1] + we[p - 1] * x[p - 1] + wn[p] * x[p + s] +
-                         wn[p - s] * x[p - s] + wne[p] * x[p + s + 1] + wne[p - s - 1] * x[p - s - 1] +
-                         wnw[p] * x[p + s - 1] + wnw[p - s + 1] * x[p - s + 1];
+                         wn[p - s] * x[p - s] + wne[p] * x[p + s + 1] +
+                         wne[p - s - 1] * x[p - s - 1] + wnw[p] * x[p + s - 1] +
+                         wnw[p - s + 1] * x[p - s + 1];
       res[p] = b[p] + acc - d[p] * x[p];  // inactive: all zero
     }
   }
@@ -593,7 +612,8 @@ void LaplaceSolver::coarse_solve() {
     A.triangularView<Eigen::Lower>().solveInPlace(v);
     A.triangularView<Eigen::Lower>().transpose().solveInPlace(v);
   }
-  for (size_t i = 0; i < n; ++i) C.x[i] = coarse_index_[i] >= 0 ? coarse_rhs_(coarse_index_[i]) : 0.0;
+  for (size_t i = 0; i < n; ++i)
+    C.x[i] = coarse_index_[i] >= 0 ? coarse_rhs_(coarse_index_[i]) : 0.0;
 }
 
 void LaplaceSolver::vcycle(int l) {
@@ -634,8 +654,8 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
     build_fine(rows, cols, type, phi);
     n_levels_ = 1;
     const int cap = st.max_levels > 0 ? st.max_levels : static_cast<int>(levels_.size());
-    while (levels_[n_levels_ - 1].active > kCoarseMax && n_levels_ < static_cast<int>(levels_.size()) &&
-           n_levels_ < cap) {
+    while (levels_[n_levels_ - 1].active > kCoarseMax &&
+           n_levels_ < static_cast<int>(levels_.size()) && n_levels_ < cap) {
       interpolation(n_levels_ - 1);
       galerkin(n_levels_ - 1);
       ++n_levels_;
@@ -683,7 +703,8 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
           rr += rv[i] * rv[i];
         }
         rel = std::sqrt(rr) / bnorm;
-        if (rel <= st.tolerance || it == st.max_iterations) break;  // no preconditioning left unused
+        if (rel <= st.tolerance || it == st.max_iterations)
+          break;  // no preconditioning left unused
         precondition();
         const double rz_new = dot(pr_.data(), pz_.data(), n);
         const double beta = rz_new / rz;
@@ -725,7 +746,8 @@ SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
   // coupling weights per cell (0 for walls and Dirichlet neighbours), Eq. 3.49.
   std::vector<float> w(n * 8, 0.f);
   for (size_t p = 0; p < n; ++p)
-    for (int q = 0; q < 8; ++q) w[p * 8 + q] = static_cast<float>(s.fine_coef(static_cast<long>(p), q));
+    for (int q = 0; q < 8; ++q)
+      w[p * 8 + q] = static_cast<float>(s.fine_coef(static_cast<long>(p), q));
   SolveStats out;
   out.active_cells = F.active;
   out.levels = 1;

@@ -99,8 +99,10 @@ void LocalPlanner::ingest_patch(const TerrainPatchView& pt) {
   if (!placed_ || pt.height_m == nullptr || pt.resolution_m <= 0) return;
   const double res = p_.resolution_m;
   // For each window cell inside the patch, the nearest patch cell.
-  const double x_lo = pt.origin_x_m - 0.5 * pt.resolution_m, y_lo = pt.origin_y_m - 0.5 * pt.resolution_m;
-  const int c_first = std::max(c0_, floor_div(x_lo, res)), r_first = std::max(r0_, floor_div(y_lo, res));
+  const double x_lo = pt.origin_x_m - 0.5 * pt.resolution_m,
+               y_lo = pt.origin_y_m - 0.5 * pt.resolution_m;
+  const int c_first = std::max(c0_, floor_div(x_lo, res)),
+            r_first = std::max(r0_, floor_div(y_lo, res));
   const int c_last = std::min(c0_ + n_ - 1, floor_div(x_lo + pt.cols * pt.resolution_m, res));
   const int r_last = std::min(r0_ + n_ - 1, floor_div(y_lo + pt.rows * pt.resolution_m, res));
   if (r_first > r_last || c_first > c_last) return;
@@ -219,12 +221,18 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
         const bool D = rd >= 0 && seen[rd + cc], U = ru >= 0 && seen[ru + cc];
         const float hl = L ? hgt[rr0 + cl] : 0.f, hr = R ? hgt[rr0 + cr] : 0.f;
         const float hd = D ? hgt[rd + cc] : 0.f, hu = U ? hgt[ru + cc] : 0.f;
-        const double gx = (L && R) ? (hr - hl) / (2 * res) : R ? (hr - h) / res : L ? (h - hl) / res : 0.0;
-        const double gy = (D && U) ? (hu - hd) / (2 * res) : U ? (hu - h) / res : D ? (h - hd) / res : 0.0;
+        const double gx = (L && R) ? (hr - hl) / (2 * res)
+                          : R      ? (hr - h) / res
+                          : L      ? (h - hl) / res
+                                   : 0.0;
+        const double gy = (D && U) ? (hu - hd) / (2 * res)
+                          : U      ? (hu - h) / res
+                          : D      ? (h - hd) / res
+                                   : 0.0;
         grid_.slx[li] = static_cast<float>(gx);
         grid_.sly[li] = static_cast<float>(gy);
         grid_.sl[li] = static_cast<float>(std::sqrt(gx * gx + gy * gy));  // Eq. 3.44
-        obs = grid_.sl[li] > limit ? 1 : 0;                              // Eq. 3.47
+        obs = grid_.sl[li] > limit ? 1 : 0;                               // Eq. 3.47
         // Off the global map stays an obstacle whatever was perceived.
         if (!inside) obs = 1;
       } else {
@@ -304,8 +312,9 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
     const int r = rr, c = rc;
     const double pc = phi_[grid_.index(r, c)];
     auto at = [&](int a, int b) {
-      return (a < 0 || b < 0 || a >= n_ || b >= n_ || grid_.obstacle[grid_.index(a, b)]) ? pc
-                                                                                     : phi_[grid_.index(a, b)];
+      return (a < 0 || b < 0 || a >= n_ || b >= n_ || grid_.obstacle[grid_.index(a, b)])
+                 ? pc
+                 : phi_[grid_.index(a, b)];
     };
     grad_ref = std::hypot(at(r, c + 1) - at(r, c - 1), at(r + 1, c) - at(r - 1, c)) / (2 * res);
     if (!(grad_ref > 0)) grad_ref = 1e-6;
@@ -326,7 +335,8 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
       double acc = 0;
       size_t j = best_i;
       while (j + 1 < gpath_->size() && acc < p_.lookahead_m) {
-        acc += std::hypot((*gpath_)[j + 1][0] - (*gpath_)[j][0], (*gpath_)[j + 1][1] - (*gpath_)[j][1]);
+        acc += std::hypot((*gpath_)[j + 1][0] - (*gpath_)[j][0],
+                          (*gpath_)[j + 1][1] - (*gpath_)[j][1]);
         ++j;
       }
       out.sink_active = true;
@@ -340,17 +350,21 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
     const int sc = floor_div(sx, res) - c0_, sr = floor_div(sy, res) - r0_;
     for (int r = std::max(0, sr - k); r <= std::min(n_ - 1, sr + k); ++r)
       for (int c = std::max(0, sc - k); c <= std::min(n_ - 1, sc + k); ++c) {
-        const double d = std::max(0.5 * res, std::hypot((c0_ + c + 0.5) * res - sx, (r0_ + r + 0.5) * res - sy));
+        const double d =
+            std::max(0.5 * res, std::hypot((c0_ + c + 0.5) * res - sx, (r0_ + r + 0.5) * res - sy));
         if (d < d0) phi_total_[grid_.index(r, c)] += nu * std::log(d0 / d);  // Eq. 3.77
       }
   };
-  for (const auto& s : sources_) add_local(s[0], s[1], p_.source_strength * grad_ref * p_.source_d0_m, p_.source_d0_m);
+  for (const auto& s : sources_)
+    add_local(s[0], s[1], p_.source_strength * grad_ref * p_.source_d0_m, p_.source_d0_m);
   if (out.sink_active)
-    add_local(out.sink_m[0], out.sink_m[1], -p_.sink_strength * grad_ref * p_.sink_d0_m, p_.sink_d0_m);
+    add_local(out.sink_m[0], out.sink_m[1], -p_.sink_strength * grad_ref * p_.sink_d0_m,
+              p_.sink_d0_m);
 
   // 4. the local path.
   const double goal_w[2] = {goal_[0] - c0_ * res, goal_[1] - r0_ * res};
-  const int max_pts = std::min(max_path_points_, static_cast<int>(p_.path_length_m / (0.5 * res)) + 2);
+  const int max_pts =
+      std::min(max_path_points_, static_cast<int>(p_.path_length_m / (0.5 * res)) + 2);
   trace_streamline(grid_, phi_total_.data(), lx, ly, goal_w, res, 0.5, 1.0, max_pts, &trace_);
   for (const auto& q : trace_) path_.push_back({q[0] + c0_ * res, q[1] + r0_ * res});
   out.ok = path_.size() >= 2;

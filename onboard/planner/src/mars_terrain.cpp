@@ -28,7 +28,8 @@ class ValueNoise {
   }
   double at(double x, double y) const {
     const double gx = x / cell_m_, gy = y / cell_m_;
-    const int ix = std::min(static_cast<int>(gx), n_ - 2), iy = std::min(static_cast<int>(gy), n_ - 2);
+    const int ix = std::min(static_cast<int>(gx), n_ - 2),
+              iy = std::min(static_cast<int>(gy), n_ - 2);
     const double fx = gx - ix, fy = gy - iy;
     const double sx = fx * fx * (3 - 2 * fx), sy = fy * fy * (3 - 2 * fy);
     auto v = [&](int i, int j) { return v_[static_cast<size_t>(j) * n_ + i]; };
@@ -48,10 +49,12 @@ struct Crater {
 };
 
 void add_crater(Dtm& d, const Crater& k, std::vector<uint8_t>* floor_mask) {
-  const double rim = 0.25 * k.depth;           // raised rim height
-  const double reach = k.radius * 2.0;         // ejecta blanket extent
-  const int c0 = std::max(0, d.col_of(k.x - reach)), c1 = std::min(d.cols - 1, d.col_of(k.x + reach));
-  const int r0 = std::max(0, d.row_of(k.y - reach)), r1 = std::min(d.rows - 1, d.row_of(k.y + reach));
+  const double rim = 0.25 * k.depth;    // raised rim height
+  const double reach = k.radius * 2.0;  // ejecta blanket extent
+  const int c0 = std::max(0, d.col_of(k.x - reach)),
+            c1 = std::min(d.cols - 1, d.col_of(k.x + reach));
+  const int r0 = std::max(0, d.row_of(k.y - reach)),
+            r1 = std::min(d.rows - 1, d.row_of(k.y + reach));
   for (int r = r0; r <= r1; ++r)
     for (int c = c0; c <= c1; ++c) {
       const double dist = std::hypot(d.x_of(c) - k.x, d.y_of(r) - k.y);
@@ -146,8 +149,8 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
     for (int k = 0; k < p.n_craters; ++k) {
       // Power-law-ish radius: many small, few large.
       const double u = uni(rng, 0, 1);
-      const double rad = p.crater_radius_min_m +
-                         (p.crater_radius_max_m - p.crater_radius_min_m) * u * u;
+      const double rad =
+          p.crater_radius_min_m + (p.crater_radius_max_m - p.crater_radius_min_m) * u * u;
       const double x = uni(rng, 0, p.size_m), y = uni(rng, 0, p.size_m);
       const double depth = rad * 2.0 * uni(rng, 0.1, 0.18);
       if (!far_from_endpoints(x, y, 2.0 * rad + 3.0)) continue;
@@ -175,8 +178,10 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
           }
         // gravel apron around the field
         const double apron = rr * 3;
-        const int a0 = std::max(0, d.col_of(rx - apron)), a1 = std::min(n - 1, d.col_of(rx + apron));
-        const int b0 = std::max(0, d.row_of(ry - apron)), b1 = std::min(n - 1, d.row_of(ry + apron));
+        const int a0 = std::max(0, d.col_of(rx - apron)),
+                  a1 = std::min(n - 1, d.col_of(rx + apron));
+        const int b0 = std::max(0, d.row_of(ry - apron)),
+                  b1 = std::min(n - 1, d.row_of(ry + apron));
         for (int r = b0; r <= b1; ++r)
           for (int c = a0; c <= a1; ++c) rock_mask[d.index(r, c)] = 1;
       }
@@ -187,8 +192,8 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
     std::vector<double> m(d.height_m.size());
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c)
-        m[d.index(r, c)] = mat_noise.at(d.x_of(c), d.y_of(r)) +
-                           0.3 * mat_noise2.at(d.x_of(c), d.y_of(r));
+        m[d.index(r, c)] =
+            mat_noise.at(d.x_of(c), d.y_of(r)) + 0.3 * mat_noise2.at(d.x_of(c), d.y_of(r));
     std::vector<double> sorted = m;
     auto quant = [&](double q) {
       const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
@@ -198,7 +203,8 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
     const double t_sand = quant(p.sand_fraction);
     const double t_gravel = quant(std::min(1.0, p.sand_fraction + p.gravel_fraction));
     for (size_t i = 0; i < m.size(); ++i) {
-      int8_t mat = m[i] < t_sand ? kMaterialSand : (m[i] < t_gravel ? kMaterialGravel : kMaterialPaved);
+      int8_t mat =
+          m[i] < t_sand ? kMaterialSand : (m[i] < t_gravel ? kMaterialGravel : kMaterialPaved);
       if (rock_mask[i]) mat = kMaterialGravel;
       if (crater_floor[i]) mat = kMaterialSand;
       d.material[i] = mat;

@@ -56,8 +56,8 @@ MovingAiMap load_movingai_map(const std::string& path) {
   }
   if (!in_map) throw std::runtime_error("MovingAI map '" + path + "': no 'map' section");
   if (y != m.height)
-    throw std::runtime_error("MovingAI map '" + path + "': " + std::to_string(y) + " lines, header says " +
-                             std::to_string(m.height));
+    throw std::runtime_error("MovingAI map '" + path + "': " + std::to_string(y) +
+                             " lines, header says " + std::to_string(m.height));
   return m;
 }
 

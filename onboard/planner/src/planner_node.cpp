@@ -31,14 +31,21 @@ int material_of(const terrain_class_t& t) {
   if (t.class_id == terrain_class_t::CLASS_UNKNOWN) return kMaterialUnknown;
   const char* n = t.class_name.c_str();
   auto has = [&](const char* s) { return std::strstr(n, s) != nullptr; };
-  if (has("sand") || has("regolith") || has("UNPLOUGHED") || has("unploughed")) return kMaterialSand;
-  if (has("gravel") || has("dirt") || has("DIRT") || has("PLOUGHED") || has("ploughed")) return kMaterialGravel;
-  if (has("paved") || has("concrete") || has("CONCRETE") || has("asphalt") || has("bedrock")) return kMaterialPaved;
+  if (has("sand") || has("regolith") || has("UNPLOUGHED") || has("unploughed"))
+    return kMaterialSand;
+  if (has("gravel") || has("dirt") || has("DIRT") || has("PLOUGHED") || has("ploughed"))
+    return kMaterialGravel;
+  if (has("paved") || has("concrete") || has("CONCRETE") || has("asphalt") || has("bedrock"))
+    return kMaterialPaved;
   switch (t.difficulty) {
-    case terrain_class_t::DIFFICULTY_LOW: return kMaterialPaved;
-    case terrain_class_t::DIFFICULTY_MEDIUM: return kMaterialGravel;
-    case terrain_class_t::DIFFICULTY_HIGH: return kMaterialSand;
-    default: return kMaterialUnknown;
+    case terrain_class_t::DIFFICULTY_LOW:
+      return kMaterialPaved;
+    case terrain_class_t::DIFFICULTY_MEDIUM:
+      return kMaterialGravel;
+    case terrain_class_t::DIFFICULTY_HIGH:
+      return kMaterialSand;
+    default:
+      return kMaterialUnknown;
   }
 }
 
@@ -132,7 +139,8 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r) {
   return c;
 }
 
-PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono) : cfg_(cfg), mono_(std::move(mono)) {
+PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
+    : cfg_(cfg), mono_(std::move(mono)) {
   // Map.
   Dtm dtm;
   if (cfg_.dtm_path.empty()) {
@@ -188,7 +196,9 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono) : cfg_(
 
 PlannerNode::~PlannerNode() = default;
 
-std::vector<std::string> PlannerNode::lcm_channels() const { return {kChPose, kChPatch, kChTerrain}; }
+std::vector<std::string> PlannerNode::lcm_channels() const {
+  return {kChPose, kChPatch, kChTerrain};
+}
 
 void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t utime) {
   if (std::strcmp(ch, kChPose) == 0) {
@@ -228,7 +238,8 @@ size_t PlannerNode::closest_global_index(double x, double y) const {
 
 double PlannerNode::remaining_cost() const {
   if (gpath_.size() < 2) return 0;
-  const size_t i0 = std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
+  const size_t i0 =
+      std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
   const PathMetrics m = path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
   // Weighted raw costs scaled by the candidate ranges of the plan (c1 rewards clearance).
   return -cfg_.hapf.weights[0] * m.min_clearance_m / cost_scale_[0] +
@@ -248,12 +259,22 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   if (plan_.status != PlanStatus::kOk) {
     status_.state = planner_status_t::STATE_NO_PATH;
     switch (plan_.status) {
-      case PlanStatus::kNoPath: status_.reason = planner_status_t::REASON_GOAL_UNREACHABLE; break;
-      case PlanStatus::kStartInObstacle: status_.reason = planner_status_t::REASON_START_IN_OBSTACLE; break;
-      case PlanStatus::kGoalInObstacle: status_.reason = planner_status_t::REASON_GOAL_IN_OBSTACLE; break;
+      case PlanStatus::kNoPath:
+        status_.reason = planner_status_t::REASON_GOAL_UNREACHABLE;
+        break;
+      case PlanStatus::kStartInObstacle:
+        status_.reason = planner_status_t::REASON_START_IN_OBSTACLE;
+        break;
+      case PlanStatus::kGoalInObstacle:
+        status_.reason = planner_status_t::REASON_GOAL_IN_OBSTACLE;
+        break;
       case PlanStatus::kStartOffMap:
-      case PlanStatus::kGoalOffMap: status_.reason = planner_status_t::REASON_OFF_MAP; break;
-      default: status_.reason = planner_status_t::REASON_SOLVER_FAILED; break;
+      case PlanStatus::kGoalOffMap:
+        status_.reason = planner_status_t::REASON_OFF_MAP;
+        break;
+      default:
+        status_.reason = planner_status_t::REASON_SOLVER_FAILED;
+        break;
     }
     set_detail(status_, plan_.detail.c_str());
     gpath_.clear();
@@ -266,7 +287,8 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
   for (const auto& c : plan_.candidates) {
     if (!c.reached_goal) continue;
-    const double v[4] = {c.metrics.min_clearance_m, c.metrics.length_m, c.metrics.mean_slope, c.metrics.mean_sinkage_m};
+    const double v[4] = {c.metrics.min_clearance_m, c.metrics.length_m, c.metrics.mean_slope,
+                         c.metrics.mean_sinkage_m};
     for (int k = 0; k < 4; ++k) {
       lo[k] = std::min(lo[k], v[k]);
       hi[k] = std::max(hi[k], v[k]);
@@ -293,15 +315,18 @@ void PlannerNode::apply_terrain_class() {
   // Cells under the rover and in the patch ahead take the felt material.
   const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
   const double res = grid_.resolution_m;
-  const int k = static_cast<int>(std::ceil((cfg_.terrain_ahead_m + cfg_.terrain_radius_m) / res)) + 1;
+  const int k =
+      static_cast<int>(std::ceil((cfg_.terrain_ahead_m + cfg_.terrain_radius_m) / res)) + 1;
   const int r0 = grid_.row_of(y), c0 = grid_.col_of(x);
   for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
     for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
       const double cx = (c + 0.5) * res - x, cy = (r + 0.5) * res - y;
       // distance from the segment rover -> rover + ahead along the heading
-      const double along = std::clamp(cx * std::cos(yaw) + cy * std::sin(yaw), 0.0, cfg_.terrain_ahead_m);
+      const double along =
+          std::clamp(cx * std::cos(yaw) + cy * std::sin(yaw), 0.0, cfg_.terrain_ahead_m);
       const double dx = cx - along * std::cos(yaw), dy = cy - along * std::sin(yaw);
-      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m) grid_.material[grid_.index(r, c)] = static_cast<int8_t>(mat);
+      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m)
+        grid_.material[grid_.index(r, c)] = static_cast<int8_t>(mat);
     }
 }
 
@@ -340,7 +365,8 @@ void PlannerNode::publish_path(const char* ch, const std::vector<std::array<doub
   const size_t n = pts.size();
   const size_t m = std::min<size_t>(n, path_t::MAX_POINTS);
   double len = 0;
-  for (size_t i = 0; i + 1 < n; ++i) len += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
+  for (size_t i = 0; i + 1 < n; ++i)
+    len += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
   for (size_t j = 0; j < m; ++j) {
     // Evenly decimated, last point kept.
     const size_t i = m > 1 ? j * (n - 1) / (m - 1) : 0;
@@ -357,13 +383,15 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   ++n_steps_;
   const int64_t t0 = mono_ ? mono_() : 0;
   status_.utime = now_us;
-  const bool pose_fresh = have_pose_ && now_us - pose_rx_us_ <= static_cast<int64_t>(cfg_.pose_timeout_s * 1e6);
+  const bool pose_fresh =
+      have_pose_ && now_us - pose_rx_us_ <= static_cast<int64_t>(cfg_.pose_timeout_s * 1e6);
   const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
   bool drive = false;
   double v = 0, omega = 0;
   if (!pose_fresh) {
     if (have_pose_) ++n_stale_pose_;
-    if (status_.state == planner_status_t::STATE_DRIVING || status_.state == planner_status_t::STATE_IDLE) {
+    if (status_.state == planner_status_t::STATE_DRIVING ||
+        status_.state == planner_status_t::STATE_IDLE) {
       status_.reason = planner_status_t::REASON_NO_POSE;
       set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
     }
@@ -375,13 +403,16 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
     if (terrain_new_) {
       apply_terrain_class();
       const double now_cost = remaining_cost();
-      const bool may = (now_us - last_replan_us_) >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
+      const bool may =
+          (now_us - last_replan_us_) >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
       if (may && now_cost - cost_at_plan_ > cfg_.replan_cost_threshold) {
         last_replan_us_ = now_us;
         ++n_replans_;
         ++status_.n_replans;
-        plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
-        if (status_.state == planner_status_t::STATE_DRIVING) status_.state = planner_status_t::STATE_REPLANNING;
+        plan_global(x, y, planner_status_t::STATE_REPLANNING,
+                    planner_status_t::REASON_COST_INCREASE);
+        if (status_.state == planner_status_t::STATE_DRIVING)
+          status_.state = planner_status_t::STATE_REPLANNING;
       }
     }
     const double dgoal = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
@@ -431,7 +462,8 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
         last_replan_us_ = now_us;
         ++n_replans_;
         ++status_.n_replans;
-        plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_NEW_OBSTACLE);
+        plan_global(x, y, planner_status_t::STATE_REPLANNING,
+                    planner_status_t::REASON_NEW_OBSTACLE);
       }
       // Remaining length along the local-then-global path.
       const size_t gi = closest_global_index(x, y);
@@ -439,7 +471,8 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
       for (size_t k = gi; k + 1 < gpath_.size(); ++k)
         rem += std::hypot(gpath_[k + 1][0] - gpath_[k][0], gpath_[k + 1][1] - gpath_[k][1]);
       status_.path_remaining_m = rem;
-      publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us, out);
+      publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us,
+                   out);
     }
     status_.distance_to_goal_m = dgoal;
   }
@@ -451,15 +484,20 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   if (drive)
     command(v, omega, true, drive_command_t::MODE_SPEED, now_us, out);
   else
-    command(0, 0, status_.state != planner_status_t::STATE_IDLE, drive_command_t::MODE_STOP, now_us, out);
-  if (mono_ && status_.local_cycle_us <= 0) status_.local_cycle_us = static_cast<double>(mono_() - t0);
+    command(0, 0, status_.state != planner_status_t::STATE_IDLE, drive_command_t::MODE_STOP, now_us,
+            out);
+  if (mono_ && status_.local_cycle_us <= 0)
+    status_.local_cycle_us = static_cast<double>(mono_() - t0);
   out.lcm.publish(kChStatus, status_);
 }
 
 int PlannerNode::counters(core::Counter* out, int max) const {
-  const core::Counter all[] = {{"steps", n_steps_},           {"lcm_decode_errors", n_decode_errors_},
-                               {"can_send_failures", n_can_fail_}, {"stale_pose_steps", n_stale_pose_},
-                               {"replans", n_replans_},       {"local_no_path_cycles", n_local_fail_}};
+  const core::Counter all[] = {{"steps", n_steps_},
+                               {"lcm_decode_errors", n_decode_errors_},
+                               {"can_send_failures", n_can_fail_},
+                               {"stale_pose_steps", n_stale_pose_},
+                               {"replans", n_replans_},
+                               {"local_no_path_cycles", n_local_fail_}};
   const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   return n;

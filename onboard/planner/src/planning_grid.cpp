@@ -8,8 +8,12 @@
 
 namespace polibot::planner {
 
-int PlanningGrid::col_of(double x_m) const { return static_cast<int>(std::floor(x_m / resolution_m)); }
-int PlanningGrid::row_of(double y_m) const { return static_cast<int>(std::floor(y_m / resolution_m)); }
+int PlanningGrid::col_of(double x_m) const {
+  return static_cast<int>(std::floor(x_m / resolution_m));
+}
+int PlanningGrid::row_of(double y_m) const {
+  return static_cast<int>(std::floor(y_m / resolution_m));
+}
 
 double PlanningGrid::clearance_at(double xc, double yc, double cap) const {
   const int c0 = static_cast<int>(std::floor(xc)), r0 = static_cast<int>(std::floor(yc));
@@ -28,7 +32,9 @@ double PlanningGrid::clearance_at(double xc, double yc, double cap) const {
   return std::sqrt(best);
 }
 
-void update_clearance(PlanningGrid& g) { g.clearance = clearance_cells(g.obstacle, g.rows, g.cols); }
+void update_clearance(PlanningGrid& g) {
+  g.clearance = clearance_cells(g.obstacle, g.rows, g.cols);
+}
 
 PlanningGrid make_planning_grid(const Dtm& dtm, int downsample_factor, double alpha_rad) {
   const Dtm d = downsample(dtm, downsample_factor);

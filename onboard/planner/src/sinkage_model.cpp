@@ -61,8 +61,7 @@ BekkerParams load_regolith_bekker(const std::string& f) {
   return b;
 }
 
-BekkerSinkageModel::BekkerSinkageModel(const VehicleParams& v,
-                                       const std::array<BekkerParams, 3>& m)
+BekkerSinkageModel::BekkerSinkageModel(const VehicleParams& v, const std::array<BekkerParams, 3>& m)
     : v_(v), mat_(m) {
   if (v.track_width_m <= 0 || v.contact_length_m <= 0 || v.track_gauge_m <= 0 || v.mass_kg <= 0)
     throw std::runtime_error("BekkerSinkageModel: vehicle dimensions must be > 0");
@@ -77,8 +76,9 @@ double BekkerSinkageModel::sinkage_m(double delta, double gamma, int material) c
   if (b.rigid || b.k_c / v_.track_width_m + b.k_phi <= 0) return 0.0;
   // Eqs. 3.74-3.75 with r = 0, v̇y = 0: W = m (g cos γ / 2 ± h/B g sin γ); the heavier track sinks.
   const double g = v_.gravity_m_s2;
-  const double w = v_.mass_kg * (0.5 * g * std::cos(gamma) * std::cos(delta) +
-                                 v_.cog_height_m / v_.track_gauge_m * g * std::fabs(std::sin(gamma)));
+  const double w =
+      v_.mass_kg * (0.5 * g * std::cos(gamma) * std::cos(delta) +
+                    v_.cog_height_m / v_.track_gauge_m * g * std::fabs(std::sin(gamma)));
   const double p_kpa = w / (v_.track_width_m * v_.contact_length_m) / 1000.0;  // rigid track
   const double z = std::pow(p_kpa / (b.k_c / v_.track_width_m + b.k_phi), 1.0 / b.n);  // Eq. 3.76
   return std::isfinite(z) ? z : 0.0;
@@ -89,7 +89,8 @@ namespace {
 class SuspensionSinkageModel final : public SinkageModel {
  public:
   SuspensionSinkageModel()
-      : service_(polibot::suspension::load_geometry(polibot::suspension::default_geometry_path())) {}
+      : service_(polibot::suspension::load_geometry(polibot::suspension::default_geometry_path())) {
+  }
   double sinkage_m(double long_slope_rad, double lat_slope_rad, int material) const override {
     const double z = service_.sinkage_m(long_slope_rad, lat_slope_rad,
                                         polibot::suspension::bekker_for_material(material));

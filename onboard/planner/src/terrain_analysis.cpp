@@ -32,7 +32,8 @@ Dtm downsample(const Dtm& in, int factor) {
         }
       const size_t o = out.index(r, c);
       out.known[o] = n > 0;
-      out.height_m[o] = n > 0 ? static_cast<float>(sum / n) : std::numeric_limits<float>::quiet_NaN();
+      out.height_m[o] =
+          n > 0 ? static_cast<float>(sum / n) : std::numeric_limits<float>::quiet_NaN();
       out.material[o] = mat;
     }
   return out;
@@ -56,13 +57,19 @@ SlopeMap compute_slope(const Dtm& dtm) {
       if (!ok(r, c)) continue;
       double gx = 0, gy = 0;
       // SlX (Eq. 3.45): the thesis's i runs along X (columns here).
-      if (ok(r, c + 1) && ok(r, c - 1)) gx = (z(r, c + 1) - z(r, c - 1)) / (2 * a);
-      else if (ok(r, c + 1)) gx = (z(r, c + 1) - z(r, c)) / a;
-      else if (ok(r, c - 1)) gx = (z(r, c) - z(r, c - 1)) / a;
+      if (ok(r, c + 1) && ok(r, c - 1))
+        gx = (z(r, c + 1) - z(r, c - 1)) / (2 * a);
+      else if (ok(r, c + 1))
+        gx = (z(r, c + 1) - z(r, c)) / a;
+      else if (ok(r, c - 1))
+        gx = (z(r, c) - z(r, c - 1)) / a;
       // SlY (Eq. 3.46)
-      if (ok(r + 1, c) && ok(r - 1, c)) gy = (z(r + 1, c) - z(r - 1, c)) / (2 * a);
-      else if (ok(r + 1, c)) gy = (z(r + 1, c) - z(r, c)) / a;
-      else if (ok(r - 1, c)) gy = (z(r, c) - z(r - 1, c)) / a;
+      if (ok(r + 1, c) && ok(r - 1, c))
+        gy = (z(r + 1, c) - z(r - 1, c)) / (2 * a);
+      else if (ok(r + 1, c))
+        gy = (z(r + 1, c) - z(r, c)) / a;
+      else if (ok(r - 1, c))
+        gy = (z(r, c) - z(r - 1, c)) / a;
       const size_t i = dtm.index(r, c);
       s.slx[i] = static_cast<float>(gx);
       s.sly[i] = static_cast<float>(gy);

@@ -1,8 +1,7 @@
 #include "terrain_patch_decoder.hpp"
 
-#include <polibot/terrain_patch_t.hpp>
-
 #include <algorithm>
+#include <polibot/terrain_patch_t.hpp>
 
 namespace polibot::planner {
 

@@ -10,7 +10,7 @@ namespace polibot::planner {
 
 class TerrainPatchDecoder {
  public:
-  TerrainPatchDecoder();   // allocates the message once
+  TerrainPatchDecoder();  // allocates the message once
   ~TerrainPatchDecoder();
   // False when the bytes do not decode. No allocation.
   bool decode(const uint8_t* data, int size);

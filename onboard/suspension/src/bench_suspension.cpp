@@ -48,13 +48,17 @@ int main() {
       iterations += s.iterations;
     } else {
       ++failures;
-      if (failures <= 5) std::printf("  failure at step %d: status %d residual %.3g after %d iterations\n", k, static_cast<int>(s.status), s.residual_norm, s.iterations);
+      if (failures <= 5)
+        std::printf("  failure at step %d: status %d residual %.3g after %d iterations\n", k,
+                    static_cast<int>(s.status), s.residual_norm, s.iterations);
     }
   }
   std::sort(us.begin(), us.end());
   const double median = us[us.size() / 2], p99 = us[us.size() * 99 / 100];
-  std::printf("warm-started solve: median %.1f us, p99 %.1f us, %.2f iterations/solve, %d failures "
-              "(goal <= 200 us)\n", median, p99, static_cast<double>(iterations) / (n - failures), failures);
+  std::printf(
+      "warm-started solve: median %.1f us, p99 %.1f us, %.2f iterations/solve, %d failures "
+      "(goal <= 200 us)\n",
+      median, p99, static_cast<double>(iterations) / (n - failures), failures);
   const auto tb0 = Clock::now();
   const SinkageService sink(g);
   const auto tb1 = Clock::now();
@@ -66,11 +70,13 @@ int main() {
     const auto t0 = Clock::now();
     for (int path = 0; path < 12; ++path)
       for (int p = 0; p < 1000; ++p)
-        acc += sink.sinkage_m(0.3 * std::sin(0.01 * p + path), 0.2 * std::cos(0.013 * p - path), sand);
+        acc +=
+            sink.sinkage_m(0.3 * std::sin(0.01 * p + path), 0.2 * std::cos(0.013 * p - path), sand);
     const auto t1 = Clock::now();
     best = std::min(best, std::chrono::duration<double, std::milli>(t1 - t0).count());
   }
-  std::printf("sinkage of 12 paths x 1000 points: %.3f ms (best of 20, goal <= 20 ms) [%g]\n", best, acc);
+  std::printf("sinkage of 12 paths x 1000 points: %.3f ms (best of 20, goal <= 20 ms) [%g]\n", best,
+              acc);
   const bool pass = median <= 200.0 && best <= 20.0 && failures == 0;
   std::printf("%s\n", pass ? "PASS" : "FAIL");
   return pass ? 0 : 1;

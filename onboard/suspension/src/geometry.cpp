@@ -10,9 +10,13 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-inline Vec2 add(const Vec2& a, const Vec2& b, double s = 1.0) { return {a.x + s * b.x, a.z + s * b.z}; }
+inline Vec2 add(const Vec2& a, const Vec2& b, double s = 1.0) {
+  return {a.x + s * b.x, a.z + s * b.z};
+}
 // Body vector (bx, bz) of the SF rotated by theta (the form of every SF term in B.1-B.8).
-inline Vec2 rot(double c, double s, double bx, double bz) { return {bx * c - bz * s, bx * s + bz * c}; }
+inline Vec2 rot(double c, double s, double bx, double bz) {
+  return {bx * c - bz * s, bx * s + bz * c};
+}
 // Direction at absolute angle phi measured from +Z towards -X: (-sin, cos), as d11 in B.1/B.5.
 inline Vec2 up_dir(double phi) { return {-std::sin(phi), std::cos(phi)}; }
 // Direction at absolute angle phi measured from -Z towards +X: (sin, -cos), as d9 in B.4/B.8.
@@ -39,9 +43,9 @@ ThesisPoints thesis_frame_points(const PolibotGeometry& g, const SuspensionConfi
   p[kPointA] = a;
   p[kPointB] = add(a, rot(c, s, -d[1], -d[3]));
   p[kPointC] = add(a, rot(c, s, d[14], -d[3]));
-  p[kPointD] = add(a, rot(c, s, -(d[1] + d[2]), -(d[3] + d[4])));            // B.1/B.5
-  p[kPointE] = add(a, rot(c, s, d[14] + d[15], -(d[3] + d[4])));             // B.4/B.8
-  p[kPointF] = add(a, rot(c, s, 0.0, -(d[3] + d[4] + d[5])));                // B.2/B.3
+  p[kPointD] = add(a, rot(c, s, -(d[1] + d[2]), -(d[3] + d[4])));  // B.1/B.5
+  p[kPointE] = add(a, rot(c, s, d[14] + d[15], -(d[3] + d[4])));   // B.4/B.8
+  p[kPointF] = add(a, rot(c, s, 0.0, -(d[3] + d[4] + d[5])));      // B.2/B.3
   p[kPointG] = add(a, rot(c, s, g.cog_x_m, g.cog_z_m));
   // FSA (D N O S P): N at d10 along theta4 (B.14/B.15), S at d11 along theta4+alpha3 (B.1),
   // P at d13 from S along theta4+alpha3-alpha4 (B.1/B.5); the idler O continues D->S by d12.
@@ -78,8 +82,8 @@ TrackGeometry compute_track(const PolibotGeometry& g, const ThesisPoints& pts) {
 TrackGeometry compute_track_loop(const std::array<Vec2, 6>& cen, const std::array<double, 6>& r) {
   TrackGeometry t;
   // Decide how the track meets each wheel.
-  std::array<Vec2, 6> c = cen;      // effective centre (kink: the pressing point)
-  std::array<double, 6> rho{};      // signed radius: +r inside, -r outside (B.27/B.28), 0 kink
+  std::array<Vec2, 6> c = cen;  // effective centre (kink: the pressing point)
+  std::array<double, 6> rho{};  // signed radius: +r inside, -r outside (B.27/B.28), 0 kink
   for (int i = 0; i < 6; ++i) {
     const int ip = (i + 5) % 6, in = (i + 1) % 6;
     t.wrap[i] = WheelWrap::kInside;
@@ -261,8 +265,8 @@ void check_geometry_consistency(const PolibotGeometry& g, const std::string& sou
   check("dimensions_mm.d6", "height of W4 centre (B.6)", p[kPointK].z, g.wheel_radius_m[4]);
   check("dimensions_mm.d6", "height of W5 centre (B.7)", p[kPointI].z, g.wheel_radius_m[5]);
   check("dimensions_mm.d9", "height of W6 centre (B.8)", p[kPointM].z, g.wheel_radius_m[6]);
-  check("first_to_last_road_wheel_mm", "W3-W6 distance (B.1, B.4)",
-        p[kPointM].x - p[kPointP].x, g.first_to_last_road_wheel_m);
+  check("first_to_last_road_wheel_mm", "W3-W6 distance (B.1, B.4)", p[kPointM].x - p[kPointP].x,
+        g.first_to_last_road_wheel_m);
   const TrackGeometry t = compute_track(g, p);
   if (!t.valid) fail("dimensions_mm.d12", "track path (wheels overlap)", 0.0, g.track_length_m);
   check("track_length_mm", "track length (B.24)", t.length_m, g.track_length_m);
@@ -276,10 +280,10 @@ void check_geometry_consistency(const PolibotGeometry& g, const std::string& sou
   // Bodies must not interpenetrate: neighbouring road wheels must not overlap.
   const int wheels[4] = {kPointP, kPointK, kPointI, kPointM};
   for (int i = 0; i < 3; ++i) {
-    const double gap = dist(p[wheels[i]], p[wheels[i + 1]]) - g.wheel_radius_m[3 + i] -
-                       g.wheel_radius_m[4 + i];
-    if (gap < 0.0) fail(i == 1 ? "dimensions_mm.d6" : "dimensions_mm.d9",
-                        "gap between road wheels", gap, 0.0);
+    const double gap =
+        dist(p[wheels[i]], p[wheels[i + 1]]) - g.wheel_radius_m[3 + i] - g.wheel_radius_m[4 + i];
+    if (gap < 0.0)
+      fail(i == 1 ? "dimensions_mm.d6" : "dimensions_mm.d9", "gap between road wheels", gap, 0.0);
   }
 }
 

@@ -1,11 +1,11 @@
 #include "polibot/suspension/model.hpp"
 
-#include "dogleg.hpp"
-
 #include <Eigen/Dense>
-#include <unsupported/Eigen/NonLinearOptimization>
 #include <algorithm>
 #include <cmath>
+#include <unsupported/Eigen/NonLinearOptimization>
+
+#include "dogleg.hpp"
 
 namespace polibot::suspension {
 namespace {
@@ -20,11 +20,11 @@ const ModelVector& unknown_scale() {
   static const ModelVector s = [] {
     ModelVector v;
     v << 0.1, 0.1, 1.0, 1.0, 1.0, 1.0, 1.0,  // X_A, Z_A (m), angles (rad)
-        100.0, 100.0,                         // T1, T2
-        100.0, 100.0, 100.0, 100.0,           // F3..F6
-        100.0, 100.0, 100.0, 100.0,           // N3..N6
-        1.0,                                  // k_c
-        100.0, 100.0, 100.0;                  // F_el
+        100.0, 100.0,                        // T1, T2
+        100.0, 100.0, 100.0, 100.0,          // F3..F6
+        100.0, 100.0, 100.0, 100.0,          // N3..N6
+        1.0,                                 // k_c
+        100.0, 100.0, 100.0;                 // F_el
     return v;
   }();
   return s;
@@ -39,7 +39,9 @@ inline Vec2 unit(const Vec2& from, const Vec2& to) {
   return {dx / n, dz / n};
 }
 // Fischer-Burmeister complementarity, slightly smoothed at the origin.
-inline double fischer_burmeister(double a, double b) { return a + b - std::sqrt(a * a + b * b + 1e-12); }
+inline double fischer_burmeister(double a, double b) {
+  return a + b - std::sqrt(a * a + b * b + 1e-12);
+}
 
 // Eq. 3.38: length of spring i under force F (rigid at L_max below the preload).
 inline double spring_law_length(const SpringParams& s, double f) {
@@ -50,8 +52,8 @@ struct Kinematics {
   bool valid = false;
   ThesisPoints p;
   TrackGeometry track;
-  std::array<Vec2, 4> cp{};        // contact points CP3..CP6 (lowest wheel points)
-  std::array<double, 4> gap{};     // Z_CPi - f_te(X_CPi)
+  std::array<Vec2, 4> cp{};     // contact points CP3..CP6 (lowest wheel points)
+  std::array<double, 4> gap{};  // Z_CPi - f_te(X_CPi)
   std::array<double, 3> spring_len{};
   std::array<Vec2, 3> spring_dir{};  // S1: unit(H-J) (force on H), S2: unit(L-C), S3: unit(N-B)
   std::array<Vec2, 6> seg_dir{};     // unit(seg_end - seg_start)
@@ -114,10 +116,10 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
     r[0] = (at[0].x - in.wall_x_m) / kLenUnit;
     r[1] = (p[kPointO].z - in.wall_idler_z_m) / kLenUnit;
   } else {
-    r[0] = (p[kPointP].x - in.x_cp3_m) / kLenUnit;                             // 3.29
-    r[1] = fischer_burmeister(k.gap[0] / kLenUnit, N[0] / kForceUnit);          // 3.30
+    r[0] = (p[kPointP].x - in.x_cp3_m) / kLenUnit;                      // 3.29
+    r[1] = fischer_burmeister(k.gap[0] / kLenUnit, N[0] / kForceUnit);  // 3.30
   }
-  for (int i = 1; i < 4; ++i)                                                   // 3.31-3.33
+  for (int i = 1; i < 4; ++i)  // 3.31-3.33
     r[1 + i] = fischer_burmeister(k.gap[i] / kLenUnit, N[i] / kForceUnit);
   // 3.34. Thesis: an equality (the track may then carry a negative, i.e. non-physical, tension,
   // reported as a detracking risk). Optional unilateral form: the track cannot push, so either
@@ -131,8 +133,8 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
     fx += force[i].x;
     fz += force[i].z;
   }
-  r[6] = -fx / kForceUnit;                                                      // C.1
-  r[7] = fz / kForceUnit;                                                       // C.2
+  r[6] = -fx / kForceUnit;  // C.1
+  r[7] = fz / kForceUnit;   // C.2
   // C.3: external forces about P (contact loads, weight and F_res at G).
   double m = moment(p[kPointP], p[kPointG], wx + in.resistance_n, wz);
   for (int i = 0; i < 4; ++i) m += moment(p[kPointP], at[i], force[i].x, force[i].z);
@@ -171,10 +173,10 @@ void assemble(const PolibotGeometry& g, const Kinematics& k, const ModelVector& 
     r[12] = moment(o, at[3], force[3].x, force[3].z) + seg_on_end(o, 4) + seg_on_start(o, 5) +
             moment(o, p[kPointL], fs2 * k.spring_dir[1].x, fs2 * k.spring_dir[1].z);
   }
-  r[13] = (fsum - (t1 - t2)) / kForceUnit;                                       // C.8
-  for (int i = 0; i < 4; ++i) r[14 + i] = (F[i] - x[kKc] * N[i]) / kForceUnit;   // 3.37
+  r[13] = (fsum - (t1 - t2)) / kForceUnit;                                      // C.8
+  for (int i = 0; i < 4; ++i) r[14 + i] = (F[i] - x[kKc] * N[i]) / kForceUnit;  // 3.37
   const double fs[3] = {fs1, fs2, fs3};
-  for (int i = 0; i < 3; ++i)                                                    // 3.38
+  for (int i = 0; i < 3; ++i)  // 3.38
     r[18 + i] = (k.spring_len[i] - spring_law_length(g.spring[i], fs[i])) / kLenUnit;
   for (int i = 0; i < kNumUnknowns; ++i)
     if (!std::isfinite(r[i])) r[i] = kInvalidResidual;

@@ -1,8 +1,7 @@
 #include "patch_decoder.hpp"
 
-#include <polibot/terrain_patch_t.hpp>
-
 #include <cmath>
+#include <polibot/terrain_patch_t.hpp>
 
 namespace polibot::suspension {
 

@@ -11,7 +11,7 @@ struct PatchView {
   int rows = 0, cols = 0;
   const float* heights = nullptr;  // row-major, row stride = stride
   int stride = 0;
-  float unknown = -9999.0f;        // terrain_patch_t::UNKNOWN_HEIGHT
+  float unknown = -9999.0f;  // terrain_patch_t::UNKNOWN_HEIGHT
 };
 
 class PatchDecoder {

@@ -35,12 +35,14 @@ SuspensionNodeConfig read_suspension_params(core::ParamReader& p) {
   c.patch_timeout_us = p.get_int("patch_timeout_us", 1000, 600000000);
   c.profile_x_min_m = p.get_double("profile_x_min_m", -5.0, 0.0);
   c.profile_x_max_m = p.get_double("profile_x_max_m", 0.7, 5.0);
-  c.profile_samples = static_cast<int>(p.get_int("profile_samples", 2, SampledTerrain::kMaxSamples));
+  c.profile_samples =
+      static_cast<int>(p.get_int("profile_samples", 2, SampledTerrain::kMaxSamples));
   c.w3_ahead_of_pose_m = p.get_double("w3_ahead_of_pose_m", -2.0, 2.0);
   c.low_tension_threshold_n = p.get_double("low_tension_threshold_n", -1e4, 1e4);
   c.max_iterations = static_cast<int>(p.get_int("max_iterations", 1, 1000));
   const std::string mat = p.get_enum("sinkage_material", {"paved", "gravel", "sand"});
-  c.sinkage_material = mat == "paved" ? kMaterialPaved : (mat == "gravel" ? kMaterialGravel : kMaterialSand);
+  c.sinkage_material =
+      mat == "paved" ? kMaterialPaved : (mat == "gravel" ? kMaterialGravel : kMaterialSand);
   p.finish();
   return c;
 }
@@ -60,7 +62,8 @@ SuspensionNode::SuspensionNode(const SuspensionNodeConfig& config, const Polibot
   ModelInputs in;
   in.terrain = &flat;
   const SuspensionSolution base = model_.solve(in);
-  if (!base.ok()) throw std::runtime_error("polibot-suspension: baseline configuration does not solve");
+  if (!base.ok())
+    throw std::runtime_error("polibot-suspension: baseline configuration does not solve");
   for (int s = 0; s < 2; ++s) {
     last_good_[s] = base;
     warm_[s] = SuspensionModel::pack(base);
@@ -72,7 +75,9 @@ SuspensionNode::SuspensionNode(const SuspensionNodeConfig& config, const Polibot
 
 SuspensionNode::~SuspensionNode() = default;
 
-std::vector<std::string> SuspensionNode::lcm_channels() const { return {kPoseChannel, kPatchChannel}; }
+std::vector<std::string> SuspensionNode::lcm_channels() const {
+  return {kPoseChannel, kPatchChannel};
+}
 
 void SuspensionNode::on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) {
   if (std::strcmp(channel, kPoseChannel) == 0) {
@@ -81,7 +86,8 @@ void SuspensionNode::on_lcm(const char* channel, const uint8_t* data, int size, 
       return;
     }
     bool ok = true;
-    for (int i = 0; i < 3; ++i) ok = ok && std::isfinite(pose_.position_m[i]) && std::isfinite(pose_.rpy_rad[i]);
+    for (int i = 0; i < 3; ++i)
+      ok = ok && std::isfinite(pose_.position_m[i]) && std::isfinite(pose_.rpy_rad[i]);
     if (!ok) {
       ++bad_messages_;
       have_pose_ = false;  // a NaN pose is no pose
@@ -116,7 +122,8 @@ bool SuspensionNode::sample_profile(int side, double* heights) const {
     const double my = pose_.position_m[1] + s * fwd + c * lat;
     const double u = (mx - p.origin_x_m) / p.resolution_m, v = (my - p.origin_y_m) / p.resolution_m;
     if (!(u >= 0.0 && v >= 0.0 && u <= p.cols - 1 && v <= p.rows - 1)) return false;
-    const int i = std::min(static_cast<int>(v), p.rows - 2), j = std::min(static_cast<int>(u), p.cols - 2);
+    const int i = std::min(static_cast<int>(v), p.rows - 2),
+              j = std::min(static_cast<int>(u), p.cols - 2);
     const double fu = u - j, fv = v - i;
     const float* r0 = p.heights + static_cast<std::ptrdiff_t>(i) * p.stride;
     const float* r1 = r0 + p.stride;
@@ -125,13 +132,17 @@ bool SuspensionNode::sample_profile(int side, double* heights) const {
     if (a <= unknown + 1 || b <= unknown + 1 || cc <= unknown + 1 || d <= unknown + 1) return false;
     const double h = (1 - fu) * (1 - fv) * a + fu * (1 - fv) * b + (1 - fu) * fv * cc + fu * fv * d;
     if (!std::isfinite(h)) return false;
-    if (k == n) h0 = h; else heights[k] = h;
+    if (k == n)
+      h0 = h;
+    else
+      heights[k] = h;
   }
   for (int k = 0; k < n; ++k) heights[k] -= h0;
   return true;
 }
 
-void SuspensionNode::fill_side(const SuspensionSolution& s, polibot::suspension_side_t& side) const {
+void SuspensionNode::fill_side(const SuspensionSolution& s,
+                               polibot::suspension_side_t& side) const {
   side.x_a_m = s.config.x_a_m;
   side.z_a_m = s.config.z_a_m;
   side.theta_rad = s.config.theta_rad;
@@ -192,9 +203,11 @@ void SuspensionNode::step(int64_t now_us, core::NodeOutputs& out) {
     fill_side(last_good_[side], msg_.side[side]);
     if (!s.ok()) msg_.side[side].solver_status = static_cast<int8_t>(s.status);  // this step's
   }
-  msg_.status = failed ? polibot::suspension_state_t::STATUS_STALE : polibot::suspension_state_t::STATUS_OK;
+  msg_.status =
+      failed ? polibot::suspension_state_t::STATUS_STALE : polibot::suspension_state_t::STATUS_OK;
   msg_.status_detail = failed ? "solver failed" : "ok";
-  msg_.pitch_predicted_rad = 0.5 * (last_good_[0].config.theta_rad + last_good_[1].config.theta_rad);
+  msg_.pitch_predicted_rad =
+      0.5 * (last_good_[0].config.theta_rad + last_good_[1].config.theta_rad);
   msg_.pitch_measured_rad = pose_.rpy_rad[1];
   double t_min = 1e300;
   bool lost = false;

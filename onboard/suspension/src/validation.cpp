@@ -44,7 +44,8 @@ void validation_inputs_from_reference(const std::string& json_path, double& payl
                                       double& obstacle_m) {
   const YAML::Node ref = YAML::LoadFile(json_path);
   bool have_payload = false, have_obstacle = false;
-  const std::regex payload("table_4_8_payload_([0-9.]+)kg"), obstacle("table_4_9_obstacle_([0-9.]+)mm");
+  const std::regex payload("table_4_8_payload_([0-9.]+)kg"),
+      obstacle("table_4_9_obstacle_([0-9.]+)mm");
   for (const auto& kv : ref) {
     const std::string key = kv.first.as<std::string>();
     std::smatch m;
@@ -57,7 +58,8 @@ void validation_inputs_from_reference(const std::string& json_path, double& payl
     }
   }
   if (!have_payload || !have_obstacle)
-    throw std::runtime_error(json_path + ": no table_4_8_payload_<N>kg / table_4_9_obstacle_<N>mm keys");
+    throw std::runtime_error(json_path +
+                             ": no table_4_8_payload_<N>kg / table_4_9_obstacle_<N>mm keys");
 }
 
 }  // namespace polibot::suspension

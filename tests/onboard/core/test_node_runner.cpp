@@ -1,11 +1,10 @@
 // The live node runner over real LCM (UDP multicast inside a private network namespace).
 #include <gtest/gtest.h>
 
-#include <polibot/clock_t.hpp>
-#include <polibot/health_t.hpp>
-
 #include <atomic>
 #include <lcm/lcm-cpp.hpp>
+#include <polibot/clock_t.hpp>
+#include <polibot/health_t.hpp>
 #include <thread>
 #include <vector>
 

@@ -2,10 +2,9 @@
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
-
-#include <cmath>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -17,14 +16,16 @@ namespace pp = polibot::planner;
 namespace {
 
 std::string tmp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("polibot_planner_test_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("polibot_planner_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
 
 // A north-up GeoTIFF written with GDAL itself: value(fr, c) = 10*fr + c in file row order.
 void write_tiff(const std::string& path, int cols, int rows, double pixel, const char* unit,
-                bool with_nodata, double nodata, const std::vector<float>& file_rows, bool projected_feet = false) {
+                bool with_nodata, double nodata, const std::vector<float>& file_rows,
+                bool projected_feet = false) {
   GDALAllRegister();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
   GDALDataset* ds = drv->Create(path.c_str(), cols, rows, 1, GDT_Float32, nullptr);
@@ -43,14 +44,16 @@ void write_tiff(const std::string& path, int cols, int rows, double pixel, const
   if (unit) b->SetUnitType(unit);
   if (with_nodata) b->SetNoDataValue(nodata);
   std::vector<float> data = file_rows;
-  ASSERT_EQ(b->RasterIO(GF_Write, 0, 0, cols, rows, data.data(), cols, rows, GDT_Float32, 0, 0), CE_None);
+  ASSERT_EQ(b->RasterIO(GF_Write, 0, 0, cols, rows, data.data(), cols, rows, GDT_Float32, 0, 0),
+            CE_None);
   GDALClose(ds);
 }
 
 std::vector<float> ramp(int cols, int rows) {
   std::vector<float> v(static_cast<size_t>(cols) * rows);
   for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) v[static_cast<size_t>(r) * cols + c] = static_cast<float>(10 * r + c);
+    for (int c = 0; c < cols; ++c)
+      v[static_cast<size_t>(r) * cols + c] = static_cast<float>(10 * r + c);
   return v;
 }
 
@@ -121,8 +124,10 @@ TEST(Dtm, SixteenBitPngUsesScaleAndPixelSize) {
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
   GDALDataset* src = mem->Create("", 3, 3, 1, GDT_UInt16, nullptr);
   std::vector<uint16_t> v = {100, 200, 300, 400, 500, 600, 700, 800, 900};
-  ASSERT_EQ(src->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 3, 3, v.data(), 3, 3, GDT_UInt16, 0, 0), CE_None);
-  GDALDataset* png = GetGDALDriverManager()->GetDriverByName("PNG")->CreateCopy(p.c_str(), src, FALSE, nullptr, nullptr, nullptr);
+  ASSERT_EQ(src->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 3, 3, v.data(), 3, 3, GDT_UInt16, 0, 0),
+            CE_None);
+  GDALDataset* png = GetGDALDriverManager()->GetDriverByName("PNG")->CreateCopy(
+      p.c_str(), src, FALSE, nullptr, nullptr, nullptr);
   ASSERT_NE(png, nullptr);
   GDALClose(png);
   GDALClose(src);

@@ -63,15 +63,17 @@ TEST_P(SolvableMaps, EveryScenarioIsSolvedCollisionFreeWithOneCellClearance) {
           const double t = k / 8.0;
           const double x = cand.points[i][0] + t * (cand.points[i + 1][0] - cand.points[i][0]);
           const double y = cand.points[i][1] + t * (cand.points[i + 1][1] - cand.points[i][1]);
-          ASSERT_FALSE(c.grid.blocked(c.grid.row_of(y), c.grid.col_of(x))) << "at " << x << "," << y;
+          ASSERT_FALSE(c.grid.blocked(c.grid.row_of(y), c.grid.col_of(x)))
+              << "at " << x << "," << y;
         }
       }
       // Start and goal are cell centres with a free 3x3 neighbourhood, so >= 1 cell is reachable.
       EXPECT_GE(cand.metrics.min_clearance_m, 1.0 - 1e-9);
     }
     // The optimal grid path exists too and is not longer than the HAPF path.
-    const auto opt = pp::dijkstra_8(c.grid.obstacle, c.grid.rows, c.grid.cols, c.grid.row_of(st[1]),
-                                    c.grid.col_of(st[0]), c.grid.row_of(gl[1]), c.grid.col_of(gl[0]));
+    const auto opt =
+        pp::dijkstra_8(c.grid.obstacle, c.grid.rows, c.grid.cols, c.grid.row_of(st[1]),
+                       c.grid.col_of(st[0]), c.grid.row_of(gl[1]), c.grid.col_of(gl[0]));
     ASSERT_TRUE(opt.found);
     EXPECT_NEAR(opt.length_cells, s.optimal_length, 1e-6);
   }
@@ -95,7 +97,8 @@ TEST_P(UnsolvableMaps, EveryScenarioIsNoPath) {
   }
 }
 INSTANTIATE_TEST_SUITE_P(Shipped, UnsolvableMaps,
-                         ::testing::Values("unsolvable_wall", "unsolvable_ring", "unsolvable_diagonal"));
+                         ::testing::Values("unsolvable_wall", "unsolvable_ring",
+                                           "unsolvable_diagonal"));
 
 TEST(Hapf, StartOrGoalOffMapOrInObstacleIsAClearError) {
   const Case c = load("wall_gap");

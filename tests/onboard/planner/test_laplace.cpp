@@ -19,7 +19,8 @@ struct Problem {
 
 // Random blocky obstacles, a source and a sink.
 Problem make_problem(int rows, int cols, uint64_t seed, double density) {
-  Problem p{rows, cols, std::vector<uint8_t>(rows * cols, pp::kCellFree), std::vector<double>(rows * cols, 0.0)};
+  Problem p{rows, cols, std::vector<uint8_t>(rows * cols, pp::kCellFree),
+            std::vector<double>(rows * cols, 0.0)};
   std::mt19937_64 rng(seed);
   const int n_blocks = static_cast<int>(density * rows * cols / 9);
   for (int k = 0; k < n_blocks; ++k) {
@@ -51,7 +52,8 @@ TEST(Laplace, MultigridPcgAgreesWithJacobi) {
   ASSERT_TRUE(sm.converged);
   EXPECT_LT(sm.iterations, sj.iterations / 100);
   double max_diff = 0;
-  for (size_t i = 0; i < a.phi.size(); ++i) max_diff = std::max(max_diff, std::fabs(a.phi[i] - b.phi[i]));
+  for (size_t i = 0; i < a.phi.size(); ++i)
+    max_diff = std::max(max_diff, std::fabs(a.phi[i] - b.phi[i]));
   // Both satisfy ||r|| <= 1e-9 ||b||; the fields agree to a small fraction of the 2000 range.
   EXPECT_LT(max_diff, 1e-3);
 }
@@ -65,8 +67,8 @@ TEST(Laplace, ConvergesToTightToleranceOnLargeGrid) {
   EXPECT_TRUE(s.converged);
   EXPECT_LE(s.relative_residual, 1e-10);
   EXPECT_GT(s.levels, 2);
-  EXPECT_NEAR(pp::laplace_relative_residual(p.rows, p.cols, p.type.data(), p.phi.data()), s.relative_residual,
-              1e-11);
+  EXPECT_NEAR(pp::laplace_relative_residual(p.rows, p.cols, p.type.data(), p.phi.data()),
+              s.relative_residual, 1e-11);
   for (double v : p.phi) {
     ASSERT_TRUE(std::isfinite(v));
     ASSERT_LE(v, 1e3 + 1e-6);  // maximum principle
@@ -143,7 +145,8 @@ TEST(Laplace, ChangedObstacleIsNotServedFromTheKeptSetup) {
   ASSERT_TRUE(s.converged);
   EXPECT_LE(pp::laplace_relative_residual(p.rows, p.cols, p.type.data(), walled.data()), 1e-10);
   double max_change = 0;
-  for (size_t i = 0; i < walled.size(); ++i) max_change = std::max(max_change, std::fabs(walled[i] - open_field[i]));
+  for (size_t i = 0; i < walled.size(); ++i)
+    max_change = std::max(max_change, std::fabs(walled[i] - open_field[i]));
   EXPECT_GT(max_change, 10.0);
 }
 
@@ -163,7 +166,8 @@ TEST(Laplace, LevelCapStillAgreesWithJacobi) {
   ASSERT_TRUE(s.converged);
   EXPECT_EQ(s.levels, 1);
   double max_diff = 0;
-  for (size_t i = 0; i < a.phi.size(); ++i) max_diff = std::max(max_diff, std::fabs(a.phi[i] - b.phi[i]));
+  for (size_t i = 0; i < a.phi.size(); ++i)
+    max_diff = std::max(max_diff, std::fabs(a.phi[i] - b.phi[i]));
   EXPECT_LT(max_diff, 1e-3);
 }
 
@@ -171,7 +175,8 @@ TEST(Laplace, RebuildingTheSetupDoesNotAllocate) {
   Problem p = make_problem(160, 160, 17, 0.1);
   pp::LaplaceSolver solver(160, 160);
   solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), {});
-  p.type[50 * 160 + 50] = p.type[50 * 160 + 50] == pp::kCellObstacle ? pp::kCellFree : pp::kCellObstacle;
+  p.type[50 * 160 + 50] =
+      p.type[50 * 160 + 50] == pp::kCellObstacle ? pp::kCellFree : pp::kCellObstacle;
   polibot::core::AllocationScope scope;
   const auto s = solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), {});
   EXPECT_EQ(scope.allocations(), 0u);

@@ -26,7 +26,8 @@ TEST(MarsTerrain, SameSeedGivesIdenticalMap) {
   const auto a = pp::generate_mars_scenario(small_params(7));
   const auto b = pp::generate_mars_scenario(small_params(7));
   ASSERT_EQ(a.dtm.height_m.size(), b.dtm.height_m.size());
-  EXPECT_EQ(std::memcmp(a.dtm.height_m.data(), b.dtm.height_m.data(), a.dtm.height_m.size() * 4), 0);
+  EXPECT_EQ(std::memcmp(a.dtm.height_m.data(), b.dtm.height_m.data(), a.dtm.height_m.size() * 4),
+            0);
   EXPECT_EQ(a.dtm.material, b.dtm.material);
   EXPECT_EQ(a.start_m[0], b.start_m[0]);
   EXPECT_EQ(a.goal_m[1], b.goal_m[1]);
@@ -35,7 +36,8 @@ TEST(MarsTerrain, SameSeedGivesIdenticalMap) {
 TEST(MarsTerrain, DifferentSeedsDiffer) {
   const auto a = pp::generate_mars_scenario(small_params(7));
   const auto b = pp::generate_mars_scenario(small_params(8));
-  EXPECT_NE(std::memcmp(a.dtm.height_m.data(), b.dtm.height_m.data(), a.dtm.height_m.size() * 4), 0);
+  EXPECT_NE(std::memcmp(a.dtm.height_m.data(), b.dtm.height_m.data(), a.dtm.height_m.size() * 4),
+            0);
 }
 
 TEST(MarsTerrain, DefaultDemoMapMeetsItsContract) {

@@ -48,7 +48,8 @@ TEST(MovingAi, ReadsScenarios) {
 
 TEST(MovingAi, ShippedMapsLoad) {
   int n = 0;
-  for (const auto& e : std::filesystem::directory_iterator(POLIBOT_SOURCE_DIR "/tests/onboard/planner/data")) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(POLIBOT_SOURCE_DIR "/tests/onboard/planner/data")) {
     if (e.path().extension() != ".map") continue;
     const auto m = pp::load_movingai_map(e.path().string());
     EXPECT_GT(m.width, 0);

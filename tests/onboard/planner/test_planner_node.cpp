@@ -2,15 +2,15 @@
 // frames, closed-loop driving to the goal on a small synthetic map, NO_PATH cases, terrain-aware
 // replanning, zero allocations in the steady-state step, determinism, parameter validation.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
 #include <polibot/drive_command_t.hpp>
 #include <polibot/path_t.hpp>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_class_t.hpp>
-#include <unistd.h>
-
-#include <cmath>
-#include <filesystem>
 
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/alloc_counter.hpp"
@@ -45,7 +45,8 @@ struct Scenario {
 const Scenario& small_scenario() {
   static Scenario s = [] {
     Scenario out;
-    out.dir = (std::filesystem::temp_directory_path() / ("pb_node_" + std::to_string(::getpid()))).string();
+    out.dir = (std::filesystem::temp_directory_path() / ("pb_node_" + std::to_string(::getpid())))
+                  .string();
     std::filesystem::create_directories(out.dir);
     pp::MarsTerrainParams p;
     p.seed = 3;
@@ -67,9 +68,14 @@ const Scenario& small_scenario() {
 pp::PlannerNodeConfig small_config() {
   const Scenario& s = small_scenario();
   std::string yaml =
-      "map: {dtm: " + s.dir + "/dtm.tif, materials: " + s.dir + "/materials.tif, downsample: 2}\n"
-      "goal_m: [" + std::to_string(s.terrain.goal_m[0]) + ", " + std::to_string(s.terrain.goal_m[1]) + "]\n"
-      "thesis_reference: " + kRef + "\n"
+      "map: {dtm: " + s.dir + "/dtm.tif, materials: " + s.dir +
+      "/materials.tif, downsample: 2}\n"
+      "goal_m: [" +
+      std::to_string(s.terrain.goal_m[0]) + ", " + std::to_string(s.terrain.goal_m[1]) +
+      "]\n"
+      "thesis_reference: " +
+      kRef +
+      "\n"
       "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\n"
       "local: {window_m: 20}\n"
       "drive: {}\nreplan: {}\nbekker: {gravel: {n: 1.0, k_c: 10.0, k_phi: 5000.0}}\n";
@@ -168,8 +174,10 @@ TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
   }
   const double limit = cfg.max_sprocket_rad_s;
   const int steps = drive(node, sim, lcm, can, 3000);
-  EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_GOAL_REACHED) << "after " << steps << " steps";
-  EXPECT_LE(std::hypot(sim.x - sc.terrain.goal_m[0], sim.y - sc.terrain.goal_m[1]), cfg.goal_tolerance_m + 0.1);
+  EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_GOAL_REACHED)
+      << "after " << steps << " steps";
+  EXPECT_LE(std::hypot(sim.x - sc.terrain.goal_m[0], sim.y - sc.terrain.goal_m[1]),
+            cfg.goal_tolerance_m + 0.1);
   // Every MOTOR_CMD frame decodes and stays within the sprocket limit.
   polibot::can::Decoder dec;
   int n = 0;
@@ -189,7 +197,8 @@ TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
   pp::Dtm d = sc.terrain.dtm;
   for (int r = 0; r < d.rows; ++r)
     for (int c = 0; c < d.cols; ++c) {
-      const double dist = std::hypot(d.x_of(c) - sc.terrain.goal_m[0], d.y_of(r) - sc.terrain.goal_m[1]);
+      const double dist =
+          std::hypot(d.x_of(c) - sc.terrain.goal_m[0], d.y_of(r) - sc.terrain.goal_m[1]);
       if (dist > 3.0 && dist < 4.0) d.height_m[d.index(r, c)] += 5.0f;
     }
   const std::string path = sc.dir + "/ring.tif";
@@ -242,7 +251,8 @@ TEST(PlannerNode, SteadyStateStepDoesNotAllocate) {
   ASSERT_EQ(node.state(), +polibot::planner_status_t::STATE_DRIVING);
   // Preencode inputs (encoding allocates), then count only on_lcm + step.
   std::vector<std::vector<uint8_t>> poses;
-  for (int i = 0; i < 20; ++i) poses.push_back(encode_pose(sim.x + 0.01 * i, sim.y, sim.yaw, sim.t + i * 100000));
+  for (int i = 0; i < 20; ++i)
+    poses.push_back(encode_pose(sim.x + 0.01 * i, sim.y, sim.yaw, sim.t + i * 100000));
   polibot::terrain_class_t tc{};
   tc.class_id = 0;
   tc.class_name = "paved";
@@ -318,13 +328,16 @@ TEST(PlannerNode, SandFeltAheadRaisesTheCostAndReplans) {
 }
 
 TEST(PlannerNode, ShippedParameterFileIsValidAndUnknownKeysFail) {
-  auto r = polibot::core::ParamReader::from_file(POLIBOT_SOURCE_DIR "/onboard/planner/params/planner.yaml");
+  auto r = polibot::core::ParamReader::from_file(POLIBOT_SOURCE_DIR
+                                                 "/onboard/planner/params/planner.yaml");
   const auto cfg = pp::read_planner_config(r);
   EXPECT_EQ(cfg.hapf.n_headings, 12);
   EXPECT_TRUE(cfg.dtm_path.empty());
   auto bad = polibot::core::ParamReader::from_string(
-      "map: {}\nthesis_reference: " + kRef + "\nhapf: {weights: [0.25,0.25,0.25,0.25], bogus: 1}\n"
-      "local: {}\ndrive: {}\nreplan: {}\nbekker: {gravel: {n: 1, k_c: 1, k_phi: 1}}\n", "bad.yaml");
+      "map: {}\nthesis_reference: " + kRef +
+          "\nhapf: {weights: [0.25,0.25,0.25,0.25], bogus: 1}\n"
+          "local: {}\ndrive: {}\nreplan: {}\nbekker: {gravel: {n: 1, k_c: 1, k_phi: 1}}\n",
+      "bad.yaml");
   try {
     pp::read_planner_config(bad);
     FAIL();

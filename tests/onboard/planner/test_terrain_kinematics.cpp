@@ -15,7 +15,8 @@ pp::Dtm plane(int n, double res, double gx, double gy) {
   pp::Dtm d;
   d.resize(n, n, res);
   for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) d.height_m[d.index(r, c)] = static_cast<float>(gx * d.x_of(c) + gy * d.y_of(r));
+    for (int c = 0; c < n; ++c)
+      d.height_m[d.index(r, c)] = static_cast<float>(gx * d.x_of(c) + gy * d.y_of(r));
   return d;
 }
 }  // namespace

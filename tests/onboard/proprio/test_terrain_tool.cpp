@@ -259,7 +259,8 @@ TEST(TerrainTool, DatasetTrainOnCandumpAndLcmLogsWritesALoadableModel) {
   // classify replays a candump log through the onboard pipeline with the model.
   const std::string out = dir + "/classify.txt";
   ASSERT_EQ(std::system((kTool + " classify --can " + dir + "/m2.log --model " + dir +
-                         "/model.pbtm > " + out + " 2>&1").c_str()),
+                         "/model.pbtm > " + out + " 2>&1")
+                            .c_str()),
             0);
   std::ifstream cls(out);
   const std::string text((std::istreambuf_iterator<char>(cls)), std::istreambuf_iterator<char>());

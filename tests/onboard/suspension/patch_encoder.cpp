@@ -1,8 +1,7 @@
 #include "patch_encoder.hpp"
 
-#include <polibot/terrain_patch_t.hpp>
-
 #include <memory>
+#include <polibot/terrain_patch_t.hpp>
 
 std::vector<uint8_t> encode_patch(double ox, double oy, double res, int rows, int cols,
                                   const std::function<float(double, double)>& height) {

@@ -50,9 +50,9 @@ TEST(SuspensionGeometry, SideFrameIsMirroredThesisFrame) {
   const PolibotGeometry g = load_geometry(default_geometry_path());
   const ThesisPoints p = thesis_frame_points(g, g.calibration_config);
   const SideFramePoints s = side_frame_points(g, g.calibration_config);
-  EXPECT_DOUBLE_EQ(s.wheel_center[5].x, -p[kPointM].x);   // W6 is behind: negative x forward
-  EXPECT_LT(s.wheel_center[5].x, s.wheel_center[2].x);    // W3 ahead of W6
-  EXPECT_GT(s.wheel_center[1].x, s.wheel_center[2].x);    // idler W2 ahead of W3
+  EXPECT_DOUBLE_EQ(s.wheel_center[5].x, -p[kPointM].x);  // W6 is behind: negative x forward
+  EXPECT_LT(s.wheel_center[5].x, s.wheel_center[2].x);   // W3 ahead of W6
+  EXPECT_GT(s.wheel_center[1].x, s.wheel_center[2].x);   // idler W2 ahead of W3
   EXPECT_DOUBLE_EQ(s.hinge_d.z, p[kPointD].z);
 }
 
@@ -122,7 +122,8 @@ TEST(SuspensionGeometry, ConvexLoopIsPolygonPerimeterPlusOneTurn) {
   // Equal wheels on a convex hexagon (counter-clockwise): L = perimeter + 2 pi r (B.18-B.24).
   const double r = 0.05;
   std::array<Vec2, 6> c;
-  for (int i = 0; i < 6; ++i) c[i] = {std::cos(M_PI / 2 + i * M_PI / 3), std::sin(M_PI / 2 + i * M_PI / 3)};
+  for (int i = 0; i < 6; ++i)
+    c[i] = {std::cos(M_PI / 2 + i * M_PI / 3), std::sin(M_PI / 2 + i * M_PI / 3)};
   const TrackGeometry t = compute_track_loop(c, {r, r, r, r, r, r});
   ASSERT_TRUE(t.valid);
   EXPECT_NEAR(t.length_m, 6.0 + 2 * M_PI * r, 1e-12);
@@ -131,8 +132,8 @@ TEST(SuspensionGeometry, ConvexLoopIsPolygonPerimeterPlusOneTurn) {
 TEST(SuspensionGeometry, ConcaveIdlerUsesCrossedTangents) {
   // Idler (index 1) pulled inside the loop: the track runs on its outside (B.27-B.28).
   const double r = 0.05;
-  std::array<Vec2, 6> c = {Vec2{0.3, 0.4}, Vec2{-0.05, 0.15}, Vec2{-0.3, 0.05},
-                           Vec2{0.0, 0.05}, Vec2{0.3, 0.05}, Vec2{0.6, 0.05}};
+  std::array<Vec2, 6> c = {Vec2{0.3, 0.4},  Vec2{-0.05, 0.15}, Vec2{-0.3, 0.05},
+                           Vec2{0.0, 0.05}, Vec2{0.3, 0.05},   Vec2{0.6, 0.05}};
   const std::array<double, 6> rad = {r, r, r, r, r, r};
   const TrackGeometry t = compute_track_loop(c, rad);
   ASSERT_TRUE(t.valid);
@@ -155,8 +156,8 @@ TEST(SuspensionGeometry, ConcaveIdlerUsesCrossedTangents) {
 TEST(SuspensionGeometry, LiftedMiddleWheelBecomesAKinkAndLengthIsContinuous) {
   const double r = 0.065;
   auto loop = [&](double lift) {
-    std::array<Vec2, 6> c = {Vec2{0.3, 0.3}, Vec2{-0.1, 0.12}, Vec2{0.0, r},
-                             Vec2{0.2, r + lift}, Vec2{0.4, r}, Vec2{0.63, r}};
+    std::array<Vec2, 6> c = {Vec2{0.3, 0.3},      Vec2{-0.1, 0.12}, Vec2{0.0, r},
+                             Vec2{0.2, r + lift}, Vec2{0.4, r},     Vec2{0.63, r}};
     return compute_track_loop(c, {0.1, 0.04, r, r, r, r});
   };
   const TrackGeometry up = loop(1e-3), flat = loop(0.0), down = loop(-1e-3);

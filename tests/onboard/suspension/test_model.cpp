@@ -65,7 +65,8 @@ TEST(SuspensionModel, JacobianMatchesIndependentCentralDifferences) {
     m.residual(xm, in, rm);
     const ModelVector fd = (rp - rm) / (2 * h);
     for (int r = 0; r < kNumUnknowns; ++r)
-      EXPECT_NEAR(j(r, c), fd[r], 1e-4 * std::max(1.0, std::fabs(fd[r]))) << "row " << r << " col " << c;
+      EXPECT_NEAR(j(r, c), fd[r], 1e-4 * std::max(1.0, std::fabs(fd[r])))
+          << "row " << r << " col " << c;
   }
 }
 
@@ -73,9 +74,13 @@ TEST(SuspensionModel, BaselineWithinThesisModelsOwnAverageError) {
   const YAML::Node t = reference()["table_4_7_static"];
   const SuspensionSolution s = baseline();
   ASSERT_TRUE(s.ok());
-  const double ours[7] = {s.config.x_a_m * 1e3, s.config.z_a_m * 1e3, s.config.theta_rad * 180 / M_PI,
-                          s.config.joint_rad[0] * 180 / M_PI, s.config.joint_rad[1] * 180 / M_PI,
-                          s.config.joint_rad[2] * 180 / M_PI, s.config.joint_rad[3] * 180 / M_PI};
+  const double ours[7] = {s.config.x_a_m * 1e3,
+                          s.config.z_a_m * 1e3,
+                          s.config.theta_rad * 180 / M_PI,
+                          s.config.joint_rad[0] * 180 / M_PI,
+                          s.config.joint_rad[1] * 180 / M_PI,
+                          s.config.joint_rad[2] * 180 / M_PI,
+                          s.config.joint_rad[3] * 180 / M_PI};
   double e_ours = 0, e_thesis = 0;
   for (int i = 0; i < 7; ++i) {
     e_ours += rel(ours[i], t["real_robot"][i].as<double>()) / 7;
@@ -87,7 +92,8 @@ TEST(SuspensionModel, BaselineWithinThesisModelsOwnAverageError) {
 TEST(SuspensionModel, HeldOutTablesReportedWithTheAchievedBound) {
   const YAML::Node ref = reference();
   double payload_kg = 0, obstacle_m = 0;
-  validation_inputs_from_reference(POLIBOT_SHARED_DIR "/data/thesis-reference.json", payload_kg, obstacle_m);
+  validation_inputs_from_reference(POLIBOT_SHARED_DIR "/data/thesis-reference.json", payload_kg,
+                                   obstacle_m);
   const ValidationScenarios v = run_validation_scenarios(geometry(), payload_kg, obstacle_m);
   ASSERT_TRUE(v.all_ok());
   YAML::Node t48, t49;
@@ -101,12 +107,19 @@ TEST(SuspensionModel, HeldOutTablesReportedWithTheAchievedBound) {
   double ours = 0, thesis = 0;
   for (int k = 0; k < 3; ++k) {
     ours += rel(cases[k]->config.z_a_m * 1e3, refs[k]["Z_A_mm"]["real_robot"].as<double>()) / 6;
-    ours += rel(cases[k]->config.theta_rad * 180 / M_PI, refs[k]["theta_deg"]["real_robot"].as<double>()) / 6;
-    thesis += rel(refs[k]["Z_A_mm"]["analytical_model"].as<double>(), refs[k]["Z_A_mm"]["real_robot"].as<double>()) / 6;
-    thesis += rel(refs[k]["theta_deg"]["analytical_model"].as<double>(), refs[k]["theta_deg"]["real_robot"].as<double>()) / 6;
+    ours += rel(cases[k]->config.theta_rad * 180 / M_PI,
+                refs[k]["theta_deg"]["real_robot"].as<double>()) /
+            6;
+    thesis += rel(refs[k]["Z_A_mm"]["analytical_model"].as<double>(),
+                  refs[k]["Z_A_mm"]["real_robot"].as<double>()) /
+              6;
+    thesis += rel(refs[k]["theta_deg"]["analytical_model"].as<double>(),
+                  refs[k]["theta_deg"]["real_robot"].as<double>()) /
+              6;
   }
-  std::printf("held-out mean relative error vs real: ours %.2f %%, thesis model %.2f %% (goal 5 %%)\n",
-              100 * ours, 100 * thesis);
+  std::printf(
+      "held-out mean relative error vs real: ours %.2f %%, thesis model %.2f %% (goal 5 %%)\n",
+      100 * ours, 100 * thesis);
   // Honest bound of the reconstructed geometry (see the report): the goal of 5 % is NOT met.
   EXPECT_LT(ours, 0.25);
   // The signs of the pitch changes are right: obstacle under W3 pitches nose up (theta < 0),
@@ -156,7 +169,8 @@ TEST(SuspensionModel, LongerFsaAndShorterTrackRaiseTension) {
 
 TEST(SuspensionModel, XShapedTensionVanishesNearThesisFractionPolibotsDoesNot) {
   const YAML::Node xs = reference()["xshaped_comparison_section_4_2_3"];
-  const double thesis_fraction = xs["xshaped_tension_vanishes_at_fraction_of_wheel_radius"].as<double>();
+  const double thesis_fraction =
+      xs["xshaped_tension_vanishes_at_fraction_of_wheel_radius"].as<double>();
   const SuspensionSolution b = baseline();
   XShapedParams p;
   p.wheel_radius_m = geometry().wheel_radius_m[3];
@@ -290,8 +304,8 @@ TEST(SuspensionModel, SlopeNeedsTractionAndTransfersTension) {
     fsum += s.tangential_n[i];
     nsum += s.normal_n[i];
   }
-  EXPECT_NEAR(fsum, W * std::sin(0.2), 1e-4);   // C.1
-  EXPECT_NEAR(nsum, W * std::cos(0.2), 1e-4);   // C.2
-  EXPECT_NEAR(s.t1_n - s.t2_n, fsum, 1e-4);      // C.8
-  EXPECT_NEAR(s.k_c, fsum / nsum, 1e-6);         // 3.37
+  EXPECT_NEAR(fsum, W * std::sin(0.2), 1e-4);  // C.1
+  EXPECT_NEAR(nsum, W * std::cos(0.2), 1e-4);  // C.2
+  EXPECT_NEAR(s.t1_n - s.t2_n, fsum, 1e-4);    // C.8
+  EXPECT_NEAR(s.k_c, fsum / nsum, 1e-6);       // 3.37
 }

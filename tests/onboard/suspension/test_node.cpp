@@ -38,11 +38,13 @@ struct LastMessageSink : polibot::core::MessageSink {
 };
 
 SuspensionNodeConfig config() {
-  polibot::core::ParamReader r = polibot::core::ParamReader::from_file(default_suspension_params_path());
+  polibot::core::ParamReader r =
+      polibot::core::ParamReader::from_file(default_suspension_params_path());
   return read_suspension_params(r);
 }
 
-std::vector<uint8_t> pose_bytes(double x, double y, double yaw, double pitch = 0.0, double roll = 0.0) {
+std::vector<uint8_t> pose_bytes(double x, double y, double yaw, double pitch = 0.0,
+                                double roll = 0.0) {
   polibot::pose_t p{};
   p.utime = 1;
   p.position_m[0] = x;
@@ -59,9 +61,19 @@ std::vector<uint8_t> pose_bytes(double x, double y, double yaw, double pitch = 0
 void all_finite(const polibot::suspension_state_t& m) {
   for (int s = 0; s < 2; ++s) {
     const auto& d = m.side[s];
-    const double v[] = {d.x_a_m, d.z_a_m, d.theta_rad, d.joint_rad[0], d.joint_rad[3], d.normal_load_n[0],
-                        d.normal_load_n[3], d.tension_n[0], d.tension_n[1], d.spring_force_n[0],
-                        d.spring_length_m[2], d.sigma_n, d.residual};
+    const double v[] = {d.x_a_m,
+                        d.z_a_m,
+                        d.theta_rad,
+                        d.joint_rad[0],
+                        d.joint_rad[3],
+                        d.normal_load_n[0],
+                        d.normal_load_n[3],
+                        d.tension_n[0],
+                        d.tension_n[1],
+                        d.spring_force_n[0],
+                        d.spring_length_m[2],
+                        d.sigma_n,
+                        d.residual};
     for (double x : v) EXPECT_TRUE(std::isfinite(x));
   }
   EXPECT_TRUE(std::isfinite(m.pitch_predicted_rad));
@@ -76,8 +88,8 @@ TEST(SuspensionNode, ParamsFileIsValid) {
 }
 
 TEST(SuspensionNode, BadParamIsNamed) {
-  polibot::core::ParamReader r = polibot::core::ParamReader::from_string(
-      "geometry_file: x.yaml\nperiod_us: 0\n", "bad.yaml");
+  polibot::core::ParamReader r =
+      polibot::core::ParamReader::from_string("geometry_file: x.yaml\nperiod_us: 0\n", "bad.yaml");
   try {
     read_suspension_params(r);
     FAIL();
@@ -194,8 +206,10 @@ TEST(SuspensionNode, SteadyStateStepDoesNotAllocate) {
   node.step(2000, out);  // warm-up
   polibot::core::AllocationScope scope;
   for (int k = 1; k < 10; ++k) {
-    node.on_lcm("POLIBOT_POSE", poses[k].data(), static_cast<int>(poses[k].size()), 2000 + k * 50000);
-    node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 2000 + k * 50000);
+    node.on_lcm("POLIBOT_POSE", poses[k].data(), static_cast<int>(poses[k].size()),
+                2000 + k * 50000);
+    node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()),
+                2000 + k * 50000);
     node.step(2000 + k * 50000 + 10, out);
   }
   EXPECT_EQ(scope.allocations(), 0u);

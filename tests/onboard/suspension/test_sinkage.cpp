@@ -20,7 +20,8 @@ const SinkageService& service() {
 }  // namespace
 
 TEST(Sinkage, SandIsTheThesisRegolith) {
-  const YAML::Node r = YAML::LoadFile(POLIBOT_SHARED_DIR "/data/thesis-reference.json")["planning"]["regolith_bekker"];
+  const YAML::Node r = YAML::LoadFile(POLIBOT_SHARED_DIR
+                                      "/data/thesis-reference.json")["planning"]["regolith_bekker"];
   const BekkerParams b = bekker_for_material(kMaterialSand);
   EXPECT_DOUBLE_EQ(b.n, r["n"].as<double>());
   EXPECT_DOUBLE_EQ(b.k_c, r["k_c"].as<double>());

@@ -18,9 +18,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -456,7 +456,8 @@ int cmd_eval(Args& a) {
         "/ %.3f, model %zu B\n",
         name.c_str(), feats.size(), 100 * w.accuracy_mean, 100 * g.accuracy_mean,
         w.confusion.macro_f1(), g.confusion.macro_f1(), bytes);
-    sets_js += (sets_js.back() == '{' ? "" : ",") + set_json(name, feats, d, w, g, bytes, train_all_ms, png);
+    sets_js += (sets_js.back() == '{' ? "" : ",") +
+               set_json(name, feats, d, w, g, bytes, train_all_ms, png);
     table.push_back({name, feats.size(), w.accuracy_mean, g.accuracy_mean, w.confusion.macro_f1(),
                      g.confusion.macro_f1(), w.train_ms, w.test_us_per_window, bytes});
     if (name == "best")
@@ -609,7 +610,8 @@ int usage() {
                "  train    --data D --out MODEL.pbtm [--features best|full|direct|S1M1,...]\n"
                "  eval     --data D --json F [--repeats R] [--n-train N] [--png-prefix P]\n"
                "  extrapolate --data D --train-speed A --test-speed B [--features ...] [--json F]\n"
-               "  classify --can LOG [--model MODEL.pbtm] (replay a candump log through the onboard pipeline)\n"
+               "  classify --can LOG [--model MODEL.pbtm] (replay a candump log through the "
+               "onboard pipeline)\n"
                "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default 50),\n"
                "          --signals S14,S15,... (restrict all feature sets to these signals)\n");
   return 2;

@@ -14,7 +14,7 @@
 namespace polibot::sim {
 
 struct SensorNoise {
-  double accel_noise_m_s2 = 0.03, accel_bias_m_s2 = 0.05;   // white-noise sigma, bias sigma
+  double accel_noise_m_s2 = 0.03, accel_bias_m_s2 = 0.05;  // white-noise sigma, bias sigma
   double gyro_noise_rad_s = 0.002, gyro_bias_rad_s = 0.003;
   double current_noise_a = 0.05, current_bias_a = 0.05;
   double voltage_noise_v = 0.01;
@@ -28,10 +28,10 @@ struct SimParams {
   VehicleParams vehicle;
   MaterialProps materials[kMaterialCount];
   SensorNoise noise;
-  double battery_voltage_v = 25.2;     // 6S LiPo, charged
+  double battery_voltage_v = 25.2;  // 6S LiPo, charged
   double battery_resistance_ohm = 0.03;
   double ambient_temperature_c = 20.0;
-  double motor_thermal_resistance_k_w = 1.5;   // winding to ambient
+  double motor_thermal_resistance_k_w = 1.5;  // winding to ambient
   double motor_thermal_time_s = 600.0;
   double watchdog_timeout_s = 0.3;
   double sensor_rate_hz = 100.0;
@@ -43,26 +43,26 @@ struct SimParams {
 struct CommandProfile {
   bool scripted = false;
   std::vector<double> t_s, v_m_s, yaw_rate_rad_s;  // piecewise constant, from t_s[i]
-  double end_s = 1e18;                               // no MOTOR_CMD after this time
-  double period_s = 0.1;                             // MOTOR_CMD rate of the script (10 Hz)
-  double accel_limit_m_s2 = 0.3;                     // ramp between set points (like a planner)
+  double end_s = 1e18;                             // no MOTOR_CMD after this time
+  double period_s = 0.1;                           // MOTOR_CMD rate of the script (10 Hz)
+  double accel_limit_m_s2 = 0.3;                   // ramp between set points (like a planner)
 };
 
 struct Scenario {
   std::string name;
-  std::string source;          // file it came from
+  std::string source;  // file it came from
   uint64_t seed = 1;
   double duration_s = 20.0;
   double physics_dt_s = 0.001;
-  bool locked = false;         // locked-suspension mode
-  double settle_s = 1.0;       // at rest before the script starts; locking happens here
+  bool locked = false;    // locked-suspension mode
+  double settle_s = 1.0;  // at rest before the script starts; locking happens here
   Pose3 start;
   bool start_from_terrain = false;  // use the generated map's start pose (mars maps)
   std::string geometry_path;
   std::string params_path;
   CommandProfile commands;
-  std::string terrain_base;    // folder of the scenario file (the terrain mapping is re-read
-                               // from `source` when the terrain is built)
+  std::string terrain_base;  // folder of the scenario file (the terrain mapping is re-read
+                             // from `source` when the terrain is built)
 };
 
 SimParams load_sim_params(const std::string& path);

@@ -31,9 +31,9 @@ namespace polibot::sim {
 // One sample of the validation signals (hull CoG, world frame), recorded every physics step.
 struct RideSample {
   double t_s;
-  double x_a_m;          // vehicle reference point A, x
-  double cog_vz_m_s;     // vertical velocity of the CoG
-  double cog_vx_m_s;     // forward velocity (along the initial heading)
+  double x_a_m;             // vehicle reference point A, x
+  double cog_vz_m_s;        // vertical velocity of the CoG
+  double cog_vx_m_s;        // forward velocity (along the initial heading)
   double pitch_rate_rad_s;  // body y rate
 };
 

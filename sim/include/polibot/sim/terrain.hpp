@@ -45,15 +45,17 @@ class Terrain {
   static Terrain from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
                              uint64_t seed, double bridge_m = 0.0, double envelope_slope = 0.0);
 
-  double height(double x, double y) const;            // with material roughness, m
-  double base_height(double x, double y) const;       // without roughness, m
+  double height(double x, double y) const;       // with material roughness, m
+  double base_height(double x, double y) const;  // without roughness, m
   // Height the belt wrapped on a road wheel rests on: pits narrower than bridge_m (strips, gaps)
   // bridged by straight chords between their two supports, since a tensioned steel-cord belt
   // spans them taut, then slope-limited around sharp corners (the belt runs off an edge or onto a
   // bump as a ramp), plus the material roughness. Equals height() for DTM terrain.
   double wheel_height(double x, double y) const;
-  int8_t material(double x, double y) const;          // MaterialId
-  const MaterialProps& props(int8_t m) const { return materials_[m < 0 || m >= kMaterialCount ? 0 : m]; }
+  int8_t material(double x, double y) const;  // MaterialId
+  const MaterialProps& props(int8_t m) const {
+    return materials_[m < 0 || m >= kMaterialCount ? 0 : m];
+  }
 
   // Map extent (for the perceived patch and the start pose check), m.
   double x_min() const { return x_min_; }

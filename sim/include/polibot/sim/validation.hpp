@@ -10,11 +10,11 @@
 namespace polibot::sim {
 
 struct ValidationOptions {
-  std::string scenario_dir;      // folder with bump.yaml, ditch.yaml, ...
-  std::string params_path;       // polibot_sim.yaml
-  std::string reference_json;    // thesis-reference.json
-  bool reduced = false;          // shorter ISO / strips runs (for make test)
-  bool verbose = true;           // print the table to stdout
+  std::string scenario_dir;    // folder with bump.yaml, ditch.yaml, ...
+  std::string params_path;     // polibot_sim.yaml
+  std::string reference_json;  // thesis-reference.json
+  bool reduced = false;        // shorter ISO / strips runs (for make test)
+  bool verbose = true;         // print the table to stdout
 };
 
 // Returns the JSON document (also the table on stdout when verbose). Throws on missing files.

@@ -41,36 +41,36 @@ class btSequentialImpulseConstraintSolver;
 namespace polibot::sim {
 
 struct MotorParams {
-  double kt_nm_a = 0.06;        // torque constant
-  double ke_v_s_rad = 0.06;     // back-EMF constant
-  double resistance_ohm = 0.25; // armature + driver resistance
-  double gear_ratio = 30.0;     // tau
-  double efficiency = 0.85;     // gearbox
+  double kt_nm_a = 0.06;         // torque constant
+  double ke_v_s_rad = 0.06;      // back-EMF constant
+  double resistance_ohm = 0.25;  // armature + driver resistance
+  double gear_ratio = 30.0;      // tau
+  double efficiency = 0.85;      // gearbox
   double rotor_inertia_kg_m2 = 1.5e-4;
-  double coulomb_friction_nm = 0.02;   // motor shaft
-  double viscous_friction_nm_s = 2e-5; // motor shaft
+  double coulomb_friction_nm = 0.02;    // motor shaft
+  double viscous_friction_nm_s = 2e-5;  // motor shaft
 };
 
 struct VehicleParams {
-  double total_mass_kg = 97.0;              // section 4.2.4.1
-  double inertia_kg_m2[3] = {8.1, 6.3, 10.1};  // Table 4.12, whole vehicle about its CoG
+  double total_mass_kg = 97.0;                   // section 4.2.4.1
+  double inertia_kg_m2[3] = {8.1, 6.3, 10.1};    // Table 4.12, whole vehicle about its CoG
   double arm_mass_kg[4] = {2.5, 1.2, 1.2, 1.5};  // FSA (with W2, W3), BFA (W4), BRA (W5), RSA (W6)
   double arm_gyration_m = 0.06;
-  double spring_damping_n_s_m = 800.0;      // 0.8 N s/mm, section 4.2.4.2
+  double spring_damping_n_s_m = 800.0;        // 0.8 N s/mm, section 4.2.4.2
   double spring_preload_n[3] = {-1, -1, -1};  // S1..S3 override; < 0: geometry file value
-  double spring_min_length_fraction = 0.45;  // bump stop at this fraction of L_max
-  double max_arm_travel_rad = 0.2;          // mechanical stops around the calibration pose
-  double belt_stiffness_n_m = 3e5;          // steel-cord belt, E*A/L (Table 3.11 scale)
+  double spring_min_length_fraction = 0.45;   // bump stop at this fraction of L_max
+  double max_arm_travel_rad = 0.2;            // mechanical stops around the calibration pose
+  double belt_stiffness_n_m = 3e5;            // steel-cord belt, E*A/L (Table 3.11 scale)
   // Tension at L_nom. The geometry file states 150 N (multibody initial tension); with this
   // model 600 N at L_nom (about 340 N once settled) reproduces Table 4.7 (pitch, theta1..4,
   // spring forces of the geometry reconstruction), so that is the default. < 0: file value.
   double belt_pretension_n = 600.0;
   double belt_mass_kg = 3.0;
-  double sprocket_radius_m = 0.1;           // W1 pitch radius used for belt speed
-  double span_modulus_max_n_m2 = 1.5e5;     // belt-span compliance cap (tension / bending)
-  double belt_bridge_m = 0.12;              // gaps narrower than this are bridged under a wheel
-  double belt_envelope_slope = 0.6;         // max ramp slope of the belt over sharp corners (0: off)
-  double bristle_stiffness_n_m = 20000.0;   // lateral stiction bristle per track half (0: off)
+  double sprocket_radius_m = 0.1;          // W1 pitch radius used for belt speed
+  double span_modulus_max_n_m2 = 1.5e5;    // belt-span compliance cap (tension / bending)
+  double belt_bridge_m = 0.12;             // gaps narrower than this are bridged under a wheel
+  double belt_envelope_slope = 0.6;        // max ramp slope of the belt over sharp corners (0: off)
+  double bristle_stiffness_n_m = 20000.0;  // lateral stiction bristle per track half (0: off)
   double bristle_damping_n_s_m = 300.0;
   int wheel_samples = 24;
   int span_samples = 10;
@@ -79,15 +79,15 @@ struct VehicleParams {
 };
 
 struct SideTruth {
-  double joint_rad[4] = {};       // theta1..theta4 (BRA, BFA, RSA, FSA), hull-relative, rad
-  double normal_load_n[4] = {};   // N3..N6
-  double tension_n[2] = {};       // T1 (tight), T2 (slack)
+  double joint_rad[4] = {};      // theta1..theta4 (BRA, BFA, RSA, FSA), hull-relative, rad
+  double normal_load_n[4] = {};  // N3..N6
+  double tension_n[2] = {};      // T1 (tight), T2 (slack)
   double sinkage_m = 0.0;
   double slip = 0.0;
   double sprocket_speed_rad_s = 0.0;
-  double motor_angle_rad = 0.0;   // motor shaft, integrated
+  double motor_angle_rad = 0.0;  // motor shaft, integrated
   double current_a = 0.0;
-  double drive_torque_nm = 0.0;   // sprocket shaft (gearbox output)
+  double drive_torque_nm = 0.0;  // sprocket shaft (gearbox output)
   double spring_force_n[3] = {};
   double spring_length_m[3] = {};
   double track_length_m = 0.0;
@@ -116,11 +116,12 @@ class Vehicle {
   bool locked() const { return locked_; }
 
   // Hull kinematics at the vehicle reference point A (sprocket line centre) and at the CoG.
-  void hull_position(double out[3]) const;        // point A, world
-  void cog_position(double out[3]) const;         // total vehicle CoG estimate (hull CoG), world
-  void hull_quaternion(double wxyz[4]) const;     // body to world
-  void hull_velocity(double out[3]) const;        // CoG linear velocity, world
-  void point_velocity(const double p_body[3], double out[3]) const;  // p in vehicle frame (A origin)
+  void hull_position(double out[3]) const;     // point A, world
+  void cog_position(double out[3]) const;      // total vehicle CoG estimate (hull CoG), world
+  void hull_quaternion(double wxyz[4]) const;  // body to world
+  void hull_velocity(double out[3]) const;     // CoG linear velocity, world
+  void point_velocity(const double p_body[3],
+                      double out[3]) const;  // p in vehicle frame (A origin)
   void hull_angular_velocity_body(double out[3]) const;
   void hull_rpy(double out[3]) const;
   double battery_current_a() const { return battery_current_a_; }

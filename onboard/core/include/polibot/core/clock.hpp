@@ -19,7 +19,7 @@ class SystemClock final : public Clock {
  public:
   int64_t now_us() const override;  // CLOCK_REALTIME, us since epoch
   bool is_external() const override { return false; }
-  static int64_t monotonic_us();    // CLOCK_MONOTONIC, us
+  static int64_t monotonic_us();  // CLOCK_MONOTONIC, us
 };
 
 // Time set from outside: sim time or log time. Never goes backwards (set() with an older time is

@@ -2,7 +2,6 @@
 // MessageSink implementations: live LCM, an LCM log file (replay), and an in-memory recorder for
 // tests (bounded: at most max_messages kept).
 #include <lcm/lcm-cpp.hpp>
-
 #include <string>
 #include <vector>
 

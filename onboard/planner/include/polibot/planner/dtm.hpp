@@ -16,17 +16,17 @@ namespace polibot::planner {
 
 // Material classes of the material layer (match polibot_sinkage's bekker_for_material()).
 constexpr int8_t kMaterialUnknown = -1;
-constexpr int8_t kMaterialPaved = 0;   // paved ground / bedrock
+constexpr int8_t kMaterialPaved = 0;  // paved ground / bedrock
 constexpr int8_t kMaterialGravel = 1;
-constexpr int8_t kMaterialSand = 2;    // sand / regolith
+constexpr int8_t kMaterialSand = 2;  // sand / regolith
 
 struct Dtm {
   int rows = 0;
   int cols = 0;
-  double resolution_m = 1.0;       // square cell size, m
-  std::vector<float> height_m;     // rows*cols, row-major, row 0 = lowest y; NaN where !known
-  std::vector<uint8_t> known;      // 1 = measured height, 0 = nodata (unknown, never zero height)
-  std::vector<int8_t> material;    // kMaterial* per cell; kMaterialUnknown when not known
+  double resolution_m = 1.0;     // square cell size, m
+  std::vector<float> height_m;   // rows*cols, row-major, row 0 = lowest y; NaN where !known
+  std::vector<uint8_t> known;    // 1 = measured height, 0 = nodata (unknown, never zero height)
+  std::vector<int8_t> material;  // kMaterial* per cell; kMaterialUnknown when not known
   // Georeferencing kept for writing back (CRS units of the lower-left corner; empty WKT if none).
   double geo_x0 = 0.0;
   double geo_y0 = 0.0;
@@ -47,7 +47,7 @@ struct Dtm {
 };
 
 struct DtmLoadOptions {
-  int band = 1;                      // raster band holding heights
+  int band = 1;  // raster band holding heights
   // Rasters without georeferencing (e.g. PNG) have no pixel size: this one is used (m). <= 0 means
   // "must be georeferenced" and such a file is an error.
   double pixel_size_m = 1.0;
@@ -61,7 +61,8 @@ struct DtmLoadOptions {
 // Reads a DTM with GDAL (GeoTIFF, PDS .IMG, USGS DEM, PNG, anything GDAL opens). Honours the pixel
 // size (projected CRS linear unit converted to metres; geographic CRS converted with the body
 // radius of the CRS at the map centre), the band scale/offset, the vertical unit reported by
-// GetUnitType() (m, cm, km, ft, US survey ft) and nodata (and NaN / < -1e30 fill values) -> unknown.
+// GetUnitType() (m, cm, km, ft, US survey ft) and nodata (and NaN / < -1e30 fill values) ->
+// unknown.
 Dtm load_dtm(const std::string& path, const DtmLoadOptions& options = {});
 
 // Metres per unit for a vertical-unit string as GDAL reports it; throws for unknown units.

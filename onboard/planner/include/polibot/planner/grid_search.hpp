@@ -10,8 +10,8 @@ namespace polibot::planner {
 
 struct GridPath {
   bool found = false;
-  double length_cells = 0.0;                  // octile length
-  std::vector<std::array<int, 2>> cells;      // (row, col), start first
+  double length_cells = 0.0;              // octile length
+  std::vector<std::array<int, 2>> cells;  // (row, col), start first
 };
 
 GridPath dijkstra_8(const std::vector<uint8_t>& obstacle, int rows, int cols, int start_r,

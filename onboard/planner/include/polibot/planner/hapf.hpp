@@ -24,19 +24,19 @@
 namespace polibot::planner {
 
 struct HapfParams {
-  int n_headings = 12;                  // N initial headings
-  double phi_start = 1e3;               // Eq. 3.51
-  double phi_goal = -1e3;               // Eq. 3.52
+  int n_headings = 12;                                       // N initial headings
+  double phi_start = 1e3;                                    // Eq. 3.51
+  double phi_goal = -1e3;                                    // Eq. 3.52
   std::array<double, 4> weights = {0.25, 0.25, 0.25, 0.25};  // w1..w4 (Eqs. 3.55-3.57)
-  double step_cells = 0.5;              // streamline step
-  double start_offset_cells = 1.5;      // first point along each heading
-  double min_clearance_cells = 1.0;     // streamline points keep at least this from obstacle centres
+  double step_cells = 0.5;                                   // streamline step
+  double start_offset_cells = 1.5;                           // first point along each heading
+  double min_clearance_cells = 1.0;  // streamline points keep at least this from obstacle centres
   LaplaceSettings solver;
 };
 
 enum class PlanStatus {
   kOk = 0,
-  kNoPath,          // goal not reachable from start (different components)
+  kNoPath,  // goal not reachable from start (different components)
   kStartOffMap,
   kGoalOffMap,
   kStartInObstacle,
@@ -57,16 +57,16 @@ struct CandidatePath {
   bool reached_goal = false;
   std::vector<std::array<double, 2>> points;  // map frame, m, start first
   PathMetrics metrics;
-  std::array<double, 4> c = {0, 0, 0, 0};      // c1..c4 normalized (Eqs. 3.58-3.61)
-  double total = 0;                            // C (Eq. 3.55)
-  bool duplicate = false;                      // same as an earlier candidate (within a cell)
+  std::array<double, 4> c = {0, 0, 0, 0};  // c1..c4 normalized (Eqs. 3.58-3.61)
+  double total = 0;                        // C (Eq. 3.55)
+  bool duplicate = false;                  // same as an earlier candidate (within a cell)
 };
 
 struct GlobalPlan {
   PlanStatus status = PlanStatus::kSolverFailed;
   std::string detail;
   std::vector<CandidatePath> candidates;
-  int best = -1;                 // index into candidates
+  int best = -1;  // index into candidates
   SolveStats solve;
   const CandidatePath* best_path() const { return best >= 0 ? &candidates[best] : nullptr; }
 };

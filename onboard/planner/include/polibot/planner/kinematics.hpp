@@ -26,6 +26,7 @@ TrackSpeeds track_speeds(const TrackKinematics& k, double v_m_s, double omega_ra
 void body_speeds(const TrackKinematics& k, double sprocket_left, double sprocket_right,
                  double* v_m_s, double* omega_rad_s);
 // One Euler step of Eqs. 3.65-3.67 with sideslip β = 0 (v_y = 0): pose (x, y, θ) advanced by dt.
-void integrate_pose(double v_m_s, double omega_rad_s, double dt_s, double* x, double* y, double* th);
+void integrate_pose(double v_m_s, double omega_rad_s, double dt_s, double* x, double* y,
+                    double* th);
 
 }  // namespace polibot::planner

@@ -7,8 +7,9 @@
 // φ_wall = φ_centre, i.e. a wall neighbour drops out of the stencil and the centre weight shrinks
 // accordingly. A diagonal neighbour is coupled only when both orthogonal cells between them are
 // open, so potential never leaks through an obstacle corner. This is a symmetric positive definite
-// graph Laplacian on the free cells connected to a Dirichlet cell; free cells that no Dirichlet cell
-// reaches (e.g. inside a closed crater) are left out and get φ = 0 (they are unreachable anyway).
+// graph Laplacian on the free cells connected to a Dirichlet cell; free cells that no Dirichlet
+// cell reaches (e.g. inside a closed crater) are left out and get φ = 0 (they are unreachable
+// anyway).
 //
 // Solvers, all in double precision:
 //  - solve_jacobi(): the thesis's plain Jacobi iteration (Eq. 3.50), the reference.
@@ -54,8 +55,8 @@ struct SolveStats {
   int iterations = 0;
   double relative_residual = 0.0;
   bool converged = false;
-  int active_cells = 0;      // free cells connected to a Dirichlet cell
-  int levels = 0;            // multigrid levels used
+  int active_cells = 0;  // free cells connected to a Dirichlet cell
+  int levels = 0;        // multigrid levels used
 };
 
 struct LaplaceSettings;
@@ -120,17 +121,17 @@ class LaplaceSolver {
   std::vector<Level> levels_;
   int n_levels_ = 0;
   std::vector<int32_t> queue_;
-  std::vector<uint8_t> open_;      // padded: 1 = in bounds and not an obstacle
+  std::vector<uint8_t> open_;  // padded: 1 = in bounds and not an obstacle
   std::vector<uint8_t> reached_;
-  std::vector<uint8_t> kind_;      // padded cell kind during build_fine
+  std::vector<uint8_t> kind_;  // padded cell kind during build_fine
   // Finest level: the constant 9-point stencil (Eq. 3.49) with x = 0 at inactive cells is exact for
-  // every "regular" cell; the few irregular ones (a free neighbour cut off by an obstacle corner) are
-  // recomputed from their coupling mask in a second pass (cells of one colour never neighbour each
-  // other, so the fix-up is exact inside a Gauss-Seidel colour sweep).
-  std::vector<uint8_t> mask_;      // bit k: coupled to neighbour k (an unknown)
-  std::vector<uint8_t> dmask_;     // bit k: coupled to neighbour k (a Dirichlet cell)
-  std::vector<int32_t> irregular_; // padded indices of irregular cells, by row and column parity
-  std::vector<int32_t> irr_row_;   // irregular_[irr_row_[2 r + parity] ..] of that row and parity
+  // every "regular" cell; the few irregular ones (a free neighbour cut off by an obstacle corner)
+  // are recomputed from their coupling mask in a second pass (cells of one colour never neighbour
+  // each other, so the fix-up is exact inside a Gauss-Seidel colour sweep).
+  std::vector<uint8_t> mask_;       // bit k: coupled to neighbour k (an unknown)
+  std::vector<uint8_t> dmask_;      // bit k: coupled to neighbour k (a Dirichlet cell)
+  std::vector<int32_t> irregular_;  // padded indices of irregular cells, by row and column parity
+  std::vector<int32_t> irr_row_;    // irregular_[irr_row_[2 r + parity] ..] of that row and parity
   std::vector<double> pb_, pr_, pz_, pp_, pq_, px_;  // PCG vectors on the fine level (padded)
   // Setup reuse: the types of the last solve.
   std::vector<uint8_t> last_type_;

@@ -25,24 +25,24 @@
 namespace polibot::planner {
 
 struct LocalPlannerParams {
-  double window_m = 40.0;          // side of the square window
-  double resolution_m = 0.25;      // cell size (the DTM's full resolution)
+  double window_m = 40.0;                  // side of the square window
+  double resolution_m = 0.25;              // cell size (the DTM's full resolution)
   double alpha_rad = 20.0 * M_PI / 180.0;  // maximum safe slope (Eq. 3.47)
-  int max_iterations = 4;          // PCG iterations per cycle (warm-started)
-  double tolerance = 1e-8;         // relative residual target
+  int max_iterations = 4;                  // PCG iterations per cycle (warm-started)
+  double tolerance = 1e-8;                 // relative residual target
   // Preconditioner of the local solve (LaplaceSettings::max_levels / smoothing_sweeps). The window
   // has a Dirichlet border and a warm start, so its error is local and symmetric Gauss-Seidel PCG
   // (1 level) removes it at a fraction of the multigrid setup cost paid whenever the window moves.
   int solver_levels = 1;
   int smoothing_sweeps = 1;
-  double source_strength = 1.0;    // ν of sources = strength * |∇φ| at rover * d0 (Eq. 3.77)
-  double source_d0_m = 1.5;        // d0 of sources
-  double sink_strength = 2.0;      // |ν| of the sink, same scaling
-  double sink_d0_m = 8.0;          // d0 of the sink
-  double deviation_m = 1.0;        // distance to the global path that triggers a sink
-  double lookahead_m = 5.0;        // sink placed this far along the global path
-  double path_length_m = 10.0;     // local path traced each cycle
-  int max_sources = 256;           // provisional sources kept (one per 1 m block of new obstacles)
+  double source_strength = 1.0;  // ν of sources = strength * |∇φ| at rover * d0 (Eq. 3.77)
+  double source_d0_m = 1.5;      // d0 of sources
+  double sink_strength = 2.0;    // |ν| of the sink, same scaling
+  double sink_d0_m = 8.0;        // d0 of the sink
+  double deviation_m = 1.0;      // distance to the global path that triggers a sink
+  double lookahead_m = 5.0;      // sink placed this far along the global path
+  double path_length_m = 10.0;   // local path traced each cycle
+  int max_sources = 256;         // provisional sources kept (one per 1 m block of new obstacles)
 };
 
 // A perceived terrain patch (same layout as terrain_patch_t): row-major, row 0 at the lowest y.
@@ -50,19 +50,19 @@ struct TerrainPatchView {
   double origin_x_m = 0, origin_y_m = 0;  // centre of cell (0, 0), map frame
   double resolution_m = 0;
   int rows = 0, cols = 0, row_stride = 0;
-  const float* height_m = nullptr;        // unknown_height marks unseen cells
+  const float* height_m = nullptr;  // unknown_height marks unseen cells
   float unknown_height = -9999.0f;
 };
 
 struct LocalCycleResult {
-  bool ok = false;                 // a local path with >= 2 points was traced
-  int iterations = 0;              // PCG iterations this cycle
+  bool ok = false;     // a local path with >= 2 points was traced
+  int iterations = 0;  // PCG iterations this cycle
   double relative_residual = 0;
-  int new_obstacle_cells = 0;      // obstacles here that the global map does not have
+  int new_obstacle_cells = 0;  // obstacles here that the global map does not have
   int n_sources = 0;
   bool sink_active = false;
   double sink_m[2] = {0, 0};
-  double deviation_m = 0;          // distance from the rover to the global path
+  double deviation_m = 0;  // distance from the rover to the global path
 };
 
 class LocalPlanner {
@@ -105,7 +105,7 @@ class LocalPlanner {
   LocalPlannerParams p_;
   int n_ = 0;
   int max_path_points_;
-  int r0_ = 0, c0_ = 0;       // world cell of the window's logical (0, 0)
+  int r0_ = 0, c0_ = 0;  // world cell of the window's logical (0, 0)
   bool placed_ = false;
   int64_t shifts_ = 0;
   // Circular buffer per world cell.

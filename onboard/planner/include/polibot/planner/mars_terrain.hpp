@@ -12,11 +12,11 @@ namespace polibot::planner {
 
 struct MarsTerrainParams {
   uint64_t seed = 1;
-  double size_m = 200.0;            // square map side, m
-  double resolution_m = 0.25;       // m
-  double relief_m = 3.0;            // amplitude of the rolling terrain, m
-  double tilt_deg = 2.0;            // regional slope, deg
-  int n_craters = 14;               // small/medium craters scattered over the map
+  double size_m = 200.0;       // square map side, m
+  double resolution_m = 0.25;  // m
+  double relief_m = 3.0;       // amplitude of the rolling terrain, m
+  double tilt_deg = 2.0;       // regional slope, deg
+  int n_craters = 14;          // small/medium craters scattered over the map
   double crater_radius_min_m = 3.0;
   double crater_radius_max_m = 14.0;
   double blocking_crater_radius_m = 22.0;  // crater placed across the start-goal segment
@@ -24,20 +24,20 @@ struct MarsTerrainParams {
   int rocks_per_field = 40;
   double rock_radius_min_m = 0.25;
   double rock_radius_max_m = 0.8;
-  double sand_fraction = 0.25;      // share of the map that is regolith (roughly)
+  double sand_fraction = 0.25;  // share of the map that is regolith (roughly)
   double gravel_fraction = 0.30;
   double min_start_goal_m = 150.0;
   double max_start_goal_m = 250.0;
   double max_safe_slope_deg = 20.0;  // obstacle rule used to check feasibility (Eq. 3.47)
-  int max_attempts = 40;            // layouts tried before giving up (throws)
+  int max_attempts = 40;             // layouts tried before giving up (throws)
 };
 
 struct MarsTerrain {
-  Dtm dtm;                          // with the material layer filled
-  double start_m[2] = {0, 0};       // map frame, m
+  Dtm dtm;                     // with the material layer filled
+  double start_m[2] = {0, 0};  // map frame, m
   double goal_m[2] = {0, 0};
-  double start_yaw_rad = 0.0;       // facing the goal
-  int attempts = 0;                 // layouts tried
+  double start_yaw_rad = 0.0;  // facing the goal
+  int attempts = 0;            // layouts tried
 };
 
 // The map plus the start/goal it was made for. Throws std::runtime_error when no feasible layout

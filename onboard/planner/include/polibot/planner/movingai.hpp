@@ -12,9 +12,9 @@
 namespace polibot::planner {
 
 struct MovingAiMap {
-  int width = 0;                  // columns
-  int height = 0;                 // rows
-  std::vector<uint8_t> blocked;   // height*width, row-major, row 0 = top line of the file
+  int width = 0;                 // columns
+  int height = 0;                // rows
+  std::vector<uint8_t> blocked;  // height*width, row-major, row 0 = top line of the file
   bool is_blocked(int x, int y) const { return blocked[static_cast<size_t>(y) * width + x] != 0; }
 };
 
@@ -23,7 +23,7 @@ struct MovingAiScenario {
   std::string map_name;
   int map_width = 0, map_height = 0;
   int start_x = 0, start_y = 0, goal_x = 0, goal_y = 0;
-  double optimal_length = 0.0;    // octile length given by the file (cells)
+  double optimal_length = 0.0;  // octile length given by the file (cells)
 };
 
 // '.', 'G', 'S' are passable; '@', 'O', 'T', 'W' and anything else are blocked.

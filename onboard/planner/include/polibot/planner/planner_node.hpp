@@ -11,15 +11,14 @@
 // rover; when the weighted cost of the remaining path rises by more than the threshold
 // (normalized like Eqs. 3.58-3.61 with the candidate set's ranges), the planner replans.
 // The steady-state step (DRIVING without replanning) does no heap allocation.
+#include <array>
+#include <functional>
+#include <memory>
 #include <polibot/drive_command_t.hpp>
 #include <polibot/path_t.hpp>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_class_t.hpp>
-
-#include <array>
-#include <functional>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -37,14 +36,14 @@ class TerrainPatchDecoder;
 
 struct PlannerNodeConfig {
   // map
-  std::string dtm_path;            // empty: the embedded synthetic Mars terrain
-  std::string materials_path;      // optional material GeoTIFF
+  std::string dtm_path;        // empty: the embedded synthetic Mars terrain
+  std::string materials_path;  // optional material GeoTIFF
   uint64_t synthetic_seed = 1;
   int downsample = 2;
   double alpha_rad = 20.0 * M_PI / 180.0;
-  bool goal_from_map = true;       // synthetic map: use its goal when goal_m is not given
+  bool goal_from_map = true;  // synthetic map: use its goal when goal_m is not given
   double goal_m[2] = {0, 0};
-  std::string thesis_reference;    // shared/data/thesis-reference.json (vehicle numbers)
+  std::string thesis_reference;  // shared/data/thesis-reference.json (vehicle numbers)
   HapfParams hapf;
   LocalPlannerParams local;
   // drive
@@ -63,7 +62,7 @@ struct PlannerNodeConfig {
   double terrain_ahead_m = 3.0;
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
-  int stuck_cycles_replan = 30;    // local planner without a path this many cycles -> replan
+  int stuck_cycles_replan = 30;        // local planner without a path this many cycles -> replan
   std::array<BekkerParams, 3> bekker;  // paved, gravel, sand (sand from the thesis reference)
   double gravity_m_s2 = 3.721;
 };
@@ -108,7 +107,7 @@ class PlannerNode final : public core::Node {
   PlannerNodeConfig cfg_;
   MonotonicUs mono_;
   PlanningGrid grid_;
-  std::vector<int8_t> plan_material_;   // material at plan time (for the cost-rise test)
+  std::vector<int8_t> plan_material_;  // material at plan time (for the cost-rise test)
   std::unique_ptr<GlobalPlanner> gplanner_;
   std::unique_ptr<LocalPlanner> local_;
   std::unique_ptr<SinkageModel> sinkage_;

@@ -15,7 +15,8 @@ struct PlanningGrid {
   std::vector<uint8_t> obstacle;    // 1 = obstacle (slope > tan α, Eq. 3.47, or unknown height)
   std::vector<float> slx, sly, sl;  // SlX, SlY, Sl (Eqs. 3.44-3.46), rise over run
   std::vector<int8_t> material;     // kMaterial*; -1 unknown (treated as paved for costs)
-  std::vector<float> clearance;     // distance from the cell centre to the nearest obstacle centre, cells
+  std::vector<float>
+      clearance;  // distance from the cell centre to the nearest obstacle centre, cells
 
   size_t index(int r, int c) const { return static_cast<size_t>(r) * cols + c; }
   bool in_bounds(int r, int c) const { return r >= 0 && c >= 0 && r < rows && c < cols; }

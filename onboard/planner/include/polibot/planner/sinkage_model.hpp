@@ -1,9 +1,9 @@
 #pragma once
 // Sinkage for cost c4 (Eq. 3.61), behind a small interface so the planner does not depend on who
-// computes it. SuspensionSinkageModel (built when the target polibot_sinkage exists) forwards to the
-// suspension engineer's SinkageService (Eqs. 3.72-3.76 with the suspension model); BekkerSinkageModel
-// is the stand-in: rigid track, uniform pressure, load transfer of Eqs. 3.74-3.75 at steady
-// straight driving, Bekker's equation 3.76 on the heavier track.
+// computes it. SuspensionSinkageModel (built when the target polibot_sinkage exists) forwards to
+// the suspension engineer's SinkageService (Eqs. 3.72-3.76 with the suspension model);
+// BekkerSinkageModel is the stand-in: rigid track, uniform pressure, load transfer of
+// Eqs. 3.74-3.75 at steady straight driving, Bekker's equation 3.76 on the heavier track.
 #include <array>
 #include <memory>
 #include <string>
@@ -19,10 +19,10 @@ class SinkageModel {
 };
 
 struct BekkerParams {
-  double n = 1.0;        // sinkage exponent
-  double k_c = 0.0;      // cohesive modulus, kN/m^(n+1)
-  double k_phi = 0.0;    // frictional modulus, kN/m^(n+2)
-  bool rigid = false;    // no sinkage (paved / bedrock)
+  double n = 1.0;      // sinkage exponent
+  double k_c = 0.0;    // cohesive modulus, kN/m^(n+1)
+  double k_phi = 0.0;  // frictional modulus, kN/m^(n+2)
+  bool rigid = false;  // no sinkage (paved / bedrock)
 };
 
 struct VehicleParams {
@@ -37,7 +37,8 @@ struct VehicleParams {
 };
 
 // Reads the vehicle numbers from shared/data/thesis-reference.json (mass, CoG height, track gauge,
-// width, road-wheel span, sprocket diameter, gearbox ratio). Throws std::runtime_error naming the key.
+// width, road-wheel span, sprocket diameter, gearbox ratio). Throws std::runtime_error naming the
+// key.
 VehicleParams load_vehicle_params(const std::string& thesis_reference_json);
 // Regolith Bekker parameters of thesis §4.3 from the same file.
 BekkerParams load_regolith_bekker(const std::string& thesis_reference_json);

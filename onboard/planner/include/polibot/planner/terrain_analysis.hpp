@@ -16,14 +16,14 @@ Dtm downsample(const Dtm& dtm, int factor);
 
 struct SlopeMap {
   int rows = 0, cols = 0;
-  std::vector<float> slx;   // SlX, dZ/dx (Eq. 3.45), rise over run
-  std::vector<float> sly;   // SlY, dZ/dy (Eq. 3.46)
-  std::vector<float> sl;    // Sl, absolute slope (Eq. 3.44), rise over run
+  std::vector<float> slx;  // SlX, dZ/dx (Eq. 3.45), rise over run
+  std::vector<float> sly;  // SlY, dZ/dy (Eq. 3.46)
+  std::vector<float> sl;   // Sl, absolute slope (Eq. 3.44), rise over run
 };
 
-// Central differences over 2a (the thesis prints /a, a typo for the central difference), one-sided at
-// borders and next to unknown cells; cells with no known neighbour on an axis get 0 on that axis.
-// Unknown cells get 0 slope (they are obstacles anyway).
+// Central differences over 2a (the thesis prints /a, a typo for the central difference), one-sided
+// at borders and next to unknown cells; cells with no known neighbour on an axis get 0 on that
+// axis. Unknown cells get 0 slope (they are obstacles anyway).
 SlopeMap compute_slope(const Dtm& dtm);
 
 // Eq. 3.47: obstacle where Sl > tan(alpha) (the thesis prints tan^-1, meaning the slope whose angle

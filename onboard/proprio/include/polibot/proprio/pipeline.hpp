@@ -34,9 +34,9 @@ struct PipelineConfig {
 struct WindowReport {
   int64_t start_us = 0, end_us = 0;  // times of the oldest / newest sample in the window
   int n_samples = 0;
-  uint32_t signal_mask = 0;            // signals whose inputs were fresh in every sample
-  int stale_samples = 0;               // samples with a stale (held) input the model needs
-  Reason data_reason = Reason::kOk;    // window validity regardless of the model
+  uint32_t signal_mask = 0;          // signals whose inputs were fresh in every sample
+  int stale_samples = 0;             // samples with a stale (held) input the model needs
+  Reason data_reason = Reason::kOk;  // window validity regardless of the model
   char data_detail[96] = "ok";
   double features[kNumFeatures] = {};  // all SiMj (0 for signals not in signal_mask)
   Classification result;

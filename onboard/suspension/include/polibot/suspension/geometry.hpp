@@ -59,10 +59,10 @@ struct SpringParams {
 
 // Suspension configuration: the seven degrees of freedom of Table 3.9 (thesis frame).
 struct SuspensionConfig {
-  double x_a_m = 0.0;                  // X_A, m
-  double z_a_m = 0.0;                  // Z_A, m
-  double theta_rad = 0.0;              // theta, SF pitch, rad
-  std::array<double, 4> joint_rad{};   // theta1 (BRA), theta2 (BFA), theta3 (RSA), theta4 (FSA)
+  double x_a_m = 0.0;                 // X_A, m
+  double z_a_m = 0.0;                 // Z_A, m
+  double theta_rad = 0.0;             // theta, SF pitch, rad
+  std::array<double, 4> joint_rad{};  // theta1 (BRA), theta2 (BFA), theta3 (RSA), theta4 (FSA)
 };
 
 struct PolibotGeometry {
@@ -78,9 +78,9 @@ struct PolibotGeometry {
   double track_width_m = 0.0;               // b, contact patch width, m
   double track_gauge_m = 0.0;               // B, distance between the tracks, m
   double gravity_m_s2 = 9.81;
-  SuspensionConfig calibration_config;      // measured baseline used to reconstruct the geometry
-  double calibration_pretension_n = 0.0;    // track tension assumed at the calibration point, N
-  double calibration_tolerance_m = 0.0;     // closure tolerance of the consistency check, m
+  SuspensionConfig calibration_config;    // measured baseline used to reconstruct the geometry
+  double calibration_pretension_n = 0.0;  // track tension assumed at the calibration point, N
+  double calibration_tolerance_m = 0.0;   // closure tolerance of the consistency check, m
 
   double side_weight_n() const { return 0.5 * mass_kg * gravity_m_s2; }  // W of Eq. C.2
 };
@@ -112,31 +112,32 @@ ThesisPoints thesis_frame_points(const PolibotGeometry& g, const SuspensionConfi
 // uses the crossed tangents of B.27-B.28. Arcs use the 2*pi wrap of the B.24 footnote.
 enum class WheelWrap : int { kInside = 1, kKink = 0, kOutside = -1 };
 struct TrackGeometry {
-  bool valid = false;                       // false: wheels overlap / no tangent exists
-  double length_m = 0.0;                    // L_track (B.24)
-  std::array<Vec2, 6> seg_start{};          // tangency point on the segment's first wheel
-  std::array<Vec2, 6> seg_end{};            // tangency point on its second wheel
+  bool valid = false;               // false: wheels overlap / no tangent exists
+  double length_m = 0.0;            // L_track (B.24)
+  std::array<Vec2, 6> seg_start{};  // tangency point on the segment's first wheel
+  std::array<Vec2, 6> seg_end{};    // tangency point on its second wheel
   std::array<double, 6> seg_length_m{};
-  std::array<double, 6> arc_m{};            // arc on wheel i+1 (index 0 = W1)
+  std::array<double, 6> arc_m{};  // arc on wheel i+1 (index 0 = W1)
   std::array<WheelWrap, 6> wrap{};
 };
 TrackGeometry compute_track(const PolibotGeometry& g, const ThesisPoints& pts);
 // The same for any six-wheel loop ordered like Polibot's: 0 top (sprocket), 1 front idler,
 // 2 first road wheel, 3-4 middle road wheels (may become kinks), 5 last road wheel; centres in
 // the thesis frame, radii > 0 (also used for the X-shaped suspension of Appendix D).
-TrackGeometry compute_track_loop(const std::array<Vec2, 6>& centres, const std::array<double, 6>& radii);
+TrackGeometry compute_track_loop(const std::array<Vec2, 6>& centres,
+                                 const std::array<double, 6>& radii);
 
 // For the simulator: every hinge, wheel centre and spring end in the SIDE frame (x forward,
 // z up, origin under W3 as above).
 struct SideFramePoints {
-  Vec2 sprocket_a;                  // A = W1 centre (SF reference)
-  Vec2 hinge_d, hinge_e, hinge_f;   // FSA, RSA, bogie hinges on SF
-  Vec2 fsa_elbow_s;                 // S
-  Vec2 cog;                         // G
-  std::array<Vec2, 6> wheel_center; // W1..W6
+  Vec2 sprocket_a;                   // A = W1 centre (SF reference)
+  Vec2 hinge_d, hinge_e, hinge_f;    // FSA, RSA, bogie hinges on SF
+  Vec2 fsa_elbow_s;                  // S
+  Vec2 cog;                          // G
+  std::array<Vec2, 6> wheel_center;  // W1..W6
   std::array<double, 6> wheel_radius_m;
   std::array<std::array<Vec2, 2>, 3> spring_end;  // S1: {J, H}, S2: {C, L}, S3: {B, N}
-  double pitch_rad = 0.0;           // theta (ISO pitch in the side frame, nose down > 0)
+  double pitch_rad = 0.0;  // theta (ISO pitch in the side frame, nose down > 0)
 };
 SideFramePoints side_frame_points(const PolibotGeometry& g, const SuspensionConfig& q);
 

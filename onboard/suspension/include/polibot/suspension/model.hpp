@@ -45,8 +45,27 @@ using ModelJacobian = Eigen::Matrix<double, kNumUnknowns, kNumUnknowns>;
 
 // Index of each unknown in ModelVector.
 enum UnknownIndex : int {
-  kXA = 0, kZA, kTheta, kTheta1, kTheta2, kTheta3, kTheta4,
-  kT1, kT2, kF3, kF4, kF5, kF6, kN3, kN4, kN5, kN6, kKc, kFel1, kFel2, kFel3
+  kXA = 0,
+  kZA,
+  kTheta,
+  kTheta1,
+  kTheta2,
+  kTheta3,
+  kTheta4,
+  kT1,
+  kT2,
+  kF3,
+  kF4,
+  kF5,
+  kF6,
+  kN3,
+  kN4,
+  kN5,
+  kN6,
+  kKc,
+  kFel1,
+  kFel2,
+  kFel3
 };
 
 // Terrain elevation function Z = f_te(X) (Eq. 3.28), thesis frame, m. Implementations must be
@@ -107,10 +126,10 @@ class ScaledTerrain final : public TerrainProfile {
 struct ModelInputs {
   const TerrainProfile* terrain = nullptr;  // required
   double x_cp3_m = 0.0;                     // X_CP3 (Eq. 3.29)
-  double slope_rad = 0.0;                   // delta: longitudinal slope; > 0 nose up (front higher),
-                                            // gravity tilted in the thesis frame (section 3.3.4)
-  double resistance_n = 0.0;                // F_res, motion resistance (acts at G, rearward)
-  double side_load_n = -1.0;                // W on this track; < 0: half the robot weight
+  double slope_rad = 0.0;     // delta: longitudinal slope; > 0 nose up (front higher),
+                              // gravity tilted in the thesis frame (section 3.3.4)
+  double resistance_n = 0.0;  // F_res, motion resistance (acts at G, rearward)
+  double side_load_n = -1.0;  // W on this track; < 0: half the robot weight
   // Wall climb (Fig. 4.9): when wall_x_m is finite, the idler W2 presses on a vertical wall at
   // X = wall_x_m (ahead of the robot, i.e. smaller X) with its centre at Z = wall_idler_z_m.
   // Eqs. 3.29/3.30 are replaced by X_O - r2 = wall_x_m and Z_O = wall_idler_z_m, and the W3
@@ -141,7 +160,7 @@ struct SuspensionSolution {
 
 struct SolverOptions {
   int max_iterations = 60;
-  double tolerance = 1e-8;       // on the max-norm of the scaled residual
+  double tolerance = 1e-8;  // on the max-norm of the scaled residual
   bool central_differences = false;
   // false: Eq. 3.34 as the thesis writes it (equality); true: the track may go slack.
   bool unilateral_track = false;

@@ -46,8 +46,8 @@ enum Material : int { kMaterialPaved = 0, kMaterialGravel = 1, kMaterialSand = 2
 BekkerParams bekker_for_material(int material);
 
 struct SinkageOptions {
-  int load_samples = 9;           // table points over W
-  double load_min_fraction = 0.1; // W range as fractions of the robot weight m g
+  int load_samples = 9;            // table points over W
+  double load_min_fraction = 0.1;  // W range as fractions of the robot weight m g
   double load_max_fraction = 1.0;
   int slope_samples = 13;         // table points over delta
   double slope_max_rad = 0.5236;  // |delta| range (30 deg)
@@ -57,7 +57,7 @@ struct TrackSinkage {
   std::array<double, 2> load_n{};                  // W per track (0 left, 1 right), N
   std::array<std::array<double, 4>, 2> wheel_n{};  // N3..N6 per track, N
   std::array<double, 2> peak_pressure_pa{};
-  std::array<double, 2> sinkage_m{};               // peak sinkage per track, m
+  std::array<double, 2> sinkage_m{};  // peak sinkage per track, m
 };
 
 class SinkageService {
@@ -74,8 +74,8 @@ class SinkageService {
   double sinkage_m(double longitudinal_slope_rad, double lateral_slope_rad,
                    const BekkerParams& params) const;
   // Same, with the per-track detail. Returns false (out untouched) for invalid input.
-  bool sinkage(double longitudinal_slope_rad, double lateral_slope_rad,
-               const BekkerParams& params, TrackSinkage& out) const;
+  bool sinkage(double longitudinal_slope_rad, double lateral_slope_rad, const BekkerParams& params,
+               TrackSinkage& out) const;
 
   // Interpolated wheel loads N3..N6 for a track load W (N) and slope delta (rad).
   std::array<double, 4> wheel_loads(double track_load_n, double longitudinal_slope_rad) const;

@@ -11,7 +11,9 @@ namespace polibot::suspension {
 
 struct ValidationScenarios {
   SuspensionSolution baseline, payload, obstacle_w3, obstacle_w6;
-  bool all_ok() const { return baseline.ok() && payload.ok() && obstacle_w3.ok() && obstacle_w6.ok(); }
+  bool all_ok() const {
+    return baseline.ok() && payload.ok() && obstacle_w3.ok() && obstacle_w6.ok();
+  }
 };
 
 // payload_kg: added mass (continuation in load from the baseline); obstacle_m: block height.

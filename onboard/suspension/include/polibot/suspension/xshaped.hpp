@@ -4,10 +4,10 @@
 // Fig. 4.16(b): four road wheels on prismatic elastic elements normal to the central frame, a
 // front idler and a rear sprocket fixed on the frame, a constant-length track.
 // 12 unknowns: X_G, Z_G, theta, L_1..L_4, F_z1..F_z4, T. 12 equations:
-//   D.1 X_B = X_CP3;  D.2-D.5 contact (complementarity, as the Polibot model);  D.6 L_track = L_nom;
-//   D.7-D.10 balance of each wheel along its elastic element (ground load, spring, and the track
-//   tension of the two segments meeting the wheel: D.7/D.10 generalised to every wheel);
-//   D.11 sum F_z = W;  D.12 moments about B.
+//   D.1 X_B = X_CP3;  D.2-D.5 contact (complementarity, as the Polibot model);  D.6 L_track =
+//   L_nom; D.7-D.10 balance of each wheel along its elastic element (ground load, spring, and the
+//   track tension of the two segments meeting the wheel: D.7/D.10 generalised to every wheel); D.11
+//   sum F_z = W;  D.12 moments about B.
 // Frame: thesis frame (X rearward, Z up, origin under the first road wheel). Units m, N, rad.
 #include <Eigen/Core>
 #include <array>
@@ -18,15 +18,16 @@
 namespace polibot::suspension {
 
 struct XShapedParams {
-  double wheel_radius_m = 0.065;     // all wheels = Polibot W3 (section 4.2.3)
-  double first_to_last_m = 0.630;    // W3-W6 of Polibot (section 4.2.3)
-  double idler_offset_m = 0.150;     // DESIGN: idler/sprocket centres beyond the end road wheels
-  double idler_height_m = 0.100;     // DESIGN: ... and above the road wheel centres at L_nominal
-  double nominal_length_m = 0.110;   // DESIGN: elastic element length at the static equilibrium
-  SpringParams spring{0.150, 0.0, 3000.0};  // DESIGN: Polibot's spring (12 N/mm) through the scissor
-                                     // linkage, motion ratio 0.5 -> 12 * 0.5^2 = 3 N/mm at the wheel
-  double side_load_n = 0.0;          // W per side (set from the Polibot geometry)
-  double track_length_m = 0.0;       // L_nom; calibrate_track_length() sets it
+  double wheel_radius_m = 0.065;    // all wheels = Polibot W3 (section 4.2.3)
+  double first_to_last_m = 0.630;   // W3-W6 of Polibot (section 4.2.3)
+  double idler_offset_m = 0.150;    // DESIGN: idler/sprocket centres beyond the end road wheels
+  double idler_height_m = 0.100;    // DESIGN: ... and above the road wheel centres at L_nominal
+  double nominal_length_m = 0.110;  // DESIGN: elastic element length at the static equilibrium
+  SpringParams spring{0.150, 0.0,
+                      3000.0};  // DESIGN: Polibot's spring (12 N/mm) through the scissor
+                                // linkage, motion ratio 0.5 -> 12 * 0.5^2 = 3 N/mm at the wheel
+  double side_load_n = 0.0;     // W per side (set from the Polibot geometry)
+  double track_length_m = 0.0;  // L_nom; calibrate_track_length() sets it
 };
 
 struct XShapedSolution {
