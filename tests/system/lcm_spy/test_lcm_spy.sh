@@ -16,7 +16,12 @@ channels="POLIBOT_CLOCK POLIBOT_SIM_TRUTH POLIBOT_POSE POLIBOT_TERRAIN_PATCH POL
 # lcm-spy first (so it sees the planner's one-off global path), then the stack.
 # tools/lcm-spy itself (run from another directory), in its --check mode.
 (cd / && DISPLAY="$display" POLIBOT_BUILD_DIR="$B" "$S/tools/lcm-spy" --check 28 "udpm://239.255.76.67:7667?ttl=0" $channels > "$out/spy_table.txt" 2> "$out/spy.log") & spy=$!
-sleep 3
+# Start the stack only once lcm-spy's window is up (the planner's global path is published once).
+for _ in $(seq 1 40); do
+  DISPLAY="$display" xwininfo -root -tree 2>/dev/null | grep -qi "lcm spy" && break
+  sleep 0.5
+done
+DISPLAY="$display" xwininfo -root -tree 2>/dev/null | grep -qi "lcm spy" || echo "(lcm-spy window not seen after 20 s)"
 bash "$S/tools/demo/make_stack.sh" "$B" "$out/stack" speed=2 timeout_wall=22 candump=0 >/dev/null
 "$B/bin/polibot-launch" "$out/stack/stack.yaml" --bin-dir "$B/bin" --log-dir "$out/stack/logs" > "$out/launch.log" 2>&1 & launch=$!
 sleep 20
