@@ -117,8 +117,14 @@ class Monitor {
       initial_distance_ = m->distance_to_goal_m;
   }
   void on_path(const lcm::ReceiveBuffer*, const std::string&, const polibot::path_t* m) {
-    if (global_paths_.empty() || global_paths_.back().utime != m->utime)
-      global_paths_.push_back(*m);
+    // The planner republishes its global path every second: keep only new paths (replans).
+    const auto same = [&](const polibot::path_t& p) {
+      return p.n_points == m->n_points && p.n_points > 0 &&
+             p.x_m[p.n_points - 1] == m->x_m[m->n_points - 1] &&
+             p.y_m[p.n_points - 1] == m->y_m[m->n_points - 1] && p.x_m[0] == m->x_m[0] &&
+             p.y_m[0] == m->y_m[0];
+    };
+    if (global_paths_.empty() || !same(global_paths_.back())) global_paths_.push_back(*m);
     if (global_paths_.size() > 50) global_paths_.erase(global_paths_.begin());
   }
   void on_health(const lcm::ReceiveBuffer*, const std::string&, const polibot::health_t* m) {

@@ -477,7 +477,8 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
     status_.distance_to_goal_m = dgoal;
   }
   if (pose_fresh) status_.distance_to_goal_m = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
-  if (global_dirty_) {
+  // On change, and again every second so late joiners (lcm-spy, a restarted process) see it.
+  if (global_dirty_ || (!gpath_.empty() && n_steps_ % 10 == 0)) {
     publish_path(kChGlobal, gpath_, path_t::KIND_GLOBAL, status_.path_total_cost, now_us, out);
     global_dirty_ = false;
   }
