@@ -5,6 +5,11 @@ target_include_directories(polibot_core PUBLIC include ${CMAKE_SOURCE_DIR}/firmw
 target_link_libraries(polibot_core PUBLIC yaml-cpp)
 
 # The LCM side of the core: live node runner and LCM-log sinks (used by processes and replay).
+# Message helpers shared by nodes (decode-only, no I/O): terrain patch decoder.
+add_library(polibot_msgs src/terrain_patch_decoder.cpp)
+target_include_directories(polibot_msgs PUBLIC include)
+target_link_libraries(polibot_msgs PUBLIC polibot_lcmtypes)
+
 add_library(polibot_node_runner src/node_runner.cpp src/lcm_sinks.cpp)
 target_include_directories(polibot_node_runner PUBLIC include)
 target_link_libraries(polibot_node_runner PUBLIC polibot_core polibot_lcmtypes PkgConfig::LCM)

@@ -42,9 +42,9 @@ if(TARGET polibot_sinkage AND EXISTS ${CMAKE_SOURCE_DIR}/onboard/suspension/incl
 endif()
 
 # The onboard process: node library (tests drive it directly) and the executable.
-add_library(polibot_planner_node STATIC src/planner_node.cpp src/terrain_patch_decoder.cpp)
+add_library(polibot_planner_node STATIC src/planner_node.cpp)
 target_include_directories(polibot_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(polibot_planner_node PUBLIC polibot_planner polibot_core polibot_lcmtypes
+target_link_libraries(polibot_planner_node PUBLIC polibot_planner polibot_core polibot_msgs polibot_lcmtypes
   polibot_can_codec)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_main.cpp AND TARGET polibot_node_runner)
   add_executable(polibot-planner src/planner_main.cpp)

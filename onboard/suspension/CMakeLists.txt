@@ -26,10 +26,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sinkage.cpp)
   target_link_libraries(polibot_sinkage PUBLIC polibot_geometry PRIVATE polibot_suspension_model)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/suspension_node.cpp)
-  add_library(polibot_suspension_node src/suspension_node.cpp src/patch_decoder.cpp)
+  add_library(polibot_suspension_node src/suspension_node.cpp)
   target_include_directories(polibot_suspension_node PUBLIC include)
   target_link_libraries(polibot_suspension_node PUBLIC polibot_suspension_model polibot_sinkage
-    polibot_core polibot_lcmtypes)
+    polibot_core polibot_msgs polibot_lcmtypes)
   target_compile_definitions(polibot_suspension_node PRIVATE
     POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
   add_executable(polibot-suspension src/suspension_main.cpp)

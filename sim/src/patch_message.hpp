@@ -1,7 +1,6 @@
 #pragma once
-// terrain_patch_t lives in its own translation unit: lcm-gen 1.3.1 renders its `const float`
-// member as an in-class initialiser C++17 rejects, so only patch_message.cpp includes it (built
-// with -fpermissive, like the planner's decoder). Allocated once; publishing does not allocate.
+// The perceived terrain patch message (terrain_patch_t, 100 kB), allocated once and filled in
+// place; publishing does not allocate.
 #include <cstdint>
 
 #include "polibot/core/node.hpp"

@@ -1,6 +1,5 @@
 #pragma once
-// Encodes a terrain_patch_t (POLIBOT_TERRAIN_PATCH) in its own translation unit: lcm-gen 1.3.1's
-// terrain_patch_t.hpp needs -fpermissive (non-constexpr in-class float constant).
+// Encodes a terrain_patch_t (POLIBOT_TERRAIN_PATCH) from a height function.
 #include <cstdint>
 #include <vector>
 

@@ -25,9 +25,9 @@
 namespace polibot::can_bus {
 namespace {
 
-class SocketCanTransport final : public CanTransport {
+class SocketCanTransport final : public detail::SocketTransport {
  public:
-  SocketCanTransport(const std::string& url, const std::string& spec) : url_(url) {
+  SocketCanTransport(const std::string& url, const std::string& spec) : SocketTransport(url) {
     std::string iface = spec;
     std::vector<can_filter> filters;
     const size_t q = spec.find('?');
@@ -58,10 +58,6 @@ class SocketCanTransport final : public CanTransport {
     addr.can_ifindex = static_cast<int>(index);
     if (bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) fail_errno("bind");
   }
-  ~SocketCanTransport() override {
-    if (fd_ >= 0) close(fd_);
-  }
-
   bool send(const CanFrame& f) override {
     can_frame cf{};
     if (f.flags & CanFrame::kFlagExtended) {
@@ -142,20 +138,7 @@ class SocketCanTransport final : public CanTransport {
     return n;
   }
 
-  int poll_fd() const override { return fd_; }
-  const char* name() const override { return url_.c_str(); }
-  Stats stats() const override { return stats_; }
-
  private:
-  [[noreturn]] void fail(const std::string& why) {
-    if (fd_ >= 0) close(fd_);
-    fd_ = -1;
-    throw std::runtime_error("CAN bus URL '" + url_ + "': " + why);
-  }
-  [[noreturn]] void fail_errno(const char* what) {
-    fail(std::string(what) + " failed: " + detail::errno_text(errno));
-  }
-
   // "filter=0x100:0x7FF,0x110:0x7F0" (id:mask; an id with bit 31 or > 0x7FF is extended).
   void parse_options(const std::string& options, std::vector<can_filter>& filters) {
     if (options.rfind("filter=", 0) != 0)
@@ -187,10 +170,6 @@ class SocketCanTransport final : public CanTransport {
       pos = comma + 1;
     }
   }
-
-  std::string url_;
-  int fd_ = -1;
-  Stats stats_;
 };
 
 }  // namespace

@@ -1,6 +1,10 @@
 #pragma once
 // Internal: the concrete transports behind open_can_transport(). Not installed; use the URL API.
+#include <unistd.h>
+
+#include <cerrno>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "polibot/can_bus/can_transport.hpp"
@@ -14,5 +18,32 @@ std::unique_ptr<CanTransport> open_candump(const std::string& url, const std::st
 
 // Human-readable errno, e.g. "Address family not supported by protocol (EAFNOSUPPORT)".
 std::string errno_text(int err);
+
+// What the socket-based transports (socketcan, udpbus) share: the URL, the descriptor, the
+// statistics, and init-time errors that close the socket and name the URL and the cause.
+class SocketTransport : public CanTransport {
+ public:
+  explicit SocketTransport(const std::string& url) : url_(url) {}
+  ~SocketTransport() override {
+    if (fd_ >= 0) close(fd_);
+  }
+  int poll_fd() const override { return fd_; }
+  const char* name() const override { return url_.c_str(); }
+  Stats stats() const override { return stats_; }
+
+ protected:
+  [[noreturn]] void fail(const std::string& why) {
+    if (fd_ >= 0) close(fd_);
+    fd_ = -1;
+    throw std::runtime_error("CAN bus URL '" + url_ + "': " + why);
+  }
+  [[noreturn]] void fail_errno(const char* what) {
+    fail(std::string(what) + " failed: " + errno_text(errno));
+  }
+
+  std::string url_;
+  int fd_ = -1;
+  Stats stats_;
+};
 
 }  // namespace polibot::can_bus::detail

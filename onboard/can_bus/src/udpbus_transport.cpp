@@ -53,10 +53,10 @@ uint64_t make_sender_id() {
   return r ^ (static_cast<uint64_t>(getpid()) << 32) ^ (instance.fetch_add(1) + 1);
 }
 
-class UdpBusTransport final : public CanTransport {
+class UdpBusTransport final : public detail::SocketTransport {
  public:
   UdpBusTransport(const std::string& url, const std::string& spec)
-      : url_(url), sender_id_(make_sender_id()) {
+      : SocketTransport(url), sender_id_(make_sender_id()) {
     std::string host = "239.255.76.68";
     int port = 7668;
     // Optional "?ttl=N&iface=A.B.C.D": a bus spanning computers (e.g. the two-host test over a
@@ -151,10 +151,6 @@ class UdpBusTransport final : public CanTransport {
 #endif
     (void)zero;
   }
-  ~UdpBusTransport() override {
-    if (fd_ >= 0) close(fd_);
-  }
-
   bool send(const CanFrame& f) override {
     uint8_t d[kDatagramBytes] = {
         'P', 'C', 'A', 'N', kVersion, f.flags, f.dlc > 8 ? uint8_t{8} : f.dlc, 0};
@@ -212,20 +208,7 @@ class UdpBusTransport final : public CanTransport {
     return n;
   }
 
-  int poll_fd() const override { return fd_; }
-  const char* name() const override { return url_.c_str(); }
-  Stats stats() const override { return stats_; }
-
  private:
-  [[noreturn]] void fail(const std::string& why) {
-    if (fd_ >= 0) close(fd_);
-    fd_ = -1;
-    throw std::runtime_error("CAN bus URL '" + url_ + "': " + why);
-  }
-  [[noreturn]] void fail_errno(const char* what) {
-    fail(std::string(what) + " failed: " + detail::errno_text(errno));
-  }
-
   // Fixed table of the senders seen recently; a sequence gap means datagrams were lost.
   void note_sequence(uint64_t sender, uint32_t seq) {
     int slot = -1, oldest = 0;
@@ -257,14 +240,11 @@ class UdpBusTransport final : public CanTransport {
   };
   static constexpr int kSenders = 32;
 
-  std::string url_;
   uint64_t sender_id_;
-  int fd_ = -1;
   sockaddr_in group_{};
   uint32_t seq_ = 0;
   Sender senders_[kSenders];
   uint64_t use_clock_ = 0;
-  Stats stats_;
 };
 
 }  // namespace

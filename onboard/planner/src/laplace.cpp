@@ -66,6 +66,32 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols)
 
 double LaplaceSolver::fine_coef(long p, int k) const { return (mask_[p] >> k) & 1u ? kW[k] : 0.0; }
 
+// -A(p, p + off[k]) on level l: the fine level from its connectivity mask, coarse levels from the
+// symmetric storage (one value per neighbour pair, W/S/SW/SE read at the neighbour).
+double LaplaceSolver::level_coef(int l, long p, int k) const {
+  if (l == 0) return fine_coef(p, k);
+  const Level& L = levels_[l];
+  const long S = L.stride;
+  switch (k) {
+    case 0:
+      return L.w[0][p];
+    case 1:
+      return L.w[0][p - 1];
+    case 2:
+      return L.w[1][p];
+    case 3:
+      return L.w[1][p - S];
+    case 4:
+      return L.w[2][p];
+    case 5:
+      return L.w[3][p];
+    case 6:
+      return L.w[3][p - S + 1];
+    default:
+      return L.w[2][p - S - 1];
+  }
+}
+
 void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const double* phi) {
   Level& L = levels_[0];
   L.rows = rows;
@@ -199,27 +225,7 @@ void LaplaceSolver::interpolation(int l) {
   const long S = L.stride;
   const size_t n = padded_size(L.rows, L.cols);
   for (auto& pw : L.pw) std::fill_n(pw.begin(), n, 0.f);
-  auto coef = [&](long p, int k) -> double {
-    if (l == 0) return fine_coef(p, k);
-    switch (k) {
-      case 0:
-        return L.w[0][p];
-      case 1:
-        return L.w[0][p - 1];
-      case 2:
-        return L.w[1][p];
-      case 3:
-        return L.w[1][p - S];
-      case 4:
-        return L.w[2][p];
-      case 5:
-        return L.w[3][p];
-      case 6:
-        return L.w[3][p - S + 1];
-      default:
-        return L.w[2][p - S - 1];
-    }
-  };
+  auto coef = [&](long p, int k) { return level_coef(l, p, k); };
   // Two-parent rule: weights = collapsed couplings / (diagonal minus the collapsed direction).
   // A weight toward a coarse position that is not an unknown is never used (its x is 0). Handing
   // it to the other parent instead (to keep constants exact along walls) was tried and cost 50 %
@@ -284,27 +290,7 @@ void LaplaceSolver::galerkin(int l) {
   for (auto& w : C.w) std::fill_n(w.begin(), nc, 0.0);
   const long S = F.stride, SC = C.stride;
   const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
-  auto coef = [&](long p, int k) -> double {
-    if (l == 0) return fine_coef(p, k);
-    switch (k) {
-      case 0:
-        return F.w[0][p];
-      case 1:
-        return F.w[0][p - 1];
-      case 2:
-        return F.w[1][p];
-      case 3:
-        return F.w[1][p - S];
-      case 4:
-        return F.w[2][p];
-      case 5:
-        return F.w[3][p];
-      case 6:
-        return F.w[3][p - S + 1];
-      default:
-        return F.w[2][p - S - 1];
-    }
-  };
+  auto coef = [&](long p, int k) { return level_coef(l, p, k); };
   double* cd = C.diag.data();
   double* cw[4] = {C.w[0].data(), C.w[1].data(), C.w[2].data(), C.w[3].data()};
   const float* pw[4] = {F.pw[0].data(), F.pw[1].data(), F.pw[2].data(), F.pw[3].data()};

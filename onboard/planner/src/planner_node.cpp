@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "polibot/planner/mars_terrain.hpp"
-#include "terrain_patch_decoder.hpp"
 
 namespace polibot::planner {
 namespace {
@@ -179,7 +178,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
     sinkage_ = std::move(b);
   }
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
-  patch_ = std::make_unique<TerrainPatchDecoder>();
+  patch_ = std::make_unique<core::TerrainPatchDecoder>();
   local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
   gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).
@@ -422,7 +421,16 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
       set_detail(status_, "goal reached");
     } else if (status_.state != planner_status_t::STATE_NO_PATH) {
       if (patch_new_) {
-        const TerrainPatchView pv = patch_->view();
+        const terrain_patch_t& m = patch_->msg();
+        TerrainPatchView pv;
+        pv.origin_x_m = m.origin_m[0];
+        pv.origin_y_m = m.origin_m[1];
+        pv.resolution_m = m.resolution_m;
+        pv.rows = m.rows;
+        pv.cols = m.cols;
+        pv.row_stride = terrain_patch_t::MAX_CELLS;
+        pv.height_m = &m.height_m[0][0];
+        pv.unknown_height = core::TerrainPatchDecoder::unknown_height();
         local_->place(x, y);
         local_->ingest_patch(pv);
         patch_new_ = false;

@@ -79,24 +79,9 @@ struct ScratchWindow {
     next = (next + 1) % window;
     if (count < window) ++count;
   }
-  void moments(int ch, double out[4]) const {  // two passes, two contiguous ring segments
-    const int head = count < window ? 0 : next, first = std::min(count, window - head);
-    const double* base = ring.data() + ch;
-    const size_t st = static_cast<size_t>(channels);
-    double sum = 0;
-    for (int i = 0; i < first; ++i) sum += base[(head + i) * st];
-    for (int i = 0; i < count - first; ++i) sum += base[i * st];
-    const double mean = sum / count;
-    double m2 = 0, m3 = 0, m4 = 0;
-    auto acc = [&](double x) {
-      const double d = x - mean, d2 = d * d;
-      m2 += d2;
-      m3 += d2 * d;
-      m4 += d2 * d2;
-    };
-    for (int i = 0; i < first; ++i) acc(base[(head + i) * st]);
-    for (int i = 0; i < count - first; ++i) acc(base[i * st]);
-    finish_moments(mean, m2 / count, m3 / count, m4 / count, mean * mean + m2 / count, out);
+  void moments(int ch, double out[4]) const {  // the library's two-pass reference
+    const int head = count < window ? 0 : next;
+    two_pass_moments(ring.data() + ch, static_cast<size_t>(channels), head, count, window, out);
   }
   int channels, window;
   std::vector<double> ring;

@@ -107,14 +107,13 @@ void WindowedMoments::moments(int ch, double out[4]) const {
   finish_moments(mean, m2, m3, m4, mean * mean + (m2 > 0 ? m2 : 0), out);
 }
 
-void WindowedMoments::moments_from_scratch(int ch, double out[4]) const {
+void two_pass_moments(const double* base, std::size_t stride, int head, int count, int window,
+                      double out[4]) {
   // Two passes over the ring, in its two contiguous segments (no per-element modulo).
-  const int n = count_;
-  const int first = std::min(n, window_ - head_);
-  const double* base = ring_.data() + ch;
-  const size_t stride = static_cast<size_t>(channels_);
+  const int n = count;
+  const int first = std::min(n, window - head);
   double sum = 0;
-  for (int i = 0; i < first; ++i) sum += base[(head_ + i) * stride];
+  for (int i = 0; i < first; ++i) sum += base[(head + i) * stride];
   for (int i = 0; i < n - first; ++i) sum += base[i * stride];
   const double mean = sum / n;
   double m2 = 0, m3 = 0, m4 = 0;
@@ -124,12 +123,16 @@ void WindowedMoments::moments_from_scratch(int ch, double out[4]) const {
     m3 += d2 * d;
     m4 += d2 * d2;
   };
-  for (int i = 0; i < first; ++i) acc(base[(head_ + i) * stride]);
+  for (int i = 0; i < first; ++i) acc(base[(head + i) * stride]);
   for (int i = 0; i < n - first; ++i) acc(base[i * stride]);
   m2 /= n;
   m3 /= n;
   m4 /= n;
   finish_moments(mean, m2, m3, m4, mean * mean + m2, out);
+}
+
+void WindowedMoments::moments_from_scratch(int ch, double out[4]) const {
+  two_pass_moments(ring_.data() + ch, static_cast<size_t>(channels_), head_, count_, window_, out);
 }
 
 }  // namespace polibot::proprio

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "patch_decoder.hpp"
-
 namespace polibot::suspension {
 namespace {
 constexpr const char* kPoseChannel = "POLIBOT_POSE";
@@ -54,7 +52,7 @@ SuspensionNode::SuspensionNode(const SuspensionNodeConfig& config, const Polibot
     : config_(config),
       geometry_(geometry),
       model_(geometry),
-      patch_(std::make_unique<PatchDecoder>()) {
+      patch_(std::make_unique<core::TerrainPatchDecoder>()) {
   model_.options().max_iterations = config_.max_iterations;
   sinkage_ = std::make_unique<SinkageService>(geometry_);
   bekker_ = bekker_for_material(config_.sinkage_material);
@@ -112,7 +110,20 @@ bool SuspensionNode::sample_profile(int side, double* heights) const {
   const double lat = (side == 0 ? 0.5 : -0.5) * geometry_.track_gauge_m;  // y left
   const int n = config_.profile_samples;
   const double dx = (config_.profile_x_max_m - config_.profile_x_min_m) / (n - 1);
-  const PatchView& p = patch_->view();
+  const terrain_patch_t& m = patch_->msg();
+  const struct {
+    double origin_x_m, origin_y_m, resolution_m;
+    int rows, cols, stride;
+    const float* heights;
+    float unknown;
+  } p{m.origin_m[0],
+      m.origin_m[1],
+      m.resolution_m,
+      m.rows,
+      m.cols,
+      terrain_patch_t::MAX_CELLS,
+      &m.height_m[0][0],
+      core::TerrainPatchDecoder::unknown_height()};
   double h0 = 0.0;
   for (int k = 0; k <= n; ++k) {
     // k == n: the reference point X = 0 (W3's contact), subtracted so that f_te(0) = 0.

@@ -1,6 +1,5 @@
 #pragma once
-// Builds encoded terrain_patch_t messages for the node tests (own TU: lcm-gen 1.3.1's
-// terrain_patch_t.hpp needs -fpermissive).
+// Builds encoded terrain_patch_t messages for the node tests.
 #include <cstdint>
 #include <functional>
 #include <vector>

@@ -116,6 +116,7 @@ class LaplaceSolver {
   double apply_fine(const double* x, double* y) const;
   double fine_residual(const double* x, const double* b, double* r) const;  // returns r · r
   double fine_coef(long p, int k) const;
+  double level_coef(int l, long p, int k) const;
 
   int max_rows_, max_cols_;
   std::vector<Level> levels_;

@@ -25,14 +25,13 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
+#include "polibot/core/terrain_patch_decoder.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/local_planner.hpp"
 #include "polibot/planner/sinkage_model.hpp"
 
 namespace polibot::planner {
-
-class TerrainPatchDecoder;
 
 struct PlannerNodeConfig {
   // map
@@ -122,7 +121,7 @@ class PlannerNode final : public core::Node {
   pose_t pose_{};
   bool have_pose_ = false;
   int64_t pose_rx_us_ = 0;
-  std::unique_ptr<TerrainPatchDecoder> patch_;
+  std::unique_ptr<core::TerrainPatchDecoder> patch_;
   bool patch_new_ = false;
   terrain_class_t terrain_{};
   bool terrain_new_ = false;

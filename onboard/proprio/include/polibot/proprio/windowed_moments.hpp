@@ -17,6 +17,7 @@
 //    recompute, which would put an O(N*C) spike into one 100 Hz tick).
 // Degenerate windows (standard deviation <= 1e-12 x the signal level: rounding noise) report
 // Sk = 0 and Ku = 0: higher moments of a constant are undefined and would be rounding noise.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -60,5 +61,11 @@ class WindowedMoments {
 // Central moments -> {mean, standard deviation, skewness, kurtosis} with the degenerate-window rule
 // above.
 void finish_moments(double mean, double m2, double m3, double m4, double magnitude2, double out[4]);
+
+// The four moments of one channel of a ring buffer of `window` rows (base: first value of the
+// channel, stride: values per row), `count` samples with the oldest at row `head`, from scratch in
+// two passes, O(count). Precondition: count >= 1.
+void two_pass_moments(const double* base, std::size_t stride, int head, int count, int window,
+                      double out[4]);
 
 }  // namespace polibot::proprio
