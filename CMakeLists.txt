@@ -48,6 +48,12 @@ target_include_directories(polibot_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS
 target_link_libraries(polibot_opencv INTERFACE ${OpenCV_LIBS})
 
 find_program(PYTHON3 python3 REQUIRED)
+# Optional compiler cache for developers (not needed to build or run the product).
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
 find_program(UNSHARE unshare)
 
 enable_testing()

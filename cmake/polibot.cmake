@@ -8,7 +8,7 @@ function(polibot_add_gtest name)
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(${name} PRIVATE
-    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}"
+    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_DATA_DIR="${POLIBOT_SOURCE_DIR}/data"
     POLIBOT_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   if(NOT T_TIMEOUT)
@@ -34,7 +34,7 @@ function(polibot_add_script_test name)
     add_test(NAME ${name} COMMAND ${T_COMMAND})
   endif()
   set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}"
-    ENVIRONMENT "POLIBOT_BUILD_DIR=${CMAKE_BINARY_DIR};POLIBOT_SOURCE_DIR=${CMAKE_SOURCE_DIR};POLIBOT_SHARED_DIR=${POLIBOT_SHARED_DIR}")
+    ENVIRONMENT "POLIBOT_BUILD_DIR=${CMAKE_BINARY_DIR};POLIBOT_SOURCE_DIR=${CMAKE_SOURCE_DIR};POLIBOT_DATA_DIR=${CMAKE_SOURCE_DIR}/data")
 endfunction()
 
 # Firmware code builds as it would for the microcontroller: no exceptions, no RTTI.

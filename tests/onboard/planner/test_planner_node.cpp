@@ -24,7 +24,7 @@ using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
 
 namespace {
-const std::string kRef = POLIBOT_SHARED_DIR "/data/thesis-reference.json";
+const std::string kRef = POLIBOT_DATA_DIR "/thesis-reference.json";
 
 class RecordingCan : public polibot::core::CanSink {
  public:

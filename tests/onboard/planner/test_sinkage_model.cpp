@@ -14,7 +14,7 @@ std::array<pp::BekkerParams, 3> soils() {
   std::array<pp::BekkerParams, 3> m;
   m[0].rigid = true;
   m[1] = {1.0, 10.0, 5000.0, false};
-  m[2] = pp::load_regolith_bekker(POLIBOT_SHARED_DIR "/data/thesis-reference.json");
+  m[2] = pp::load_regolith_bekker(POLIBOT_DATA_DIR "/thesis-reference.json");
   return m;
 }
 }  // namespace
@@ -53,7 +53,7 @@ TEST(PlannerSinkage, MarsGravitySinksLessThanEarth) {
 // sinusoidal lobes under the wheels (Fig. 3.26) peak above the mean pressure, by about pi/2 for
 // even wheel loads, so the model's sinkage is larger but of the same order.
 TEST(PlannerSinkage, WheelLobesSinkDeeperThanTheRigidTrackReference) {
-  pp::VehicleParams v = pp::load_vehicle_params(POLIBOT_SHARED_DIR "/data/thesis-reference.json");
+  pp::VehicleParams v = pp::load_vehicle_params(POLIBOT_DATA_DIR "/thesis-reference.json");
   v.gravity_m_s2 = 3.721;
   const pp::BekkerSinkageModel rigid_track(v, soils());
   const auto lobes = pp::make_suspension_sinkage_model(soils(), 3.721);

@@ -65,7 +65,7 @@ TEST(TerrainAnalysis, DownsampleAveragesAndKeepsWorstMaterial) {
 }
 
 TEST(Kinematics, InverseAndForwardModelsAgree) {
-  const auto v = pp::load_vehicle_params(POLIBOT_SHARED_DIR "/data/thesis-reference.json");
+  const auto v = pp::load_vehicle_params(POLIBOT_DATA_DIR "/thesis-reference.json");
   pp::TrackKinematics k;
   k.sprocket_radius_m = v.sprocket_radius_m;
   k.track_gauge_m = v.track_gauge_m;

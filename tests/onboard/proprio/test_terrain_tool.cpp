@@ -201,7 +201,7 @@ TEST(TerrainSelect, Figure3_8KeepsTheInformativeFeature) {
 
 TEST(TerrainSelect, DefaultsAreTable3_5) {
   const YAML::Node ref =
-      YAML::LoadFile(std::string(POLIBOT_SHARED_DIR) + "/data/thesis-reference.json");
+      YAML::LoadFile(POLIBOT_DATA_DIR "/thesis-reference.json");
   const YAML::Node t = ref["terrain_learning"]["table_3_5_selection"];
   const SelectionParams p;
   EXPECT_EQ(p.n_min, t["n_min"].as<int>());
@@ -355,8 +355,8 @@ TEST(TerrainTool, ExtrapolateTrainsAtOneSpeedAndTestsAnother) {
 }
 
 TEST(TerrainTool, VulpiEvalReportsWindowAndGroupedFigures) {
-  const std::string data = std::string(POLIBOT_SHARED_DIR) + "/data/vulpi";
-  if (!fs::exists(data)) GTEST_SKIP() << data << " absent";
+  const std::string data = std::string(POLIBOT_DATA_DIR "/vulpi");
+  ASSERT_TRUE(fs::exists(data)) << data << " is part of the repository";
   const std::string dir = tmp_dir("vulpi");
   const std::string json = dir + "/vulpi.json";
   ASSERT_EQ(run(kTool + " eval --data " + data + " --json " + json + " --repeats 2 --n-train 1"),

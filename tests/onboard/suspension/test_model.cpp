@@ -16,7 +16,7 @@ const PolibotGeometry& geometry() {
   static const PolibotGeometry g = load_geometry(default_geometry_path());
   return g;
 }
-YAML::Node reference() { return YAML::LoadFile(POLIBOT_SHARED_DIR "/data/thesis-reference.json"); }
+YAML::Node reference() { return YAML::LoadFile(POLIBOT_DATA_DIR "/thesis-reference.json"); }
 double rel(double a, double b) { return std::fabs((a - b) / b); }
 
 SuspensionSolution baseline() {
@@ -108,7 +108,7 @@ TEST(SuspensionModel, BaselineWithinThesisModelsOwnAverageError) {
 TEST(SuspensionModel, HeldOutTablesReportedWithTheAchievedBound) {
   const YAML::Node ref = reference();
   double payload_kg = 0, obstacle_m = 0;
-  validation_inputs_from_reference(POLIBOT_SHARED_DIR "/data/thesis-reference.json", payload_kg,
+  validation_inputs_from_reference(POLIBOT_DATA_DIR "/thesis-reference.json", payload_kg,
                                    obstacle_m);
   const ValidationScenarios v = run_validation_scenarios(geometry(), payload_kg, obstacle_m);
   ASSERT_TRUE(v.all_ok());

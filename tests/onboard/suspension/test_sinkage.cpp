@@ -19,8 +19,8 @@ const SinkageService& service() {
 }
 // The regolith of thesis section 4.3, read from the reference file (not retyped).
 BekkerParams regolith() {
-  const YAML::Node r = YAML::LoadFile(POLIBOT_SHARED_DIR
-                                      "/data/thesis-reference.json")["planning"]["regolith_bekker"];
+  const YAML::Node r = YAML::LoadFile(POLIBOT_DATA_DIR
+                                      "/thesis-reference.json")["planning"]["regolith_bekker"];
   return {r["n"].as<double>(), r["k_c"].as<double>(), r["k_phi"].as<double>()};
 }
 }  // namespace
