@@ -62,7 +62,7 @@ include(cmake/polibot.cmake)
 
 # Paths that tests and tools need, baked in so they work from any directory.
 set(POLIBOT_SOURCE_DIR ${CMAKE_SOURCE_DIR})
-get_filename_component(POLIBOT_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+get_filename_component(POLIBOT_SHARED_DIR ${CMAKE_SOURCE_DIR} ABSOLUTE)
 
 add_subdirectory(lcmtypes)
 add_subdirectory(firmware)

@@ -16,7 +16,7 @@ for seed in "$@"; do
   sed -e "s/^name: .*/name: mars_train_$seed/" -e "s/^  mars_seed: .*/  mars_seed: $seed/" \
     "$SRC/sim/scenarios/mars_default.yaml" > "$run/scenario.yaml"
   sed -e "s/^  synthetic_seed: .*/  synthetic_seed: $seed/" \
-    -e "s|^thesis_reference: .*|thesis_reference: $SRC/../shared/data/thesis-reference.json|" \
+    -e "s|^thesis_reference: .*|thesis_reference: $SRC/data/thesis-reference.json|" \
     "$SRC/onboard/planner/params/planner.yaml" > "$run/planner.yaml"
   echo "[mars_training] seed $seed: driving the stack across map $seed" >&2
   bash "$SRC/tools/demo/make_stack.sh" "$BUILD" "$run" scenario="$run/scenario.yaml" \
