@@ -12,8 +12,10 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(POLIBOT_SHARE_DIR ${CMAKE_BINARY_DIR}/share)
-file(MAKE_DIRECTORY ${POLIBOT_SHARE_DIR})
+include(cmake/polibot_resources.cmake)
+# Java jars (LCM types for lcm-spy, the SpyCheck test driver) live with the other shared files.
+set(POLIBOT_JAVA_DIR ${POLIBOT_STAGE_SHARE_DIR}/java)
+file(MAKE_DIRECTORY ${POLIBOT_JAVA_DIR})
 
 option(POLIBOT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 add_compile_options(-Wall -Wextra -Werror)
@@ -60,9 +62,18 @@ enable_testing()
 include(GoogleTest)
 include(cmake/polibot.cmake)
 
-# Paths that tests and tools need, baked in so they work from any directory.
+# The source tree, for test binaries only (compile definition POLIBOT_SOURCE_DIR; never for a
+# binary that is installed: those find their files at run time, see resources.hpp).
 set(POLIBOT_SOURCE_DIR ${CMAKE_SOURCE_DIR})
-get_filename_component(POLIBOT_SHARED_DIR ${CMAKE_SOURCE_DIR} ABSOLUTE)
+
+# Stack-wide configuration and data shipped with the product.
+polibot_config(params/world.yaml tools/deploy/rover_stack.yaml)
+polibot_share(DEST data FILES data/README.md data/thesis-reference.json)
+foreach(_class CONCRETE DIRT_ROAD PLOUGHED UNPLOUGHED)
+  file(GLOB _runs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data/vulpi/${_class}/*.csv)
+  polibot_share(DEST data/vulpi/${_class} FILES ${_runs})
+endforeach()
+polibot_share(DEST data/vulpi FILES data/vulpi/README.md)
 
 add_subdirectory(lcmtypes)
 add_subdirectory(firmware)
@@ -72,3 +83,4 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/sim/CMakeLists.txt)
 endif()
 add_subdirectory(tools)
 add_subdirectory(tests)
+include(cmake/polibot_install.cmake)

@@ -13,21 +13,20 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation.cpp)
   target_include_directories(polibot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(polibot_sim PUBLIC polibot_sim_model polibot_fw_motor_controller
     polibot_fw_sensor_node polibot_can_codec polibot_core polibot_lcmtypes)
-  target_compile_definitions(polibot_sim PRIVATE
-    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
 
   add_executable(polibot-sim src/main.cpp)
   target_link_libraries(polibot-sim PRIVATE polibot_sim polibot_can_bus polibot_node_runner PkgConfig::LCM)
-  target_compile_definitions(polibot-sim PRIVATE
-    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
+  polibot_install_programs(polibot-sim)
 
   add_executable(polibot-bench-sim src/bench.cpp)
   target_link_libraries(polibot-bench-sim PRIVATE polibot_sim polibot_can_bus)
-  target_compile_definitions(polibot-bench-sim PRIVATE
-    POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}" POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
   set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-sim)
 endif()
 
 add_executable(polibot-sim-probe EXCLUDE_FROM_ALL src/probe.cpp)
 target_link_libraries(polibot-sim-probe PRIVATE polibot_sim)
 target_compile_definitions(polibot-sim-probe PRIVATE POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")
+
+polibot_config(params/polibot_sim.yaml)
+file(GLOB _scenarios CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
+polibot_share(DEST scenarios FILES ${_scenarios})

@@ -1,6 +1,7 @@
 # Real-time core: containers, clocks, timing, allocation counting, parameters, node runner.
 add_library(polibot_core
-  src/alloc_counter.cpp src/clock.cpp src/params.cpp src/realtime.cpp src/timing_stats.cpp)
+  src/alloc_counter.cpp src/clock.cpp src/params.cpp src/realtime.cpp src/resources.cpp src/world.cpp
+  src/timing_stats.cpp)
 target_include_directories(polibot_core PUBLIC include ${CMAKE_SOURCE_DIR}/firmware/can/include)
 target_link_libraries(polibot_core PUBLIC yaml-cpp)
 

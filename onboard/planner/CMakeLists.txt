@@ -9,7 +9,7 @@ add_library(polibot_planner STATIC
   src/laplace.cpp src/planning_grid.cpp src/hapf.cpp src/sinkage_model.cpp src/kinematics.cpp
   src/grid_search.cpp src/local_planner.cpp)
 target_include_directories(polibot_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(polibot_planner PUBLIC polibot_maps Eigen3::Eigen PRIVATE yaml-cpp polibot_opencv)
+target_link_libraries(polibot_planner PUBLIC polibot_maps polibot_core Eigen3::Eigen PRIVATE yaml-cpp polibot_opencv)
 # The solver and the local cycle are tight loops over contiguous arrays: -O3 lets GCC vectorize them
 # (about 20 % faster than the default -O2 of RelWithDebInfo). Not for sanitizer builds.
 if(NOT POLIBOT_SANITIZE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
@@ -26,6 +26,6 @@ target_link_libraries(polibot_planner_node PUBLIC polibot_planner polibot_core p
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_main.cpp AND TARGET polibot_node_runner)
   add_executable(polibot-planner src/planner_main.cpp)
   target_link_libraries(polibot-planner PRIVATE polibot_planner_node polibot_node_runner)
-  target_compile_definitions(polibot-planner PRIVATE
-    POLIBOT_PLANNER_PARAMS="${CMAKE_CURRENT_SOURCE_DIR}/params/planner.yaml")
+  polibot_install_programs(polibot-planner)
 endif()
+polibot_config(params/planner.yaml)

@@ -8,13 +8,14 @@ add_library(polibot_proprio_node STATIC src/can_sampler.cpp src/proprio_node.cpp
 target_include_directories(polibot_proprio_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(polibot_proprio_node PUBLIC polibot_proprio polibot_core polibot_can_codec
   polibot_lcmtypes yaml-cpp)
-target_compile_definitions(polibot_proprio_node PUBLIC
-  POLIBOT_PROPRIO_DEFAULT_PARAMS="${CMAKE_CURRENT_SOURCE_DIR}/params/proprio.yaml")
+polibot_config(params/proprio.yaml)
+polibot_share(DEST models FILES models/terrain_default.pbtm)
 
 # The process needs the lead's run_node_main (onboard/core/include/polibot/core/node_runner.hpp).
 if(EXISTS ${POLIBOT_SOURCE_DIR}/onboard/core/include/polibot/core/node_runner.hpp)
   add_executable(polibot-proprio src/proprio_main.cpp)
   target_link_libraries(polibot-proprio PRIVATE polibot_proprio_node polibot_node_runner)
+  polibot_install_programs(polibot-proprio)
 endif()
 
 add_executable(polibot-bench-proprio bench/bench_proprio.cpp)

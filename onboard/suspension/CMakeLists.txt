@@ -3,13 +3,11 @@
 #  polibot_suspension_model  quasi-static inverse kinematic model (21 x 21), X-shaped model
 #  polibot_sinkage           sinkage service for the planner (cost c4)
 #  polibot_suspension_node   the Node of the onboard process; polibot-suspension the process
-set(POLIBOT_SUSPENSION_PARAMS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/params)
+polibot_config(params/suspension.yaml params/polibot_geometry.yaml)
 
 add_library(polibot_geometry src/geometry.cpp)
 target_include_directories(polibot_geometry PUBLIC include)
 target_link_libraries(polibot_geometry PUBLIC polibot_core)
-target_compile_definitions(polibot_geometry PRIVATE
-  POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/model.cpp)
   set(model_sources src/model.cpp src/validation.cpp)
@@ -30,12 +28,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/suspension_node.cpp)
   target_include_directories(polibot_suspension_node PUBLIC include)
   target_link_libraries(polibot_suspension_node PUBLIC polibot_suspension_model polibot_sinkage
     polibot_core polibot_msgs polibot_lcmtypes)
-  target_compile_definitions(polibot_suspension_node PRIVATE
-    POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
   add_executable(polibot-suspension src/suspension_main.cpp)
   target_link_libraries(polibot-suspension PRIVATE polibot_suspension_node polibot_node_runner)
-  target_compile_definitions(polibot-suspension PRIVATE
-    POLIBOT_SUSPENSION_PARAMS_DIR="${POLIBOT_SUSPENSION_PARAMS_DIR}")
+  polibot_install_programs(polibot-suspension)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/bench_suspension.cpp)
   add_executable(polibot-bench-suspension src/bench_suspension.cpp)

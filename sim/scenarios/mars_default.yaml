@@ -1,6 +1,6 @@
 # Demo: the synthetic Mars map (DTM + material layer) given by path. With
 # generate_mars_if_missing the planner's seeded generator writes the two GeoTIFFs on first use
-# (POLIBOT_MAP_DIR, default /tmp/polibot_maps), so planner and simulator load the same files.
+# (POLIBOT_MAP_DIR, default $TMPDIR/polibot_maps), so planner and simulator load the same files.
 # No scripted commands: the onboard planner drives the rover through MOTOR_CMD frames.
 name: mars_default
 seed: 42

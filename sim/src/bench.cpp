@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "polibot/can_bus/can_transport.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/sim/simulation.hpp"
 #include "polibot/sim/validation.hpp"
 
@@ -75,7 +76,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--validate-json") && i + 1 < argc)
       validate_json = argv[++i];
   }
-  const std::string dir = POLIBOT_SOURCE_DIR "/sim/scenarios/";
+  const std::string dir = polibot::core::find_share("scenarios") + "/";
   const polibot::sim::SimParams params =
       polibot::sim::load_sim_params(polibot::sim::default_params_path());
   std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
@@ -123,9 +124,9 @@ int main(int argc, char** argv) {
   }
   if (!validate_json.empty()) {
     polibot::sim::ValidationOptions o;
-    o.scenario_dir = POLIBOT_SOURCE_DIR "/sim/scenarios";
+    o.scenario_dir = polibot::core::find_share("scenarios");
     o.params_path = polibot::sim::default_params_path();
-    o.reference_json = POLIBOT_SHARED_DIR "/data/thesis-reference.json";
+    o.reference_json = polibot::core::find_share("data/thesis-reference.json");
     std::ofstream(validate_json) << polibot::sim::run_validation(o);
   }
   return 0;

@@ -1,6 +1,6 @@
 // polibot-sim: the Polibot simulator process.
 //
-//   polibot-sim --scenario FILE [--params FILE] [--can URL|none] [--lcm URL|none]
+//   polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none] [--lcm URL|none]
 //               [--mode realtime|lockstep] [--duration S] [--speed-factor X]
 //               [--candump FILE] [--lcm-log FILE]
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
@@ -23,6 +24,7 @@
 
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/core/timing_stats.hpp"
 #include "polibot/sim/simulation.hpp"
 #include "polibot/sim/validation.hpp"
@@ -56,7 +58,8 @@ struct TeeSink final : polibot::core::MessageSink {
 int usage() {
   std::fprintf(
       stderr,
-      "usage: polibot-sim --scenario FILE [--params FILE] [--can URL|none] [--lcm URL|none]\n"
+      "usage: polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none]\n"
+      "                   [--lcm URL|none]\n"
       "                   [--mode realtime|lockstep] [--duration S] [--speed-factor X]\n"
       "                   [--candump FILE] [--lcm-log FILE]\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
@@ -65,9 +68,9 @@ int usage() {
 
 int validate(int argc, char** argv) {
   polibot::sim::ValidationOptions o;
-  o.scenario_dir = POLIBOT_SOURCE_DIR "/sim/scenarios";
+  o.scenario_dir = polibot::core::find_share("scenarios");
   o.params_path = polibot::sim::default_params_path();
-  o.reference_json = POLIBOT_SHARED_DIR "/data/thesis-reference.json";
+  o.reference_json = polibot::core::find_share("data/thesis-reference.json");
   std::string json_path;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -100,7 +103,7 @@ int validate(int argc, char** argv) {
 
 int main(int argc, char** argv) try {
   if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
-  std::string scenario_path, params_path = polibot::sim::default_params_path();
+  std::string scenario_path, params_path, world_path;
   std::string can_url = polibot::can_bus::kDefaultBusUrl,
               lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   std::string mode = "realtime", candump_path, lcm_log_path;
@@ -115,6 +118,8 @@ int main(int argc, char** argv) try {
       scenario_path = next();
     else if (a == "--params")
       params_path = next();
+    else if (a == "--world")
+      world_path = next();
     else if (a == "--can")
       can_url = next();
     else if (a == "--lcm")
@@ -135,7 +140,11 @@ int main(int argc, char** argv) try {
   if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0)
     return usage();
 
-  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path);
+  // A scenario is a file, or the name of a shipped one (share/polibot/scenarios/NAME.yaml).
+  if (!std::filesystem::exists(scenario_path) && scenario_path.find('/') == std::string::npos)
+    scenario_path = polibot::core::find_share("scenarios/" + scenario_path + ".yaml");
+  if (params_path.empty()) params_path = polibot::sim::default_params_path();
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, world_path);
   if (duration > 0) sc.duration_s = duration;
   const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
   polibot::sim::Simulation sim(sc, params);

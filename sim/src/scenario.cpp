@@ -2,11 +2,14 @@
 
 #include <cmath>
 
+#include "polibot/core/resources.hpp"
+#include "polibot/core/world.hpp"
+
 namespace polibot::sim {
 
-std::string default_params_path() { return POLIBOT_SOURCE_DIR "/sim/params/polibot_sim.yaml"; }
+std::string default_params_path() { return core::find_config("polibot_sim.yaml"); }
 std::string default_geometry_path() {
-  return POLIBOT_SOURCE_DIR "/onboard/suspension/params/polibot_geometry.yaml";
+  return core::load_world(core::default_world_path()).geometry_file;
 }
 
 SimParams load_sim_params(const std::string& path) {
@@ -114,9 +117,12 @@ SimParams load_sim_params(const std::string& path) {
   return p;
 }
 
-Scenario load_scenario(const std::string& path) {
+Scenario load_scenario(const std::string& path, const std::string& world_path) {
   core::ParamReader r = core::ParamReader::from_file(path);
+  const core::World world =
+      core::load_world(world_path.empty() ? core::default_world_path() : world_path);
   Scenario s;
+  s.gravity_m_s2 = world.gravity_m_s2;
   s.source = path;
   s.name = r.get_string("name");
   s.seed = static_cast<uint64_t>(r.get_int("seed", 0, INT64_MAX, 1));
@@ -124,7 +130,7 @@ Scenario load_scenario(const std::string& path) {
   s.physics_dt_s = r.get_double("physics_dt_s", 1e-4, 0.005, 0.001);
   s.locked = r.get_enum("suspension", {"unlocked", "locked"}, "unlocked") == "locked";
   s.settle_s = r.get_double("settle_s", 0.0, 100.0, 1.0);
-  s.geometry_path = r.has("geometry_file") ? r.get_path("geometry_file") : default_geometry_path();
+  s.geometry_path = r.has("geometry_file") ? r.get_path("geometry_file") : world.geometry_file;
   s.params_path = r.has("params_file") ? r.get_path("params_file") : default_params_path();
   {
     core::ParamReader st = r.child("start");

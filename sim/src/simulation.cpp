@@ -25,7 +25,6 @@ struct Simulation::LcmBuffers {
 };
 
 namespace {
-constexpr double kG = 9.81;
 // Body-to-world rotation from a w,x,y,z quaternion, applied transposed (world -> body).
 void world_to_body(const double q[4], const double v[3], double out[3]) {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -58,6 +57,7 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
     scenario_.start.yaw = terrain_->start()[2];
   }
   geometry_ = load_vehicle_geometry(scenario_.geometry_path);
+  params_.vehicle.gravity_m_s2 = scenario_.gravity_m_s2;
   vehicle_ = std::make_unique<Vehicle>(params_.vehicle, geometry_, *terrain_, scenario_.start);
   for (int s = 0; s < 2; ++s) {
     firmware::MotorControllerConfig cfg;
@@ -237,7 +237,7 @@ void Simulation::sense(core::CanSink* /*can*/, core::MessageSink* /*lcm*/) {
   double vel[3];
   vehicle_->point_velocity(n.imu_position_m, vel);
   const double T = sensor_period_us_ * 1e-6;
-  double f_world[3] = {0.0, 0.0, kG};
+  double f_world[3] = {0.0, 0.0, params_.vehicle.gravity_m_s2};
   if (have_prev_)
     for (int i = 0; i < 3; ++i) f_world[i] += (vel[i] - prev_imu_vel_[i]) / T;
   for (int i = 0; i < 3; ++i) prev_imu_vel_[i] = vel[i];

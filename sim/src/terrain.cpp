@@ -59,11 +59,15 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
     opt.pixel_size_m = r.get_double("pixel_size_m", 0.0, 1000.0, 1.0);
     opt.png_scale_m = r.get_double("png_scale_m", 1e-9, 1000.0, 0.001);
     auto expand = [](std::string path) {
-      // "${POLIBOT_MAP_DIR}/..." -> $POLIBOT_MAP_DIR (default /tmp/polibot_maps)
+      // "${POLIBOT_MAP_DIR}/..." -> $POLIBOT_MAP_DIR (default: polibot_maps in the system's
+      // temporary folder, $TMPDIR or /tmp, as std::filesystem::temp_directory_path() gives it)
       const std::string key = "${POLIBOT_MAP_DIR}";
       if (path.rfind(key, 0) == 0) {
         const char* env = std::getenv("POLIBOT_MAP_DIR");
-        path = std::string(env && *env ? env : "/tmp/polibot_maps") + path.substr(key.size());
+        const std::string dir =
+            env && *env ? std::string(env)
+                        : (std::filesystem::temp_directory_path() / "polibot_maps").string();
+        path = dir + path.substr(key.size());
       }
       return path;
     };

@@ -24,7 +24,6 @@ namespace {
 
 enum Arm { kFsa = 0, kBfa = 1, kBra = 2, kRsa = 3 };
 constexpr int kNoBody = -1;  // hull
-constexpr double kG = 9.81;
 // Restitution of the hinge limits. Bullet's relaxationFactor is the bounce of a hinge limit
 // (btHingeConstraint: the limit row targets -relaxation * incoming angular velocity, scaled by the
 // bias factor, i.e. restitution 0.3 with the former 1.0). The arm travel stops are the shock
@@ -207,7 +206,7 @@ void Vehicle::build(const Pose3& start) {
   m.broadphase = new btDbvtBroadphase();
   m.solver = new btSequentialImpulseConstraintSolver();
   m.world = new btDiscreteDynamicsWorld(m.dispatcher, m.broadphase, m.solver, m.config);
-  m.world->setGravity(bt(0, 0, -kG));
+  m.world->setGravity(bt(0, 0, -p_.gravity_m_s2));
   m.world->getSolverInfo().m_numIterations = p_.solver_iterations;
   m.world->getDispatchInfo().m_deterministicOverlappingPairs = true;
   // Bodies never collide in Bullet: ground contact is the terramechanics below.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the SocketCAN transport tests on a real vcan0 inside a qemu micro-VM (this CI kernel has no
 # AF_CAN). Uses the HIL VM image (kernel + initrd whose /init runs the kernel argument hil_cmd= in
-# a chroot of the host filesystem, results in /tmp/results — see the HIL issue / platform notes).
+# a chroot of the host filesystem, results in /mnt — see the HIL issue / platform notes).
 #   tools/can/socketcan_vm_check.sh BUILD_DIR [VMLINUZ INITRD]
 # Checks: test_can_socketcan on vcan0, cansend -> polibot-candecode, polibot-canplay -> candump -L.
 set -euo pipefail
@@ -9,18 +9,18 @@ build=$(cd "${1:?usage: $0 BUILD_DIR [VMLINUZ INITRD]}" && pwd)
 kernel=${2:-$build/hil/vmlinuz}
 initrd=${3:-$build/hil/initrd.gz}
 [ -f "$kernel" ] && [ -f "$initrd" ] || { echo "no VM image ($kernel, $initrd)"; exit 2; }
-results=$(mktemp -d /tmp/polibot_socketcan_vm_XXXXXX)
-guest=$build/socketcan_vm_guest.sh   # outside /tmp: the guest mounts a tmpfs there
+results=$(mktemp -d)
+guest=$build/socketcan_vm_guest.sh
 cat > "$guest" <<GUEST
 #!/bin/sh
 ip link add dev vcan0 type vcan && ip link set up vcan0
-$build/tests/test_can_socketcan > /tmp/results/gtest.txt 2>&1; echo "rc=\$?" > /tmp/results/gtest.rc
-$build/bin/polibot-candecode socketcan:vcan0 --count 1 > /tmp/results/decode.txt 2>&1 &
+$build/tests/test_can_socketcan > /mnt/gtest.txt 2>&1; echo "rc=\$?" > /mnt/gtest.rc
+$build/bin/polibot-candecode socketcan:vcan0 --count 1 > /mnt/decode.txt 2>&1 &
 sleep 1; cansend vcan0 140#0A00000000000000; sleep 1
-candump -L vcan0 > /tmp/results/candump.txt & cpid=\$!
+candump -L vcan0 > /mnt/candump.txt & cpid=\$!
 sleep 1
-printf '(1.000000) vcan0 150#0102030405060708\n(1.010000) vcan0 12345678#AABB\n' > /tmp/play.log
-$build/bin/polibot-canplay /tmp/play.log socketcan:vcan0 > /tmp/results/play.txt 2>&1
+printf '(1.000000) vcan0 150#0102030405060708\n(1.010000) vcan0 12345678#AABB\n' > /mnt/play.log
+$build/bin/polibot-canplay /mnt/play.log socketcan:vcan0 > /mnt/play.txt 2>&1
 sleep 1; kill \$cpid
 GUEST
 chmod +x "$guest"

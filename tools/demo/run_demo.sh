@@ -5,16 +5,20 @@
 # progress; at the end a summary, written also to build/demo/summary.json, with an LCM log
 # (polibot.lcmlog), a candump log (can.log) and a report picture (report.png) next to it.
 set -euo pipefail
+# From the source tree: run_demo.sh BUILD_DIR (programs in BUILD_DIR/bin, outputs in
+# BUILD_DIR/demo). Installed: PREFIX/share/polibot/demo/run_demo.sh OUT_DIR (programs in PREFIX/bin).
 B="${1:-build}"
-S="$(cd "$(dirname "$0")/../.." && pwd)"
-OUT="$B/demo"
+here="$(cd "$(dirname "$0")" && pwd)"
+if [ -x "$B/bin/polibot-launch" ]; then BIN="$B/bin"; OUT="$B/demo"
+else BIN="$(cd "$here/../../../bin" && pwd)"; OUT="$B"; fi
+BIN="${POLIBOT_BIN_DIR:-$BIN}"
 rm -rf "$OUT"; mkdir -p "$OUT"
 can="udpbus:239.255.76.68:7668"
 if [ -e /sys/class/net/vcan0 ] && grep -q "^can " /proc/modules 2>/dev/null; then can="socketcan:vcan0"; fi
 echo "[demo] CAN transport: $can (SocketCAN needs AF_CAN + vcan0; this kernel: $([ "$can" = udpbus:239.255.76.68:7668 ] && echo 'no AF_CAN, user-space bus' || echo 'vcan0'))"
-bash "$S/tools/demo/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" >/dev/null
+bash "$here/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" >/dev/null
 set +e
-"$B/bin/polibot-launch" "$OUT/stack.yaml" --bin-dir "$B/bin" --log-dir "$OUT/logs"
+"$BIN/polibot-launch" "$OUT/stack.yaml" --bin-dir "$BIN" --log-dir "$OUT/logs"
 rc=$?
 set -e
 echo "[demo] outputs: $OUT/summary.json $OUT/report.png $OUT/polibot.lcmlog $OUT/can.log (process logs in $OUT/logs)"

@@ -50,13 +50,14 @@ mount -t 9p -o trans=virtio,version=9p2000.L results /results || echo "HIL: no r
 mount -t proc proc /host/proc
 mount -t sysfs sys /host/sys
 mount -t devtmpfs dev /host/dev
-mount -t tmpfs tmp /host/tmp
 mount -t tmpfs run /host/run 2>/dev/null || true
-mkdir -p /host/tmp/results
-mount --bind /results /host/tmp/results 2>/dev/null || true
+# The host's /tmp stays visible (a checkout under /tmp must run in the guest): the one writable
+# folder is the results share, at /mnt (an empty folder on Debian), also the guest's TMPDIR.
+mount --bind /results /host/mnt 2>/dev/null || echo "HIL: cannot bind the results share on /mnt"
+mkdir -p /host/mnt/tmp 2>/dev/null || true
 cmd="\$(cat /proc/cmdline | sed -n 's/.*hil_cmd=\([^ ]*\).*/\1/p')"
 echo "HIL: kernel \$(uname -r) up, running \$cmd"
-chroot /host /bin/sh -c "ip link set lo up; ip link set lo multicast on; ip route add 239.0.0.0/8 dev lo; \$cmd"
+chroot /host /bin/sh -c "export TMPDIR=/mnt/tmp; ip link set lo up; ip link set lo multicast on; ip route add 239.0.0.0/8 dev lo; \$cmd"
 echo "HIL: exit status \$?"
 poweroff -f
 INIT

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Boots the HIL micro-VM (TCG: KVM hangs on these machines) and runs SCRIPT (an absolute host path,
-# run as /bin/sh SCRIPT inside the chroot of the host filesystem) with RESULTS_DIR writable at
-# /tmp/results in the guest. Prints the guest console; exits with the script's status.
+# run as /bin/sh SCRIPT inside the chroot of the host filesystem, read-only) with RESULTS_DIR
+# writable at /mnt in the guest (also its TMPDIR, /mnt/tmp). Prints the guest console; exits with the script's status.
 set -euo pipefail
 vm="${1:?usage: run_in_vm.sh VMDIR RESULTS_DIR SCRIPT [TIMEOUT_S]}"
 results="${2:?}"; script="${3:?}"; timeout_s="${4:-280}"

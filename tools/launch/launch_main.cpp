@@ -1,11 +1,15 @@
 // polibot-launch: starts the processes of a stack description, restarts those that die, stops
 // them all cleanly on SIGINT/SIGTERM (SIGTERM, then SIGKILL after a grace period).
 //
-//   polibot-launch STACK.yaml [--bin-dir DIR] [--set NAME.arg=VALUE]...
+//   polibot-launch STACK.yaml [--bin-dir DIR] [--log-dir DIR]
 //
 // STACK.yaml:
 //   grace_period_s: 3          # SIGTERM -> SIGKILL delay at shutdown
 //   stop_when: sim             # optional: when this process exits on its own, stop the stack
+//   world: world.yaml          # optional: the one world description of the stack (relative to
+//                              # this file, then the config folder); passed as --world to every
+//                              # process that reads it (polibot-planner, -suspension, -sim, or
+//                              # `world: true`); a process given another --world is an error
 //   processes:
 //     - name: proprio
 //       command: [polibot-proprio, --clock, sim]   # bare names resolve in --bin-dir (build/bin)
@@ -13,6 +17,7 @@
 //       max_restarts: 5        # then give up on it and stop the stack
 //       log: proprio.log       # optional: stdout+stderr to this file (relative to --log-dir)
 //       env: ["KEY=VALUE"]     # optional extra environment
+//       world: true            # optional: pass the stack's --world (default: by program name)
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -27,6 +32,7 @@
 #include <vector>
 
 #include "polibot/core/params.hpp"
+#include "polibot/core/resources.hpp"
 
 namespace {
 
@@ -44,6 +50,44 @@ struct Process {
   int restarts = 0;
   bool finished = false;
 };
+
+// The programs that read the world description (gravity, soils, geometry, vehicle).
+bool reads_world(const std::vector<std::string>& command) {
+  if (command.empty()) return false;
+  const std::string exe = std::filesystem::path(command[0]).filename().string();
+  return exe == "polibot-planner" || exe == "polibot-suspension" || exe == "polibot-sim";
+}
+
+// The stack's `world:` file, resolved beside the stack file, then in the config folder; "" if
+// the stack names none (each process then reads the config folder's world.yaml: still one file).
+std::string stack_world(polibot::core::ParamReader& r) {
+  if (!r.has("world")) return "";
+  const std::string w = r.get_string("world");
+  const std::filesystem::path beside = std::filesystem::path(r.source()).parent_path() / w;
+  if (std::filesystem::path(w).is_absolute()) return w;
+  if (std::filesystem::exists(beside))
+    return std::filesystem::absolute(beside).lexically_normal().string();
+  const std::filesystem::path conf = std::filesystem::path(polibot::core::config_dir()) / w;
+  if (!std::filesystem::exists(conf))
+    throw polibot::core::ParamError(r.source() + ": world: " + w + " not found (looked in " +
+                                    beside.string() + ", " + conf.string() + ")");
+  return conf.string();
+}
+
+// Appends --world FILE; a process that already names a different world is a configuration error
+// (the planner and the suspension estimator must not disagree on gravity, soils or geometry).
+void add_world(Process& p, const std::string& world, const std::string& stack_path) {
+  for (size_t i = 0; i + 1 < p.command.size(); ++i)
+    if (p.command[i] == "--world") {
+      if (std::filesystem::weakly_canonical(p.command[i + 1]) !=
+          std::filesystem::weakly_canonical(world))
+        throw polibot::core::ParamError(stack_path + ": process '" + p.name + "' uses --world " +
+                                        p.command[i + 1] + " but the stack's world is " + world);
+      return;
+    }
+  p.command.push_back("--world");
+  p.command.push_back(world);
+}
 
 pid_t spawn(const Process& p) {
   const pid_t pid = fork();
@@ -84,7 +128,7 @@ int main(int argc, char** argv) {
     return argc < 2 ? 2 : 0;
   }
   std::string stack_path = argv[1];
-  std::string bin_dir = std::filesystem::path(argv[0]).parent_path().string();
+  std::string bin_dir = polibot::core::executable_dir();  // programs installed beside this one
   std::string log_dir = ".";
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
@@ -105,6 +149,7 @@ int main(int argc, char** argv) {
     auto r = polibot::core::ParamReader::from_file(stack_path);
     grace_s = r.get_double("grace_period_s", 0.1, 60.0, 3.0);
     stop_when = r.get_string("stop_when", std::string());
+    const std::string world = stack_world(r);
     for (auto& pr : r.get_map_list("processes")) {
       Process p;
       p.name = pr.get_string("name");
@@ -114,7 +159,9 @@ int main(int argc, char** argv) {
       const std::string log = pr.get_string("log", std::string());
       if (!log.empty()) p.log_path = (std::filesystem::path(log_dir) / log).string();
       if (pr.has("env")) p.env = pr.get_string_list("env");
+      const bool wants_world = pr.get_bool("world", reads_world(p.command));
       pr.finish();
+      if (!world.empty() && wants_world) add_world(p, world, stack_path);
       if (p.command.empty())
         throw polibot::core::ParamError(stack_path + ": process '" + p.name +
                                         "' has an empty command");

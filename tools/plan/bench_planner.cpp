@@ -7,6 +7,7 @@
 //   4. HAPF vs OMPL RRT*/PRM*/BIT* and the optimal 8-connected path on the shipped MovingAI maps
 // Usage: polibot-bench-planner [--json FILE] [--budget S] [--quick] [--only
 // global|jacobi|local|movingai]
+#include <filesystem>
 #include <time.h>
 
 #include <algorithm>
@@ -280,7 +281,7 @@ int main(int argc, char** argv) {
   for (const char* m : maps) {
     if (!part("movingai")) break;
     const std::string base = std::string(POLIBOT_SOURCE_DIR) + "/tests/onboard/planner/data/" + m;
-    const std::string out = std::string("/tmp/polibot_bench_planner_") + m + ".json";
+    const std::string out = (std::filesystem::temp_directory_path() / ("polibot_bench_planner_" + std::string(m) + ".json")).string();
     std::vector<std::string> a = {"bench",  "bench", "--map",    base + ".map",
                                   "--json", out,     "--budget", std::to_string(budget)};
     std::vector<char*> av;

@@ -26,6 +26,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "polibot/core/resources.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/planner/dtm.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
@@ -53,12 +55,12 @@ std::string jnum(double v) {
   return b;
 }
 
-// The planner process's own sinkage model: soil table and gravity from planner.yaml (not retyped).
+// The planner process's own sinkage model: soil table, gravity and geometry from the installed
+// world description (world.yaml in the config folder; not retyped).
 std::unique_ptr<pp::SinkageModel> make_sinkage() {
-  auto r = polibot::core::ParamReader::from_file(std::string(POLIBOT_SOURCE_DIR) +
-                                                 "/onboard/planner/params/planner.yaml");
-  const pp::PlannerNodeConfig cfg = pp::read_planner_config(r);
-  return pp::make_suspension_sinkage_model(cfg.bekker, cfg.gravity_m_s2);
+  const polibot::core::World w = polibot::core::load_world(polibot::core::default_world_path());
+  return pp::make_suspension_sinkage_model(pp::soil_table_from_world(w), w.gravity_m_s2,
+                                           w.geometry_file);
 }
 
 // ---- pictures (Figs. 4.43-4.46 style) ----------------------------------------------------------

@@ -19,6 +19,7 @@
 #include "plan_commands.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/params.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
@@ -45,9 +46,9 @@ int cmd_drive(const Args& args) {
   const pp::MarsTerrain terr = pp::generate_mars_scenario(mp);
   pp::save_dtm_geotiff(terr.dtm, out + "/dtm.tif");
   pp::save_material_map(terr.dtm, out + "/materials.tif");
-  auto r = core::ParamReader::from_file(std::string(POLIBOT_SOURCE_DIR) +
-                                        "/onboard/planner/params/planner.yaml");
-  pp::PlannerNodeConfig cfg = pp::read_planner_config(r);
+  auto r = core::ParamReader::from_file(args.str("params", core::find_config("planner.yaml")));
+  pp::PlannerNodeConfig cfg = pp::read_planner_config(
+      r, core::load_world(args.str("world", core::default_world_path())));
   cfg.dtm_path = out + "/dtm.tif";
   cfg.materials_path = out + "/materials.tif";
   cfg.goal_m[0] = terr.goal_m[0];
@@ -89,7 +90,7 @@ int cmd_drive(const Args& args) {
       }
   }
   pp::TrackKinematics k;
-  const auto veh = pp::load_vehicle_params(cfg.thesis_reference);
+  const pp::VehicleParams& veh = cfg.vehicle;
   k.sprocket_radius_m = veh.sprocket_radius_m;
   k.track_gauge_m = veh.track_gauge_m;
   std::vector<std::array<double, 2>> driven{{x, y}}, sources, sinks;

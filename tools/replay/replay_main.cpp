@@ -2,10 +2,10 @@
 //
 //   polibot-replay [--candump FILE] [--lcm-log FILE] --nodes proprio,suspension,planner
 //                  --out OUT.lcmlog [--out-candump OUT.log] [--params NAME=FILE]...
-//                  [--start S] [--duration S]
+//                  [--world FILE] [--start S] [--duration S]
 //
 // The nodes are the same classes the live processes run (built from the same parameter files:
-// by default each process's params/<name>.yaml in the source tree).
+// by default <name>.yaml and world.yaml in the config folder, as the live processes).
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -21,7 +21,7 @@
 
 int main(int argc, char** argv) {
   polibot::replay::ReplayInputs in;
-  std::string nodes_arg, out, out_can;
+  std::string nodes_arg, out, out_can, world;
   std::map<std::string, std::string> params;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
       out = next();
     else if (a == "--out-candump")
       out_can = next();
+    else if (a == "--world")
+      world = next();
     else if (a == "--start")
       in.start_offset_s = std::atof(next().c_str());
     else if (a == "--duration")
@@ -58,8 +60,8 @@ int main(int argc, char** argv) {
       std::fprintf(
           stderr,
           "usage: polibot-replay [--candump FILE] [--lcm-log FILE] --nodes a,b --out OUT.lcmlog\n"
-          "                      [--out-candump FILE] [--params NAME=FILE] [--start S] [--duration "
-          "S]\n"
+          "                      [--out-candump FILE] [--params NAME=FILE] [--world FILE]\n"
+          "                      [--start S] [--duration S]\n"
           "nodes available: %s\n",
           polibot::replay::available_nodes().c_str());
       return a == "--help" ? 0 : 2;
@@ -77,7 +79,7 @@ int main(int argc, char** argv) {
     std::stringstream ss(nodes_arg);
     std::string name;
     while (std::getline(ss, name, ',')) {
-      auto made = polibot::replay::make_node(name, params.count(name) ? params[name] : "");
+      auto made = polibot::replay::make_node(name, params.count(name) ? params[name] : "", world);
       for (const auto& c : made.produced_channels) produced.push_back(c);
       nodes.push_back(made.node.get());
       owned.push_back(std::move(made.node));

@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "polibot/core/params.hpp"
+#include "polibot/core/resources.hpp"
+#include "polibot/core/world.hpp"
 #ifdef POLIBOT_HAVE_PROPRIO
 #include "polibot/proprio/proprio_node.hpp"
 #endif
@@ -16,17 +18,23 @@
 namespace polibot::replay {
 
 namespace {
-std::string param_file(const std::string& given, const char* default_rel) {
-  return given.empty() ? std::string(POLIBOT_SOURCE_DIR) + "/" + default_rel : given;
+// The node's params file: as given, else <name>.yaml in the config folder (resources.hpp).
+std::string param_file(const std::string& given, const char* default_name) {
+  return given.empty() ? core::find_config(default_name) : given;
+}
+// The world description: as given, else world.yaml in the config folder.
+core::World world_of(const std::string& given) {
+  return core::load_world(given.empty() ? core::default_world_path() : given);
 }
 }  // namespace
 
-MadeNode make_node(const std::string& name, const std::string& params_path) {
+MadeNode make_node(const std::string& name, const std::string& params_path,
+                   const std::string& world_path) {
   MadeNode m;
 #ifdef POLIBOT_HAVE_PROPRIO
   if (name == "proprio") {
     auto cfg = proprio::load_proprio_params(
-        param_file(params_path, "onboard/proprio/params/proprio.yaml"));
+        param_file(params_path, "proprio.yaml"));
     auto model = proprio::load_configured_model(cfg);
     m.node = std::make_unique<proprio::ProprioNode>(cfg, model);
     m.produced_channels = {"POLIBOT_TERRAIN", "POLIBOT_SENSORS"};
@@ -36,8 +44,8 @@ MadeNode make_node(const std::string& name, const std::string& params_path) {
 #ifdef POLIBOT_HAVE_SUSPENSION
   if (name == "suspension") {
     auto r = core::ParamReader::from_file(
-        param_file(params_path, "onboard/suspension/params/suspension.yaml"));
-    auto cfg = suspension::read_suspension_params(r);
+        param_file(params_path, "suspension.yaml"));
+    auto cfg = suspension::read_suspension_params(r, world_of(world_path));
     m.node = std::make_unique<suspension::SuspensionNode>(cfg);
     m.produced_channels = {"POLIBOT_SUSPENSION"};
     return m;
@@ -46,8 +54,8 @@ MadeNode make_node(const std::string& name, const std::string& params_path) {
 #ifdef POLIBOT_HAVE_PLANNER
   if (name == "planner") {
     auto r = core::ParamReader::from_file(
-        param_file(params_path, "onboard/planner/params/planner.yaml"));
-    auto cfg = planner::read_planner_config(r);
+        param_file(params_path, "planner.yaml"));
+    auto cfg = planner::read_planner_config(r, world_of(world_path));
     // No monotonic clock: solve timings stay 0 so the replayed output is deterministic.
     m.node = std::make_unique<planner::PlannerNode>(cfg);
     m.produced_channels = {"POLIBOT_PLANNER_STATUS", "POLIBOT_PATH_GLOBAL", "POLIBOT_PATH_LOCAL",

@@ -13,9 +13,11 @@ struct MadeNode {
   std::vector<std::string> produced_channels;  // LCM channels this node publishes
 };
 
-// params_path "" = the process's default parameter file in the source tree. Throws for an
-// unknown name or invalid parameters.
-MadeNode make_node(const std::string& name, const std::string& params_path);
+// params_path "" = <name>.yaml in the config folder, world_path "" = world.yaml there (as the
+// live process would read them; polibot/core/resources.hpp). Throws for an unknown name or
+// invalid parameters.
+MadeNode make_node(const std::string& name, const std::string& params_path,
+                   const std::string& world_path = "");
 std::string available_nodes();
 
 }  // namespace polibot::replay

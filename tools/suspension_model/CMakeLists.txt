@@ -2,5 +2,5 @@
 # comparison (Figs. 4.17-4.18), wall climb (Fig. 4.9), geometry reconstruction.
 add_executable(polibot-suspension-model main.cpp reconstruct.cpp)
 target_link_libraries(polibot-suspension-model PRIVATE polibot_suspension_model polibot_opencv yaml-cpp)
-target_compile_definitions(polibot-suspension-model PRIVATE POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}")
+polibot_install_programs(polibot-suspension-model)
 target_include_directories(polibot-suspension-model PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -31,6 +31,7 @@
 
 #include "polibot/suspension/geometry.hpp"
 #include "polibot/suspension/model.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/suspension/validation.hpp"
 #include "polibot/suspension/xshaped.hpp"
 #include "reconstruct.hpp"
@@ -69,11 +70,7 @@ Args parse_args(int argc, char** argv) {
 }
 
 std::string default_reference() {
-#ifdef POLIBOT_SHARED_DIR
-  return std::string(POLIBOT_SHARED_DIR) + "/data/thesis-reference.json";
-#else
-  return "thesis-reference.json";
-#endif
+  return polibot::core::find_share("data/thesis-reference.json");
 }
 
 // Shortest decimal form of a table-key number (80 -> "80", 55 -> "55").

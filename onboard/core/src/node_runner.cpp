@@ -1,5 +1,8 @@
 #include "polibot/core/node_runner.hpp"
 
+#include "polibot/core/resources.hpp"
+#include "polibot/core/world.hpp"
+
 #include <poll.h>
 #include <unistd.h>
 
@@ -83,8 +86,11 @@ class TransportCanSink final : public CanSink {
 
 void usage(const char* process_name) {
   std::fprintf(stderr,
-               "usage: polibot-%s [--params FILE] [--lcm URL] [--can URL] [--clock system|sim]\n"
-               "                  [--duration S] [--rt-priority P] [--no-mlock]\n",
+               "usage: polibot-%s [--params FILE] [--world FILE] [--lcm URL] [--can URL]\n"
+               "                  [--clock system|sim] [--duration S] [--rt-priority P] [--no-mlock]\n"
+               "  --params default: <config folder>/<process>.yaml; --world default:\n"
+               "  <config folder>/world.yaml. Config folder: $POLIBOT_CONFIG_DIR, <exe>/../etc/polibot\n"
+               "  or <exe>/../../etc/polibot; share folder: $POLIBOT_SHARE_DIR or <exe>/../share/polibot\n",
                process_name);
 }
 
@@ -269,10 +275,10 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   return 0;
 }
 
-int run_node_main(int argc, char** argv, const char* process_name,
-                  const std::string& default_params_path, const NodeFactory& factory) {
-  NodeRunnerOptions options;
-  options.params_path = default_params_path;
+namespace {
+// Parses the common flags; returns -1 to go on, else the exit code.
+int parse_node_flags(int argc, char** argv, const char* process_name, NodeRunnerOptions& options,
+                     std::string& world_path) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* flag) -> std::string {
@@ -284,6 +290,8 @@ int run_node_main(int argc, char** argv, const char* process_name,
     };
     if (a == "--params")
       options.params_path = value("--params");
+    else if (a == "--world")
+      world_path = value("--world");
     else if (a == "--lcm")
       options.lcm_url = value("--lcm");
     else if (a == "--can")
@@ -311,15 +319,48 @@ int run_node_main(int argc, char** argv, const char* process_name,
       return 2;
     }
   }
+  return -1;
+}
+
+// A bare file name is looked up in the config folder (resources.hpp); a path is used as given.
+std::string params_file(const std::string& given, const std::string& default_name) {
+  if (!given.empty()) return given;
+  return default_name.find('/') == std::string::npos ? find_config(default_name) : default_name;
+}
+
+int run_main(int argc, char** argv, const char* process_name, const std::string& default_params,
+             const std::function<std::unique_ptr<Node>(ParamReader&, const std::string&)>& make) {
+  NodeRunnerOptions options;
+  std::string world_path;
+  const int rc = parse_node_flags(argc, argv, process_name, options, world_path);
+  if (rc >= 0) return rc;
   std::unique_ptr<Node> node;
   try {
+    options.params_path = params_file(options.params_path, default_params);
     ParamReader params = ParamReader::from_file(options.params_path);
-    node = factory(params);
+    node = make(params, world_path);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-%s: configuration error: %s\n", process_name, e.what());
     return 2;
   }
   return run_node(*node, options);
+}
+}  // namespace
+
+int run_node_main(int argc, char** argv, const char* process_name,
+                  const std::string& default_params, const NodeFactory& factory) {
+  return run_main(argc, argv, process_name, default_params,
+                  [&](ParamReader& p, const std::string&) { return factory(p); });
+}
+
+int run_node_main(int argc, char** argv, const char* process_name,
+                  const std::string& default_params, const WorldNodeFactory& factory) {
+  return run_main(argc, argv, process_name, default_params,
+                  [&](ParamReader& p, const std::string& world_path) {
+                    const World world =
+                        load_world(world_path.empty() ? default_world_path() : world_path);
+                    return factory(p, world);
+                  });
 }
 
 }  // namespace polibot::core

@@ -5,10 +5,12 @@
 
 int main(int argc, char** argv) {
   return polibot::core::run_node_main(
-      argc, argv, "polibot-planner", POLIBOT_PLANNER_PARAMS,
-      [](polibot::core::ParamReader& params) -> std::unique_ptr<polibot::core::Node> {
-        const auto cfg = polibot::planner::read_planner_config(params);
+      argc, argv, "planner", "planner.yaml",
+      polibot::core::WorldNodeFactory([](polibot::core::ParamReader& params,
+                                         const polibot::core::World& world)
+                                          -> std::unique_ptr<polibot::core::Node> {
+        const auto cfg = polibot::planner::read_planner_config(params, world);
         return std::make_unique<polibot::planner::PlannerNode>(
             cfg, [] { return polibot::core::SystemClock::monotonic_us(); });
-      });
+      }));
 }

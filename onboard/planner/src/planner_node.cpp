@@ -53,7 +53,7 @@ void set_detail(planner_status_t& s, const char* text) {
 }
 }  // namespace
 
-PlannerNodeConfig read_planner_config(core::ParamReader& r) {
+PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& world) {
   PlannerNodeConfig c;
   {
     core::ParamReader m = r.child("map");
@@ -72,7 +72,6 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r) {
   } else if (!c.dtm_path.empty()) {
     throw core::ParamError(r.source() + ": goal_m is required when map.dtm is given");
   }
-  c.thesis_reference = r.get_path("thesis_reference");
   {
     core::ParamReader h = r.child("hapf");
     c.hapf.n_headings = static_cast<int>(h.get_int("n_headings", 1, 360, 12));
@@ -122,19 +121,11 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r) {
     c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
     p.finish();
   }
-  {
-    core::ParamReader b = r.child("bekker");
-    c.gravity_m_s2 = b.get_double("gravity_m_s2", 0.1, 30.0, 3.721);
-    c.bekker[kMaterialPaved].rigid = true;
-    core::ParamReader g = b.child("gravel");
-    c.bekker[kMaterialGravel].n = g.get_double("n", 0.1, 3.0);
-    c.bekker[kMaterialGravel].k_c = g.get_double("k_c", 0.0, 1e6);
-    c.bekker[kMaterialGravel].k_phi = g.get_double("k_phi", 0.0, 1e7);
-    g.finish();
-    b.finish();
-  }
   r.finish();
-  c.bekker[kMaterialSand] = load_regolith_bekker(c.thesis_reference);
+  c.gravity_m_s2 = world.gravity_m_s2;
+  c.vehicle = vehicle_params_from_world(world);
+  c.bekker = soil_table_from_world(world);
+  c.geometry_file = world.geometry_file;
   return c;
 }
 
@@ -164,14 +155,13 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   cfg_.local.resolution_m = dtm.resolution_m;
   cfg_.local.alpha_rad = cfg_.alpha_rad;
   // Vehicle and sinkage.
-  VehicleParams v = load_vehicle_params(cfg_.thesis_reference);
-  v.gravity_m_s2 = cfg_.gravity_m_s2;
+  const VehicleParams& v = cfg_.vehicle;
   kin_.sprocket_radius_m = v.sprocket_radius_m;
   kin_.track_gauge_m = v.track_gauge_m;
   kin_.gearbox_ratio = v.gearbox_ratio;
   kin_.slip_left = kin_.slip_right = cfg_.track_slip;
   kin_.max_sprocket_rad_s = cfg_.max_sprocket_rad_s;
-  sinkage_ = make_suspension_sinkage_model(cfg_.bekker, cfg_.gravity_m_s2);
+  sinkage_ = make_suspension_sinkage_model(cfg_.bekker, cfg_.gravity_m_s2, cfg_.geometry_file);
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
   patch_ = std::make_unique<core::TerrainPatchDecoder>();

@@ -1,62 +1,31 @@
 #include "polibot/planner/sinkage_model.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <stdexcept>
 
 #include "polibot/suspension/sinkage.hpp"
 
 namespace polibot::planner {
-namespace {
-double num(const YAML::Node& root, const std::string& path, const std::string& file) {
-  YAML::Node n = YAML::Clone(root);
-  size_t pos = 0;
-  std::string rest = path;
-  while (true) {
-    pos = rest.find('.');
-    const std::string key = rest.substr(0, pos);
-    if (!n.IsMap() || !n[key]) throw std::runtime_error(file + ": missing key '" + path + "'");
-    n = n[key];
-    if (pos == std::string::npos) break;
-    rest = rest.substr(pos + 1);
-  }
-  try {
-    return n.as<double>();
-  } catch (const std::exception&) {
-    throw std::runtime_error(file + ": key '" + path + "' is not a number");
-  }
-}
-YAML::Node load(const std::string& file) {
-  try {
-    return YAML::LoadFile(file);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("cannot read " + file + ": " + e.what());
-  }
-}
-}  // namespace
-
-VehicleParams load_vehicle_params(const std::string& f) {
-  const YAML::Node j = load(f);
+VehicleParams vehicle_params_from_world(const core::World& w) {
   VehicleParams v;
-  v.mass_kg = num(j, "polibot.mass_kg.measured_and_multibody_section_4_2_4_1", f);
-  v.cog_height_m = -num(j, "polibot.cog_vehicle_coords_mm_table_4_6.Z", f) / 1000.0 +
-                   num(j, "polibot.road_wheel_W3_radius_mm", f) / 1000.0;
-  v.track_gauge_m = num(j, "polibot.track_gauge_mm_derived.value", f) / 1000.0;
-  v.track_width_m = num(j, "polibot.track.width_mm", f) / 1000.0;
-  v.contact_length_m = num(j, "polibot.first_to_last_road_wheel_mm_section_4_2_3", f) / 1000.0;
-  v.sprocket_radius_m = num(j, "polibot.sprocket.diameter_mm", f) / 2000.0;
-  v.gearbox_ratio = num(j, "polibot.motors.gearbox_ratio_tau", f);
+  v.mass_kg = w.vehicle.mass_kg;
+  v.gravity_m_s2 = w.gravity_m_s2;
+  v.cog_height_m = w.vehicle.cog_height_m;
+  v.track_gauge_m = w.vehicle.track_gauge_m;
+  v.track_width_m = w.vehicle.track_width_m;
+  v.contact_length_m = w.vehicle.contact_length_m;
+  v.sprocket_radius_m = w.vehicle.sprocket_radius_m;
+  v.gearbox_ratio = w.vehicle.gearbox_ratio;
   return v;
 }
 
-BekkerParams load_regolith_bekker(const std::string& f) {
-  const YAML::Node j = load(f);
-  BekkerParams b;
-  b.n = num(j, "planning.regolith_bekker.n", f);
-  b.k_c = num(j, "planning.regolith_bekker.k_c", f);
-  b.k_phi = num(j, "planning.regolith_bekker.k_phi", f);
-  return b;
+std::array<BekkerParams, 3> soil_table_from_world(const core::World& w) {
+  std::array<BekkerParams, 3> t{};
+  for (int m = 0; m < 3; ++m) {
+    const core::WorldSoil& s = w.soils[m];  // WorldMaterial order = kMaterialPaved..Sand
+    t[m] = {s.n, s.k_c, s.k_phi, s.rigid};
+  }
+  return t;
 }
 
 BekkerSinkageModel::BekkerSinkageModel(const VehicleParams& v, const std::array<BekkerParams, 3>& m)
@@ -81,9 +50,9 @@ double BekkerSinkageModel::sinkage_m(double delta, double gamma, int material) c
 namespace {
 class SuspensionSinkageModel final : public SinkageModel {
  public:
-  SuspensionSinkageModel(const std::array<BekkerParams, 3>& materials, double gravity_m_s2)
-      : service_(polibot::suspension::load_geometry(polibot::suspension::default_geometry_path()),
-                 options(gravity_m_s2)) {
+  SuspensionSinkageModel(const std::array<BekkerParams, 3>& materials, double gravity_m_s2,
+                         const std::string& geometry_file)
+      : service_(polibot::suspension::load_geometry(geometry_file), options(gravity_m_s2)) {
     for (int m = 0; m < 3; ++m) {
       rigid_[m] = materials[m].rigid;
       soil_[m] = {materials[m].n, materials[m].k_c, materials[m].k_phi};
@@ -108,8 +77,9 @@ class SuspensionSinkageModel final : public SinkageModel {
 };
 }  // namespace
 std::unique_ptr<SinkageModel> make_suspension_sinkage_model(
-    const std::array<BekkerParams, 3>& materials, double gravity_m_s2) {
-  return std::make_unique<SuspensionSinkageModel>(materials, gravity_m_s2);
+    const std::array<BekkerParams, 3>& materials, double gravity_m_s2,
+    const std::string& geometry_file) {
+  return std::make_unique<SuspensionSinkageModel>(materials, gravity_m_s2, geometry_file);
 }
 
 }  // namespace polibot::planner

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "polibot/can/polibot_codec.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/proprio/classifier.hpp"
 #include "polibot/proprio/pipeline.hpp"
 #include "polibot/proprio/proprio_node.hpp"
@@ -188,7 +189,7 @@ int main(int argc, char** argv) {
   // 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,
   //     moments, a classification every hop, POLIBOT_SENSORS every 5th tick (into a null sink).
   {
-    ProprioConfig cfg = load_proprio_params(POLIBOT_PROPRIO_DEFAULT_PARAMS);
+    ProprioConfig cfg = load_proprio_params(polibot::core::find_config("proprio.yaml"));
     Model m = random_model(3, 18, rng);
     ProprioNode node(cfg, m);
     struct NullSink final : polibot::core::MessageSink {

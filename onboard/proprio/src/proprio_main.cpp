@@ -7,7 +7,7 @@
 
 int main(int argc, char** argv) {
   return polibot::core::run_node_main(
-      argc, argv, "proprio", POLIBOT_PROPRIO_DEFAULT_PARAMS,
+      argc, argv, "proprio", "proprio.yaml",
       [](polibot::core::ParamReader& params) -> std::unique_ptr<polibot::core::Node> {
         const polibot::proprio::ProprioConfig config =
             polibot::proprio::read_proprio_params(params);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "polibot/core/resources.hpp"
+
 namespace polibot::proprio {
 
 ProprioConfig read_proprio_params(core::ParamReader& p) {
@@ -16,7 +18,12 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
       static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.001, 10) * 1e6));
   c.pipeline.max_abs_z = p.get_double("max_abs_z", 1, 1e6);
   const double max_stale_fraction = p.get_double("max_stale_fraction", 0.0, 0.5, 0.0);
-  c.model_path = p.get_path("model_file", std::string());
+  // A named model must exist (beside this file, else in the share folder): a wrong path is an
+  // error at start, never a silent UNKNOWN. No model_file at all: windows are UNKNOWN (no model).
+  if (p.has("model_file"))
+    c.model_path = core::resolve_resource(
+        p.get_string("model_file"), std::filesystem::path(p.source()).parent_path().string(),
+        p.source() + ": " + p.full_key("model_file"));
   c.require_model = p.get_bool("require_model", false);
   core::ParamReader v = p.child("vehicle");
   VehicleConstants& k = c.pipeline.vehicle;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "polibot/core/resources.hpp"
 #include "polibot/suspension/model.hpp"
 #include "polibot/suspension/sinkage.hpp"
 #include "polibot/suspension/suspension_node.hpp"
@@ -66,8 +67,10 @@ int main() {
   std::printf("sinkage table build: %.1f ms (init only)\n",
               std::chrono::duration<double, std::milli>(tb1 - tb0).count());
   polibot::core::ParamReader params =
-      polibot::core::ParamReader::from_file(default_suspension_params_path());
-  const BekkerParams sand = read_suspension_params(params).sinkage_bekker;  // suspension.yaml
+      polibot::core::ParamReader::from_file(polibot::core::find_config("suspension.yaml"));
+  const BekkerParams sand =
+      read_suspension_params(params, polibot::core::load_world(polibot::core::default_world_path()))
+          .sinkage_bekker;  // world.yaml soils.sand
   double best = 1e300, acc = 0.0;
   for (int rep = 0; rep < 20; ++rep) {
     const auto t0 = Clock::now();

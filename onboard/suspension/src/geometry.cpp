@@ -1,5 +1,7 @@
 #include "polibot/suspension/geometry.hpp"
 
+#include "polibot/core/world.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -168,13 +170,7 @@ SideFramePoints side_frame_points(const PolibotGeometry& g, const SuspensionConf
   return s;
 }
 
-std::string default_geometry_path() {
-#ifdef POLIBOT_SUSPENSION_PARAMS_DIR
-  return std::string(POLIBOT_SUSPENSION_PARAMS_DIR) + "/polibot_geometry.yaml";
-#else
-  return "onboard/suspension/params/polibot_geometry.yaml";
-#endif
-}
+std::string default_geometry_path() { return core::load_world(core::default_world_path()).geometry_file; }
 
 PolibotGeometry parse_geometry(core::ParamReader& r) {
   PolibotGeometry g;

@@ -6,10 +6,12 @@
 
 int main(int argc, char** argv) {
   return polibot::core::run_node_main(
-      argc, argv, "suspension", polibot::suspension::default_suspension_params_path(),
-      [](polibot::core::ParamReader& params) -> std::unique_ptr<polibot::core::Node> {
+      argc, argv, "suspension", "suspension.yaml",
+      polibot::core::WorldNodeFactory([](polibot::core::ParamReader& params,
+                                         const polibot::core::World& world)
+                                          -> std::unique_ptr<polibot::core::Node> {
         const polibot::suspension::SuspensionNodeConfig config =
-            polibot::suspension::read_suspension_params(params);
+            polibot::suspension::read_suspension_params(params, world);
         return std::make_unique<polibot::suspension::SuspensionNode>(config);
-      });
+      }));
 }

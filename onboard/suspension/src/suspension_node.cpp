@@ -17,17 +17,9 @@ bool finite_solution(const SuspensionSolution& s) {
 }
 }  // namespace
 
-std::string default_suspension_params_path() {
-#ifdef POLIBOT_SUSPENSION_PARAMS_DIR
-  return std::string(POLIBOT_SUSPENSION_PARAMS_DIR) + "/suspension.yaml";
-#else
-  return "onboard/suspension/params/suspension.yaml";
-#endif
-}
-
-SuspensionNodeConfig read_suspension_params(core::ParamReader& p) {
+SuspensionNodeConfig read_suspension_params(core::ParamReader& p, const core::World& world) {
   SuspensionNodeConfig c;
-  c.geometry_file = p.get_path("geometry_file");
+  c.geometry_file = world.geometry_file;
   c.period_us = p.get_int("period_us", 1000, 10000000);
   c.pose_timeout_us = p.get_int("pose_timeout_us", 1000, 60000000);
   c.patch_timeout_us = p.get_int("patch_timeout_us", 1000, 600000000);
@@ -38,17 +30,12 @@ SuspensionNodeConfig read_suspension_params(core::ParamReader& p) {
   c.w3_ahead_of_pose_m = p.get_double("w3_ahead_of_pose_m", -2.0, 2.0);
   c.low_tension_threshold_n = p.get_double("low_tension_threshold_n", -1e4, 1e4);
   c.max_iterations = static_cast<int>(p.get_int("max_iterations", 1, 1000));
-  {
-    core::ParamReader s = p.child("sinkage");
-    c.sinkage_gravity_m_s2 = s.get_double("gravity_m_s2", 0.1, 100.0);
-    core::ParamReader b = s.child("bekker");
-    c.sinkage_bekker.n = b.get_double("n", 0.05, 5.0);          // dimensionless
-    c.sinkage_bekker.k_c = b.get_double("k_c", 0.0, 1e7);       // kN/m^(n+1)
-    c.sinkage_bekker.k_phi = b.get_double("k_phi", 1e-6, 1e9);  // kN/m^(n+2); > 0: finite z
-    b.finish();
-    s.finish();
-  }
   p.finish();
+  c.sinkage_gravity_m_s2 = world.gravity_m_s2;
+  const core::WorldSoil& sand = world.soils[core::kWorldSand];
+  if (sand.rigid || !(sand.k_phi > 0.0))
+    throw core::ParamError(world.source + ": soils.sand must be a soft soil with k_phi > 0");
+  c.sinkage_bekker = {sand.n, sand.k_c, sand.k_phi};
   return c;
 }
 

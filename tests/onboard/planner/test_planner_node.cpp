@@ -24,7 +24,12 @@ using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
 
 namespace {
-const std::string kRef = POLIBOT_DATA_DIR "/thesis-reference.json";
+// The shipped world description with Mars gravity (the planner's sinkage cost on Mars).
+polibot::core::World mars_world() {
+  polibot::core::World w = polibot::core::load_world(polibot::core::default_world_path());
+  w.gravity_m_s2 = 3.721;
+  return w;
+}
 
 class RecordingCan : public polibot::core::CanSink {
  public:
@@ -73,14 +78,11 @@ pp::PlannerNodeConfig small_config() {
       "goal_m: [" +
       std::to_string(s.terrain.goal_m[0]) + ", " + std::to_string(s.terrain.goal_m[1]) +
       "]\n"
-      "thesis_reference: " +
-      kRef +
-      "\n"
       "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\n"
       "local: {window_m: 20}\n"
-      "drive: {}\nreplan: {}\nbekker: {gravel: {n: 1.0, k_c: 10.0, k_phi: 5000.0}}\n";
+      "drive: {}\nreplan: {}\n";
   auto r = polibot::core::ParamReader::from_string(yaml, "test.yaml");
-  return pp::read_planner_config(r);
+  return pp::read_planner_config(r, mars_world());
 }
 
 std::vector<uint8_t> encode_pose(double x, double y, double yaw, int64_t t) {
@@ -113,7 +115,7 @@ int drive(pp::PlannerNode& node, Sim& sim, RecordingSink& lcm, RecordingCan& can
   NodeOutputs out{lcm, can};
   const pp::TrackKinematics k = [] {
     pp::TrackKinematics kk;
-    const auto v = pp::load_vehicle_params(kRef);
+    const auto v = pp::vehicle_params_from_world(mars_world());
     kk.sprocket_radius_m = v.sprocket_radius_m;
     kk.track_gauge_m = v.track_gauge_m;
     return kk;
@@ -368,16 +370,15 @@ TEST(PlannerNode, ReplanStepDoesNotAllocate) {
 TEST(PlannerNode, ShippedParameterFileIsValidAndUnknownKeysFail) {
   auto r = polibot::core::ParamReader::from_file(POLIBOT_SOURCE_DIR
                                                  "/onboard/planner/params/planner.yaml");
-  const auto cfg = pp::read_planner_config(r);
+  const auto cfg = pp::read_planner_config(r, mars_world());
   EXPECT_EQ(cfg.hapf.n_headings, 12);
   EXPECT_TRUE(cfg.dtm_path.empty());
   auto bad = polibot::core::ParamReader::from_string(
-      "map: {}\nthesis_reference: " + kRef +
-          "\nhapf: {weights: [0.25,0.25,0.25,0.25], bogus: 1}\n"
-          "local: {}\ndrive: {}\nreplan: {}\nbekker: {gravel: {n: 1, k_c: 1, k_phi: 1}}\n",
+      "map: {}\nhapf: {weights: [0.25,0.25,0.25,0.25], bogus: 1}\n"
+      "local: {}\ndrive: {}\nreplan: {}\n",
       "bad.yaml");
   try {
-    pp::read_planner_config(bad);
+    pp::read_planner_config(bad, mars_world());
     FAIL();
   } catch (const polibot::core::ParamError& e) {
     EXPECT_NE(std::string(e.what()).find("bogus"), std::string::npos);

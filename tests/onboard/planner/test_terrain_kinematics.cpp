@@ -65,7 +65,8 @@ TEST(TerrainAnalysis, DownsampleAveragesAndKeepsWorstMaterial) {
 }
 
 TEST(Kinematics, InverseAndForwardModelsAgree) {
-  const auto v = pp::load_vehicle_params(POLIBOT_DATA_DIR "/thesis-reference.json");
+  const auto v = pp::vehicle_params_from_world(
+      polibot::core::load_world(polibot::core::default_world_path()));
   pp::TrackKinematics k;
   k.sprocket_radius_m = v.sprocket_radius_m;
   k.track_gauge_m = v.track_gauge_m;

@@ -15,7 +15,7 @@ using polibot::proprio::testing::Segment;
 using polibot::proprio::testing::synth_drive;
 
 namespace {
-const std::string kParams = POLIBOT_PROPRIO_DEFAULT_PARAMS;
+const std::string kParams = POLIBOT_SOURCE_DIR "/onboard/proprio/params/proprio.yaml";
 
 ProprioConfig config() {
   ProprioConfig c = load_proprio_params(kParams);

@@ -26,7 +26,7 @@ using polibot::proprio::testing::synth_drive;
 
 namespace {
 const std::string kTool = std::string(POLIBOT_BINARY_DIR) + "/bin/polibot-terrain";
-const std::string kParams = POLIBOT_PROPRIO_DEFAULT_PARAMS;
+const std::string kParams = POLIBOT_SOURCE_DIR "/onboard/proprio/params/proprio.yaml";
 
 std::string tmp_dir(const std::string& name) {
   const fs::path p = fs::path(POLIBOT_BINARY_DIR) / "test_terrain_tmp" / name;

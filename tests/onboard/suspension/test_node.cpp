@@ -38,10 +38,16 @@ struct LastMessageSink : polibot::core::MessageSink {
   }
 };
 
+// The shipped params file with the shipped world description (source tree).
+const polibot::core::World& world() {
+  static const polibot::core::World w =
+      polibot::core::load_world(polibot::core::default_world_path());
+  return w;
+}
 SuspensionNodeConfig config() {
-  polibot::core::ParamReader r =
-      polibot::core::ParamReader::from_file(default_suspension_params_path());
-  return read_suspension_params(r);
+  polibot::core::ParamReader r = polibot::core::ParamReader::from_file(
+      POLIBOT_SOURCE_DIR "/onboard/suspension/params/suspension.yaml");
+  return read_suspension_params(r, world());
 }
 
 std::vector<uint8_t> pose_bytes(double x, double y, double yaw, double pitch = 0.0,
@@ -103,9 +109,9 @@ TEST(SuspensionNode, ParamsFileIsValid) {
 
 TEST(SuspensionNode, BadParamIsNamed) {
   polibot::core::ParamReader r =
-      polibot::core::ParamReader::from_string("geometry_file: x.yaml\nperiod_us: 0\n", "bad.yaml");
+      polibot::core::ParamReader::from_string("period_us: 0\n", "bad.yaml");
   try {
-    read_suspension_params(r);
+    read_suspension_params(r, world());
     FAIL();
   } catch (const polibot::core::ParamError& e) {
     EXPECT_NE(std::string(e.what()).find("period_us"), std::string::npos);
@@ -121,18 +127,28 @@ TEST(SuspensionNode, ShippedSinkageSoilIsTheThesisRegolith) {
   EXPECT_DOUBLE_EQ(c.sinkage_bekker.k_phi, r["k_phi"].as<double>());
 }
 
-TEST(SuspensionNode, BadSinkageParamIsNamed) {
-  polibot::core::ParamReader r = polibot::core::ParamReader::from_string(
-      "geometry_file: x.yaml\nperiod_us: 50000\npose_timeout_us: 500000\n"
-      "patch_timeout_us: 2000000\nprofile_x_min_m: -0.3\nprofile_x_max_m: 1.0\n"
-      "profile_samples: 66\nw3_ahead_of_pose_m: 0.304\nlow_tension_threshold_n: 10\n"
-      "max_iterations: 30\nsinkage: {gravity_m_s2: 9.81, bekker: {n: 0.0, k_c: 1, k_phi: 1}}\n",
-      "bad.yaml");
+TEST(SuspensionNode, GeometryGravityAndSoilComeFromTheWorld) {
+  polibot::core::World w = world();
+  w.gravity_m_s2 = 3.721;
+  w.soils[polibot::core::kWorldSand].k_phi = 123.0;
+  polibot::core::ParamReader r = polibot::core::ParamReader::from_file(
+      POLIBOT_SOURCE_DIR "/onboard/suspension/params/suspension.yaml");
+  const SuspensionNodeConfig c = read_suspension_params(r, w);
+  EXPECT_EQ(c.geometry_file, w.geometry_file);
+  EXPECT_DOUBLE_EQ(c.sinkage_gravity_m_s2, 3.721);
+  EXPECT_DOUBLE_EQ(c.sinkage_bekker.k_phi, 123.0);
+}
+
+TEST(SuspensionNode, RigidSandInTheWorldIsRejected) {
+  polibot::core::World w = world();
+  w.soils[polibot::core::kWorldSand].rigid = true;
+  polibot::core::ParamReader r = polibot::core::ParamReader::from_file(
+      POLIBOT_SOURCE_DIR "/onboard/suspension/params/suspension.yaml");
   try {
-    read_suspension_params(r);
+    read_suspension_params(r, w);
     FAIL();
   } catch (const polibot::core::ParamError& e) {
-    EXPECT_NE(std::string(e.what()).find("sinkage.bekker.n"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("soils.sand"), std::string::npos) << e.what();
   }
 }
 

@@ -14,20 +14,20 @@ if [ $rc = 3 ]; then echo "SKIP: HIL micro-VM unavailable (see the reason above)
 sim_s="${HIL_SIM_SECONDS:-40}"
 
 # The guest script runs inside the VM, chrooted into this host's filesystem (read-only) with
-# $res writable at /tmp/results.
+# $res writable at /mnt (the guest's one writable folder).
 cat > "$res/guest.sh" <<GUEST
 #!/bin/sh
 set -e
 ip link add dev vcan0 type vcan
 ip link set up vcan0
 echo "HIL guest: \$(ip -o link show vcan0 | cut -d' ' -f2-3)"
-candump -L vcan0 > /tmp/results/candump.log &
+candump -L vcan0 > /mnt/candump.log &
 dump=\$!
-bash "$S/tools/demo/make_stack.sh" "$B" /tmp/results/stack can=socketcan:vcan0 speed=1 timeout_wall=200 timeout_sim=$sim_s candump=0 >/dev/null
-"$B/bin/polibot-launch" /tmp/results/stack/stack.yaml --bin-dir "$B/bin" --log-dir /tmp/results/stack/logs > /tmp/results/launch.log 2>&1 || true
+bash "$S/tools/demo/make_stack.sh" "$B" /mnt/stack can=socketcan:vcan0 speed=1 timeout_wall=200 timeout_sim=$sim_s candump=0 >/dev/null
+"$B/bin/polibot-launch" /mnt/stack/stack.yaml --bin-dir "$B/bin" --log-dir /mnt/stack/logs > /mnt/launch.log 2>&1 || true
 kill \$dump || true
 sleep 0.2
-tail -5 /tmp/results/launch.log
+tail -5 /mnt/launch.log
 exit 0
 GUEST
 chmod +x "$res/guest.sh"

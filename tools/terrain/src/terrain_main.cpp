@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "polibot/core/resources.hpp"
 #include "polibot/proprio/proprio_node.hpp"
 #include "terrain_dataset.hpp"
 #include "terrain_learning.hpp"
@@ -74,7 +75,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 ProprioConfig load_config(Args& a) {
-  return load_proprio_params(a.get("params", POLIBOT_PROPRIO_DEFAULT_PARAMS));
+  return load_proprio_params(a.get("params", polibot::core::find_config("proprio.yaml")));
 }
 
 // --signals S14,S15,...: restrict every feature set (direct/full/best) to these signals.

@@ -58,7 +58,8 @@ struct Scenario {
   double settle_s = 1.0;  // at rest before the script starts; locking happens here
   Pose3 start;
   bool start_from_terrain = false;  // use the generated map's start pose (mars maps)
-  std::string geometry_path;
+  std::string geometry_path;  // the scenario's geometry_file, else the world's
+  double gravity_m_s2 = 0;    // g, from the world description
   std::string params_path;
   CommandProfile commands;
   std::string terrain_base;  // folder of the scenario file (the terrain mapping is re-read
@@ -66,7 +67,9 @@ struct Scenario {
 };
 
 SimParams load_sim_params(const std::string& path);
-Scenario load_scenario(const std::string& path);
+// world_path "" = world.yaml in the config folder (gravity and the default geometry file come
+// from the stack's world description, shared with the onboard processes).
+Scenario load_scenario(const std::string& path, const std::string& world_path = "");
 // Default file locations inside the source tree.
 std::string default_params_path();
 std::string default_geometry_path();

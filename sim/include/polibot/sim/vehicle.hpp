@@ -52,6 +52,7 @@ struct MotorParams {
 };
 
 struct VehicleParams {
+  double gravity_m_s2 = 9.81;  // g: set from the world description (Scenario::gravity_m_s2)
   double total_mass_kg = 97.0;                   // section 4.2.4.1
   double inertia_kg_m2[3] = {8.1, 6.3, 10.1};    // Table 4.12, whole vehicle about its CoG
   double arm_mass_kg[4] = {2.5, 1.2, 1.2, 1.5};  // FSA (with W2, W3), BFA (W4), BRA (W5), RSA (W6)

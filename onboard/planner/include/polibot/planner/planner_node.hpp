@@ -25,6 +25,7 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/core/terrain_patch_decoder.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/kinematics.hpp"
@@ -42,7 +43,8 @@ struct PlannerNodeConfig {
   double alpha_rad = 20.0 * M_PI / 180.0;
   bool goal_from_map = true;  // synthetic map: use its goal when goal_m is not given
   double goal_m[2] = {0, 0};
-  std::string thesis_reference;  // shared/data/thesis-reference.json (vehicle numbers)
+  VehicleParams vehicle;          // from the world description (world.yaml)
+  std::string geometry_file;      // the world's suspension geometry (sinkage service)
   HapfParams hapf;
   LocalPlannerParams local;
   // drive
@@ -62,12 +64,13 @@ struct PlannerNodeConfig {
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
   int stuck_cycles_replan = 30;        // local planner without a path this many cycles -> replan
-  std::array<BekkerParams, 3> bekker;  // paved, gravel, sand (sand from the thesis reference)
-  double gravity_m_s2 = 3.721;
+  std::array<BekkerParams, 3> bekker;  // paved, gravel, sand: the world's soil table
+  double gravity_m_s2 = 0;             // the world's g
 };
 
 // Reads onboard/planner/params/planner.yaml (every key validated; ParamError names the key).
-PlannerNodeConfig read_planner_config(core::ParamReader& params);
+// planner.yaml + the stack's world description (gravity, soils, vehicle, geometry).
+PlannerNodeConfig read_planner_config(core::ParamReader& params, const core::World& world);
 
 class PlannerNode final : public core::Node {
  public:

@@ -8,6 +8,8 @@
 #include <memory>
 #include <string>
 
+#include "polibot/core/world.hpp"
+
 namespace polibot::planner {
 
 class SinkageModel {
@@ -33,7 +35,7 @@ struct BekkerParams {
 
 struct VehicleParams {
   double mass_kg = 0;            // m
-  double gravity_m_s2 = 3.721;   // g (Mars by default)
+  double gravity_m_s2 = 0;       // g
   double cog_height_m = 0;       // h, above ground
   double track_gauge_m = 0;      // B, distance between the tracks
   double track_width_m = 0;      // b, contact width
@@ -42,12 +44,10 @@ struct VehicleParams {
   double gearbox_ratio = 0;      // τ, motor speed / sprocket speed
 };
 
-// Reads the vehicle numbers from shared/data/thesis-reference.json (mass, CoG height, track gauge,
-// width, road-wheel span, sprocket diameter, gearbox ratio). Throws std::runtime_error naming the
-// key.
-VehicleParams load_vehicle_params(const std::string& thesis_reference_json);
-// Regolith Bekker parameters of thesis §4.3 from the same file.
-BekkerParams load_regolith_bekker(const std::string& thesis_reference_json);
+// The vehicle numbers (with g) and the [paved, gravel, sand] soil table of the stack's world
+// description (params/world.yaml, validated by core::load_world).
+VehicleParams vehicle_params_from_world(const core::World& world);
+std::array<BekkerParams, 3> soil_table_from_world(const core::World& world);
 
 class BekkerSinkageModel final : public SinkageModel {
  public:
@@ -63,9 +63,11 @@ class BekkerSinkageModel final : public SinkageModel {
 
 // The suspension-model sinkage service of polibot_sinkage (wheel loads from the quasi-static
 // model, sinusoidal pressure, Eq. 3.76) with the planner's soil table materials[0..2] = paved,
-// gravel, sand (rigid entries sink 0) and gravity g (m/s^2). Throws std::runtime_error if the
-// suspension model cannot build its table (bad geometry file, invalid gravity).
+// gravel, sand (rigid entries sink 0), gravity g (m/s^2) and the suspension geometry file (the
+// world's). Throws std::runtime_error if the suspension model cannot build its table (bad
+// geometry file, invalid gravity).
 std::unique_ptr<SinkageModel> make_suspension_sinkage_model(
-    const std::array<BekkerParams, 3>& materials, double gravity_m_s2);
+    const std::array<BekkerParams, 3>& materials, double gravity_m_s2,
+    const std::string& geometry_file);
 
 }  // namespace polibot::planner

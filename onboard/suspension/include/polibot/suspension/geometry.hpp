@@ -93,7 +93,8 @@ PolibotGeometry load_geometry(const std::string& path);
 PolibotGeometry parse_geometry(core::ParamReader& reader);
 // The consistency check alone (throws ParamError naming the most responsible key).
 void check_geometry_consistency(const PolibotGeometry& g, const std::string& source);
-// Path of the geometry file in the source tree.
+// The geometry file named by the default world description (world.yaml in the config folder,
+// see polibot/core/resources.hpp). Throws if there is none.
 std::string default_geometry_path();
 
 // All points of Fig. 3.13 in the THESIS frame, Eqs. B.1-B.15 generalised to every hinge and

@@ -14,6 +14,7 @@
 
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/core/terrain_patch_decoder.hpp"
 #include "polibot/pose_t.hpp"
 #include "polibot/suspension/geometry.hpp"
@@ -33,16 +34,16 @@ struct SuspensionNodeConfig {
   double w3_ahead_of_pose_m = 0.304;
   double low_tension_threshold_n = 10.0;
   int max_iterations = 30;
-  // `sinkage` block: Eq. 3.76 parameters of the ground under the rover and g (m/s^2) for the
-  // sinkage_m field. The shipped file has the regolith of thesis section 4.3 (a test checks it
-  // against thesis-reference.json).
+  // Eq. 3.76 parameters of the ground under the rover and g (m/s^2) for the sinkage_m field,
+  // from the world description (world.yaml's soils.sand, gravity_m_s2).
   BekkerParams sinkage_bekker{1.0, 0.0, 0.0};
   double sinkage_gravity_m_s2 = 9.81;
 };
 
 // Reads and validates suspension.yaml (throws core::ParamError naming the key); calls finish().
-SuspensionNodeConfig read_suspension_params(core::ParamReader& params);
-std::string default_suspension_params_path();
+// Geometry, gravity and the soil under the rover (the world's sand entry: the conservative
+// choice, as in the planner's cost c4) come from the stack's world description.
+SuspensionNodeConfig read_suspension_params(core::ParamReader& params, const core::World& world);
 
 class SuspensionNode final : public core::Node {
  public:

@@ -1,0 +1,42 @@
+# Install rules and the Debian package (`make install PREFIX=...`, `make package`).
+#   PREFIX/bin/polibot-*            the processes and tools a user runs (benchmarks stay in build/)
+#   PREFIX/etc/polibot/*.yaml       params (to /etc/polibot when PREFIX is /usr: conffiles)
+#   PREFIX/share/polibot/           data, models, scenarios, CAN DBC, LCM types jar, demo scripts
+#   PREFIX/lib/systemd/system/      one unit per process, polibot.target for the stack
+polibot_install_configs()
+
+polibot_install_programs(polibot-candecode polibot-canplay polibot-plan polibot-terrain
+  polibot-demo-monitor)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/lcm-spy DESTINATION ${CMAKE_INSTALL_BINDIR}
+  RENAME polibot-lcm-spy COMPONENT runtime)
+install(FILES ${POLIBOT_JAVA_DIR}/polibot_lcmtypes.jar ${POLIBOT_JAVA_DIR}/polibot_spycheck.jar
+  DESTINATION ${POLIBOT_INSTALL_SHARE_DIR}/java COMPONENT runtime)
+polibot_share(DEST can FILES firmware/can/polibot.dbc)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/demo/make_stack.sh ${CMAKE_SOURCE_DIR}/tools/demo/run_demo.sh
+  DESTINATION ${POLIBOT_INSTALL_SHARE_DIR}/demo COMPONENT runtime)
+file(GLOB _units CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/deploy/systemd/*)
+install(FILES ${_units} DESTINATION lib/systemd/system COMPONENT runtime)
+install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+install(FILES ${CMAKE_SOURCE_DIR}/tools/deploy/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}
+  RENAME README.deploy.md COMPONENT runtime)
+
+# ---- Debian package (CPack) -------------------------------------------------------------------
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME polibot)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_CONTACT "Polibot onboard stack maintainers <polibot@users.noreply.github.com>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "Onboard autonomy stack for the Polibot tracked rover (LCM, SocketCAN, HAPF planner)")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)          # polibot_<version>_amd64.deb
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_INSTALL_PREFIX /usr)
+set(CPACK_SET_DESTDIR ON)                         # configs go to the absolute /etc/polibot
+set(CPACK_STRIP_FILES ON)
+# Shared-library dependencies from dpkg-shlibdeps, plus what the programs run but do not link.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+  "liblcm-bin, liblcm-java, libjchart2d-java, default-jre-headless | java-runtime-headless, can-utils, iproute2")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/debian/conffiles)
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+include(CPack)
