@@ -20,7 +20,7 @@ add_dependencies(polibot_lcmtypes polibot_lcmtypes_cpp)
 target_include_directories(polibot_lcmtypes SYSTEM INTERFACE ${LCM_CPP_DIR})
 target_link_libraries(polibot_lcmtypes INTERFACE PkgConfig::LCM)
 
-set(JAR ${POLIBOT_SHARE_DIR}/polibot_lcmtypes.jar)
+set(JAR ${POLIBOT_JAVA_DIR}/polibot_lcmtypes.jar)
 add_custom_command(
   OUTPUT ${JAR}
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${LCM_JAVA_DIR}
