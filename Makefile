@@ -2,7 +2,8 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
-.PHONY: all deps build test demo bench test-asan format clean
+PREFIX ?= /usr/local
+.PHONY: all deps build test demo bench test-asan format clean install package
 
 all: build
 
@@ -17,6 +18,15 @@ build: deps $(BUILD)/build.ninja
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j 2 --timeout 900
+
+# Install into PREFIX (PREFIX=/usr puts params in /etc/polibot, as the Debian package does).
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+# The Debian package: $(BUILD)/package/polibot_<version>_amd64.deb
+package: build
+	cd $(BUILD) && cpack -G DEB -B $(abspath $(BUILD))/package
+	@ls -l $(BUILD)/package/*.deb
 
 demo: build
 	bash tools/demo/run_demo.sh $(BUILD)

@@ -5,15 +5,19 @@
 #   PREFIX/lib/systemd/system/      one unit per process, polibot.target for the stack
 polibot_install_configs()
 
-polibot_install_programs(polibot-candecode polibot-canplay polibot-plan polibot-terrain
+polibot_install_programs(polibot-candecode polibot-canplay polibot-terrain
   polibot-demo-monitor)
 install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/lcm-spy DESTINATION ${CMAKE_INSTALL_BINDIR}
   RENAME polibot-lcm-spy COMPONENT runtime)
 install(FILES ${POLIBOT_JAVA_DIR}/polibot_lcmtypes.jar ${POLIBOT_JAVA_DIR}/polibot_spycheck.jar
   DESTINATION ${POLIBOT_INSTALL_SHARE_DIR}/java COMPONENT runtime)
 polibot_share(DEST can FILES firmware/can/polibot.dbc)
-install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/demo/make_stack.sh ${CMAKE_SOURCE_DIR}/tools/demo/run_demo.sh
-  DESTINATION ${POLIBOT_INSTALL_SHARE_DIR}/demo COMPONENT runtime)
+foreach(_script make_stack.sh run_demo.sh)   # staged too: the build tree runs them from share/
+  configure_file(${CMAKE_SOURCE_DIR}/tools/demo/${_script} ${POLIBOT_STAGE_SHARE_DIR}/demo/${_script}
+    COPYONLY)
+  install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/demo/${_script}
+    DESTINATION ${POLIBOT_INSTALL_SHARE_DIR}/demo COMPONENT runtime)
+endforeach()
 file(GLOB _units CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/deploy/systemd/*)
 install(FILES ${_units} DESTINATION lib/systemd/system COMPONENT runtime)
 install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)

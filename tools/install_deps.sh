@@ -12,6 +12,7 @@ DEBIAN_PACKAGES=(
   can-utils liblinear-dev liblinear-tools libyaml-cpp-dev
   qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
   iproute2 util-linux python3-pip python3-venv
+  dpkg-dev file   # make package: CPack runs dpkg-shlibdeps for Depends
 )
 PYTHON_PACKAGES=(cantools python-can)
 

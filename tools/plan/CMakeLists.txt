@@ -17,17 +17,16 @@ add_library(polibot_plan_tool STATIC plan_commands.cpp plan_generate.cpp)
 target_include_directories(polibot_plan_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(polibot_plan_tool PUBLIC polibot_planner polibot_maps polibot_plan_ompl polibot_opencv
   PRIVATE polibot_planner_node)
-target_compile_definitions(polibot_plan_tool PRIVATE POLIBOT_SHARED_DIR="${POLIBOT_SHARED_DIR}"
-  POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")
 
 # The drive subcommand runs the planner Node in closed loop (needs the node library).
 add_library(polibot_plan_drive STATIC plan_drive.cpp patch_encoder.cpp)
 target_link_libraries(polibot_plan_drive PUBLIC polibot_plan_tool polibot_planner_node polibot_node_runner
   polibot_opencv)
-target_compile_definitions(polibot_plan_drive PRIVATE POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")
+
 
 add_executable(polibot-plan plan_main.cpp)
 target_link_libraries(polibot-plan PRIVATE polibot_plan_drive)
+polibot_install_programs(polibot-plan)
 
 add_executable(polibot-bench-planner bench_planner.cpp)
 target_link_libraries(polibot-bench-planner PRIVATE polibot_plan_tool polibot_core)

@@ -384,6 +384,6 @@ TEST(TerrainTool, VulpiEvalReportsWindowAndGroupedFigures) {
     EXPECT_TRUE(fs::exists(dir + "/vulpi_" + std::string(set) + "_windows.png")) << set;
   }
   // Published plain linear SVM on this data (4 moments of 10 signals, 5-fold over windows):
-  // 83.3 % (shared/notes/platform-facts.md). The direct set must not be worse.
+  // 83.3 % (Vulpi et al. 2021, see data/README.md). The direct set must not be worse.
   EXPECT_GE(j["sets"]["direct"]["accuracy"].as<double>(), 0.833);
 }

@@ -5,7 +5,7 @@
 //    with POLIBOT_SIM_TRUTH (sim_ground_truth_t.material, the label, both tracks must agree over
 //    the whole window). Frames are sampled like the node: ticks every 1/sample_rate_hz starting
 //    at the first frame's timestamp, each tick taking the frames with timestamp <= tick first.
-//  - CSV datasets laid out like shared/data/vulpi: CLASS/imu_N.csv + CLASS/pro_N.csv, columns read
+//  - CSV datasets laid out like data/vulpi: CLASS/imu_N.csv + CLASS/pro_N.csv, columns read
 //    by name, resampled (linear interpolation) to a common rate; signals whose inputs a dataset
 //    lacks are left out (not faked).
 #include <array>
