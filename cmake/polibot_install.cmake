@@ -43,4 +43,32 @@ set(CPACK_DEBIAN_PACKAGE_DEPENDS
   "liblcm-bin, liblcm-java, libjchart2d-java, default-jre-headless | java-runtime-headless, can-utils, iproute2")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/debian/conffiles)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
+# The .deb is the rover runtime; the libraries and headers (component dev) come with make install.
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime)
+set(CPACK_COMPONENTS_GROUPING ALL_COMPONENTS_IN_ONE)
 include(CPack)
+
+# ---- the algorithm libraries, for `find_package(polibot)` (component dev; not in the .deb) ----
+# Pure libraries only (no LCM, no CAN I/O): CAN codec, core (params, clocks, containers, world,
+# resources), suspension geometry / model / sinkage, maps (DTM, MovingAI, Mars terrain), HAPF
+# planner, proprioceptive features and classifier.
+set(POLIBOT_EXPORTED_LIBS polibot_can_codec polibot_core polibot_geometry polibot_suspension_model
+  polibot_sinkage polibot_maps polibot_planner polibot_proprio polibot_opencv)
+install(TARGETS ${POLIBOT_EXPORTED_LIBS} EXPORT polibotTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+foreach(_dir firmware/can onboard/core onboard/suspension onboard/planner onboard/proprio)
+  install(DIRECTORY ${CMAKE_SOURCE_DIR}/${_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    COMPONENT dev)
+endforeach()
+install(EXPORT polibotTargets NAMESPACE polibot:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polibot
+  COMPONENT dev)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/polibotConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/cmake/polibotConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polibot)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/cmake/polibotConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/cmake/polibotConfig.cmake
+  ${CMAKE_BINARY_DIR}/cmake/polibotConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/polibot COMPONENT dev)

@@ -2,8 +2,9 @@
 add_library(polibot_core
   src/alloc_counter.cpp src/clock.cpp src/params.cpp src/realtime.cpp src/resources.cpp src/world.cpp
   src/timing_stats.cpp)
-target_include_directories(polibot_core PUBLIC include ${CMAKE_SOURCE_DIR}/firmware/can/include)
-target_link_libraries(polibot_core PUBLIC yaml-cpp)
+target_include_directories(polibot_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(polibot_core PUBLIC polibot_can_codec yaml-cpp)
 
 # The LCM side of the core: live node runner and LCM-log sinks (used by processes and replay).
 # Message helpers shared by nodes (decode-only, no I/O): terrain patch decoder.

@@ -1,14 +1,14 @@
 # polibot_maps: DTM / MovingAI I/O, terrain analysis, synthetic Mars terrain (used by the sim too).
 add_library(polibot_maps STATIC
   src/dtm.cpp src/movingai.cpp src/terrain_analysis.cpp src/mars_terrain.cpp)
-target_include_directories(polibot_maps PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(polibot_maps PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(polibot_maps PUBLIC GDAL::GDAL PRIVATE polibot_opencv)
 
 # polibot_planner: pure planning algorithms (no LCM, no CAN).
 add_library(polibot_planner STATIC
   src/laplace.cpp src/planning_grid.cpp src/hapf.cpp src/sinkage_model.cpp src/kinematics.cpp
   src/grid_search.cpp src/local_planner.cpp)
-target_include_directories(polibot_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(polibot_planner PUBLIC polibot_maps polibot_core Eigen3::Eigen PRIVATE yaml-cpp polibot_opencv)
 # The solver and the local cycle are tight loops over contiguous arrays: -O3 lets GCC vectorize them
 # (about 20 % faster than the default -O2 of RelWithDebInfo). Not for sanitizer builds.
@@ -20,7 +20,6 @@ target_link_libraries(polibot_planner PRIVATE polibot_sinkage)
 
 # The onboard process: node library (tests drive it directly) and the executable.
 add_library(polibot_planner_node STATIC src/planner_node.cpp)
-target_include_directories(polibot_planner_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(polibot_planner_node PUBLIC polibot_planner polibot_core polibot_msgs polibot_lcmtypes
   polibot_can_codec)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/planner_main.cpp AND TARGET polibot_node_runner)

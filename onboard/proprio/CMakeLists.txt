@@ -1,11 +1,11 @@
 # polibot_proprio: pure terrain-learning library (signals, streaming moments, model, classifier).
 add_library(polibot_proprio STATIC
   src/signals.cpp src/windowed_moments.cpp src/model.cpp src/classifier.cpp src/pipeline.cpp)
-target_include_directories(polibot_proprio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(polibot_proprio PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 
 # polibot_proprio_node: the Node (CAN decode -> 100 Hz samples -> POLIBOT_TERRAIN/SENSORS).
 add_library(polibot_proprio_node STATIC src/can_sampler.cpp src/proprio_node.cpp)
-target_include_directories(polibot_proprio_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(polibot_proprio_node PUBLIC polibot_proprio polibot_core polibot_can_codec
   polibot_lcmtypes yaml-cpp)
 polibot_config(params/proprio.yaml)

@@ -6,7 +6,8 @@
 polibot_config(params/suspension.yaml params/polibot_geometry.yaml)
 
 add_library(polibot_geometry src/geometry.cpp)
-target_include_directories(polibot_geometry PUBLIC include)
+target_include_directories(polibot_geometry PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(polibot_geometry PUBLIC polibot_core)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/model.cpp)
@@ -15,17 +16,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/model.cpp)
     list(APPEND model_sources src/xshaped.cpp)
   endif()
   add_library(polibot_suspension_model ${model_sources})
-  target_include_directories(polibot_suspension_model PUBLIC include)
   target_link_libraries(polibot_suspension_model PUBLIC polibot_geometry Eigen3::Eigen)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sinkage.cpp)
   add_library(polibot_sinkage src/sinkage.cpp)
-  target_include_directories(polibot_sinkage PUBLIC include)
   target_link_libraries(polibot_sinkage PUBLIC polibot_geometry PRIVATE polibot_suspension_model)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/suspension_node.cpp)
   add_library(polibot_suspension_node src/suspension_node.cpp)
-  target_include_directories(polibot_suspension_node PUBLIC include)
   target_link_libraries(polibot_suspension_node PUBLIC polibot_suspension_model polibot_sinkage
     polibot_core polibot_msgs polibot_lcmtypes)
   add_executable(polibot-suspension src/suspension_main.cpp)

@@ -126,7 +126,7 @@ std::vector<pc::CanFrame> make_frames(int rounds) {
 }  // namespace
 
 TEST(CantoolsCrosscheck, CantoolsDecodesOurLogToTheSamePhysicalValues) {
-  const std::string base = "/tmp/polibot_crosscheck_" + std::to_string(getpid());
+  const std::string base = testing::TempDir() + "polibot_crosscheck_" + std::to_string(getpid());
   const std::string log = base + ".log", json = base + ".json";
   const std::vector<pc::CanFrame> frames = make_frames(300);
   ASSERT_GT(frames.size(), 3000u);

@@ -15,7 +15,8 @@
 namespace pc = polibot::can;
 
 TEST(CanDbc, CodecTablesMatchDbcParsedByCantools) {
-  char path[] = "/tmp/polibot_codec_tables_XXXXXX";
+  std::string tmpl = testing::TempDir() + "polibot_codec_tables_XXXXXX";
+  char* path = tmpl.data();
   const int fd = mkstemp(path);
   ASSERT_GE(fd, 0);
   close(fd);

@@ -19,7 +19,7 @@ using polibot::can::CanFrame;
 
 namespace {
 std::string temp_path(const char* tag) {
-  return std::string("/tmp/polibot_") + tag + "_" + std::to_string(getpid()) + ".log";
+  return testing::TempDir() + "polibot_" + tag + "_" + std::to_string(getpid()) + ".log";
 }
 CanFrame make(uint32_t id, uint8_t flags, std::vector<uint8_t> data, int64_t t_us) {
   CanFrame f;

@@ -5,7 +5,8 @@
 # hidden under empty tmpfs mounts, runs a short closed-loop stack (simulator + proprio +
 # suspension + planner + launcher + monitor) from each: it must drive and classify as the same
 # stack does from the build tree. Also checks: no installed program holds a path of the source
-# or build tree (`strings -d`), the package's Depends and conffiles, the /etc + /usr layout.
+# or build tree (`strings -d`), the package's Depends and conffiles, the /etc + /usr layout, and a
+# user's CMake project that plans with the installed libraries (find_package(polibot)).
 set -euo pipefail
 B="$(cd "$POLIBOT_BUILD_DIR" && pwd)"; S="$(cd "$POLIBOT_SOURCE_DIR" && pwd)"
 T="$(mktemp -d)"; trap 'rm -rf "$T"' EXIT
@@ -42,6 +43,16 @@ for exe in "$T"/prefix/bin/* "$T"/root/usr/bin/*; do
     fail "$(basename "$exe") holds a source/build path: $(strings -d "$exe" | grep -F -e "$S" -e "$B" | head -1)"
   fi
 done
+
+# ---- a user's CMake project finds the installed libraries ---------------------------------
+[ ! -d "$T/root/usr/include" ] || fail "the runtime package ships headers (they belong to make install)"
+cmake -S "$S/docs/examples/use_as_library" -B "$T/consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$T/prefix" > "$T/consumer.log" 2>&1 &&
+  cmake --build "$T/consumer" >> "$T/consumer.log" 2>&1 || { tail -20 "$T/consumer.log"; fail "find_package(polibot) consumer does not build"; }
+if [ -x "$T/consumer/plan_mars" ]; then
+  out="$("$T/consumer/plan_mars" "$T/prefix/etc/polibot/world.yaml")" || fail "consumer: $out"
+  echo "find_package(polibot) consumer: $out"
+fi
 
 # ---- closed loop from each tree, source and build out of reach ---------------------------
 # run_stack NAME BIN_DIR SHARE_DIR: runs the installed demo scripts of that tree.
