@@ -10,6 +10,9 @@ max_abs_z: 10.0              # standardized feature beyond +-10 sd of training: 
 model_file: models/terrain_default.pbtm   # beside this file, else in share/polibot; must exist
                                           # (no model_file key: windows are UNKNOWN)
 require_model: false
+filter:                      # temporal filter over window decisions (HMM, terrain_filter.hpp)
+  switch_probability: 0.05   # p: prior probability that the terrain changes between two hops
+  hit_probability: 0.8       # a: probability that one raw window decision is right
 vehicle:
   sprocket_radius_m: 0.1     # R_N: sprocket pitch diameter 200 mm (CONVENTIONS.md, thesis Table 4.6)
   gear_ratio: 30             # tau: motor speed = 30 x sprocket speed

@@ -49,6 +49,28 @@ constexpr char kMagic[4] = {'P', 'B', 'T', 'M'};
 
 }  // namespace
 
+uint32_t spectral_definition_crc() {
+  // Bump the text when spectral_features.cpp changes what a feature means.
+  static const char kDef[] =
+      "SiF1..5 log10(1e-12+band power), Hann periodic, bands 0,1/16,1/8,1/4,1/2,1 of Nyquist; "
+      "F6 centroid/fN; F7 rolloff 0.85/fN; F8 zero-crossing rate; demeaned; v1";
+  return Crc32::of(kDef, sizeof kDef);
+}
+
+bool Model::uses_spectral() const {
+  for (uint8_t f : feature_index)
+    if (is_spectral_feature(f)) return true;
+  return false;
+}
+
+size_t Model::byte_size() const {
+  size_t n = 4 + 2 + 2 + 4 + 4 + 4 + 4 + 4 + 2 + 2 + (uses_spectral() ? 4 : 0);
+  for (const auto& c : class_names) n += 1 + c.size() + 1;
+  n += feature_index.size() * (1 + 4 + 4);
+  n += static_cast<size_t>(n_pairs()) * (feature_index.size() + 1) * 4;
+  return n + 4;
+}
+
 int8_t difficulty_for_class_name(const std::string& name) {
   std::string n;
   for (char c : name) n += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -63,7 +85,8 @@ void Model::validate() const {
   if (k < 2 || k > kMaxClasses)
     throw ModelError("model: n_classes must be 2.." + std::to_string(kMaxClasses));
   if (static_cast<int>(difficulty.size()) != k) throw ModelError("model: difficulty size");
-  if (f < 1 || f > kNumFeatures) throw ModelError("model: n_features must be 1..80");
+  if (f < 1 || f > kNumFeatures)
+    throw ModelError("model: n_features must be 1.." + std::to_string(kNumFeatures));
   if (static_cast<int>(mean.size()) != f || static_cast<int>(scale.size()) != f)
     throw ModelError("model: mean/scale size");
   if (static_cast<int>(weights.size()) != n_pairs() * f ||
@@ -71,7 +94,7 @@ void Model::validate() const {
     throw ModelError("model: weights/bias size");
   for (int i = 0; i < f; ++i) {
     if (feature_index[i] >= kNumFeatures) throw ModelError("model: feature index out of range");
-    if (!(signal_mask & (1u << (feature_index[i] / kNumMoments))))
+    if (!(signal_mask & (1u << feature_signal(feature_index[i]))))
       throw ModelError("model: feature uses a signal absent from its signal list");
     if (!std::isfinite(mean[i]) || !std::isfinite(scale[i]) || !(scale[i] > 0))
       throw ModelError("model: mean/scale must be finite, scale > 0");
@@ -92,7 +115,8 @@ std::vector<uint8_t> Model::serialize() const {
   validate();
   Writer w;
   for (char c : kMagic) w.put<char>(c);
-  w.put<uint16_t>(kVersion);
+  const bool spectral = uses_spectral();
+  w.put<uint16_t>(spectral ? kVersionSpectral : kVersionMoments);
   w.put<uint16_t>(static_cast<uint16_t>(n_classes()));
   w.put<uint32_t>(signal_table_crc);
   w.put<uint32_t>(signal_mask);
@@ -101,6 +125,7 @@ std::vector<uint8_t> Model::serialize() const {
   w.put<float>(rate_hz);
   w.put<uint16_t>(static_cast<uint16_t>(n_features()));
   w.put<uint16_t>(0);
+  if (spectral) w.put<uint32_t>(spectral_def_crc);
   for (int k = 0; k < n_classes(); ++k) {
     w.put<uint8_t>(static_cast<uint8_t>(class_names[k].size()));
     for (char c : class_names[k]) w.put<char>(c);
@@ -132,9 +157,9 @@ Model Model::parse(const std::vector<uint8_t>& bytes, const std::string& src) {
   Reader r(bytes, bytes.size() - 4, src);
   for (int i = 0; i < 4; ++i) r.get<char>();
   const uint16_t version = r.get<uint16_t>();
-  if (version != kVersion)
+  if (version != kVersionMoments && version != kVersionSpectral)
     throw ModelError(src + ": model version " + std::to_string(version) + ", this build reads " +
-                     std::to_string(kVersion));
+                     std::to_string(kVersionMoments) + " and " + std::to_string(kVersionSpectral));
   Model m;
   const int k = r.get<uint16_t>();
   if (k < 2 || k > kMaxClasses) throw ModelError(src + ": bad class count");
@@ -145,6 +170,7 @@ Model Model::parse(const std::vector<uint8_t>& bytes, const std::string& src) {
   m.rate_hz = r.get<float>();
   const int f = r.get<uint16_t>();
   r.get<uint16_t>();
+  if (version == kVersionSpectral) m.spectral_def_crc = r.get<uint32_t>();
   if (f < 1 || f > kNumFeatures) throw ModelError(src + ": bad feature count");
   for (int c = 0; c < k; ++c) {
     const int len = r.get<uint8_t>();
@@ -161,6 +187,10 @@ Model Model::parse(const std::vector<uint8_t>& bytes, const std::string& src) {
     m.bias.push_back(r.get<float>());
   }
   if (r.pos() != bytes.size() - 4) throw ModelError(src + ": trailing bytes in model file");
+  if (m.uses_spectral() != (version == kVersionSpectral))
+    throw ModelError(src + ": version " + std::to_string(version) +
+                     (m.uses_spectral() ? " file uses spectral features"
+                                        : " file without spectral features"));
   try {
     m.validate();
   } catch (const ModelError& e) {
@@ -192,8 +222,12 @@ void Model::check_compatible(uint32_t available_signals, int window_expected, in
     throw ModelError(src + ": model was trained on a different signal list (signal table CRC " +
                      std::to_string(signal_table_crc) + ", this build " +
                      std::to_string(proprio::signal_table_crc()) + "): retrain it");
+  if (uses_spectral() && spectral_def_crc != spectral_definition_crc())
+    throw ModelError(src + ": model was trained on a different spectral feature definition (CRC " +
+                     std::to_string(spectral_def_crc) + ", this build " +
+                     std::to_string(spectral_definition_crc()) + "): retrain it");
   for (uint8_t fi : feature_index) {
-    const int s = fi / kNumMoments;
+    const int s = feature_signal(fi);
     if (!(available_signals & (1u << s))) {
       char name[8];
       feature_name(fi, name);

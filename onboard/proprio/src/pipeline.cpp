@@ -21,8 +21,11 @@ void describe_inputs(uint32_t inputs, char* out, int size) {
 }
 
 TerrainPipeline::TerrainPipeline(const PipelineConfig& config, const Model* model)
-    : config_(config), moments_(kNumSignals, config.window_samples) {
+    : config_(config),
+      moments_(kNumSignals, config.window_samples),
+      spectral_(config.window_samples) {
   if (config.hop_samples < 1) throw ModelError("pipeline: hop_samples must be >= 1");
+  window_buf_.assign(config.window_samples, 0.0);
   flag_ring_.assign(config.window_samples, 0);
   time_ring_.assign(config.window_samples, 0);
   required_inputs_ = config.required_inputs & kAllInputs;
@@ -31,7 +34,11 @@ TerrainPipeline::TerrainPipeline(const PipelineConfig& config, const Model* mode
                             config.hop_samples, config.rate_hz, "model");
     classifier_ = std::make_unique<Classifier>(*model, config.max_abs_z);
     uint32_t sig = 0;
-    for (uint8_t f : model->feature_index) sig |= 1u << (f / kNumMoments);
+    spectral_signals_ = 0;
+    for (uint8_t f : model->feature_index) {
+      sig |= 1u << feature_signal(f);
+      if (is_spectral_feature(f)) spectral_signals_ |= 1u << feature_signal(f);
+    }
     required_inputs_ = inputs_for_signals(sig);
   }
 }
@@ -90,12 +97,21 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
   for (int b = 0; b < 8; ++b)
     if (bit_counts_[b] == 0) present_inputs |= 1u << b;
   out.signal_mask = signals_from_inputs(present_inputs);
+  const bool full = ring_count_ == config_.window_samples;
   for (int s = 0; s < kNumSignals; ++s) {
     double* m = &out.features[s * kNumMoments];
-    if ((out.signal_mask & (1u << s)) && ring_count_ > 0) {
+    double* sp = &out.features[kNumMomentFeatures + s * kNumSpectral];
+    const bool present = (out.signal_mask & (1u << s)) && ring_count_ > 0;
+    if (present) {
       moments_.moments(s, m);
     } else {
       m[0] = m[1] = m[2] = m[3] = 0.0;
+    }
+    if (present && full && (spectral_signals_ & (1u << s))) {
+      moments_.copy_window(s, window_buf_.data());
+      spectral_.compute(window_buf_.data(), sp);
+    } else {
+      for (int j = 0; j < kNumSpectral; ++j) sp[j] = 0.0;
     }
   }
   out.stale_samples = bit_counts_[kBitStale];

@@ -18,6 +18,12 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
       static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.001, 10) * 1e6));
   c.pipeline.max_abs_z = p.get_double("max_abs_z", 1, 1e6);
   const double max_stale_fraction = p.get_double("max_stale_fraction", 0.0, 0.5, 0.0);
+  if (p.has("filter")) {
+    core::ParamReader f = p.child("filter");
+    c.filter.switch_probability = f.get_double("switch_probability", 1e-6, 0.5);
+    c.filter.hit_probability = f.get_double("hit_probability", 0.5, 0.999999);
+    f.finish();
+  }
   // A named model must exist (beside this file, else in the share folder): a wrong path is an
   // error at start, never a silent UNKNOWN. No model_file at all: windows are UNKNOWN (no model).
   if (p.has("model_file"))
@@ -76,10 +82,15 @@ ProprioNode::ProprioNode(const ProprioConfig& config, const std::optional<Model>
       period_us_(static_cast<int64_t>(std::llround(1e6 / config.pipeline.rate_hz))),
       sampler_(config.sampler),
       pipeline_(config.pipeline, model ? &*model : nullptr) {
-  if (model) class_names_ = model->class_names;
+  if (model) {
+    class_names_ = model->class_names;
+    filter_ = std::make_unique<TerrainFilter>(model->n_classes(), config.filter);
+  }
   terrain_msg_.class_name.reserve(64);
   terrain_msg_.reason_detail.reserve(128);
   terrain_msg_.class_name = "unknown";
+  terrain_msg_.filtered_class_name.reserve(64);
+  terrain_msg_.filtered_class_name = "unknown";
 }
 
 void ProprioNode::on_can(const can::CanFrame& frame) {
@@ -128,6 +139,11 @@ void ProprioNode::publish_terrain(core::NodeOutputs& out) {
   m.n_features = static_cast<int16_t>(r.n_features);
   for (int i = 0; i < 80; ++i) m.features[i] = i < r.n_features ? r.features[i] : 0.0;
   m.n_samples = report_.n_samples;
+  const int fc = filter_ ? filter_->update(r.class_id) : kClassUnknown;
+  m.filtered_class_id = static_cast<int8_t>(fc);
+  m.filtered_class_name.assign(fc >= 0 ? class_names_[fc].c_str() : "unknown");
+  m.filtered_difficulty = fc >= 0 ? pipeline_.classifier()->model().difficulty[fc] : kDifficultyUnknown;
+  m.filtered_probability = filter_ ? filter_->probability() : 0.0;
   out.lcm.publish("POLIBOT_TERRAIN", m);
 }
 

@@ -41,17 +41,23 @@ double finite_or_zero(double v, uint32_t& flags) {
 const SignalInfo& signal_info(int i) { return kSignals[i]; }
 
 void feature_name(int f, char out[8]) {
-  const unsigned i = static_cast<unsigned>(f / kNumMoments + 1) % 100u;
-  const unsigned j = static_cast<unsigned>(f % kNumMoments + 1) % 10u;
-  std::snprintf(out, 8, "S%uM%u", i, j);
+  const bool spectral = is_spectral_feature(f);
+  const int per = spectral ? kNumSpectral : kNumMoments;
+  const int local = spectral ? f - kNumMomentFeatures : f;
+  const unsigned i = static_cast<unsigned>(local / per + 1) % 100u;
+  const unsigned j = static_cast<unsigned>(local % per + 1) % 10u;
+  std::snprintf(out, 8, spectral ? "S%uF%u" : "S%uM%u", i, j);
 }
 
 int parse_feature_name(const char* s) {
   int i = 0, j = 0;
-  char tail = 0;
-  if (std::sscanf(s, "S%dM%d%c", &i, &j, &tail) != 2) return -1;
-  if (i < 1 || i > kNumSignals || j < 1 || j > kNumMoments) return -1;
-  return (i - 1) * kNumMoments + (j - 1);
+  char kind = 0, tail = 0;
+  if (std::sscanf(s, "S%d%c%d%c", &i, &kind, &j, &tail) != 3) return -1;
+  if (i < 1 || i > kNumSignals) return -1;
+  if (kind == 'M' && j >= 1 && j <= kNumMoments) return (i - 1) * kNumMoments + (j - 1);
+  if (kind == 'F' && j >= 1 && j <= kNumSpectral)
+    return kNumMomentFeatures + (i - 1) * kNumSpectral + (j - 1);
+  return -1;
 }
 
 uint32_t signals_from_inputs(uint32_t inputs) {

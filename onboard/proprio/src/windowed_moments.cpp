@@ -131,6 +131,11 @@ void two_pass_moments(const double* base, std::size_t stride, int head, int coun
   finish_moments(mean, m2, m3, m4, mean * mean + m2, out);
 }
 
+void WindowedMoments::copy_window(int ch, double* out) const {
+  for (int i = 0; i < count_; ++i)
+    out[i] = ring_[static_cast<size_t>((head_ + i) % window_) * channels_ + ch];
+}
+
 void WindowedMoments::moments_from_scratch(int ch, double out[4]) const {
   two_pass_moments(ring_.data() + ch, static_cast<size_t>(channels_), head_, count_, window_, out);
 }

@@ -21,78 +21,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-struct Table {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> cols;
-  int column(const std::vector<std::string>& aliases) const {
-    for (const auto& a : aliases)
-      for (size_t i = 0; i < names.size(); ++i)
-        if (names[i] == a) return static_cast<int>(i);
-    return -1;
-  }
-};
-
 std::string trim(const std::string& s) {
   size_t a = s.find_first_not_of(" \t\r\n\""), b = s.find_last_not_of(" \t\r\n\"");
   return a == std::string::npos ? "" : s.substr(a, b - a + 1);
-}
-
-Table read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  Table t;
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
-  std::stringstream hs(line);
-  std::string cell;
-  while (std::getline(hs, cell, ',')) t.names.push_back(trim(cell));
-  t.cols.resize(t.names.size());
-  int row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (trim(line).empty()) continue;
-    std::stringstream ls(line);
-    size_t c = 0;
-    while (std::getline(ls, cell, ',') && c < t.cols.size()) {
-      char* end = nullptr;
-      const std::string v = trim(cell);
-      const double x = std::strtod(v.c_str(), &end);
-      if (end == v.c_str())
-        throw std::runtime_error(path + ":" + std::to_string(row) + ": not a number");
-      t.cols[c++].push_back(x);
-    }
-    if (c != t.cols.size())
-      throw std::runtime_error(path + ":" + std::to_string(row) + ": wrong number of columns");
-  }
-  return t;
-}
-
-// Linear interpolation of (t, y) at time q; t increasing.
-struct Interp {
-  const std::vector<double>* t;
-  const std::vector<double>* y;
-  size_t i = 0;
-  double at(double q) {
-    const auto& T = *t;
-    if (T.size() == 1) return (*y)[0];
-    while (i + 2 < T.size() && T[i + 1] < q) ++i;
-    if (q <= T[i]) return (*y)[i];
-    if (q >= T[i + 1]) return (*y)[i + 1];
-    const double a = (q - T[i]) / (T[i + 1] - T[i]);
-    return (*y)[i] + a * ((*y)[i + 1] - (*y)[i]);
-  }
-};
-
-PipelineConfig dataset_pipeline_config(const ProprioConfig& config, double rate_hz,
-                                       uint32_t inputs) {
-  PipelineConfig pc = config.pipeline;
-  const double window_s = config.pipeline.window_samples / config.pipeline.rate_hz;
-  const double hop_s = config.pipeline.hop_samples / config.pipeline.rate_hz;
-  pc.rate_hz = rate_hz;
-  pc.window_samples = static_cast<int>(std::lround(window_s * rate_hz));
-  pc.hop_samples = static_cast<int>(std::lround(hop_s * rate_hz));
-  pc.required_inputs = inputs;
-  return pc;
 }
 
 }  // namespace
@@ -100,8 +31,22 @@ PipelineConfig dataset_pipeline_config(const ProprioConfig& config, double rate_
 std::vector<int> Dataset::available_features() const {
   std::vector<int> f;
   for (int i = 0; i < kNumFeatures; ++i)
-    if (signal_mask & (1u << (i / kNumMoments))) f.push_back(i);
+    if (signal_mask & (1u << feature_signal(i))) f.push_back(i);
   return f;
+}
+
+int64_t Dataset::dropped_total() const {
+  int64_t n = 0;
+  for (const auto& [k, v] : windows_dropped) n += v;
+  return n;
+}
+
+std::string reason_key(Reason r) {
+  std::string k = reason_name(r);
+  for (char& c : k)
+    if (c == ' ' || c == '-') c = '_';
+  if (k == "warm_up") k = "warmup";
+  return k;
 }
 
 void Dataset::append(const Dataset& o) {
@@ -120,8 +65,17 @@ void Dataset::append(const Dataset& o) {
     w.run += base;
     windows.push_back(w);
   }
-  dropped_invalid += o.dropped_invalid;
-  dropped_mixed += o.dropped_mixed;
+  for (const auto& [k, v] : o.windows_dropped) windows_dropped[k] += v;
+  for (const auto& [k, r] : o.input_rate_hz) {
+    auto it = input_rate_hz.find(k);
+    if (it == input_rate_hz.end()) {
+      input_rate_hz[k] = r;
+    } else {
+      it->second.first = std::min(it->second.first, r.first);
+      it->second.second = std::max(it->second.second, r.second);
+    }
+  }
+  warnings.insert(warnings.end(), o.warnings.begin(), o.warnings.end());
   extraction_s += o.extraction_s;
   samples += o.samples;
 }
@@ -129,7 +83,7 @@ void Dataset::append(const Dataset& o) {
 void Dataset::save_csv(const std::string& path) const {
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write");
-  out << "# polibot-terrain dataset v1\n";
+  out << "# polibot-terrain dataset v2\n";
   out << "# classes=";
   for (size_t i = 0; i < class_names.size(); ++i) out << (i ? "," : "") << class_names[i];
   out << "\n# runs=";
@@ -141,8 +95,20 @@ void Dataset::save_csv(const std::string& path) const {
   out << "\n# signal_mask=" << signal_mask << "\n# window_samples=" << window_samples
       << "\n# hop_samples=" << hop_samples;
   std::snprintf(buf, sizeof buf, "%.17g", rate_hz);
-  out << "\n# rate_hz=" << buf << "\n# dropped_invalid=" << dropped_invalid
-      << "\n# dropped_mixed=" << dropped_mixed << "\n# samples=" << samples;
+  out << "\n# rate_hz=" << buf << "\n# windows_dropped=";
+  bool first_reason = true;
+  for (const auto& [k, v] : windows_dropped) {
+    out << (first_reason ? "" : ",") << k << ":" << v;
+    first_reason = false;
+  }
+  out << "\n# input_rate_hz=";
+  first_reason = true;
+  for (const auto& [k, r] : input_rate_hz) {
+    std::snprintf(buf, sizeof buf, "%.17g:%.17g", r.first, r.second);
+    out << (first_reason ? "" : ",") << k << ":" << buf;
+    first_reason = false;
+  }
+  out << "\n# samples=" << samples;
   std::snprintf(buf, sizeof buf, "%.17g", extraction_s);
   out << "\n# extraction_s=" << buf << "\n";
   const std::vector<int> feats = available_features();
@@ -225,150 +191,23 @@ Dataset Dataset::load_csv(const std::string& path) {
   d.window_samples = std::stoi(meta["window_samples"]);
   d.hop_samples = std::stoi(meta["hop_samples"]);
   d.rate_hz = std::strtod(meta["rate_hz"].c_str(), nullptr);
-  d.dropped_invalid = std::stoll(meta["dropped_invalid"]);
-  d.dropped_mixed = std::stoll(meta["dropped_mixed"]);
+  for (const std::string& kv : split(meta["windows_dropped"])) {  // "reason:n"
+    const size_t c = kv.rfind(':');
+    if (c == std::string::npos) throw std::runtime_error(path + ": bad windows_dropped entry " + kv);
+    d.windows_dropped[kv.substr(0, c)] = std::stoll(kv.substr(c + 1));
+  }
+  for (const std::string& kv : split(meta["input_rate_hz"])) {  // "stream:min:max"
+    const size_t c2 = kv.rfind(':'), c1 = c2 == std::string::npos ? c2 : kv.rfind(':', c2 - 1);
+    if (c1 == std::string::npos) throw std::runtime_error(path + ": bad input_rate_hz entry " + kv);
+    d.input_rate_hz[kv.substr(0, c1)] = {std::strtod(kv.c_str() + c1 + 1, nullptr),
+                                         std::strtod(kv.c_str() + c2 + 1, nullptr)};
+  }
   d.samples = std::stoll(meta["samples"]);
   d.extraction_s = std::strtod(meta["extraction_s"].c_str(), nullptr);
   for (const Window& w : d.windows)
     if (w.label < 0 || w.label >= static_cast<int>(d.class_names.size()) || w.run < 0 ||
         w.run >= static_cast<int>(d.run_names.size()))
       throw std::runtime_error(path + ": window with bad label or run");
-  return d;
-}
-
-Dataset dataset_from_csv_dir(const std::string& dir, const ProprioConfig& config, double rate_hz,
-                             const Progress& progress) {
-  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": not a directory");
-  Dataset d;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_directory()) d.class_names.push_back(e.path().filename().string());
-  std::sort(d.class_names.begin(), d.class_names.end());
-  if (d.class_names.size() < 2) throw std::runtime_error(dir + ": needs >= 2 class folders");
-  d.rate_hz = rate_hz;
-  bool first = true;
-  for (size_t label = 0; label < d.class_names.size(); ++label) {
-    const fs::path cdir = fs::path(dir) / d.class_names[label];
-    std::vector<int> runs;
-    for (const auto& e : fs::directory_iterator(cdir)) {
-      const std::string n = e.path().filename().string();
-      if (n.rfind("imu_", 0) == 0 && e.path().extension() == ".csv")
-        runs.push_back(std::stoi(n.substr(4)));
-    }
-    std::sort(runs.begin(), runs.end());
-    for (int rn : runs) {
-      const std::string imu_path = (cdir / ("imu_" + std::to_string(rn) + ".csv")).string();
-      const std::string pro_path = (cdir / ("pro_" + std::to_string(rn) + ".csv")).string();
-      Table imu = read_csv(imu_path);
-      Table pro = fs::exists(pro_path) ? read_csv(pro_path) : Table{};
-      // Columns by name; each (table, column) pair feeds one raw input.
-      struct Src {
-        const Table* t;
-        int time, col;
-      };
-      auto find = [&](const std::vector<std::string>& aliases) -> Src {
-        for (const Table* t : {&imu, &pro}) {
-          const int c = t->column(aliases);
-          const int tc = t->column({"time", "t", "timestamp"});
-          if (c >= 0 && tc >= 0) return {t, tc, c};
-        }
-        return {nullptr, -1, -1};
-      };
-      const Src gyro[3] = {find({"wx", "gyro_x"}), find({"wy", "gyro_y"}), find({"wz", "gyro_z"})};
-      const Src acc[3] = {find({"ax", "accel_x"}), find({"ay", "accel_y"}),
-                          find({"az", "accel_z"})};
-      const Src velL = find({"velL", "speed_left"}), velR = find({"velR", "speed_right"});
-      const Src curL = find({"curL", "current_left"}), pwmL = find({"pwmL", "pwm_left"});
-      const Src busL = find({"voltL", "bus_voltage_left"});
-      const Src fx = find({"Fx", "fx"}), fz = find({"Fz", "fz"}), td = find({"Td", "td"});
-      uint32_t inputs = 0;
-      if (gyro[0].t && gyro[1].t && gyro[2].t) inputs |= kInGyro;
-      if (acc[0].t && acc[1].t && acc[2].t) inputs |= kInAccel;
-      if (velL.t) inputs |= kInSpeedLeft;
-      if (velR.t) inputs |= kInSpeedRight;
-      if (curL.t) inputs |= kInCurrent;
-      if (pwmL.t) inputs |= kInPwm;
-      if (busL.t) inputs |= kInBusVoltage;
-      if (fx.t && fz.t && td.t) inputs |= kInLoadCell;
-      const uint32_t sig = signals_from_inputs(inputs);
-      if (first) {
-        d.signal_mask = sig;
-        first = false;
-      } else {
-        d.signal_mask &= sig;
-      }
-      // Common time span of every used column, sampled at rate_hz.
-      double t0 = -1e300, t1 = 1e300;
-      std::vector<Src> used;
-      for (const Src& s : {gyro[0], gyro[1], gyro[2], acc[0], acc[1], acc[2], velL, velR, curL,
-                           pwmL, busL, fx, fz, td})
-        if (s.t && !s.t->cols[s.time].empty()) {
-          used.push_back(s);
-          t0 = std::max(t0, s.t->cols[s.time].front());
-          t1 = std::min(t1, s.t->cols[s.time].back());
-        }
-      const int run_id = static_cast<int>(d.run_names.size());
-      d.run_names.push_back(d.class_names[label] + "/" + std::to_string(rn));
-      d.run_speed_m_s.push_back(NAN);
-      const PipelineConfig pc = dataset_pipeline_config(config, rate_hz, inputs);
-      d.window_samples = pc.window_samples;
-      d.hop_samples = pc.hop_samples;
-      TerrainPipeline pipe(pc, nullptr);
-      auto mk = [](const Src& s) {
-        Interp i;
-        i.t = s.t ? &s.t->cols[s.time] : nullptr;
-        i.y = s.t ? &s.t->cols[s.col] : nullptr;
-        return i;
-      };
-      Interp ig[3] = {mk(gyro[0]), mk(gyro[1]), mk(gyro[2])};
-      Interp ia[3] = {mk(acc[0]), mk(acc[1]), mk(acc[2])};
-      Interp ivl = mk(velL), ivr = mk(velR), icl = mk(curL), ipw = mk(pwmL), ibu = mk(busL);
-      Interp ifx = mk(fx), ifz = mk(fz), itd = mk(td);
-      const auto t_start = std::chrono::steady_clock::now();
-      WindowReport rep;
-      const int64_t n = t1 > t0 ? static_cast<int64_t>(std::floor((t1 - t0) * rate_hz)) + 1 : 0;
-      for (int64_t k = 0; k < n; ++k) {
-        const double t = t0 + k / rate_hz;
-        SignalInputs in;
-        in.inputs = inputs;
-        if (inputs & kInGyro)
-          for (int a = 0; a < 3; ++a) in.gyro_rad_s[a] = ig[a].at(t);
-        if (inputs & kInAccel)
-          for (int a = 0; a < 3; ++a) in.accel_m_s2[a] = ia[a].at(t);
-        if (inputs & kInSpeedLeft) in.speed_rad_s[0] = ivl.at(t);
-        if (inputs & kInSpeedRight) in.speed_rad_s[1] = ivr.at(t);
-        if (inputs & kInCurrent) in.current_a = icl.at(t);
-        if (inputs & kInPwm) in.pwm = ipw.at(t);
-        if (inputs & kInBusVoltage) in.bus_v = ibu.at(t);
-        if (inputs & kInLoadCell) {
-          in.fx_n = ifx.at(t);
-          in.fz_n = ifz.at(t);
-          in.td_nm = itd.at(t);
-        }
-        const int64_t t_us = static_cast<int64_t>(std::llround(t * 1e6));
-        if (!pipe.push(in, inputs, t_us, rep)) continue;
-        if (rep.data_reason != Reason::kOk) {
-          ++d.dropped_invalid;
-          continue;
-        }
-        Window w;
-        std::copy(rep.features, rep.features + kNumFeatures, w.features.begin());
-        w.label = static_cast<int>(label);
-        w.run = run_id;
-        w.start_us = rep.start_us;
-        w.end_us = rep.end_us;
-        d.windows.push_back(w);
-      }
-      d.extraction_s += seconds_since(t_start);
-      d.samples += n;
-      if (progress)
-        progress("dataset: " + d.run_names.back() + ": " + std::to_string(n) + " samples, " +
-                 std::to_string(d.windows.size()) + " windows so far");
-    }
-  }
-  // Features of signals a run lacks must not be used: zero them everywhere for clarity.
-  for (Window& w : d.windows)
-    for (int f = 0; f < kNumFeatures; ++f)
-      if (!(d.signal_mask & (1u << (f / kNumMoments)))) w.features[f] = 0;
   return d;
 }
 
@@ -510,13 +349,13 @@ Dataset dataset_from_sim_run(const SimRun& run, const ProprioConfig& config) {
       },
       [&](const WindowReport& rep) {
         if (rep.data_reason != Reason::kOk) {
-          ++d.dropped_invalid;
+          ++d.windows_dropped[reason_key(rep.data_reason)];
           return;
         }
         const int l = sample_label[0];
         for (int v : sample_label)
           if (v != l || v < 0) {
-            ++d.dropped_mixed;
+            ++d.windows_dropped["mixed_ground_truth"];
             return;
           }
         Window w;

@@ -5,12 +5,15 @@
 //    with POLIBOT_SIM_TRUTH (sim_ground_truth_t.material, the label, both tracks must agree over
 //    the whole window). Frames are sampled like the node: ticks every 1/sample_rate_hz starting
 //    at the first frame's timestamp, each tick taking the frames with timestamp <= tick first.
-//  - CSV datasets laid out like data/vulpi: CLASS/imu_N.csv + CLASS/pro_N.csv, columns read
-//    by name, resampled (linear interpolation) to a common rate; signals whose inputs a dataset
-//    lacks are left out (not faked).
+//  - CSV datasets laid out like data/vulpi: one folder per class, each run a pair imu_<ID>.csv +
+//    pro_<ID>.csv (csv_loader.hpp: any ID format, unpaired files skipped with a warning, any
+//    sample rates resampled onto the window clock, windows across timestamp gaps dropped);
+//    columns read by name; signals whose inputs a dataset lacks are left out (not faked).
+// Every window that is not kept is counted by reason in Dataset::windows_dropped.
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,9 +39,13 @@ struct Dataset {
   int window_samples = 0, hop_samples = 0;
   double rate_hz = 0;
   std::vector<Window> windows;
-  // windows dropped: incomplete/invalid samples (warm-up, stale, not moving, out of range) or mixed
-  // ground truth.
-  int64_t dropped_invalid = 0, dropped_mixed = 0;
+  // Windows not kept, by reason: the pipeline's (reason_key(): warmup, missing_sensor,
+  // stale_sensor, not_moving, out_of_range), timestamp_gap (CSV), mixed_ground_truth (simulator).
+  std::map<std::string, int64_t> windows_dropped;
+  // Input streams' sample rates (stream name -> min, max over runs), Hz; warnings of the loader.
+  std::map<std::string, std::pair<double, double>> input_rate_hz;
+  std::vector<std::string> warnings;
+  int64_t dropped_total() const;
   double extraction_s = 0;  // time spent in the pipeline (signals + moments), s
   int64_t samples = 0;
 
@@ -51,9 +58,8 @@ struct Dataset {
 
 using Progress = std::function<void(const std::string&)>;
 
-// Reads a CSV dataset directory (CLASS/imu_N.csv, CLASS/pro_N.csv). rate_hz: common rate.
-Dataset dataset_from_csv_dir(const std::string& dir, const proprio::ProprioConfig& config,
-                             double rate_hz, const Progress& progress);
+// Key of a pipeline Reason in Dataset::windows_dropped ("not_moving", ...).
+std::string reason_key(proprio::Reason r);
 
 struct SimRun {
   std::string candump_path, lcm_path;

@@ -9,6 +9,7 @@
 #include <map>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 
 #include "polibot/proprio/classifier.hpp"
 
@@ -72,6 +73,7 @@ Model train_model(const Dataset& d, const std::vector<int>& rows, const std::vec
   Model m;
   m.signal_table_crc = signal_table_crc();
   m.signal_mask = d.signal_mask;
+  m.spectral_def_crc = spectral_definition_crc();
   m.window_samples = static_cast<uint32_t>(d.window_samples);
   m.hop_samples = static_cast<uint32_t>(d.hop_samples);
   m.rate_hz = static_cast<float>(d.rate_hz);
@@ -188,34 +190,124 @@ std::vector<int> grouped_folds(const Dataset& d, int k, uint64_t seed) {
   return fold;
 }
 
+std::vector<int> block_folds(const Dataset& d, int k, uint64_t seed, double block_s) {
+  std::mt19937_64 rng(seed);
+  const int nr = static_cast<int>(d.run_names.size());
+  std::vector<int64_t> run_t0(nr, INT64_MAX);
+  for (const Window& w : d.windows) run_t0[w.run] = std::min(run_t0[w.run], w.start_us);
+  const int64_t block_us = static_cast<int64_t>(std::llround(block_s * 1e6));
+  // Block key (run, index) -> fold; blocks dealt per class (majority label of the block).
+  std::map<std::pair<int, int64_t>, std::vector<int>> blocks;
+  for (size_t i = 0; i < d.windows.size(); ++i) {
+    const Window& w = d.windows[i];
+    blocks[{w.run, (w.start_us - run_t0[w.run]) / block_us}].push_back(static_cast<int>(i));
+  }
+  const int nc = static_cast<int>(d.class_names.size());
+  std::vector<std::vector<const std::vector<int>*>> per_class(nc);
+  for (const auto& [key, idx] : blocks) {
+    std::vector<int> count(nc, 0);
+    for (int i : idx) ++count[d.windows[i].label];
+    per_class[std::max_element(count.begin(), count.end()) - count.begin()].push_back(&idx);
+  }
+  std::vector<int> fold(d.windows.size(), 0);
+  int next = 0;
+  for (auto& list : per_class) {
+    std::shuffle(list.begin(), list.end(), rng);
+    for (const std::vector<int>* idx : list) {
+      for (int i : *idx) fold[i] = next % k;
+      ++next;
+    }
+  }
+  return fold;
+}
+
+const char* protocol_name(Protocol p) {
+  switch (p) {
+    case Protocol::kWindows:
+      return "windows";
+    case Protocol::kBlocks:
+      return "blocks";
+    case Protocol::kRuns:
+      return "runs";
+  }
+  return "?";
+}
+
+std::vector<int> protocol_folds(const Dataset& d, Protocol p, int k, uint64_t seed) {
+  if (p == Protocol::kRuns) return grouped_folds(d, k, seed);
+  if (p == Protocol::kBlocks) return block_folds(d, k, seed);
+  return window_folds(d, k, seed);
+}
+
+void split_fold(const Dataset& d, const std::vector<int>& fold, int f, Protocol p,
+                const std::vector<int>& rows, std::vector<int>& train, std::vector<int>& test) {
+  train.clear();
+  test.clear();
+  const size_t n = rows.empty() ? d.windows.size() : rows.size();
+  std::vector<int> cand;
+  for (size_t j = 0; j < n; ++j) {
+    const int i = rows.empty() ? static_cast<int>(j) : rows[j];
+    (fold[i] == f ? test : cand).push_back(i);
+  }
+  if (p != Protocol::kBlocks) {
+    train = cand;
+    return;
+  }
+  // Purge: per run, the test windows' time intervals, sorted; drop overlapping training windows.
+  std::map<int, std::vector<std::pair<int64_t, int64_t>>> spans;
+  for (int i : test) spans[d.windows[i].run].push_back({d.windows[i].start_us, d.windows[i].end_us});
+  for (auto& [r, v] : spans) std::sort(v.begin(), v.end());
+  for (int i : cand) {
+    const Window& w = d.windows[i];
+    const auto it = spans.find(w.run);
+    bool overlap = false;
+    if (it != spans.end())
+      for (const auto& [s0, s1] : it->second) {
+        if (s0 > w.end_us) break;
+        if (s1 >= w.start_us) {
+          overlap = true;
+          break;
+        }
+      }
+    if (!overlap) train.push_back(i);
+  }
+}
+
 CvResult cross_validate(const Dataset& d, const std::vector<int>& features, int k, int repeats,
                         bool grouped, uint64_t seed, const TrainOptions& opt) {
+  return cross_validate(d, features, k, repeats, grouped ? Protocol::kRuns : Protocol::kWindows,
+                        seed, opt);
+}
+
+CvResult cross_validate(const Dataset& d, const std::vector<int>& features, int k, int repeats,
+                        Protocol protocol, uint64_t seed, const TrainOptions& opt,
+                        const std::vector<int>& rows) {
   const int nc = static_cast<int>(d.class_names.size());
   CvResult res;
   res.confusion = Confusion(nc);
+  res.predicted.assign(d.windows.size(), -1);
   double train_ms = 0, test_us = 0;
   int64_t tested = 0;
   int models = 0;
+  std::vector<int> train_rows, test_rows;
   for (int rep = 0; rep < repeats; ++rep) {
-    const std::vector<int> fold =
-        grouped ? grouped_folds(d, k, seed + rep) : window_folds(d, k, seed + rep);
+    const std::vector<int> fold = protocol_folds(d, protocol, k, seed + rep);
     Confusion conf(nc);
     for (int f = 0; f < k; ++f) {
-      std::vector<int> train_rows, test_rows;
-      for (size_t i = 0; i < d.windows.size(); ++i)
-        (fold[i] == f ? test_rows : train_rows).push_back(static_cast<int>(i));
+      split_fold(d, fold, f, protocol, rows, train_rows, test_rows);
       if (test_rows.empty() || train_rows.empty()) continue;
       auto t0 = std::chrono::steady_clock::now();
       const Model m = train_model(d, train_rows, features, opt);
       train_ms += ms_since(t0);
       ++models;
-      res.model_bytes = std::max(res.model_bytes, m.serialize().size());
+      res.model_bytes = std::max(res.model_bytes, m.byte_size());
       const Classifier clf(m, HUGE_VAL);  // offline evaluation: no out-of-range gating
       Classification out;
       t0 = std::chrono::steady_clock::now();
       for (int r : test_rows) {
         clf.classify(d.windows[r].features.data(), out);
         conf.add(d.windows[r].label, out.class_id);
+        if (rep == 0) res.predicted[r] = out.class_id;
       }
       test_us += ms_since(t0) * 1e3;
       tested += static_cast<int64_t>(test_rows.size());
@@ -229,7 +321,22 @@ CvResult cross_validate(const Dataset& d, const std::vector<int>& features, int 
   return res;
 }
 
-std::vector<double> pc_index(const Dataset& d, const std::vector<int>& features) {
+namespace {
+// The windows of rows (all if empty).
+std::vector<const Window*> row_windows(const Dataset& d, const std::vector<int>& rows) {
+  std::vector<const Window*> v;
+  if (rows.empty()) {
+    for (const Window& w : d.windows) v.push_back(&w);
+  } else {
+    for (int r : rows) v.push_back(&d.windows[r]);
+  }
+  return v;
+}
+}  // namespace
+
+std::vector<double> pc_index(const Dataset& d, const std::vector<int>& features,
+                             const std::vector<int>& rows) {
+  const std::vector<const Window*> ws = row_windows(d, rows);
   const int nc = static_cast<int>(d.class_names.size());
   std::vector<double> pc(features.size(), 0.0);
   for (size_t fi = 0; fi < features.size(); ++fi) {
@@ -239,18 +346,19 @@ std::vector<double> pc_index(const Dataset& d, const std::vector<int>& features)
       for (int b = a + 1; b < nc; ++b) {
         // Eq. 3.23 on the windows of classes a and b, class value 1 (a) or 2 (b).
         double n = 0, sx = 0, sy = 0;
-        for (const Window& w : d.windows)
-          if (w.label == a || w.label == b) {
+        for (const Window* wp : ws)
+          if (wp->label == a || wp->label == b) {
             n += 1;
-            sx += w.features[features[fi]];
-            sy += (w.label == a ? 1.0 : 2.0);
+            sx += wp->features[features[fi]];
+            sy += (wp->label == a ? 1.0 : 2.0);
           }
         if (n < 2) continue;
         const double mx = sx / n, my = sy / n;
         double cxy = 0, vx = 0, vy = 0;
-        for (const Window& w : d.windows)
-          if (w.label == a || w.label == b) {
-            const double ex = w.features[features[fi]] - mx, ey = (w.label == a ? 1.0 : 2.0) - my;
+        for (const Window* wp : ws)
+          if (wp->label == a || wp->label == b) {
+            const double ex = wp->features[features[fi]] - mx,
+                         ey = (wp->label == a ? 1.0 : 2.0) - my;
             cxy += ex * ey;
             vx += ex * ex;
             vy += ey * ey;
@@ -264,18 +372,20 @@ std::vector<double> pc_index(const Dataset& d, const std::vector<int>& features)
   return pc;
 }
 
-std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& features) {
+std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& features,
+                               const std::vector<int>& rows) {
+  const std::vector<const Window*> ws = row_windows(d, rows);
   const int nc = static_cast<int>(d.class_names.size());
   std::vector<double> out(features.size(), 0.0);
   for (size_t fi = 0; fi < features.size(); ++fi) {
     std::vector<double> s(nc, 0), n(nc, 0);
     double tot = 0;
-    for (const Window& w : d.windows) {
-      s[w.label] += w.features[features[fi]];
-      n[w.label] += 1;
-      tot += w.features[features[fi]];
+    for (const Window* wp : ws) {
+      s[wp->label] += wp->features[features[fi]];
+      n[wp->label] += 1;
+      tot += wp->features[features[fi]];
     }
-    const double mu = tot / std::max<size_t>(1, d.windows.size());
+    const double mu = tot / std::max<size_t>(1, ws.size());
     double ssw = 0, ssb = 0;
     int ncl = 0;
     for (int c = 0; c < nc; ++c)
@@ -284,9 +394,9 @@ std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& feature
         const double mk = s[c] / n[c];
         ssb += n[c] * (mk - mu) * (mk - mu);  // Eq. 3.27
       }
-    for (const Window& w : d.windows) {
-      const double mk = s[w.label] / n[w.label];
-      ssw += (w.features[features[fi]] - mk) * (w.features[features[fi]] - mk);  // Eq. 3.26
+    for (const Window* wp : ws) {
+      const double mk = s[wp->label] / n[wp->label];
+      ssw += (wp->features[features[fi]] - mk) * (wp->features[features[fi]] - mk);  // Eq. 3.26
     }
     // WB = m SSW / SSB (Eq. 3.25), score WB^-1; a feature with SSW = 0 separates perfectly.
     out[fi] = ssw > 0 ? ssb / (ncl * ssw) : (ssb > 0 ? 1e300 : 0.0);
@@ -341,6 +451,134 @@ std::vector<int> union_of(const std::vector<int>& a, const std::vector<int>& b) 
   for (int f : b)
     if (std::find(u.begin(), u.end(), f) == u.end()) u.push_back(f);
   return u;
+}
+
+}  // namespace polibot::terrain
+
+namespace polibot::terrain {
+namespace {
+std::vector<int> prefix_sizes(int n) {
+  std::vector<int> sizes;
+  for (int s : {2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 160, 192, 240})
+    if (s < n) sizes.push_back(s);
+  sizes.push_back(n);
+  return sizes;
+}
+
+// Bytes of a model with nf features for d's classes (no training needed).
+size_t model_bytes_for(const Dataset& d, int nf) {
+  Model m;
+  m.class_names = d.class_names;
+  m.feature_index.assign(nf, static_cast<uint8_t>(kNumMomentFeatures));  // spectral: version 2
+  return m.byte_size();
+}
+}  // namespace
+
+PlateauTrace select_plateau(const Dataset& d, const std::vector<int>& rows,
+                            const std::vector<int>& candidates, const PlateauParams& p,
+                            const TrainOptions& opt) {
+  PlateauTrace t;
+  struct Cand {
+    std::string ranking;
+    std::vector<int> feats;
+    double f1;
+  };
+  std::vector<Cand> all;
+  for (const char* name : {"PC", "WB"}) {
+    const std::vector<double> score = std::string(name) == "PC"
+                                          ? pc_index(d, candidates, rows)
+                                          : wb_inverse(d, candidates, rows);
+    const std::vector<int> order = rank_by(candidates, score);
+    auto& curve = std::string(name) == "PC" ? t.pc_curve : t.wb_curve;
+    for (int n : prefix_sizes(static_cast<int>(order.size()))) {
+      if (model_bytes_for(d, n) > kMaxModelBytes) break;
+      std::vector<int> f(order.begin(), order.begin() + n);
+      const double f1 = cross_validate(d, f, p.inner_folds, p.inner_repeats, Protocol::kBlocks,
+                                       p.seed, opt, rows)
+                            .macro_f1_mean;
+      curve.push_back({n, f1});
+      all.push_back({name, f, f1});
+    }
+  }
+  if (all.empty()) throw std::runtime_error("select: no candidate set fits the model size limit");
+  for (const Cand& c : all) t.best_f1 = std::max(t.best_f1, c.f1);
+  const Cand* pick = nullptr;
+  for (const Cand& c : all)
+    if (c.f1 >= t.best_f1 - p.tolerance &&
+        (!pick || c.feats.size() < pick->feats.size() ||
+         (c.feats.size() == pick->feats.size() && c.f1 > pick->f1)))
+      pick = &c;
+  t.selected = pick->feats;
+  t.ranking = pick->ranking;
+  t.f1 = pick->f1;
+  return t;
+}
+
+CvResult nested_cross_validate(const Dataset& d, const std::vector<int>& candidates, int k,
+                               int repeats, Protocol protocol, uint64_t seed,
+                               const PlateauParams& p, const TrainOptions& opt,
+                               std::vector<size_t>* selected_sizes) {
+  const int nc = static_cast<int>(d.class_names.size());
+  CvResult res;
+  res.confusion = Confusion(nc);
+  res.predicted.assign(d.windows.size(), -1);
+  std::vector<int> train_rows, test_rows;
+  for (int rep = 0; rep < repeats; ++rep) {
+    const std::vector<int> fold = protocol_folds(d, protocol, k, seed + rep);
+    Confusion conf(nc);
+    for (int f = 0; f < k; ++f) {
+      split_fold(d, fold, f, protocol, {}, train_rows, test_rows);
+      if (test_rows.empty() || train_rows.empty()) continue;
+      const PlateauTrace sel = select_plateau(d, train_rows, candidates, p, opt);
+      if (selected_sizes) selected_sizes->push_back(sel.selected.size());
+      const Model m = train_model(d, train_rows, sel.selected, opt);
+      res.model_bytes = std::max(res.model_bytes, m.byte_size());
+      const Classifier clf(m, HUGE_VAL);
+      Classification out;
+      for (int r : test_rows) {
+        clf.classify(d.windows[r].features.data(), out);
+        conf.add(d.windows[r].label, out.class_id);
+        if (rep == 0) res.predicted[r] = out.class_id;
+      }
+    }
+    res.accuracy_mean += conf.accuracy() / repeats;
+    res.macro_f1_mean += conf.macro_f1() / repeats;
+    res.confusion.add(conf);
+  }
+  return res;
+}
+
+FilterResult evaluate_filter(const Dataset& d, const std::vector<int>& predicted,
+                             const TerrainFilterConfig& config, bool stitched, uint64_t seed) {
+  const int nc = static_cast<int>(d.class_names.size());
+  FilterResult r{Confusion(nc), Confusion(nc), 0};
+  std::vector<std::vector<int>> runs(d.run_names.size());
+  for (size_t i = 0; i < d.windows.size(); ++i)
+    if (predicted[i] >= 0) runs[d.windows[i].run].push_back(static_cast<int>(i));
+  for (auto& v : runs)
+    std::sort(v.begin(), v.end(),
+              [&](int a, int b) { return d.windows[a].end_us < d.windows[b].end_us; });
+  std::vector<size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), 0);
+  if (stitched) {
+    std::mt19937_64 rng(seed);
+    std::shuffle(order.begin(), order.end(), rng);
+  }
+  TerrainFilter filter(nc, config);
+  int last_label = -1;
+  for (size_t ri : order) {
+    if (!stitched) filter.reset();
+    for (int i : runs[ri]) {
+      const int label = d.windows[i].label;
+      if (last_label >= 0 && label != last_label) ++r.switches;
+      last_label = label;
+      r.raw.add(label, predicted[i]);
+      const int fc = filter.update(predicted[i]);
+      r.filtered.add(label, fc < 0 ? predicted[i] : fc);
+    }
+    if (!stitched) last_label = -1;
+  }
+  return r;
 }
 
 }  // namespace polibot::terrain

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "polibot/proprio/model.hpp"
+#include "polibot/proprio/terrain_filter.hpp"
 #include "terrain_dataset.hpp"
 
 namespace polibot::terrain {
@@ -46,9 +47,22 @@ class Confusion {
 std::vector<int> window_folds(const Dataset& d, int k, uint64_t seed);
 // Fold index per window such that every run is in exactly one fold (runs dealt per class).
 std::vector<int> grouped_folds(const Dataset& d, int k, uint64_t seed);
+// Contiguous blocks: each run is cut into blocks of block_s seconds (by window start time); the
+// blocks are shuffled and dealt to folds per class. A window belongs to the block of its start.
+std::vector<int> block_folds(const Dataset& d, int k, uint64_t seed, double block_s = 5.0);
+
+// Evaluation protocols. kBlocks also purges: a training window overlapping (in time, same run) any
+// window of the test fold is left out of training, so no test window overlaps a training window.
+enum class Protocol { kWindows, kBlocks, kRuns };
+const char* protocol_name(Protocol p);  // "windows", "blocks", "runs"
+std::vector<int> protocol_folds(const Dataset& d, Protocol p, int k, uint64_t seed);
+// Training rows for test fold f among `rows` (all rows if empty), purged for kBlocks.
+void split_fold(const Dataset& d, const std::vector<int>& fold, int f, Protocol p,
+                const std::vector<int>& rows, std::vector<int>& train, std::vector<int>& test);
 
 struct CvResult {
   Confusion confusion;       // summed over repeats and folds
+  std::vector<int> predicted;  // out-of-fold prediction per window, first repeat (-1 untested)
   double accuracy_mean = 0;  // mean over repeats of the pooled accuracy
   double macro_f1_mean = 0;
   double train_ms = 0;            // mean time to train one model
@@ -59,12 +73,18 @@ struct CvResult {
 // seed + repeat.
 CvResult cross_validate(const Dataset& d, const std::vector<int>& features, int k, int repeats,
                         bool grouped, uint64_t seed, const TrainOptions& opt);
+// The same with any protocol, on a subset of rows (all if empty).
+CvResult cross_validate(const Dataset& d, const std::vector<int>& features, int k, int repeats,
+                        Protocol protocol, uint64_t seed, const TrainOptions& opt,
+                        const std::vector<int>& rows = {});
 
 // PC index per feature: |Pearson correlation| of the feature with the class value over the windows
-// of each class pair, averaged over all pairs (Eqs. 3.23-3.24).
-std::vector<double> pc_index(const Dataset& d, const std::vector<int>& features);
+// of each class pair, averaged over all pairs (Eqs. 3.23-3.24). rows: subset (all if empty).
+std::vector<double> pc_index(const Dataset& d, const std::vector<int>& features,
+                             const std::vector<int>& rows = {});
 // WB^-1 per feature: SSB / (nCl * SSW) (Eqs. 3.25-3.27; m = number of classes).
-std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& features);
+std::vector<double> wb_inverse(const Dataset& d, const std::vector<int>& features,
+                               const std::vector<int>& rows = {});
 // Features sorted by decreasing score (ties: lower feature index first).
 std::vector<int> rank_by(const std::vector<int>& features, const std::vector<double>& score);
 
@@ -87,5 +107,45 @@ SelectionTrace select_features(const Dataset& d, const std::vector<int>& ranking
                                const Progress& progress, const std::string& tag);
 // Union of two selections, in order of first appearance.
 std::vector<int> union_of(const std::vector<int>& a, const std::vector<int>& b);
+
+// Selection that selects (replaces Fig. 3.8's stopping rule, which stops at 2-4 features on real
+// data where 30 do better): on the given training rows only, rank the candidate features by PC and
+// by WB^-1 (computed on those rows), evaluate prefixes of each ranking (sizes 2, 3, 4, 6, 8, 12,
+// ... all) by an inner CV (contiguous-block folds, so neighbouring windows do not inflate larger
+// sets) and keep the smallest prefix whose macro F1 is within `tolerance` of the best one seen,
+// among those whose model fits in kMaxModelBytes (plateau rule: extra features must pay).
+struct PlateauParams {
+  double tolerance = 0.01;  // macro F1 (absolute)
+  int inner_folds = 3;
+  int inner_repeats = 1;
+  uint64_t seed = 1;
+};
+struct PlateauTrace {
+  std::vector<int> selected;
+  std::string ranking;  // "PC" or "WB"
+  double f1 = 0, best_f1 = 0;
+  std::vector<std::pair<int, double>> pc_curve, wb_curve;  // (prefix size, inner macro F1)
+};
+PlateauTrace select_plateau(const Dataset& d, const std::vector<int>& rows,
+                            const std::vector<int>& candidates, const PlateauParams& p,
+                            const TrainOptions& opt);
+
+// Nested CV of the whole procedure (selection on each outer training fold only, then training,
+// then test on the outer test fold): the honest figure of the configuration the tool ships.
+CvResult nested_cross_validate(const Dataset& d, const std::vector<int>& candidates, int k,
+                               int repeats, Protocol protocol, uint64_t seed,
+                               const PlateauParams& p, const TrainOptions& opt,
+                               std::vector<size_t>* selected_sizes = nullptr);
+
+// Raw vs temporally filtered decisions (proprio::TerrainFilter) on out-of-fold predictions, windows
+// in time order. per_run: the filter restarts at each run (contiguous runs). stitched: all runs
+// concatenated in a seeded random order without restart (terrain switches between runs).
+struct FilterResult {
+  Confusion raw, filtered;
+  int64_t switches = 0;  // true-class changes in the stream
+};
+FilterResult evaluate_filter(const Dataset& d, const std::vector<int>& predicted,
+                             const proprio::TerrainFilterConfig& config, bool stitched,
+                             uint64_t seed);
 
 }  // namespace polibot::terrain

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -26,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_loader.hpp"
 #include "polibot/core/resources.hpp"
 #include "polibot/proprio/proprio_node.hpp"
 #include "terrain_dataset.hpp"
@@ -107,7 +109,7 @@ Dataset load_data(Args& a, const std::string& key) {
 Dataset load_data_raw(Args& a, const std::string& key) {
   const std::string path = a.need(key);
   const ProprioConfig cfg = load_config(a);
-  const double rate = a.num("rate", 50.0);
+  const double rate = a.num("rate", 0.0);  // CSV: 0 = the highest input rate
   if (fs::is_directory(path)) return dataset_from_csv_dir(path, cfg, rate, progress);
   std::ifstream in(path);
   std::string first;
@@ -206,7 +208,15 @@ void write_confusion_png(const Confusion& c, const std::vector<std::string>& nam
 std::vector<int> direct_features(const Dataset& d) {
   std::vector<int> f;
   for (int i : d.available_features())
-    if (i / kNumMoments <= kGyroZ) f.push_back(i);  // S1..S11 (Table 3.3)
+    if (!is_spectral_feature(i) && feature_signal(i) <= kGyroZ) f.push_back(i);  // S1..S11
+  return f;
+}
+
+// The thesis' feature space: the 4 moments of every available signal.
+std::vector<int> moment_features(const Dataset& d) {
+  std::vector<int> f;
+  for (int i : d.available_features())
+    if (!is_spectral_feature(i)) f.push_back(i);
   return f;
 }
 
@@ -217,7 +227,7 @@ struct Selection {
 
 Selection run_selection(const Dataset& d, const SelectionParams& sp, const TrainOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<int> feats = d.available_features();
+  const std::vector<int> feats = moment_features(d);  // Fig. 3.8 ranks the moments
   Selection s;
   s.pc = select_features(d, rank_by(feats, pc_index(d, feats)), sp, opt, progress, "PC").selected;
   s.wb = select_features(d, rank_by(feats, wb_inverse(d, feats)), sp, opt, progress, "WB").selected;
@@ -235,18 +245,29 @@ SelectionParams selection_params(Args& a) {
   return sp;
 }
 
+PlateauParams plateau_params(Args& a) {
+  PlateauParams p;
+  p.tolerance = a.num("tolerance", p.tolerance);
+  p.inner_folds = static_cast<int>(a.num("inner-folds", p.inner_folds));
+  p.seed = static_cast<uint64_t>(a.num("seed", 1));
+  return p;
+}
+
 std::vector<int> feature_set(Args& a, const Dataset& d, const TrainOptions& opt) {
-  const std::string which = a.get("features", "best");
-  if (which == "full") return d.available_features();
+  const std::string which = a.get("features", "selected");
+  if (which == "full") return moment_features(d);
+  if (which == "all") return d.available_features();
   if (which == "direct") return direct_features(d);
   if (which == "best") return run_selection(d, selection_params(a), opt).best;
+  if (which == "selected")
+    return select_plateau(d, {}, d.available_features(), plateau_params(a), opt).selected;
   std::vector<int> f;
   std::stringstream ss(which);
   std::string n;
   while (std::getline(ss, n, ',')) {
     const int i = parse_feature_name(n.c_str());
     if (i < 0) throw std::runtime_error("--features: bad feature name " + n);
-    if (!(d.signal_mask & (1u << (i / kNumMoments))))
+    if (!(d.signal_mask & (1u << feature_signal(i))))
       throw std::runtime_error("--features: " + n + " uses a signal the dataset does not have");
     f.push_back(i);
   }
@@ -272,9 +293,38 @@ std::string dataset_summary_json(const Dataset& d) {
     }
   s += "],\"window_s\":" + json_num(d.window_samples / d.rate_hz) +
        ",\"hop_s\":" + json_num(d.hop_samples / d.rate_hz) + ",\"rate_hz\":" + json_num(d.rate_hz);
-  s += ",\"windows_dropped_invalid\":" + std::to_string(d.dropped_invalid) +
-       ",\"windows_dropped_mixed\":" + std::to_string(d.dropped_mixed);
-  return s;
+  s += ",\"windows_dropped\":{";
+  bool first_k = true;
+  for (const auto& [k, v] : d.windows_dropped) {
+    s += (first_k ? "" : ",") + json_str(k) + ":" + std::to_string(v);
+    first_k = false;
+  }
+  s += "},\"input_rate_hz\":{";
+  first_k = true;
+  for (const auto& [k, r] : d.input_rate_hz) {
+    s += (first_k ? "" : ",") + json_str(k) + ":[" + json_num(r.first) + "," + json_num(r.second) +
+         "]";
+    first_k = false;
+  }
+  s += "},\"warnings\":[";
+  for (size_t i = 0; i < d.warnings.size(); ++i) s += (i ? "," : "") + json_str(d.warnings[i]);
+  return s + "]";
+}
+
+// windows_dropped by reason and input rates, on the console.
+void print_dropped(const Dataset& d) {
+  std::printf("windows kept %zu, dropped %lld", d.windows.size(),
+              static_cast<long long>(d.dropped_total()));
+  if (!d.windows_dropped.empty()) {
+    std::printf(":");
+    for (const auto& [k, v] : d.windows_dropped) std::printf(" %s %lld", k.c_str(),
+                                                             static_cast<long long>(v));
+  }
+  std::printf("\n");
+  for (const auto& [k, r] : d.input_rate_hz)
+    std::printf("input %s: %.4g..%.4g Hz, resampled to %.4g Hz\n", k.c_str(), r.first, r.second,
+                d.rate_hz);
+  if (!d.warnings.empty()) std::printf("%zu loader warnings (see stderr / JSON)\n", d.warnings.size());
 }
 
 int cmd_dataset(Args& a) {
@@ -306,11 +356,9 @@ int cmd_dataset(Args& a) {
   a.get("params");
   a.finish();
   d.save_csv(out);
-  std::printf(
-      "dataset: %zu windows, %zu classes, %zu runs (dropped %lld invalid, %lld mixed) -> %s\n",
-      d.windows.size(), d.class_names.size(), d.run_names.size(),
-      static_cast<long long>(d.dropped_invalid), static_cast<long long>(d.dropped_mixed),
-      out.c_str());
+  std::printf("dataset: %zu windows, %zu classes, %zu runs at %.4g Hz -> %s\n", d.windows.size(),
+              d.class_names.size(), d.run_names.size(), d.rate_hz, out.c_str());
+  print_dropped(d);
   return 0;
 }
 
@@ -370,6 +418,8 @@ int cmd_train(Args& a) {
   a.get("threshold");
   a.get("f1-min");
   a.get("seed");
+  a.get("tolerance");
+  a.get("inner-folds");
   a.finish();
   std::vector<int> rows(d.windows.size());
   for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
@@ -383,123 +433,215 @@ int cmd_train(Args& a) {
   return 0;
 }
 
-std::string set_json(const std::string& name, const std::vector<int>& feats, const Dataset& d,
-                     const CvResult& w, const CvResult& g, size_t model_bytes, double train_all_ms,
-                     const std::string& png_prefix) {
-  if (!png_prefix.empty()) {
-    write_confusion_png(w.confusion, d.class_names, name + " set, 5-fold CV over windows",
-                        png_prefix + "_" + name + "_windows.png");
-    write_confusion_png(g.confusion, d.class_names, name + " set, 5-fold CV grouped by run",
-                        png_prefix + "_" + name + "_grouped.png");
+constexpr Protocol kProtocols[3] = {Protocol::kWindows, Protocol::kBlocks, Protocol::kRuns};
+const char* protocol_title(Protocol p) {
+  switch (p) {
+    case Protocol::kWindows:
+      return "5-fold CV over random windows";
+    case Protocol::kBlocks:
+      return "5-fold CV over contiguous 5 s blocks";
+    case Protocol::kRuns:
+      return "5-fold CV grouped by run";
   }
-  return json_str(name) + ":{\"accuracy\":" + json_num(w.accuracy_mean) +
-         ",\"accuracy_grouped\":" + json_num(g.accuracy_mean) +
-         ",\"macro_f1\":" + json_num(w.confusion.macro_f1()) +
-         ",\"macro_f1_grouped\":" + json_num(g.confusion.macro_f1()) +
-         ",\"per_class\":" + json_per_class(w.confusion, d.class_names) +
-         ",\"per_class_grouped\":" + json_per_class(g.confusion, d.class_names) +
+  return "";
+}
+
+struct SetEval {
+  std::string name;
+  std::vector<int> feats;
+  CvResult cv[3];  // kProtocols order
+  size_t bytes = 0;
+  double train_all_ms = 0;
+};
+
+// Per-protocol figures: {"windows":{accuracy, macro_f1, per_class, confusion}, ...}, plus the
+// legacy keys accuracy (windows) and accuracy_grouped (runs).
+std::string protocols_json(const SetEval& e, const Dataset& d) {
+  std::string s = "\"accuracy\":" + json_num(e.cv[0].accuracy_mean) +
+                  ",\"accuracy_block\":" + json_num(e.cv[1].accuracy_mean) +
+                  ",\"accuracy_grouped\":" + json_num(e.cv[2].accuracy_mean) +
+                  ",\"macro_f1\":" + json_num(e.cv[0].confusion.macro_f1()) +
+                  ",\"macro_f1_block\":" + json_num(e.cv[1].confusion.macro_f1()) +
+                  ",\"macro_f1_grouped\":" + json_num(e.cv[2].confusion.macro_f1()) +
+                  ",\"per_class\":" + json_per_class(e.cv[0].confusion, d.class_names) +
+                  ",\"protocols\":{";
+  for (int p = 0; p < 3; ++p)
+    s += std::string(p ? "," : "") + json_str(protocol_name(kProtocols[p])) +
+         ":{\"accuracy\":" + json_num(e.cv[p].accuracy_mean) +
+         ",\"macro_f1\":" + json_num(e.cv[p].confusion.macro_f1()) +
+         ",\"per_class\":" + json_per_class(e.cv[p].confusion, d.class_names) +
+         ",\"confusion\":" + json_confusion(e.cv[p].confusion) + "}";
+  return s + "}";
+}
+
+std::string set_json(const SetEval& e, const Dataset& d, const std::string& png_prefix) {
+  for (int p = 0; p < 3; ++p)
+    write_confusion_png(e.cv[p].confusion, d.class_names,
+                        e.name + " set, " + protocol_title(kProtocols[p]),
+                        png_prefix + "_" + e.name + "_" + protocol_name(kProtocols[p]) + ".png");
+  return json_str(e.name) + ":{" + protocols_json(e, d) +
          ",\"n_windows\":" + std::to_string(d.windows.size()) +
-         ",\"n_features_selected\":" + std::to_string(feats.size()) +
-         ",\"model_bytes\":" + std::to_string(model_bytes) +
-         ",\"features\":" + json_features(feats) + ",\"confusion\":" + json_confusion(w.confusion) +
-         ",\"confusion_grouped\":" + json_confusion(g.confusion) +
-         ",\"training_ms_per_model\":" + json_num(w.train_ms) +
-         ",\"training_ms_all_windows\":" + json_num(train_all_ms) +
-         ",\"testing_us_per_window\":" + json_num(w.test_us_per_window) + "}";
+         ",\"n_features_selected\":" + std::to_string(e.feats.size()) +
+         ",\"model_bytes\":" + std::to_string(e.bytes) +
+         ",\"fits_model_limit\":" + (e.bytes <= kMaxModelBytes ? "true" : "false") +
+         ",\"features\":" + json_features(e.feats) +
+         ",\"training_ms_per_model\":" + json_num(e.cv[0].train_ms) +
+         ",\"training_ms_all_windows\":" + json_num(e.train_all_ms) +
+         ",\"testing_us_per_window\":" + json_num(e.cv[0].test_us_per_window) + "}";
+}
+
+SetEval evaluate_set(const Dataset& d, const std::string& name, const std::vector<int>& feats,
+                     int repeats, uint64_t seed, const TrainOptions& opt) {
+  SetEval e;
+  e.name = name;
+  e.feats = feats;
+  progress("eval: " + name + " set (" + std::to_string(feats.size()) + " features): " +
+           std::to_string(repeats) + " x 5-fold, windows / blocks / runs");
+  for (int p = 0; p < 3; ++p) e.cv[p] = cross_validate(d, feats, 5, repeats, kProtocols[p], seed, opt);
+  std::vector<int> rows(d.windows.size());
+  std::iota(rows.begin(), rows.end(), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  e.bytes = train_model(d, rows, feats, opt).byte_size();
+  e.train_all_ms = seconds_since(t0) * 1e3;
+  return e;
+}
+
+void print_table(const std::vector<SetEval>& table, const SetEval& shipped) {
+  std::printf("\n%-38s", "linear SVM, feature set");
+  for (const SetEval& r : table) std::printf(" %9s", r.name.c_str());
+  std::printf(" %9s\n%-38s", "SHIPPED*", "features");
+  for (const SetEval& r : table) std::printf(" %9zu", r.feats.size());
+  std::printf(" %9zu", shipped.feats.size());
+  for (int p = 0; p < 3; ++p) {
+    std::printf("\n%-38s", (std::string("accuracy [%], ") + protocol_name(kProtocols[p])).c_str());
+    for (const SetEval& r : table) std::printf(" %9.1f", 100 * r.cv[p].accuracy_mean);
+    std::printf(" %9.1f", 100 * shipped.cv[p].accuracy_mean);
+  }
+  for (int p = 0; p < 3; ++p) {
+    std::printf("\n%-38s", (std::string("macro F1, ") + protocol_name(kProtocols[p])).c_str());
+    for (const SetEval& r : table) std::printf(" %9.3f", r.cv[p].confusion.macro_f1());
+    std::printf(" %9.3f", shipped.cv[p].confusion.macro_f1());
+  }
+  std::printf("\n%-38s", "model file [B] (limit 4096)");
+  for (const SetEval& r : table) std::printf(" %9zu", r.bytes);
+  std::printf(" %9zu", shipped.bytes);
+  std::printf("\n%-38s", "training time per model [ms]");
+  for (const SetEval& r : table) std::printf(" %9.2f", r.cv[0].train_ms);
+  std::printf("\n%-38s", "testing time per window [us]");
+  for (const SetEval& r : table) std::printf(" %9.3f", r.cv[0].test_us_per_window);
+  std::printf("\n* SHIPPED = selection by plateau rule inside each training fold (nested CV)\n");
+}
+
+std::string filter_json(const Dataset& d, const CvResult& cv, const TerrainFilterConfig& fc,
+                        uint64_t seed, const char* protocol) {
+  std::string s;
+  for (bool stitched : {false, true}) {
+    const FilterResult r = evaluate_filter(d, cv.predicted, fc, stitched, seed);
+    std::printf("filter (%s folds, %s): raw %.1f %% -> filtered %.1f %% (macro F1 %.3f -> %.3f, "
+                "%lld class switches)\n",
+                protocol, stitched ? "runs stitched in random order" : "contiguous runs",
+                100 * r.raw.accuracy(), 100 * r.filtered.accuracy(), r.raw.macro_f1(),
+                r.filtered.macro_f1(), static_cast<long long>(r.switches));
+    s += std::string(s.empty() ? "" : ",") + json_str(stitched ? "stitched" : "per_run") +
+         ":{\"raw_accuracy\":" + json_num(r.raw.accuracy()) +
+         ",\"filtered_accuracy\":" + json_num(r.filtered.accuracy()) +
+         ",\"raw_macro_f1\":" + json_num(r.raw.macro_f1()) +
+         ",\"filtered_macro_f1\":" + json_num(r.filtered.macro_f1()) +
+         ",\"switches\":" + std::to_string(r.switches) +
+         ",\"filtered_confusion\":" + json_confusion(r.filtered) + "}";
+  }
+  return "{" + s + "}";
 }
 
 int cmd_eval(Args& a) {
   const auto t_all = std::chrono::steady_clock::now();
   const Dataset d = load_data(a, "data");
+  const ProprioConfig cfg = load_config(a);
   const std::string json = a.need("json");
   const int repeats = static_cast<int>(a.num("repeats", 10));
+  const int nested_repeats = static_cast<int>(a.num("nested-repeats", 2));
   const uint64_t seed = static_cast<uint64_t>(a.num("seed", 1));
   std::string png = a.get("png-prefix");
   if (png.empty()) png = (fs::path(json).parent_path() / fs::path(json).stem()).string();
   const SelectionParams sp = selection_params(a);
+  const PlateauParams pp = plateau_params(a);
   a.finish();
   const TrainOptions opt;
   progress("eval: " + std::to_string(d.windows.size()) + " windows, " +
            std::to_string(d.class_names.size()) + " classes, " +
            std::to_string(d.run_names.size()) + " runs");
+  print_dropped(d);
   const Selection sel = run_selection(d, sp, opt);
-  std::vector<int> rows(d.windows.size());
-  for (size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<int>(i);
+  const std::vector<int> all_feats = d.available_features();
+  const PlateauTrace ship = select_plateau(d, {}, all_feats, pp, opt);
   const std::vector<std::pair<std::string, std::vector<int>>> sets = {
-      {"direct", direct_features(d)}, {"full", d.available_features()}, {"best", sel.best}};
-  std::string js = "{" + dataset_summary_json(d) + ",\"repeats\":" + std::to_string(repeats) +
-                   ",\"seed\":" + std::to_string(seed) + ",\"folds\":5";
+      {"direct", direct_features(d)}, {"full", moment_features(d)}, {"best", sel.best},
+      {"all", all_feats},             {"selected", ship.selected}};
+  std::vector<SetEval> table;
   std::string sets_js = "\"sets\":{";
-  std::string top;
-  struct Row {
-    std::string name;
-    size_t n;
-    double acc, acc_g, f1, f1_g, train_ms, test_us;
-    size_t bytes;
-  };
-  std::vector<Row> table;
-  for (size_t si = 0; si < sets.size(); ++si) {
-    const auto& [name, feats] = sets[si];
+  for (const auto& [name, feats] : sets) {
     if (feats.empty()) {  // e.g. --signals without direct signals: nothing to evaluate
       progress("eval: " + name + " set is empty (no features with --signals), skipped");
       continue;
     }
-    progress("eval: " + name + " set (" + std::to_string(feats.size()) + " features): " +
-             std::to_string(repeats) + " x 5-fold over windows, then grouped by run");
-    const CvResult w = cross_validate(d, feats, 5, repeats, false, seed, opt);
-    const CvResult g = cross_validate(d, feats, 5, repeats, true, seed, opt);
-    const auto t0 = std::chrono::steady_clock::now();
-    const Model all = train_model(d, rows, feats, opt);
-    const double train_all_ms = seconds_since(t0) * 1e3;
-    const size_t bytes = all.serialize().size();
-    std::printf(
-        "%-6s %2zu features: accuracy %.1f %% (windows) / %.1f %% (grouped by run), macro F1 %.3f "
-        "/ %.3f, model %zu B\n",
-        name.c_str(), feats.size(), 100 * w.accuracy_mean, 100 * g.accuracy_mean,
-        w.confusion.macro_f1(), g.confusion.macro_f1(), bytes);
-    sets_js += (sets_js.back() == '{' ? "" : ",") +
-               set_json(name, feats, d, w, g, bytes, train_all_ms, png);
-    table.push_back({name, feats.size(), w.accuracy_mean, g.accuracy_mean, w.confusion.macro_f1(),
-                     g.confusion.macro_f1(), w.train_ms, w.test_us_per_window, bytes});
-    if (name == "best")
-      top = ",\"accuracy\":" + json_num(w.accuracy_mean) +
-            ",\"accuracy_grouped\":" + json_num(g.accuracy_mean) +
-            ",\"macro_f1\":" + json_num(w.confusion.macro_f1()) +
-            ",\"macro_f1_grouped\":" + json_num(g.confusion.macro_f1()) +
-            ",\"per_class\":" + json_per_class(w.confusion, d.class_names) +
-            ",\"n_features_selected\":" + std::to_string(feats.size()) +
-            ",\"model_bytes\":" + std::to_string(bytes);
+    table.push_back(evaluate_set(d, name, feats, repeats, seed, opt));
+    sets_js += (table.size() > 1 ? "," : "") + set_json(table.back(), d, png);
   }
-  const double windows_total =
-      static_cast<double>(d.windows.size() + d.dropped_invalid + d.dropped_mixed);
-  const double extraction_us = windows_total > 0 ? d.extraction_s * 1e6 / windows_total : 0;
-  // Table 4.1 layout.
-  std::printf("\n%-36s", "linear SVM, feature set");
-  for (const Row& r : table) std::printf(" %10s", r.name.c_str());
-  std::printf("\n%-36s", "features");
-  for (const Row& r : table) std::printf(" %10zu", r.n);
-  std::printf("\n%-36s", "accuracy, 5-fold over windows [%]");
-  for (const Row& r : table) std::printf(" %10.1f", 100 * r.acc);
-  std::printf("\n%-36s", "accuracy, 5-fold grouped by run [%]");
-  for (const Row& r : table) std::printf(" %10.1f", 100 * r.acc_g);
-  std::printf("\n%-36s", "macro F1 windows / grouped");
-  for (const Row& r : table) std::printf("  %4.2f/%4.2f", r.f1, r.f1_g);
-  std::printf("\n%-36s", "model file [B]");
-  for (const Row& r : table) std::printf(" %10zu", r.bytes);
-  std::printf("\n%-36s", "training time per model [ms]");
-  for (const Row& r : table) std::printf(" %10.2f", r.train_ms);
-  std::printf("\n%-36s", "testing time per window [us]");
-  for (const Row& r : table) std::printf(" %10.3f", r.test_us);
-  std::printf("\n%-36s %10.2f (all 20-signal moments, streaming)\n\n",
-              "feature extraction per window [us]", extraction_us);
-  js += top + "," + sets_js + "}";
-  js += ",\"selection\":{\"pc\":" + json_features(sel.pc) + ",\"wb\":" + json_features(sel.wb) +
-        ",\"union\":" + json_features(sel.best) + ",\"n_train\":" + std::to_string(sp.n_train) +
+  // The shipped configuration, measured honestly: selection inside every outer training fold.
+  SetEval shipped;
+  shipped.name = "shipped_nested";
+  shipped.feats = ship.selected;
+  std::vector<size_t> sizes;
+  for (int p = 0; p < 3; ++p) {
+    progress(std::string("eval: nested CV of the selection, ") + protocol_name(kProtocols[p]));
+    shipped.cv[p] = nested_cross_validate(d, all_feats, 5, nested_repeats, kProtocols[p], seed, pp,
+                                          opt, &sizes);
+  }
+  std::vector<int> rows(d.windows.size());
+  std::iota(rows.begin(), rows.end(), 0);
+  shipped.bytes = train_model(d, rows, ship.selected, opt).byte_size();
+  set_json(shipped, d, png);  // PNGs of the nested figures
+  print_table(table, shipped);
+  const std::string filt_b = filter_json(d, shipped.cv[1], cfg.filter, seed, "block");
+  const std::string filt_r = filter_json(d, shipped.cv[2], cfg.filter, seed, "run");
+  size_t smin = SIZE_MAX, smax = 0;
+  for (size_t z : sizes) smin = std::min(smin, z), smax = std::max(smax, z);
+  std::string curve = "{\"pc\":[";
+  for (size_t i = 0; i < ship.pc_curve.size(); ++i)
+    curve += (i ? ",[" : "[") + std::to_string(ship.pc_curve[i].first) + "," +
+             json_num(ship.pc_curve[i].second) + "]";
+  curve += "],\"wb\":[";
+  for (size_t i = 0; i < ship.wb_curve.size(); ++i)
+    curve += (i ? ",[" : "[") + std::to_string(ship.wb_curve[i].first) + "," +
+             json_num(ship.wb_curve[i].second) + "]";
+  curve += "]}";
+  std::string js = "{" + dataset_summary_json(d) + ",\"repeats\":" + std::to_string(repeats) +
+                   ",\"nested_repeats\":" + std::to_string(nested_repeats) +
+                   ",\"seed\":" + std::to_string(seed) + ",\"folds\":5,\"block_s\":5";
+  js += ",\"shipped_set\":\"selected\"," + protocols_json(shipped, d) +
+        ",\"n_features_selected\":" + std::to_string(ship.selected.size()) +
+        ",\"features\":" + json_features(ship.selected) +
+        ",\"model_bytes\":" + std::to_string(shipped.bytes);
+  js += "," + sets_js + "}";
+  js += ",\"selection\":{\"rule\":\"plateau\",\"ranking\":" + json_str(ship.ranking) +
+        ",\"tolerance\":" + json_num(pp.tolerance) +
+        ",\"inner_folds\":" + std::to_string(pp.inner_folds) +
+        ",\"inner_protocol\":\"blocks\",\"inner_macro_f1\":" + json_num(ship.f1) +
+        ",\"best_inner_macro_f1\":" + json_num(ship.best_f1) + ",\"curves\":" + curve +
+        ",\"nested_sizes\":[" + std::to_string(sizes.empty() ? 0 : smin) + "," +
+        std::to_string(smax) + "]" + ",\"fig3_8\":{\"pc\":" + json_features(sel.pc) +
+        ",\"wb\":" + json_features(sel.wb) + ",\"union\":" + json_features(sel.best) +
+        ",\"n_train\":" + std::to_string(sp.n_train) +
         ",\"threshold\":" + json_num(sp.threshold) + ",\"f1_min\":" + json_num(sp.f1_min) +
-        ",\"on_full_dataset\":true,\"seconds\":" + json_num(sel.seconds) + "}";
+        ",\"seconds\":" + json_num(sel.seconds) + "}}";
+  js += ",\"filter\":{\"switch_probability\":" + json_num(cfg.filter.switch_probability) +
+        ",\"hit_probability\":" + json_num(cfg.filter.hit_probability) +
+        ",\"blocks\":" + filt_b + ",\"runs\":" + filt_r + "}";
+  const double windows_total = static_cast<double>(d.windows.size() + d.dropped_total());
   js += ",\"timings\":{\"feature_extraction_us_per_sample\":" +
         json_num(d.samples ? d.extraction_s * 1e6 / d.samples : 0) +
-        ",\"feature_extraction_us_per_window\":" + json_num(extraction_us) +
+        ",\"feature_extraction_us_per_window\":" +
+        json_num(windows_total > 0 ? d.extraction_s * 1e6 / windows_total : 0) +
         ",\"total_s\":" + json_num(seconds_since(t_all)) + "}}\n";
   write_file(json, js);
   std::printf("eval: wrote %s and %s_*.png\n", json.c_str(), png.c_str());
@@ -535,6 +677,8 @@ int cmd_extrapolate(Args& a) {
   a.get("threshold");
   a.get("f1-min");
   a.get("seed");
+  a.get("tolerance");
+  a.get("inner-folds");
   a.finish();
   const Model m = train_model(d, tr, feats, opt);
   const Classifier clf(m, HUGE_VAL);
@@ -608,12 +752,14 @@ int usage() {
                "--manifest F) --out DATASET.csv\n"
                "  rank     --data D [--json F]\n"
                "  select   --data D [--n-train N] [--json F]\n"
-               "  train    --data D --out MODEL.pbtm [--features best|full|direct|S1M1,...]\n"
-               "  eval     --data D --json F [--repeats R] [--n-train N] [--png-prefix P]\n"
+               "  train    --data D --out MODEL.pbtm [--features selected|best|full|all|direct|S1M1,...]\n"
+               "  eval     --data D --json F [--repeats R] [--nested-repeats R] [--n-train N]\n"
+               "           [--tolerance F1] [--inner-folds K] [--png-prefix P]\n"
                "  extrapolate --data D --train-speed A --test-speed B [--features ...] [--json F]\n"
                "  classify --can LOG [--model MODEL.pbtm] (replay a candump log through the "
                "onboard pipeline)\n"
-               "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default 50),\n"
+               "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default: highest input\n"
+               "          rate),\n"
                "          --signals S14,S15,... (restrict all feature sets to these signals)\n");
   return 2;
 }

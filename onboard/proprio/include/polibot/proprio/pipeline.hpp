@@ -8,12 +8,16 @@
 // before but no fresh frame: last value held; else STALE_SENSOR), no out-of-range input
 // (OUT_OF_RANGE), rover moving in every sample (NOT_MOVING); otherwise the class is UNKNOWN.
 // Reports come every hop_samples samples; before the window is full they say WARMUP.
+// Features: the 4 streaming moments of every signal (O(1) per sample) and, at each hop of a full
+// window, the spectral features (spectral_features.hpp) of the signals that need them: all present
+// signals without a model (datasets), only those the model uses otherwise.
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include "polibot/proprio/classifier.hpp"
 #include "polibot/proprio/signals.hpp"
+#include "polibot/proprio/spectral_features.hpp"
 #include "polibot/proprio/windowed_moments.hpp"
 
 namespace polibot::proprio {
@@ -38,7 +42,7 @@ struct WindowReport {
   int stale_samples = 0;             // samples with a stale (held) input the model needs
   Reason data_reason = Reason::kOk;  // window validity regardless of the model
   char data_detail[96] = "ok";
-  double features[kNumFeatures] = {};  // all SiMj (0 for signals not in signal_mask)
+  double features[kNumFeatures] = {};  // all SiMj, SiFj (0 for signals not in signal_mask)
   Classification result;
 };
 
@@ -66,6 +70,9 @@ class TerrainPipeline {
   std::unique_ptr<Classifier> classifier_;
   uint32_t required_inputs_ = kAllInputs;
   WindowedMoments moments_;
+  SpectralFeatures spectral_;
+  uint32_t spectral_signals_ = (1u << kNumSignals) - 1;  // signals whose SiFj are computed
+  std::vector<double> window_buf_;                       // one channel of the window, oldest first
   std::vector<uint16_t> flag_ring_;
   std::vector<int64_t> time_ring_;
   int ring_head_ = 0, ring_count_ = 0;

@@ -1,6 +1,7 @@
 #pragma once
 // polibot-proprio as a core::Node: CAN frames -> CanSampler -> 100 Hz samples (one per step, on the
-// node clock) -> TerrainPipeline -> POLIBOT_TERRAIN (terrain_class_t) every window hop and
+// node clock) -> TerrainPipeline -> TerrainFilter (raw and filtered decision side by side) ->
+// POLIBOT_TERRAIN (terrain_class_t) every window hop and
 // POLIBOT_SENSORS (sensor_summary_t) at sensor_publish_hz. Zero heap allocations after
 // construction (on_can and step). Parameters: params/proprio.yaml.
 #include <memory>
@@ -14,12 +15,14 @@
 #include "polibot/proprio/can_sampler.hpp"
 #include "polibot/proprio/model.hpp"
 #include "polibot/proprio/pipeline.hpp"
+#include "polibot/proprio/terrain_filter.hpp"
 
 namespace polibot::proprio {
 
 struct ProprioConfig {
   PipelineConfig pipeline;
   SamplerConfig sampler;
+  TerrainFilterConfig filter;  // temporal filter over window decisions (params: filter.*)
   int sensor_every_steps = 5;  // 100 Hz / 20 Hz
   std::string model_path;      // "" = none
   bool require_model = false;
@@ -45,6 +48,8 @@ class ProprioNode final : public core::Node {
 
   // The last window report (tests).
   const WindowReport& last_report() const { return report_; }
+  // The filter (null without a model).
+  const TerrainFilter* filter() const { return filter_.get(); }
   int64_t windows() const { return windows_; }
 
  private:
@@ -55,6 +60,7 @@ class ProprioNode final : public core::Node {
   int64_t period_us_;
   CanSampler sampler_;
   TerrainPipeline pipeline_;
+  std::unique_ptr<TerrainFilter> filter_;
   std::vector<std::string> class_names_;
   SignalInputs inputs_;
   WindowReport report_;

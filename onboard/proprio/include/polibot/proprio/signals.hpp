@@ -31,7 +31,18 @@ namespace polibot::proprio {
 
 inline constexpr int kNumSignals = 20;
 inline constexpr int kNumMoments = 4;  // mean, std deviation, skewness, kurtosis (Eqs. 3.19-3.22)
-inline constexpr int kNumFeatures = kNumSignals * kNumMoments;  // SiMj -> index (i-1)*4 + (j-1)
+inline constexpr int kNumMomentFeatures = kNumSignals * kNumMoments;  // SiMj -> (i-1)*4 + (j-1)
+// Spectral shape per signal (spectral_features.hpp): 5 log band powers, centroid, roll-off,
+// zero-crossing rate. SiFj -> kNumMomentFeatures + (i-1)*8 + (j-1). Not in the thesis (it uses the
+// moments only); added because terrain texture is mostly in the vibration spectrum.
+inline constexpr int kNumSpectral = 8;
+inline constexpr int kNumFeatures = kNumMomentFeatures + kNumSignals * kNumSpectral;  // 240
+static_assert(kNumFeatures <= 256, "feature index is a u8 in the model file");
+// Signal (0..kNumSignals-1) of feature index f.
+constexpr int feature_signal(int f) {
+  return f < kNumMomentFeatures ? f / kNumMoments : (f - kNumMomentFeatures) / kNumSpectral;
+}
+constexpr bool is_spectral_feature(int f) { return f >= kNumMomentFeatures; }
 
 enum Signal : int {
   kFx = 0,
@@ -78,9 +89,9 @@ struct SignalInfo {
 };
 // i in [0, kNumSignals).
 const SignalInfo& signal_info(int i);
-// "SiMj" name of feature index f in [0, kNumFeatures).
+// "SiMj" (moment j) or "SiFj" (spectral feature j) name of feature index f in [0, kNumFeatures).
 void feature_name(int f, char out[8]);
-// Parses "SiMj"; returns -1 if malformed.
+// Parses "SiMj" / "SiFj"; returns -1 if malformed.
 int parse_feature_name(const char* s);
 // Signals computable from a set of inputs (bit i = signal i).
 uint32_t signals_from_inputs(uint32_t inputs);

@@ -38,6 +38,9 @@ class WindowedMoments {
   // window. Precondition: count() >= 1.
   void moments(int ch, double out[4]) const;
   void reset();
+  // Copies channel ch of the samples in the window, oldest first, to out[0..count()-1] (for the
+  // spectral features computed at the hop). No allocation.
+  void copy_window(int ch, double* out) const;
 
   // Reference: the same four moments computed from scratch (two passes over the window), O(N).
   void moments_from_scratch(int ch, double out[4]) const;
