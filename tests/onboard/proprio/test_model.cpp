@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 
 #include "polibot/proprio/classifier.hpp"
 #include "polibot/proprio/crc32.hpp"
@@ -144,4 +145,40 @@ TEST(Difficulty, Table4_4Mapping) {
   EXPECT_EQ(difficulty_for_class_name("Gravel"), kDifficultyMedium);
   EXPECT_EQ(difficulty_for_class_name("paved"), kDifficultyLow);
   EXPECT_EQ(difficulty_for_class_name("CONCRETE"), kDifficultyUnknown);
+}
+
+TEST(ModelVersions, ShippedSimulatorModelStillLoadsAndRoundTripsAsVersion1) {
+  const std::string path = POLIBOT_SOURCE_DIR "/onboard/proprio/models/terrain_default.pbtm";
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                   std::istreambuf_iterator<char>());
+  const Model m = Model::load(path);
+  EXPECT_FALSE(m.uses_spectral());
+  EXPECT_EQ(m.serialize(), bytes);  // byte-identical: version 1 is still what it writes
+  EXPECT_EQ(m.byte_size(), bytes.size());
+  EXPECT_EQ(bytes[4], Model::kVersionMoments);
+  m.check_compatible(signals_from_inputs(kAllInputs), 200, 100, 100.0, path);
+}
+
+TEST(ModelVersions, SpectralFeaturesAreVersion2AndCheckTheirDefinition) {
+  Model m = one_feature_model(kNumMomentFeatures + 5 * kNumSpectral + 2, {"a", "b", "c"}, 1.f, 2.f);
+  m.spectral_def_crc = spectral_definition_crc();
+  const std::vector<uint8_t> bytes = m.serialize();
+  EXPECT_EQ(bytes[4], Model::kVersionSpectral);
+  EXPECT_EQ(m.byte_size(), bytes.size());
+  const Model back = Model::parse(bytes, "mem");
+  EXPECT_EQ(back.feature_index, m.feature_index);
+  EXPECT_EQ(back.spectral_def_crc, m.spectral_def_crc);
+  char name[8];
+  feature_name(m.feature_index[0], name);
+  EXPECT_STREQ(name, "S6F3");
+  EXPECT_EQ(parse_feature_name("S6F3"), m.feature_index[0]);
+  EXPECT_EQ(parse_feature_name("S6F9"), -1);
+  back.check_compatible(signals_from_inputs(kAllInputs), 200, 100, 100.0, "mem");
+  Model other = back;
+  other.spectral_def_crc ^= 1;
+  EXPECT_NE(what_of([&] {
+              other.check_compatible(signals_from_inputs(kAllInputs), 200, 100, 100.0, "mem");
+            }).find("spectral"),
+            std::string::npos);
 }

@@ -114,6 +114,12 @@ TEST(ProprioNode, ClassifiesWithAModelAndReportsDifficulty) {
   const auto t2 = o2.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN").back();
   EXPECT_EQ(t2.reason, +terrain_class_t::REASON_OK);
   EXPECT_EQ(t2.class_name, "gravel");
+  // The temporal filter, published next to the raw decision, agrees on a steady terrain.
+  EXPECT_EQ(t2.filtered_class_id, t2.class_id);
+  EXPECT_EQ(t2.filtered_class_name, "gravel");
+  EXPECT_EQ(t2.filtered_difficulty, +terrain_class_t::DIFFICULTY_MEDIUM);
+  EXPECT_GT(t2.filtered_probability, 0.5);
+  EXPECT_LE(t2.filtered_probability, 1.0);
   EXPECT_EQ(t2.difficulty, +terrain_class_t::DIFFICULTY_MEDIUM);
   EXPECT_EQ(t2.n_classes, 3);
   EXPECT_EQ(t2.n_pairs, 3);

@@ -226,7 +226,8 @@ TEST(TerrainDataset, SimRunLabelsFromTruthAndDropsMixedWindows) {
   const SimRun r = write_sim_run(dir, "run", {{0, 8.0}, {2, 8.0}}, 0.1, 11);
   const Dataset d = dataset_from_sim_run(r, load_proprio_params(kParams));
   EXPECT_EQ(d.class_names, sim_class_names());
-  EXPECT_GT(d.dropped_mixed, 0);
+  ASSERT_TRUE(d.windows_dropped.count("mixed_ground_truth"));
+  EXPECT_GT(d.windows_dropped.at("mixed_ground_truth"), 0);
   std::set<int> labels;
   for (const Window& w : d.windows) labels.insert(w.label);
   EXPECT_EQ(labels, (std::set<int>{0, 2}));
@@ -284,8 +285,13 @@ TEST(TerrainTool, SameFeaturesAndClassesOnlineAndOffline) {
   for (int m : {0, 1, 2})
     train.append(dataset_from_sim_run(
         write_sim_run(dir, "t" + std::to_string(m), {{m, 20.0}}, 0.1, seed++), cfg));
-  const Model model =
-      train_model(train, all_rows(train), train.available_features(), TrainOptions{});
+  // Moments and spectral features alike (every third feature: 80, the most terrain_class_t carries).
+  std::vector<int> feats;
+  for (int f : train.available_features())
+    if (f % 3 == 0) feats.push_back(f);
+  ASSERT_EQ(feats.size(), 80u);
+  const Model model = train_model(train, all_rows(train), feats, TrainOptions{});
+  ASSERT_TRUE(model.uses_spectral());
   // A test drive over all three materials, through the node and through the dataset code.
   const auto log = synth_drive({{2, 9.0}, {0, 9.0}, {1, 9.0}}, 0.1, 99);
   SimRun r;

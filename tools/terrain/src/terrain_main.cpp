@@ -373,11 +373,17 @@ int cmd_rank(Args& a) {
   const std::vector<int> order = rank_by(feats, wb);
   std::printf("%-7s %-8s %-8s %10s %8s\n", "feature", "signal", "moment", "WB^-1/max", "PC");
   static const char* const kMoment[4] = {"mean", "std", "skewness", "kurtosis"};
+  static const char* const kSpectral[kNumSpectral] = {"band1", "band2",    "band3",   "band4",
+                                                      "band5", "centroid", "rolloff", "zcr"};
+  auto kind = [&](int f) {
+    return is_spectral_feature(f) ? kSpectral[(f - kNumMomentFeatures) % kNumSpectral]
+                                  : kMoment[f % kNumMoments];
+  };
   std::string js = "{" + dataset_summary_json(d) + ",\"ranking\":[";
   for (size_t r = 0; r < order.size(); ++r) {
     const size_t i = std::find(feats.begin(), feats.end(), order[r]) - feats.begin();
     std::printf("%-7s %-8s %-8s %10.3f %8.3f\n", fname(order[r]).c_str(),
-                signal_info(order[r] / 4).symbol, kMoment[order[r] % 4],
+                signal_info(feature_signal(order[r])).symbol, kind(order[r]),
                 wbmax > 0 ? wb[i] / wbmax : 0, pc[i]);
     js += (r ? "," : "") + std::string("{\"feature\":") + json_str(fname(order[r])) +
           ",\"wb_inv_norm\":" + json_num(wbmax > 0 ? wb[i] / wbmax : 0) +
