@@ -3,8 +3,10 @@
 //     vs recomputing each window from scratch (two passes over the window), same data, same run,
 //     for windows of 200 (default), 500 and 1000 samples; and the node's schedule (hop 100);
 //  2. us per 100 Hz sample for all 20 signals (Eqs. 3.9-3.18 + streaming update + validity);
+//  2c. spectral features (Eigen FFT, 8 per signal) of 20 signals at one hop, 200-sample window;
 //  3. us per classification (standardization + one-vs-one linear SVM) for 3 classes x 18 features
-//     (thesis best set) and 4 classes x 80 features (about the largest model within 4 KiB).
+//     (thesis best set), 4 classes x 80 and 4 x 108 features (moments + spectral of the 9 signals
+//     of a Husky-like rover: about the largest model within 4 KiB) and 5 classes x 70.
 // Prints a table and exits 1 if a goal is missed (>= 100x, <= 2 us/sample, <= 5 us/classification).
 #include <algorithm>
 #include <chrono>
@@ -18,6 +20,7 @@
 #include "polibot/proprio/classifier.hpp"
 #include "polibot/proprio/pipeline.hpp"
 #include "polibot/proprio/proprio_node.hpp"
+#include "polibot/proprio/spectral_features.hpp"
 #include "polibot/proprio/windowed_moments.hpp"
 
 using namespace polibot::proprio;
@@ -52,6 +55,7 @@ Model random_model(int classes, int features, std::mt19937_64& rng) {
   Model m;
   m.signal_table_crc = signal_table_crc();
   m.signal_mask = (1u << kNumSignals) - 1;
+  m.spectral_def_crc = spectral_definition_crc();
   m.window_samples = 200;
   m.hop_samples = 100;
   m.rate_hz = 100;
@@ -169,22 +173,49 @@ int main(int argc, char** argv) {
         per_stream, per_scratch, per_scratch / per_stream);
   }
 
-  // 2. full per-sample path of the node's pipeline (no model: signals + streaming + flags).
-  PipelineConfig pc;
-  TerrainPipeline pipe(pc, nullptr);
+  // 2. full per-sample path of the node's pipeline with a moments-only model (like the shipped
+  //    simulator model: all 80 moments): signals + streaming moments + flags + SVM every hop.
+  //    2d: the same without a model (dataset mode): the spectral features of all 20 signals are
+  //    then computed at every hop too.
   std::vector<SignalInputs> ins(4096);
   for (auto& in : ins) in = random_inputs(rng);
   WindowReport rep;
-  auto t0 = Clock::now();
-  for (int i = 0; i < samples; ++i) {
-    if (pipe.push(ins[i & 4095], kAllInputs, i * 10000LL, rep)) g_sink = g_sink + rep.features[5];
+  double per_sample = 0;
+  for (bool spectral : {false, true}) {
+    Model mm = random_model(3, 80, rng);
+    for (int f = 0; f < 80; ++f) mm.feature_index[f] = static_cast<uint8_t>(f);  // moments only
+    PipelineConfig pc;
+    TerrainPipeline pipe(pc, spectral ? nullptr : &mm);
+    auto t0 = Clock::now();
+    for (int i = 0; i < samples; ++i) {
+      if (pipe.push(ins[i & 4095], kAllInputs, i * 10000LL, rep)) g_sink = g_sink + rep.features[5];
+    }
+    const double per = us_since(t0) / samples;
+    if (!spectral) {
+      per_sample = per;
+      std::printf("per 100 Hz sample, 20 signals + moments update (+ 80-moment SVM every hop): "
+                  "%.3f us  (goal <= 2 us)\n", per);
+    } else {
+      std::printf("per 100 Hz sample, 20 signals + moments + spectral features of all 20 signals "
+                  "every hop (dataset mode): %.3f us\n", per);
+    }
   }
-  const double per_sample = us_since(t0) / samples;
-  std::printf(
-      "per 100 Hz sample, all 20 signals + moments update (+ window every hop): %.3f us  (goal <= "
-      "2 us)\n",
-      per_sample);
   ok = ok && per_sample <= 2.0;
+
+  // 2c. spectral features at one hop: 20 signals x (copy window + Hann + FFT + bands).
+  {
+    SpectralFeatures sf(200);
+    double f[kNumSpectral];
+    const int hops = 2000;
+    const auto t1 = Clock::now();
+    for (int h = 0; h < hops; ++h)
+      for (int s = 0; s < kNumSignals; ++s) {
+        sf.compute(&data[static_cast<size_t>((h * 7 + s) % (samples - 200))], f);
+        g_sink = g_sink + f[5];
+      }
+    std::printf("spectral features of 20 signals at one hop (200-sample window, Eigen FFT): %.2f us\n",
+                us_since(t1) / hops);
+  }
 
   // 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,
   //     moments, a classification every hop, POLIBOT_SENSORS every 5th tick (into a null sink).
@@ -235,14 +266,14 @@ int main(int argc, char** argv) {
   }
 
   // 3. classification.
-  const int shapes[2][2] = {{3, 18}, {4, 80}};
+  const int shapes[4][2] = {{3, 18}, {4, 80}, {4, 108}, {5, 70}};
   for (const auto& sh : shapes) {
     Model m = random_model(sh[0], sh[1], rng);
     Classifier clf(m, 1e300);
     std::vector<double> feats(kNumFeatures);
     Classification res;
     const int reps = 200000;
-    t0 = Clock::now();
+    const auto t0 = Clock::now();
     for (int r = 0; r < reps; ++r) {
       feats[r % kNumFeatures] = static_cast<double>(r & 7);
       clf.classify(feats.data(), res);

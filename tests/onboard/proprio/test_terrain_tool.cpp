@@ -360,16 +360,20 @@ TEST(TerrainTool, ExtrapolateTrainsAtOneSpeedAndTestsAnother) {
   EXPECT_LE(j["accuracy"].as<double>(), 1.0);
 }
 
-TEST(TerrainTool, VulpiEvalReportsWindowAndGroupedFigures) {
+TEST(TerrainTool, VulpiEvalReportsEveryProtocolTheShippedSetAndTheFilter) {
   const std::string data = std::string(POLIBOT_DATA_DIR "/vulpi");
   ASSERT_TRUE(fs::exists(data)) << data << " is part of the repository";
   const std::string dir = tmp_dir("vulpi");
   const std::string json = dir + "/vulpi.json";
-  ASSERT_EQ(run(kTool + " eval --data " + data + " --json " + json + " --repeats 2 --n-train 1"),
+  // Reduced evaluation (make bench runs the full one: 10 repeats, 2 nested repeats, n_train 5).
+  ASSERT_EQ(run(kTool + " eval --data " + data + " --json " + json +
+                " --repeats 1 --nested-repeats 1 --n-train 1"),
             0);
   const YAML::Node j = YAML::LoadFile(json);
-  for (const char* k : {"accuracy", "accuracy_grouped", "macro_f1", "macro_f1_grouped", "per_class",
-                        "n_windows", "n_features_selected", "model_bytes"})
+  for (const char* k : {"accuracy", "accuracy_block", "accuracy_grouped", "macro_f1",
+                        "macro_f1_block", "macro_f1_grouped", "per_class", "n_windows",
+                        "n_features_selected", "model_bytes", "protocols", "windows_dropped",
+                        "input_rate_hz", "filter"})
     EXPECT_TRUE(j[k].IsDefined()) << k;
   EXPECT_EQ(j["classes"].size(), 4u);
   // Husky data: IMU, left/right wheel speed, left current -> S4, S6..S11, S18, S19; no load cell,
@@ -378,18 +382,37 @@ TEST(TerrainTool, VulpiEvalReportsWindowAndGroupedFigures) {
   for (const auto& s : j["signals"]) sig.push_back(s.as<std::string>());
   EXPECT_EQ(sig,
             (std::vector<std::string>{"S4", "S6", "S7", "S8", "S9", "S10", "S11", "S18", "S19"}));
-  EXPECT_EQ(j["sets"]["full"]["n_features_selected"].as<int>(), 36);
+  EXPECT_EQ(j["sets"]["full"]["n_features_selected"].as<int>(), 36);   // 4 moments x 9 signals
   EXPECT_EQ(j["sets"]["direct"]["n_features_selected"].as<int>(), 28);
+  EXPECT_EQ(j["sets"]["all"]["n_features_selected"].as<int>(), 9 * (4 + kNumSpectral));
   EXPECT_EQ(j["per_class"].size(), 4u);
   EXPECT_GT(j["n_windows"].as<int>(), 500);
-  for (const char* set : {"direct", "full", "best"}) {
+  EXPECT_NEAR(j["input_rate_hz"]["imu"][0].as<double>(), 50, 1);
+  EXPECT_NEAR(j["input_rate_hz"]["pro"][1].as<double>(), 15, 1);
+  // Drops are rare and every one has a reason.
+  int64_t dropped = 0;
+  for (const auto& kv : j["windows_dropped"]) dropped += kv.second.as<int64_t>();
+  EXPECT_LT(dropped, j["n_windows"].as<int64_t>() / 10);
+  for (const char* set : {"direct", "full", "best", "all", "selected"}) {
     const YAML::Node s = j["sets"][set];
-    EXPECT_LE(s["model_bytes"].as<int>(), 4096) << set;
+    for (const char* p : {"windows", "blocks", "runs"}) {
+      EXPECT_TRUE(s["protocols"][p]["confusion"].IsSequence()) << set << " " << p;
+      EXPECT_TRUE(fs::exists(dir + "/vulpi_" + std::string(set) + "_" + p + ".png")) << set << p;
+    }
     // Random window folds leak neighbouring windows; run-grouped folds cannot be easier.
     EXPECT_GT(s["accuracy"].as<double>(), s["accuracy_grouped"].as<double>()) << set;
-    EXPECT_TRUE(fs::exists(dir + "/vulpi_" + std::string(set) + "_windows.png")) << set;
   }
+  EXPECT_LE(j["sets"]["selected"]["model_bytes"].as<int>(), 4096);
+  EXPECT_LE(j["model_bytes"].as<int>(), 4096);
   // Published plain linear SVM on this data (4 moments of 10 signals, 5-fold over windows):
   // 83.3 % (Vulpi et al. 2021, see data/README.md). The direct set must not be worse.
   EXPECT_GE(j["sets"]["direct"]["accuracy"].as<double>(), 0.833);
+  // The shipped configuration (plateau selection inside each training fold) selects more than
+  // Fig. 3.8's handful and beats the moments-only set on contiguous blocks.
+  EXPECT_GT(j["n_features_selected"].as<int>(), j["sets"]["best"]["n_features_selected"].as<int>());
+  EXPECT_GT(j["accuracy_block"].as<double>(), j["sets"]["full"]["accuracy_block"].as<double>());
+  // The temporal filter helps on contiguous runs.
+  const YAML::Node f = j["filter"]["blocks"]["per_run"];
+  EXPECT_GT(f["filtered_accuracy"].as<double>(), f["raw_accuracy"].as<double>());
+  EXPECT_NEAR(f["raw_accuracy"].as<double>(), j["accuracy_block"].as<double>(), 1e-9);
 }

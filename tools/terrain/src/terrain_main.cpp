@@ -253,8 +253,9 @@ PlateauParams plateau_params(Args& a) {
   return p;
 }
 
-std::vector<int> feature_set(Args& a, const Dataset& d, const TrainOptions& opt) {
-  const std::string which = a.get("features", "selected");
+std::vector<int> feature_set(Args& a, const Dataset& d, const TrainOptions& opt,
+                             const std::string& default_set = "selected") {
+  const std::string which = a.get("features", default_set);
   if (which == "full") return moment_features(d);
   if (which == "all") return d.available_features();
   if (which == "direct") return direct_features(d);
@@ -678,7 +679,8 @@ int cmd_extrapolate(Args& a) {
   Dataset dtr = d;
   dtr.windows.clear();
   for (int i : tr) dtr.windows.push_back(d.windows[i]);
-  const std::vector<int> feats = feature_set(a, dtr, opt);
+  // Default: the thesis' Fig. 3.8 set, as the speed extrapolation of Table 4.3.
+  const std::vector<int> feats = feature_set(a, dtr, opt, "best");
   a.get("n-train");
   a.get("threshold");
   a.get("f1-min");
