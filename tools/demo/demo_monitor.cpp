@@ -92,6 +92,8 @@ class Monitor {
     ++labelled_windows_;
     const bool correct = m->class_name == kMaterialNames[label];
     correct_ += correct;
+    // The temporal filter's decision (published next to the raw one), on the same windows.
+    filtered_correct_ += m->filtered_class_name == kMaterialNames[label];
     confusion_[std::string(kMaterialNames[label]) + "->" + m->class_name]++;
   }
   void on_suspension(const lcm::ReceiveBuffer*, const std::string&,
@@ -146,10 +148,11 @@ class Monitor {
     const int mat = have_truth_ ? truth_.material[0] : -1;
     std::printf(
         "[demo] t=%6.1fs (wall %5.1fs)  %-12s to goal %7.1f m  driven %7.1f m  terrain felt: %-7s "
-        "(true %-6s)  replans %d\n",
+        "filtered %-7s (true %-6s)  replans %d\n",
         t, wall_s, states[st], status_.distance_to_goal_m,
         have_truth_ ? truth_.distance_travelled_m : 0.0,
         windows_ ? last_terrain_.class_name.c_str() : "-",
+        windows_ ? last_terrain_.filtered_class_name.c_str() : "-",
         mat >= 0 && mat < 3 ? kMaterialNames[mat] : "-", status_.n_replans);
     std::fflush(stdout);
   }
@@ -181,6 +184,8 @@ class Monitor {
       << ", \"labelled\": " << labelled_windows_
       << ", \"mixed_material_windows\": " << mixed_windows_
       << ", \"accuracy\": " << (labelled_windows_ ? double(correct_) / labelled_windows_ : 0.0)
+      << ", \"filtered_accuracy\": "
+      << (labelled_windows_ ? double(filtered_correct_) / labelled_windows_ : 0.0)
       << ", \"confusion\": {";
     bool first = true;
     for (const auto& [k, v] : confusion_) {
@@ -390,6 +395,7 @@ class Monitor {
   std::map<std::string, polibot::health_t> health_;
   std::map<std::string, int> confusion_, reasons_;
   int windows_ = 0, unknown_windows_ = 0, labelled_windows_ = 0, mixed_windows_ = 0, correct_ = 0;
+  int filtered_correct_ = 0;
   int last_difficulty_ = -1;
   double initial_distance_ = -1;
   double start_x_ = 0, start_y_ = 0;
