@@ -25,7 +25,7 @@ done
 [ -x "$build/bin/polibot-sim" ] && run sim-validate "$build/bin/polibot-sim" validate --json "$out/sim_validate.json"
 [ -x "$build/bin/polibot-suspension-model" ] && run suspension-validate "$build/bin/polibot-suspension-model" validate --json "$out/suspension_validate.json"
 [ -x "$build/bin/polibot-suspension-model" ] && run suspension-identify "$build/bin/polibot-suspension-model" identify --samples 150000 --seed 2 --trends --json "$out/suspension_identify.json"
-[ -x "$build/bin/polibot-terrain" ] && [ -d data/vulpi ] && run terrain-eval-vulpi "$build/bin/polibot-terrain" eval --data data/vulpi --json "$out/terrain_eval_vulpi.json"
+[ -x "$build/bin/polibot-terrain" ] && [ -d data/vulpi ] && run terrain-eval-vulpi "$build/bin/polibot-terrain" eval --data data/vulpi --repeats 10 --nested-repeats 2 --n-train 5 --json "$out/terrain_eval_vulpi.json"
 [ -x "$build/bin/polibot-latency-probe" ] && run latency bash tools/bench_latency/run_latency.sh "$build" "$out/latency.json" 40
 echo "benchmark outputs in $out"
 exit $status

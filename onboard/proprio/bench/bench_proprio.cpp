@@ -193,11 +193,15 @@ int main(int argc, char** argv) {
     const double per = us_since(t0) / samples;
     if (!spectral) {
       per_sample = per;
-      std::printf("per 100 Hz sample, 20 signals + moments update (+ 80-moment SVM every hop): "
-                  "%.3f us  (goal <= 2 us)\n", per);
+      std::printf(
+          "per 100 Hz sample, 20 signals + moments update (+ 80-moment SVM every hop): "
+          "%.3f us  (goal <= 2 us)\n",
+          per);
     } else {
-      std::printf("per 100 Hz sample, 20 signals + moments + spectral features of all 20 signals "
-                  "every hop (dataset mode): %.3f us\n", per);
+      std::printf(
+          "per 100 Hz sample, 20 signals + moments + spectral features of all 20 signals "
+          "every hop (dataset mode): %.3f us\n",
+          per);
     }
   }
   ok = ok && per_sample <= 2.0;
@@ -213,8 +217,9 @@ int main(int argc, char** argv) {
         sf.compute(&data[static_cast<size_t>((h * 7 + s) % (samples - 200))], f);
         g_sink = g_sink + f[5];
       }
-    std::printf("spectral features of 20 signals at one hop (200-sample window, Eigen FFT): %.2f us\n",
-                us_since(t1) / hops);
+    std::printf(
+        "spectral features of 20 signals at one hop (200-sample window, Eigen FFT): %.2f us\n",
+        us_since(t1) / hops);
   }
 
   // 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,

@@ -188,9 +188,9 @@ Model Model::parse(const std::vector<uint8_t>& bytes, const std::string& src) {
   }
   if (r.pos() != bytes.size() - 4) throw ModelError(src + ": trailing bytes in model file");
   if (m.uses_spectral() != (version == kVersionSpectral))
-    throw ModelError(src + ": version " + std::to_string(version) +
-                     (m.uses_spectral() ? " file uses spectral features"
-                                        : " file without spectral features"));
+    throw ModelError(
+        src + ": version " + std::to_string(version) +
+        (m.uses_spectral() ? " file uses spectral features" : " file without spectral features"));
   try {
     m.validate();
   } catch (const ModelError& e) {

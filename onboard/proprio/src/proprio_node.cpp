@@ -142,7 +142,8 @@ void ProprioNode::publish_terrain(core::NodeOutputs& out) {
   const int fc = filter_ ? filter_->update(r.class_id) : kClassUnknown;
   m.filtered_class_id = static_cast<int8_t>(fc);
   m.filtered_class_name.assign(fc >= 0 ? class_names_[fc].c_str() : "unknown");
-  m.filtered_difficulty = fc >= 0 ? pipeline_.classifier()->model().difficulty[fc] : kDifficultyUnknown;
+  m.filtered_difficulty =
+      fc >= 0 ? pipeline_.classifier()->model().difficulty[fc] : kDifficultyUnknown;
   m.filtered_probability = filter_ ? filter_->probability() : 0.0;
   out.lcm.publish("POLIBOT_TERRAIN", m);
 }

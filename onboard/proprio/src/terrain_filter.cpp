@@ -27,7 +27,7 @@ int TerrainFilter::update(int raw) {
   double total = 0;
   for (int i = 0; i < k_; ++i) {
     double b = (1 - p) * belief_[i] + p * (1 - belief_[i]) / (k_ - 1);  // predict
-    if (raw >= 0 && raw < k_) b *= (i == raw ? a : miss);                // update
+    if (raw >= 0 && raw < k_) b *= (i == raw ? a : miss);               // update
     belief_[i] = b;
     total += b;
   }

@@ -101,7 +101,8 @@ TEST(CsvLoader, DifferentRatesAreResampledOntoTheWindowClockAndReported) {
   const double window_s = cfg.pipeline.window_samples / cfg.pipeline.rate_hz;
   EXPECT_EQ(d.window_samples, static_cast<int>(std::lround(window_s * 100)));
   // 20 s, 1 s hop: ~19 reports per run; only the warm-up one is dropped (nothing else is wrong).
-  EXPECT_EQ(d.dropped_total(), d.windows_dropped.count("warmup") ? d.windows_dropped.at("warmup") : -1);
+  EXPECT_EQ(d.dropped_total(),
+            d.windows_dropped.count("warmup") ? d.windows_dropped.at("warmup") : -1);
   EXPECT_EQ(d.windows_dropped.at("warmup"), 2);
   EXPECT_GE(d.windows.size(), 34u);
   // The IMU at 100 Hz resampled onto a 50 Hz clock (box mean) still works and is reported.
@@ -155,7 +156,8 @@ TEST(CsvLoader, BadRowsAreSkippedAndCountedAndTheToolPrintsDropsByReason) {
     write_imu(dir + "/" + c + "/imu_3.csv", 50, 15, 0.3, 31, 5.0, 6.0);
     write_pro(dir + "/" + c + "/pro_3.csv", 15, 15, 32);
   }
-  std::ofstream(dir + "/a/imu_3.csv", std::ios::app) << "15.5,nan,0,0,0,0,0\n15.6,,1,2,3,4,5\n1.0,0,0,0,0,0,0\n";
+  std::ofstream(dir + "/a/imu_3.csv", std::ios::app)
+      << "15.5,nan,0,0,0,0,0\n15.6,,1,2,3,4,5\n1.0,0,0,0,0,0,0\n";
   const Dataset d = dataset_from_csv_dir(dir, load_proprio_params(kParams), 0, nullptr);
   EXPECT_TRUE(has_warning(d, "2 rows with a non-numeric cell"));
   EXPECT_TRUE(has_warning(d, "1 rows with a timestamp not after"));

@@ -109,7 +109,8 @@ TEST(SpectralFeatures, StreamingPipelineEqualsFromScratchOnEveryHop) {
 }
 
 TEST(SpectralFeatures, PipelineWithASpectralModelAllocatesNothing) {
-  Model m = polibot::proprio::testing::one_feature_model(feature(kAz, 3), {"paved", "gravel", "sand"}, -2.f, 1.f);
+  Model m = polibot::proprio::testing::one_feature_model(feature(kAz, 3),
+                                                         {"paved", "gravel", "sand"}, -2.f, 1.f);
   m.spectral_def_crc = spectral_definition_crc();
   TerrainPipeline p(PipelineConfig{}, &m);
   std::mt19937_64 rng(7);

@@ -200,8 +200,7 @@ TEST(TerrainSelect, Figure3_8KeepsTheInformativeFeature) {
 }
 
 TEST(TerrainSelect, DefaultsAreTable3_5) {
-  const YAML::Node ref =
-      YAML::LoadFile(POLIBOT_DATA_DIR "/thesis-reference.json");
+  const YAML::Node ref = YAML::LoadFile(POLIBOT_DATA_DIR "/thesis-reference.json");
   const YAML::Node t = ref["terrain_learning"]["table_3_5_selection"];
   const SelectionParams p;
   EXPECT_EQ(p.n_min, t["n_min"].as<int>());
@@ -285,7 +284,8 @@ TEST(TerrainTool, SameFeaturesAndClassesOnlineAndOffline) {
   for (int m : {0, 1, 2})
     train.append(dataset_from_sim_run(
         write_sim_run(dir, "t" + std::to_string(m), {{m, 20.0}}, 0.1, seed++), cfg));
-  // Moments and spectral features alike (every third feature: 80, the most terrain_class_t carries).
+  // Moments and spectral features alike (every third feature: 80, the most terrain_class_t
+  // carries).
   std::vector<int> feats;
   for (int f : train.available_features())
     if (f % 3 == 0) feats.push_back(f);
@@ -370,10 +370,10 @@ TEST(TerrainTool, VulpiEvalReportsEveryProtocolTheShippedSetAndTheFilter) {
                 " --repeats 1 --nested-repeats 1 --n-train 1"),
             0);
   const YAML::Node j = YAML::LoadFile(json);
-  for (const char* k : {"accuracy", "accuracy_block", "accuracy_grouped", "macro_f1",
-                        "macro_f1_block", "macro_f1_grouped", "per_class", "n_windows",
-                        "n_features_selected", "model_bytes", "protocols", "windows_dropped",
-                        "input_rate_hz", "filter"})
+  for (const char* k :
+       {"accuracy", "accuracy_block", "accuracy_grouped", "macro_f1", "macro_f1_block",
+        "macro_f1_grouped", "per_class", "n_windows", "n_features_selected", "model_bytes",
+        "protocols", "windows_dropped", "input_rate_hz", "filter"})
     EXPECT_TRUE(j[k].IsDefined()) << k;
   EXPECT_EQ(j["classes"].size(), 4u);
   // Husky data: IMU, left/right wheel speed, left current -> S4, S6..S11, S18, S19; no load cell,
@@ -382,7 +382,7 @@ TEST(TerrainTool, VulpiEvalReportsEveryProtocolTheShippedSetAndTheFilter) {
   for (const auto& s : j["signals"]) sig.push_back(s.as<std::string>());
   EXPECT_EQ(sig,
             (std::vector<std::string>{"S4", "S6", "S7", "S8", "S9", "S10", "S11", "S18", "S19"}));
-  EXPECT_EQ(j["sets"]["full"]["n_features_selected"].as<int>(), 36);   // 4 moments x 9 signals
+  EXPECT_EQ(j["sets"]["full"]["n_features_selected"].as<int>(), 36);  // 4 moments x 9 signals
   EXPECT_EQ(j["sets"]["direct"]["n_features_selected"].as<int>(), 28);
   EXPECT_EQ(j["sets"]["all"]["n_features_selected"].as<int>(), 9 * (4 + kNumSpectral));
   EXPECT_EQ(j["per_class"].size(), 4u);

@@ -304,7 +304,8 @@ void note_rate(Dataset& d, const std::string& stream, double hz) {
 
 void warn_rows(const Table& t, std::vector<std::string>& w) {
   if (t.rows_bad)
-    w.push_back(t.path + ": " + std::to_string(t.rows_bad) + " rows with a non-numeric cell skipped");
+    w.push_back(t.path + ": " + std::to_string(t.rows_bad) +
+                " rows with a non-numeric cell skipped");
   if (t.rows_not_increasing)
     w.push_back(t.path + ": " + std::to_string(t.rows_not_increasing) +
                 " rows with a timestamp not after the previous one skipped");
@@ -357,9 +358,10 @@ Dataset dataset_from_csv_dir(const std::string& dir, const ProprioConfig& config
   for (Run& r : runs) r.label = remap[r.label];
   d.class_names = names;
   if (d.class_names.size() < 2) throw std::runtime_error(dir + ": runs of fewer than 2 classes");
-  d.rate_hz = rate_hz > 0 ? rate_hz
-                          : std::max<double>(1.0, std::round(std::max(d.input_rate_hz["imu"].second,
-                                                                      d.input_rate_hz["pro"].second)));
+  d.rate_hz = rate_hz > 0
+                  ? rate_hz
+                  : std::max<double>(1.0, std::round(std::max(d.input_rate_hz["imu"].second,
+                                                              d.input_rate_hz["pro"].second)));
   for (const Run& r : runs) {
     const auto t_start = std::chrono::steady_clock::now();
     d.run_names.push_back(r.name);
@@ -370,8 +372,8 @@ Dataset dataset_from_csv_dir(const std::string& dir, const ProprioConfig& config
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     if (progress)
       progress("dataset: " + r.name + ": " + std::to_string(d.windows.size() - before) +
-               " windows (imu " + std::to_string(std::lround(1.0 / r.imu.median_dt)) +
-               " Hz, pro " + std::to_string(std::lround(1.0 / r.pro.median_dt)) + " Hz)");
+               " windows (imu " + std::to_string(std::lround(1.0 / r.imu.median_dt)) + " Hz, pro " +
+               std::to_string(std::lround(1.0 / r.pro.median_dt)) + " Hz)");
   }
   // Features of signals a run lacks must not be used: zero them everywhere for clarity.
   for (Window& w : d.windows)

@@ -11,7 +11,8 @@
 //    input is resampled onto the window clock (rate_hz; <= 0: the highest input rate, rounded to
 //    1 Hz): linear interpolation, or the mean over the clock period when the input is more than
 //    1.5x faster than the clock (anti-aliasing box filter).
-//  - A timestamp gap (interval > 2.5 x the file's median interval and > 1.5 clock periods) makes the
+//  - A timestamp gap (interval > 2.5 x the file's median interval and > 1.5 clock periods) makes
+//  the
 //    clock samples inside it invalid; a window containing one is dropped as "timestamp_gap".
 //    Windows are otherwise dropped only for the pipeline's reasons (pipeline.hpp), each counted.
 #include <string>

@@ -193,7 +193,8 @@ Dataset Dataset::load_csv(const std::string& path) {
   d.rate_hz = std::strtod(meta["rate_hz"].c_str(), nullptr);
   for (const std::string& kv : split(meta["windows_dropped"])) {  // "reason:n"
     const size_t c = kv.rfind(':');
-    if (c == std::string::npos) throw std::runtime_error(path + ": bad windows_dropped entry " + kv);
+    if (c == std::string::npos)
+      throw std::runtime_error(path + ": bad windows_dropped entry " + kv);
     d.windows_dropped[kv.substr(0, c)] = std::stoll(kv.substr(c + 1));
   }
   for (const std::string& kv : split(meta["input_rate_hz"])) {  // "stream:min:max"

@@ -255,7 +255,8 @@ void split_fold(const Dataset& d, const std::vector<int>& fold, int f, Protocol 
   }
   // Purge: per run, the test windows' time intervals, sorted; drop overlapping training windows.
   std::map<int, std::vector<std::pair<int64_t, int64_t>>> spans;
-  for (int i : test) spans[d.windows[i].run].push_back({d.windows[i].start_us, d.windows[i].end_us});
+  for (int i : test)
+    spans[d.windows[i].run].push_back({d.windows[i].start_us, d.windows[i].end_us});
   for (auto& [r, v] : spans) std::sort(v.begin(), v.end());
   for (int i : cand) {
     const Window& w = d.windows[i];
@@ -485,17 +486,16 @@ PlateauTrace select_plateau(const Dataset& d, const std::vector<int>& rows,
   };
   std::vector<Cand> all;
   for (const char* name : {"PC", "WB"}) {
-    const std::vector<double> score = std::string(name) == "PC"
-                                          ? pc_index(d, candidates, rows)
-                                          : wb_inverse(d, candidates, rows);
+    const std::vector<double> score =
+        std::string(name) == "PC" ? pc_index(d, candidates, rows) : wb_inverse(d, candidates, rows);
     const std::vector<int> order = rank_by(candidates, score);
     auto& curve = std::string(name) == "PC" ? t.pc_curve : t.wb_curve;
     for (int n : prefix_sizes(static_cast<int>(order.size()))) {
       if (model_bytes_for(d, n) > kMaxModelBytes) break;
       std::vector<int> f(order.begin(), order.begin() + n);
-      const double f1 = cross_validate(d, f, p.inner_folds, p.inner_repeats, Protocol::kBlocks,
-                                       p.seed, opt, rows)
-                            .macro_f1_mean;
+      const double f1 =
+          cross_validate(d, f, p.inner_folds, p.inner_repeats, Protocol::kBlocks, p.seed, opt, rows)
+              .macro_f1_mean;
       curve.push_back({n, f1});
       all.push_back({name, f, f1});
     }

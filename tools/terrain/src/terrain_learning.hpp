@@ -61,9 +61,9 @@ void split_fold(const Dataset& d, const std::vector<int>& fold, int f, Protocol 
                 const std::vector<int>& rows, std::vector<int>& train, std::vector<int>& test);
 
 struct CvResult {
-  Confusion confusion;       // summed over repeats and folds
+  Confusion confusion;         // summed over repeats and folds
   std::vector<int> predicted;  // out-of-fold prediction per window, first repeat (-1 untested)
-  double accuracy_mean = 0;  // mean over repeats of the pooled accuracy
+  double accuracy_mean = 0;    // mean over repeats of the pooled accuracy
   double macro_f1_mean = 0;
   double train_ms = 0;            // mean time to train one model
   double test_us_per_window = 0;  // mean classification time per window (online Classifier)

@@ -318,14 +318,15 @@ void print_dropped(const Dataset& d) {
               static_cast<long long>(d.dropped_total()));
   if (!d.windows_dropped.empty()) {
     std::printf(":");
-    for (const auto& [k, v] : d.windows_dropped) std::printf(" %s %lld", k.c_str(),
-                                                             static_cast<long long>(v));
+    for (const auto& [k, v] : d.windows_dropped)
+      std::printf(" %s %lld", k.c_str(), static_cast<long long>(v));
   }
   std::printf("\n");
   for (const auto& [k, r] : d.input_rate_hz)
     std::printf("input %s: %.4g..%.4g Hz, resampled to %.4g Hz\n", k.c_str(), r.first, r.second,
                 d.rate_hz);
-  if (!d.warnings.empty()) std::printf("%zu loader warnings (see stderr / JSON)\n", d.warnings.size());
+  if (!d.warnings.empty())
+    std::printf("%zu loader warnings (see stderr / JSON)\n", d.warnings.size());
 }
 
 int cmd_dataset(Args& a) {
@@ -502,9 +503,10 @@ SetEval evaluate_set(const Dataset& d, const std::string& name, const std::vecto
   SetEval e;
   e.name = name;
   e.feats = feats;
-  progress("eval: " + name + " set (" + std::to_string(feats.size()) + " features): " +
-           std::to_string(repeats) + " x 5-fold, windows / blocks / runs");
-  for (int p = 0; p < 3; ++p) e.cv[p] = cross_validate(d, feats, 5, repeats, kProtocols[p], seed, opt);
+  progress("eval: " + name + " set (" + std::to_string(feats.size()) +
+           " features): " + std::to_string(repeats) + " x 5-fold, windows / blocks / runs");
+  for (int p = 0; p < 3; ++p)
+    e.cv[p] = cross_validate(d, feats, 5, repeats, kProtocols[p], seed, opt);
   std::vector<int> rows(d.windows.size());
   std::iota(rows.begin(), rows.end(), 0);
   const auto t0 = std::chrono::steady_clock::now();
@@ -544,11 +546,12 @@ std::string filter_json(const Dataset& d, const CvResult& cv, const TerrainFilte
   std::string s;
   for (bool stitched : {false, true}) {
     const FilterResult r = evaluate_filter(d, cv.predicted, fc, stitched, seed);
-    std::printf("filter (%s folds, %s): raw %.1f %% -> filtered %.1f %% (macro F1 %.3f -> %.3f, "
-                "%lld class switches)\n",
-                protocol, stitched ? "runs stitched in random order" : "contiguous runs",
-                100 * r.raw.accuracy(), 100 * r.filtered.accuracy(), r.raw.macro_f1(),
-                r.filtered.macro_f1(), static_cast<long long>(r.switches));
+    std::printf(
+        "filter (%s folds, %s): raw %.1f %% -> filtered %.1f %% (macro F1 %.3f -> %.3f, "
+        "%lld class switches)\n",
+        protocol, stitched ? "runs stitched in random order" : "contiguous runs",
+        100 * r.raw.accuracy(), 100 * r.filtered.accuracy(), r.raw.macro_f1(),
+        r.filtered.macro_f1(), static_cast<long long>(r.switches));
     s += std::string(s.empty() ? "" : ",") + json_str(stitched ? "stitched" : "per_run") +
          ":{\"raw_accuracy\":" + json_num(r.raw.accuracy()) +
          ",\"filtered_accuracy\":" + json_num(r.filtered.accuracy()) +
@@ -582,8 +585,11 @@ int cmd_eval(Args& a) {
   const std::vector<int> all_feats = d.available_features();
   const PlateauTrace ship = select_plateau(d, {}, all_feats, pp, opt);
   const std::vector<std::pair<std::string, std::vector<int>>> sets = {
-      {"direct", direct_features(d)}, {"full", moment_features(d)}, {"best", sel.best},
-      {"all", all_feats},             {"selected", ship.selected}};
+      {"direct", direct_features(d)},
+      {"full", moment_features(d)},
+      {"best", sel.best},
+      {"all", all_feats},
+      {"selected", ship.selected}};
   std::vector<SetEval> table;
   std::string sets_js = "\"sets\":{";
   for (const auto& [name, feats] : sets) {
@@ -638,12 +644,11 @@ int cmd_eval(Args& a) {
         ",\"nested_sizes\":[" + std::to_string(sizes.empty() ? 0 : smin) + "," +
         std::to_string(smax) + "]" + ",\"fig3_8\":{\"pc\":" + json_features(sel.pc) +
         ",\"wb\":" + json_features(sel.wb) + ",\"union\":" + json_features(sel.best) +
-        ",\"n_train\":" + std::to_string(sp.n_train) +
-        ",\"threshold\":" + json_num(sp.threshold) + ",\"f1_min\":" + json_num(sp.f1_min) +
-        ",\"seconds\":" + json_num(sel.seconds) + "}}";
+        ",\"n_train\":" + std::to_string(sp.n_train) + ",\"threshold\":" + json_num(sp.threshold) +
+        ",\"f1_min\":" + json_num(sp.f1_min) + ",\"seconds\":" + json_num(sel.seconds) + "}}";
   js += ",\"filter\":{\"switch_probability\":" + json_num(cfg.filter.switch_probability) +
-        ",\"hit_probability\":" + json_num(cfg.filter.hit_probability) +
-        ",\"blocks\":" + filt_b + ",\"runs\":" + filt_r + "}";
+        ",\"hit_probability\":" + json_num(cfg.filter.hit_probability) + ",\"blocks\":" + filt_b +
+        ",\"runs\":" + filt_r + "}";
   const double windows_total = static_cast<double>(d.windows.size() + d.dropped_total());
   js += ",\"timings\":{\"feature_extraction_us_per_sample\":" +
         json_num(d.samples ? d.extraction_s * 1e6 / d.samples : 0) +
@@ -754,21 +759,22 @@ int cmd_classify(Args& a) {
 }
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: polibot-terrain dataset|rank|select|train|eval|extrapolate [options]\n"
-               "  dataset  (--csv-dir DIR [--rate HZ] | --can LOG --lcm LOG [--speed S] ... | "
-               "--manifest F) --out DATASET.csv\n"
-               "  rank     --data D [--json F]\n"
-               "  select   --data D [--n-train N] [--json F]\n"
-               "  train    --data D --out MODEL.pbtm [--features selected|best|full|all|direct|S1M1,...]\n"
-               "  eval     --data D --json F [--repeats R] [--nested-repeats R] [--n-train N]\n"
-               "           [--tolerance F1] [--inner-folds K] [--png-prefix P]\n"
-               "  extrapolate --data D --train-speed A --test-speed B [--features ...] [--json F]\n"
-               "  classify --can LOG [--model MODEL.pbtm] (replay a candump log through the "
-               "onboard pipeline)\n"
-               "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default: highest input\n"
-               "          rate),\n"
-               "          --signals S14,S15,... (restrict all feature sets to these signals)\n");
+  std::fprintf(
+      stderr,
+      "usage: polibot-terrain dataset|rank|select|train|eval|extrapolate [options]\n"
+      "  dataset  (--csv-dir DIR [--rate HZ] | --can LOG --lcm LOG [--speed S] ... | "
+      "--manifest F) --out DATASET.csv\n"
+      "  rank     --data D [--json F]\n"
+      "  select   --data D [--n-train N] [--json F]\n"
+      "  train    --data D --out MODEL.pbtm [--features selected|best|full|all|direct|S1M1,...]\n"
+      "  eval     --data D --json F [--repeats R] [--nested-repeats R] [--n-train N]\n"
+      "           [--tolerance F1] [--inner-folds K] [--png-prefix P]\n"
+      "  extrapolate --data D --train-speed A --test-speed B [--features ...] [--json F]\n"
+      "  classify --can LOG [--model MODEL.pbtm] (replay a candump log through the "
+      "onboard pipeline)\n"
+      "  common: --params proprio.yaml, --seed S, --rate HZ (CSV datasets, default: highest input\n"
+      "          rate),\n"
+      "          --signals S14,S15,... (restrict all feature sets to these signals)\n");
   return 2;
 }
 
