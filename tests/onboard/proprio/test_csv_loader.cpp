@@ -17,7 +17,7 @@ using namespace polibot::proprio;
 using namespace polibot::terrain;
 
 namespace {
-const std::string kParams = POLIBOT_PROPRIO_DEFAULT_PARAMS;
+const std::string kParams = POLIBOT_SOURCE_DIR "/onboard/proprio/params/proprio.yaml";
 
 std::string fixture_dir(const std::string& name) {
   const fs::path p = fs::path(POLIBOT_BINARY_DIR) / "test_csv_loader_tmp" / name;
