@@ -265,6 +265,7 @@ TEST(TerrainTool, DatasetTrainOnCandumpAndLcmLogsWritesALoadableModel) {
   std::ifstream cls(out);
   const std::string text((std::istreambuf_iterator<char>(cls)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("sand       difficulty high"), std::string::npos) << text;
+  EXPECT_NE(text.find("filtered sand"), std::string::npos) << text;  // the temporal filter too
   // rank/select run on it too.
   EXPECT_EQ(run(kTool + " rank --data " + dir + "/ds.csv --json " + dir + "/rank.json"), 0);
   EXPECT_EQ(

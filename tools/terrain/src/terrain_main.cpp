@@ -741,13 +741,17 @@ int cmd_classify(Args& a) {
   int64_t t0 = frames.empty() ? 0 : frames.front().timestamp_us;
   int n = 0, ok = 0;
   std::map<std::string, int> counts;
+  TerrainFilter filter(model->n_classes(), cfg.filter);  // as polibot-proprio publishes it
   replay_frames(frames, cfg, &*model, nullptr, [&](const WindowReport& rep) {
     const Classification& c = rep.result;
     static const char* const kDifficulty[] = {"low", "medium", "high"};
     const std::string name = c.class_id >= 0 ? model->class_names[c.class_id] : "unknown";
-    std::printf("%8.2f s  %-10s difficulty %-7s confidence %.2f  %s\n", (rep.end_us - t0) * 1e-6,
-                name.c_str(), c.difficulty >= 0 ? kDifficulty[c.difficulty] : "unknown",
-                c.confidence, c.class_id >= 0 ? "" : c.reason_detail);
+    const int fc = filter.update(c.class_id);
+    std::printf("%8.2f s  %-10s difficulty %-7s confidence %.2f  filtered %-10s p %.2f  %s\n",
+                (rep.end_us - t0) * 1e-6, name.c_str(),
+                c.difficulty >= 0 ? kDifficulty[c.difficulty] : "unknown", c.confidence,
+                fc >= 0 ? model->class_names[fc].c_str() : "unknown", filter.probability(),
+                c.class_id >= 0 ? "" : c.reason_detail);
     ++n;
     ok += c.class_id >= 0;
     ++counts[name];
