@@ -1,5 +1,5 @@
 add_subdirectory(core)
-foreach(module can_bus proprio suspension planner)
+foreach(module can_bus proprio suspension planner odometry)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
