@@ -19,6 +19,11 @@ add_library(polibot_lcmtypes INTERFACE)
 add_dependencies(polibot_lcmtypes polibot_lcmtypes_cpp)
 target_include_directories(polibot_lcmtypes SYSTEM INTERFACE ${LCM_CPP_DIR})
 target_link_libraries(polibot_lcmtypes INTERFACE PkgConfig::LCM)
+# lcm 1.3.1's generated code decodes double arrays through an int64_t* (lcm_coretypes.h
+# __double_decode_array): a strict-aliasing violation. Seen here at -O2: a value-initialised
+# sim_ground_truth_t decoded from a log kept all its doubles at 0. Every user of the types gets
+# -fno-strict-aliasing.
+target_compile_options(polibot_lcmtypes INTERFACE -fno-strict-aliasing)
 
 set(JAR ${POLIBOT_JAVA_DIR}/polibot_lcmtypes.jar)
 add_custom_command(

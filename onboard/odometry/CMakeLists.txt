@@ -13,3 +13,7 @@ target_compile_definitions(polibot_odometry_node PUBLIC
 
 add_executable(polibot-odometry src/odometry_main.cpp)
 target_link_libraries(polibot-odometry PRIVATE polibot_odometry_node polibot_node_runner)
+
+# polibot-odometry-eval: the node offline on a recorded run, scored against the simulator's truth.
+add_executable(polibot-odometry-eval tools/odometry_eval.cpp)
+target_link_libraries(polibot-odometry-eval PRIVATE polibot_odometry_node polibot_can_bus)

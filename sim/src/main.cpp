@@ -3,6 +3,8 @@
 //   polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none] [--lcm URL|none]
 //               [--mode realtime|lockstep] [--duration S] [--speed-factor X]
 //               [--candump FILE] [--lcm-log FILE]
+//               [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
+//               [--pose-fix-until S]   (see polibot::sim::PoseOutput)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //
 // realtime: paced to the wall clock (x speed-factor); lockstep: as fast as possible, deterministic
@@ -62,6 +64,8 @@ int usage() {
       "                   [--lcm URL|none]\n"
       "                   [--mode realtime|lockstep] [--duration S] [--speed-factor X]\n"
       "                   [--candump FILE] [--lcm-log FILE]\n"
+      "                   [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M]\n"
+      "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
   return 2;
 }
@@ -108,6 +112,7 @@ int main(int argc, char** argv) try {
               lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   std::string mode = "realtime", candump_path, lcm_log_path;
   double duration = -1.0, speed_factor = 1.0;
+  polibot::sim::PoseOutput pose_output;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -134,6 +139,16 @@ int main(int argc, char** argv) try {
       candump_path = next();
     else if (a == "--lcm-log")
       lcm_log_path = next();
+    else if (a == "--no-pose")
+      pose_output.publish_pose = false;
+    else if (a == "--pose-fix-rate")
+      pose_output.fix_rate_hz = std::stod(next());
+    else if (a == "--pose-fix-noise")
+      pose_output.fix_noise_m = std::stod(next());
+    else if (a == "--pose-fix-yaw-noise")
+      pose_output.fix_yaw_noise_rad = std::stod(next());
+    else if (a == "--pose-fix-until")
+      pose_output.fix_until_s = std::stod(next());
     else
       return usage();
   }
@@ -148,6 +163,10 @@ int main(int argc, char** argv) try {
   if (duration > 0) sc.duration_s = duration;
   const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
   polibot::sim::Simulation sim(sc, params);
+  if (!(pose_output.fix_rate_hz >= 0 && pose_output.fix_noise_m >= 0 &&
+        pose_output.fix_yaw_noise_rad >= 0))
+    throw std::runtime_error("--pose-fix-*: rates and noise must be >= 0");
+  sim.set_pose_output(pose_output);
 
   std::unique_ptr<polibot::can_bus::CanTransport> transport;
   if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);

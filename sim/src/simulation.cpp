@@ -8,6 +8,7 @@
 #include "patch_message.hpp"
 #include "polibot/clock_t.hpp"
 #include "polibot/health_t.hpp"
+#include "polibot/pose_fix_t.hpp"
 #include "polibot/pose_t.hpp"
 #include "polibot/sim_ground_truth_t.hpp"
 
@@ -17,6 +18,7 @@ struct Simulation::LcmBuffers {
   polibot::clock_t clock{};
   polibot::sim_ground_truth_t truth{};
   polibot::pose_t pose{};
+  polibot::pose_fix_t fix{};
   PatchMessage* patch = nullptr;
   int patch_cells = 0;
   double patch_res = 0.25;
@@ -39,6 +41,7 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
     : scenario_(scenario),
       params_(params),
       rng_(scenario.seed),
+      fix_rng_(scenario.seed + 1),
       lcm_(std::make_unique<LcmBuffers>()) {
   {
     core::ParamReader root = core::ParamReader::from_file(scenario_.source);
@@ -258,6 +261,11 @@ void Simulation::sense(core::CanSink* /*can*/, core::MessageSink* /*lcm*/) {
   load_cell_->sample(now_us_, fx, fz, td);
 }
 
+void Simulation::set_pose_output(const PoseOutput& o) {
+  pose_output_ = o;
+  next_fix_us_ = now_us_;
+}
+
 void Simulation::publish_lcm(core::MessageSink* lcm) {
   LcmBuffers& L = *lcm_;
   const bool sensor_tick = (now_us_ % sensor_period_us_) == 0;
@@ -311,7 +319,24 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     L.pose.orientation[2] = cr * spp * cy + sr * cp * sy;
     L.pose.orientation[3] = cr * cp * sy - sr * spp * cy;
     L.pose.position_std_m = n.pose_noise_m;
-    lcm->publish("POLIBOT_POSE", L.pose);
+    if (pose_output_.publish_pose) lcm->publish("POLIBOT_POSE", L.pose);
+  }
+  const PoseOutput& po = pose_output_;
+  if (po.fix_rate_hz > 0 && now_us_ >= next_fix_us_ &&
+      (po.fix_until_s < 0 || now_us_ <= static_cast<int64_t>(po.fix_until_s * 1e6))) {
+    next_fix_us_ += static_cast<int64_t>(1e6 / po.fix_rate_hz);
+    polibot::pose_fix_t& f = L.fix;
+    f.utime = now_us_;
+    f.position_m[0] = p.position_m[0] + po.fix_noise_m * normal_(fix_rng_);
+    f.position_m[1] = p.position_m[1] + po.fix_noise_m * normal_(fix_rng_);
+    f.has_yaw = po.fix_yaw_noise_rad > 0 ? 1 : 0;
+    f.yaw_rad = p.rpy_rad[2] + (f.has_yaw ? po.fix_yaw_noise_rad * normal_(fix_rng_) : 0.0);
+    for (auto& row : f.covariance)
+      for (double& c : row) c = 0.0;
+    f.covariance[0][0] = f.covariance[1][1] = po.fix_noise_m * po.fix_noise_m;
+    f.covariance[2][2] = f.has_yaw ? po.fix_yaw_noise_rad * po.fix_yaw_noise_rad : 1.0;
+    f.source = polibot::pose_fix_t::SOURCE_SIMULATOR;
+    lcm->publish("POLIBOT_POSE_FIX", f);
   }
   // Perceived terrain patch centred on the rover, 2 Hz.
   if (now_us_ >= next_patch_us_) {

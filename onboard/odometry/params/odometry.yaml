@@ -5,6 +5,8 @@ stale_timeout_s: 0.1           # an encoder / IMU frame older than this is stale
 align_s: 5.0                   # rest time at start-up for the gyro bias, roll and pitch
 stationary_speed_m_s: 0.002    # both track speeds below this = at rest (alignment, zero-velocity update)
 zupt_max_rate_rad_s: 0.03      # ... and the bias-corrected gyro below this
+steady_track_accel_m_s2: 0.05  # track speed changing slower than this (over 0.5 s) ...
+steady_yaw_rate_rad_s: 0.1     # ... and turning slower than this: the accelerometer is a tilt reference
 fix_max_age_s: 1.0             # fixes older than this at arrival are rejected (counted)
 max_position_std_m: 100.0      # divergence: re-initialise above this horizontal sigma
 max_consecutive_failures: 20   # divergence: re-initialise after this many failing steps in a row
@@ -31,11 +33,13 @@ filter:
   gravity_m_s2: 9.81           # the simulator's g; set to the local value on the rover
   gyro_noise_density: 0.0002   # rad/s/sqrt(Hz) (0.002 rad/s per sample at 100 Hz)
   gyro_bias_walk: 0.000001     # rad/s/sqrt(s)
-  accel_bias_walk: 0.0001      # m/s^2/sqrt(s)
+  accel_bias_walk: 0.01        # m/s^2/sqrt(s): slow f_x offsets go to the bias, not to a_x
   jerk_density: 0.5            # m/s^3/sqrt(Hz)
   accel_time_constant_s: 0.5
   speed_density: 0.01          # m/s/sqrt(Hz)
   slip_walk: 0.05              # 1/sqrt(s)
+  slip_min_speed_m_s: 0.05     # slips are held (not observable) below this track speed
+  slip_time_constant_s: 2.0    # slips revert to 0 with this time constant: the common mode (both tracks) is weakly observable without fixes
   lateral_fraction: 0.02       # sideslip as position noise, fraction of |v_x| per sqrt(Hz)
   position_floor_density: 0.0001
   track_speed_noise_m_s: 0.005

@@ -19,6 +19,8 @@ FilterConfig read_filter(core::ParamReader f, const TrackGeometry& geometry) {
   c.accel_time_constant_s = f.get_double("accel_time_constant_s", 0.01, 100.0);
   c.speed_density = f.get_double("speed_density", 1e-6, 10.0);
   c.slip_walk = f.get_double("slip_walk", 1e-6, 10.0);
+  c.slip_min_speed_m_s = f.get_double("slip_min_speed_m_s", 0.0, 10.0);
+  c.slip_time_constant_s = f.get_double("slip_time_constant_s", 0.0, 1e6);
   c.lateral_fraction = f.get_double("lateral_fraction", 0.0, 10.0);
   c.position_floor_density = f.get_double("position_floor_density", 1e-7, 10.0);
   c.track_speed_noise_m_s = f.get_double("track_speed_noise_m_s", 1e-6, 10.0);
@@ -47,6 +49,8 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   c.align_s = p.get_double("align_s", 0.0, 600.0);
   c.stationary_speed_m_s = p.get_double("stationary_speed_m_s", 0.0, 1.0);
   c.zupt_max_rate_rad_s = p.get_double("zupt_max_rate_rad_s", 0.0, 1.0);
+  c.steady_track_accel_m_s2 = p.get_double("steady_track_accel_m_s2", 0.0, 10.0);
+  c.steady_yaw_rate_rad_s = p.get_double("steady_yaw_rate_rad_s", 0.0, 10.0);
   c.fix_max_age_us =
       static_cast<int64_t>(std::llround(p.get_double("fix_max_age_s", 0.001, 60) * 1e6));
   c.max_position_std_m = p.get_double("max_position_std_m", 0.1, 1e6);
@@ -116,9 +120,21 @@ void OdometryNode::on_can(const can::CanFrame& frame) {
       Track& t = track_[d.status1.side == can::Side::Left ? 0 : 1];
       t.count = d.status1.encoder_count;
       if (t.time_us < 0) t.count_used = t.count;  // first frame: no displacement yet
-      // MotorSpeed is motor-shaft rad/s: track surface speed = w / tau * R.
-      t.speed_m_s = d.status1.motor_speed_rad_s / config_.filter.geometry.gear_ratio *
-                    config_.filter.geometry.sprocket_radius_m;
+      const int n = kSpeedFrames + 1;
+      t.ring_count[t.ring_head] = t.count;
+      t.ring_time[t.ring_head] = frame.timestamp_us;
+      const int oldest = t.ring_fill < n ? 0 : (t.ring_head + 1) % n;
+      t.ring_head = (t.ring_head + 1) % n;
+      if (t.ring_fill < n) ++t.ring_fill;
+      const int64_t span = frame.timestamp_us - t.ring_time[oldest];
+      if (t.ring_fill > 1 && span > 0) {
+        t.speed_m_s = track_displacement_m(config_.filter.geometry, t.count, t.ring_count[oldest]) /
+                      (static_cast<double>(span) * 1e-6);
+      } else {
+        // MotorSpeed is motor-shaft rad/s: track surface speed = w / tau * R.
+        t.speed_m_s = d.status1.motor_speed_rad_s / config_.filter.geometry.gear_ratio *
+                      config_.filter.geometry.sprocket_radius_m;
+      }
       t.time_us = frame.timestamp_us;
       t.fresh = true;
       break;
@@ -232,9 +248,11 @@ void OdometryNode::run_filter(int64_t now_us, double dt) {
   failed = failed || pr == UpdateResult::Numerical;
   const bool enc_ok = track_[0].time_us >= 0 && track_[1].time_us >= 0 &&
                       now_us - std::min(track_[0].time_us, track_[1].time_us) <= config_.stale_us;
+  for (Track& t : track_) t.speed_lp_m_s += std::min(1.0, dt / 0.3) * (t.speed_m_s - t.speed_lp_m_s);
   if (enc_ok && (track_[0].fresh || track_[1].fresh)) {
     failed = failed ||
-             ekf_.update_tracks(track_[0].speed_m_s, track_[1].speed_m_s, g[2]) ==
+             ekf_.update_tracks(track_[0].speed_m_s, track_[1].speed_m_s, g[2],
+                                track_[0].speed_lp_m_s, track_[1].speed_lp_m_s) ==
                  UpdateResult::Numerical;
     const bool at_rest = std::abs(track_[0].speed_m_s) <= config_.stationary_speed_m_s &&
                          std::abs(track_[1].speed_m_s) <= config_.stationary_speed_m_s;
@@ -244,8 +262,20 @@ void OdometryNode::run_filter(int64_t now_us, double dt) {
     if (at_rest && still && gyro_fresh_)
       failed = failed || ekf_.update_zero_velocity(g) == UpdateResult::Numerical;
   }
+  // Track acceleration (low-passed derivative of the mean track speed): steady tracks make the
+  // accelerometer a tilt reference.
+  // Over a 0.5 s ring of the mean track speed: MotorSpeed's 0.33 mm/s resolution and noise make
+  // a 10 ms difference useless.
+  const double u_mean = 0.5 * (track_[0].speed_m_s + track_[1].speed_m_s);
+  const double u_old = u_ring_[u_ring_head_];
+  u_ring_[u_ring_head_] = u_mean;
+  u_ring_head_ = (u_ring_head_ + 1) % kURing;
+  if (u_ring_fill_ < kURing) ++u_ring_fill_;
+  track_accel_ = u_ring_fill_ < kURing ? 1e9 : (u_mean - u_old) / (kURing * dt);
+  const bool steady = std::abs(track_accel_) < config_.steady_track_accel_m_s2 &&
+                      std::abs(g[2] - ekf_.state()[kBgz]) < config_.steady_yaw_rate_rad_s;
   if (imu_ok && accel_fresh_ && now_us - accel_time_us_ <= config_.stale_us)
-    failed = failed || ekf_.update_accel(accel_, g[2]) == UpdateResult::Numerical;
+    failed = failed || ekf_.update_accel(accel_, g[2], steady) == UpdateResult::Numerical;
   if (fix_pending_) {
     fix_pending_ = false;
     if (now_us - pending_fix_utime_ > config_.fix_max_age_us) {

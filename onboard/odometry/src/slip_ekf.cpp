@@ -79,6 +79,13 @@ UpdateResult SlipEkf::predict(double dt, const double gyro[3]) {
   xdot[kYaw] = qs / ct;
   xdot[kV] = a;
   xdot[kA] = -a / tau;
+  // Slips: random walk, or a Gauss-Markov process reverting to 0 (slip_time_constant_s > 0): the
+  // common-mode slip is only weakly observable (accelerometer, fixes), the prior keeps it bounded.
+  const double ts = config_.slip_time_constant_s;
+  if (ts > 0) {
+    xdot[kSlipL] = -x_[kSlipL] / ts;
+    xdot[kSlipR] = -x_[kSlipR] / ts;
+  }
   // Jacobian.
   StateMatrix J = StateMatrix::Zero();
   J(kX, kYaw) = -v * ct * sy;
@@ -102,6 +109,7 @@ UpdateResult SlipEkf::predict(double dt, const double gyro[3]) {
   J(kYaw, kPitch) = qs * st / (ct * ct);
   J(kV, kA) = 1.0;
   J(kA, kA) = -1.0 / tau;
+  if (ts > 0) J(kSlipL, kSlipL) = J(kSlipR, kSlipR) = -1.0 / ts;
   const StateMatrix F = StateMatrix::Identity() + J * dt;
   // Process noise.
   StateMatrix Q = StateMatrix::Zero();
@@ -168,11 +176,13 @@ UpdateResult SlipEkf::fuse(const Eigen::Matrix<double, M, 1>& y,
   return UpdateResult::Fused;
 }
 
-UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z) {
+UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z, double h_l,
+                                    double h_r) {
   if (!initialized_) return UpdateResult::Skipped;
   UpdateResult res = UpdateResult::BadInput;
   double nis = 0.0;
-  if (std::isfinite(u_l) && std::isfinite(u_r) && std::isfinite(gyro_z) &&
+  if (std::isfinite(u_l) && std::isfinite(u_r) && std::isfinite(gyro_z) && std::isfinite(h_l) &&
+      std::isfinite(h_r) &&
       std::abs(u_l) <= kMaxSpeed && std::abs(u_r) <= kMaxSpeed && std::abs(gyro_z) <= kMaxRate) {
     const double hb = 0.5 * config_.geometry.track_gauge_m;  // B / 2
     const double r = gyro_z - x_[kBgz];
@@ -183,10 +193,12 @@ UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z) {
     Eigen::Matrix<double, 2, kStateSize> H = Eigen::Matrix<double, 2, kStateSize>::Zero();
     H(0, kV) = 1.0;
     H(0, kBgz) = hb;
-    H(0, kSlipL) = u_l;
     H(1, kV) = 1.0;
     H(1, kBgz) = -hb;
-    H(1, kSlipR) = u_r;
+    // Below slip_min_speed the slip S = 1 - v / u is not observable (a mm/s of lag at a few cm/s
+    // would read as 5 % slip and stay): the slip is held, only v and the bias are corrected.
+    if (std::abs(h_l) >= config_.slip_min_speed_m_s) H(0, kSlipL) = h_l;
+    if (std::abs(h_r) >= config_.slip_min_speed_m_s) H(1, kSlipR) = h_r;
     const double su = config_.track_speed_noise_m_s, sk = config_.kinematic_noise_m_s;
     const double sg = config_.gyro_noise_rad_s * hb;
     const double ol = 1.0 - x_[kSlipL], orr = 1.0 - x_[kSlipR];
@@ -199,7 +211,7 @@ UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z) {
   return res;
 }
 
-UpdateResult SlipEkf::update_accel(const double f[3], double gyro_z) {
+UpdateResult SlipEkf::update_accel(const double f[3], double gyro_z, bool tracks_steady) {
   if (!initialized_) return UpdateResult::Skipped;
   UpdateResult res = UpdateResult::BadInput;
   double nis = 0.0;
@@ -207,28 +219,46 @@ UpdateResult SlipEkf::update_accel(const double f[3], double gyro_z) {
       std::abs(f[1]) <= kMaxForce && std::abs(f[2]) <= kMaxForce && std::abs(gyro_z) <= kMaxRate) {
     const double g = config_.gravity_m_s2;
     const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    if (std::abs(norm - g) > config_.hard_accel_threshold_m_s2) {
-      res = UpdateResult::Skipped;  // accelerating hard: gravity is not the dominant term
+    const double sf0 = std::sin(x_[kPitch]);
+    if (!tracks_steady || std::abs(norm - g) > config_.hard_accel_threshold_m_s2) {
+      // Accelerating (the tracks change speed, an impact, a bump): f is not a gravity reference
+      // (tilt and acceleration are indistinguishable in f_x), but the forward axis still
+      // measures a_x given the attitude: only a_x is corrected (what reveals a sudden stop).
+      Eigen::Matrix<double, 1, 1> y;
+      y << f[0] - (x_[kA] - g * sf0 + x_[kBax]);
+      Eigen::Matrix<double, 1, kStateSize> H = Eigen::Matrix<double, 1, kStateSize>::Zero();
+      H(0, kA) = 1.0;
+      H(0, kBax) = 1.0;
+      Eigen::Matrix<double, 1, 1> R;
+      R << 4.0 * config_.accel_noise_m_s2 * config_.accel_noise_m_s2;
+      res = fuse<1>(y, H, R, config_.gate_accel, nis);
+      if (res == UpdateResult::Fused) res = UpdateResult::Skipped;  // counted as "dynamic"
+      if (res == UpdateResult::Skipped) {
+        accel_.count(res, nis);
+        return UpdateResult::Fused;
+      }
     } else {
       const double sf = std::sin(x_[kRoll]), cf = std::cos(x_[kRoll]);
       const double st = std::sin(x_[kPitch]), ct = std::cos(x_[kPitch]);
       const double r = gyro_z - x_[kBgz], v = x_[kV];
-      Eigen::Vector3d h;
-      h << x_[kA] - g * st + x_[kBax], g * sf * ct + r * v, g * cf * ct;
-      const Eigen::Vector3d y = Eigen::Vector3d(f[0], f[1], f[2]) - h;
-      Eigen::Matrix<double, 3, kStateSize> H = Eigen::Matrix<double, 3, kStateSize>::Zero();
+      // x and y axes only: the z axis carries g cos(roll) cos(pitch), whose sensitivity to small
+      // angles is below a typical z bias (0.05 m/s^2 > g (1 - cos 4 deg)): fusing it drags the
+      // pitch towards 0 (seen in the simulator).
+      (void)cf;
+      Eigen::Vector2d h;
+      h << x_[kA] - g * st + x_[kBax], g * sf * ct + r * v;
+      const Eigen::Vector2d y = Eigen::Vector2d(f[0], f[1]) - h;
+      Eigen::Matrix<double, 2, kStateSize> H = Eigen::Matrix<double, 2, kStateSize>::Zero();
       H(0, kA) = 1.0;
       H(0, kPitch) = -g * ct;
       H(0, kBax) = 1.0;
-      H(1, kRoll) = g * cf * ct;
+      H(1, kRoll) = g * std::cos(x_[kRoll]) * ct;
       H(1, kPitch) = -g * sf * st;
       H(1, kV) = r;
       H(1, kBgz) = -v;
-      H(2, kRoll) = -g * sf * ct;
-      H(2, kPitch) = -g * cf * st;
       const double s2 = config_.accel_noise_m_s2 * config_.accel_noise_m_s2;
-      const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * s2;
-      res = fuse<3>(y, H, R, config_.gate_accel, nis);
+      const Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * s2;
+      res = fuse<2>(y, H, R, config_.gate_accel, nis);
     }
   }
   accel_.count(res, nis);

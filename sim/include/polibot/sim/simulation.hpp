@@ -37,6 +37,19 @@ struct RideSample {
   double pitch_rate_rad_s;  // body y rate
 };
 
+// What the simulator gives the onboard stack as localisation (set_pose_output). Default: the noisy
+// POLIBOT_POSE of a localisation source, no fixes. The rover stack sets publish_pose = false (the
+// onboard estimator publishes POLIBOT_POSE) and may ask for absolute fixes on POLIBOT_POSE_FIX
+// (pose_fix_t: truth + Gaussian noise from a separate seeded generator, so the sensor noise does not
+// depend on these options). The truth stays on POLIBOT_SIM_TRUTH either way.
+struct PoseOutput {
+  bool publish_pose = true;
+  double fix_rate_hz = 0.0;        // 0: no fixes
+  double fix_noise_m = 0.5;        // 1-sigma per axis
+  double fix_yaw_noise_rad = 0.0;  // > 0: the fix carries yaw with this 1-sigma
+  double fix_until_s = -1.0;       // >= 0: no fixes after this simulated time
+};
+
 class Simulation {
  public:
   Simulation(const Scenario& scenario, const SimParams& params);
@@ -52,6 +65,7 @@ class Simulation {
   int64_t step_us() const { return dt_us_; }
   // Wall-clock real-time factor for the clock message (set by the process), -.
   void set_realtime_factor(double rtf) { realtime_factor_ = rtf; }
+  void set_pose_output(const PoseOutput& o);
 
   const Vehicle& vehicle() const { return *vehicle_; }
   const Terrain& terrain() const { return *terrain_; }
@@ -84,6 +98,9 @@ class Simulation {
   can::Encoder command_encoder_;  // the scripted command source ("onboard" node)
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  PoseOutput pose_output_;
+  std::mt19937_64 fix_rng_;  // fixes only (seed + 1): sensor noise is independent of the fixes
+  int64_t next_fix_us_ = 0;
   // sensor biases
   double accel_bias_[3] = {}, gyro_bias_[3] = {}, current_bias_[2] = {};
   double force_bias_[2] = {}, torque_bias_ = 0.0;

@@ -35,6 +35,8 @@ struct OdometryConfig {
   double align_s = 5.0;
   double stationary_speed_m_s = 0.002;  // |track speed| below this on both tracks = at rest
   double zupt_max_rate_rad_s = 0.03;    // ... and |gyro| below this
+  double steady_track_accel_m_s2 = 0.05;  // tracks steadier than this (and |r| below the next)
+  double steady_yaw_rate_rad_s = 0.1;     // ... make the accelerometer a tilt reference
   bool initial_pose_from_fix = true;
   InitialState initial;                 // pose part used when !initial_pose_from_fix
   int64_t fix_max_age_us = 1000000;
@@ -64,11 +66,19 @@ class OdometryNode final : public core::Node {
   const PlanarPose& encoder_gyro_pose() const { return enc_gyro_pose_; }
 
  private:
+  // Track surface speed u = R w / tau from the encoder counts over the last kSpeedFrames frames
+  // (exact counts; MotorSpeed is noisier, and noise in u biases the slip upwards: u enters the
+  // measurement Jacobian, an errors-in-variables bias towards S = 1).
+  static constexpr int kSpeedFrames = 5;
   struct Track {
     int32_t count = 0, count_used = 0;
-    double speed_m_s = 0;  // R w / tau from MotorSpeed
+    double speed_m_s = 0;
+    double speed_lp_m_s = 0;  // low-passed (0.3 s), for the slip Jacobian
     int64_t time_us = -1;
-    bool fresh = false;    // a frame arrived since the last step
+    bool fresh = false;  // a frame arrived since the last step
+    int32_t ring_count[kSpeedFrames + 1] = {};
+    int64_t ring_time[kSpeedFrames + 1] = {};
+    int ring_head = 0, ring_fill = 0;
   };
   void initialize_filter(int64_t now_us);
   void run_filter(int64_t now_us, double dt_s);
@@ -96,6 +106,10 @@ class OdometryNode final : public core::Node {
   double static_gyro_bias_[3] = {};
   PlanarPose enc_pose_, enc_gyro_pose_;
   double distance_m_ = 0;
+  static constexpr int kURing = 50;  // 0.5 s of mean track speed at 100 Hz
+  double u_ring_[kURing] = {};
+  int u_ring_head_ = 0, u_ring_fill_ = 0;
+  double track_accel_ = 0;
   int64_t last_step_us_ = -1;
   int64_t steps_ = 0;
   int consecutive_failures_ = 0;

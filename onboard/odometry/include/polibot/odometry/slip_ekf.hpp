@@ -14,8 +14,9 @@
 //    estimated), a_x is a first-order Gauss-Markov process.
 //  - update_tracks(): both tracks' surface speeds u = R w / tau (encoders) with the rigid-body
 //    relation v_x -/+ r B / 2 = u (1 - S), an implicit measurement (residual 0 - h), r = gyro z.
-//  - update_accel(): specific force = gravity in the body frame + (a_x, r v_x, 0), only when the
-//    rover is not accelerating hard (| |f| - g | below a threshold): corrects roll/pitch and a_x.
+//  - update_accel(): specific force = gravity in the body frame + (a_x, r v_x, 0) corrects roll,
+//    pitch and a_x when the tracks run at a steady speed and | |f| - g | is small; otherwise only
+//    the forward axis corrects a_x (4x the variance), counted as "skipped" (dynamic).
 //  - update_zero_velocity(): tracks at rest -> v_x = a_x = 0 and gyro = bias (bias calibration).
 //  - update_fix(): an absolute position (and optionally yaw) fix with its covariance, fused only
 //    when its Mahalanobis distance passes the chi-square gate (else counted as an outlier).
@@ -46,6 +47,8 @@ struct FilterConfig {
   double accel_time_constant_s = 0.5;       // Gauss-Markov time constant of a_x
   double speed_density = 0.01;              // m/s/sqrt(Hz), unmodelled v_x changes
   double slip_walk = 0.05;                  // 1/sqrt(s), random walk of each track slip
+  double slip_min_speed_m_s = 0.05;         // slips are held below this track speed
+  double slip_time_constant_s = 0.0;        // > 0: slips revert to 0 with this time constant
   double lateral_fraction = 0.02;           // sideslip: position noise = this x |v_x| (1/sqrt(Hz))
   double position_floor_density = 1e-4;     // m/sqrt(Hz)
   // Measurement noise.
@@ -98,10 +101,16 @@ class SlipEkf {
 
   // Propagates by dt_s (0 < dt <= 1 s) with the body gyro rates (rad/s).
   UpdateResult predict(double dt_s, const double gyro_rad_s[3]);
-  // u_l, u_r: track surface speeds R w / tau, m/s; gyro_z: body z rate, rad/s.
-  UpdateResult update_tracks(double u_l, double u_r, double gyro_z_rad_s);
-  // f: body specific force (m/s^2); gyro_z: body z rate (rad/s).
-  UpdateResult update_accel(const double f_m_s2[3], double gyro_z_rad_s);
+  // u_l, u_r: track surface speeds R w / tau, m/s; gyro_z: body z rate, rad/s. h_l, h_r: the
+  // speeds the slip Jacobian uses, a low-passed u: with the raw (noisy) u in the Jacobian the gain
+  // and the innovation share the noise, an errors-in-variables bias that drives S towards 1.
+  UpdateResult update_tracks(double u_l, double u_r, double gyro_z_rad_s, double h_l, double h_r);
+  UpdateResult update_tracks(double u_l, double u_r, double gyro_z_rad_s) {
+    return update_tracks(u_l, u_r, gyro_z_rad_s, u_l, u_r);
+  }
+  // f: body specific force (m/s^2); gyro_z: body z rate (rad/s); tracks_steady: the track speeds
+  // are not changing (the caller's test), so f is a tilt reference.
+  UpdateResult update_accel(const double f_m_s2[3], double gyro_z_rad_s, bool tracks_steady);
   UpdateResult update_zero_velocity(const double gyro_rad_s[3]);
   UpdateResult update_fix(const PoseFix& fix);
 

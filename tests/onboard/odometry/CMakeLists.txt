@@ -1,0 +1,2 @@
+polibot_add_gtest(test_odometry_filter test_filter.cpp
+  LIBS polibot_odometry_node polibot_node_runner polibot_can_codec TIMEOUT 60)
