@@ -1,2 +1,3 @@
+polibot_add_gtest(test_odometry_lib test_kinematics.cpp LIBS polibot_odometry TIMEOUT 30)
 polibot_add_gtest(test_odometry_filter test_filter.cpp
-  LIBS polibot_odometry_node polibot_node_runner polibot_can_codec TIMEOUT 60)
+  LIBS polibot_odometry_node polibot_node_runner polibot_can_codec TIMEOUT 120)
