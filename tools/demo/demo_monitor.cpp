@@ -18,6 +18,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <polibot/health_t.hpp>
+#include <polibot/odometry_state_t.hpp>
+#include <polibot/pose_t.hpp>
 #include <polibot/path_t.hpp>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/sim_ground_truth_t.hpp>
@@ -45,6 +47,10 @@ class Monitor {
   void on_truth(const lcm::ReceiveBuffer*, const std::string&,
                 const polibot::sim_ground_truth_t* m) {
     truth_ = *m;
+    truth_ring_[truth_head_++ % kTruthRing] = {m->utime, m->pose.position_m[0], m->pose.position_m[1],
+                                               m->distance_travelled_m,
+                                               m->pose.angular_velocity_rad_s[2],
+                                               {m->slip[0], m->slip[1]}};
     if (!have_truth_) {
       start_x_ = m->pose.position_m[0];
       start_y_ = m->pose.position_m[1];
@@ -61,6 +67,35 @@ class Monitor {
       samples_.push_back({(m->utime - t0_) * 1e-6, m->pose.position_m[0], m->pose.position_m[1],
                           status_.distance_to_goal_m, susp_.pitch_predicted_rad, m->pose.rpy_rad[1],
                           last_difficulty_});
+    }
+  }
+  // Localization score: POLIBOT_POSE (the estimator's, or the simulator's noisy one) against the
+  // truth at the same time stamp; slips of POLIBOT_ODOMETRY against the truth on straight driving
+  // (|r| < 0.05 rad/s, |u| > 0.05 m/s: there the simulator's slip 1 - v / u is Eqs. 3.70-3.71).
+  void on_pose(const lcm::ReceiveBuffer*, const std::string&, const polibot::pose_t* m) {
+    const TruthXY* t = truth_at(m->utime);
+    if (!t) return;
+    if (loc_d0_ < 0) loc_d0_ = t->dist;
+    const double e = std::hypot(m->position_m[0] - t->x, m->position_m[1] - t->y);
+    loc_sum2_ += e * e;
+    loc_max_ = std::max(loc_max_, e);
+    loc_final_ = e;
+    loc_dist_ = t->dist - loc_d0_;
+    ++loc_n_;
+  }
+  void on_odometry(const lcm::ReceiveBuffer*, const std::string&,
+                   const polibot::odometry_state_t* m) {
+    ++odo_msgs_;
+    odo_hazards_ = m->hazard_raised;
+    const TruthXY* t = truth_at(m->utime);
+    if (!t || m->status == polibot::odometry_state_t::STATUS_INITIALIZING) return;
+    enc_final_ = std::hypot(m->encoder_pose[0] - t->x, m->encoder_pose[1] - t->y);
+    encgyro_final_ = std::hypot(m->encoder_gyro_pose[0] - t->x, m->encoder_gyro_pose[1] - t->y);
+    if (std::abs(t->yaw_rate) >= 0.05) return;
+    for (int s = 0; s < 2; ++s) {
+      if (std::abs(m->track_speed_m_s[s]) < 0.05) continue;
+      slip_sum2_ += (m->slip[s] - t->slip[s]) * (m->slip[s] - t->slip[s]);
+      ++slip_n_;
     }
   }
   void on_terrain(const lcm::ReceiveBuffer*, const std::string&,
@@ -211,6 +246,15 @@ class Monitor {
       << ", \"low_tension_fraction\": " << (pitch_n_ ? double(low_tension_) / pitch_n_ : 0.0)
       << ", \"lost_contact_fraction\": " << (pitch_n_ ? double(lost_contact_) / pitch_n_ : 0.0)
       << "},\n";
+    const double loc_rmse = loc_n_ ? std::sqrt(loc_sum2_ / loc_n_) : 0.0;
+    j << "  \"localization\": {\"source\": \"" << (odo_msgs_ > 0 ? "odometry" : "sim")
+      << "\", \"poses_scored\": " << loc_n_ << ", \"final_error_m\": " << loc_final_
+      << ", \"drift_percent_of_distance\": " << (loc_dist_ > 0 ? 100 * loc_final_ / loc_dist_ : 0.0)
+      << ", \"rmse_m\": " << loc_rmse << ", \"max_error_m\": " << loc_max_
+      << ", \"slip_rmse\": " << (slip_n_ ? std::sqrt(slip_sum2_ / slip_n_) : 0.0)
+      << ", \"slip_samples\": " << slip_n_ << ", \"hazards_raised\": " << odo_hazards_
+      << ", \"encoder_only_final_error_m\": " << enc_final_
+      << ", \"encoder_gyro_final_error_m\": " << encgyro_final_ << "},\n";
     j << "  \"processes\": {";
     first = true;
     for (const auto& [name, h] : health_) {
@@ -383,6 +427,21 @@ class Monitor {
   }
 
  private:
+  struct TruthXY {
+    int64_t t;
+    double x, y, dist, yaw_rate, slip[2];
+  };
+  const TruthXY* truth_at(int64_t utime) const {
+    for (int i = 0; i < kTruthRing; ++i)
+      if (truth_ring_[i].t == utime && utime > 0) return &truth_ring_[i];
+    return nullptr;
+  }
+  static constexpr int kTruthRing = 64;
+  TruthXY truth_ring_[kTruthRing] = {};
+  int64_t truth_head_ = 0;
+  double loc_d0_ = -1, loc_sum2_ = 0, loc_max_ = 0, loc_final_ = 0, loc_dist_ = 0;
+  double slip_sum2_ = 0, enc_final_ = 0, encgyro_final_ = 0;
+  int64_t loc_n_ = 0, slip_n_ = 0, odo_msgs_ = 0, odo_hazards_ = 0;
   polibot::sim_ground_truth_t truth_{};
   polibot::planner_status_t status_{};
   polibot::suspension_state_t susp_{};
@@ -469,6 +528,8 @@ int main(int argc, char** argv) {
   subscribe<polibot::planner_status_t, &Monitor::on_status>(lcm, "POLIBOT_PLANNER_STATUS", &mon);
   subscribe<polibot::path_t, &Monitor::on_path>(lcm, "POLIBOT_PATH_GLOBAL", &mon);
   subscribe<polibot::health_t, &Monitor::on_health>(lcm, "POLIBOT_HEALTH", &mon);
+  subscribe<polibot::pose_t, &Monitor::on_pose>(lcm, "POLIBOT_POSE", &mon);
+  subscribe<polibot::odometry_state_t, &Monitor::on_odometry>(lcm, "POLIBOT_ODOMETRY", &mon);
   const auto start = std::chrono::steady_clock::now();
   auto wall = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

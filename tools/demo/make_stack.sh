@@ -11,13 +11,16 @@
 # keys: planner_params=FILE, sim_lcm_log=FILE (the simulator's own LCM log, on sim time),
 #       can=URL (default udpbus:239.255.76.68:7668), lcm=URL, speed=X (sim pace, default 8),
 #       timeout_wall=S, timeout_sim=S, scenario=FILE, sim_host_prefix=/onb_prefix= (command
-#       prefixes, e.g. "ip netns exec NS" for the two-host test), candump=0|1
+#       prefixes, e.g. "ip netns exec NS" for the two-host test), candump=0|1,
+#       localization=odometry|sim (default odometry: the simulator publishes no POLIBOT_POSE, only
+#       a surveyed start fix on POLIBOT_POSE_FIX; polibot-odometry estimates the pose from CAN and
+#       fuses no further fix; sim: the simulator's noisy POLIBOT_POSE, no estimator)
 set -euo pipefail
 OUT="$2"; shift 2
 mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
-sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0
+sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=odometry
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
@@ -25,7 +28,7 @@ for kv in "$@"; do
     timeout_sim) timeout_sim="$v" ;; scenario) scenario="$v" ;; candump) candump="$v" ;;
     sim_can) sim_can="$v" ;; sim_lcm) sim_lcm="$v" ;;
     planner_params) planner_params="$v" ;; sim_lcm_log) sim_lcm_log="$v" ;;
-    without_sim) without_sim="$v" ;; world) world="$v" ;;
+    without_sim) without_sim="$v" ;; localization) localization="$v" ;; world) world="$v" ;;
     *) echo "make_stack.sh: unknown key $k" >&2; exit 2 ;;
   esac
 done
@@ -34,7 +37,15 @@ maps="$OUT/maps"; mkdir -p "$maps"
 candump_args=""; [ "$candump" = 1 ] && candump_args=", --candump, $OUT/can.log"
 [ -n "$sim_lcm_log" ] && candump_args="$candump_args, --lcm-log, $sim_lcm_log"
 planner_args=""; [ -n "$planner_params" ] && planner_args=", --params, $planner_params"
-sim_cmd="[polibot-sim, --scenario, \"$scenario\", --mode, realtime, --speed-factor, \"$speed\", --can, \"$sim_can\", --lcm, \"$sim_lcm\"$candump_args]"
+pose_args=""
+case "$localization" in
+  odometry)
+    pose_args=", --no-pose, --pose-fix-rate, \"10\", --pose-fix-noise, \"0.01\", --pose-fix-yaw-noise, \"0.001\", --pose-fix-until, \"60\""
+    sed 's/^fuse_fixes: true/fuse_fixes: false/' "$B/etc/polibot/odometry.yaml" > "$OUT/odometry.yaml" ;;
+  sim) ;;
+  *) echo "make_stack.sh: localization must be odometry or sim" >&2; exit 2 ;;
+esac
+sim_cmd="[polibot-sim, --scenario, \"$scenario\", --mode, realtime, --speed-factor, \"$speed\", --can, \"$sim_can\", --lcm, \"$sim_lcm\"$candump_args$pose_args]"
 echo "$sim_cmd" > "$OUT/sim_command.txt"
 {
 cat <<YAML
@@ -50,6 +61,11 @@ YAML
     env: ["POLIBOT_MAP_DIR=$maps"]
     restart: false
     log: sim.log
+YAML
+[ "$localization" = odometry ] && cat <<YAML
+  - name: odometry
+    command: [polibot-odometry, --clock, sim, --can, "$can", --lcm, "$lcm", --no-mlock, --params, "$OUT/odometry.yaml"]
+    log: odometry.log
 YAML
 cat <<YAML
   - name: proprio

@@ -14,6 +14,9 @@
 #ifdef POLIBOT_HAVE_PLANNER
 #include "polibot/planner/planner_node.hpp"
 #endif
+#ifdef POLIBOT_HAVE_ODOMETRY
+#include "polibot/odometry/odometry_node.hpp"
+#endif
 
 namespace polibot::replay {
 
@@ -63,6 +66,14 @@ MadeNode make_node(const std::string& name, const std::string& params_path,
     return m;
   }
 #endif
+#ifdef POLIBOT_HAVE_ODOMETRY
+  if (name == "odometry") {
+    m.node = std::make_unique<odometry::OdometryNode>(
+        odometry::load_odometry_params(param_file(params_path, "odometry.yaml")));
+    m.produced_channels = {"POLIBOT_POSE", "POLIBOT_ODOMETRY"};
+    return m;
+  }
+#endif
   throw std::runtime_error("unknown node '" + name + "' (available: " + available_nodes() + ")");
 }
 
@@ -76,6 +87,9 @@ std::string available_nodes() {
 #endif
 #ifdef POLIBOT_HAVE_PLANNER
   s += "planner ";
+#endif
+#ifdef POLIBOT_HAVE_ODOMETRY
+  s += "odometry ";
 #endif
   return s;
 }

@@ -7,6 +7,7 @@ stationary_speed_m_s: 0.002    # both track speeds below this = at rest (alignme
 zupt_max_rate_rad_s: 0.03      # ... and the bias-corrected gyro below this
 steady_track_accel_m_s2: 0.05  # track speed changing slower than this (over 0.5 s) ...
 steady_yaw_rate_rad_s: 0.1     # ... and turning slower than this: the accelerometer is a tilt reference
+fuse_fixes: true               # false: a fix on POLIBOT_POSE_FIX only initialises (pure dead reckoning after)
 fix_max_age_s: 1.0             # fixes older than this at arrival are rejected (counted)
 max_position_std_m: 100.0      # divergence: re-initialise above this horizontal sigma
 max_consecutive_failures: 20   # divergence: re-initialise after this many failing steps in a row
@@ -48,7 +49,7 @@ filter:
   accel_noise_m_s2: 0.3        # incl. vibration of the hull
   hard_accel_threshold_m_s2: 0.5
   zupt_speed_noise_m_s: 0.002
-  gate_tracks: 30.0            # chi-square gates on the normalised innovation squared
+  gate_tracks: 10000.0        # only absurd innovations: the tracks are the primary sensor (a tight gate locks the filter out)
   gate_accel: 40.0
   gate_fix_2dof: 13.8          # p = 0.999
   gate_fix_3dof: 16.3          # p = 0.999

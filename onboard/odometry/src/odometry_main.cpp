@@ -6,7 +6,7 @@
 
 int main(int argc, char** argv) {
   return polibot::core::run_node_main(
-      argc, argv, "odometry", POLIBOT_ODOMETRY_DEFAULT_PARAMS,
+      argc, argv, "odometry", "odometry.yaml",
       [](polibot::core::ParamReader& params) -> std::unique_ptr<polibot::core::Node> {
         return std::make_unique<polibot::odometry::OdometryNode>(
             polibot::odometry::read_odometry_params(params));

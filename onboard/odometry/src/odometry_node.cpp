@@ -51,6 +51,7 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   c.zupt_max_rate_rad_s = p.get_double("zupt_max_rate_rad_s", 0.0, 1.0);
   c.steady_track_accel_m_s2 = p.get_double("steady_track_accel_m_s2", 0.0, 10.0);
   c.steady_yaw_rate_rad_s = p.get_double("steady_yaw_rate_rad_s", 0.0, 10.0);
+  c.fuse_fixes = p.get_bool("fuse_fixes");
   c.fix_max_age_us =
       static_cast<int64_t>(std::llround(p.get_double("fix_max_age_s", 0.001, 60) * 1e6));
   c.max_position_std_m = p.get_double("max_position_std_m", 0.1, 1e6);
@@ -278,7 +279,9 @@ void OdometryNode::run_filter(int64_t now_us, double dt) {
     failed = failed || ekf_.update_accel(accel_, g[2], steady) == UpdateResult::Numerical;
   if (fix_pending_) {
     fix_pending_ = false;
-    if (now_us - pending_fix_utime_ > config_.fix_max_age_us) {
+    if (!config_.fuse_fixes) {
+      ++fixes_ignored_;
+    } else if (now_us - pending_fix_utime_ > config_.fix_max_age_us) {
       ++fixes_stale_;
     } else {
       failed = failed || ekf_.update_fix(pending_fix_) == UpdateResult::Numerical;
@@ -440,6 +443,7 @@ int OdometryNode::counters(core::Counter* out, int max) const {
       {"fix_rejected_gate", ekf_.fix_stats().gated},
       {"fix_rejected_bad", fixes_bad_ + ekf_.fix_stats().bad_input},
       {"fix_rejected_stale", fixes_stale_},
+      {"fix_ignored_not_fused", fixes_ignored_},
       {"tracks_gated", ekf_.tracks_stats().gated},
       {"accel_gated", ekf_.accel_stats().gated},
       {"accel_skipped_dynamic", ekf_.accel_stats().skipped},

@@ -29,6 +29,7 @@
 
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/node.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/odometry/odometry_node.hpp"
 
 using namespace polibot;
@@ -122,7 +123,7 @@ std::vector<uint8_t> encode_fix(const pose_fix_t& f) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  std::string candump, lcm_log, params = POLIBOT_ODOMETRY_DEFAULT_PARAMS, json, csv_path;
+  std::string candump, lcm_log, params, json, csv_path;
   double fix_rate = 0, fix_noise = 0.5;
   uint64_t seed = 1;
   bool logged_fixes = false;
@@ -144,6 +145,7 @@ int main(int argc, char** argv) try {
     else return usage();
   }
   if (candump.empty() || lcm_log.empty()) return usage();
+  if (params.empty()) params = core::find_config("odometry.yaml");
 
   std::vector<Truth> truth;
   std::vector<std::pair<int64_t, std::vector<uint8_t>>> logged;

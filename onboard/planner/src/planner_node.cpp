@@ -18,6 +18,7 @@ constexpr const char* kChStatus = "POLIBOT_PLANNER_STATUS";
 constexpr const char* kChGlobal = "POLIBOT_PATH_GLOBAL";
 constexpr const char* kChLocal = "POLIBOT_PATH_LOCAL";
 constexpr const char* kChDrive = "POLIBOT_DRIVE_COMMAND";
+constexpr const char* kChOdometry = "POLIBOT_ODOMETRY";
 
 double wrap(double a) {
   while (a > M_PI) a -= 2 * M_PI;
@@ -119,6 +120,9 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.terrain_radius_m = p.get_double("terrain_radius_m", 0.0, 50.0, 1.5);
     c.replan_min_interval_s = p.get_double("min_interval_s", 0.0, 600.0, 5.0);
     c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
+    c.hazard_backoff_s = p.get_double("hazard_backoff_s", 0.0, 60.0, 3.0);
+    c.hazard_backoff_speed_m_s = p.get_double("hazard_backoff_speed_m_s", 0.0, 1.0, 0.1);
+    c.hazard_block_radius_m = p.get_double("hazard_block_radius_m", 0.0, 10.0, 1.0);
     p.finish();
   }
   r.finish();
@@ -171,6 +175,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   terrain_.class_name.reserve(256);
   terrain_.reason_detail.reserve(256);
   status_.reason_detail.reserve(256);
+  odo_.detail.reserve(256);
   status_.state = planner_status_t::STATE_IDLE;
   status_.reason = planner_status_t::REASON_NO_POSE;
   status_.goal_m[0] = cfg_.goal_m[0];
@@ -182,7 +187,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
 PlannerNode::~PlannerNode() = default;
 
 std::vector<std::string> PlannerNode::lcm_channels() const {
-  return {kChPose, kChPatch, kChTerrain};
+  return {kChPose, kChPatch, kChTerrain, kChOdometry};
 }
 
 void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t utime) {
@@ -193,6 +198,13 @@ void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t 
     }
     have_pose_ = true;
     pose_rx_us_ = utime;
+  } else if (std::strcmp(ch, kChOdometry) == 0) {
+    if (size > 4096 || odo_.decode(data, 0, size) < 0) {  // detail fits the reserved capacity
+      ++n_decode_errors_;
+      return;
+    }
+    hazard_ = odo_.immobilized != 0;
+    if (!hazard_) hazard_handled_ = false;
   } else if (std::strcmp(ch, kChPatch) == 0) {
     if (!patch_->decode(data, size)) {
       ++n_decode_errors_;
@@ -231,6 +243,44 @@ double PlannerNode::remaining_cost() const {
          cfg_.hapf.weights[1] * m.length_m / cost_scale_[1] +
          cfg_.hapf.weights[2] * m.mean_slope / cost_scale_[2] +
          cfg_.hapf.weights[3] * m.mean_sinkage_m / cost_scale_[3];
+}
+
+bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v,
+                                  double& omega) {
+  if (hazard_ && !hazard_handled_ && backoff_until_us_ < 0) {
+    // Raised: the cells ahead (where the tracks dig in / push) become obstacles, the rover's own
+    // cells stay free so the replan can start. Rare event: update_clearance allocates.
+    hazard_handled_ = true;
+    ++n_hazards_;
+    backoff_until_us_ = now_us + static_cast<int64_t>(cfg_.hazard_backoff_s * 1e6);
+    const double cx = x + std::cos(yaw) * cfg_.hazard_block_radius_m;
+    const double cy = y + std::sin(yaw) * cfg_.hazard_block_radius_m;
+    const double rad = cfg_.hazard_block_radius_m, keep = 0.6;
+    const int r0 = grid_.row_of(cy), c0 = grid_.col_of(cx);
+    const int n = static_cast<int>(std::ceil(rad / grid_.resolution_m));
+    for (int r = r0 - n; r <= r0 + n; ++r)
+      for (int c = c0 - n; c <= c0 + n; ++c) {
+        if (!grid_.in_bounds(r, c)) continue;
+        const double px = (c + 0.5) * grid_.resolution_m, py = (r + 0.5) * grid_.resolution_m;
+        if (std::hypot(px - cx, py - cy) <= rad && std::hypot(px - x, py - y) > keep)
+          grid_.obstacle[grid_.index(r, c)] = 1;
+      }
+    update_clearance(grid_);
+    status_.reason = planner_status_t::REASON_NEW_OBSTACLE;
+    set_detail(status_, "immobilized (track slip): backing off, replanning around");
+  }
+  if (backoff_until_us_ < 0) return false;
+  if (now_us < backoff_until_us_) {
+    v = -cfg_.hazard_backoff_speed_m_s;
+    omega = 0.0;
+    return true;
+  }
+  backoff_until_us_ = -1;
+  last_replan_us_ = now_us;
+  ++n_replans_;
+  ++status_.n_replans;
+  plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_NEW_OBSTACLE);
+  return false;
 }
 
 void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t reason) {
@@ -385,7 +435,9 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   } else if (status_.state == planner_status_t::STATE_DRIVING ||
              status_.state == planner_status_t::STATE_REPLANNING) {
     status_.state = planner_status_t::STATE_DRIVING;
-    if (terrain_new_) {
+    if (hazard_reaction(now_us, x, y, yaw, v, omega)) {
+      drive = true;
+    } else if (terrain_new_) {
       apply_terrain_class();
       const double now_cost = remaining_cost();
       const bool may =
@@ -401,7 +453,9 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
       }
     }
     const double dgoal = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
-    if (dgoal <= cfg_.goal_tolerance_m) {
+    if (drive) {
+      // backing off (hazard_reaction)
+    } else if (dgoal <= cfg_.goal_tolerance_m) {
       status_.state = planner_status_t::STATE_GOAL_REACHED;
       status_.reason = planner_status_t::REASON_NONE;
       set_detail(status_, "goal reached");
@@ -492,7 +546,8 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"can_send_failures", n_can_fail_},
                                {"stale_pose_steps", n_stale_pose_},
                                {"replans", n_replans_},
-                               {"local_no_path_cycles", n_local_fail_}};
+                               {"local_no_path_cycles", n_local_fail_},
+                               {"immobilization_hazards", n_hazards_}};
   const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   return n;

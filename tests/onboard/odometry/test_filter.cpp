@@ -39,7 +39,7 @@ TEST(OdometryNode, DefaultParameterFileLoads) {
 TEST(OdometryNode, UnknownParameterIsAnErrorNamingTheKey) {
   std::string text;
   {
-    std::ifstream in(POLIBOT_ODOMETRY_DEFAULT_PARAMS);
+    std::ifstream in(kDefaultParams);
     text.assign(std::istreambuf_iterator<char>(in), {});
   }
   auto r = core::ParamReader::from_string(text + "\nbogus_key: 1\n", "inline");

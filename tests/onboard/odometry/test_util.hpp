@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "polibot/core/lcm_sinks.hpp"
@@ -9,8 +10,10 @@
 
 namespace polibot::odometry::testing {
 
+const std::string kDefaultParams = POLIBOT_SOURCE_DIR "/onboard/odometry/params/odometry.yaml";
+
 inline OdometryConfig default_config() {
-  return load_odometry_params(POLIBOT_ODOMETRY_DEFAULT_PARAMS);
+  return load_odometry_params(kDefaultParams);
 }
 
 // A sink that keeps nothing (the allocation test must not count the recorder's vectors).

@@ -39,6 +39,7 @@ struct OdometryConfig {
   double steady_yaw_rate_rad_s = 0.1;     // ... make the accelerometer a tilt reference
   bool initial_pose_from_fix = true;
   InitialState initial;                 // pose part used when !initial_pose_from_fix
+  bool fuse_fixes = true;               // false: a fix only initialises (dead reckoning after)
   int64_t fix_max_age_us = 1000000;
   double max_position_std_m = 100.0;
   int max_consecutive_failures = 20;
@@ -118,7 +119,7 @@ class OdometryNode final : public core::Node {
   odometry_state_t state_msg_;
   // counters (health reasons)
   int64_t frames_ok_ = 0, frames_rejected_ = 0, fixes_received_ = 0, fixes_bad_ = 0;
-  int64_t fixes_stale_ = 0, stale_encoder_steps_ = 0, stale_imu_steps_ = 0, reinits_ = 0;
+  int64_t fixes_ignored_ = 0, fixes_stale_ = 0, stale_encoder_steps_ = 0, stale_imu_steps_ = 0, reinits_ = 0;
   int64_t large_uncertainty_steps_ = 0, nan_outputs_suppressed_ = 0;
 };
 

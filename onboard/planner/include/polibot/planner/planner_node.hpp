@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <polibot/drive_command_t.hpp>
+#include <polibot/odometry_state_t.hpp>
 #include <polibot/path_t.hpp>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
@@ -64,6 +65,12 @@ struct PlannerNodeConfig {
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
   int stuck_cycles_replan = 30;        // local planner without a path this many cycles -> replan
+  // Immobilization hazard (POLIBOT_ODOMETRY immobilized, polibot-odometry): stop, back off
+  // straight for backoff_s at backoff_speed, mark a disc of block_radius_m ahead of the rover as
+  // obstacle in the global grid, replan (replan.hazard_* keys, optional).
+  double hazard_backoff_s = 3.0;
+  double hazard_backoff_speed_m_s = 0.1;
+  double hazard_block_radius_m = 1.0;
   std::array<BekkerParams, 3> bekker;  // paved, gravel, sand: the world's soil table
   double gravity_m_s2 = 0;             // the world's g
 };
@@ -98,6 +105,8 @@ class PlannerNode final : public core::Node {
 
  private:
   void plan_global(double x, double y, int8_t state_while, int8_t reason);
+  // The immobilization reaction; true while it drives the rover (back-off), v/omega set.
+  bool hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v, double& omega);
   void apply_terrain_class();
   double remaining_cost() const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -139,6 +148,11 @@ class PlannerNode final : public core::Node {
   // counters
   int64_t n_decode_errors_ = 0, n_steps_ = 0, n_can_fail_ = 0, n_stale_pose_ = 0, n_replans_ = 0;
   int64_t n_local_fail_ = 0;
+  // immobilization hazard
+  odometry_state_t odo_{};
+  bool hazard_ = false, hazard_handled_ = false;
+  int64_t backoff_until_us_ = -1;
+  int64_t n_hazards_ = 0;
 };
 
 }  // namespace polibot::planner

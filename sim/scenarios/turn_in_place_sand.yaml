@@ -1,0 +1,17 @@
+# Turn on the spot at 0.3 rad/s after 6 s at rest (the estimator's alignment), on sand: the
+# tracks dig in and the rover barely turns (slip -> 1, immobilized); tests/onboard/odometry expects
+# the hazard.
+name: turn_in_place_sand
+seed: 5
+duration_s: 30.0
+settle_s: 1.0
+suspension: unlocked
+start: {x_m: 5.0, y_m: 0.0, yaw_deg: 0.0}
+terrain:
+  type: flat
+  length_m: 10.0
+  material: 2
+commands:
+  t_s: [0.0, 6.0, 26.0]
+  v_m_s: [0.0, 0.0, 0.0]
+  yaw_rate_rad_s: [0.0, 0.3, 0.0]
