@@ -7,7 +7,7 @@
 # itself, or in --bin-dir), the scenario is a name the simulator finds in its share folder, and
 # the stack's one world description is world.yaml of the config folder (`world:` below). The
 # same script runs from the source tree and installed (PREFIX/share/polibot/demo/make_stack.sh).
-# BUILD_DIR is kept for the callers' convenience and not read.
+# BUILD_DIR is only read to find odometry.yaml (localization=odometry) in its etc/polibot.
 # keys: planner_params=FILE, sim_lcm_log=FILE (the simulator's own LCM log, on sim time),
 #       can=URL (default udpbus:239.255.76.68:7668), lcm=URL, speed=X (sim pace, default 8),
 #       timeout_wall=S, timeout_sim=S, scenario=FILE, sim_host_prefix=/onb_prefix= (command
@@ -16,7 +16,7 @@
 #       a surveyed start fix on POLIBOT_POSE_FIX; polibot-odometry estimates the pose from CAN and
 #       fuses no further fix; sim: the simulator's noisy POLIBOT_POSE, no estimator)
 set -euo pipefail
-OUT="$2"; shift 2
+BUILD_ARG="$1"; OUT="$2"; shift 2
 mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
@@ -41,7 +41,14 @@ pose_args=""
 case "$localization" in
   odometry)
     pose_args=", --no-pose, --pose-fix-rate, \"10\", --pose-fix-noise, \"0.01\", --pose-fix-yaw-noise, \"0.001\", --pose-fix-until, \"60\""
-    sed 's/^fuse_fixes: true/fuse_fixes: false/' "$B/etc/polibot/odometry.yaml" > "$OUT/odometry.yaml" ;;
+    # odometry.yaml of the config folder (build tree, install prefix or /etc), with fuse_fixes
+    # off: the start fix initialises, then pure dead reckoning
+    odo=""
+    for d in "${POLIBOT_CONFIG_DIR:-}" "$BUILD_ARG/etc/polibot" "$(dirname "$0")/../../../etc/polibot" /etc/polibot; do
+      [ -n "$d" ] && [ -f "$d/odometry.yaml" ] && { odo="$d/odometry.yaml"; break; }
+    done
+    [ -n "$odo" ] || { echo "make_stack.sh: odometry.yaml not found in the config folders" >&2; exit 2; }
+    sed 's/^fuse_fixes: true/fuse_fixes: false/' "$odo" > "$OUT/odometry.yaml" ;;
   sim) ;;
   *) echo "make_stack.sh: localization must be odometry or sim" >&2; exit 2 ;;
 esac

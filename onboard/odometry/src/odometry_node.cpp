@@ -48,6 +48,8 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   c.stale_us = static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.005, 10) * 1e6));
   c.align_s = p.get_double("align_s", 0.0, 600.0);
   c.stationary_speed_m_s = p.get_double("stationary_speed_m_s", 0.0, 1.0);
+  c.align_max_speed_m_s = p.get_double("align_max_speed_m_s", 0.0, 1.0);
+  c.align_max_rate_rad_s = p.get_double("align_max_rate_rad_s", 0.0, 1.0);
   c.zupt_max_rate_rad_s = p.get_double("zupt_max_rate_rad_s", 0.0, 1.0);
   c.steady_track_accel_m_s2 = p.get_double("steady_track_accel_m_s2", 0.0, 10.0);
   c.steady_yaw_rate_rad_s = p.get_double("steady_yaw_rate_rad_s", 0.0, 10.0);
@@ -185,7 +187,16 @@ void OdometryNode::step(int64_t now_us, core::NodeOutputs& out) {
   const bool at_rest = enc_ok && std::abs(track_[0].speed_m_s) <= config_.stationary_speed_m_s &&
                        std::abs(track_[1].speed_m_s) <= config_.stationary_speed_m_s;
   if (!ekf_.initialized()) {
-    if (enc_ok && imu_ok && gyro_fresh_) aligner_.add(now_us, at_rest, gyro_, accel_);
+    // Alignment needs no rotation and slow tracks, not a perfect standstill: a rover whose motors
+    // are off until the stack has a pose may creep down a slope (seen in the simulator, ~2 cm/s);
+    // the gyro still reads its bias and the slow slide barely tilts the specific force.
+    const bool slow = enc_ok && std::abs(track_[0].speed_m_s) <= config_.align_max_speed_m_s &&
+                      std::abs(track_[1].speed_m_s) <= config_.align_max_speed_m_s &&
+                      std::abs(gyro_[0]) < config_.align_max_rate_rad_s &&
+                      std::abs(gyro_[1]) < config_.align_max_rate_rad_s &&
+                      std::abs(gyro_[2]) < config_.align_max_rate_rad_s;
+    (void)at_rest;
+    if (enc_ok && imu_ok && gyro_fresh_) aligner_.add(now_us, slow, gyro_, accel_);
     if (aligner_.aligned() && (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
       initialize_filter(now_us);
     } else if (!enc_ok || !imu_ok) {

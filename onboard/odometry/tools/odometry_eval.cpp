@@ -110,7 +110,7 @@ class NullCan final : public core::CanSink {
 int usage() {
   std::fprintf(stderr,
                "usage: polibot-odometry-eval --candump FILE --lcm-log FILE [--params FILE]\n"
-               "           [--fix-rate HZ] [--fix-noise M] [--seed N] [--logged-fixes] [--json F] [--csv F]\n");
+               "           [--fix-rate HZ] [--fix-noise M] [--seed N] [--logged-fixes] [--json F] [--csv F] [--until S]\n");
   return 2;
 }
 
@@ -124,7 +124,7 @@ std::vector<uint8_t> encode_fix(const pose_fix_t& f) {
 
 int main(int argc, char** argv) try {
   std::string candump, lcm_log, params, json, csv_path;
-  double fix_rate = 0, fix_noise = 0.5;
+  double fix_rate = 0, fix_noise = 0.5, until_s = -1;
   uint64_t seed = 1;
   bool logged_fixes = false;
   for (int i = 1; i < argc; ++i) {
@@ -142,6 +142,7 @@ int main(int argc, char** argv) try {
     else if (a == "--logged-fixes") logged_fixes = true;
     else if (a == "--json") json = next();
     else if (a == "--csv") csv_path = next();
+    else if (a == "--until") until_s = std::stod(next());
     else return usage();
   }
   if (candump.empty() || lcm_log.empty()) return usage();
@@ -201,7 +202,7 @@ int main(int argc, char** argv) try {
   size_t fi = 0, li = 0;
   bool initial_sent = false;
   int64_t next_fix = -1;
-  while (fi < frames.size()) {
+  while (fi < frames.size() && (until_s < 0 || tick <= static_cast<int64_t>(until_s * 1e6))) {
     while (fi < frames.size() && frames[fi].timestamp_us <= tick) node.on_can(frames[fi++]);
     pose_fix_t fix{};
     fix.source = pose_fix_t::SOURCE_SIMULATOR;

@@ -33,6 +33,8 @@ struct OdometryConfig {
   int publish_every_steps = 2;
   int64_t stale_us = 100000;
   double align_s = 5.0;
+  double align_max_speed_m_s = 0.05;   // alignment: tracks slower than this ...
+  double align_max_rate_rad_s = 0.02;  // ... and no rotation (raw gyro below this)
   double stationary_speed_m_s = 0.002;  // |track speed| below this on both tracks = at rest
   double zupt_max_rate_rad_s = 0.03;    // ... and |gyro| below this
   double steady_track_accel_m_s2 = 0.05;  // tracks steadier than this (and |r| below the next)
