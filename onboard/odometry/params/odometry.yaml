@@ -4,7 +4,7 @@ publish_hz: 50.0               # POLIBOT_POSE and POLIBOT_ODOMETRY
 stale_timeout_s: 0.1           # an encoder / IMU frame older than this is stale
 align_s: 5.0                   # rest time at start-up for the gyro bias, roll and pitch
 align_max_speed_m_s: 0.05      # alignment tolerates a slow creep (motors off on a slope) ...
-align_max_rate_rad_s: 0.02     # ... but no rotation (raw gyro)
+align_max_rate_rad_s: 0.05     # ... but no rotation (raw gyro, bias and noise included)
 stationary_speed_m_s: 0.002    # both track speeds below this = at rest (alignment, zero-velocity update)
 zupt_max_rate_rad_s: 0.03      # ... and the bias-corrected gyro below this
 steady_track_accel_m_s2: 0.05  # track speed changing slower than this (over 0.5 s) ...
