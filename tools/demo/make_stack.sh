@@ -12,7 +12,8 @@
 #       can=URL (default udpbus:239.255.76.68:7668), lcm=URL, speed=X (sim pace, default 8),
 #       timeout_wall=S, timeout_sim=S, scenario=FILE, sim_host_prefix=/onb_prefix= (command
 #       prefixes, e.g. "ip netns exec NS" for the two-host test), candump=0|1,
-#       localization=odometry|sim (default odometry: the simulator publishes no POLIBOT_POSE, only
+#       localization=odometry|sim (run_demo.sh: odometry; default here sim, as the system tests
+#       expect. odometry: the simulator publishes no POLIBOT_POSE, only
 #       a surveyed start fix on POLIBOT_POSE_FIX; polibot-odometry estimates the pose from CAN and
 #       fuses no further fix; sim: the simulator's noisy POLIBOT_POSE, no estimator)
 set -euo pipefail
@@ -20,7 +21,7 @@ BUILD_ARG="$1"; OUT="$2"; shift 2
 mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
-sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=odometry
+sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=sim
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
