@@ -6,14 +6,13 @@ namespace polibot::odometry {
 
 double track_displacement_m(const TrackGeometry& g, int32_t count_now, int32_t count_before) {
   // Unsigned subtraction then a signed view: the int32 counter may wrap.
-  const int32_t d = static_cast<int32_t>(static_cast<uint32_t>(count_now) -
-                                         static_cast<uint32_t>(count_before));
+  const int32_t d =
+      static_cast<int32_t>(static_cast<uint32_t>(count_now) - static_cast<uint32_t>(count_before));
   const double motor_rev = static_cast<double>(d) / g.encoder_counts_per_rev;
   return motor_rev / g.gear_ratio * 2.0 * M_PI * g.sprocket_radius_m;
 }
 
-BodyRates body_rates(const TrackGeometry& g, double u_l, double u_r, double slip_l,
-                     double slip_r) {
+BodyRates body_rates(const TrackGeometry& g, double u_l, double u_r, double slip_l, double slip_r) {
   const double v_xl = u_l * (1.0 - slip_l);  // Eq. 3.71
   const double v_xr = u_r * (1.0 - slip_r);  // Eq. 3.70
   return {0.5 * (v_xr + v_xl), (v_xr - v_xl) / g.track_gauge_m};

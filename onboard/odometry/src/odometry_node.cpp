@@ -57,8 +57,7 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   c.fix_max_age_us =
       static_cast<int64_t>(std::llround(p.get_double("fix_max_age_s", 0.001, 60) * 1e6));
   c.max_position_std_m = p.get_double("max_position_std_m", 0.1, 1e6);
-  c.max_consecutive_failures =
-      static_cast<int>(p.get_int("max_consecutive_failures", 1, 100000));
+  c.max_consecutive_failures = static_cast<int>(p.get_int("max_consecutive_failures", 1, 100000));
   TrackGeometry g;
   {
     core::ParamReader v = p.child("vehicle");
@@ -227,8 +226,8 @@ void OdometryNode::initialize_filter(int64_t now_us) {
   if (config_.initial_pose_from_fix && fix_pending_) {
     s.x_m = pending_fix_.x_m;
     s.y_m = pending_fix_.y_m;
-    s.position_std_m = std::sqrt(std::max(
-        1e-8, 0.5 * (pending_fix_.covariance[0][0] + pending_fix_.covariance[1][1])));
+    s.position_std_m = std::sqrt(
+        std::max(1e-8, 0.5 * (pending_fix_.covariance[0][0] + pending_fix_.covariance[1][1])));
     if (pending_fix_.has_yaw) {
       s.yaw_rad = pending_fix_.yaw_rad;
       s.yaw_std_rad = std::sqrt(std::max(1e-10, pending_fix_.covariance[2][2]));
@@ -260,15 +259,16 @@ void OdometryNode::run_filter(int64_t now_us, double dt) {
   failed = failed || pr == UpdateResult::Numerical;
   const bool enc_ok = track_[0].time_us >= 0 && track_[1].time_us >= 0 &&
                       now_us - std::min(track_[0].time_us, track_[1].time_us) <= config_.stale_us;
-  for (Track& t : track_) t.speed_lp_m_s += std::min(1.0, dt / 0.3) * (t.speed_m_s - t.speed_lp_m_s);
+  for (Track& t : track_)
+    t.speed_lp_m_s += std::min(1.0, dt / 0.3) * (t.speed_m_s - t.speed_lp_m_s);
   if (enc_ok && (track_[0].fresh || track_[1].fresh)) {
-    failed = failed ||
-             ekf_.update_tracks(track_[0].speed_m_s, track_[1].speed_m_s, g[2],
-                                track_[0].speed_lp_m_s, track_[1].speed_lp_m_s) ==
-                 UpdateResult::Numerical;
+    failed = failed || ekf_.update_tracks(track_[0].speed_m_s, track_[1].speed_m_s, g[2],
+                                          track_[0].speed_lp_m_s,
+                                          track_[1].speed_lp_m_s) == UpdateResult::Numerical;
     const bool at_rest = std::abs(track_[0].speed_m_s) <= config_.stationary_speed_m_s &&
                          std::abs(track_[1].speed_m_s) <= config_.stationary_speed_m_s;
-    const bool still = imu_ok && std::abs(g[0] - ekf_.state()[kBgx]) < config_.zupt_max_rate_rad_s &&
+    const bool still = imu_ok &&
+                       std::abs(g[0] - ekf_.state()[kBgx]) < config_.zupt_max_rate_rad_s &&
                        std::abs(g[1] - ekf_.state()[kBgy]) < config_.zupt_max_rate_rad_s &&
                        std::abs(g[2] - ekf_.state()[kBgz]) < config_.zupt_max_rate_rad_s;
     if (at_rest && still && gyro_fresh_)
@@ -321,8 +321,8 @@ void OdometryNode::integrate_baselines(double dt) {
   const TrackGeometry& geo = config_.filter.geometry;
   double ds[2];
   for (int s = 0; s < 2; ++s) {
-    ds[s] = track_[s].fresh ? track_displacement_m(geo, track_[s].count, track_[s].count_used)
-                            : 0.0;
+    ds[s] =
+        track_[s].fresh ? track_displacement_m(geo, track_[s].count, track_[s].count_used) : 0.0;
   }
   const double d = 0.5 * (ds[0] + ds[1]);
   integrate_planar(enc_pose_, d, (ds[1] - ds[0]) / geo.track_gauge_m);  // Eq. 3.69, S = 0
@@ -350,12 +350,14 @@ void OdometryNode::check_divergence(int64_t now_us) {
     ekf_.initialize(s);
     ++reinits_;
     consecutive_failures_ = 0;
-    set_status(odometry_state_t::STATUS_DIVERGED, "diverged: re-initialised at the last good state");
+    set_status(odometry_state_t::STATUS_DIVERGED,
+               "diverged: re-initialised at the last good state");
     (void)now_us;
     return;
   }
   if (consecutive_failures_ == 0) last_good_x_ = ekf_.state();
-  if (status_ == odometry_state_t::STATUS_DIVERGED) set_status(odometry_state_t::STATUS_OK, "tracking");
+  if (status_ == odometry_state_t::STATUS_DIVERGED)
+    set_status(odometry_state_t::STATUS_OK, "tracking");
 }
 
 void OdometryNode::set_status(int8_t status, const char* detail) {
@@ -433,7 +435,8 @@ void OdometryNode::publish(int64_t now_us, core::NodeOutputs& out) {
   // The filter never holds a non-finite state; this guards the derived fields (inputs included).
   bool finite = std::isfinite(p.position_std_m);
   for (int i = 0; i < 3; ++i)
-    finite = finite && std::isfinite(p.velocity_m_s[i]) && std::isfinite(p.angular_velocity_rad_s[i]);
+    finite =
+        finite && std::isfinite(p.velocity_m_s[i]) && std::isfinite(p.angular_velocity_rad_s[i]);
   if (!finite) {
     ++nan_outputs_suppressed_;
     return;

@@ -25,9 +25,15 @@ void InnovationStats::count(UpdateResult r, double nis) {
       ++gated;
       last_nis = nis;
       break;
-    case UpdateResult::Skipped: ++skipped; break;
-    case UpdateResult::BadInput: ++bad_input; break;
-    case UpdateResult::Numerical: ++numerical; break;
+    case UpdateResult::Skipped:
+      ++skipped;
+      break;
+    case UpdateResult::BadInput:
+      ++bad_input;
+      break;
+    case UpdateResult::Numerical:
+      ++numerical;
+      break;
   }
 }
 
@@ -118,7 +124,8 @@ UpdateResult SlipEkf::predict(double dt, const double gyro[3]) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) Q(att[i], att[j]) = Qatt(i, j);
   const double lat = config_.lateral_fraction * std::abs(v);
-  const double qp = (lat * lat + config_.position_floor_density * config_.position_floor_density) * dt;
+  const double qp =
+      (lat * lat + config_.position_floor_density * config_.position_floor_density) * dt;
   Q(kX, kX) = qp;
   Q(kY, kY) = qp;
   Q(kV, kV) = config_.speed_density * config_.speed_density * dt;
@@ -176,14 +183,13 @@ UpdateResult SlipEkf::fuse(const Eigen::Matrix<double, M, 1>& y,
   return UpdateResult::Fused;
 }
 
-UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z, double h_l,
-                                    double h_r) {
+UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z, double h_l, double h_r) {
   if (!initialized_) return UpdateResult::Skipped;
   UpdateResult res = UpdateResult::BadInput;
   double nis = 0.0;
   if (std::isfinite(u_l) && std::isfinite(u_r) && std::isfinite(gyro_z) && std::isfinite(h_l) &&
-      std::isfinite(h_r) &&
-      std::abs(u_l) <= kMaxSpeed && std::abs(u_r) <= kMaxSpeed && std::abs(gyro_z) <= kMaxRate) {
+      std::isfinite(h_r) && std::abs(u_l) <= kMaxSpeed && std::abs(u_r) <= kMaxSpeed &&
+      std::abs(gyro_z) <= kMaxRate) {
     const double hb = 0.5 * config_.geometry.track_gauge_m;  // B / 2
     const double r = gyro_z - x_[kBgz];
     const double v = x_[kV];

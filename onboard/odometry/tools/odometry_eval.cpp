@@ -12,16 +12,15 @@
 // drift = final / distance travelled (truth) x 100; slip RMSE against the truth's per-track slip on
 // straight driving (|r| < 0.05 rad/s, |u| > 0.05 m/s), where the simulator's slip definition
 // (1 - v_hull / u) equals Eqs. 3.70-3.71.
-#include <polibot/odometry_state_t.hpp>
-#include <polibot/pose_fix_t.hpp>
-#include <polibot/sim_ground_truth_t.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
+#include <polibot/odometry_state_t.hpp>
+#include <polibot/pose_fix_t.hpp>
+#include <polibot/sim_ground_truth_t.hpp>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -82,7 +81,9 @@ class ScoringSink final : public core::MessageSink {
     }
     hazard_raised = m.hazard_raised;
     if (csv && (csv_n_++ % 5) == 0)
-      std::fprintf(csv, "%.2f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+      std::fprintf(csv,
+                   "%.2f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%."
+                   "3f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
                    utime * 1e-6, t.x, t.y, t.yaw, t.slip[0], t.slip[1], m.position_m[0],
                    m.position_m[1], m.rpy_rad[2], m.slip[0], m.slip[1], m.encoder_pose[0],
                    m.encoder_pose[1], m.encoder_gyro_pose[0], m.encoder_gyro_pose[1], t.dist,
@@ -110,7 +111,8 @@ class NullCan final : public core::CanSink {
 int usage() {
   std::fprintf(stderr,
                "usage: polibot-odometry-eval --candump FILE --lcm-log FILE [--params FILE]\n"
-               "           [--fix-rate HZ] [--fix-noise M] [--seed N] [--logged-fixes] [--json F] [--csv F] [--until S]\n");
+               "           [--fix-rate HZ] [--fix-noise M] [--seed N] [--logged-fixes] [--json F] "
+               "[--csv F] [--until S]\n");
   return 2;
 }
 
@@ -133,17 +135,28 @@ int main(int argc, char** argv) try {
       if (i + 1 >= argc) throw std::runtime_error(a + ": missing value");
       return argv[++i];
     };
-    if (a == "--candump") candump = next();
-    else if (a == "--lcm-log") lcm_log = next();
-    else if (a == "--params") params = next();
-    else if (a == "--fix-rate") fix_rate = std::stod(next());
-    else if (a == "--fix-noise") fix_noise = std::stod(next());
-    else if (a == "--seed") seed = std::stoull(next());
-    else if (a == "--logged-fixes") logged_fixes = true;
-    else if (a == "--json") json = next();
-    else if (a == "--csv") csv_path = next();
-    else if (a == "--until") until_s = std::stod(next());
-    else return usage();
+    if (a == "--candump")
+      candump = next();
+    else if (a == "--lcm-log")
+      lcm_log = next();
+    else if (a == "--params")
+      params = next();
+    else if (a == "--fix-rate")
+      fix_rate = std::stod(next());
+    else if (a == "--fix-noise")
+      fix_noise = std::stod(next());
+    else if (a == "--seed")
+      seed = std::stoull(next());
+    else if (a == "--logged-fixes")
+      logged_fixes = true;
+    else if (a == "--json")
+      json = next();
+    else if (a == "--csv")
+      csv_path = next();
+    else if (a == "--until")
+      until_s = std::stod(next());
+    else
+      return usage();
   }
   if (candump.empty() || lcm_log.empty()) return usage();
   if (params.empty()) params = core::find_config("odometry.yaml");
@@ -156,8 +169,12 @@ int main(int argc, char** argv) try {
     sim_ground_truth_t m{};
     while (const lcm::LogEvent* ev = log.readNextEvent()) {
       if (ev->channel == "POLIBOT_SIM_TRUTH" && m.decode(ev->data, 0, ev->datalen) > 0) {
-        truth.push_back({m.utime, m.pose.position_m[0], m.pose.position_m[1], m.pose.rpy_rad[2],
-                         {m.slip[0], m.slip[1]}, m.distance_travelled_m,
+        truth.push_back({m.utime,
+                         m.pose.position_m[0],
+                         m.pose.position_m[1],
+                         m.pose.rpy_rad[2],
+                         {m.slip[0], m.slip[1]},
+                         m.distance_travelled_m,
                          m.pose.angular_velocity_rad_s[2]});
       } else if (logged_fixes && ev->channel == "POLIBOT_POSE_FIX") {
         const auto* d = static_cast<const uint8_t*>(ev->data);
@@ -182,8 +199,10 @@ int main(int argc, char** argv) try {
   if (!csv_path.empty()) {
     sink.csv = std::fopen(csv_path.c_str(), "w");
     if (!sink.csv) throw std::runtime_error("cannot write " + csv_path);
-    std::fprintf(sink.csv, "t_s,true_x,true_y,true_yaw,true_slip_l,true_slip_r,x,y,yaw,slip_l,"
-                           "slip_r,enc_x,enc_y,encgyro_x,encgyro_y,true_distance,immobilized,v,a,pitch,bax,u_l,u_r\n");
+    std::fprintf(
+        sink.csv,
+        "t_s,true_x,true_y,true_yaw,true_slip_l,true_slip_r,x,y,yaw,slip_l,"
+        "slip_r,enc_x,enc_y,encgyro_x,encgyro_y,true_distance,immobilized,v,a,pitch,bax,u_l,u_r\n");
   }
   NullCan can_sink;
   core::NodeOutputs out{sink, can_sink};
@@ -193,7 +212,10 @@ int main(int argc, char** argv) try {
     size_t lo = 0, hi = truth.size() - 1;
     while (lo < hi) {
       const size_t mid = (lo + hi + 1) / 2;
-      if (truth[mid].t <= t) lo = mid; else hi = mid - 1;
+      if (truth[mid].t <= t)
+        lo = mid;
+      else
+        hi = mid - 1;
     }
     return truth[lo];
   };
@@ -252,11 +274,12 @@ int main(int argc, char** argv) try {
     std::printf("%-16s %10.3f %9.2f %9.3f %9.3f\n", r.first, r.second->final, pct(*r.second),
                 r.second->rmse(), r.second->max);
   const odometry_state_t& L = sink.last;
-  std::printf("filter: final yaw error %.4f rad; slip RMSE (straight, %lld samples) %.3f; fixes "
-              "fused %lld gated %lld; hazard raised %lld\n",
-              sink.final_yaw_err, static_cast<long long>(sink.slip_n), slip_rmse,
-              static_cast<long long>(L.fused[3]), static_cast<long long>(L.gated[3]),
-              static_cast<long long>(sink.hazard_raised));
+  std::printf(
+      "filter: final yaw error %.4f rad; slip RMSE (straight, %lld samples) %.3f; fixes "
+      "fused %lld gated %lld; hazard raised %lld\n",
+      sink.final_yaw_err, static_cast<long long>(sink.slip_n), slip_rmse,
+      static_cast<long long>(L.fused[3]), static_cast<long long>(L.gated[3]),
+      static_cast<long long>(sink.hazard_raised));
   if (!json.empty()) {
     std::ofstream o(json);
     o << "{\"distance_m\": " << d << ", \"slip_rmse\": " << slip_rmse;

@@ -14,8 +14,8 @@ namespace polibot::odometry::testing {
 
 struct Segment {
   double seconds;
-  double v_m_s;       // target forward speed (ramped at accel_limit)
-  double r_rad_s;     // yaw rate
+  double v_m_s;    // target forward speed (ramped at accel_limit)
+  double r_rad_s;  // yaw rate
   double slip_l, slip_r;
 };
 
@@ -75,8 +75,8 @@ inline SynthRun synth_tracks(const std::vector<Segment>& segments, const SynthOp
                              static_cast<int32_t>(std::llround(counts[side])), w_motor};
         if (enc.encode(s1, f)) stamp(f, side);
       }
-      can::ImuAccel ia{{a + o.accel_noise * n(rng), r * v + o.accel_noise * n(rng),
-                        g + o.accel_noise * n(rng)}};
+      can::ImuAccel ia{
+          {a + o.accel_noise * n(rng), r * v + o.accel_noise * n(rng), g + o.accel_noise * n(rng)}};
       if (enc.encode(ia, f)) stamp(f, 2);
       can::ImuGyro ig{{o.gyro_noise * n(rng), o.gyro_noise * n(rng),
                        r + o.gyro_bias_z + o.gyro_noise * n(rng)}};

@@ -12,9 +12,7 @@ namespace polibot::odometry::testing {
 
 const std::string kDefaultParams = POLIBOT_SOURCE_DIR "/onboard/odometry/params/odometry.yaml";
 
-inline OdometryConfig default_config() {
-  return load_odometry_params(kDefaultParams);
-}
+inline OdometryConfig default_config() { return load_odometry_params(kDefaultParams); }
 
 // A sink that keeps nothing (the allocation test must not count the recorder's vectors).
 class NullSink final : public core::MessageSink {
@@ -57,8 +55,8 @@ struct RunOptions {
   uint64_t seed = 3;
 };
 template <class Hook>
-void run_node(OdometryNode& node, const SynthRun& run, core::NodeOutputs& out,
-              const RunOptions& o, Hook&& hook) {
+void run_node(OdometryNode& node, const SynthRun& run, core::NodeOutputs& out, const RunOptions& o,
+              Hook&& hook) {
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> n(0, 1);
   size_t fi = 0;
@@ -70,8 +68,8 @@ void run_node(OdometryNode& node, const SynthRun& run, core::NodeOutputs& out,
     if (!node.filter().initialized())
       send_fix(node, make_fix(tick, t.x, t.y, 0.01, true, t.yaw, 0.001));
     else if (o.fix_every > 0 && k % o.fix_every == 0)
-      send_fix(node, make_fix(tick, t.x + o.fix_noise * n(rng), t.y + o.fix_noise * n(rng),
-                              o.fix_noise));
+      send_fix(node,
+               make_fix(tick, t.x + o.fix_noise * n(rng), t.y + o.fix_noise * n(rng), o.fix_noise));
     hook(k, t);
     node.step(tick, out);
   }

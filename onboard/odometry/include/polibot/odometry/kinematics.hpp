@@ -26,8 +26,8 @@ double track_displacement_m(const TrackGeometry& g, int32_t count_now, int32_t c
 // Body speed and yaw rate of Eqs. 3.68-3.71 for track surface speeds u_l, u_r (= R w / tau, m/s)
 // and slips S_l, S_r.
 struct BodyRates {
-  double v_x_m_s;     // v_x, Eq. 3.68
-  double r_rad_s;     // r, Eq. 3.69
+  double v_x_m_s;  // v_x, Eq. 3.68
+  double r_rad_s;  // r, Eq. 3.69
 };
 BodyRates body_rates(const TrackGeometry& g, double u_l, double u_r, double slip_l, double slip_r);
 

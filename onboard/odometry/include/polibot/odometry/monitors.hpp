@@ -10,7 +10,8 @@ namespace polibot::odometry {
 class StaticAligner {
  public:
   // duration_s: rest time needed; restarts whenever add() is told the rover moves.
-  explicit StaticAligner(double duration_s) : duration_us_(static_cast<int64_t>(duration_s * 1e6)) {}
+  explicit StaticAligner(double duration_s)
+      : duration_us_(static_cast<int64_t>(duration_s * 1e6)) {}
   // Adds one sample at t_us; stationary = the tracks are at rest. Returns true once aligned.
   bool add(int64_t t_us, bool stationary, const double gyro[3], const double accel[3]);
   bool aligned() const { return aligned_; }

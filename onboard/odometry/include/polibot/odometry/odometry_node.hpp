@@ -1,8 +1,8 @@
 #pragma once
 // polibot-odometry as a core::Node: motor-controller STATUS1 frames (encoder counts, motor speed)
 // and IMU frames from CAN, optional absolute fixes on POLIBOT_POSE_FIX (pose_fix_t) ->
-// StaticAligner (start-up: gyro bias, roll, pitch) -> SlipEkf at 100 Hz -> POLIBOT_POSE (pose_t) and
-// POLIBOT_ODOMETRY (odometry_state_t) at publish_hz, hazard flag from ImmobilizationMonitor.
+// StaticAligner (start-up: gyro bias, roll, pitch) -> SlipEkf at 100 Hz -> POLIBOT_POSE (pose_t)
+// and POLIBOT_ODOMETRY (odometry_state_t) at publish_hz, hazard flag from ImmobilizationMonitor.
 // Zero heap allocations after construction (on_can, on_lcm, step). Parameters:
 // params/odometry.yaml (read_odometry_params). Health reasons are named counters (counters()).
 //
@@ -33,15 +33,15 @@ struct OdometryConfig {
   int publish_every_steps = 2;
   int64_t stale_us = 100000;
   double align_s = 5.0;
-  double align_max_speed_m_s = 0.05;   // alignment: tracks slower than this ...
-  double align_max_rate_rad_s = 0.02;  // ... and no rotation (raw gyro below this)
-  double stationary_speed_m_s = 0.002;  // |track speed| below this on both tracks = at rest
-  double zupt_max_rate_rad_s = 0.03;    // ... and |gyro| below this
+  double align_max_speed_m_s = 0.05;      // alignment: tracks slower than this ...
+  double align_max_rate_rad_s = 0.02;     // ... and no rotation (raw gyro below this)
+  double stationary_speed_m_s = 0.002;    // |track speed| below this on both tracks = at rest
+  double zupt_max_rate_rad_s = 0.03;      // ... and |gyro| below this
   double steady_track_accel_m_s2 = 0.05;  // tracks steadier than this (and |r| below the next)
   double steady_yaw_rate_rad_s = 0.1;     // ... make the accelerometer a tilt reference
   bool initial_pose_from_fix = true;
-  InitialState initial;                 // pose part used when !initial_pose_from_fix
-  bool fuse_fixes = true;               // false: a fix only initialises (dead reckoning after)
+  InitialState initial;    // pose part used when !initial_pose_from_fix
+  bool fuse_fixes = true;  // false: a fix only initialises (dead reckoning after)
   int64_t fix_max_age_us = 1000000;
   double max_position_std_m = 100.0;
   int max_consecutive_failures = 20;
@@ -121,7 +121,8 @@ class OdometryNode final : public core::Node {
   odometry_state_t state_msg_;
   // counters (health reasons)
   int64_t frames_ok_ = 0, frames_rejected_ = 0, fixes_received_ = 0, fixes_bad_ = 0;
-  int64_t fixes_ignored_ = 0, fixes_stale_ = 0, stale_encoder_steps_ = 0, stale_imu_steps_ = 0, reinits_ = 0;
+  int64_t fixes_ignored_ = 0, fixes_stale_ = 0, stale_encoder_steps_ = 0, stale_imu_steps_ = 0,
+          reinits_ = 0;
   int64_t large_uncertainty_steps_ = 0, nan_outputs_suppressed_ = 0;
 };
 

@@ -9,9 +9,9 @@
 //
 // Inputs and measurements:
 //  - predict(): the bias-corrected gyro drives the attitude (Euler-rate kinematics), v_x the
-//    position (X' = v_x cos(pitch) cos(theta), Y' = v_x cos(pitch) sin(theta); lateral body speed is
-//    process noise proportional to |v_x|: the ICR offset / sideslip angle beta of Eq. 3.62 is not
-//    estimated), a_x is a first-order Gauss-Markov process.
+//    position (X' = v_x cos(pitch) cos(theta), Y' = v_x cos(pitch) sin(theta); lateral body speed
+//    is process noise proportional to |v_x|: the ICR offset / sideslip angle beta of Eq. 3.62 is
+//    not estimated), a_x is a first-order Gauss-Markov process.
 //  - update_tracks(): both tracks' surface speeds u = R w / tau (encoders) with the rigid-body
 //    relation v_x -/+ r B / 2 = u (1 - S), an implicit measurement (residual 0 - h), r = gyro z.
 //  - update_accel(): specific force = gravity in the body frame + (a_x, r v_x, 0) corrects roll,
@@ -31,7 +31,20 @@
 namespace polibot::odometry {
 
 enum StateIndex : int {
-  kX = 0, kY, kYaw, kRoll, kPitch, kV, kA, kSlipL, kSlipR, kBgx, kBgy, kBgz, kBax, kStateSize
+  kX = 0,
+  kY,
+  kYaw,
+  kRoll,
+  kPitch,
+  kV,
+  kA,
+  kSlipL,
+  kSlipR,
+  kBgx,
+  kBgy,
+  kBgz,
+  kBax,
+  kStateSize
 };
 using StateVector = Eigen::Matrix<double, kStateSize, 1>;
 using StateMatrix = Eigen::Matrix<double, kStateSize, kStateSize>;
@@ -40,31 +53,31 @@ struct FilterConfig {
   TrackGeometry geometry;
   double gravity_m_s2 = 9.81;
   // Process noise (continuous densities).
-  double gyro_noise_density = 2e-4;         // rad/s/sqrt(Hz)
-  double gyro_bias_walk = 1e-6;             // rad/s/sqrt(s)
-  double accel_bias_walk = 1e-4;            // m/s^2/sqrt(s)
-  double jerk_density = 0.5;                // m/s^3/sqrt(Hz), drives a_x
-  double accel_time_constant_s = 0.5;       // Gauss-Markov time constant of a_x
-  double speed_density = 0.01;              // m/s/sqrt(Hz), unmodelled v_x changes
-  double slip_walk = 0.05;                  // 1/sqrt(s), random walk of each track slip
-  double slip_min_speed_m_s = 0.05;         // slips are held below this track speed
-  double slip_time_constant_s = 0.0;        // > 0: slips revert to 0 with this time constant
-  double lateral_fraction = 0.02;           // sideslip: position noise = this x |v_x| (1/sqrt(Hz))
-  double position_floor_density = 1e-4;     // m/sqrt(Hz)
+  double gyro_noise_density = 2e-4;      // rad/s/sqrt(Hz)
+  double gyro_bias_walk = 1e-6;          // rad/s/sqrt(s)
+  double accel_bias_walk = 1e-4;         // m/s^2/sqrt(s)
+  double jerk_density = 0.5;             // m/s^3/sqrt(Hz), drives a_x
+  double accel_time_constant_s = 0.5;    // Gauss-Markov time constant of a_x
+  double speed_density = 0.01;           // m/s/sqrt(Hz), unmodelled v_x changes
+  double slip_walk = 0.05;               // 1/sqrt(s), random walk of each track slip
+  double slip_min_speed_m_s = 0.05;      // slips are held below this track speed
+  double slip_time_constant_s = 0.0;     // > 0: slips revert to 0 with this time constant
+  double lateral_fraction = 0.02;        // sideslip: position noise = this x |v_x| (1/sqrt(Hz))
+  double position_floor_density = 1e-4;  // m/sqrt(Hz)
   // Measurement noise.
-  double track_speed_noise_m_s = 0.005;     // encoder-derived track speed, per sample
-  double kinematic_noise_m_s = 0.01;        // unmodelled track/ground kinematics, per sample
-  double gyro_noise_rad_s = 0.002;          // per sample (for r in the track update, ZUPT)
-  double accel_noise_m_s2 = 0.3;            // per sample, incl. vibration
-  double hard_accel_threshold_m_s2 = 0.5;   // | |f| - g | above this: no attitude update
+  double track_speed_noise_m_s = 0.005;    // encoder-derived track speed, per sample
+  double kinematic_noise_m_s = 0.01;       // unmodelled track/ground kinematics, per sample
+  double gyro_noise_rad_s = 0.002;         // per sample (for r in the track update, ZUPT)
+  double accel_noise_m_s2 = 0.3;           // per sample, incl. vibration
+  double hard_accel_threshold_m_s2 = 0.5;  // | |f| - g | above this: no attitude update
   double zupt_speed_noise_m_s = 0.002;
   // Gates (chi-square thresholds on the normalised innovation squared).
-  double gate_tracks = 30.0;                // 2 dof
-  double gate_accel = 40.0;                 // 3 dof
-  double gate_fix2 = 13.8;                  // 2 dof, p = 0.999
-  double gate_fix3 = 16.3;                  // 3 dof, p = 0.999
-  double slip_min = -1.0, slip_max = 1.0;   // projection of S_l, S_r after updates
-  double max_abs_pitch_rad = 1.2;           // beyond this the Euler kinematics are singular
+  double gate_tracks = 30.0;               // 2 dof
+  double gate_accel = 40.0;                // 3 dof
+  double gate_fix2 = 13.8;                 // 2 dof, p = 0.999
+  double gate_fix3 = 16.3;                 // 3 dof, p = 0.999
+  double slip_min = -1.0, slip_max = 1.0;  // projection of S_l, S_r after updates
+  double max_abs_pitch_rad = 1.2;          // beyond this the Euler kinematics are singular
 };
 
 struct InitialState {
