@@ -51,4 +51,12 @@ GridPath dijkstra_8(const std::vector<uint8_t>& obs, int rows, int cols, int sr,
   return out;
 }
 
+GridPath grid_shortest_path(const PlanningGrid& g, const TraversabilityRule& rule, int sr, int sc,
+                            int gr, int gc) {
+  std::vector<uint8_t> blocked;
+  traversable_mask(g, rule, &blocked);
+  for (auto& b : blocked) b = !b;
+  return dijkstra_8(blocked, g.rows, g.cols, sr, sc, gr, gc);
+}
+
 }  // namespace polibot::planner

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/planner/traversability.hpp"
 
 namespace polibot::planner {
 namespace {
@@ -12,21 +13,31 @@ namespace {
 constexpr int kDr[8] = {0, 0, 1, -1, 1, 1, -1, -1};
 constexpr int kDc[8] = {1, -1, 0, 0, 1, -1, 1, -1};
 
-inline double phi_or(const PlanningGrid& g, const double* phi, int r, int c, double centre) {
-  return g.blocked(r, c) ? centre : phi[g.index(r, c)];  // Neumann mirror
+// The grid seen by the tracer: walls are obstacles and cells outside `allowed` (the component).
+struct Field {
+  const PlanningGrid& g;
+  const double* phi;
+  const uint8_t* allowed;  // nullptr: every free cell
+  bool blocked(int r, int c) const {
+    return g.blocked(r, c) || (allowed && !allowed[g.index(r, c)]);
+  }
+  double at(size_t i) const { return phi[i]; }
+};
+
+inline double phi_or(const Field& f, int r, int c, double centre) {
+  return f.blocked(r, c) ? centre : f.phi[f.g.index(r, c)];  // Neumann mirror
 }
 
 // Cell-centred gradient (per cell), walls mirrored.
-inline void cell_gradient(const PlanningGrid& g, const double* phi, int r, int c, double* gx,
-                          double* gy) {
-  const double p = phi[g.index(r, c)];
-  *gx = 0.5 * (phi_or(g, phi, r, c + 1, p) - phi_or(g, phi, r, c - 1, p));
-  *gy = 0.5 * (phi_or(g, phi, r + 1, c, p) - phi_or(g, phi, r - 1, c, p));
+inline void cell_gradient(const Field& f, int r, int c, double* gx, double* gy) {
+  const double p = f.phi[f.g.index(r, c)];
+  *gx = 0.5 * (phi_or(f, r, c + 1, p) - phi_or(f, r, c - 1, p));
+  *gy = 0.5 * (phi_or(f, r + 1, c, p) - phi_or(f, r - 1, c, p));
 }
 
 // Bilinear over the (up to) four open cell centres around point (x, y) in cell units.
 template <class F>
-bool bilinear(const PlanningGrid& g, double x, double y, F&& f) {
+bool bilinear(const Field& f, double x, double y, F&& fn) {
   const double u = x - 0.5, v = y - 0.5;
   const int c0 = static_cast<int>(std::floor(u)), r0 = static_cast<int>(std::floor(v));
   const double fu = u - c0, fv = v - r0;
@@ -34,36 +45,36 @@ bool bilinear(const PlanningGrid& g, double x, double y, F&& f) {
   for (int dr = 0; dr <= 1; ++dr)
     for (int dc = 0; dc <= 1; ++dc) {
       const int r = r0 + dr, c = c0 + dc;
-      if (g.blocked(r, c)) continue;
+      if (f.blocked(r, c)) continue;
       const double w = (dc ? fu : 1 - fu) * (dr ? fv : 1 - fv);
       if (w <= 0) continue;
-      f(r, c, w);
+      fn(r, c, w);
       wsum += w;
     }
   return wsum > 0;
 }
 
-bool phi_at(const PlanningGrid& g, const double* phi, double x, double y, double* out) {
+bool phi_at(const Field& f, double x, double y, double* out) {
   double acc = 0, ws = 0;
-  const bool ok = bilinear(g, x, y, [&](int r, int c, double w) {
-    acc += w * phi[g.index(r, c)];
+  const bool ok = bilinear(f, x, y, [&](int r, int c, double w) {
+    acc += w * f.phi[f.g.index(r, c)];
     ws += w;
   });
   if (!ok) {
     const int r = static_cast<int>(std::floor(y)), c = static_cast<int>(std::floor(x));
-    if (g.blocked(r, c)) return false;
-    *out = phi[g.index(r, c)];
+    if (f.blocked(r, c)) return false;
+    *out = f.phi[f.g.index(r, c)];
     return true;
   }
   *out = acc / ws;
   return true;
 }
 
-bool grad_at(const PlanningGrid& g, const double* phi, double x, double y, double* gx, double* gy) {
+bool grad_at(const Field& f, double x, double y, double* gx, double* gy) {
   double ax = 0, ay = 0, ws = 0;
-  const bool ok = bilinear(g, x, y, [&](int r, int c, double w) {
+  const bool ok = bilinear(f, x, y, [&](int r, int c, double w) {
     double cx, cy;
-    cell_gradient(g, phi, r, c, &cx, &cy);
+    cell_gradient(f, r, c, &cx, &cy);
     ax += w * cx;
     ay += w * cy;
     ws += w;
@@ -71,6 +82,18 @@ bool grad_at(const PlanningGrid& g, const double* phi, double x, double y, doubl
   if (!ok) return false;
   *gx = ax / ws;
   *gy = ay / ws;
+  return true;
+}
+
+// Samples (<= 0.05 cell apart, cell units) of the segment from (x0, y0) to (x1, y1), the end
+// included, are in allowed cells and keep `need` from every obstacle centre.
+bool segment_clear(const Field& f, double x0, double y0, double x1, double y1, double need) {
+  const int n = std::max(1, static_cast<int>(std::ceil(std::hypot(x1 - x0, y1 - y0) / 0.05)));
+  for (int q = 1; q <= n; ++q) {
+    const double x = x0 + (x1 - x0) * q / n, y = y0 + (y1 - y0) * q / n;
+    if (f.blocked(static_cast<int>(std::floor(y)), static_cast<int>(std::floor(x)))) return false;
+    if (f.g.clearance_at(x, y, need) < need - 1e-9) return false;
+  }
   return true;
 }
 
@@ -98,31 +121,36 @@ const char* plan_status_name(PlanStatus s) {
 
 bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, double y0,
                       const double goal_m[2], double goal_tol_m, double step_cells,
-                      double min_clear, int max_points, std::vector<std::array<double, 2>>* out) {
+                      double min_clear, int max_points, std::vector<std::array<double, 2>>* out,
+                      const uint8_t* allowed) {
   out->clear();
+  const Field f{g, phi, allowed};
   const double res = g.resolution_m;
   double x = x0 / res, y = y0 / res;  // cell units
   const double gx_goal = goal_m[0] / res, gy_goal = goal_m[1] / res, tol = goal_tol_m / res;
-  if (g.blocked(static_cast<int>(std::floor(y)), static_cast<int>(std::floor(x)))) return false;
+  if (f.blocked(static_cast<int>(std::floor(y)), static_cast<int>(std::floor(x)))) return false;
   out->push_back({x0, y0});
   double cur_phi = 0;
-  if (!phi_at(g, phi, x, y, &cur_phi)) return false;
+  if (!phi_at(f, x, y, &cur_phi)) return false;
+  // Every accepted point keeps `need` = min(min_clear, clearance at the previous point) from the
+  // obstacle centres, and so does every sample (<= 0.05 cell apart) of the segment to it.
   while (static_cast<int>(out->size()) < max_points) {
-    if (std::hypot(x - gx_goal, y - gy_goal) <= tol) {
+    const double need = std::min(min_clear, g.clearance_at(x, y, min_clear));
+    if (std::hypot(x - gx_goal, y - gy_goal) <= tol &&
+        segment_clear(f, x, y, gx_goal, gy_goal, need)) {
       out->push_back({goal_m[0], goal_m[1]});
       return true;
     }
     bool moved = false;
     double ddx, ddy;
-    if (grad_at(g, phi, x, y, &ddx, &ddy)) {
+    if (grad_at(f, x, y, &ddx, &ddy)) {
       const double n = std::hypot(ddx, ddy);
       if (n > 1e-12 && std::isfinite(n)) {
         const double qx = x - step_cells * ddx / n, qy = y - step_cells * ddy / n;
         double qphi;
         const int qr = static_cast<int>(std::floor(qy)), qc = static_cast<int>(std::floor(qx));
-        const double need = std::min(min_clear, g.clearance_at(x, y, min_clear));
-        if (!g.blocked(qr, qc) && phi_at(g, phi, qx, qy, &qphi) && qphi < cur_phi &&
-            g.clearance_at(qx, qy, min_clear) >= need - 1e-9) {
+        if (!f.blocked(qr, qc) && phi_at(f, qx, qy, &qphi) && qphi < cur_phi &&
+            segment_clear(f, x, y, qx, qy, need)) {
           x = qx;
           y = qy;
           cur_phi = qphi;
@@ -131,35 +159,34 @@ bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, doubl
       }
     }
     if (!moved) {
-      // Discrete steepest descent to the lowest coupled neighbour centre.
+      // Discrete steepest descent between cell centres (the moves of the traversability rule):
+      // first to the centre of the current cell, then to the lowest coupled neighbour below both
+      // the centre and the current φ (so φ decreases strictly along the whole line: no cycles).
       const int r = static_cast<int>(std::floor(y)), c = static_cast<int>(std::floor(x));
       const double here = phi[g.index(r, c)];
       double best = std::min(here, cur_phi);
       int bk = -1;
       for (int k = 0; k < 8; ++k) {
         const int rr = r + kDr[k], cc = c + kDc[k];
-        if (g.blocked(rr, cc)) continue;
-        if (k >= 4 && (g.blocked(rr, c) || g.blocked(r, cc))) continue;
+        if (f.blocked(rr, cc)) continue;
+        if (k >= 4 && (f.blocked(rr, c) || f.blocked(r, cc))) continue;
         const double v = phi[g.index(rr, cc)];
         if (v < best) {
           best = v;
           bk = k;
         }
       }
-      if (bk < 0) {
-        if (here < cur_phi &&
-            (std::fabs(x - (c + 0.5)) > 1e-9 || std::fabs(y - (r + 0.5)) > 1e-9)) {
-          x = c + 0.5;  // centre of the current cell first
-          y = r + 0.5;
-          cur_phi = here;
-        } else {
-          return false;  // stuck (unconverged field)
-        }
-      } else {
-        x = c + kDc[bk] + 0.5;
-        y = r + kDr[bk] + 0.5;
-        cur_phi = best;
+      if (bk < 0) return false;  // a local minimum of an unconverged field
+      if (std::fabs(x - (c + 0.5)) > 1e-9 || std::fabs(y - (r + 0.5)) > 1e-9) {
+        if (!segment_clear(f, x, y, c + 0.5, r + 0.5, need)) return false;
+        x = c + 0.5;
+        y = r + 0.5;
+        out->push_back({x * res, y * res});
+        if (static_cast<int>(out->size()) >= max_points) return false;
       }
+      x = c + kDc[bk] + 0.5;  // centre to centre: an allowed move keeps >= 1 cell everywhere
+      y = r + kDr[bk] + 0.5;
+      cur_phi = best;
     }
     out->push_back({x * res, y * res});
   }
@@ -270,6 +297,7 @@ void GlobalPlan::set_candidate_count(size_t n) {
     c.c = {0, 0, 0, 0};
     c.total = 0;
     c.duplicate = false;
+    c.method = PathMethod::kStreamline;
   }
 }
 
@@ -282,13 +310,71 @@ void GlobalPlan::reserve(int max_candidates, size_t max_points) {
   detail.reserve(256);
 }
 
+const char* path_method_name(PathMethod m) {
+  switch (m) {
+    case PathMethod::kStreamline:
+      return "streamline";
+    case PathMethod::kSteepestDescent:
+      return "steepest_descent";
+    case PathMethod::kFieldBestFirst:
+      return "field_best_first";
+    case PathMethod::kDirect:
+      return "direct";
+  }
+  return "?";
+}
+
 GlobalPlanner::GlobalPlanner(int max_rows, int max_cols)
     : solver_(max_rows, max_cols), max_rows_(max_rows), max_cols_(max_cols) {
   const size_t n = static_cast<size_t>(std::max(0, max_rows)) * std::max(0, max_cols);
   phi_.reserve(n);
   type_.reserve(n);
-  labels_.reserve(n);
-  label_stack_.reserve(n);  // the labelling stack never holds more than every cell once
+  traversable_.reserve(n);
+  component_.reserve(n);
+  label_stack_.reserve(n);  // the flood-fill stack never holds more than every cell once
+  parent_.reserve(n);
+  heap_.reserve(n);  // best-first: every cell is pushed at most once
+}
+
+bool GlobalPlanner::field_best_first(const PlanningGrid& g, int sr, int sc, int gr, int gc,
+                                     std::vector<std::array<double, 2>>* out) {
+  const size_t n = static_cast<size_t>(g.rows) * g.cols;
+  parent_.assign(n, -2);  // -2 undiscovered, -1 the start
+  heap_.clear();
+  const int32_t s = sr * g.cols + sc, goal = gr * g.cols + gc;
+  auto later = [](const std::pair<double, int32_t>& a, const std::pair<double, int32_t>& b) {
+    return a.first > b.first || (a.first == b.first && a.second > b.second);  // min-heap, stable
+  };
+  parent_[s] = -1;
+  heap_.push_back({phi_[s], s});
+  bool found = false;
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), later);
+    const int32_t i = heap_.back().second;
+    heap_.pop_back();
+    if (i == goal) {
+      found = true;
+      break;
+    }
+    const int r = i / g.cols, c = i % g.cols;
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        if ((!dr && !dc) || !move_allowed(component_.data(), g.rows, g.cols, r, c, dr, dc))
+          continue;
+        const int32_t j = i + dr * g.cols + dc;
+        if (parent_[j] != -2) continue;
+        parent_[j] = i;
+        heap_.push_back({phi_[j], j});
+        std::push_heap(heap_.begin(), heap_.end(), later);
+      }
+  }
+  out->clear();
+  if (!found) return false;
+  const double res = g.resolution_m;
+  for (int32_t i = goal; i >= 0; i = parent_[i])
+    out->push_back({(i % g.cols + 0.5) * res, (i / g.cols + 0.5) * res});
+  std::reverse(out->begin(), out->end());
+  return true;
 }
 
 int GlobalPlanner::max_streamline_points(int rows, int cols, const HapfParams& P) {
@@ -305,7 +391,8 @@ void GlobalPlanner::reserve_plan(const HapfParams& P, GlobalPlan* out) {
 bool GlobalPlanner::sample_phi(const PlanningGrid& grid, double x_m, double y_m,
                                double* out) const {
   if (rows_ != grid.rows || cols_ != grid.cols || !grid.contains(x_m, y_m)) return false;
-  return phi_at(grid, phi_.data(), x_m / grid.resolution_m, y_m / grid.resolution_m, out);
+  const Field f{grid, phi_.data(), nullptr};
+  return phi_at(f, x_m / grid.resolution_m, y_m / grid.resolution_m, out);
 }
 
 GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const double goal[2],
@@ -354,17 +441,29 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     std::snprintf(buf, sizeof buf, "goal cell (row %d, col %d) is an obstacle", gr, gc);
     return fail(PlanStatus::kGoalInObstacle);
   }
-  label_components(g.obstacle, g.rows, g.cols, &labels_, &label_stack_);
-  if (labels_[g.index(sr, sc)] != labels_[g.index(gr, gc)]) {
+  // The traversability rule: the start and goal cells must keep the clearance themselves.
+  traversable_mask(g, TraversabilityRule{P.min_clearance_cells}, &traversable_);
+  if (!traversable_[g.index(sr, sc)] || !traversable_[g.index(gr, gc)]) {
+    const bool s_bad = !traversable_[g.index(sr, sc)];
+    std::snprintf(buf, sizeof buf, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle",
+                  s_bad ? "start" : "goal", s_bad ? sr : gr, s_bad ? sc : gc,
+                  P.min_clearance_cells);
+    return fail(s_bad ? PlanStatus::kStartInObstacle : PlanStatus::kGoalInObstacle);
+  }
+  out.component_cells =
+      flood_component(traversable_, g.rows, g.cols, sr, sc, &component_, &label_stack_);
+  if (!component_[g.index(gr, gc)]) {
     std::snprintf(buf, sizeof buf,
-                  "goal unreachable: start and goal are in different connected "
-                  "components of the obstacle map");
+                  "goal unreachable: no 8-connected path without corner cutting keeping %.2f cells "
+                  "from obstacles (the start's component has %d cells)",
+                  P.min_clearance_cells, out.component_cells);
     return fail(PlanStatus::kNoPath);
   }
   if (sr == gr && sc == gc) {
     out.set_candidate_count(1);
     CandidatePath& p = out.candidates[0];
     p.reached_goal = true;
+    p.method = PathMethod::kDirect;
     p.points.push_back({start[0], start[1]});
     p.points.push_back({goal[0], goal[1]});
     p.metrics = path_metrics(g, p.points, sinkage);
@@ -375,23 +474,25 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   rows_ = g.rows;
   cols_ = g.cols;
   const size_t n = static_cast<size_t>(rows_) * cols_;
-  type_.assign(n, kCellFree);
+  // Solve on the start's component only: every other cell is a wall of the Laplace problem.
+  type_.assign(n, kCellObstacle);
   phi_.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i)
-    if (g.obstacle[i]) type_[i] = kCellObstacle;
+    if (component_[i]) type_[i] = kCellFree;
   type_[g.index(sr, sc)] = kCellDirichlet;
   phi_[g.index(sr, sc)] = P.phi_start;  // Eq. 3.51
   type_[g.index(gr, gc)] = kCellDirichlet;
   phi_[g.index(gr, gc)] = P.phi_goal;  // Eq. 3.52
   out.solve = solver_.solve(rows_, cols_, type_.data(), phi_.data(), P.solver);
-  if (!out.solve.converged) {
-    std::snprintf(buf, sizeof buf,
-                  "Laplace solver did not converge: residual %.3g after %d iterations",
-                  out.solve.relative_residual, out.solve.iterations);
+  if (!std::isfinite(out.solve.relative_residual)) {
+    std::snprintf(buf, sizeof buf, "Laplace solver produced a non-finite residual (broken input)");
     return fail(PlanStatus::kSolverFailed);
   }
+  // An unconverged field is still used: the tracers only need φ to decrease toward the goal, and
+  // the best-first fallback needs nothing of it for completeness.
   const int max_points = max_streamline_points(rows_, cols_, P);
   const double tol_m = g.resolution_m;
+  const uint8_t* allowed = component_.data();
   auto keep_line = [&](CandidatePath& p) {  // start point + the streamline
     p.points.push_back({start[0], start[1]});
     p.points.insert(p.points.end(), line_.begin(), line_.end());
@@ -401,6 +502,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   for (int k = 0; k < P.n_headings; ++k) {
     CandidatePath& p = out.candidates[k];
     p.heading_rad = 2 * M_PI * k / P.n_headings;
+    p.method = PathMethod::kStreamline;
     const double x0 = (sc + 0.5) * g.resolution_m +
                       P.start_offset_cells * g.resolution_m * std::cos(p.heading_rad);
     const double y0 = (sr + 0.5) * g.resolution_m +
@@ -409,22 +511,41 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     const double res = g.resolution_m;
     const double need =
         std::min(P.min_clearance_cells, g.clearance_at(start[0] / res, start[1] / res));
-    if (g.clearance_at(x0 / res, y0 / res) < need - 1e-9) continue;
+    if (!g.contains(x0, y0) || g.clearance_at(x0 / res, y0 / res) < need - 1e-9) continue;
+    // The straight segment from the start to the first point must keep the clearance as well.
+    if (!segment_clear(Field{g, phi_.data(), allowed}, start[0] / res, start[1] / res, x0 / res,
+                       y0 / res, need))
+      continue;
     p.reached_goal = trace_streamline(g, phi_.data(), x0, y0, goal, tol_m, P.step_cells,
-                                      P.min_clearance_cells, max_points, &line_);
+                                      P.min_clearance_cells, max_points, &line_, allowed);
     if (p.reached_goal) keep_line(p);
   }
-  // Fallback candidate: steepest descent from the start cell centre itself.
   bool any = false;
   for (const auto& c : out.candidates) any = any || c.reached_goal;
-  if (!any) {
+  if (!any) {  // Fallback 1: steepest descent from the start cell centre itself.
     out.set_candidate_count(out.candidates.size() + 1);
     CandidatePath& p = out.candidates.back();
     p.heading_rad = -1;
+    p.method = PathMethod::kSteepestDescent;
+    // As long as the component allows (a maze corridor can be far longer than the map's sides).
+    const int long_points = std::max(max_points, 2 * out.component_cells + 16);
     p.reached_goal =
         trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m, (sr + 0.5) * g.resolution_m,
-                         goal, tol_m, P.step_cells, P.min_clearance_cells, max_points, &line_);
+                         goal, tol_m, P.step_cells, P.min_clearance_cells, long_points, &line_,
+                         allowed);
     if (p.reached_goal) keep_line(p);
+    any = p.reached_goal;
+  }
+  if (!any) {  // Fallback 2: best-first over the component ordered by φ (complete).
+    CandidatePath& p = out.candidates.back();
+    p.method = PathMethod::kFieldBestFirst;
+    p.reached_goal = field_best_first(g, sr, sc, gr, gc, &line_);
+    if (p.reached_goal) {  // the exact endpoints, then the cell centres
+      p.points.push_back({start[0], start[1]});
+      p.points.insert(p.points.end(), line_.begin(), line_.end());
+      p.points.push_back({goal[0], goal[1]});
+      p.metrics = path_metrics(g, p.points, sinkage);
+    }
   }
   // Mark duplicates (every resampled point within one cell of an earlier candidate's).
   auto at = [](const CandidatePath& p, double s) {
@@ -442,8 +563,8 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
       if (same) out.candidates[i].duplicate = true;
     }
   score_candidates(out.candidates, P.weights, &out.best);
-  if (out.best < 0) {
-    std::snprintf(buf, sizeof buf, "no streamline reached the goal");
+  if (out.best < 0) {  // unreachable: the best-first search is complete on the component
+    std::snprintf(buf, sizeof buf, "internal error: no path on the start's component");
     return fail(PlanStatus::kSolverFailed);
   }
   out.status = PlanStatus::kOk;

@@ -659,6 +659,13 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
   out.active_cells = F.active;
   out.levels = n_levels_;
   const size_t n = padded_size(rows, cols);
+  // Work of one PCG iteration in fine-sweep equivalents: matvec 1, vector updates ~0.5, and per
+  // V-cycle level 2 ν smoothing sweeps + residual + transfers (~0.5) scaled by the level's cells.
+  double wu_iter = 1.5;
+  for (int l = 0; l < n_levels_; ++l) {
+    const double share = static_cast<double>(padded_size(levels_[l].rows, levels_[l].cols)) / n;
+    wu_iter += (l + 1 < n_levels_ || !coarse_dense_ ? 2.0 * sweeps_ + 1.5 : 0.0) * share;
+  }
   if (F.active > 0) {
     const double bnorm = std::sqrt(bnorm2_);
     const double rr0 = fine_residual(px_.data(), pb_.data(), pr_.data());  // r = b - A x
@@ -674,7 +681,13 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
       precondition();
       std::copy_n(pz_.begin(), n, pp_.begin());
       double rz = dot(pr_.data(), pz_.data(), n);
+      out.work_units = 1.0 + wu_iter;  // initial residual + preconditioning
       for (it = 1; it <= st.max_iterations; ++it) {
+        if (st.max_work_units > 0 && out.work_units + wu_iter > st.max_work_units) {
+          --it;
+          break;
+        }
+        out.work_units += wu_iter;
         const double pq = apply_fine(pp_.data(), pq_.data());
         if (!(pq > 0)) break;
         const double alpha = rz / pq;
@@ -700,9 +713,10 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
         for (size_t i = 0; i < n; ++i) pw[i] = zv[i] + beta * pw[i];
       }
     }
-    out.iterations = std::min(it, st.max_iterations);
+    out.iterations = std::max(0, std::min(it, st.max_iterations));
     out.relative_residual = rel;
     out.converged = rel <= st.tolerance;
+    out.budget_exhausted = !out.converged && std::isfinite(rel);
   } else {
     out.converged = true;
   }

@@ -6,3 +6,4 @@ polibot_add_gtest(test_planner_node test_planner_node.cpp
   LIBS polibot_planner_node polibot_node_runner polibot_can_codec TIMEOUT 180)
 polibot_add_gtest(test_planner_local test_local_planner.cpp LIBS polibot_planner polibot_core TIMEOUT 60)
 polibot_add_gtest(test_planner_sinkage test_sinkage_model.cpp LIBS polibot_planner TIMEOUT 60)
+polibot_add_gtest(test_planner_hard_maps test_hard_maps.cpp LIBS polibot_planner TIMEOUT 120)

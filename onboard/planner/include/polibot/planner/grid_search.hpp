@@ -6,6 +6,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "polibot/planner/planning_grid.hpp"
+#include "polibot/planner/traversability.hpp"
+
 namespace polibot::planner {
 
 struct GridPath {
@@ -16,5 +19,11 @@ struct GridPath {
 
 GridPath dijkstra_8(const std::vector<uint8_t>& obstacle, int rows, int cols, int start_r,
                     int start_c, int goal_r, int goal_c);
+
+// The optimal path under the planners' traversability rule (traversability.hpp): dijkstra_8 over
+// the cells that are not traversable. With the default clearance of 1 cell identical to
+// dijkstra_8(grid.obstacle, ...).
+GridPath grid_shortest_path(const PlanningGrid& grid, const TraversabilityRule& rule, int start_r,
+                            int start_c, int goal_r, int goal_c);
 
 }  // namespace polibot::planner

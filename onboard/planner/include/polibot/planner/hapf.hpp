@@ -3,9 +3,17 @@
 // start/goal and Neumann walls, streamlines from N initial headings, costs c1-c4 (Eqs. 3.58-3.61)
 // normalized over the candidates, weighted total (Eq. 3.55), best path.
 //
-// Completeness: before solving, the start and goal are checked (off map, inside an obstacle) and an
-// 8-connected component test (no corner cutting, the same couplings as the Laplace stencil)
-// decides reachability: an unreachable goal is NO_PATH at once, detected and not timed out.
+// Completeness (issue 20): before solving, the start and goal are checked (off map, inside an
+// obstacle or within the clearance of one) and a flood fill from the start under the one
+// traversability rule (traversability.hpp: 8-connected, no corner cutting, min_clearance_cells)
+// decides reachability: an unreachable goal is NO_PATH at once (a few ms on 512², no solve).
+// The field is solved on the start's component only (every other cell is a wall), with a work
+// bound (solver.max_work_units). Whatever the solver reached, the plan ends in a path: first the
+// streamlines, then steepest descent from the start cell, and if the field is too flat or
+// inaccurate for both (long thin passages, budget exhausted) a best-first search over the
+// component ordered by φ (it always reaches the goal, the global minimum of φ on the component).
+// CandidatePath::method says which produced the path. SOLVER_FAILED only for broken input (grid
+// larger than the planner, non-finite field).
 //
 // Vanishing gradient: the field is solved in double precision by the multigrid-PCG solver to a
 // relative residual of 1e-10; streamlines use only the gradient direction (unit steps), and where
@@ -15,11 +23,13 @@
 // average of its neighbours (discrete maximum principle).
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "polibot/planner/laplace.hpp"
 #include "polibot/planner/planning_grid.hpp"
 #include "polibot/planner/sinkage_model.hpp"
+#include "polibot/planner/traversability.hpp"
 
 namespace polibot::planner {
 
@@ -30,9 +40,27 @@ struct HapfParams {
   std::array<double, 4> weights = {0.25, 0.25, 0.25, 0.25};  // w1..w4 (Eqs. 3.55-3.57)
   double step_cells = 0.5;                                   // streamline step
   double start_offset_cells = 1.5;                           // first point along each heading
-  double min_clearance_cells = 1.0;  // streamline points keep at least this from obstacle centres
-  LaplaceSettings solver;
+  // The traversability rule's clearance (traversability.hpp): streamline points and the cells of
+  // the solve domain keep at least this from obstacle centres.
+  double min_clearance_cells = 1.0;
+  // Default work bound of the global solve: ~60 PCG iterations of the V(2,2)-cycle (~12 WU each);
+  // open terrain converges in 10-45 iterations, harder fields go to the fallback tracer.
+  LaplaceSettings solver = default_solver();
+  static LaplaceSettings default_solver() {
+    LaplaceSettings s;
+    s.max_work_units = 800;
+    return s;
+  }
 };
+
+// How a candidate path was produced (issue 20).
+enum class PathMethod {
+  kStreamline = 0,   // -∇φ streamline from one of the N headings (thesis §3.3.3)
+  kSteepestDescent,  // the same tracer from the start cell centre (no heading reached the goal)
+  kFieldBestFirst,   // best-first search over the start's component ordered by φ (fallback)
+  kDirect,           // start and goal in the same cell
+};
+const char* path_method_name(PathMethod m);
 
 enum class PlanStatus {
   kOk = 0,
@@ -60,6 +88,7 @@ struct CandidatePath {
   std::array<double, 4> c = {0, 0, 0, 0};  // c1..c4 normalized (Eqs. 3.58-3.61)
   double total = 0;                        // C (Eq. 3.55)
   bool duplicate = false;                  // same as an earlier candidate (within a cell)
+  PathMethod method = PathMethod::kStreamline;
 };
 
 struct GlobalPlan {
@@ -68,6 +97,7 @@ struct GlobalPlan {
   std::vector<CandidatePath> candidates;
   int best = -1;  // index into candidates
   SolveStats solve;
+  int component_cells = 0;  // traversable cells reachable from the start (the solve domain)
   const CandidatePath* best_path() const { return best >= 0 ? &candidates[best] : nullptr; }
 
   // Buffers of candidates not in use, kept for the next plan into this object.
@@ -115,7 +145,13 @@ class GlobalPlanner {
   LaplaceSolver solver_;
   std::vector<double> phi_;
   std::vector<uint8_t> type_;
-  std::vector<int32_t> labels_, label_stack_;
+  std::vector<uint8_t> traversable_, component_;
+  std::vector<int32_t> label_stack_, parent_;
+  std::vector<std::pair<double, int32_t>> heap_;
+  // Best-first search over the component ordered by φ from the start cell to the goal cell; the
+  // path of cell centres into *out. False only if the goal is not in the component.
+  bool field_best_first(const PlanningGrid& g, int sr, int sc, int gr, int gc,
+                        std::vector<std::array<double, 2>>* out);
   std::vector<std::array<double, 2>> line_;  // one streamline
   int max_rows_ = 0, max_cols_ = 0;
   int rows_ = 0, cols_ = 0;
@@ -124,9 +160,11 @@ class GlobalPlanner {
 // Streamline of -∇φ from (x0, y0) (map metres) until within goal_tol_m of goal or max_points.
 // phi is rows*cols on grid. Returns true when the goal was reached. Appends to *out (which is
 // cleared first); never allocates beyond out's capacity when out->capacity() >= max_points.
+// allowed (rows*cols, optional): 1 = the tracer may enter the cell (the planner passes the start's
+// component under the traversability rule); nullptr = every free cell.
 bool trace_streamline(const PlanningGrid& grid, const double* phi, double x0, double y0,
                       const double goal_m[2], double goal_tol_m, double step_cells,
                       double min_clearance_cells, int max_points,
-                      std::vector<std::array<double, 2>>* out);
+                      std::vector<std::array<double, 2>>* out, const uint8_t* allowed = nullptr);
 
 }  // namespace polibot::planner

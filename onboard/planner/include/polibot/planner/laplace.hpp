@@ -49,6 +49,11 @@ struct LaplaceSettings {
   // With a cap the last level is smoothed instead of solved: cheaper setup for small, warm-started
   // problems with a Dirichlet border (the local window), where the operator is well conditioned.
   int max_levels = 0;
+  // Work bound in work units (WU: one 9-point Jacobi sweep over the fine grid); 0 = none. The
+  // solver counts its own cost analytically (fine matrix-vector product 1 WU, each Gauss-Seidel
+  // sweep, residual and transfer in proportion to the level's cells); the benchmark measures the
+  // real ratio solve_ms / sweep_ms. PCG stops before an iteration that would exceed the bound.
+  double max_work_units = 0;
 };
 
 struct SolveStats {
@@ -57,6 +62,8 @@ struct SolveStats {
   bool converged = false;
   int active_cells = 0;  // free cells connected to a Dirichlet cell
   int levels = 0;        // multigrid levels used
+  double work_units = 0;  // the solver's own count of its cost (see LaplaceSettings::max_work_units)
+  bool budget_exhausted = false;  // stopped by max_work_units (or max_iterations) before tolerance
 };
 
 struct LaplaceSettings;
