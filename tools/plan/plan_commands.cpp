@@ -31,6 +31,8 @@
 #include "polibot/planner/dtm.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
+#include "polibot/planner/hard_maps.hpp"
+#include "polibot/planner/path_shortening.hpp"
 #include "polibot/planner/movingai.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "polibot/planner/planning_grid.hpp"
@@ -312,7 +314,36 @@ int cmd_plan(const Args& args) {
   return plan.status == pp::PlanStatus::kOk ? 0 : 3;
 }
 
-int cmd_bench(const Args& args) {
+// The bench map: a MovingAI .map with its .scen, or a generated hard map (issue 20) with seeded
+// random queries.
+struct BenchSetup {
+  pp::PlanningGrid grid;
+  std::string name, scen_name;
+  std::vector<std::array<int, 4>> queries;  // {sr, sc, gr, gc} planner cells
+};
+
+BenchSetup bench_setup(const Args& args) {
+  BenchSetup b;
+  const int n_queries = static_cast<int>(args.num("queries", 40));
+  const uint64_t seed = static_cast<uint64_t>(args.num("seed", 1));
+  if (args.has("random") || args.has("maze")) {
+    const bool maze = args.has("maze");
+    const int n = static_cast<int>(args.num(maze ? "maze" : "random", 0, true));
+    if (n < 3 || n > 8192) throw std::runtime_error("--random/--maze N: N in 3..8192");
+    const double density = args.num("density", 0.4);
+    const auto obs = maze ? pp::maze_map(n, n, seed) : pp::random_obstacle_map(n, n, density, seed);
+    b.grid = pp::make_planning_grid(obs, n, n, 1.0);
+    char nm[96];
+    if (maze)
+      std::snprintf(nm, sizeof nm, "maze%d-seed%llu", n, static_cast<unsigned long long>(seed));
+    else
+      std::snprintf(nm, sizeof nm, "random%d-%.0f%%-seed%llu", n, density * 100,
+                    static_cast<unsigned long long>(seed));
+    b.name = nm;
+    b.scen_name = "random queries, seed " + std::to_string(seed + 1000);
+    b.queries = pp::random_queries(obs, n, n, n_queries, seed + 1000);
+    return b;
+  }
   const std::string map_path = args.str("map");
   std::string scen_path = args.has("scen") ? args.str("scen") : "";
   if (scen_path.empty()) {
@@ -320,46 +351,64 @@ int cmd_bench(const Args& args) {
     if (!std::filesystem::exists(scen_path))
       throw std::runtime_error("no --scen given and no " + scen_path);
   }
-  const double budget = args.num("budget", 0.5);
+  const pp::MovingAiMap mai = pp::load_movingai_map(map_path);
+  b.grid = pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
+  b.name = map_path;
+  b.scen_name = scen_path;
   const int max_scen = static_cast<int>(args.num("max-scenarios", 1e9));
+  for (const auto& s : pp::load_movingai_scen(scen_path)) {
+    if (static_cast<int>(b.queries.size()) >= max_scen) break;
+    double st[2], gl[2];
+    pp::from_movingai_point(mai, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
+    pp::from_movingai_point(mai, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
+    b.queries.push_back(
+        {b.grid.row_of(st[1]), b.grid.col_of(st[0]), b.grid.row_of(gl[1]), b.grid.col_of(gl[0])});
+  }
+  return b;
+}
+
+int cmd_bench(const Args& args) {
+  const double budget = args.num("budget", 0.5);
+  const bool with_ompl = !args.has("no-ompl");
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   static bool seeded = false;  // OMPL accepts one seed per process, before any sampling
   if (!seeded) {
     ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(args.num("seed", 1)));
     seeded = true;
   }
-  const pp::MovingAiMap mai = pp::load_movingai_map(map_path);
-  const pp::PlanningGrid g =
-      pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
-  const auto scen = pp::load_movingai_scen(scen_path);
+  const BenchSetup setup = bench_setup(args);
+  const pp::PlanningGrid& g = setup.grid;
+  const std::string& map_path = setup.name;
+  const std::string& scen_path = setup.scen_name;
   auto sink = make_sinkage();
   pp::GlobalPlanner planner(g.rows, g.cols);
-  const std::vector<std::string> names = {"hapf", "grid_optimal", "rrt_star", "prm_star",
-                                          "bit_star"};
+  pp::HapfParams hp;
+  const pp::TraversabilityRule rule{hp.min_clearance_cells};
   struct Acc {
     int n = 0, solved = 0, correct = 0;
     std::vector<double> ratio, cpu, clear;
   };
   std::map<std::string, Acc> acc;
+  std::map<std::string, int> methods;
+  int n_solvable = 0;
+  std::vector<double> hapf_wu;
   std::ostringstream rows;
   int count = 0;
-  for (const auto& s : scen) {
-    if (count >= max_scen) break;
+  for (const auto& q : setup.queries) {
     ++count;
-    double st[2], gl[2];
-    pp::from_movingai_point(mai, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
-    pp::from_movingai_point(mai, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
-    const bool solvable = s.optimal_length >= 0;
-    // Optimal grid path first (the reference length).
+    const double st[2] = {(q[1] + 0.5) * g.resolution_m, (q[0] + 0.5) * g.resolution_m};
+    const double gl[2] = {(q[3] + 0.5) * g.resolution_m, (q[2] + 0.5) * g.resolution_m};
+    // Optimal grid path first (the reference length), under the same traversability rule.
     double t0 = cpu_ms();
-    const auto opt = pp::dijkstra_8(g.obstacle, g.rows, g.cols, g.row_of(st[1]), g.col_of(st[0]),
-                                    g.row_of(gl[1]), g.col_of(gl[0]));
+    const auto opt = pp::grid_shortest_path(g, rule, q[0], q[1], q[2], q[3]);
     const double opt_ms = cpu_ms() - t0;
+    const bool solvable = opt.found;  // "solvable" = under the rule, for every planner
+    n_solvable += solvable;
     const double ref = opt.found ? opt.length_cells : NAN;
     // success: a path on a solvable query, a detected NO_PATH on an unsolvable one (sampling
     // planners cannot detect infeasibility: running out of budget is not a success).
     auto record = [&](const std::string& n, bool solved, double len, double clear, double ms,
-                      bool detects_no_path = true) {
+                      bool detects_no_path = true, const char* method = nullptr) {
       Acc& a = acc[n];
       ++a.n;
       a.solved += solved;
@@ -372,19 +421,34 @@ int cmd_bench(const Args& args) {
            << ", \"solved\": " << (solved ? "true" : "false")
            << ", \"length\": " << jnum(solved ? len : NAN) << ", \"optimal\": " << jnum(ref)
            << ", \"min_clearance_cells\": " << jnum(solved ? clear : NAN)
-           << ", \"cpu_ms\": " << jnum(ms) << "},\n";
+           << ", \"cpu_ms\": " << jnum(ms);
+      if (method) rows << ", \"method\": \"" << method << "\"";
+      rows << "},\n";
     };
     double opt_clear = 1e9;
     for (const auto& c : opt.cells)
       opt_clear = std::min(opt_clear, g.clearance_at(c[1] + 0.5, c[0] + 0.5, 1e6));
     record("grid_optimal", opt.found, ref, opt_clear, opt_ms);
     t0 = cpu_ms();
-    const auto plan = planner.plan(g, st, gl, {}, *sink);
+    const auto plan = planner.plan(g, st, gl, hp, *sink);
     const double hapf_ms = cpu_ms() - t0;
     const auto* b = plan.best_path();
+    if (b) ++methods[pp::path_method_name(b->method)];
+    if (plan.status == pp::PlanStatus::kOk) hapf_wu.push_back(plan.solve.work_units);
+    if (args.has("verbose"))
+      std::printf("  query %d: %s, component %d cells, backbone %d, solve %d its %.0f WU residual "
+                  "%.2g, %s, %.1f ms\n",
+                  count - 1, pp::plan_status_name(plan.status), plan.component_cells,
+                  plan.backbone_cells, plan.solve.iterations, plan.solve.work_units,
+                  plan.solve.relative_residual, b ? pp::path_method_name(b->method) : "-",
+                  hapf_ms);
+    if (plan.status != pp::PlanStatus::kOk && plan.status != pp::PlanStatus::kNoPath)
+      std::printf("  query %d: %s %s\n", count - 1, pp::plan_status_name(plan.status),
+                  plan.detail.c_str());
     // HAPF: the chosen path (weights 0.25 each) for length; the shortest candidate as well.
-    record("hapf", b != nullptr, b ? b->metrics.length_m : NAN,
-           b ? b->metrics.min_clearance_m : NAN, hapf_ms);
+    const double raw_clear = b ? pp::polyline_min_clearance_cells(g, b->points) : NAN;
+    record("hapf", b != nullptr, b ? b->metrics.length_m : NAN, raw_clear, hapf_ms, true,
+           b ? pp::path_method_name(b->method) : nullptr);
     double shortest = INFINITY, sh_clear = NAN;
     for (const auto& c : plan.candidates)
       if (c.reached_goal && c.metrics.length_m < shortest) {
@@ -392,19 +456,38 @@ int cmd_bench(const Args& args) {
         sh_clear = c.metrics.min_clearance_m;
       }
     record("hapf_shortest_candidate", b != nullptr, shortest, sh_clear, hapf_ms);
+    // The chosen path after string pulling within the same clearance (issue 13).
+    t0 = cpu_ms();
+    pp::ShortenStats ss;
+    const auto shortened = b ? pp::shorten_path(g, b->points, hp.min_clearance_cells, &ss)
+                             : std::vector<std::array<double, 2>>{};
+    const double short_ms = cpu_ms() - t0;
+    record("hapf_shortened", b != nullptr, b ? ss.length_out_m : NAN,
+           b ? pp::polyline_min_clearance_cells(g, shortened) : NAN, hapf_ms + short_ms);
+    if (!with_ompl) continue;
     for (const std::string n : {"rrt_star", "prm_star", "bit_star"}) {
       if (!solvable) {  // nothing to find: they can only run out of time
-        const auto r = run_ompl(n, g, st[0], st[1], gl[0], gl[1], std::min(budget, 0.1), 1.0);
+        const auto r = run_ompl(n, g, st[0], st[1], gl[0], gl[1], std::min(budget, 0.1),
+                                rule.min_clearance_cells);
         record(n, r.solved, NAN, NAN, r.cpu_ms, false);
         continue;
       }
-      const auto r = run_ompl(n, g, st[0], st[1], gl[0], gl[1], budget, 1.0);
+      const auto r = run_ompl(n, g, st[0], st[1], gl[0], gl[1], budget, rule.min_clearance_cells);
       record(n, r.solved, r.length_cells, r.min_clearance_cells, r.cpu_ms);
     }
   }
   std::ostringstream js;
   js << "{\n  \"map\": \"" << map_path << "\",\n  \"scen\": \"" << scen_path
      << "\",\n  \"budget_s\": " << budget << ",\n  \"scenarios\": " << count
+     << ",\n  \"solvable_under_rule\": " << n_solvable
+     << ",\n  \"rule\": {\"connectivity\": 8, \"corner_cutting\": false, \"min_clearance_cells\": "
+     << jnum(rule.min_clearance_cells) << "},\n  \"hapf_methods\": {";
+  {
+    size_t m = 0;
+    for (const auto& [name, c] : methods)
+      js << (m++ ? ", " : "") << "\"" << name << "\": " << c;
+  }
+  js << "},\n  \"hapf_solve_work_units_median\": " << jnum(median(hapf_wu))
      << ",\n  \"planners\": {\n";
   size_t k = 0;
   for (const auto& [n, a] : acc) {
@@ -424,6 +507,11 @@ int cmd_bench(const Args& args) {
   if (r.size() >= 2) r.erase(r.size() - 2, 1);  // trailing comma
   js << "  },\n  \"runs\": [\n" << r << "  ]\n}\n";
   std::ofstream(args.str("json")) << js.str();
+  std::printf("%s: %d queries, %d solvable under the rule (8-connected, no corner cutting, "
+              ">= %.2f cells clearance); HAPF methods:",
+              map_path.c_str(), count, n_solvable, rule.min_clearance_cells);
+  for (const auto& [name, c] : methods) std::printf(" %s %d", name.c_str(), c);
+  std::printf("; median solve %.0f WU (solver estimate)\n", median(hapf_wu));
   std::printf("%-24s %5s %8s %10s %10s %10s\n", "planner", "n", "success", "med_ratio", "min_clear",
               "med_cpu_ms");
   for (const auto& [n, a] : acc) {

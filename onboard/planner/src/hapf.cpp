@@ -316,8 +316,8 @@ const char* path_method_name(PathMethod m) {
       return "streamline";
     case PathMethod::kSteepestDescent:
       return "steepest_descent";
-    case PathMethod::kFieldBestFirst:
-      return "field_best_first";
+    case PathMethod::kBackboneGridPath:
+      return "backbone_grid_path";
     case PathMethod::kDirect:
       return "direct";
   }
@@ -325,33 +325,45 @@ const char* path_method_name(PathMethod m) {
 }
 
 GlobalPlanner::GlobalPlanner(int max_rows, int max_cols)
-    : solver_(max_rows, max_cols), max_rows_(max_rows), max_cols_(max_cols) {
+    : solver_(max_rows, max_cols),
+      backbone_(static_cast<size_t>(std::max(0, max_rows)) * std::max(0, max_cols)),
+      max_rows_(max_rows),
+      max_cols_(max_cols) {
   const size_t n = static_cast<size_t>(std::max(0, max_rows)) * std::max(0, max_cols);
+  live_.reserve(n);
   phi_.reserve(n);
   type_.reserve(n);
   traversable_.reserve(n);
   component_.reserve(n);
   label_stack_.reserve(n);  // the flood-fill stack never holds more than every cell once
   parent_.reserve(n);
-  heap_.reserve(n);  // best-first: every cell is pushed at most once
+  heap_.reserve(n);  // A*: about one push per cell (more may allocate, fallback only)
+  dist_.reserve(n);
 }
 
-bool GlobalPlanner::field_best_first(const PlanningGrid& g, int sr, int sc, int gr, int gc,
-                                     std::vector<std::array<double, 2>>* out) {
+bool GlobalPlanner::backbone_astar(const PlanningGrid& g, int sr, int sc, int gr, int gc,
+                                   std::vector<std::array<double, 2>>* out) {
   const size_t n = static_cast<size_t>(g.rows) * g.cols;
-  parent_.assign(n, -2);  // -2 undiscovered, -1 the start
+  parent_.assign(n, -2);  // -2 not reached, -1 the start
+  dist_.assign(n, std::numeric_limits<double>::infinity());
   heap_.clear();
   const int32_t s = sr * g.cols + sc, goal = gr * g.cols + gc;
   auto later = [](const std::pair<double, int32_t>& a, const std::pair<double, int32_t>& b) {
     return a.first > b.first || (a.first == b.first && a.second > b.second);  // min-heap, stable
   };
+  auto octile = [&](int32_t i) {  // admissible and consistent for 8-connected unit moves
+    const int dr = std::abs(i / g.cols - gr), dc = std::abs(i % g.cols - gc);
+    return std::max(dr, dc) + (M_SQRT2 - 1.0) * std::min(dr, dc);
+  };
   parent_[s] = -1;
-  heap_.push_back({phi_[s], s});
+  dist_[s] = 0;
+  heap_.push_back({octile(s), s});
   bool found = false;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), later);
-    const int32_t i = heap_.back().second;
+    const auto [f, i] = heap_.back();
     heap_.pop_back();
+    if (f > dist_[i] + octile(i) + 1e-9) continue;  // stale entry
     if (i == goal) {
       found = true;
       break;
@@ -359,12 +371,13 @@ bool GlobalPlanner::field_best_first(const PlanningGrid& g, int sr, int sc, int 
     const int r = i / g.cols, c = i % g.cols;
     for (int dr = -1; dr <= 1; ++dr)
       for (int dc = -1; dc <= 1; ++dc) {
-        if ((!dr && !dc) || !move_allowed(component_.data(), g.rows, g.cols, r, c, dr, dc))
-          continue;
+        if ((!dr && !dc) || !move_allowed(live_.data(), g.rows, g.cols, r, c, dr, dc)) continue;
         const int32_t j = i + dr * g.cols + dc;
-        if (parent_[j] != -2) continue;
+        const double d = dist_[i] + ((dr && dc) ? M_SQRT2 : 1.0);
+        if (d >= dist_[j]) continue;
+        dist_[j] = d;
         parent_[j] = i;
-        heap_.push_back({phi_[j], j});
+        heap_.push_back({d + octile(j), j});
         std::push_heap(heap_.begin(), heap_.end(), later);
       }
   }
@@ -474,25 +487,30 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   rows_ = g.rows;
   cols_ = g.cols;
   const size_t n = static_cast<size_t>(rows_) * cols_;
-  // Solve on the start's component only: every other cell is a wall of the Laplace problem.
+  // Solve on the start's component only, without its dead ends: every other cell is a wall.
+  live_.resize(n);
+  out.backbone_cells = backbone_.find(component_.data(), rows_, cols_,
+                                      static_cast<int32_t>(g.index(sr, sc)),
+                                      static_cast<int32_t>(g.index(gr, gc)), live_.data());
   type_.assign(n, kCellObstacle);
   phi_.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i)
-    if (component_[i]) type_[i] = kCellFree;
+    if (live_[i]) type_[i] = kCellFree;
   type_[g.index(sr, sc)] = kCellDirichlet;
   phi_[g.index(sr, sc)] = P.phi_start;  // Eq. 3.51
   type_[g.index(gr, gc)] = kCellDirichlet;
   phi_[g.index(gr, gc)] = P.phi_goal;  // Eq. 3.52
   out.solve = solver_.solve(rows_, cols_, type_.data(), phi_.data(), P.solver);
+  backbone_.fill_dead(live_.data(), phi_.data());  // exact constants in the dead ends
   if (!std::isfinite(out.solve.relative_residual)) {
     std::snprintf(buf, sizeof buf, "Laplace solver produced a non-finite residual (broken input)");
     return fail(PlanStatus::kSolverFailed);
   }
   // An unconverged field is still used: the tracers only need φ to decrease toward the goal, and
-  // the best-first fallback needs nothing of it for completeness.
+  // the grid-path fallback needs nothing of it for completeness.
   const int max_points = max_streamline_points(rows_, cols_, P);
   const double tol_m = g.resolution_m;
-  const uint8_t* allowed = component_.data();
+  const uint8_t* allowed = live_.data();  // the tracers stay on the backbone
   auto keep_line = [&](CandidatePath& p) {  // start point + the streamline
     p.points.push_back({start[0], start[1]});
     p.points.insert(p.points.end(), line_.begin(), line_.end());
@@ -528,7 +546,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     p.heading_rad = -1;
     p.method = PathMethod::kSteepestDescent;
     // As long as the component allows (a maze corridor can be far longer than the map's sides).
-    const int long_points = std::max(max_points, 2 * out.component_cells + 16);
+    const int long_points = std::max(max_points, 2 * out.backbone_cells + 16);
     p.reached_goal =
         trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m, (sr + 0.5) * g.resolution_m,
                          goal, tol_m, P.step_cells, P.min_clearance_cells, long_points, &line_,
@@ -536,10 +554,10 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     if (p.reached_goal) keep_line(p);
     any = p.reached_goal;
   }
-  if (!any) {  // Fallback 2: best-first over the component ordered by φ (complete).
+  if (!any) {  // Fallback 2: the shortest grid path over the backbone (complete).
     CandidatePath& p = out.candidates.back();
-    p.method = PathMethod::kFieldBestFirst;
-    p.reached_goal = field_best_first(g, sr, sc, gr, gc, &line_);
+    p.method = PathMethod::kBackboneGridPath;
+    p.reached_goal = backbone_astar(g, sr, sc, gr, gc, &line_);
     if (p.reached_goal) {  // the exact endpoints, then the cell centres
       p.points.push_back({start[0], start[1]});
       p.points.insert(p.points.end(), line_.begin(), line_.end());
@@ -563,7 +581,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
       if (same) out.candidates[i].duplicate = true;
     }
   score_candidates(out.candidates, P.weights, &out.best);
-  if (out.best < 0) {  // unreachable: the best-first search is complete on the component
+  if (out.best < 0) {  // unreachable: the A* fallback is complete on the backbone
     std::snprintf(buf, sizeof buf, "internal error: no path on the start's component");
     return fail(PlanStatus::kSolverFailed);
   }

@@ -102,7 +102,7 @@ TEST(HardMaps, DenseRandomFieldsEndInAPathOrAVerifiedNoPath) {
   // Both outcomes occur (the denser fields split into many components).
   EXPECT_GT(t.paths, 0);
   EXPECT_GT(t.no_path, 0);
-  std::printf("random fields: %d paths (streamline %d, descent %d, best-first %d), %d NO_PATH\n",
+  std::printf("random fields: %d paths (streamline %d, descent %d, grid-path %d), %d NO_PATH\n",
               t.paths, t.by_method[0], t.by_method[1], t.by_method[2], t.no_path);
 }
 
@@ -115,7 +115,7 @@ TEST(HardMaps, MazesWithOneCellCorridorsAreAlwaysSolved) {
     if (HasFatalFailure()) return;
   }
   EXPECT_EQ(t.no_path, 0);  // a perfect maze is connected
-  std::printf("mazes: %d paths (streamline %d, descent %d, best-first %d)\n", t.paths,
+  std::printf("mazes: %d paths (streamline %d, descent %d, grid-path %d)\n", t.paths,
               t.by_method[0], t.by_method[1], t.by_method[2]);
 }
 

@@ -7,11 +7,13 @@
 // obstacle or within the clearance of one) and a flood fill from the start under the one
 // traversability rule (traversability.hpp: 8-connected, no corner cutting, min_clearance_cells)
 // decides reachability: an unreachable goal is NO_PATH at once (a few ms on 512², no solve).
-// The field is solved on the start's component only (every other cell is a wall), with a work
-// bound (solver.max_work_units). Whatever the solver reached, the plan ends in a path: first the
+// The field is solved on the start's component only, without its dead ends (backbone.hpp: regions
+// hanging from one articulation cell have the exact constant φ of that cell and are filled in
+// afterwards), with a work bound (solver.max_work_units). Whatever the solver reached, the plan ends in a path: first the
 // streamlines, then steepest descent from the start cell, and if the field is too flat or
-// inaccurate for both (long thin passages, budget exhausted) a best-first search over the
-// component ordered by φ (it always reaches the goal, the global minimum of φ on the component).
+// inaccurate for both (long thin passages, budget exhausted) the shortest grid path over the
+// backbone (A*, the same moves; complete). The fallback may allocate when the planner was reserved
+// for fewer points than that path has.
 // CandidatePath::method says which produced the path. SOLVER_FAILED only for broken input (grid
 // larger than the planner, non-finite field).
 //
@@ -26,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "polibot/planner/backbone.hpp"
 #include "polibot/planner/laplace.hpp"
 #include "polibot/planner/planning_grid.hpp"
 #include "polibot/planner/sinkage_model.hpp"
@@ -57,7 +60,7 @@ struct HapfParams {
 enum class PathMethod {
   kStreamline = 0,   // -∇φ streamline from one of the N headings (thesis §3.3.3)
   kSteepestDescent,  // the same tracer from the start cell centre (no heading reached the goal)
-  kFieldBestFirst,   // best-first search over the start's component ordered by φ (fallback)
+  kBackboneGridPath,  // A* (octile) over the backbone under the traversability rule (fallback)
   kDirect,           // start and goal in the same cell
 };
 const char* path_method_name(PathMethod m);
@@ -97,7 +100,8 @@ struct GlobalPlan {
   std::vector<CandidatePath> candidates;
   int best = -1;  // index into candidates
   SolveStats solve;
-  int component_cells = 0;  // traversable cells reachable from the start (the solve domain)
+  int component_cells = 0;  // traversable cells reachable from the start
+  int backbone_cells = 0;   // of those, the solve domain (backbone.hpp: dead ends removed)
   const CandidatePath* best_path() const { return best >= 0 ? &candidates[best] : nullptr; }
 
   // Buffers of candidates not in use, kept for the next plan into this object.
@@ -145,13 +149,15 @@ class GlobalPlanner {
   LaplaceSolver solver_;
   std::vector<double> phi_;
   std::vector<uint8_t> type_;
-  std::vector<uint8_t> traversable_, component_;
+  std::vector<uint8_t> traversable_, component_, live_;
+  BackboneFinder backbone_;
   std::vector<int32_t> label_stack_, parent_;
   std::vector<std::pair<double, int32_t>> heap_;
-  // Best-first search over the component ordered by φ from the start cell to the goal cell; the
-  // path of cell centres into *out. False only if the goal is not in the component.
-  bool field_best_first(const PlanningGrid& g, int sr, int sc, int gr, int gc,
-                        std::vector<std::array<double, 2>>* out);
+  std::vector<double> dist_;
+  // A* (octile) over the backbone from the start cell to the goal cell; the path of cell centres
+  // into *out. False only if the goal is not on the backbone.
+  bool backbone_astar(const PlanningGrid& g, int sr, int sc, int gr, int gc,
+                      std::vector<std::array<double, 2>>* out);
   std::vector<std::array<double, 2>> line_;  // one streamline
   int max_rows_ = 0, max_cols_ = 0;
   int rows_ = 0, cols_ = 0;
