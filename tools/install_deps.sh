@@ -9,6 +9,7 @@ DEBIAN_PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libjchart2d-java default-jdk-headless
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libbullet-dev libgtest-dev libgmock-dev
+  libhypre-dev  # BoomerAMG, side by side with the planner's solver in polibot-bench-planner (issue 13)
   can-utils liblinear-dev liblinear-tools libyaml-cpp-dev
   qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
   iproute2 util-linux python3-pip python3-venv

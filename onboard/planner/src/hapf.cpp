@@ -85,6 +85,13 @@ bool grad_at(const Field& f, double x, double y, double* gx, double* gy) {
   return true;
 }
 
+// Continuous (off-centre) streamline points keep this much more than the rule's clearance, so
+// that the straight segment from any of them to its cell centre keeps the clearance too (for a
+// point within 0.71 cell of a centre that is >= c from every obstacle centre, a margin m with
+// (c + m)² >= c² + 0.5 suffices: 0.23 for c = 1). In passages narrower than that the tracer
+// moves between cell centres.
+constexpr double kContinuousMargin = 0.25;
+
 // Samples (<= 0.05 cell apart, cell units) of the segment from (x0, y0) to (x1, y1), the end
 // included, are in allowed cells and keep `need` from every obstacle centre.
 bool segment_clear(const Field& f, double x0, double y0, double x1, double y1, double need) {
@@ -132,6 +139,7 @@ bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, doubl
   out->push_back({x0, y0});
   double cur_phi = 0;
   if (!phi_at(f, x, y, &cur_phi)) return false;
+  bool discrete_only = false;
   // Every accepted point keeps `need` = min(min_clear, clearance at the previous point) from the
   // obstacle centres, and so does every sample (<= 0.05 cell apart) of the segment to it.
   while (static_cast<int>(out->size()) < max_points) {
@@ -143,14 +151,14 @@ bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, doubl
     }
     bool moved = false;
     double ddx, ddy;
-    if (grad_at(f, x, y, &ddx, &ddy)) {
+    if (!discrete_only && grad_at(f, x, y, &ddx, &ddy)) {
       const double n = std::hypot(ddx, ddy);
       if (n > 1e-12 && std::isfinite(n)) {
         const double qx = x - step_cells * ddx / n, qy = y - step_cells * ddy / n;
         double qphi;
         const int qr = static_cast<int>(std::floor(qy)), qc = static_cast<int>(std::floor(qx));
         if (!f.blocked(qr, qc) && phi_at(f, qx, qy, &qphi) && qphi < cur_phi &&
-            segment_clear(f, x, y, qx, qy, need)) {
+            segment_clear(f, x, y, qx, qy, need + kContinuousMargin)) {
           x = qx;
           y = qy;
           cur_phi = qphi;
@@ -160,12 +168,14 @@ bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, doubl
     }
     if (!moved) {
       // Discrete steepest descent between cell centres (the moves of the traversability rule):
-      // first to the centre of the current cell, then to the lowest coupled neighbour below both
-      // the centre and the current φ (so φ decreases strictly along the whole line: no cycles).
+      // first to the centre of the current cell, then to the lowest coupled neighbour below the
+      // current φ. If only the centre's own value is beaten (the continuous steps went below every
+      // neighbour centre), the rest of the line is discrete: cell values then decrease strictly,
+      // so the line cannot cycle, and on a solved field it ends at the goal.
       const int r = static_cast<int>(std::floor(y)), c = static_cast<int>(std::floor(x));
       const double here = phi[g.index(r, c)];
-      double best = std::min(here, cur_phi);
-      int bk = -1;
+      int bk = -1, bk_here = -1;
+      double best = std::min(here, cur_phi), best_here = here;
       for (int k = 0; k < 8; ++k) {
         const int rr = r + kDr[k], cc = c + kDc[k];
         if (f.blocked(rr, cc)) continue;
@@ -175,6 +185,15 @@ bool trace_streamline(const PlanningGrid& g, const double* phi, double x0, doubl
           best = v;
           bk = k;
         }
+        if (v < best_here) {
+          best_here = v;
+          bk_here = k;
+        }
+      }
+      if (bk < 0 && bk_here >= 0) {
+        bk = bk_here;
+        best = best_here;
+        discrete_only = true;
       }
       if (bk < 0) return false;  // a local minimum of an unconverged field
       if (std::fabs(x - (c + 0.5)) > 1e-9 || std::fabs(y - (r + 0.5)) > 1e-9) {
@@ -532,7 +551,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     if (!g.contains(x0, y0) || g.clearance_at(x0 / res, y0 / res) < need - 1e-9) continue;
     // The straight segment from the start to the first point must keep the clearance as well.
     if (!segment_clear(Field{g, phi_.data(), allowed}, start[0] / res, start[1] / res, x0 / res,
-                       y0 / res, need))
+                       y0 / res, need + kContinuousMargin))
       continue;
     p.reached_goal = trace_streamline(g, phi_.data(), x0, y0, goal, tol_m, P.step_cells,
                                       P.min_clearance_cells, max_points, &line_, allowed);

@@ -4,6 +4,8 @@
 // Reference for the interpolation: J. E. Dendy, "Black box multigrid", J. Comput. Phys. 48 (1982).
 #include "polibot/planner/laplace.hpp"
 
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -547,6 +549,59 @@ void LaplaceSolver::prolong_add(int l) {
   }
 }
 
+const char* solve_method_name(SolveMethod m) {
+  return m == SolveMethod::kSparseCholesky ? "sparse_cholesky" : "multigrid_pcg";
+}
+
+bool LaplaceSolver::direct_solve(double* wu, long* nnz_out, double* rel_out) {
+  const Level& F = levels_[0];
+  const size_t n = padded_size(F.rows, F.cols);
+  const long S = F.stride;
+  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  std::vector<int32_t> idx(n, -1);
+  int m = 0;
+  for (size_t p = 0; p < n; ++p)
+    if (F.diag[p] > 0) idx[p] = m++;
+  *rel_out = 0.0;
+  if (m == 0) return true;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<size_t>(m) * 9);
+  Eigen::VectorXd rhs(m);
+  for (size_t p = 0; p < n; ++p) {
+    const int i = idx[p];
+    if (i < 0) continue;
+    trip.emplace_back(i, i, F.diag[p]);
+    rhs(i) = pb_[p];
+    for (int k = 0; k < 8; ++k) {
+      const double w = fine_coef(static_cast<long>(p), k);
+      if (w != 0) trip.emplace_back(i, idx[p + off[k]], -w);
+    }
+  }
+  Eigen::SparseMatrix<double> A(m, m);
+  A.setFromTriplets(trip.begin(), trip.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);  // AMD ordering
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::VectorXd x = ldlt.solve(rhs);
+  if (ldlt.info() != Eigen::Success || !x.allFinite()) return false;
+  const double bn = rhs.norm();
+  *rel_out = bn > 0 ? (rhs - A * x).norm() / bn : 0.0;
+  for (size_t p = 0; p < n; ++p)
+    if (idx[p] >= 0) px_[p] = x(idx[p]);
+  // Work estimate: factorization Σ_j c_j² + two triangular solves 4 nnz(L), against ~18 flops per
+  // cell of one 9-point sweep.
+  const auto L = ldlt.matrixL();
+  const Eigen::SparseMatrix<double>& Lm = L.nestedExpression();
+  double flops = 0;
+  for (int j = 0; j < Lm.outerSize(); ++j) {
+    const double c = Lm.outerIndexPtr()[j + 1] - Lm.outerIndexPtr()[j];
+    flops += c * c;
+  }
+  flops += 4.0 * Lm.nonZeros();
+  *nnz_out = Lm.nonZeros();
+  *wu += flops / (18.0 * static_cast<double>(n));
+  return true;
+}
+
 void LaplaceSolver::coarse_factor() {
   Level& C = levels_[n_levels_ - 1];
   const size_t n = padded_size(C.rows, C.cols);
@@ -670,6 +725,8 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
     const double bnorm = std::sqrt(bnorm2_);
     const double rr0 = fine_residual(px_.data(), pb_.data(), pr_.data());  // r = b - A x
     double rel = bnorm > 0 ? std::sqrt(std::max(0.0, rr0)) / bnorm : 0.0;
+    const double rel0 = rel;
+    const bool direct_ok = st.direct_max_cells > 0 && F.active <= st.direct_max_cells;
     int it = 0;
     if (rel > st.tolerance && bnorm > 0) {
       auto precondition = [&]() {  // pz = M^-1 pr
@@ -704,6 +761,14 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
         rel = std::sqrt(rr) / bnorm;
         if (rel <= st.tolerance || it == st.max_iterations)
           break;  // no preconditioning left unused
+        // The rate so far predicts the total: switch to the direct solver at once if the bound
+        // (or max_iterations) would be exceeded.
+        if (it % 8 == 0 && direct_ok) {
+          const double rate = std::pow(rel / rel0, 1.0 / it);
+          const double need_its = rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
+          const double bound = st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
+          if (need_its * wu_iter > bound) break;
+        }
         precondition();
         const double rz_new = dot(pr_.data(), pz_.data(), n);
         const double beta = rz_new / rz;
@@ -716,6 +781,14 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
     out.iterations = std::max(0, std::min(it, st.max_iterations));
     out.relative_residual = rel;
     out.converged = rel <= st.tolerance;
+    double drel = 0;
+    if (!out.converged && direct_ok &&
+        direct_solve(&out.work_units, &out.direct_factor_nonzeros, &drel)) {
+      out.method = SolveMethod::kSparseCholesky;
+      rel = drel;
+      out.relative_residual = rel;
+      out.converged = rel <= std::max(st.tolerance, 1e-12);
+    }
     out.budget_exhausted = !out.converged && std::isfinite(rel);
   } else {
     out.converged = true;
@@ -736,54 +809,78 @@ void LaplaceSolver::copy_solution(int rows, int cols, const uint8_t* type, const
     }
 }
 
-SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
-                        const LaplaceSettings& st) {
-  LaplaceSolver s(rows, cols);
-  s.build_fine(rows, cols, type, phi);
-  s.dirichlet_rhs(type, phi);
-  auto& F = s.levels_[0];
+JacobiReference::JacobiReference(int rows, int cols, const uint8_t* type, const double* phi)
+    : rows_(rows), cols_(cols), type_(type, type + static_cast<size_t>(rows) * cols),
+      s_(std::make_unique<LaplaceSolver>(rows, cols)) {
+  s_->build_fine(rows, cols, type, phi);
+  s_->dirichlet_rhs(type, phi);
   const size_t n = padded_size(rows, cols);
-  const std::vector<double> b = s.pb_;
-  std::vector<double> x = s.px_, xn(n, 0.0), r(n, 0.0);
-  const double bnorm = std::sqrt(dot(b.data(), b.data(), n));
-  const long S = F.stride;
-  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  b_ = s_->pb_;
+  x_ = s_->px_;
+  xn_.assign(n, 0.0);
+  r_.assign(n, 0.0);
+  bnorm_ = std::sqrt(dot(b_.data(), b_.data(), n));
   // The reference keeps its original form (the benchmark ratio is defined against it): eight
   // coupling weights per cell (0 for walls and Dirichlet neighbours), Eq. 3.49.
-  std::vector<float> w(n * 8, 0.f);
+  w_.assign(n * 8, 0.f);
   for (size_t p = 0; p < n; ++p)
     for (int q = 0; q < 8; ++q)
-      w[p * 8 + q] = static_cast<float>(s.fine_coef(static_cast<long>(p), q));
-  SolveStats out;
-  out.active_cells = F.active;
-  out.levels = 1;
-  double rel = 0;
-  int it = 0;
-  auto relres = [&]() {
-    s.apply_fine(x.data(), r.data());
-    for (size_t i = 0; i < n; ++i) r[i] = b[i] - r[i];
-    return bnorm > 0 ? std::sqrt(dot(r.data(), r.data(), n)) / bnorm : 0.0;
-  };
-  rel = relres();
-  while (rel > st.tolerance && it < st.max_iterations) {
-    for (int k = 0; k < 16 && it < st.max_iterations; ++k, ++it) {
-      // Eq. 3.50: φ^k = (Σ w φ^{k-1}) / Σ w, walls mirrored (they drop out).
-      for (size_t p = 0; p < n; ++p) {
-        const double d = F.diag[p];
-        if (d == 0) continue;
-        const float* wp = &w[p * 8];
-        double acc = b[p];
-        for (int q = 0; q < 8; ++q) acc += wp[q] * x[p + off[q]];
-        xn[p] = acc / d;
-      }
-      x.swap(xn);
+      w_[p * 8 + q] = static_cast<float>(s_->fine_coef(static_cast<long>(p), q));
+}
+
+JacobiReference::~JacobiReference() = default;
+
+int JacobiReference::active_cells() const { return s_->levels_[0].active; }
+
+void JacobiReference::sweeps(int k) {
+  const auto& F = s_->levels_[0];
+  const size_t n = padded_size(rows_, cols_);
+  const long S = F.stride;
+  const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
+  for (int it = 0; it < k; ++it) {
+    // Eq. 3.50: φ^k = (Σ w φ^{k-1}) / Σ w, walls mirrored (they drop out).
+    for (size_t p = 0; p < n; ++p) {
+      const double d = F.diag[p];
+      if (d == 0) continue;
+      const float* wp = &w_[p * 8];
+      double acc = b_[p];
+      for (int q = 0; q < 8; ++q) acc += wp[q] * x_[p + off[q]];
+      xn_[p] = acc / d;
     }
-    rel = relres();
+    x_.swap(xn_);
+  }
+}
+
+double JacobiReference::relative_residual() const {
+  const size_t n = padded_size(rows_, cols_);
+  s_->apply_fine(x_.data(), r_.data());
+  for (size_t i = 0; i < n; ++i) r_[i] = b_[i] - r_[i];
+  return bnorm_ > 0 ? std::sqrt(dot(r_.data(), r_.data(), n)) / bnorm_ : 0.0;
+}
+
+void JacobiReference::copy_solution(double* phi) const {
+  s_->copy_solution(rows_, cols_, type_.data(), x_.data(), phi);
+}
+
+SolveStats solve_jacobi(int rows, int cols, const uint8_t* type, double* phi,
+                        const LaplaceSettings& st) {
+  JacobiReference j(rows, cols, type, phi);
+  SolveStats out;
+  out.active_cells = j.active_cells();
+  out.levels = 1;
+  double rel = j.relative_residual();
+  int it = 0;
+  while (rel > st.tolerance && it < st.max_iterations) {
+    const int k = std::min(16, st.max_iterations - it);
+    j.sweeps(k);
+    it += k;
+    rel = j.relative_residual();
   }
   out.iterations = it;
+  out.work_units = it;
   out.relative_residual = rel;
   out.converged = rel <= st.tolerance;
-  s.copy_solution(rows, cols, type, x.data(), phi);
+  j.copy_solution(phi);
   return out;
 }
 

@@ -52,6 +52,7 @@ struct HapfParams {
   static LaplaceSettings default_solver() {
     LaplaceSettings s;
     s.max_work_units = 800;
+    s.direct_max_cells = 300000;  // sparse Cholesky when the multigrid PCG would not make it
     return s;
   }
 };

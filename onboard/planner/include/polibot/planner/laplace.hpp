@@ -32,7 +32,9 @@
 // The solver owns all its memory, sized at construction for max_rows x max_cols: solve() does no
 // heap allocation (it is used in the 10 Hz local cycle).
 #include <Eigen/Dense>
+#include <string>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace polibot::planner {
@@ -54,7 +56,18 @@ struct LaplaceSettings {
   // sweep, residual and transfer in proportion to the level's cells); the benchmark measures the
   // real ratio solve_ms / sweep_ms. PCG stops before an iteration that would exceed the bound.
   double max_work_units = 0;
+  // Sparse direct fallback (issue 20): when PCG does not reach the tolerance within the bound (or
+  // its convergence rate after 8 iterations predicts it will not), and the problem has at most
+  // this many unknowns, the solve finishes with a sparse Cholesky factorization (Eigen
+  // SimplicialLDLT, AMD ordering) of the same operator. That is exact on any topology (dense
+  // random fields near the percolation threshold, where the geometric coarsening stalls) but
+  // allocates (~12 bytes per fill entry; a 50 k-cell percolation backbone needs ~1.5 M entries).
+  // 0 = never (the default: the 10 Hz local cycle must not allocate).
+  int direct_max_cells = 0;
 };
+
+enum class SolveMethod { kMultigridPcg = 0, kSparseCholesky };
+const char* solve_method_name(SolveMethod m);
 
 struct SolveStats {
   int iterations = 0;
@@ -64,6 +77,8 @@ struct SolveStats {
   int levels = 0;        // multigrid levels used
   double work_units = 0;  // the solver's own count of its cost (see LaplaceSettings::max_work_units)
   bool budget_exhausted = false;  // stopped by max_work_units (or max_iterations) before tolerance
+  SolveMethod method = SolveMethod::kMultigridPcg;  // what produced the returned field
+  long direct_factor_nonzeros = 0;                  // nnz(L) when the sparse Cholesky ran
 };
 
 struct LaplaceSettings;
@@ -90,6 +105,7 @@ class LaplaceSolver {
   void invalidate_setup() { setup_valid_ = false; }
 
  private:
+  friend class JacobiReference;
   friend SolveStats solve_jacobi(int, int, const uint8_t*, double*, const LaplaceSettings&);
   friend double laplace_relative_residual(int, int, const uint8_t*, const double*);
   // One grid level, padded by one ring of inactive cells (stride = cols + 2). Inactive cells
@@ -115,6 +131,9 @@ class LaplaceSolver {
   void interpolation(int l);
   void galerkin(int l);
   void coarse_factor();
+  // Sparse Cholesky of the fine operator on the active cells into px_; false if it failed.
+  // Adds its own work estimate (factorization flops / flops of one sweep) to *wu.
+  bool direct_solve(double* wu, long* nnz, double* rel);
   void coarse_solve();
   void vcycle(int l);
   void smooth(int l, bool forward);
@@ -159,6 +178,29 @@ class LaplaceSolver {
   int coarse_n_ = 0;
   int cur_cols_ = 0;
   int sweeps_ = 2;
+};
+
+// The thesis's plain Jacobi iteration (Eq. 3.50) on the same operator as a stepping object: the
+// benchmark times single sweeps with it (the work unit of issue 13: one 9-point sweep over the
+// grid). Allocates at construction (reference use only).
+class JacobiReference {
+ public:
+  // type / phi as for LaplaceSolver::solve (phi: Dirichlet values and the warm start).
+  JacobiReference(int rows, int cols, const uint8_t* type, const double* phi);
+  ~JacobiReference();
+  void sweeps(int k);                         // k Jacobi sweeps
+  double relative_residual() const;           // ||b - A φ|| / ||b||
+  void copy_solution(double* phi) const;      // rows*cols, as LaplaceSolver::solve writes it
+  int active_cells() const;
+
+ private:
+  int rows_, cols_;
+  std::vector<uint8_t> type_;
+  std::unique_ptr<LaplaceSolver> s_;
+  std::vector<double> b_, x_, xn_;
+  mutable std::vector<double> r_;
+  std::vector<float> w_;
+  double bnorm_ = 0;
 };
 
 // Plain Jacobi (Eq. 3.50) on the same operator, from the phi given (warm start), until the relative
