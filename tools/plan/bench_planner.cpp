@@ -28,12 +28,12 @@
 #include "polibot/planner/backbone.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/hard_maps.hpp"
-#include "polibot/planner/terrain_analysis.hpp"
-#include "polibot/planner/traversability.hpp"
 #include "polibot/planner/laplace.hpp"
 #include "polibot/planner/local_planner.hpp"
 #include "polibot/planner/mars_terrain.hpp"
 #include "polibot/planner/planning_grid.hpp"
+#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/planner/traversability.hpp"
 
 namespace pp = polibot::planner;
 
@@ -270,15 +270,17 @@ std::string bench_grid(Case& c, bool quick) {
       c.name.c_str(), p.rows, p.cols, s.active_cells, sweep_ms, solve_ms, solve_ms / sweep_ms,
       s.iterations, s.relative_residual, psolve_ms, psolve_ms / sweep_ms,
       pp::solve_method_name(sps.method), sps.iterations, sps.relative_residual, sps_check, amg_ms,
-      amg_ms / sweep_ms, h.iterations,
-      h.relative_residual, h.setup_ms, diff, plan_ms, plan_ms / sweep_ms,
-      pp::plan_status_name(plan.status), method, pp::solve_method_name(plan.solve.method));
+      amg_ms / sweep_ms, h.iterations, h.relative_residual, h.setup_ms, diff, plan_ms,
+      plan_ms / sweep_ms, pp::plan_status_name(plan.status), method,
+      pp::solve_method_name(plan.solve.method));
   std::ostringstream js;
   js << "{\"name\": \"" << c.name << "\", \"rows\": " << p.rows << ", \"cols\": " << p.cols
      << ", \"active_cells\": " << s.active_cells << ", \"sweep_ms\": " << sweep_ms
-     << ", \"solve\": {\"solve_ms\": " << solve_ms << ", \"solve_work_units\": " << solve_ms / sweep_ms
-     << ", \"solver_estimated_work_units\": " << s.work_units << ", \"iterations\": " << s.iterations
-     << ", \"residual\": " << s.relative_residual << ", \"tolerance\": 1e-10, \"levels\": " << s.levels
+     << ", \"solve\": {\"solve_ms\": " << solve_ms
+     << ", \"solve_work_units\": " << solve_ms / sweep_ms
+     << ", \"solver_estimated_work_units\": " << s.work_units
+     << ", \"iterations\": " << s.iterations << ", \"residual\": " << s.relative_residual
+     << ", \"tolerance\": 1e-10, \"levels\": " << s.levels
      << "}, \"solve_planner_settings\": {\"solve_ms\": " << psolve_ms
      << ", \"solve_work_units\": " << psolve_ms / sweep_ms << ", \"method\": \""
      << pp::solve_method_name(sps.method) << "\", \"iterations\": " << sps.iterations
@@ -293,8 +295,8 @@ std::string bench_grid(Case& c, bool quick) {
      << ", \"plan_work_units\": " << plan_ms / sweep_ms << ", \"status\": \""
      << pp::plan_status_name(plan.status) << "\", \"method\": \"" << method
      << "\", \"component_cells\": " << plan.component_cells
-     << ", \"backbone_cells\": " << plan.backbone_cells
-     << ", \"solve_method\": \"" << pp::solve_method_name(plan.solve.method) << "\""
+     << ", \"backbone_cells\": " << plan.backbone_cells << ", \"solve_method\": \""
+     << pp::solve_method_name(plan.solve.method) << "\""
      << ", \"solve_iterations\": " << plan.solve.iterations
      << ", \"solve_residual\": " << plan.solve.relative_residual << "}}";
   return js.str();

@@ -36,8 +36,8 @@ void hypre_init(int* argc, char*** argv) {
   });
 }
 
-HypreResult hypre_boomeramg_solve(int rows, int cols, const uint8_t* type, double* phi,
-                                  double tol, int max_it) {
+HypreResult hypre_boomeramg_solve(int rows, int cols, const uint8_t* type, double* phi, double tol,
+                                  int max_it) {
   namespace pp = polibot::planner;
   HypreResult res;
   const int n = rows * cols;
@@ -87,7 +87,8 @@ HypreResult hypre_boomeramg_solve(int rows, int cols, const uint8_t* type, doubl
     if (id[i] >= 0) {
       int cnt = 1;
       for (int k = 0; k < 8; ++k)
-        if (coupled(i / cols, i % cols, k) && id[(i / cols + kDr[k]) * cols + i % cols + kDc[k]] >= 0)
+        if (coupled(i / cols, i % cols, k) &&
+            id[(i / cols + kDr[k]) * cols + i % cols + kDc[k]] >= 0)
           ++cnt;
       sizes[id[i]] = cnt;
     }

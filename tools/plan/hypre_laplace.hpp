@@ -12,7 +12,7 @@ namespace polibot::plan_tool {
 struct HypreResult {
   bool ok = false;
   int iterations = 0;
-  double relative_residual = 0;  // hypre's final ||r||2 / ||b||2
+  double relative_residual = 0;       // hypre's final ||r||2 / ||b||2
   double setup_ms = 0, solve_ms = 0;  // thread CPU time
   int unknowns = 0;
 };

@@ -32,8 +32,8 @@
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/hard_maps.hpp"
-#include "polibot/planner/path_shortening.hpp"
 #include "polibot/planner/movingai.hpp"
+#include "polibot/planner/path_shortening.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "polibot/planner/planning_grid.hpp"
 
@@ -436,12 +436,12 @@ int cmd_bench(const Args& args) {
     if (b) ++methods[pp::path_method_name(b->method)];
     if (plan.status == pp::PlanStatus::kOk) hapf_wu.push_back(plan.solve.work_units);
     if (args.has("verbose"))
-      std::printf("  query %d: %s, component %d cells, backbone %d, solve %d its %.0f WU residual "
-                  "%.2g, %s, %.1f ms\n",
-                  count - 1, pp::plan_status_name(plan.status), plan.component_cells,
-                  plan.backbone_cells, plan.solve.iterations, plan.solve.work_units,
-                  plan.solve.relative_residual, b ? pp::path_method_name(b->method) : "-",
-                  hapf_ms);
+      std::printf(
+          "  query %d: %s, component %d cells, backbone %d, solve %d its %.0f WU residual "
+          "%.2g, %s, %.1f ms\n",
+          count - 1, pp::plan_status_name(plan.status), plan.component_cells, plan.backbone_cells,
+          plan.solve.iterations, plan.solve.work_units, plan.solve.relative_residual,
+          b ? pp::path_method_name(b->method) : "-", hapf_ms);
     if (plan.status != pp::PlanStatus::kOk && plan.status != pp::PlanStatus::kNoPath)
       std::printf("  query %d: %s %s\n", count - 1, pp::plan_status_name(plan.status),
                   plan.detail.c_str());
@@ -484,8 +484,7 @@ int cmd_bench(const Args& args) {
      << jnum(rule.min_clearance_cells) << "},\n  \"hapf_methods\": {";
   {
     size_t m = 0;
-    for (const auto& [name, c] : methods)
-      js << (m++ ? ", " : "") << "\"" << name << "\": " << c;
+    for (const auto& [name, c] : methods) js << (m++ ? ", " : "") << "\"" << name << "\": " << c;
   }
   js << "},\n  \"hapf_solve_work_units_median\": " << jnum(median(hapf_wu))
      << ",\n  \"planners\": {\n";
@@ -507,9 +506,10 @@ int cmd_bench(const Args& args) {
   if (r.size() >= 2) r.erase(r.size() - 2, 1);  // trailing comma
   js << "  },\n  \"runs\": [\n" << r << "  ]\n}\n";
   std::ofstream(args.str("json")) << js.str();
-  std::printf("%s: %d queries, %d solvable under the rule (8-connected, no corner cutting, "
-              ">= %.2f cells clearance); HAPF methods:",
-              map_path.c_str(), count, n_solvable, rule.min_clearance_cells);
+  std::printf(
+      "%s: %d queries, %d solvable under the rule (8-connected, no corner cutting, "
+      ">= %.2f cells clearance); HAPF methods:",
+      map_path.c_str(), count, n_solvable, rule.min_clearance_cells);
   for (const auto& [name, c] : methods) std::printf(" %s %d", name.c_str(), c);
   std::printf("; median solve %.0f WU (solver estimate)\n", median(hapf_wu));
   std::printf("%-24s %5s %8s %10s %10s %10s\n", "planner", "n", "success", "med_ratio", "min_clear",

@@ -477,9 +477,9 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   traversable_mask(g, TraversabilityRule{P.min_clearance_cells}, &traversable_);
   if (!traversable_[g.index(sr, sc)] || !traversable_[g.index(gr, gc)]) {
     const bool s_bad = !traversable_[g.index(sr, sc)];
-    std::snprintf(buf, sizeof buf, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle",
-                  s_bad ? "start" : "goal", s_bad ? sr : gr, s_bad ? sc : gc,
-                  P.min_clearance_cells);
+    std::snprintf(
+        buf, sizeof buf, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle",
+        s_bad ? "start" : "goal", s_bad ? sr : gr, s_bad ? sc : gc, P.min_clearance_cells);
     return fail(s_bad ? PlanStatus::kStartInObstacle : PlanStatus::kGoalInObstacle);
   }
   out.component_cells =
@@ -508,9 +508,9 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   const size_t n = static_cast<size_t>(rows_) * cols_;
   // Solve on the start's component only, without its dead ends: every other cell is a wall.
   live_.resize(n);
-  out.backbone_cells = backbone_.find(component_.data(), rows_, cols_,
-                                      static_cast<int32_t>(g.index(sr, sc)),
-                                      static_cast<int32_t>(g.index(gr, gc)), live_.data());
+  out.backbone_cells =
+      backbone_.find(component_.data(), rows_, cols_, static_cast<int32_t>(g.index(sr, sc)),
+                     static_cast<int32_t>(g.index(gr, gc)), live_.data());
   type_.assign(n, kCellObstacle);
   phi_.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i)
@@ -529,7 +529,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   // the grid-path fallback needs nothing of it for completeness.
   const int max_points = max_streamline_points(rows_, cols_, P);
   const double tol_m = g.resolution_m;
-  const uint8_t* allowed = live_.data();  // the tracers stay on the backbone
+  const uint8_t* allowed = live_.data();    // the tracers stay on the backbone
   auto keep_line = [&](CandidatePath& p) {  // start point + the streamline
     p.points.push_back({start[0], start[1]});
     p.points.insert(p.points.end(), line_.begin(), line_.end());
@@ -566,10 +566,9 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     p.method = PathMethod::kSteepestDescent;
     // As long as the component allows (a maze corridor can be far longer than the map's sides).
     const int long_points = std::max(max_points, 2 * out.backbone_cells + 16);
-    p.reached_goal =
-        trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m, (sr + 0.5) * g.resolution_m,
-                         goal, tol_m, P.step_cells, P.min_clearance_cells, long_points, &line_,
-                         allowed);
+    p.reached_goal = trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m,
+                                      (sr + 0.5) * g.resolution_m, goal, tol_m, P.step_cells,
+                                      P.min_clearance_cells, long_points, &line_, allowed);
     if (p.reached_goal) keep_line(p);
     any = p.reached_goal;
   }

@@ -765,8 +765,10 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
         // (or max_iterations) would be exceeded.
         if (it % 8 == 0 && direct_ok) {
           const double rate = std::pow(rel / rel0, 1.0 / it);
-          const double need_its = rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
-          const double bound = st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
+          const double need_its =
+              rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
+          const double bound =
+              st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
           if (need_its * wu_iter > bound) break;
         }
         precondition();
@@ -810,7 +812,9 @@ void LaplaceSolver::copy_solution(int rows, int cols, const uint8_t* type, const
 }
 
 JacobiReference::JacobiReference(int rows, int cols, const uint8_t* type, const double* phi)
-    : rows_(rows), cols_(cols), type_(type, type + static_cast<size_t>(rows) * cols),
+    : rows_(rows),
+      cols_(cols),
+      type_(type, type + static_cast<size_t>(rows) * cols),
       s_(std::make_unique<LaplaceSolver>(rows, cols)) {
   s_->build_fine(rows, cols, type, phi);
   s_->dirichlet_rhs(type, phi);

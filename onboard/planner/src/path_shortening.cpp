@@ -8,7 +8,8 @@ namespace {
 
 double length_m(const std::vector<std::array<double, 2>>& p) {
   double l = 0;
-  for (size_t i = 0; i + 1 < p.size(); ++i) l += std::hypot(p[i + 1][0] - p[i][0], p[i + 1][1] - p[i][1]);
+  for (size_t i = 0; i + 1 < p.size(); ++i)
+    l += std::hypot(p[i + 1][0] - p[i][0], p[i + 1][1] - p[i][1]);
   return l;
 }
 
@@ -42,7 +43,8 @@ double polyline_min_clearance_cells(const PlanningGrid& g,
       m = std::min(m, g.clearance_at(x, y, 1e6));
       return true;
     });
-  if (pts.size() == 1) m = g.clearance_at(pts[0][0] / g.resolution_m, pts[0][1] / g.resolution_m, 1e6);
+  if (pts.size() == 1)
+    m = g.clearance_at(pts[0][0] / g.resolution_m, pts[0][1] / g.resolution_m, 1e6);
   return m;
 }
 
@@ -57,8 +59,7 @@ std::vector<std::array<double, 2>> shorten_path(const PlanningGrid& g,
     return pts;
   }
   // The input's own clearance, a hair below so that its own segments always pass again.
-  st.need_cells =
-      std::min(min_clearance_cells, polyline_min_clearance_cells(g, pts)) - 1e-6;
+  st.need_cells = std::min(min_clearance_cells, polyline_min_clearance_cells(g, pts)) - 1e-6;
   const double need = st.need_cells;
   std::vector<std::array<double, 2>> out;
   out.push_back(pts.front());

@@ -7,3 +7,4 @@ polibot_add_gtest(test_planner_node test_planner_node.cpp
 polibot_add_gtest(test_planner_local test_local_planner.cpp LIBS polibot_planner polibot_core TIMEOUT 60)
 polibot_add_gtest(test_planner_sinkage test_sinkage_model.cpp LIBS polibot_planner TIMEOUT 60)
 polibot_add_gtest(test_planner_hard_maps test_hard_maps.cpp LIBS polibot_planner TIMEOUT 120)
+polibot_add_gtest(test_planner_solvers test_planner_solvers.cpp LIBS polibot_planner TIMEOUT 120)

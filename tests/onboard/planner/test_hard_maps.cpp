@@ -135,7 +135,8 @@ TEST(HardMaps, RoughTerrainPathsStayUnderTheSlopeLimit) {
     const double cx = u() * n, cy = u() * n, w = 1.5 + 2.5 * u(), h = (u() - 0.4) * 3.0;
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c) {
-        const double q = ((c + 0.5 - cx) * (c + 0.5 - cx) + (r + 0.5 - cy) * (r + 0.5 - cy)) / (w * w);
+        const double q =
+            ((c + 0.5 - cx) * (c + 0.5 - cx) + (r + 0.5 - cy) * (r + 0.5 - cy)) / (w * w);
         if (q < 9) d.height_m[r * n + c] += static_cast<float>(h * std::exp(-q));
       }
   }

@@ -9,13 +9,12 @@
 // decides reachability: an unreachable goal is NO_PATH at once (a few ms on 512², no solve).
 // The field is solved on the start's component only, without its dead ends (backbone.hpp: regions
 // hanging from one articulation cell have the exact constant φ of that cell and are filled in
-// afterwards), with a work bound (solver.max_work_units). Whatever the solver reached, the plan ends in a path: first the
-// streamlines, then steepest descent from the start cell, and if the field is too flat or
-// inaccurate for both (long thin passages, budget exhausted) the shortest grid path over the
-// backbone (A*, the same moves; complete). The fallback may allocate when the planner was reserved
-// for fewer points than that path has.
-// CandidatePath::method says which produced the path. SOLVER_FAILED only for broken input (grid
-// larger than the planner, non-finite field).
+// afterwards), with a work bound (solver.max_work_units). Whatever the solver reached, the plan
+// ends in a path: first the streamlines, then steepest descent from the start cell, and if the
+// field is too flat or inaccurate for both (long thin passages, budget exhausted) the shortest grid
+// path over the backbone (A*, the same moves; complete). The fallback may allocate when the planner
+// was reserved for fewer points than that path has. CandidatePath::method says which produced the
+// path. SOLVER_FAILED only for broken input (grid larger than the planner, non-finite field).
 //
 // Vanishing gradient: the field is solved in double precision by the multigrid-PCG solver to a
 // relative residual of 1e-10; streamlines use only the gradient direction (unit steps), and where
@@ -59,10 +58,10 @@ struct HapfParams {
 
 // How a candidate path was produced (issue 20).
 enum class PathMethod {
-  kStreamline = 0,   // -∇φ streamline from one of the N headings (thesis §3.3.3)
-  kSteepestDescent,  // the same tracer from the start cell centre (no heading reached the goal)
+  kStreamline = 0,    // -∇φ streamline from one of the N headings (thesis §3.3.3)
+  kSteepestDescent,   // the same tracer from the start cell centre (no heading reached the goal)
   kBackboneGridPath,  // A* (octile) over the backbone under the traversability rule (fallback)
-  kDirect,           // start and goal in the same cell
+  kDirect,            // start and goal in the same cell
 };
 const char* path_method_name(PathMethod m);
 

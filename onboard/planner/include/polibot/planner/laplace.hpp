@@ -32,9 +32,9 @@
 // The solver owns all its memory, sized at construction for max_rows x max_cols: solve() does no
 // heap allocation (it is used in the 10 Hz local cycle).
 #include <Eigen/Dense>
-#include <string>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace polibot::planner {
@@ -75,7 +75,8 @@ struct SolveStats {
   bool converged = false;
   int active_cells = 0;  // free cells connected to a Dirichlet cell
   int levels = 0;        // multigrid levels used
-  double work_units = 0;  // the solver's own count of its cost (see LaplaceSettings::max_work_units)
+  double work_units =
+      0;  // the solver's own count of its cost (see LaplaceSettings::max_work_units)
   bool budget_exhausted = false;  // stopped by max_work_units (or max_iterations) before tolerance
   SolveMethod method = SolveMethod::kMultigridPcg;  // what produced the returned field
   long direct_factor_nonzeros = 0;                  // nnz(L) when the sparse Cholesky ran
@@ -188,9 +189,9 @@ class JacobiReference {
   // type / phi as for LaplaceSolver::solve (phi: Dirichlet values and the warm start).
   JacobiReference(int rows, int cols, const uint8_t* type, const double* phi);
   ~JacobiReference();
-  void sweeps(int k);                         // k Jacobi sweeps
-  double relative_residual() const;           // ||b - A φ|| / ||b||
-  void copy_solution(double* phi) const;      // rows*cols, as LaplaceSolver::solve writes it
+  void sweeps(int k);                     // k Jacobi sweeps
+  double relative_residual() const;       // ||b - A φ|| / ||b||
+  void copy_solution(double* phi) const;  // rows*cols, as LaplaceSolver::solve writes it
   int active_cells() const;
 
  private:

@@ -17,10 +17,10 @@
 namespace polibot::planner {
 
 struct ShortenStats {
-  double need_cells = 0;      // clearance kept by every segment
-  double length_in_m = 0;     // input polyline length
-  double length_out_m = 0;    // output polyline length (<= length_in_m)
-  int segment_checks = 0;     // segments tested
+  double need_cells = 0;    // clearance kept by every segment
+  double length_in_m = 0;   // input polyline length
+  double length_out_m = 0;  // output polyline length (<= length_in_m)
+  int segment_checks = 0;   // segments tested
 };
 
 // Shortened copy of pts (map metres, start first; the first and last points are kept).

@@ -34,8 +34,9 @@ void traversable_mask(const PlanningGrid& grid, const TraversabilityRule& rule,
                       std::vector<uint8_t>* out);
 
 // Marks in *component (rows*cols, resized, 1 = reachable) the cells reachable from (sr, sc) by
-// allowed moves over `traversable` (a traversable_mask). Returns the number of cells marked (0 if the
-// start itself is not traversable). *stack is work space (capacity rows*cols avoids allocation).
+// allowed moves over `traversable` (a traversable_mask). Returns the number of cells marked (0 if
+// the start itself is not traversable). *stack is work space (capacity rows*cols avoids
+// allocation).
 int flood_component(const std::vector<uint8_t>& traversable, int rows, int cols, int sr, int sc,
                     std::vector<uint8_t>* component, std::vector<int32_t>* stack);
 
