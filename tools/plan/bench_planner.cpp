@@ -307,7 +307,7 @@ const char* kUsage =
     "[--only grids|jacobi|local|movingai|hard]\n"
     "  --json FILE  also write the results as JSON\n"
     "  --budget S   OMPL planning time per query (default 0.3 s)\n"
-    "  --quick      one repetition, shorter runs (no 256^2 Jacobi, no DEM-sized grid)\n"
+    "  --quick      one repetition, shorter runs (no 256^2 Jacobi, 8 queries per hard map)\n"
     "  --only PART  run one part\n"
     "Times are thread CPU time; WU = one 9-point Jacobi sweep over the same grid, same run.\n";
 }  // namespace
@@ -336,6 +336,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress lines as they come (long runs)
   polibot::plan_tool::hypre_init(&argc, &argv);
   std::ostringstream js;
   js << "{\n";
@@ -351,7 +352,7 @@ int main(int argc, char** argv) {
       Case c = random_case(512, 0.40, 1);
       objs.push_back(bench_grid(c, quick));
     }
-    if (!quick) {
+    {
       Case c = dem_case();
       objs.push_back(bench_grid(c, quick));
     }
