@@ -5,7 +5,9 @@
 // terrain difficulty, KPI timelines). Exit code 0 when the goal was reached, 1 otherwise.
 //
 //   polibot-demo-monitor --dtm dtm.tif --materials materials.tif --out DIR [--timeout-sim S]
-//                        [--timeout-wall S] [--lcm URL]
+//                        [--timeout-wall S] [--lcm URL] [--lcm-log FILE]
+// --lcm-log: read a finished run's LCM log (e.g. polibot-closedloop's) instead of live LCM; the
+// summary then has no wall-clock fields, so the same log gives the same bytes.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -178,7 +180,8 @@ class Monitor {
       << ",\n";
     j << "  \"initial_distance_to_goal_m\": " << initial_distance_ << ",\n";
     j << "  \"final_distance_to_goal_m\": " << status_.distance_to_goal_m << ",\n";
-    j << "  \"sim_time_s\": " << sim_time_s() << ",\n  \"wall_time_s\": " << wall_s << ",\n";
+    j << "  \"sim_time_s\": " << sim_time_s() << ",\n";
+    if (wall_s >= 0) j << "  \"wall_time_s\": " << wall_s << ",\n";
     j << "  \"replans\": " << status_.n_replans << ",\n";
     j << "  \"terrain\": {\"windows\": " << windows_ << ", \"unknown\": " << unknown_windows_
       << ", \"labelled\": " << labelled_windows_
@@ -214,8 +217,9 @@ class Monitor {
     j << "  \"processes\": {";
     first = true;
     for (const auto& [name, h] : health_) {
-      j << (first ? "\n" : ",\n") << "    \"" << name << "\": {\"cpu_s\": " << h.cpu_s
-        << ", \"cpu_percent\": " << (wall_s > 0 ? 100.0 * h.cpu_s / wall_s : 0.0)
+      j << (first ? "\n" : ",\n") << "    \"" << name << "\": {\"cpu_s\": " << h.cpu_s;
+      if (wall_s >= 0) j << ", \"cpu_percent\": " << (wall_s > 0 ? 100.0 * h.cpu_s / wall_s : 0.0);
+      j
         << ", \"peak_rss_kb\": " << h.max_rss_kb << ", \"steps\": " << h.steps
         << ", \"overruns\": " << h.overruns << ", \"latency_p99_us\": " << h.latency_p99_us
         << ", \"latency_max_us\": " << h.latency_max_us
@@ -431,10 +435,57 @@ void subscribe(lcm::LCM& lcm, const char* channel, Monitor* mon) {
       mon);
 }
 
+// Feeds a logged event to its handler (log mode).
+template <class M,
+          void (Monitor::*Handler)(const lcm::ReceiveBuffer*, const std::string&, const M*)>
+bool dispatch(const lcm::LogEvent& ev, const char* channel, Monitor* mon) {
+  if (ev.channel != channel) return false;
+  M msg{};
+  if (msg.decode(ev.data, 0, ev.datalen) > 0) (mon->*Handler)(nullptr, ev.channel, &msg);
+  return true;
+}
+
+// Reads a whole LCM log; returns the end reason.
+std::string read_log(const std::string& path, Monitor& mon, double timeout_sim) {
+  lcm::LogFile log(path, "r");
+  if (!log.good()) throw std::runtime_error("cannot read LCM log " + path);
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    dispatch<polibot::sim_ground_truth_t, &Monitor::on_truth>(*ev, "POLIBOT_SIM_TRUTH", &mon) ||
+        dispatch<polibot::terrain_class_t, &Monitor::on_terrain>(*ev, "POLIBOT_TERRAIN", &mon) ||
+        dispatch<polibot::suspension_state_t, &Monitor::on_suspension>(*ev, "POLIBOT_SUSPENSION",
+                                                                        &mon) ||
+        dispatch<polibot::planner_status_t, &Monitor::on_status>(*ev, "POLIBOT_PLANNER_STATUS",
+                                                                  &mon) ||
+        dispatch<polibot::path_t, &Monitor::on_path>(*ev, "POLIBOT_PATH_GLOBAL", &mon) ||
+        dispatch<polibot::health_t, &Monitor::on_health>(*ev, "POLIBOT_HEALTH", &mon);
+    if (mon.sim_time_s() > timeout_sim) return "simulated-time limit";
+  }
+  return mon.finished() ? "planner finished" : "simulated-time limit";
+}
+
+// Writes report.png (map when the DTM loads); exit code 0 when the goal was reached.
+int write_picture(Monitor& mon, const std::string& out_dir, const std::string& dtm_path,
+                  const std::string& materials_path) {
+  std::unique_ptr<polibot::planner::Dtm> dtm;
+  if (!dtm_path.empty()) {
+    try {
+      dtm = std::make_unique<polibot::planner::Dtm>(polibot::planner::load_dtm(dtm_path));
+      if (!materials_path.empty()) polibot::planner::load_material_map(*dtm, materials_path);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "polibot-demo-monitor: %s (report without map)\n", e.what());
+      dtm.reset();
+    }
+  }
+  mon.write_report(out_dir, dtm.get());
+  std::printf("[demo] wrote %s/summary.json and %s/report.png\n", out_dir.c_str(), out_dir.c_str());
+  return mon.reached() ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string dtm_path, materials_path, out_dir = ".", url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string log_path;
   double timeout_sim = 600, timeout_wall = 240;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -447,6 +498,8 @@ int main(int argc, char** argv) {
       out_dir = next();
     else if (a == "--lcm")
       url = next();
+    else if (a == "--lcm-log")
+      log_path = next();
     else if (a == "--timeout-sim")
       timeout_sim = std::atof(next().c_str());
     else if (a == "--timeout-wall")
@@ -457,12 +510,22 @@ int main(int argc, char** argv) {
     }
   }
   std::filesystem::create_directories(out_dir);
+  Monitor mon;
+  if (!log_path.empty()) {
+    try {
+      const std::string end_reason = read_log(log_path, mon, timeout_sim);
+      mon.write_summary(out_dir, -1.0, end_reason);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "polibot-demo-monitor: %s\n", e.what());
+      return 2;
+    }
+    return write_picture(mon, out_dir, dtm_path, materials_path);
+  }
   lcm::LCM lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "polibot-demo-monitor: cannot open LCM %s\n", url.c_str());
     return 2;
   }
-  Monitor mon;
   subscribe<polibot::sim_ground_truth_t, &Monitor::on_truth>(lcm, "POLIBOT_SIM_TRUTH", &mon);
   subscribe<polibot::terrain_class_t, &Monitor::on_terrain>(lcm, "POLIBOT_TERRAIN", &mon);
   subscribe<polibot::suspension_state_t, &Monitor::on_suspension>(lcm, "POLIBOT_SUSPENSION", &mon);
@@ -499,17 +562,6 @@ int main(int argc, char** argv) {
   }
   mon.print_progress(wall());
   mon.write_summary(out_dir, wall(), end_reason);
-  std::unique_ptr<polibot::planner::Dtm> dtm;
-  if (!dtm_path.empty()) {
-    try {
-      dtm = std::make_unique<polibot::planner::Dtm>(polibot::planner::load_dtm(dtm_path));
-      if (!materials_path.empty()) polibot::planner::load_material_map(*dtm, materials_path);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "polibot-demo-monitor: %s (report without map)\n", e.what());
-      dtm.reset();
-    }
-  }
-  mon.write_report(out_dir, dtm.get());
-  std::printf("[demo] wrote %s/summary.json and %s/report.png\n", out_dir.c_str(), out_dir.c_str());
-  return mon.reached() ? 0 : 1;
+  return write_picture(mon, out_dir, dtm_path, materials_path);
 }
+

@@ -1,0 +1,258 @@
+// polibot-closedloop: one deterministic closed-loop run in one process, on the simulation clock.
+//
+//   polibot-closedloop --scenario FILE --out DIR [--sim-params FILE] [--proprio-params FILE]
+//                      [--suspension-params FILE] [--planner-params FILE] [--timeout-sim S]
+//                      [--after-finish S] [--candump 0|1]
+//
+// The simulator (polibot::sim::Simulation) and the onboard Node objects (proprio, suspension,
+// planner — the same classes the polibot-<process> executables run, built by polibot_replay's
+// make_node) are stepped in one thread in lockstep: after each 1 ms physics step every node whose
+// period boundary has passed is stepped, in a fixed order. The simulator's CAN frames and LCM
+// messages reach the nodes before their next step (as on one host); a node's LCM output reaches the
+// other nodes at once (as in polibot-replay); its CAN output (MOTOR_CMD) reaches the simulator
+// before the next physics step. No sockets, no threads, no wall clock in the loop, so the same
+// files + seeds give byte-identical outputs.
+//
+// Outputs in DIR: polibot.lcmlog (every message on its sim time; the demo monitor turns it into
+// summary.json with --lcm-log), can.log (candump, optional) and timing.json (wall and CPU seconds
+// per component — machine-dependent, so kept out of the deterministic outputs).
+// The run stops --after-finish S of sim time after the planner reports GOAL_REACHED or NO_PATH,
+// or at --timeout-sim. Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
+#include <time.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <polibot/planner_status_t.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "polibot/can_bus/can_transport.hpp"
+#include "polibot/core/lcm_sinks.hpp"
+#include "polibot/sim/simulation.hpp"
+#include "replay_registry.hpp"
+
+namespace {
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+double wall_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+struct Options {
+  std::string scenario, out_dir, sim_params = polibot::sim::default_params_path();
+  std::string params[3];  // proprio, suspension, planner ("" = the process's default file)
+  double timeout_sim_s = 900.0;
+  double after_finish_s = 1.5;
+  bool candump = false;
+};
+
+const char* kNodeNames[3] = {"proprio", "suspension", "planner"};
+
+// Routes every message to the LCM log and to the nodes subscribed to it (except its sender).
+// Watches the planner status for the end of the run.
+class Router final : public polibot::core::MessageSink {
+ public:
+  Router(polibot::core::LcmLogSink& log, std::vector<polibot::core::Node*>& nodes,
+         std::vector<std::vector<std::string>>& subs)
+      : log_(log), nodes_(nodes), subs_(subs) {}
+  void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
+    // The simulator's health message carries process timings only the live process fills in;
+    // here they would be zeros, so it is left out.
+    if (sender_ < 0 && std::strcmp(channel, "POLIBOT_HEALTH") == 0) return;
+    log_.publish_raw(channel, data, size, utime);
+    if (std::strcmp(channel, "POLIBOT_PLANNER_STATUS") == 0) {
+      polibot::planner_status_t st;
+      if (st.decode(data, 0, size) > 0 &&
+          (st.state == polibot::planner_status_t::STATE_GOAL_REACHED ||
+           st.state == polibot::planner_status_t::STATE_NO_PATH) &&
+          finished_at_us < 0)
+        finished_at_us = utime;
+    }
+    for (size_t i = 0; i < nodes_.size(); ++i) {
+      if (static_cast<int>(i) == sender_) continue;
+      for (const auto& c : subs_[i])
+        if (c == channel) {
+          const double c0 = thread_cpu_s();
+          nodes_[i]->on_lcm(channel, data, size, utime);
+          cpu_s[i] += thread_cpu_s() - c0;
+          break;
+        }
+    }
+  }
+  int sender_ = -1;  // -1 = simulator
+  int64_t finished_at_us = -1;
+  double cpu_s[3] = {0, 0, 0};
+
+ private:
+  polibot::core::LcmLogSink& log_;
+  std::vector<polibot::core::Node*>& nodes_;
+  std::vector<std::vector<std::string>>& subs_;
+};
+
+// Simulator frames: to the nodes that read CAN, and to the candump log.
+class SimCanSink final : public polibot::core::CanSink {
+ public:
+  SimCanSink(std::vector<polibot::core::Node*>& nodes, polibot::can_bus::CandumpLogWriter* log,
+             double* cpu)
+      : nodes_(nodes), log_(log), cpu_(cpu) {}
+  bool send(const polibot::can::CanFrame& f) override {
+    if (log_) log_->write(f);
+    for (size_t i = 0; i < nodes_.size(); ++i)
+      if (nodes_[i]->wants_can()) {
+        const double c0 = thread_cpu_s();
+        nodes_[i]->on_can(f);
+        cpu_[i] += thread_cpu_s() - c0;
+      }
+    return true;
+  }
+
+ private:
+  std::vector<polibot::core::Node*>& nodes_;
+  polibot::can_bus::CandumpLogWriter* log_;
+  double* cpu_;
+};
+
+// Node frames (MOTOR_CMD): to the simulator (applied from its next step) and the candump log.
+class NodeCanSink final : public polibot::core::CanSink {
+ public:
+  NodeCanSink(polibot::sim::Simulation& sim, polibot::can_bus::CandumpLogWriter* log)
+      : sim_(sim), log_(log) {}
+  bool send(const polibot::can::CanFrame& frame) override {
+    polibot::can::CanFrame f = frame;
+    f.timestamp_us = sim_.now_us();
+    if (log_) log_->write(f);
+    sim_.receive_can(f);
+    return true;
+  }
+
+ private:
+  polibot::sim::Simulation& sim_;
+  polibot::can_bus::CandumpLogWriter* log_;
+};
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: polibot-closedloop --scenario FILE --out DIR [--sim-params FILE]\n"
+               "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params "
+               "FILE]\n"
+               "         [--timeout-sim S] [--after-finish S] [--candump 0|1]\n");
+  return 2;
+}
+
+bool parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) return false;
+    const std::string v = argv[++i];
+    if (a == "--scenario")
+      o.scenario = v;
+    else if (a == "--out")
+      o.out_dir = v;
+    else if (a == "--sim-params")
+      o.sim_params = v;
+    else if (a == "--proprio-params")
+      o.params[0] = v;
+    else if (a == "--suspension-params")
+      o.params[1] = v;
+    else if (a == "--planner-params")
+      o.params[2] = v;
+    else if (a == "--timeout-sim")
+      o.timeout_sim_s = std::stod(v);
+    else if (a == "--after-finish")
+      o.after_finish_s = std::stod(v);
+    else if (a == "--candump")
+      o.candump = v == "1";
+    else
+      return false;
+  }
+  return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 &&
+         o.after_finish_s >= 0;
+}
+
+void write_timing(const Options& o, double wall, double sim_cpu, const double* node_cpu,
+                  int64_t sim_us, const char* end) {
+  std::ofstream f(o.out_dir + "/timing.json");
+  f << "{\n  \"engine\": \"lockstep\",\n  \"end\": \"" << end << "\",\n  \"sim_time_s\": "
+    << sim_us * 1e-6 << ",\n  \"wall_time_s\": " << wall << ",\n  \"cpu_s\": {\"sim\": " << sim_cpu;
+  for (int i = 0; i < 3; ++i) f << ", \"" << kNodeNames[i] << "\": " << node_cpu[i];
+  f << "}\n}\n";
+  if (!f) throw std::runtime_error("cannot write " + o.out_dir + "/timing.json");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  Options o;
+  if (!parse(argc, argv, o)) return usage();
+  std::filesystem::create_directories(o.out_dir);
+  const double wall0 = wall_s();
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario);
+  // The run ends on the planner's verdict or the time limit, never on the scenario's duration.
+  sc.duration_s = o.timeout_sim_s;
+  const polibot::sim::SimParams sp = polibot::sim::load_sim_params(o.sim_params);
+  polibot::sim::Simulation sim(sc, sp);
+
+  std::vector<polibot::replay::MadeNode> made;
+  std::vector<polibot::core::Node*> nodes;
+  std::vector<std::vector<std::string>> subs;
+  for (int i = 0; i < 3; ++i) {
+    made.push_back(polibot::replay::make_node(kNodeNames[i], o.params[i]));
+    nodes.push_back(made.back().node.get());
+    subs.push_back(nodes.back()->lcm_channels());
+  }
+  polibot::core::LcmLogSink log(o.out_dir + "/polibot.lcmlog");
+  std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
+  if (o.candump)
+    candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(o.out_dir + "/can.log", "vcan0");
+  Router router(log, nodes, subs);
+  SimCanSink sim_can(nodes, candump.get(), router.cpu_s);
+  NodeCanSink node_can(sim, candump.get());
+  polibot::core::NodeOutputs outputs{router, node_can};
+
+  std::vector<int64_t> next_step(nodes.size(), 0);
+  double sim_cpu = 0.0;
+  const char* end = "simulated-time limit";
+  while (!sim.done()) {
+    router.sender_ = -1;
+    const double c0 = thread_cpu_s();
+    sim.step(&sim_can, &router);
+    sim_cpu += thread_cpu_s() - c0;
+    const int64_t now = sim.now_us();
+    // Every boundary <= now, boundaries in increasing order across nodes, ties in node order.
+    while (true) {
+      int best = -1;
+      for (size_t i = 0; i < nodes.size(); ++i)
+        if (next_step[i] <= now && (best < 0 || next_step[i] < next_step[best]))
+          best = static_cast<int>(i);
+      if (best < 0) break;
+      router.sender_ = best;
+      const double n0 = thread_cpu_s();
+      nodes[best]->step(next_step[best], outputs);
+      router.cpu_s[best] += thread_cpu_s() - n0;
+      next_step[best] += nodes[best]->period_us();
+    }
+    if (router.finished_at_us >= 0 &&
+        now - router.finished_at_us >= static_cast<int64_t>(o.after_finish_s * 1e6)) {
+      end = "planner finished";
+      break;
+    }
+  }
+  if (candump) candump->flush();
+  write_timing(o, wall_s() - wall0, sim_cpu, router.cpu_s, sim.now_us(), end);
+  std::fprintf(stderr, "polibot-closedloop: %s after %.1f s simulated, %.1f s wall\n", end,
+               sim.now_us() * 1e-6, wall_s() - wall0);
+  return 0;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "polibot-closedloop: %s\n", e.what());
+  return 2;
+}
