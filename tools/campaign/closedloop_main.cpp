@@ -2,7 +2,7 @@
 //
 //   polibot-closedloop --scenario FILE --out DIR [--sim-params FILE] [--proprio-params FILE]
 //                      [--suspension-params FILE] [--planner-params FILE] [--timeout-sim S]
-//                      [--after-finish S] [--candump 0|1]
+//                      [--after-finish S] [--candump 0|1] [--log all|monitor]
 //
 // The simulator (polibot::sim::Simulation) and the onboard Node objects (proprio, suspension,
 // planner — the same classes the polibot-<process> executables run, built by polibot_replay's
@@ -14,7 +14,8 @@
 // files + seeds give byte-identical outputs.
 //
 // Outputs in DIR: polibot.lcmlog (every message on its sim time; the demo monitor turns it into
-// summary.json with --lcm-log), can.log (candump, optional) and timing.json (wall and CPU seconds
+// summary.json with --lcm-log; `--log monitor` keeps only the channels the monitor reads, a
+// tenth of the size), can.log (candump, optional) and timing.json (wall and CPU seconds
 // per component — machine-dependent, so kept out of the deterministic outputs).
 // The run stops --after-finish S of sim time after the planner reports GOAL_REACHED or NO_PATH,
 // or at --timeout-sim. Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
@@ -54,7 +55,19 @@ struct Options {
   double timeout_sim_s = 900.0;
   double after_finish_s = 1.5;
   bool candump = false;
+  bool log_all = true;
 };
+
+// What polibot-demo-monitor reads (--log monitor): the terrain patches and the high-rate sensor
+// channels are most of a full log.
+const char* kMonitorChannels[] = {"POLIBOT_SIM_TRUTH", "POLIBOT_TERRAIN", "POLIBOT_SUSPENSION",
+                                  "POLIBOT_PLANNER_STATUS", "POLIBOT_PATH_GLOBAL",
+                                  "POLIBOT_HEALTH"};
+bool monitor_channel(const char* channel) {
+  for (const char* c : kMonitorChannels)
+    if (std::strcmp(c, channel) == 0) return true;
+  return false;
+}
 
 const char* kNodeNames[3] = {"proprio", "suspension", "planner"};
 
@@ -63,13 +76,13 @@ const char* kNodeNames[3] = {"proprio", "suspension", "planner"};
 class Router final : public polibot::core::MessageSink {
  public:
   Router(polibot::core::LcmLogSink& log, std::vector<polibot::core::Node*>& nodes,
-         std::vector<std::vector<std::string>>& subs)
-      : log_(log), nodes_(nodes), subs_(subs) {}
+         std::vector<std::vector<std::string>>& subs, bool log_all)
+      : log_(log), nodes_(nodes), subs_(subs), log_all_(log_all) {}
   void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
     // The simulator's health message carries process timings only the live process fills in;
     // here they would be zeros, so it is left out.
     if (sender_ < 0 && std::strcmp(channel, "POLIBOT_HEALTH") == 0) return;
-    log_.publish_raw(channel, data, size, utime);
+    if (log_all_ || monitor_channel(channel)) log_.publish_raw(channel, data, size, utime);
     if (std::strcmp(channel, "POLIBOT_PLANNER_STATUS") == 0) {
       polibot::planner_status_t st;
       if (st.decode(data, 0, size) > 0 &&
@@ -97,6 +110,7 @@ class Router final : public polibot::core::MessageSink {
   polibot::core::LcmLogSink& log_;
   std::vector<polibot::core::Node*>& nodes_;
   std::vector<std::vector<std::string>>& subs_;
+  bool log_all_;
 };
 
 // Simulator frames: to the nodes that read CAN, and to the candump log.
@@ -145,7 +159,7 @@ int usage() {
                "usage: polibot-closedloop --scenario FILE --out DIR [--sim-params FILE]\n"
                "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params "
                "FILE]\n"
-               "         [--timeout-sim S] [--after-finish S] [--candump 0|1]\n");
+               "         [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log all|monitor]\n");
   return 2;
 }
 
@@ -172,6 +186,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.after_finish_s = std::stod(v);
     else if (a == "--candump")
       o.candump = v == "1";
+    else if (a == "--log" && (v == "all" || v == "monitor"))
+      o.log_all = v == "all";
     else
       return false;
   }
@@ -214,7 +230,7 @@ int main(int argc, char** argv) try {
   std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
   if (o.candump)
     candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(o.out_dir + "/can.log", "vcan0");
-  Router router(log, nodes, subs);
+  Router router(log, nodes, subs, o.log_all);
   SimCanSink sim_can(nodes, candump.get(), router.cpu_s);
   NodeCanSink node_can(sim, candump.get());
   polibot::core::NodeOutputs outputs{router, node_can};

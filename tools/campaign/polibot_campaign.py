@@ -125,13 +125,17 @@ def load_campaign(path):
 def draw(spec, rng, name):
     """One value of a random parameter: {uniform: [a, b]}, {randint: [a, b]}, {choice: [...]}."""
     (kind, arg), = spec.items()
-    if kind == "uniform":
-        return rng.uniform(float(arg[0]), float(arg[1]))
-    if kind == "randint":
-        return rng.randint(int(arg[0]), int(arg[1]))
-    if kind == "choice":
-        return rng.choice(list(arg))
-    raise CampaignError(f"parameter {name}: unknown distribution '{kind}'")
+    try:
+        if kind == "uniform":
+            return rng.uniform(float(arg[0]), float(arg[1]))
+        if kind == "randint":
+            return rng.randint(int(arg[0]), int(arg[1]))
+        if kind == "choice":
+            return rng.choice(list(arg))
+    except (TypeError, ValueError, IndexError) as e:
+        raise CampaignError(f"parameter {name}: bad {kind} arguments {arg!r} ({e})")
+    raise CampaignError(f"parameter {name}: unknown distribution '{kind}' "
+                        f"(uniform, randint, choice)")
 
 
 def expand_runs(c):
@@ -293,7 +297,8 @@ def engine_commands(c, build, src, run, run_dir, files, touched):
     if c["engine"] == "lockstep":
         cl = [os.path.join(bin_dir, "polibot-closedloop"), "--scenario", files["scenario"],
               "--out", run_dir, "--timeout-sim", timeout_sim,
-              "--candump", "1" if "candump" in c["logs"] else "0"]
+              "--candump", "1" if "candump" in c["logs"] else "0",
+              "--log", "all" if "lcmlog" in c["logs"] else "monitor"]
         for key, flag in (("sim", "--sim-params"), ("proprio", "--proprio-params"),
                           ("suspension", "--suspension-params"), ("planner", "--planner-params")):
             if key in files:
