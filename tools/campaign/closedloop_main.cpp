@@ -60,9 +60,9 @@ struct Options {
 
 // What polibot-demo-monitor reads (--log monitor): the terrain patches and the high-rate sensor
 // channels are most of a full log.
-const char* kMonitorChannels[] = {"POLIBOT_SIM_TRUTH", "POLIBOT_TERRAIN", "POLIBOT_SUSPENSION",
-                                  "POLIBOT_PLANNER_STATUS", "POLIBOT_PATH_GLOBAL",
-                                  "POLIBOT_HEALTH"};
+const char* kMonitorChannels[] = {"POLIBOT_SIM_TRUTH",   "POLIBOT_TERRAIN",
+                                  "POLIBOT_SUSPENSION",  "POLIBOT_PLANNER_STATUS",
+                                  "POLIBOT_PATH_GLOBAL", "POLIBOT_HEALTH"};
 bool monitor_channel(const char* channel) {
   for (const char* c : kMonitorChannels)
     if (std::strcmp(c, channel) == 0) return true;
@@ -155,11 +155,12 @@ class NodeCanSink final : public polibot::core::CanSink {
 };
 
 int usage() {
-  std::fprintf(stderr,
-               "usage: polibot-closedloop --scenario FILE --out DIR [--sim-params FILE]\n"
-               "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params "
-               "FILE]\n"
-               "         [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log all|monitor]\n");
+  std::fprintf(
+      stderr,
+      "usage: polibot-closedloop --scenario FILE --out DIR [--sim-params FILE]\n"
+      "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params "
+      "FILE]\n"
+      "         [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log all|monitor]\n");
   return 2;
 }
 
@@ -191,15 +192,15 @@ bool parse(int argc, char** argv, Options& o) {
     else
       return false;
   }
-  return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 &&
-         o.after_finish_s >= 0;
+  return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 && o.after_finish_s >= 0;
 }
 
 void write_timing(const Options& o, double wall, double sim_cpu, const double* node_cpu,
                   int64_t sim_us, const char* end) {
   std::ofstream f(o.out_dir + "/timing.json");
-  f << "{\n  \"engine\": \"lockstep\",\n  \"end\": \"" << end << "\",\n  \"sim_time_s\": "
-    << sim_us * 1e-6 << ",\n  \"wall_time_s\": " << wall << ",\n  \"cpu_s\": {\"sim\": " << sim_cpu;
+  f << "{\n  \"engine\": \"lockstep\",\n  \"end\": \"" << end
+    << "\",\n  \"sim_time_s\": " << sim_us * 1e-6 << ",\n  \"wall_time_s\": " << wall
+    << ",\n  \"cpu_s\": {\"sim\": " << sim_cpu;
   for (int i = 0; i < 3; ++i) f << ", \"" << kNodeNames[i] << "\": " << node_cpu[i];
   f << "}\n}\n";
   if (!f) throw std::runtime_error("cannot write " + o.out_dir + "/timing.json");

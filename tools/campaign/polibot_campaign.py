@@ -480,9 +480,9 @@ def submit_array(c, out_dir, ids, attempt):
         cmd.append(f"--partition={sl['partition']}")
     for extra in sl.get("sbatch_args", []):
         cmd.append(str(extra))
-    cmd += ["--wrap", " ".join([sys.executable, os.path.realpath(__file__), "run-task", out_dir,
-                                "--list", lst, "--index", "$SLURM_ARRAY_TASK_ID", "--build-dir",
-                                BUILD, "--source-dir", SOURCE])]
+    cmd += ["--wrap", " ".join([sys.executable, os.path.realpath(__file__), "--build-dir", BUILD,
+                                "--source-dir", SOURCE, "run-task", out_dir, "--list", lst,
+                                "--index", "$SLURM_ARRAY_TASK_ID"])]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise CampaignError(f"sbatch failed: {p.stderr.strip()}")
@@ -516,28 +516,35 @@ def run_slurm(c, out_dir, todo, runs, wait):
     for attempt in range(retries + 1):
         if not ids:
             break
+        before = {rid: int((read_status(os.path.join(out_dir, "runs", rid)) or {}).get(
+            "attempts", 0)) for rid in ids}
         job, _ = submit_array(c, out_dir, ids, attempt)
         if not wait:
             print(f"[campaign] not waiting: `polibot-campaign status {out_dir}` shows progress")
             return
+        shown, last_print = None, 0.0
         while job_active(job):
             n = counts(out_dir, runs)
-            prog.show(n["done"], n["failed"])
+            now = time.monotonic()
+            if (n["done"], n["failed"]) != shown or now - last_print > 30:
+                prog.show(n["done"], n["failed"])
+                shown, last_print = (n["done"], n["failed"]), now
             time.sleep(float(c["slurm"].get("poll_s", 5)))
         states = slurm_task_states(job)
         failed = []
         for i, rid in enumerate(ids):
             rd = os.path.join(out_dir, "runs", rid)
-            s = read_status(rd)
-            if s and s["state"] == "done":
+            s = read_status(rd) or {}
+            fresh = int(s.get("attempts", 0)) > before[rid]  # written by this attempt's task
+            if fresh and s.get("state") == "done":
                 continue
-            if not s or s.get("state") != "failed":
-                # Killed before it could write its status (time/memory limit, node failure).
+            if not fresh:
+                # The task ended before it could write its status (time/memory limit, node
+                # failure, broken environment): Slurm's view of the task is the reason.
                 st, why = states.get(i, ("unknown", "job no longer known to scontrol"))
                 os.makedirs(rd, exist_ok=True)
                 write_status(rd, "failed", f"Slurm task ended as {st} {why}".strip(),
-                             attempts=int((s or {}).get("attempts", 0)) + 1,
-                             slurm_job=f"{job}_{i}",
+                             attempts=before[rid] + 1, slurm_job=f"{job}_{i}",
                              log_tail=tail(os.path.join(out_dir, "slurm",
                                                         f"task_{attempt}_{i}.out")))
             failed.append(rid)

@@ -219,8 +219,7 @@ class Monitor {
     for (const auto& [name, h] : health_) {
       j << (first ? "\n" : ",\n") << "    \"" << name << "\": {\"cpu_s\": " << h.cpu_s;
       if (wall_s >= 0) j << ", \"cpu_percent\": " << (wall_s > 0 ? 100.0 * h.cpu_s / wall_s : 0.0);
-      j
-        << ", \"peak_rss_kb\": " << h.max_rss_kb << ", \"steps\": " << h.steps
+      j << ", \"peak_rss_kb\": " << h.max_rss_kb << ", \"steps\": " << h.steps
         << ", \"overruns\": " << h.overruns << ", \"latency_p99_us\": " << h.latency_p99_us
         << ", \"latency_max_us\": " << h.latency_max_us
         << ", \"heap_allocs_in_steps\": " << h.heap_allocs_in_steps << "}";
@@ -453,9 +452,9 @@ std::string read_log(const std::string& path, Monitor& mon, double timeout_sim) 
     dispatch<polibot::sim_ground_truth_t, &Monitor::on_truth>(*ev, "POLIBOT_SIM_TRUTH", &mon) ||
         dispatch<polibot::terrain_class_t, &Monitor::on_terrain>(*ev, "POLIBOT_TERRAIN", &mon) ||
         dispatch<polibot::suspension_state_t, &Monitor::on_suspension>(*ev, "POLIBOT_SUSPENSION",
-                                                                        &mon) ||
+                                                                       &mon) ||
         dispatch<polibot::planner_status_t, &Monitor::on_status>(*ev, "POLIBOT_PLANNER_STATUS",
-                                                                  &mon) ||
+                                                                 &mon) ||
         dispatch<polibot::path_t, &Monitor::on_path>(*ev, "POLIBOT_PATH_GLOBAL", &mon) ||
         dispatch<polibot::health_t, &Monitor::on_health>(*ev, "POLIBOT_HEALTH", &mon);
     if (mon.sim_time_s() > timeout_sim) return "simulated-time limit";
@@ -564,4 +563,3 @@ int main(int argc, char** argv) {
   mon.write_summary(out_dir, wall(), end_reason);
   return write_picture(mon, out_dir, dtm_path, materials_path);
 }
-
