@@ -13,6 +13,7 @@ DEBIAN_PACKAGES=(
   qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
   iproute2 util-linux python3-pip python3-venv
   dpkg-dev file   # make package: CPack runs dpkg-shlibdeps for Depends
+  python3-yaml python3-matplotlib slurm-wlm munge   # polibot-campaign and its Slurm test
 )
 PYTHON_PACKAGES=(cantools python-can)
 

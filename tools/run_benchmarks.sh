@@ -27,5 +27,14 @@ done
 [ -x "$build/bin/polibot-suspension-model" ] && run suspension-identify "$build/bin/polibot-suspension-model" identify --samples 150000 --seed 2 --trends --json "$out/suspension_identify.json"
 [ -x "$build/bin/polibot-terrain" ] && [ -d data/vulpi ] && run terrain-eval-vulpi "$build/bin/polibot-terrain" eval --data data/vulpi --repeats 10 --nested-repeats 2 --n-train 5 --json "$out/terrain_eval_vulpi.json"
 [ -x "$build/bin/polibot-latency-probe" ] && run latency bash tools/bench_latency/run_latency.sh "$build" "$out/latency.json" 40
+# Planner success over 20 random maps: closed-loop lockstep runs through polibot-campaign (local
+# backend, one run per core), then the report (success rate with its Wilson interval).
+if [ -x "$build/bin/polibot-campaign" ] && [ -x "$build/bin/polibot-closedloop" ]; then
+  rm -rf "$out/campaign_planner_success"  # a fresh measurement, not a resumed one
+  run campaign-planner-success "$build/bin/polibot-campaign" --build-dir "$build" run \
+    tools/campaign/campaigns/planner_success.yaml --out "$out/campaign_planner_success"
+  run campaign-planner-success-report "$build/bin/polibot-campaign" report \
+    "$out/campaign_planner_success"
+fi
 echo "benchmark outputs in $out"
 exit $status

@@ -6,6 +6,7 @@
                           [--only RUN_ID ...] [--no-wait]     run what is not finished yet
   polibot-campaign status DIR                                 progress (done / failed / to do)
   polibot-campaign report DIR                                 DIR/campaign.json + DIR/campaign.png
+  polibot-campaign manifest DIR                               DIR/manifest.txt for polibot-terrain
   polibot-campaign run-one DIR RUN_ID                         one run (what every backend calls)
   polibot-campaign run-task DIR --list FILE --index I         one Slurm array task
 
@@ -325,7 +326,10 @@ def engine_commands(c, build, src, run, run_dir, files, touched):
                   "--bin-dir", bin_dir, "--log-dir", os.path.join(run_dir, "logs")]
         return [make, launch]
     subst = dict(run["params"], run_dir=run_dir, bin=bin_dir, source=src)
-    cmd = [str(a).format(**subst) for a in c["command"]]
+    try:
+        cmd = [str(a).format(**subst) for a in c["command"]]
+    except (KeyError, AttributeError, IndexError, ValueError) as e:
+        raise CampaignError(f"command: cannot fill in {e} (known: {', '.join(sorted(subst))})")
     if not os.path.isabs(cmd[0]) and os.path.exists(os.path.join(bin_dir, cmd[0])):
         cmd[0] = os.path.join(bin_dir, cmd[0])
     return [cmd]
@@ -430,32 +434,30 @@ def counts(out_dir, runs):
 
 
 class Progress:
-    """Prints done/failed counts with an ETA from the finished runs' pace."""
+    """Prints the runs of this pass that finished (and failed), with an ETA from their pace."""
 
-    def __init__(self, total, already):
-        self.total, self.already, self.t0 = total, already, time.monotonic()
+    def __init__(self, total):
+        self.total, self.t0 = total, time.monotonic()
         self.lock = threading.Lock()
 
-    def show(self, done, failed):
+    def show(self, finished, failed):
         with self.lock:
             el = time.monotonic() - self.t0
-            new = done + failed - self.already
-            left = self.total - done - failed
-            eta = f"{el / new * left:.0f} s" if new > 0 else "?"
-            print(f"[campaign] {done + failed}/{self.total} finished ({failed} failed), "
+            left = self.total - finished
+            eta = f"{el / finished * left:.0f} s" if finished > 0 else "?"
+            print(f"[campaign] {finished}/{self.total} finished ({failed} failed), "
                   f"elapsed {el:.0f} s, ETA {eta}", flush=True)
 
 
-def run_local(c, build, src, out_dir, todo, runs, workers):
-    n = counts(out_dir, runs)
-    prog = Progress(len(runs), n["done"] + n["failed"] - sum(
-        1 for r in todo if read_status(os.path.join(out_dir, "runs", r["id"]))))
+def run_local(c, build, src, out_dir, todo, workers):
+    prog = Progress(len(todo))
+    finished = failed = 0
     with concurrent.futures.ThreadPoolExecutor(max_workers=workers) as pool:
         futs = [pool.submit(run_one, c, build, src, r, out_dir) for r in todo]
         for f in concurrent.futures.as_completed(futs):
-            f.result()
-            n = counts(out_dir, runs)
-            prog.show(n["done"], n["failed"])
+            finished += 1
+            failed += f.result() != "done"
+            prog.show(finished, failed)
 
 
 def slurm_time(seconds):
@@ -509,10 +511,9 @@ def job_active(job):
     return p.returncode == 0 and bool(p.stdout.strip())
 
 
-def run_slurm(c, out_dir, todo, runs, wait):
+def run_slurm(c, out_dir, todo, wait):
     retries = int(c["slurm"].get("retries", 1))
     ids = [r["id"] for r in todo]
-    prog = Progress(len(runs), counts(out_dir, runs)["done"])
     for attempt in range(retries + 1):
         if not ids:
             break
@@ -522,14 +523,22 @@ def run_slurm(c, out_dir, todo, runs, wait):
         if not wait:
             print(f"[campaign] not waiting: `polibot-campaign status {out_dir}` shows progress")
             return
-        shown, last_print = None, 0.0
+        prog, shown, last_print = Progress(len(ids)), None, 0.0
+
+        def fresh_states():  # statuses the tasks of this job wrote
+            out = []
+            for rid in ids:
+                s = read_status(os.path.join(out_dir, "runs", rid)) or {}
+                if int(s.get("attempts", 0)) > before[rid]:
+                    out.append(s.get("state"))
+            return len(out), sum(1 for st in out if st != "done")
         while job_active(job):
-            n = counts(out_dir, runs)
-            now = time.monotonic()
-            if (n["done"], n["failed"]) != shown or now - last_print > 30:
-                prog.show(n["done"], n["failed"])
-                shown, last_print = (n["done"], n["failed"]), now
+            n, now = fresh_states(), time.monotonic()
+            if n != shown or now - last_print > 30:
+                prog.show(*n)
+                shown, last_print = n, now
             time.sleep(float(c["slurm"].get("poll_s", 5)))
+        prog.show(*fresh_states())
         states = slurm_task_states(job)
         failed = []
         for i, rid in enumerate(ids):
@@ -551,8 +560,6 @@ def run_slurm(c, out_dir, todo, runs, wait):
         ids = failed
         if ids and attempt < retries:
             print(f"[campaign] {len(ids)} failed task(s): retrying", flush=True)
-    n = counts(out_dir, runs)
-    prog.show(n["done"], n["failed"])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -584,11 +591,14 @@ def quantiles(xs):
 
 
 def run_metrics(summary, timing):
-    m = {}
+    # Every top-level number of the summary, then the derived metrics.
+    m = {f"summary.{k}": v for k, v in summary.items()
+         if isinstance(v, (int, float)) and not isinstance(v, bool)}
     d0 = summary.get("initial_distance_to_goal_m", -1)
-    if d0 and d0 > 0:
-        m["path_ratio"] = summary.get("distance_travelled_m", 0) / d0
     if summary.get("goal_reached"):
+        # Driven length over the straight start-goal distance (a lower bound of the optimum).
+        if d0 and d0 > 0:
+            m["path_ratio"] = summary.get("distance_travelled_m", 0) / d0
         m["time_to_goal_s"] = summary.get("sim_time_s")
     t = summary.get("terrain", {})
     if t.get("labelled"):
@@ -628,8 +638,8 @@ def report(out_dir):
                 timing = json.load(f)
         rows.append({"id": r["id"], "params": r["params"], "summary": summary,
                      "metrics": run_metrics(summary, timing)})
-    key = c["success_key"]
-    k = sum(1 for row in rows if row["summary"].get(key))
+    key = c["success_key"]  # null: the runs have no pass/fail outcome (e.g. a study)
+    k = sum(1 for row in rows if key and row["summary"].get(key))
     p, lo, hi = wilson(k, len(rows))
     names = sorted({n for row in rows for n in row["metrics"]})
     dists = {n: quantiles([row["metrics"][n] for row in rows if n in row["metrics"]])
@@ -643,7 +653,7 @@ def report(out_dir):
     out = {
         "name": c["name"], "engine": c["engine"], "runs": len(runs), "finished": len(rows),
         "failed_or_missing": len(failures), "failure_reasons": reasons,
-        "success": {"key": key, "successes": k, "rate": p, "wilson95": [lo, hi]},
+        "success": {"key": key, "successes": k, "rate": p, "wilson95": [lo, hi]} if key else None,
         "distributions": dists,
         "worst_runs": [{"id": w["id"], "params": w["params"],
                         "goal_reached": w["summary"].get("goal_reached"),
@@ -657,8 +667,9 @@ def report(out_dir):
     with open(os.path.join(out_dir, "campaign.json"), "w") as f:
         json.dump(out, f, indent=1, sort_keys=True)
     png = plot(out_dir, out, rows)
-    print(f"[campaign] {c['name']}: {len(rows)}/{len(runs)} runs finished, {key} {k}/{len(rows)} "
-          f"= {100 * p:.1f} % (95 % Wilson CI {100 * lo:.1f}-{100 * hi:.1f} %)")
+    print(f"[campaign] {c['name']}: {len(rows)}/{len(runs)} runs finished" + (
+        f", {key} {k}/{len(rows)} = {100 * p:.1f} % (95 % Wilson CI {100 * lo:.1f}-"
+        f"{100 * hi:.1f} %)" if key else ""))
     for why, n in sorted(reasons.items()):
         print(f"[campaign]   not finished: {n} x {why}")
     print(f"[campaign] wrote {out_dir}/campaign.json" + (f" and {png}" if png else ""))
@@ -682,7 +693,8 @@ def plot(out_dir, out, rows):
         (n_panels + cols - 1) // cols)), squeeze=False)
     ax = iter(axes.flat)
     a = next(ax)
-    s = out["success"]
+    s = out["success"] or {"key": "no success key", "rate": 0.0, "wilson95": [0.0, 0.0],
+                           "successes": 0}
     a.bar([0], [100 * s["rate"]], yerr=[[100 * (s["rate"] - s["wilson95"][0])],
                                          [100 * (s["wilson95"][1] - s["rate"])]], capsize=8)
     a.set_xticks([0], [s["key"]])
@@ -721,6 +733,34 @@ def plot(out_dir, out, rows):
     return png
 
 
+def manifest(out_dir):
+    """A polibot-terrain dataset manifest (candump, LCM log, speed per line) of every finished run
+    that kept its logs (logs: [lcmlog, candump]). polibot-terrain names a run by its candump's file
+    stem, so each run's can.log is linked as training/<run id>.log."""
+    c, runs = load_folder(out_dir)
+    base, _ = apply_params(c, SOURCE, {})
+    lines = []
+    os.makedirs(os.path.join(out_dir, "training"), exist_ok=True)
+    for r in runs:
+        rd = os.path.join(out_dir, "runs", r["id"])
+        if (read_status(rd) or {}).get("state") != "done":
+            continue
+        can, lcm = os.path.join(rd, "can.log"), os.path.join(rd, "polibot.lcmlog")
+        if not (os.path.exists(can) and os.path.exists(lcm)):
+            raise CampaignError(f"run {r['id']} has no can.log + polibot.lcmlog: the campaign "
+                                f"needs logs: [lcmlog, candump]")
+        link = os.path.join(out_dir, "training", r["id"] + ".log")
+        if not os.path.lexists(link):
+            os.symlink(os.path.relpath(can, os.path.dirname(link)), link)
+        speed = r["params"].get("planner.drive.max_speed_m_s",
+                                base["planner"]["drive"]["max_speed_m_s"])
+        lines.append(f"training/{r['id']}.log runs/{r['id']}/polibot.lcmlog {speed}")
+    path = os.path.join(out_dir, "manifest.txt")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"[campaign] {len(lines)} runs in {path} (polibot-terrain dataset --manifest {path})")
+
+
 # ----------------------------------------------------------------------------------------------
 # Command line
 
@@ -744,6 +784,7 @@ def main(argv):
             s.add_argument("--no-wait", action="store_true", help="slurm: submit and return")
     sub.add_parser("status").add_argument("dir")
     sub.add_parser("report").add_argument("dir")
+    sub.add_parser("manifest").add_argument("dir")
     s = sub.add_parser("run-one")
     s.add_argument("dir")
     s.add_argument("run_id")
@@ -764,6 +805,9 @@ def main(argv):
                   f"{n['todo']} to do")
             return 0
         BUILD, SOURCE = locations(args)
+        if args.cmd == "manifest":
+            manifest(os.path.realpath(args.dir))
+            return 0
         if args.cmd == "plan":
             args.out = os.path.realpath(args.out)
             _, runs = prepare(args)
@@ -793,9 +837,9 @@ def main(argv):
         print(f"[campaign] {c['name']}: {len(runs)} runs, {len(runs) - len(todo)} finished "
               f"already, {len(todo)} to run ({args.backend})", flush=True)
         if args.backend == "local":
-            run_local(c, BUILD, SOURCE, args.out, todo, runs, max(1, args.workers))
+            run_local(c, BUILD, SOURCE, args.out, todo, max(1, args.workers))
         else:
-            run_slurm(c, args.out, todo, runs, not args.no_wait)
+            run_slurm(c, args.out, todo, not args.no_wait)
         n = counts(args.out, runs)
         print(f"[campaign] {n['done']} done, {n['failed']} failed, {n['todo']} to do; "
               f"`polibot-campaign report {args.out}` aggregates them")

@@ -94,7 +94,7 @@ class Campaign(unittest.TestCase):
         lo, hi = rep["success"]["wilson95"]
         self.assertLessEqual(lo, rep["success"]["rate"])
         self.assertGreaterEqual(hi, rep["success"]["rate"])
-        self.assertIn("path_ratio", rep["distributions"])
+        self.assertIn("summary.distance_travelled_m", rep["distributions"])
         self.assertIn("cpu_s.planner", rep["distributions"])
         png = os.path.join(out, "campaign.png")
         self.assertTrue(os.path.exists(png))
