@@ -371,7 +371,7 @@ def run_one(c, build, src, run, out_dir):
                 write_status(run_dir, "failed", f"cannot start {cmd[0]}: {e}", attempts=attempts)
                 return "failed"
             # The monitor and the stack exit 1 when the goal was not reached: that is a result.
-            if p.returncode not in (0, 1):
+            if p.returncode not in ((0,) if c["engine"] == "command" else (0, 1)):
                 write_status(run_dir, "failed", f"{os.path.basename(cmd[0])} exited with "
                              f"{p.returncode}", attempts=attempts, log_tail=tail(log))
                 return "failed"
@@ -649,7 +649,7 @@ def report(out_dir):
         s = row["summary"]
         return (bool(s.get(key)), -s.get("final_distance_to_goal_m", 0),
                 -row["metrics"].get("path_ratio", 0))
-    worst = sorted(rows, key=badness)[:5]
+    worst = sorted(rows, key=badness)[:5] if key else []
     out = {
         "name": c["name"], "engine": c["engine"], "runs": len(runs), "finished": len(rows),
         "failed_or_missing": len(failures), "failure_reasons": reasons,

@@ -4,6 +4,7 @@ with its reason and does not stop the others; a rerun skips finished runs and re
 ones; the report aggregates every run."""
 import json
 import os
+import shutil
 import subprocess
 import tempfile
 import unittest
@@ -38,6 +39,10 @@ class Campaign(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.tmp = tempfile.mkdtemp(prefix="campaign_test_")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def test_same_run_twice_gives_identical_summaries(self):
         camp = write(self.tmp, "det.yaml", "name: det\nparameters:\n  map_seed: [31191, 5]\n"
@@ -100,6 +105,27 @@ class Campaign(unittest.TestCase):
         self.assertTrue(os.path.exists(png))
         with open(png, "rb") as f:
             self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+
+    def test_command_engine_runs_any_program(self):
+        camp = write(self.tmp, "cmd.yaml", """name: cmd
+engine: command
+command: [/bin/sh, -c, "[ {x} -lt 3 ] && printf '{{\\"value\\": %s}}' {x} > {run_dir}/summary.json"]
+parameters:
+  x: [1, 2, 5]
+seeds: [1]
+success_key: null
+""")
+        out = os.path.join(self.tmp, "cmd")
+        rc, log = run("run", camp, "--out", out, "--workers", "2")
+        self.assertEqual(rc, 0, log)
+        rc, log = run("report", out)
+        self.assertEqual(rc, 0, log)
+        with open(os.path.join(out, "campaign.json")) as f:
+            rep = json.load(f)
+        self.assertIsNone(rep["success"])
+        self.assertEqual(rep["distributions"]["summary.value"]["n"], 2)
+        self.assertAlmostEqual(rep["distributions"]["summary.value"]["mean"], 1.5)
+        self.assertEqual(list(rep["failure_reasons"]), ["sh exited with 1"])
 
     def test_bad_campaign_file_is_a_clear_error(self):
         camp = write(self.tmp, "bad.yaml", "name: bad\nparameters:\n  speed: [1]\n")
