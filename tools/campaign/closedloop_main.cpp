@@ -15,8 +15,9 @@
 //
 // Outputs in DIR: polibot.lcmlog (every message on its sim time; the demo monitor turns it into
 // summary.json with --lcm-log; `--log monitor` keeps only the channels the monitor reads, a
-// tenth of the size), can.log (candump, optional) and timing.json (wall and CPU seconds
-// per component — machine-dependent, so kept out of the deterministic outputs).
+// tenth of the size), can.log (candump, optional) and timing.json (wall seconds, CPU seconds
+// at init and per component in the loop — machine-dependent, so kept out of the deterministic
+// outputs).
 // The run stops --after-finish S of sim time after the planner reports GOAL_REACHED or NO_PATH,
 // or at --timeout-sim. Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
 #include <time.h>
@@ -195,12 +196,12 @@ bool parse(int argc, char** argv, Options& o) {
   return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 && o.after_finish_s >= 0;
 }
 
-void write_timing(const Options& o, double wall, double sim_cpu, const double* node_cpu,
-                  int64_t sim_us, const char* end) {
+void write_timing(const Options& o, double wall, double init_cpu, double sim_cpu,
+                  const double* node_cpu, int64_t sim_us, const char* end) {
   std::ofstream f(o.out_dir + "/timing.json");
   f << "{\n  \"engine\": \"lockstep\",\n  \"end\": \"" << end
     << "\",\n  \"sim_time_s\": " << sim_us * 1e-6 << ",\n  \"wall_time_s\": " << wall
-    << ",\n  \"cpu_s\": {\"sim\": " << sim_cpu;
+    << ",\n  \"init_cpu_s\": " << init_cpu << ",\n  \"cpu_s\": {\"sim\": " << sim_cpu;
   for (int i = 0; i < 3; ++i) f << ", \"" << kNodeNames[i] << "\": " << node_cpu[i];
   f << "}\n}\n";
   if (!f) throw std::runtime_error("cannot write " + o.out_dir + "/timing.json");
@@ -212,7 +213,7 @@ int main(int argc, char** argv) try {
   Options o;
   if (!parse(argc, argv, o)) return usage();
   std::filesystem::create_directories(o.out_dir);
-  const double wall0 = wall_s();
+  const double wall0 = wall_s(), init0 = thread_cpu_s();
   polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario);
   // The run ends on the planner's verdict or the time limit, never on the scenario's duration.
   sc.duration_s = o.timeout_sim_s;
@@ -236,6 +237,7 @@ int main(int argc, char** argv) try {
   NodeCanSink node_can(sim, candump.get());
   polibot::core::NodeOutputs outputs{router, node_can};
 
+  const double init_cpu = thread_cpu_s() - init0;  // maps, models, planner set-up
   std::vector<int64_t> next_step(nodes.size(), 0);
   double sim_cpu = 0.0;
   const char* end = "simulated-time limit";
@@ -265,7 +267,7 @@ int main(int argc, char** argv) try {
     }
   }
   if (candump) candump->flush();
-  write_timing(o, wall_s() - wall0, sim_cpu, router.cpu_s, sim.now_us(), end);
+  write_timing(o, wall_s() - wall0, init_cpu, sim_cpu, router.cpu_s, sim.now_us(), end);
   std::fprintf(stderr, "polibot-closedloop: %s after %.1f s simulated, %.1f s wall\n", end,
                sim.now_us() * 1e-6, wall_s() - wall0);
   return 0;

@@ -612,6 +612,8 @@ def run_metrics(summary, timing):
     for name, v in cpu.items():
         if v is not None:
             m[f"cpu_s.{name}"] = v
+    if timing and "init_cpu_s" in timing:
+        m["cpu_s.init"] = timing["init_cpu_s"]
     if timing and "wall_time_s" in timing:
         m["wall_s"] = timing["wall_time_s"]
     elif "wall_time_s" in summary:
