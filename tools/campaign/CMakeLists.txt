@@ -6,7 +6,10 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/tools/replay/replay_registry.cpp AND EXISTS ${CMAK
   # polibot_replay (tools/replay) and polibot_sim are defined in later folders: linked by name.
   target_link_libraries(polibot-closedloop PRIVATE polibot_replay polibot_sim polibot_can_bus
     polibot_lcmtypes polibot_core PkgConfig::LCM)
+  polibot_install_programs(polibot-closedloop)
 endif()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/polibot_campaign.py
   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/polibot-campaign COPYONLY FILE_PERMISSIONS
   OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(PROGRAMS ${CMAKE_CURRENT_SOURCE_DIR}/polibot_campaign.py DESTINATION ${CMAKE_INSTALL_BINDIR}
+  RENAME polibot-campaign COMPONENT runtime)

@@ -1,7 +1,8 @@
 // polibot-closedloop: one deterministic closed-loop run in one process, on the simulation clock.
 //
 //   polibot-closedloop --scenario FILE --out DIR [--sim-params FILE] [--proprio-params FILE]
-//                      [--suspension-params FILE] [--planner-params FILE] [--timeout-sim S]
+//                      [--suspension-params FILE] [--planner-params FILE] [--world FILE]
+//                      [--timeout-sim S]
 //                      [--after-finish S] [--candump 0|1] [--log all|monitor]
 //
 // The simulator (polibot::sim::Simulation) and the onboard Node objects (proprio, suspension,
@@ -53,6 +54,7 @@ double wall_s() {
 struct Options {
   std::string scenario, out_dir, sim_params = polibot::sim::default_params_path();
   std::string params[3];  // proprio, suspension, planner ("" = the process's default file)
+  std::string world;      // "" = world.yaml of the config folder, as the live processes
   double timeout_sim_s = 900.0;
   double after_finish_s = 1.5;
   bool candump = false;
@@ -159,9 +161,9 @@ int usage() {
   std::fprintf(
       stderr,
       "usage: polibot-closedloop --scenario FILE --out DIR [--sim-params FILE]\n"
-      "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params "
-      "FILE]\n"
-      "         [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log all|monitor]\n");
+      "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params FILE]\n"
+      "         [--world FILE] [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log "
+      "all|monitor]\n");
   return 2;
 }
 
@@ -182,6 +184,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.params[1] = v;
     else if (a == "--planner-params")
       o.params[2] = v;
+    else if (a == "--world")
+      o.world = v;
     else if (a == "--timeout-sim")
       o.timeout_sim_s = std::stod(v);
     else if (a == "--after-finish")
@@ -214,7 +218,7 @@ int main(int argc, char** argv) try {
   if (!parse(argc, argv, o)) return usage();
   std::filesystem::create_directories(o.out_dir);
   const double wall0 = wall_s(), init0 = thread_cpu_s();
-  polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario);
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario, o.world);
   // The run ends on the planner's verdict or the time limit, never on the scenario's duration.
   sc.duration_s = o.timeout_sim_s;
   const polibot::sim::SimParams sp = polibot::sim::load_sim_params(o.sim_params);
@@ -224,7 +228,7 @@ int main(int argc, char** argv) try {
   std::vector<polibot::core::Node*> nodes;
   std::vector<std::vector<std::string>> subs;
   for (int i = 0; i < 3; ++i) {
-    made.push_back(polibot::replay::make_node(kNodeNames[i], o.params[i]));
+    made.push_back(polibot::replay::make_node(kNodeNames[i], o.params[i], o.world));
     nodes.push_back(made.back().node.get());
     subs.push_back(nodes.back()->lcm_channels());
   }

@@ -10,8 +10,11 @@
   polibot-campaign run-one DIR RUN_ID                         one run (what every backend calls)
   polibot-campaign run-task DIR --list FILE --index I         one Slurm array task
 
-Common options: --build-dir B (where bin/ is; default: the folder this program is in, ../),
---source-dir S (the source tree: scenarios, params, tools/demo; default: the one it was built from).
+Common options: --build-dir B (the tree with bin/, etc/polibot/ and share/polibot/: a build tree
+or an install prefix; default: the folder above this program). Base files come from there: the
+process parameter files and world.yaml from etc/polibot (or $POLIBOT_CONFIG_DIR), scenarios from
+share/polibot/scenarios (or $POLIBOT_SHARE_DIR). --source-dir S is needed only by `engine: stack`
+(tools/netns_run.sh); default: the source tree of the build's CMake cache, if any.
 
 A run is one row of DIR/runs.json: a run id (hash of its parameters, so reruns and a grown sample
 keep their ids), its parameters, and its files in DIR/runs/<id>/. A run is finished when its
@@ -38,18 +41,19 @@ import time
 import yaml
 
 HERE = os.path.dirname(os.path.realpath(__file__))
-# Installed as <build>/bin/polibot-campaign: the build dir is its parent. The source tree is
-# found from the CMake cache there (or given with --source-dir / POLIBOT_SOURCE_DIR).
+# Installed as <build>/bin/polibot-campaign (or PREFIX/bin): the build dir is its parent.
 DEFAULT_BUILD = os.path.dirname(HERE) if os.path.basename(HERE) == "bin" else None
 
 ENGINES = ("lockstep", "stack", "command")
-FILE_KEYS = ("scenario", "sim", "proprio", "suspension", "planner")
+FILE_KEYS = ("scenario", "sim", "proprio", "suspension", "planner", "world")
+# Base files: (folder kind, name) in the build/install layout (polibot/core/resources.hpp).
 DEFAULT_FILES = {
-    "scenario": "sim/scenarios/mars_default.yaml",
-    "sim": "sim/params/polibot_sim.yaml",
-    "proprio": "onboard/proprio/params/proprio.yaml",
-    "suspension": "onboard/suspension/params/suspension.yaml",
-    "planner": "onboard/planner/params/planner.yaml",
+    "scenario": ("share", "scenarios/mars_default.yaml"),
+    "sim": ("config", "polibot_sim.yaml"),
+    "proprio": ("config", "proprio.yaml"),
+    "suspension": ("config", "suspension.yaml"),
+    "planner": ("config", "planner.yaml"),
+    "world": ("config", "world.yaml"),
 }
 
 
@@ -62,6 +66,7 @@ class CampaignError(Exception):
 
 
 def find_source_dir(build_dir, given):
+    """The source tree (only `engine: stack` needs it, for tools/netns_run.sh); None if unknown."""
     if given:
         return os.path.realpath(given)
     if os.environ.get("POLIBOT_SOURCE_DIR"):
@@ -72,7 +77,23 @@ def find_source_dir(build_dir, given):
             for line in f:
                 if line.startswith("CMAKE_HOME_DIRECTORY:"):
                     return line.split("=", 1)[1].strip()
-    raise CampaignError("cannot find the source tree: give --source-dir")
+    return None
+
+
+def layout_dir(kind):
+    """etc/polibot (config) or share/polibot (share) of the build tree or install prefix."""
+    env = os.environ.get("POLIBOT_CONFIG_DIR" if kind == "config" else "POLIBOT_SHARE_DIR")
+    if env:
+        return env
+    if kind == "config":
+        for cand in (os.path.join(BUILD, "etc", "polibot"), "/etc/polibot"):
+            if os.path.isdir(cand):
+                return cand
+        raise CampaignError(f"no config folder ({BUILD}/etc/polibot, /etc/polibot)")
+    cand = os.path.join(BUILD, "share", "polibot")
+    if not os.path.isdir(cand):
+        raise CampaignError(f"no share folder {cand}")
+    return cand
 
 
 def locations(args):
@@ -196,9 +217,9 @@ def absolutize(doc, base_dir):
         return {k: absolutize(v, base_dir) for k, v in doc.items()}
     if isinstance(doc, list):
         return [absolutize(v, base_dir) for v in doc]
-    if isinstance(doc, str) and ("/" in doc) and not doc.startswith(("/", "$")):
+    if isinstance(doc, str) and doc and not doc.startswith(("/", "$")):
         cand = os.path.normpath(os.path.join(base_dir, doc))
-        if os.path.exists(cand):
+        if os.path.isfile(cand):  # a file beside the base file (others resolve under share/)
             return cand
     return doc
 
@@ -210,10 +231,15 @@ def apply_params(c, src, params):
     payload_kg -> sim.vehicle.total_mass_kg += payload. Other names are FILE.dotted.key."""
     docs = {}
     for key in FILE_KEYS:
-        rel = c["files"].get(key, DEFAULT_FILES[key])
-        path = rel if os.path.isabs(rel) else (
-            os.path.join(c["_dir"], rel) if os.path.exists(os.path.join(c["_dir"], rel))
-            else os.path.join(src, rel))
+        if key in c["files"]:  # absolute, or relative to the campaign file, then share, config
+            rel = c["files"][key]
+            cands = [rel] if os.path.isabs(rel) else [
+                os.path.join(c["_dir"], rel), os.path.join(layout_dir("share"), rel),
+                os.path.join(layout_dir("config"), rel)]
+            path = next((p for p in cands if os.path.exists(p)), cands[0])
+        else:
+            kind, rel = DEFAULT_FILES[key]
+            path = os.path.join(layout_dir(kind), rel)
         try:
             with open(path) as f:
                 docs[key] = absolutize(yaml.safe_load(f), os.path.dirname(os.path.realpath(path)))
@@ -301,7 +327,8 @@ def engine_commands(c, build, src, run, run_dir, files, touched):
               "--candump", "1" if "candump" in c["logs"] else "0",
               "--log", "all" if "lcmlog" in c["logs"] else "monitor"]
         for key, flag in (("sim", "--sim-params"), ("proprio", "--proprio-params"),
-                          ("suspension", "--suspension-params"), ("planner", "--planner-params")):
+                          ("suspension", "--suspension-params"), ("planner", "--planner-params"),
+                          ("world", "--world")):
             if key in files:
                 cl += [flag, files[key]]
         mon = [os.path.join(bin_dir, "polibot-demo-monitor"), "--lcm-log",
@@ -309,23 +336,29 @@ def engine_commands(c, build, src, run, run_dir, files, touched):
                "--materials", mats, "--timeout-sim", timeout_sim]
         return [cl, mon]
     if c["engine"] == "stack":
-        bad = touched - {"scenario", "planner"}
+        bad = touched - {"scenario", "planner", "world"}
         if bad:
-            raise CampaignError(f"engine stack: make_stack.sh takes only scenario and planner "
-                                f"files, not {sorted(bad)}")
+            raise CampaignError(f"engine stack: make_stack.sh takes only scenario, planner and "
+                                f"world files, not {sorted(bad)}")
+        if not src or not os.path.exists(os.path.join(src, "tools/netns_run.sh")):
+            raise CampaignError("engine stack needs tools/netns_run.sh of the source tree: "
+                                "give --source-dir")
         st = c.get("stack", {})
         kv = [f"scenario={files['scenario']}", f"speed={st.get('speed', 8)}",
               f"timeout_sim={timeout_sim}", f"timeout_wall={st.get('timeout_wall_s', 600)}",
               f"candump={1 if 'candump' in c['logs'] else 0}"]
         if "planner" in files:
             kv.append(f"planner_params={files['planner']}")
-        make = ["bash", os.path.join(src, "tools/demo/make_stack.sh"), build, run_dir] + kv
+        if "world" in files:
+            kv.append(f"world={files['world']}")
+        make = ["bash", os.path.join(layout_dir("share"), "demo", "make_stack.sh"), build,
+                run_dir] + kv
         # A private network namespace per run: runs never hear each other's multicast.
         launch = ["bash", os.path.join(src, "tools/netns_run.sh"),
                   os.path.join(bin_dir, "polibot-launch"), os.path.join(run_dir, "stack.yaml"),
                   "--bin-dir", bin_dir, "--log-dir", os.path.join(run_dir, "logs")]
         return [make, launch]
-    subst = dict(run["params"], run_dir=run_dir, bin=bin_dir, source=src)
+    subst = dict(run["params"], run_dir=run_dir, bin=bin_dir, source=src or "")
     try:
         cmd = [str(a).format(**subst) for a in c["command"]]
     except (KeyError, AttributeError, IndexError, ValueError) as e:
@@ -482,9 +515,10 @@ def submit_array(c, out_dir, ids, attempt):
         cmd.append(f"--partition={sl['partition']}")
     for extra in sl.get("sbatch_args", []):
         cmd.append(str(extra))
-    cmd += ["--wrap", " ".join([sys.executable, os.path.realpath(__file__), "--build-dir", BUILD,
-                                "--source-dir", SOURCE, "run-task", out_dir, "--list", lst,
-                                "--index", "$SLURM_ARRAY_TASK_ID"])]
+    src = ["--source-dir", SOURCE] if SOURCE else []
+    cmd += ["--wrap", " ".join([sys.executable, os.path.realpath(__file__), "--build-dir", BUILD]
+                               + src + ["run-task", out_dir, "--list", lst,
+                                        "--index", "$SLURM_ARRAY_TASK_ID"])]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         raise CampaignError(f"sbatch failed: {p.stderr.strip()}")

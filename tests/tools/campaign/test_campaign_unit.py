@@ -11,6 +11,7 @@ spec = importlib.util.spec_from_file_location(
     "polibot_campaign", os.path.join(SRC, "tools/campaign/polibot_campaign.py"))
 pc = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(pc)
+pc.BUILD = os.environ["POLIBOT_BUILD_DIR"]  # base files: its etc/polibot and share/polibot
 
 
 def campaign(text):
@@ -59,9 +60,10 @@ class Parameters(unittest.TestCase):
         self.assertEqual(docs["planner"]["map"]["synthetic_seed"], 77)
         self.assertEqual(docs["scenario"]["seed"], 3)
         self.assertEqual(touched, {"scenario", "planner"})
-        # The planner's relative file reference still names an existing file from a run folder.
-        self.assertTrue(os.path.isabs(docs["planner"]["thesis_reference"]))
-        self.assertTrue(os.path.exists(docs["planner"]["thesis_reference"]))
+        # A relative file reference (the world's geometry file, beside it) still names the same
+        # existing file when the copy is read from a run folder.
+        self.assertTrue(os.path.isabs(docs["world"]["geometry_file"]))
+        self.assertTrue(os.path.exists(docs["world"]["geometry_file"]))
 
     def test_payload_adds_to_the_base_mass(self):
         c = campaign("parameters: {}\n")
