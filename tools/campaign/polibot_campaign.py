@@ -25,7 +25,6 @@ without stopping the campaign. Backends use existing engines: a bounded process 
 """
 import argparse
 import concurrent.futures
-import copy
 import hashlib
 import itertools
 import json
