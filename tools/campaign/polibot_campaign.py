@@ -636,6 +636,8 @@ def run_metrics(summary, timing):
     t = summary.get("terrain", {})
     if t.get("labelled"):
         m["terrain_accuracy"] = t.get("accuracy")
+        if "filtered_accuracy" in t:  # the temporal filter's decision on the same windows
+            m["terrain_filtered_accuracy"] = t["filtered_accuracy"]
     s = summary.get("suspension", {})
     if s.get("ok_solves"):
         m["pitch_error_p95_deg"] = s.get("pitch_error_p95_deg")
