@@ -40,7 +40,9 @@ set(CPACK_STRIP_FILES ON)
 # Shared-library dependencies from dpkg-shlibdeps, plus what the programs run but do not link.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-  "liblcm-bin, liblcm-java, libjchart2d-java, default-jre-headless | java-runtime-headless, can-utils, iproute2")
+  "liblcm-bin, liblcm-java, libjchart2d-java, default-jre-headless | java-runtime-headless, can-utils, iproute2, python3, python3-yaml")
+# polibot-campaign: the report's PNG page and the Slurm backend.
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-matplotlib, slurm-client")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/debian/conffiles)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 # The .deb is the rover runtime; the libraries and headers (component dev) come with make install.
