@@ -23,6 +23,15 @@ if(POLIBOT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets (tests/fuzz, clang only): every library is built with coverage instrumentation
+# and ASan/UBSan; tests/fuzz links the fuzz executables with -fsanitize=fuzzer. Driven by
+# tools/fuzz/run_fuzz.sh (`make fuzz`, and the bounded smoke test that `make test` runs).
+option(POLIBOT_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(POLIBOT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---- dependencies, found the standard way ---------------------------------------------------
 find_package(PkgConfig REQUIRED)

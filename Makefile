@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 PREFIX ?= /usr/local
-.PHONY: all deps build test demo bench test-asan format clean install package
+.PHONY: all deps build test demo bench test-asan fuzz format clean install package
 
 all: build
 
@@ -40,8 +40,13 @@ test-asan: deps
 	cd build-asan && ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --output-on-failure -j 2 --timeout 1800 -LE no_asan
 
+# libFuzzer targets (tests/fuzz) in build-fuzz with clang: FUZZ_SECONDS per target (default 600).
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	bash tools/fuzz/run_fuzz.sh long $(FUZZ_SECONDS)
+
 format:
 	find firmware onboard sim tools tests -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i
 
 clean:
-	rm -rf $(BUILD) build-asan
+	rm -rf $(BUILD) build-asan build-fuzz

@@ -15,6 +15,7 @@ DEBIAN_PACKAGES=(
   iproute2 util-linux python3-pip python3-venv
   dpkg-dev file   # make package: CPack runs dpkg-shlibdeps for Depends
   python3-yaml python3-matplotlib slurm-wlm munge   # polibot-campaign and its Slurm test
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )
 PYTHON_PACKAGES=(cantools python-can)
 

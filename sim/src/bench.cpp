@@ -69,12 +69,20 @@ int main(int argc, char** argv) {
   double seconds = -1;
   std::string validate_json, json;
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      std::printf("usage: polibot-bench-sim [--json FILE] [--seconds S] [--validate-json FILE]\n");
+      return 0;
+    }
     if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
       json = argv[++i];
     else if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
       seconds = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--validate-json") && i + 1 < argc)
       validate_json = argv[++i];
+    else {
+      std::fprintf(stderr, "polibot-bench-sim: unknown argument '%s' (--help)\n", argv[i]);
+      return 2;
+    }
   }
   const std::string dir = polibot::core::find_share("scenarios") + "/";
   const polibot::sim::SimParams params =

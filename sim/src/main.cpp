@@ -13,7 +13,10 @@
 // udpbus:239.255.76.68:7668), MOTOR_CMD frames arrive through it.
 #include <sys/resource.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -34,6 +37,20 @@
 namespace {
 
 using polibot::can::CanFrame;
+
+// SIGINT/SIGTERM end the loop after the current tick, so the candump and LCM logs are flushed and
+// closed on a whole record (a stop of the stack used to cut their last 4 KiB).
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+// Strict number: the whole argument, finite.
+double number_arg(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v))
+    throw std::runtime_error(flag + " wants a number, got '" + text + "'");
+  return v;
+}
 
 struct BusSink final : polibot::core::CanSink {
   polibot::can_bus::CanTransport* transport = nullptr;
@@ -132,9 +149,9 @@ int main(int argc, char** argv) try {
     else if (a == "--mode")
       mode = next();
     else if (a == "--duration")
-      duration = std::stod(next());
+      duration = number_arg(a, next());
     else if (a == "--speed-factor")
-      speed_factor = std::stod(next());
+      speed_factor = number_arg(a, next());
     else if (a == "--candump")
       candump_path = next();
     else if (a == "--lcm-log")
@@ -191,6 +208,10 @@ int main(int argc, char** argv) try {
   tee.b = log_sink.get();
   polibot::core::MessageSink* out = (tee.a || tee.b) ? &tee : nullptr;
 
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   const bool realtime = mode == "realtime";
   CanFrame rx[64];
   const auto wall0 = std::chrono::steady_clock::now();
@@ -198,7 +219,7 @@ int main(int argc, char** argv) try {
   int64_t last_rtf_sim = 0;
   polibot::core::TimingStats timing;
   int64_t overruns = 0;
-  while (!sim.done()) {
+  while (!sim.done() && !g_stop.load()) {
     const auto s0 = std::chrono::steady_clock::now();
     if (transport) {
       const int n = transport->receive(rx, 64, 0);
@@ -237,6 +258,9 @@ int main(int argc, char** argv) try {
     }
   }
   if (candump) candump->flush();
+  candump.reset();   // closes the candump log
+  log_sink.reset();  // closes the LCM log (whole events only)
+  if (g_stop.load()) std::fprintf(stderr, "polibot-sim: stopped by signal\n");
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::fprintf(stderr,

@@ -12,3 +12,6 @@ polibot_add_gtest(test_sim_bus test_sim_bus.cpp
   LIBS polibot_can_bus polibot_can_codec
   NETNS TIMEOUT 60)
 add_dependencies(test_sim_bus polibot-sim)
+polibot_add_script_test(test_sim_signal_stop
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_signal_stop.sh
+  TIMEOUT 60)

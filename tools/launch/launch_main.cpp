@@ -14,7 +14,11 @@
 //     - name: proprio
 //       command: [polibot-proprio, --clock, sim]   # bare names resolve in --bin-dir (build/bin)
 //       restart: true          # restart when it dies (default true)
-//       max_restarts: 5        # then give up on it and stop the stack
+//       max_restarts: 5        # then give up on it
+//       required: false        # true: giving up on it (or it dying with restart: false) stops
+//                              # the stack; false: the other processes keep running
+//       restart_delay_s: 0.5   # first restart delay; doubles per restart (crash-loop backoff)
+//       max_restart_delay_s: 10
 //       log: proprio.log       # optional: stdout+stderr to this file (relative to --log-dir)
 //       env: ["KEY=VALUE"]     # optional extra environment
 //       world: true            # optional: pass the stack's --world (default: by program name)
@@ -23,7 +27,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -45,7 +51,12 @@ struct Process {
   std::vector<std::string> env;
   std::string log_path;
   bool restart = true;
+  bool required = false;
   int max_restarts = 5;
+  double restart_delay_s = 0.5;
+  double max_restart_delay_s = 10.0;
+  bool restart_pending = false;
+  std::chrono::steady_clock::time_point restart_at{};
   pid_t pid = -1;
   int restarts = 0;
   bool finished = false;
@@ -156,6 +167,11 @@ int main(int argc, char** argv) {
       p.command = pr.get_string_list("command");
       p.restart = pr.get_bool("restart", true);
       p.max_restarts = static_cast<int>(pr.get_int("max_restarts", 0, 1000, 5));
+      p.required = pr.get_bool("required", false);
+      p.restart_delay_s = pr.get_double("restart_delay_s", 0.0, 600.0, 0.5);
+      p.max_restart_delay_s =
+          pr.get_double("max_restart_delay_s", p.restart_delay_s, 3600.0,
+                        std::max(p.restart_delay_s, 10.0));
       const std::string log = pr.get_string("log", std::string());
       if (!log.empty()) p.log_path = (std::filesystem::path(log_dir) / log).string();
       if (pr.has("env")) p.env = pr.get_string_list("env");
@@ -205,12 +221,21 @@ int main(int argc, char** argv) {
       std::printf("[launch] signal received: stopping the stack\n");
       break;
     }
+    // Restarts that are due (crash-loop backoff: never in the same instant as the death).
+    const auto now = std::chrono::steady_clock::now();
+    for (auto& p : procs) {
+      if (!p.restart_pending || now < p.restart_at) continue;
+      p.restart_pending = false;
+      p.pid = spawn(p);
+      std::printf("[launch] %s restarted (pid %d)\n", p.name.c_str(), p.pid);
+      std::fflush(stdout);
+    }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid <= 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       bool any_running = false;
-      for (const auto& p : procs) any_running |= p.pid > 0;
+      for (const auto& p : procs) any_running |= p.pid > 0 || p.restart_pending;
       if (!any_running) break;
       continue;
     }
@@ -218,24 +243,35 @@ int main(int argc, char** argv) {
       if (p.pid != pid) continue;
       p.pid = -1;
       const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      const char* stop_or_continue =
+          p.required ? "stopping the stack (required)" : "the rest of the stack keeps running";
       if (p.name == stop_when) {
         std::printf("[launch] %s %s: stopping the stack (stop_when)\n", p.name.c_str(),
                     describe_status(status).c_str());
         if (!clean) exit_code = 1;
         stopping = true;
       } else if (clean || !p.restart) {
-        std::printf("[launch] %s %s\n", p.name.c_str(), describe_status(status).c_str());
-        if (!clean) exit_code = 1;
+        std::printf("[launch] %s %s%s%s\n", p.name.c_str(), describe_status(status).c_str(),
+                    clean ? "" : ": ", clean ? "" : stop_or_continue);
+        if (!clean) {
+          exit_code = 1;
+          stopping = p.required;
+        }
       } else if (p.restarts >= p.max_restarts) {
-        std::printf("[launch] %s %s; restarted %d times already: giving up, stopping the stack\n",
-                    p.name.c_str(), describe_status(status).c_str(), p.restarts);
+        std::printf("[launch] %s %s; restarted %d times already: giving up, %s\n", p.name.c_str(),
+                    describe_status(status).c_str(), p.restarts, stop_or_continue);
         exit_code = 1;
-        stopping = true;
+        stopping = p.required;
       } else {
+        const double delay = std::min(p.max_restart_delay_s,
+                                      p.restart_delay_s * std::pow(2.0, std::min(p.restarts, 30)));
         ++p.restarts;
-        p.pid = spawn(p);
-        std::printf("[launch] %s %s: restart %d/%d (pid %d)\n", p.name.c_str(),
-                    describe_status(status).c_str(), p.restarts, p.max_restarts, p.pid);
+        p.restart_pending = true;
+        p.restart_at = std::chrono::steady_clock::now() +
+                       std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(delay));
+        std::printf("[launch] %s %s: restart %d/%d in %.2f s\n", p.name.c_str(),
+                    describe_status(status).c_str(), p.restarts, p.max_restarts, delay);
       }
     }
     std::fflush(stdout);

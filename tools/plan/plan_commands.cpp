@@ -284,7 +284,7 @@ int cmd_plan(const Args& args) {
   js << "  \"grid\": {\"rows\": " << grid.rows << ", \"cols\": " << grid.cols
      << ", \"resolution_m\": " << jnum(grid.resolution_m) << "},\n  \"cpu_ms\": " << jnum(ms)
      << "\n}\n";
-  std::ofstream(args.str("json")) << js.str();
+  write_text_file(args.str("json"), js.str());
   // Table like Table 4.18.
   std::printf("status %s %s\n", pp::plan_status_name(plan.status), plan.detail.c_str());
   if (best) {
@@ -505,7 +505,7 @@ int cmd_bench(const Args& args) {
   std::string r = rows.str();
   if (r.size() >= 2) r.erase(r.size() - 2, 1);  // trailing comma
   js << "  },\n  \"runs\": [\n" << r << "  ]\n}\n";
-  std::ofstream(args.str("json")) << js.str();
+  write_text_file(args.str("json"), js.str());
   std::printf(
       "%s: %d queries, %d solvable under the rule (8-connected, no corner cutting, "
       ">= %.2f cells clearance); HAPF methods:",

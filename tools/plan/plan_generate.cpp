@@ -2,6 +2,7 @@
 //   polibot-plan generate --seed N --out DIR [--size M] [--resolution M]
 //       writes DIR/dtm.tif (Float32 m), DIR/materials.tif (Byte) and DIR/scenario.yaml (start/goal)
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -35,6 +36,15 @@ Args::Args(int argc, char** argv, int first) {
   }
 }
 bool Args::has(const std::string& k) const { return kv.count(k) > 0; }
+
+double parse_number(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v) || errno == ERANGE)
+    throw std::runtime_error("--" + flag + ": '" + text + "' is not a finite number");
+  return v;
+}
 std::string Args::str(const std::string& k, const std::string& def) const {
   auto it = kv.find(k);
   if (it == kv.end()) {
@@ -51,7 +61,7 @@ double Args::num(const std::string& k, double def, bool required) const {
     return def;
   }
   if (it->second.size() != 1) throw std::runtime_error("--" + k + " takes one value");
-  return std::stod(it->second[0]);
+  return parse_number(k, it->second[0]);
 }
 std::vector<double> Args::nums(const std::string& k, size_t n) const {
   auto it = kv.find(k);
@@ -59,13 +69,23 @@ std::vector<double> Args::nums(const std::string& k, size_t n) const {
   if (it->second.size() != n)
     throw std::runtime_error("--" + k + " takes " + std::to_string(n) + " values");
   std::vector<double> v;
-  for (const auto& s : it->second) v.push_back(std::stod(s));
+  for (const auto& s : it->second) v.push_back(parse_number(k, s));
   return v;
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  f.flush();
+  if (!f) throw std::runtime_error("cannot write " + path);
 }
 
 int cmd_generate(const Args& args) {
   pp::MarsTerrainParams p;
-  p.seed = static_cast<uint64_t>(args.num("seed", 1));
+  const double seed = args.num("seed", 1);
+  if (!(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
+    throw std::runtime_error("--seed: a whole number in [0, 2^53] expected");
+  p.seed = static_cast<uint64_t>(seed);
   p.size_m = args.num("size", p.size_m);
   p.resolution_m = args.num("resolution", p.resolution_m);
   const std::string out = args.str("out");

@@ -1,4 +1,4 @@
-add_library(polibot_replay replay_engine.cpp replay_registry.cpp)
+add_library(polibot_replay replay_engine.cpp replay_registry.cpp lcm_log_reader.cpp)
 target_include_directories(polibot_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(polibot_replay PUBLIC polibot_node_runner polibot_can_bus polibot_core)
 if(TARGET polibot_proprio_node)

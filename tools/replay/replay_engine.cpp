@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <deque>
 #include <lcm/lcm-cpp.hpp>
+
+#include "lcm_log_reader.hpp"
+#include "polibot/core/clock.hpp"
 #include <set>
 #include <stdexcept>
 
@@ -36,6 +39,18 @@ class RoutingSink final : public core::MessageSink {
   int64_t& count_;
 };
 
+// Saturating int64 arithmetic: log times are untrusted, their differences must not overflow.
+int64_t sat_sub(int64_t a, int64_t b) {
+  int64_t r;
+  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? INT64_MAX : INT64_MIN;
+  return r;
+}
+int64_t sat_add(int64_t a, int64_t b) {
+  int64_t r;
+  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? INT64_MAX : INT64_MIN;
+  return r;
+}
+
 class CandumpSink final : public core::CanSink {
  public:
   CandumpSink(can_bus::CandumpLogWriter* w, int64_t& count) : writer_(w), count_(count) {}
@@ -57,11 +72,8 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
   ReplayStats st;
   std::unique_ptr<can_bus::CanTransport> can_in;
   if (!in.candump_path.empty()) can_in = can_bus::open_can_transport("candump:" + in.candump_path);
-  std::unique_ptr<lcm::LogFile> lcm_in;
-  if (!in.lcm_log_path.empty()) {
-    lcm_in = std::make_unique<lcm::LogFile>(in.lcm_log_path, "r");
-    if (!lcm_in->good()) throw std::runtime_error("cannot read LCM log " + in.lcm_log_path);
-  }
+  std::unique_ptr<LcmLogReader> lcm_in;
+  if (!in.lcm_log_path.empty()) lcm_in = std::make_unique<LcmLogReader>(in.lcm_log_path);
   if (!can_in && !lcm_in)
     throw std::runtime_error("nothing to replay: give a candump log and/or an LCM log");
 
@@ -85,11 +97,26 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
   for (size_t i = 0; i < nodes.size(); ++i)
     outputs.push_back(core::NodeOutputs{*sinks[i], can_sink});
 
-  // One-event lookahead on each input.
+  // One-event lookahead on each input. Each input's times pass a TimeGate: a stamp that jumps
+  // beyond the bound (or goes back) is dropped and counted instead of making every node step
+  // through the gap; a consistent new time base (a real gap in the log) is taken after a few
+  // events and the nodes' schedules restart there (below).
+  const int64_t max_jump_us = static_cast<int64_t>(in.max_time_jump_s * 1e6);
+  constexpr int64_t kMaxBackUs = 100000;  // small reordering between interfaces is accepted
+  core::TimeGate can_gate(max_jump_us, core::TimeGate::kDefaultResyncAfter, kMaxBackUs);
+  core::TimeGate lcm_gate(max_jump_us, core::TimeGate::kDefaultResyncAfter, kMaxBackUs);
+  auto admit = [&](core::TimeGate& gate, int64_t t) {
+    const core::TimeGate::Verdict v = gate.check(t);
+    if (v == core::TimeGate::Verdict::kJump || v == core::TimeGate::Verdict::kBackwards) {
+      ++st.time_jumps_rejected;
+      return false;
+    }
+    return true;
+  };
   can::CanFrame frame{};
   bool have_frame = false, can_done = !can_in;
-  const lcm::LogEvent* event = nullptr;
-  bool lcm_done = !lcm_in;
+  LcmLogRecord record;
+  bool have_event = false, lcm_done = !lcm_in;
   auto next_frame = [&] {
     have_frame = false;
     while (!can_done) {
@@ -98,21 +125,31 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
         can_done = true;
         return;
       }
-      if (n == 1) {
+      if (n == 1 && admit(can_gate, frame.timestamp_us)) {
         have_frame = true;
         return;
       }
     }
   };
   auto next_event = [&] {
-    event = lcm_done ? nullptr : lcm_in->readNextEvent();
-    if (!event) lcm_done = true;
+    have_event = false;
+    while (!lcm_done) {
+      if (!lcm_in->next(record)) {
+        lcm_done = true;
+        return;
+      }
+      if (admit(lcm_gate, record.timestamp_us)) {
+        have_event = true;
+        return;
+      }
+    }
   };
   next_frame();
   next_event();
 
   std::vector<int64_t> next_step(nodes.size(), -1);
   int64_t t0 = -1;
+  bool have_last = false;
   auto step_until = [&](int64_t t) {
     // Step nodes at every boundary <= t, boundaries in increasing order across nodes.
     while (true) {
@@ -129,22 +166,29 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
 
   const int64_t skip_us = static_cast<int64_t>(in.start_offset_s * 1e6);
   const int64_t dur_us = static_cast<int64_t>(in.duration_s * 1e6);
-  while (have_frame || event) {
-    const bool take_can = have_frame && (!event || frame.timestamp_us <= event->timestamp);
-    const int64_t t = take_can ? frame.timestamp_us : event->timestamp;
+  while (have_frame || have_event) {
+    const bool take_can = have_frame && (!have_event || frame.timestamp_us <= record.timestamp_us);
+    const int64_t t = take_can ? frame.timestamp_us : record.timestamp_us;
     if (t0 < 0) {
       t0 = t;
       st.first_time_us = t;
     }
-    if (t - t0 < skip_us) {
+    if (sat_sub(t, t0) < skip_us) {
       take_can ? next_frame() : next_event();
       continue;
     }
-    if (dur_us > 0 && t - t0 - skip_us > dur_us) break;
+    if (dur_us > 0 && sat_sub(sat_sub(t, t0), skip_us) > dur_us) break;
     if (next_step[0] < 0)
       for (auto& n : next_step) n = t;
+    if (have_last && sat_sub(t, st.last_time_us) > max_jump_us) {
+      // A gap both inputs agree on: restart the schedules after it instead of stepping through.
+      ++st.time_gaps_skipped;
+      st.skipped_time_us = sat_add(st.skipped_time_us, sat_sub(t, st.last_time_us));
+      for (auto& n : next_step) n = t;
+    }
     step_until(t);
     st.last_time_us = t;
+    have_last = true;
     if (take_can) {
       ++st.can_frames;
       for (auto* n : nodes)
@@ -152,19 +196,21 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
       next_frame();
     } else {
       ++st.lcm_events_in;
-      const std::string ch = event->channel;
+      const std::string& ch = record.channel;
       if (produced.count(ch)) {
         ++st.lcm_events_dropped;
       } else {
         for (size_t i = 0; i < nodes.size(); ++i)
           if (subs[i].count(ch))
-            nodes[i]->on_lcm(ch.c_str(), static_cast<const uint8_t*>(event->data), event->datalen,
-                             event->timestamp);
+            nodes[i]->on_lcm(ch.c_str(), record.data.data(), static_cast<int>(record.data.size()),
+                             record.timestamp_us);
       }
       next_event();
     }
   }
   if (can_out) can_out->flush();
+  if (can_in) st.candump_malformed_lines = static_cast<int64_t>(can_in->stats().rx_errors);
+  if (lcm_in) st.lcm_damage = lcm_in->damage();
   return st;
 }
 

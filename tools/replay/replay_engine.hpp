@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "lcm_log_reader.hpp"
 #include "polibot/core/node.hpp"
 
 namespace polibot::replay {
@@ -22,6 +23,10 @@ struct ReplayInputs {
   std::string lcm_log_path;     // may be empty
   double start_offset_s = 0.0;  // skip the first seconds of the logs
   double duration_s = 0.0;      // 0 = to the end
+  // An input time more than this ahead of (or 0.1 s behind) that input's previous time is dropped
+  // and counted; a consistent new time base (10 events) is a gap: the nodes are not stepped
+  // through it, their schedules restart after it.
+  double max_time_jump_s = 5.0;
 };
 
 struct ReplayStats {
@@ -33,9 +38,17 @@ struct ReplayStats {
   int64_t can_frames_out = 0;
   int64_t first_time_us = 0;
   int64_t last_time_us = 0;
+  int64_t time_jumps_rejected = 0;      // input events dropped by the time check
+  int64_t time_gaps_skipped = 0;        // gaps the nodes were not stepped through
+  int64_t skipped_time_us = 0;          // their total length
+  int64_t candump_malformed_lines = 0;  // lines of the candump log that are not a frame
+  LcmLogDamage lcm_damage;              // what the LCM log reader had to skip
+  bool input_damaged() const { return candump_malformed_lines > 0 || lcm_damage.any(); }
 };
 
-// Runs the replay. Throws std::runtime_error for unreadable inputs (before any output is written).
+// Runs the replay. Throws std::runtime_error for unreadable inputs (before any output is written):
+// a missing file, an LCM log that is empty or not an LCM log. Damage inside the logs (bad lines,
+// truncated or corrupted LCM events) is skipped and reported in the stats.
 ReplayStats run_replay(const ReplayInputs& inputs, std::vector<core::Node*> nodes,
                        const std::vector<std::string>& produced_channels,
                        const std::string& out_lcm_log, const std::string& out_candump);

@@ -6,7 +6,9 @@
 //
 // The nodes are the same classes the live processes run (built from the same parameter files:
 // by default <name>.yaml and world.yaml in the config folder, as the live processes).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -44,10 +46,19 @@ int main(int argc, char** argv) {
       out_can = next();
     else if (a == "--world")
       world = next();
-    else if (a == "--start")
-      in.start_offset_s = std::atof(next().c_str());
-    else if (a == "--duration")
-      in.duration_s = std::atof(next().c_str());
+    else if (a == "--start" || a == "--duration" || a == "--max-time-jump") {
+      const std::string text = next();
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      const double lo = a == "--max-time-jump" ? 1e-3 : 0.0;
+      if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > 1e9) {
+        std::fprintf(stderr, "polibot-replay: %s wants a number in [%g, 1e9] s, got '%s'\n",
+                     a.c_str(), lo, text.c_str());
+        return 2;
+      }
+      (a == "--start" ? in.start_offset_s : a == "--duration" ? in.duration_s : in.max_time_jump_s) =
+          v;
+    }
     else if (a == "--params") {
       const std::string kv = next();
       const auto eq = kv.find('=');
@@ -61,7 +72,8 @@ int main(int argc, char** argv) {
           stderr,
           "usage: polibot-replay [--candump FILE] [--lcm-log FILE] --nodes a,b --out OUT.lcmlog\n"
           "                      [--out-candump FILE] [--params NAME=FILE] [--world FILE]\n"
-          "                      [--start S] [--duration S]\n"
+          "                      [--start S] [--duration S] [--max-time-jump S]\n"
+          "exit status: 0 ok, 2 usage or unreadable input, 3 replayed but the input was damaged\n"
           "nodes available: %s\n",
           polibot::replay::available_nodes().c_str());
       return a == "--help" ? 0 : 2;
@@ -91,7 +103,25 @@ int main(int argc, char** argv) {
         static_cast<long long>(st.can_frames), static_cast<long long>(st.lcm_events_in),
         static_cast<long long>(st.lcm_events_dropped), static_cast<long long>(st.steps),
         static_cast<long long>(st.messages_out), static_cast<long long>(st.can_frames_out),
-        (st.last_time_us - st.first_time_us) * 1e-6);
+        (static_cast<double>(st.last_time_us) - static_cast<double>(st.first_time_us) -
+         static_cast<double>(st.skipped_time_us)) *
+            1e-6);
+    if (st.time_jumps_rejected || st.time_gaps_skipped)
+      std::printf("polibot-replay: %lld events with a time jump dropped, %lld gaps (%.3f s) not "
+                  "stepped through\n",
+                  static_cast<long long>(st.time_jumps_rejected),
+                  static_cast<long long>(st.time_gaps_skipped), st.skipped_time_us * 1e-6);
+    if (st.input_damaged()) {
+      const auto& d = st.lcm_damage;
+      std::fprintf(stderr,
+                   "polibot-replay: input damaged: %lld malformed candump lines; LCM log: %lld "
+                   "damaged regions (%lld bytes skipped), %lld bad event headers%s\n",
+                   static_cast<long long>(st.candump_malformed_lines),
+                   static_cast<long long>(d.damaged_regions), static_cast<long long>(d.bytes_skipped),
+                   static_cast<long long>(d.bad_headers),
+                   d.truncated_tail ? ", truncated last event" : "");
+      return 3;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-replay: %s\n", e.what());
     return 2;

@@ -199,16 +199,12 @@ class CandumpTransport final : public CanTransport {
     if (eof_) return -1;
     int n = 0;
     while (n < max_frames) {
-      if (!std::fgets(line_, sizeof line_, file_)) {
+      const LineRead lr = read_line();
+      if (lr == LineRead::kEnd) {
         eof_ = true;
         break;
       }
-      const size_t len = std::strlen(line_);
-      if (len > 0 && line_[len - 1] != '\n' && !std::feof(file_)) {
-        // over-long line: skip the rest of it
-        int c;
-        while ((c = std::fgetc(file_)) != EOF && c != '\n') {
-        }
+      if (lr != LineRead::kOk) {  // over-long line or a NUL byte in it: malformed, skipped
         ++stats_.rx_errors;
         continue;
       }
@@ -230,6 +226,29 @@ class CandumpTransport final : public CanTransport {
   Stats stats() const override { return stats_; }
 
  private:
+  enum class LineRead { kOk, kEnd, kTooLong, kNul };
+  // Reads one line (up to and including '\n', or to the end of the file) into line_, always
+  // consuming exactly that line: fgets cannot tell a NUL byte from the end of the line, which made
+  // the old reader skip the *next* (valid) line after a NUL.
+  LineRead read_line() {
+    size_t n = 0;
+    bool nul = false, any = false, too_long = false;
+    int c;
+    while ((c = std::getc(file_)) != EOF) {
+      any = true;
+      if (c == '\n') break;
+      if (c == '\0') nul = true;
+      if (n + 1 < sizeof line_)
+        line_[n++] = static_cast<char>(c);
+      else
+        too_long = true;
+    }
+    line_[n] = '\0';
+    if (!any) return LineRead::kEnd;
+    if (too_long) return LineRead::kTooLong;
+    return nul ? LineRead::kNul : LineRead::kOk;
+  }
+
   std::string url_;
   std::FILE* file_ = nullptr;
   bool eof_ = false;

@@ -17,6 +17,12 @@ std::unique_ptr<CanTransport> open_socketcan(const std::string& url, const std::
 std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec);
 std::unique_ptr<CanTransport> open_candump(const std::string& url, const std::string& spec);
 
+// Decodes one user-space-bus datagram (format in udpbus_transport.cpp). Returns false for anything
+// that is not exactly a valid datagram: wrong size, magic or version, dlc > 8, unknown flag bits.
+// Never reads beyond size. (Separate from the socket so that it can be fuzzed.)
+bool decode_udpbus_datagram(const uint8_t* d, size_t size, CanFrame& out, uint64_t* sender,
+                            uint32_t* seq);
+
 // Human-readable errno, e.g. "Address family not supported by protocol (EAFNOSUPPORT)".
 std::string errno_text(int err);
 

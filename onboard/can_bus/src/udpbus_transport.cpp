@@ -180,20 +180,15 @@ class UdpBusTransport final : public detail::SocketTransport {
         if (retry_after_empty_receive(n, &waited, timeout_ms)) continue;
         break;
       }
-      if (r != static_cast<ssize_t>(kDatagramBytes) || std::memcmp(d, "PCAN", 4) != 0 ||
-          d[4] != kVersion || d[6] > 8) {
-        ++stats_.rx_errors;
+      uint64_t sender = 0;
+      uint32_t seq = 0;
+      if (!detail::decode_udpbus_datagram(d, static_cast<size_t>(r), out[n], &sender, &seq)) {
+        ++stats_.rx_errors;  // malformed: counted (reported on the health channel by the runner)
         continue;
       }
-      const uint64_t sender = get_u64(d + 8);
       if (sender == sender_id_) continue;  // our own frame, looped back
-      note_sequence(sender, get_u32(d + 16));
+      note_sequence(sender, seq);
       CanFrame& f = out[n++];
-      f.flags = d[5];
-      f.dlc = d[6];
-      f.id = get_u32(d + 20);
-      f.timestamp_us = static_cast<int64_t>(get_u64(d + 24));
-      std::memcpy(f.data, d + 32, 8);
       ++stats_.rx;
       if (f.flags & CanFrame::kFlagError) ++stats_.error_frames;
     }
@@ -242,6 +237,26 @@ class UdpBusTransport final : public detail::SocketTransport {
 }  // namespace
 
 namespace detail {
+bool decode_udpbus_datagram(const uint8_t* d, size_t size, CanFrame& out, uint64_t* sender,
+                            uint32_t* seq) {
+  constexpr uint8_t kKnownFlags =
+      CanFrame::kFlagExtended | CanFrame::kFlagRemote | CanFrame::kFlagError;
+  if (size != kDatagramBytes || std::memcmp(d, "PCAN", 4) != 0 || d[4] != kVersion ||
+      (d[5] & ~kKnownFlags) != 0 || d[6] > 8)
+    return false;
+  const uint32_t id = get_u32(d + 20);
+  const bool wide = (d[5] & (CanFrame::kFlagExtended | CanFrame::kFlagError)) != 0;
+  if (id > (wide ? 0x1FFFFFFFu : 0x7FFu)) return false;
+  *sender = get_u64(d + 8);
+  *seq = get_u32(d + 16);
+  out.flags = d[5];
+  out.dlc = d[6];
+  out.id = id;
+  out.timestamp_us = static_cast<int64_t>(get_u64(d + 24));
+  std::memcpy(out.data, d + 32, 8);
+  return true;
+}
+
 std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec) {
   return std::make_unique<UdpBusTransport>(url, spec);
 }

@@ -92,7 +92,12 @@ int main(int argc, char** argv) {
           "(firmware/can/polibot.dbc).\n");
       return 0;
     } else if (a == "--count" && i + 1 < argc) {
-      count = std::strtol(argv[++i], nullptr, 10);
+      char* end = nullptr;
+      count = std::strtol(argv[++i], &end, 10);
+      if (*argv[i] == '\0' || *end != '\0' || count < 0) {
+        std::fprintf(stderr, "polibot-candecode: --count wants a whole number >= 0\n");
+        return 2;
+      }
     } else if (source.empty()) {
       source = a;
     } else {
@@ -127,10 +132,14 @@ int main(int argc, char** argv) {
     }
   }
   std::fflush(stdout);
-  std::fprintf(stderr, "polibot-candecode: %llu accepted, %llu rejected, %llu lost (counter gaps)",
+  const pb::CanTransport::Stats ts = bus->stats();
+  std::fprintf(stderr,
+               "polibot-candecode: %llu accepted, %llu rejected, %llu lost (counter gaps), %llu "
+               "malformed lines/datagrams",
                static_cast<unsigned long long>(decoder.accepted()),
                static_cast<unsigned long long>(decoder.rejected_total()),
-               static_cast<unsigned long long>(decoder.lost_frames()));
+               static_cast<unsigned long long>(decoder.lost_frames()),
+               static_cast<unsigned long long>(ts.rx_errors));
   for (size_t r = 1; r < pc::kRejectCount; ++r) {
     const uint64_t c = decoder.rejected(static_cast<pc::Reject>(r));
     if (c)

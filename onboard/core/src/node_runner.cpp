@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -49,14 +51,19 @@ class LcmRouter {
   void route(const lcm_recv_buf_t* rbuf, const char* channel) {
     if (sim_clock_ && std::strcmp(channel, "POLIBOT_CLOCK") == 0) {
       polibot::clock_t msg;
-      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0)
-        sim_clock_->set(msg.utime);
+      if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) {
+        if (sim_clock_->set(msg.utime) == TimeGate::Verdict::kResync) resynced_ = true;
+      } else {
+        ++clock_decode_errors_;
+      }
       if (!node_subscribed_to_clock_) return;
     }
     node_.on_lcm(channel, static_cast<const uint8_t*>(rbuf->data),
                  static_cast<int>(rbuf->data_size), clock_.now_us());
   }
   bool node_subscribed_to_clock_ = false;
+  bool resynced_ = false;  // the sim clock took a new time base: the runner restarts its schedule
+  int64_t clock_decode_errors_ = 0;
 
  private:
   Node& node_;
@@ -86,12 +93,27 @@ class TransportCanSink final : public CanSink {
 
 void usage(const char* process_name) {
   std::fprintf(stderr,
-               "usage: polibot-%s [--params FILE] [--world FILE] [--lcm URL] [--can URL]\n"
+               "usage: %s [--params FILE] [--world FILE] [--lcm URL] [--can URL]\n"
                "                  [--clock system|sim] [--duration S] [--rt-priority P] [--no-mlock]\n"
+               "                  [--max-clock-jump S]\n"
                "  --params default: <config folder>/<process>.yaml; --world default:\n"
                "  <config folder>/world.yaml. Config folder: $POLIBOT_CONFIG_DIR, <exe>/../etc/polibot\n"
                "  or <exe>/../../etc/polibot; share folder: $POLIBOT_SHARE_DIR or <exe>/../share/polibot\n",
                process_name);
+}
+
+// Strict number parsing for the command line: the whole text, finite, within [lo, hi].
+bool parse_number(const std::string& text, double lo, double hi, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) return false;
+  *out = v;
+  return true;
+}
+
+// Copies text into a string with reserved capacity without allocating (truncates).
+void assign_truncated(std::string& s, const char* text) {
+  s.assign(text, std::min(std::strlen(text), s.capacity()));
 }
 
 }  // namespace
@@ -111,7 +133,8 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
     return 2;
   }
   SystemClock system_clock;
-  ManualClock sim_clock;
+  const int64_t max_jump_us = static_cast<int64_t>(options.max_clock_jump_s * 1e6);
+  ManualClock sim_clock(max_jump_us);
   const Clock& clock = options.sim_clock ? static_cast<const Clock&>(sim_clock) : system_clock;
   LcmRouter router(node, options.sim_clock ? &sim_clock : nullptr, clock);
   // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
@@ -155,18 +178,29 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   health.period_us = node.period_us();
   Counter counters[kMaxCounters];
   const int n_counters = node.counters(counters, kMaxCounters);
-  health.n_counters = n_counters + 2;
+  constexpr int kRunnerCounters = 10;
+  health.n_counters = n_counters + kRunnerCounters;
   health.counter_names.reserve(health.n_counters);
   for (int i = 0; i < n_counters; ++i) health.counter_names.push_back(counters[i].name);
   health.counter_names.push_back("lcm_publish_failures");
   health.counter_names.push_back("clock_backwards");
+  health.counter_names.push_back("clock_jumps_rejected");
+  health.counter_names.push_back("clock_resyncs");
+  health.counter_names.push_back("clock_decode_errors");
+  // The CAN transport's own counts (malformed datagrams / lines, lost frames, send failures).
+  health.counter_names.push_back("can_transport_rx");
+  health.counter_names.push_back("can_transport_rx_malformed");
+  health.counter_names.push_back("can_transport_dropped");
+  health.counter_names.push_back("can_transport_tx_errors");
+  health.counter_names.push_back("can_pending_overflow");
   health.counter_values.assign(health.n_counters, 0);
-  health.detail.reserve(128);
+  health.detail.reserve(256);
 
   TimingStats stats;
   const int64_t period = node.period_us();
   int64_t steps = 0, overruns = 0, allocs_in_steps = 0;
   int64_t start_time = -1, next_step = -1, next_health = -1;
+  int64_t system_clock_backwards = 0, last_clock_rejects = 0;
   const int64_t duration_us = static_cast<int64_t>(options.duration_s * 1e6);
   std::fprintf(stderr, "[%s] running: period %lld us, clock %s, lcm %s, can %s\n", node.name(),
                static_cast<long long>(period), options.sim_clock ? "sim" : "system",
@@ -177,6 +211,21 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
     if (options.sim_clock && now == 0) now = -1;  // no POLIBOT_CLOCK yet
     if (now >= 0 && next_step < 0) {
       start_time = now;
+      next_step = now;
+      next_health = now + kHealthPeriodUs;
+    }
+    if (router.resynced_ && now >= 0) {
+      // The simulation clock took a new base (a restarted simulator): start the schedule there
+      // instead of stepping through the gap or waiting for the old time to come back.
+      router.resynced_ = false;
+      start_time = now - (next_step - start_time);  // --duration counts node time across it
+      next_step = now;
+      next_health = now + kHealthPeriodUs;
+    }
+    if (!options.sim_clock && next_step >= 0 && next_step - now > 10 * period) {
+      // The wall clock was set back (NTP, operator): resynchronise instead of freezing until the
+      // old time comes back; counted as a clock backwards step.
+      ++system_clock_backwards;
       next_step = now;
       next_health = now + kHealthPeriodUs;
     }
@@ -208,7 +257,19 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
       for (int i = 0; i < std::min(n, n_counters); ++i)
         health.counter_values[i] = counters[i].value;
       health.counter_values[n_counters] = lcm_sink.failures();
-      health.counter_values[n_counters + 1] = sim_clock.backwards_count();
+      int k = n_counters + 1;
+      health.counter_values[k++] = sim_clock.backwards_count() + system_clock_backwards;
+      health.counter_values[k++] = sim_clock.jump_count();
+      health.counter_values[k++] = sim_clock.resync_count();
+      health.counter_values[k++] = router.clock_decode_errors_;
+#ifdef POLIBOT_HAVE_CAN_BUS
+      const can_bus::CanTransport::Stats ts = transport->stats();
+      health.counter_values[k++] = static_cast<int64_t>(ts.rx);
+      health.counter_values[k++] = static_cast<int64_t>(ts.rx_errors);
+      health.counter_values[k++] = static_cast<int64_t>(ts.dropped);
+      health.counter_values[k++] = static_cast<int64_t>(ts.tx_errors);
+      health.counter_values[k++] = pending_overflow;
+#endif
       health.utime = now;
       health.steps = steps;
       health.overruns = overruns;
@@ -218,13 +279,28 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
       health.cpu_s = process_cpu_seconds();
       health.max_rss_kb = process_max_rss_kb();
       health.heap_allocs_in_steps = allocs_in_steps;
-      health.state = allocs_in_steps > 0 || overruns > steps / 10
-                         ? polibot::health_t::STATE_DEGRADED
-                         : polibot::health_t::STATE_OK;
+      // Degraded, with the reason: the node cannot make progress, steps allocate or overrun, or
+      // the simulation clock was rejected since the last report.
+      const int64_t clock_rejects = sim_clock.jump_count() + sim_clock.backwards_count();
+      const char* problem = node.health_problem();
+      health.state = polibot::health_t::STATE_DEGRADED;
+      if (problem) {
+        assign_truncated(health.detail, problem);
+      } else if (clock_rejects > last_clock_rejects) {
+        assign_truncated(health.detail, "simulation clock jumps rejected (POLIBOT_CLOCK)");
+      } else if (allocs_in_steps > 0) {
+        assign_truncated(health.detail, "heap allocations inside steps");
+      } else if (overruns > steps / 10) {
+        assign_truncated(health.detail, "more than 10 % of the steps overran their period");
+      } else {
+        health.state = polibot::health_t::STATE_OK;
+        health.detail.clear();
+      }
+      last_clock_rejects = clock_rejects;
       lcm_sink.publish("POLIBOT_HEALTH", health);
       stats.reset();
     }
-    if (duration_us > 0 && start_time >= 0 && now - start_time >= duration_us) break;
+    if (duration_us > 0 && next_step >= 0 && now - start_time >= duration_us) break;
 
     // Wait for input until the next step is due (system clock) or for the next message (sim).
     int timeout_ms = 10;
@@ -283,7 +359,7 @@ int parse_node_flags(int argc, char** argv, const char* process_name, NodeRunner
     const std::string a = argv[i];
     auto value = [&](const char* flag) -> std::string {
       if (i + 1 >= argc) {
-        std::fprintf(stderr, "polibot-%s: %s needs a value\n", process_name, flag);
+        std::fprintf(stderr, "%s: %s needs a value\n", process_name, flag);
         std::exit(2);
       }
       return argv[++i];
@@ -299,22 +375,35 @@ int parse_node_flags(int argc, char** argv, const char* process_name, NodeRunner
     else if (a == "--clock") {
       const std::string m = value("--clock");
       if (m != "system" && m != "sim") {
-        std::fprintf(stderr, "polibot-%s: --clock must be system or sim, got '%s'\n", process_name,
+        std::fprintf(stderr, "%s: --clock must be system or sim, got '%s'\n", process_name,
                      m.c_str());
         return 2;
       }
       options.sim_clock = m == "sim";
-    } else if (a == "--duration")
-      options.duration_s = std::atof(value("--duration").c_str());
-    else if (a == "--rt-priority")
-      options.fifo_priority = std::atoi(value("--rt-priority").c_str());
+    } else if (a == "--duration" || a == "--rt-priority" || a == "--max-clock-jump") {
+      const std::string text = value(a.c_str());
+      double v = 0;
+      const double hi = a == "--rt-priority" ? 99 : 1e9;
+      const double lo = a == "--max-clock-jump" ? 1e-3 : 0;
+      if (!parse_number(text, lo, hi, &v)) {
+        std::fprintf(stderr, "%s: %s wants a number in [%g, %g], got '%s'\n",
+                     process_name, a.c_str(), lo, hi, text.c_str());
+        return 2;
+      }
+      if (a == "--duration")
+        options.duration_s = v;
+      else if (a == "--rt-priority")
+        options.fifo_priority = static_cast<int>(v);
+      else
+        options.max_clock_jump_s = v;
+    }
     else if (a == "--no-mlock")
       options.lock_memory = false;
     else if (a == "--help" || a == "-h") {
       usage(process_name);
       return 0;
     } else {
-      std::fprintf(stderr, "polibot-%s: unknown argument '%s'\n", process_name, a.c_str());
+      std::fprintf(stderr, "%s: unknown argument '%s'\n", process_name, a.c_str());
       usage(process_name);
       return 2;
     }
@@ -328,8 +417,14 @@ std::string params_file(const std::string& given, const std::string& default_nam
   return default_name.find('/') == std::string::npos ? find_config(default_name) : default_name;
 }
 
-int run_main(int argc, char** argv, const char* process_name, const std::string& default_params,
+int run_main(int argc, char** argv, const char* process_name_in, const std::string& default_params,
              const std::function<std::unique_ptr<Node>(ParamReader&, const std::string&)>& make) {
+  // The program name, whether the caller passed "planner" or "polibot-planner" (the latter used
+  // to print "polibot-polibot-planner").
+  const std::string prog = std::strncmp(process_name_in, "polibot-", 8) == 0
+                               ? std::string(process_name_in)
+                               : "polibot-" + std::string(process_name_in);
+  const char* process_name = prog.c_str();
   NodeRunnerOptions options;
   std::string world_path;
   const int rc = parse_node_flags(argc, argv, process_name, options, world_path);
@@ -340,7 +435,7 @@ int run_main(int argc, char** argv, const char* process_name, const std::string&
     ParamReader params = ParamReader::from_file(options.params_path);
     node = make(params, world_path);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "polibot-%s: configuration error: %s\n", process_name, e.what());
+    std::fprintf(stderr, "%s: configuration error: %s\n", process_name, e.what());
     return 2;
   }
   return run_node(*node, options);

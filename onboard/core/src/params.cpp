@@ -2,9 +2,29 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 namespace polibot::core {
+namespace {
+// yaml-cpp keeps both entries of a repeated key and the lookup silently takes the first: reject.
+void check_duplicate_keys(const YAML::Node& node, const std::string& source,
+                          const std::string& prefix) {
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string k = it->first.IsScalar() ? it->first.Scalar() : "<complex key>";
+      const std::string full = prefix.empty() ? k : prefix + "." + k;
+      if (!seen.insert(k).second)
+        throw ParamError(source + ": parameter '" + full + "': key given twice");
+      check_duplicate_keys(it->second, source, full);
+    }
+  } else if (node.IsSequence()) {
+    for (size_t i = 0; i < node.size(); ++i)
+      check_duplicate_keys(node[i], source, prefix + "[" + std::to_string(i) + "]");
+  }
+}
+}  // namespace
 
 ParamReader ParamReader::from_file(const std::string& path) {
   YAML::Node node;
@@ -16,6 +36,7 @@ ParamReader ParamReader::from_file(const std::string& path) {
     throw ParamError(path + ": YAML syntax error: " + e.what());
   }
   if (!node.IsMap()) throw ParamError(path + ": top level must be a mapping of key: value");
+  check_duplicate_keys(node, path, "");
   return ParamReader(node, path, "");
 }
 
@@ -27,6 +48,7 @@ ParamReader ParamReader::from_string(const std::string& yaml_text, const std::st
     throw ParamError(source_name + ": YAML syntax error: " + e.what());
   }
   if (!node.IsMap()) throw ParamError(source_name + ": top level must be a mapping of key: value");
+  check_duplicate_keys(node, source_name, "");
   return ParamReader(node, source_name, "");
 }
 

@@ -10,9 +10,19 @@ bool TerrainPatchDecoder::decode(const uint8_t* data, int size) {
   if (m.decode(data, 0, size) < 0) return false;
   const int max_cells = terrain_patch_t::MAX_CELLS;
   if (m.rows < 2 || m.cols < 2 || m.rows > max_cells || m.cols > max_cells ||
-      !(m.resolution_m > 0.0) || !std::isfinite(m.resolution_m) || !std::isfinite(m.origin_m[0]) ||
-      !std::isfinite(m.origin_m[1]))
+      !(m.resolution_m >= kMinResolutionM && m.resolution_m <= kMaxResolutionM) ||
+      !(std::fabs(m.origin_m[0]) <= kMaxAbsOriginM) || !(std::fabs(m.origin_m[1]) <= kMaxAbsOriginM))
     return false;
+  // Heights that are not a height (NaN, inf, beyond +-kMaxAbsHeightM) become unknown cells.
+  const float unknown = unknown_height();
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      float& h = m.height_m[r][c];
+      if (h != unknown && !(std::fabs(h) <= kMaxAbsHeightM)) {
+        h = unknown;
+        ++cells_sanitized_;
+      }
+    }
   std::swap(msg_, scratch_);  // pointer swap: no copy of the 100 kB, no allocation
   return true;
 }

@@ -28,7 +28,11 @@ DatasetPtr open_raster(const std::string& path) {
   GDALAllRegister();
   auto* ds = static_cast<GDALDataset*>(
       GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
-  if (!ds) fail(path, std::string("GDAL cannot open it: ") + CPLGetLastErrorMsg());
+  if (!ds) {
+    const std::string why = CPLGetLastErrorMsg();
+    fail(path, "GDAL cannot open it: " +
+                   (why.empty() ? std::string("not a raster format GDAL knows, or unreadable") : why));
+  }
   return DatasetPtr(ds);
 }
 
@@ -90,9 +94,18 @@ Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
   const int cols = ds->GetRasterXSize();
   const int rows = ds->GetRasterYSize();
   if (cols < 3 || rows < 3) fail(path, "raster smaller than 3x3");
+  if (static_cast<int64_t>(cols) * rows > options.max_cells)
+    fail(path, std::to_string(cols) + "x" + std::to_string(rows) + " cells is more than the limit " +
+                   std::to_string(options.max_cells));
   if (options.band < 1 || options.band > ds->GetRasterCount())
     fail(path, "band " + std::to_string(options.band) + " does not exist");
   GDALRasterBand* band = ds->GetRasterBand(options.band);
+  if (GDALDataTypeIsComplex(band->GetRasterDataType()))
+    fail(path, "complex-valued raster is not a height map");
+  const GDALColorInterp ci = band->GetColorInterpretation();
+  if (ci == GCI_PaletteIndex || ci == GCI_RedBand || ci == GCI_GreenBand || ci == GCI_BlueBand ||
+      ci == GCI_AlphaBand)
+    fail(path, "a colour image (RGB/palette/alpha bands) is not a height map");
 
   // ---- horizontal: pixel size in metres ----
   double gt[6] = {0, 1, 0, 0, 0, 1};
@@ -125,6 +138,9 @@ Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
     dx_m = dy_m = options.pixel_size_m;
     north_up = true;  // image convention: first line is the top
   }
+  if (!(dx_m >= kMinPixelM && dx_m <= kMaxPixelM))
+    fail(path, "pixel size " + std::to_string(dx_m) + " m is outside [" +
+                   std::to_string(kMinPixelM) + ", " + std::to_string(kMaxPixelM) + "] m");
   if (!(dx_m > 0) || std::fabs(dx_m - dy_m) > 0.01 * std::max(dx_m, dy_m))
     fail(path, "pixels are not square (" + std::to_string(dx_m) + " x " + std::to_string(dy_m) +
                    " m): reproject it first (gdalwarp -tr)");
@@ -154,6 +170,7 @@ Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
     fail(path, std::string("read failed: ") + CPLGetLastErrorMsg());
 
   dtm.resize(rows, cols, dx_m);
+  int64_t n_known = 0;
   for (int fr = 0; fr < rows; ++fr) {
     const int r = north_up ? rows - 1 - fr : fr;
     for (int c = 0; c < cols; ++c) {
@@ -167,9 +184,16 @@ Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
       }
       double h = (v * scale + offset) * unit_m;
       if (is_png) h = h * options.png_scale_m + options.png_offset_m;
+      if (!std::isfinite(h) || std::fabs(h) > 1e6) {  // not a height on any planet
+        dtm.height_m[i] = kNan;
+        dtm.known[i] = 0;
+        continue;
+      }
       dtm.height_m[i] = static_cast<float>(h);
+      ++n_known;
     }
   }
+  if (n_known == 0) fail(path, "no cell has a known height (all nodata)");
   return dtm;
 }
 
@@ -220,6 +244,8 @@ void load_material_map(Dtm& dtm, const std::string& path) {
     fail(path, "material map is " + std::to_string(ds->GetRasterXSize()) + "x" +
                    std::to_string(ds->GetRasterYSize()) + ", DTM is " + std::to_string(dtm.cols) +
                    "x" + std::to_string(dtm.rows));
+  if (GDALDataTypeIsComplex(ds->GetRasterBand(1)->GetRasterDataType()))
+    fail(path, "complex-valued raster is not a material map");
   double gt[6] = {0, 1, 0, 0, 0, -1};
   const bool north_up = ds->GetGeoTransform(gt) != CE_None || gt[5] < 0;
   std::vector<uint8_t> raw(static_cast<size_t>(dtm.rows) * dtm.cols);

@@ -86,8 +86,14 @@ bool segment_blocked(const std::vector<uint8_t>& obs, const Dtm& d, const double
 }  // namespace
 
 MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
-  if (p.size_m <= 0 || p.resolution_m <= 0 || p.size_m / p.resolution_m < 16)
+  // Written so that NaN fails every test (NaN compares false).
+  if (!(p.size_m > 0) || !(p.resolution_m > 0) || !std::isfinite(p.size_m) ||
+      !std::isfinite(p.resolution_m) || !(p.size_m / p.resolution_m >= 16))
     throw std::runtime_error("generate_mars_terrain: size_m/resolution_m must give >= 16 cells");
+  const double side = p.size_m / p.resolution_m;
+  if (side * side > static_cast<double>(kMaxDtmCells))
+    throw std::runtime_error("generate_mars_terrain: " + std::to_string(side) + "^2 cells is more "
+                             "than the DTM limit of " + std::to_string(kMaxDtmCells) + " cells");
   if (p.min_start_goal_m > p.max_start_goal_m || p.max_start_goal_m <= 0)
     throw std::runtime_error("generate_mars_terrain: bad start-goal distance range");
   const int n = static_cast<int>(std::lround(p.size_m / p.resolution_m));

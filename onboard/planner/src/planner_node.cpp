@@ -20,10 +20,17 @@ constexpr const char* kChLocal = "POLIBOT_PATH_LOCAL";
 constexpr const char* kChDrive = "POLIBOT_DRIVE_COMMAND";
 constexpr const char* kChOdometry = "POLIBOT_ODOMETRY";
 
-double wrap(double a) {
-  while (a > M_PI) a -= 2 * M_PI;
-  while (a < -M_PI) a += 2 * M_PI;
-  return a;
+// Angle to [-pi, pi] in O(1) for any finite input (a subtraction loop spins for ever on 1e20).
+double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+
+// Poses beyond these are not a rover on a map (checked before anything is applied).
+constexpr double kMaxAbsPositionM = 1e7;
+constexpr double kMaxAbsAngleRad = 1e4;
+
+bool all_finite(const double* v, int n, double bound) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]) || std::fabs(v[i]) > bound) return false;
+  return true;
 }
 
 // Material from the classifier's class name, else from its difficulty (Table 4.4 scale).
@@ -174,6 +181,8 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).
   terrain_.class_name.reserve(256);
   terrain_.reason_detail.reserve(256);
+  terrain_scratch_.class_name.reserve(256);
+  terrain_scratch_.reason_detail.reserve(256);
   status_.reason_detail.reserve(256);
   odo_.detail.reserve(256);
   status_.state = planner_status_t::STATE_IDLE;
@@ -192,10 +201,27 @@ std::vector<std::string> PlannerNode::lcm_channels() const {
 
 void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t utime) {
   if (std::strcmp(ch, kChPose) == 0) {
-    if (pose_.decode(data, 0, size) < 0) {
+    // Decode into a scratch copy, check, and only then apply: a rejected pose never touches the
+    // live state.
+    if (pose_scratch_.decode(data, 0, size) < 0) {
       ++n_decode_errors_;
+      ++n_pose_rejected_decode_;
       return;
     }
+    const pose_t& p = pose_scratch_;
+    const bool finite = all_finite(p.position_m, 3, std::numeric_limits<double>::max()) &&
+                        all_finite(p.rpy_rad, 3, std::numeric_limits<double>::max());
+    if (!finite) {
+      ++n_pose_rejected_nonfinite_;
+      return;
+    }
+    if (!all_finite(p.position_m, 3, kMaxAbsPositionM) ||
+        !all_finite(p.rpy_rad, 3, kMaxAbsAngleRad)) {
+      ++n_pose_rejected_range_;
+      return;
+    }
+    pose_ = pose_scratch_;
+    pose_.rpy_rad[2] = wrap(pose_.rpy_rad[2]);
     have_pose_ = true;
     pose_rx_us_ = utime;
   } else if (std::strcmp(ch, kChOdometry) == 0) {
@@ -212,10 +238,15 @@ void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t 
     }
     patch_new_ = true;
   } else if (std::strcmp(ch, kChTerrain) == 0) {
-    if (size > 4096 || terrain_.decode(data, 0, size) < 0) {
+    if (size > 4096 || terrain_scratch_.decode(data, 0, size) < 0) {
       ++n_decode_errors_;
       return;
     }
+    if (!std::isfinite(terrain_scratch_.confidence)) {
+      ++n_terrain_rejected_;
+      return;
+    }
+    std::swap(terrain_, terrain_scratch_);  // string buffers swap: no allocation
     terrain_new_ = true;
   }
 }
@@ -430,7 +461,24 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
       status_.reason = planner_status_t::REASON_NO_POSE;
       set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
     }
+  } else if (!grid_.contains(x, y)) {
+    // Off the map: nothing to plan from. Say so and plan as soon as a pose on the map arrives.
+    ++n_pose_off_map_;
+    if (status_.state != planner_status_t::STATE_GOAL_REACHED) {
+      status_.state = planner_status_t::STATE_NO_PATH;
+      status_.reason = planner_status_t::REASON_OFF_MAP;
+      set_detail(status_, "pose is off the map");
+      planned_ = false;
+    }
   } else if (!planned_) {
+    plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
+  } else if (status_.state == planner_status_t::STATE_NO_PATH && retry_may_help() &&
+             now_us - last_replan_us_ >=
+                 static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
+    // A start-dependent failure (start in an obstacle after pose noise, solver failure) can clear
+    // when the rover or the map changes: retry at the replanning interval.
+    last_replan_us_ = now_us;
+    ++n_no_path_retries_;
     plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
   } else if (status_.state == planner_status_t::STATE_DRIVING ||
              status_.state == planner_status_t::STATE_REPLANNING) {
@@ -540,9 +588,28 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   out.lcm.publish(kChStatus, status_);
 }
 
+bool PlannerNode::retry_may_help() const {
+  return status_.reason == planner_status_t::REASON_START_IN_OBSTACLE ||
+         status_.reason == planner_status_t::REASON_SOLVER_FAILED ||
+         status_.reason == planner_status_t::REASON_OFF_MAP;
+}
+
+const char* PlannerNode::health_problem() const {
+  if (status_.state != planner_status_t::STATE_NO_PATH) return nullptr;
+  std::snprintf(problem_, sizeof problem_, "NO_PATH: %s", status_.reason_detail.c_str());
+  return problem_;
+}
+
 int PlannerNode::counters(core::Counter* out, int max) const {
   const core::Counter all[] = {{"steps", n_steps_},
                                {"lcm_decode_errors", n_decode_errors_},
+                               {"pose_rejected_decode", n_pose_rejected_decode_},
+                               {"pose_rejected_nonfinite", n_pose_rejected_nonfinite_},
+                               {"pose_rejected_range", n_pose_rejected_range_},
+                               {"pose_off_map_steps", n_pose_off_map_},
+                               {"no_path_retries", n_no_path_retries_},
+                               {"terrain_rejected", n_terrain_rejected_},
+                               {"patch_cells_sanitized", patch_->cells_sanitized()},
                                {"can_send_failures", n_can_fail_},
                                {"stale_pose_steps", n_stale_pose_},
                                {"replans", n_replans_},

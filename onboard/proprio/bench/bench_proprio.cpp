@@ -12,6 +12,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -95,7 +97,18 @@ struct ScratchWindow {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int samples = argc > 1 ? std::atoi(argv[1]) : 60000;  // 10 min at 100 Hz
+  if (argc > 2 || (argc == 2 && (std::strcmp(argv[1], "--help") == 0 ||
+                                 std::strcmp(argv[1], "-h") == 0))) {
+    std::printf("usage: polibot-bench-proprio [SAMPLES]  (default 60000: 10 min at 100 Hz)\n");
+    return argc == 2 ? 0 : 2;
+  }
+  char* end = nullptr;
+  const long parsed = argc > 1 ? std::strtol(argv[1], &end, 10) : 60000;  // 10 min at 100 Hz
+  if (argc > 1 && (*end != '\0' || parsed < 1000 || parsed > 100000000)) {
+    std::fprintf(stderr, "polibot-bench-proprio: SAMPLES must be a whole number 1000..1e8\n");
+    return 2;
+  }
+  const int samples = static_cast<int>(parsed);
   std::mt19937_64 rng(42);
   std::vector<double> data(static_cast<size_t>(samples) * kNumSignals);
   {

@@ -1,6 +1,8 @@
 #include "polibot/proprio/proprio_node.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 
@@ -184,8 +186,19 @@ int ProprioNode::counters(core::Counter* out, int max) const {
       {"windows_classified", windows_classified_},
       {"windows_unknown", windows_unknown_},
   };
-  const int n = std::min<int>(max, sizeof all / sizeof all[0]);
+  int n = std::min<int>(max, sizeof all / sizeof all[0]);
   for (int i = 0; i < n; ++i) out[i] = all[i];
+  // One counter per rejection reason of the codec (can_rx_rejected is their sum).
+  static const auto names = [] {
+    std::array<std::array<char, 48>, can::kRejectCount> t{};
+    for (size_t r = 1; r < can::kRejectCount; ++r)
+      std::snprintf(t[r].data(), t[r].size(), "can_rx_rejected_%s",
+                    can::reject_name(static_cast<can::Reject>(r)));
+    return t;
+  }();
+  const can::Decoder& d = sampler_.decoder();
+  for (size_t r = 1; r < can::kRejectCount && n < max; ++r)
+    out[n++] = {names[r].data(), static_cast<int64_t>(d.rejected(static_cast<can::Reject>(r)))};
   return n;
 }
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "polibot/core/resources.hpp"
@@ -15,7 +16,12 @@
 using namespace polibot::suspension;
 using Clock = std::chrono::steady_clock;
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc > 1) {
+    const bool help = std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0;
+    std::fprintf(help ? stdout : stderr, "usage: polibot-bench-suspension  (no arguments)\n");
+    return help ? 0 : 2;
+  }
   const PolibotGeometry g = load_geometry(default_geometry_path());
   SuspensionModel model(g);
   FlatTerrain flat;

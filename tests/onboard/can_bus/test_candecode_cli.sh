@@ -25,4 +25,9 @@ grep -q "Faults=\[command_watchdog\]" <<<"$out"
 grep -q "State=Disabled" <<<"$out"
 grep -q "IMU_ACCEL .*REJECTED bad_checksum" <<<"$out"
 grep -q "1 accepted, 1 rejected" <<<"$out"
+grep -q "0 malformed lines" <<<"$out"
+# Issue 16: garbage lines are counted, not silently skipped.
+printf 'garbage\n(17.5) vcan0\n' >> "$log"
+out=$("$bin" "$log" 2>&1)
+grep -q "2 malformed lines" <<<"$out" || { echo "garbage lines not counted: $out"; exit 1; }
 echo OK

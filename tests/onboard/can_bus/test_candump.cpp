@@ -274,3 +274,26 @@ TEST(CandumpCanUtils, Log2ascReadsOurLogs) {
   EXPECT_EQ(i, frames.size());
   std::remove(path.c_str());
 }
+
+// Issue 16: a NUL byte inside a line made fgets-based reading skip the *next*, valid line.
+TEST(Candump, NulByteInALineLosesOnlyThatLine) {
+  const std::string path = temp_path("nul");
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << "(1690000000.000100) vcan0 100#0102030405060708\n";
+    f << "(1690000000.000200) vcan0 1";
+    f.put('\0');
+    f << "0#0102\n";
+    f << "(1690000000.000300) vcan0 110#1112131415161718\n";
+    f << "(1690000000.0004";  // cut in the middle: the last record is half a line
+  }
+  auto t = pb::open_can_transport("candump:" + path);
+  CanFrame frames[8];
+  int total = 0, n;
+  while ((n = t->receive(frames + total, 8 - total, 0)) > 0) total += n;
+  ASSERT_EQ(total, 2);
+  EXPECT_EQ(frames[0].id, 0x100u);
+  EXPECT_EQ(frames[1].id, 0x110u);
+  EXPECT_EQ(t->stats().rx_errors, 2u);  // the NUL line and the half line
+  std::remove(path.c_str());
+}

@@ -108,3 +108,61 @@ TEST(NodeRunner, SimClockStepsOnSimulatedTime) {
   // The runner stops after 0.5 s of simulated time.
   EXPECT_LE(node.step_times.back() - node.step_times.front(), 510000);
 }
+
+// Issue 16: one POLIBOT_CLOCK far in the future made the old runner step through the gap (and
+// count every later, correct clock as "backwards"). Now it is rejected and stepping continues on
+// the correct clocks.
+TEST(NodeRunner, SimClockIgnoresAFarFutureClock) {
+  CountingNode node;
+  polibot::core::NodeRunnerOptions opt;
+  opt.lcm_url = kUrl;
+  opt.sim_clock = true;
+  opt.duration_s = 0.5;
+  opt.lock_memory = false;
+  std::thread runner([&] { polibot::core::run_node(node, opt); });
+  lcm::LCM pub(kUrl);
+  for (int i = 1; i <= 120 && node.step_times.size() < 51; ++i) {
+    polibot::clock_t c;
+    c.utime = i == 20 ? 10000000000000LL : 1000000 + i * 10000;
+    c.realtime_factor = 10;
+    pub.publish("POLIBOT_CLOCK", &c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  runner.join();
+  ASSERT_GE(node.step_times.size(), 45u);
+  for (size_t i = 1; i < node.step_times.size(); ++i)
+    EXPECT_EQ(node.step_times[i] - node.step_times[i - 1], 10000);
+  // Never beyond the last correct clock that was published.
+  EXPECT_LE(node.step_times.back(), 1000000 + 120 * 10000);
+  EXPECT_GE(node.step_times.back() - node.step_times.front(), 490000);
+}
+
+// A restarted simulator (clock back to near zero): the old runner froze until the old time came
+// back. Now ten consistent clocks are a new time base and stepping resumes there.
+TEST(NodeRunner, SimClockResynchronisesAfterASimulatorRestart) {
+  CountingNode node;
+  polibot::core::NodeRunnerOptions opt;
+  opt.lcm_url = kUrl;
+  opt.sim_clock = true;
+  opt.duration_s = 1.0;
+  opt.lock_memory = false;
+  std::thread runner([&] { polibot::core::run_node(node, opt); });
+  lcm::LCM pub(kUrl);
+  int64_t t = 50000000;  // 50 s
+  for (int i = 1; i <= 300; ++i) {
+    if (i == 20) t = 10000;  // the restart
+    t += 10000;
+    polibot::clock_t c;
+    c.utime = t;
+    c.realtime_factor = 10;
+    pub.publish("POLIBOT_CLOCK", &c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  runner.join();
+  ASSERT_FALSE(node.step_times.empty());
+  EXPECT_LT(node.step_times.back(), 10000000) << "no step after the restart";
+  size_t after = 0;
+  for (const int64_t s : node.step_times) after += s < 10000000 ? 1 : 0;
+  // duration 1 s of node time counts across the restart: 0.19 s before it, the rest after.
+  EXPECT_GE(after, 60u);
+}

@@ -7,3 +7,5 @@ polibot_add_gtest(test_proprio_node test_proprio_node.cpp
 polibot_add_gtest(test_terrain_tool test_terrain_tool.cpp test_csv_loader.cpp
   LIBS polibot_terrain_lib polibot_node_runner polibot_can_codec yaml-cpp TIMEOUT 120)
 add_dependencies(test_terrain_tool polibot-terrain)
+polibot_add_gtest(test_proprio_node_rejects test_proprio_node_rejects.cpp
+  LIBS polibot_proprio_node polibot_can_codec TIMEOUT 30)

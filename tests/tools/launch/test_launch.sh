@@ -14,6 +14,8 @@ processes:
   - name: flaky
     command: [sh, -c, "sleep 0.2; exit 3"]
     max_restarts: 2
+    required: true
+    restart_delay_s: 0.05
   - name: main
     command: [sh, -c, "sleep 2"]
   - name: sleeper
@@ -48,4 +50,31 @@ printf 'processes:\n  - name: x\n    comand: [true]\n' > "$tmp/bad.yaml"
 set +e; out="$("$launch" "$tmp/bad.yaml" 2>&1)"; rc=$?; set -e
 [ "$rc" = 2 ] || fail "bad stack should exit 2"
 echo "$out" | grep -q "processes\[0\].command" || fail "error does not name the key: $out"
-echo "3 passed, 0 failed"
+# 4. crash-loop backoff, and an optional process that is given up on does not stop the others
+cat > "$tmp/stack4.yaml" <<YAML
+grace_period_s: 1
+stop_when: main
+processes:
+  - name: crashy
+    command: [sh, -c, "date +%s.%N >> $tmp/starts; exit 1"]
+    max_restarts: 3
+    restart_delay_s: 0.2
+  - name: main
+    command: [sh, -c, "sleep 3"]
+YAML
+set +e; out="$("$launch" "$tmp/stack4.yaml" 2>&1)"; rc=$?; set -e
+echo "$out"
+echo "$out" | grep -q "crashy exited with status 1; restarted 3 times already: giving up, the rest of the stack keeps running" \
+  || fail "optional process: no give-up line"
+echo "$out" | grep -q "main exited with status 0: stopping the stack (stop_when)" || fail "main did not run to its end"
+[ "$rc" = 1 ] || fail "a process was given up on: expected exit 1, got $rc"
+[ "$(wc -l < "$tmp/starts")" = 4 ] || fail "expected 4 starts of crashy"
+# delays 0.2, 0.4, 0.8 s between the starts (each at least the delay)
+python3 - "$tmp/starts" <<'PY' || fail "no crash-loop backoff"
+import sys
+t = [float(x) for x in open(sys.argv[1])]
+gaps = [b - a for a, b in zip(t, t[1:])]
+print("gaps between starts:", ["%.2f" % g for g in gaps])
+sys.exit(0 if all(g >= d - 0.02 for g, d in zip(gaps, [0.2, 0.4, 0.8])) else 1)
+PY
+echo "4 passed, 0 failed"

@@ -83,6 +83,10 @@ class Node {
   virtual void step(int64_t now_us, NodeOutputs& out) = 0;
   // Writes up to max counters into out and returns how many were written.
   virtual int counters(Counter* /*out*/, int /*max*/) const { return 0; }
+  // Why the node cannot make progress right now (e.g. "NO_PATH: start is off the map"), or
+  // nullptr when it can. The runner reports it on the health channel (state DEGRADED, detail).
+  // The string must stay valid until the next call; must not allocate.
+  virtual const char* health_problem() const { return nullptr; }
 };
 
 }  // namespace polibot::core

@@ -13,6 +13,11 @@
 //   --clock MODE      system | sim (advance on POLIBOT_CLOCK from polibot-sim)
 //   --duration S      stop after S seconds of node-clock time (0 = run until signalled)
 //   --rt-priority P   request SCHED_FIFO priority P (warning if not permitted); --no-mlock
+//   --max-clock-jump S  sim clock: reject POLIBOT_CLOCK jumps larger than S seconds (default 5)
+// Health (POLIBOT_HEALTH, 1 Hz): the node's counters, then the runner's (LCM publish failures,
+// clock backwards / jumps rejected / resyncs / undecodable clocks, the CAN transport's received,
+// malformed, dropped and failed-send counts); state DEGRADED with the reason in `detail` when the
+// node reports a problem (Node::health_problem), the clock was rejected, steps allocate or overrun.
 #include <functional>
 #include <memory>
 #include <string>
@@ -31,6 +36,10 @@ struct NodeRunnerOptions {
   double duration_s = 0.0;
   int fifo_priority = 0;
   bool lock_memory = true;
+  // Sim clock: a POLIBOT_CLOCK more than this ahead of the current time (or behind it) is rejected
+  // and counted (clock_jumps_rejected / clock_backwards); 10 consistent rejected clocks in a row
+  // are taken as a new time base (a restarted simulator: clock_resyncs).
+  double max_clock_jump_s = 5.0;
 };
 
 using NodeFactory = std::function<std::unique_ptr<Node>(ParamReader& params)>;

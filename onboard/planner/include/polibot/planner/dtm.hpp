@@ -21,6 +21,12 @@ constexpr int8_t kMaterialPaved = 0;  // paved ground / bedrock
 constexpr int8_t kMaterialGravel = 1;
 constexpr int8_t kMaterialSand = 2;  // sand / regolith
 
+// Largest map any loader or generator accepts (4096 x 4096 cells: ~0.3 GB while loading). The
+// size is checked from the header, before anything is allocated.
+constexpr int64_t kMaxDtmCells = int64_t{4096} * 4096;
+// Pixel sizes a DTM may have (m).
+constexpr double kMinPixelM = 1e-3, kMaxPixelM = 1e5;
+
 struct Dtm {
   int rows = 0;
   int cols = 0;
@@ -57,13 +63,16 @@ struct DtmLoadOptions {
   double png_offset_m = 0.0;
   // Vertical unit to assume when GDAL reports none ("" -> metres).
   std::string default_vertical_unit = "m";
+  int64_t max_cells = kMaxDtmCells;  // larger rasters are rejected before reading
 };
 
 // Reads a DTM with GDAL (GeoTIFF, PDS .IMG, USGS DEM, PNG, anything GDAL opens). Honours the pixel
 // size (projected CRS linear unit converted to metres; geographic CRS converted with the body
 // radius of the CRS at the map centre), the band scale/offset, the vertical unit reported by
 // GetUnitType() (m, cm, km, ft, US survey ft) and nodata (and NaN / < -1e30 fill values) ->
-// unknown.
+// unknown. Rejected (std::runtime_error naming the file and the reason): more than max_cells
+// cells, pixels outside [kMinPixelM, kMaxPixelM], complex or multi-band colour (RGB/palette)
+// rasters, rasters with no known height at all.
 Dtm load_dtm(const std::string& path, const DtmLoadOptions& options = {});
 
 // Metres per unit for a vertical-unit string as GDAL reports it; throws for unknown units.

@@ -4,12 +4,19 @@
 // cell (x, y) covers [x, x+1) x [y, y+1) in cell units. to_planner_grid() converts to the planner
 // convention (row 0 = lowest y) and from_movingai_point()/to_movingai_point() convert points.
 //
-// Errors: throw std::runtime_error naming the file and the line.
+// Errors: throw std::runtime_error naming the file and the line (bad header values, sizes over
+// the limits below, map lines of the wrong length, .scen entries outside their map).
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace polibot::planner {
+
+// Limits checked from the header before anything is allocated (the largest maps of the MovingAI
+// benchmark sets are ~1.5k x 1.5k); map lines must be exactly `width` characters.
+constexpr int kMaxMovingAiSide = 8192;
+constexpr int64_t kMaxMovingAiCells = int64_t{4096} * 4096;
+constexpr int kMaxMovingAiScenarios = 1000000;
 
 struct MovingAiMap {
   int width = 0;                 // columns

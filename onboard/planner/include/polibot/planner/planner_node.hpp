@@ -93,6 +93,8 @@ class PlannerNode final : public core::Node {
   void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;
   void step(int64_t now_us, core::NodeOutputs& out) override;
   int counters(core::Counter* out, int max) const override;
+  // "NO_PATH: <detail>" while the planner cannot make progress (for the health message).
+  const char* health_problem() const override;
 
   // For tests and tools.
   int8_t state() const { return status_.state; }
@@ -114,6 +116,7 @@ class PlannerNode final : public core::Node {
   void publish_path(const char* channel, const std::vector<std::array<double, 2>>& pts, int8_t kind,
                     double cost, int64_t now_us, core::NodeOutputs& out);
   size_t closest_global_index(double x, double y) const;
+  bool retry_may_help() const;
 
   PlannerNodeConfig cfg_;
   MonotonicUs mono_;
@@ -129,12 +132,14 @@ class PlannerNode final : public core::Node {
   double cost_at_plan_ = 0;
   can::Encoder encoder_;
   // inputs
-  pose_t pose_{};
+  pose_t pose_{};          // last accepted pose (finite, in range, yaw wrapped to [-pi, pi])
+  pose_t pose_scratch_{};  // every pose is decoded and checked here first
   bool have_pose_ = false;
   int64_t pose_rx_us_ = 0;
   std::unique_ptr<core::TerrainPatchDecoder> patch_;
   bool patch_new_ = false;
   terrain_class_t terrain_{};
+  terrain_class_t terrain_scratch_{};
   bool terrain_new_ = false;
   // outputs (preallocated)
   planner_status_t status_{};
@@ -153,6 +158,9 @@ class PlannerNode final : public core::Node {
   bool hazard_ = false, hazard_handled_ = false;
   int64_t backoff_until_us_ = -1;
   int64_t n_hazards_ = 0;
+  int64_t n_pose_rejected_decode_ = 0, n_pose_rejected_nonfinite_ = 0, n_pose_rejected_range_ = 0;
+  int64_t n_pose_off_map_ = 0, n_no_path_retries_ = 0, n_terrain_rejected_ = 0;
+  mutable char problem_[300] = {};
 };
 
 }  // namespace polibot::planner

@@ -1,0 +1,50 @@
+# polibot-planner parameters (read with polibot::core::ParamReader; every key is validated).
+map:
+  # dtm: ../../../../shared/... .tif   # a DTM GDAL reads; omitted = the embedded synthetic Mars terrain
+  # materials: materials.tif          # optional 8-bit material map (0 paved, 1 gravel, 2 sand)
+  synthetic_seed: 1                   # seed of the embedded terrain (same as `polibot-plan generate --seed 1`)
+  downsample: 2                       # global grid = DTM cell x 2 (thesis: 3)
+  max_safe_slope_deg: 20              # α, Eq. 3.47
+# goal_m: [132.5, 173.7]              # map frame, m; omitted with the synthetic map = its goal
+thesis_reference: ../../../data/thesis-reference.json   # vehicle numbers, regolith Bekker
+hapf:
+  n_headings: 12
+  # w1..w4 (clearance, length, slope, sinkage), sum 1. The thesis used 0.25 each (Table 4.18); on the
+  # demo map that picks a 288 m detour for a 153 m trip, so the demo favours length.
+  weights: [0.15, 0.55, 0.15, 0.15]
+  tolerance: 1.0e-10                  # relative residual of the global Laplace solve
+  max_iterations: 400
+local:
+  window_m: 40                        # rolling grid side, at the DTM's full resolution
+  max_iterations: 4                   # warm-started PCG iterations per 10 Hz cycle
+  tolerance: 1.0e-8
+  source_strength: 1.0                # Eq. 3.77 sources at new obstacles
+  source_d0_m: 1.5
+  sink_strength: 2.0                  # Eq. 3.77 sink on the global path
+  sink_d0_m: 8.0
+  deviation_m: 1.0
+  lookahead_m: 5.0
+  path_length_m: 10.0
+drive:
+  max_speed_m_s: 0.4
+  max_yaw_rate_rad_s: 0.6
+  yaw_gain: 1.5
+  turn_in_place_deg: 45
+  lookahead_m: 1.0
+  goal_tolerance_m: 1.0
+  slow_down_m: 3.0
+  max_sprocket_rad_s: 6.0             # sprocket limit (MOTOR_CMD range is ±32.767 rad/s)
+  track_slip: 0.0
+  pose_timeout_s: 0.5
+replan:
+  cost_increase_threshold: 0.25       # normalized cost rise of the remaining path that triggers a replan
+  terrain_ahead_m: 3.0
+  terrain_radius_m: 1.5
+  min_interval_s: 5.0
+  stuck_cycles: 30
+bekker:
+  gravity_m_s2: 3.721                 # Mars
+  gravel:                             # stiff granular soil (regolith comes from thesis-reference.json)
+    n: 1.0
+    k_c: 10.0
+    k_phi: 5000.0

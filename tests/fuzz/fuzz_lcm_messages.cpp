@@ -1,0 +1,70 @@
+// LCM decoders of every type the onboard processes read (POLIBOT_POSE, POLIBOT_TERRAIN_PATCH via
+// the shared validating decoder, POLIBOT_TERRAIN, POLIBOT_CLOCK) and the ones tools read from logs
+// (suspension_state_t, sensor_summary_t, drive_command_t, planner_status_t, path_t,
+// sim_ground_truth_t). The first byte picks the type; the rest is the encoded message (often
+// starting with the right fingerprint, so decoding gets past the hash check).
+#include <memory>
+#include <polibot/clock_t.hpp>
+#include <polibot/drive_command_t.hpp>
+#include <polibot/path_t.hpp>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/pose_t.hpp>
+#include <polibot/sensor_summary_t.hpp>
+#include <polibot/sim_ground_truth_t.hpp>
+#include <polibot/suspension_state_t.hpp>
+#include <polibot/terrain_class_t.hpp>
+#include <vector>
+
+#include "polibot/core/terrain_patch_decoder.hpp"
+
+namespace {
+template <class M>
+void decode_as(const uint8_t* d, size_t n, bool with_hash) {
+  static auto msg = std::make_unique<M>();
+  if (!with_hash) {
+    msg->decode(d, 0, static_cast<int>(n));
+    return;
+  }
+  // Prefix the right fingerprint so the fuzzer explores the fields, not the hash.
+  std::vector<uint8_t> buf(8 + n);
+  const int64_t h = M::getHash();
+  for (int i = 0; i < 8; ++i) buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
+  std::copy(d, d + n, buf.begin() + 8);
+  msg->decode(buf.data(), 0, static_cast<int>(buf.size()));
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1 || size > 300000) return 0;
+  const uint8_t sel = data[0];
+  const uint8_t* d = data + 1;
+  const size_t n = size - 1;
+  const bool hash = (sel & 0x80) != 0;
+  switch (sel & 0x0F) {
+    case 0: decode_as<polibot::pose_t>(d, n, hash); break;
+    case 1: {
+      static polibot::core::TerrainPatchDecoder patch;
+      if (hash) {
+        std::vector<uint8_t> buf(8 + n);
+        const int64_t h = polibot::terrain_patch_t::getHash();
+        for (int i = 0; i < 8; ++i)
+          buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
+        std::copy(d, d + n, buf.begin() + 8);
+        patch.decode(buf.data(), static_cast<int>(buf.size()));
+      } else {
+        patch.decode(d, static_cast<int>(n));
+      }
+      break;
+    }
+    case 2: decode_as<polibot::terrain_class_t>(d, n, hash); break;
+    case 3: decode_as<polibot::clock_t>(d, n, hash); break;
+    case 4: decode_as<polibot::suspension_state_t>(d, n, hash); break;
+    case 5: decode_as<polibot::sensor_summary_t>(d, n, hash); break;
+    case 6: decode_as<polibot::drive_command_t>(d, n, hash); break;
+    case 7: decode_as<polibot::planner_status_t>(d, n, hash); break;
+    case 8: decode_as<polibot::path_t>(d, n, hash); break;
+    case 9: decode_as<polibot::sim_ground_truth_t>(d, n, hash); break;
+    default: break;
+  }
+  return 0;
+}

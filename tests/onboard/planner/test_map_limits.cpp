@@ -1,0 +1,131 @@
+// Issue 16: map loaders check sizes from the header before allocating, and reject what is not a
+// height map, with a reason.
+#include <gdal_priv.h>
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "polibot/planner/dtm.hpp"
+#include "polibot/planner/movingai.hpp"
+
+namespace pp = polibot::planner;
+
+namespace {
+std::string tmp(const std::string& name) {
+  return "/tmp/pb_limits_" + std::to_string(getpid()) + "_" + name;
+}
+std::string write(const std::string& name, const std::string& text) {
+  const std::string p = tmp(name);
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+long max_rss_kb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss;
+}
+// A GeoTIFF made with GDAL: cols x rows, `bands` bands of type t, pixel size px (m), sparse.
+std::string geotiff(const std::string& name, int cols, int rows, int bands, GDALDataType t,
+                    double px, const std::vector<float>& values = {}, double nodata = -9999) {
+  GDALAllRegister();
+  const std::string p = tmp(name);
+  char** opt = CSLSetNameValue(nullptr, "SPARSE_OK", "TRUE");
+  opt = CSLSetNameValue(opt, "TILED", "YES");
+  GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(p.c_str(), cols, rows,
+                                                                              bands, t, opt);
+  CSLDestroy(opt);
+  double gt[6] = {0, px, 0, rows * px, 0, -px};
+  ds->SetGeoTransform(gt);
+  ds->GetRasterBand(1)->SetNoDataValue(nodata);
+  if (!values.empty()) {
+    EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, cols, rows,
+                                             const_cast<float*>(values.data()), cols, rows,
+                                             GDT_Float32, 0, 0),
+              CE_None);
+  }
+  GDALClose(ds);
+  return p;
+}
+}  // namespace
+
+// Old code: a 52-byte header declaring 40000 x 40000 allocated 1.6 GB before failing.
+TEST(MapLimits, HugeMovingAiHeaderFailsBeforeAllocating) {
+  const std::string p = write("huge.map", "type octile\nheight 40000\nwidth 40000\nmap\n....\n");
+  const long before = max_rss_kb();
+  const std::string e = error_of([&] { pp::load_movingai_map(p); });
+  EXPECT_NE(e.find("limit"), std::string::npos) << e;
+  EXPECT_LT(max_rss_kb() - before, 100 * 1024) << "more than 100 MB taken";
+  const std::string e2 = error_of([&] {
+    pp::load_movingai_map(write("huger.map", "type octile\nheight 100000\nwidth 100000\nmap\n"));
+  });
+  EXPECT_NE(e2.find("bad height"), std::string::npos) << e2;
+}
+
+TEST(MapLimits, MovingAiHeaderAndRowsMustBeExact) {
+  const std::string frac = write("frac.map", "type octile\nheight 2.5\nwidth 3\nmap\n...\n...\n");
+  EXPECT_NE(error_of([&] { pp::load_movingai_map(frac); }).find("bad height"), std::string::npos);
+  const std::string longrow = write("long.map", "type octile\nheight 2\nwidth 3\nmap\n....\n...\n");
+  EXPECT_NE(error_of([&] { pp::load_movingai_map(longrow); }).find("width is 3"),
+            std::string::npos);
+}
+
+TEST(MapLimits, ScenarioOutsideItsMapIsAnError) {
+  const std::string p = write("out.scen", "version 1\n0\tm.map\t10\t10\t1\t1\t12\t3\t5.0\n");
+  const std::string e = error_of([&] { pp::load_movingai_scen(p); });
+  EXPECT_NE(e.find("outside"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+}
+
+// Old code: a ~kB sparse 20000 x 20000 GeoTIFF took 3.4 GB at load.
+TEST(MapLimits, HugeSparseGeoTiffFailsBeforeReading) {
+  const std::string p = geotiff("huge.tif", 20000, 20000, 1, GDT_Float32, 1.0);
+  const long before = max_rss_kb();
+  const std::string e = error_of([&] { pp::load_dtm(p); });
+  EXPECT_NE(e.find("limit"), std::string::npos) << e;
+  EXPECT_LT(max_rss_kb() - before, 100 * 1024);
+}
+
+TEST(MapLimits, AllNodataDemIsAnErrorNotAStartInObstacle) {
+  const std::string p = geotiff("nodata.tif", 8, 8, 1, GDT_Float32, 1.0,
+                                std::vector<float>(64, -9999.0f));
+  EXPECT_NE(error_of([&] { pp::load_dtm(p); }).find("no cell has a known height"),
+            std::string::npos);
+}
+
+TEST(MapLimits, AbsurdPixelSizeComplexAndRgbRastersAreRejected) {
+  const std::vector<float> flat(64, 1.0f);
+  const std::string big = geotiff("px.tif", 8, 8, 1, GDT_Float32, 1e300, flat);
+  EXPECT_NE(error_of([&] { pp::load_dtm(big); }).find("pixel size"), std::string::npos);
+  const std::string cplx = geotiff("cplx.tif", 8, 8, 1, GDT_CFloat32, 1.0);
+  EXPECT_NE(error_of([&] { pp::load_dtm(cplx); }).find("complex"), std::string::npos);
+  GDALAllRegister();
+  const std::string rgb = tmp("rgb.tif");
+  char** opt = CSLSetNameValue(nullptr, "PHOTOMETRIC", "RGB");
+  GDALDataset* ds =
+      GetGDALDriverManager()->GetDriverByName("GTiff")->Create(rgb.c_str(), 8, 8, 3, GDT_Byte, opt);
+  CSLDestroy(opt);
+  double gt[6] = {0, 1, 0, 8, 0, -1};
+  ds->SetGeoTransform(gt);
+  GDALClose(ds);
+  EXPECT_NE(error_of([&] { pp::load_dtm(rgb); }).find("colour"), std::string::npos);
+}
+
+TEST(MapLimits, UnopenableFileHasAReason) {
+  const std::string p = write("text.tif", "this is not a raster\n");
+  const std::string e = error_of([&] { pp::load_dtm(p); });
+  EXPECT_GT(e.size(), std::string("DTM '" + p + "': GDAL cannot open it: ").size()) << e;
+}

@@ -1,0 +1,185 @@
+// The planner Node fed hostile poses (issue 16): a finite but absurd yaw must not hang it, a
+// rejected (truncated) pose must not touch the live state, NaN / off-map poses are rejected or
+// reported and the planner recovers when good poses arrive, NaN never reaches the status.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/pose_t.hpp>
+
+#include "polibot/core/lcm_sinks.hpp"
+#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/planner/planner_node.hpp"
+
+namespace pp = polibot::planner;
+using polibot::core::NodeOutputs;
+using polibot::core::RecordingSink;
+using polibot::planner_status_t;
+
+namespace {
+const std::string kRef = POLIBOT_DATA_DIR "/thesis-reference.json";
+
+class NullCan : public polibot::core::CanSink {
+ public:
+  bool send(const polibot::can::CanFrame&) override { return true; }
+};
+
+struct Scenario {
+  std::string dir;
+  pp::MarsTerrain terrain;
+};
+
+const Scenario& scenario() {
+  static Scenario s = [] {
+    Scenario out;
+    out.dir = (std::filesystem::temp_directory_path() / ("pb_hostile_" + std::to_string(::getpid())))
+                  .string();
+    std::filesystem::create_directories(out.dir);
+    pp::MarsTerrainParams p;
+    p.seed = 3;
+    p.size_m = 60;
+    p.min_start_goal_m = 35;
+    p.max_start_goal_m = 45;
+    p.blocking_crater_radius_m = 6;
+    p.crater_radius_max_m = 5;
+    p.n_craters = 4;
+    p.n_rock_fields = 2;
+    out.terrain = pp::generate_mars_scenario(p);
+    pp::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
+    return out;
+  }();
+  return s;
+}
+
+pp::PlannerNodeConfig config() {
+  const Scenario& s = scenario();
+  const std::string yaml = "map: {dtm: " + s.dir + "/dtm.tif, downsample: 2}\n" + "goal_m: [" +
+                           std::to_string(s.terrain.goal_m[0]) + ", " +
+                           std::to_string(s.terrain.goal_m[1]) + "]\nthesis_reference: " + kRef +
+                           "\nhapf: {weights: [0.25, 0.25, 0.25, 0.25]}\nlocal: {window_m: 20}\n"
+                           "drive: {}\nreplan: {min_interval_s: 1.0}\n"
+                           "bekker: {gravel: {n: 1.0, k_c: 10.0, k_phi: 5000.0}}\n";
+  auto r = polibot::core::ParamReader::from_string(yaml, "test.yaml");
+  return pp::read_planner_config(r);
+}
+
+std::vector<uint8_t> encode_pose(double x, double y, double yaw, int64_t t) {
+  polibot::pose_t p{};
+  p.utime = t;
+  p.position_m[0] = x;
+  p.position_m[1] = y;
+  p.rpy_rad[2] = yaw;
+  p.orientation[0] = 1;
+  std::vector<uint8_t> buf(p.getEncodedSize());
+  p.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+
+int64_t counter(const pp::PlannerNode& n, const char* name) {
+  polibot::core::Counter c[64];
+  const int k = n.counters(c, 64);
+  for (int i = 0; i < k; ++i)
+    if (std::strcmp(c[i].name, name) == 0) return c[i].value;
+  ADD_FAILURE() << "no counter " << name;
+  return -1;
+}
+
+struct Rig {
+  pp::PlannerNode node{config()};
+  RecordingSink lcm;
+  NullCan can;
+  NodeOutputs out{lcm, can};
+  int64_t t = 0;
+  void pose(double x, double y, double yaw) {
+    const auto b = encode_pose(x, y, yaw, t);
+    node.on_lcm("POLIBOT_POSE", b.data(), static_cast<int>(b.size()), t);
+  }
+  void step() {
+    node.step(t, out);
+    t += 100000;
+  }
+};
+}  // namespace
+
+// Old code: wrap() subtracted 2*pi until in range: 1e20 never gets there (spins for ever).
+TEST(PlannerNodeHostile, HugeFiniteYawDoesNotHang) {
+  Rig r;
+  const auto& sc = scenario();
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], 1e20);
+  r.step();
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], 1e3);  // large but a real angle: wrapped
+  r.step();
+  r.step();
+  EXPECT_EQ(counter(r.node, "pose_rejected_range"), 1);
+  EXPECT_EQ(r.node.state(), +planner_status_t::STATE_DRIVING);
+  const auto st = r.lcm.decode_all<planner_status_t>("POLIBOT_PLANNER_STATUS").back();
+  EXPECT_TRUE(std::isfinite(st.commanded_omega_rad_s));
+}
+
+// Old code: decode() wrote the truncated pose's first fields into the live pose before failing.
+TEST(PlannerNodeHostile, TruncatedPoseLeavesTheLivePoseAlone) {
+  Rig r;
+  const auto& sc = scenario();
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], 0.0);
+  r.step();
+  const double d0 = r.node.status().distance_to_goal_m;
+  auto bad = encode_pose(sc.terrain.goal_m[0], sc.terrain.goal_m[1], 0.0, r.t);
+  bad.resize(40);  // hash + utime + x + part of y: decode fails after writing utime and x
+  r.node.on_lcm("POLIBOT_POSE", bad.data(), static_cast<int>(bad.size()), r.t);
+  r.step();
+  EXPECT_EQ(counter(r.node, "pose_rejected_decode"), 1);
+  EXPECT_NEAR(r.node.status().distance_to_goal_m, d0, 1e-9);
+}
+
+// Old code: a NaN first pose was planned from -> NO_PATH for good, even after good poses.
+TEST(PlannerNodeHostile, NanFirstPoseIsRejectedAndGoodPosesPlan) {
+  Rig r;
+  const auto& sc = scenario();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.pose(nan, sc.terrain.start_m[1], 0.0);
+  r.step();
+  EXPECT_EQ(r.node.state(), +planner_status_t::STATE_IDLE);
+  EXPECT_EQ(counter(r.node, "pose_rejected_nonfinite"), 1);
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], 0.0);
+  r.step();
+  EXPECT_EQ(r.node.state(), +planner_status_t::STATE_DRIVING);
+}
+
+// Old code: an off-map first pose gave NO_PATH (off map) for good, with no health problem.
+TEST(PlannerNodeHostile, OffMapPoseIsReportedAndThePlannerRecovers) {
+  Rig r;
+  const auto& sc = scenario();
+  r.pose(-50.0, -50.0, 0.0);
+  r.step();
+  EXPECT_EQ(r.node.state(), +planner_status_t::STATE_NO_PATH);
+  EXPECT_EQ(r.node.status().reason, +planner_status_t::REASON_OFF_MAP);
+  ASSERT_NE(r.node.health_problem(), nullptr);
+  EXPECT_NE(std::string(r.node.health_problem()).find("off the map"), std::string::npos);
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], 0.0);
+  r.step();
+  EXPECT_EQ(r.node.state(), +planner_status_t::STATE_DRIVING);
+  EXPECT_EQ(r.node.health_problem(), nullptr);
+}
+
+// Old code: NaN poses while driving were accepted and the status carried NaN.
+TEST(PlannerNodeHostile, NanPoseWhileDrivingNeverReachesTheStatus) {
+  Rig r;
+  const auto& sc = scenario();
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], 0.0);
+  r.step();
+  const double inf = std::numeric_limits<double>::infinity();
+  r.pose(sc.terrain.start_m[0], std::nan(""), 0.0);
+  r.step();
+  r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], inf);
+  r.step();
+  EXPECT_EQ(counter(r.node, "pose_rejected_nonfinite"), 2);
+  for (const auto& st : r.lcm.decode_all<planner_status_t>("POLIBOT_PLANNER_STATUS")) {
+    EXPECT_TRUE(std::isfinite(st.distance_to_goal_m));
+    EXPECT_TRUE(std::isfinite(st.commanded_v_m_s));
+    EXPECT_TRUE(std::isfinite(st.commanded_omega_rad_s));
+  }
+}

@@ -1,0 +1,205 @@
+// polibot-fault-injector (test helper, issue 16): joins a running demo stack and injects faults at
+// seeded random simulation times: a POLIBOT_CLOCK far in the future, NaN poses and a 1e20-yaw
+// pose, a terrain patch with absurd values, bursts of corrupt CAN frames and malformed user-space
+// bus datagrams, and SIGKILL of one process (its pid from its POLIBOT_HEALTH). It then reports the
+// victims' rejection counters from their health messages, so the test can check every fault was
+// seen and counted. Stops on SIGTERM/SIGINT (the launcher) and prints the report.
+//   polibot-fault-injector --lcm URL --can URL --seed N --from S --to S [--kill NAME]
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <memory>
+#include <polibot/clock_t.hpp>
+#include <polibot/health_t.hpp>
+#include <polibot/pose_t.hpp>
+#include <polibot/terrain_patch_t.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "polibot/can/polibot_codec.hpp"
+#include "polibot/can_bus/can_transport.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct State {
+  int64_t sim_us = 0;
+  std::map<std::string, polibot::health_t> health;  // the last one per process
+  // The largest value of each counter per process over every report (a restarted process starts
+  // its counters at zero again).
+  std::map<std::string, std::map<std::string, int64_t>> max_counter;
+};
+
+void on_clock(const lcm_recv_buf_t* rb, const char*, void* u) {
+  polibot::clock_t c;
+  if (c.decode(rb->data, 0, static_cast<int>(rb->data_size)) > 0 && c.utime < 1000000000000LL)
+    static_cast<State*>(u)->sim_us = std::max(static_cast<State*>(u)->sim_us, c.utime);
+}
+void on_health(const lcm_recv_buf_t* rb, const char*, void* u) {
+  polibot::health_t h;
+  if (h.decode(rb->data, 0, static_cast<int>(rb->data_size)) <= 0) return;
+  State* st = static_cast<State*>(u);
+  auto& m = st->max_counter[h.process];
+  for (int i = 0; i < h.n_counters; ++i)
+    m[h.counter_names[i]] = std::max(m[h.counter_names[i]], h.counter_values[i]);
+  st->health[h.process] = h;
+}
+
+int64_t counter(const std::map<std::string, int64_t>& m, const std::string& name) {
+  auto it = m.find(name);
+  return it == m.end() ? -1 : it->second;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0", can_url = "udpbus:239.255.76.68:7668";
+  std::string kill_name = "proprio";
+  unsigned seed = 1;
+  double from_s = 5, to_s = 30;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--lcm") lcm_url = v;
+    else if (a == "--can") can_url = v;
+    else if (a == "--seed") seed = static_cast<unsigned>(std::stoul(v));
+    else if (a == "--from") from_s = std::stod(v);
+    else if (a == "--to") to_s = std::stod(v);
+    else if (a == "--kill") kill_name = v;
+    else {
+      std::fprintf(stderr, "polibot-fault-injector: unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  lcm::LCM lcm(lcm_url);
+  if (!lcm.good()) return 2;
+  State st;
+  lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &on_clock, &st);
+  lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_HEALTH", &on_health, &st);
+  auto bus = polibot::can_bus::open_can_transport(can_url);
+
+  enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kKill, kCount };
+  const char* names[] = {"clock jump", "NaN poses", "1e20 yaw pose", "absurd patch",
+                         "corrupt CAN burst", "kill"};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> when(from_s, to_s);
+  double at[kCount];
+  bool done[kCount] = {};
+  for (double& t : at) t = when(rng);
+  // The kill comes last, so the restarted victim's health shows the counters of what came before
+  // only when it was the one that counted them (its counters restart at zero).
+  at[kKill] = *std::max_element(at, at + kKill) + 2.0;
+  std::printf("[inject] seed %u, faults between %.1f and %.1f s of sim time:", seed, from_s, to_s);
+  for (int f = 0; f < kCount; ++f) std::printf(" %s@%.1f", names[f], at[f]);
+  std::printf("\n");
+  std::fflush(stdout);
+
+  auto pose = [&](double x, double y, double yaw) {
+    polibot::pose_t p{};
+    p.utime = st.sim_us;
+    p.position_m[0] = x;
+    p.position_m[1] = y;
+    p.rpy_rad[2] = yaw;
+    p.orientation[0] = 1;
+    lcm.publish("POLIBOT_POSE", &p);
+  };
+  while (!g_stop) {
+    lcm.handleTimeout(20);
+    const double t = st.sim_us * 1e-6;
+    for (int f = 0; f < kCount; ++f) {
+      if (done[f] || t < at[f] || st.sim_us == 0) continue;
+      done[f] = true;
+      std::printf("[inject] %.2f s: %s\n", t, names[f]);
+      std::fflush(stdout);
+      switch (f) {
+        case kClockJump: {
+          polibot::clock_t c{};
+          c.utime = st.sim_us + 10000000000000LL;  // +1e13 us
+          c.realtime_factor = 1;
+          lcm.publish("POLIBOT_CLOCK", &c);
+          break;
+        }
+        case kNanPose:
+          for (int k = 0; k < 5; ++k) pose(std::nan(""), 1.0, 0.0);
+          break;
+        case kHugeYaw:
+          pose(10.0, 10.0, 1e20);
+          break;
+        case kAbsurdPatch: {
+          auto p = std::make_unique<polibot::terrain_patch_t>();
+          p->utime = st.sim_us;
+          p->origin_m[0] = 1e300;
+          p->origin_m[1] = 0;
+          p->resolution_m = 1e-300;
+          p->rows = p->cols = 160;
+          lcm.publish("POLIBOT_TERRAIN_PATCH", p.get());
+          break;
+        }
+        case kCorruptCan: {
+          for (int k = 0; k < 200; ++k) {
+            polibot::can::CanFrame fr{};
+            fr.id = 0x110 + (k % 2);
+            fr.dlc = 8;
+            for (auto& b : fr.data) b = static_cast<uint8_t>(rng());
+            fr.timestamp_us = st.sim_us;
+            bus->send(fr);  // random bytes: bad CRC (or repeated counters)
+          }
+          // and malformed datagrams straight onto the user-space bus
+          const std::string spec = can_url.substr(can_url.find(':') + 1);
+          const std::string host = spec.substr(0, spec.rfind(':'));
+          const int port = std::atoi(spec.substr(spec.rfind(':') + 1).c_str());
+          const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+          sockaddr_in g{};
+          g.sin_family = AF_INET;
+          g.sin_port = htons(static_cast<uint16_t>(port));
+          inet_pton(AF_INET, host.c_str(), &g.sin_addr);
+          in_addr lo{};
+          lo.s_addr = htonl(INADDR_LOOPBACK);
+          setsockopt(fd, IPPROTO_IP, IP_MULTICAST_IF, &lo, sizeof lo);
+          const char junk[] = "not a CAN datagram";
+          for (int k = 0; k < 50; ++k)
+            sendto(fd, junk, sizeof junk, 0, reinterpret_cast<const sockaddr*>(&g), sizeof g);
+          close(fd);
+          break;
+        }
+        case kKill: {
+          auto it = st.health.find(kill_name);
+          if (it == st.health.end()) {
+            done[f] = false;  // no health seen yet: try again later
+            at[f] = t + 1;
+            break;
+          }
+          std::printf("[inject] SIGKILL %s (pid %d)\n", kill_name.c_str(), it->second.pid);
+          kill(it->second.pid, SIGKILL);
+          break;
+        }
+        default:
+          break;
+      }
+    }
+  }
+  // Report what the victims counted (their last health message).
+  for (const auto& [name, h] : st.health) {
+    std::printf("[inject] health %s: state %d '%s'", name.c_str(), h.state, h.detail.c_str());
+    for (const char* c : {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
+                          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum"}) {
+      const int64_t v = counter(st.max_counter[name], c);
+      if (v >= 0) std::printf(" %s=%lld", c, static_cast<long long>(v));
+    }
+    std::printf("\n");
+  }
+  int n_done = 0;
+  for (bool d : done) n_done += d;
+  std::printf("[inject] %d of %d faults injected\n", n_done, static_cast<int>(kCount));
+  return 0;
+}

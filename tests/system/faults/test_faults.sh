@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Issue 16: the demo stack with faults injected at seeded random simulation times (a POLIBOT_CLOCK
+# far in the future, NaN poses, a 1e20-yaw pose, a terrain patch with absurd values, a burst of
+# corrupt CAN frames and malformed bus datagrams, SIGKILL of proprio). The stack must reach the
+# goal or stop safely with the reason, never hang, every fault must be counted by its victim, and
+# the simulator's candump and LCM logs must end on a whole record.
+set -euo pipefail
+B="$POLIBOT_BUILD_DIR"; S="$POLIBOT_SOURCE_DIR"
+out="$B/test_faults"; rm -rf "$out"; mkdir -p "$out"
+fail() { echo "FAIL: $*"; exit 1; }
+seed=${FAULT_SEED:-$(( $(date +%s) % 1000 ))}
+echo "fault seed: $seed (FAULT_SEED=$seed reproduces it)"
+bash "$S/tools/demo/make_stack.sh" "$B" "$out" speed=8 timeout_wall=150 timeout_sim=900 \
+  sim_lcm_log="$out/sim.lcmlog" > /dev/null
+cat >> "$out/stack.yaml" <<YAML
+  - name: injector
+    command: ["$B/tests/polibot-fault-injector", --seed, "$seed", --from, "5", --to, "60"]
+    restart: false
+    log: injector.log
+YAML
+set +e
+timeout 240 "$B/bin/polibot-launch" "$out/stack.yaml" --bin-dir "$B/bin" --log-dir "$out/logs" \
+  > "$out/launch.log" 2>&1
+rc=$?
+set -e
+grep "\[launch\]" "$out/launch.log" | grep -v "^\[launch\] started" || true
+cat "$out/logs/injector.log"
+[ "$rc" != 124 ] || fail "the stack hung (killed after 240 s)"
+inj="$out/logs/injector.log"
+grep -q "6 of 6 faults injected" "$inj" || fail "not every fault was injected"
+grep -q "proprio killed by signal Killed: restart 1" "$out/launch.log" || fail "proprio was not restarted"
+num() { sed -n "s/.*health $1:.* $2=\([0-9]*\).*/\1/p" "$inj" | head -1; }
+[ "$(num planner pose_rejected_nonfinite)" -ge 5 ] || fail "NaN poses not counted by the planner"
+[ "$(num planner pose_rejected_range)" -ge 1 ] || fail "1e20 yaw not counted by the planner"
+jumps=0
+for p in planner suspension proprio; do jumps=$((jumps + $(num $p clock_jumps_rejected || echo 0))); done
+[ "$jumps" -ge 2 ] || fail "the clock jump was not rejected by the nodes ($jumps)"
+[ "$(num proprio can_transport_rx_malformed)" -ge 1 ] || fail "malformed datagrams not counted"
+# goal reached, or a safe stop with the reason
+python3 - "$out/summary.json" <<'PY' || fail "neither the goal nor a safe stop with a reason"
+import json, sys
+s = json.load(open(sys.argv[1]))
+print("summary: goal_reached=%s end=%s detail=%r" % (s["goal_reached"], s["end_reason"], s["planner_reason_detail"]))
+sys.exit(0 if s["goal_reached"] or (s["end_reason"] == "planner finished" and s["planner_reason_detail"]) else 1)
+PY
+# logs end on a whole record
+[ "$(tail -c 1 "$out/can.log" | od -An -c | tr -d ' ')" = '\n' ] || fail "can.log ends in a half line"
+"$B/bin/polibot-candecode" "$out/can.log" 2>&1 >/dev/null | grep -q " 0 malformed lines" \
+  || fail "can.log has malformed lines"
+python3 "$S/tests/system/replay/lcmlog_edit.py" "$out/sim.lcmlog" count > /dev/null \
+  || fail "the simulator's LCM log does not end on a whole event"
+echo "1 passed, 0 failed"
