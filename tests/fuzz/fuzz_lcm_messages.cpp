@@ -2,7 +2,8 @@
 // the shared validating decoder, POLIBOT_TERRAIN, POLIBOT_CLOCK) and the ones tools read from logs
 // (suspension_state_t, sensor_summary_t, drive_command_t, planner_status_t, path_t,
 // sim_ground_truth_t). The first byte picks the type; the rest is the encoded message (often
-// starting with the right fingerprint, so decoding gets past the hash check).
+// starting with the right fingerprint, so decoding gets past the hash check). Decoded the way the
+// processes decode them (core::decode_lcm: lcm-gen's string decode throws on a length of 0).
 #include <memory>
 #include <polibot/clock_t.hpp>
 #include <polibot/drive_command_t.hpp>
@@ -15,6 +16,7 @@
 #include <polibot/terrain_class_t.hpp>
 #include <vector>
 
+#include "polibot/core/lcm_decode.hpp"
 #include "polibot/core/terrain_patch_decoder.hpp"
 
 namespace {
@@ -22,7 +24,7 @@ template <class M>
 void decode_as(const uint8_t* d, size_t n, bool with_hash) {
   static auto msg = std::make_unique<M>();
   if (!with_hash) {
-    msg->decode(d, 0, static_cast<int>(n));
+    polibot::core::decode_lcm(*msg, d, static_cast<int>(n));
     return;
   }
   // Prefix the right fingerprint so the fuzzer explores the fields, not the hash.
@@ -30,7 +32,7 @@ void decode_as(const uint8_t* d, size_t n, bool with_hash) {
   const int64_t h = M::getHash();
   for (int i = 0; i < 8; ++i) buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
   std::copy(d, d + n, buf.begin() + 8);
-  msg->decode(buf.data(), 0, static_cast<int>(buf.size()));
+  polibot::core::decode_lcm(*msg, buf.data(), static_cast<int>(buf.size()));
 }
 }  // namespace
 

@@ -104,6 +104,13 @@ void check_planner(const planner::PlannerNode& p) {
 }
 }  // namespace
 
+// The nodes are built before fuzzing starts (the suspension's sinkage tables take seconds under
+// ASan, which must not count against the first input's timeout).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  rig();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Rig& r = rig();
   fuzz::Bytes in(data, size);

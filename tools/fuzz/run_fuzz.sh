@@ -70,8 +70,8 @@ for t in $targets; do
   "$bin" "${common[@]}" -max_total_time="$secs" -artifact_prefix="$artifacts" "$corpus" > "$log" 2>&1
   rc=$?
   set -e
-  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1 || true)
+  cov=$( (grep -o 'cov: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)
   [ "$mode" = smoke ] && rm -rf "$corpus"
   if [ "$rc" != 0 ]; then
     echo "FAIL: $t (exit $rc) after ${runs:-?} runs; input in $artifacts"; tail -60 "$log"; fail=1

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "polibot/core/lcm_decode.hpp"
 #include "polibot/planner/mars_terrain.hpp"
 
 namespace polibot::planner {
@@ -238,7 +239,7 @@ void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t 
     }
     patch_new_ = true;
   } else if (std::strcmp(ch, kChTerrain) == 0) {
-    if (size > 4096 || terrain_scratch_.decode(data, 0, size) < 0) {
+    if (size > 4096 || core::decode_lcm(terrain_scratch_, data, size) < 0) {
       ++n_decode_errors_;
       return;
     }

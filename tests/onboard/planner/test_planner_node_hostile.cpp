@@ -10,6 +10,7 @@
 #include <limits>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
+#include <polibot/terrain_class_t.hpp>
 
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/planner/mars_terrain.hpp"
@@ -182,4 +183,20 @@ TEST(PlannerNodeHostile, NanPoseWhileDrivingNeverReachesTheStatus) {
     EXPECT_TRUE(std::isfinite(st.commanded_v_m_s));
     EXPECT_TRUE(std::isfinite(st.commanded_omega_rad_s));
   }
+}
+
+// Found by fuzz_lcm_messages: lcm-gen's string decode throws std::length_error on a string length
+// of 0; from on_lcm that ended the process. Now it is a counted decode error.
+TEST(PlannerNodeHostile, TerrainClassWithZeroStringLengthIsADecodeError) {
+  Rig r;
+  polibot::terrain_class_t c{};
+  c.class_name = "sand";
+  c.reason_detail = "ok";
+  std::vector<uint8_t> b(c.getEncodedSize());
+  c.encode(b.data(), 0, static_cast<int>(b.size()));
+  // hash 8 + utime 8 + window_start 8 + class_id 1, then the class_name length (big-endian)
+  b[25] = b[26] = b[27] = b[28] = 0;
+  const int64_t before = counter(r.node, "lcm_decode_errors");
+  EXPECT_NO_THROW(r.node.on_lcm("POLIBOT_TERRAIN", b.data(), static_cast<int>(b.size()), 0));
+  EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
 }
