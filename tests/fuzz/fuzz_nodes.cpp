@@ -15,6 +15,7 @@
 
 #include "fuzz_util.hpp"
 #include "polibot/core/params.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/planner/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "polibot/proprio/proprio_node.hpp"
@@ -65,19 +66,20 @@ Rig& rig() {
     g->goal[1] = t.goal_m[1];
     const std::string yaml =
         "map: {dtm: " + dir + "/dtm.tif, downsample: 2}\ngoal_m: [" + std::to_string(t.goal_m[0]) +
-        ", " + std::to_string(t.goal_m[1]) + "]\nthesis_reference: " POLIBOT_DATA_DIR
-        "/thesis-reference.json\nhapf: {weights: [0.25, 0.25, 0.25, 0.25], n_headings: 4}\n"
-        "local: {window_m: 10}\ndrive: {}\nreplan: {min_interval_s: 0.5}\n"
-        "bekker: {gravel: {n: 1.0, k_c: 10.0, k_phi: 5000.0}}\n";
+        ", " + std::to_string(t.goal_m[1]) +
+        "]\nhapf: {weights: [0.25, 0.25, 0.25, 0.25], n_headings: 4}\n"
+        "local: {window_m: 10}\ndrive: {}\nreplan: {min_interval_s: 0.5}\n";
+    const core::World world = core::load_world(POLIBOT_SOURCE_DIR "/params/world.yaml");
     auto pr = core::ParamReader::from_string(yaml, "fuzz_planner.yaml");
-    g->planner = std::make_unique<planner::PlannerNode>(planner::read_planner_config(pr));
+    g->planner = std::make_unique<planner::PlannerNode>(planner::read_planner_config(pr, world));
     proprio::ProprioConfig pc =
         proprio::load_proprio_params(POLIBOT_SOURCE_DIR "/onboard/proprio/params/proprio.yaml");
     pc.model_path.clear();
     g->prop = std::make_unique<proprio::ProprioNode>(pc, std::nullopt);
     auto sr = core::ParamReader::from_file(POLIBOT_SOURCE_DIR
                                            "/onboard/suspension/params/suspension.yaml");
-    g->susp = std::make_unique<suspension::SuspensionNode>(suspension::read_suspension_params(sr));
+    g->susp =
+        std::make_unique<suspension::SuspensionNode>(suspension::read_suspension_params(sr, world));
     return g;
   }();
   return *r;

@@ -18,7 +18,7 @@ namespace pp = polibot::planner;
 
 namespace {
 std::string tmp(const std::string& name) {
-  return "/tmp/pb_limits_" + std::to_string(getpid()) + "_" + name;
+  return ::testing::TempDir() + "pb_limits_" + std::to_string(getpid()) + "_" + name;
 }
 std::string write(const std::string& name, const std::string& text) {
   const std::string p = tmp(name);

@@ -13,6 +13,7 @@
 #include <polibot/terrain_class_t.hpp>
 
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/planner/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
 
@@ -22,7 +23,6 @@ using polibot::core::RecordingSink;
 using polibot::planner_status_t;
 
 namespace {
-const std::string kRef = POLIBOT_DATA_DIR "/thesis-reference.json";
 
 class NullCan : public polibot::core::CanSink {
  public:
@@ -60,12 +60,11 @@ pp::PlannerNodeConfig config() {
   const Scenario& s = scenario();
   const std::string yaml = "map: {dtm: " + s.dir + "/dtm.tif, downsample: 2}\n" + "goal_m: [" +
                            std::to_string(s.terrain.goal_m[0]) + ", " +
-                           std::to_string(s.terrain.goal_m[1]) + "]\nthesis_reference: " + kRef +
-                           "\nhapf: {weights: [0.25, 0.25, 0.25, 0.25]}\nlocal: {window_m: 20}\n"
-                           "drive: {}\nreplan: {min_interval_s: 1.0}\n"
-                           "bekker: {gravel: {n: 1.0, k_c: 10.0, k_phi: 5000.0}}\n";
+                           std::to_string(s.terrain.goal_m[1]) +
+                           "]\nhapf: {weights: [0.25, 0.25, 0.25, 0.25]}\nlocal: {window_m: 20}\n"
+                           "drive: {}\nreplan: {min_interval_s: 1.0}\n";
   auto r = polibot::core::ParamReader::from_string(yaml, "test.yaml");
-  return pp::read_planner_config(r);
+  return pp::read_planner_config(r, polibot::core::load_world(polibot::core::default_world_path()));
 }
 
 std::vector<uint8_t> encode_pose(double x, double y, double yaw, int64_t t) {

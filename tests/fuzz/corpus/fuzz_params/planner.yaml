@@ -1,12 +1,14 @@
 # polibot-planner parameters (read with polibot::core::ParamReader; every key is validated).
+# Gravity, the soil table of cost c4, the vehicle's dimensions and the suspension geometry come
+# from the stack's world description (world.yaml, `--world`), shared with polibot-suspension.
+# Paths here are relative to this file, then to the share folder (share/polibot).
 map:
-  # dtm: ../../../../shared/... .tif   # a DTM GDAL reads; omitted = the embedded synthetic Mars terrain
+  # dtm: maps/site.tif                # a DTM GDAL reads; omitted = the embedded synthetic Mars terrain
   # materials: materials.tif          # optional 8-bit material map (0 paved, 1 gravel, 2 sand)
   synthetic_seed: 1                   # seed of the embedded terrain (same as `polibot-plan generate --seed 1`)
   downsample: 2                       # global grid = DTM cell x 2 (thesis: 3)
   max_safe_slope_deg: 20              # α, Eq. 3.47
 # goal_m: [132.5, 173.7]              # map frame, m; omitted with the synthetic map = its goal
-thesis_reference: ../../../data/thesis-reference.json   # vehicle numbers, regolith Bekker
 hapf:
   n_headings: 12
   # w1..w4 (clearance, length, slope, sinkage), sum 1. The thesis used 0.25 each (Table 4.18); on the
@@ -42,9 +44,3 @@ replan:
   terrain_radius_m: 1.5
   min_interval_s: 5.0
   stuck_cycles: 30
-bekker:
-  gravity_m_s2: 3.721                 # Mars
-  gravel:                             # stiff granular soil (regolith comes from thesis-reference.json)
-    n: 1.0
-    k_c: 10.0
-    k_phi: 5000.0

@@ -7,7 +7,8 @@ sensor_publish_hz: 20        # POLIBOT_SENSORS rate
 stale_timeout_s: 0.05        # an input whose newest frame is older than this is stale (5 frames)
 max_stale_fraction: 0.05     # up to 5 % of a window's samples may hold a stale input (last value)
 max_abs_z: 10.0              # standardized feature beyond +-10 sd of training: UNKNOWN (out of range)
-model_file: ../models/terrain_default.pbtm   # relative to this file; absent -> UNKNOWN (no model)
+model_file: models/terrain_default.pbtm   # beside this file, else in share/polibot; must exist
+                                          # (no model_file key: windows are UNKNOWN)
 require_model: false
 vehicle:
   sprocket_radius_m: 0.1     # R_N: sprocket pitch diameter 200 mm (CONVENTIONS.md, thesis Table 4.6)

@@ -1,5 +1,6 @@
 # polibot-suspension parameters (onboard estimate of both sides' suspension state, 20 Hz).
-geometry_file: polibot_geometry.yaml   # relative to this file; shared with the simulator
+# The geometry file, gravity and the soil of sinkage_m come from the stack's world description
+# (world.yaml, `--world`), shared with polibot-planner and polibot-sim.
 period_us: 50000                       # 20 Hz step (CONVENTIONS.md channel table)
 pose_timeout_us: 500000                # no pose newer than this: STATUS_NO_INPUT
 patch_timeout_us: 2000000              # terrain patch older than this: flat terrain (2 Hz source)
@@ -12,9 +13,3 @@ profile_samples: 66                    # 2 cm spacing
 w3_ahead_of_pose_m: 0.304
 low_tension_threshold_n: 10.0          # detracking risk below this track tension
 max_iterations: 30                     # warm-started dogleg iterations per side per step
-sinkage:                               # sinkage_m of SUSPENSION_STATE (Eqs. 3.74-3.76)
-  gravity_m_s2: 9.81                   # the simulator runs Earth gravity; 3.721 on Mars
-  bekker:                              # loose regolith, thesis section 4.3 (= thesis-reference.json)
-    n: 1.0
-    k_c: 1.4                           # kN/m^(n+1)
-    k_phi: 820.0                       # kN/m^(n+2)
