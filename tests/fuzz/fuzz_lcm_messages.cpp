@@ -30,7 +30,8 @@ void decode_as(const uint8_t* d, size_t n, bool with_hash) {
   // Prefix the right fingerprint so the fuzzer explores the fields, not the hash.
   std::vector<uint8_t> buf(8 + n);
   const int64_t h = M::getHash();
-  for (int i = 0; i < 8; ++i) buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
+  for (int i = 0; i < 8; ++i)
+    buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
   std::copy(d, d + n, buf.begin() + 8);
   polibot::core::decode_lcm(*msg, buf.data(), static_cast<int>(buf.size()));
 }
@@ -43,7 +44,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const size_t n = size - 1;
   const bool hash = (sel & 0x80) != 0;
   switch (sel & 0x0F) {
-    case 0: decode_as<polibot::pose_t>(d, n, hash); break;
+    case 0:
+      decode_as<polibot::pose_t>(d, n, hash);
+      break;
     case 1: {
       static polibot::core::TerrainPatchDecoder patch;
       if (hash) {
@@ -58,15 +61,32 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       break;
     }
-    case 2: decode_as<polibot::terrain_class_t>(d, n, hash); break;
-    case 3: decode_as<polibot::clock_t>(d, n, hash); break;
-    case 4: decode_as<polibot::suspension_state_t>(d, n, hash); break;
-    case 5: decode_as<polibot::sensor_summary_t>(d, n, hash); break;
-    case 6: decode_as<polibot::drive_command_t>(d, n, hash); break;
-    case 7: decode_as<polibot::planner_status_t>(d, n, hash); break;
-    case 8: decode_as<polibot::path_t>(d, n, hash); break;
-    case 9: decode_as<polibot::sim_ground_truth_t>(d, n, hash); break;
-    default: break;
+    case 2:
+      decode_as<polibot::terrain_class_t>(d, n, hash);
+      break;
+    case 3:
+      decode_as<polibot::clock_t>(d, n, hash);
+      break;
+    case 4:
+      decode_as<polibot::suspension_state_t>(d, n, hash);
+      break;
+    case 5:
+      decode_as<polibot::sensor_summary_t>(d, n, hash);
+      break;
+    case 6:
+      decode_as<polibot::drive_command_t>(d, n, hash);
+      break;
+    case 7:
+      decode_as<polibot::planner_status_t>(d, n, hash);
+      break;
+    case 8:
+      decode_as<polibot::path_t>(d, n, hash);
+      break;
+    case 9:
+      decode_as<polibot::sim_ground_truth_t>(d, n, hash);
+      break;
+    default:
+      break;
   }
   return 0;
 }

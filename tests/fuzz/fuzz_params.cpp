@@ -1,5 +1,6 @@
 // YAML parameter files: the input as each process's parameter file (ParamReader checks, then the
-// planner / proprio / suspension readers) and as the world file. Only ParamError / runtime_error may come out.
+// planner / proprio / suspension readers) and as the world file. Only ParamError / runtime_error
+// may come out.
 #include <stdexcept>
 
 #include "fuzz_util.hpp"

@@ -169,9 +169,8 @@ int main(int argc, char** argv) {
       p.max_restarts = static_cast<int>(pr.get_int("max_restarts", 0, 1000, 5));
       p.required = pr.get_bool("required", false);
       p.restart_delay_s = pr.get_double("restart_delay_s", 0.0, 600.0, 0.5);
-      p.max_restart_delay_s =
-          pr.get_double("max_restart_delay_s", p.restart_delay_s, 3600.0,
-                        std::max(p.restart_delay_s, 10.0));
+      p.max_restart_delay_s = pr.get_double("max_restart_delay_s", p.restart_delay_s, 3600.0,
+                                            std::max(p.restart_delay_s, 10.0));
       const std::string log = pr.get_string("log", std::string());
       if (!log.empty()) p.log_path = (std::filesystem::path(log_dir) / log).string();
       if (pr.has("env")) p.env = pr.get_string_list("env");

@@ -45,9 +45,10 @@ LcmLogReader::~LcmLogReader() {
 void LcmLogReader::check_start(const std::string& name) {
   uint8_t b[4];
   const size_t n = std::fread(b, 1, 4, file_);
-  const char* why = n == 0 ? "is empty" : (n < 4 || be32(b) != kSync) ? "is not an LCM log (no "
-                                                                         "sync word at the start)"
-                                                                       : nullptr;
+  const char* why = n == 0                        ? "is empty"
+                    : (n < 4 || be32(b) != kSync) ? "is not an LCM log (no "
+                                                    "sync word at the start)"
+                                                  : nullptr;
   if (why) {
     std::fclose(file_);
     file_ = nullptr;

@@ -17,7 +17,7 @@
 namespace polibot::replay {
 
 struct LcmLogLimits {
-  int32_t max_channel_bytes = 256;           // LCM itself allows 255
+  int32_t max_channel_bytes = 256;            // LCM itself allows 255
   int32_t max_data_bytes = 16 * 1024 * 1024;  // largest message the stack writes is ~100 kB
 };
 
@@ -42,8 +42,7 @@ class LcmLogReader {
   // start with the sync word.
   explicit LcmLogReader(const std::string& path, LcmLogLimits limits = {});
   // Reads from memory (the fuzz target); `name` appears in error messages.
-  LcmLogReader(const uint8_t* data, size_t size, const std::string& name,
-               LcmLogLimits limits = {});
+  LcmLogReader(const uint8_t* data, size_t size, const std::string& name, LcmLogLimits limits = {});
   ~LcmLogReader();
   LcmLogReader(const LcmLogReader&) = delete;
   LcmLogReader& operator=(const LcmLogReader&) = delete;

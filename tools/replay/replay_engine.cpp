@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <deque>
 #include <lcm/lcm-cpp.hpp>
-
-#include "lcm_log_reader.hpp"
-#include "polibot/core/clock.hpp"
 #include <set>
 #include <stdexcept>
 
+#include "lcm_log_reader.hpp"
 #include "polibot/can_bus/can_transport.hpp"
+#include "polibot/core/clock.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 
 namespace polibot::replay {

@@ -56,10 +56,10 @@ int main(int argc, char** argv) {
                      a.c_str(), lo, text.c_str());
         return 2;
       }
-      (a == "--start" ? in.start_offset_s : a == "--duration" ? in.duration_s : in.max_time_jump_s) =
-          v;
-    }
-    else if (a == "--params") {
+      (a == "--start"      ? in.start_offset_s
+       : a == "--duration" ? in.duration_s
+                           : in.max_time_jump_s) = v;
+    } else if (a == "--params") {
       const std::string kv = next();
       const auto eq = kv.find('=');
       if (eq == std::string::npos) {
@@ -107,18 +107,19 @@ int main(int argc, char** argv) {
          static_cast<double>(st.skipped_time_us)) *
             1e-6);
     if (st.time_jumps_rejected || st.time_gaps_skipped)
-      std::printf("polibot-replay: %lld events with a time jump dropped, %lld gaps (%.3f s) not "
-                  "stepped through\n",
-                  static_cast<long long>(st.time_jumps_rejected),
-                  static_cast<long long>(st.time_gaps_skipped), st.skipped_time_us * 1e-6);
+      std::printf(
+          "polibot-replay: %lld events with a time jump dropped, %lld gaps (%.3f s) not "
+          "stepped through\n",
+          static_cast<long long>(st.time_jumps_rejected),
+          static_cast<long long>(st.time_gaps_skipped), st.skipped_time_us * 1e-6);
     if (st.input_damaged()) {
       const auto& d = st.lcm_damage;
       std::fprintf(stderr,
                    "polibot-replay: input damaged: %lld malformed candump lines; LCM log: %lld "
                    "damaged regions (%lld bytes skipped), %lld bad event headers%s\n",
                    static_cast<long long>(st.candump_malformed_lines),
-                   static_cast<long long>(d.damaged_regions), static_cast<long long>(d.bytes_skipped),
-                   static_cast<long long>(d.bad_headers),
+                   static_cast<long long>(d.damaged_regions),
+                   static_cast<long long>(d.bytes_skipped), static_cast<long long>(d.bad_headers),
                    d.truncated_tail ? ", truncated last event" : "");
       return 3;
     }

@@ -11,7 +11,8 @@ bool TerrainPatchDecoder::decode(const uint8_t* data, int size) {
   const int max_cells = terrain_patch_t::MAX_CELLS;
   if (m.rows < 2 || m.cols < 2 || m.rows > max_cells || m.cols > max_cells ||
       !(m.resolution_m >= kMinResolutionM && m.resolution_m <= kMaxResolutionM) ||
-      !(std::fabs(m.origin_m[0]) <= kMaxAbsOriginM) || !(std::fabs(m.origin_m[1]) <= kMaxAbsOriginM))
+      !(std::fabs(m.origin_m[0]) <= kMaxAbsOriginM) ||
+      !(std::fabs(m.origin_m[1]) <= kMaxAbsOriginM))
     return false;
   // Heights that are not a height (NaN, inf, beyond +-kMaxAbsHeightM) become unknown cells.
   const float unknown = unknown_height();

@@ -30,8 +30,9 @@ DatasetPtr open_raster(const std::string& path) {
       GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
   if (!ds) {
     const std::string why = CPLGetLastErrorMsg();
-    fail(path, "GDAL cannot open it: " +
-                   (why.empty() ? std::string("not a raster format GDAL knows, or unreadable") : why));
+    fail(path,
+         "GDAL cannot open it: " +
+             (why.empty() ? std::string("not a raster format GDAL knows, or unreadable") : why));
   }
   return DatasetPtr(ds);
 }
@@ -95,8 +96,8 @@ Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
   const int rows = ds->GetRasterYSize();
   if (cols < 3 || rows < 3) fail(path, "raster smaller than 3x3");
   if (static_cast<int64_t>(cols) * rows > options.max_cells)
-    fail(path, std::to_string(cols) + "x" + std::to_string(rows) + " cells is more than the limit " +
-                   std::to_string(options.max_cells));
+    fail(path, std::to_string(cols) + "x" + std::to_string(rows) +
+                   " cells is more than the limit " + std::to_string(options.max_cells));
   if (options.band < 1 || options.band > ds->GetRasterCount())
     fail(path, "band " + std::to_string(options.band) + " does not exist");
   GDALRasterBand* band = ds->GetRasterBand(options.band);

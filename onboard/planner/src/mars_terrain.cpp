@@ -92,8 +92,9 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
     throw std::runtime_error("generate_mars_terrain: size_m/resolution_m must give >= 16 cells");
   const double side = p.size_m / p.resolution_m;
   if (side * side > static_cast<double>(kMaxDtmCells))
-    throw std::runtime_error("generate_mars_terrain: " + std::to_string(side) + "^2 cells is more "
-                             "than the DTM limit of " + std::to_string(kMaxDtmCells) + " cells");
+    throw std::runtime_error("generate_mars_terrain: " + std::to_string(side) +
+                             "^2 cells is more than the DTM limit of " +
+                             std::to_string(kMaxDtmCells) + " cells");
   if (p.min_start_goal_m > p.max_start_goal_m || p.max_start_goal_m <= 0)
     throw std::runtime_error("generate_mars_terrain: bad start-goal distance range");
   const int n = static_cast<int>(std::lround(p.size_m / p.resolution_m));

@@ -48,8 +48,9 @@ MovingAiMap load_movingai_map(const std::string& path) {
       } else if (key == "map") {
         if (m.width <= 0 || m.height <= 0) fail(path, ln, "'map' before width/height");
         if (static_cast<int64_t>(m.width) * m.height > kMaxMovingAiCells)
-          fail(path, ln, std::to_string(m.width) + "x" + std::to_string(m.height) +
-                             " cells is more than the limit " + std::to_string(kMaxMovingAiCells));
+          fail(path, ln,
+               std::to_string(m.width) + "x" + std::to_string(m.height) +
+                   " cells is more than the limit " + std::to_string(kMaxMovingAiCells));
         m.blocked.assign(static_cast<size_t>(m.width) * m.height, 1);
         in_map = true;
       } else {
@@ -62,8 +63,9 @@ MovingAiMap load_movingai_map(const std::string& path) {
       fail(path, ln, "more than " + std::to_string(m.height) + " map lines");
     }
     if (line.size() != static_cast<size_t>(m.width))
-      fail(path, ln, "map line of " + std::to_string(line.size()) + " characters, width is " +
-                         std::to_string(m.width));
+      fail(path, ln,
+           "map line of " + std::to_string(line.size()) + " characters, width is " +
+               std::to_string(m.width));
     for (int x = 0; x < m.width; ++x) {
       const char ch = line[x];
       const bool passable = ch == '.' || ch == 'G' || ch == 'S';
@@ -109,8 +111,9 @@ std::vector<MovingAiScenario> load_movingai_scen(const std::string& path) {
     if (s.start_x < 0 || s.start_y < 0 || s.goal_x < 0 || s.goal_y < 0 ||
         s.start_x >= s.map_width || s.goal_x >= s.map_width || s.start_y >= s.map_height ||
         s.goal_y >= s.map_height)
-      fail(path, ln, "start or goal outside the " + std::to_string(s.map_width) + "x" +
-                         std::to_string(s.map_height) + " map");
+      fail(path, ln,
+           "start or goal outside the " + std::to_string(s.map_width) + "x" +
+               std::to_string(s.map_height) + " map");
     if (!std::isfinite(s.optimal_length))
       fail(path, ln, "optimal length must be finite (negative: no path)");
     if (out.size() >= static_cast<size_t>(kMaxMovingAiScenarios))

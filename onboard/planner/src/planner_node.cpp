@@ -474,8 +474,7 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   } else if (!planned_) {
     plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
   } else if (status_.state == planner_status_t::STATE_NO_PATH && retry_may_help() &&
-             now_us - last_replan_us_ >=
-                 static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
+             now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
     // A start-dependent failure (start in an obstacle after pose noise, solver failure) can clear
     // when the rover or the map changes: retry at the replanning interval.
     last_replan_us_ = now_us;

@@ -97,8 +97,8 @@ struct ScratchWindow {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 2 || (argc == 2 && (std::strcmp(argv[1], "--help") == 0 ||
-                                 std::strcmp(argv[1], "-h") == 0))) {
+  if (argc > 2 ||
+      (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0))) {
     std::printf("usage: polibot-bench-proprio [SAMPLES]  (default 60000: 10 min at 100 Hz)\n");
     return argc == 2 ? 0 : 2;
   }

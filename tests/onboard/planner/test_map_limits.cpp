@@ -46,7 +46,7 @@ std::string geotiff(const std::string& name, int cols, int rows, int bands, GDAL
   char** opt = CSLSetNameValue(nullptr, "SPARSE_OK", "TRUE");
   opt = CSLSetNameValue(opt, "TILED", "YES");
   GDALDataset* ds = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(p.c_str(), cols, rows,
-                                                                              bands, t, opt);
+                                                                             bands, t, opt);
   CSLDestroy(opt);
   double gt[6] = {0, px, 0, rows * px, 0, -px};
   ds->SetGeoTransform(gt);
@@ -100,8 +100,8 @@ TEST(MapLimits, HugeSparseGeoTiffFailsBeforeReading) {
 }
 
 TEST(MapLimits, AllNodataDemIsAnErrorNotAStartInObstacle) {
-  const std::string p = geotiff("nodata.tif", 8, 8, 1, GDT_Float32, 1.0,
-                                std::vector<float>(64, -9999.0f));
+  const std::string p =
+      geotiff("nodata.tif", 8, 8, 1, GDT_Float32, 1.0, std::vector<float>(64, -9999.0f));
   EXPECT_NE(error_of([&] { pp::load_dtm(p); }).find("no cell has a known height"),
             std::string::npos);
 }

@@ -18,9 +18,9 @@
 #include "polibot/planner/planner_node.hpp"
 
 namespace pp = polibot::planner;
+using polibot::planner_status_t;
 using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
-using polibot::planner_status_t;
 
 namespace {
 
@@ -37,8 +37,9 @@ struct Scenario {
 const Scenario& scenario() {
   static Scenario s = [] {
     Scenario out;
-    out.dir = (std::filesystem::temp_directory_path() / ("pb_hostile_" + std::to_string(::getpid())))
-                  .string();
+    out.dir =
+        (std::filesystem::temp_directory_path() / ("pb_hostile_" + std::to_string(::getpid())))
+            .string();
     std::filesystem::create_directories(out.dir);
     pp::MarsTerrainParams p;
     p.seed = 3;

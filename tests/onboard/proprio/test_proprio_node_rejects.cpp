@@ -20,7 +20,8 @@ int64_t counter(const core::Node& n, const std::string& name) {
 }  // namespace
 
 TEST(ProprioNodeRejects, EachReasonHasItsOwnCounter) {
-  proprio::ProprioConfig cfg = proprio::load_proprio_params(POLIBOT_SOURCE_DIR "/onboard/proprio/params/proprio.yaml");
+  proprio::ProprioConfig cfg =
+      proprio::load_proprio_params(POLIBOT_SOURCE_DIR "/onboard/proprio/params/proprio.yaml");
   cfg.model_path.clear();
   proprio::ProprioNode node(cfg, std::nullopt);
   can::CanFrame bad_crc{};

@@ -68,12 +68,18 @@ int main(int argc, char** argv) {
   double from_s = 5, to_s = 30;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--lcm") lcm_url = v;
-    else if (a == "--can") can_url = v;
-    else if (a == "--seed") seed = static_cast<unsigned>(std::stoul(v));
-    else if (a == "--from") from_s = std::stod(v);
-    else if (a == "--to") to_s = std::stod(v);
-    else if (a == "--kill") kill_name = v;
+    if (a == "--lcm")
+      lcm_url = v;
+    else if (a == "--can")
+      can_url = v;
+    else if (a == "--seed")
+      seed = static_cast<unsigned>(std::stoul(v));
+    else if (a == "--from")
+      from_s = std::stod(v);
+    else if (a == "--to")
+      to_s = std::stod(v);
+    else if (a == "--kill")
+      kill_name = v;
     else {
       std::fprintf(stderr, "polibot-fault-injector: unknown argument %s\n", a.c_str());
       return 2;
@@ -89,8 +95,8 @@ int main(int argc, char** argv) {
   auto bus = polibot::can_bus::open_can_transport(can_url);
 
   enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kKill, kCount };
-  const char* names[] = {"clock jump", "NaN poses", "1e20 yaw pose", "absurd patch",
-                         "corrupt CAN burst", "kill"};
+  const char* names[] = {"clock jump",   "NaN poses",         "1e20 yaw pose",
+                         "absurd patch", "corrupt CAN burst", "kill"};
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> when(from_s, to_s);
   double at[kCount];

@@ -92,7 +92,8 @@ class ManualClock final : public Clock {
   bool is_external() const override { return true; }
   TimeGate::Verdict set(int64_t t_us) {
     const TimeGate::Verdict v = gate_.check(t_us);
-    if (v == TimeGate::Verdict::kAccepted || v == TimeGate::Verdict::kResync) now_us_ = gate_.last();
+    if (v == TimeGate::Verdict::kAccepted || v == TimeGate::Verdict::kResync)
+      now_us_ = gate_.last();
     return v;
   }
   int64_t backwards_count() const { return gate_.backwards(); }
