@@ -68,7 +68,7 @@ Rig& rig() {
                              std::to_string(t.goal_m[0]) + ", " + std::to_string(t.goal_m[1]) +
                              "]\nhapf: {weights: [0.25, 0.25, 0.25, 0.25], n_headings: 4}\n"
                              "local: {window_m: 10}\ndrive: {}\nreplan: {min_interval_s: 0.5}\n";
-    const core::World world = core::load_world(POLIBOT_SOURCE_DIR "/params/world.yaml");
+    const core::World world = core::load_world(core::default_world_path());
     auto pr = core::ParamReader::from_string(yaml, "fuzz_planner.yaml");
     g->planner = std::make_unique<planner::PlannerNode>(planner::read_planner_config(pr, world));
     proprio::ProprioConfig pc =

@@ -12,7 +12,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const polibot::core::World world =
-      polibot::core::load_world(POLIBOT_SOURCE_DIR "/params/world.yaml");
+      polibot::core::load_world(polibot::core::default_world_path());
   if (size > 8192) return 0;  // yaml-cpp recurses per nesting level: keep inputs realistic
   const std::string text(reinterpret_cast<const char*>(data), size);
   for (int which = 0; which < 4; ++which) {

@@ -239,7 +239,8 @@ void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t 
     }
     patch_new_ = true;
   } else if (std::strcmp(ch, kChTerrain) == 0) {
-    if (size > 4096 || core::decode_lcm(terrain_scratch_, data, size) < 0) {
+    if (size > 4096 || !core::terrain_class_strings_ok(data, size) ||
+        core::decode_lcm(terrain_scratch_, data, size) < 0) {
       ++n_decode_errors_;
       return;
     }

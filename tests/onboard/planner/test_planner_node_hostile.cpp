@@ -12,6 +12,7 @@
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_class_t.hpp>
 
+#include "polibot/core/lcm_decode.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/world.hpp"
 #include "polibot/planner/mars_terrain.hpp"
@@ -199,4 +200,24 @@ TEST(PlannerNodeHostile, TerrainClassWithZeroStringLengthIsADecodeError) {
   const int64_t before = counter(r.node, "lcm_decode_errors");
   EXPECT_NO_THROW(r.node.on_lcm("POLIBOT_TERRAIN", b.data(), static_cast<int>(b.size()), 0));
   EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
+}
+
+// Found by fuzz_lcm_messages: lcm-gen computes `len - 1` on the string length: INT32_MIN overflows
+// (undefined behaviour, in practice a 2 GB read beyond the message). The planner pre-checks the
+// string lengths of POLIBOT_TERRAIN before decoding.
+TEST(PlannerNodeHostile, TerrainClassWithMinimumStringLengthIsADecodeError) {
+  Rig r;
+  polibot::terrain_class_t c{};
+  c.class_name = "sand";
+  c.reason_detail = "ok";
+  std::vector<uint8_t> b(c.getEncodedSize());
+  c.encode(b.data(), 0, static_cast<int>(b.size()));
+  b[25] = 0x80;
+  b[26] = b[27] = b[28] = 0;
+  EXPECT_FALSE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+  const int64_t before = counter(r.node, "lcm_decode_errors");
+  r.node.on_lcm("POLIBOT_TERRAIN", b.data(), static_cast<int>(b.size()), 0);
+  EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
+  c.encode(b.data(), 0, static_cast<int>(b.size()));
+  EXPECT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
 }
