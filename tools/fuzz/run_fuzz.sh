@@ -32,9 +32,10 @@ rm -rf "$probe"
 targets=${FUZZ_TARGETS:-"fuzz_can_codec fuzz_candump fuzz_udpbus fuzz_lcm_messages fuzz_lcm_log fuzz_movingai fuzz_dtm fuzz_params fuzz_terrain_model fuzz_nodes"}
 
 if [ ! -f "$FB/build.ninja" ]; then
+  mkdir -p "$FB"
   cmake -S "$S" -B "$FB" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOLIBOT_FUZZ=ON \
-    -DCMAKE_CXX_COMPILER="$CXX" -DCMAKE_C_COMPILER="$CC" > "$FB.cmake.log" 2>&1 \
-    || { cat "$FB.cmake.log"; exit 1; }
+    -DCMAKE_CXX_COMPILER="$CXX" -DCMAKE_C_COMPILER="$CC" > "$FB/configure.log" 2>&1 \
+    || { cat "$FB/configure.log"; exit 1; }
 fi
 # shellcheck disable=SC2086
 nice -n 5 ninja -C "$FB" -j "${FUZZ_JOBS:-2}" $targets
