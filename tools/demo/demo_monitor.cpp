@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -36,6 +37,26 @@
 #include "polibot/planner/planning_grid.hpp"
 
 namespace {
+// JSON has no NaN or infinity: a figure that could not be computed (e.g. no pose scored) is null.
+// Replaces the stream's "nan", "-nan", "inf", "-inf" number tokens after ':' ',' or '['.
+std::string json_non_finite_as_null(const std::string& in) {
+  std::string out;
+  out.reserve(in.size());
+  for (size_t i = 0; i < in.size();) {
+    const bool after_sep = !out.empty() && (out.back() == ' ' || out.back() == ':' ||
+                                            out.back() == ',' || out.back() == '[');
+    const size_t k = i + (in[i] == '-' ? 1 : 0);
+    const bool word_ends = k + 3 >= in.size() || !std::isalnum(static_cast<unsigned char>(in[k + 3]));
+    if (after_sep && word_ends && (in.compare(k, 3, "nan") == 0 || in.compare(k, 3, "inf") == 0)) {
+      out += "null";
+      i = k + 3;
+      continue;
+    }
+    out += in[i++];
+  }
+  return out;
+}
+
 
 struct Sample {
   double t_s, x, y, dist_goal, pitch_pred, pitch_meas;
@@ -270,8 +291,9 @@ class Monitor {
       first = false;
     }
     j << "\n  }\n}\n";
-    std::ofstream(dir + "/summary.json") << j.str();
-    std::printf("\n[demo] ===== summary =====\n%s", j.str().c_str());
+    const std::string text = json_non_finite_as_null(j.str());
+    std::ofstream(dir + "/summary.json") << text;
+    std::printf("\n[demo] ===== summary =====\n%s", text.c_str());
   }
 
   // Right panel: the harmonic potential of the global plan from the start to the goal (the same

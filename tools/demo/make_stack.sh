@@ -68,6 +68,7 @@ YAML
     command: $sim_cmd
     env: ["POLIBOT_MAP_DIR=$maps"]
     restart: false
+    required: true
     log: sim.log
 YAML
 [ "$localization" = odometry ] && cat <<YAML
@@ -84,6 +85,7 @@ cat <<YAML
     log: suspension.log
   - name: planner
     command: [polibot-planner, --clock, sim, --can, "$can", --lcm, "$lcm", --no-mlock$planner_args]
+    required: true
     log: planner.log
   - name: logger
     command: [lcm-logger, "--lcm-url=$lcm", --quiet, -f, "$OUT/polibot.lcmlog"]

@@ -28,4 +28,5 @@ processes:
   - name: planner
     command: [polibot-planner, --can, "socketcan:can0", --rt-priority, "55"]
     max_restarts: 10
+    required: true                     # no planner, no drive commands: stop the stack
     log: planner.log
