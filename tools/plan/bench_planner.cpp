@@ -213,31 +213,28 @@ std::string bench_grid(Case& c, bool quick) {
   pp::LaplaceSolver solver(p.rows, p.cols);
   pp::LaplaceSettings st;
   st.tolerance = 1e-10;
-  std::vector<double> times;
+  // Median CPU time of `reps` solves from the same start, setup included.
+  auto time_solve = [&](const pp::LaplaceSettings& settings, std::vector<double>* field,
+                        pp::SolveStats* stats) {
+    std::vector<double> t;
+    for (int k = 0; k < reps; ++k) {
+      *field = p.phi;
+      solver.invalidate_setup();
+      const auto t0 = CpuClock::now();
+      *stats = solver.solve(p.rows, p.cols, p.type.data(), field->data(), settings);
+      t.push_back(ms_since(t0));
+    }
+    return median_of(t);
+  };
   pp::SolveStats s;
   std::vector<double> ours;
-  for (int k = 0; k < reps; ++k) {
-    ours = p.phi;
-    solver.invalidate_setup();
-    const auto t0 = CpuClock::now();
-    s = solver.solve(p.rows, p.cols, p.type.data(), ours.data(), st);
-    times.push_back(ms_since(t0));
-  }
-  const double solve_ms = median_of(times);
+  const double solve_ms = time_solve(st, &ours, &s);
   // The planner's own settings: work bound and the sparse direct fallback (HapfParams default).
   pp::LaplaceSettings sp = pp::HapfParams::default_solver();
   sp.tolerance = 1e-10;
-  std::vector<double> pl_times;
   pp::SolveStats sps;
   std::vector<double> ours_p;
-  for (int k = 0; k < reps; ++k) {
-    ours_p = p.phi;
-    solver.invalidate_setup();
-    const auto t0 = CpuClock::now();
-    sps = solver.solve(p.rows, p.cols, p.type.data(), ours_p.data(), sp);
-    pl_times.push_back(ms_since(t0));
-  }
-  const double psolve_ms = median_of(pl_times);
+  const double psolve_ms = time_solve(sp, &ours_p, &sps);
   // Independent residual of the planner-settings field (the operator rebuilt from the types).
   const double sps_check =
       pp::laplace_relative_residual(p.rows, p.cols, p.type.data(), ours_p.data());

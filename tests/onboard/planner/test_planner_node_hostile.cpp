@@ -17,6 +17,7 @@
 #include "polibot/core/world.hpp"
 #include "polibot/planner/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
+#include "small_mars.hpp"
 
 namespace pp = polibot::planner;
 using polibot::planner_status_t;
@@ -42,16 +43,7 @@ const Scenario& scenario() {
         (std::filesystem::temp_directory_path() / ("pb_hostile_" + std::to_string(::getpid())))
             .string();
     std::filesystem::create_directories(out.dir);
-    pp::MarsTerrainParams p;
-    p.seed = 3;
-    p.size_m = 60;
-    p.min_start_goal_m = 35;
-    p.max_start_goal_m = 45;
-    p.blocking_crater_radius_m = 6;
-    p.crater_radius_max_m = 5;
-    p.n_craters = 4;
-    p.n_rock_fields = 2;
-    out.terrain = pp::generate_mars_scenario(p);
+    out.terrain = pp::generate_mars_scenario(pp::testing::small_mars_params());
     pp::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
     return out;
   }();

@@ -1,0 +1,21 @@
+#pragma once
+// The small synthetic map the planner-node tests drive on (60 m at 0.25 m, start-goal 35-45 m,
+// seed 3): one definition so the tests use the same map.
+#include "polibot/planner/mars_terrain.hpp"
+
+namespace polibot::planner::testing {
+
+inline MarsTerrainParams small_mars_params() {
+  MarsTerrainParams p;
+  p.seed = 3;
+  p.size_m = 60;
+  p.min_start_goal_m = 35;
+  p.max_start_goal_m = 45;
+  p.blocking_crater_radius_m = 6;
+  p.crater_radius_max_m = 5;
+  p.n_craters = 4;
+  p.n_rock_fields = 2;
+  return p;
+}
+
+}  // namespace polibot::planner::testing
