@@ -16,8 +16,9 @@ DEBIAN_PACKAGES=(
   dpkg-dev file   # make package: CPack runs dpkg-shlibdeps for Depends
   python3-yaml python3-matplotlib slurm-wlm munge   # polibot-campaign and its Slurm test
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
+  ccache   # optional compile cache: CMake uses it when present (faster rebuilds, several work trees)
 )
-PYTHON_PACKAGES=(cantools python-can)
+PYTHON_PACKAGES=(cantools python-can lizard)   # lizard: make lint (function length/complexity)
 
 missing=()
 for p in "${DEBIAN_PACKAGES[@]}"; do
