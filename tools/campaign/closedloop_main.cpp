@@ -4,9 +4,12 @@
 //                      [--suspension-params FILE] [--planner-params FILE] [--world FILE]
 //                      [--timeout-sim S]
 //                      [--after-finish S] [--candump 0|1] [--log all|monitor]
+//                      [--localization sim|odometry] [--odometry-params FILE]
+//                      [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
+//                      [--pose-fix-until S]
 //
 // The simulator (polibot::sim::Simulation) and the onboard Node objects (proprio, suspension,
-// planner — the same classes the polibot-<process> executables run, built by polibot_replay's
+// planner, and with --localization odometry the estimator — the same classes the polibot-<process> executables run, built by polibot_replay's
 // make_node) are stepped in one thread in lockstep: after each 1 ms physics step every node whose
 // period boundary has passed is stepped, in a fixed order. The simulator's CAN frames and LCM
 // messages reach the nodes before their next step (as on one host); a node's LCM output reaches the
@@ -20,9 +23,12 @@
 // at init and per component in the loop — machine-dependent, so kept out of the deterministic
 // outputs).
 // The run stops --after-finish S of sim time after the planner reports GOAL_REACHED or NO_PATH,
-// or at --timeout-sim. Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
+// or at --timeout-sim. --localization odometry is the rover stack: the simulator publishes no
+// POLIBOT_POSE, polibot-odometry's node does, from the CAN frames and the simulator's absolute
+// fixes (--pose-fix-*, the simulator's PoseOutput; default none). Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
 #include <time.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -59,6 +65,9 @@ struct Options {
   double after_finish_s = 1.5;
   bool candump = false;
   bool log_all = true;
+  bool odometry = false;          // --localization odometry
+  std::string odometry_params;    // "" = odometry.yaml of the config folder
+  polibot::sim::PoseOutput pose;  // the simulator's localisation output
 };
 
 // What polibot-demo-monitor reads (--log monitor): the terrain patches and the high-rate sensor
@@ -72,7 +81,8 @@ bool monitor_channel(const char* channel) {
   return false;
 }
 
-const char* kNodeNames[3] = {"proprio", "suspension", "planner"};
+constexpr int kMaxNodes = 4;
+const char* kNodeNames[kMaxNodes] = {"proprio", "suspension", "planner", "odometry"};
 
 // Routes every message to the LCM log and to the nodes subscribed to it (except its sender).
 // Watches the planner status for the end of the run.
@@ -107,7 +117,7 @@ class Router final : public polibot::core::MessageSink {
   }
   int sender_ = -1;  // -1 = simulator
   int64_t finished_at_us = -1;
-  double cpu_s[3] = {0, 0, 0};
+  double cpu_s[kMaxNodes] = {0, 0, 0, 0};
 
  private:
   polibot::core::LcmLogSink& log_;
@@ -163,7 +173,9 @@ int usage() {
       "usage: polibot-closedloop --scenario FILE --out DIR [--sim-params FILE]\n"
       "         [--proprio-params FILE] [--suspension-params FILE] [--planner-params FILE]\n"
       "         [--world FILE] [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log "
-      "all|monitor]\n");
+      "all|monitor]\n"
+      "         [--localization sim|odometry] [--odometry-params FILE] [--pose-fix-rate HZ]\n"
+      "         [--pose-fix-noise M] [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n");
   return 2;
 }
 
@@ -194,19 +206,37 @@ bool parse(int argc, char** argv, Options& o) {
       o.candump = v == "1";
     else if (a == "--log" && (v == "all" || v == "monitor"))
       o.log_all = v == "all";
+    else if (a == "--localization" && (v == "sim" || v == "odometry"))
+      o.odometry = v == "odometry";
+    else if (a == "--odometry-params")
+      o.odometry_params = v;
+    else if (a == "--pose-fix-rate")
+      o.pose.fix_rate_hz = std::stod(v);
+    else if (a == "--pose-fix-noise")
+      o.pose.fix_noise_m = std::stod(v);
+    else if (a == "--pose-fix-yaw-noise")
+      o.pose.fix_yaw_noise_rad = std::stod(v);
+    else if (a == "--pose-fix-until")
+      o.pose.fix_until_s = std::stod(v);
     else
       return false;
   }
-  return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 && o.after_finish_s >= 0;
+  o.pose.publish_pose = !o.odometry;
+  const bool fix_ok = std::isfinite(o.pose.fix_rate_hz) && o.pose.fix_rate_hz >= 0 &&
+                      o.pose.fix_rate_hz <= 1000 && std::isfinite(o.pose.fix_noise_m) &&
+                      o.pose.fix_noise_m >= 0 && std::isfinite(o.pose.fix_yaw_noise_rad) &&
+                      o.pose.fix_yaw_noise_rad >= 0 && std::isfinite(o.pose.fix_until_s);
+  return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 &&
+         o.after_finish_s >= 0 && fix_ok;
 }
 
 void write_timing(const Options& o, double wall, double init_cpu, double sim_cpu,
-                  const double* node_cpu, int64_t sim_us, const char* end) {
+                  const double* node_cpu, int n_nodes, int64_t sim_us, const char* end) {
   std::ofstream f(o.out_dir + "/timing.json");
   f << "{\n  \"engine\": \"lockstep\",\n  \"end\": \"" << end
     << "\",\n  \"sim_time_s\": " << sim_us * 1e-6 << ",\n  \"wall_time_s\": " << wall
     << ",\n  \"init_cpu_s\": " << init_cpu << ",\n  \"cpu_s\": {\"sim\": " << sim_cpu;
-  for (int i = 0; i < 3; ++i) f << ", \"" << kNodeNames[i] << "\": " << node_cpu[i];
+  for (int i = 0; i < n_nodes; ++i) f << ", \"" << kNodeNames[i] << "\": " << node_cpu[i];
   f << "}\n}\n";
   if (!f) throw std::runtime_error("cannot write " + o.out_dir + "/timing.json");
 }
@@ -223,12 +253,15 @@ int main(int argc, char** argv) try {
   sc.duration_s = o.timeout_sim_s;
   const polibot::sim::SimParams sp = polibot::sim::load_sim_params(o.sim_params);
   polibot::sim::Simulation sim(sc, sp);
+  sim.set_pose_output(o.pose);
 
   std::vector<polibot::replay::MadeNode> made;
   std::vector<polibot::core::Node*> nodes;
   std::vector<std::vector<std::string>> subs;
-  for (int i = 0; i < 3; ++i) {
-    made.push_back(polibot::replay::make_node(kNodeNames[i], o.params[i], o.world));
+  const int n_nodes = o.odometry ? 4 : 3;
+  for (int i = 0; i < n_nodes; ++i) {
+    const std::string& params = i < 3 ? o.params[i] : o.odometry_params;
+    made.push_back(polibot::replay::make_node(kNodeNames[i], params, o.world));
     nodes.push_back(made.back().node.get());
     subs.push_back(nodes.back()->lcm_channels());
   }
@@ -271,7 +304,7 @@ int main(int argc, char** argv) try {
     }
   }
   if (candump) candump->flush();
-  write_timing(o, wall_s() - wall0, init_cpu, sim_cpu, router.cpu_s, sim.now_us(), end);
+  write_timing(o, wall_s() - wall0, init_cpu, sim_cpu, router.cpu_s, n_nodes, sim.now_us(), end);
   std::fprintf(stderr, "polibot-closedloop: %s after %.1f s simulated, %.1f s wall\n", end,
                sim.now_us() * 1e-6, wall_s() - wall0);
   return 0;

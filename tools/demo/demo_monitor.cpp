@@ -537,7 +537,9 @@ std::string read_log(const std::string& path, Monitor& mon, double timeout_sim) 
         dispatch<polibot::planner_status_t, &Monitor::on_status>(*ev, "POLIBOT_PLANNER_STATUS",
                                                                  &mon) ||
         dispatch<polibot::path_t, &Monitor::on_path>(*ev, "POLIBOT_PATH_GLOBAL", &mon) ||
-        dispatch<polibot::health_t, &Monitor::on_health>(*ev, "POLIBOT_HEALTH", &mon);
+        dispatch<polibot::health_t, &Monitor::on_health>(*ev, "POLIBOT_HEALTH", &mon) ||
+        dispatch<polibot::pose_t, &Monitor::on_pose>(*ev, "POLIBOT_POSE", &mon) ||
+        dispatch<polibot::odometry_state_t, &Monitor::on_odometry>(*ev, "POLIBOT_ODOMETRY", &mon);
     if (mon.sim_time_s() > timeout_sim) return "simulated-time limit";
   }
   return mon.finished() ? "planner finished" : "simulated-time limit";

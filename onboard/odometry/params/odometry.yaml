@@ -28,7 +28,7 @@ initial_pose:
   position_std_m: 0.05         # used with source: params
   yaw_std_rad: 0.01
   attitude_std_rad: 0.01
-  gyro_bias_std_rad_s: 0.0005  # after alignment
+  gyro_bias_std_rad_s: 0.00003 # after alignment: 5 s at 100 Hz of 0.002 rad/s gyro noise gives 0.002/sqrt(500) = 9e-5 (issue 12 tuning: 5e-4 let the track measurements drag the z bias, 0.36 rad yaw error over 220 m)
   accel_bias_std_m_s2: 0.05
   slip_std: 0.1
 
@@ -43,10 +43,12 @@ filter:
   slip_walk: 0.05              # 1/sqrt(s)
   slip_min_speed_m_s: 0.05     # slips are held (not observable) below this track speed
   slip_time_constant_s: 2.0    # slips revert to 0 with this time constant: the common mode (both tracks) is weakly observable without fixes
-  lateral_fraction: 0.02       # sideslip as position noise, fraction of |v_x| per sqrt(Hz)
+  lateral_fraction: 0.5        # sideslip as position noise, fraction of |v_x| per sqrt(Hz)
   position_floor_density: 0.0001
   track_speed_noise_m_s: 0.005
   kinematic_noise_m_s: 0.01
+  common_slip_noise_m_s: 0.01  # soft prior h_l S_l + h_r S_r = 0 (m/s) while turning: the common slip is weakly observable (issue 12 tuning; 0 = off)
+  common_slip_min_yaw_rate_rad_s: 0.005 # ... applied while the rover turns at least this fast (gyro)
   gyro_noise_rad_s: 0.002
   accel_noise_m_s2: 0.3        # incl. vibration of the hull
   hard_accel_threshold_m_s2: 0.5

@@ -25,6 +25,8 @@ FilterConfig read_filter(core::ParamReader f, const TrackGeometry& geometry) {
   c.position_floor_density = f.get_double("position_floor_density", 1e-7, 10.0);
   c.track_speed_noise_m_s = f.get_double("track_speed_noise_m_s", 1e-6, 10.0);
   c.kinematic_noise_m_s = f.get_double("kinematic_noise_m_s", 1e-6, 10.0);
+  c.common_slip_noise_m_s = f.get_double("common_slip_noise_m_s", 0.0, 10.0);
+  c.common_slip_min_yaw_rate_rad_s = f.get_double("common_slip_min_yaw_rate_rad_s", 0.0, 10.0);
   c.gyro_noise_rad_s = f.get_double("gyro_noise_rad_s", 1e-7, 1.0);
   c.accel_noise_m_s2 = f.get_double("accel_noise_m_s2", 1e-4, 100.0);
   c.hard_accel_threshold_m_s2 = f.get_double("hard_accel_threshold_m_s2", 0.01, 100.0);

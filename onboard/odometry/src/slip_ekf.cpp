@@ -211,7 +211,23 @@ UpdateResult SlipEkf::update_tracks(double u_l, double u_r, double gyro_z, doubl
     Eigen::Matrix2d R;
     R << sk * sk + ol * ol * su * su + sg * sg, -sg * sg,  //
         -sg * sg, sk * sk + orr * orr * su * su + sg * sg;
-    res = fuse<2>(y, H, R, config_.gate_tracks, nis);
+    const double sc = config_.common_slip_noise_m_s;
+    if (sc > 0.0 && H(0, kSlipL) != 0.0 && H(1, kSlipR) != 0.0 &&
+        std::abs(r) >= config_.common_slip_min_yaw_rate_rad_s) {
+      // Third row, the common-mode prior: 0 = h_l S_l + h_r S_r (see FilterConfig). A stuck turn
+      // on the spot (h_l = -h_r, S_l = S_r) satisfies it, so the hazard stays observable.
+      Eigen::Vector3d y3(y[0], y[1], -(h_l * x_[kSlipL] + h_r * x_[kSlipR]));
+      Eigen::Matrix<double, 3, kStateSize> H3 = Eigen::Matrix<double, 3, kStateSize>::Zero();
+      H3.topRows<2>() = H;
+      H3(2, kSlipL) = h_l;
+      H3(2, kSlipR) = h_r;
+      Eigen::Matrix3d R3 = Eigen::Matrix3d::Zero();
+      R3.topLeftCorner<2, 2>() = R;
+      R3(2, 2) = sc * sc;
+      res = fuse<3>(y3, H3, R3, config_.gate_tracks, nis);
+    } else {
+      res = fuse<2>(y, H, R, config_.gate_tracks, nis);
+    }
   }
   tracks_.count(res, nis);
   return res;

@@ -67,6 +67,14 @@ struct FilterConfig {
   // Measurement noise.
   double track_speed_noise_m_s = 0.005;    // encoder-derived track speed, per sample
   double kinematic_noise_m_s = 0.01;       // unmodelled track/ground kinematics, per sample
+  // Soft prior on the common mode of the slips, h_l S_l + h_r S_r = 0 (m/s): the slip speed the
+  // two tracks share is barely observable from encoders + IMU, so without it the minimum-norm
+  // split of the turning slip (gyro vs track difference) sets the forward speed. <= 0: off.
+  // Applied only while turning, |bias-corrected gyro z| >= common_slip_min_yaw_rate_rad_s: driving
+  // straight the two slips are split evenly anyway, and a real common slip (soft ground, a track
+  // slipping more than the other) must not be hidden.
+  double common_slip_noise_m_s = 0.01;
+  double common_slip_min_yaw_rate_rad_s = 0.05;
   double gyro_noise_rad_s = 0.002;         // per sample (for r in the track update, ZUPT)
   double accel_noise_m_s2 = 0.3;           // per sample, incl. vibration
   double hard_accel_threshold_m_s2 = 0.5;  // | |f| - g | above this: no attitude update
