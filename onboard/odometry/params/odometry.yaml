@@ -43,7 +43,7 @@ filter:
   slip_walk: 0.05              # 1/sqrt(s)
   slip_min_speed_m_s: 0.05     # slips are held (not observable) below this track speed
   slip_time_constant_s: 2.0    # slips revert to 0 with this time constant: the common mode (both tracks) is weakly observable without fixes
-  lateral_fraction: 0.5        # sideslip as position noise, fraction of |v_x| per sqrt(Hz)
+  lateral_fraction: 0.3        # sideslip as position noise, fraction of |v_x| per sqrt(Hz)
   position_floor_density: 0.0001
   track_speed_noise_m_s: 0.005
   kinematic_noise_m_s: 0.01
