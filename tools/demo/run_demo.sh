@@ -16,11 +16,12 @@ rm -rf "$OUT"; mkdir -p "$OUT"
 can="udpbus:239.255.76.68:7668"
 if [ -e /sys/class/net/vcan0 ] && grep -q "^can " /proc/modules 2>/dev/null; then can="socketcan:vcan0"; fi
 echo "[demo] CAN transport: $can (SocketCAN needs AF_CAN + vcan0; this kernel: $([ "$can" = udpbus:239.255.76.68:7668 ] && echo 'no AF_CAN, user-space bus' || echo 'vcan0'))"
-# Localization: the simulator's noisy pose by default. POLIBOT_DEMO_LOCALIZATION=odometry runs the
-# stack on polibot-odometry's pose instead (the simulator then publishes none); on the demo map
-# that variant does not reach the goal yet: measured final error 76 m after 341 m (issue 12).
+# Localization: as on the rover, polibot-odometry's pose from the CAN sensors (the simulator
+# publishes no POLIBOT_POSE, only a surveyed start fix; its truth is for scoring). 2026-12-20:
+# goal reached, final error 1.1 m after 173 m (0.65 %). POLIBOT_DEMO_LOCALIZATION=sim runs the
+# stack on the simulator's noisy pose instead.
 bash "$here/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" \
-  "localization=${POLIBOT_DEMO_LOCALIZATION:-sim}" >/dev/null
+  "localization=${POLIBOT_DEMO_LOCALIZATION:-odometry}" >/dev/null
 set +e
 "$BIN/polibot-launch" "$OUT/stack.yaml" --bin-dir "$BIN" --log-dir "$OUT/logs"
 rc=$?
