@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # HIL over real SocketCAN: boots a stock Debian kernel in a qemu micro-VM (TCG), creates vcan0 and
-# runs the simulator and the onboard stack (proprio, suspension, planner) with --can socketcan:vcan0
+# runs the simulator and the onboard stack (proprio, odometry, suspension, planner) with
+# --can socketcan:vcan0; the planner drives on polibot-odometry's pose (the rover stack's localization)
 # while can-utils' candump records the bus. Checks: the rover classifies terrain, makes progress
 # towards the goal, and the bus carried valid sensor and MOTOR_CMD frames. Exit 77 (ctest SKIP)
 # with the reason when qemu, busybox or the kernel package is not available.
@@ -23,7 +24,7 @@ ip link set up vcan0
 echo "HIL guest: \$(ip -o link show vcan0 | cut -d' ' -f2-3)"
 candump -L vcan0 > /mnt/candump.log &
 dump=\$!
-bash "$S/tools/demo/make_stack.sh" "$B" /mnt/stack can=socketcan:vcan0 speed=1 timeout_wall=200 timeout_sim=$sim_s candump=0 >/dev/null
+bash "$S/tools/demo/make_stack.sh" "$B" /mnt/stack can=socketcan:vcan0 speed=1 timeout_wall=200 timeout_sim=$sim_s candump=0 localization=odometry >/dev/null
 "$B/bin/polibot-launch" /mnt/stack/stack.yaml --bin-dir "$B/bin" --log-dir /mnt/stack/logs > /mnt/launch.log 2>&1 || true
 kill \$dump || true
 sleep 0.2
@@ -45,6 +46,9 @@ print(f"HIL: {len(lines)} frames on vcan0 (ids {sorted(ids)}), {s['terrain']['wi
       f"{classified} classified, accuracy {s['terrain']['accuracy']:.3f} on {s['terrain']['labelled']} labelled, "
       f"distance to goal {s['initial_distance_to_goal_m']:.1f} -> {s['final_distance_to_goal_m']:.1f} m, "
       f"driven {s['distance_travelled_m']:.1f} m in {s['sim_time_s']:.1f} s sim / {s['wall_time_s']:.1f} s wall")
+loc = s.get("localization", {})
+print(f"HIL: localization {loc.get('source')}, {loc.get('poses_scored')} poses scored, final error {loc.get('final_error_m')} m")
+if loc.get("source") != "odometry" or not loc.get("poses_scored"): fails.append("no pose from polibot-odometry")
 if classified < 1: fails.append("no window classified")
 if not (s["initial_distance_to_goal_m"] - s["final_distance_to_goal_m"] > 2.0): fails.append("no progress to the goal")
 for need in ("100", "110", "111", "120", "140", "141", "150"):
