@@ -5,6 +5,8 @@
 //               [--candump FILE] [--lcm-log FILE]
 //               [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
 //               [--pose-fix-until S]   (see polibot::sim::PoseOutput)
+//               [--silence-can NODE:FROM_S:DURATION_S]   (fault injection: no frames of NODE =
+//               motor_left|motor_right|imu|loadcell on the bus in that window of sim time)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //
 // realtime: paced to the wall clock (x speed-factor); lockstep: as fast as possible, deterministic
@@ -74,6 +76,25 @@ struct TeeSink final : polibot::core::MessageSink {
   }
 };
 
+// NODE:FROM_S:DURATION_S -> a silence window of simulated time.
+polibot::sim::CanSilence silence_arg(const std::string& text) {
+  const size_t a = text.find(':'), b = text.rfind(':');
+  polibot::sim::CanSilence s;
+  if (a == std::string::npos || a == b ||
+      !polibot::sim::parse_can_node(text.substr(0, a).c_str(), s.node))
+    throw std::runtime_error(
+        "--silence-can wants NODE:FROM_S:DURATION_S with NODE one of "
+        "motor_left, motor_right, imu, loadcell; got '" +
+        text + "'");
+  const double from = number_arg("--silence-can", text.substr(a + 1, b - a - 1));
+  const double dur = number_arg("--silence-can", text.substr(b + 1));
+  if (from < 0 || dur < 0 || from + dur > 1e6)
+    throw std::runtime_error("--silence-can: FROM_S and DURATION_S must be in [0, 1e6] s");
+  s.from_us = static_cast<int64_t>(from * 1e6);
+  s.until_us = static_cast<int64_t>((from + dur) * 1e6);
+  return s;
+}
+
 int usage() {
   std::fprintf(
       stderr,
@@ -83,6 +104,7 @@ int usage() {
       "                   [--candump FILE] [--lcm-log FILE]\n"
       "                   [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M]\n"
       "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n"
+      "                   [--silence-can NODE:FROM_S:DURATION_S]\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
   return 2;
 }
@@ -130,6 +152,7 @@ int main(int argc, char** argv) try {
   std::string mode = "realtime", candump_path, lcm_log_path;
   double duration = -1.0, speed_factor = 1.0;
   polibot::sim::PoseOutput pose_output;
+  polibot::sim::CanSilence silence;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -166,6 +189,8 @@ int main(int argc, char** argv) try {
       pose_output.fix_yaw_noise_rad = std::stod(next());
     else if (a == "--pose-fix-until")
       pose_output.fix_until_s = std::stod(next());
+    else if (a == "--silence-can")
+      silence = silence_arg(next());
     else
       return usage();
   }
@@ -184,6 +209,7 @@ int main(int argc, char** argv) try {
         pose_output.fix_yaw_noise_rad >= 0))
     throw std::runtime_error("--pose-fix-*: rates and noise must be >= 0");
   sim.set_pose_output(pose_output);
+  sim.set_can_silence(silence);
 
   std::unique_ptr<polibot::can_bus::CanTransport> transport;
   if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);
@@ -261,6 +287,10 @@ int main(int argc, char** argv) try {
   candump.reset();   // closes the candump log
   log_sink.reset();  // closes the LCM log (whole events only)
   if (g_stop.load()) std::fprintf(stderr, "polibot-sim: stopped by signal\n");
+  if (silence.until_us > silence.from_us)
+    std::fprintf(stderr, "polibot-sim: CAN node silenced %.1f..%.1f s: %llu frames not sent\n",
+                 silence.from_us * 1e-6, silence.until_us * 1e-6,
+                 static_cast<unsigned long long>(sim.frames_silenced()));
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::fprintf(stderr,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "patch_message.hpp"
 #include "polibot/clock_t.hpp"
@@ -116,6 +117,16 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
 
 Simulation::~Simulation() = default;
 
+bool parse_can_node(const char* name, CanNode& out) {
+  static const char* const kNames[] = {"motor_left", "motor_right", "imu", "loadcell"};
+  for (int i = 0; i < static_cast<int>(CanNode::kCount); ++i)
+    if (std::strcmp(name, kNames[i]) == 0) {
+      out = static_cast<CanNode>(i);
+      return true;
+    }
+  return false;
+}
+
 void Simulation::set_timing(int32_t p50_us, int32_t p99_us, int32_t max_us, int64_t overruns,
                             double cpu_s, int64_t max_rss_kb) {
   polibot::health_t& h = lcm_->health;
@@ -163,16 +174,20 @@ void Simulation::scripted_command(core::CanSink* can) {
 
 int Simulation::flush_tx(core::CanSink* can) {
   int total = 0;
-  auto drain = [&](auto& node) {
+  auto drain = [&](auto& node, CanNode id) {
     const int n = node.poll_tx(now_us_, tx_, kTxMax);
+    if (id == silence_.node && now_us_ >= silence_.from_us && now_us_ < silence_.until_us) {
+      frames_silenced_ += n;  // polled (the firmware runs) but never on the bus
+      return;
+    }
     for (int i = 0; i < n; ++i)
       if (can) can->send(tx_[i]);
     total += n;
   };
-  drain(*mc_[0]);
-  drain(*mc_[1]);
-  drain(*imu_);
-  drain(*load_cell_);
+  drain(*mc_[0], CanNode::kMotorLeft);
+  drain(*mc_[1], CanNode::kMotorRight);
+  drain(*imu_, CanNode::kImu);
+  drain(*load_cell_, CanNode::kLoadCell);
   frames_sent_ += total;
   return total;
 }

@@ -217,3 +217,32 @@ TEST(SimRealtime, SteadyStateStepDoesNotAllocate) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_GT(lcm.n, 0u);
 }
+
+// Issue 16 ("a CAN node silent"): the silenced node's frames (data and heartbeat) are not sent in
+// the window, every other node's are, and the node is back on the bus after it.
+TEST(SimFault, SilencedCanNodeSendsNoFramesInItsWindowOnly) {
+  sim::Simulation s(scenario("flat", 4.0), params());
+  sim::CanSilence silence;
+  ASSERT_TRUE(sim::parse_can_node("imu", silence.node));
+  EXPECT_FALSE(sim::parse_can_node("gps", silence.node));
+  silence.from_us = 1500000;
+  silence.until_us = 2500000;
+  s.set_can_silence(silence);
+  VectorSink sink;
+  while (!s.done()) s.step(&sink, nullptr);
+  int imu_in = 0, imu_before = 0, imu_after = 0, status1_in = 0;
+  for (const auto& f : sink.frames) {
+    const bool in = f.timestamp_us >= silence.from_us && f.timestamp_us < silence.until_us;
+    const bool imu = f.id == can::kIdImuAccel || f.id == can::kIdImuGyro ||
+                     f.id == can::kIdHeartbeatBase + can::kNodeImu;
+    if (imu && in) ++imu_in;
+    if (imu && f.timestamp_us < silence.from_us) ++imu_before;
+    if (imu && f.timestamp_us >= silence.until_us) ++imu_after;
+    if (in && f.id == can::kIdMcStatus1Left) ++status1_in;
+  }
+  EXPECT_EQ(imu_in, 0);
+  EXPECT_GT(imu_before, 250);  // accel + gyro at 100 Hz for 1.5 s
+  EXPECT_GT(imu_after, 250);
+  EXPECT_NEAR(status1_in, 100, 2);  // the motor controllers are not affected
+  EXPECT_GE(s.frames_silenced(), 200u);
+}

@@ -50,6 +50,19 @@ struct PoseOutput {
   double fix_until_s = -1.0;       // >= 0: no fixes after this simulated time
 };
 
+// A CAN node of the simulated rover (the firmware nodes whose frames the simulator sends).
+enum class CanNode { kMotorLeft, kMotorRight, kImu, kLoadCell, kCount };
+// "motor_left" | "motor_right" | "imu" | "loadcell" -> node; false if the name is none of these.
+bool parse_can_node(const char* name, CanNode& out);
+
+// A fault of the bus wiring (issue 16): the node's firmware keeps running, but none of its frames
+// (data and heartbeat) reach the bus in [from_us, until_us) of simulated time, as with a
+// disconnected transceiver. Counted by frames_silenced().
+struct CanSilence {
+  CanNode node = CanNode::kImu;
+  int64_t from_us = 0, until_us = 0;
+};
+
 class Simulation {
  public:
   Simulation(const Scenario& scenario, const SimParams& params);
@@ -66,6 +79,9 @@ class Simulation {
   // Wall-clock real-time factor for the clock message (set by the process), -.
   void set_realtime_factor(double rtf) { realtime_factor_ = rtf; }
   void set_pose_output(const PoseOutput& o);
+  // Silences one CAN node for a while (at most one window; a later call replaces it).
+  void set_can_silence(const CanSilence& s) { silence_ = s; }
+  uint64_t frames_silenced() const { return frames_silenced_; }
 
   const Vehicle& vehicle() const { return *vehicle_; }
   const Terrain& terrain() const { return *terrain_; }
@@ -130,6 +146,8 @@ class Simulation {
   double realtime_factor_ = 0.0;
   RideSample ride_{};
   uint64_t frames_sent_ = 0;
+  CanSilence silence_{CanNode::kImu, 0, 0};
+  uint64_t frames_silenced_ = 0;
   uint64_t commands_received_ = 0;
   int64_t steps_ = 0;
   static constexpr int kTxMax = 32;
