@@ -5,6 +5,7 @@ window_s: 2.0                # thesis ws = 2 s (Section 3.1.3.2)
 hop_s: 1.0                   # one window report per second (50 % overlap)
 sensor_publish_hz: 20        # POLIBOT_SENSORS rate
 stale_timeout_s: 0.05        # an input whose newest frame is older than this is stale (5 frames)
+node_silent_timeout_s: 0.5   # a CAN node seen before and silent this long: health DEGRADED (STALE_SENSOR)
 max_stale_fraction: 0.05     # up to 5 % of a window's samples may hold a stale input (last value)
 max_abs_z: 10.0              # standardized feature beyond +-10 sd of training: UNKNOWN (out of range)
 model_file: models/terrain_default.pbtm   # beside this file, else in share/polibot; must exist

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "polibot/core/resources.hpp"
@@ -20,6 +20,8 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
       static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.001, 10) * 1e6));
   c.pipeline.max_abs_z = p.get_double("max_abs_z", 1, 1e6);
   const double max_stale_fraction = p.get_double("max_stale_fraction", 0.0, 0.5, 0.0);
+  c.node_silent_us = static_cast<int64_t>(
+      std::llround(p.get_double("node_silent_timeout_s", 0.01, 60, 0.5) * 1e6));
   if (p.has("filter")) {
     core::ParamReader f = p.child("filter");
     c.filter.switch_probability = f.get_double("switch_probability", 1e-6, 0.5);
@@ -29,9 +31,9 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
   // A named model must exist (beside this file, else in the share folder): a wrong path is an
   // error at start, never a silent UNKNOWN. No model_file at all: windows are UNKNOWN (no model).
   if (p.has("model_file"))
-    c.model_path = core::resolve_resource(
-        p.get_string("model_file"), std::filesystem::path(p.source()).parent_path().string(),
-        p.source() + ": " + p.full_key("model_file"));
+    c.model_path = core::resolve_resource(p.get_string("model_file"),
+                                          std::filesystem::path(p.source()).parent_path().string(),
+                                          p.source() + ": " + p.full_key("model_file"));
   c.require_model = p.get_bool("require_model", false);
   core::ParamReader v = p.child("vehicle");
   VehicleConstants& k = c.pipeline.vehicle;
@@ -116,7 +118,35 @@ void ProprioNode::step(int64_t now_us, core::NodeOutputs& out) {
     publish_terrain(out);
   }
   if (steps_ % config_.sensor_every_steps == 0) publish_sensors(now_us, out);
+  check_silent_nodes(now_us);
   ++steps_;
+}
+
+namespace {
+const char* const kCanNodeNames[] = {"motor_left", "motor_right", "imu", "loadcell"};
+}  // namespace
+
+void ProprioNode::check_silent_nodes(int64_t now_us) {
+  const SensorState& s = sampler_.state();
+  for (int i = 0; i < kCanNodes; ++i) {
+    const int64_t t = s.node_time_us[i];
+    const int64_t age = t < 0 ? 0 : now_us - t;
+    silent_for_us_[i] = age > config_.node_silent_us ? age : 0;
+    if (silent_for_us_[i]) ++silent_steps_[i];
+  }
+}
+
+const char* ProprioNode::health_problem() const {
+  int pos = 0;
+  for (int i = 0; i < kCanNodes; ++i) {
+    if (!silent_for_us_[i]) continue;
+    const int n = std::snprintf(problem_ + pos, sizeof problem_ - pos, "%s%s %.2f s",
+                                pos ? ", " : "STALE_SENSOR: no CAN frame from ", kCanNodeNames[i],
+                                silent_for_us_[i] * 1e-6);
+    if (n < 0 || n >= static_cast<int>(sizeof problem_) - pos) break;
+    pos += n;
+  }
+  return pos ? problem_ : nullptr;
 }
 
 void ProprioNode::publish_terrain(core::NodeOutputs& out) {
@@ -185,6 +215,10 @@ int ProprioNode::counters(core::Counter* out, int max) const {
       {"windows", windows_},
       {"windows_classified", windows_classified_},
       {"windows_unknown", windows_unknown_},
+      {"can_silent_steps_motor_left", silent_steps_[0]},
+      {"can_silent_steps_motor_right", silent_steps_[1]},
+      {"can_silent_steps_imu", silent_steps_[2]},
+      {"can_silent_steps_loadcell", silent_steps_[3]},
   };
   int n = std::min<int>(max, sizeof all / sizeof all[0]);
   for (int i = 0; i < n; ++i) out[i] = all[i];

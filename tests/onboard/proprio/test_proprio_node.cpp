@@ -166,6 +166,50 @@ TEST(ProprioNode, StaleImuGivesUnknownThenRecovers) {
   EXPECT_EQ(t.back().class_name, "paved");
 }
 
+// Issue 16 ("a CAN node silent"): a node seen before and silent longer than node_silent_timeout_s
+// makes the health DEGRADED with the reason (which node, for how long) and is counted per node;
+// the problem clears when its frames come back.
+TEST(ProprioNode, SilentCanNodeIsAHealthProblemCountedPerNodeThenClears) {
+  ProprioNode node(config(), std::nullopt);
+  Outputs o;
+  const auto log = synth_drive({{0, 8.0}}, 0.1, 4);
+  const int64_t t0 = log.frames.front().timestamp_us;
+  auto silent_steps = [&](const std::string& name) {
+    core::Counter c[64];
+    const int n = node.counters(c, 64);
+    for (int i = 0; i < n; ++i)
+      if (name == c[i].name) return c[i].value;
+    return int64_t{-1};
+  };
+  size_t i = 0;
+  bool problem_at_5_5 = false, problem_at_4_3 = true;
+  std::string detail;
+  for (int64_t tick = t0; tick <= log.frames.back().timestamp_us; tick += node.period_us()) {
+    for (; i < log.frames.size() && log.frames[i].timestamp_us <= tick; ++i) {
+      const auto& f = log.frames[i];
+      const bool imu = f.id == can::kIdImuAccel || f.id == can::kIdImuGyro ||
+                       f.id == can::kIdHeartbeatBase + can::kNodeImu;
+      if (!(imu && f.timestamp_us >= t0 + 4000000 && f.timestamp_us < t0 + 6000000))
+        node.on_can(f);  // the IMU node is silent from 4 s to 6 s
+    }
+    node.step(tick, o.out);
+    if (tick == t0 + 4300000) problem_at_4_3 = node.health_problem() != nullptr;
+    if (tick == t0 + 5500000 && node.health_problem()) {
+      problem_at_5_5 = true;
+      detail = node.health_problem();
+    }
+  }
+  EXPECT_FALSE(problem_at_4_3);  // 0.3 s < node_silent_timeout_s (0.5 s)
+  EXPECT_TRUE(problem_at_5_5);
+  EXPECT_NE(detail.find("STALE_SENSOR"), std::string::npos) << detail;
+  EXPECT_NE(detail.find("imu"), std::string::npos) << detail;
+  EXPECT_EQ(detail.find("motor"), std::string::npos) << detail;
+  EXPECT_EQ(node.health_problem(), nullptr);                  // the IMU is back
+  EXPECT_NEAR(silent_steps("can_silent_steps_imu"), 150, 3);  // 4.5 s .. 6 s at 100 Hz
+  EXPECT_EQ(silent_steps("can_silent_steps_motor_left"), 0);
+  EXPECT_EQ(silent_steps("can_silent_steps_loadcell"), 0);
+}
+
 TEST(ProprioNode, StandingStillGivesNotMoving) {
   Model m = polibot::proprio::testing::one_feature_model(kAz * 4, {"paved", "sand"}, 9.81f, 1.f);
   ProprioNode node(config(), m);

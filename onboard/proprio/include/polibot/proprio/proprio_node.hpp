@@ -24,7 +24,11 @@ struct ProprioConfig {
   SamplerConfig sampler;
   TerrainFilterConfig filter;  // temporal filter over window decisions (params: filter.*)
   int sensor_every_steps = 5;  // 100 Hz / 20 Hz
-  std::string model_path;      // "" = none
+  // A CAN node (motor controller, IMU or load-cell node) seen before whose newest frame is older
+  // than this is silent: counted per node every step, and the health is DEGRADED with the reason
+  // (STALE_SENSOR: which node, for how long) while it lasts. params: node_silent_timeout_s.
+  int64_t node_silent_us = 500000;
+  std::string model_path;  // "" = none
   bool require_model = false;
 };
 
@@ -45,6 +49,8 @@ class ProprioNode final : public core::Node {
   void on_can(const can::CanFrame& frame) override;
   void step(int64_t now_us, core::NodeOutputs& out) override;
   int counters(core::Counter* out, int max) const override;
+  // "STALE_SENSOR: no CAN frame from <node> for <s> s" while a node is silent, else nullptr.
+  const char* health_problem() const override;
 
   // The last window report (tests).
   const WindowReport& last_report() const { return report_; }
@@ -55,6 +61,7 @@ class ProprioNode final : public core::Node {
  private:
   void publish_terrain(core::NodeOutputs& out);
   void publish_sensors(int64_t now_us, core::NodeOutputs& out);
+  void check_silent_nodes(int64_t now_us);
 
   ProprioConfig config_;
   int64_t period_us_;
@@ -68,6 +75,11 @@ class ProprioNode final : public core::Node {
   sensor_summary_t sensor_msg_;
   int64_t steps_ = 0, windows_ = 0, windows_classified_ = 0, windows_unknown_ = 0;
   int64_t frames_ok_ = 0, frames_rejected_ = 0;
+  // Silent CAN nodes (SensorState::node_time_us order: motor L, motor R, IMU, load cell).
+  static constexpr int kCanNodes = 4;
+  int64_t silent_steps_[kCanNodes] = {};
+  int64_t silent_for_us_[kCanNodes] = {};  // at the last step; 0 = not silent
+  mutable char problem_[160] = {};
 };
 
 }  // namespace polibot::proprio
