@@ -1,10 +1,15 @@
 // polibot-fault-injector (test helper, issue 16): joins a running demo stack and injects faults at
 // seeded random simulation times: a POLIBOT_CLOCK far in the future, NaN poses and a 1e20-yaw
 // pose, a terrain patch with absurd values, bursts of corrupt CAN frames and malformed user-space
-// bus datagrams, and SIGKILL of one process (its pid from its POLIBOT_HEALTH). It then reports the
-// victims' rejection counters from their health messages, so the test can check every fault was
-// seen and counted. Stops on SIGTERM/SIGINT (the launcher) and prints the report.
+// bus datagrams, SIGKILL of one process (its pid from its POLIBOT_HEALTH), and a CAN node silent
+// for a while. The silence is done by the simulator (polibot-sim --silence-can, the wiring fault
+// of the simulated rover): `--print-silence` prints the window this seed gives, for the sim's
+// command line, and exits; the running injector checks that no frame of that node was on the bus
+// in the window. It then reports the victims' rejection counters and every health problem they
+// reported, so the test can check every fault was seen and counted. Stops on SIGTERM/SIGINT (the
+// launcher) and prints the report.
 //   polibot-fault-injector --lcm URL --can URL --seed N --from S --to S [--kill NAME]
+//                          [--print-silence]
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -22,6 +27,7 @@
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_patch_t.hpp>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -38,7 +44,16 @@ struct State {
   // The largest value of each counter per process over every report (a restarted process starts
   // its counters at zero again).
   std::map<std::string, std::map<std::string, int64_t>> max_counter;
+  // Every distinct DEGRADED/ERROR detail per process (at most 32 each).
+  std::map<std::string, std::set<std::string>> problems;
 };
+
+// The silenced CAN node: the IMU node (accel, gyro, heartbeat), kSilenceS of sim time.
+constexpr double kSilenceS = 8.0;
+bool is_imu_frame(uint32_t id) {
+  return id == polibot::can::kIdImuAccel || id == polibot::can::kIdImuGyro ||
+         id == polibot::can::kIdHeartbeatBase + polibot::can::kNodeImu;
+}
 
 void on_clock(const lcm_recv_buf_t* rb, const char*, void* u) {
   polibot::clock_t c;
@@ -52,6 +67,8 @@ void on_health(const lcm_recv_buf_t* rb, const char*, void* u) {
   auto& m = st->max_counter[h.process];
   for (int i = 0; i < h.n_counters; ++i)
     m[h.counter_names[i]] = std::max(m[h.counter_names[i]], h.counter_values[i]);
+  auto& p = st->problems[h.process];
+  if (h.state != polibot::health_t::STATE_OK && p.size() < 32) p.insert(h.detail);
   st->health[h.process] = h;
 }
 
@@ -66,6 +83,14 @@ int main(int argc, char** argv) {
   std::string kill_name = "proprio";
   unsigned seed = 1;
   double from_s = 5, to_s = 30;
+  bool print_silence = false;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--print-silence") {
+      print_silence = true;
+      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
+      --argc;
+      break;
+    }
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--lcm")
@@ -85,6 +110,22 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kSilence, kKill, kCount };
+  const char* names[] = {"clock jump",        "NaN poses",  "1e20 yaw pose", "absurd patch",
+                         "corrupt CAN burst", "imu silent", "kill"};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> when(from_s, to_s);
+  double at[kCount];
+  bool done[kCount] = {};
+  for (double& t : at) t = when(rng);
+  // The kill comes last (after the silence ended), so the restarted victim's health shows the
+  // counters of what came before only when it was the one that counted them (its counters restart
+  // at zero).
+  at[kKill] = std::max(*std::max_element(at, at + kKill), at[kSilence] + kSilenceS) + 2.0;
+  if (print_silence) {
+    std::printf("imu:%.3f:%.3f\n", at[kSilence], kSilenceS);
+    return 0;
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   lcm::LCM lcm(lcm_url);
@@ -94,17 +135,6 @@ int main(int argc, char** argv) {
   lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_HEALTH", &on_health, &st);
   auto bus = polibot::can_bus::open_can_transport(can_url);
 
-  enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kKill, kCount };
-  const char* names[] = {"clock jump",   "NaN poses",         "1e20 yaw pose",
-                         "absurd patch", "corrupt CAN burst", "kill"};
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> when(from_s, to_s);
-  double at[kCount];
-  bool done[kCount] = {};
-  for (double& t : at) t = when(rng);
-  // The kill comes last, so the restarted victim's health shows the counters of what came before
-  // only when it was the one that counted them (its counters restart at zero).
-  at[kKill] = *std::max_element(at, at + kKill) + 2.0;
   std::printf("[inject] seed %u, faults between %.1f and %.1f s of sim time:", seed, from_s, to_s);
   for (int f = 0; f < kCount; ++f) std::printf(" %s@%.1f", names[f], at[f]);
   std::printf("\n");
@@ -119,8 +149,24 @@ int main(int argc, char** argv) {
     p.orientation[0] = 1;
     lcm.publish("POLIBOT_POSE", &p);
   };
+  // The silence window on the bus: IMU frames stamped inside it (sender time) and before it.
+  const int64_t silence_from_us = static_cast<int64_t>(at[kSilence] * 1e6);
+  const int64_t silence_until_us = static_cast<int64_t>((at[kSilence] + kSilenceS) * 1e6);
+  int64_t imu_in_window = 0, imu_before = 0, imu_after = 0;
+  polibot::can::CanFrame rx[64];
   while (!g_stop) {
     lcm.handleTimeout(20);
+    for (int n; (n = bus->receive(rx, 64, 0)) > 0;)
+      for (int k = 0; k < n; ++k) {
+        if (!is_imu_frame(rx[k].id)) continue;
+        const int64_t ts = rx[k].timestamp_us;
+        if (ts < silence_from_us)
+          ++imu_before;
+        else if (ts < silence_until_us)
+          ++imu_in_window;
+        else
+          ++imu_after;
+      }
     const double t = st.sim_us * 1e-6;
     for (int f = 0; f < kCount; ++f) {
       if (done[f] || t < at[f] || st.sim_us == 0) continue;
@@ -178,6 +224,8 @@ int main(int argc, char** argv) {
           close(fd);
           break;
         }
+        case kSilence:
+          break;  // done by the simulator (--silence-can, the window --print-silence gave)
         case kKill: {
           auto it = st.health.find(kill_name);
           if (it == st.health.end()) {
@@ -197,13 +245,20 @@ int main(int argc, char** argv) {
   // Report what the victims counted (their last health message).
   for (const auto& [name, h] : st.health) {
     std::printf("[inject] health %s: state %d '%s'", name.c_str(), h.state, h.detail.c_str());
-    for (const char* c : {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
-                          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum"}) {
+    for (const char* c :
+         {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
+          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum", "can_silent_steps_imu"}) {
       const int64_t v = counter(st.max_counter[name], c);
       if (v >= 0) std::printf(" %s=%lld", c, static_cast<long long>(v));
     }
     std::printf("\n");
   }
+  for (const auto& [name, set] : st.problems)
+    for (const auto& d : set) std::printf("[inject] problem %s: '%s'\n", name.c_str(), d.c_str());
+  std::printf(
+      "[inject] imu frames on the bus: %lld before %.1f s, %lld in the silence, %lld after\n",
+      static_cast<long long>(imu_before), at[kSilence], static_cast<long long>(imu_in_window),
+      static_cast<long long>(imu_after));
   int n_done = 0;
   for (bool d : done) n_done += d;
   std::printf("[inject] %d of %d faults injected\n", n_done, static_cast<int>(kCount));
