@@ -206,6 +206,14 @@ std::string ParamReader::get_path(const std::string& key,
   return path.lexically_normal().string();
 }
 
+std::string ParamReader::get_existing_path(const std::string& key) {
+  const std::string p = get_path(key);
+  std::error_code ec;
+  if (p.empty()) fail(key, "empty path");
+  if (!std::filesystem::is_regular_file(p, ec)) fail(key, "'" + p + "' does not exist");
+  return p;
+}
+
 void ParamReader::finish() const {
   std::string unknown;
   for (auto it = node_.begin(); it != node_.end(); ++it) {

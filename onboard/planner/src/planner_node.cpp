@@ -66,8 +66,13 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
   PlannerNodeConfig c;
   {
     core::ParamReader m = r.child("map");
-    c.dtm_path = m.has("dtm") ? m.get_path("dtm") : "";
-    c.materials_path = m.has("materials") ? m.get_path("materials") : "";
+    // Path keys: a missing file is an error naming the key (and the file, when it exists but
+    // cannot be loaded: PlannerNode prefixes the loader's error with dtm_source /
+    // materials_source).
+    c.dtm_path = m.has("dtm") ? m.get_existing_path("dtm") : "";
+    c.materials_path = m.has("materials") ? m.get_existing_path("materials") : "";
+    c.dtm_source = r.source() + ": parameter '" + m.full_key("dtm") + "'";
+    c.materials_source = r.source() + ": parameter '" + m.full_key("materials") + "'";
     c.synthetic_seed = static_cast<uint64_t>(m.get_int("synthetic_seed", 0, 1LL << 40, 1));
     c.downsample = static_cast<int>(m.get_int("downsample", 1, 16, 2));
     c.alpha_rad = m.get_double("max_safe_slope_deg", 1.0, 60.0, 20.0) * M_PI / 180.0;
@@ -79,7 +84,7 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.goal_m[1] = g[1];
     c.goal_from_map = false;
   } else if (!c.dtm_path.empty()) {
-    throw core::ParamError(r.source() + ": goal_m is required when map.dtm is given");
+    r.fail("goal_m", "required when map.dtm is given");
   }
   {
     core::ParamReader h = r.child("hapf");
@@ -87,8 +92,7 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     const auto w = h.get_double_list("weights", 0.0, 1.0, 4);
     double sum = 0;
     for (int k = 0; k < 4; ++k) sum += c.hapf.weights[k] = w[k];
-    if (std::fabs(sum - 1.0) > 1e-6)
-      throw core::ParamError(h.full_key("weights") + ": weights must sum to 1 (Eq. 3.56)");
+    if (std::fabs(sum - 1.0) > 1e-6) h.fail("weights", "weights must sum to 1 (Eq. 3.56)");
     c.hapf.solver.tolerance = h.get_double("tolerance", 1e-14, 1e-3, 1e-10);
     c.hapf.solver.max_iterations = static_cast<int>(h.get_int("max_iterations", 1, 100000, 400));
     h.finish();
@@ -155,9 +159,17 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
       cfg_.goal_m[1] = t.goal_m[1];
     }
   } else {
-    dtm = load_dtm(cfg_.dtm_path);
+    try {
+      dtm = load_dtm(cfg_.dtm_path);
+    } catch (const std::exception& e) {
+      throw core::ParamError(cfg_.dtm_source + ": " + e.what());
+    }
   }
-  if (!cfg_.materials_path.empty()) load_material_map(dtm, cfg_.materials_path);
+  try {
+    if (!cfg_.materials_path.empty()) load_material_map(dtm, cfg_.materials_path);
+  } catch (const std::exception& e) {
+    throw core::ParamError(cfg_.materials_source + ": " + e.what());
+  }
   grid_ = make_planning_grid(dtm, cfg_.downsample, cfg_.alpha_rad);
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +

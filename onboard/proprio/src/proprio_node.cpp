@@ -51,10 +51,9 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
   c.pipeline.rate_hz = rate;
   c.pipeline.window_samples = static_cast<int>(std::lround(window_s * rate));
   c.pipeline.hop_samples = static_cast<int>(std::lround(hop_s * rate));
-  if (c.pipeline.window_samples < 2)
-    throw core::ParamError(p.full_key("window_s") + ": window shorter than 2 samples");
+  if (c.pipeline.window_samples < 2) p.fail("window_s", "window shorter than 2 samples");
   if (c.pipeline.hop_samples < 1 || c.pipeline.hop_samples > c.pipeline.window_samples)
-    throw core::ParamError(p.full_key("hop_s") + ": hop must be 1 sample .. window_s");
+    p.fail("hop_s", "hop must be 1 sample .. window_s");
   c.sensor_every_steps = std::max(1, static_cast<int>(std::lround(rate / sensor_hz)));
   c.pipeline.max_stale_samples =
       static_cast<int>(std::floor(max_stale_fraction * c.pipeline.window_samples));

@@ -2,6 +2,9 @@
 // both and the lookup silently took the first).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "polibot/core/params.hpp"
 
 using polibot::core::ParamError;
@@ -23,5 +26,30 @@ TEST(ParamsHostile, NestedDuplicateKeyNamesTheFullKey) {
     FAIL() << "duplicate key accepted";
   } catch (const ParamError& e) {
     EXPECT_NE(std::string(e.what()).find("drive.max_speed_m_s"), std::string::npos) << e.what();
+  }
+}
+
+// Issue 16: a path key whose file is missing is reported by file and key, not by the path alone.
+TEST(ParamsHostile, PathKeyNamingAMissingFileNamesTheKey) {
+  const std::string dir = testing::TempDir() + "/params_path_key";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/here.tif") << "x";
+  ParamReader r = ParamReader::from_string(
+      "map:\n  dtm: " + dir + "/here.tif\n  materials: " + dir + "/gone.tif\n", "planner.yaml");
+  ParamReader m = r.child("map");
+  EXPECT_EQ(m.get_existing_path("dtm"), dir + "/here.tif");
+  try {
+    m.get_existing_path("materials");
+    FAIL() << "missing file accepted";
+  } catch (const ParamError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("planner.yaml: parameter 'map.materials'"), std::string::npos) << w;
+    EXPECT_NE(w.find(dir + "/gone.tif' does not exist"), std::string::npos) << w;
+  }
+  try {
+    ParamReader::from_string("map: {}\n", "planner.yaml").child("map").get_existing_path("dtm");
+    FAIL() << "missing key accepted";
+  } catch (const ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("'map.dtm': missing"), std::string::npos) << e.what();
   }
 }

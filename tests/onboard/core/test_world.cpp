@@ -57,15 +57,20 @@ TEST(World, VehicleAndRegolithAgreeWithTheThesisReference) {
   const World w = polibot::core::load_world(polibot::core::default_world_path());
   const YAML::Node j = YAML::LoadFile(POLIBOT_DATA_DIR "/thesis-reference.json");
   const YAML::Node p = j["polibot"];
-  EXPECT_DOUBLE_EQ(w.vehicle.mass_kg, p["mass_kg"]["measured_and_multibody_section_4_2_4_1"].as<double>());
+  EXPECT_DOUBLE_EQ(w.vehicle.mass_kg,
+                   p["mass_kg"]["measured_and_multibody_section_4_2_4_1"].as<double>());
   EXPECT_NEAR(w.vehicle.cog_height_m,
               (-p["cog_vehicle_coords_mm_table_4_6"]["Z"].as<double>() +
-               p["road_wheel_W3_radius_mm"].as<double>()) / 1000.0, 1e-12);
-  EXPECT_NEAR(w.vehicle.track_gauge_m, p["track_gauge_mm_derived"]["value"].as<double>() / 1000.0, 1e-12);
+               p["road_wheel_W3_radius_mm"].as<double>()) /
+                  1000.0,
+              1e-12);
+  EXPECT_NEAR(w.vehicle.track_gauge_m, p["track_gauge_mm_derived"]["value"].as<double>() / 1000.0,
+              1e-12);
   EXPECT_NEAR(w.vehicle.track_width_m, p["track"]["width_mm"].as<double>() / 1000.0, 1e-12);
   EXPECT_NEAR(w.vehicle.contact_length_m,
               p["first_to_last_road_wheel_mm_section_4_2_3"].as<double>() / 1000.0, 1e-12);
-  EXPECT_NEAR(w.vehicle.sprocket_radius_m, p["sprocket"]["diameter_mm"].as<double>() / 2000.0, 1e-12);
+  EXPECT_NEAR(w.vehicle.sprocket_radius_m, p["sprocket"]["diameter_mm"].as<double>() / 2000.0,
+              1e-12);
   EXPECT_DOUBLE_EQ(w.vehicle.gearbox_ratio, p["motors"]["gearbox_ratio_tau"].as<double>());
   const YAML::Node r = j["planning"]["regolith_bekker"];
   const auto& sand = w.soils[polibot::core::kWorldSand];
@@ -81,24 +86,30 @@ TEST(World, OutOfRangeGravityIsNamed) {
 }
 
 TEST(World, UnknownSoilKeyIsNamed) {
-  const std::string f = scratch_world("soil", [](YAML::Node& n) { n["soils"]["sand"]["kphi"] = 1.0; });
+  const std::string f =
+      scratch_world("soil", [](YAML::Node& n) { n["soils"]["sand"]["kphi"] = 1.0; });
   const std::string msg = error_of([&] { polibot::core::load_world(f); });
   EXPECT_NE(msg.find("kphi"), std::string::npos) << msg;
 }
 
 TEST(World, MissingGeometryFileSaysWhereItLooked) {
-  const std::string f = scratch_world("geometry", [](YAML::Node& n) { n["geometry_file"] = "nowhere.yaml"; });
+  const std::string f =
+      scratch_world("geometry", [](YAML::Node& n) { n["geometry_file"] = "nowhere.yaml"; });
   const std::string msg = error_of([&] { polibot::core::load_world(f); });
   EXPECT_NE(msg.find("nowhere.yaml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("looked in"), std::string::npos) << msg;
+  // Issue 16: the error names the file and the key, not only the path it holds.
+  EXPECT_NE(msg.find(f + ": parameter 'geometry_file'"), std::string::npos) << msg;
 }
 
 TEST(Resources, ConfigAndShareFoldersAreFoundBesideTheExecutable) {
   // Test binaries live in build/tests: ../etc/polibot and ../share/polibot are the build tree's
   // staged folders, found from the executable's location alone.
   const fs::path exe = polibot::core::executable_dir();
-  EXPECT_EQ(fs::path(polibot::core::config_dir()), (exe / ".." / "etc" / "polibot").lexically_normal());
-  EXPECT_EQ(fs::path(polibot::core::share_dir()), (exe / ".." / "share" / "polibot").lexically_normal());
+  EXPECT_EQ(fs::path(polibot::core::config_dir()),
+            (exe / ".." / "etc" / "polibot").lexically_normal());
+  EXPECT_EQ(fs::path(polibot::core::share_dir()),
+            (exe / ".." / "share" / "polibot").lexically_normal());
   EXPECT_TRUE(fs::exists(polibot::core::find_share("data/thesis-reference.json")));
   EXPECT_TRUE(fs::exists(polibot::core::find_config("planner.yaml")));
 }
@@ -123,10 +134,11 @@ TEST(Resources, RelativeResourceIsFoundBesideTheFileThenInTheShareFolder) {
   EXPECT_EQ(fs::path(polibot::core::resolve_resource("models/m.bin", dir.string(), "model_file")),
             dir / "models" / "m.bin");
   // Not beside the file: the share folder's copy.
-  EXPECT_EQ(fs::path(polibot::core::resolve_resource("data/thesis-reference.json", dir.string(), "k")),
-            fs::path(polibot::core::find_share("data/thesis-reference.json")));
-  const std::string msg =
-      error_of([&] { polibot::core::resolve_resource("models/none.bin", dir.string(), "model_file"); });
+  EXPECT_EQ(
+      fs::path(polibot::core::resolve_resource("data/thesis-reference.json", dir.string(), "k")),
+      fs::path(polibot::core::find_share("data/thesis-reference.json")));
+  const std::string msg = error_of(
+      [&] { polibot::core::resolve_resource("models/none.bin", dir.string(), "model_file"); });
   EXPECT_NE(msg.find("model_file"), std::string::npos) << msg;
   EXPECT_NE(msg.find(dir.string()), std::string::npos) << msg;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
@@ -212,4 +213,36 @@ TEST(PlannerNodeHostile, TerrainClassWithMinimumStringLengthIsADecodeError) {
   EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
   c.encode(b.data(), 0, static_cast<int>(b.size()));
   EXPECT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+}
+
+// Issue 16: map.dtm naming a missing file, or a file that is no raster, is reported by file and
+// key (it was "DTM '<path>': GDAL cannot open it", which names neither).
+TEST(PlannerNodeHostile, MapPathKeyErrorsNameTheFileAndTheKey) {
+  const std::string dir = scenario().dir;
+  const std::string tail =
+      "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\nlocal: {}\ndrive: {}\n"
+      "replan: {}\ngoal_m: [1, 1]\n";
+  const auto world = polibot::core::load_world(polibot::core::default_world_path());
+  auto missing = polibot::core::ParamReader::from_string(
+      "map: {dtm: " + dir + "/absent.tif}\n" + tail, "planner.yaml");
+  try {
+    pp::read_planner_config(missing, world);
+    FAIL() << "a missing DTM file was accepted";
+  } catch (const polibot::core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner.yaml: parameter 'map.dtm'"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("absent.tif"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/text.tif") << "this is not a raster\n";
+  auto text = polibot::core::ParamReader::from_string("map: {dtm: " + dir + "/text.tif}\n" + tail,
+                                                      "planner.yaml");
+  const pp::PlannerNodeConfig cfg = pp::read_planner_config(text, world);
+  try {
+    pp::PlannerNode node(cfg);
+    FAIL() << "a text file was loaded as a DTM";
+  } catch (const polibot::core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner.yaml: parameter 'map.dtm': DTM"),
+              std::string::npos)
+        << e.what();
+  }
 }

@@ -54,16 +54,21 @@ class ParamReader {
   // A path relative to the parameter file's folder becomes absolute.
   std::string get_path(const std::string& key,
                        std::optional<std::string> default_value = std::nullopt);
+  // get_path of a file that must exist: a missing file throws ParamError naming the file, the
+  // key and the path ("planner.yaml: parameter 'map.dtm': 'maps/x.tif' does not exist").
+  std::string get_existing_path(const std::string& key);
 
   // Throws ParamError listing every key that was present but never read.
   void finish() const;
 
   const std::string& source() const { return source_; }
   std::string full_key(const std::string& key) const;
+  // Throws ParamError "<file>: parameter '<full key>': <what>" (for checks done by the caller,
+  // e.g. a loader's error about the file a path key names).
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
  private:
   YAML::Node lookup(const std::string& key, bool required);
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
   YAML::Node node_;
   std::string source_;

@@ -39,6 +39,8 @@ struct PlannerNodeConfig {
   // map
   std::string dtm_path;        // empty: the embedded synthetic Mars terrain
   std::string materials_path;  // optional material GeoTIFF
+  // "<file>: parameter 'map.dtm'" / "... 'map.materials'": the prefix of map load errors
+  std::string dtm_source, materials_source;
   uint64_t synthetic_seed = 1;
   int downsample = 2;
   double alpha_rad = 20.0 * M_PI / 180.0;
