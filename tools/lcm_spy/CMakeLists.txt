@@ -8,3 +8,10 @@ add_custom_command(
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/SpyCheck.java
   COMMENT "javac SpyCheck")
 add_custom_target(polibot_spycheck ALL DEPENDS ${POLIBOT_JAVA_DIR}/polibot_spycheck.jar)
+# Issue 16: SpyCheck validates the table cells it prints (channel names come from the network).
+find_program(POLIBOT_JAVA java)
+if(POLIBOT_JAVA)
+  add_test(NAME test_lcm_spy_cells COMMAND ${POLIBOT_JAVA} -cp
+    /usr/share/java/lcm.jar:${POLIBOT_JAVA_DIR}/polibot_spycheck.jar SpyCheck --self-test)
+  set_tests_properties(test_lcm_spy_cells PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "self-test passed")
+endif()

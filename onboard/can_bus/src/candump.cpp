@@ -24,14 +24,12 @@ int hex_value(char c) {
 }
 bool is_space(char c) { return c == ' ' || c == '\t'; }
 
-}  // namespace
+// Each phase parses from p, advances it past what it read, and returns false on a malformed line.
 
-bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
-                        size_t interface_name_size) {
-  const char* p = line;
+// "(seconds.fraction)" -> us
+bool parse_timestamp(const char*& p, int64_t& us) {
   while (is_space(*p)) ++p;
   if (*p++ != '(') return false;
-  // seconds.fraction -> us
   int64_t seconds = 0;
   int digits = 0;
   while (*p >= '0' && *p <= '9') {
@@ -49,6 +47,12 @@ bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
   if (frac == 0) return false;
   for (int i = frac; i < 6; ++i) micros *= 10;
   if (*p++ != ')') return false;
+  us = seconds * 1000000 + micros;
+  return true;
+}
+
+// " <iface> " (copied, truncated, into interface_name when given)
+bool parse_interface(const char*& p, char* interface_name, size_t interface_name_size) {
   if (!is_space(*p)) return false;
   while (is_space(*p)) ++p;
   const char* iface = p;
@@ -61,7 +65,11 @@ bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
     interface_name[n] = '\0';
   }
   while (is_space(*p)) ++p;
-  // id
+  return true;
+}
+
+// "123#" (standard), "12345678#" (extended, or an error frame with CAN_ERR_FLAG); not CAN FD.
+bool parse_id(const char*& p, CanFrame& f) {
   const char* id_start = p;
   uint32_t id = 0;
   while (hex_value(*p) >= 0) {
@@ -71,7 +79,6 @@ bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
   const long id_digits = p - id_start;
   if (*p++ != '#') return false;
   if (*p == '#') return false;  // CAN FD
-  CanFrame f{};
   if (id_digits == 3) {
     if (id > kCanSffMask) return false;
     f.id = id;
@@ -86,6 +93,12 @@ bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
   } else {
     return false;
   }
+  return true;
+}
+
+// "R" / "R8" (remote, optional DLC) or up to 8 data bytes in hex pairs ('.' separators allowed),
+// then the end of the frame token.
+bool parse_payload(const char*& p, CanFrame& f) {
   if (*p == 'R' || *p == 'r') {
     f.flags |= CanFrame::kFlagRemote;
     ++p;
@@ -106,8 +119,20 @@ bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
     }
     f.dlc = static_cast<uint8_t>(n);
   }
-  if (*p && !is_space(*p) && *p != '\n' && *p != '\r') return false;
-  f.timestamp_us = seconds * 1000000 + micros;
+  return !*p || is_space(*p) || *p == '\n' || *p == '\r';
+}
+
+}  // namespace
+
+bool parse_candump_line(const char* line, CanFrame& out, char* interface_name,
+                        size_t interface_name_size) {
+  const char* p = line;
+  int64_t us = 0;
+  CanFrame f{};
+  if (!parse_timestamp(p, us) || !parse_interface(p, interface_name, interface_name_size) ||
+      !parse_id(p, f) || !parse_payload(p, f))
+    return false;
+  f.timestamp_us = us;
   out = f;
   return true;
 }

@@ -57,99 +57,16 @@ class UdpBusTransport final : public detail::SocketTransport {
  public:
   UdpBusTransport(const std::string& url, const std::string& spec)
       : SocketTransport(url), sender_id_(make_sender_id()) {
-    std::string host = "239.255.76.68";
-    int port = 7668;
-    // Optional "?ttl=N&iface=A.B.C.D": a bus spanning computers (e.g. the two-host test over a
-    // veth pair, or a laptop joined to a bench setup): join the group on that interface and let
-    // datagrams cross one hop. Default: loopback, TTL 0 (never leaves the host).
-    int ttl_value = 0;
-    in_addr iface{};
-    iface.s_addr = htonl(INADDR_LOOPBACK);
-    bool explicit_iface = false;
-    std::string spec_main = spec;
-    const size_t q = spec.find('?');
-    if (q != std::string::npos) {
-      spec_main = spec.substr(0, q);
-      std::string rest = spec.substr(q + 1);
-      while (!rest.empty()) {
-        const size_t amp = rest.find('&');
-        const std::string kv = rest.substr(0, amp);
-        rest = amp == std::string::npos ? "" : rest.substr(amp + 1);
-        const size_t eq = kv.find('=');
-        const std::string key = kv.substr(0, eq),
-                          value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-        if (key == "ttl") {
-          char* end = nullptr;
-          const long t = std::strtol(value.c_str(), &end, 10);
-          if (value.empty() || *end != '\0' || t < 0 || t > 255) fail("bad ttl '" + value + "'");
-          ttl_value = static_cast<int>(t);
-        } else if (key == "iface") {
-          if (inet_pton(AF_INET, value.c_str(), &iface) != 1)
-            fail("bad iface address '" + value + "'");
-          explicit_iface = true;
-        } else {
-          fail("unknown option '" + key + "' (known: ttl, iface)");
-        }
-      }
-    }
-    if (!spec_main.empty()) {
-      const std::string& spec = spec_main;
-      const size_t colon = spec.rfind(':');
-      if (colon == std::string::npos) fail("expected udpbus:<multicast group>:<port>");
-      host = spec.substr(0, colon);
-      const std::string port_text = spec.substr(colon + 1);
-      char* end = nullptr;
-      const long p = std::strtol(port_text.c_str(), &end, 10);
-      if (port_text.empty() || *end != '\0' || p < 1 || p > 65535)
-        fail("bad port '" + port_text + "'");
-      port = static_cast<int>(p);
-    }
+    const Options o = parse_spec(spec);
     std::memset(&group_, 0, sizeof group_);
     group_.sin_family = AF_INET;
-    group_.sin_port = htons(static_cast<uint16_t>(port));
-    if (inet_pton(AF_INET, host.c_str(), &group_.sin_addr) != 1)
-      fail("bad IPv4 address '" + host + "'");
+    group_.sin_port = htons(static_cast<uint16_t>(o.port));
+    if (inet_pton(AF_INET, o.host.c_str(), &group_.sin_addr) != 1)
+      fail("bad IPv4 address '" + o.host + "'");
     if (!IN_MULTICAST(ntohl(group_.sin_addr.s_addr)))
-      fail("'" + host + "' is not a multicast group");
-
-    fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) fail_errno("socket(AF_INET, SOCK_DGRAM)");
-    const int one = 1;
-    const int zero = 0;
-    if (setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) < 0) fail_errno("SO_REUSEADDR");
-    if (setsockopt(fd_, SOL_SOCKET, SO_REUSEPORT, &one, sizeof one) < 0) fail_errno("SO_REUSEPORT");
-    const int rcvbuf = 1 << 20;  // ~26k datagrams: seconds of a 100 Hz rover bus
-    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);  // best effort
-    // Bind to the group address: only datagrams to this group and port reach us.
-    if (bind(fd_, reinterpret_cast<const sockaddr*>(&group_), sizeof group_) < 0)
-      fail_errno("bind");
-    ip_mreq mreq{};
-    mreq.imr_multiaddr = group_.sin_addr;
-    in_addr loopback = iface;
-    mreq.imr_interface = loopback;
-    if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
-      if (explicit_iface) fail_errno("IP_ADD_MEMBERSHIP on the given iface");
-      // Loopback without the MULTICAST flag (default namespace on some hosts): let the kernel
-      // pick the interface; TTL 0 still keeps every datagram on this host.
-      mreq.imr_interface.s_addr = htonl(INADDR_ANY);
-      if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
-        fail_errno("IP_ADD_MEMBERSHIP");
-      }
-    } else {
-      if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &loopback, sizeof loopback) < 0) {
-        fail_errno("IP_MULTICAST_IF");
-      }
-    }
-    const unsigned char ttl = static_cast<unsigned char>(ttl_value);
-    if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) < 0)
-      fail_errno("IP_MULTICAST_TTL");
-    const unsigned char loop = 1;
-    if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) < 0)
-      fail_errno("IP_MULTICAST_LOOP");
-#ifdef IP_MULTICAST_ALL
-    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero);
-#endif
-    (void)zero;
+      fail("'" + o.host + "' is not a multicast group");
+    open_socket();
+    join_group(o);
   }
   bool send(const CanFrame& f) override {
     uint8_t d[kDatagramBytes] = {
@@ -196,6 +113,107 @@ class UdpBusTransport final : public detail::SocketTransport {
   }
 
  private:
+  // "<group>:<port>[?ttl=N&iface=A.B.C.D]" (empty: the default group and port).
+  struct Options {
+    std::string host = "239.255.76.68";
+    int port = 7668;
+    // Optional "?ttl=N&iface=A.B.C.D": a bus spanning computers (e.g. the two-host test over a
+    // veth pair, or a laptop joined to a bench setup): join the group on that interface and let
+    // datagrams cross one hop. Default: loopback, TTL 0 (never leaves the host).
+    int ttl = 0;
+    in_addr iface{htonl(INADDR_LOOPBACK)};
+    bool explicit_iface = false;
+  };
+
+  Options parse_spec(const std::string& spec) {
+    Options o;
+    std::string spec_main = spec;
+    const size_t q = spec.find('?');
+    if (q != std::string::npos) {
+      spec_main = spec.substr(0, q);
+      parse_query(spec.substr(q + 1), o);
+    }
+    if (spec_main.empty()) return o;
+    const size_t colon = spec_main.rfind(':');
+    if (colon == std::string::npos) fail("expected udpbus:<multicast group>:<port>");
+    o.host = spec_main.substr(0, colon);
+    const std::string port_text = spec_main.substr(colon + 1);
+    char* end = nullptr;
+    const long p = std::strtol(port_text.c_str(), &end, 10);
+    if (port_text.empty() || *end != '\0' || p < 1 || p > 65535)
+      fail("bad port '" + port_text + "'");
+    o.port = static_cast<int>(p);
+    return o;
+  }
+
+  void parse_query(std::string rest, Options& o) {
+    while (!rest.empty()) {
+      const size_t amp = rest.find('&');
+      const std::string kv = rest.substr(0, amp);
+      rest = amp == std::string::npos ? "" : rest.substr(amp + 1);
+      const size_t eq = kv.find('=');
+      const std::string key = kv.substr(0, eq),
+                        value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+      if (key == "ttl") {
+        char* end = nullptr;
+        const long t = std::strtol(value.c_str(), &end, 10);
+        if (value.empty() || *end != '\0' || t < 0 || t > 255) fail("bad ttl '" + value + "'");
+        o.ttl = static_cast<int>(t);
+      } else if (key == "iface") {
+        if (inet_pton(AF_INET, value.c_str(), &o.iface) != 1)
+          fail("bad iface address '" + value + "'");
+        o.explicit_iface = true;
+      } else {
+        fail("unknown option '" + key + "' (known: ttl, iface)");
+      }
+    }
+  }
+
+  // A non-blocking UDP socket bound to the group address: only datagrams to this group and port
+  // reach us.
+  void open_socket() {
+    fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) fail_errno("socket(AF_INET, SOCK_DGRAM)");
+    const int one = 1;
+    if (setsockopt(fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) < 0) fail_errno("SO_REUSEADDR");
+    if (setsockopt(fd_, SOL_SOCKET, SO_REUSEPORT, &one, sizeof one) < 0) fail_errno("SO_REUSEPORT");
+    const int rcvbuf = 1 << 20;  // ~26k datagrams: seconds of a 100 Hz rover bus
+    setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);  // best effort
+    if (bind(fd_, reinterpret_cast<const sockaddr*>(&group_), sizeof group_) < 0)
+      fail_errno("bind");
+  }
+
+  // Membership of the group on the interface, TTL, loopback of our datagrams to other sockets.
+  void join_group(const Options& o) {
+    ip_mreq mreq{};
+    mreq.imr_multiaddr = group_.sin_addr;
+    in_addr loopback = o.iface;
+    mreq.imr_interface = loopback;
+    if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
+      if (o.explicit_iface) fail_errno("IP_ADD_MEMBERSHIP on the given iface");
+      // Loopback without the MULTICAST flag (default namespace on some hosts): let the kernel
+      // pick the interface; TTL 0 still keeps every datagram on this host.
+      mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+      if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
+        fail_errno("IP_ADD_MEMBERSHIP");
+      }
+    } else {
+      if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &loopback, sizeof loopback) < 0) {
+        fail_errno("IP_MULTICAST_IF");
+      }
+    }
+    const unsigned char ttl = static_cast<unsigned char>(o.ttl);
+    if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) < 0)
+      fail_errno("IP_MULTICAST_TTL");
+    const unsigned char loop = 1;
+    if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) < 0)
+      fail_errno("IP_MULTICAST_LOOP");
+#ifdef IP_MULTICAST_ALL
+    const int zero = 0;
+    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero);
+#endif
+  }
+
   // Fixed table of the senders seen recently; a sequence gap means datagrams were lost.
   void note_sequence(uint64_t sender, uint32_t seq) {
     int slot = -1, oldest = 0;

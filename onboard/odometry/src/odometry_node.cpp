@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace polibot::odometry {
@@ -174,39 +175,21 @@ void OdometryNode::on_lcm(const char* channel, const uint8_t* data, int size, in
   fix_pending_ = true;
 }
 
+bool OdometryNode::encoders_fresh(int64_t now_us) const {
+  return track_[0].time_us >= 0 && track_[1].time_us >= 0 &&
+         now_us - std::min(track_[0].time_us, track_[1].time_us) <= config_.stale_us;
+}
+
 void OdometryNode::step(int64_t now_us, core::NodeOutputs& out) {
   const double dt = last_step_us_ < 0 ? 0.0 : static_cast<double>(now_us - last_step_us_) * 1e-6;
   last_step_us_ = now_us;
-  const bool enc_ok = track_[0].time_us >= 0 && track_[1].time_us >= 0 &&
-                      now_us - std::min(track_[0].time_us, track_[1].time_us) <= config_.stale_us;
+  const bool enc_ok = encoders_fresh(now_us);
   const bool imu_ok = gyro_time_us_ >= 0 && accel_time_us_ >= 0 &&
                       now_us - std::min(gyro_time_us_, accel_time_us_) <= config_.stale_us;
   if (!enc_ok) ++stale_encoder_steps_;
   if (!imu_ok) ++stale_imu_steps_;
-  const bool at_rest = enc_ok && std::abs(track_[0].speed_m_s) <= config_.stationary_speed_m_s &&
-                       std::abs(track_[1].speed_m_s) <= config_.stationary_speed_m_s;
   if (!ekf_.initialized()) {
-    // Alignment needs no rotation and slow tracks, not a perfect standstill: a rover whose motors
-    // are off until the stack has a pose may creep down a slope (seen in the simulator, ~2 cm/s);
-    // the gyro still reads its bias and the slow slide barely tilts the specific force.
-    const bool slow = enc_ok && std::abs(track_[0].speed_m_s) <= config_.align_max_speed_m_s &&
-                      std::abs(track_[1].speed_m_s) <= config_.align_max_speed_m_s &&
-                      std::abs(gyro_[0]) < config_.align_max_rate_rad_s &&
-                      std::abs(gyro_[1]) < config_.align_max_rate_rad_s &&
-                      std::abs(gyro_[2]) < config_.align_max_rate_rad_s;
-    (void)at_rest;
-    if (enc_ok && imu_ok && gyro_fresh_) aligner_.add(now_us, slow, gyro_, accel_);
-    if (aligner_.aligned() && (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
-      initialize_filter(now_us);
-    } else if (!enc_ok || !imu_ok) {
-      set_status(odometry_state_t::STATUS_INITIALIZING,
-                 !imu_ok ? "aligning: waiting for IMU frames" : "aligning: waiting for encoders");
-    } else if (!aligner_.aligned()) {
-      set_status(odometry_state_t::STATUS_INITIALIZING, "aligning: keep the rover still");
-    } else {
-      set_status(odometry_state_t::STATUS_INITIALIZING,
-                 "aligned: waiting for an initial fix on POLIBOT_POSE_FIX");
-    }
+    align_step(now_us, enc_ok, imu_ok);
   } else if (dt > 0.0) {
     run_filter(now_us, dt);
   }
@@ -217,6 +200,36 @@ void OdometryNode::step(int64_t now_us, core::NodeOutputs& out) {
   gyro_fresh_ = accel_fresh_ = false;
   if (steps_ % config_.publish_every_steps == 0) publish(now_us, out);
   ++steps_;
+}
+
+void OdometryNode::align_step(int64_t now_us, bool enc_ok, bool imu_ok) {
+  stale_problem_ = false;
+  // Alignment needs no rotation and slow tracks, not a perfect standstill: a rover whose motors
+  // are off until the stack has a pose may creep down a slope (seen in the simulator, ~2 cm/s);
+  // the gyro still reads its bias and the slow slide barely tilts the specific force.
+  const bool slow = enc_ok && std::abs(track_[0].speed_m_s) <= config_.align_max_speed_m_s &&
+                    std::abs(track_[1].speed_m_s) <= config_.align_max_speed_m_s &&
+                    std::abs(gyro_[0]) < config_.align_max_rate_rad_s &&
+                    std::abs(gyro_[1]) < config_.align_max_rate_rad_s &&
+                    std::abs(gyro_[2]) < config_.align_max_rate_rad_s;
+  if (enc_ok && imu_ok && gyro_fresh_) aligner_.add(now_us, slow, gyro_, accel_);
+  if (aligner_.aligned() && (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
+    initialize_filter(now_us);
+  } else if (!enc_ok || !imu_ok) {
+    set_status(odometry_state_t::STATUS_INITIALIZING,
+               !imu_ok ? "aligning: waiting for IMU frames" : "aligning: waiting for encoders");
+  } else if (!aligner_.aligned()) {
+    set_status(odometry_state_t::STATUS_INITIALIZING, "aligning: keep the rover still");
+  } else {
+    set_status(odometry_state_t::STATUS_INITIALIZING,
+               "aligned: waiting for an initial fix on POLIBOT_POSE_FIX");
+  }
+}
+
+const char* OdometryNode::health_problem() const {
+  if (!stale_problem_ || status_ == odometry_state_t::STATUS_DIVERGED) return nullptr;
+  std::snprintf(problem_, sizeof problem_, "STALE_SENSOR: %s", state_msg_.detail.c_str());
+  return problem_;
 }
 
 void OdometryNode::initialize_filter(int64_t now_us) {
@@ -249,33 +262,50 @@ void OdometryNode::initialize_filter(int64_t now_us) {
 }
 
 void OdometryNode::run_filter(int64_t now_us, double dt) {
-  bool failed = false;
   const bool imu_ok = gyro_time_us_ >= 0 && now_us - gyro_time_us_ <= config_.stale_us;
   // A stale gyro: propagate with the bias only (zero rate) and say so.
   const double* g = gyro_;
   const double zero_rate[3] = {ekf_.state()[kBgx], ekf_.state()[kBgy], ekf_.state()[kBgz]};
   if (!imu_ok) g = zero_rate;
-  const UpdateResult pr = ekf_.predict(dt, g);
-  failed = failed || pr == UpdateResult::Numerical;
-  const bool enc_ok = track_[0].time_us >= 0 && track_[1].time_us >= 0 &&
-                      now_us - std::min(track_[0].time_us, track_[1].time_us) <= config_.stale_us;
+  const bool enc_ok = encoders_fresh(now_us);
+  // After a numerical failure the later updates of this step are skipped (failed short-circuits).
+  bool failed = ekf_.predict(dt, g) == UpdateResult::Numerical;
+  update_tracks(dt, g, enc_ok, imu_ok, failed);
+  update_tilt(now_us, dt, g, imu_ok, failed);
+  update_pending_fix(now_us, failed);
+  integrate_baselines(dt);
+  const double slip[2] = {ekf_.state()[kSlipL], ekf_.state()[kSlipR]};
+  const double u[2] = {track_[0].speed_m_s, track_[1].speed_m_s};
+  hazard_.update(now_us, slip, u);
+  consecutive_failures_ = failed ? consecutive_failures_ + 1 : 0;
+  check_divergence(now_us);
+  if (status_ == odometry_state_t::STATUS_DIVERGED) return;
+  update_status(enc_ok, imu_ok);
+}
+
+// Track speeds (low-passed too) and, at rest with a still gyro, a zero-velocity update. failed:
+// set on a numerical failure; when already set, the filter updates are skipped.
+void OdometryNode::update_tracks(double dt, const double* g, bool enc_ok, bool imu_ok,
+                                 bool& failed) {
   for (Track& t : track_)
     t.speed_lp_m_s += std::min(1.0, dt / 0.3) * (t.speed_m_s - t.speed_lp_m_s);
-  if (enc_ok && (track_[0].fresh || track_[1].fresh)) {
-    failed = failed || ekf_.update_tracks(track_[0].speed_m_s, track_[1].speed_m_s, g[2],
-                                          track_[0].speed_lp_m_s,
-                                          track_[1].speed_lp_m_s) == UpdateResult::Numerical;
-    const bool at_rest = std::abs(track_[0].speed_m_s) <= config_.stationary_speed_m_s &&
-                         std::abs(track_[1].speed_m_s) <= config_.stationary_speed_m_s;
-    const bool still = imu_ok &&
-                       std::abs(g[0] - ekf_.state()[kBgx]) < config_.zupt_max_rate_rad_s &&
-                       std::abs(g[1] - ekf_.state()[kBgy]) < config_.zupt_max_rate_rad_s &&
-                       std::abs(g[2] - ekf_.state()[kBgz]) < config_.zupt_max_rate_rad_s;
-    if (at_rest && still && gyro_fresh_)
-      failed = failed || ekf_.update_zero_velocity(g) == UpdateResult::Numerical;
-  }
-  // Track acceleration (low-passed derivative of the mean track speed): steady tracks make the
-  // accelerometer a tilt reference.
+  if (!enc_ok || !(track_[0].fresh || track_[1].fresh)) return;
+  failed = failed || ekf_.update_tracks(track_[0].speed_m_s, track_[1].speed_m_s, g[2],
+                                        track_[0].speed_lp_m_s,
+                                        track_[1].speed_lp_m_s) == UpdateResult::Numerical;
+  const bool at_rest = std::abs(track_[0].speed_m_s) <= config_.stationary_speed_m_s &&
+                       std::abs(track_[1].speed_m_s) <= config_.stationary_speed_m_s;
+  const bool still = imu_ok && std::abs(g[0] - ekf_.state()[kBgx]) < config_.zupt_max_rate_rad_s &&
+                     std::abs(g[1] - ekf_.state()[kBgy]) < config_.zupt_max_rate_rad_s &&
+                     std::abs(g[2] - ekf_.state()[kBgz]) < config_.zupt_max_rate_rad_s;
+  if (at_rest && still && gyro_fresh_)
+    failed = failed || ekf_.update_zero_velocity(g) == UpdateResult::Numerical;
+}
+
+// Track acceleration (low-passed derivative of the mean track speed): steady tracks make the
+// accelerometer a tilt reference. failed: as in update_tracks.
+void OdometryNode::update_tilt(int64_t now_us, double dt, const double* g, bool imu_ok,
+                               bool& failed) {
   // Over a 0.5 s ring of the mean track speed: MotorSpeed's 0.33 mm/s resolution and noise make
   // a 10 ms difference useless.
   const double u_mean = 0.5 * (track_[0].speed_m_s + track_[1].speed_m_s);
@@ -288,23 +318,23 @@ void OdometryNode::run_filter(int64_t now_us, double dt) {
                       std::abs(g[2] - ekf_.state()[kBgz]) < config_.steady_yaw_rate_rad_s;
   if (imu_ok && accel_fresh_ && now_us - accel_time_us_ <= config_.stale_us)
     failed = failed || ekf_.update_accel(accel_, g[2], steady) == UpdateResult::Numerical;
-  if (fix_pending_) {
-    fix_pending_ = false;
-    if (!config_.fuse_fixes) {
-      ++fixes_ignored_;
-    } else if (now_us - pending_fix_utime_ > config_.fix_max_age_us) {
-      ++fixes_stale_;
-    } else {
-      failed = failed || ekf_.update_fix(pending_fix_) == UpdateResult::Numerical;
-    }
+}
+
+// The fix received since the last step: ignored, too old, or fused. failed: as in update_tracks.
+void OdometryNode::update_pending_fix(int64_t now_us, bool& failed) {
+  if (!fix_pending_) return;
+  fix_pending_ = false;
+  if (!config_.fuse_fixes) {
+    ++fixes_ignored_;
+  } else if (now_us - pending_fix_utime_ > config_.fix_max_age_us) {
+    ++fixes_stale_;
+  } else {
+    failed = failed || ekf_.update_fix(pending_fix_) == UpdateResult::Numerical;
   }
-  integrate_baselines(dt);
-  const double slip[2] = {ekf_.state()[kSlipL], ekf_.state()[kSlipR]};
-  const double u[2] = {track_[0].speed_m_s, track_[1].speed_m_s};
-  hazard_.update(now_us, slip, u);
-  consecutive_failures_ = failed ? consecutive_failures_ + 1 : 0;
-  check_divergence(now_us);
-  if (status_ == odometry_state_t::STATUS_DIVERGED) return;
+}
+
+void OdometryNode::update_status(bool enc_ok, bool imu_ok) {
+  stale_problem_ = !enc_ok || !imu_ok;  // health_problem() while it lasts
   if (!enc_ok || !imu_ok) {
     set_status(odometry_state_t::STATUS_DEGRADED,
                !imu_ok ? "stale IMU frames: dead reckoning on encoders"

@@ -122,13 +122,15 @@ std::vector<uint8_t> encode_fix(const pose_fix_t& f) {
   return b;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) try {
+struct Options {
   std::string candump, lcm_log, params, json, csv_path;
   double fix_rate = 0, fix_noise = 0.5, until_s = -1;
   uint64_t seed = 1;
   bool logged_fixes = false;
+};
+
+// Returns false on a usage error.
+bool parse_args(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -136,99 +138,81 @@ int main(int argc, char** argv) try {
       return argv[++i];
     };
     if (a == "--candump")
-      candump = next();
+      o.candump = next();
     else if (a == "--lcm-log")
-      lcm_log = next();
+      o.lcm_log = next();
     else if (a == "--params")
-      params = next();
+      o.params = next();
     else if (a == "--fix-rate")
-      fix_rate = std::stod(next());
+      o.fix_rate = std::stod(next());
     else if (a == "--fix-noise")
-      fix_noise = std::stod(next());
+      o.fix_noise = std::stod(next());
     else if (a == "--seed")
-      seed = std::stoull(next());
+      o.seed = std::stoull(next());
     else if (a == "--logged-fixes")
-      logged_fixes = true;
+      o.logged_fixes = true;
     else if (a == "--json")
-      json = next();
+      o.json = next();
     else if (a == "--csv")
-      csv_path = next();
+      o.csv_path = next();
     else if (a == "--until")
-      until_s = std::stod(next());
+      o.until_s = std::stod(next());
     else
-      return usage();
+      return false;
   }
-  if (candump.empty() || lcm_log.empty()) return usage();
-  if (params.empty()) params = core::find_config("odometry.yaml");
+  if (o.candump.empty() || o.lcm_log.empty()) return false;
+  if (o.params.empty()) o.params = core::find_config("odometry.yaml");
+  return true;
+}
 
+using LoggedFixes = std::vector<std::pair<int64_t, std::vector<uint8_t>>>;
+
+// The truth (and, with --logged-fixes, the POLIBOT_POSE_FIX messages) of the LCM log.
+std::vector<Truth> read_truth(const Options& o, LoggedFixes& logged) {
   std::vector<Truth> truth;
-  std::vector<std::pair<int64_t, std::vector<uint8_t>>> logged;
-  {
-    lcm::LogFile log(lcm_log, "r");
-    if (!log.good()) throw std::runtime_error("cannot read " + lcm_log);
-    sim_ground_truth_t m{};
-    while (const lcm::LogEvent* ev = log.readNextEvent()) {
-      if (ev->channel == "POLIBOT_SIM_TRUTH" && m.decode(ev->data, 0, ev->datalen) > 0) {
-        truth.push_back({m.utime,
-                         m.pose.position_m[0],
-                         m.pose.position_m[1],
-                         m.pose.rpy_rad[2],
-                         {m.slip[0], m.slip[1]},
-                         m.distance_travelled_m,
-                         m.pose.angular_velocity_rad_s[2]});
-      } else if (logged_fixes && ev->channel == "POLIBOT_POSE_FIX") {
-        const auto* d = static_cast<const uint8_t*>(ev->data);
-        pose_fix_t f{};
-        if (f.decode(d, 0, ev->datalen) > 0) logged.push_back({f.utime, {d, d + ev->datalen}});
-      }
+  lcm::LogFile log(o.lcm_log, "r");
+  if (!log.good()) throw std::runtime_error("cannot read " + o.lcm_log);
+  sim_ground_truth_t m{};
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == "POLIBOT_SIM_TRUTH" && m.decode(ev->data, 0, ev->datalen) > 0) {
+      truth.push_back({m.utime,
+                       m.pose.position_m[0],
+                       m.pose.position_m[1],
+                       m.pose.rpy_rad[2],
+                       {m.slip[0], m.slip[1]},
+                       m.distance_travelled_m,
+                       m.pose.angular_velocity_rad_s[2]});
+    } else if (o.logged_fixes && ev->channel == "POLIBOT_POSE_FIX") {
+      const auto* d = static_cast<const uint8_t*>(ev->data);
+      pose_fix_t f{};
+      if (f.decode(d, 0, ev->datalen) > 0) logged.push_back({f.utime, {d, d + ev->datalen}});
     }
   }
-  if (truth.empty()) throw std::runtime_error(lcm_log + ": no POLIBOT_SIM_TRUTH");
-  std::vector<can::CanFrame> frames;
-  {
-    auto in = can_bus::open_can_transport("candump:" + candump);
-    can::CanFrame f{};
-    int n;
-    while ((n = in->receive(&f, 1, 0)) >= 0)
-      if (n == 1) frames.push_back(f);
-  }
-  if (frames.empty()) throw std::runtime_error(candump + ": no frames");
+  if (truth.empty()) throw std::runtime_error(o.lcm_log + ": no POLIBOT_SIM_TRUTH");
+  return truth;
+}
 
-  odometry::OdometryNode node(odometry::load_odometry_params(params));
-  ScoringSink sink(truth);
-  if (!csv_path.empty()) {
-    sink.csv = std::fopen(csv_path.c_str(), "w");
-    if (!sink.csv) throw std::runtime_error("cannot write " + csv_path);
-    std::fprintf(
-        sink.csv,
-        "t_s,true_x,true_y,true_yaw,true_slip_l,true_slip_r,x,y,yaw,slip_l,"
-        "slip_r,enc_x,enc_y,encgyro_x,encgyro_y,true_distance,immobilized,v,a,pitch,bax,u_l,u_r\n");
-  }
-  NullCan can_sink;
-  core::NodeOutputs out{sink, can_sink};
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal(0, 1);
-  auto truth_at = [&](int64_t t) -> const Truth& {
-    size_t lo = 0, hi = truth.size() - 1;
-    while (lo < hi) {
-      const size_t mid = (lo + hi + 1) / 2;
-      if (truth[mid].t <= t)
-        lo = mid;
-      else
-        hi = mid - 1;
-    }
-    return truth[lo];
-  };
-  const int64_t period = node.period_us();
-  int64_t tick = (frames.front().timestamp_us / period + 1) * period;
-  size_t fi = 0, li = 0;
-  bool initial_sent = false;
-  int64_t next_fix = -1;
-  while (fi < frames.size() && (until_s < 0 || tick <= static_cast<int64_t>(until_s * 1e6))) {
-    while (fi < frames.size() && frames[fi].timestamp_us <= tick) node.on_can(frames[fi++]);
+std::vector<can::CanFrame> read_frames(const std::string& candump) {
+  std::vector<can::CanFrame> frames;
+  auto in = can_bus::open_can_transport("candump:" + candump);
+  can::CanFrame f{};
+  int n;
+  while ((n = in->receive(&f, 1, 0)) >= 0)
+    if (n == 1) frames.push_back(f);
+  if (frames.empty()) throw std::runtime_error(candump + ": no frames");
+  return frames;
+}
+
+// The fixes the node gets: the surveyed start (until the filter is initialised), then the logged
+// fixes or synthetic ones (truth + seeded Gaussian noise at fix_rate).
+class FixFeeder {
+ public:
+  FixFeeder(const Options& o, const std::vector<Truth>& truth, const LoggedFixes& logged)
+      : o_(o), truth_(truth), logged_(logged), rng_(o.seed) {}
+  void feed(odometry::OdometryNode& node, int64_t tick) {
     pose_fix_t fix{};
     fix.source = pose_fix_t::SOURCE_SIMULATOR;
-    if (!initial_sent) {  // the surveyed start
+    if (!initial_sent_) {  // the surveyed start
       const Truth& t = truth_at(tick);
       fix.utime = tick;
       fix.position_m[0] = t.x;
@@ -238,35 +222,74 @@ int main(int argc, char** argv) try {
       fix.covariance[0][0] = fix.covariance[1][1] = 1e-4;
       fix.covariance[2][2] = 1e-6;
       fix.source = pose_fix_t::SOURCE_SURVEYED;
-      const auto b = encode_fix(fix);
-      node.on_lcm("POLIBOT_POSE_FIX", b.data(), static_cast<int>(b.size()), tick);
-      if (node.filter().initialized()) initial_sent = true;
-    } else if (logged_fixes) {
-      while (li < logged.size() && logged[li].first <= tick) {
-        node.on_lcm("POLIBOT_POSE_FIX", logged[li].second.data(),
-                    static_cast<int>(logged[li].second.size()), tick);
-        ++li;
+      send(node, fix, tick);
+      if (node.filter().initialized()) initial_sent_ = true;
+    } else if (o_.logged_fixes) {
+      while (li_ < logged_.size() && logged_[li_].first <= tick) {
+        node.on_lcm("POLIBOT_POSE_FIX", logged_[li_].second.data(),
+                    static_cast<int>(logged_[li_].second.size()), tick);
+        ++li_;
       }
-    } else if (fix_rate > 0 && tick >= next_fix) {
-      next_fix = (next_fix < 0 ? tick : next_fix) + static_cast<int64_t>(1e6 / fix_rate);
+    } else if (o_.fix_rate > 0 && tick >= next_fix_) {
+      next_fix_ = (next_fix_ < 0 ? tick : next_fix_) + static_cast<int64_t>(1e6 / o_.fix_rate);
       const Truth& t = truth_at(tick);
       fix.utime = tick;
-      fix.position_m[0] = t.x + fix_noise * normal(rng);
-      fix.position_m[1] = t.y + fix_noise * normal(rng);
-      fix.covariance[0][0] = fix.covariance[1][1] = fix_noise * fix_noise;
+      fix.position_m[0] = t.x + o_.fix_noise * normal_(rng_);
+      fix.position_m[1] = t.y + o_.fix_noise * normal_(rng_);
+      fix.covariance[0][0] = fix.covariance[1][1] = o_.fix_noise * o_.fix_noise;
       fix.covariance[2][2] = 1.0;
-      const auto b = encode_fix(fix);
-      node.on_lcm("POLIBOT_POSE_FIX", b.data(), static_cast<int>(b.size()), tick);
+      send(node, fix, tick);
     }
+  }
+
+ private:
+  static void send(odometry::OdometryNode& node, const pose_fix_t& fix, int64_t tick) {
+    const auto b = encode_fix(fix);
+    node.on_lcm("POLIBOT_POSE_FIX", b.data(), static_cast<int>(b.size()), tick);
+  }
+  const Truth& truth_at(int64_t t) const {
+    size_t lo = 0, hi = truth_.size() - 1;
+    while (lo < hi) {
+      const size_t mid = (lo + hi + 1) / 2;
+      if (truth_[mid].t <= t)
+        lo = mid;
+      else
+        hi = mid - 1;
+    }
+    return truth_[lo];
+  }
+  const Options& o_;
+  const std::vector<Truth>& truth_;
+  const LoggedFixes& logged_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0, 1};
+  size_t li_ = 0;
+  bool initial_sent_ = false;
+  int64_t next_fix_ = -1;
+};
+
+// Steps the node over the frames (on the node period) with the fixes; the sink scores it.
+void run(const Options& o, const std::vector<can::CanFrame>& frames, FixFeeder& fixes,
+         odometry::OdometryNode& node, ScoringSink& sink) {
+  NullCan can_sink;
+  core::NodeOutputs out{sink, can_sink};
+  const int64_t period = node.period_us();
+  int64_t tick = (frames.front().timestamp_us / period + 1) * period;
+  size_t fi = 0;
+  while (fi < frames.size() && (o.until_s < 0 || tick <= static_cast<int64_t>(o.until_s * 1e6))) {
+    while (fi < frames.size() && frames[fi].timestamp_us <= tick) node.on_can(frames[fi++]);
+    fixes.feed(node, tick);
     node.step(tick, out);
     tick += period;
   }
-  if (sink.csv) std::fclose(sink.csv);
+}
+
+void report(const Options& o, const ScoringSink& sink) {
   const double d = sink.distance;
   auto pct = [&](const Score& s) { return d > 0 ? 100.0 * s.final / d : 0.0; };
   const double slip_rmse = sink.slip_n ? std::sqrt(sink.slip_sum2 / sink.slip_n) : 0.0;
   std::printf("distance travelled (truth, after init): %.1f m; fixes: %s\n", d,
-              logged_fixes ? "logged" : (fix_rate > 0 ? "synthetic" : "none (start only)"));
+              o.logged_fixes ? "logged" : (o.fix_rate > 0 ? "synthetic" : "none (start only)"));
   std::printf("%-16s %10s %9s %9s %9s\n", "estimator", "final_m", "drift_%", "rmse_m", "max_m");
   const std::pair<const char*, const Score*> rows[3] = {
       {"encoder", &sink.encoder}, {"encoder+gyro", &sink.encoder_gyro}, {"filter", &sink.filter}};
@@ -280,15 +303,38 @@ int main(int argc, char** argv) try {
       sink.final_yaw_err, static_cast<long long>(sink.slip_n), slip_rmse,
       static_cast<long long>(L.fused[3]), static_cast<long long>(L.gated[3]),
       static_cast<long long>(sink.hazard_raised));
-  if (!json.empty()) {
-    std::ofstream o(json);
-    o << "{\"distance_m\": " << d << ", \"slip_rmse\": " << slip_rmse;
-    for (const auto& r : rows)
-      o << ", \"" << r.first << "\": {\"final_error_m\": " << r.second->final
-        << ", \"drift_percent_of_distance\": " << pct(*r.second)
-        << ", \"rmse_m\": " << r.second->rmse() << ", \"max_error_m\": " << r.second->max << "}";
-    o << ", \"fixes_fused\": " << L.fused[3] << ", \"fixes_gated\": " << L.gated[3] << "}\n";
+  if (o.json.empty()) return;
+  std::ofstream j(o.json);
+  j << "{\"distance_m\": " << d << ", \"slip_rmse\": " << slip_rmse;
+  for (const auto& r : rows)
+    j << ", \"" << r.first << "\": {\"final_error_m\": " << r.second->final
+      << ", \"drift_percent_of_distance\": " << pct(*r.second)
+      << ", \"rmse_m\": " << r.second->rmse() << ", \"max_error_m\": " << r.second->max << "}";
+  j << ", \"fixes_fused\": " << L.fused[3] << ", \"fixes_gated\": " << L.gated[3] << "}\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  Options o;
+  if (!parse_args(argc, argv, o)) return usage();
+  LoggedFixes logged;
+  const std::vector<Truth> truth = read_truth(o, logged);
+  const std::vector<can::CanFrame> frames = read_frames(o.candump);
+  odometry::OdometryNode node(odometry::load_odometry_params(o.params));
+  ScoringSink sink(truth);
+  if (!o.csv_path.empty()) {
+    sink.csv = std::fopen(o.csv_path.c_str(), "w");
+    if (!sink.csv) throw std::runtime_error("cannot write " + o.csv_path);
+    std::fprintf(
+        sink.csv,
+        "t_s,true_x,true_y,true_yaw,true_slip_l,true_slip_r,x,y,yaw,slip_l,"
+        "slip_r,enc_x,enc_y,encgyro_x,encgyro_y,true_distance,immobilized,v,a,pitch,bax,u_l,u_r\n");
   }
+  FixFeeder fixes(o, truth, logged);
+  run(o, frames, fixes, node, sink);
+  if (sink.csv) std::fclose(sink.csv);
+  report(o, sink);
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "polibot-odometry-eval: %s\n", e.what());

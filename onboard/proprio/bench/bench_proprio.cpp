@@ -94,13 +94,14 @@ struct ScratchWindow {
   std::vector<double> ring;
   int next = 0, count = 0;
 };
-}  // namespace
 
-int main(int argc, char** argv) {
+// SAMPLES argument (default 60000: 10 min at 100 Hz). Returns an exit code (0: go on) and sets
+// samples.
+int parse_samples(int argc, char** argv, int& samples) {
   if (argc > 2 ||
       (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0))) {
     std::printf("usage: polibot-bench-proprio [SAMPLES]  (default 60000: 10 min at 100 Hz)\n");
-    return argc == 2 ? 0 : 2;
+    return argc == 2 ? 1 : 2;
   }
   char* end = nullptr;
   const long parsed = argc > 1 ? std::strtol(argv[1], &end, 10) : 60000;  // 10 min at 100 Hz
@@ -108,19 +109,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "polibot-bench-proprio: SAMPLES must be a whole number 1000..1e8\n");
     return 2;
   }
-  const int samples = static_cast<int>(parsed);
-  std::mt19937_64 rng(42);
-  std::vector<double> data(static_cast<size_t>(samples) * kNumSignals);
-  {
-    const VehicleConstants k;
-    for (int i = 0; i < samples; ++i) {
-      SignalInputs in = random_inputs(rng);
-      compute_signals(in, k, &data[static_cast<size_t>(i) * kNumSignals]);
-    }
-  }
-  bool ok = true;
-  // 1. streaming vs from scratch: moments of the window ending at every sample (hop 1), for the
-  //    default 2 s window and longer ones (the ratio grows with N: O(1) vs O(N) per sample).
+  samples = static_cast<int>(parsed);
+  return 0;
+}
+
+// 1. streaming vs from scratch: moments of the window ending at every sample (hop 1), for the
+//    default 2 s window and longer ones (the ratio grows with N: O(1) vs O(N) per sample).
+//    Returns the speed-up at the default window.
+double bench_sliding_moments(const std::vector<double>& data, int samples) {
   double out[4];
   std::printf("sliding-window moments of 20 signals, a window ending at every 100 Hz sample:\n");
   std::printf("  %8s %14s %14s %9s\n", "window", "streaming", "from scratch", "speed-up");
@@ -152,44 +148,48 @@ int main(int argc, char** argv) {
                 window == 200 ? "   <- default 2 s window (goal >= 100x)" : "");
     if (window == 200) speedup_default = per_scratch / per_stream;
   }
-  ok = ok && speedup_default >= 100;
-  // 1b. the node's actual schedule: one window published every hop (100 samples) of a 200-sample
-  //     window. Streaming: 100 O(1) updates + one extraction; scratch: store 100 samples + one
-  //     two-pass recompute.
-  {
-    WindowedMoments stream(kNumSignals, 200);
-    ScratchWindow scratch(kNumSignals, 200);
-    const int hop = 100, windows = samples / hop;
-    auto t0 = Clock::now();
-    for (int i = 0; i < windows * hop; ++i) {
-      stream.push(&data[static_cast<size_t>(i) * kNumSignals]);
-      if ((i + 1) % hop == 0)
-        for (int s = 0; s < kNumSignals; ++s) {
-          stream.moments(s, out);
-          g_sink = g_sink + out[3];
-        }
-    }
-    const double per_stream = us_since(t0) / windows;
-    t0 = Clock::now();
-    for (int i = 0; i < windows * hop; ++i) {
-      scratch.push(&data[static_cast<size_t>(i) * kNumSignals]);
-      if ((i + 1) % hop == 0)
-        for (int s = 0; s < kNumSignals; ++s) {
-          scratch.moments(s, out);
-          g_sink = g_sink + out[3];
-        }
-    }
-    const double per_scratch = us_since(t0) / windows;
-    std::printf(
-        "per published window at hop 100 / window 200 (incl. the 100 sample updates): streaming "
-        "%.3f us, from scratch %.3f us (%.1fx)\n",
-        per_stream, per_scratch, per_scratch / per_stream);
-  }
+  return speedup_default;
+}
 
-  // 2. full per-sample path of the node's pipeline with a moments-only model (like the shipped
-  //    simulator model: all 80 moments): signals + streaming moments + flags + SVM every hop.
-  //    2d: the same without a model (dataset mode): the spectral features of all 20 signals are
-  //    then computed at every hop too.
+// 1b. the node's actual schedule: one window published every hop (100 samples) of a 200-sample
+//     window. Streaming: 100 O(1) updates + one extraction; scratch: store 100 samples + one
+//     two-pass recompute.
+void bench_hop_moments(const std::vector<double>& data, int samples) {
+  double out[4];
+  WindowedMoments stream(kNumSignals, 200);
+  ScratchWindow scratch(kNumSignals, 200);
+  const int hop = 100, windows = samples / hop;
+  auto t0 = Clock::now();
+  for (int i = 0; i < windows * hop; ++i) {
+    stream.push(&data[static_cast<size_t>(i) * kNumSignals]);
+    if ((i + 1) % hop == 0)
+      for (int s = 0; s < kNumSignals; ++s) {
+        stream.moments(s, out);
+        g_sink = g_sink + out[3];
+      }
+  }
+  const double per_stream = us_since(t0) / windows;
+  t0 = Clock::now();
+  for (int i = 0; i < windows * hop; ++i) {
+    scratch.push(&data[static_cast<size_t>(i) * kNumSignals]);
+    if ((i + 1) % hop == 0)
+      for (int s = 0; s < kNumSignals; ++s) {
+        scratch.moments(s, out);
+        g_sink = g_sink + out[3];
+      }
+  }
+  const double per_scratch = us_since(t0) / windows;
+  std::printf(
+      "per published window at hop 100 / window 200 (incl. the 100 sample updates): streaming "
+      "%.3f us, from scratch %.3f us (%.1fx)\n",
+      per_stream, per_scratch, per_scratch / per_stream);
+}
+
+// 2. full per-sample path of the node's pipeline with a moments-only model (like the shipped
+//    simulator model: all 80 moments): signals + streaming moments + flags + SVM every hop.
+//    2d: the same without a model (dataset mode): the spectral features of all 20 signals are
+//    then computed at every hop too. Returns us per sample with the model.
+double bench_pipeline(int samples, std::mt19937_64& rng) {
   std::vector<SignalInputs> ins(4096);
   for (auto& in : ins) in = random_inputs(rng);
   WindowReport rep;
@@ -217,73 +217,82 @@ int main(int argc, char** argv) {
           per);
     }
   }
-  ok = ok && per_sample <= 2.0;
+  return per_sample;
+}
 
-  // 2c. spectral features at one hop: 20 signals x (copy window + Hann + FFT + bands).
-  {
-    SpectralFeatures sf(200);
-    double f[kNumSpectral];
-    const int hops = 2000;
-    const auto t1 = Clock::now();
-    for (int h = 0; h < hops; ++h)
-      for (int s = 0; s < kNumSignals; ++s) {
-        sf.compute(&data[static_cast<size_t>((h * 7 + s) % (samples - 200))], f);
-        g_sink = g_sink + f[5];
-      }
-    std::printf(
-        "spectral features of 20 signals at one hop (200-sample window, Eigen FFT): %.2f us\n",
-        us_since(t1) / hops);
-  }
-
-  // 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,
-  //     moments, a classification every hop, POLIBOT_SENSORS every 5th tick (into a null sink).
-  {
-    ProprioConfig cfg = load_proprio_params(polibot::core::find_config("proprio.yaml"));
-    Model m = random_model(3, 18, rng);
-    ProprioNode node(cfg, m);
-    struct NullSink final : polibot::core::MessageSink {
-      void publish_raw(const char*, const uint8_t*, int, int64_t) override {}
-    } lcm_sink;
-    struct NullCan final : polibot::core::CanSink {
-      bool send(const polibot::can::CanFrame&) override { return true; }
-    } can_sink;
-    polibot::core::NodeOutputs out{lcm_sink, can_sink};
-    polibot::can::Encoder enc;
-    const int ticks = 20000;
-    std::vector<polibot::can::CanFrame> frames;
-    std::normal_distribution<double> n(0, 1);
-    for (int t = 0; t < ticks; ++t) {
-      polibot::can::CanFrame f;
-      const int64_t ts = t * 10000LL;
-      auto add = [&](bool ok) {
-        if (!ok) return;
-        f.timestamp_us = ts;
-        frames.push_back(f);
-      };
-      for (int s = 0; s < 2; ++s) {
-        const auto side = s ? polibot::can::Side::Right : polibot::can::Side::Left;
-        add(enc.encode(polibot::can::MotorStatus1{side, t, 30 + n(rng)}, f));
-        add(enc.encode(polibot::can::MotorStatus2{side, 5 + 0.1 * n(rng), 0.3, 24}, f));
-      }
-      add(enc.encode(polibot::can::ImuAccel{{0.1 * n(rng), 0.1 * n(rng), 9.81 + 0.3 * n(rng)}}, f));
-      add(enc.encode(polibot::can::ImuGyro{{0.01 * n(rng), 0.01 * n(rng), 0.01 * n(rng)}}, f));
-      add(enc.encode(polibot::can::LoadCell{20 + n(rng), 240 + 5 * n(rng), 8 + 0.3 * n(rng)}, f));
+// 2c. spectral features at one hop: 20 signals x (copy window + Hann + FFT + bands).
+void bench_spectral(const std::vector<double>& data, int samples) {
+  SpectralFeatures sf(200);
+  double f[kNumSpectral];
+  const int hops = 2000;
+  const auto t1 = Clock::now();
+  for (int h = 0; h < hops; ++h)
+    for (int s = 0; s < kNumSignals; ++s) {
+      sf.compute(&data[static_cast<size_t>((h * 7 + s) % (samples - 200))], f);
+      g_sink = g_sink + f[5];
     }
-    size_t i = 0;
-    const auto t0 = Clock::now();
-    for (int t = 0; t < ticks; ++t) {
-      const int64_t ts = t * 10000LL;
-      while (i < frames.size() && frames[i].timestamp_us <= ts) node.on_can(frames[i++]);
-      node.step(ts, out);
-    }
-    const double per_tick = us_since(t0) / ticks;
-    std::printf(
-        "whole node per 100 Hz tick (decode %zu frames/tick + sample + 20 signals + moments + "
-        "per-hop SVM + publish): %.3f us\n",
-        frames.size() / ticks, per_tick);
-  }
+  std::printf(
+      "spectral features of 20 signals at one hop (200-sample window, Eigen FFT): %.2f us\n",
+      us_since(t1) / hops);
+}
 
-  // 3. classification.
+// The CAN frames of `ticks` 100 Hz ticks: status 1/2 of both motors, IMU, load cell.
+std::vector<polibot::can::CanFrame> node_frames(int ticks, std::mt19937_64& rng) {
+  polibot::can::Encoder enc;
+  std::vector<polibot::can::CanFrame> frames;
+  std::normal_distribution<double> n(0, 1);
+  for (int t = 0; t < ticks; ++t) {
+    polibot::can::CanFrame f;
+    const int64_t ts = t * 10000LL;
+    auto add = [&](bool ok) {
+      if (!ok) return;
+      f.timestamp_us = ts;
+      frames.push_back(f);
+    };
+    for (int s = 0; s < 2; ++s) {
+      const auto side = s ? polibot::can::Side::Right : polibot::can::Side::Left;
+      add(enc.encode(polibot::can::MotorStatus1{side, t, 30 + n(rng)}, f));
+      add(enc.encode(polibot::can::MotorStatus2{side, 5 + 0.1 * n(rng), 0.3, 24}, f));
+    }
+    add(enc.encode(polibot::can::ImuAccel{{0.1 * n(rng), 0.1 * n(rng), 9.81 + 0.3 * n(rng)}}, f));
+    add(enc.encode(polibot::can::ImuGyro{{0.01 * n(rng), 0.01 * n(rng), 0.01 * n(rng)}}, f));
+    add(enc.encode(polibot::can::LoadCell{20 + n(rng), 240 + 5 * n(rng), 8 + 0.3 * n(rng)}, f));
+  }
+  return frames;
+}
+
+// 2b. the whole node per 100 Hz tick: decode the tick's 9 CAN frames (codec), sample, signals,
+//     moments, a classification every hop, POLIBOT_SENSORS every 5th tick (into a null sink).
+void bench_node(std::mt19937_64& rng) {
+  ProprioConfig cfg = load_proprio_params(polibot::core::find_config("proprio.yaml"));
+  Model m = random_model(3, 18, rng);
+  ProprioNode node(cfg, m);
+  struct NullSink final : polibot::core::MessageSink {
+    void publish_raw(const char*, const uint8_t*, int, int64_t) override {}
+  } lcm_sink;
+  struct NullCan final : polibot::core::CanSink {
+    bool send(const polibot::can::CanFrame&) override { return true; }
+  } can_sink;
+  polibot::core::NodeOutputs out{lcm_sink, can_sink};
+  const int ticks = 20000;
+  const std::vector<polibot::can::CanFrame> frames = node_frames(ticks, rng);
+  size_t i = 0;
+  const auto t0 = Clock::now();
+  for (int t = 0; t < ticks; ++t) {
+    const int64_t ts = t * 10000LL;
+    while (i < frames.size() && frames[i].timestamp_us <= ts) node.on_can(frames[i++]);
+    node.step(ts, out);
+  }
+  const double per_tick = us_since(t0) / ticks;
+  std::printf(
+      "whole node per 100 Hz tick (decode %zu frames/tick + sample + 20 signals + moments + "
+      "per-hop SVM + publish): %.3f us\n",
+      frames.size() / ticks, per_tick);
+}
+
+// 3. classification. Returns false when a shape misses the goal.
+bool bench_classification(std::mt19937_64& rng) {
+  bool ok = true;
   const int shapes[4][2] = {{3, 18}, {4, 80}, {4, 108}, {5, 70}};
   for (const auto& sh : shapes) {
     Model m = random_model(sh[0], sh[1], rng);
@@ -302,6 +311,26 @@ int main(int argc, char** argv) {
                 sh[0], sh[1], m.serialize().size(), per);
     ok = ok && per <= 5.0;
   }
+  return ok;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int samples = 0;
+  if (const int rc = parse_samples(argc, argv, samples)) return rc == 1 ? 0 : rc;
+  std::mt19937_64 rng(42);
+  std::vector<double> data(static_cast<size_t>(samples) * kNumSignals);
+  const VehicleConstants k;
+  for (int i = 0; i < samples; ++i) {
+    SignalInputs in = random_inputs(rng);
+    compute_signals(in, k, &data[static_cast<size_t>(i) * kNumSignals]);
+  }
+  bool ok = bench_sliding_moments(data, samples) >= 100;
+  bench_hop_moments(data, samples);
+  ok = bench_pipeline(samples, rng) <= 2.0 && ok;
+  bench_spectral(data, samples);
+  bench_node(rng);
+  ok = bench_classification(rng) && ok;
   std::printf("%s\n", ok ? "ALL GOALS MET" : "GOAL MISSED");
   return ok ? 0 : 1;
 }

@@ -52,6 +52,18 @@ void TerrainPipeline::reset() {
 
 bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t_us,
                            WindowReport& out) {
+  ring_push(sample_flags(in, ever_seen), t_us);
+  if (samples_total_ % config_.hop_samples != 0) return false;
+  // ---- one hop: report the window ----
+  window_features(t_us, out);
+  data_validity(out);
+  classify(out);
+  return true;
+}
+
+// The sample's signals (held for stale inputs) and its flag bits: absent inputs, missing, stale,
+// out of range, not moving.
+uint16_t TerrainPipeline::sample_flags(const SignalInputs& in, uint32_t ever_seen) {
   // A stale input (seen before, no fresh frame now) keeps its last value: its signals are computed
   // from the held value, and the sample is counted as stale. Never-seen inputs give no signal.
   SignalInputs held = in;
@@ -67,7 +79,11 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
   if (stale) f |= 1u << kBitStale;
   if (sflags & kFlagOutOfRange) f |= 1u << kBitOutOfRange;
   if (sflags & kFlagNotMoving) f |= 1u << kBitNotMoving;
+  return f;
+}
 
+// Appends the sample (flags, time, signals) to the window ring, retiring the oldest when full.
+void TerrainPipeline::ring_push(uint16_t f, int64_t t_us) {
   const int n = config_.window_samples;
   int slot;
   if (ring_count_ == n) {
@@ -86,10 +102,10 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
     if (f & (1u << b)) ++bit_counts_[b];
   moments_.push(last_signals_);
   ++samples_total_;
+}
 
-  if (samples_total_ % config_.hop_samples != 0) return false;
-
-  // ---- one hop: report the window ----
+// Window span, signal mask and feature vector (moments; spectra of a full window).
+void TerrainPipeline::window_features(int64_t t_us, WindowReport& out) {
   out.n_samples = ring_count_;
   out.start_us = time_ring_[ring_head_];
   out.end_us = t_us;
@@ -115,7 +131,9 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
     }
   }
   out.stale_samples = bit_counts_[kBitStale];
+}
 
+void TerrainPipeline::data_validity(WindowReport& out) const {
   // Data validity, independent of the model (datasets keep only kOk windows).
   char names[128];
   out.data_reason = Reason::kOk;
@@ -143,7 +161,10 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
     std::snprintf(out.data_detail, sizeof out.data_detail, "not moving in %d samples",
                   bit_counts_[kBitNotMoving]);
   }
+}
 
+// The model's decision, overridden (votes and decisions kept) when the data is not valid.
+void TerrainPipeline::classify(WindowReport& out) const {
   Classification& r = out.result;
   r.class_id = kClassUnknown;
   r.difficulty = kDifficultyUnknown;
@@ -152,7 +173,7 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
     r.reason = Reason::kNoModel;
     std::snprintf(r.reason_detail, sizeof r.reason_detail, "no model loaded");
     r.n_classes = r.n_pairs = r.n_features = 0;
-    return true;
+    return;
   }
   classifier_->classify(out.features, r);  // fills votes/decisions/features even if overridden
   if (out.data_reason != Reason::kOk) {
@@ -163,7 +184,6 @@ bool TerrainPipeline::push(const SignalInputs& in, uint32_t ever_seen, int64_t t
     std::snprintf(r.reason_detail, sizeof r.reason_detail, "%s", out.data_detail);
   }
   // else: the classifier's own result (OK, or OUT_OF_RANGE for features far outside training)
-  return true;
 }
 
 }  // namespace polibot::proprio

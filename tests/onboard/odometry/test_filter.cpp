@@ -228,6 +228,16 @@ TEST(OdometryNode, StaleImuDegradesWithAReason) {
   EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_DEGRADED});
   EXPECT_NE(st.back().detail.find("IMU"), std::string::npos) << st.back().detail;
   for (const pose_t& p : o.lcm.decode_all<pose_t>("POLIBOT_POSE")) ASSERT_TRUE(all_finite(p));
+  // Issue 16 (a CAN node silent): the health says so too, with the reason and the counter.
+  ASSERT_NE(node.health_problem(), nullptr);
+  EXPECT_NE(std::string(node.health_problem()).find("STALE_SENSOR: stale IMU"), std::string::npos)
+      << node.health_problem();
+  core::Counter cs[64];
+  const int nc = node.counters(cs, 64);
+  int64_t stale_imu = -1;
+  for (int i = 0; i < nc; ++i)
+    if (std::string(cs[i].name) == "stale_imu_steps") stale_imu = cs[i].value;
+  EXPECT_GT(stale_imu, 100);
 }
 
 TEST(OdometryNode, SteadyStateStepDoesNotAllocate) {

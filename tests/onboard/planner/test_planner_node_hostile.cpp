@@ -215,6 +215,24 @@ TEST(PlannerNodeHostile, TerrainClassWithMinimumStringLengthIsADecodeError) {
   EXPECT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
 }
 
+// The third string of terrain_class_t (filtered_class_name) is checked too: a length of
+// INT32_MIN there used to pass terrain_class_strings_ok and reach decode().
+TEST(PlannerNodeHostile, TerrainClassFilteredNameLengthIsChecked) {
+  polibot::terrain_class_t c{};
+  c.class_name = "sand";
+  c.reason_detail = "ok";
+  c.filtered_class_name = "sand";
+  std::vector<uint8_t> b(c.getEncodedSize());
+  c.encode(b.data(), 0, static_cast<int>(b.size()));
+  ASSERT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+  // hash 8, utime 8, window 8, class_id 1, "sand" 4+5, difficulty 1, reason 1, "ok" 4+3, 899 fixed
+  const size_t at = 8 + 8 + 8 + 1 + 9 + 2 + 7 + 899;
+  ASSERT_EQ(b[at + 3], 5);  // the length of "sand\0"
+  b[at] = 0x80;
+  b[at + 3] = 0;
+  EXPECT_FALSE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+}
+
 // Issue 16: map.dtm naming a missing file, or a file that is no raster, is reported by file and
 // key (it was "DTM '<path>': GDAL cannot open it", which names neither).
 TEST(PlannerNodeHostile, MapPathKeyErrorsNameTheFileAndTheKey) {

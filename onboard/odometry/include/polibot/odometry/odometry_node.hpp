@@ -61,6 +61,9 @@ class OdometryNode final : public core::Node {
   void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;
   void step(int64_t now_us, core::NodeOutputs& out) override;
   int counters(core::Counter* out, int max) const override;
+  // "STALE_SENSOR: ..." (the status detail) while the filter runs on stale encoder or IMU frames
+  // (counted per sensor: stale_encoder_steps, stale_imu_steps), else nullptr.
+  const char* health_problem() const override;
 
   const SlipEkf& filter() const { return ekf_; }
   const ImmobilizationMonitor& hazard() const { return hazard_; }
@@ -84,7 +87,13 @@ class OdometryNode final : public core::Node {
     int ring_head = 0, ring_fill = 0;
   };
   void initialize_filter(int64_t now_us);
+  bool encoders_fresh(int64_t now_us) const;
+  void align_step(int64_t now_us, bool enc_ok, bool imu_ok);
   void run_filter(int64_t now_us, double dt_s);
+  void update_tracks(double dt_s, const double* gyro, bool enc_ok, bool imu_ok, bool& failed);
+  void update_tilt(int64_t now_us, double dt_s, const double* gyro, bool imu_ok, bool& failed);
+  void update_pending_fix(int64_t now_us, bool& failed);
+  void update_status(bool enc_ok, bool imu_ok);
   void integrate_baselines(double dt_s);
   void check_divergence(int64_t now_us);
   void publish(int64_t now_us, core::NodeOutputs& out);
@@ -117,6 +126,8 @@ class OdometryNode final : public core::Node {
   int64_t steps_ = 0;
   int consecutive_failures_ = 0;
   int8_t status_ = odometry_state_t::STATUS_INITIALIZING;
+  bool stale_problem_ = false;
+  mutable char problem_[96] = {};
   pose_t pose_msg_;
   odometry_state_t state_msg_;
   // counters (health reasons)

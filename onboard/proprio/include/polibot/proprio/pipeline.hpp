@@ -64,6 +64,11 @@ class TerrainPipeline {
   const double* last_signals() const { return last_signals_; }
 
  private:
+  uint16_t sample_flags(const SignalInputs& in, uint32_t ever_seen);
+  void ring_push(uint16_t flags, int64_t t_us);
+  void window_features(int64_t t_us, WindowReport& out);
+  void data_validity(WindowReport& out) const;
+  void classify(WindowReport& out) const;
   // Per-sample flag bits, counted over the window.
   enum : int { kBitMissing = 8, kBitStale, kBitOutOfRange, kBitNotMoving, kNumBits };
   PipelineConfig config_;

@@ -1,0 +1,151 @@
+// Issue 16: polibot-demo-monitor decodes into a scratch copy, checks, then applies; every
+// rejection is counted per channel and reason, and summary.json stays valid JSON whatever the
+// strings and numbers on the bus. Each case below crashed, read out of bounds, ended the run or
+// wrote invalid JSON before.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "monitor.hpp"
+
+using namespace polibot;
+using polibot::demo::Monitor;
+using polibot::demo::Reject;
+
+namespace {
+template <class M>
+std::vector<uint8_t> encode(const M& m) {
+  std::vector<uint8_t> b(m.getEncodedSize());
+  m.encode(b.data(), 0, static_cast<int>(b.size()));
+  return b;
+}
+template <class M>
+void send(Monitor& mon, const char* channel, const M& m) {
+  const auto b = encode(m);
+  mon.on_message(channel, b.data(), static_cast<int>(b.size()));
+}
+void put_i32(std::vector<uint8_t>& b, size_t at, uint32_t v) {
+  b[at] = v >> 24;
+  b[at + 1] = (v >> 16) & 0xFF;
+  b[at + 2] = (v >> 8) & 0xFF;
+  b[at + 3] = v & 0xFF;
+}
+health_t health(const std::string& process, const std::string& detail) {
+  health_t h{};
+  h.process = process;
+  h.detail = detail;
+  h.state = health_t::STATE_DEGRADED;
+  return h;
+}
+sim_ground_truth_t truth(int64_t utime) {
+  sim_ground_truth_t t{};
+  t.utime = utime;
+  t.pose.orientation[0] = 1;
+  return t;
+}
+}  // namespace
+
+TEST(DemoMonitorInput, HealthStringsAreCheckedAndEscaped) {
+  Monitor mon;
+  send(mon, "POLIBOT_HEALTH", health("proprio", "STALE_SENSOR: \"imu\" \\ silent"));
+  send(mon, "POLIBOT_HEALTH", health("bad\nname", "x"));
+  send(mon, "POLIBOT_HEALTH", health("", "x"));
+  send(mon, "POLIBOT_HEALTH", health("ctl", std::string("a\x01") + "b"));
+  EXPECT_EQ(mon.rejects().count("POLIBOT_HEALTH", Reject::kBadString), 3);
+  const std::string s = mon.summary_json(-1, "planner finished");
+  EXPECT_NE(s.find("\"detail\": \"STALE_SENSOR: \\\"imu\\\" \\\\ silent\""), std::string::npos)
+      << s;
+  EXPECT_EQ(s.find("bad\nname"), std::string::npos);
+  EXPECT_NE(s.find("\"input_rejects\": {\"total\": 3, \"POLIBOT_HEALTH\": {\"bad_string\": 3}}"),
+            std::string::npos)
+      << s;
+}
+
+TEST(DemoMonitorInput, StringLengthsOutsideTheMessageAreUndecodableNotACrash) {
+  Monitor mon;
+  auto b = encode(health("sim", "ok"));
+  put_i32(b, 16, 0);  // process length 0: lcm-gen's decode threw std::length_error
+  mon.on_message("POLIBOT_HEALTH", b.data(), static_cast<int>(b.size()));
+  put_i32(b, 16, 0x80000000u);  // INT32_MIN: a 2 GB copy beyond the buffer
+  mon.on_message("POLIBOT_HEALTH", b.data(), static_cast<int>(b.size()));
+  planner_status_t st{};
+  st.reason_detail = "ok";
+  auto p = encode(st);
+  put_i32(p, 18, 0x80000000u);  // reason_detail: after hash, utime, state, reason
+  mon.on_message("POLIBOT_PLANNER_STATUS", p.data(), static_cast<int>(p.size()));
+  mon.on_message("POLIBOT_PLANNER_STATUS", p.data(), 3);  // truncated
+  EXPECT_EQ(mon.rejects().count("POLIBOT_HEALTH", Reject::kUndecodable), 2);
+  EXPECT_EQ(mon.rejects().count("POLIBOT_PLANNER_STATUS", Reject::kUndecodable), 2);
+  EXPECT_FALSE(mon.finished());
+}
+
+TEST(DemoMonitorInput, PathPointCountBeyondTheArrayIsRejected) {
+  Monitor mon;
+  path_t p{};
+  p.n_points = 2000;  // the arrays hold 1024: the monitor read x_m[1999]
+  send(mon, "POLIBOT_PATH_GLOBAL", p);
+  p.n_points = -3;
+  send(mon, "POLIBOT_PATH_GLOBAL", p);
+  p.n_points = 2;
+  p.x_m[1] = std::nanf("");
+  send(mon, "POLIBOT_PATH_GLOBAL", p);
+  EXPECT_EQ(mon.rejects().count("POLIBOT_PATH_GLOBAL", Reject::kOutOfRange), 2);
+  EXPECT_EQ(mon.rejects().count("POLIBOT_PATH_GLOBAL", Reject::kNonFinite), 1);
+}
+
+TEST(DemoMonitorInput, TruthMaterialOutOfRangeAndTimeJumpsAreRejected) {
+  Monitor mon;
+  send(mon, "POLIBOT_SIM_TRUTH", truth(1000000));
+  auto bad = truth(1010000);
+  bad.material[0] = bad.material[1] = 7;  // indexed a 3-entry name table when labelling windows
+  send(mon, "POLIBOT_SIM_TRUTH", bad);
+  send(mon, "POLIBOT_SIM_TRUTH", truth(1000000 + 10000000000000LL));  // +1e13 us ended the run
+  send(mon, "POLIBOT_SIM_TRUTH", truth(500000));                      // backwards
+  send(mon, "POLIBOT_SIM_TRUTH", truth(2000000));
+  EXPECT_EQ(mon.rejects().count("POLIBOT_SIM_TRUTH", Reject::kOutOfRange), 1);
+  EXPECT_EQ(mon.rejects().count("POLIBOT_SIM_TRUTH", Reject::kTime), 2);
+  EXPECT_DOUBLE_EQ(mon.sim_time_s(), 1.0);
+}
+
+TEST(DemoMonitorInput, NonFiniteStatusIsRejectedAndTheSummaryHasNoNan) {
+  Monitor mon;
+  planner_status_t st{};
+  st.state = planner_status_t::STATE_DRIVING;
+  st.distance_to_goal_m = std::nan("");
+  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  st.distance_to_goal_m = 10;
+  st.state = 42;
+  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  st.state = planner_status_t::STATE_GOAL_REACHED;
+  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  EXPECT_EQ(mon.rejects().count("POLIBOT_PLANNER_STATUS", Reject::kNonFinite), 1);
+  EXPECT_EQ(mon.rejects().count("POLIBOT_PLANNER_STATUS", Reject::kOutOfRange), 1);
+  EXPECT_TRUE(mon.reached());
+  const std::string s = mon.summary_json(-1, "planner finished");
+  EXPECT_EQ(s.find("nan"), std::string::npos) << s;
+}
+
+TEST(DemoMonitorInput, TablesKeyedByNamesFromTheBusAreBounded) {
+  Monitor mon;
+  for (int i = 0; i < 40; ++i) send(mon, "POLIBOT_HEALTH", health("p" + std::to_string(i), ""));
+  send(mon, "POLIBOT_HEALTH", health("p0", "again"));  // a known process is still updated
+  EXPECT_EQ(mon.rejects().count("POLIBOT_HEALTH", Reject::kTooMany), 40 - demo::kMaxProcesses);
+  terrain_class_t t{};
+  t.class_id = terrain_class_t::CLASS_UNKNOWN;
+  t.class_name = t.filtered_class_name = "unknown";
+  for (int i = 0; i < 100; ++i) {
+    t.reason_detail = "reason " + std::to_string(i);
+    send(mon, "POLIBOT_TERRAIN", t);
+  }
+  const std::string s = mon.summary_json(-1, "x");
+  EXPECT_NE(s.find("\"other\": " + std::to_string(100 - (demo::kMaxReasons - 1))),
+            std::string::npos)
+      << s;
+  EXPECT_NE(s.find("\"detail\": \"again\""), std::string::npos);
+}
+
+TEST(DemoMonitorInput, JsonStringEscapesEverythingJsonNeeds) {
+  EXPECT_EQ(demo::json_string("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\u000a\\u0001\"");
+}
