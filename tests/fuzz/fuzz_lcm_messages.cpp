@@ -7,6 +7,10 @@
 #include <memory>
 #include <polibot/clock_t.hpp>
 #include <polibot/drive_command_t.hpp>
+#include <polibot/health_t.hpp>
+#include <polibot/odometry_state_t.hpp>
+#include <polibot/planner_status_t.hpp>
+#include <polibot/suspension_state_t.hpp>
 #include <polibot/path_t.hpp>
 #include <polibot/pose_t.hpp>
 #include <polibot/sensor_summary_t.hpp>
@@ -32,6 +36,18 @@ void decode_as(const uint8_t* d, size_t n, bool with_hash) {
     buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
   std::copy(d, d + n, buf.begin() + 8);
   polibot::core::decode_lcm(*msg, buf.data(), static_cast<int>(buf.size()));
+}
+// With the fingerprint prefixed, decoded only when the string lengths pass the pre-check.
+template <class M>
+void checked_as(const uint8_t* d, size_t n, bool (*strings_ok)(const uint8_t*, int)) {
+  static auto msg = std::make_unique<M>();
+  std::vector<uint8_t> buf(8 + n);
+  const int64_t h = M::getHash();
+  for (int i = 0; i < 8; ++i)
+    buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
+  std::copy(d, d + n, buf.begin() + 8);
+  if (strings_ok(buf.data(), static_cast<int>(buf.size())))
+    polibot::core::decode_lcm(*msg, buf.data(), static_cast<int>(buf.size()));
 }
 }  // namespace
 
@@ -73,9 +89,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 3:
       decode_as<polibot::clock_t>(d, n, hash);
       break;
-    // suspension_state_t and planner_status_t carry strings and are read only by tools (demo
-    // monitor, lcm-spy), not by the onboard processes: lcm-gen's `len - 1` on INT32_MIN (UB) in
-    // their decode is reported to the owners instead of being fuzzed here.
+    // suspension_state_t, planner_status_t, health_t and odometry_state_t carry strings: decoded
+    // as the demo monitor decodes them (string layouts pre-checked, core/lcm_decode.hpp); the
+    // monitor's whole input path is fuzz_demo_monitor.
+    case 4:
+      checked_as<polibot::suspension_state_t>(d, n, &polibot::core::status_detail_strings_ok);
+      break;
+    case 7:
+      checked_as<polibot::planner_status_t>(d, n, &polibot::core::planner_status_strings_ok);
+      break;
+    case 10:
+      checked_as<polibot::health_t>(d, n, &polibot::core::health_strings_ok);
+      break;
+    case 11:
+      checked_as<polibot::odometry_state_t>(d, n, &polibot::core::status_detail_strings_ok);
+      break;
     case 5:
       decode_as<polibot::sensor_summary_t>(d, n, hash);
       break;

@@ -238,7 +238,10 @@ void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t 
     have_pose_ = true;
     pose_rx_us_ = utime;
   } else if (std::strcmp(ch, kChOdometry) == 0) {
-    if (size > 4096 || odo_.decode(data, 0, size) < 0) {  // detail fits the reserved capacity
+    // detail fits the reserved capacity; its length is checked first (a length of 0 made
+    // lcm-gen's decode throw out of on_lcm, INT32_MIN read 2 GB beyond the buffer)
+    if (size > 4096 || !core::status_detail_strings_ok(data, size) ||
+        core::decode_lcm(odo_, data, size) < 0) {
       ++n_decode_errors_;
       return;
     }

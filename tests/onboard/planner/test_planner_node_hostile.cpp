@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <polibot/odometry_state_t.hpp>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_class_t.hpp>
@@ -231,6 +232,23 @@ TEST(PlannerNodeHostile, TerrainClassFilteredNameLengthIsChecked) {
   b[at] = 0x80;
   b[at + 3] = 0;
   EXPECT_FALSE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+}
+
+// POLIBOT_ODOMETRY with a detail length of 0 (std::length_error out of on_lcm: the planner died)
+// or INT32_MIN is a counted decode error.
+TEST(PlannerNodeHostile, OdometryDetailLengthOutOfTheMessageIsADecodeError) {
+  Rig r;
+  polibot::odometry_state_t o{};
+  o.detail = "tracking";
+  std::vector<uint8_t> b(o.getEncodedSize());
+  o.encode(b.data(), 0, static_cast<int>(b.size()));
+  const int64_t before = counter(r.node, "lcm_decode_errors");
+  for (uint8_t first : {uint8_t{0}, uint8_t{0x80}}) {
+    b[17] = first;  // detail length: after hash 8, utime 8, status 1
+    b[18] = b[19] = b[20] = 0;
+    EXPECT_NO_THROW(r.node.on_lcm("POLIBOT_ODOMETRY", b.data(), static_cast<int>(b.size()), 0));
+  }
+  EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 2);
 }
 
 // Issue 16: map.dtm naming a missing file, or a file that is no raster, is reported by file and
