@@ -51,11 +51,9 @@ grep -q "problem proprio: 'STALE_SENSOR: no CAN frame from imu" "$inj" \
 [ "$(num proprio can_silent_steps_imu)" -ge 100 ] || fail "the silent IMU not counted by proprio"
 # goal reached, or a safe stop with the reason
 python3 - "$out/summary.json" <<'PY' || fail "neither the goal nor a safe stop with a reason"
-import json, re, sys
-text = open(sys.argv[1]).read()
-# Only the keys this test needs (the monitor's odometry block may hold a bare nan: not JSON).
-s = {k: json.loads(re.search(r'"%s": ([^,\n]*)' % k, text).group(1))
-     for k in ("goal_reached", "end_reason", "planner_reason_detail")}
+import json, sys
+s = json.load(open(sys.argv[1]))  # the monitor writes valid JSON whatever the inputs (issue 16)
+print("monitor input rejects: %s" % s["input_rejects"])
 print("summary: goal_reached=%s end=%s detail=%r" % (s["goal_reached"], s["end_reason"], s["planner_reason_detail"]))
 sys.exit(0 if s["goal_reached"] or (s["end_reason"] == "planner finished" and s["planner_reason_detail"]) else 1)
 PY
