@@ -31,7 +31,8 @@ TEST(ParamsHostile, NestedDuplicateKeyNamesTheFullKey) {
 
 // Issue 16: a path key whose file is missing is reported by file and key, not by the path alone.
 TEST(ParamsHostile, PathKeyNamingAMissingFileNamesTheKey) {
-  const std::string dir = testing::TempDir() + "/params_path_key";
+  const std::string dir =
+      (std::filesystem::path(testing::TempDir()) / "params_path_key").lexically_normal().string();
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/here.tif") << "x";
   ParamReader r = ParamReader::from_string(

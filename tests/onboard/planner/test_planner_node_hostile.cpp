@@ -226,8 +226,8 @@ TEST(PlannerNodeHostile, TerrainClassFilteredNameLengthIsChecked) {
   std::vector<uint8_t> b(c.getEncodedSize());
   c.encode(b.data(), 0, static_cast<int>(b.size()));
   ASSERT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
-  // hash 8, utime 8, window 8, class_id 1, "sand" 4+5, difficulty 1, reason 1, "ok" 4+3, 899 fixed
-  const size_t at = 8 + 8 + 8 + 1 + 9 + 2 + 7 + 899;
+  // hash 8, utime 8, window 8, class_id 1, "sand" 4+5, difficulty 1, reason 1, "ok" 4+3, 897 fixed
+  const size_t at = 8 + 8 + 8 + 1 + 9 + 2 + 7 + 897;
   ASSERT_EQ(b[at + 3], 5);  // the length of "sand\0"
   b[at] = 0x80;
   b[at + 3] = 0;
