@@ -1,6 +1,7 @@
 // polibot-sim: the Polibot simulator process.
 //
-//   polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none] [--lcm URL|none]
+//   polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none] [--lcm
+//   URL|none]
 //               [--mode realtime|lockstep] [--duration S] [--speed-factor X]
 //               [--candump FILE] [--lcm-log FILE]
 //               [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
@@ -17,8 +18,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -90,8 +91,8 @@ polibot::sim::CanSilence silence_arg(const std::string& text) {
   const double dur = number_arg("--silence-can", text.substr(b + 1));
   if (from < 0 || dur < 0 || from + dur > 1e6)
     throw std::runtime_error("--silence-can: FROM_S and DURATION_S must be in [0, 1e6] s");
-  s.from_us = static_cast<int64_t>(from * 1e6);
-  s.until_us = static_cast<int64_t>((from + dur) * 1e6);
+  s.from_us = std::llround(from * 1e6);
+  s.until_us = std::llround((from + dur) * 1e6);
   return s;
 }
 

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
   // The kill comes last (after the silence ended), so the restarted victim's health shows the
   // counters of what came before only when it was the one that counted them (its counters restart
   // at zero).
+  at[kSilence] = std::round(at[kSilence] * 1000) / 1000;  // as printed for the sim (ms)
   at[kKill] = std::max(*std::max_element(at, at + kKill), at[kSilence] + kSilenceS) + 2.0;
   if (print_silence) {
     std::printf("imu:%.3f:%.3f\n", at[kSilence], kSilenceS);
@@ -150,10 +152,11 @@ int main(int argc, char** argv) {
     lcm.publish("POLIBOT_POSE", &p);
   };
   // The silence window on the bus: IMU frames stamped inside it (sender time) and before it.
-  const int64_t silence_from_us = static_cast<int64_t>(at[kSilence] * 1e6);
-  const int64_t silence_until_us = static_cast<int64_t>((at[kSilence] + kSilenceS) * 1e6);
+  const int64_t silence_from_us = std::llround(at[kSilence] * 1e6);
+  const int64_t silence_until_us = std::llround((at[kSilence] + kSilenceS) * 1e6);
   int64_t imu_in_window = 0, imu_before = 0, imu_after = 0;
   polibot::can::CanFrame rx[64];
+  int nan_bursts = 0;
   while (!g_stop) {
     lcm.handleTimeout(20);
     for (int n; (n = bus->receive(rx, 64, 0)) > 0;)
@@ -182,7 +185,13 @@ int main(int argc, char** argv) {
           break;
         }
         case kNanPose:
+          // 5 now and 5 more in each of the next 3 s (a UDP datagram may be lost on a loaded
+          // host: the planner must count what it received)
           for (int k = 0; k < 5; ++k) pose(std::nan(""), 1.0, 0.0);
+          if (++nan_bursts < 4) {
+            done[f] = false;
+            at[f] = t + 1.0;
+          }
           break;
         case kHugeYaw:
           pose(10.0, 10.0, 1e20);

@@ -30,6 +30,7 @@ rc=$?
 set -e
 grep "\[launch\]" "$out/launch.log" | grep -v "^\[launch\] started" || true
 cat "$out/logs/injector.log"
+grep -E "^Udp:" /proc/net/snmp | sed 's/^/[udp] /' || true  # datagrams lost in this namespace
 [ "$rc" != 124 ] || fail "the stack hung (killed after 240 s)"
 inj="$out/logs/injector.log"
 grep -q "7 of 7 faults injected" "$inj" || fail "not every fault was injected"
