@@ -1,6 +1,7 @@
 #include "monitor.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +14,26 @@ const char* const kMonitorChannels[8] = {
 
 namespace {
 const char* kMaterialNames[] = {"paved", "gravel", "sand"};
+
+// The reason of an unknown window with its numbers as '#' ("# samples out of range ...",
+// "feature S#M# is # sd from the training mean (limit #)"): one table entry per kind of reason.
+std::string reason_kind(const std::string& detail) {
+  std::string out;
+  for (size_t i = 0; i < detail.size();) {
+    const bool sign = detail[i] == '-' && i + 1 < detail.size() &&
+                      std::isdigit(static_cast<unsigned char>(detail[i + 1]));
+    if (!sign && !std::isdigit(static_cast<unsigned char>(detail[i]))) {
+      out += detail[i++];
+      continue;
+    }
+    i += sign;
+    while (i < detail.size() &&
+           (std::isdigit(static_cast<unsigned char>(detail[i])) || detail[i] == '.'))
+      ++i;
+    out += '#';
+  }
+  return out;
+}
 }  // namespace
 
 template <class M>
@@ -129,7 +150,8 @@ Reject Monitor::apply(const terrain_class_t& m) {
   last_difficulty_ = m.difficulty;
   if (m.class_id == terrain_class_t::CLASS_UNKNOWN) {
     ++unknown_windows_;
-    std::string why = m.reason_detail.empty() ? std::to_string(m.reason) : m.reason_detail;
+    std::string why =
+        m.reason_detail.empty() ? std::to_string(m.reason) : reason_kind(m.reason_detail);
     if (!reasons_.count(why) && static_cast<int>(reasons_.size()) >= kMaxReasons - 1)
       why = "other";  // bounded table
     reasons_[why]++;

@@ -136,14 +136,38 @@ TEST(DemoMonitorInput, TablesKeyedByNamesFromTheBusAreBounded) {
   t.class_id = terrain_class_t::CLASS_UNKNOWN;
   t.class_name = t.filtered_class_name = "unknown";
   for (int i = 0; i < 100; ++i) {
-    t.reason_detail = "reason " + std::to_string(i);
+    t.reason_detail = "reason " + std::string(1, static_cast<char>('A' + i % 26)) +
+                      std::string(1, static_cast<char>('a' + i / 26));
     send(mon, "POLIBOT_TERRAIN", t);
   }
+  // the same reason with other numbers is one entry
+  t.reason_detail = "stale in 12 samples (limit 10): IMU gyro";
+  send(mon, "POLIBOT_TERRAIN", t);
+  t.reason_detail = "stale in 7 samples (limit 10): IMU gyro";
+  send(mon, "POLIBOT_TERRAIN", t);
   const std::string s = mon.summary_json(-1, "x");
-  EXPECT_NE(s.find("\"other\": " + std::to_string(100 - (demo::kMaxReasons - 1))),
+  EXPECT_NE(s.find("\"other\": " + std::to_string(102 - (demo::kMaxReasons - 1))),
             std::string::npos)
       << s;
   EXPECT_NE(s.find("\"detail\": \"again\""), std::string::npos);
+}
+
+TEST(DemoMonitorInput, UnknownWindowReasonsAreCountedPerKind) {
+  Monitor mon;
+  terrain_class_t t{};
+  t.class_id = terrain_class_t::CLASS_UNKNOWN;
+  t.class_name = t.filtered_class_name = "unknown";
+  for (const char* d : {"12 samples out of range (x)", "3 samples out of range (x)",
+                        "feature S10M4 is 14.9 sd from the training mean (limit 10.0)",
+                        "feature S3M2 is -12.6 sd from the training mean (limit 10.0)"}) {
+    t.reason_detail = d;
+    send(mon, "POLIBOT_TERRAIN", t);
+  }
+  const std::string s = mon.summary_json(-1, "x");
+  EXPECT_NE(s.find("\"# samples out of range (x)\": 2"), std::string::npos) << s;
+  EXPECT_NE(s.find("\"feature S#M# is # sd from the training mean (limit #)\": 2"),
+            std::string::npos)
+      << s;
 }
 
 TEST(DemoMonitorInput, JsonStringEscapesEverythingJsonNeeds) {
