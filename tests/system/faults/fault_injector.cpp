@@ -29,6 +29,7 @@
 #include <polibot/terrain_patch_t.hpp>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -63,7 +64,11 @@ void on_clock(const lcm_recv_buf_t* rb, const char*, void* u) {
 }
 void on_health(const lcm_recv_buf_t* rb, const char*, void* u) {
   polibot::health_t h;
-  if (h.decode(rb->data, 0, static_cast<int>(rb->data_size)) <= 0) return;
+  try {  // lcm-gen's string decode throws on a length of 0
+    if (h.decode(rb->data, 0, static_cast<int>(rb->data_size)) <= 0) return;
+  } catch (const std::exception&) {
+    return;
+  }
   State* st = static_cast<State*>(u);
   auto& m = st->max_counter[h.process];
   for (int i = 0; i < h.n_counters; ++i)
@@ -77,199 +82,266 @@ int64_t counter(const std::map<std::string, int64_t>& m, const std::string& name
   auto it = m.find(name);
   return it == m.end() ? -1 : it->second;
 }
-}  // namespace
 
-int main(int argc, char** argv) {
+struct Options {
   std::string lcm_url = "udpm://239.255.76.67:7667?ttl=0", can_url = "udpbus:239.255.76.68:7668";
   std::string kill_name = "proprio";
   unsigned seed = 1;
   double from_s = 5, to_s = 30;
   bool print_silence = false;
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]) == "--print-silence") {
-      print_silence = true;
-      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
-      --argc;
-      break;
-    }
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
+};
+
+// Returns false on an unknown argument.
+bool parse_args(int argc, char** argv, Options& o) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  auto flag = std::find(args.begin(), args.end(), "--print-silence");
+  if (flag != args.end()) {
+    o.print_silence = true;
+    args.erase(flag);
+  }
+  for (size_t i = 0; i + 1 < args.size(); i += 2) {
+    const std::string &a = args[i], &v = args[i + 1];
     if (a == "--lcm")
-      lcm_url = v;
+      o.lcm_url = v;
     else if (a == "--can")
-      can_url = v;
+      o.can_url = v;
     else if (a == "--seed")
-      seed = static_cast<unsigned>(std::stoul(v));
+      o.seed = static_cast<unsigned>(std::stoul(v));
     else if (a == "--from")
-      from_s = std::stod(v);
+      o.from_s = std::stod(v);
     else if (a == "--to")
-      to_s = std::stod(v);
+      o.to_s = std::stod(v);
     else if (a == "--kill")
-      kill_name = v;
+      o.kill_name = v;
     else {
       std::fprintf(stderr, "polibot-fault-injector: unknown argument %s\n", a.c_str());
-      return 2;
+      return false;
     }
   }
-  enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kSilence, kKill, kCount };
-  const char* names[] = {"clock jump",        "NaN poses",  "1e20 yaw pose", "absurd patch",
-                         "corrupt CAN burst", "imu silent", "kill"};
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> when(from_s, to_s);
+  return true;
+}
+
+enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kSilence, kKill, kCount };
+const char* const kFaultNames[] = {"clock jump",   "NaN poses",         "1e20 yaw pose",
+                                   "absurd patch", "corrupt CAN burst", "imu silent",
+                                   "kill"};
+
+// The seeded schedule (sim time, s) of every fault.
+struct Schedule {
   double at[kCount];
-  bool done[kCount] = {};
-  for (double& t : at) t = when(rng);
-  // The kill comes last (after the silence ended), so the restarted victim's health shows the
-  // counters of what came before only when it was the one that counted them (its counters restart
-  // at zero).
-  at[kSilence] = std::round(at[kSilence] * 1000) / 1000;  // as printed for the sim (ms)
-  at[kKill] = std::max(*std::max_element(at, at + kKill), at[kSilence] + kSilenceS) + 2.0;
-  if (print_silence) {
-    std::printf("imu:%.3f:%.3f\n", at[kSilence], kSilenceS);
-    return 0;
+  explicit Schedule(const Options& o) {
+    std::mt19937_64 rng(o.seed);
+    std::uniform_real_distribution<double> when(o.from_s, o.to_s);
+    for (double& t : at) t = when(rng);
+    // The kill comes last (after the silence ended), so the restarted victim's health shows the
+    // counters of what came before only when it was the one that counted them (its counters
+    // restart at zero).
+    at[kSilence] = std::round(at[kSilence] * 1000) / 1000;  // as printed for the sim (ms)
+    at[kKill] = std::max(*std::max_element(at, at + kKill), at[kSilence] + kSilenceS) + 2.0;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  lcm::LCM lcm(lcm_url);
-  if (!lcm.good()) return 2;
-  State st;
-  lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &on_clock, &st);
-  lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_HEALTH", &on_health, &st);
-  auto bus = polibot::can_bus::open_can_transport(can_url);
+};
 
-  std::printf("[inject] seed %u, faults between %.1f and %.1f s of sim time:", seed, from_s, to_s);
-  for (int f = 0; f < kCount; ++f) std::printf(" %s@%.1f", names[f], at[f]);
-  std::printf("\n");
-  std::fflush(stdout);
+class Injector {
+ public:
+  Injector(const Options& o, lcm::LCM& lcm)
+      : o_(o), lcm_(lcm), schedule_(o), rng_(o.seed ^ 0x5eed), bus_(open_bus(o.can_url)) {
+    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &on_clock, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_HEALTH", &on_health, &st_);
+    silence_from_us_ = std::llround(schedule_.at[kSilence] * 1e6);
+    silence_until_us_ = std::llround((schedule_.at[kSilence] + kSilenceS) * 1e6);
+  }
+  void run() {
+    print_schedule();
+    while (!g_stop) {
+      lcm_.handleTimeout(20);
+      count_imu_frames();
+      const double t = st_.sim_us * 1e-6;
+      for (int f = 0; f < kCount; ++f) {
+        if (done_[f] || t < schedule_.at[f] || st_.sim_us == 0) continue;
+        done_[f] = true;
+        std::printf("[inject] %.2f s: %s\n", t, kFaultNames[f]);
+        std::fflush(stdout);
+        inject(static_cast<Fault>(f), t);
+      }
+    }
+  }
+  void report() const;
 
-  auto pose = [&](double x, double y, double yaw) {
+ private:
+  static std::unique_ptr<polibot::can_bus::CanTransport> open_bus(const std::string& url) {
+    return polibot::can_bus::open_can_transport(url);
+  }
+  void print_schedule() const {
+    std::printf("[inject] seed %u, faults between %.1f and %.1f s of sim time:", o_.seed, o_.from_s,
+                o_.to_s);
+    for (int f = 0; f < kCount; ++f) std::printf(" %s@%.1f", kFaultNames[f], schedule_.at[f]);
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  // The silence window on the bus: IMU frames stamped (sender time) before, inside and after it.
+  void count_imu_frames() {
+    polibot::can::CanFrame rx[64];
+    for (int n; (n = bus_->receive(rx, 64, 0)) > 0;)
+      for (int k = 0; k < n; ++k) {
+        if (!is_imu_frame(rx[k].id)) continue;
+        const int64_t ts = rx[k].timestamp_us;
+        if (ts < silence_from_us_)
+          ++imu_before_;
+        else if (ts < silence_until_us_)
+          ++imu_in_window_;
+        else
+          ++imu_after_;
+      }
+  }
+  void pose(double x, double y, double yaw) {
     polibot::pose_t p{};
-    p.utime = st.sim_us;
+    p.utime = st_.sim_us;
     p.position_m[0] = x;
     p.position_m[1] = y;
     p.rpy_rad[2] = yaw;
     p.orientation[0] = 1;
-    lcm.publish("POLIBOT_POSE", &p);
-  };
-  // The silence window on the bus: IMU frames stamped inside it (sender time) and before it.
-  const int64_t silence_from_us = std::llround(at[kSilence] * 1e6);
-  const int64_t silence_until_us = std::llround((at[kSilence] + kSilenceS) * 1e6);
-  int64_t imu_in_window = 0, imu_before = 0, imu_after = 0;
-  polibot::can::CanFrame rx[64];
-  int nan_bursts = 0;
-  while (!g_stop) {
-    lcm.handleTimeout(20);
-    for (int n; (n = bus->receive(rx, 64, 0)) > 0;)
-      for (int k = 0; k < n; ++k) {
-        if (!is_imu_frame(rx[k].id)) continue;
-        const int64_t ts = rx[k].timestamp_us;
-        if (ts < silence_from_us)
-          ++imu_before;
-        else if (ts < silence_until_us)
-          ++imu_in_window;
-        else
-          ++imu_after;
-      }
-    const double t = st.sim_us * 1e-6;
-    for (int f = 0; f < kCount; ++f) {
-      if (done[f] || t < at[f] || st.sim_us == 0) continue;
-      done[f] = true;
-      std::printf("[inject] %.2f s: %s\n", t, names[f]);
-      std::fflush(stdout);
-      switch (f) {
-        case kClockJump: {
-          polibot::clock_t c{};
-          c.utime = st.sim_us + 10000000000000LL;  // +1e13 us
-          c.realtime_factor = 1;
-          lcm.publish("POLIBOT_CLOCK", &c);
-          break;
-        }
-        case kNanPose:
-          // 5 now and 5 more in each of the next 3 s (a UDP datagram may be lost on a loaded
-          // host: the planner must count what it received)
-          for (int k = 0; k < 5; ++k) pose(std::nan(""), 1.0, 0.0);
-          if (++nan_bursts < 4) {
-            done[f] = false;
-            at[f] = t + 1.0;
-          }
-          break;
-        case kHugeYaw:
-          pose(10.0, 10.0, 1e20);
-          break;
-        case kAbsurdPatch: {
-          auto p = std::make_unique<polibot::terrain_patch_t>();
-          p->utime = st.sim_us;
-          p->origin_m[0] = 1e300;
-          p->origin_m[1] = 0;
-          p->resolution_m = 1e-300;
-          p->rows = p->cols = 160;
-          lcm.publish("POLIBOT_TERRAIN_PATCH", p.get());
-          break;
-        }
-        case kCorruptCan: {
-          for (int k = 0; k < 200; ++k) {
-            polibot::can::CanFrame fr{};
-            fr.id = 0x110 + (k % 2);
-            fr.dlc = 8;
-            for (auto& b : fr.data) b = static_cast<uint8_t>(rng());
-            fr.timestamp_us = st.sim_us;
-            bus->send(fr);  // random bytes: bad CRC (or repeated counters)
-          }
-          // and malformed datagrams straight onto the user-space bus
-          const std::string spec = can_url.substr(can_url.find(':') + 1);
-          const std::string host = spec.substr(0, spec.rfind(':'));
-          const int port = std::atoi(spec.substr(spec.rfind(':') + 1).c_str());
-          const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-          sockaddr_in g{};
-          g.sin_family = AF_INET;
-          g.sin_port = htons(static_cast<uint16_t>(port));
-          inet_pton(AF_INET, host.c_str(), &g.sin_addr);
-          in_addr lo{};
-          lo.s_addr = htonl(INADDR_LOOPBACK);
-          setsockopt(fd, IPPROTO_IP, IP_MULTICAST_IF, &lo, sizeof lo);
-          const char junk[] = "not a CAN datagram";
-          for (int k = 0; k < 50; ++k)
-            sendto(fd, junk, sizeof junk, 0, reinterpret_cast<const sockaddr*>(&g), sizeof g);
-          close(fd);
-          break;
-        }
-        case kSilence:
-          break;  // done by the simulator (--silence-can, the window --print-silence gave)
-        case kKill: {
-          auto it = st.health.find(kill_name);
-          if (it == st.health.end()) {
-            done[f] = false;  // no health seen yet: try again later
-            at[f] = t + 1;
-            break;
-          }
-          std::printf("[inject] SIGKILL %s (pid %d)\n", kill_name.c_str(), it->second.pid);
-          kill(it->second.pid, SIGKILL);
-          break;
-        }
-        default:
-          break;
-      }
-    }
+    lcm_.publish("POLIBOT_POSE", &p);
   }
-  // Report what the victims counted (their last health message).
-  for (const auto& [name, h] : st.health) {
+  void inject(Fault f, double t);
+  void corrupt_can();
+  void kill_victim(double t);
+
+  const Options& o_;
+  lcm::LCM& lcm_;
+  Schedule schedule_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<polibot::can_bus::CanTransport> bus_;
+  State st_;
+  bool done_[kCount] = {};
+  int nan_bursts_ = 0;
+  int64_t silence_from_us_ = 0, silence_until_us_ = 0;
+  int64_t imu_in_window_ = 0, imu_before_ = 0, imu_after_ = 0;
+};
+
+void Injector::inject(Fault f, double t) {
+  switch (f) {
+    case kClockJump: {
+      polibot::clock_t c{};
+      c.utime = st_.sim_us + 10000000000000LL;  // +1e13 us
+      c.realtime_factor = 1;
+      lcm_.publish("POLIBOT_CLOCK", &c);
+      break;
+    }
+    case kNanPose:
+      // 5 now and 5 more in each of the next 3 s (a UDP datagram may be lost on a loaded host:
+      // the planner must count what it received)
+      for (int k = 0; k < 5; ++k) pose(std::nan(""), 1.0, 0.0);
+      if (++nan_bursts_ < 4) {
+        done_[f] = false;
+        schedule_.at[f] = t + 1.0;
+      }
+      break;
+    case kHugeYaw:
+      pose(10.0, 10.0, 1e20);
+      break;
+    case kAbsurdPatch: {
+      auto p = std::make_unique<polibot::terrain_patch_t>();
+      p->utime = st_.sim_us;
+      p->origin_m[0] = 1e300;
+      p->origin_m[1] = 0;
+      p->resolution_m = 1e-300;
+      p->rows = p->cols = 160;
+      lcm_.publish("POLIBOT_TERRAIN_PATCH", p.get());
+      break;
+    }
+    case kCorruptCan:
+      corrupt_can();
+      break;
+    case kSilence:
+      break;  // done by the simulator (--silence-can, the window --print-silence gave)
+    case kKill:
+      kill_victim(t);
+      break;
+    default:
+      break;
+  }
+}
+
+// 200 frames of random bytes (bad CRC or repeated counters) and 50 malformed datagrams straight
+// onto the user-space bus.
+void Injector::corrupt_can() {
+  for (int k = 0; k < 200; ++k) {
+    polibot::can::CanFrame fr{};
+    fr.id = 0x110 + (k % 2);
+    fr.dlc = 8;
+    for (auto& b : fr.data) b = static_cast<uint8_t>(rng_());
+    fr.timestamp_us = st_.sim_us;
+    bus_->send(fr);
+  }
+  const std::string spec = o_.can_url.substr(o_.can_url.find(':') + 1);
+  const std::string host = spec.substr(0, spec.rfind(':'));
+  const int port = std::atoi(spec.substr(spec.rfind(':') + 1).c_str());
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in g{};
+  g.sin_family = AF_INET;
+  g.sin_port = htons(static_cast<uint16_t>(port));
+  inet_pton(AF_INET, host.c_str(), &g.sin_addr);
+  in_addr lo{};
+  lo.s_addr = htonl(INADDR_LOOPBACK);
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_IF, &lo, sizeof lo);
+  const char junk[] = "not a CAN datagram";
+  for (int k = 0; k < 50; ++k)
+    sendto(fd, junk, sizeof junk, 0, reinterpret_cast<const sockaddr*>(&g), sizeof g);
+  close(fd);
+}
+
+// SIGKILL of the victim (its pid from its POLIBOT_HEALTH); retried a second later until seen.
+void Injector::kill_victim(double t) {
+  auto it = st_.health.find(o_.kill_name);
+  if (it == st_.health.end()) {
+    done_[kKill] = false;
+    schedule_.at[kKill] = t + 1;
+    return;
+  }
+  std::printf("[inject] SIGKILL %s (pid %d)\n", o_.kill_name.c_str(), it->second.pid);
+  kill(it->second.pid, SIGKILL);
+}
+
+// What the victims counted (the largest value of each counter over their reports), every health
+// problem they reported, the IMU frames around the silence, how many faults were injected.
+void Injector::report() const {
+  for (const auto& [name, h] : st_.health) {
     std::printf("[inject] health %s: state %d '%s'", name.c_str(), h.state, h.detail.c_str());
     for (const char* c :
          {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
           "can_transport_rx_malformed", "can_rx_rejected_bad_checksum", "can_silent_steps_imu"}) {
-      const int64_t v = counter(st.max_counter[name], c);
+      const auto m = st_.max_counter.find(name);
+      const int64_t v = m == st_.max_counter.end() ? -1 : counter(m->second, c);
       if (v >= 0) std::printf(" %s=%lld", c, static_cast<long long>(v));
     }
     std::printf("\n");
   }
-  for (const auto& [name, set] : st.problems)
+  for (const auto& [name, set] : st_.problems)
     for (const auto& d : set) std::printf("[inject] problem %s: '%s'\n", name.c_str(), d.c_str());
   std::printf(
       "[inject] imu frames on the bus: %lld before %.1f s, %lld in the silence, %lld after\n",
-      static_cast<long long>(imu_before), at[kSilence], static_cast<long long>(imu_in_window),
-      static_cast<long long>(imu_after));
+      static_cast<long long>(imu_before_), schedule_.at[kSilence],
+      static_cast<long long>(imu_in_window_), static_cast<long long>(imu_after_));
   int n_done = 0;
-  for (bool d : done) n_done += d;
+  for (bool d : done_) n_done += d;
   std::printf("[inject] %d of %d faults injected\n", n_done, static_cast<int>(kCount));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse_args(argc, argv, o)) return 2;
+  if (o.print_silence) {
+    const Schedule s(o);
+    std::printf("imu:%.3f:%.3f\n", s.at[kSilence], kSilenceS);
+    return 0;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  lcm::LCM lcm(o.lcm_url);
+  if (!lcm.good()) return 2;
+  Injector injector(o, lcm);
+  injector.run();
+  injector.report();
   return 0;
 }
