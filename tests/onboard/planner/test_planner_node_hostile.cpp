@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <polibot/odometry_state_t.hpp>
 #include <polibot/planner_status_t.hpp>
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_class_t.hpp>
@@ -212,4 +214,71 @@ TEST(PlannerNodeHostile, TerrainClassWithMinimumStringLengthIsADecodeError) {
   EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
   c.encode(b.data(), 0, static_cast<int>(b.size()));
   EXPECT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+}
+
+// The third string of terrain_class_t (filtered_class_name) is checked too: a length of
+// INT32_MIN there used to pass terrain_class_strings_ok and reach decode().
+TEST(PlannerNodeHostile, TerrainClassFilteredNameLengthIsChecked) {
+  polibot::terrain_class_t c{};
+  c.class_name = "sand";
+  c.reason_detail = "ok";
+  c.filtered_class_name = "sand";
+  std::vector<uint8_t> b(c.getEncodedSize());
+  c.encode(b.data(), 0, static_cast<int>(b.size()));
+  ASSERT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+  // hash 8, utime 8, window 8, class_id 1, "sand" 4+5, difficulty 1, reason 1, "ok" 4+3, 897 fixed
+  const size_t at = 8 + 8 + 8 + 1 + 9 + 2 + 7 + 897;
+  ASSERT_EQ(b[at + 3], 5);  // the length of "sand\0"
+  b[at] = 0x80;
+  b[at + 3] = 0;
+  EXPECT_FALSE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
+}
+
+// POLIBOT_ODOMETRY with a detail length of 0 (std::length_error out of on_lcm: the planner died)
+// or INT32_MIN is a counted decode error.
+TEST(PlannerNodeHostile, OdometryDetailLengthOutOfTheMessageIsADecodeError) {
+  Rig r;
+  polibot::odometry_state_t o{};
+  o.detail = "tracking";
+  std::vector<uint8_t> b(o.getEncodedSize());
+  o.encode(b.data(), 0, static_cast<int>(b.size()));
+  const int64_t before = counter(r.node, "lcm_decode_errors");
+  for (uint8_t first : {uint8_t{0}, uint8_t{0x80}}) {
+    b[17] = first;  // detail length: after hash 8, utime 8, status 1
+    b[18] = b[19] = b[20] = 0;
+    EXPECT_NO_THROW(r.node.on_lcm("POLIBOT_ODOMETRY", b.data(), static_cast<int>(b.size()), 0));
+  }
+  EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 2);
+}
+
+// Issue 16: map.dtm naming a missing file, or a file that is no raster, is reported by file and
+// key (it was "DTM '<path>': GDAL cannot open it", which names neither).
+TEST(PlannerNodeHostile, MapPathKeyErrorsNameTheFileAndTheKey) {
+  const std::string dir = scenario().dir;
+  const std::string tail =
+      "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\nlocal: {}\ndrive: {}\n"
+      "replan: {}\ngoal_m: [1, 1]\n";
+  const auto world = polibot::core::load_world(polibot::core::default_world_path());
+  auto missing = polibot::core::ParamReader::from_string(
+      "map: {dtm: " + dir + "/absent.tif}\n" + tail, "planner.yaml");
+  try {
+    pp::read_planner_config(missing, world);
+    FAIL() << "a missing DTM file was accepted";
+  } catch (const polibot::core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner.yaml: parameter 'map.dtm'"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("absent.tif"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/text.tif") << "this is not a raster\n";
+  auto text = polibot::core::ParamReader::from_string("map: {dtm: " + dir + "/text.tif}\n" + tail,
+                                                      "planner.yaml");
+  const pp::PlannerNodeConfig cfg = pp::read_planner_config(text, world);
+  try {
+    pp::PlannerNode node(cfg);
+    FAIL() << "a text file was loaded as a DTM";
+  } catch (const polibot::core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner.yaml: parameter 'map.dtm': DTM"),
+              std::string::npos)
+        << e.what();
+  }
 }
