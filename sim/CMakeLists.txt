@@ -12,7 +12,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation.cpp)
     src/patch_message.cpp)
   target_include_directories(polibot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(polibot_sim PUBLIC polibot_sim_model polibot_fw_motor_controller
-    polibot_fw_sensor_node polibot_can_codec polibot_core polibot_lcmtypes)
+    polibot_fw_sensor_node polibot_can_codec polibot_core polibot_lcmtypes PRIVATE polibot_opencv)
 
   add_executable(polibot-sim src/main.cpp)
   target_link_libraries(polibot-sim PRIVATE polibot_sim polibot_can_bus polibot_node_runner PkgConfig::LCM)

@@ -1,18 +1,27 @@
-// polibot-bench-sim: lockstep real-time factor of the full simulator (vehicle + terrain contact +
-// firmware in the loop + sensors + CAN frame output into a candump log), and the fidelity/speed
-// trade-off of the step size and contact sampling: for each variant it prints the RTF and the
-// bounce-acceleration RMS on the bump scenario (fidelity indicator vs the 1 ms / 24-sample
-// reference). Also runs the full validation (polibot-sim validate equivalent) when asked.
+// polibot-bench-sim (make bench, issue 15):
+//  1. the bare-Bullet anchor: a plain Bullet model of the same bodies (hull + 12 wheels on hinges,
+//     wheels colliding with a heightfield of the flat paved terrain, default solver, 1 kHz), and
+//     the whole simulator (vehicle + terrain contact + firmware in the loop + sensors + CAN frames
+//     into a candump writer) on the same terrain, timed in the same run; the goal is stated as a
+//     ratio of the two realtime factors (>= 3), since absolute speed is not a stable figure on a
+//     shared machine;
+//  2. the fidelity/speed trade-off: the reduced validation (every RMS figure of Tables 4.14-4.17)
+//     for physics steps 0.25 .. 2 ms with the explicit and the implicit arm coupling;
+//  3. contact-sampling trade-off on the bump (bounce-acceleration RMS vs RTF).
 //
-//   polibot-bench-sim [--json FILE] [--seconds S] [--validate-json FILE]
+//   polibot-bench-sim [--json FILE] [--seconds S] [--quick]
 // (make bench runs it pinned to one core with --json; the full validation report is run by
 // tools/run_benchmarks.sh as `polibot-sim validate`.)
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+#include <btBulletDynamicsCommon.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,9 +40,10 @@ struct Result {
   double rtf, ba_rms, rtf_cpu;  // wall-clock RTF, bounce-acc RMS, RTF on process CPU time
 };
 
+double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
 Result run(const std::string& scenario, polibot::sim::SimParams params, double dt,
-           int wheel_samples, int span_samples, double seconds, int iterations = -1) {
-  if (iterations > 0) params.vehicle.solver_iterations = iterations;
+           int wheel_samples, int span_samples, double seconds) {
   polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario);
   sc.physics_dt_s = dt;
   if (seconds > 0) sc.duration_s = seconds;
@@ -45,15 +55,15 @@ Result run(const std::string& scenario, polibot::sim::SimParams params, double d
   sink.log = &log;
   std::vector<double> vz;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::clock_t c0 = std::clock();
+  const double c0 = cpu_now();
   int64_t k = 0;
-  const int64_t decim = 10000 / sim.step_us();
+  const int64_t decim = std::max<int64_t>(1, 10000 / sim.step_us());
   while (!sim.done()) {
     sim.step(&sink, nullptr);
     if (++k % decim == 0) vz.push_back(sim.ride().cog_vz_m_s);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  const double cpu = cpu_now() - c0;
   double s2 = 0;
   int n = 0;
   for (size_t i = 1; i < vz.size(); ++i) {
@@ -63,22 +73,172 @@ Result run(const std::string& scenario, polibot::sim::SimParams params, double d
   }
   return {sc.duration_s / wall, n ? std::sqrt(s2 / n) : 0.0, cpu > 0 ? sc.duration_s / cpu : 0.0};
 }
+
+// The bare-Bullet anchor: hull box + 6 wheels per side (cylinders at W1..W6 of the geometry
+// file) on btHingeConstraint with velocity motors, colliding with a btHeightfieldTerrainShape of
+// the scenario's terrain (2 cm cells), Bullet's default collision configuration, broadphase and
+// sequential-impulse solver (10 iterations), fixed 1 ms step. Returns the RTF (wall, CPU).
+Result bare_bullet(const polibot::sim::Terrain& terrain, const polibot::sim::VehicleGeometry& g,
+                   double x0, double v, double seconds) {
+  const double res = 0.02, len = 12.0, width = 2.0;
+  const int nx = static_cast<int>(len / res) + 1, ny = static_cast<int>(width / res) + 1;
+  std::vector<double> hf(static_cast<size_t>(nx) * ny);
+  double hmin = 1e30, hmax = -1e30;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double h = terrain.height(x0 - 1.0 + i * res, -0.5 * width + j * res);
+      hf[static_cast<size_t>(j) * nx + i] = h;
+      hmin = std::min(hmin, h);
+      hmax = std::max(hmax, h);
+    }
+  auto config = std::make_unique<btDefaultCollisionConfiguration>();
+  auto dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
+  auto broadphase = std::make_unique<btDbvtBroadphase>();
+  auto solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  auto world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(),
+                                                         solver.get(), config.get());
+  world->setGravity(btVector3(0, 0, -9.81));
+  auto ground_shape = std::make_unique<btHeightfieldTerrainShape>(
+      nx, ny, hf.data(), 1.0, hmin - 0.01, hmax + 0.01, 2, PHY_DOUBLE, false);
+  ground_shape->setLocalScaling(btVector3(res, res, 1.0));
+  btTransform gt;
+  gt.setIdentity();
+  gt.setOrigin(btVector3(x0 - 1.0 + 0.5 * len, 0.0, 0.5 * (hmin + hmax)));
+  btRigidBody ground(btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, ground_shape.get()));
+  ground.setWorldTransform(gt);
+  ground.setFriction(0.9);
+  world->addRigidBody(&ground);
+
+  const double z_a = terrain.height(x0, 0.0) + g.calibration_z_a_m;
+  btBoxShape hull_shape(btVector3(0.45, 0.25, 0.1));
+  btVector3 hull_inertia;
+  hull_shape.calculateLocalInertia(85.0, hull_inertia);
+  btTransform ht;
+  ht.setIdentity();
+  ht.setOrigin(btVector3(x0, 0.0, z_a));
+  btRigidBody::btRigidBodyConstructionInfo hinfo(85.0, nullptr, &hull_shape, hull_inertia);
+  hinfo.m_startWorldTransform = ht;
+  btRigidBody hull(hinfo);
+  hull.setActivationState(DISABLE_DEACTIVATION);
+  world->addRigidBody(&hull);
+  std::vector<std::unique_ptr<btCylinderShape>> shapes;
+  std::vector<std::unique_ptr<btRigidBody>> wheels;
+  std::vector<std::unique_ptr<btHingeConstraint>> hinges;
+  for (int s = 0; s < 2; ++s)
+    for (int w = 0; w < 6; ++w) {
+      const double r = g.radius_m[w];
+      shapes.push_back(std::make_unique<btCylinderShape>(btVector3(r, 0.05, r)));  // axis y
+      btVector3 inertia;
+      shapes.back()->calculateLocalInertia(1.0, inertia);
+      const btVector3 local(g.wheel[w].x, (s == 0 ? 0.5 : -0.5) * g.track_gauge_m, g.wheel[w].z);
+      btTransform wt;
+      wt.setIdentity();
+      wt.setOrigin(ht * local);
+      btRigidBody::btRigidBodyConstructionInfo winfo(1.0, nullptr, shapes.back().get(), inertia);
+      winfo.m_startWorldTransform = wt;
+      wheels.push_back(std::make_unique<btRigidBody>(winfo));
+      wheels.back()->setFriction(0.9);
+      wheels.back()->setActivationState(DISABLE_DEACTIVATION);
+      world->addRigidBody(wheels.back().get());
+      const btVector3 axis(0, 1, 0);
+      hinges.push_back(std::make_unique<btHingeConstraint>(hull, *wheels.back(), local,
+                                                           btVector3(0, 0, 0), axis, axis));
+      hinges.back()->enableAngularMotor(true, v / r, 5.0);
+      world->addConstraint(hinges.back().get(), true);
+    }
+  const int steps = static_cast<int>(std::lround(seconds / 0.001));
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_now();
+  for (int i = 0; i < steps; ++i) world->stepSimulation(0.001, 0, 0.001);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = cpu_now() - c0;
+  const double moved = hull.getCenterOfMassPosition().x() - x0;
+  for (auto& h : hinges) world->removeConstraint(h.get());
+  for (auto& w : wheels) world->removeRigidBody(w.get());
+  world->removeRigidBody(&hull);
+  world->removeRigidBody(&ground);
+  std::printf("bare Bullet: %d steps, hull moved %.2f m (commanded %.2f m)\n", steps, moved,
+              v * seconds);
+  return {seconds / wall, 0.0, cpu > 0 ? seconds / cpu : 0.0};
+}
+
+// Reduced validation for each (step, arm coupling) variant: RTF and every RMS figure.
+std::string tradeoff_table(bool quick) {
+  polibot::sim::ValidationOptions o;
+  o.scenario_dir = polibot::core::find_share("scenarios");
+  o.params_path = polibot::sim::default_params_path();
+  o.reference_json = polibot::core::find_share("data/thesis-reference.json");
+  o.reduced = true;
+  o.verbose = false;
+  o.sensitivity = false;
+  struct Variant {
+    double dt_ms;
+    int implicit;
+  };
+  std::vector<Variant> vs = {{0.25, 0}, {0.5, 0}, {1.0, 0}, {0.5, 1}, {1.0, 1}, {2.0, 1}};
+  if (quick) vs = {{1.0, 0}, {1.0, 1}};
+  std::printf("# trade-off: reduced validation per variant (RMS, unlocked/locked; thesis last)\n");
+  std::string js;
+  bool header = false;
+  std::vector<polibot::sim::ValidationRow> thesis_rows;
+  for (const Variant& v : vs) {
+    o.physics_dt_s = v.dt_ms * 1e-3;
+    o.implicit_arms = v.implicit;
+    const polibot::sim::ValidationReport rep = polibot::sim::validate_against_thesis(o);
+    std::vector<const polibot::sim::ValidationRow*> rms;
+    for (const auto& r : rep.rows)
+      if (r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0)
+        rms.push_back(&r);
+    if (!header) {
+      std::printf("%6s %4s %-8s %6s", "dt_ms", "sub", "arms", "RTFcpu");
+      for (const auto* r : rms)
+        std::printf(" %17s", (r->scenario + ":" + r->metric).substr(0, 17).c_str());
+      std::printf("\n");
+      header = true;
+    }
+    std::printf("%6.2f %4d %-8s %6.1f", v.dt_ms, static_cast<int>(std::lround(1.0 / v.dt_ms)),
+                v.implicit ? "implicit" : "explicit", rep.cpu_realtime_factor);
+    for (const auto* r : rms) std::printf(" %8.4g/%-8.4g", r->unlocked, r->locked);
+    std::printf("\n");
+    char b[160];
+    std::snprintf(b, sizeof b,
+                  "%s    {\"dt_ms\": %.2f, \"substeps_per_ms\": %.2f, \"implicit_arms\": %s, "
+                  "\"rtf_cpu\": %.2f, \"rtf\": %.2f, \"rms\": {",
+                  js.empty() ? "" : ",\n", v.dt_ms, 1.0 / v.dt_ms, v.implicit ? "true" : "false",
+                  rep.cpu_realtime_factor, rep.realtime_factor);
+    js += b;
+    for (size_t i = 0; i < rms.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s\"%s:%s\": [%.5g, %.5g]", i ? ", " : "",
+                    rms[i]->scenario.c_str(), rms[i]->metric.c_str(), rms[i]->unlocked,
+                    rms[i]->locked);
+      js += b;
+    }
+    js += "}}";
+    if (thesis_rows.empty())
+      for (const auto* r : rms) thesis_rows.push_back(*r);
+  }
+  std::printf("%6s %4s %-8s %6s", "thesis", "", "", "");
+  for (const auto& r : thesis_rows) std::printf(" %8.4g/%-8.4g", r.th_unlocked, r.th_locked);
+  std::printf("\n");
+  return js;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
-  double seconds = -1;
-  std::string validate_json, json;
+  double seconds = 20.0;
+  bool quick = false;
+  std::string json;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-      std::printf("usage: polibot-bench-sim [--json FILE] [--seconds S] [--validate-json FILE]\n");
+      std::printf("usage: polibot-bench-sim [--json FILE] [--seconds S] [--quick]\n");
       return 0;
     }
     if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
       json = argv[++i];
     else if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
       seconds = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--validate-json") && i + 1 < argc)
-      validate_json = argv[++i];
+    else if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
     else {
       std::fprintf(stderr, "polibot-bench-sim: unknown argument '%s' (--help)\n", argv[i]);
       return 2;
@@ -90,52 +250,49 @@ int main(int argc, char** argv) {
   std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
   const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples,
                          params.vehicle.span_samples, seconds);
+  // The anchor on the same terrain (the flat scenario's paved ground, with its roughness).
+  Result bare{};
+  {
+    polibot::sim::Scenario sc = polibot::sim::load_scenario(dir + "flat.yaml");
+    sc.duration_s = 0.01;
+    polibot::sim::Simulation sim(sc, params);
+    bare = bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds);
+  }
+  const double ratio = bare.rtf_cpu > 0 ? ref.rtf_cpu / bare.rtf_cpu : 0.0;
   std::printf(
-      "flat 0.1 m/s, dt 1 ms, %d/%d samples: RTF %.1f wall, %.1f on CPU time (goal >= 20)\n",
-      params.vehicle.wheel_samples, params.vehicle.span_samples, ref.rtf, ref.rtf_cpu);
-  std::printf("# fidelity/speed trade-off on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2)\n");
-  std::printf("%8s %8s %8s %8s %10s\n", "dt_ms", "wheel_n", "span_n", "RTF", "BA_rms");
-  const double dts[] = {0.0005, 0.001, 0.002};
-  const int samples[][2] = {{12, 6}, {24, 10}, {48, 20}};
+      "flat 0.1 m/s, dt 1 ms: simulator RTF %.1f wall, %.1f CPU; bare Bullet (hull + 12 hinged "
+      "wheels, heightfield, default solver, 1 kHz) RTF %.1f wall, %.1f CPU\n"
+      "ratio simulator / bare Bullet (CPU time) = %.2f  (issue 15 goal: >= 3)\n",
+      ref.rtf, ref.rtf_cpu, bare.rtf, bare.rtf_cpu, ratio);
+  const std::string tradeoff = tradeoff_table(quick);
+
+  std::printf("# contact sampling on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2), dt 1 ms\n");
+  std::printf("%8s %8s %8s %10s\n", "wheel_n", "span_n", "RTFcpu", "BA_rms");
   std::string rows;
-  for (double dt : dts)
-    for (const auto& s : samples) {
-      const Result r = run(dir + "bump.yaml", params, dt, s[0], s[1], -1);
-      std::printf("%8.2f %8d %8d %8.1f %10.4f\n", dt * 1e3, s[0], s[1], r.rtf, r.ba_rms);
-      char b[200];
-      std::snprintf(b, sizeof b,
-                    "%s    {\"dt_ms\": %.2f, \"wheel_samples\": %d, \"span_samples\": %d, \"rtf\": "
-                    "%.2f, \"bump_ba_rms\": %.4f}",
-                    rows.empty() ? "" : ",\n", dt * 1e3, s[0], s[1], r.rtf, r.ba_rms);
-      rows += b;
-    }
-  // Constraint-solver iterations at the reference step and sampling.
-  for (int it : {5, 10, 20, 40}) {
-    const Result r = run(dir + "bump.yaml", params, 0.001, params.vehicle.wheel_samples,
-                         params.vehicle.span_samples, -1, it);
-    std::printf("solver iterations %2d: RTF %6.1f  BA_rms %.4f\n", it, r.rtf, r.ba_rms);
+  const int samples[][2] = {{12, 6}, {24, 10}, {48, 20}};
+  for (const auto& s : samples) {
+    if (quick && s[0] != 24) continue;
+    const Result r = run(dir + "bump.yaml", params, 0.001, s[0], s[1], -1);
+    std::printf("%8d %8d %8.1f %10.4f\n", s[0], s[1], r.rtf_cpu, r.ba_rms);
     char b[200];
-    std::snprintf(
-        b, sizeof b,
-        ",\n    {\"dt_ms\": 1.0, \"solver_iterations\": %d, \"rtf\": %.2f, \"bump_ba_rms\": %.4f}",
-        it, r.rtf, r.ba_rms);
+    std::snprintf(b, sizeof b,
+                  "%s    {\"dt_ms\": 1.0, \"wheel_samples\": %d, \"span_samples\": %d, \"rtf\": "
+                  "%.2f, \"rtf_cpu\": %.2f, \"bump_ba_rms\": %.4f}",
+                  rows.empty() ? "" : ",\n", s[0], s[1], r.rtf, r.rtf_cpu, r.ba_rms);
     rows += b;
   }
   if (!json.empty()) {
     std::ofstream f(json);
     f << "{\n  \"realtime_factor\": " << ref.rtf
       << ",\n  \"realtime_factor_cpu_time\": " << ref.rtf_cpu
-      << ",\n  \"realtime_factor_goal\": 20,\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors "
-         "+ firmware + CAN -> candump\",\n"
-      << "  \"tradeoff_bump\": [\n"
+      << ",\n  \"bare_bullet_realtime_factor\": " << bare.rtf
+      << ",\n  \"bare_bullet_realtime_factor_cpu_time\": " << bare.rtf_cpu
+      << ",\n  \"ratio_to_bare_bullet_cpu_time\": " << ratio
+      << ",\n  \"ratio_to_bare_bullet_goal\": 3"
+      << ",\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
+      << "  \"tradeoff_validation\": [\n"
+      << tradeoff << "\n  ],\n  \"tradeoff_sampling_bump\": [\n"
       << rows << "\n  ]\n}\n";
-  }
-  if (!validate_json.empty()) {
-    polibot::sim::ValidationOptions o;
-    o.scenario_dir = polibot::core::find_share("scenarios");
-    o.params_path = polibot::sim::default_params_path();
-    o.reference_json = polibot::core::find_share("data/thesis-reference.json");
-    std::ofstream(validate_json) << polibot::sim::run_validation(o);
   }
   return 0;
 }

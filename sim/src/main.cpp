@@ -1,11 +1,13 @@
 // polibot-sim: the Polibot simulator process.
 //
-//   polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none] [--lcm URL|none]
+//   polibot-sim --scenario FILE|NAME [--params FILE] [--world FILE] [--can URL|none] [--lcm
+//   URL|none]
 //               [--mode realtime|lockstep] [--duration S] [--speed-factor X]
 //               [--candump FILE] [--lcm-log FILE]
 //               [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
 //               [--pose-fix-until S]   (see polibot::sim::PoseOutput)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
+//                        [--png-dir DIR | --no-png]   (default: PNGs next to the JSON)
 //
 // realtime: paced to the wall clock (x speed-factor); lockstep: as fast as possible, deterministic
 // when the commands come from the scenario's scripted profile (same scenario + seed -> the same
@@ -15,8 +17,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -83,7 +85,8 @@ int usage() {
       "                   [--candump FILE] [--lcm-log FILE]\n"
       "                   [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M]\n"
       "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n"
-      "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n");
+      "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n"
+      "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n");
   return 2;
 }
 
@@ -92,7 +95,8 @@ int validate(int argc, char** argv) {
   o.scenario_dir = polibot::core::find_share("scenarios");
   o.params_path = polibot::sim::default_params_path();
   o.reference_json = polibot::core::find_share("data/thesis-reference.json");
-  std::string json_path;
+  std::string json_path, png_dir;
+  bool no_png = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -109,10 +113,18 @@ int validate(int argc, char** argv) {
       o.params_path = next();
     else if (a == "--reference")
       o.reference_json = next();
+    else if (a == "--png-dir")
+      png_dir = next();
+    else if (a == "--no-png")
+      no_png = true;
     else
       return usage();
   }
   if (json_path.empty()) return usage();
+  // One PNG per scenario, next to the JSON unless told otherwise.
+  if (!no_png)
+    o.png_dir =
+        !png_dir.empty() ? png_dir : std::filesystem::absolute(json_path).parent_path().string();
   const std::string js = polibot::sim::run_validation(o);
   std::ofstream f(json_path);
   if (!f) throw std::runtime_error("cannot write " + json_path);

@@ -1,15 +1,21 @@
 #include "polibot/sim/validation.hpp"
 
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <vector>
 
 #include "polibot/sim/simulation.hpp"
 
@@ -17,42 +23,16 @@ namespace polibot::sim {
 namespace {
 
 struct Trace {
-  std::vector<double> t, x, vz, vx, wy;  // 100 Hz
-  double sim_s = 0.0, wall_s = 0.0;
+  std::vector<double> t, x, vz, vx, wy, za;  // 100 Hz
+  double sim_s = 0.0, wall_s = 0.0, cpu_s = 0.0;
   // static configuration at the end of the run (left side)
   double static_vals[7] = {};
   double feature_x = 0.0;
   double feature_len = 0.0;
-  std::string terrain_type;
 };
 
-Trace run(const std::string& file, const SimParams& params, bool locked, double max_duration_s) {
-  Scenario sc = load_scenario(file);
-  sc.locked = locked;
-  if (max_duration_s > 0) sc.duration_s = std::min(sc.duration_s, max_duration_s);
-  Simulation sim(sc, params);
-  Trace tr;
-  tr.feature_x = sim.terrain().feature_x_m();
-  tr.feature_len = sim.terrain().feature_length_m();
-  tr.terrain_type = sim.terrain().type();
-  const auto w0 = std::chrono::steady_clock::now();
-  const int64_t decim = 10000 / sim.step_us();
-  int64_t k = 0;
-  while (!sim.done()) {
-    sim.step(nullptr, nullptr);
-    if (++k % std::max<int64_t>(1, decim) == 0) {
-      const RideSample& r = sim.ride();
-      tr.t.push_back(r.t_s);
-      tr.x.push_back(r.x_a_m);
-      tr.vz.push_back(r.cog_vz_m_s);
-      tr.vx.push_back(r.cog_vx_m_s);
-      tr.wy.push_back(r.pitch_rate_rad_s);
-    }
-  }
-  tr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  tr.sim_s = sc.duration_s;
-  // Static configuration (Table 4.7 variables) from the final state, thesis conventions.
-  const Vehicle& v = sim.vehicle();
+// Static configuration (Table 4.7 variables) from the final state, thesis conventions.
+void static_configuration(const Vehicle& v, double out[7]) {
   double a[3], rpy[3];
   v.hull_position(a);
   v.hull_rpy(rpy);
@@ -60,10 +40,50 @@ Trace run(const std::string& file, const SimParams& params, bool locked, double 
   // W3 centre forward of A in the ground frame: hull (x, z) rotated by the pitch.
   const double th = rpy[1];
   const double x3 = g.wheel[2].x * std::cos(th) + g.wheel[2].z * std::sin(th);
-  tr.static_vals[0] = x3 * 1000.0;  // X_A: A is x3 behind the W3 contact point
-  tr.static_vals[1] = (a[2] - v.terrain().base_height(a[0], a[1])) * 1000.0;
-  tr.static_vals[2] = th * 180.0 / M_PI;
-  for (int i = 0; i < 4; ++i) tr.static_vals[3 + i] = v.side(0).joint_rad[i] * 180.0 / M_PI;
+  out[0] = x3 * 1000.0;  // X_A: A is x3 behind the W3 contact point
+  out[1] = (a[2] - v.terrain().base_height(a[0], a[1])) * 1000.0;
+  out[2] = th * 180.0 / M_PI;
+  for (int i = 0; i < 4; ++i) out[3 + i] = v.side(0).joint_rad[i] * 180.0 / M_PI;
+}
+
+struct RunSpec {
+  const SimParams* params;
+  bool locked;
+  double max_duration_s;  // > 0: cap
+  double dt_s;            // > 0: physics step override
+};
+
+Trace run(const std::string& file, const RunSpec& rs) {
+  Scenario sc = load_scenario(file);
+  sc.locked = rs.locked;
+  if (rs.max_duration_s > 0) sc.duration_s = std::min(sc.duration_s, rs.max_duration_s);
+  if (rs.dt_s > 0) sc.physics_dt_s = rs.dt_s;
+  Simulation sim(sc, *rs.params);
+  Trace tr;
+  tr.feature_x = sim.terrain().feature_x_m();
+  tr.feature_len = sim.terrain().feature_length_m();
+  const auto w0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
+  const int64_t decim = std::max<int64_t>(1, 10000 / sim.step_us());
+  int64_t k = 0;
+  while (!sim.done()) {
+    sim.step(nullptr, nullptr);
+    if (++k % decim == 0) {
+      const RideSample& r = sim.ride();
+      double a[3];
+      sim.vehicle().hull_position(a);
+      tr.t.push_back(r.t_s);
+      tr.x.push_back(r.x_a_m);
+      tr.vz.push_back(r.cog_vz_m_s);
+      tr.vx.push_back(r.cog_vx_m_s);
+      tr.wy.push_back(r.pitch_rate_rad_s);
+      tr.za.push_back(a[2] - sim.terrain().base_height(a[0], a[1]));
+    }
+  }
+  tr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  tr.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  tr.sim_s = sc.duration_s;
+  static_configuration(sim.vehicle(), tr.static_vals);
   return tr;
 }
 
@@ -87,23 +107,32 @@ Stat stats(const std::vector<double>& s) {
   return r;
 }
 
+// The five signals of the thesis tables inside a window, and their statistics.
+enum Sig { kBV = 0, kBA = 1, kLA = 2, kAV = 3, kAA = 4, kSigCount = 5 };
+struct Windowed {
+  std::vector<double> t, sig[kSigCount];
+  Stat st[kSigCount];
+};
+
 // Signals inside the window: from the first sample at 95 % of the commanded speed (the thesis
-// runs start at speed) while x_A <= x1 (the run ends once the rear has left the obstacle).
-// Velocity and its 100 Hz difference (what a 100 Hz IMU sees).
-void window(const Trace& tr, double v_cmd, double x0, double x1, std::vector<double>* vz,
-            std::vector<double>* az, std::vector<double>* ax, std::vector<double>* wy,
-            std::vector<double>* ay) {
+// runs start at speed) while x0 <= x_A <= x1. Velocity and its 100 Hz difference (what a 100 Hz
+// IMU sees): bounce velocity / acceleration, longitudinal acceleration, pitch rate / acceleration.
+Windowed window(const Trace& tr, double v_cmd, double x0, double x1) {
+  Windowed w;
   bool started = false;
   for (size_t i = 1; i < tr.t.size(); ++i) {
     if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
     if (!started || tr.x[i] < x0 || tr.x[i] > x1) continue;
     const double dt = tr.t[i] - tr.t[i - 1];
-    vz->push_back(tr.vz[i]);
-    az->push_back((tr.vz[i] - tr.vz[i - 1]) / dt);
-    ax->push_back((tr.vx[i] - tr.vx[i - 1]) / dt);
-    wy->push_back(tr.wy[i] * 180.0 / M_PI);
-    ay->push_back((tr.wy[i] - tr.wy[i - 1]) / dt * 180.0 / M_PI);
+    w.t.push_back(tr.t[i]);
+    w.sig[kBV].push_back(tr.vz[i]);
+    w.sig[kBA].push_back((tr.vz[i] - tr.vz[i - 1]) / dt);
+    w.sig[kLA].push_back((tr.vx[i] - tr.vx[i - 1]) / dt);
+    w.sig[kAV].push_back(tr.wy[i] * 180.0 / M_PI);
+    w.sig[kAA].push_back((tr.wy[i] - tr.wy[i - 1]) / dt * 180.0 / M_PI);
   }
+  for (int k = 0; k < kSigCount; ++k) w.st[k] = stats(w.sig[k]);
+  return w;
 }
 
 std::string num(double v) {
@@ -122,128 +151,313 @@ double ref(const YAML::Node& root, const std::vector<std::string>& path) {
   return n.IsScalar() ? n.as<double>() : NAN;
 }
 
+// A metric of a table: the signal, the statistic and where the thesis keeps its value.
+struct MetricDef {
+  const char* name;  // row name without _rms / _p2p
+  Sig sig;
+  const char* table;  // thesis-reference.json key
+  const char* key;    // metric key inside rms / peak_to_peak
+};
+
+// Front and rear ends of the vehicle relative to A (idler front, W6 rear), for the windows.
+constexpr double kRear = 0.38, kFront = 0.48;
+// Window end: the rear wheel has left the obstacle by this much (not stated in the thesis).
+constexpr double kEndMargin = 0.5;
+
+struct Case {
+  const char* name;
+  const char* file;
+  double len;  // feature length along x after feature_x, m (1e9: whole run, < 0: terrain's)
+  double v;    // commanded speed, m/s
+  std::vector<MetricDef> metrics;
+};
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> c = {
+      {"bump",
+       "bump.yaml",
+       0.07,
+       0.55,
+       {{"BV_m_s", kBV, "table_4_14_bump_0p55", "BV_m_s"},
+        {"BA_m_s2", kBA, "table_4_14_bump_0p55", "BA_m_s2"},
+        {"AV_deg_s", kAV, "table_4_14_bump_0p55", "AV_deg_s"},
+        {"AA_deg_s2", kAA, "table_4_14_bump_0p55", "AA_deg_s2"}}},
+      {"ditch",
+       "ditch.yaml",
+       -1.0,
+       0.1,
+       {{"VA", kBA, "table_4_15_ditch_0p1", "VA"}, {"LA", kLA, "table_4_15_ditch_0p1", "LA"}}},
+      {"step", "step.yaml", 0.0, 0.5, {{"VA", kBA, "table_4_16_step_0p5", "VA"}}},
+      {"iso_f", "iso_f.yaml", 1e9, 0.5, {{"VA", kBA, "table_4_17_iso_f_0p5", "VA"}}},
+      {"strips_0.1", "strips_0.1.yaml", 1e9, 0.1, {{"VA", kBA, "", "0.1"}}},
+      {"strips_0.2", "strips_0.2.yaml", 1e9, 0.2, {{"VA", kBA, "", "0.2"}}}};
+  return c;
+}
+
+bool is_strips(const Case& c) { return std::string(c.name).rfind("strips", 0) == 0; }
+
+// Window [x0, x1] of a case (x of A), with the end margin after the rear left the obstacle.
+void case_window(const Case& c, const Trace& tr, double end_margin, double* x0, double* x1) {
+  // len < 0: the obstacle's own length as the terrain built it (the ditch, from its scenario).
+  const double len = c.len < 0 ? tr.feature_len : c.len;
+  *x0 = -1e9;
+  *x1 = len > 1e8 ? 1e9 : tr.feature_x + len + kRear + end_margin;
+  if (is_strips(c)) {
+    // Riding on the strips: from the rear wheel past the first strip to the front at the last.
+    *x0 = tr.feature_x + kRear + 0.1;
+    *x1 = tr.feature_x + tr.feature_len - kFront;
+  }
+}
+
+// Scenario file with one terrain key replaced (for the undocumented-length sweeps).
+std::string scenario_variant(const std::string& file, const std::string& key, double value) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file);
+  std::ostringstream out;
+  std::string line;
+  bool found = false;
+  while (std::getline(in, line)) {
+    const auto p = line.find(key + ":");
+    if (p != std::string::npos && line.find_first_not_of(' ') == p) {
+      line = line.substr(0, p) + key + ": " + num(value);
+      found = true;
+    }
+    out << line << "\n";
+  }
+  if (!found) throw std::runtime_error(file + ": no key " + key);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("polibot_validate_" + std::to_string(getpid()) + "_" + key + ".yaml"))
+                               .string();
+  std::ofstream(path) << out.str();
+  return path;
+}
+
+// ---- PNG per scenario: the windowed signals, unlocked (blue) and locked (red), with the
+// thesis RMS as dashed +-levels (the thesis's figures are images; their numbers are the tables).
+void draw_panel(cv::Mat& img, cv::Rect box, const std::string& title, const Windowed w[2], Sig sig,
+                const double th_rms[2]) {
+  cv::rectangle(img, box, cv::Scalar(0, 0, 0), 1);
+  double t0 = 1e300, t1 = -1e300, lo = 1e300, hi = -1e300;
+  for (int l = 0; l < 2; ++l)
+    for (size_t i = 0; i < w[l].t.size(); ++i) {
+      t0 = std::min(t0, w[l].t[i] - w[l].t.front());
+      t1 = std::max(t1, w[l].t[i] - w[l].t.front());
+      lo = std::min(lo, w[l].sig[sig][i]);
+      hi = std::max(hi, w[l].sig[sig][i]);
+    }
+  for (double r : {th_rms[0], th_rms[1]})
+    if (std::isfinite(r)) {
+      lo = std::min(lo, -r);
+      hi = std::max(hi, r);
+    }
+  if (!(t1 > t0) || !(hi > lo)) return;
+  auto px = [&](double t, double v) {
+    return cv::Point(
+        box.x + static_cast<int>((t - t0) / (t1 - t0) * (box.width - 1)),
+        box.y + box.height - 1 - static_cast<int>((v - lo) / (hi - lo) * (box.height - 1)));
+  };
+  const cv::Scalar col[2] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 0, 210)};  // BGR
+  for (int l = 0; l < 2; ++l) {
+    for (size_t i = 1; i < w[l].t.size(); ++i)
+      cv::line(img, px(w[l].t[i - 1] - w[l].t.front(), w[l].sig[sig][i - 1]),
+               px(w[l].t[i] - w[l].t.front(), w[l].sig[sig][i]), col[l], 1, cv::LINE_AA);
+    if (!std::isfinite(th_rms[l])) continue;
+    for (double v : {th_rms[l], -th_rms[l]})
+      for (double t = t0; t < t1; t += (t1 - t0) / 60.0)
+        cv::line(img, px(t, v), px(std::min(t1, t + (t1 - t0) / 120.0), v), col[l], 2);
+  }
+  char label[200];
+  std::snprintf(label, sizeof label,
+                "%s  [%.3g, %.3g] over %.1f s   rms ours %.3g / %.3g  thesis %s / %s",
+                title.c_str(), lo, hi, t1 - t0, w[0].st[sig].rms, w[1].st[sig].rms,
+                num(th_rms[0]).c_str(), num(th_rms[1]).c_str());
+  cv::putText(img, label, cv::Point(box.x + 6, box.y + 16), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+}
+
+void write_png(const std::string& dir, const std::string& name,
+               const std::vector<std::string>& titles, const std::vector<Sig>& sigs,
+               const std::vector<std::array<double, 2>>& th_rms, const Windowed w[2]) {
+  const int n = static_cast<int>(sigs.size());
+  cv::Mat img(40 + 200 * n, 900, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(img, name + ": unlocked (blue), locked (red); dashed: thesis rms (+-)",
+              cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  for (int i = 0; i < n; ++i) {
+    const double r[2] = {th_rms[i][0], th_rms[i][1]};
+    draw_panel(img, cv::Rect(10, 40 + 200 * i, 880, 190), titles[i], w, sigs[i], r);
+  }
+  std::filesystem::create_directories(dir);
+  cv::imwrite(dir + "/validate_" + name + ".png", img);
+}
+
+void write_static_png(const std::string& dir, const Trace& tr, double z_thesis_mm) {
+  Windowed w[2];
+  for (size_t i = 0; i < tr.t.size(); ++i) {
+    w[0].t.push_back(tr.t[i]);
+    w[0].sig[kBV].push_back(tr.za[i] * 1000.0 - z_thesis_mm);
+  }
+  w[0].st[kBV] = stats(w[0].sig[kBV]);
+  w[1] = w[0];
+  const double r[2] = {NAN, NAN};
+  cv::Mat img(240, 900, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(img, "static: Z_A - thesis Z_A (mm) while settling (thesis: 0)", cv::Point(10, 25),
+              cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  draw_panel(img, cv::Rect(10, 40, 880, 190), "Z_A error mm", w, kBV, r);
+  std::filesystem::create_directories(dir);
+  cv::imwrite(dir + "/validate_static.png", img);
+}
+
+struct Runner {
+  const ValidationOptions& o;
+  SimParams params;
+  YAML::Node thesis;
+  ValidationReport rep;
+  double sim_total = 0.0, wall_total = 0.0, cpu_total = 0.0;
+
+  std::string path(const char* f) const { return o.scenario_dir + "/" + f; }
+  Trace timed(const std::string& file, bool locked, double cap) {
+    Trace t = run(file, RunSpec{&params, locked, cap, o.physics_dt_s});
+    sim_total += t.sim_s;
+    wall_total += t.wall_s;
+    cpu_total += t.cpu_s;
+    return t;
+  }
+  void static_case();
+  void dynamic_case(const Case& c);
+  void sensitivity(const Case& c, const Trace tr[2]);
+  void ditch_length_sweep(const Case& c);
+};
+
+// Static (Table 4.7): unlocked and locked give the same rest pose.
+void Runner::static_case() {
+  Trace u = timed(path("static.yaml"), false, -1);
+  const char* names[7] = {"X_A_mm",     "Z_A_mm",     "theta_deg", "theta1_deg",
+                          "theta2_deg", "theta3_deg", "theta4_deg"};
+  const YAML::Node real = thesis["table_4_7_static"]["real_robot"];
+  const bool have = real && real.IsSequence();
+  for (int i = 0; i < 7; ++i)
+    rep.rows.push_back({"static", names[i], u.static_vals[i], u.static_vals[i],
+                        have ? real[i].as<double>() : NAN, NAN});
+  if (!o.png_dir.empty()) write_static_png(o.png_dir, u, have ? real[1].as<double>() : 0.0);
+}
+
+void Runner::dynamic_case(const Case& c) {
+  const std::string n = c.name;
+  const double cap = o.reduced && n == "iso_f" ? 12.0 : -1.0;
+  Trace tr[2] = {timed(path(c.file), false, cap), timed(path(c.file), true, cap)};
+  Windowed w[2];
+  for (int l = 0; l < 2; ++l) {
+    double x0, x1;
+    case_window(c, tr[l], kEndMargin, &x0, &x1);
+    w[l] = window(tr[l], c.v, x0, x1);
+  }
+  std::vector<std::string> titles;
+  std::vector<Sig> sigs;
+  std::vector<std::array<double, 2>> th_rms;
+  for (const MetricDef& m : c.metrics) {
+    double th[2][2];  // [rms, p2p][unlocked, locked]
+    for (int l = 0; l < 2; ++l) {
+      const char* lk = l == 0 ? "unlocked" : "locked";
+      if (is_strips(c)) {  // one simulated value (suspension working) and the measured one
+        th[0][l] = l == 0 ? ref(thesis, {"strips_section_4_2_4_2", "vertical_acc_rms_m_s2", m.key,
+                                         "simulated"})
+                          : NAN;
+        th[1][l] = NAN;
+      } else {
+        th[0][l] = ref(thesis, {m.table, "rms", lk, m.key});
+        th[1][l] = ref(thesis, {m.table, "peak_to_peak", lk, m.key});
+      }
+    }
+    const std::string base = m.name;
+    rep.rows.push_back(
+        {n, base + "_rms", w[0].st[m.sig].rms, w[1].st[m.sig].rms, th[0][0], th[0][1]});
+    if (!is_strips(c))
+      rep.rows.push_back(
+          {n, base + "_p2p", w[0].st[m.sig].p2p, w[1].st[m.sig].p2p, th[1][0], th[1][1]});
+    titles.push_back(base);
+    sigs.push_back(m.sig);
+    th_rms.push_back({th[0][0], th[0][1]});
+  }
+  if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w);
+  if (o.sensitivity) sensitivity(c, tr);
+  if (o.sensitivity && !o.reduced && n == "ditch") ditch_length_sweep(c);
+}
+
+// The window end (how far past the obstacle the run is measured) is not in the thesis: the RMS
+// of a transient falls as the window grows. ISO F: whole run vs the profile only.
+void Runner::sensitivity(const Case& c, const Trace tr[2]) {
+  if (is_strips(c)) return;
+  const bool iso = std::string(c.name) == "iso_f";
+  const std::vector<double> values =
+      iso ? std::vector<double>{0.0, 1.0} : std::vector<double>{0.2, 0.5, 1.0, 1.5};
+  for (double v : values) {
+    Windowed w[2];
+    for (int l = 0; l < 2; ++l) {
+      double x0, x1;
+      case_window(c, tr[l], v, &x0, &x1);
+      if (iso && v > 0.5) {  // the profile only: from its start to its end (fades included)
+        x0 = tr[l].feature_x;
+        x1 = tr[l].feature_x + tr[l].feature_len;
+      }
+      w[l] = window(tr[l], c.v, x0, x1);
+    }
+    const bool chosen = iso ? v == 0.0 : v == kEndMargin;
+    for (const MetricDef& m : c.metrics)
+      rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms",
+                                 iso ? "profile_only" : "window_end_margin_m", v, chosen,
+                                 w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+  }
+}
+
+// Ditch length: Fig. 4.36's dimensions are not in the text; "shorter than the wheelbase" (630 mm
+// first to last road wheel) with the depth = W3 radius. 0.4 m is used; 0.3 and 0.5 m bracket it.
+void Runner::ditch_length_sweep(const Case& c) {
+  for (double len : {0.3, 0.5}) {
+    const std::string f = scenario_variant(path(c.file), "ditch_length_m", len);
+    Trace tr[2] = {timed(f, false, -1), timed(f, true, -1)};
+    std::filesystem::remove(f);
+    Windowed w[2];
+    for (int l = 0; l < 2; ++l) {
+      double x0, x1;
+      case_window(c, tr[l], kEndMargin, &x0, &x1);
+      w[l] = window(tr[l], c.v, x0, x1);
+    }
+    for (const MetricDef& m : c.metrics)
+      rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", "ditch_length_m", len, false,
+                                 w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+  }
+}
+
 }  // namespace
 
-std::string run_validation(const ValidationOptions& o) {
-  const SimParams params = load_sim_params(o.params_path);
-  const YAML::Node thesis = YAML::LoadFile(o.reference_json);  // JSON is YAML
-  struct Row {
-    std::string scenario, metric;
-    double unlocked, locked, th_unlocked, th_locked;
-  };
-  std::vector<Row> rows;
-  double sim_total = 0.0, wall_total = 0.0;
-  auto path = [&](const char* f) { return o.scenario_dir + "/" + f; };
-  // Front and rear ends of the vehicle relative to A (idler front, W6 rear), for the windows.
-  const double rear = 0.38, front = 0.48;
+ValidationReport validate_against_thesis(const ValidationOptions& o) {
+  Runner r{o, load_sim_params(o.params_path), YAML::LoadFile(o.reference_json), {}};
+  if (o.implicit_arms >= 0) r.params.vehicle.implicit_arms = o.implicit_arms != 0;
+  r.rep.reduced = o.reduced;
+  r.static_case();
+  for (const Case& c : cases()) r.dynamic_case(c);
+  r.rep.realtime_factor = r.wall_total > 0 ? r.sim_total / r.wall_total : 0.0;
+  r.rep.cpu_realtime_factor = r.cpu_total > 0 ? r.sim_total / r.cpu_total : 0.0;
+  return r.rep;
+}
 
-  // ---- static (Table 4.7): unlocked and locked give the same rest pose ----
-  {
-    Trace u = run(path("static.yaml"), params, false, -1);
-    sim_total += u.sim_s;
-    wall_total += u.wall_s;
-    const char* names[7] = {"X_A_mm",     "Z_A_mm",     "theta_deg", "theta1_deg",
-                            "theta2_deg", "theta3_deg", "theta4_deg"};
-    const YAML::Node real = thesis["table_4_7_static"]["real_robot"];
-    for (int i = 0; i < 7; ++i)
-      rows.push_back({"static", names[i], u.static_vals[i], u.static_vals[i],
-                      real && real.IsSequence() ? real[i].as<double>() : NAN, NAN});
-  }
-  // ---- dynamic cases ----
-  struct Case {
-    const char* name;
-    const char* file;
-    double len;  // feature length along x after feature_x, m (1e9: whole run, < 0: terrain's)
-    double v;    // commanded speed, m/s
-  };
-  const Case cases[] = {{"bump", "bump.yaml", 0.07, 0.55},
-                        {"ditch", "ditch.yaml", -1.0, 0.1},
-                        {"step", "step.yaml", 0.0, 0.5},
-                        {"iso_f", "iso_f.yaml", 1e9, 0.5},
-                        {"strips_0.1", "strips_0.1.yaml", 1e9, 0.1},
-                        {"strips_0.2", "strips_0.2.yaml", 1e9, 0.2}};
-  for (const Case& c : cases) {
-    const double cap = o.reduced && std::string(c.name) == "iso_f" ? 12.0 : -1.0;
-    Trace tr[2] = {run(path(c.file), params, false, cap), run(path(c.file), params, true, cap)};
-    const bool n_is_strips = std::string(c.name).rfind("strips", 0) == 0;
-    Stat vz[2], az[2], ax[2], wy[2], ay[2];
-    for (int l = 0; l < 2; ++l) {
-      sim_total += tr[l].sim_s;
-      wall_total += tr[l].wall_s;
-      // len < 0: the obstacle's own length as the terrain built it (the ditch, from its scenario).
-      const double len = c.len < 0 ? tr[l].feature_len : c.len;
-      double x0 = -1e9, x1 = len > 1e8 ? 1e9 : tr[l].feature_x + len + rear + 0.5;
-      if (n_is_strips) {
-        // Riding on the strips: from the rear wheel past the first strip to the front at the last.
-        x0 = tr[l].feature_x + rear + 0.1;
-        x1 = tr[l].feature_x + tr[l].feature_len - front;
-      }
-      std::vector<double> a, b, d, e, f;
-      window(tr[l], c.v, x0, x1, &a, &b, &d, &e, &f);
-      vz[l] = stats(a);
-      az[l] = stats(b);
-      ax[l] = stats(d);
-      wy[l] = stats(e);
-      ay[l] = stats(f);
-    }
-    const std::string n = c.name;
-    auto add = [&](const std::string& metric, double u, double l, double tu, double tl) {
-      rows.push_back({n, metric, u, l, tu, tl});
-    };
-    if (n == "bump") {
-      const char* m[4] = {"BV_m_s", "BA_m_s2", "AV_deg_s", "AA_deg_s2"};
-      Stat* s[4] = {vz, az, wy, ay};
-      for (int i = 0; i < 4; ++i) {
-        add(std::string(m[i]) + "_rms", s[i][0].rms, s[i][1].rms,
-            ref(thesis, {"table_4_14_bump_0p55", "rms", "unlocked", m[i]}),
-            ref(thesis, {"table_4_14_bump_0p55", "rms", "locked", m[i]}));
-        add(std::string(m[i]) + "_p2p", s[i][0].p2p, s[i][1].p2p,
-            ref(thesis, {"table_4_14_bump_0p55", "peak_to_peak", "unlocked", m[i]}),
-            ref(thesis, {"table_4_14_bump_0p55", "peak_to_peak", "locked", m[i]}));
-      }
-    } else if (n == "ditch") {
-      add("VA_rms", az[0].rms, az[1].rms,
-          ref(thesis, {"table_4_15_ditch_0p1", "rms", "unlocked", "VA"}),
-          ref(thesis, {"table_4_15_ditch_0p1", "rms", "locked", "VA"}));
-      add("VA_p2p", az[0].p2p, az[1].p2p,
-          ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "unlocked", "VA"}),
-          ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "locked", "VA"}));
-      add("LA_rms", ax[0].rms, ax[1].rms,
-          ref(thesis, {"table_4_15_ditch_0p1", "rms", "unlocked", "LA"}),
-          ref(thesis, {"table_4_15_ditch_0p1", "rms", "locked", "LA"}));
-      add("LA_p2p", ax[0].p2p, ax[1].p2p,
-          ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "unlocked", "LA"}),
-          ref(thesis, {"table_4_15_ditch_0p1", "peak_to_peak", "locked", "LA"}));
-    } else if (n == "step" || n == "iso_f") {
-      const std::string t = n == "step" ? "table_4_16_step_0p5" : "table_4_17_iso_f_0p5";
-      add("VA_rms", az[0].rms, az[1].rms, ref(thesis, {t, "rms", "unlocked", "VA"}),
-          ref(thesis, {t, "rms", "locked", "VA"}));
-      add("VA_p2p", az[0].p2p, az[1].p2p, ref(thesis, {t, "peak_to_peak", "unlocked", "VA"}),
-          ref(thesis, {t, "peak_to_peak", "locked", "VA"}));
-    } else {
-      const std::string sp = n == "strips_0.1" ? "0.1" : "0.2";
-      // The thesis gives one simulated value (suspension working) and the measured one.
-      add("VA_rms", az[0].rms, az[1].rms,
-          ref(thesis, {"strips_section_4_2_4_2", "vertical_acc_rms_m_s2", sp, "simulated"}), NAN);
-    }
-  }
-  const double rtf = wall_total > 0 ? sim_total / wall_total : 0.0;
-
-  // ---- JSON ----
-  std::map<std::string, std::vector<const Row*>> by;
+std::string validation_json(const ValidationReport& rep) {
+  std::map<std::string, std::vector<const ValidationRow*>> by;
   std::vector<std::string> order;
-  for (const Row& r : rows) {
+  for (const ValidationRow& r : rep.rows) {
     if (!by.count(r.scenario)) order.push_back(r.scenario);
     by[r.scenario].push_back(&r);
   }
   std::ostringstream js;
-  js << "{\n  \"realtime_factor\": " << num(rtf)
-     << ",\n  \"reduced\": " << (o.reduced ? "true" : "false") << ",\n  \"scenarios\": {\n";
+  js << "{\n  \"realtime_factor\": " << num(rep.realtime_factor)
+     << ",\n  \"realtime_factor_cpu_time\": " << num(rep.cpu_realtime_factor)
+     << ",\n  \"reduced\": " << (rep.reduced ? "true" : "false") << ",\n  \"scenarios\": {\n";
   for (size_t i = 0; i < order.size(); ++i) {
     js << "    \"" << order[i] << "\": {\n";
     const auto& rs = by[order[i]];
     for (size_t j = 0; j < rs.size(); ++j) {
-      const Row& r = *rs[j];
+      const ValidationRow& r = *rs[j];
       js << "      \"" << r.metric << "_unlocked\": " << num(r.unlocked) << ",\n"
          << "      \"" << r.metric << "_locked\": " << num(r.locked) << ",\n"
          << "      \"" << r.metric << "_thesis_unlocked\": " << num(r.th_unlocked) << ",\n"
@@ -252,23 +466,43 @@ std::string run_validation(const ValidationOptions& o) {
     }
     js << "    }" << (i + 1 < order.size() ? ",\n" : "\n");
   }
-  js << "  }\n}\n";
-
-  if (o.verbose) {
-    std::printf("%-11s %-14s %11s %11s %11s %11s  %s\n", "scenario", "metric", "unlocked",
-                "thesis_u", "locked", "thesis_l", "within +-35%");
-    for (const Row& r : rows) {
-      auto ok = [](double v, double t) {
-        if (!std::isfinite(t) || !std::isfinite(v)) return std::string("-");
-        return std::abs(v - t) <= 0.35 * std::abs(t) ? std::string("yes") : std::string("NO");
-      };
-      std::printf("%-11s %-14s %11.4g %11.4g %11.4g %11.4g  %s/%s\n", r.scenario.c_str(),
-                  r.metric.c_str(), r.unlocked, r.th_unlocked, r.locked, r.th_locked,
-                  ok(r.unlocked, r.th_unlocked).c_str(), ok(r.locked, r.th_locked).c_str());
-    }
-    std::printf("lockstep real-time factor over the validation runs: %.1f\n", rtf);
+  js << "  },\n  \"window_sensitivity\": [";
+  for (size_t i = 0; i < rep.sensitivity.size(); ++i) {
+    const SensitivityRow& s = rep.sensitivity[i];
+    js << (i ? ",\n" : "\n") << "    {\"scenario\": \"" << s.scenario << "\", \"metric\": \""
+       << s.metric << "\", \"parameter\": \"" << s.parameter << "\", \"value\": " << num(s.value)
+       << ", \"chosen\": " << (s.chosen ? "true" : "false") << ", \"unlocked\": " << num(s.unlocked)
+       << ", \"locked\": " << num(s.locked) << "}";
   }
+  js << "\n  ]\n}\n";
   return js.str();
+}
+
+void print_validation_table(const ValidationReport& rep) {
+  std::printf("%-11s %-14s %11s %11s %11s %11s  %s\n", "scenario", "metric", "unlocked", "thesis_u",
+              "locked", "thesis_l", "within +-35%");
+  auto ok = [](double v, double t) {
+    if (!std::isfinite(t) || !std::isfinite(v)) return std::string("-");
+    return std::abs(v - t) <= 0.35 * std::abs(t) ? std::string("yes") : std::string("NO");
+  };
+  for (const ValidationRow& r : rep.rows)
+    std::printf("%-11s %-14s %11.4g %11.4g %11.4g %11.4g  %s/%s\n", r.scenario.c_str(),
+                r.metric.c_str(), r.unlocked, r.th_unlocked, r.locked, r.th_locked,
+                ok(r.unlocked, r.th_unlocked).c_str(), ok(r.locked, r.th_locked).c_str());
+  if (!rep.sensitivity.empty()) {
+    std::printf("# undocumented choices: how the RMS moves (* = the value used above)\n");
+    for (const SensitivityRow& s : rep.sensitivity)
+      std::printf("%-11s %-14s %-20s %6.2f%s %11.4g %11.4g\n", s.scenario.c_str(), s.metric.c_str(),
+                  s.parameter.c_str(), s.value, s.chosen ? "*" : " ", s.unlocked, s.locked);
+  }
+  std::printf("lockstep real-time factor over the validation runs: %.1f (%.1f on CPU time)\n",
+              rep.realtime_factor, rep.cpu_realtime_factor);
+}
+
+std::string run_validation(const ValidationOptions& o) {
+  const ValidationReport rep = validate_against_thesis(o);
+  if (o.verbose) print_validation_table(rep);
+  return validation_json(rep);
 }
 
 }  // namespace polibot::sim

@@ -137,6 +137,8 @@ struct Vehicle::Impl {
   btHingeConstraint* hinge[2][4] = {};  // D: hull-FSA, F: hull-BFA, F: BFA-BRA, E: hull-RSA
   btVector3 hull_com_v;                 // hull CoM in the vehicle frame (origin A)
   btVector3 arm_com_v[2][4];            // arm CoMs in the vehicle frame at construction
+  btVector3 pivot_local[2][4];          // hull pivot of each arm (D, F, F, E) from the hull CoM
+  double arm_inertia_pivot[4] = {};     // arm inertia about its hull pivot, kg m^2
   // Per side: wheel carrier (-1 hull, else Arm) and wheel-centre offset from the carrier CoM.
   int wheel_body[6] = {kNoBody, kFsa, kFsa, kBfa, kBra, kRsa};
   btVector3 wheel_local[2][6];
@@ -299,6 +301,16 @@ void Vehicle::build(const Pose3& start) {
         m.spring_local[s][k][e] = v3(pts[k][e], s) - com;
       }
   }
+  for (int s = 0; s < 2; ++s) {
+    const Point2 piv[4] = {geo_.hinge_d, geo_.hinge_f, geo_.hinge_f, geo_.hinge_e};
+    for (int a = 0; a < 4; ++a) m.pivot_local[s][a] = v3(piv[a], s) - m.hull_com_v;
+  }
+  for (int a = 0; a < 4; ++a) {
+    const Point2 piv[4] = {geo_.hinge_d, geo_.hinge_f, geo_.hinge_f, geo_.hinge_e};
+    const btVector3 d = m.arm_com_v[0][a] - v3(piv[a], 0);
+    m.arm_inertia_pivot[a] =
+        p_.arm_mass_kg[a] * (d.x() * d.x() + d.z() * d.z() + p_.arm_gyration_m * p_.arm_gyration_m);
+  }
   for (int k = 0; k < 3; ++k)
     m.spring_preload[k] =
         p_.spring_preload_n[k] >= 0 ? p_.spring_preload_n[k] : geo_.spring[k].preload_n;
@@ -393,41 +405,22 @@ void Vehicle::step(double dt, const double duty[2], double bus_voltage_v) {
   time_s_ += dt;
 }
 
-void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
-  Impl& m = *impl_;
-  SideTruth& tr = side_[s];
-  const btTransform& hull_t = m.hull->getCenterOfMassTransform();
-  const btMatrix3x3& R = hull_t.getBasis();
-  const btVector3 ex = R.getColumn(0), ez = R.getColumn(2);
-  // Vehicle-frame origin (A) in world.
-  const btVector3 a_world = hull_t * (-m.hull_com_v);
-  // Heading in the horizontal plane (contact sampling direction) and lateral axis.
-  btVector3 es(ex.x(), ex.y(), 0.0);
-  if (es.length2() < 1e-12) es = bt(1, 0, 0);
-  es.normalize();
-  const btVector3 zw = bt(0, 0, 1);
-
-  // ---- wheel centres (world and side-plane 2D hull coordinates) ----
-  btVector3 wc[6];
-  V2 c2[6];
-  for (int w = 0; w < 6; ++w) {
-    wc[w] = m.world_point(s, m.wheel_body[w], m.wheel_local[s][w]);
-    const btVector3 d = wc[w] - a_world;
-    c2[w] = V2{d.dot(ex), d.dot(ez)};
-  }
-  // 2D hull (x, z) -> world direction
-  auto to_world = [&](V2 v) { return ex * v.x + ez * v.z; };
-  const double* r = geo_.radius_m;
-
-  // ---- belt length and base tension ----
-  Belt& belt = m.belt[s];
-  compute_belt(belt, c2, r);
-  tr.track_length_m = belt.length;
-  const double t_base =
-      std::max(0.0, m.pretension + p_.belt_stiffness_n_m * (belt.length - geo_.track_length_m));
-
-  // ---- ground contact ----
-  const double vb = p_.sprocket_radius_m * m.omega[s];  // belt surface speed relative to hull
+// ---- one side's force pass, in named phases (issue 17: side_forces was one 355-line function).
+// The phases run in this order and apply their forces in this order (the floating-point sums in
+// Bullet are order-dependent; the order is part of the deterministic contract).
+struct Vehicle::SidePass {
+  Vehicle& v;
+  Impl& m;
+  SideTruth& tr;
+  const int s;
+  const double dt;
+  btVector3 ex, ez, es, zw, a_world;  // hull x / z, heading, world up, point A
+  btVector3 wc[6];                    // wheel centres, world
+  V2 c2[6];                           // wheel centres in the side plane (hull x, z from A)
+  const double* r;                    // wheel radii
+  Belt& belt;
+  double t_base = 0.0;     // slack-side belt tension, N
+  double vb = 0.0;         // belt surface speed relative to the hull, m/s
   double sum_ft = 0.0;     // along-track ground force on the belt (forward > 0), N
   double sum_slope = 0.0;  // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
   double sum_rr = 0.0;     // rolling-resistance normal-load weighted sum, N
@@ -435,215 +428,342 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
   double sink_sum = 0.0;
   int sink_cnt = 0;
   int contacts = 0;
-  btVector3 w3_force(0, 0, 0);  // external force on the W3 wheel (load cell)
+  btVector3 w3_force{0, 0, 0};  // external force on the W3 wheel (load cell)
   int mat_votes[kMaterialCount] = {};
   double lat_force[2] = {};  // lateral friction on the front / rear half of the track, N
+  // Implicit arm coupling (see implicit_arms()): stiffness K and damping C of the force elements
+  // acting on the 4 arms, in the arms' absolute angles about their hull pivots (N m / rad).
+  bool implicit = false;
+  btVector3 yh, pivot[4];  // hinge axis (hull y) and pivots, world
+  double K[4][4] = {}, C[4][4] = {};
+  double tau_arm[4] = {};
 
-  auto friction = [&](const btVector3& vel, const btVector3& n3, const btVector3& t3, double fn,
-                      const MaterialProps& mp, const btVector3& point) {
-    const double vt = vel.dot(t3) - vb;
-    const btVector3 lat = n3.cross(t3);
-    const double vl = vel.dot(lat);
-    const double sp = std::sqrt(vt * vt + vl * vl);
-    double ratio;  // mu / |v|, finite at 0
-    if (sp < 1e-9)
-      ratio = 2.0 * mp.mu_static / mp.v_stiction_m_s;
-    else
-      ratio = friction_mu(sp, mp) / sp;
-    const double ft = -ratio * fn * vt;
-    const double fl = -ratio * fn * vl;
-    // Lateral friction reaches the hull through the wheel flanges and arms, the along-track part
-    // through the belt (below): both are applied at the contact point on the hull.
-    m.force_at(s, kNoBody, t3 * ft + lat * fl, point);
-    lat_force[(point - wc[0]).dot(es) > 0.5 * (wc[2] + wc[5] - 2.0 * wc[0]).dot(es) ? 0 : 1] += fl;
-    sum_ft += ft;
-    sum_slope += fn * 2.0 * mp.mu_static / mp.v_stiction_m_s;
-    sum_rr += mp.rolling_resistance * fn;
-  };
-
-  auto carrier_mass = [&](int b) { return b == kNoBody ? hull_mass_ : p_.arm_mass_kg[b]; };
-  // Arc contact of the belt wrapped on wheels W2..W6.
-  const int nw = p_.wheel_samples;
-  for (int w = 1; w < 6; ++w) {
-    const double rw = r[w];
-    const btVector3& c = wc[w];
-    double best_d2 = 1e30;
-    double best_s = 0.0, best_z = 0.0;
-    double prev_s = 0.0, prev_h = 0.0;
-    double h_centre = -1e30;
-    // Samples anchored to the world along the heading (not to the wheel), so the sampled
-    // terrain polyline does not change shape as the wheel moves over a sharp edge: the contact
-    // depth stays continuous (wheel-anchored samples made steps/strips chatter).
-    const double pitch_s = 2.0 * rw / nw;
-    const double s_c = c.dot(es);
-    const double s_first = std::ceil((s_c - rw) / pitch_s) * pitch_s - s_c;
-    for (int k = 0; k <= nw; ++k) {
-      const double sk = s_first + k * pitch_s;
-      if (sk > rw) break;
-      const btVector3 q = c + es * sk;
-      const double hk = terrain_.wheel_height(q.x(), q.y());
-      if (std::abs(sk) <= 0.5 * pitch_s) h_centre = std::max(h_centre, hk);
-      if (k > 0) {
-        // distance from (0, c.z) to the segment (prev_s, prev_h)-(sk, hk)
-        const double dx = sk - prev_s, dz = hk - prev_h;
-        double u = ((0.0 - prev_s) * dx + (c.z() - prev_h) * dz) / (dx * dx + dz * dz);
-        u = std::clamp(u, 0.0, 1.0);
-        const double px = prev_s + u * dx, pz = prev_h + u * dz;
-        const double d2 = px * px + (c.z() - pz) * (c.z() - pz);
-        if (d2 < best_d2) {
-          best_d2 = d2;
-          best_s = px;
-          best_z = pz;
-        }
+  SidePass(Vehicle& vehicle, int side, double step);
+  // g[a] += n . (y x (p - pivot_a)) for a point p of body b (generalised direction of a force n).
+  void jac(int b, const btVector3& p, const btVector3& n, double g[4]) const {
+    if (b != kNoBody) g[b] += n.dot(yh.cross(p - pivot[b]));
+  }
+  void add_element(double k, double c, const double g[4]) {
+    if (!implicit) return;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        K[i][j] += k * g[i] * g[j];
+        C[i][j] += c * g[i] * g[j];
       }
-      prev_s = sk;
-      prev_h = hk;
+  }
+  void implicit_arms();
+  btVector3 to_world(V2 p) const { return ex * p.x + ez * p.z; }  // side plane -> world direction
+  double carrier_mass(int b) const { return b == kNoBody ? v.hull_mass_ : v.p_.arm_mass_kg[b]; }
+  // Largest contact damping on a body (N s/m): the explicit stability cap 0.4 m / dt (legacy
+  // explicit mode), none when the arms are coupled implicitly (and locked, the carrier is the
+  // whole rigid vehicle, for which 0.4 m / dt is far above any material damping).
+  double damping_cap(int b) const { return v.p_.implicit_arms ? 1e30 : 0.4 * carrier_mass(b) / dt; }
+  void friction(const btVector3& vel, const btVector3& n3, const btVector3& t3, double fn,
+                const MaterialProps& mp, const btVector3& point);
+  void belt_tension();
+  double sprocket_polygon() const;
+  double shoe_chordal(int w) const;
+  void arc_contact(int w);
+  void span_contact(int k);
+  void lateral_bristles();
+  void belt_forces();
+  void springs();
+  void drive(const double duty[2], double vbus);
+  void truth();
+};
+
+Vehicle::SidePass::SidePass(Vehicle& vehicle, int side, double step)
+    : v(vehicle),
+      m(*vehicle.impl_),
+      tr(vehicle.side_[side]),
+      s(side),
+      dt(step),
+      r(vehicle.geo_.radius_m),
+      belt(vehicle.impl_->belt[side]) {
+  const btTransform& hull_t = m.hull->getCenterOfMassTransform();
+  const btMatrix3x3& R = hull_t.getBasis();
+  ex = R.getColumn(0);
+  ez = R.getColumn(2);
+  a_world = hull_t * (-m.hull_com_v);  // vehicle-frame origin (A) in world
+  // Heading in the horizontal plane (contact sampling direction).
+  es = btVector3(ex.x(), ex.y(), 0.0);
+  if (es.length2() < 1e-12) es = bt(1, 0, 0);
+  es.normalize();
+  zw = bt(0, 0, 1);
+  for (int w = 0; w < 6; ++w) {
+    wc[w] = m.world_point(s, m.wheel_body[w], m.wheel_local[s][w]);
+    const btVector3 d = wc[w] - a_world;
+    c2[w] = V2{d.dot(ex), d.dot(ez)};
+  }
+  vb = v.p_.sprocket_radius_m * m.omega[s] * sprocket_polygon();
+  implicit = v.p_.implicit_arms && !v.locked_;
+  yh = R.getColumn(1);
+  for (int a = 0; a < 4; ++a) pivot[a] = hull_t * m.pivot_local[s][a];
+}
+
+void Vehicle::SidePass::friction(const btVector3& vel, const btVector3& n3, const btVector3& t3,
+                                 double fn, const MaterialProps& mp, const btVector3& point) {
+  const double vt = vel.dot(t3) - vb;
+  const btVector3 lat = n3.cross(t3);
+  const double vl = vel.dot(lat);
+  const double sp = std::sqrt(vt * vt + vl * vl);
+  double ratio;  // mu / |v|, finite at 0
+  if (sp < 1e-9)
+    ratio = 2.0 * mp.mu_static / mp.v_stiction_m_s;
+  else
+    ratio = friction_mu(sp, mp) / sp;
+  const double ft = -ratio * fn * vt;
+  const double fl = -ratio * fn * vl;
+  // Lateral friction reaches the hull through the wheel flanges and arms, the along-track part
+  // through the belt (below): both are applied at the contact point on the hull.
+  m.force_at(s, kNoBody, t3 * ft + lat * fl, point);
+  lat_force[(point - wc[0]).dot(es) > 0.5 * (wc[2] + wc[5] - 2.0 * wc[0]).dot(es) ? 0 : 1] += fl;
+  sum_ft += ft;
+  sum_slope += fn * 2.0 * mp.mu_static / mp.v_stiction_m_s;
+  sum_rr += mp.rolling_resistance * fn;
+}
+
+// Shoe-pitch excitation (issue 15 item 2): the real track is a chain of shoes of pitch p (26 mm
+// bushing pitch, section 3.2.1), which the equivalent belt otherwise smooths away. Two effects of
+// a chain on round wheels (chordal / polygonal action), both cheap closed forms of the belt phase
+// (belt travel = sprocket angle x r_s, from the motor angle):
+//  - at the 17-tooth sprocket the belt leaves the pitch polygon: its speed is r_s omega cos(psi),
+//    psi sweeping [-pi/z, pi/z] once per tooth (1.7 % ripple at z omega / 2 pi), normalised to the
+//    mean so the average belt speed stays r_s omega;
+//  - at the ends of the ground run (W3 and W6, where the belt wraps down onto / up from the ground)
+//    the wheel rolls over the shoe polygon wrapped on it: its centre height over the ground is
+//    R cos(psi), psi sweeping [-p/2R, p/2R] once per shoe (R = wheel radius + belt base), with a
+//    velocity jump at every shoe (the tread impact of each new shoe landing on hard ground). The
+//    deviation from the mean is added to the contact depth there, so the static pose is unchanged.
+double Vehicle::SidePass::sprocket_polygon() const {
+  const int z = v.p_.sprocket_teeth;
+  if (z < 3 || v.p_.shoe_pitch_m <= 0.0) return 1.0;
+  const double theta = m.motor_angle[s] / v.p_.motor.gear_ratio;  // sprocket angle
+  const double u = theta * z / (2.0 * M_PI);
+  const double half = M_PI / z;
+  const double psi = (u - std::floor(u) - 0.5) * 2.0 * half;
+  return std::cos(psi) * half / std::sin(half);
+}
+
+double Vehicle::SidePass::shoe_chordal(int w) const {
+  const double p = v.p_.shoe_pitch_m;
+  if (p <= 0.0 || (w != 2 && w != 5)) return 0.0;
+  const double R = r[w] + v.p_.belt_base_thickness_m;
+  const double travel = m.motor_angle[s] / v.p_.motor.gear_ratio * v.p_.sprocket_radius_m;
+  const double u = (travel + c2[w].x) / p;
+  const double half = 0.5 * p / R;
+  const double psi = (u - std::floor(u) - 0.5) * 2.0 * half;
+  return R * (std::cos(psi) - std::sin(half) / half);
+}
+
+// Belt length and base tension T = max(0, T_pre + k_belt (L - L_nom)).
+void Vehicle::SidePass::belt_tension() {
+  compute_belt(belt, c2, r);
+  tr.track_length_m = belt.length;
+  t_base =
+      std::max(0.0, m.pretension + v.p_.belt_stiffness_n_m * (belt.length - v.geo_.track_length_m));
+}
+
+// Arc contact of the belt wrapped on wheel w (W2..W6): nearest point of a world-anchored terrain
+// polyline, Bekker n = 1 pressure integrated over the chord, capped damping, friction.
+void Vehicle::SidePass::arc_contact(int w) {
+  const int nw = v.p_.wheel_samples;
+  const double rw = r[w];
+  const btVector3& c = wc[w];
+  double best_d2 = 1e30;
+  double best_s = 0.0, best_z = 0.0;
+  double prev_s = 0.0, prev_h = 0.0;
+  double h_centre = -1e30;
+  // Samples anchored to the world along the heading (not to the wheel), so the sampled
+  // terrain polyline does not change shape as the wheel moves over a sharp edge: the contact
+  // depth stays continuous (wheel-anchored samples made steps/strips chatter).
+  const double pitch_s = 2.0 * rw / nw;
+  const double s_c = c.dot(es);
+  const double s_first = std::ceil((s_c - rw) / pitch_s) * pitch_s - s_c;
+  for (int k = 0; k <= nw; ++k) {
+    const double sk = s_first + k * pitch_s;
+    if (sk > rw) break;
+    const btVector3 q = c + es * sk;
+    const double hk = v.terrain_.wheel_height(q.x(), q.y());
+    if (std::abs(sk) <= 0.5 * pitch_s) h_centre = std::max(h_centre, hk);
+    if (k > 0) {
+      // distance from (0, c.z) to the segment (prev_s, prev_h)-(sk, hk)
+      const double dx = sk - prev_s, dz = hk - prev_h;
+      double u = ((0.0 - prev_s) * dx + (c.z() - prev_h) * dz) / (dx * dx + dz * dz);
+      u = std::clamp(u, 0.0, 1.0);
+      const double px = prev_s + u * dx, pz = prev_h + u * dz;
+      const double d2 = px * px + (c.z() - pz) * (c.z() - pz);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best_s = px;
+        best_z = pz;
+      }
     }
-    double delta, ns, nz;
-    if (h_centre > c.z()) {  // centre below the surface: push straight up
-      delta = rw + (h_centre - c.z());
+    prev_s = sk;
+    prev_h = hk;
+  }
+  double delta, ns, nz;
+  if (h_centre > c.z()) {  // centre below the surface: push straight up
+    delta = rw + (h_centre - c.z());
+    ns = 0.0;
+    nz = 1.0;
+  } else {
+    const double d = std::sqrt(best_d2);
+    delta = rw - d;
+    if (d > 1e-12) {
+      ns = (0.0 - best_s) / d;
+      nz = (c.z() - best_z) / d;
+    } else {
       ns = 0.0;
       nz = 1.0;
-    } else {
-      const double d = std::sqrt(best_d2);
-      delta = rw - d;
-      if (d > 1e-12) {
-        ns = (0.0 - best_s) / d;
-        nz = (c.z() - best_z) / d;
-      } else {
-        ns = 0.0;
-        nz = 1.0;
-      }
     }
-    if (delta <= 0.0) continue;
-    delta = std::min(delta, rw);
-    const btVector3 n3 = es * ns + zw * nz;
-    const btVector3 t3 = es * nz - zw * ns;  // (n_z, -n_s): forward along the belt
-    const btVector3 cp = c - n3 * rw;
-    const int8_t mat = terrain_.material(cp.x(), cp.y());
-    const MaterialProps& mp = terrain_.props(mat);
-    ++mat_votes[mat];
-    const int carrier = m.wheel_body[w];
-    const btVector3 vel_c = m.velocity_at(s, carrier, c);
-    const double delta_dot = -vel_c.dot(n3);
-    // Contact damping is explicit: cap it at 0.4 m/dt of the carrier so it can never reverse
-    // the approach velocity within one step (the cause of contact chatter at 1 ms).
-    const double c_max = 0.4 * carrier_mass(carrier) / dt;
-    double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
-                std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001) * delta_dot;
+  }
+  delta += shoe_chordal(w);
+  if (delta <= 0.0) return;
+  delta = std::min(delta, rw);
+  const btVector3 n3 = es * ns + zw * nz;
+  const btVector3 t3 = es * nz - zw * ns;  // (n_z, -n_s): forward along the belt
+  const btVector3 cp = c - n3 * rw;
+  const int8_t mat = v.terrain_.material(cp.x(), cp.y());
+  const MaterialProps& mp = v.terrain_.props(mat);
+  ++mat_votes[mat];
+  const int carrier = m.wheel_body[w];
+  const btVector3 vel_c = m.velocity_at(s, carrier, c);
+  const double delta_dot = -vel_c.dot(n3);
+  // Explicit contact damping is capped at 0.4 m/dt of the carrier so it can never reverse the
+  // approach velocity within one step (the cause of contact chatter at 1 ms). With the implicit
+  // arm coupling the damping is integrated implicitly and the material's value applies as is (the
+  // physics no longer depends on dt); locked, the carrier is the whole rigid vehicle.
+  const double c_max = damping_cap(carrier);
+  double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
+              std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001) * delta_dot;
+  fn = std::max(0.0, fn);
+  if (fn <= 0.0) return;
+  if (implicit) {  // dFn/d(delta) = 2 b k sqrt(2 r delta)
+    double g[4] = {};
+    jac(carrier, c, n3, g);
+    add_element(2.0 * mp.modulus_n_m2 * std::sqrt(2.0 * rw * delta),
+                std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001), g);
+  }
+  m.force_at(s, carrier, n3 * fn, c);
+  if (w == 2) w3_force += n3 * fn;
+  wheel_n[w] += fn;
+  if (w >= 2) {
+    sink_sum += delta;
+    ++sink_cnt;
+  }
+  ++contacts;
+  friction(m.velocity_at(s, carrier, cp), n3, t3, fn, mp, cp);
+}
+
+// Span contact: straight belt span k (not the top run) pressed onto terrain that rises between
+// wheels. Line pressure q = min(modulus, span cap) * depth along the span normal.
+void Vehicle::SidePass::span_contact(int k) {
+  const int wa = belt.idx[k], wb = belt.idx[(k + 1) % belt.n];
+  if (wa == 0) return;  // top run W1 -> W2 never touches ground
+  const btVector3 n3_out = to_world(belt.normal[k]);
+  const double down = -n3_out.z();
+  if (down < 0.2) return;  // span faces upward / sideways: cannot rest on the ground
+  const btVector3 p0 = wc[wa] + to_world(belt.p_from[k] - c2[wa]);
+  const btVector3 p1 = wc[wb] + to_world(belt.p_to[k] - c2[wb]);
+  btVector3 t3 = to_world(belt.dir[k]);
+  if (t3.dot(es) < 0) t3 = -t3;  // forward along the belt
+  const btVector3 n3 = -n3_out;  // force on the belt from the ground points inward
+  // Quadrature nodes: both span ends plus world-anchored nodes on a fixed pitch along the
+  // heading in between (trapezoid weights), so the contact force is continuous as the span
+  // slides over sharp terrain edges.
+  const double s0 = p0.dot(es), s1 = p1.dot(es);
+  const double ds = std::abs(s1 - s0);
+  if (ds < 1e-4) return;
+  const double pitch_sp = 0.2 / v.p_.span_samples;
+  const double s_lo = std::min(s0, s1), s_hi = std::max(s0, s1);
+  double node[70];
+  int nn = 0;
+  node[nn++] = s_lo;
+  for (double sg = std::floor(s_lo / pitch_sp + 1.0) * pitch_sp; sg < s_hi && nn < 68;
+       sg += pitch_sp)
+    node[nn++] = sg;
+  node[nn++] = s_hi;
+  const double along = belt.span_len[k] / ds;  // span length per metre of heading
+  for (int i = 0; i < nn; ++i) {
+    const double w_lo = i > 0 ? node[i] - node[i - 1] : 0.0;
+    const double w_hi = i + 1 < nn ? node[i + 1] - node[i] : 0.0;
+    const double seg = 0.5 * (w_lo + w_hi) * along;
+    if (seg <= 0.0) continue;
+    const double t = (node[i] - s0) / (s1 - s0);
+    const btVector3 q = p0 + (p1 - p0) * t;
+    const double hq = v.terrain_.height(q.x(), q.y());
+    const double depth = (hq - q.z()) * down;
+    if (depth <= 0.0) continue;
+    const int8_t mat = v.terrain_.material(q.x(), q.y());
+    const MaterialProps& mp = v.terrain_.props(mat);
+    const double modulus = std::min(mp.modulus_n_m2, v.p_.span_modulus_max_n_m2);
+    const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
+    const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
+    const btVector3 vq = va * (1.0 - t) + vbv * t;
+    const double depth_dot = -vq.dot(n3);
+    // Span damping per metre = wheel damping / 0.3 m, with the same explicit-stability cap.
+    const double c_span = std::min(mp.damping_n_s_m / 0.3, std::min(damping_cap(m.wheel_body[wa]),
+                                                                    damping_cap(m.wheel_body[wb])) /
+                                                               std::max(belt.span_len[k], 0.05));
+    double fn = modulus * depth * seg + c_span * seg * std::min(1.0, depth / 0.001) * depth_dot;
     fn = std::max(0.0, fn);
     if (fn <= 0.0) continue;
-    m.force_at(s, carrier, n3 * fn, c);
-    if (w == 2) w3_force += n3 * fn;
-    wheel_n[w] += fn;
-    if (w >= 2) {
-      sink_sum += delta;
-      ++sink_cnt;
+    if (implicit) {
+      double g[4] = {};
+      jac(m.wheel_body[wa], wc[wa], n3 * (1.0 - t), g);
+      jac(m.wheel_body[wb], wc[wb], n3 * t, g);
+      add_element(modulus * seg, c_span * seg * std::min(1.0, depth / 0.001), g);
     }
+    m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
+    m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
+    if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
+    if (wb == 2) w3_force += n3 * (fn * t);
+    wheel_n[wa] += fn * (1.0 - t);
+    wheel_n[wb] += fn * t;
+    ++mat_votes[mat];
     ++contacts;
-    friction(m.velocity_at(s, carrier, cp), n3, t3, fn, mp, cp);
+    friction(vq, n3, t3, fn, mp, q);
   }
+}
 
-  // Span contact: straight belt spans (not the top run) pressed onto terrain that rises between
-  // wheels. Line pressure q = min(modulus, span cap) * depth along the span normal.
-  const int ns_samples = p_.span_samples;
-  for (int k = 0; k < belt.n; ++k) {
-    const int wa = belt.idx[k], wb = belt.idx[(k + 1) % belt.n];
-    if (wa == 0) continue;  // top run W1 -> W2 never touches ground
-    const btVector3 n3_out = to_world(belt.normal[k]);
-    const double down = -n3_out.z();
-    if (down < 0.2) continue;  // span faces upward / sideways: cannot rest on the ground
-    const btVector3 p0 = wc[wa] + to_world(belt.p_from[k] - c2[wa]);
-    const btVector3 p1 = wc[wb] + to_world(belt.p_to[k] - c2[wb]);
-    btVector3 t3 = to_world(belt.dir[k]);
-    if (t3.dot(es) < 0) t3 = -t3;  // forward along the belt
-    const btVector3 n3 = -n3_out;  // force on the belt from the ground points inward
-    // Quadrature nodes: both span ends plus world-anchored nodes on a fixed pitch along the
-    // heading in between (trapezoid weights), so the contact force is continuous as the span
-    // slides over sharp terrain edges.
-    const double s0 = p0.dot(es), s1 = p1.dot(es);
-    const double ds = std::abs(s1 - s0);
-    if (ds < 1e-4) continue;
-    const double pitch_sp = 0.2 / ns_samples;
-    const double s_lo = std::min(s0, s1), s_hi = std::max(s0, s1);
-    double node[70];
-    int nn = 0;
-    node[nn++] = s_lo;
-    for (double sg = std::floor(s_lo / pitch_sp + 1.0) * pitch_sp; sg < s_hi && nn < 68;
-         sg += pitch_sp)
-      node[nn++] = sg;
-    node[nn++] = s_hi;
-    const double along = belt.span_len[k] / ds;  // span length per metre of heading
-    for (int i = 0; i < nn; ++i) {
-      const double w_lo = i > 0 ? node[i] - node[i - 1] : 0.0;
-      const double w_hi = i + 1 < nn ? node[i + 1] - node[i] : 0.0;
-      const double seg = 0.5 * (w_lo + w_hi) * along;
-      if (seg <= 0.0) continue;
-      const double t = (node[i] - s0) / (s1 - s0);
-      const btVector3 q = p0 + (p1 - p0) * t;
-      const double hq = terrain_.height(q.x(), q.y());
-      const double depth = (hq - q.z()) * down;
-      if (depth <= 0.0) continue;
-      const int8_t mat = terrain_.material(q.x(), q.y());
-      const MaterialProps& mp = terrain_.props(mat);
-      const double modulus = std::min(mp.modulus_n_m2, p_.span_modulus_max_n_m2);
-      const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
-      const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
-      const btVector3 vq = va * (1.0 - t) + vbv * t;
-      const double depth_dot = -vq.dot(n3);
-      // Span damping per metre = wheel damping / 0.3 m, with the same explicit-stability cap.
-      const double c_span =
-          std::min(mp.damping_n_s_m / 0.3,
-                   0.4 * std::min(carrier_mass(m.wheel_body[wa]), carrier_mass(m.wheel_body[wb])) /
-                       dt / std::max(belt.span_len[k], 0.05));
-      double fn = modulus * depth * seg + c_span * seg * std::min(1.0, depth / 0.001) * depth_dot;
-      fn = std::max(0.0, fn);
-      if (fn <= 0.0) continue;
-      m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
-      m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
-      if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
-      if (wb == 2) w3_force += n3 * (fn * t);
-      wheel_n[wa] += fn * (1.0 - t);
-      wheel_n[wb] += fn * t;
-      ++mat_votes[mat];
-      ++contacts;
-      friction(vq, n3, t3, fn, mp, q);
+// Lateral stiction (bristle model). The regularised friction has no force at zero slip, so a
+// parked rover would creep on side slopes. Two ground-anchored lateral bristles per track (front
+// half at W3, rear half at W6) hold it: force -k d - c v, capped at mu_s N minus the lateral
+// friction already acting, so the total never exceeds Coulomb; the bristle slides (d clamped)
+// beyond that.
+void Vehicle::SidePass::lateral_bristles() {
+  const btVector3 lat_h = zw.cross(es);
+  const int pts[2] = {2, 5};
+  const double n_half[2] = {wheel_n[1] + wheel_n[2] + wheel_n[3], wheel_n[4] + wheel_n[5]};
+  const double kb = v.p_.bristle_stiffness_n_m;
+  for (int k = 0; k < 2; ++k) {
+    double& d = m.bristle[s][k];
+    const btVector3 gp = wc[pts[k]] - zw * r[pts[k]];
+    const double v_lat = m.velocity_at(s, kNoBody, gp).dot(lat_h);
+    const MaterialProps& mp = v.terrain_.props(tr.material);
+    const double cap = std::max(0.0, mp.mu_static * n_half[k] - std::abs(lat_force[k]));
+    if (n_half[k] <= 0.0 || kb <= 0.0) {
+      d = 0.0;
+      continue;
     }
+    d += v_lat * dt;
+    const double d_max = cap / kb;
+    d = std::clamp(d, -d_max, d_max);
+    double f = -kb * d - v.p_.bristle_damping_n_s_m * v_lat;
+    f = std::clamp(f, -cap, cap);
+    m.force_at(s, kNoBody, lat_h * f, gp);
   }
+}
 
-  // ---- lateral stiction (bristle model) ----
-  // The regularised friction above has no force at zero slip, so a parked rover would creep on
-  // side slopes. Two ground-anchored lateral bristles per track (front half at W3, rear half at
-  // W6) hold it: force -k d - c v, capped at mu_s N minus the lateral friction already acting,
-  // so the total never exceeds Coulomb; the bristle slides (d clamped) beyond that.
-  {
-    const btVector3 lat_h = zw.cross(es);
-    const int pts[2] = {2, 5};
-    const double n_half[2] = {wheel_n[1] + wheel_n[2] + wheel_n[3], wheel_n[4] + wheel_n[5]};
-    for (int k = 0; k < 2; ++k) {
-      double& d = m.bristle[s][k];
-      const btVector3 gp = wc[pts[k]] - zw * r[pts[k]];
-      const double v_lat = m.velocity_at(s, kNoBody, gp).dot(lat_h);
-      const MaterialProps& mp = terrain_.props(tr.material);
-      const double cap = std::max(0.0, mp.mu_static * n_half[k] - std::abs(lat_force[k]));
-      if (n_half[k] <= 0.0 || p_.bristle_stiffness_n_m <= 0.0) {
-        d = 0.0;
-        continue;
-      }
-      d += v_lat * dt;
-      const double d_max = cap / p_.bristle_stiffness_n_m;
-      d = std::clamp(d, -d_max, d_max);
-      double f = -p_.bristle_stiffness_n_m * d - p_.bristle_damping_n_s_m * v_lat;
-      f = std::clamp(f, -cap, cap);
-      m.force_at(s, kNoBody, lat_h * f, gp);
-    }
-  }
-
-  // ---- belt tension on the wrapped wheels ----
-  // Tight-side excess: ground traction sum_ft enters the belt on the lower run and reaches the
-  // sprocket through the rear incline (forward drive) or through the front spans (reverse).
+// Belt tension on the wrapped wheels. Tight-side excess: ground traction sum_ft enters the belt
+// on the lower run and reaches the sprocket through the rear incline (forward drive) or through
+// the front spans (reverse).
+void Vehicle::SidePass::belt_forces() {
   const double dT = std::abs(sum_ft);
-  double t_tight = t_base + dT;
+  double g_belt[4] = {};
+  tr.tension_n[0] = t_base + dT;
+  tr.tension_n[1] = t_base;
   for (int k = 0; k < belt.n; ++k) {
     // span k from idx[k] to idx[k+1] with tension t_base; pulls both ends toward each other.
     const int wa = belt.idx[k], wb = belt.idx[(k + 1) % belt.n];
@@ -657,7 +777,12 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     m.force_at(s, m.wheel_body[wb], -u * tk, wc[wb]);
     if (wa == 2) w3_force += u * tk;
     if (wb == 2) w3_force -= u * tk;
+    if (implicit) {  // dL/dtheta: moving a wheel along its belt force shortens the belt
+      jac(m.wheel_body[wa], wc[wa], u, g_belt);
+      jac(m.wheel_body[wb], wc[wb], -u, g_belt);
+    }
   }
+  if (t_base > 0.0) add_element(v.p_.belt_stiffness_n_m, 0.0, g_belt);
   // The lower-run part of the tight side: on the wheel next to the sprocket the excess also pulls
   // along the adjacent span (W6 forward in forward drive, W2 down to W3 in reverse); the hull
   // takes the opposite force (the ground friction on the hull closes the balance).
@@ -669,8 +794,10 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     m.force_at(s, m.wheel_body[w_end], pull, wc[w_end]);
     m.force_at(s, kNoBody, -pull, wc[w_end]);
   }
+}
 
-  // ---- springs S1..S3 (Eq. 3.38 + damper) ----
+// Springs S1..S3 (Eq. 3.38 + damper).
+void Vehicle::SidePass::springs() {
   for (int k = 0; k < 3; ++k) {
     const int b0 = m.spring_body[k][0], b1 = m.spring_body[k][1];
     const btVector3 p0 = m.world_point(s, b0, m.spring_local[s][k][0]);
@@ -680,26 +807,92 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     if (len < 1e-9) continue;
     d /= len;
     const double ldot = (m.velocity_at(s, b1, p1) - m.velocity_at(s, b0, p0)).dot(d);
-    const SpringGeometry& sg = geo_.spring[k];
+    const SpringGeometry& sg = v.geo_.spring[k];
     double f = m.spring_preload[k];  // at (or beyond) L_max the stop carries the rest
     if (len < sg.l_max_m)
-      f += sg.stiffness_n_m * (sg.l_max_m - len) - p_.spring_damping_n_s_m * ldot;
+      f += sg.stiffness_n_m * (sg.l_max_m - len) - v.p_.spring_damping_n_s_m * ldot;
     f = std::max(0.0, f);
+    if (implicit && len < sg.l_max_m && f > 0.0) {
+      double g[4] = {};
+      jac(b1, p1, d, g);
+      jac(b0, p0, -d, g);
+      add_element(sg.stiffness_n_m, v.p_.spring_damping_n_s_m, g);
+    }
     m.force_at(s, b1, d * f, p1);
     m.force_at(s, b0, -d * f, p0);
     tr.spring_force_n[k] = f;
     tr.spring_length_m[k] = len;
   }
+}
 
-  // ---- motor, gearbox and belt degree of freedom (semi-implicit) ----
-  const MotorParams& mo = p_.motor;
+// Implicit (backward-Euler) coupling of the light arms. The arms (1.2-2.5 kg, ~5e-3 kg m^2 about
+// their pivots) sit between the stiff ground contact, the belt (k_belt through the wrap geometry,
+// up to ~1e6 N/m at a wheel) and the spring-dampers; integrated explicitly at 1 ms those elements
+// give the arms a mode at omega*dt ~ 1..2, the edge of stability of Bullet's semi-implicit Euler:
+// a numerical arm chatter that is not in the thesis's multibody (its integrator is implicit).
+// Here the force elements above also stamped their linearised stiffness K and damping C into a
+// 4x4 system in the arms' absolute angles theta (about the hull pivots D, F, F, E, hull taken as
+// the reference), and the generalised torque on each arm is replaced by the backward-Euler one:
+//   (I + dt C + dt^2 K) dw = dt (tau - dt K w),   tau_applied = I dw / dt,
+// applied as the correction couple (tau_applied - tau) between the arm and the hull (internal:
+// momentum is conserved; with the suspension locked the couple acts inside one rigid body and
+// is skipped). Explicit force evaluation stays, so the cost is one 4x4 solve per side.
+void Vehicle::SidePass::implicit_arms() {
+  if (!implicit) return;
+  const btVector3 g = bt(0, 0, -v.p_.gravity_m_s2);
+  const btVector3 w_hull = m.hull->getAngularVelocity();
+  double A[4][5];
+  for (int a = 0; a < 4; ++a) {
+    btRigidBody* b = m.arm[s][a];
+    const btVector3 r = b->getCenterOfMassPosition() - pivot[a];
+    const btVector3 f = b->getTotalForce() + g * v.p_.arm_mass_kg[a];
+    const double tau = yh.dot(b->getTotalTorque() + r.cross(f));
+    double kw = 0.0;
+    for (int j = 0; j < 4; ++j) {
+      const double wj = yh.dot(m.arm[s][j]->getAngularVelocity() - w_hull);
+      kw += K[a][j] * wj;
+      A[a][j] = dt * C[a][j] + dt * dt * K[a][j];
+    }
+    A[a][a] += m.arm_inertia_pivot[a];
+    A[a][4] = dt * (tau - dt * kw);
+    tau_arm[a] = tau;
+  }
+  // Gaussian elimination with partial pivoting (A is symmetric positive definite).
+  for (int c = 0; c < 4; ++c) {
+    int piv = c;
+    for (int i = c + 1; i < 4; ++i)
+      if (std::abs(A[i][c]) > std::abs(A[piv][c])) piv = i;
+    if (piv != c)
+      for (int j = 0; j < 5; ++j) std::swap(A[c][j], A[piv][j]);
+    for (int i = c + 1; i < 4; ++i) {
+      const double f = A[i][c] / A[c][c];
+      for (int j = c; j < 5; ++j) A[i][j] -= f * A[c][j];
+    }
+  }
+  double dw[4];
+  for (int i = 3; i >= 0; --i) {
+    double acc = A[i][4];
+    for (int j = i + 1; j < 4; ++j) acc -= A[i][j] * dw[j];
+    dw[i] = acc / A[i][i];
+  }
+  for (int a = 0; a < 4; ++a) {
+    const double tau_c = m.arm_inertia_pivot[a] * dw[a] / dt - tau_arm[a];
+    if (!std::isfinite(tau_c)) continue;
+    m.arm[s][a]->applyTorque(yh * tau_c);
+    m.hull->applyTorque(-yh * tau_c);
+  }
+}
+
+// Motor, gearbox and belt degree of freedom (semi-implicit).
+void Vehicle::SidePass::drive(const double duty[2], double vbus) {
+  const MotorParams& mo = v.p_.motor;
   const double omega_m = mo.gear_ratio * m.omega[s];
   const double u_mot = std::clamp(duty[s], -1.0, 1.0) * vbus;
   const double i_a = (u_mot - mo.ke_v_s_rad * omega_m) / mo.resistance_ohm;
   const double tau_motor = mo.kt_nm_a * i_a - mo.coulomb_friction_nm * std::tanh(omega_m / 2.0) -
                            mo.viscous_friction_nm_s * omega_m;
   const double tau_out = mo.gear_ratio * mo.efficiency * tau_motor;
-  const double rs = p_.sprocket_radius_m;
+  const double rs = v.p_.sprocket_radius_m;
   const double tau_rr = rs * sum_rr * std::tanh(vb / 0.01);
   const double tau_net = tau_out - rs * sum_ft - tau_rr;
   const double slope =
@@ -708,16 +901,16 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
       rs * rs * sum_slope + rs * sum_rr * rs / 0.01;
   m.omega[s] += dt * tau_net / (m.belt_inertia + dt * slope);
   m.motor_angle[s] += dt * mo.gear_ratio * m.omega[s];
-  battery_current_a_ += duty[s] * i_a;
-
-  // ---- truth ----
-  tr.sprocket_speed_rad_s = m.omega[s];
-  tr.motor_angle_rad = m.motor_angle[s];
+  v.battery_current_a_ += duty[s] * i_a;
   tr.current_a = i_a;
   tr.drive_torque_nm = tau_out;
+}
+
+// Ground-truth record of the side (loads, slip, material, suspension angles).
+void Vehicle::SidePass::truth() {
+  tr.sprocket_speed_rad_s = m.omega[s];
+  tr.motor_angle_rad = m.motor_angle[s];
   tr.traction_n = sum_ft;
-  tr.tension_n[0] = t_tight;
-  tr.tension_n[1] = t_base;
   for (int w = 2; w < 6; ++w) tr.normal_load_n[w - 2] = wheel_n[w];
   tr.sinkage_m = sink_cnt > 0 ? sink_sum / sink_cnt : 0.0;
   const double v_fwd = m.hull->getLinearVelocity().dot(es);
@@ -734,19 +927,33 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
     const btVector3 d = p - a_world;
     return V2{-d.dot(es), d.z()};  // thesis X (rearward), Z (up)
   };
+  const VehicleGeometry& g = v.geo_;
   auto hinge_w = [&](Point2 h, int body) {
     const btVector3 com = body == kNoBody ? m.hull_com_v : m.arm_com_v[s][body];
-    const double hy = s == 0 ? 0.5 * geo_.track_gauge_m : -0.5 * geo_.track_gauge_m;
+    const double hy = s == 0 ? 0.5 * g.track_gauge_m : -0.5 * g.track_gauge_m;
     return m.world_point(s, body, bt(h.x, hy, h.z) - com);
   };
-  const V2 F = sp(hinge_w(geo_.hinge_f, kNoBody)), E = sp(hinge_w(geo_.hinge_e, kNoBody));
-  const V2 D = sp(hinge_w(geo_.hinge_d, kNoBody));
+  const V2 F = sp(hinge_w(g.hinge_f, kNoBody)), E = sp(hinge_w(g.hinge_e, kNoBody));
+  const V2 D = sp(hinge_w(g.hinge_d, kNoBody));
   const V2 I = sp(wc[4]), K = sp(wc[3]), M = sp(wc[5]);
   const V2 N = sp(m.world_point(s, kFsa, m.spring_local[s][2][1]));
   tr.joint_rad[0] = std::atan2(I.x - F.x, -(I.z - F.z));
-  tr.joint_rad[1] = std::atan2(-(K.x - F.x), K.z - F.z) - geo_.alpha1_rad;
+  tr.joint_rad[1] = std::atan2(-(K.x - F.x), K.z - F.z) - g.alpha1_rad;
   tr.joint_rad[2] = std::atan2(M.x - E.x, -(M.z - E.z));
   tr.joint_rad[3] = std::atan2(-(N.x - D.x), N.z - D.z);
+}
+
+void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
+  SidePass pass(*this, s, dt);
+  pass.belt_tension();
+  for (int w = 1; w < 6; ++w) pass.arc_contact(w);
+  for (int k = 0; k < pass.belt.n; ++k) pass.span_contact(k);
+  pass.lateral_bristles();
+  pass.belt_forces();
+  pass.springs();
+  pass.implicit_arms();
+  pass.drive(duty, vbus);
+  pass.truth();
 }
 
 void Vehicle::hull_position(double out[3]) const {

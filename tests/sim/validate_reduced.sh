@@ -1,12 +1,17 @@
 #!/bin/sh
 # Runs `polibot-sim validate --reduced` and checks the JSON report's structure: every thesis
 # scenario present with the _unlocked/_locked/_thesis_unlocked/_thesis_locked keys and a
-# positive realtime_factor; and that the suspension lowers the vertical-acceleration RMS on the
+# positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
 # bump (the values themselves are reported, not asserted against the thesis).
 set -eu
-out="${TMPDIR:-/tmp}/polibot_sim_validate_$$.json"
-trap 'rm -f "$out"' EXIT
+dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
+trap 'rm -rf "$dir"' EXIT
+out="$dir/validate.json"
 "$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$out" --reduced
+# One PNG per scenario next to the JSON (issue 15 item 5).
+for sc in static bump ditch step iso_f strips_0.1 strips_0.2; do
+  test -s "$dir/validate_$sc.png" || { echo "missing $dir/validate_$sc.png"; exit 1; }
+done
 python3 - "$out" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))

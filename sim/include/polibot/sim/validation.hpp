@@ -1,11 +1,14 @@
 #pragma once
-// Validation against the thesis (issue 3 item 7): runs the thesis scenarios (static, bump 0.55,
-// ditch 0.1, step 0.5, ISO F 0.5, strips 0.1 / 0.2) with the suspension unlocked and locked in
-// lockstep, computes the thesis metrics from the hull CoG motion sampled at the IMU rate (100 Hz
-// velocity differences, the signal an on-board IMU gives) inside a window around the obstacle,
-// and writes them side by side with the thesis values read at run time from
-// thesis-reference.json. Metric windows and definitions: validation.cpp.
+// Validation against the thesis (issue 3 item 7, issue 15): runs the thesis scenarios (static,
+// bump 0.55, ditch 0.1, step 0.5, ISO F 0.5, strips 0.1 / 0.2) with the suspension unlocked and
+// locked in lockstep, computes the thesis metrics from the hull CoG motion sampled at the IMU rate
+// (100 Hz velocity differences, the signal an on-board IMU gives) inside a window around the
+// obstacle, and writes them side by side with the thesis values read at run time from
+// thesis-reference.json. Metric windows and definitions: validation.cpp; the windows the thesis
+// does not document are also swept (window_sensitivity) so a reader sees how much a figure
+// depends on that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
 #include <string>
+#include <vector>
 
 namespace polibot::sim {
 
@@ -13,11 +16,44 @@ struct ValidationOptions {
   std::string scenario_dir;    // folder with bump.yaml, ditch.yaml, ...
   std::string params_path;     // polibot_sim.yaml
   std::string reference_json;  // thesis-reference.json
-  bool reduced = false;        // shorter ISO / strips runs (for make test)
+  bool reduced = false;        // shorter ISO run, no ditch-length sweep (for make test)
   bool verbose = true;         // print the table to stdout
+  std::string png_dir;         // non-empty: write <png_dir>/validate_<scenario>.png
+  // Variants for the trade-off table of polibot-bench-sim (defaults: as the files say).
+  double physics_dt_s = -1.0;  // > 0: override every scenario's physics step
+  int implicit_arms = -1;      // 0 / 1: override the params file's vehicle.implicit_arms
+  bool sensitivity = true;     // window sweeps (and, full runs, the ditch-length sweep)
 };
 
-// Returns the JSON document (also the table on stdout when verbose). Throws on missing files.
+struct ValidationRow {
+  std::string scenario, metric;
+  double unlocked, locked, th_unlocked, th_locked;
+};
+
+// How one metric moves with an undocumented choice (window end margin, ditch length).
+struct SensitivityRow {
+  std::string scenario, metric, parameter;
+  double value;  // the parameter's value (m)
+  bool chosen;   // the value the main table uses
+  double unlocked, locked;
+};
+
+struct ValidationReport {
+  bool reduced = false;
+  double realtime_factor = 0.0;  // lockstep, wall clock, over all runs
+  double cpu_realtime_factor = 0.0;
+  std::vector<ValidationRow> rows;
+  std::vector<SensitivityRow> sensitivity;
+};
+
+// Runs the scenarios. Throws on missing files.
+ValidationReport validate_against_thesis(const ValidationOptions& options);
+// The JSON document: realtime_factor, reduced, scenarios.<name>.<metric>_{unlocked,locked,
+// thesis_unlocked,thesis_locked}, window_sensitivity[].
+std::string validation_json(const ValidationReport& report);
+void print_validation_table(const ValidationReport& report);
+
+// validate_against_thesis + the table on stdout when verbose; returns validation_json.
 std::string run_validation(const ValidationOptions& options);
 
 }  // namespace polibot::sim

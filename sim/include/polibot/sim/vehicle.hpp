@@ -52,8 +52,8 @@ struct MotorParams {
 };
 
 struct VehicleParams {
-  double gravity_m_s2 = 9.81;  // g: set from the world description (Scenario::gravity_m_s2)
-  double total_mass_kg = 97.0;                   // section 4.2.4.1
+  double gravity_m_s2 = 9.81;   // g: set from the world description (Scenario::gravity_m_s2)
+  double total_mass_kg = 97.0;  // section 4.2.4.1
   double inertia_kg_m2[3] = {8.1, 6.3, 10.1};    // Table 4.12, whole vehicle about its CoG
   double arm_mass_kg[4] = {2.5, 1.2, 1.2, 1.5};  // FSA (with W2, W3), BFA (W4), BRA (W5), RSA (W6)
   double arm_gyration_m = 0.06;
@@ -76,6 +76,14 @@ struct VehicleParams {
   int wheel_samples = 24;
   int span_samples = 10;
   int solver_iterations = 20;
+  // Backward-Euler coupling of the arms with the contact / belt / spring elements (vehicle.cpp,
+  // implicit_arms): removes the arms' numerical mode at the 1 ms step. false: plain explicit.
+  bool implicit_arms = true;
+  // Shoe-pitch (chordal) excitation of the equivalent belt (vehicle.cpp, shoe_chordal /
+  // sprocket_polygon): 26 mm bushing pitch, 17-tooth sprocket (section 3.2.1); 0: off.
+  double shoe_pitch_m = 0.0;  // 0.026 = the real bushing pitch; off by default (notes/ride.md)
+  int sprocket_teeth = 17;
+  double belt_base_thickness_m = 0.008;  // support base under the 20 mm treads (section 3.2.1)
   MotorParams motor;
 };
 
@@ -135,6 +143,7 @@ class Vehicle {
 
  private:
   struct Impl;
+  struct SidePass;  // one side's force pass, in phases (vehicle.cpp)
   void build(const Pose3& start);
   void side_forces(int s, double dt, const double duty[2], double vbus);
   VehicleParams p_;
