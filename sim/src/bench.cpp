@@ -79,8 +79,8 @@ Result run(const std::string& scenario, polibot::sim::SimParams params, double d
 // the scenario's terrain (2 cm cells), Bullet's default collision configuration, broadphase and
 // sequential-impulse solver (10 iterations), fixed 1 ms step. Returns the RTF (wall, CPU).
 Result bare_bullet(const polibot::sim::Terrain& terrain, const polibot::sim::VehicleGeometry& g,
-                   double x0, double v, double seconds) {
-  const double res = 0.02, len = 12.0, width = 2.0;
+                   double x0, double v, double seconds, double res) {
+  const double len = 12.0, width = 2.0;
   const int nx = static_cast<int>(len / res) + 1, ny = static_cast<int>(width / res) + 1;
   std::vector<double> hf(static_cast<size_t>(nx) * ny);
   double hmin = 1e30, hmax = -1e30;
@@ -157,8 +157,10 @@ Result bare_bullet(const polibot::sim::Terrain& terrain, const polibot::sim::Veh
   for (auto& w : wheels) world->removeRigidBody(w.get());
   world->removeRigidBody(&hull);
   world->removeRigidBody(&ground);
-  std::printf("bare Bullet: %d steps, hull moved %.2f m (commanded %.2f m)\n", steps, moved,
-              v * seconds);
+  std::printf(
+      "bare Bullet, %.0f mm heightfield cells: %d steps in %.2f s CPU, hull moved %.2f m "
+      "(commanded %.2f m)\n",
+      res * 1e3, steps, cpu, moved, v * seconds);
   return {seconds / wall, 0.0, cpu > 0 ? seconds / cpu : 0.0};
 }
 
@@ -251,19 +253,25 @@ int main(int argc, char** argv) {
   const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples,
                          params.vehicle.span_samples, seconds);
   // The anchor on the same terrain (the flat scenario's paved ground, with its roughness).
-  Result bare{};
+  // The anchor's heightfield: 20 mm cells (the scale of the thesis obstacles: a 70 mm bump, a
+  // 60 mm strip); 50 mm cells shown too, since the anchor's cost depends on it.
+  Result bare{}, bare_coarse{};
   {
     polibot::sim::Scenario sc = polibot::sim::load_scenario(dir + "flat.yaml");
     sc.duration_s = 0.01;
     polibot::sim::Simulation sim(sc, params);
-    bare = bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds);
+    bare = bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds, 0.02);
+    bare_coarse =
+        bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds, 0.05);
   }
   const double ratio = bare.rtf_cpu > 0 ? ref.rtf_cpu / bare.rtf_cpu : 0.0;
   std::printf(
       "flat 0.1 m/s, dt 1 ms: simulator RTF %.1f wall, %.1f CPU; bare Bullet (hull + 12 hinged "
       "wheels, heightfield, default solver, 1 kHz) RTF %.1f wall, %.1f CPU\n"
-      "ratio simulator / bare Bullet (CPU time) = %.2f  (issue 15 goal: >= 3)\n",
-      ref.rtf, ref.rtf_cpu, bare.rtf, bare.rtf_cpu, ratio);
+      "ratio simulator / bare Bullet (CPU time) = %.2f  (issue 15 goal: >= 3); with 50 mm "
+      "cells: bare RTF %.1f CPU, ratio %.2f\n",
+      ref.rtf, ref.rtf_cpu, bare.rtf, bare.rtf_cpu, ratio, bare_coarse.rtf_cpu,
+      bare_coarse.rtf_cpu > 0 ? ref.rtf_cpu / bare_coarse.rtf_cpu : 0.0);
   const std::string tradeoff = tradeoff_table(quick);
 
   std::printf("# contact sampling on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2), dt 1 ms\n");
@@ -288,6 +296,7 @@ int main(int argc, char** argv) {
       << ",\n  \"bare_bullet_realtime_factor\": " << bare.rtf
       << ",\n  \"bare_bullet_realtime_factor_cpu_time\": " << bare.rtf_cpu
       << ",\n  \"ratio_to_bare_bullet_cpu_time\": " << ratio
+      << ",\n  \"bare_bullet_50mm_cells_realtime_factor_cpu_time\": " << bare_coarse.rtf_cpu
       << ",\n  \"ratio_to_bare_bullet_goal\": 3"
       << ",\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
       << "  \"tradeoff_validation\": [\n"
