@@ -1,7 +1,13 @@
 # Sinusoidal bump Eq. 4.12 (H 35 mm, W 70 mm) at 0.55 m/s, 900 mm of flat before it (Table 4.14).
 name: bump
 seed: 1
-duration_s: 5.5
+# Window (validation.cpp): from reaching 95 % of the speed (the thesis run starts at speed, 900 mm
+# before the bump) until the rear wheel W6 is 0.9 m past the bump; the thesis does not state where
+# its RMS window ends, so its one stated lead (900 mm of flat road before the bump) is used as the
+# lead-out too (the same flat road on both sides of the obstacle). `validate` also reports 0.2,
+# 0.5 and 2.0 m (window_sensitivity; the RMS of this transient falls ~25 % from 0.5 to 2 m), for
+# which the run is 8.5 s long.
+duration_s: 8.5
 settle_s: 1.0
 suspension: unlocked
 start: {x_m: 1.585, y_m: 0.0, yaw_deg: 0.0}

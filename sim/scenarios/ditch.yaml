@@ -1,7 +1,14 @@
 # Ditch: depth = W3 radius, 400 mm long (< wheelbase), at 0.1 m/s (Table 4.15).
 name: ditch
 seed: 1
-duration_s: 25.0
+# Ditch length: Fig. 4.36's dimensions are not in the text, only "depth = radius of the first road
+# wheel (65 mm), length shorter than the longitudinal wheelbase" (630 mm W3..W6, section 4.2.3) so
+# that the front climbs out while W6 is still on the first edge: 0.4 m (about 2/3 of the wheelbase;
+# W3..W5 spacing 0.21 m, so two wheels can be over the ditch at once). The full validation also
+# runs 0.3 and 0.5 m (window_sensitivity, ditch_length_m). Window: from speed until W6 is 0.9 m
+# past the far edge (the bump's stated 900 mm lead as the lead-out); 0.2 and 0.5 m also
+# reported, hence 30 s at 0.1 m/s.
+duration_s: 30.0
 settle_s: 1.0
 suspension: unlocked
 start: {x_m: 1.920, y_m: 0.0, yaw_deg: 0.0}

@@ -1,6 +1,10 @@
 # ISO 8608 class F random profile (seeded) at 0.5 m/s (Table 4.17).
 name: iso_f
 seed: 8608
+# Profile length and window: not stated in the thesis. 12 m of profile (24 s at 0.5 m/s, 1 m fade
+# in/out) is long enough that the RMS of a class-F realisation is within a few % of its ensemble
+# value for the 0.11..10 cycles/m band; window = the whole run at speed (the thesis shows the
+# whole run in Fig. 4.42); the profile-only window is also reported (window_sensitivity).
 duration_s: 27.0
 settle_s: 1.0
 suspension: unlocked

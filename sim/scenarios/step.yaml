@@ -1,7 +1,10 @@
 # Step down: height = W3 diameter, at 0.5 m/s (Table 4.16).
 name: step
 seed: 1
-duration_s: 5.5
+# Window: from speed until W6 is 0.9 m past the step edge (thesis window not stated: the bump's
+# stated 900 mm lead used as the lead-out, as for every obstacle); 0.2 / 0.5 / 2.0 m also
+# reported (window_sensitivity), hence 8.5 s.
+duration_s: 8.5
 settle_s: 1.0
 suspension: unlocked
 start: {x_m: 1.920, y_m: 0.0, yaw_deg: 0.0}

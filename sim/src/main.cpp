@@ -132,16 +132,18 @@ int validate(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) try {
-  if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
+// Command line of a run (see the file comment).
+struct RunArgs {
   std::string scenario_path, params_path, world_path;
   std::string can_url = polibot::can_bus::kDefaultBusUrl,
               lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   std::string mode = "realtime", candump_path, lcm_log_path;
   double duration = -1.0, speed_factor = 1.0;
   polibot::sim::PoseOutput pose_output;
+};
+
+// false: unknown flag (usage).
+bool parse_run_args(int argc, char** argv, RunArgs& r) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -149,82 +151,44 @@ int main(int argc, char** argv) try {
       return argv[++i];
     };
     if (a == "--scenario")
-      scenario_path = next();
+      r.scenario_path = next();
     else if (a == "--params")
-      params_path = next();
+      r.params_path = next();
     else if (a == "--world")
-      world_path = next();
+      r.world_path = next();
     else if (a == "--can")
-      can_url = next();
+      r.can_url = next();
     else if (a == "--lcm")
-      lcm_url = next();
+      r.lcm_url = next();
     else if (a == "--mode")
-      mode = next();
+      r.mode = next();
     else if (a == "--duration")
-      duration = number_arg(a, next());
+      r.duration = number_arg(a, next());
     else if (a == "--speed-factor")
-      speed_factor = number_arg(a, next());
+      r.speed_factor = number_arg(a, next());
     else if (a == "--candump")
-      candump_path = next();
+      r.candump_path = next();
     else if (a == "--lcm-log")
-      lcm_log_path = next();
+      r.lcm_log_path = next();
     else if (a == "--no-pose")
-      pose_output.publish_pose = false;
+      r.pose_output.publish_pose = false;
     else if (a == "--pose-fix-rate")
-      pose_output.fix_rate_hz = std::stod(next());
+      r.pose_output.fix_rate_hz = std::stod(next());
     else if (a == "--pose-fix-noise")
-      pose_output.fix_noise_m = std::stod(next());
+      r.pose_output.fix_noise_m = std::stod(next());
     else if (a == "--pose-fix-yaw-noise")
-      pose_output.fix_yaw_noise_rad = std::stod(next());
+      r.pose_output.fix_yaw_noise_rad = std::stod(next());
     else if (a == "--pose-fix-until")
-      pose_output.fix_until_s = std::stod(next());
+      r.pose_output.fix_until_s = std::stod(next());
     else
-      return usage();
+      return false;
   }
-  if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0)
-    return usage();
+  return true;
+}
 
-  // A scenario is a file, or the name of a shipped one (share/polibot/scenarios/NAME.yaml).
-  if (!std::filesystem::exists(scenario_path) && scenario_path.find('/') == std::string::npos)
-    scenario_path = polibot::core::find_share("scenarios/" + scenario_path + ".yaml");
-  if (params_path.empty()) params_path = polibot::sim::default_params_path();
-  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, world_path);
-  if (duration > 0) sc.duration_s = duration;
-  const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
-  polibot::sim::Simulation sim(sc, params);
-  if (!(pose_output.fix_rate_hz >= 0 && pose_output.fix_noise_m >= 0 &&
-        pose_output.fix_yaw_noise_rad >= 0))
-    throw std::runtime_error("--pose-fix-*: rates and noise must be >= 0");
-  sim.set_pose_output(pose_output);
-
-  std::unique_ptr<polibot::can_bus::CanTransport> transport;
-  if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);
-  std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
-  if (!candump_path.empty())
-    candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(candump_path, "vcan0");
-  BusSink bus;
-  bus.transport = transport.get();
-  bus.log = candump.get();
-
-  std::unique_ptr<lcm::LCM> lcm;
-  std::unique_ptr<polibot::core::LcmSink> lcm_sink;
-  std::unique_ptr<polibot::core::LcmLogSink> log_sink;
-  if (lcm_url != "none") {
-    lcm = std::make_unique<lcm::LCM>(lcm_url);
-    if (!lcm->good()) throw std::runtime_error("LCM init failed for " + lcm_url);
-    lcm_sink = std::make_unique<polibot::core::LcmSink>(*lcm);
-  }
-  if (!lcm_log_path.empty()) log_sink = std::make_unique<polibot::core::LcmLogSink>(lcm_log_path);
-  TeeSink tee;
-  tee.a = lcm_sink.get();
-  tee.b = log_sink.get();
-  polibot::core::MessageSink* out = (tee.a || tee.b) ? &tee : nullptr;
-
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  const bool realtime = mode == "realtime";
+// The stepping loop: CAN in, one step, timing / overruns into the health message, pacing.
+void run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport* transport,
+              BusSink& bus, polibot::core::MessageSink* out, bool realtime, double speed_factor) {
   CanFrame rx[64];
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_rtf_wall = wall0;
@@ -269,6 +233,66 @@ int main(int argc, char** argv) try {
       }
     }
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
+  RunArgs args;
+  if (!parse_run_args(argc, argv, args)) return usage();
+  const std::string& mode = args.mode;
+  const double speed_factor = args.speed_factor;
+  std::string scenario_path = args.scenario_path, params_path = args.params_path;
+  const std::string &world_path = args.world_path, &can_url = args.can_url, &lcm_url = args.lcm_url;
+  const std::string &candump_path = args.candump_path, &lcm_log_path = args.lcm_log_path;
+  const double duration = args.duration;
+  const polibot::sim::PoseOutput& pose_output = args.pose_output;
+  if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0)
+    return usage();
+
+  // A scenario is a file, or the name of a shipped one (share/polibot/scenarios/NAME.yaml).
+  if (!std::filesystem::exists(scenario_path) && scenario_path.find('/') == std::string::npos)
+    scenario_path = polibot::core::find_share("scenarios/" + scenario_path + ".yaml");
+  if (params_path.empty()) params_path = polibot::sim::default_params_path();
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, world_path);
+  if (duration > 0) sc.duration_s = duration;
+  const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
+  polibot::sim::Simulation sim(sc, params);
+  if (!(pose_output.fix_rate_hz >= 0 && pose_output.fix_noise_m >= 0 &&
+        pose_output.fix_yaw_noise_rad >= 0))
+    throw std::runtime_error("--pose-fix-*: rates and noise must be >= 0");
+  sim.set_pose_output(pose_output);
+
+  std::unique_ptr<polibot::can_bus::CanTransport> transport;
+  if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);
+  std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
+  if (!candump_path.empty())
+    candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(candump_path, "vcan0");
+  BusSink bus;
+  bus.transport = transport.get();
+  bus.log = candump.get();
+
+  std::unique_ptr<lcm::LCM> lcm;
+  std::unique_ptr<polibot::core::LcmSink> lcm_sink;
+  std::unique_ptr<polibot::core::LcmLogSink> log_sink;
+  if (lcm_url != "none") {
+    lcm = std::make_unique<lcm::LCM>(lcm_url);
+    if (!lcm->good()) throw std::runtime_error("LCM init failed for " + lcm_url);
+    lcm_sink = std::make_unique<polibot::core::LcmSink>(*lcm);
+  }
+  if (!lcm_log_path.empty()) log_sink = std::make_unique<polibot::core::LcmLogSink>(lcm_log_path);
+  TeeSink tee;
+  tee.a = lcm_sink.get();
+  tee.b = log_sink.get();
+  polibot::core::MessageSink* out = (tee.a || tee.b) ? &tee : nullptr;
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  const auto wall0 = std::chrono::steady_clock::now();
+  run_loop(sim, transport.get(), bus, out, mode == "realtime", speed_factor);
   if (candump) candump->flush();
   candump.reset();   // closes the candump log
   log_sink.reset();  // closes the LCM log (whole events only)

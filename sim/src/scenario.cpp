@@ -12,81 +12,89 @@ std::string default_geometry_path() {
   return core::load_world(core::default_world_path()).geometry_file;
 }
 
+namespace {
+// vehicle: (and its motor:) mapping.
+void read_vehicle(core::ParamReader& r, VehicleParams& vp) {
+  core::ParamReader v = r.child("vehicle");
+  vp.total_mass_kg = v.get_double("total_mass_kg", 1, 1000);
+  auto inertia = v.get_double_list("inertia_kg_m2", 0.01, 1000, 3);
+  for (int i = 0; i < 3; ++i) vp.inertia_kg_m2[i] = inertia[i];
+  auto arms = v.get_double_list("arm_mass_kg", 0.01, 100, 4);
+  for (int i = 0; i < 4; ++i) vp.arm_mass_kg[i] = arms[i];
+  vp.arm_gyration_m = v.get_double("arm_gyration_m", 0.001, 1.0);
+  vp.spring_damping_n_s_m = v.get_double("spring_damping_n_s_m", 0, 1e5);
+  auto pre = v.get_double_list("spring_preload_n", -1, 1e5, 3);
+  for (int i = 0; i < 3; ++i) vp.spring_preload_n[i] = pre[i];
+  vp.spring_min_length_fraction = v.get_double("spring_min_length_fraction", 0.05, 0.99);
+  vp.max_arm_travel_rad = v.get_double("max_arm_travel_deg", 0.5, 90) * M_PI / 180.0;
+  vp.belt_stiffness_n_m = v.get_double("belt_stiffness_n_m", 1e3, 1e9);
+  vp.belt_pretension_n = v.get_double("belt_pretension_n", -1, 1e5);
+  vp.belt_mass_kg = v.get_double("belt_mass_kg", 0, 100);
+  vp.sprocket_radius_m = v.get_double("sprocket_radius_m", 0.01, 1.0);
+  vp.span_modulus_max_n_m2 = v.get_double("span_modulus_max_n_m2", 0, 1e10);
+  vp.belt_bridge_m = v.get_double("belt_bridge_m", 0, 1.0);
+  vp.belt_envelope_slope = v.get_double("belt_envelope_slope", 0, 100.0);
+  vp.bristle_stiffness_n_m = v.get_double("bristle_stiffness_n_m", 0, 1e7);
+  vp.bristle_damping_n_s_m = v.get_double("bristle_damping_n_s_m", 0, 1e5);
+  vp.wheel_samples = static_cast<int>(v.get_int("wheel_samples", 4, 64));
+  vp.span_samples = static_cast<int>(v.get_int("span_samples", 2, 64));
+  vp.solver_iterations = static_cast<int>(v.get_int("solver_iterations", 1, 500));
+  vp.implicit_arms = v.get_bool("implicit_arms", true);
+  vp.shoe_pitch_m = v.get_double("shoe_pitch_m", 0.0, 0.2, 0.0);
+  vp.sprocket_teeth = static_cast<int>(v.get_int("sprocket_teeth", 3, 100, 17));
+  vp.belt_base_thickness_m = v.get_double("belt_base_thickness_m", 0.0, 0.05, 0.008);
+  core::ParamReader m = v.child("motor");
+  MotorParams& mp = vp.motor;
+  mp.kt_nm_a = m.get_double("kt_nm_a", 1e-4, 10);
+  mp.ke_v_s_rad = m.get_double("ke_v_s_rad", 1e-4, 10);
+  mp.resistance_ohm = m.get_double("resistance_ohm", 1e-3, 100);
+  mp.gear_ratio = m.get_double("gear_ratio", 1, 1000);
+  mp.efficiency = m.get_double("efficiency", 0.1, 1.0);
+  mp.rotor_inertia_kg_m2 = m.get_double("rotor_inertia_kg_m2", 1e-7, 1);
+  mp.coulomb_friction_nm = m.get_double("coulomb_friction_nm", 0, 10);
+  mp.viscous_friction_nm_s = m.get_double("viscous_friction_nm_s", 0, 1);
+  m.finish();
+  v.finish();
+}
+
+// materials: paved, gravel, sand.
+void read_materials(core::ParamReader& r, MaterialProps* materials) {
+  core::ParamReader mats = r.child("materials");
+  const char* names[kMaterialCount] = {"paved", "gravel", "sand"};
+  for (int i = 0; i < kMaterialCount; ++i) {
+    core::ParamReader m = mats.child(names[i]);
+    MaterialProps& mp = materials[i];
+    const double width = m.get_double("track_width_m", 0.01, 2.0);
+    if (m.has("bekker_k_c_n_m2")) {
+      // Bekker n = 1: p = (k_c / b + k_phi) z, force per metre of contact = b p.
+      const double kc = m.get_double("bekker_k_c_n_m2", 0, 1e9);
+      const double kphi = m.get_double("bekker_k_phi_n_m3", 0, 1e12);
+      mp.modulus_n_m2 = kc + width * kphi;
+    } else {
+      mp.modulus_n_m2 = width * m.get_double("contact_pressure_modulus_n_m3", 1e3, 1e12);
+    }
+    mp.damping_n_s_m = m.get_double("damping_n_s_m", 0, 1e6);
+    mp.mu_static = m.get_double("mu_static", 0, 3);
+    mp.mu_dynamic = m.get_double("mu_dynamic", 0, 3);
+    mp.v_stiction_m_s = m.get_double("v_stiction_m_s", 1e-4, 10);
+    mp.v_friction_m_s = m.get_double("v_friction_m_s", 1e-4, 10);
+    if (mp.v_friction_m_s <= mp.v_stiction_m_s)
+      throw core::ParamError(m.full_key("v_friction_m_s") + ": must exceed v_stiction_m_s");
+    mp.rolling_resistance = m.get_double("rolling_resistance", 0, 1);
+    mp.roughness_rms_m = m.get_double("roughness_rms_m", 0, 0.1);
+    mp.roughness_corr_m = m.get_double("roughness_corr_m", 1e-3, 10);
+    m.finish();
+  }
+  mats.finish();
+}
+
+}  // namespace
+
 SimParams load_sim_params(const std::string& path) {
   core::ParamReader r = core::ParamReader::from_file(path);
   SimParams p;
-  {
-    core::ParamReader v = r.child("vehicle");
-    VehicleParams& vp = p.vehicle;
-    vp.total_mass_kg = v.get_double("total_mass_kg", 1, 1000);
-    auto inertia = v.get_double_list("inertia_kg_m2", 0.01, 1000, 3);
-    for (int i = 0; i < 3; ++i) vp.inertia_kg_m2[i] = inertia[i];
-    auto arms = v.get_double_list("arm_mass_kg", 0.01, 100, 4);
-    for (int i = 0; i < 4; ++i) vp.arm_mass_kg[i] = arms[i];
-    vp.arm_gyration_m = v.get_double("arm_gyration_m", 0.001, 1.0);
-    vp.spring_damping_n_s_m = v.get_double("spring_damping_n_s_m", 0, 1e5);
-    auto pre = v.get_double_list("spring_preload_n", -1, 1e5, 3);
-    for (int i = 0; i < 3; ++i) vp.spring_preload_n[i] = pre[i];
-    vp.spring_min_length_fraction = v.get_double("spring_min_length_fraction", 0.05, 0.99);
-    vp.max_arm_travel_rad = v.get_double("max_arm_travel_deg", 0.5, 90) * M_PI / 180.0;
-    vp.belt_stiffness_n_m = v.get_double("belt_stiffness_n_m", 1e3, 1e9);
-    vp.belt_pretension_n = v.get_double("belt_pretension_n", -1, 1e5);
-    vp.belt_mass_kg = v.get_double("belt_mass_kg", 0, 100);
-    vp.sprocket_radius_m = v.get_double("sprocket_radius_m", 0.01, 1.0);
-    vp.span_modulus_max_n_m2 = v.get_double("span_modulus_max_n_m2", 0, 1e10);
-    vp.belt_bridge_m = v.get_double("belt_bridge_m", 0, 1.0);
-    vp.belt_envelope_slope = v.get_double("belt_envelope_slope", 0, 100.0);
-    vp.bristle_stiffness_n_m = v.get_double("bristle_stiffness_n_m", 0, 1e7);
-    vp.bristle_damping_n_s_m = v.get_double("bristle_damping_n_s_m", 0, 1e5);
-    vp.wheel_samples = static_cast<int>(v.get_int("wheel_samples", 4, 64));
-    vp.span_samples = static_cast<int>(v.get_int("span_samples", 2, 64));
-    vp.solver_iterations = static_cast<int>(v.get_int("solver_iterations", 1, 500));
-    vp.implicit_arms = v.get_bool("implicit_arms", true);
-    vp.shoe_pitch_m = v.get_double("shoe_pitch_m", 0.0, 0.2, 0.0);
-    vp.sprocket_teeth = static_cast<int>(v.get_int("sprocket_teeth", 3, 100, 17));
-    vp.belt_base_thickness_m = v.get_double("belt_base_thickness_m", 0.0, 0.05, 0.008);
-    core::ParamReader m = v.child("motor");
-    MotorParams& mp = vp.motor;
-    mp.kt_nm_a = m.get_double("kt_nm_a", 1e-4, 10);
-    mp.ke_v_s_rad = m.get_double("ke_v_s_rad", 1e-4, 10);
-    mp.resistance_ohm = m.get_double("resistance_ohm", 1e-3, 100);
-    mp.gear_ratio = m.get_double("gear_ratio", 1, 1000);
-    mp.efficiency = m.get_double("efficiency", 0.1, 1.0);
-    mp.rotor_inertia_kg_m2 = m.get_double("rotor_inertia_kg_m2", 1e-7, 1);
-    mp.coulomb_friction_nm = m.get_double("coulomb_friction_nm", 0, 10);
-    mp.viscous_friction_nm_s = m.get_double("viscous_friction_nm_s", 0, 1);
-    m.finish();
-    v.finish();
-  }
-  {
-    core::ParamReader mats = r.child("materials");
-    const char* names[kMaterialCount] = {"paved", "gravel", "sand"};
-    for (int i = 0; i < kMaterialCount; ++i) {
-      core::ParamReader m = mats.child(names[i]);
-      MaterialProps& mp = p.materials[i];
-      const double width = m.get_double("track_width_m", 0.01, 2.0);
-      if (m.has("bekker_k_c_n_m2")) {
-        // Bekker n = 1: p = (k_c / b + k_phi) z, force per metre of contact = b p.
-        const double kc = m.get_double("bekker_k_c_n_m2", 0, 1e9);
-        const double kphi = m.get_double("bekker_k_phi_n_m3", 0, 1e12);
-        mp.modulus_n_m2 = kc + width * kphi;
-      } else {
-        mp.modulus_n_m2 = width * m.get_double("contact_pressure_modulus_n_m3", 1e3, 1e12);
-      }
-      mp.damping_n_s_m = m.get_double("damping_n_s_m", 0, 1e6);
-      mp.mu_static = m.get_double("mu_static", 0, 3);
-      mp.mu_dynamic = m.get_double("mu_dynamic", 0, 3);
-      mp.v_stiction_m_s = m.get_double("v_stiction_m_s", 1e-4, 10);
-      mp.v_friction_m_s = m.get_double("v_friction_m_s", 1e-4, 10);
-      if (mp.v_friction_m_s <= mp.v_stiction_m_s)
-        throw core::ParamError(m.full_key("v_friction_m_s") + ": must exceed v_stiction_m_s");
-      mp.rolling_resistance = m.get_double("rolling_resistance", 0, 1);
-      mp.roughness_rms_m = m.get_double("roughness_rms_m", 0, 0.1);
-      mp.roughness_corr_m = m.get_double("roughness_corr_m", 1e-3, 10);
-      m.finish();
-    }
-    mats.finish();
-  }
+  read_vehicle(r, p.vehicle);
+  read_materials(r, p.materials);
   {
     core::ParamReader s = r.child("sensors");
     SensorNoise& n = p.noise;

@@ -300,7 +300,28 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
   }
   L.truth.distance_travelled_m = distance_m_;
   lcm->publish("POLIBOT_SIM_TRUTH", L.truth);
-  // Localisation-source pose (noisy), 50 Hz.
+  publish_pose(lcm, p);
+  publish_patch(lcm, p);
+  // Health, 1 Hz.
+  if (now_us_ >= next_health_us_) {
+    next_health_us_ += 1000000;
+    L.health.utime = now_us_;
+    const uint8_t faults = static_cast<uint8_t>(mc_[0]->faults() | mc_[1]->faults());
+    L.health.state = faults ? polibot::health_t::STATE_DEGRADED : polibot::health_t::STATE_OK;
+    L.health.steps = steps_;
+    L.health.counter_values[0] = static_cast<int64_t>(frames_sent_);
+    L.health.counter_values[1] = static_cast<int64_t>(commands_received_);
+    L.health.counter_values[2] = mc_[0]->faults();
+    L.health.counter_values[3] = mc_[1]->faults();
+    L.health.counter_values[4] = static_cast<int64_t>(imu_->sample_errors());
+    L.health.counter_values[5] = static_cast<int64_t>(load_cell_->sample_errors());
+    lcm->publish("POLIBOT_HEALTH", L.health);
+  }
+}
+
+// Localisation-source pose (noisy, 50 Hz) and the optional absolute fixes; p: the truth pose.
+void Simulation::publish_pose(core::MessageSink* lcm, const polibot::pose_t& p) {
+  LcmBuffers& L = *lcm_;
   if (now_us_ >= next_pose_us_) {
     next_pose_us_ += static_cast<int64_t>(1e6 / params_.pose_rate_hz);
     L.pose = p;
@@ -338,7 +359,11 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     f.source = polibot::pose_fix_t::SOURCE_SIMULATOR;
     lcm->publish("POLIBOT_POSE_FIX", f);
   }
-  // Perceived terrain patch centred on the rover, 2 Hz.
+}
+
+// Perceived terrain patch centred on the rover, 2 Hz.
+void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p) {
+  LcmBuffers& L = *lcm_;
   if (now_us_ >= next_patch_us_) {
     next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
     const double res = L.patch_res;
@@ -357,21 +382,6 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
       }
     }
     patch_publish(L.patch, lcm, now_us_, c0x, c0y);
-  }
-  // Health, 1 Hz.
-  if (now_us_ >= next_health_us_) {
-    next_health_us_ += 1000000;
-    L.health.utime = now_us_;
-    const uint8_t faults = static_cast<uint8_t>(mc_[0]->faults() | mc_[1]->faults());
-    L.health.state = faults ? polibot::health_t::STATE_DEGRADED : polibot::health_t::STATE_OK;
-    L.health.steps = steps_;
-    L.health.counter_values[0] = static_cast<int64_t>(frames_sent_);
-    L.health.counter_values[1] = static_cast<int64_t>(commands_received_);
-    L.health.counter_values[2] = mc_[0]->faults();
-    L.health.counter_values[3] = mc_[1]->faults();
-    L.health.counter_values[4] = static_cast<int64_t>(imu_->sample_errors());
-    L.health.counter_values[5] = static_cast<int64_t>(load_cell_->sample_errors());
-    lcm->publish("POLIBOT_HEALTH", L.health);
   }
 }
 

@@ -41,18 +41,7 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   t.default_material_ = static_cast<int8_t>(
       r.get_int("material", 0, kMaterialCount - 1, 0));  // 0 paved, 1 gravel, 2 sand
   t.patch_resolution_m_ = r.get_double("patch_resolution_m", 0.01, 10.0, 0.25);
-  if (r.has("patches")) {
-    core::ParamReader p = r.child("patches");
-    const auto x0 = p.get_double_list("x_min_m", -1e6, 1e6);
-    const auto x1 = p.get_double_list("x_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
-    const auto y0 = p.get_double_list("y_min_m", -1e6, 1e6, static_cast<int>(x0.size()));
-    const auto y1 = p.get_double_list("y_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
-    const auto m =
-        p.get_double_list("material", 0, kMaterialCount - 1, static_cast<int>(x0.size()));
-    p.finish();
-    for (size_t i = 0; i < x0.size(); ++i)
-      t.patches_.push_back({x0[i], x1[i], y0[i], y1[i], static_cast<int8_t>(m[i])});
-  }
+  t.read_patches(r);
 
   if (t.type_ == "dtm") {
     planner::DtmLoadOptions opt;
@@ -127,88 +116,131 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   }
 
   // Procedural profiles along x, constant across y.
+  t.build_profile(r);
+  t.close_profile(bridge_m, envelope_slope);
+  return t;
+}
+
+// Material patches (rectangles overriding the material).
+void Terrain::read_patches(core::ParamReader& r) {
+  if (r.has("patches")) {
+    core::ParamReader p = r.child("patches");
+    const auto x0 = p.get_double_list("x_min_m", -1e6, 1e6);
+    const auto x1 = p.get_double_list("x_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
+    const auto y0 = p.get_double_list("y_min_m", -1e6, 1e6, static_cast<int>(x0.size()));
+    const auto y1 = p.get_double_list("y_max_m", -1e6, 1e6, static_cast<int>(x0.size()));
+    const auto m =
+        p.get_double_list("material", 0, kMaterialCount - 1, static_cast<int>(x0.size()));
+    p.finish();
+    for (size_t i = 0; i < x0.size(); ++i)
+      patches_.push_back({x0[i], x1[i], y0[i], y1[i], static_cast<int8_t>(m[i])});
+  }
+}
+
+// Profile along x of the procedural types (bump Eq. 4.12, ditch, step, strips, ISO 8608).
+void Terrain::build_profile(core::ParamReader& r) {
   const double length = r.get_double("length_m", 1.0, 10000.0, 30.0);
   const double width = r.get_double("width_m", 1.0, 10000.0, 6.0);
-  t.x_min_ = 0.0;
-  t.x_max_ = length;
-  t.y_min_ = -0.5 * width;
-  t.y_max_ = 0.5 * width;
-  t.profile_dx_ = r.get_double("profile_resolution_m", 0.0005, 0.1, 0.002);
-  t.feature_x_m_ = r.get_double("feature_x_m", 0.0, length, 0.0);
-  const int n = static_cast<int>(std::ceil(length / t.profile_dx_)) + 2;
-  t.profile_.assign(n, 0.0);
-  auto x_of = [&](int i) { return t.profile_x0_ + i * t.profile_dx_; };
-  if (t.type_ == "bump") {
+  x_min_ = 0.0;
+  x_max_ = length;
+  y_min_ = -0.5 * width;
+  y_max_ = 0.5 * width;
+  profile_dx_ = r.get_double("profile_resolution_m", 0.0005, 0.1, 0.002);
+  feature_x_m_ = r.get_double("feature_x_m", 0.0, length, 0.0);
+  const int n = static_cast<int>(std::ceil(length / profile_dx_)) + 2;
+  profile_.assign(n, 0.0);
+  auto x_of = [&](int i) { return profile_x0_ + i * profile_dx_; };
+  if (type_ == "bump") {
     // Eq. 4.12: z = H/2 (1 + cos(2 pi (x - x0) / W)) for |x - x0| <= W/2.
     const double hh = r.get_double("height_m", 0.0, 1.0, 0.035);
     const double w = r.get_double("bump_width_m", 0.001, 10.0, 0.070);
-    t.feature_len_m_ = w;
+    feature_len_m_ = w;
     for (int i = 0; i < n; ++i) {
-      const double u = x_of(i) - t.feature_x_m_;
-      if (std::abs(u) <= 0.5 * w) t.profile_[i] = 0.5 * hh * (1.0 + std::cos(2.0 * M_PI * u / w));
+      const double u = x_of(i) - feature_x_m_;
+      if (std::abs(u) <= 0.5 * w) profile_[i] = 0.5 * hh * (1.0 + std::cos(2.0 * M_PI * u / w));
     }
-  } else if (t.type_ == "ditch") {
+  } else if (type_ == "ditch") {
     const double depth = r.get_double("depth_m", 0.0, 2.0, 0.065);
     const double len = r.get_double("ditch_length_m", 0.01, 10.0, 0.40);
-    t.feature_len_m_ = len;
+    feature_len_m_ = len;
     for (int i = 0; i < n; ++i) {
-      const double u = x_of(i) - t.feature_x_m_;
-      if (u >= 0.0 && u <= len) t.profile_[i] = -depth;
+      const double u = x_of(i) - feature_x_m_;
+      if (u >= 0.0 && u <= len) profile_[i] = -depth;
     }
-  } else if (t.type_ == "step") {
+  } else if (type_ == "step") {
     const double hh = r.get_double("height_m", 0.0, 2.0, 0.130);
     for (int i = 0; i < n; ++i)
-      if (x_of(i) >= t.feature_x_m_) t.profile_[i] = -hh;
-  } else if (t.type_ == "strips") {
-    // Track of rigid strips (section 4.2.4.2): strip_width wide, gap apart, heights between
-    // h_min and h_max. Fig. 4.23's exact sequence is not in the text: heights rise by equal
-    // steps from h_min to h_max and fall back (DESIGN), so consecutive strips differ a little.
-    const double hmin = r.get_double("h_min_m", 0.0, 1.0, 0.065);
-    const double hmax = r.get_double("h_max_m", 0.0, 1.0, 0.125);
-    const double sw = r.get_double("strip_width_m", 0.005, 1.0, 0.060);
-    const double gap = r.get_double("gap_m", 0.005, 1.0, 0.100);
-    const int count = static_cast<int>(r.get_int("strip_count", 1, 10000, 40));
-    t.feature_len_m_ = count * (sw + gap);
-    const int half = std::max(1, count / 2);
-    for (int k = 0; k < count; ++k) {
-      const int up = k < half ? k : count - 1 - k;
-      const double hk =
-          hmin + (hmax - hmin) * std::min(1.0, static_cast<double>(up) / std::max(1, half - 1));
-      const double xs = t.feature_x_m_ + k * (sw + gap);
-      for (int i = 0; i < n; ++i)
-        if (x_of(i) >= xs && x_of(i) < xs + sw) t.profile_[i] = hk;
-    }
-  } else if (t.type_ == "iso8608") {
-    // ISO 8608 displacement PSD Gd(n) = Gd(n0) (n/n0)^-2, n0 = 0.1 cycles/m; classes A..H have
-    // Gd(n0) = 16e-6 * 4^k m^3 (geometric means). Realised as a sum of cosines with seeded random
-    // phases over [n_min, n_max] (standard ISO 8608 Annex method).
-    const std::string cls = r.get_enum("iso_class", {"A", "B", "C", "D", "E", "F", "G", "H"}, "F");
-    const double n_min = r.get_double("n_min_cycles_m", 1e-4, 10.0, 0.11);
-    const double n_max = r.get_double("n_max_cycles_m", 0.01, 1000.0, 10.0);
-    const int harmonics = static_cast<int>(r.get_int("harmonics", 10, 100000, 2000));
-    const double len = r.get_double("profile_length_m", 0.1, 10000.0, length - t.feature_x_m_);
-    t.feature_len_m_ = len;
-    const double gd0 = 16e-6 * std::pow(4.0, cls[0] - 'A');
-    const double n0 = 0.1;
-    std::mt19937_64 rng(seed ^ 0x150860ull);
-    std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
-    const double dn = (n_max - n_min) / harmonics;
-    std::vector<double> amp(harmonics), nn(harmonics), ph(harmonics);
-    for (int k = 0; k < harmonics; ++k) {
-      nn[k] = n_min + (k + 0.5) * dn;
-      amp[k] = std::sqrt(2.0 * gd0 * (n0 / nn[k]) * (n0 / nn[k]) * dn);
-      ph[k] = phase(rng);
-    }
-    // Fade in over 1 m so the profile starts at zero height.
-    for (int i = 0; i < n; ++i) {
-      const double u = x_of(i) - t.feature_x_m_;
-      if (u < 0.0 || u > len) continue;
-      double z = 0.0;
-      for (int k = 0; k < harmonics; ++k) z += amp[k] * std::cos(2.0 * M_PI * nn[k] * u + ph[k]);
-      const double fade = std::min({1.0, u / 1.0, (len - u) / 1.0});
-      t.profile_[i] = z * fade;
-    }
+      if (x_of(i) >= feature_x_m_) profile_[i] = -hh;
+  } else if (type_ == "strips") {
+    strips_profile(r, n);
+  } else if (type_ == "iso8608") {
+    iso8608_profile(r, n, length);
   }
+}
+
+// Track of rigid strips (section 4.2.4.2).
+void Terrain::strips_profile(core::ParamReader& r, int n) {
+  auto x_of = [&](int i) { return profile_x0_ + i * profile_dx_; };
+
+  // Track of rigid strips (section 4.2.4.2): strip_width wide, gap apart, heights between
+  // h_min and h_max. Fig. 4.23's exact sequence is not in the text: heights rise by equal
+  // steps from h_min to h_max and fall back (DESIGN), so consecutive strips differ a little.
+  const double hmin = r.get_double("h_min_m", 0.0, 1.0, 0.065);
+  const double hmax = r.get_double("h_max_m", 0.0, 1.0, 0.125);
+  const double sw = r.get_double("strip_width_m", 0.005, 1.0, 0.060);
+  const double gap = r.get_double("gap_m", 0.005, 1.0, 0.100);
+  const int count = static_cast<int>(r.get_int("strip_count", 1, 10000, 40));
+  feature_len_m_ = count * (sw + gap);
+  const int half = std::max(1, count / 2);
+  for (int k = 0; k < count; ++k) {
+    const int up = k < half ? k : count - 1 - k;
+    const double hk =
+        hmin + (hmax - hmin) * std::min(1.0, static_cast<double>(up) / std::max(1, half - 1));
+    const double xs = feature_x_m_ + k * (sw + gap);
+    for (int i = 0; i < n; ++i)
+      if (x_of(i) >= xs && x_of(i) < xs + sw) profile_[i] = hk;
+  }
+}
+
+// ISO 8608 random profile.
+void Terrain::iso8608_profile(core::ParamReader& r, int n, double length) {
+  auto x_of = [&](int i) { return profile_x0_ + i * profile_dx_; };
+
+  // ISO 8608 displacement PSD Gd(n) = Gd(n0) (n/n0)^-2, n0 = 0.1 cycles/m; classes A..H have
+  // Gd(n0) = 16e-6 * 4^k m^3 (geometric means). Realised as a sum of cosines with seeded random
+  // phases over [n_min, n_max] (standard ISO 8608 Annex method).
+  const std::string cls = r.get_enum("iso_class", {"A", "B", "C", "D", "E", "F", "G", "H"}, "F");
+  const double n_min = r.get_double("n_min_cycles_m", 1e-4, 10.0, 0.11);
+  const double n_max = r.get_double("n_max_cycles_m", 0.01, 1000.0, 10.0);
+  const int harmonics = static_cast<int>(r.get_int("harmonics", 10, 100000, 2000));
+  const double len = r.get_double("profile_length_m", 0.1, 10000.0, length - feature_x_m_);
+  feature_len_m_ = len;
+  const double gd0 = 16e-6 * std::pow(4.0, cls[0] - 'A');
+  const double n0 = 0.1;
+  std::mt19937_64 rng(seed_ ^ 0x150860ull);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+  const double dn = (n_max - n_min) / harmonics;
+  std::vector<double> amp(harmonics), nn(harmonics), ph(harmonics);
+  for (int k = 0; k < harmonics; ++k) {
+    nn[k] = n_min + (k + 0.5) * dn;
+    amp[k] = std::sqrt(2.0 * gd0 * (n0 / nn[k]) * (n0 / nn[k]) * dn);
+    ph[k] = phase(rng);
+  }
+  // Fade in over 1 m so the profile starts at zero height.
+  for (int i = 0; i < n; ++i) {
+    const double u = x_of(i) - feature_x_m_;
+    if (u < 0.0 || u > len) continue;
+    double z = 0.0;
+    for (int k = 0; k < harmonics; ++k) z += amp[k] * std::cos(2.0 * M_PI * nn[k] * u + ph[k]);
+    const double fade = std::min({1.0, u / 1.0, (len - u) / 1.0});
+    profile_[i] = z * fade;
+  }
+}
+
+// Belt bridging and enveloping of the procedural profile (what the belt under a road wheel rests
+// on).
+void Terrain::close_profile(double bridge_m, double envelope_slope) {
+  const int n = static_cast<int>(profile_.size());
   // Belt bridging: the tensioned belt under a road wheel spans a pit (a concavity lower than both
   // of its supports) narrower than bridge_m as a straight chord between the two supports (taut
   // string; the belt's sag under the wheel load is neglected), so the wheel sees
@@ -221,16 +253,16 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   // flat-element closing filled the gap only to the lower support, which turned every height
   // difference between strips into a steep step (0.6 slope after the enveloping below) that shook
   // the hull at each strip (VA rms 4-5x the thesis on the strips, unlocked = locked).
-  const int w = std::max(0, static_cast<int>(std::lround(0.5 * bridge_m / t.profile_dx_)));
-  t.profile_closed_ = t.profile_;
+  const int w = std::max(0, static_cast<int>(std::lround(0.5 * bridge_m / profile_dx_)));
+  profile_closed_ = profile_;
   if (w > 0) {
     const int wc = 2 * w;
     for (int i = 0; i < n; ++i) {
-      const double hi = t.profile_[i];
+      const double hi = profile_[i];
       double inner_max = -1e30;  // max of the profile strictly inside (i, j)
       for (int j = i + 2; j <= std::min(n - 1, i + wc); ++j) {
-        inner_max = std::max(inner_max, t.profile_[j - 1]);
-        const double hj = t.profile_[j];
+        inner_max = std::max(inner_max, profile_[j - 1]);
+        const double hj = profile_[j];
         if (inner_max >= std::min(hi, hj)) {
           if (inner_max >= hi) break;  // no longer chord from i spans a pit either
           continue;
@@ -238,7 +270,7 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
         const double slope = (hj - hi) / (j - i);
         for (int k = i + 1; k < j; ++k) {
           const double hc = hi + slope * (k - i);
-          if (hc > t.profile_closed_[k]) t.profile_closed_[k] = hc;
+          if (hc > profile_closed_[k]) profile_closed_[k] = hc;
         }
       }
     }
@@ -248,17 +280,16 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   // dilation h(x) = max_u (h(x + u) - s |u|), |u| <= bridge_m (s = envelope_slope).
   if (w > 0 && envelope_slope > 0.0) {
     const int wd = 2 * w;
-    const double ds = envelope_slope * t.profile_dx_;
+    const double ds = envelope_slope * profile_dx_;
     std::vector<double> env(n);
     for (int i = 0; i < n; ++i) {
-      double m = t.profile_closed_[i];
+      double m = profile_closed_[i];
       for (int j = std::max(0, i - wd); j <= std::min(n - 1, i + wd); ++j)
-        m = std::max(m, t.profile_closed_[j] - ds * std::abs(j - i));
+        m = std::max(m, profile_closed_[j] - ds * std::abs(j - i));
       env[i] = m;
     }
-    t.profile_closed_.swap(env);
+    profile_closed_.swap(env);
   }
-  return t;
 }
 
 double Terrain::closed_at(double x) const {

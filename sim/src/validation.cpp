@@ -161,8 +161,10 @@ struct MetricDef {
 
 // Front and rear ends of the vehicle relative to A (idler front, W6 rear), for the windows.
 constexpr double kRear = 0.38, kFront = 0.48;
-// Window end: the rear wheel has left the obstacle by this much (not stated in the thesis).
-constexpr double kEndMargin = 0.5;
+// Window end: the rear wheel W6 has left the obstacle by this much. Not stated in the thesis; its
+// one stated lead, 900 mm of flat road before the bump (section 4.2.5.1), is used as the lead-out
+// after every obstacle (the same flat road on both sides). window_sensitivity shows 0.2 .. 2 m.
+constexpr double kEndMargin = 0.9;
 
 struct Case {
   const char* name;
@@ -389,8 +391,10 @@ void Runner::dynamic_case(const Case& c) {
 void Runner::sensitivity(const Case& c, const Trace tr[2]) {
   if (is_strips(c)) return;
   const bool iso = std::string(c.name) == "iso_f";
-  const std::vector<double> values =
-      iso ? std::vector<double>{0.0, 1.0} : std::vector<double>{0.2, 0.5, 1.0, 1.5};
+  const bool ditch = std::string(c.name) == "ditch";
+  const std::vector<double> values = iso     ? std::vector<double>{0.0, 1.0}
+                                     : ditch ? std::vector<double>{0.2, 0.5, 0.9}
+                                             : std::vector<double>{0.2, 0.5, 0.9, 2.0};
   for (double v : values) {
     Windowed w[2];
     for (int l = 0; l < 2; ++l) {

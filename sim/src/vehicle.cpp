@@ -217,43 +217,8 @@ void Vehicle::build(const Pose3& start) {
   const double half_gauge = 0.5 * geo_.track_gauge_m;
   auto v3 = [&](Point2 p, int s) { return bt(p.x, s == 0 ? half_gauge : -half_gauge, p.z); };
 
-  // Arm CoMs: mean of the hinge and the wheel centres it carries (arms are short links).
-  double arm_total = 0.0;
-  for (int a = 0; a < 4; ++a) arm_total += 2.0 * p_.arm_mass_kg[a];
-  hull_mass_ = p_.total_mass_kg - arm_total;
-  if (hull_mass_ < 0.5 * p_.total_mass_kg)
-    throw std::runtime_error("vehicle params: arm masses too large");
-  for (int s = 0; s < 2; ++s) {
-    m.arm_com_v[s][kFsa] =
-        (v3(geo_.hinge_d, s) + v3(geo_.wheel[1], s) + v3(geo_.wheel[2], s)) / 3.0;
-    m.arm_com_v[s][kBfa] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[3], s)) / 3.0;
-    m.arm_com_v[s][kBra] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[4], s)) / 3.0;
-    m.arm_com_v[s][kRsa] = (v3(geo_.hinge_e, s) + 2.0 * v3(geo_.wheel[5], s)) / 3.0;
-  }
-  // Hull CoM such that the whole vehicle's CoG is the stated one (Tables 4.6 / 4.11).
-  btVector3 cog_total = bt(geo_.cog.x, 0.0, geo_.cog.z);
-  btVector3 moment = cog_total * p_.total_mass_kg;
-  for (int s = 0; s < 2; ++s)
-    for (int a = 0; a < 4; ++a) moment -= m.arm_com_v[s][a] * p_.arm_mass_kg[a];
-  m.hull_com_v = moment / hull_mass_;
-  // Hull inertia: Table 4.12 (whole vehicle about its CoG) minus the arms' share (point masses +
-  // own gyration), so the assembled vehicle has the stated inertia.
-  double I[3] = {p_.inertia_kg_m2[0], p_.inertia_kg_m2[1], p_.inertia_kg_m2[2]};
-  for (int s = 0; s < 2; ++s)
-    for (int a = 0; a < 4; ++a) {
-      const btVector3 d = m.arm_com_v[s][a] - cog_total;
-      const double ma = p_.arm_mass_kg[a], g2 = p_.arm_gyration_m * p_.arm_gyration_m;
-      I[0] -= ma * (d.y() * d.y() + d.z() * d.z() + g2);
-      I[1] -= ma * (d.x() * d.x() + d.z() * d.z() + g2);
-      I[2] -= ma * (d.x() * d.x() + d.y() * d.y() + g2);
-    }
-  {
-    const btVector3 d = m.hull_com_v - cog_total;
-    I[0] -= hull_mass_ * (d.y() * d.y() + d.z() * d.z());
-    I[1] -= hull_mass_ * (d.x() * d.x() + d.z() * d.z());
-    I[2] -= hull_mass_ * (d.x() * d.x() + d.y() * d.y());
-  }
-  for (double& i : I) i = std::max(i, 0.3);
+  double I[3];
+  mass_properties(I);
 
   // Initial placement: A above the terrain at the calibration height, calibration pitch.
   const double z0 = terrain_.height(start.x, start.y) + geo_.calibration_z_a_m + 0.005;
@@ -316,6 +281,64 @@ void Vehicle::build(const Pose3& start) {
         p_.spring_preload_n[k] >= 0 ? p_.spring_preload_n[k] : geo_.spring[k].preload_n;
   m.pretension = p_.belt_pretension_n >= 0 ? p_.belt_pretension_n : geo_.pretension_n;
 
+  build_hinges();
+  const MotorParams& mp = p_.motor;
+  m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
+                   p_.belt_mass_kg * p_.sprocket_radius_m * p_.sprocket_radius_m;
+}
+
+// Arm and hull CoMs, hull mass and inertia such that the assembled vehicle has the stated mass,
+// CoG and inertia; I: hull principal inertia (kg m^2).
+void Vehicle::mass_properties(double I[3]) {
+  Impl& m = *impl_;
+  const double half_gauge = 0.5 * geo_.track_gauge_m;
+  auto v3 = [&](Point2 p, int s) { return bt(p.x, s == 0 ? half_gauge : -half_gauge, p.z); };
+  // Arm CoMs: mean of the hinge and the wheel centres it carries (arms are short links).
+  double arm_total = 0.0;
+  for (int a = 0; a < 4; ++a) arm_total += 2.0 * p_.arm_mass_kg[a];
+  hull_mass_ = p_.total_mass_kg - arm_total;
+  if (hull_mass_ < 0.5 * p_.total_mass_kg)
+    throw std::runtime_error("vehicle params: arm masses too large");
+  for (int s = 0; s < 2; ++s) {
+    m.arm_com_v[s][kFsa] =
+        (v3(geo_.hinge_d, s) + v3(geo_.wheel[1], s) + v3(geo_.wheel[2], s)) / 3.0;
+    m.arm_com_v[s][kBfa] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[3], s)) / 3.0;
+    m.arm_com_v[s][kBra] = (v3(geo_.hinge_f, s) + 2.0 * v3(geo_.wheel[4], s)) / 3.0;
+    m.arm_com_v[s][kRsa] = (v3(geo_.hinge_e, s) + 2.0 * v3(geo_.wheel[5], s)) / 3.0;
+  }
+  // Hull CoM such that the whole vehicle's CoG is the stated one (Tables 4.6 / 4.11).
+  btVector3 cog_total = bt(geo_.cog.x, 0.0, geo_.cog.z);
+  btVector3 moment = cog_total * p_.total_mass_kg;
+  for (int s = 0; s < 2; ++s)
+    for (int a = 0; a < 4; ++a) moment -= m.arm_com_v[s][a] * p_.arm_mass_kg[a];
+  m.hull_com_v = moment / hull_mass_;
+  // Hull inertia: Table 4.12 (whole vehicle about its CoG) minus the arms' share (point masses +
+  // own gyration), so the assembled vehicle has the stated inertia.
+  I[0] = p_.inertia_kg_m2[0];
+  I[1] = p_.inertia_kg_m2[1];
+  I[2] = p_.inertia_kg_m2[2];
+  for (int s = 0; s < 2; ++s)
+    for (int a = 0; a < 4; ++a) {
+      const btVector3 d = m.arm_com_v[s][a] - cog_total;
+      const double ma = p_.arm_mass_kg[a], g2 = p_.arm_gyration_m * p_.arm_gyration_m;
+      I[0] -= ma * (d.y() * d.y() + d.z() * d.z() + g2);
+      I[1] -= ma * (d.x() * d.x() + d.z() * d.z() + g2);
+      I[2] -= ma * (d.x() * d.x() + d.y() * d.y() + g2);
+    }
+  {
+    const btVector3 d = m.hull_com_v - cog_total;
+    I[0] -= hull_mass_ * (d.y() * d.y() + d.z() * d.z());
+    I[1] -= hull_mass_ * (d.x() * d.x() + d.z() * d.z());
+    I[2] -= hull_mass_ * (d.x() * d.x() + d.y() * d.y());
+  }
+  for (int k = 0; k < 3; ++k) I[k] = std::max(I[k], 0.3);
+}
+
+// The 8 suspension hinges (D, F, F, E per side) with their travel limits from the springs.
+void Vehicle::build_hinges() {
+  Impl& m = *impl_;
+  const double half_gauge = 0.5 * geo_.track_gauge_m;
+  auto v3 = [&](Point2 p, int s) { return bt(p.x, s == 0 ? half_gauge : -half_gauge, p.z); };
   // Hinges along the vehicle y axis. Frame z -> body y; identical world frames -> angle 0 now.
   const btQuaternion z_to_y(bt(1, 0, 0), -M_PI / 2);
   auto hinge = [&](btRigidBody* a, const btVector3& a_com, btRigidBody* b, const btVector3& b_com,
@@ -383,9 +406,6 @@ void Vehicle::build(const Pose3& start) {
     m.hinge[s][kBfa]->setLimit(-p_.max_arm_travel_rad, p_.max_arm_travel_rad, 0.9, 0.3,
                                kStopRestitution);  // bogie rocking
   }
-  const MotorParams& mp = p_.motor;
-  m.belt_inertia = mp.rotor_inertia_kg_m2 * mp.gear_ratio * mp.gear_ratio +
-                   p_.belt_mass_kg * p_.sprocket_radius_m * p_.sprocket_radius_m;
 }
 
 void Vehicle::lock_suspension() {

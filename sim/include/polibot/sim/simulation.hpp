@@ -26,6 +26,10 @@
 #include "polibot/sim/terrain.hpp"
 #include "polibot/sim/vehicle.hpp"
 
+namespace polibot {
+class pose_t;  // LCM type (lcmtypes/)
+}
+
 namespace polibot::sim {
 
 // One sample of the validation signals (hull CoG, world frame), recorded every physics step.
@@ -40,8 +44,8 @@ struct RideSample {
 // What the simulator gives the onboard stack as localisation (set_pose_output). Default: the noisy
 // POLIBOT_POSE of a localisation source, no fixes. The rover stack sets publish_pose = false (the
 // onboard estimator publishes POLIBOT_POSE) and may ask for absolute fixes on POLIBOT_POSE_FIX
-// (pose_fix_t: truth + Gaussian noise from a separate seeded generator, so the sensor noise does not
-// depend on these options). The truth stays on POLIBOT_SIM_TRUTH either way.
+// (pose_fix_t: truth + Gaussian noise from a separate seeded generator, so the sensor noise does
+// not depend on these options). The truth stays on POLIBOT_SIM_TRUTH either way.
 struct PoseOutput {
   bool publish_pose = true;
   double fix_rate_hz = 0.0;        // 0: no fixes
@@ -85,6 +89,8 @@ class Simulation {
   void scripted_command(core::CanSink* can);
   void sense(core::CanSink* can, core::MessageSink* lcm);
   void publish_lcm(core::MessageSink* lcm);
+  void publish_pose(core::MessageSink* lcm, const polibot::pose_t& truth);
+  void publish_patch(core::MessageSink* lcm, const polibot::pose_t& truth);
   int flush_tx(core::CanSink* can);
 
   Scenario scenario_;

@@ -74,6 +74,11 @@ class Terrain {
   double profile_rms_m() const;
 
  private:
+  void read_patches(core::ParamReader& r);
+  void build_profile(core::ParamReader& r);  // procedural types: profile_ along x
+  void strips_profile(core::ParamReader& r, int n);
+  void iso8608_profile(core::ParamReader& r, int n, double length);
+  void close_profile(double bridge_m, double envelope_slope);  // profile_closed_
   double profile_at(double x) const;
   double closed_at(double x) const;
   double roughness(double x, double y, const MaterialProps& p) const;

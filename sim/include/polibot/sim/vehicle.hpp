@@ -145,6 +145,8 @@ class Vehicle {
   struct Impl;
   struct SidePass;  // one side's force pass, in phases (vehicle.cpp)
   void build(const Pose3& start);
+  void build_hinges();
+  void mass_properties(double hull_inertia[3]);
   void side_forces(int s, double dt, const double duty[2], double vbus);
   VehicleParams p_;
   VehicleGeometry geo_;
