@@ -18,6 +18,7 @@ LocalPlanner::LocalPlanner(const LocalPlannerParams& p, int max_path_points)
     : p_(p),
       n_(static_cast<int>(std::lround(p.window_m / p.resolution_m))),
       max_path_points_(max_path_points),
+      slope_limit_(std::tan(p.alpha_rad)),
       solver_(std::max(3, n_), std::max(3, n_)) {
   if (n_ < 8) throw std::runtime_error("local planner: window_m / resolution_m must be >= 8 cells");
   if (max_path_points < 4) throw std::runtime_error("local planner: max_path_points must be >= 4");
@@ -176,63 +177,91 @@ void LocalPlanner::chamfer_clearance() {
   }
 }
 
+// One cycle, in the order of the header's steps: index the window, 1. obstacles, 2. Laplace,
+// 3. sources and sink, 4. the local path.
 LocalCycleResult LocalPlanner::cycle(double x, double y) {
   LocalCycleResult out;
   path_.clear();
   if (!ggrid_ || !gplanner_ || !std::isfinite(x) || !std::isfinite(y)) return out;
   const double res = p_.resolution_m;
   recenter(floor_div(y, res) - n_ / 2, floor_div(x, res) - n_ / 2);
+  index_window();
+  mark_obstacles(out);
+  // Keep the rover's own cell open (it is where we are; a false positive must not trap us).
+  const int rr = floor_div(y, res) - r0_, rc = floor_div(x, res) - c0_;
+  grid_.obstacle[grid_.index(rr, rc)] = 0;
+  chamfer_clearance();
+  set_up_laplace();
+  solve_window(out);
+  const double grad_ref = gradient_at(rr, rc);
+  place_sink(x, y, out);
+  superpose_local(out, grad_ref);
+  trace_local_path(x, y, out);
+  return out;
+}
 
-  // 1. obstacles: slope rule on perceived heights, global map elsewhere. Ring and global-grid
-  // indices are computed once per logical row and column (no modulo or floor per cell).
-  const double limit = std::tan(p_.alpha_rad);
-  const int gcols = ggrid_->cols;
+void LocalPlanner::index_window() {
+  // Ring and global-grid indices once per logical row and column (no modulo or floor per cell).
+  const double res = p_.resolution_m;
   for (int i = 0; i < n_; ++i) {
     ring_row_[i] = static_cast<int32_t>(pmod(r0_ + i, n_) * n_);
     ring_col_[i] = static_cast<int32_t>(pmod(c0_ + i, n_));
     const double wy = (r0_ + i + 0.5) * res, wx = (c0_ + i + 0.5) * res;
     const bool yin = wy >= 0 && wy < ggrid_->rows * ggrid_->resolution_m;
-    const bool xin = wx >= 0 && wx < gcols * ggrid_->resolution_m;
+    const bool xin = wx >= 0 && wx < ggrid_->cols * ggrid_->resolution_m;
     grow_[i] = yin ? ggrid_->row_of(wy) : -1;
     gcol_[i] = xin ? ggrid_->col_of(wx) : -1;
   }
+}
+
+bool LocalPlanner::perceived_obstacle(int r, int c, size_t li) {
+  // Slope (Eq. 3.44) of a perceived cell from its perceived 4-neighbours: central difference where
+  // both are seen, one-sided where one is, 0 where none is; obstacle by Eq. 3.47.
+  const double res = p_.resolution_m;
+  const uint8_t* seen = ring_seen_.data();
+  const float* hgt = ring_height_.data();
+  const int32_t rr0 = ring_row_[r];
+  const int32_t rd = r > 0 ? ring_row_[r - 1] : -1, ru = r + 1 < n_ ? ring_row_[r + 1] : -1;
+  const int32_t cc = ring_col_[c];
+  const float h = hgt[static_cast<size_t>(rr0) + cc];
+  const int32_t cl = c > 0 ? ring_col_[c - 1] : -1, cr = c + 1 < n_ ? ring_col_[c + 1] : -1;
+  const bool L = cl >= 0 && seen[rr0 + cl], R = cr >= 0 && seen[rr0 + cr];
+  const bool D = rd >= 0 && seen[rd + cc], U = ru >= 0 && seen[ru + cc];
+  const float hl = L ? hgt[rr0 + cl] : 0.f, hr = R ? hgt[rr0 + cr] : 0.f;
+  const float hd = D ? hgt[rd + cc] : 0.f, hu = U ? hgt[ru + cc] : 0.f;
+  const double gx = (L && R) ? (hr - hl) / (2 * res)
+                    : R      ? (hr - h) / res
+                    : L      ? (h - hl) / res
+                             : 0.0;
+  const double gy = (D && U) ? (hu - hd) / (2 * res)
+                    : U      ? (hu - h) / res
+                    : D      ? (h - hd) / res
+                             : 0.0;
+  grid_.slx[li] = static_cast<float>(gx);
+  grid_.sly[li] = static_cast<float>(gy);
+  grid_.sl[li] = static_cast<float>(std::sqrt(gx * gx + gy * gy));  // Eq. 3.44
+  return grid_.sl[li] > slope_limit_;                               // Eq. 3.47
+}
+
+void LocalPlanner::mark_obstacles(LocalCycleResult& out) {
+  // 1. obstacles: slope rule on perceived heights, global map elsewhere.
+  const double res = p_.resolution_m;
+  const int gcols = ggrid_->cols;
   out.new_obstacle_cells = 0;
   sources_.clear();
   std::fill(block_used_.begin(), block_used_.end(), 0);
   const uint8_t* seen = ring_seen_.data();
-  const float* hgt = ring_height_.data();
   const uint8_t* gobs = ggrid_->obstacle.data();
   for (int r = 0; r < n_; ++r) {
-    const int32_t rr0 = ring_row_[r];
-    const int32_t rd = r > 0 ? ring_row_[r - 1] : -1, ru = r + 1 < n_ ? ring_row_[r + 1] : -1;
     const int gr = grow_[r];
     for (int c = 0; c < n_; ++c) {
       const size_t li = static_cast<size_t>(r) * n_ + c;
       const int gc = gcol_[c];
       const bool inside = gr >= 0 && gc >= 0;  // on the global map
       const bool g_obs = !inside || gobs[static_cast<size_t>(gr) * gcols + gc] != 0;
-      const int32_t cc = ring_col_[c];
-      const size_t i = static_cast<size_t>(rr0) + cc;
       uint8_t obs;
-      if (seen[i]) {
-        const float h = hgt[i];
-        const int32_t cl = c > 0 ? ring_col_[c - 1] : -1, cr = c + 1 < n_ ? ring_col_[c + 1] : -1;
-        const bool L = cl >= 0 && seen[rr0 + cl], R = cr >= 0 && seen[rr0 + cr];
-        const bool D = rd >= 0 && seen[rd + cc], U = ru >= 0 && seen[ru + cc];
-        const float hl = L ? hgt[rr0 + cl] : 0.f, hr = R ? hgt[rr0 + cr] : 0.f;
-        const float hd = D ? hgt[rd + cc] : 0.f, hu = U ? hgt[ru + cc] : 0.f;
-        const double gx = (L && R) ? (hr - hl) / (2 * res)
-                          : R      ? (hr - h) / res
-                          : L      ? (h - hl) / res
-                                   : 0.0;
-        const double gy = (D && U) ? (hu - hd) / (2 * res)
-                          : U      ? (hu - h) / res
-                          : D      ? (h - hd) / res
-                                   : 0.0;
-        grid_.slx[li] = static_cast<float>(gx);
-        grid_.sly[li] = static_cast<float>(gy);
-        grid_.sl[li] = static_cast<float>(std::sqrt(gx * gx + gy * gy));  // Eq. 3.44
-        obs = grid_.sl[li] > limit ? 1 : 0;                               // Eq. 3.47
+      if (seen[static_cast<size_t>(ring_row_[r]) + ring_col_[c]]) {
+        obs = perceived_obstacle(r, c, li) ? 1 : 0;
         // Off the global map stays an obstacle whatever was perceived.
         if (!inside) obs = 1;
       } else {
@@ -252,12 +281,12 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
     }
   }
   out.n_sources = static_cast<int>(sources_.size());
-  // Keep the rover's own cell open (it is where we are; a false positive must not trap us).
-  const int rr = floor_div(y, res) - r0_, rc = floor_div(x, res) - c0_;
-  grid_.obstacle[grid_.index(rr, rc)] = 0;
-  chamfer_clearance();
+}
 
-  // 2. Laplace on the window: Dirichlet border from the global field, goal inside.
+void LocalPlanner::set_up_laplace() {
+  // 2. Laplace on the window: Dirichlet border from the global field, goal inside; free cells
+  // warm-started from the previous cycle's field, else from the global field.
+  const double res = p_.resolution_m;
   for (int r = 0; r < n_; ++r)
     for (int c = 0; c < n_; ++c) {
       const size_t li = grid_.index(r, c);
@@ -289,6 +318,9 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
     type_[grid_.index(gr, gc)] = kCellDirichlet;
     phi_[grid_.index(gr, gc)] = phi_goal_;
   }
+}
+
+void LocalPlanner::solve_window(LocalCycleResult& out) {
   LaplaceSettings st;
   st.tolerance = p_.tolerance;
   st.max_iterations = p_.max_iterations;
@@ -297,6 +329,7 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
   const SolveStats ss = solver_.solve(n_, n_, type_.data(), phi_.data(), st);
   out.iterations = ss.iterations;
   out.relative_residual = ss.relative_residual;
+  // The field is kept per world cell: the next cycle's warm start.
   for (int r = 0; r < n_; ++r)
     for (int c = 0; c < n_; ++c) {
       const size_t li = grid_.index(r, c), ri = static_cast<size_t>(ring_row_[r]) + ring_col_[c];
@@ -304,71 +337,79 @@ LocalCycleResult LocalPlanner::cycle(double x, double y) {
       ring_phi_[ri] = phi_[li];
       ring_phi_valid_[ri] = valid ? 1 : 0;
     }
+}
 
-  // 3. provisional sources and sink (Eq. 3.77), scaled by the field's gradient at the rover.
-  const double lx = x - c0_ * res, ly = y - r0_ * res;  // rover in window frame
-  double grad_ref = 0;
-  {
-    const int r = rr, c = rc;
-    const double pc = phi_[grid_.index(r, c)];
-    auto at = [&](int a, int b) {
-      return (a < 0 || b < 0 || a >= n_ || b >= n_ || grid_.obstacle[grid_.index(a, b)])
-                 ? pc
-                 : phi_[grid_.index(a, b)];
-    };
-    grad_ref = std::hypot(at(r, c + 1) - at(r, c - 1), at(r + 1, c) - at(r - 1, c)) / (2 * res);
-    if (!(grad_ref > 0)) grad_ref = 1e-6;
-  }
-  // Deviation from the global path.
+double LocalPlanner::gradient_at(int r, int c) const {
+  // |∇φ| at window cell (r, c) by central differences (obstacle / outside neighbours take φ(r, c)):
+  // the scale of the provisional sources and sink (Eq. 3.77).
+  const double pc = phi_[grid_.index(r, c)];
+  auto at = [&](int a, int b) {
+    return (a < 0 || b < 0 || a >= n_ || b >= n_ || grid_.obstacle[grid_.index(a, b)])
+               ? pc
+               : phi_[grid_.index(a, b)];
+  };
+  const double g =
+      std::hypot(at(r, c + 1) - at(r, c - 1), at(r + 1, c) - at(r - 1, c)) / (2 * p_.resolution_m);
+  return g > 0 ? g : 1e-6;
+}
+
+void LocalPlanner::place_sink(double x, double y, LocalCycleResult& out) const {
+  // Deviation from the global path; beyond deviation_m a sink lookahead_m ahead along it.
+  if (!gpath_ || gpath_->empty()) return;
   double best_d2 = std::numeric_limits<double>::infinity();
   size_t best_i = 0;
-  if (gpath_ && !gpath_->empty()) {
-    for (size_t i = 0; i < gpath_->size(); ++i) {
-      const double dx = (*gpath_)[i][0] - x, dy = (*gpath_)[i][1] - y;
-      if (dx * dx + dy * dy < best_d2) {
-        best_d2 = dx * dx + dy * dy;
-        best_i = i;
-      }
-    }
-    out.deviation_m = std::sqrt(best_d2);
-    if (out.deviation_m > p_.deviation_m) {
-      double acc = 0;
-      size_t j = best_i;
-      while (j + 1 < gpath_->size() && acc < p_.lookahead_m) {
-        acc += std::hypot((*gpath_)[j + 1][0] - (*gpath_)[j][0],
-                          (*gpath_)[j + 1][1] - (*gpath_)[j][1]);
-        ++j;
-      }
-      out.sink_active = true;
-      out.sink_m[0] = (*gpath_)[j][0];
-      out.sink_m[1] = (*gpath_)[j][1];
+  for (size_t i = 0; i < gpath_->size(); ++i) {
+    const double dx = (*gpath_)[i][0] - x, dy = (*gpath_)[i][1] - y;
+    if (dx * dx + dy * dy < best_d2) {
+      best_d2 = dx * dx + dy * dy;
+      best_i = i;
     }
   }
+  out.deviation_m = std::sqrt(best_d2);
+  if (out.deviation_m <= p_.deviation_m) return;
+  double acc = 0;
+  size_t j = best_i;
+  while (j + 1 < gpath_->size() && acc < p_.lookahead_m) {
+    acc += std::hypot((*gpath_)[j + 1][0] - (*gpath_)[j][0], (*gpath_)[j + 1][1] - (*gpath_)[j][1]);
+    ++j;
+  }
+  out.sink_active = true;
+  out.sink_m[0] = (*gpath_)[j][0];
+  out.sink_m[1] = (*gpath_)[j][1];
+}
+
+void LocalPlanner::add_local(double sx, double sy, double nu, double d0) {
+  const double res = p_.resolution_m;
+  const int k = static_cast<int>(std::ceil(d0 / res));
+  const int sc = floor_div(sx, res) - c0_, sr = floor_div(sy, res) - r0_;
+  for (int r = std::max(0, sr - k); r <= std::min(n_ - 1, sr + k); ++r)
+    for (int c = std::max(0, sc - k); c <= std::min(n_ - 1, sc + k); ++c) {
+      const double d =
+          std::max(0.5 * res, std::hypot((c0_ + c + 0.5) * res - sx, (r0_ + r + 0.5) * res - sy));
+      if (d < d0) phi_total_[grid_.index(r, c)] += nu * std::log(d0 / d);  // Eq. 3.77
+    }
+}
+
+void LocalPlanner::superpose_local(const LocalCycleResult& out, double grad_ref) {
+  // 3. provisional sources and sink (Eq. 3.77), scaled by the field's gradient at the rover.
   std::copy(phi_.begin(), phi_.end(), phi_total_.begin());
-  auto add_local = [&](double sx, double sy, double nu, double d0) {
-    const int k = static_cast<int>(std::ceil(d0 / res));
-    const int sc = floor_div(sx, res) - c0_, sr = floor_div(sy, res) - r0_;
-    for (int r = std::max(0, sr - k); r <= std::min(n_ - 1, sr + k); ++r)
-      for (int c = std::max(0, sc - k); c <= std::min(n_ - 1, sc + k); ++c) {
-        const double d =
-            std::max(0.5 * res, std::hypot((c0_ + c + 0.5) * res - sx, (r0_ + r + 0.5) * res - sy));
-        if (d < d0) phi_total_[grid_.index(r, c)] += nu * std::log(d0 / d);  // Eq. 3.77
-      }
-  };
   for (const auto& s : sources_)
     add_local(s[0], s[1], p_.source_strength * grad_ref * p_.source_d0_m, p_.source_d0_m);
   if (out.sink_active)
     add_local(out.sink_m[0], out.sink_m[1], -p_.sink_strength * grad_ref * p_.sink_d0_m,
               p_.sink_d0_m);
+}
 
-  // 4. the local path.
+void LocalPlanner::trace_local_path(double x, double y, LocalCycleResult& out) {
+  // 4. the local path: the streamline of -∇(φ + Σ φ_local) from the rover.
+  const double res = p_.resolution_m;
+  const double lx = x - c0_ * res, ly = y - r0_ * res;  // rover in window frame
   const double goal_w[2] = {goal_[0] - c0_ * res, goal_[1] - r0_ * res};
   const int max_pts =
       std::min(max_path_points_, static_cast<int>(p_.path_length_m / (0.5 * res)) + 2);
   trace_streamline(grid_, phi_total_.data(), lx, ly, goal_w, res, 0.5, 1.0, max_pts, &trace_);
   for (const auto& q : trace_) path_.push_back({q[0] + c0_ * res, q[1] + r0_ * res});
   out.ok = path_.size() >= 2;
-  return out;
 }
 
 }  // namespace polibot::planner

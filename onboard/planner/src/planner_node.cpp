@@ -447,146 +447,200 @@ void PlannerNode::publish_path(const char* ch, const std::vector<std::array<doub
   out.lcm.publish(ch, path_msg_);
 }
 
+// One 10 Hz step, top to bottom: read the inputs (pose freshness), compute (plan, react, follow),
+// publish (paths, drive command, status), record timing. Each phase is a function below.
 void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   ++n_steps_;
   const int64_t t0 = mono_ ? mono_() : 0;
   status_.utime = now_us;
-  const bool pose_fresh =
+  const StepInput in = read_inputs(now_us);
+  StepMotion m;
+  compute(now_us, in, m);
+  publish_outputs(now_us, m, out);
+  record_timing(t0);
+  out.lcm.publish(kChStatus, status_);
+}
+
+PlannerNode::StepInput PlannerNode::read_inputs(int64_t now_us) const {
+  StepInput in;
+  in.pose_fresh =
       have_pose_ && now_us - pose_rx_us_ <= static_cast<int64_t>(cfg_.pose_timeout_s * 1e6);
-  const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
-  bool drive = false;
-  double v = 0, omega = 0;
-  if (!pose_fresh) {
-    if (have_pose_) ++n_stale_pose_;
-    if (status_.state == planner_status_t::STATE_DRIVING ||
-        status_.state == planner_status_t::STATE_IDLE) {
-      status_.reason = planner_status_t::REASON_NO_POSE;
-      set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
-    }
-  } else if (!grid_.contains(x, y)) {
-    // Off the map: nothing to plan from. Say so and plan as soon as a pose on the map arrives.
-    ++n_pose_off_map_;
-    if (status_.state != planner_status_t::STATE_GOAL_REACHED) {
-      status_.state = planner_status_t::STATE_NO_PATH;
-      status_.reason = planner_status_t::REASON_OFF_MAP;
-      set_detail(status_, "pose is off the map");
-      planned_ = false;
-    }
+  in.x = pose_.position_m[0];
+  in.y = pose_.position_m[1];
+  in.yaw = pose_.rpy_rad[2];
+  return in;
+}
+
+bool PlannerNode::replan_interval_elapsed(int64_t now_us) const {
+  return now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
+}
+
+void PlannerNode::compute(int64_t now_us, const StepInput& in, StepMotion& m) {
+  if (!in.pose_fresh) {
+    on_pose_missing();
+  } else if (!grid_.contains(in.x, in.y)) {
+    on_pose_off_map();
   } else if (!planned_) {
-    plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
+    plan_global(in.x, in.y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
   } else if (status_.state == planner_status_t::STATE_NO_PATH && retry_may_help() &&
-             now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
+             replan_interval_elapsed(now_us)) {
     // A start-dependent failure (start in an obstacle after pose noise, solver failure) can clear
     // when the rover or the map changes: retry at the replanning interval.
     last_replan_us_ = now_us;
     ++n_no_path_retries_;
-    plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
+    plan_global(in.x, in.y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
   } else if (status_.state == planner_status_t::STATE_DRIVING ||
              status_.state == planner_status_t::STATE_REPLANNING) {
-    status_.state = planner_status_t::STATE_DRIVING;
-    if (hazard_reaction(now_us, x, y, yaw, v, omega)) {
-      drive = true;
-    } else if (terrain_new_) {
-      apply_terrain_class();
-      const double now_cost = remaining_cost();
-      const bool may =
-          (now_us - last_replan_us_) >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
-      if (may && now_cost - cost_at_plan_ > cfg_.replan_cost_threshold) {
-        last_replan_us_ = now_us;
-        ++n_replans_;
-        ++status_.n_replans;
-        plan_global(x, y, planner_status_t::STATE_REPLANNING,
-                    planner_status_t::REASON_COST_INCREASE);
-        if (status_.state == planner_status_t::STATE_DRIVING)
-          status_.state = planner_status_t::STATE_REPLANNING;
-      }
-    }
-    const double dgoal = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
-    if (drive) {
-      // backing off (hazard_reaction)
-    } else if (dgoal <= cfg_.goal_tolerance_m) {
-      status_.state = planner_status_t::STATE_GOAL_REACHED;
-      status_.reason = planner_status_t::REASON_NONE;
-      set_detail(status_, "goal reached");
-    } else if (status_.state != planner_status_t::STATE_NO_PATH) {
-      if (patch_new_) {
-        const terrain_patch_t& m = patch_->msg();
-        TerrainPatchView pv;
-        pv.origin_x_m = m.origin_m[0];
-        pv.origin_y_m = m.origin_m[1];
-        pv.resolution_m = m.resolution_m;
-        pv.rows = m.rows;
-        pv.cols = m.cols;
-        pv.row_stride = terrain_patch_t::MAX_CELLS;
-        pv.height_m = &m.height_m[0][0];
-        pv.unknown_height = core::TerrainPatchDecoder::unknown_height();
-        local_->place(x, y);
-        local_->ingest_patch(pv);
-        patch_new_ = false;
-      }
-      const int64_t tl = mono_ ? mono_() : 0;
-      const LocalCycleResult lr = local_->cycle(x, y);
-      last_local_ = lr;
-      status_.local_cycle_us = mono_ ? static_cast<double>(mono_() - tl) : 0.0;
-      status_.local_iterations = lr.iterations;
-      status_.n_local_obstacles = lr.new_obstacle_cells;
-      // Pursuit point: on the local path, else on the global path.
-      const std::vector<std::array<double, 2>>& follow = lr.ok ? local_->path() : gpath_;
-      if (!lr.ok) ++n_local_fail_;
-      stuck_ = lr.ok ? 0 : stuck_ + 1;
-      size_t i = lr.ok ? 0 : closest_global_index(x, y);
-      double acc = 0;
-      while (i + 1 < follow.size() && acc < cfg_.pursuit_lookahead_m) {
-        acc += std::hypot(follow[i + 1][0] - follow[i][0], follow[i + 1][1] - follow[i][1]);
-        ++i;
-      }
-      if (!follow.empty()) {
-        const double tx = follow[i][0], ty = follow[i][1];
-        const double e = wrap(std::atan2(ty - y, tx - x) - yaw);
-        if (std::fabs(e) > cfg_.turn_in_place_rad) {
-          v = 0;  // motion primitive: turn on the spot
-          omega = std::copysign(cfg_.max_yaw_rate_rad_s, e);
-        } else {
-          omega = std::clamp(cfg_.yaw_gain * e, -cfg_.max_yaw_rate_rad_s, cfg_.max_yaw_rate_rad_s);
-          const double slow = cfg_.slow_down_m > 0 ? std::min(1.0, dgoal / cfg_.slow_down_m) : 1.0;
-          v = cfg_.max_speed_m_s * std::cos(e) * std::max(0.2, slow);
-        }
-        drive = true;
-      }
-      if (stuck_ >= cfg_.stuck_cycles_replan &&
-          now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
-        stuck_ = 0;
-        last_replan_us_ = now_us;
-        ++n_replans_;
-        ++status_.n_replans;
-        plan_global(x, y, planner_status_t::STATE_REPLANNING,
-                    planner_status_t::REASON_NEW_OBSTACLE);
-      }
-      // Remaining length along the local-then-global path.
-      const size_t gi = closest_global_index(x, y);
-      double rem = 0;
-      for (size_t k = gi; k + 1 < gpath_.size(); ++k)
-        rem += std::hypot(gpath_[k + 1][0] - gpath_[k][0], gpath_[k + 1][1] - gpath_[k][1]);
-      status_.path_remaining_m = rem;
-      publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us,
-                   out);
-    }
-    status_.distance_to_goal_m = dgoal;
+    drive_phase(now_us, in, m);
   }
-  if (pose_fresh) status_.distance_to_goal_m = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
+  if (in.pose_fresh)
+    status_.distance_to_goal_m = std::hypot(cfg_.goal_m[0] - in.x, cfg_.goal_m[1] - in.y);
+}
+
+void PlannerNode::on_pose_missing() {
+  if (have_pose_) ++n_stale_pose_;
+  if (status_.state == planner_status_t::STATE_DRIVING ||
+      status_.state == planner_status_t::STATE_IDLE) {
+    status_.reason = planner_status_t::REASON_NO_POSE;
+    set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
+  }
+}
+
+void PlannerNode::on_pose_off_map() {
+  // Off the map: nothing to plan from. Say so and plan as soon as a pose on the map arrives.
+  ++n_pose_off_map_;
+  if (status_.state != planner_status_t::STATE_GOAL_REACHED) {
+    status_.state = planner_status_t::STATE_NO_PATH;
+    status_.reason = planner_status_t::REASON_OFF_MAP;
+    set_detail(status_, "pose is off the map");
+    planned_ = false;
+  }
+}
+
+void PlannerNode::drive_phase(int64_t now_us, const StepInput& in, StepMotion& m) {
+  status_.state = planner_status_t::STATE_DRIVING;
+  if (hazard_reaction(now_us, in.x, in.y, in.yaw, m.v, m.omega)) {
+    m.drive = true;
+  } else if (terrain_new_) {
+    terrain_replan(now_us, in.x, in.y);
+  }
+  const double dgoal = std::hypot(cfg_.goal_m[0] - in.x, cfg_.goal_m[1] - in.y);
+  if (m.drive) {
+    // backing off (hazard_reaction)
+  } else if (dgoal <= cfg_.goal_tolerance_m) {
+    status_.state = planner_status_t::STATE_GOAL_REACHED;
+    status_.reason = planner_status_t::REASON_NONE;
+    set_detail(status_, "goal reached");
+  } else if (status_.state != planner_status_t::STATE_NO_PATH) {
+    follow_local(now_us, in, dgoal, m);
+  }
+  status_.distance_to_goal_m = dgoal;
+}
+
+void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
+  apply_terrain_class();
+  const double now_cost = remaining_cost();
+  if (replan_interval_elapsed(now_us) && now_cost - cost_at_plan_ > cfg_.replan_cost_threshold) {
+    last_replan_us_ = now_us;
+    ++n_replans_;
+    ++status_.n_replans;
+    plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
+    if (status_.state == planner_status_t::STATE_DRIVING)
+      status_.state = planner_status_t::STATE_REPLANNING;
+  }
+}
+
+void PlannerNode::ingest_new_patch(double x, double y) {
+  if (!patch_new_) return;
+  const terrain_patch_t& pm = patch_->msg();
+  TerrainPatchView pv;
+  pv.origin_x_m = pm.origin_m[0];
+  pv.origin_y_m = pm.origin_m[1];
+  pv.resolution_m = pm.resolution_m;
+  pv.rows = pm.rows;
+  pv.cols = pm.cols;
+  pv.row_stride = terrain_patch_t::MAX_CELLS;
+  pv.height_m = &pm.height_m[0][0];
+  pv.unknown_height = core::TerrainPatchDecoder::unknown_height();
+  local_->place(x, y);
+  local_->ingest_patch(pv);
+  patch_new_ = false;
+}
+
+void PlannerNode::follow_local(int64_t now_us, const StepInput& in, double dgoal, StepMotion& m) {
+  ingest_new_patch(in.x, in.y);
+  const int64_t tl = mono_ ? mono_() : 0;
+  const LocalCycleResult lr = local_->cycle(in.x, in.y);
+  last_local_ = lr;
+  status_.local_cycle_us = mono_ ? static_cast<double>(mono_() - tl) : 0.0;
+  status_.local_iterations = lr.iterations;
+  status_.n_local_obstacles = lr.new_obstacle_cells;
+  if (!lr.ok) ++n_local_fail_;
+  stuck_ = lr.ok ? 0 : stuck_ + 1;
+  pursue(lr.ok, in, dgoal, m);
+  if (stuck_ >= cfg_.stuck_cycles_replan && replan_interval_elapsed(now_us)) {
+    stuck_ = 0;
+    last_replan_us_ = now_us;
+    ++n_replans_;
+    ++status_.n_replans;
+    plan_global(in.x, in.y, planner_status_t::STATE_REPLANNING,
+                planner_status_t::REASON_NEW_OBSTACLE);
+  }
+  status_.path_remaining_m = global_remaining_length(in.x, in.y);
+  m.publish_local = true;
+}
+
+void PlannerNode::pursue(bool local_ok, const StepInput& in, double dgoal, StepMotion& m) {
+  // Pursuit point: on the local path, else on the global path.
+  const std::vector<std::array<double, 2>>& follow = local_ok ? local_->path() : gpath_;
+  size_t i = local_ok ? 0 : closest_global_index(in.x, in.y);
+  double acc = 0;
+  while (i + 1 < follow.size() && acc < cfg_.pursuit_lookahead_m) {
+    acc += std::hypot(follow[i + 1][0] - follow[i][0], follow[i + 1][1] - follow[i][1]);
+    ++i;
+  }
+  if (follow.empty()) return;
+  const double tx = follow[i][0], ty = follow[i][1];
+  const double e = wrap(std::atan2(ty - in.y, tx - in.x) - in.yaw);
+  if (std::fabs(e) > cfg_.turn_in_place_rad) {
+    m.v = 0;  // motion primitive: turn on the spot
+    m.omega = std::copysign(cfg_.max_yaw_rate_rad_s, e);
+  } else {
+    m.omega = std::clamp(cfg_.yaw_gain * e, -cfg_.max_yaw_rate_rad_s, cfg_.max_yaw_rate_rad_s);
+    const double slow = cfg_.slow_down_m > 0 ? std::min(1.0, dgoal / cfg_.slow_down_m) : 1.0;
+    m.v = cfg_.max_speed_m_s * std::cos(e) * std::max(0.2, slow);
+  }
+  m.drive = true;
+}
+
+double PlannerNode::global_remaining_length(double x, double y) const {
+  // Remaining length along the global path from its point closest to the rover.
+  const size_t gi = closest_global_index(x, y);
+  double rem = 0;
+  for (size_t k = gi; k + 1 < gpath_.size(); ++k)
+    rem += std::hypot(gpath_[k + 1][0] - gpath_[k][0], gpath_[k + 1][1] - gpath_[k][1]);
+  return rem;
+}
+
+void PlannerNode::publish_outputs(int64_t now_us, const StepMotion& m, core::NodeOutputs& out) {
+  if (m.publish_local)
+    publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us,
+                 out);
   // On change, and again every second so late joiners (lcm-spy, a restarted process) see it.
   if (global_dirty_ || (!gpath_.empty() && n_steps_ % 10 == 0)) {
     publish_path(kChGlobal, gpath_, path_t::KIND_GLOBAL, status_.path_total_cost, now_us, out);
     global_dirty_ = false;
   }
-  if (drive)
-    command(v, omega, true, drive_command_t::MODE_SPEED, now_us, out);
+  if (m.drive)
+    command(m.v, m.omega, true, drive_command_t::MODE_SPEED, now_us, out);
   else
     command(0, 0, status_.state != planner_status_t::STATE_IDLE, drive_command_t::MODE_STOP, now_us,
             out);
+}
+
+void PlannerNode::record_timing(int64_t t0) {
   if (mono_ && status_.local_cycle_us <= 0)
     status_.local_cycle_us = static_cast<double>(mono_() - t0);
-  out.lcm.publish(kChStatus, status_);
 }
 
 bool PlannerNode::retry_may_help() const {

@@ -101,10 +101,22 @@ class LocalPlanner {
   bool global_obstacle_at(double x_m, double y_m) const;
   double global_phi_at(double x_m, double y_m, bool* ok) const;
   void chamfer_clearance();
+  // cycle() phases (see the header comment's steps).
+  void index_window();
+  void mark_obstacles(LocalCycleResult& out);
+  bool perceived_obstacle(int r, int c, size_t li);
+  void set_up_laplace();
+  void solve_window(LocalCycleResult& out);
+  double gradient_at(int r, int c) const;
+  void place_sink(double x, double y, LocalCycleResult& out) const;
+  void add_local(double sx, double sy, double nu, double d0);
+  void superpose_local(const LocalCycleResult& out, double grad_ref);
+  void trace_local_path(double x, double y, LocalCycleResult& out);
 
   LocalPlannerParams p_;
   int n_ = 0;
   int max_path_points_;
+  double slope_limit_;   // tan(α), Eq. 3.47
   int r0_ = 0, c0_ = 0;  // world cell of the window's logical (0, 0)
   bool placed_ = false;
   int64_t shifts_ = 0;

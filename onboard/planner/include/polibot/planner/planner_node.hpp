@@ -26,8 +26,8 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
-#include "polibot/core/world.hpp"
 #include "polibot/core/terrain_patch_decoder.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/local_planner.hpp"
@@ -44,8 +44,8 @@ struct PlannerNodeConfig {
   double alpha_rad = 20.0 * M_PI / 180.0;
   bool goal_from_map = true;  // synthetic map: use its goal when goal_m is not given
   double goal_m[2] = {0, 0};
-  VehicleParams vehicle;          // from the world description (world.yaml)
-  std::string geometry_file;      // the world's suspension geometry (sinkage service)
+  VehicleParams vehicle;      // from the world description (world.yaml)
+  std::string geometry_file;  // the world's suspension geometry (sinkage service)
   HapfParams hapf;
   LocalPlannerParams local;
   // drive
@@ -64,7 +64,7 @@ struct PlannerNodeConfig {
   double terrain_ahead_m = 3.0;
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
-  int stuck_cycles_replan = 30;        // local planner without a path this many cycles -> replan
+  int stuck_cycles_replan = 30;  // local planner without a path this many cycles -> replan
   // Immobilization hazard (POLIBOT_ODOMETRY immobilized, polibot-odometry): stop, back off
   // straight for backoff_s at backoff_speed, mark a disc of block_radius_m ahead of the rover as
   // obstacle in the global grid, replan (replan.hazard_* keys, optional).
@@ -106,6 +106,29 @@ class PlannerNode final : public core::Node {
   const LocalCycleResult& last_local() const { return last_local_; }
 
  private:
+  // step() phases: read inputs -> compute -> publish -> record timing.
+  struct StepInput {
+    bool pose_fresh = false;
+    double x = 0, y = 0, yaw = 0;  // last accepted pose (map frame)
+  };
+  struct StepMotion {
+    bool drive = false;          // MODE_SPEED with v/omega, else MODE_STOP
+    double v = 0, omega = 0;     // commanded body speeds
+    bool publish_local = false;  // a local cycle ran: publish its path
+  };
+  StepInput read_inputs(int64_t now_us) const;
+  void compute(int64_t now_us, const StepInput& in, StepMotion& m);
+  void on_pose_missing();
+  void on_pose_off_map();
+  void drive_phase(int64_t now_us, const StepInput& in, StepMotion& m);
+  void terrain_replan(int64_t now_us, double x, double y);
+  void ingest_new_patch(double x, double y);
+  void follow_local(int64_t now_us, const StepInput& in, double dgoal, StepMotion& m);
+  void pursue(bool local_ok, const StepInput& in, double dgoal, StepMotion& m);
+  double global_remaining_length(double x, double y) const;
+  void publish_outputs(int64_t now_us, const StepMotion& m, core::NodeOutputs& out);
+  void record_timing(int64_t t0);
+  bool replan_interval_elapsed(int64_t now_us) const;
   void plan_global(double x, double y, int8_t state_while, int8_t reason);
   // The immobilization reaction; true while it drives the rover (back-off), v/omega set.
   bool hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v, double& omega);
