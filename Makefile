@@ -28,8 +28,9 @@ package: build
 	cd $(BUILD) && cpack -G DEB -B $(abspath $(BUILD))/package
 	@ls -l $(BUILD)/package/*.deb
 
+# make demo [SCENARIO=name] [FEEDBACK=on|off]: e.g. SCENARIO=mars_hidden_sand (issue 19)
 demo: build
-	bash tools/demo/run_demo.sh $(BUILD)
+	SCENARIO="$(SCENARIO)" FEEDBACK="$(FEEDBACK)" bash tools/demo/run_demo.sh $(BUILD)
 
 bench: build
 	bash tools/run_benchmarks.sh $(BUILD)

@@ -333,6 +333,8 @@ def engine_commands(c, build, src, run, run_dir, files, touched):
         mon = [os.path.join(bin_dir, "polibot-demo-monitor"), "--lcm-log",
                os.path.join(run_dir, "polibot.lcmlog"), "--out", run_dir, "--dtm", dtm,
                "--materials", mats, "--timeout-sim", timeout_sim]
+        if "candump" in c["logs"]:  # motor energy from the motor-controller frames
+            mon += ["--candump", os.path.join(run_dir, "can.log")]
         return [cl, mon]
     if c["engine"] == "stack":
         bad = touched - {"scenario", "planner", "world"}

@@ -3,15 +3,20 @@
 // GOAL_REACHED / NO_PATH (or the time limit passes) writes the summary (summary.json) and a report
 // picture (report.png: map with material patches, planned and driven paths coloured by predicted
 // terrain difficulty, KPI timelines). Exit code 0 when the goal was reached, 1 otherwise.
+// Terrain feedback (issue 19): the summary lists every replan (time, place, reason, the planner's
+// detail with the cost change) and the simulator's truth of what the rover drove on (metres on
+// sand, sinkage, track slip, longest stall); with --candump the motor energy from the
+// motor-controller frames. The report marks where the felt class was softer than the map, the
+// replans, the first (prior) path and the later ones.
 //
 //   polibot-demo-monitor --dtm dtm.tif --materials materials.tif --out DIR [--timeout-sim S]
-//                        [--timeout-wall S] [--lcm URL] [--lcm-log FILE]
+//                        [--timeout-wall S] [--lcm URL] [--lcm-log FILE] [--candump FILE]
 // --lcm-log: read a finished run's LCM log (e.g. polibot-closedloop's) instead of live LCM; the
 // summary then has no wall-clock fields, so the same log gives the same bytes.
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,9 +27,9 @@
 #include <opencv2/imgproc.hpp>
 #include <polibot/health_t.hpp>
 #include <polibot/odometry_state_t.hpp>
-#include <polibot/pose_t.hpp>
 #include <polibot/path_t.hpp>
 #include <polibot/planner_status_t.hpp>
+#include <polibot/pose_t.hpp>
 #include <polibot/sim_ground_truth_t.hpp>
 #include <polibot/suspension_state_t.hpp>
 #include <polibot/terrain_class_t.hpp>
@@ -32,6 +37,8 @@
 #include <string>
 #include <vector>
 
+#include "polibot/can/polibot_codec.hpp"
+#include "polibot/can_bus/can_transport.hpp"
 #include "polibot/planner/dtm.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/planning_grid.hpp"
@@ -46,7 +53,8 @@ std::string json_non_finite_as_null(const std::string& in) {
     const bool after_sep = !out.empty() && (out.back() == ' ' || out.back() == ':' ||
                                             out.back() == ',' || out.back() == '[');
     const size_t k = i + (in[i] == '-' ? 1 : 0);
-    const bool word_ends = k + 3 >= in.size() || !std::isalnum(static_cast<unsigned char>(in[k + 3]));
+    const bool word_ends =
+        k + 3 >= in.size() || !std::isalnum(static_cast<unsigned char>(in[k + 3]));
     if (after_sep && word_ends && (in.compare(k, 3, "nan") == 0 || in.compare(k, 3, "inf") == 0)) {
       out += "null";
       i = k + 3;
@@ -57,20 +65,74 @@ std::string json_non_finite_as_null(const std::string& in) {
   return out;
 }
 
-
 struct Sample {
   double t_s, x, y, dist_goal, pitch_pred, pitch_meas;
   int difficulty;  // predicted at that time (-1 unknown)
 };
 
 const char* kMaterialNames[] = {"paved", "gravel", "sand"};
+const char* kReasonNames[] = {
+    "NONE",         "GOAL_UNREACHABLE", "START_IN_OBSTACLE", "GOAL_IN_OBSTACLE", "OFF_MAP",
+    "NEW_OBSTACLE", "COST_INCREASE",    "SOLVER_FAILED",     "NO_POSE"};
+
+// One replan as the planner reported it (n_replans went up).
+struct ReplanEvent {
+  double t_s, x, y;
+  int reason;
+  std::string detail;
+};
+// Where a terrain class was felt (truth position at the window's end).
+struct FeltPoint {
+  double x, y;
+  int material;  // 0..2 from the class name, -1 unknown
+};
+
+// Motor energy from a candump log: every MC_L/R_STATUS2 frame (100 Hz) holds the motor current I,
+// the PWM duty d and the bus voltage V; the bus current of the H-bridge is d I, so the electrical
+// power drawn is P = V d I (negative when regenerating), integrated over the time to the next frame
+// of the same controller (gaps over 0.1 s count 0.1 s). Frames the codec rejects are skipped.
+struct EnergyResult {
+  double joules = 0;
+  long frames = 0, rejected = 0;
+  bool ok = false;
+};
+EnergyResult motor_energy(const std::string& path) {
+  EnergyResult e;
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) return e;
+  polibot::can::Decoder dec;
+  polibot::can::DecodedFrame d{};
+  double last_t[2] = {-1, -1}, last_p[2] = {0, 0};
+  char line[512];
+  while (std::fgets(line, sizeof line, f)) {
+    polibot::can::CanFrame fr{};
+    if (!polibot::can_bus::parse_candump_line(line, fr)) continue;
+    if ((fr.id & ~1u) != polibot::can::kIdMcStatus2Left) continue;
+    if (dec.decode(fr, d) != polibot::can::Reject::None) {
+      ++e.rejected;
+      continue;
+    }
+    const int s = d.status2.side == polibot::can::Side::Left ? 0 : 1;
+    const double t = fr.timestamp_us * 1e-6;
+    if (last_t[s] >= 0) e.joules += last_p[s] * std::clamp(t - last_t[s], 0.0, 0.1);
+    last_t[s] = t;
+    last_p[s] = d.status2.bus_voltage_v * d.status2.pwm_duty * d.status2.current_a;
+    ++e.frames;
+  }
+  std::fclose(f);
+  e.ok = e.frames > 0;
+  return e;
+}
 
 class Monitor {
  public:
   void on_truth(const lcm::ReceiveBuffer*, const std::string&,
                 const polibot::sim_ground_truth_t* m) {
+    truth_metrics(*m);  // against the previous truth_
     truth_ = *m;
-    truth_ring_[truth_head_++ % kTruthRing] = {m->utime, m->pose.position_m[0], m->pose.position_m[1],
+    truth_ring_[truth_head_++ % kTruthRing] = {m->utime,
+                                               m->pose.position_m[0],
+                                               m->pose.position_m[1],
                                                m->distance_travelled_m,
                                                m->pose.angular_velocity_rad_s[2],
                                                {m->slip[0], m->slip[1]}};
@@ -90,6 +152,40 @@ class Monitor {
       samples_.push_back({(m->utime - t0_) * 1e-6, m->pose.position_m[0], m->pose.position_m[1],
                           status_.distance_to_goal_m, susp_.pitch_predicted_rad, m->pose.rpy_rad[1],
                           last_difficulty_});
+    }
+  }
+  // Simulator truth of what the rover drove on (before truth_ is replaced by *m).
+  void truth_metrics(const polibot::sim_ground_truth_t& m) {
+    const double step = have_truth_ ? m.distance_travelled_m - truth_.distance_travelled_m : 0.0;
+    if (step > 0 && (m.material[0] == 2 || m.material[1] == 2)) sand_m_ += step;
+    const double z = std::max(m.sinkage_m[0], m.sinkage_m[1]);
+    if (std::isfinite(z)) {
+      sink_sum_ += z;
+      sink_peak_ = std::max(sink_peak_, z);
+      ++sink_n_;
+    }
+    // Straight driving (as the odometry score: |r| < 0.05 rad/s, over 0.1 m/s): there the simulator's
+    // slip 1 - v/u is the longitudinal track slip (turning on the spot makes u ~ 0 meaningless).
+    const double speed = std::hypot(m.pose.velocity_m_s[0], m.pose.velocity_m_s[1]);
+    if (step > 1e-4 && speed > 0.1 && std::fabs(m.pose.angular_velocity_rad_s[2]) < 0.05) {
+      const double sl = 0.5 * (std::fabs(m.slip[0]) + std::fabs(m.slip[1]));
+      if (std::isfinite(sl)) {
+        slip_truth_sum_ += sl;
+        slip_truth_peak_ = std::max(slip_truth_peak_, sl);
+        ++slip_truth_n_;
+      }
+    }
+    // Stall: planner driving while the rover stays within 0.5 m.
+    const bool driving =
+        have_status_ && (status_.state == polibot::planner_status_t::STATE_DRIVING ||
+                         status_.state == polibot::planner_status_t::STATE_REPLANNING);
+    const double x = m.pose.position_m[0], y = m.pose.position_m[1];
+    if (!driving || stall_t0_ < 0 || std::hypot(x - stall_x_, y - stall_y_) > 0.5) {
+      stall_t0_ = driving ? m.utime : -1;
+      stall_x_ = x;
+      stall_y_ = y;
+    } else {
+      max_stall_s_ = std::max(max_stall_s_, (m.utime - stall_t0_) * 1e-6);
     }
   }
   // Localization score: POLIBOT_POSE (the estimator's, or the simulator's noisy one) against the
@@ -126,6 +222,12 @@ class Monitor {
     ++windows_;
     last_terrain_ = *m;
     last_difficulty_ = m->difficulty;
+    if (have_truth_ && m->class_id != polibot::terrain_class_t::CLASS_UNKNOWN) {
+      int mat = -1;
+      for (int k = 0; k < 3; ++k)
+        if (m->class_name == kMaterialNames[k]) mat = k;
+      felt_.push_back({truth_.pose.position_m[0], truth_.pose.position_m[1], mat});
+    }
     if (m->class_id == polibot::terrain_class_t::CLASS_UNKNOWN) {
       ++unknown_windows_;
       reasons_[m->reason_detail.empty() ? std::to_string(m->reason) : m->reason_detail]++;
@@ -178,6 +280,11 @@ class Monitor {
   }
   void on_status(const lcm::ReceiveBuffer*, const std::string&,
                  const polibot::planner_status_t* m) {
+    if (have_status_ && m->n_replans > status_.n_replans)
+      replans_.push_back({t0_ >= 0 && have_truth_ ? (truth_.utime - t0_) * 1e-6 : 0.0,
+                          have_truth_ ? truth_.pose.position_m[0] : 0.0,
+                          have_truth_ ? truth_.pose.position_m[1] : 0.0, m->reason,
+                          m->reason_detail});
     status_ = *m;
     have_status_ = true;
     if (initial_distance_ < 0 && m->distance_to_goal_m > 0)
@@ -192,7 +299,8 @@ class Monitor {
              p.y_m[0] == m->y_m[0];
     };
     if (global_paths_.empty() || !same(global_paths_.back())) global_paths_.push_back(*m);
-    if (global_paths_.size() > 50) global_paths_.erase(global_paths_.begin());
+    if (global_paths_.size() > 50)
+      global_paths_.erase(global_paths_.begin() + 1);  // keep the prior
   }
   void on_health(const lcm::ReceiveBuffer*, const std::string&, const polibot::health_t* m) {
     health_[m->process] = *m;
@@ -239,6 +347,7 @@ class Monitor {
     j << "  \"sim_time_s\": " << sim_time_s() << ",\n";
     if (wall_s >= 0) j << "  \"wall_time_s\": " << wall_s << ",\n";
     j << "  \"replans\": " << status_.n_replans << ",\n";
+    write_feedback_block(j, reached);
     j << "  \"terrain\": {\"windows\": " << windows_ << ", \"unknown\": " << unknown_windows_
       << ", \"labelled\": " << labelled_windows_
       << ", \"mixed_material_windows\": " << mixed_windows_
@@ -296,6 +405,40 @@ class Monitor {
     std::printf("\n[demo] ===== summary =====\n%s", text.c_str());
   }
 
+  // Issue 19: replans, truth of the terrain driven on, motor energy, stuck.
+  void write_feedback_block(std::ostringstream& j, bool reached) const {
+    j << "  \"replan_events\": [";
+    for (size_t i = 0; i < replans_.size(); ++i) {
+      const ReplanEvent& e = replans_[i];
+      std::string d;
+      for (char c : e.detail) d += (c == '"' || c == '\\') ? '\'' : c;
+      double before = NAN, after = NAN, fresh = NAN;
+      const size_t at = e.detail.find("remaining cost ");
+      if (at != std::string::npos)
+        std::sscanf(e.detail.c_str() + at, "remaining cost %lf -> %lf (%*f), new path %lf", &before,
+                    &after, &fresh);
+      j << (i ? ",\n    " : "\n    ") << "{\"t_s\": " << e.t_s << ", \"x_m\": " << e.x
+        << ", \"y_m\": " << e.y << ", \"reason\": \""
+        << (e.reason >= 0 && e.reason <= 8 ? kReasonNames[e.reason] : "?")
+        << "\", \"cost_before\": " << before << ", \"cost_after_felt\": " << after
+        << ", \"cost_new_path\": " << fresh << ", \"detail\": \"" << d << "\"}";
+    }
+    j << (replans_.empty() ? "],\n" : "\n  ],\n");
+    // Stuck: the goal not reached, or the planner driving for 60 s without 0.5 m of progress.
+    const bool stuck = !reached || max_stall_s_ >= 60.0;
+    j << "  \"terrain_truth\": {\"metres_on_sand\": " << sand_m_
+      << ", \"mean_sinkage_m\": " << (sink_n_ ? sink_sum_ / sink_n_ : 0.0)
+      << ", \"peak_sinkage_m\": " << sink_peak_
+      << ", \"mean_track_slip\": " << (slip_truth_n_ ? slip_truth_sum_ / slip_truth_n_ : 0.0)
+      << ", \"peak_track_slip\": " << slip_truth_peak_ << ", \"longest_stall_s\": " << max_stall_s_
+      << ", \"stuck\": " << (stuck ? "true" : "false") << "},\n";
+    if (energy_.ok)
+      j << "  \"motor_energy\": {\"joules\": " << energy_.joules
+        << ", \"wh\": " << energy_.joules / 3600.0 << ", \"frames\": " << energy_.frames
+        << ", \"rejected_frames\": " << energy_.rejected << "},\n";
+  }
+  void set_energy(const EnergyResult& e) { energy_ = e; }
+
   // Right panel: the harmonic potential of the global plan from the start to the goal (the same
   // solver and obstacle rule as polibot-planner, default parameters), log-scaled, with obstacles.
   void draw_potential(cv::Mat& img, const polibot::planner::Dtm& dtm, int map_px, double scale,
@@ -352,6 +495,32 @@ class Monitor {
                 1);
   }
 
+  // Felt terrain softer than the prior map, the first plan, and numbered replan markers.
+  template <class ToPx>
+  void draw_feedback(cv::Mat& img, const polibot::planner::Dtm* dtm, const ToPx& to_px) const {
+    if (!global_paths_.empty()) {
+      const auto& p = global_paths_.front();
+      for (int i = 1; i < p.n_points; ++i)
+        cv::line(img, to_px(p.x_m[i - 1], p.y_m[i - 1]), to_px(p.x_m[i], p.y_m[i]),
+                 cv::Scalar(200, 0, 200), 1);
+    }
+    for (const FeltPoint& f : felt_) {
+      int prior = -1;
+      if (dtm && !dtm->material.empty() && f.x >= 0 && f.y >= 0 && f.x < dtm->width_m() &&
+          f.y < dtm->height_extent_m())
+        prior = dtm->material[dtm->index(static_cast<int>(f.y / dtm->resolution_m),
+                                         static_cast<int>(f.x / dtm->resolution_m))];
+      if (f.material > prior && prior >= 0)
+        cv::circle(img, to_px(f.x, f.y), 5, cv::Scalar(0, 0, 255), 1);
+    }
+    for (size_t i = 0; i < replans_.size(); ++i) {
+      const cv::Point q = to_px(replans_[i].x, replans_[i].y);
+      cv::drawMarker(img, q, cv::Scalar(0, 0, 0), cv::MARKER_TILTED_CROSS, 12, 2);
+      cv::putText(img, cv::format("R%zu", i + 1), q + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX,
+                  0.4, cv::Scalar(0, 0, 0), 1);
+    }
+  }
+
   void write_report(const std::string& dir, const polibot::planner::Dtm* dtm) {
     const int map_px = 700;
     const int plot_h = 160;
@@ -406,6 +575,7 @@ class Monitor {
                to_px(samples_[i].x, samples_[i].y),
                d >= 0 && d <= 2 ? diff_colour[d] : cv::Scalar(80, 80, 80), 3);
     }
+    draw_feedback(img, dtm, to_px);
     if (have_status_)
       cv::circle(img, to_px(status_.goal_m[0], status_.goal_m[1]), 7, cv::Scalar(200, 0, 200), 2);
     if (dtm && dtm->rows > 0 && have_status_) draw_potential(img, *dtm, map_px, scale, extent_y);
@@ -413,6 +583,10 @@ class Monitor {
         img,
         "driven path: green low / orange medium / red high predicted difficulty; blue: planned",
         cv::Point(5, map_px + 15), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+    cv::putText(img,
+                "magenta: first (prior) plan; red rings: felt softer than the map; black R#: "
+                "replans (then the new plans, light blue)",
+                cv::Point(5, map_px + 28), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
     // KPI timelines.
     auto plot = [&](int row, const char* title, auto getter, auto getter2, double lo, double hi) {
       const int y0 = map_px + 30 + row * plot_h;
@@ -476,6 +650,13 @@ class Monitor {
   std::vector<std::pair<int64_t, int8_t>> truth_hist_;
   std::vector<Sample> samples_;
   std::vector<polibot::path_t> global_paths_;
+  std::vector<ReplanEvent> replans_;
+  std::vector<FeltPoint> felt_;
+  EnergyResult energy_;
+  double sand_m_ = 0, sink_sum_ = 0, sink_peak_ = 0, slip_truth_sum_ = 0, slip_truth_peak_ = 0;
+  int64_t sink_n_ = 0, slip_truth_n_ = 0;
+  int64_t stall_t0_ = -1;
+  double stall_x_ = 0, stall_y_ = 0, max_stall_s_ = 0;
   std::map<std::string, polibot::health_t> health_;
   std::map<std::string, int> confusion_, reasons_;
   int windows_ = 0, unknown_windows_ = 0, labelled_windows_ = 0, mixed_windows_ = 0, correct_ = 0;
@@ -565,7 +746,7 @@ int write_picture(Monitor& mon, const std::string& out_dir, const std::string& d
 
 int main(int argc, char** argv) {
   std::string dtm_path, materials_path, out_dir = ".", url = "udpm://239.255.76.67:7667?ttl=0";
-  std::string log_path;
+  std::string log_path, candump_path;
   double timeout_sim = 600, timeout_wall = 240;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -580,6 +761,8 @@ int main(int argc, char** argv) {
       url = next();
     else if (a == "--lcm-log")
       log_path = next();
+    else if (a == "--candump")
+      candump_path = next();
     else if (a == "--timeout-sim")
       timeout_sim = std::atof(next().c_str());
     else if (a == "--timeout-wall")
@@ -594,6 +777,7 @@ int main(int argc, char** argv) {
   if (!log_path.empty()) {
     try {
       const std::string end_reason = read_log(log_path, mon, timeout_sim);
+      if (!candump_path.empty()) mon.set_energy(motor_energy(candump_path));
       mon.write_summary(out_dir, -1.0, end_reason);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "polibot-demo-monitor: %s\n", e.what());
@@ -643,6 +827,7 @@ int main(int argc, char** argv) {
     }
   }
   mon.print_progress(wall());
+  if (!candump_path.empty()) mon.set_energy(motor_energy(candump_path));
   mon.write_summary(out_dir, wall(), end_reason);
   return write_picture(mon, out_dir, dtm_path, materials_path);
 }

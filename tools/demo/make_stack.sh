@@ -36,6 +36,8 @@ done
 [ -n "$sim_can" ] || sim_can="$can"; [ -n "$sim_lcm" ] || sim_lcm="$lcm"
 maps="$OUT/maps"; mkdir -p "$maps"
 candump_args=""; [ "$candump" = 1 ] && candump_args=", --candump, $OUT/can.log"
+# the monitor integrates the motor energy from the same candump log at the end
+monitor_args=""; [ "$candump" = 1 ] && monitor_args=", --candump, $OUT/can.log"
 [ -n "$sim_lcm_log" ] && candump_args="$candump_args, --lcm-log, $sim_lcm_log"
 planner_args=""; [ -n "$planner_params" ] && planner_args=", --params, $planner_params"
 pose_args=""
@@ -92,7 +94,7 @@ cat <<YAML
     restart: false
     log: logger.log
   - name: monitor
-    command: [polibot-demo-monitor, --dtm, "$maps/mars_default_dtm.tif", --materials, "$maps/mars_default_materials.tif", --out, "$OUT", --lcm, "$lcm", --timeout-wall, "$timeout_wall", --timeout-sim, "$timeout_sim"]
+    command: [polibot-demo-monitor, --dtm, "$maps/mars_default_dtm.tif", --materials, "$maps/mars_default_materials.tif", --out, "$OUT", --lcm, "$lcm", --timeout-wall, "$timeout_wall", --timeout-sim, "$timeout_sim"$monitor_args]
     restart: false
 YAML
 } > "$OUT/stack.yaml"

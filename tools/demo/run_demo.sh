@@ -19,8 +19,28 @@ echo "[demo] CAN transport: $can (SocketCAN needs AF_CAN + vcan0; this kernel: $
 # Localization: the simulator's noisy pose by default. POLIBOT_DEMO_LOCALIZATION=odometry runs the
 # stack on polibot-odometry's pose instead (the simulator then publishes none); on the demo map
 # that variant does not reach the goal yet: measured final error 76 m after 341 m (issue 12).
+# Scenario: SCENARIO=name (a file of the share folder's scenarios/, default mars_default), e.g.
+# `make demo SCENARIO=mars_hidden_sand` (the prior map is wrong: sand the map calls gravel/bedrock,
+# issue 19). FEEDBACK=off runs the planner with replan.terrain_feedback false (the A/B's B side).
+scenario="${SCENARIO:-mars_default}"
+extra=()
+case "${FEEDBACK:-on}" in
+  on) ;;
+  off)
+    pl=""
+    for d in "${POLIBOT_CONFIG_DIR:-}" "$B/etc/polibot" "$here/../../../etc/polibot" /etc/polibot; do
+      [ -n "$d" ] && [ -f "$d/planner.yaml" ] && { pl="$d/planner.yaml"; break; }
+    done
+    [ -n "$pl" ] || { echo "[demo] planner.yaml not found in the config folders" >&2; exit 2; }
+    grep -q "^  terrain_feedback: true" "$pl" || { echo "[demo] $pl has no replan.terrain_feedback key" >&2; exit 2; }
+    sed 's/^  terrain_feedback: true/  terrain_feedback: false/' "$pl" > "$OUT/planner.yaml"
+    # relative paths in the copied file stay valid: none are used by the default map
+    extra+=("planner_params=$OUT/planner.yaml") ;;
+  *) echo "[demo] FEEDBACK must be on or off" >&2; exit 2 ;;
+esac
+echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"
 bash "$here/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" \
-  "localization=${POLIBOT_DEMO_LOCALIZATION:-sim}" >/dev/null
+  "localization=${POLIBOT_DEMO_LOCALIZATION:-sim}" "scenario=$scenario" "${extra[@]}" >/dev/null
 set +e
 "$BIN/polibot-launch" "$OUT/stack.yaml" --bin-dir "$BIN" --log-dir "$OUT/logs"
 rc=$?

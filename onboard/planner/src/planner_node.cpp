@@ -35,9 +35,9 @@ bool all_finite(const double* v, int n, double bound) {
 }
 
 // Material from the classifier's class name, else from its difficulty (Table 4.4 scale).
-int material_of(const terrain_class_t& t) {
-  if (t.class_id == terrain_class_t::CLASS_UNKNOWN) return kMaterialUnknown;
-  const char* n = t.class_name.c_str();
+int material_of(int8_t class_id, const std::string& class_name, int8_t difficulty) {
+  if (class_id == terrain_class_t::CLASS_UNKNOWN) return kMaterialUnknown;
+  const char* n = class_name.c_str();
   auto has = [&](const char* s) { return std::strstr(n, s) != nullptr; };
   if (has("sand") || has("regolith") || has("UNPLOUGHED") || has("unploughed"))
     return kMaterialSand;
@@ -45,7 +45,7 @@ int material_of(const terrain_class_t& t) {
     return kMaterialGravel;
   if (has("paved") || has("concrete") || has("CONCRETE") || has("asphalt") || has("bedrock"))
     return kMaterialPaved;
-  switch (t.difficulty) {
+  switch (difficulty) {
     case terrain_class_t::DIFFICULTY_LOW:
       return kMaterialPaved;
     case terrain_class_t::DIFFICULTY_MEDIUM:
@@ -55,6 +55,17 @@ int material_of(const terrain_class_t& t) {
     default:
       return kMaterialUnknown;
   }
+}
+
+int material_of(const terrain_class_t& t) {
+  return material_of(t.class_id, t.class_name, t.difficulty);
+}
+int filtered_material_of(const terrain_class_t& t) {
+  return material_of(t.filtered_class_id, t.filtered_class_name, t.filtered_difficulty);
+}
+const char* material_name(int m) {
+  static const char* names[] = {"paved", "gravel", "sand"};
+  return m >= 0 && m <= 2 ? names[m] : "unknown";
 }
 
 void set_detail(planner_status_t& s, const char* text) {
@@ -128,6 +139,10 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.terrain_radius_m = p.get_double("terrain_radius_m", 0.0, 50.0, 1.5);
     c.replan_min_interval_s = p.get_double("min_interval_s", 0.0, 600.0, 5.0);
     c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
+    c.terrain_feedback = p.get_bool("terrain_feedback", true);
+    c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 100.0, 10.0);
+    c.terrain_spread_min_probability =
+        p.get_double("terrain_spread_min_probability", 0.0, 1.0, 0.8);
     c.hazard_backoff_s = p.get_double("hazard_backoff_s", 0.0, 60.0, 3.0);
     c.hazard_backoff_speed_m_s = p.get_double("hazard_backoff_speed_m_s", 0.0, 1.0, 0.1);
     c.hazard_block_radius_m = p.get_double("hazard_block_radius_m", 0.0, 10.0, 1.0);
@@ -159,6 +174,8 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   }
   if (!cfg_.materials_path.empty()) load_material_map(dtm, cfg_.materials_path);
   grid_ = make_planning_grid(dtm, cfg_.downsample, cfg_.alpha_rad);
+  prior_material_ = grid_.material;
+  spread_mark_.assign(grid_.material.size(), -1);
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
                            std::to_string(cfg_.goal_m[1]) + ") is off the map");
@@ -266,16 +283,16 @@ size_t PlannerNode::closest_global_index(double x, double y) const {
   return best;
 }
 
-double PlannerNode::remaining_cost() const {
+double PlannerNode::remaining_cost(const std::array<double, 4>& scale) const {
   if (gpath_.size() < 2) return 0;
   const size_t i0 =
       std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
   const PathMetrics m = path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
   // Weighted raw costs scaled by the candidate ranges of the plan (c1 rewards clearance).
-  return -cfg_.hapf.weights[0] * m.min_clearance_m / cost_scale_[0] +
-         cfg_.hapf.weights[1] * m.length_m / cost_scale_[1] +
-         cfg_.hapf.weights[2] * m.mean_slope / cost_scale_[2] +
-         cfg_.hapf.weights[3] * m.mean_sinkage_m / cost_scale_[3];
+  return -cfg_.hapf.weights[0] * m.min_clearance_m / scale[0] +
+         cfg_.hapf.weights[1] * m.length_m / scale[1] +
+         cfg_.hapf.weights[2] * m.mean_slope / scale[2] +
+         cfg_.hapf.weights[3] * m.mean_sinkage_m / scale[3];
 }
 
 bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v,
@@ -375,11 +392,25 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   global_dirty_ = true;
 }
 
-void PlannerNode::apply_terrain_class() {
+bool PlannerNode::apply_terrain_class() {
   terrain_new_ = false;
   status_.terrain_difficulty = terrain_.difficulty;
+  felt_detail_[0] = '\0';
+  last_spread_ = 0;
+  if (!cfg_.terrain_feedback) return false;
   const int mat = material_of(terrain_);
-  if (mat == kMaterialUnknown) return;
+  if (mat == kMaterialUnknown) return true;  // nothing written; the cost is still re-checked
+  const double x = pose_.position_m[0], y = pose_.position_m[1];
+  const int prior = prior_material_[grid_.index(grid_.row_of(y), grid_.col_of(x))];
+  paint_felt_corridor(mat);
+  const int spread = last_spread_ = spread_felt_class(mat);
+  std::snprintf(felt_detail_, sizeof felt_detail_,
+                "terrain: %s felt at (%.1f, %.1f), map said %s, %d cells spread",
+                material_name(mat), x, y, material_name(prior), spread);
+  return true;
+}
+
+void PlannerNode::paint_felt_corridor(int mat) {
   // Cells under the rover and in the patch ahead take the felt material.
   const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
   const double res = grid_.resolution_m;
@@ -393,9 +424,39 @@ void PlannerNode::apply_terrain_class() {
       const double along =
           std::clamp(cx * std::cos(yaw) + cy * std::sin(yaw), 0.0, cfg_.terrain_ahead_m);
       const double dx = cx - along * std::cos(yaw), dy = cy - along * std::sin(yaw);
-      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m)
+      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m) {
         grid_.material[grid_.index(r, c)] = static_cast<int8_t>(mat);
+        ++n_cells_felt_;
+      }
     }
+}
+
+int PlannerNode::spread_felt_class(int mat) {
+  // The region the class applies to (see the header): only a confident filtered class that is
+  // softer than the prior map under the rover spreads, and it only softens cells.
+  const double x = pose_.position_m[0], y = pose_.position_m[1];
+  const int r0 = grid_.row_of(y), c0 = grid_.col_of(x);
+  const int prior = prior_material_[grid_.index(r0, c0)];
+  // Inside a region a class already spread to, the felt class is no news: no new region.
+  if (cfg_.terrain_spread_m <= 0 || filtered_material_of(terrain_) != mat ||
+      !(terrain_.filtered_probability >= cfg_.terrain_spread_min_probability) || prior < 0 ||
+      mat <= prior || spread_mark_[grid_.index(r0, c0)] >= mat)
+    return 0;
+  const double res = grid_.resolution_m, rad = cfg_.terrain_spread_m;
+  const int k = static_cast<int>(std::ceil(rad / res)) + 1;
+  int n = 0;
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      if (std::hypot((c + 0.5) * res - x, (r + 0.5) * res - y) > rad) continue;
+      const size_t i = grid_.index(r, c);
+      spread_mark_[i] = std::max<int8_t>(spread_mark_[i], static_cast<int8_t>(mat));
+      int8_t& m = grid_.material[i];
+      if (m < 0 || m >= mat) continue;
+      m = static_cast<int8_t>(mat);
+      ++n;
+    }
+  n_cells_spread_ += n;
+  return n;
 }
 
 void PlannerNode::command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -538,15 +599,37 @@ void PlannerNode::drive_phase(int64_t now_us, const StepInput& in, StepMotion& m
 }
 
 void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
-  apply_terrain_class();
+  const double pre = cfg_.terrain_feedback ? remaining_cost() : 0.0;
+  if (!apply_terrain_class()) return;
   const double now_cost = remaining_cost();
-  if (replan_interval_elapsed(now_us) && now_cost - cost_at_plan_ > cfg_.replan_cost_threshold) {
+  // A map error on the path: the spread softened cells the remaining path crosses. Eq. 3.61 is a
+  // mean over the whole path, so 10 m of sand on 130 m moves the normalized cost by a few
+  // hundredths, far below the threshold: the error itself is the replan reason (kept until the
+  // replan).
+  if (last_spread_ > 0 && now_cost > pre + 1e-9 && !map_error_pending_) {
+    map_error_pending_ = true;
+    cost_before_error_ = pre;
+  }
+  const bool rise = now_cost - cost_at_plan_ > cfg_.replan_cost_threshold;
+  if (replan_interval_elapsed(now_us) && (rise || map_error_pending_)) {
+    const double before = map_error_pending_ ? cost_before_error_ : cost_at_plan_;
+    const std::array<double, 4> old_scale = cost_scale_;
+    map_error_pending_ = false;
     last_replan_us_ = now_us;
     ++n_replans_;
     ++status_.n_replans;
+    ++n_terrain_replans_;
     plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
-    if (status_.state == planner_status_t::STATE_DRIVING)
+    if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;
+      // The cost change, all with the replaced plan's scales (comparable numbers).
+      char d[256];
+      std::snprintf(d, sizeof d,
+                    "%s: remaining cost %.3f -> %.3f (%+.3f), new path %.3f; replanned",
+                    felt_detail_[0] ? felt_detail_ : "terrain", before, now_cost, now_cost - before,
+                    remaining_cost(old_scale));
+      set_detail(status_, d);
+    }
   }
 }
 
@@ -669,7 +752,10 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"stale_pose_steps", n_stale_pose_},
                                {"replans", n_replans_},
                                {"local_no_path_cycles", n_local_fail_},
-                               {"immobilization_hazards", n_hazards_}};
+                               {"immobilization_hazards", n_hazards_},
+                               {"terrain_cells_felt", n_cells_felt_},
+                               {"terrain_cells_spread", n_cells_spread_},
+                               {"terrain_replans", n_terrain_replans_}};
   const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   return n;

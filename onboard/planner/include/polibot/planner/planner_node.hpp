@@ -7,9 +7,24 @@
 // POLIBOT_PATH_LOCAL, POLIBOT_DRIVE_COMMAND, and CAN MOTOR_CMD (0x100) every step.
 // States: IDLE (no pose yet) -> PLANNING -> DRIVING <-> REPLANNING -> GOAL_REACHED, or NO_PATH
 // with a reason (goal unreachable, start/goal in an obstacle or off the map, solver failure).
-// Terrain-aware replanning: a terrain class sets the material of the cells under and ahead of the
-// rover; when the weighted cost of the remaining path rises by more than the threshold
-// (normalized like Eqs. 3.58-3.61 with the candidate set's ranges), the planner replans.
+// Terrain feedback (thesis §4.3, issue 19; replan.terrain_feedback, on by default): a terrain class
+// from polibot-proprio is mapped to a material (its soil parameters: the world's soil table), which
+// the sinkage service turns into the sinkage of cost c4 (Eq. 3.61). The class is written into
+//  - the felt cells: under the rover and terrain_ahead_m ahead, terrain_radius_m wide;
+//  - the region it applies to: when the temporal filter's class (posterior >=
+//    terrain_spread_min_probability) disagrees with the prior material map under the rover, the map
+//    is taken to be wrong around there: every cell within terrain_spread_m of the rover whose
+//    material is firmer than the felt one takes it (softening only: believing firm ground that is
+//    soft can bog the rover down, the converse costs a detour). A class felt inside a region it
+//    already spread to is no news (no new region). 10 m by default: about half the
+//    25 m lattice of the material units of the synthetic map and bounded, so one misclassified
+//    stretch repaints at most π·10² m²; driving on extends it where the class keeps being felt.
+// The planner replans (at most every min_interval_s) when the spread softened cells of the
+// remaining path (the map is wrong where the rover is going: c4 of Eq. 3.61 is a path mean, a local
+// patch hardly moves it), or when the weighted cost of the remaining path rises by more than the
+// threshold (normalized like Eqs. 3.58-3.61 with the candidate set's ranges); the status detail
+// says what was felt where and the cost change: "remaining cost A -> B, new path C" (all three
+// with the scales of the plan that was replaced, so they compare).
 // The steady-state step (DRIVING without replanning) does no heap allocation.
 #include <array>
 #include <functional>
@@ -64,6 +79,9 @@ struct PlannerNodeConfig {
   double terrain_ahead_m = 3.0;
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
+  bool terrain_feedback = true;                 // false: terrain classes never change the map
+  double terrain_spread_m = 10.0;               // region a disagreeing felt class applies to
+  double terrain_spread_min_probability = 0.8;  // filtered-class posterior needed to spread
   int stuck_cycles_replan = 30;  // local planner without a path this many cycles -> replan
   // Immobilization hazard (POLIBOT_ODOMETRY immobilized, polibot-odometry): stop, back off
   // straight for backoff_s at backoff_speed, mark a disc of block_radius_m ahead of the rover as
@@ -104,6 +122,7 @@ class PlannerNode final : public core::Node {
   const LocalPlanner& local() const { return *local_; }
   const planner_status_t& status() const { return status_; }
   const LocalCycleResult& last_local() const { return last_local_; }
+  const std::vector<int8_t>& prior_material() const { return prior_material_; }
 
  private:
   // step() phases: read inputs -> compute -> publish -> record timing.
@@ -132,8 +151,13 @@ class PlannerNode final : public core::Node {
   void plan_global(double x, double y, int8_t state_while, int8_t reason);
   // The immobilization reaction; true while it drives the rover (back-off), v/omega set.
   bool hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v, double& omega);
-  void apply_terrain_class();
-  double remaining_cost() const;
+  // Writes the felt class into the grid (felt cells, and the spread region); false when the map
+  // did not change. Sets felt_detail_ for the replan's status detail.
+  bool apply_terrain_class();
+  void paint_felt_corridor(int mat);
+  int spread_felt_class(int mat);
+  double remaining_cost() const { return remaining_cost(cost_scale_); }
+  double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
                core::NodeOutputs& out);
   void publish_path(const char* channel, const std::vector<std::array<double, 2>>& pts, int8_t kind,
@@ -144,7 +168,12 @@ class PlannerNode final : public core::Node {
   PlannerNodeConfig cfg_;
   MonotonicUs mono_;
   PlanningGrid grid_;
-  std::vector<int8_t> plan_material_;  // material at plan time (for the cost-rise test)
+  std::vector<int8_t> prior_material_;  // the map's material layer at start (the prior)
+  char felt_detail_[160] = {};          // what the last terrain class changed (status detail)
+  std::vector<int8_t> spread_mark_;     // softest class spread to each cell so far (-1 none)
+  int last_spread_ = 0;                 // cells the last class softened by spreading
+  bool map_error_pending_ = false;      // softened cells on the remaining path, not replanned yet
+  double cost_before_error_ = 0;        // remaining cost before that class (plan scales)
   std::unique_ptr<GlobalPlanner> gplanner_;
   std::unique_ptr<LocalPlanner> local_;
   std::unique_ptr<SinkageModel> sinkage_;
@@ -183,6 +212,7 @@ class PlannerNode final : public core::Node {
   int64_t n_hazards_ = 0;
   int64_t n_pose_rejected_decode_ = 0, n_pose_rejected_nonfinite_ = 0, n_pose_rejected_range_ = 0;
   int64_t n_pose_off_map_ = 0, n_no_path_retries_ = 0, n_terrain_rejected_ = 0;
+  int64_t n_cells_felt_ = 0, n_cells_spread_ = 0, n_terrain_replans_ = 0;
   mutable char problem_[300] = {};
 };
 

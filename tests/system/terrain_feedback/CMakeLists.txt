@@ -1,0 +1,1 @@
+polibot_add_script_test(test_system_terrain_feedback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_terrain_feedback.sh TIMEOUT 400 LABELS system)

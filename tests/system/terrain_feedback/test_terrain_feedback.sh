@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Issue 19, reduced length: the map is wrong (mars_hidden_sand: sand the prior material map calls
+# bedrock/gravel across the best prior path). The same seeded lockstep run (polibot-closedloop,
+# deterministic) twice, terrain feedback on and off, started FEEDBACK_START metres before the sand
+# and cut at FEEDBACK_SIM_S of simulated time. Asserts: with feedback at least one terrain-triggered
+# replan (COST_INCREASE, detail "terrain: sand felt ..."), fewer metres driven on sand (simulator
+# truth) than without; without feedback no terrain replan at all (the switch works).
+set -euo pipefail
+B="$POLIBOT_BUILD_DIR"; S="$POLIBOT_SOURCE_DIR"
+# FEEDBACK_OUT=DIR keeps the runs (summaries, report.png) there instead of a removed temporary folder.
+if [ -n "${FEEDBACK_OUT:-}" ]; then tmp="$FEEDBACK_OUT"; mkdir -p "$tmp"
+else tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT; fi
+fail() { echo "FAIL: $*"; exit 1; }
+sim_s="${FEEDBACK_SIM_S:-120}"
+
+# The shipped scenario with the start moved onto the prior path ~20 m before the sand.
+sed 's/^start: {from_terrain: true}/start: {x_m: 154.8, y_m: 35.3, yaw_deg: 52.0}/' \
+  "$S/sim/scenarios/mars_hidden_sand.yaml" > "$tmp/scenario.yaml"
+grep -q "x_m: 154.8" "$tmp/scenario.yaml" || fail "could not set the start in the scenario"
+pl="$B/etc/polibot/planner.yaml"
+grep -q "^  terrain_feedback: true" "$pl" || fail "$pl has no replan.terrain_feedback: true"
+cp "$pl" "$tmp/planner_on.yaml"
+sed 's/^  terrain_feedback: true/  terrain_feedback: false/' "$pl" > "$tmp/planner_off.yaml"
+
+run() {  # $1 = on|off
+  mkdir -p "$tmp/$1"
+  POLIBOT_MAP_DIR="$tmp/$1/maps" "$B/bin/polibot-closedloop" --scenario "$tmp/scenario.yaml" \
+    --out "$tmp/$1" --planner-params "$tmp/planner_$1.yaml" --timeout-sim "$sim_s" --log monitor \
+    > "$tmp/$1/run.log" 2>&1
+  "$B/bin/polibot-demo-monitor" --lcm-log "$tmp/$1/polibot.lcmlog" --out "$tmp/$1" \
+    --dtm "$tmp/$1/maps/mars_default_dtm.tif" --materials "$tmp/$1/maps/mars_default_materials.tif" \
+    --timeout-sim "$sim_s" >> "$tmp/$1/run.log" 2>&1 || true   # exit 1: goal not reached (cut)
+}
+run on & p_on=$!
+run off & p_off=$!
+wait $p_on || { tail -20 "$tmp/on/run.log"; fail "feedback-on run failed"; }
+wait $p_off || { tail -20 "$tmp/off/run.log"; fail "feedback-off run failed"; }
+for s in on off; do [ -s "$tmp/$s/summary.json" ] || { tail -20 "$tmp/$s/run.log"; fail "no summary ($s)"; }; done
+
+python3 - "$tmp/on/summary.json" "$tmp/off/summary.json" <<'PY'
+import json, sys
+on, off = (json.load(open(p)) for p in sys.argv[1:3])
+def terrain_replans(s):
+    return [e for e in s["replan_events"]
+            if e["reason"] == "COST_INCREASE" and e["detail"].startswith("terrain: sand felt")]
+r_on, r_off = terrain_replans(on), terrain_replans(off)
+sand_on, sand_off = on["terrain_truth"]["metres_on_sand"], off["terrain_truth"]["metres_on_sand"]
+print(f"feedback on : {len(r_on)} terrain replans, {sand_on:.1f} m on sand, "
+      f"{on['distance_travelled_m']:.1f} m driven in {on['sim_time_s']:.1f} s")
+for e in r_on:
+    print(f"   t={e['t_s']:.1f} s at ({e['x_m']:.1f}, {e['y_m']:.1f}): {e['detail']}")
+print(f"feedback off: {len(r_off)} terrain replans, {sand_off:.1f} m on sand, "
+      f"{off['distance_travelled_m']:.1f} m driven in {off['sim_time_s']:.1f} s")
+bad = []
+if not r_on:
+    bad.append("no terrain-triggered replan with feedback on")
+if r_off:
+    bad.append("terrain-triggered replan with feedback off")
+if sand_off <= 0:
+    bad.append("the run without feedback never reached the sand (the test does not test)")
+if not sand_on < sand_off:
+    bad.append(f"feedback did not reduce the sand driven ({sand_on:.1f} vs {sand_off:.1f} m)")
+if bad:
+    print("FAIL: " + "; ".join(bad))
+    sys.exit(1)
+print("PASS: terrain feedback replans and drives less sand than the same seed without it")
+PY
