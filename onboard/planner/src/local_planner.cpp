@@ -262,8 +262,9 @@ void LocalPlanner::mark_obstacles(LocalCycleResult& out) {
       uint8_t obs;
       if (seen[static_cast<size_t>(ring_row_[r]) + ring_col_[c]]) {
         obs = perceived_obstacle(r, c, li) ? 1 : 0;
-        // Off the global map stays an obstacle whatever was perceived.
-        if (!inside) obs = 1;
+        // Off the global map stays an obstacle whatever was perceived, so does a masked cell.
+        if (!inside || (terrain_mask_ && (*terrain_mask_)[static_cast<size_t>(gr) * gcols + gc]))
+          obs = 1;
       } else {
         grid_.slx[li] = grid_.sly[li] = grid_.sl[li] = 0.f;
         obs = g_obs ? 1 : 0;

@@ -143,6 +143,7 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 100.0, 10.0);
     c.terrain_spread_min_probability =
         p.get_double("terrain_spread_min_probability", 0.0, 1.0, 0.8);
+    c.terrain_avoid_sinkage_mm = p.get_double("terrain_avoid_sinkage_mm", 0.0, 1000.0, 5.0);
     c.hazard_backoff_s = p.get_double("hazard_backoff_s", 0.0, 60.0, 3.0);
     c.hazard_backoff_speed_m_s = p.get_double("hazard_backoff_speed_m_s", 0.0, 1.0, 0.1);
     c.hazard_block_radius_m = p.get_double("hazard_block_radius_m", 0.0, 10.0, 1.0);
@@ -176,6 +177,8 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   grid_ = make_planning_grid(dtm, cfg_.downsample, cfg_.alpha_rad);
   prior_material_ = grid_.material;
   spread_mark_.assign(grid_.material.size(), -1);
+  felt_mark_.assign(grid_.material.size(), 0);
+  soft_obstacle_.assign(grid_.material.size(), 0);
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
                            std::to_string(cfg_.goal_m[1]) + ") is off the map");
@@ -195,6 +198,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
   patch_ = std::make_unique<core::TerrainPatchDecoder>();
   local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
+  if (cfg_.terrain_avoid_sinkage_mm > 0) local_->set_terrain_mask(&soft_obstacle_);
   gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).
   terrain_.class_name.reserve(256);
@@ -404,9 +408,11 @@ bool PlannerNode::apply_terrain_class() {
   const int prior = prior_material_[grid_.index(grid_.row_of(y), grid_.col_of(x))];
   paint_felt_corridor(mat);
   const int spread = last_spread_ = spread_felt_class(mat);
+  // class -> soil (the world's table) -> sinkage (the suspension's service), level ground
+  const double z_mm = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
   std::snprintf(felt_detail_, sizeof felt_detail_,
-                "terrain: %s felt at (%.1f, %.1f), map said %s, %d cells spread",
-                material_name(mat), x, y, material_name(prior), spread);
+                "terrain: %s felt at (%.1f, %.1f) (sinkage %.1f mm), map said %s, %d cells spread",
+                material_name(mat), x, y, z_mm, material_name(prior), spread);
   return true;
 }
 
@@ -426,6 +432,7 @@ void PlannerNode::paint_felt_corridor(int mat) {
       const double dx = cx - along * std::cos(yaw), dy = cy - along * std::sin(yaw);
       if (std::hypot(dx, dy) <= cfg_.terrain_radius_m) {
         grid_.material[grid_.index(r, c)] = static_cast<int8_t>(mat);
+        felt_mark_[grid_.index(r, c)] = 1;
         ++n_cells_felt_;
       }
     }
@@ -451,12 +458,61 @@ int PlannerNode::spread_felt_class(int mat) {
       const size_t i = grid_.index(r, c);
       spread_mark_[i] = std::max<int8_t>(spread_mark_[i], static_cast<int8_t>(mat));
       int8_t& m = grid_.material[i];
-      if (m < 0 || m >= mat) continue;
+      if (m < 0 || m >= mat || felt_mark_[i]) continue;  // what was felt beats what is inferred
       m = static_cast<int8_t>(mat);
       ++n;
     }
   n_cells_spread_ += n;
+  if (n > 0) avoid_spread_region(mat, r0, c0, k);
   return n;
+}
+
+void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
+  region_id_ = static_cast<uint8_t>(region_id_ % 255 + 1);  // 1..255: this region's cells
+  region_box_[3] = 0;
+  if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
+      1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
+    return;
+  const double x = pose_.position_m[0], y = pose_.position_m[1], res = grid_.resolution_m;
+  constexpr double kKeepM = 2.0;  // around the rover (the replan starts there) and the goal
+  int n = 0;
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      const size_t i = grid_.index(r, c);
+      const double px = (c + 0.5) * res, py = (r + 0.5) * res;
+      if (spread_mark_[i] != mat || felt_mark_[i] || grid_.obstacle[i] ||
+          std::hypot(px - x, py - y) <= kKeepM ||
+          std::hypot(px - cfg_.goal_m[0], py - cfg_.goal_m[1]) <= kKeepM)
+        continue;
+      grid_.obstacle[i] = 1;
+      soft_obstacle_[i] = region_id_;
+      ++n;
+    }
+  // Rare event (a new region): update_clearance allocates, as the immobilization reaction's.
+  if (n > 0) {
+    update_clearance(grid_);
+    region_box_ = {r0, c0, k, n};
+  }
+  n_cells_avoided_ += n;
+}
+
+bool PlannerNode::undo_last_avoided_region() {
+  // The region cut the rover off from the goal (e.g. felt right at the start): it stays a cost
+  // (softened material) but not an obstacle.
+  if (region_box_[3] <= 0) return false;
+  const int r0 = region_box_[0], c0 = region_box_[1], k = region_box_[2];
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      const size_t i = grid_.index(r, c);
+      if (soft_obstacle_[i] != region_id_) continue;
+      soft_obstacle_[i] = 0;
+      grid_.obstacle[i] = 0;
+    }
+  update_clearance(grid_);
+  n_cells_avoided_ -= region_box_[3];
+  region_box_[3] = 0;
+  ++n_regions_undone_;
+  return true;
 }
 
 void PlannerNode::command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -620,6 +676,8 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
     ++status_.n_replans;
     ++n_terrain_replans_;
     plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
+    if (status_.state == planner_status_t::STATE_NO_PATH && undo_last_avoided_region())
+      plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
     if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;
       // The cost change, all with the replaced plan's scales (comparable numbers).
@@ -755,7 +813,9 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"immobilization_hazards", n_hazards_},
                                {"terrain_cells_felt", n_cells_felt_},
                                {"terrain_cells_spread", n_cells_spread_},
-                               {"terrain_replans", n_terrain_replans_}};
+                               {"terrain_replans", n_terrain_replans_},
+                               {"terrain_cells_avoided", n_cells_avoided_},
+                               {"terrain_regions_undone", n_regions_undone_}};
   const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   return n;

@@ -73,6 +73,10 @@ class LocalPlanner {
   void set_global(const PlanningGrid* grid, const GlobalPlanner* planner,
                   const std::vector<std::array<double, 2>>* global_path, const double goal_m[2],
                   double phi_goal);
+  // Optional mask over the global grid (rows*cols, 1 = obstacle whatever is perceived): cells the
+  // global planner made obstacles for what they are, not for their shape (terrain feedback: felt
+  // soft soil). nullptr (default): perceived cells follow the slope rule only. Must outlive use.
+  void set_terrain_mask(const std::vector<uint8_t>* mask) { terrain_mask_ = mask; }
   // Moves the window so it is centred on (x, y) (done by cycle() too). No allocation.
   void place(double x_m, double y_m);
   // Writes a perceived patch into the buffer (cells inside the window only). No allocation.
@@ -141,6 +145,7 @@ class LocalPlanner {
   const PlanningGrid* ggrid_ = nullptr;
   const GlobalPlanner* gplanner_ = nullptr;
   const std::vector<std::array<double, 2>>* gpath_ = nullptr;
+  const std::vector<uint8_t>* terrain_mask_ = nullptr;
   double goal_[2] = {0, 0};
   double phi_goal_ = -1e3;
 };

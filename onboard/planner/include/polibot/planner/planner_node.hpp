@@ -14,11 +14,19 @@
 //  - the region it applies to: when the temporal filter's class (posterior >=
 //    terrain_spread_min_probability) disagrees with the prior material map under the rover, the map
 //    is taken to be wrong around there: every cell within terrain_spread_m of the rover whose
-//    material is firmer than the felt one takes it (softening only: believing firm ground that is
-//    soft can bog the rover down, the converse costs a detour). A class felt inside a region it
-//    already spread to is no news (no new region). 10 m by default: about half the
-//    25 m lattice of the material units of the synthetic map and bounded, so one misclassified
-//    stretch repaints at most π·10² m²; driving on extends it where the class keeps being felt.
+//    material is firmer than the felt one takes it, except felt cells (the firm track the rover
+//    came by stays firm: the way back out is known) (softening only: believing firm ground that
+//    is soft can bog the rover down, the converse costs a detour). A class felt inside a region it
+//    already spread to is no news (no new region). 10 m by default: about half a material unit of
+//    the synthetic map (value noise on a 25 m lattice), bounded, so one misclassified stretch
+//    repaints at most π·10² m²; driving on extends it where the class keeps being felt.
+// With terrain_avoid_sinkage_mm > 0, spread cells whose class sinks at least that much (the
+// sinkage service, level ground) become obstacles of the global field and of the local window
+// (LocalPlanner::set_terrain_mask), except felt cells and 2 m around the rover and the goal: the
+// field then leads around the region (back out along the felt track when inside), where c4 alone
+// only re-ranks the N streamlines of an obstacle-only field (all of which may cross the region).
+// A region that leaves the goal unreachable (felt right at the start, say) is undone at once: it
+// stays softened material (a cost) but not an obstacle, and the plan is made again.
 // The planner replans (at most every min_interval_s) when the spread softened cells of the
 // remaining path (the map is wrong where the rover is going: c4 of Eq. 3.61 is a path mean, a local
 // patch hardly moves it), or when the weighted cost of the remaining path rises by more than the
@@ -82,7 +90,8 @@ struct PlannerNodeConfig {
   bool terrain_feedback = true;                 // false: terrain classes never change the map
   double terrain_spread_m = 10.0;               // region a disagreeing felt class applies to
   double terrain_spread_min_probability = 0.8;  // filtered-class posterior needed to spread
-  int stuck_cycles_replan = 30;  // local planner without a path this many cycles -> replan
+  double terrain_avoid_sinkage_mm = 5.0;  // > 0: spread cells sinking this much become obstacles
+  int stuck_cycles_replan = 30;           // local planner without a path this many cycles -> replan
   // Immobilization hazard (POLIBOT_ODOMETRY immobilized, polibot-odometry): stop, back off
   // straight for backoff_s at backoff_speed, mark a disc of block_radius_m ahead of the rover as
   // obstacle in the global grid, replan (replan.hazard_* keys, optional).
@@ -156,6 +165,8 @@ class PlannerNode final : public core::Node {
   bool apply_terrain_class();
   void paint_felt_corridor(int mat);
   int spread_felt_class(int mat);
+  void avoid_spread_region(int mat, int r0, int c0, int k);
+  bool undo_last_avoided_region();
   double remaining_cost() const { return remaining_cost(cost_scale_); }
   double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -171,9 +182,13 @@ class PlannerNode final : public core::Node {
   std::vector<int8_t> prior_material_;  // the map's material layer at start (the prior)
   char felt_detail_[160] = {};          // what the last terrain class changed (status detail)
   std::vector<int8_t> spread_mark_;     // softest class spread to each cell so far (-1 none)
-  int last_spread_ = 0;                 // cells the last class softened by spreading
-  bool map_error_pending_ = false;      // softened cells on the remaining path, not replanned yet
-  double cost_before_error_ = 0;        // remaining cost before that class (plan scales)
+  std::vector<uint8_t> felt_mark_;      // 1 = a felt cell (the spread never overrides it)
+  std::vector<uint8_t> soft_obstacle_;  // region id (1..255) that made the cell an obstacle, 0 none
+  uint8_t region_id_ = 0;
+  std::array<int, 4> region_box_ = {0, 0, 0, 0};  // last region: row, col, half-size, cells
+  int last_spread_ = 0;                           // cells the last class softened by spreading
+  bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
+  double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
   std::unique_ptr<GlobalPlanner> gplanner_;
   std::unique_ptr<LocalPlanner> local_;
   std::unique_ptr<SinkageModel> sinkage_;
@@ -212,7 +227,8 @@ class PlannerNode final : public core::Node {
   int64_t n_hazards_ = 0;
   int64_t n_pose_rejected_decode_ = 0, n_pose_rejected_nonfinite_ = 0, n_pose_rejected_range_ = 0;
   int64_t n_pose_off_map_ = 0, n_no_path_retries_ = 0, n_terrain_rejected_ = 0;
-  int64_t n_cells_felt_ = 0, n_cells_spread_ = 0, n_terrain_replans_ = 0;
+  int64_t n_cells_felt_ = 0, n_cells_spread_ = 0, n_terrain_replans_ = 0, n_cells_avoided_ = 0;
+  int64_t n_regions_undone_ = 0;
   mutable char problem_[300] = {};
 };
 
