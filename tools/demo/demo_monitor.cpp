@@ -5,7 +5,8 @@
 // terrain difficulty, KPI timelines). Exit code 0 when the goal was reached, 1 otherwise.
 //
 //   polibot-demo-monitor --dtm dtm.tif --materials materials.tif --out DIR [--timeout-sim S]
-//                        [--timeout-wall S] [--lcm URL] [--lcm-log FILE]
+//                        [--timeout-wall S] [--lcm URL] [--lcm-log FILE] [--candump FILE]
+// --candump: the run's candump log; the summary then has the motor energy (issue 19).
 // --lcm-log: read a finished run's LCM log (e.g. polibot-closedloop's) instead of live LCM; the
 // summary then has no wall-clock fields, so the same log gives the same bytes.
 // Every message is checked before it is used (monitor.hpp); rejections are in summary.json.
@@ -25,7 +26,7 @@ using polibot::demo::Monitor;
 
 struct Options {
   std::string dtm_path, materials_path, out_dir = ".", url = "udpm://239.255.76.67:7667?ttl=0";
-  std::string log_path;
+  std::string log_path, candump_path;
   double timeout_sim = 600, timeout_wall = 240;
 };
 
@@ -44,6 +45,8 @@ bool parse_args(int argc, char** argv, Options& o) {
       o.url = next();
     else if (a == "--lcm-log")
       o.log_path = next();
+    else if (a == "--candump")
+      o.candump_path = next();
     else if (a == "--timeout-sim")
       o.timeout_sim = std::atof(next().c_str());
     else if (a == "--timeout-wall")
@@ -123,6 +126,7 @@ int main(int argc, char** argv) {
   if (!o.log_path.empty()) {
     try {
       const std::string end_reason = read_log(o.log_path, *mon, o.timeout_sim);
+      if (!o.candump_path.empty()) mon->set_energy(polibot::demo::motor_energy(o.candump_path));
       mon->write_summary(o.out_dir, -1.0, end_reason);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "polibot-demo-monitor: %s\n", e.what());
@@ -147,6 +151,7 @@ int main(int argc, char** argv) {
         mon.get());
   double wall_s = 0;
   const std::string end_reason = watch_live(lcm, *mon, o, wall_s);
+  if (!o.candump_path.empty()) mon->set_energy(polibot::demo::motor_energy(o.candump_path));
   mon->write_summary(o.out_dir, wall_s, end_reason);
   return write_picture(*mon, o);
 }

@@ -67,6 +67,7 @@ Reject Monitor::apply(const sim_ground_truth_t& m) {
   // The simulation time: monotonic, bounded steps (one bad stamp must not end the run).
   if (have_truth_ && (m.utime < truth_.utime || m.utime - truth_.utime > kMaxTimeJumpUs))
     return Reject::kTime;
+  record_terrain_truth(m);  // against the previous truth_
   truth_ = m;
   truth_ring_[truth_head_++ % kTruthRing] = {m.utime,
                                              m.pose.position_m[0],
@@ -92,12 +93,14 @@ void Monitor::record_sample(const sim_ground_truth_t& m) {
   last_sample_ = m.utime;
   samples_.push_back({(m.utime - t0_) * 1e-6, m.pose.position_m[0], m.pose.position_m[1],
                       status_.distance_to_goal_m, susp_.pitch_predicted_rad, m.pose.rpy_rad[1],
-                      last_difficulty_});
+                      last_difficulty_, est_x_, est_y_, slip_est_, m.slip[0]});
 }
 
 // Localization score: POLIBOT_POSE (the estimator's, or the simulator's noisy one) against the
 // truth at the same time stamp.
 Reject Monitor::apply(const pose_t& m) {
+  est_x_ = m.position_m[0];  // for the report's estimated path
+  est_y_ = m.position_m[1];
   const TruthXY* t = truth_at(m.utime);
   if (!t) return Reject::kNone;
   if (loc_d0_ < 0) loc_d0_ = t->dist;
@@ -115,6 +118,7 @@ Reject Monitor::apply(const pose_t& m) {
 Reject Monitor::apply(const odometry_state_t& m) {
   ++odo_msgs_;
   odo_hazards_ = m.hazard_raised;
+  if (m.status != odometry_state_t::STATUS_INITIALIZING) slip_est_ = m.slip[0];
   const TruthXY* t = truth_at(m.utime);
   if (!t || m.status == odometry_state_t::STATUS_INITIALIZING) return Reject::kNone;
   enc_final_ = std::hypot(m.encoder_pose[0] - t->x, m.encoder_pose[1] - t->y);
@@ -157,6 +161,7 @@ Reject Monitor::apply(const terrain_class_t& m) {
     reasons_[why]++;
     return Reject::kNone;
   }
+  record_felt(m);
   bool mixed = false;
   const int label = window_label(m, mixed);
   if (label < 0 || label > 2 || mixed) {
@@ -197,6 +202,7 @@ Reject Monitor::apply(const suspension_state_t& m) {
 }
 
 Reject Monitor::apply(const planner_status_t& m) {
+  record_replan(m);
   status_ = m;
   have_status_ = true;
   if (initial_distance_ < 0 && m.distance_to_goal_m > 0) initial_distance_ = m.distance_to_goal_m;
@@ -212,7 +218,7 @@ Reject Monitor::apply(const path_t& m) {
            p.y_m[0] == m.y_m[0];
   };
   if (global_paths_.empty() || !same(global_paths_.back())) global_paths_.push_back(m);
-  if (global_paths_.size() > 50) global_paths_.erase(global_paths_.begin());
+  if (global_paths_.size() > 50) global_paths_.erase(global_paths_.begin() + 1);  // keep the prior
   return Reject::kNone;
 }
 
@@ -364,6 +370,7 @@ void Monitor::summary_inputs(JsonWriter& j) const {
 std::string Monitor::summary_json(double wall_s, const std::string& end_reason) const {
   JsonWriter j;
   summary_run(j, wall_s, end_reason);
+  summary_feedback(j);
   summary_terrain(j);
   summary_suspension(j);
   summary_localization(j);

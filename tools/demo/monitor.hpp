@@ -15,6 +15,7 @@
 // writing its keys through a JsonWriter; a new block is one more such function called from
 // summary_json().
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -28,6 +29,18 @@ class Mat;
 }
 
 namespace polibot::demo {
+
+// Motor energy from a candump log (issue 19): every MC_L/R_STATUS2 frame (100 Hz) holds the motor
+// current I, the PWM duty d and the bus voltage V; the H-bridge's bus current is d I, so the power
+// drawn is P = V d I [W] (negative when regenerating), held until the next frame of the same
+// controller (gaps over 0.1 s count 0.1 s). Lines that do not parse and frames the codec rejects
+// are counted, never used. ok == false: no STATUS2 frame (or no file).
+struct EnergyResult {
+  double joules = 0;
+  int64_t frames = 0, rejected = 0;
+  bool ok = false;
+};
+EnergyResult motor_energy(const std::string& candump_path);
 
 // The channels the monitor reads.
 extern const char* const kMonitorChannels[8];
@@ -49,12 +62,29 @@ class Monitor {
   void write_summary(const std::string& dir, double wall_s, const std::string& end_reason) const;
   // Writes dir/report.png (the map panels when dtm is given).
   void write_report(const std::string& dir, const planner::Dtm* dtm) const;
+  // Motor energy of the run (from the candump log, motor_energy()), reported in summary.json.
+  void set_energy(const EnergyResult& e) { energy_ = e; }
 
  private:
   struct Sample {
     double t_s, x, y, dist_goal, pitch_pred, pitch_meas;
-    int difficulty;  // predicted at that time (-1 unknown)
+    int difficulty;                // predicted at that time (-1 unknown)
+    double est_x, est_y;           // last POLIBOT_POSE [m] (NaN before the first)
+    double slip_est, slip_true;    // left track slip: POLIBOT_ODOMETRY's, the simulator's (NaN: none)
   };
+  // One replan as the planner reported it (n_replans went up); truth position [m], s since start.
+  struct ReplanEvent {
+    double t_s, x, y;
+    int reason;
+    std::string detail;
+  };
+  // Where a terrain class was felt (truth position at the window's end), material 0..2 / -1.
+  struct FeltPoint {
+    double x, y;
+    int material;
+  };
+  static constexpr size_t kMaxReplanEvents = 64;  // bounded tables (the rest counted)
+  static constexpr size_t kMaxFeltPoints = 8192;
   struct TruthXY {
     int64_t t;
     double x, y, dist, yaw_rate, slip[2];
@@ -73,6 +103,9 @@ class Monitor {
   Reject apply(const path_t& m);
   Reject apply(const health_t& m);
   void record_sample(const sim_ground_truth_t& m);
+  void record_terrain_truth(const sim_ground_truth_t& m);  // before truth_ = m
+  void record_replan(const planner_status_t& m);           // before status_ = m
+  void record_felt(const terrain_class_t& m);
   int window_label(const terrain_class_t& m, bool& mixed) const;
   const TruthXY* truth_at(int64_t utime) const;
   double pitch_percentile(double q) const;
@@ -83,11 +116,13 @@ class Monitor {
   void summary_localization(JsonWriter& j) const;
   void summary_processes(JsonWriter& j, double wall_s) const;
   void summary_inputs(JsonWriter& j) const;
+  void summary_feedback(JsonWriter& j) const;
 
   void draw_map(cv::Mat& img, const planner::Dtm& dtm, const Frame& f) const;
   void draw_paths(cv::Mat& img, const Frame& f) const;
   void draw_potential(cv::Mat& img, const planner::Dtm& dtm, const Frame& f) const;
   void draw_timelines(cv::Mat& img, const Frame& f) const;
+  void draw_feedback(cv::Mat& img, const planner::Dtm* dtm, const Frame& f) const;
 
   // scratch copies (decoded, checked, then applied)
   sim_ground_truth_t truth_in_{};
@@ -114,7 +149,17 @@ class Monitor {
   int64_t t0_ = -1, last_sample_ = 0;
   std::vector<std::pair<int64_t, int8_t>> truth_hist_;
   std::vector<Sample> samples_;
-  std::vector<path_t> global_paths_;
+  std::vector<path_t> global_paths_;  // the first (prior) plan and the last 49 new ones
+  // terrain feedback (monitor_feedback.cpp)
+  std::vector<ReplanEvent> replans_;
+  std::vector<FeltPoint> felt_;
+  int64_t replans_dropped_ = 0, felt_dropped_ = 0;
+  EnergyResult energy_;
+  double sand_m_ = 0, sink_sum_ = 0, sink_peak_ = 0, slip_truth_sum_ = 0, slip_truth_peak_ = 0;
+  int64_t sink_n_ = 0, slip_truth_n_ = 0, stall_t0_ = -1;
+  double stall_x_ = 0, stall_y_ = 0, max_stall_s_ = 0;
+  // localization panel: the last estimate
+  double est_x_ = NAN, est_y_ = NAN, slip_est_ = NAN;
   std::map<std::string, health_t> health_;
   std::map<std::string, int> confusion_, reasons_;
   int windows_ = 0, unknown_windows_ = 0, labelled_windows_ = 0, mixed_windows_ = 0, correct_ = 0;

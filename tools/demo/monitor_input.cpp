@@ -244,6 +244,29 @@ JsonWriter& JsonWriter::end() {
   return *this;
 }
 
+JsonWriter& JsonWriter::begin_array(const char* k) {
+  key(k);
+  out_ << "[";
+  ++depth_;
+  if (depth_ < 8) first_[depth_] = true;
+  return *this;
+}
+
+JsonWriter& JsonWriter::begin_item() {
+  bool& first = first_[depth_ < 8 ? depth_ : 7];
+  out_ << (first ? "\n    {" : ",\n    {");
+  first = false;
+  ++depth_;
+  if (depth_ < 8) first_[depth_] = true;
+  return *this;
+}
+
+JsonWriter& JsonWriter::end_array() {
+  out_ << (first_[depth_ < 8 ? depth_ : 7] ? "]" : "\n  ]");
+  if (depth_ > 1) --depth_;
+  return *this;
+}
+
 std::string JsonWriter::text() {
   if (!closed_) out_ << "\n}\n";
   closed_ = true;

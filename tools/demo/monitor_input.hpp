@@ -80,8 +80,10 @@ class InputRejects {
 // A JSON string literal: quotes, backslash and control characters escaped.
 std::string json_string(const std::string& s);
 
-// summary.json writer. Top-level fields one per line, nested objects on the line of their key.
+// summary.json writer. Top-level fields one per line, nested objects on the line of their key,
+// array items one per line.
 //   JsonWriter j; j.field("a", 1.0).begin("b").field("c", "x").end(); j.text();
+//   j.begin_array("r").begin_item().field("t", 1.0).end().end_array();
 class JsonWriter {
  public:
   JsonWriter();
@@ -93,6 +95,9 @@ class JsonWriter {
   JsonWriter& field(const char* key, const char* v) { return field(key, std::string(v)); }
   JsonWriter& begin(const char* key);  // "key": {
   JsonWriter& end();                   // }
+  JsonWriter& begin_array(const char* key);  // "key": [
+  JsonWriter& begin_item();                  // { (an object in the open array)
+  JsonWriter& end_array();                   // ]
   std::string text();                  // closes the top-level object (once)
 
  private:

@@ -66,6 +66,11 @@ void Monitor::draw_paths(cv::Mat& img, const Frame& f) const {
              f.to_px(samples_[i].x, samples_[i].y),
              d >= 0 && d <= 2 ? diff_colour[d] : cv::Scalar(80, 80, 80), 3);
   }
+  // The estimator's path (POLIBOT_POSE at the same samples), over the driven (true) one.
+  for (size_t i = 1; i < samples_.size(); ++i)
+    if (std::isfinite(samples_[i - 1].est_x) && std::isfinite(samples_[i].est_x))
+      cv::line(img, f.to_px(samples_[i - 1].est_x, samples_[i - 1].est_y),
+               f.to_px(samples_[i].est_x, samples_[i].est_y), cv::Scalar(255, 255, 0), 1);
   if (have_status_)
     cv::circle(img, f.to_px(status_.goal_m[0], status_.goal_m[1]), 7, cv::Scalar(200, 0, 200), 2);
   cv::putText(
@@ -132,7 +137,7 @@ void Monitor::draw_potential(cv::Mat& img, const planner::Dtm& dtm, const Frame&
 // KPI timelines under the map: distance to goal, pitch, predicted difficulty.
 void Monitor::draw_timelines(cv::Mat& img, const Frame& f) const {
   auto plot = [&](int row, const char* title, auto getter, auto getter2, double lo, double hi) {
-    const int y0 = f.map_px + 30 + row * f.plot_h;
+    const int y0 = f.map_px + 40 + row * f.plot_h;
     cv::rectangle(img, cv::Rect(40, y0, f.plot_w - 50, f.plot_h - 30), cv::Scalar(0, 0, 0), 1);
     cv::putText(img, title, cv::Point(45, y0 + 12), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                 cv::Scalar(0, 0, 0), 1);
@@ -165,11 +170,46 @@ void Monitor::draw_timelines(cv::Mat& img, const Frame& f) const {
       2, "predicted terrain difficulty (0 low, 1 medium, 2 high, -1 unknown)",
       [](const Sample& s) { return double(s.difficulty); },
       [](const Sample& s) { return double(s.difficulty); }, -1.0, 2.0);
+  // Issue 12: the estimator's left-track slip against the simulator's 1 - v/u (the truth is
+  // meaningless when the track barely turns: clipped to the plot's range).
+  plot(
+      3, "left track slip [-0.5, 1]: blue simulator truth, red polibot-odometry's estimate",
+      [](const Sample& s) { return s.slip_true; }, [](const Sample& s) { return s.slip_est; },
+      -0.5, 1.0);
+}
+
+// Felt terrain softer than the prior map (red rings), the first plan (magenta), numbered replans.
+void Monitor::draw_feedback(cv::Mat& img, const planner::Dtm* dtm, const Frame& f) const {
+  if (!global_paths_.empty()) {
+    const auto& p = global_paths_.front();
+    for (int i = 1; i < p.n_points; ++i)
+      cv::line(img, f.to_px(p.x_m[i - 1], p.y_m[i - 1]), f.to_px(p.x_m[i], p.y_m[i]),
+               cv::Scalar(200, 0, 200), 1);
+  }
+  for (const FeltPoint& fp : felt_) {
+    int prior = -1;
+    if (dtm && !dtm->material.empty() && fp.x >= 0 && fp.y >= 0 && fp.x < dtm->width_m() &&
+        fp.y < dtm->height_extent_m())
+      prior = dtm->material[dtm->index(static_cast<int>(fp.y / dtm->resolution_m),
+                                       static_cast<int>(fp.x / dtm->resolution_m))];
+    if (prior >= 0 && fp.material > prior)
+      cv::circle(img, f.to_px(fp.x, fp.y), 5, cv::Scalar(0, 0, 255), 1);
+  }
+  for (size_t i = 0; i < replans_.size(); ++i) {
+    const cv::Point q = f.to_px(replans_[i].x, replans_[i].y);
+    cv::drawMarker(img, q, cv::Scalar(0, 0, 0), cv::MARKER_TILTED_CROSS, 12, 2);
+    cv::putText(img, cv::format("R%zu", i + 1), q + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX,
+                0.4, cv::Scalar(0, 0, 0), 1);
+  }
+  cv::putText(img,
+              "magenta: first (prior) plan; red rings: felt softer than the map; black R#: "
+              "replans; cyan: estimated (POLIBOT_POSE) path",
+              cv::Point(5, f.map_px + 28), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
 }
 
 void Monitor::write_report(const std::string& dir, const planner::Dtm* dtm) const {
   Frame f;
-  cv::Mat img(f.map_px + 3 * f.plot_h + 40, 2 * f.map_px + 10, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(f.map_px + 4 * f.plot_h + 50, 2 * f.map_px + 10, CV_8UC3, cv::Scalar(255, 255, 255));
   const bool with_map = dtm && dtm->rows > 0;
   if (with_map) {
     f.extent_x = dtm->width_m();
@@ -178,6 +218,7 @@ void Monitor::write_report(const std::string& dir, const planner::Dtm* dtm) cons
     draw_map(img, *dtm, f);
   }
   draw_paths(img, f);
+  draw_feedback(img, dtm, f);
   if (with_map && have_status_) draw_potential(img, *dtm, f);
   draw_timelines(img, f);
   cv::imwrite(dir + "/report.png", img);

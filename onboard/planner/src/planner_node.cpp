@@ -35,9 +35,9 @@ bool all_finite(const double* v, int n, double bound) {
 }
 
 // Material from the classifier's class name, else from its difficulty (Table 4.4 scale).
-int material_of(const terrain_class_t& t) {
-  if (t.class_id == terrain_class_t::CLASS_UNKNOWN) return kMaterialUnknown;
-  const char* n = t.class_name.c_str();
+int material_of(int8_t class_id, const std::string& class_name, int8_t difficulty) {
+  if (class_id == terrain_class_t::CLASS_UNKNOWN) return kMaterialUnknown;
+  const char* n = class_name.c_str();
   auto has = [&](const char* s) { return std::strstr(n, s) != nullptr; };
   if (has("sand") || has("regolith") || has("UNPLOUGHED") || has("unploughed"))
     return kMaterialSand;
@@ -45,7 +45,7 @@ int material_of(const terrain_class_t& t) {
     return kMaterialGravel;
   if (has("paved") || has("concrete") || has("CONCRETE") || has("asphalt") || has("bedrock"))
     return kMaterialPaved;
-  switch (t.difficulty) {
+  switch (difficulty) {
     case terrain_class_t::DIFFICULTY_LOW:
       return kMaterialPaved;
     case terrain_class_t::DIFFICULTY_MEDIUM:
@@ -55,6 +55,17 @@ int material_of(const terrain_class_t& t) {
     default:
       return kMaterialUnknown;
   }
+}
+
+int material_of(const terrain_class_t& t) {
+  return material_of(t.class_id, t.class_name, t.difficulty);
+}
+int filtered_material_of(const terrain_class_t& t) {
+  return material_of(t.filtered_class_id, t.filtered_class_name, t.filtered_difficulty);
+}
+const char* material_name(int m) {
+  static const char* names[] = {"paved", "gravel", "sand"};
+  return m >= 0 && m <= 2 ? names[m] : "unknown";
 }
 
 void set_detail(planner_status_t& s, const char* text) {
@@ -132,6 +143,11 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.terrain_radius_m = p.get_double("terrain_radius_m", 0.0, 50.0, 1.5);
     c.replan_min_interval_s = p.get_double("min_interval_s", 0.0, 600.0, 5.0);
     c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
+    c.terrain_feedback = p.get_bool("terrain_feedback", true);
+    c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 100.0, 10.0);
+    c.terrain_spread_min_probability =
+        p.get_double("terrain_spread_min_probability", 0.0, 1.0, 0.8);
+    c.terrain_avoid_sinkage_mm = p.get_double("terrain_avoid_sinkage_mm", 0.0, 1000.0, 5.0);
     c.hazard_backoff_s = p.get_double("hazard_backoff_s", 0.0, 60.0, 3.0);
     c.hazard_backoff_speed_m_s = p.get_double("hazard_backoff_speed_m_s", 0.0, 1.0, 0.1);
     c.hazard_block_radius_m = p.get_double("hazard_block_radius_m", 0.0, 10.0, 1.0);
@@ -171,6 +187,10 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
     throw core::ParamError(cfg_.materials_source + ": " + e.what());
   }
   grid_ = make_planning_grid(dtm, cfg_.downsample, cfg_.alpha_rad);
+  prior_material_ = grid_.material;
+  spread_mark_.assign(grid_.material.size(), -1);
+  felt_mark_.assign(grid_.material.size(), 0);
+  soft_obstacle_.assign(grid_.material.size(), 0);
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
                            std::to_string(cfg_.goal_m[1]) + ") is off the map");
@@ -190,6 +210,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
   patch_ = std::make_unique<core::TerrainPatchDecoder>();
   local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
+  if (cfg_.terrain_avoid_sinkage_mm > 0) local_->set_terrain_mask(&soft_obstacle_);
   gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).
   terrain_.class_name.reserve(256);
@@ -281,16 +302,16 @@ size_t PlannerNode::closest_global_index(double x, double y) const {
   return best;
 }
 
-double PlannerNode::remaining_cost() const {
+double PlannerNode::remaining_cost(const std::array<double, 4>& scale) const {
   if (gpath_.size() < 2) return 0;
   const size_t i0 =
       std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
   const PathMetrics m = path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
   // Weighted raw costs scaled by the candidate ranges of the plan (c1 rewards clearance).
-  return -cfg_.hapf.weights[0] * m.min_clearance_m / cost_scale_[0] +
-         cfg_.hapf.weights[1] * m.length_m / cost_scale_[1] +
-         cfg_.hapf.weights[2] * m.mean_slope / cost_scale_[2] +
-         cfg_.hapf.weights[3] * m.mean_sinkage_m / cost_scale_[3];
+  return -cfg_.hapf.weights[0] * m.min_clearance_m / scale[0] +
+         cfg_.hapf.weights[1] * m.length_m / scale[1] +
+         cfg_.hapf.weights[2] * m.mean_slope / scale[2] +
+         cfg_.hapf.weights[3] * m.mean_sinkage_m / scale[3];
 }
 
 bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v,
@@ -390,11 +411,27 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   global_dirty_ = true;
 }
 
-void PlannerNode::apply_terrain_class() {
+bool PlannerNode::apply_terrain_class() {
   terrain_new_ = false;
   status_.terrain_difficulty = terrain_.difficulty;
+  felt_detail_[0] = '\0';
+  last_spread_ = 0;
+  if (!cfg_.terrain_feedback) return false;
   const int mat = material_of(terrain_);
-  if (mat == kMaterialUnknown) return;
+  if (mat == kMaterialUnknown) return true;  // nothing written; the cost is still re-checked
+  const double x = pose_.position_m[0], y = pose_.position_m[1];
+  const int prior = prior_material_[grid_.index(grid_.row_of(y), grid_.col_of(x))];
+  paint_felt_corridor(mat);
+  const int spread = last_spread_ = spread_felt_class(mat);
+  // class -> soil (the world's table) -> sinkage (the suspension's service), level ground
+  const double z_mm = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
+  std::snprintf(felt_detail_, sizeof felt_detail_,
+                "terrain: %s felt at (%.1f, %.1f) (sinkage %.1f mm), map said %s, %d cells spread",
+                material_name(mat), x, y, z_mm, material_name(prior), spread);
+  return true;
+}
+
+void PlannerNode::paint_felt_corridor(int mat) {
   // Cells under the rover and in the patch ahead take the felt material.
   const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
   const double res = grid_.resolution_m;
@@ -408,9 +445,89 @@ void PlannerNode::apply_terrain_class() {
       const double along =
           std::clamp(cx * std::cos(yaw) + cy * std::sin(yaw), 0.0, cfg_.terrain_ahead_m);
       const double dx = cx - along * std::cos(yaw), dy = cy - along * std::sin(yaw);
-      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m)
+      if (std::hypot(dx, dy) <= cfg_.terrain_radius_m) {
         grid_.material[grid_.index(r, c)] = static_cast<int8_t>(mat);
+        felt_mark_[grid_.index(r, c)] = 1;
+        ++n_cells_felt_;
+      }
     }
+}
+
+int PlannerNode::spread_felt_class(int mat) {
+  // The region the class applies to (see the header): only a confident filtered class that is
+  // softer than the prior map under the rover spreads, and it only softens cells.
+  const double x = pose_.position_m[0], y = pose_.position_m[1];
+  const int r0 = grid_.row_of(y), c0 = grid_.col_of(x);
+  const int prior = prior_material_[grid_.index(r0, c0)];
+  // Inside a region a class already spread to, the felt class is no news: no new region.
+  if (cfg_.terrain_spread_m <= 0 || filtered_material_of(terrain_) != mat ||
+      !(terrain_.filtered_probability >= cfg_.terrain_spread_min_probability) || prior < 0 ||
+      mat <= prior || spread_mark_[grid_.index(r0, c0)] >= mat)
+    return 0;
+  const double res = grid_.resolution_m, rad = cfg_.terrain_spread_m;
+  const int k = static_cast<int>(std::ceil(rad / res)) + 1;
+  int n = 0;
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      if (std::hypot((c + 0.5) * res - x, (r + 0.5) * res - y) > rad) continue;
+      const size_t i = grid_.index(r, c);
+      spread_mark_[i] = std::max<int8_t>(spread_mark_[i], static_cast<int8_t>(mat));
+      int8_t& m = grid_.material[i];
+      if (m < 0 || m >= mat || felt_mark_[i]) continue;  // what was felt beats what is inferred
+      m = static_cast<int8_t>(mat);
+      ++n;
+    }
+  n_cells_spread_ += n;
+  if (n > 0) avoid_spread_region(mat, r0, c0, k);
+  return n;
+}
+
+void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
+  region_id_ = static_cast<uint8_t>(region_id_ % 255 + 1);  // 1..255: this region's cells
+  region_box_[3] = 0;
+  if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
+      1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
+    return;
+  const double x = pose_.position_m[0], y = pose_.position_m[1], res = grid_.resolution_m;
+  constexpr double kKeepM = 2.0;  // around the rover (the replan starts there) and the goal
+  int n = 0;
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      const size_t i = grid_.index(r, c);
+      const double px = (c + 0.5) * res, py = (r + 0.5) * res;
+      if (spread_mark_[i] != mat || felt_mark_[i] || grid_.obstacle[i] ||
+          std::hypot(px - x, py - y) <= kKeepM ||
+          std::hypot(px - cfg_.goal_m[0], py - cfg_.goal_m[1]) <= kKeepM)
+        continue;
+      grid_.obstacle[i] = 1;
+      soft_obstacle_[i] = region_id_;
+      ++n;
+    }
+  // Rare event (a new region): update_clearance allocates, as the immobilization reaction's.
+  if (n > 0) {
+    update_clearance(grid_);
+    region_box_ = {r0, c0, k, n};
+  }
+  n_cells_avoided_ += n;
+}
+
+bool PlannerNode::undo_last_avoided_region() {
+  // The region cut the rover off from the goal (e.g. felt right at the start): it stays a cost
+  // (softened material) but not an obstacle.
+  if (region_box_[3] <= 0) return false;
+  const int r0 = region_box_[0], c0 = region_box_[1], k = region_box_[2];
+  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
+      const size_t i = grid_.index(r, c);
+      if (soft_obstacle_[i] != region_id_) continue;
+      soft_obstacle_[i] = 0;
+      grid_.obstacle[i] = 0;
+    }
+  update_clearance(grid_);
+  n_cells_avoided_ -= region_box_[3];
+  region_box_[3] = 0;
+  ++n_regions_undone_;
+  return true;
 }
 
 void PlannerNode::command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -462,146 +579,224 @@ void PlannerNode::publish_path(const char* ch, const std::vector<std::array<doub
   out.lcm.publish(ch, path_msg_);
 }
 
+// One 10 Hz step, top to bottom: read the inputs (pose freshness), compute (plan, react, follow),
+// publish (paths, drive command, status), record timing. Each phase is a function below.
 void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
   ++n_steps_;
   const int64_t t0 = mono_ ? mono_() : 0;
   status_.utime = now_us;
-  const bool pose_fresh =
+  const StepInput in = read_inputs(now_us);
+  StepMotion m;
+  compute(now_us, in, m);
+  publish_outputs(now_us, m, out);
+  record_timing(t0);
+  out.lcm.publish(kChStatus, status_);
+}
+
+PlannerNode::StepInput PlannerNode::read_inputs(int64_t now_us) const {
+  StepInput in;
+  in.pose_fresh =
       have_pose_ && now_us - pose_rx_us_ <= static_cast<int64_t>(cfg_.pose_timeout_s * 1e6);
-  const double x = pose_.position_m[0], y = pose_.position_m[1], yaw = pose_.rpy_rad[2];
-  bool drive = false;
-  double v = 0, omega = 0;
-  if (!pose_fresh) {
-    if (have_pose_) ++n_stale_pose_;
-    if (status_.state == planner_status_t::STATE_DRIVING ||
-        status_.state == planner_status_t::STATE_IDLE) {
-      status_.reason = planner_status_t::REASON_NO_POSE;
-      set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
-    }
-  } else if (!grid_.contains(x, y)) {
-    // Off the map: nothing to plan from. Say so and plan as soon as a pose on the map arrives.
-    ++n_pose_off_map_;
-    if (status_.state != planner_status_t::STATE_GOAL_REACHED) {
-      status_.state = planner_status_t::STATE_NO_PATH;
-      status_.reason = planner_status_t::REASON_OFF_MAP;
-      set_detail(status_, "pose is off the map");
-      planned_ = false;
-    }
+  in.x = pose_.position_m[0];
+  in.y = pose_.position_m[1];
+  in.yaw = pose_.rpy_rad[2];
+  return in;
+}
+
+bool PlannerNode::replan_interval_elapsed(int64_t now_us) const {
+  return now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
+}
+
+void PlannerNode::compute(int64_t now_us, const StepInput& in, StepMotion& m) {
+  if (!in.pose_fresh) {
+    on_pose_missing();
+  } else if (!grid_.contains(in.x, in.y)) {
+    on_pose_off_map();
   } else if (!planned_) {
-    plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
+    plan_global(in.x, in.y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
   } else if (status_.state == planner_status_t::STATE_NO_PATH && retry_may_help() &&
-             now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
+             replan_interval_elapsed(now_us)) {
     // A start-dependent failure (start in an obstacle after pose noise, solver failure) can clear
     // when the rover or the map changes: retry at the replanning interval.
     last_replan_us_ = now_us;
     ++n_no_path_retries_;
-    plan_global(x, y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
+    plan_global(in.x, in.y, planner_status_t::STATE_PLANNING, planner_status_t::REASON_NONE);
   } else if (status_.state == planner_status_t::STATE_DRIVING ||
              status_.state == planner_status_t::STATE_REPLANNING) {
-    status_.state = planner_status_t::STATE_DRIVING;
-    if (hazard_reaction(now_us, x, y, yaw, v, omega)) {
-      drive = true;
-    } else if (terrain_new_) {
-      apply_terrain_class();
-      const double now_cost = remaining_cost();
-      const bool may =
-          (now_us - last_replan_us_) >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6);
-      if (may && now_cost - cost_at_plan_ > cfg_.replan_cost_threshold) {
-        last_replan_us_ = now_us;
-        ++n_replans_;
-        ++status_.n_replans;
-        plan_global(x, y, planner_status_t::STATE_REPLANNING,
-                    planner_status_t::REASON_COST_INCREASE);
-        if (status_.state == planner_status_t::STATE_DRIVING)
-          status_.state = planner_status_t::STATE_REPLANNING;
-      }
-    }
-    const double dgoal = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
-    if (drive) {
-      // backing off (hazard_reaction)
-    } else if (dgoal <= cfg_.goal_tolerance_m) {
-      status_.state = planner_status_t::STATE_GOAL_REACHED;
-      status_.reason = planner_status_t::REASON_NONE;
-      set_detail(status_, "goal reached");
-    } else if (status_.state != planner_status_t::STATE_NO_PATH) {
-      if (patch_new_) {
-        const terrain_patch_t& m = patch_->msg();
-        TerrainPatchView pv;
-        pv.origin_x_m = m.origin_m[0];
-        pv.origin_y_m = m.origin_m[1];
-        pv.resolution_m = m.resolution_m;
-        pv.rows = m.rows;
-        pv.cols = m.cols;
-        pv.row_stride = terrain_patch_t::MAX_CELLS;
-        pv.height_m = &m.height_m[0][0];
-        pv.unknown_height = core::TerrainPatchDecoder::unknown_height();
-        local_->place(x, y);
-        local_->ingest_patch(pv);
-        patch_new_ = false;
-      }
-      const int64_t tl = mono_ ? mono_() : 0;
-      const LocalCycleResult lr = local_->cycle(x, y);
-      last_local_ = lr;
-      status_.local_cycle_us = mono_ ? static_cast<double>(mono_() - tl) : 0.0;
-      status_.local_iterations = lr.iterations;
-      status_.n_local_obstacles = lr.new_obstacle_cells;
-      // Pursuit point: on the local path, else on the global path.
-      const std::vector<std::array<double, 2>>& follow = lr.ok ? local_->path() : gpath_;
-      if (!lr.ok) ++n_local_fail_;
-      stuck_ = lr.ok ? 0 : stuck_ + 1;
-      size_t i = lr.ok ? 0 : closest_global_index(x, y);
-      double acc = 0;
-      while (i + 1 < follow.size() && acc < cfg_.pursuit_lookahead_m) {
-        acc += std::hypot(follow[i + 1][0] - follow[i][0], follow[i + 1][1] - follow[i][1]);
-        ++i;
-      }
-      if (!follow.empty()) {
-        const double tx = follow[i][0], ty = follow[i][1];
-        const double e = wrap(std::atan2(ty - y, tx - x) - yaw);
-        if (std::fabs(e) > cfg_.turn_in_place_rad) {
-          v = 0;  // motion primitive: turn on the spot
-          omega = std::copysign(cfg_.max_yaw_rate_rad_s, e);
-        } else {
-          omega = std::clamp(cfg_.yaw_gain * e, -cfg_.max_yaw_rate_rad_s, cfg_.max_yaw_rate_rad_s);
-          const double slow = cfg_.slow_down_m > 0 ? std::min(1.0, dgoal / cfg_.slow_down_m) : 1.0;
-          v = cfg_.max_speed_m_s * std::cos(e) * std::max(0.2, slow);
-        }
-        drive = true;
-      }
-      if (stuck_ >= cfg_.stuck_cycles_replan &&
-          now_us - last_replan_us_ >= static_cast<int64_t>(cfg_.replan_min_interval_s * 1e6)) {
-        stuck_ = 0;
-        last_replan_us_ = now_us;
-        ++n_replans_;
-        ++status_.n_replans;
-        plan_global(x, y, planner_status_t::STATE_REPLANNING,
-                    planner_status_t::REASON_NEW_OBSTACLE);
-      }
-      // Remaining length along the local-then-global path.
-      const size_t gi = closest_global_index(x, y);
-      double rem = 0;
-      for (size_t k = gi; k + 1 < gpath_.size(); ++k)
-        rem += std::hypot(gpath_[k + 1][0] - gpath_[k][0], gpath_[k + 1][1] - gpath_[k][1]);
-      status_.path_remaining_m = rem;
-      publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us,
-                   out);
-    }
-    status_.distance_to_goal_m = dgoal;
+    drive_phase(now_us, in, m);
   }
-  if (pose_fresh) status_.distance_to_goal_m = std::hypot(cfg_.goal_m[0] - x, cfg_.goal_m[1] - y);
+  if (in.pose_fresh)
+    status_.distance_to_goal_m = std::hypot(cfg_.goal_m[0] - in.x, cfg_.goal_m[1] - in.y);
+}
+
+void PlannerNode::on_pose_missing() {
+  if (have_pose_) ++n_stale_pose_;
+  if (status_.state == planner_status_t::STATE_DRIVING ||
+      status_.state == planner_status_t::STATE_IDLE) {
+    status_.reason = planner_status_t::REASON_NO_POSE;
+    set_detail(status_, have_pose_ ? "pose is stale" : "waiting for POLIBOT_POSE");
+  }
+}
+
+void PlannerNode::on_pose_off_map() {
+  // Off the map: nothing to plan from. Say so and plan as soon as a pose on the map arrives.
+  ++n_pose_off_map_;
+  if (status_.state != planner_status_t::STATE_GOAL_REACHED) {
+    status_.state = planner_status_t::STATE_NO_PATH;
+    status_.reason = planner_status_t::REASON_OFF_MAP;
+    set_detail(status_, "pose is off the map");
+    planned_ = false;
+  }
+}
+
+void PlannerNode::drive_phase(int64_t now_us, const StepInput& in, StepMotion& m) {
+  status_.state = planner_status_t::STATE_DRIVING;
+  if (hazard_reaction(now_us, in.x, in.y, in.yaw, m.v, m.omega)) {
+    m.drive = true;
+  } else if (terrain_new_) {
+    terrain_replan(now_us, in.x, in.y);
+  }
+  const double dgoal = std::hypot(cfg_.goal_m[0] - in.x, cfg_.goal_m[1] - in.y);
+  if (m.drive) {
+    // backing off (hazard_reaction)
+  } else if (dgoal <= cfg_.goal_tolerance_m) {
+    status_.state = planner_status_t::STATE_GOAL_REACHED;
+    status_.reason = planner_status_t::REASON_NONE;
+    set_detail(status_, "goal reached");
+  } else if (status_.state != planner_status_t::STATE_NO_PATH) {
+    follow_local(now_us, in, dgoal, m);
+  }
+  status_.distance_to_goal_m = dgoal;
+}
+
+void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
+  const double pre = cfg_.terrain_feedback ? remaining_cost() : 0.0;
+  if (!apply_terrain_class()) return;
+  const double now_cost = remaining_cost();
+  // A map error on the path: the spread softened cells the remaining path crosses. Eq. 3.61 is a
+  // mean over the whole path, so 10 m of sand on 130 m moves the normalized cost by a few
+  // hundredths, far below the threshold: the error itself is the replan reason (kept until the
+  // replan).
+  if (last_spread_ > 0 && now_cost > pre + 1e-9 && !map_error_pending_) {
+    map_error_pending_ = true;
+    cost_before_error_ = pre;
+  }
+  const bool rise = now_cost - cost_at_plan_ > cfg_.replan_cost_threshold;
+  if (replan_interval_elapsed(now_us) && (rise || map_error_pending_)) {
+    const double before = map_error_pending_ ? cost_before_error_ : cost_at_plan_;
+    const std::array<double, 4> old_scale = cost_scale_;
+    map_error_pending_ = false;
+    last_replan_us_ = now_us;
+    ++n_replans_;
+    ++status_.n_replans;
+    ++n_terrain_replans_;
+    plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
+    if (status_.state == planner_status_t::STATE_NO_PATH && undo_last_avoided_region())
+      plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
+    if (status_.state == planner_status_t::STATE_DRIVING) {
+      status_.state = planner_status_t::STATE_REPLANNING;
+      // The cost change, all with the replaced plan's scales (comparable numbers).
+      char d[256];
+      std::snprintf(d, sizeof d,
+                    "%s: remaining cost %.3f -> %.3f (%+.3f), new path %.3f; replanned",
+                    felt_detail_[0] ? felt_detail_ : "terrain", before, now_cost, now_cost - before,
+                    remaining_cost(old_scale));
+      set_detail(status_, d);
+    }
+  }
+}
+
+void PlannerNode::ingest_new_patch(double x, double y) {
+  if (!patch_new_) return;
+  const terrain_patch_t& pm = patch_->msg();
+  TerrainPatchView pv;
+  pv.origin_x_m = pm.origin_m[0];
+  pv.origin_y_m = pm.origin_m[1];
+  pv.resolution_m = pm.resolution_m;
+  pv.rows = pm.rows;
+  pv.cols = pm.cols;
+  pv.row_stride = terrain_patch_t::MAX_CELLS;
+  pv.height_m = &pm.height_m[0][0];
+  pv.unknown_height = core::TerrainPatchDecoder::unknown_height();
+  local_->place(x, y);
+  local_->ingest_patch(pv);
+  patch_new_ = false;
+}
+
+void PlannerNode::follow_local(int64_t now_us, const StepInput& in, double dgoal, StepMotion& m) {
+  ingest_new_patch(in.x, in.y);
+  const int64_t tl = mono_ ? mono_() : 0;
+  const LocalCycleResult lr = local_->cycle(in.x, in.y);
+  last_local_ = lr;
+  status_.local_cycle_us = mono_ ? static_cast<double>(mono_() - tl) : 0.0;
+  status_.local_iterations = lr.iterations;
+  status_.n_local_obstacles = lr.new_obstacle_cells;
+  if (!lr.ok) ++n_local_fail_;
+  stuck_ = lr.ok ? 0 : stuck_ + 1;
+  pursue(lr.ok, in, dgoal, m);
+  if (stuck_ >= cfg_.stuck_cycles_replan && replan_interval_elapsed(now_us)) {
+    stuck_ = 0;
+    last_replan_us_ = now_us;
+    ++n_replans_;
+    ++status_.n_replans;
+    plan_global(in.x, in.y, planner_status_t::STATE_REPLANNING,
+                planner_status_t::REASON_NEW_OBSTACLE);
+  }
+  status_.path_remaining_m = global_remaining_length(in.x, in.y);
+  m.publish_local = true;
+}
+
+void PlannerNode::pursue(bool local_ok, const StepInput& in, double dgoal, StepMotion& m) {
+  // Pursuit point: on the local path, else on the global path.
+  const std::vector<std::array<double, 2>>& follow = local_ok ? local_->path() : gpath_;
+  size_t i = local_ok ? 0 : closest_global_index(in.x, in.y);
+  double acc = 0;
+  while (i + 1 < follow.size() && acc < cfg_.pursuit_lookahead_m) {
+    acc += std::hypot(follow[i + 1][0] - follow[i][0], follow[i + 1][1] - follow[i][1]);
+    ++i;
+  }
+  if (follow.empty()) return;
+  const double tx = follow[i][0], ty = follow[i][1];
+  const double e = wrap(std::atan2(ty - in.y, tx - in.x) - in.yaw);
+  if (std::fabs(e) > cfg_.turn_in_place_rad) {
+    m.v = 0;  // motion primitive: turn on the spot
+    m.omega = std::copysign(cfg_.max_yaw_rate_rad_s, e);
+  } else {
+    m.omega = std::clamp(cfg_.yaw_gain * e, -cfg_.max_yaw_rate_rad_s, cfg_.max_yaw_rate_rad_s);
+    const double slow = cfg_.slow_down_m > 0 ? std::min(1.0, dgoal / cfg_.slow_down_m) : 1.0;
+    m.v = cfg_.max_speed_m_s * std::cos(e) * std::max(0.2, slow);
+  }
+  m.drive = true;
+}
+
+double PlannerNode::global_remaining_length(double x, double y) const {
+  // Remaining length along the global path from its point closest to the rover.
+  const size_t gi = closest_global_index(x, y);
+  double rem = 0;
+  for (size_t k = gi; k + 1 < gpath_.size(); ++k)
+    rem += std::hypot(gpath_[k + 1][0] - gpath_[k][0], gpath_[k + 1][1] - gpath_[k][1]);
+  return rem;
+}
+
+void PlannerNode::publish_outputs(int64_t now_us, const StepMotion& m, core::NodeOutputs& out) {
+  if (m.publish_local)
+    publish_path(kChLocal, local_->path(), path_t::KIND_LOCAL, status_.path_total_cost, now_us,
+                 out);
   // On change, and again every second so late joiners (lcm-spy, a restarted process) see it.
   if (global_dirty_ || (!gpath_.empty() && n_steps_ % 10 == 0)) {
     publish_path(kChGlobal, gpath_, path_t::KIND_GLOBAL, status_.path_total_cost, now_us, out);
     global_dirty_ = false;
   }
-  if (drive)
-    command(v, omega, true, drive_command_t::MODE_SPEED, now_us, out);
+  if (m.drive)
+    command(m.v, m.omega, true, drive_command_t::MODE_SPEED, now_us, out);
   else
     command(0, 0, status_.state != planner_status_t::STATE_IDLE, drive_command_t::MODE_STOP, now_us,
             out);
+}
+
+void PlannerNode::record_timing(int64_t t0) {
   if (mono_ && status_.local_cycle_us <= 0)
     status_.local_cycle_us = static_cast<double>(mono_() - t0);
-  out.lcm.publish(kChStatus, status_);
 }
 
 bool PlannerNode::retry_may_help() const {
@@ -630,7 +825,12 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"stale_pose_steps", n_stale_pose_},
                                {"replans", n_replans_},
                                {"local_no_path_cycles", n_local_fail_},
-                               {"immobilization_hazards", n_hazards_}};
+                               {"immobilization_hazards", n_hazards_},
+                               {"terrain_cells_felt", n_cells_felt_},
+                               {"terrain_cells_spread", n_cells_spread_},
+                               {"terrain_replans", n_terrain_replans_},
+                               {"terrain_cells_avoided", n_cells_avoided_},
+                               {"terrain_regions_undone", n_regions_undone_}};
   const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   return n;

@@ -173,3 +173,35 @@ TEST(DemoMonitorInput, UnknownWindowReasonsAreCountedPerKind) {
 TEST(DemoMonitorInput, JsonStringEscapesEverythingJsonNeeds) {
   EXPECT_EQ(demo::json_string("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\u000a\\u0001\"");
 }
+
+// Issue 19: every replan the planner reports is a replan_events item (costs parsed from the
+// terrain detail, the detail escaped), and the table is bounded.
+TEST(DemoMonitorFeedback, ReplansAreListedWithTheirCostsAndTheTableIsBounded) {
+  Monitor mon;
+  send(mon, "POLIBOT_SIM_TRUTH", truth(1000000));
+  planner_status_t st{};
+  st.state = planner_status_t::STATE_DRIVING;
+  st.distance_to_goal_m = 50;
+  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  st.n_replans = 1;
+  st.reason = planner_status_t::REASON_COST_INCREASE;
+  st.reason_detail = "terrain: sand felt \"here\", remaining cost 0.405 -> 0.685 (+0.280), "
+                     "new path 0.796; replanned";
+  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  std::string s = mon.summary_json(-1, "x");
+  EXPECT_NE(s.find("\"reason\": \"COST_INCREASE\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"cost_before\": 0.4050, \"cost_after_felt\": 0.6850, \"cost_new_path\": 0.7960"),
+            std::string::npos)
+      << s;
+  EXPECT_NE(s.find("sand felt \\\"here\\\""), std::string::npos) << s;
+  for (int k = 2; k < 200; ++k) {
+    st.n_replans = k;
+    send(mon, "POLIBOT_PLANNER_STATUS", st);
+  }
+  s = mon.summary_json(-1, "x");
+  size_t items = 0;
+  for (size_t at = s.find("\"t_s\""); at != std::string::npos; at = s.find("\"t_s\"", at + 1))
+    ++items;
+  EXPECT_EQ(items, 64u);
+  EXPECT_NE(s.find("\"replan_events_dropped\": 135"), std::string::npos) << s;
+}

@@ -73,6 +73,10 @@ class LocalPlanner {
   void set_global(const PlanningGrid* grid, const GlobalPlanner* planner,
                   const std::vector<std::array<double, 2>>* global_path, const double goal_m[2],
                   double phi_goal);
+  // Optional mask over the global grid (rows*cols, 1 = obstacle whatever is perceived): cells the
+  // global planner made obstacles for what they are, not for their shape (terrain feedback: felt
+  // soft soil). nullptr (default): perceived cells follow the slope rule only. Must outlive use.
+  void set_terrain_mask(const std::vector<uint8_t>* mask) { terrain_mask_ = mask; }
   // Moves the window so it is centred on (x, y) (done by cycle() too). No allocation.
   void place(double x_m, double y_m);
   // Writes a perceived patch into the buffer (cells inside the window only). No allocation.
@@ -101,10 +105,22 @@ class LocalPlanner {
   bool global_obstacle_at(double x_m, double y_m) const;
   double global_phi_at(double x_m, double y_m, bool* ok) const;
   void chamfer_clearance();
+  // cycle() phases (see the header comment's steps).
+  void index_window();
+  void mark_obstacles(LocalCycleResult& out);
+  bool perceived_obstacle(int r, int c, size_t li);
+  void set_up_laplace();
+  void solve_window(LocalCycleResult& out);
+  double gradient_at(int r, int c) const;
+  void place_sink(double x, double y, LocalCycleResult& out) const;
+  void add_local(double sx, double sy, double nu, double d0);
+  void superpose_local(const LocalCycleResult& out, double grad_ref);
+  void trace_local_path(double x, double y, LocalCycleResult& out);
 
   LocalPlannerParams p_;
   int n_ = 0;
   int max_path_points_;
+  double slope_limit_;   // tan(α), Eq. 3.47
   int r0_ = 0, c0_ = 0;  // world cell of the window's logical (0, 0)
   bool placed_ = false;
   int64_t shifts_ = 0;
@@ -129,6 +145,7 @@ class LocalPlanner {
   const PlanningGrid* ggrid_ = nullptr;
   const GlobalPlanner* gplanner_ = nullptr;
   const std::vector<std::array<double, 2>>* gpath_ = nullptr;
+  const std::vector<uint8_t>* terrain_mask_ = nullptr;
   double goal_[2] = {0, 0};
   double phi_goal_ = -1e3;
 };

@@ -7,9 +7,32 @@
 // POLIBOT_PATH_LOCAL, POLIBOT_DRIVE_COMMAND, and CAN MOTOR_CMD (0x100) every step.
 // States: IDLE (no pose yet) -> PLANNING -> DRIVING <-> REPLANNING -> GOAL_REACHED, or NO_PATH
 // with a reason (goal unreachable, start/goal in an obstacle or off the map, solver failure).
-// Terrain-aware replanning: a terrain class sets the material of the cells under and ahead of the
-// rover; when the weighted cost of the remaining path rises by more than the threshold
-// (normalized like Eqs. 3.58-3.61 with the candidate set's ranges), the planner replans.
+// Terrain feedback (thesis §4.3, issue 19; replan.terrain_feedback, on by default): a terrain class
+// from polibot-proprio is mapped to a material (its soil parameters: the world's soil table), which
+// the sinkage service turns into the sinkage of cost c4 (Eq. 3.61). The class is written into
+//  - the felt cells: under the rover and terrain_ahead_m ahead, terrain_radius_m wide;
+//  - the region it applies to: when the temporal filter's class (posterior >=
+//    terrain_spread_min_probability) disagrees with the prior material map under the rover, the map
+//    is taken to be wrong around there: every cell within terrain_spread_m of the rover whose
+//    material is firmer than the felt one takes it, except felt cells (the firm track the rover
+//    came by stays firm: the way back out is known) (softening only: believing firm ground that
+//    is soft can bog the rover down, the converse costs a detour). A class felt inside a region it
+//    already spread to is no news (no new region). 10 m by default: about half a material unit of
+//    the synthetic map (value noise on a 25 m lattice), bounded, so one misclassified stretch
+//    repaints at most π·10² m²; driving on extends it where the class keeps being felt.
+// With terrain_avoid_sinkage_mm > 0, spread cells whose class sinks at least that much (the
+// sinkage service, level ground) become obstacles of the global field and of the local window
+// (LocalPlanner::set_terrain_mask), except felt cells and 2 m around the rover and the goal: the
+// field then leads around the region (back out along the felt track when inside), where c4 alone
+// only re-ranks the N streamlines of an obstacle-only field (all of which may cross the region).
+// A region that leaves the goal unreachable (felt right at the start, say) is undone at once: it
+// stays softened material (a cost) but not an obstacle, and the plan is made again.
+// The planner replans (at most every min_interval_s) when the spread softened cells of the
+// remaining path (the map is wrong where the rover is going: c4 of Eq. 3.61 is a path mean, a local
+// patch hardly moves it), or when the weighted cost of the remaining path rises by more than the
+// threshold (normalized like Eqs. 3.58-3.61 with the candidate set's ranges); the status detail
+// says what was felt where and the cost change: "remaining cost A -> B, new path C" (all three
+// with the scales of the plan that was replaced, so they compare).
 // The steady-state step (DRIVING without replanning) does no heap allocation.
 #include <array>
 #include <functional>
@@ -26,8 +49,8 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
-#include "polibot/core/world.hpp"
 #include "polibot/core/terrain_patch_decoder.hpp"
+#include "polibot/core/world.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/local_planner.hpp"
@@ -46,8 +69,8 @@ struct PlannerNodeConfig {
   double alpha_rad = 20.0 * M_PI / 180.0;
   bool goal_from_map = true;  // synthetic map: use its goal when goal_m is not given
   double goal_m[2] = {0, 0};
-  VehicleParams vehicle;          // from the world description (world.yaml)
-  std::string geometry_file;      // the world's suspension geometry (sinkage service)
+  VehicleParams vehicle;      // from the world description (world.yaml)
+  std::string geometry_file;  // the world's suspension geometry (sinkage service)
   HapfParams hapf;
   LocalPlannerParams local;
   // drive
@@ -66,7 +89,11 @@ struct PlannerNodeConfig {
   double terrain_ahead_m = 3.0;
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
-  int stuck_cycles_replan = 30;        // local planner without a path this many cycles -> replan
+  bool terrain_feedback = true;                 // false: terrain classes never change the map
+  double terrain_spread_m = 10.0;               // region a disagreeing felt class applies to
+  double terrain_spread_min_probability = 0.8;  // filtered-class posterior needed to spread
+  double terrain_avoid_sinkage_mm = 5.0;  // > 0: spread cells sinking this much become obstacles
+  int stuck_cycles_replan = 30;           // local planner without a path this many cycles -> replan
   // Immobilization hazard (POLIBOT_ODOMETRY immobilized, polibot-odometry): stop, back off
   // straight for backoff_s at backoff_speed, mark a disc of block_radius_m ahead of the rover as
   // obstacle in the global grid, replan (replan.hazard_* keys, optional).
@@ -106,13 +133,44 @@ class PlannerNode final : public core::Node {
   const LocalPlanner& local() const { return *local_; }
   const planner_status_t& status() const { return status_; }
   const LocalCycleResult& last_local() const { return last_local_; }
+  const std::vector<int8_t>& prior_material() const { return prior_material_; }
 
  private:
+  // step() phases: read inputs -> compute -> publish -> record timing.
+  struct StepInput {
+    bool pose_fresh = false;
+    double x = 0, y = 0, yaw = 0;  // last accepted pose (map frame)
+  };
+  struct StepMotion {
+    bool drive = false;          // MODE_SPEED with v/omega, else MODE_STOP
+    double v = 0, omega = 0;     // commanded body speeds
+    bool publish_local = false;  // a local cycle ran: publish its path
+  };
+  StepInput read_inputs(int64_t now_us) const;
+  void compute(int64_t now_us, const StepInput& in, StepMotion& m);
+  void on_pose_missing();
+  void on_pose_off_map();
+  void drive_phase(int64_t now_us, const StepInput& in, StepMotion& m);
+  void terrain_replan(int64_t now_us, double x, double y);
+  void ingest_new_patch(double x, double y);
+  void follow_local(int64_t now_us, const StepInput& in, double dgoal, StepMotion& m);
+  void pursue(bool local_ok, const StepInput& in, double dgoal, StepMotion& m);
+  double global_remaining_length(double x, double y) const;
+  void publish_outputs(int64_t now_us, const StepMotion& m, core::NodeOutputs& out);
+  void record_timing(int64_t t0);
+  bool replan_interval_elapsed(int64_t now_us) const;
   void plan_global(double x, double y, int8_t state_while, int8_t reason);
   // The immobilization reaction; true while it drives the rover (back-off), v/omega set.
   bool hazard_reaction(int64_t now_us, double x, double y, double yaw, double& v, double& omega);
-  void apply_terrain_class();
-  double remaining_cost() const;
+  // Writes the felt class into the grid (felt cells, and the spread region); false when the map
+  // did not change. Sets felt_detail_ for the replan's status detail.
+  bool apply_terrain_class();
+  void paint_felt_corridor(int mat);
+  int spread_felt_class(int mat);
+  void avoid_spread_region(int mat, int r0, int c0, int k);
+  bool undo_last_avoided_region();
+  double remaining_cost() const { return remaining_cost(cost_scale_); }
+  double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
                core::NodeOutputs& out);
   void publish_path(const char* channel, const std::vector<std::array<double, 2>>& pts, int8_t kind,
@@ -123,7 +181,16 @@ class PlannerNode final : public core::Node {
   PlannerNodeConfig cfg_;
   MonotonicUs mono_;
   PlanningGrid grid_;
-  std::vector<int8_t> plan_material_;  // material at plan time (for the cost-rise test)
+  std::vector<int8_t> prior_material_;  // the map's material layer at start (the prior)
+  char felt_detail_[160] = {};          // what the last terrain class changed (status detail)
+  std::vector<int8_t> spread_mark_;     // softest class spread to each cell so far (-1 none)
+  std::vector<uint8_t> felt_mark_;      // 1 = a felt cell (the spread never overrides it)
+  std::vector<uint8_t> soft_obstacle_;  // region id (1..255) that made the cell an obstacle, 0 none
+  uint8_t region_id_ = 0;
+  std::array<int, 4> region_box_ = {0, 0, 0, 0};  // last region: row, col, half-size, cells
+  int last_spread_ = 0;                           // cells the last class softened by spreading
+  bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
+  double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
   std::unique_ptr<GlobalPlanner> gplanner_;
   std::unique_ptr<LocalPlanner> local_;
   std::unique_ptr<SinkageModel> sinkage_;
@@ -162,6 +229,8 @@ class PlannerNode final : public core::Node {
   int64_t n_hazards_ = 0;
   int64_t n_pose_rejected_decode_ = 0, n_pose_rejected_nonfinite_ = 0, n_pose_rejected_range_ = 0;
   int64_t n_pose_off_map_ = 0, n_no_path_retries_ = 0, n_terrain_rejected_ = 0;
+  int64_t n_cells_felt_ = 0, n_cells_spread_ = 0, n_terrain_replans_ = 0, n_cells_avoided_ = 0;
+  int64_t n_regions_undone_ = 0;
   mutable char problem_[300] = {};
 };
 
