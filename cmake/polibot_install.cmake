@@ -56,11 +56,12 @@ include(CPack)
 # resources), suspension geometry / model / sinkage, maps (DTM, MovingAI, Mars terrain), HAPF
 # planner, proprioceptive features and classifier.
 set(POLIBOT_EXPORTED_LIBS polibot_can_codec polibot_core polibot_geometry polibot_suspension_model
-  polibot_sinkage polibot_maps polibot_planner polibot_proprio polibot_opencv)
+  polibot_sinkage polibot_msgs_view polibot_maps polibot_planner polibot_proprio polibot_opencv)
 install(TARGETS ${POLIBOT_EXPORTED_LIBS} EXPORT polibotTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
-foreach(_dir firmware/can onboard/core onboard/suspension onboard/planner onboard/proprio)
+foreach(_dir firmware/can onboard/core onboard/msgs onboard/maps onboard/suspension onboard/planner
+    onboard/proprio)
   install(DIRECTORY ${CMAKE_SOURCE_DIR}/${_dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
     COMPONENT dev)
 endforeach()

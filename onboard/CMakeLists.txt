@@ -1,6 +1,7 @@
+# The onboard modules, lower layers first (each module's CMakeLists.txt is required).
 add_subdirectory(core)
+add_subdirectory(msgs)
+add_subdirectory(maps)
 foreach(module can_bus proprio suspension planner odometry)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+  add_subdirectory(${module})
 endforeach()

@@ -7,21 +7,18 @@ add_library(polibot_sim_model STATIC src/vehicle_geometry.cpp src/terrain.cpp sr
 target_include_directories(polibot_sim_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(polibot_sim_model PUBLIC polibot_core PkgConfig::BULLET PRIVATE polibot_maps polibot_geometry)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation.cpp)
-  add_library(polibot_sim STATIC src/simulation.cpp src/scenario.cpp src/validation.cpp
-    src/patch_message.cpp)
-  target_include_directories(polibot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(polibot_sim PUBLIC polibot_sim_model polibot_fw_motor_controller
-    polibot_fw_sensor_node polibot_can_codec polibot_core polibot_lcmtypes)
+add_library(polibot_sim STATIC src/simulation.cpp src/scenario.cpp src/validation.cpp)
+target_include_directories(polibot_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(polibot_sim PUBLIC polibot_sim_model polibot_fw_motor_controller
+  polibot_fw_sensor_node polibot_can_codec polibot_core polibot_msgs polibot_lcmtypes)
 
-  add_executable(polibot-sim src/main.cpp)
-  target_link_libraries(polibot-sim PRIVATE polibot_sim polibot_can_bus polibot_node_runner PkgConfig::LCM)
-  polibot_install_programs(polibot-sim)
+add_executable(polibot-sim src/main.cpp)
+target_link_libraries(polibot-sim PRIVATE polibot_sim polibot_can_bus polibot_node_runner PkgConfig::LCM)
+polibot_install_programs(polibot-sim)
 
-  add_executable(polibot-bench-sim src/bench.cpp)
-  target_link_libraries(polibot-bench-sim PRIVATE polibot_sim polibot_can_bus)
-  set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-sim)
-endif()
+add_executable(polibot-bench-sim src/bench.cpp)
+target_link_libraries(polibot-bench-sim PRIVATE polibot_sim polibot_can_bus)
+set_property(GLOBAL APPEND PROPERTY POLIBOT_BENCHMARKS polibot-bench-sim)
 
 add_executable(polibot-sim-probe EXCLUDE_FROM_ALL src/probe.cpp)
 target_link_libraries(polibot-sim-probe PRIVATE polibot_sim)

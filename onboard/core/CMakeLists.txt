@@ -4,14 +4,9 @@ add_library(polibot_core
   src/timing_stats.cpp)
 target_include_directories(polibot_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(polibot_core PUBLIC polibot_can_codec yaml-cpp)
+target_link_libraries(polibot_core PUBLIC polibot_can_codec polibot_msgs_view yaml-cpp)
 
 # The LCM side of the core: live node runner and LCM-log sinks (used by processes and replay).
-# Message helpers shared by nodes (decode-only, no I/O): terrain patch decoder.
-add_library(polibot_msgs src/terrain_patch_decoder.cpp)
-target_include_directories(polibot_msgs PUBLIC include)
-target_link_libraries(polibot_msgs PUBLIC polibot_lcmtypes)
-
 add_library(polibot_node_runner src/node_runner.cpp src/lcm_sinks.cpp)
 target_include_directories(polibot_node_runner PUBLIC include)
 target_link_libraries(polibot_node_runner PUBLIC polibot_core polibot_lcmtypes PkgConfig::LCM)

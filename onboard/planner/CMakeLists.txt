@@ -1,16 +1,11 @@
-# polibot_maps: DTM / MovingAI I/O, terrain analysis, synthetic Mars terrain (used by the sim too).
-add_library(polibot_maps STATIC
-  src/dtm.cpp src/movingai.cpp src/terrain_analysis.cpp src/mars_terrain.cpp)
-target_include_directories(polibot_maps PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(polibot_maps PUBLIC GDAL::GDAL PRIVATE polibot_opencv)
-
 # polibot_planner: pure planning algorithms (no LCM, no CAN).
 add_library(polibot_planner STATIC
   src/laplace.cpp src/planning_grid.cpp src/hapf.cpp src/sinkage_model.cpp src/kinematics.cpp
-  src/grid_search.cpp src/local_planner.cpp src/traversability.cpp src/hard_maps.cpp
+  src/grid_search.cpp src/local_planner.cpp src/traversability.cpp
   src/path_shortening.cpp src/backbone.cpp)
-target_link_libraries(polibot_planner PUBLIC polibot_maps polibot_core Eigen3::Eigen PRIVATE yaml-cpp polibot_opencv)
+target_include_directories(polibot_planner PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(polibot_planner PUBLIC polibot_maps polibot_msgs_view polibot_core Eigen3::Eigen PRIVATE yaml-cpp polibot_opencv)
 # The solver and the local cycle are tight loops over contiguous arrays: -O3 lets GCC vectorize them
 # (about 20 % faster than the default -O2 of RelWithDebInfo). Not for sanitizer builds.
 if(NOT POLIBOT_SANITIZE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")

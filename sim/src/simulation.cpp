@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "patch_message.hpp"
 #include "polibot/clock_t.hpp"
 #include "polibot/health_t.hpp"
+#include "polibot/msgs/channels.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 #include "polibot/pose_fix_t.hpp"
 #include "polibot/pose_t.hpp"
 #include "polibot/sim_ground_truth_t.hpp"
@@ -19,10 +20,9 @@ struct Simulation::LcmBuffers {
   polibot::sim_ground_truth_t truth{};
   polibot::pose_t pose{};
   polibot::pose_fix_t fix{};
-  PatchMessage* patch = nullptr;
+  msgs::TerrainPatchWriter patch;  // 100 kB, allocated once
   int patch_cells = 0;
   double patch_res = 0.25;
-  ~LcmBuffers() { patch_destroy(patch); }
   polibot::health_t health{};
 };
 
@@ -107,9 +107,9 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   L.health.counter_names.assign(std::begin(names), std::end(names));
   L.health.counter_values.assign(6, 0);
   const double res = terrain_->patch_resolution_m();
-  const int cells =
-      std::min(160, std::max(1, static_cast<int>(std::lround(params_.patch_size_m / res))));
-  L.patch = patch_create(cells, res);
+  const int cells = std::min(
+      msgs::kPatchMaxCells, std::max(1, static_cast<int>(std::lround(params_.patch_size_m / res))));
+  L.patch.reset(cells, cells, res);
   L.patch_cells = cells;
   L.patch_res = res;
 }
@@ -274,7 +274,7 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
   // POLIBOT_CLOCK every sensor tick.
   L.clock.utime = now_us_;
   L.clock.realtime_factor = realtime_factor_;
-  lcm->publish("POLIBOT_CLOCK", L.clock);
+  lcm->publish(msgs::kClock, L.clock);
   // Ground truth.
   polibot::pose_t& p = L.truth.pose;
   p.utime = now_us_;
@@ -299,7 +299,7 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
         t.contacts > 0 ? t.material : polibot::sim_ground_truth_t::MATERIAL_UNKNOWN;
   }
   L.truth.distance_travelled_m = distance_m_;
-  lcm->publish("POLIBOT_SIM_TRUTH", L.truth);
+  lcm->publish(msgs::kSimTruth, L.truth);
   // Localisation-source pose (noisy), 50 Hz.
   if (now_us_ >= next_pose_us_) {
     next_pose_us_ += static_cast<int64_t>(1e6 / params_.pose_rate_hz);
@@ -319,7 +319,7 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     L.pose.orientation[2] = cr * spp * cy + sr * cp * sy;
     L.pose.orientation[3] = cr * cp * sy - sr * spp * cy;
     L.pose.position_std_m = n.pose_noise_m;
-    if (pose_output_.publish_pose) lcm->publish("POLIBOT_POSE", L.pose);
+    if (pose_output_.publish_pose) lcm->publish(msgs::kPose, L.pose);
   }
   const PoseOutput& po = pose_output_;
   if (po.fix_rate_hz > 0 && now_us_ >= next_fix_us_ &&
@@ -336,7 +336,7 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     f.covariance[0][0] = f.covariance[1][1] = po.fix_noise_m * po.fix_noise_m;
     f.covariance[2][2] = f.has_yaw ? po.fix_yaw_noise_rad * po.fix_yaw_noise_rad : 1.0;
     f.source = polibot::pose_fix_t::SOURCE_SIMULATOR;
-    lcm->publish("POLIBOT_POSE_FIX", f);
+    lcm->publish(msgs::kPoseFix, f);
   }
   // Perceived terrain patch centred on the rover, 2 Hz.
   if (now_us_ >= next_patch_us_) {
@@ -348,15 +348,15 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     const double c0y = (std::floor(p.position_m[1] / res - 0.5 * cells) + 0.5) * res;
     const Terrain& ter = *terrain_;
     for (int r = 0; r < cells; ++r) {
-      float* row = patch_row(L.patch, r);
+      float* row = L.patch.row(r);
       for (int c = 0; c < cells; ++c) {
         const double x = c0x + c * res, y = c0y + r * res;
         const bool inside =
             x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
-        row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : patch_unknown_height();
+        row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : msgs::kUnknownHeight;
       }
     }
-    patch_publish(L.patch, lcm, now_us_, c0x, c0y);
+    lcm->publish(msgs::kTerrainPatch, L.patch.stamp(now_us_, c0x, c0y));
   }
   // Health, 1 Hz.
   if (now_us_ >= next_health_us_) {
@@ -371,7 +371,7 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
     L.health.counter_values[3] = mc_[1]->faults();
     L.health.counter_values[4] = static_cast<int64_t>(imu_->sample_errors());
     L.health.counter_values[5] = static_cast<int64_t>(load_cell_->sample_errors());
-    lcm->publish("POLIBOT_HEALTH", L.health);
+    lcm->publish(msgs::kHealth, L.health);
   }
 }
 

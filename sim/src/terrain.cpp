@@ -7,8 +7,8 @@
 #include <random>
 #include <stdexcept>
 
-#include "polibot/planner/dtm.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/dtm.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 
 namespace polibot::sim {
 namespace {
@@ -55,7 +55,7 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
   }
 
   if (t.type_ == "dtm") {
-    planner::DtmLoadOptions opt;
+    maps::DtmLoadOptions opt;
     opt.pixel_size_m = r.get_double("pixel_size_m", 0.0, 1000.0, 1.0);
     opt.png_scale_m = r.get_double("png_scale_m", 1e-9, 1000.0, 0.001);
     auto expand = [](std::string path) {
@@ -77,11 +77,11 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
     const bool generate = r.get_bool("generate_mars_if_missing", false);
     const int64_t mars_seed = r.get_int("mars_seed", 0, INT64_MAX, 1);
     if (generate) {
-      // The planner's seeded synthetic Mars map (same seed -> same map): written once so the
+      // The seeded synthetic Mars map of polibot_maps (same seed -> same map): written once so the
       // planner and the simulator load the same files; its start pose is offered to the scenario.
-      planner::MarsTerrainParams mp;
+      maps::MarsTerrainParams mp;
       mp.seed = static_cast<uint64_t>(mars_seed);
-      const planner::MarsTerrain mars = planner::generate_mars_scenario(mp);
+      const maps::MarsTerrain mars = maps::generate_mars_scenario(mp);
       t.has_start_ = true;
       t.start_[0] = mars.start_m[0];
       t.start_[1] = mars.start_m[1];
@@ -92,12 +92,12 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
         std::filesystem::create_directories(std::filesystem::path(dtm_path).parent_path(), ec);
         if (!mat_path.empty())
           std::filesystem::create_directories(std::filesystem::path(mat_path).parent_path(), ec);
-        planner::save_dtm_geotiff(mars.dtm, dtm_path);
-        if (!mat_path.empty()) planner::save_material_map(mars.dtm, mat_path);
+        maps::save_dtm_geotiff(mars.dtm, dtm_path);
+        if (!mat_path.empty()) maps::save_material_map(mars.dtm, mat_path);
       }
     }
-    planner::Dtm dtm = planner::load_dtm(dtm_path, opt);
-    if (!mat_path.empty()) planner::load_material_map(dtm, mat_path);
+    maps::Dtm dtm = maps::load_dtm(dtm_path, opt);
+    if (!mat_path.empty()) maps::load_material_map(dtm, mat_path);
     t.is_dtm_ = true;
     t.rows_ = dtm.rows;
     t.cols_ = dtm.cols;

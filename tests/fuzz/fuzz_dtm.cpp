@@ -6,7 +6,7 @@
 
 #include <stdexcept>
 
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static bool init = [] {
@@ -21,10 +21,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   VSILFILE* f = VSIFileFromMemBuffer(path, const_cast<GByte*>(data), size, FALSE);
   if (!f) return 0;
   VSIFCloseL(f);
-  polibot::planner::DtmLoadOptions o;
+  polibot::maps::DtmLoadOptions o;
   o.max_cells = 1 << 20;  // the fuzzer's memory limit; the default is checked by the unit tests
   try {
-    const polibot::planner::Dtm d = polibot::planner::load_dtm(path, o);
+    const polibot::maps::Dtm d = polibot::maps::load_dtm(path, o);
     if (d.height_m.size() != static_cast<size_t>(d.rows) * d.cols) __builtin_trap();
   } catch (const std::runtime_error&) {
   }

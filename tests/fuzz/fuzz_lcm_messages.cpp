@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "polibot/core/lcm_decode.hpp"
-#include "polibot/core/terrain_patch_decoder.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 
 namespace {
 template <class M>
@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       decode_as<polibot::pose_t>(d, n, hash);
       break;
     case 1: {
-      static polibot::core::TerrainPatchDecoder patch;
+      static polibot::msgs::TerrainPatchDecoder patch;
       if (hash) {
         std::vector<uint8_t> buf(8 + n);
         const int64_t h = polibot::terrain_patch_t::getHash();

@@ -16,7 +16,7 @@
 #include "fuzz_util.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/world.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "polibot/proprio/proprio_node.hpp"
 #include "polibot/suspension/suspension_node.hpp"
@@ -51,7 +51,7 @@ Rig& rig() {
     auto* g = new Rig;
     const std::string dir = "/tmp/polibot_fuzz_nodes_" + std::to_string(getpid());
     std::filesystem::create_directories(dir);
-    planner::MarsTerrainParams p;
+    maps::MarsTerrainParams p;
     p.seed = 3;
     p.size_m = 40;
     p.min_start_goal_m = 20;
@@ -60,8 +60,8 @@ Rig& rig() {
     p.crater_radius_max_m = 4;
     p.n_craters = 2;
     p.n_rock_fields = 1;
-    const planner::MarsTerrain t = planner::generate_mars_scenario(p);
-    planner::save_dtm_geotiff(t.dtm, dir + "/dtm.tif");
+    const maps::MarsTerrain t = maps::generate_mars_scenario(p);
+    maps::save_dtm_geotiff(t.dtm, dir + "/dtm.tif");
     g->goal[0] = t.goal_m[0];
     g->goal[1] = t.goal_m[1];
     const std::string yaml = "map: {dtm: " + dir + "/dtm.tif, downsample: 2}\ngoal_m: [" +

@@ -18,6 +18,7 @@
 
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/clock.hpp"
+#include "polibot/msgs/channels.hpp"
 
 namespace {
 struct Probe {
@@ -83,7 +84,7 @@ int main(int argc, char** argv) {
   auto bus = polibot::can_bus::open_can_transport(can_url);
   lcm::LCM lcm(lcm_url);
   lcm_subscribe(
-      lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN",
+      lcm.getUnderlyingLCM(), polibot::msgs::kTerrain,
       [](const lcm_recv_buf_t* rb, const char*, void*) {
         polibot::terrain_class_t m{};
         if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) > 0)
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
       },
       nullptr);
   lcm_subscribe(
-      lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH",
+      lcm.getUnderlyingLCM(), polibot::msgs::kTerrainPatch,
       [](const lcm_recv_buf_t*, const char*, void*) {
         if (g_probe->pending_patch_arrival < 0)
           g_probe->pending_patch_arrival = polibot::core::SystemClock::monotonic_us();

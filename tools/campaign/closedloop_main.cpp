@@ -36,6 +36,7 @@
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/sim/simulation.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "replay_registry.hpp"
 
 namespace {
@@ -63,9 +64,9 @@ struct Options {
 
 // What polibot-demo-monitor reads (--log monitor): the terrain patches and the high-rate sensor
 // channels are most of a full log.
-const char* kMonitorChannels[] = {"POLIBOT_SIM_TRUTH",   "POLIBOT_TERRAIN",
-                                  "POLIBOT_SUSPENSION",  "POLIBOT_PLANNER_STATUS",
-                                  "POLIBOT_PATH_GLOBAL", "POLIBOT_HEALTH"};
+const char* kMonitorChannels[] = {polibot::msgs::kSimTruth,   polibot::msgs::kTerrain,
+                                  polibot::msgs::kSuspension,  polibot::msgs::kPlannerStatus,
+                                  polibot::msgs::kPathGlobal, polibot::msgs::kHealth};
 bool monitor_channel(const char* channel) {
   for (const char* c : kMonitorChannels)
     if (std::strcmp(c, channel) == 0) return true;
@@ -84,9 +85,9 @@ class Router final : public polibot::core::MessageSink {
   void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
     // The simulator's health message carries process timings only the live process fills in;
     // here they would be zeros, so it is left out.
-    if (sender_ < 0 && std::strcmp(channel, "POLIBOT_HEALTH") == 0) return;
+    if (sender_ < 0 && std::strcmp(channel, polibot::msgs::kHealth) == 0) return;
     if (log_all_ || monitor_channel(channel)) log_.publish_raw(channel, data, size, utime);
-    if (std::strcmp(channel, "POLIBOT_PLANNER_STATUS") == 0) {
+    if (std::strcmp(channel, polibot::msgs::kPlannerStatus) == 0) {
       polibot::planner_status_t st;
       if (st.decode(data, 0, size) > 0 &&
           (st.state == polibot::planner_status_t::STATE_GOAL_REACHED ||

@@ -19,8 +19,8 @@ target_link_libraries(polibot_plan_tool PUBLIC polibot_planner polibot_maps poli
   PRIVATE polibot_planner_node)
 
 # The drive subcommand runs the planner Node in closed loop (needs the node library).
-add_library(polibot_plan_drive STATIC plan_drive.cpp patch_encoder.cpp)
-target_link_libraries(polibot_plan_drive PUBLIC polibot_plan_tool polibot_planner_node polibot_node_runner
+add_library(polibot_plan_drive STATIC plan_drive.cpp)
+target_link_libraries(polibot_plan_drive PUBLIC polibot_plan_tool polibot_planner_node polibot_msgs polibot_node_runner
   polibot_opencv)
 
 

@@ -27,15 +27,18 @@
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/planner/backbone.hpp"
 #include "polibot/planner/hapf.hpp"
-#include "polibot/planner/hard_maps.hpp"
+#include "polibot/maps/hard_maps.hpp"
 #include "polibot/planner/laplace.hpp"
 #include "polibot/planner/local_planner.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 #include "polibot/planner/planning_grid.hpp"
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
+#include "polibot/msgs/terrain_patch_view.hpp"
 #include "polibot/planner/traversability.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
+namespace msgs = polibot::msgs;
 
 namespace {
 // CPU time of this thread: the goals are "on one core", and the build machine is shared, so wall
@@ -58,14 +61,14 @@ struct Problem {
 
 Problem mars_problem(double size_m, uint64_t seed, pp::PlanningGrid* grid_out, double st[2],
                      double gl[2]) {
-  pp::MarsTerrainParams p;
+  maps::MarsTerrainParams p;
   p.seed = seed;
   p.size_m = size_m;
   p.min_start_goal_m = 0.6 * size_m;
   p.max_start_goal_m = 0.9 * size_m;
   p.blocking_crater_radius_m = 0.1 * size_m;
   p.crater_radius_max_m = std::min(14.0, 0.07 * size_m);
-  const auto t = pp::generate_mars_scenario(p);
+  const auto t = maps::generate_mars_scenario(p);
   const auto g = pp::make_planning_grid(t.dtm, 1, 20.0 * M_PI / 180.0);
   Problem pr;
   pr.rows = g.rows;
@@ -128,7 +131,7 @@ void build_problem(Case* c) {
 void extreme_endpoints(Case* c) {
   const auto& g = c->grid;
   std::vector<int32_t> labels;
-  const int n = pp::label_components(g.obstacle, g.rows, g.cols, &labels);
+  const int n = maps::label_components(g.obstacle, g.rows, g.cols, &labels);
   std::vector<int> size(static_cast<size_t>(std::max(n, 1)), 0);
   for (int32_t l : labels)
     if (l >= 0) ++size[l];
@@ -157,13 +160,13 @@ Case mars_case(double size_m, uint64_t seed) {
 // A 1000 x 1400 crop (250 m x 350 m at 0.25 m) of a 350 m synthetic Mars map: the size of a
 // 10 m USGS DEM tile (979 x 1400).
 Case dem_case() {
-  pp::MarsTerrainParams p;
+  maps::MarsTerrainParams p;
   p.seed = 3;
   p.size_m = 350.0;
   p.n_craters = 40;
   p.n_rock_fields = 20;
-  const auto t = pp::generate_mars_scenario(p);
-  pp::Dtm d = t.dtm;
+  const auto t = maps::generate_mars_scenario(p);
+  maps::Dtm d = t.dtm;
   const int rows = 1000;
   d.rows = rows;
   d.height_m.resize(static_cast<size_t>(rows) * d.cols);
@@ -180,7 +183,7 @@ Case dem_case() {
 Case random_case(int n, double density, uint64_t seed) {
   Case c;
   c.name = "random" + std::to_string(n) + "-" + std::to_string(static_cast<int>(density * 100));
-  c.grid = pp::make_planning_grid(pp::random_obstacle_map(n, n, density, seed), n, n, 1.0);
+  c.grid = pp::make_planning_grid(maps::random_obstacle_map(n, n, density, seed), n, n, 1.0);
   extreme_endpoints(&c);
   build_problem(&c);
   return c;
@@ -405,8 +408,8 @@ int main(int argc, char** argv) {
   if (part("local")) {
     pp::PlanningGrid g;
     double st[2], gl[2];
-    pp::MarsTerrainParams mp;
-    const auto terr = pp::generate_mars_scenario(mp);
+    maps::MarsTerrainParams mp;
+    const auto terr = maps::generate_mars_scenario(mp);
     g = pp::make_planning_grid(terr.dtm, 2, 20.0 * M_PI / 180.0);
     st[0] = terr.start_m[0];
     st[1] = terr.start_m[1];
@@ -433,7 +436,8 @@ int main(int argc, char** argv) {
     local.set_global(&g, &planner, &path, gl, -1e3);
     // Patches: 40 m x 40 m of true heights around the rover (160 x 160 cells), every 5th cycle (2
     // Hz).
-    std::vector<float> patch(160 * 160);
+    constexpr int kCells = msgs::kPatchMaxCells;
+    std::vector<float> patch(kCells * kCells);
     std::vector<double> cyc;
     const int n = quick ? 200 : 1000;
     cyc.reserve(n);
@@ -445,16 +449,17 @@ int main(int argc, char** argv) {
       const auto& q = path[std::min(path.size() - 1, static_cast<size_t>(i) * path.size() / n)];
       pp::TerrainPatchView pv;
       if (i % 5 == 0) {
-        const int r0 = terr.dtm.row_of(q[1]) - 80, c0 = terr.dtm.col_of(q[0]) - 80;
-        for (int r = 0; r < 160; ++r)
-          for (int c = 0; c < 160; ++c) {
+        const int r0 = terr.dtm.row_of(q[1]) - kCells / 2, c0 = terr.dtm.col_of(q[0]) - kCells / 2;
+        for (int r = 0; r < kCells; ++r)
+          for (int c = 0; c < kCells; ++c) {
             const bool in = terr.dtm.in_bounds(r0 + r, c0 + c);
-            patch[r * 160 + c] = in ? terr.dtm.height_m[terr.dtm.index(r0 + r, c0 + c)] : -9999.f;
+            patch[r * kCells + c] =
+                in ? terr.dtm.height_m[terr.dtm.index(r0 + r, c0 + c)] : msgs::kUnknownHeight;
           }
         pv.origin_x_m = terr.dtm.x_of(c0);
         pv.origin_y_m = terr.dtm.y_of(r0);
         pv.resolution_m = terr.dtm.resolution_m;
-        pv.rows = pv.cols = pv.row_stride = 160;
+        pv.rows = pv.cols = pv.row_stride = kCells;
         pv.height_m = patch.data();
       }
       polibot::core::AllocationScope scope;

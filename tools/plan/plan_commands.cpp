@@ -28,16 +28,17 @@
 
 #include "polibot/core/resources.hpp"
 #include "polibot/core/world.hpp"
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
+#include "polibot/maps/hard_maps.hpp"
+#include "polibot/maps/movingai.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
-#include "polibot/planner/hard_maps.hpp"
-#include "polibot/planner/movingai.hpp"
 #include "polibot/planner/path_shortening.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "polibot/planner/planning_grid.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
@@ -108,8 +109,8 @@ void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g,
     for (int c = 0; c < g.cols; ++c) {
       const size_t i = g.index(r, c);
       cv::Vec3b col(235, 235, 235);
-      if (g.material[i] == pp::kMaterialSand) col = cv::Vec3b(140, 230, 250);
-      if (g.material[i] == pp::kMaterialGravel) col = cv::Vec3b(200, 200, 200);
+      if (g.material[i] == maps::kMaterialSand) col = cv::Vec3b(140, 230, 250);
+      if (g.material[i] == maps::kMaterialGravel) col = cv::Vec3b(200, 200, 200);
       if (g.obstacle[i]) col = cv::Vec3b(30, 30, 30);
       img.at<cv::Vec3b>(g.rows - 1 - r, c) = col;
     }
@@ -210,24 +211,24 @@ int cmd_plan(const Args& args) {
   if (movingai == args.has("dem"))
     throw std::runtime_error("give exactly one of --dem FILE or --map FILE");
   pp::PlanningGrid grid;
-  pp::MovingAiMap mai;
+  maps::MovingAiMap mai;
   if (movingai) {
-    mai = pp::load_movingai_map(args.str("map"));
-    grid = pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
+    mai = maps::load_movingai_map(args.str("map"));
+    grid = pp::make_planning_grid(maps::to_planner_grid(mai), mai.height, mai.width, 1.0);
   } else {
-    pp::DtmLoadOptions o;
+    maps::DtmLoadOptions o;
     o.pixel_size_m = args.num("pixel-size", 1.0);
     o.png_scale_m = args.num("png-scale", 0.001);
-    pp::Dtm d = pp::load_dtm(args.str("dem"), o);
-    if (args.has("materials")) pp::load_material_map(d, args.str("materials"));
+    maps::Dtm d = maps::load_dtm(args.str("dem"), o);
+    if (args.has("materials")) maps::load_material_map(d, args.str("materials"));
     grid = pp::make_planning_grid(d, static_cast<int>(args.num("downsample", 1)),
                                   args.num("alpha", 20.0) * M_PI / 180.0);
   }
   const auto s = args.nums("start", 2), gl = args.nums("goal", 2);
   double start[2] = {s[0], s[1]}, goal[2] = {gl[0], gl[1]};
   if (movingai) {  // MovingAI cell indices (x right, y down) -> map metres at the cell centre
-    pp::from_movingai_point(mai, s[0] + 0.5, s[1] + 0.5, 1.0, &start[0], &start[1]);
-    pp::from_movingai_point(mai, gl[0] + 0.5, gl[1] + 0.5, 1.0, &goal[0], &goal[1]);
+    maps::from_movingai_point(mai, s[0] + 0.5, s[1] + 0.5, 1.0, &start[0], &start[1]);
+    maps::from_movingai_point(mai, gl[0] + 0.5, gl[1] + 0.5, 1.0, &goal[0], &goal[1]);
   }
   pp::HapfParams hp;
   hp.n_headings = static_cast<int>(args.num("headings", 12));
@@ -242,7 +243,7 @@ int cmd_plan(const Args& args) {
   const double ms = cpu_ms() - t0;
   auto out_pt = [&](const std::array<double, 2>& p) {
     double x = p[0], y = p[1];
-    if (movingai) pp::to_movingai_point(mai, p[0], p[1], 1.0, &x, &y);
+    if (movingai) maps::to_movingai_point(mai, p[0], p[1], 1.0, &x, &y);
     return "[" + jnum(x) + ", " + jnum(y) + "]";
   };
   std::ostringstream js;
@@ -331,7 +332,8 @@ BenchSetup bench_setup(const Args& args) {
     const int n = static_cast<int>(args.num(maze ? "maze" : "random", 0, true));
     if (n < 3 || n > 8192) throw std::runtime_error("--random/--maze N: N in 3..8192");
     const double density = args.num("density", 0.4);
-    const auto obs = maze ? pp::maze_map(n, n, seed) : pp::random_obstacle_map(n, n, density, seed);
+    const auto obs =
+        maze ? maps::maze_map(n, n, seed) : maps::random_obstacle_map(n, n, density, seed);
     b.grid = pp::make_planning_grid(obs, n, n, 1.0);
     char nm[96];
     if (maze)
@@ -341,7 +343,7 @@ BenchSetup bench_setup(const Args& args) {
                     static_cast<unsigned long long>(seed));
     b.name = nm;
     b.scen_name = "random queries, seed " + std::to_string(seed + 1000);
-    b.queries = pp::random_queries(obs, n, n, n_queries, seed + 1000);
+    b.queries = maps::random_queries(obs, n, n, n_queries, seed + 1000);
     return b;
   }
   const std::string map_path = args.str("map");
@@ -351,16 +353,16 @@ BenchSetup bench_setup(const Args& args) {
     if (!std::filesystem::exists(scen_path))
       throw std::runtime_error("no --scen given and no " + scen_path);
   }
-  const pp::MovingAiMap mai = pp::load_movingai_map(map_path);
-  b.grid = pp::make_planning_grid(pp::to_planner_grid(mai), mai.height, mai.width, 1.0);
+  const maps::MovingAiMap mai = maps::load_movingai_map(map_path);
+  b.grid = pp::make_planning_grid(maps::to_planner_grid(mai), mai.height, mai.width, 1.0);
   b.name = map_path;
   b.scen_name = scen_path;
   const int max_scen = static_cast<int>(args.num("max-scenarios", 1e9));
-  for (const auto& s : pp::load_movingai_scen(scen_path)) {
+  for (const auto& s : maps::load_movingai_scen(scen_path)) {
     if (static_cast<int>(b.queries.size()) >= max_scen) break;
     double st[2], gl[2];
-    pp::from_movingai_point(mai, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
-    pp::from_movingai_point(mai, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
+    maps::from_movingai_point(mai, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
+    maps::from_movingai_point(mai, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
     b.queries.push_back(
         {b.grid.row_of(st[1]), b.grid.col_of(st[0]), b.grid.row_of(gl[1]), b.grid.col_of(gl[0])});
   }

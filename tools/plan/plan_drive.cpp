@@ -15,16 +15,18 @@
 #include <stdexcept>
 #include <utility>
 
-#include "patch_encoder.hpp"
 #include "plan_commands.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/resources.hpp"
 #include "polibot/planner/kinematics.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
+#include "polibot/msgs/channels.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 #include "polibot/planner/planner_node.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace polibot::plan_tool {
 namespace {
@@ -41,11 +43,11 @@ class CountingCan : public core::CanSink {
 int cmd_drive(const Args& args) {
   const std::string out = args.str("out");
   std::filesystem::create_directories(out);
-  pp::MarsTerrainParams mp;
+  maps::MarsTerrainParams mp;
   mp.seed = static_cast<uint64_t>(args.num("seed", 1));
-  const pp::MarsTerrain terr = pp::generate_mars_scenario(mp);
-  pp::save_dtm_geotiff(terr.dtm, out + "/dtm.tif");
-  pp::save_material_map(terr.dtm, out + "/materials.tif");
+  const maps::MarsTerrain terr = maps::generate_mars_scenario(mp);
+  maps::save_dtm_geotiff(terr.dtm, out + "/dtm.tif");
+  maps::save_material_map(terr.dtm, out + "/materials.tif");
   auto r = core::ParamReader::from_file(args.str("params", core::find_config("planner.yaml")));
   pp::PlannerNodeConfig cfg = pp::read_planner_config(
       r, core::load_world(args.str("world", core::default_world_path())));
@@ -68,14 +70,14 @@ int cmd_drive(const Args& args) {
     p.rpy_rad[2] = yaw;
     std::vector<uint8_t> b(p.getEncodedSize());
     p.encode(b.data(), 0, static_cast<int>(b.size()));
-    node.on_lcm("POLIBOT_POSE", b.data(), static_cast<int>(b.size()), t);
+    node.on_lcm(msgs::kPose, b.data(), static_cast<int>(b.size()), t);
   };
   send_pose(0);
   node.step(0, outs);
   if (node.state() != planner_status_t::STATE_DRIVING)
     throw std::runtime_error("planner did not start driving: " + node.status().reason_detail);
   const std::vector<std::array<double, 2>> global0 = node.global_path();
-  pp::Dtm truth = terr.dtm;
+  maps::Dtm truth = terr.dtm;
   const int n_rocks = static_cast<int>(args.num("rocks", 6));
   std::vector<std::array<double, 3>> rocks;
   for (int k = 0; k < n_rocks; ++k) {
@@ -97,10 +99,11 @@ int cmd_drive(const Args& args) {
   std::set<std::pair<long, long>> seen_src, seen_sink;
   const int max_steps = static_cast<int>(args.num("max-steps", 6000));
   int step = 1;
-  std::vector<float> patch(160 * 160);
+  constexpr int kCells = msgs::kPatchMaxCells;  // 40 m of 0.25 m cells
+  std::vector<float> patch(kCells * kCells);
   for (; step < max_steps; ++step) {
     const int64_t t = step * 100000LL;
-    const auto cmd = lcm.decode_all<drive_command_t>("POLIBOT_DRIVE_COMMAND");
+    const auto cmd = lcm.decode_all<drive_command_t>(msgs::kDriveCommand);
     double v = 0, w = 0;
     if (!cmd.empty())
       pp::body_speeds(k, cmd.back().sprocket_speed_rad_s[0], cmd.back().sprocket_speed_rad_s[1], &v,
@@ -110,15 +113,15 @@ int cmd_drive(const Args& args) {
     lcm.clear();
     send_pose(t);
     if (step % 5 == 0) {  // 2 Hz perception: 40 m of true heights around the rover
-      const int r0 = truth.row_of(y) - 80, c0 = truth.col_of(x) - 80;
-      for (int rr = 0; rr < 160; ++rr)
-        for (int cc = 0; cc < 160; ++cc)
-          patch[rr * 160 + cc] = truth.in_bounds(r0 + rr, c0 + cc)
+      const int r0 = truth.row_of(y) - kCells / 2, c0 = truth.col_of(x) - kCells / 2;
+      for (int rr = 0; rr < kCells; ++rr)
+        for (int cc = 0; cc < kCells; ++cc)
+          patch[rr * kCells + cc] = truth.in_bounds(r0 + rr, c0 + cc)
                                      ? truth.height_m[truth.index(r0 + rr, c0 + cc)]
-                                     : -9999.f;
-      const auto b = encode_terrain_patch(t, truth.x_of(c0), truth.y_of(r0), truth.resolution_m,
-                                          160, 160, patch);
-      node.on_lcm("POLIBOT_TERRAIN_PATCH", b.data(), static_cast<int>(b.size()), t);
+                                     : msgs::kUnknownHeight;
+      const auto b = msgs::encode_terrain_patch(t, truth.x_of(c0), truth.y_of(r0),
+                                                truth.resolution_m, kCells, kCells, patch.data());
+      node.on_lcm(msgs::kTerrainPatch, b.data(), static_cast<int>(b.size()), t);
     }
     node.step(t, outs);
     // Marks deduplicated on a 0.5 m lattice (sources are re-derived every cycle).
@@ -148,7 +151,7 @@ int cmd_drive(const Args& args) {
     for (int cc = 0; cc < g.cols; ++cc) {
       const size_t i = g.index(rr, cc);
       cv::Vec3b col(235, 235, 235);
-      if (g.material[i] == pp::kMaterialSand) col = cv::Vec3b(140, 230, 250);
+      if (g.material[i] == maps::kMaterialSand) col = cv::Vec3b(140, 230, 250);
       if (g.obstacle[i]) col = cv::Vec3b(30, 30, 30);
       img.at<cv::Vec3b>(g.rows - 1 - rr, cc) = col;
     }

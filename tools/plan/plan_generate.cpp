@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "plan_commands.hpp"
-#include "polibot/planner/dtm.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/dtm.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 
-namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace polibot::plan_tool {
 
@@ -81,7 +81,7 @@ void write_text_file(const std::string& path, const std::string& text) {
 }
 
 int cmd_generate(const Args& args) {
-  pp::MarsTerrainParams p;
+  maps::MarsTerrainParams p;
   const double seed = args.num("seed", 1);
   if (!(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
     throw std::runtime_error("--seed: a whole number in [0, 2^53] expected");
@@ -90,9 +90,9 @@ int cmd_generate(const Args& args) {
   p.resolution_m = args.num("resolution", p.resolution_m);
   const std::string out = args.str("out");
   std::filesystem::create_directories(out);
-  const pp::MarsTerrain t = pp::generate_mars_scenario(p);
-  pp::save_dtm_geotiff(t.dtm, out + "/dtm.tif");
-  pp::save_material_map(t.dtm, out + "/materials.tif");
+  const maps::MarsTerrain t = maps::generate_mars_scenario(p);
+  maps::save_dtm_geotiff(t.dtm, out + "/dtm.tif");
+  maps::save_material_map(t.dtm, out + "/materials.tif");
   std::ofstream y(out + "/scenario.yaml");
   char buf[512];
   std::snprintf(

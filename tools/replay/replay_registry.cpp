@@ -5,6 +5,7 @@
 #include "polibot/core/params.hpp"
 #include "polibot/core/resources.hpp"
 #include "polibot/core/world.hpp"
+#include "polibot/msgs/channels.hpp"
 #ifdef POLIBOT_HAVE_PROPRIO
 #include "polibot/proprio/proprio_node.hpp"
 #endif
@@ -36,33 +37,30 @@ MadeNode make_node(const std::string& name, const std::string& params_path,
   MadeNode m;
 #ifdef POLIBOT_HAVE_PROPRIO
   if (name == "proprio") {
-    auto cfg = proprio::load_proprio_params(
-        param_file(params_path, "proprio.yaml"));
+    auto cfg = proprio::load_proprio_params(param_file(params_path, "proprio.yaml"));
     auto model = proprio::load_configured_model(cfg);
     m.node = std::make_unique<proprio::ProprioNode>(cfg, model);
-    m.produced_channels = {"POLIBOT_TERRAIN", "POLIBOT_SENSORS"};
+    m.produced_channels = {msgs::kTerrain, msgs::kSensors};
     return m;
   }
 #endif
 #ifdef POLIBOT_HAVE_SUSPENSION
   if (name == "suspension") {
-    auto r = core::ParamReader::from_file(
-        param_file(params_path, "suspension.yaml"));
+    auto r = core::ParamReader::from_file(param_file(params_path, "suspension.yaml"));
     auto cfg = suspension::read_suspension_params(r, world_of(world_path));
     m.node = std::make_unique<suspension::SuspensionNode>(cfg);
-    m.produced_channels = {"POLIBOT_SUSPENSION"};
+    m.produced_channels = {msgs::kSuspension};
     return m;
   }
 #endif
 #ifdef POLIBOT_HAVE_PLANNER
   if (name == "planner") {
-    auto r = core::ParamReader::from_file(
-        param_file(params_path, "planner.yaml"));
+    auto r = core::ParamReader::from_file(param_file(params_path, "planner.yaml"));
     auto cfg = planner::read_planner_config(r, world_of(world_path));
     // No monotonic clock: solve timings stay 0 so the replayed output is deterministic.
     m.node = std::make_unique<planner::PlannerNode>(cfg);
-    m.produced_channels = {"POLIBOT_PLANNER_STATUS", "POLIBOT_PATH_GLOBAL", "POLIBOT_PATH_LOCAL",
-                           "POLIBOT_DRIVE_COMMAND"};
+    m.produced_channels = {msgs::kPlannerStatus, msgs::kPathGlobal, msgs::kPathLocal,
+                           msgs::kDriveCommand};
     return m;
   }
 #endif
@@ -70,7 +68,7 @@ MadeNode make_node(const std::string& name, const std::string& params_path,
   if (name == "odometry") {
     m.node = std::make_unique<odometry::OdometryNode>(
         odometry::load_odometry_params(param_file(params_path, "odometry.yaml")));
-    m.produced_channels = {"POLIBOT_POSE", "POLIBOT_ODOMETRY"};
+    m.produced_channels = {msgs::kPose, msgs::kOdometry};
     return m;
   }
 #endif

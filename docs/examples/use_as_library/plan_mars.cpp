@@ -5,8 +5,8 @@
 
 #include "polibot/core/resources.hpp"
 #include "polibot/core/world.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 #include "polibot/planner/hapf.hpp"
-#include "polibot/planner/mars_terrain.hpp"
 #include "polibot/planner/planning_grid.hpp"
 #include "polibot/planner/sinkage_model.hpp"
 
@@ -16,8 +16,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   namespace pp = polibot::planner;
+  namespace maps = polibot::maps;
   const polibot::core::World world = polibot::core::load_world(argv[1]);
-  const pp::MarsTerrain t = pp::generate_mars_scenario();
+  const maps::MarsTerrain t = maps::generate_mars_scenario();
   const pp::PlanningGrid grid = pp::make_planning_grid(t.dtm, 4, 20.0 * M_PI / 180.0);
   const pp::BekkerSinkageModel sinkage(pp::vehicle_params_from_world(world),
                                        pp::soil_table_from_world(world));

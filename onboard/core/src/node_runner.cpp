@@ -1,17 +1,14 @@
 #include "polibot/core/node_runner.hpp"
 
-#include "polibot/core/resources.hpp"
-#include "polibot/core/world.hpp"
-
 #include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
-#include <cstdlib>
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <lcm/lcm-cpp.hpp>
 #include <polibot/clock_t.hpp>
@@ -21,11 +18,14 @@
 #include "polibot/core/clock.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/realtime.hpp"
+#include "polibot/core/resources.hpp"
 #include "polibot/core/ring_buffer.hpp"
 #include "polibot/core/timing_stats.hpp"
+#include "polibot/core/world.hpp"
 
 #ifdef POLIBOT_HAVE_CAN_BUS
 #include "polibot/can_bus/can_transport.hpp"
+#include "polibot/msgs/channels.hpp"
 #endif
 
 namespace polibot::core {
@@ -49,7 +49,7 @@ class LcmRouter {
     static_cast<LcmRouter*>(self)->route(rbuf, channel);
   }
   void route(const lcm_recv_buf_t* rbuf, const char* channel) {
-    if (sim_clock_ && std::strcmp(channel, "POLIBOT_CLOCK") == 0) {
+    if (sim_clock_ && std::strcmp(channel, msgs::kClock) == 0) {
       polibot::clock_t msg;
       if (msg.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) {
         if (sim_clock_->set(msg.utime) == TimeGate::Verdict::kResync) resynced_ = true;
@@ -92,14 +92,15 @@ class TransportCanSink final : public CanSink {
 #endif
 
 void usage(const char* process_name) {
-  std::fprintf(stderr,
-               "usage: %s [--params FILE] [--world FILE] [--lcm URL] [--can URL]\n"
-               "                  [--clock system|sim] [--duration S] [--rt-priority P] [--no-mlock]\n"
-               "                  [--max-clock-jump S]\n"
-               "  --params default: <config folder>/<process>.yaml; --world default:\n"
-               "  <config folder>/world.yaml. Config folder: $POLIBOT_CONFIG_DIR, <exe>/../etc/polibot\n"
-               "  or <exe>/../../etc/polibot; share folder: $POLIBOT_SHARE_DIR or <exe>/../share/polibot\n",
-               process_name);
+  std::fprintf(
+      stderr,
+      "usage: %s [--params FILE] [--world FILE] [--lcm URL] [--can URL]\n"
+      "                  [--clock system|sim] [--duration S] [--rt-priority P] [--no-mlock]\n"
+      "                  [--max-clock-jump S]\n"
+      "  --params default: <config folder>/<process>.yaml; --world default:\n"
+      "  <config folder>/world.yaml. Config folder: $POLIBOT_CONFIG_DIR, <exe>/../etc/polibot\n"
+      "  or <exe>/../../etc/polibot; share folder: $POLIBOT_SHARE_DIR or <exe>/../share/polibot\n",
+      process_name);
 }
 
 // Strict number parsing for the command line: the whole text, finite, within [lo, hi].
@@ -139,11 +140,11 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   LcmRouter router(node, options.sim_clock ? &sim_clock : nullptr, clock);
   // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
   for (const auto& ch : node.lcm_channels()) {
-    if (ch == "POLIBOT_CLOCK") router.node_subscribed_to_clock_ = true;
+    if (ch == msgs::kClock) router.node_subscribed_to_clock_ = true;
     lcm_subscribe(lcm.getUnderlyingLCM(), ch.c_str(), &LcmRouter::on_message, &router);
   }
   if (options.sim_clock && !router.node_subscribed_to_clock_)
-    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &LcmRouter::on_message, &router);
+    lcm_subscribe(lcm.getUnderlyingLCM(), msgs::kClock, &LcmRouter::on_message, &router);
 
   LcmSink lcm_sink(lcm);
   NullCanSink null_can;
@@ -297,7 +298,7 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
         health.detail.clear();
       }
       last_clock_rejects = clock_rejects;
-      lcm_sink.publish("POLIBOT_HEALTH", health);
+      lcm_sink.publish(msgs::kHealth, health);
       stats.reset();
     }
     if (duration_us > 0 && next_step >= 0 && now - start_time >= duration_us) break;
@@ -386,8 +387,8 @@ int parse_node_flags(int argc, char** argv, const char* process_name, NodeRunner
       const double hi = a == "--rt-priority" ? 99 : 1e9;
       const double lo = a == "--max-clock-jump" ? 1e-3 : 0;
       if (!parse_number(text, lo, hi, &v)) {
-        std::fprintf(stderr, "%s: %s wants a number in [%g, %g], got '%s'\n",
-                     process_name, a.c_str(), lo, hi, text.c_str());
+        std::fprintf(stderr, "%s: %s wants a number in [%g, %g], got '%s'\n", process_name,
+                     a.c_str(), lo, hi, text.c_str());
         return 2;
       }
       if (a == "--duration")
@@ -396,8 +397,7 @@ int parse_node_flags(int argc, char** argv, const char* process_name, NodeRunner
         options.fifo_priority = static_cast<int>(v);
       else
         options.max_clock_jump_s = v;
-    }
-    else if (a == "--no-mlock")
+    } else if (a == "--no-mlock")
       options.lock_memory = false;
     else if (a == "--help" || a == "-h") {
       usage(process_name);
@@ -450,12 +450,11 @@ int run_node_main(int argc, char** argv, const char* process_name,
 
 int run_node_main(int argc, char** argv, const char* process_name,
                   const std::string& default_params, const WorldNodeFactory& factory) {
-  return run_main(argc, argv, process_name, default_params,
-                  [&](ParamReader& p, const std::string& world_path) {
-                    const World world =
-                        load_world(world_path.empty() ? default_world_path() : world_path);
-                    return factory(p, world);
-                  });
+  return run_main(
+      argc, argv, process_name, default_params, [&](ParamReader& p, const std::string& world_path) {
+        const World world = load_world(world_path.empty() ? default_world_path() : world_path);
+        return factory(p, world);
+      });
 }
 
 }  // namespace polibot::core

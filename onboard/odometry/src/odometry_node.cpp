@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstring>
 
+#include "polibot/msgs/channels.hpp"
+
 namespace polibot::odometry {
 namespace {
-constexpr const char* kChFix = "POLIBOT_POSE_FIX";
+constexpr const char* kChFix = msgs::kPoseFix;
 
 FilterConfig read_filter(core::ParamReader f, const TrackGeometry& geometry) {
   FilterConfig c;
@@ -409,7 +411,7 @@ void OdometryNode::publish(int64_t now_us, core::NodeOutputs& out) {
   m.encoder_gyro_pose[1] = enc_gyro_pose_.y_m;
   m.encoder_gyro_pose[2] = enc_gyro_pose_.yaw_rad;
   m.distance_m = distance_m_;
-  out.lcm.publish("POLIBOT_ODOMETRY", m);
+  out.lcm.publish(msgs::kOdometry, m);
   if (!init || status_ == odometry_state_t::STATUS_DIVERGED) return;
   pose_t& p = pose_msg_;
   p.utime = now_us;
@@ -441,7 +443,7 @@ void OdometryNode::publish(int64_t now_us, core::NodeOutputs& out) {
     ++nan_outputs_suppressed_;
     return;
   }
-  out.lcm.publish("POLIBOT_POSE", p);
+  out.lcm.publish(msgs::kPose, p);
 }
 
 int OdometryNode::counters(core::Counter* out, int max) const {

@@ -29,6 +29,7 @@
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/resources.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/odometry/odometry_node.hpp"
 
 using namespace polibot;
@@ -56,7 +57,7 @@ class ScoringSink final : public core::MessageSink {
  public:
   explicit ScoringSink(const std::vector<Truth>& truth) : truth_(truth) {}
   void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
-    if (std::strcmp(channel, "POLIBOT_ODOMETRY") != 0) return;
+    if (std::strcmp(channel, polibot::msgs::kOdometry) != 0) return;
     odometry_state_t m{};
     if (m.decode(data, 0, size) != size) return;
     last_status = m.status;
@@ -168,7 +169,7 @@ int main(int argc, char** argv) try {
     if (!log.good()) throw std::runtime_error("cannot read " + lcm_log);
     sim_ground_truth_t m{};
     while (const lcm::LogEvent* ev = log.readNextEvent()) {
-      if (ev->channel == "POLIBOT_SIM_TRUTH" && m.decode(ev->data, 0, ev->datalen) > 0) {
+      if (ev->channel == polibot::msgs::kSimTruth && m.decode(ev->data, 0, ev->datalen) > 0) {
         truth.push_back({m.utime,
                          m.pose.position_m[0],
                          m.pose.position_m[1],
@@ -176,7 +177,7 @@ int main(int argc, char** argv) try {
                          {m.slip[0], m.slip[1]},
                          m.distance_travelled_m,
                          m.pose.angular_velocity_rad_s[2]});
-      } else if (logged_fixes && ev->channel == "POLIBOT_POSE_FIX") {
+      } else if (logged_fixes && ev->channel == polibot::msgs::kPoseFix) {
         const auto* d = static_cast<const uint8_t*>(ev->data);
         pose_fix_t f{};
         if (f.decode(d, 0, ev->datalen) > 0) logged.push_back({f.utime, {d, d + ev->datalen}});
@@ -239,11 +240,11 @@ int main(int argc, char** argv) try {
       fix.covariance[2][2] = 1e-6;
       fix.source = pose_fix_t::SOURCE_SURVEYED;
       const auto b = encode_fix(fix);
-      node.on_lcm("POLIBOT_POSE_FIX", b.data(), static_cast<int>(b.size()), tick);
+      node.on_lcm(polibot::msgs::kPoseFix, b.data(), static_cast<int>(b.size()), tick);
       if (node.filter().initialized()) initial_sent = true;
     } else if (logged_fixes) {
       while (li < logged.size() && logged[li].first <= tick) {
-        node.on_lcm("POLIBOT_POSE_FIX", logged[li].second.data(),
+        node.on_lcm(polibot::msgs::kPoseFix, logged[li].second.data(),
                     static_cast<int>(logged[li].second.size()), tick);
         ++li;
       }
@@ -256,7 +257,7 @@ int main(int argc, char** argv) try {
       fix.covariance[0][0] = fix.covariance[1][1] = fix_noise * fix_noise;
       fix.covariance[2][2] = 1.0;
       const auto b = encode_fix(fix);
-      node.on_lcm("POLIBOT_POSE_FIX", b.data(), static_cast<int>(b.size()), tick);
+      node.on_lcm(polibot::msgs::kPoseFix, b.data(), static_cast<int>(b.size()), tick);
     }
     node.step(tick, out);
     tick += period;

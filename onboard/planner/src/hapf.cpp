@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 #include "polibot/planner/traversability.hpp"
 
 namespace polibot::planner {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 namespace polibot::planner {
+using maps::kMaterialUnknown;
 namespace {
 inline int floor_div(double v, double res) { return static_cast<int>(std::floor(v / res)); }
 inline int pmod(int a, int n) {

@@ -8,18 +8,31 @@
 #include <stdexcept>
 
 #include "polibot/core/lcm_decode.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/dtm.hpp"
+#include "polibot/maps/mars_terrain.hpp"
+#include "polibot/msgs/channels.hpp"
 
 namespace polibot::planner {
+// The map names this file uses (library polibot_maps).
+using maps::Dtm;
+using maps::generate_mars_scenario;
+using maps::kMaterialGravel;
+using maps::kMaterialPaved;
+using maps::kMaterialSand;
+using maps::kMaterialUnknown;
+using maps::load_dtm;
+using maps::load_material_map;
+using maps::MarsTerrain;
+using maps::MarsTerrainParams;
 namespace {
-constexpr const char* kChPose = "POLIBOT_POSE";
-constexpr const char* kChPatch = "POLIBOT_TERRAIN_PATCH";
-constexpr const char* kChTerrain = "POLIBOT_TERRAIN";
-constexpr const char* kChStatus = "POLIBOT_PLANNER_STATUS";
-constexpr const char* kChGlobal = "POLIBOT_PATH_GLOBAL";
-constexpr const char* kChLocal = "POLIBOT_PATH_LOCAL";
-constexpr const char* kChDrive = "POLIBOT_DRIVE_COMMAND";
-constexpr const char* kChOdometry = "POLIBOT_ODOMETRY";
+constexpr const char* kChPose = msgs::kPose;
+constexpr const char* kChPatch = msgs::kTerrainPatch;
+constexpr const char* kChTerrain = msgs::kTerrain;
+constexpr const char* kChStatus = msgs::kPlannerStatus;
+constexpr const char* kChGlobal = msgs::kPathGlobal;
+constexpr const char* kChLocal = msgs::kPathLocal;
+constexpr const char* kChDrive = msgs::kDriveCommand;
+constexpr const char* kChOdometry = msgs::kOdometry;
 
 // Angle to [-pi, pi] in O(1) for any finite input (a subtraction loop spins for ever on 1e20).
 double wrap(double a) { return std::remainder(a, 2 * M_PI); }
@@ -176,7 +189,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   sinkage_ = make_suspension_sinkage_model(cfg_.bekker, cfg_.gravity_m_s2, cfg_.geometry_file);
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
-  patch_ = std::make_unique<core::TerrainPatchDecoder>();
+  patch_ = std::make_unique<msgs::TerrainPatchDecoder>();
   local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
   gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).
@@ -510,18 +523,8 @@ void PlannerNode::step(int64_t now_us, core::NodeOutputs& out) {
       set_detail(status_, "goal reached");
     } else if (status_.state != planner_status_t::STATE_NO_PATH) {
       if (patch_new_) {
-        const terrain_patch_t& m = patch_->msg();
-        TerrainPatchView pv;
-        pv.origin_x_m = m.origin_m[0];
-        pv.origin_y_m = m.origin_m[1];
-        pv.resolution_m = m.resolution_m;
-        pv.rows = m.rows;
-        pv.cols = m.cols;
-        pv.row_stride = terrain_patch_t::MAX_CELLS;
-        pv.height_m = &m.height_m[0][0];
-        pv.unknown_height = core::TerrainPatchDecoder::unknown_height();
         local_->place(x, y);
-        local_->ingest_patch(pv);
+        local_->ingest_patch(patch_->view());
         patch_new_ = false;
       }
       const int64_t tl = mono_ ? mono_() : 0;

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 
 namespace polibot::planner {
 
@@ -33,23 +33,23 @@ double PlanningGrid::clearance_at(double xc, double yc, double cap) const {
 }
 
 void update_clearance(PlanningGrid& g) {
-  g.clearance = clearance_cells(g.obstacle, g.rows, g.cols);
+  g.clearance = maps::clearance_cells(g.obstacle, g.rows, g.cols);
 }
 
-PlanningGrid make_planning_grid(const Dtm& dtm, int downsample_factor, double alpha_rad) {
-  const Dtm d = downsample(dtm, downsample_factor);
+PlanningGrid make_planning_grid(const maps::Dtm& dtm, int downsample_factor, double alpha_rad) {
+  const maps::Dtm d = maps::downsample(dtm, downsample_factor);
   PlanningGrid g;
   g.rows = d.rows;
   g.cols = d.cols;
   g.resolution_m = d.resolution_m;
-  SlopeMap s = compute_slope(d);
-  g.obstacle = obstacle_map(d, s, alpha_rad);
+  maps::SlopeMap s = maps::compute_slope(d);
+  g.obstacle = maps::obstacle_map(d, s, alpha_rad);
   g.slx = std::move(s.slx);
   g.sly = std::move(s.sly);
   g.sl = std::move(s.sl);
   g.material = d.material.size() == g.obstacle.size()
                    ? d.material
-                   : std::vector<int8_t>(g.obstacle.size(), kMaterialUnknown);
+                   : std::vector<int8_t>(g.obstacle.size(), maps::kMaterialUnknown);
   update_clearance(g);
   return g;
 }
@@ -66,7 +66,7 @@ PlanningGrid make_planning_grid(const std::vector<uint8_t>& obstacle, int rows, 
   g.slx.assign(obstacle.size(), 0.f);
   g.sly.assign(obstacle.size(), 0.f);
   g.sl.assign(obstacle.size(), 0.f);
-  g.material.assign(obstacle.size(), kMaterialPaved);
+  g.material.assign(obstacle.size(), maps::kMaterialPaved);
   update_clearance(g);
   return g;
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "polibot/core/resources.hpp"
+#include "polibot/msgs/channels.hpp"
 
 namespace polibot::proprio {
 
@@ -147,7 +148,7 @@ void ProprioNode::publish_terrain(core::NodeOutputs& out) {
   m.filtered_difficulty =
       fc >= 0 ? pipeline_.classifier()->model().difficulty[fc] : kDifficultyUnknown;
   m.filtered_probability = filter_ ? filter_->probability() : 0.0;
-  out.lcm.publish("POLIBOT_TERRAIN", m);
+  out.lcm.publish(msgs::kTerrain, m);
 }
 
 void ProprioNode::publish_sensors(int64_t now_us, core::NodeOutputs& out) {
@@ -174,7 +175,7 @@ void ProprioNode::publish_sensors(int64_t now_us, core::NodeOutputs& out) {
   for (int i = 0; i < 5; ++i) m.sample_age_us[i] = t[i] < 0 ? -1 : now_us - t[i];
   m.frames_ok = frames_ok_;
   m.frames_rejected = frames_rejected_;
-  out.lcm.publish("POLIBOT_SENSORS", m);
+  out.lcm.publish(msgs::kSensors, m);
 }
 
 int ProprioNode::counters(core::Counter* out, int max) const {

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <cstring>
 
+#include "polibot/msgs/channels.hpp"
+
 namespace polibot::suspension {
 namespace {
-constexpr const char* kPoseChannel = "POLIBOT_POSE";
-constexpr const char* kPatchChannel = "POLIBOT_TERRAIN_PATCH";
-constexpr const char* kOutChannel = "POLIBOT_SUSPENSION";
+constexpr const char* kPoseChannel = msgs::kPose;
+constexpr const char* kPatchChannel = msgs::kTerrainPatch;
+constexpr const char* kOutChannel = msgs::kSuspension;
 
 bool finite_solution(const SuspensionSolution& s) {
   return SuspensionModel::pack(s).allFinite() && std::isfinite(s.sigma_n) &&
@@ -46,7 +48,7 @@ SuspensionNode::SuspensionNode(const SuspensionNodeConfig& config, const Polibot
     : config_(config),
       geometry_(geometry),
       model_(geometry),
-      patch_(std::make_unique<core::TerrainPatchDecoder>()) {
+      patch_(std::make_unique<msgs::TerrainPatchDecoder>()) {
   model_.options().max_iterations = config_.max_iterations;
   SinkageOptions sinkage_options;
   sinkage_options.gravity_m_s2 = config_.sinkage_gravity_m_s2;
@@ -105,20 +107,7 @@ bool SuspensionNode::sample_profile(int side, double* heights) const {
   const double lat = (side == 0 ? 0.5 : -0.5) * geometry_.track_gauge_m;  // y left
   const int n = config_.profile_samples;
   const double dx = (config_.profile_x_max_m - config_.profile_x_min_m) / (n - 1);
-  const terrain_patch_t& m = patch_->msg();
-  const struct {
-    double origin_x_m, origin_y_m, resolution_m;
-    int rows, cols, stride;
-    const float* heights;
-    float unknown;
-  } p{m.origin_m[0],
-      m.origin_m[1],
-      m.resolution_m,
-      m.rows,
-      m.cols,
-      terrain_patch_t::MAX_CELLS,
-      &m.height_m[0][0],
-      core::TerrainPatchDecoder::unknown_height()};
+  const msgs::TerrainPatchView p = patch_->view();
   double h0 = 0.0;
   for (int k = 0; k <= n; ++k) {
     // k == n: the reference point X = 0 (W3's contact), subtracted so that f_te(0) = 0.
@@ -131,10 +120,10 @@ bool SuspensionNode::sample_profile(int side, double* heights) const {
     const int i = std::min(static_cast<int>(v), p.rows - 2),
               j = std::min(static_cast<int>(u), p.cols - 2);
     const double fu = u - j, fv = v - i;
-    const float* r0 = p.heights + static_cast<std::ptrdiff_t>(i) * p.stride;
-    const float* r1 = r0 + p.stride;
+    const float* r0 = p.height_m + static_cast<std::ptrdiff_t>(i) * p.row_stride;
+    const float* r1 = r0 + p.row_stride;
     const float a = r0[j], b = r0[j + 1], cc = r1[j], d = r1[j + 1];
-    const float unknown = p.unknown;
+    const float unknown = p.unknown_height;
     if (a <= unknown + 1 || b <= unknown + 1 || cc <= unknown + 1 || d <= unknown + 1) return false;
     const double h = (1 - fu) * (1 - fv) * a + fu * (1 - fv) * b + (1 - fu) * fv * cc + fu * fv * d;
     if (!std::isfinite(h)) return false;

@@ -1,5 +1,3 @@
-polibot_add_gtest(test_planner_maps test_dtm.cpp test_movingai.cpp test_mars_terrain.cpp
-  LIBS polibot_maps GDAL::GDAL TIMEOUT 120)
 polibot_add_gtest(test_planner_laplace test_laplace.cpp LIBS polibot_planner polibot_core TIMEOUT 120)
 polibot_add_gtest(test_planner_hapf test_hapf.cpp test_terrain_kinematics.cpp LIBS polibot_planner TIMEOUT 120)
 polibot_add_gtest(test_planner_node test_planner_node.cpp
@@ -10,4 +8,3 @@ polibot_add_gtest(test_planner_hard_maps test_hard_maps.cpp LIBS polibot_planner
 polibot_add_gtest(test_planner_solvers test_planner_solvers.cpp LIBS polibot_planner TIMEOUT 120)
 polibot_add_gtest(test_planner_node_hostile test_planner_node_hostile.cpp
   LIBS polibot_planner_node polibot_node_runner polibot_can_codec TIMEOUT 60)
-polibot_add_gtest(test_planner_map_limits test_map_limits.cpp LIBS polibot_maps GDAL::GDAL TIMEOUT 60)

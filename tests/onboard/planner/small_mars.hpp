@@ -1,12 +1,12 @@
 #pragma once
 // The small synthetic map the planner-node tests drive on (60 m at 0.25 m, start-goal 35-45 m,
 // seed 3): one definition so the tests use the same map.
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 
 namespace polibot::planner::testing {
 
-inline MarsTerrainParams small_mars_params() {
-  MarsTerrainParams p;
+inline maps::MarsTerrainParams small_mars_params() {
+  maps::MarsTerrainParams p;
   p.seed = 3;
   p.size_m = 60;
   p.min_start_goal_m = 35;

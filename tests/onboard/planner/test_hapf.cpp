@@ -6,11 +6,12 @@
 #include <cmath>
 #include <filesystem>
 
+#include "polibot/maps/movingai.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
-#include "polibot/planner/movingai.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
 const std::string kData = POLIBOT_SOURCE_DIR "/tests/onboard/planner/data/";
@@ -22,21 +23,21 @@ class FlatSinkage : public pp::SinkageModel {
 
 struct Case {
   pp::PlanningGrid grid;
-  pp::MovingAiMap map;
-  std::vector<pp::MovingAiScenario> scen;
+  maps::MovingAiMap map;
+  std::vector<maps::MovingAiScenario> scen;
 };
 
 Case load(const std::string& name) {
   Case c;
-  c.map = pp::load_movingai_map(kData + name + ".map");
-  c.grid = pp::make_planning_grid(pp::to_planner_grid(c.map), c.map.height, c.map.width, 1.0);
-  c.scen = pp::load_movingai_scen(kData + name + ".scen");
+  c.map = maps::load_movingai_map(kData + name + ".map");
+  c.grid = pp::make_planning_grid(maps::to_planner_grid(c.map), c.map.height, c.map.width, 1.0);
+  c.scen = maps::load_movingai_scen(kData + name + ".scen");
   return c;
 }
 
-void endpoints(const Case& c, const pp::MovingAiScenario& s, double st[2], double gl[2]) {
-  pp::from_movingai_point(c.map, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
-  pp::from_movingai_point(c.map, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
+void endpoints(const Case& c, const maps::MovingAiScenario& s, double st[2], double gl[2]) {
+  maps::from_movingai_point(c.map, s.start_x + 0.5, s.start_y + 0.5, 1.0, &st[0], &st[1]);
+  maps::from_movingai_point(c.map, s.goal_x + 0.5, s.goal_y + 0.5, 1.0, &gl[0], &gl[1]);
 }
 }  // namespace
 

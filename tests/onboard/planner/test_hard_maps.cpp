@@ -10,12 +10,13 @@
 #include <random>
 #include <string>
 
+#include "polibot/maps/hard_maps.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
-#include "polibot/planner/hard_maps.hpp"
 #include "polibot/planner/traversability.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
 class NoSinkage : public pp::SinkageModel {
@@ -75,7 +76,7 @@ void run_queries(const pp::PlanningGrid& g, int n_queries, uint64_t seed, double
                  const std::string& what, Tally* tally) {
   pp::GlobalPlanner planner(g.rows, g.cols);
   NoSinkage sink;
-  const auto queries = pp::random_queries(g.obstacle, g.rows, g.cols, n_queries, seed);
+  const auto queries = maps::random_queries(g.obstacle, g.rows, g.cols, n_queries, seed);
   for (size_t k = 0; k < queries.size(); ++k) {
     const auto& q = queries[k];
     const double st[2] = {(q[1] + 0.5) * g.resolution_m, (q[0] + 0.5) * g.resolution_m};
@@ -93,7 +94,7 @@ TEST(HardMaps, DenseRandomFieldsEndInAPathOrAVerifiedNoPath) {
   Tally t;
   for (double density : {0.20, 0.30, 0.40, 0.45})
     for (uint64_t seed : {1u, 2u, 3u}) {
-      const auto obs = pp::random_obstacle_map(80, 80, density, seed);
+      const auto obs = maps::random_obstacle_map(80, 80, density, seed);
       const auto g = pp::make_planning_grid(obs, 80, 80, 1.0);
       run_queries(g, 8, 100 + seed, 0.0,
                   "random " + std::to_string(density) + " seed " + std::to_string(seed), &t);
@@ -109,7 +110,7 @@ TEST(HardMaps, DenseRandomFieldsEndInAPathOrAVerifiedNoPath) {
 TEST(HardMaps, MazesWithOneCellCorridorsAreAlwaysSolved) {
   Tally t;
   for (uint64_t seed : {1u, 2u, 3u}) {
-    const auto obs = pp::maze_map(61, 61, seed);
+    const auto obs = maps::maze_map(61, 61, seed);
     const auto g = pp::make_planning_grid(obs, 61, 61, 1.0);
     run_queries(g, 6, 200 + seed, 0.0, "maze seed " + std::to_string(seed), &t);
     if (HasFatalFailure()) return;
@@ -123,7 +124,7 @@ TEST(HardMaps, MazesWithOneCellCorridorsAreAlwaysSolved) {
 // the slope limit too.
 TEST(HardMaps, RoughTerrainPathsStayUnderTheSlopeLimit) {
   const int n = 80;
-  pp::Dtm d;
+  maps::Dtm d;
   d.rows = d.cols = n;
   d.resolution_m = 1.0;
   d.height_m.assign(n * n, 0.f);

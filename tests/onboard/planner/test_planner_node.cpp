@@ -16,11 +16,12 @@
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/planner/kinematics.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "small_mars.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
 
@@ -44,7 +45,7 @@ class RecordingCan : public polibot::core::CanSink {
 
 struct Scenario {
   std::string dir;
-  pp::MarsTerrain terrain;
+  maps::MarsTerrain terrain;
 };
 
 // A small synthetic map saved as GeoTIFF + materials (60 m at 0.25 m, start-goal 35-45 m).
@@ -54,9 +55,9 @@ const Scenario& small_scenario() {
     out.dir = (std::filesystem::temp_directory_path() / ("pb_node_" + std::to_string(::getpid())))
                   .string();
     std::filesystem::create_directories(out.dir);
-    out.terrain = pp::generate_mars_scenario(pp::testing::small_mars_params());
-    pp::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
-    pp::save_material_map(out.terrain.dtm, out.dir + "/materials.tif");
+    out.terrain = maps::generate_mars_scenario(pp::testing::small_mars_params());
+    maps::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
+    maps::save_material_map(out.terrain.dtm, out.dir + "/materials.tif");
     return out;
   }();
   return s;
@@ -195,7 +196,7 @@ TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
 TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
   const auto& sc = small_scenario();
   // Enclose the goal in a cliff ring (steep walls) and save the map.
-  pp::Dtm d = sc.terrain.dtm;
+  maps::Dtm d = sc.terrain.dtm;
   for (int r = 0; r < d.rows; ++r)
     for (int c = 0; c < d.cols; ++c) {
       const double dist =
@@ -203,7 +204,7 @@ TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
       if (dist > 3.0 && dist < 4.0) d.height_m[d.index(r, c)] += 5.0f;
     }
   const std::string path = sc.dir + "/ring.tif";
-  pp::save_dtm_geotiff(d, path);
+  maps::save_dtm_geotiff(d, path);
   auto cfg = small_config();
   cfg.dtm_path = path;
   pp::PlannerNode node(cfg);
@@ -299,9 +300,9 @@ namespace {
 // whole path ahead.
 pp::PlannerNodeConfig paved_map_config(const std::string& file) {
   const auto& sc = small_scenario();
-  pp::Dtm d = sc.terrain.dtm;
-  std::fill(d.material.begin(), d.material.end(), pp::kMaterialPaved);
-  pp::save_material_map(d, sc.dir + "/" + file);
+  maps::Dtm d = sc.terrain.dtm;
+  std::fill(d.material.begin(), d.material.end(), maps::kMaterialPaved);
+  maps::save_material_map(d, sc.dir + "/" + file);
   auto cfg = small_config();
   cfg.materials_path = sc.dir + "/" + file;
   cfg.replan_min_interval_s = 0;

@@ -15,11 +15,12 @@
 #include "polibot/core/lcm_decode.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/world.hpp"
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "small_mars.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 using polibot::planner_status_t;
 using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
@@ -33,7 +34,7 @@ class NullCan : public polibot::core::CanSink {
 
 struct Scenario {
   std::string dir;
-  pp::MarsTerrain terrain;
+  maps::MarsTerrain terrain;
 };
 
 const Scenario& scenario() {
@@ -43,8 +44,8 @@ const Scenario& scenario() {
         (std::filesystem::temp_directory_path() / ("pb_hostile_" + std::to_string(::getpid())))
             .string();
     std::filesystem::create_directories(out.dir);
-    out.terrain = pp::generate_mars_scenario(pp::testing::small_mars_params());
-    pp::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
+    out.terrain = maps::generate_mars_scenario(pp::testing::small_mars_params());
+    maps::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");
     return out;
   }();
   return s;

@@ -5,13 +5,14 @@
 
 #include <cmath>
 
+#include "polibot/maps/hard_maps.hpp"
 #include "polibot/planner/backbone.hpp"
-#include "polibot/planner/hard_maps.hpp"
 #include "polibot/planner/laplace.hpp"
 #include "polibot/planner/path_shortening.hpp"
 #include "polibot/planner/traversability.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
 // A 40 % random field (near the percolation threshold) with Dirichlet cells at the two ends of its
@@ -26,7 +27,7 @@ struct Field {
 Field dense_field(int n, uint64_t seed) {
   Field f;
   f.n = n;
-  f.obs = pp::random_obstacle_map(n, n, 0.40, seed);
+  f.obs = maps::random_obstacle_map(n, n, 0.40, seed);
   const auto grid = pp::make_planning_grid(f.obs, n, n, 1.0);
   std::vector<uint8_t> trav, comp;
   std::vector<int32_t> stack;

@@ -6,13 +6,14 @@
 
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/sinkage_model.hpp"
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 
 namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
-pp::Dtm plane(int n, double res, double gx, double gy) {
-  pp::Dtm d;
+maps::Dtm plane(int n, double res, double gx, double gy) {
+  maps::Dtm d;
   d.resize(n, n, res);
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c)
@@ -23,7 +24,7 @@ pp::Dtm plane(int n, double res, double gx, double gy) {
 
 TEST(TerrainAnalysis, SlopeOfAPlaneIsItsGradient) {
   const auto d = plane(12, 0.5, 0.3, -0.4);
-  const auto s = pp::compute_slope(d);
+  const auto s = maps::compute_slope(d);
   for (int r = 0; r < 12; ++r)
     for (int c = 0; c < 12; ++c) {
       EXPECT_NEAR(s.slx[d.index(r, c)], 0.3, 1e-5);
@@ -36,32 +37,32 @@ TEST(TerrainAnalysis, ObstacleRuleUsesTanAlphaAndUnknownCells) {
   const double alpha = 20.0 * M_PI / 180.0;
   const auto below = plane(8, 1.0, std::tan(alpha) * 0.98, 0.0);
   const auto above = plane(8, 1.0, std::tan(alpha) * 1.02, 0.0);
-  const auto ob = pp::obstacle_map(below, pp::compute_slope(below), alpha);
-  const auto oa = pp::obstacle_map(above, pp::compute_slope(above), alpha);
+  const auto ob = maps::obstacle_map(below, maps::compute_slope(below), alpha);
+  const auto oa = maps::obstacle_map(above, maps::compute_slope(above), alpha);
   for (auto v : ob) EXPECT_EQ(v, 0);
   for (auto v : oa) EXPECT_EQ(v, 1);
   auto u = below;
   u.known[u.index(3, 3)] = 0;
   u.height_m[u.index(3, 3)] = std::nanf("");
-  const auto ou = pp::obstacle_map(u, pp::compute_slope(u), alpha);
+  const auto ou = maps::obstacle_map(u, maps::compute_slope(u), alpha);
   EXPECT_EQ(ou[u.index(3, 3)], 1);
   EXPECT_EQ(ou[u.index(3, 4)], 0);  // one-sided difference next to the unknown cell
 }
 
 TEST(TerrainAnalysis, DownsampleAveragesAndKeepsWorstMaterial) {
-  pp::Dtm d;
+  maps::Dtm d;
   d.resize(9, 9, 0.25);
   for (size_t i = 0; i < d.height_m.size(); ++i) {
     d.height_m[i] = static_cast<float>(i % 9);
-    d.material[i] = pp::kMaterialPaved;
+    d.material[i] = maps::kMaterialPaved;
   }
-  d.material[d.index(1, 1)] = pp::kMaterialSand;
-  const auto s = pp::downsample(d, 3);
+  d.material[d.index(1, 1)] = maps::kMaterialSand;
+  const auto s = maps::downsample(d, 3);
   EXPECT_EQ(s.rows, 3);
   EXPECT_DOUBLE_EQ(s.resolution_m, 0.75);
   EXPECT_FLOAT_EQ(s.height_m[s.index(0, 0)], 1.0f);  // mean of 0,1,2
-  EXPECT_EQ(s.material[s.index(0, 0)], pp::kMaterialSand);
-  EXPECT_EQ(s.material[s.index(1, 1)], pp::kMaterialPaved);
+  EXPECT_EQ(s.material[s.index(0, 0)], maps::kMaterialSand);
+  EXPECT_EQ(s.material[s.index(1, 1)], maps::kMaterialPaved);
 }
 
 TEST(Kinematics, InverseAndForwardModelsAgree) {

@@ -1,23 +1,14 @@
 #include "patch_encoder.hpp"
 
-#include <memory>
-#include <polibot/terrain_patch_t.hpp>
+#include "polibot/msgs/terrain_patch.hpp"
 
 std::vector<uint8_t> encode_patch(double ox, double oy, double res, int rows, int cols,
                                   const std::function<float(double, double)>& height) {
-  auto m = std::make_unique<polibot::terrain_patch_t>();
-  m->utime = 1;
-  m->origin_m[0] = ox;
-  m->origin_m[1] = oy;
-  m->resolution_m = res;
-  m->rows = static_cast<int16_t>(rows);
-  m->cols = static_cast<int16_t>(cols);
-  for (int i = 0; i < 160; ++i)
-    for (int j = 0; j < 160; ++j)
-      m->height_m[i][j] = (i < rows && j < cols) ? height(ox + j * res, oy + i * res) : -9999.0f;
-  std::vector<uint8_t> buf(m->getEncodedSize());
-  m->encode(buf.data(), 0, static_cast<int>(buf.size()));
-  return buf;
+  std::vector<float> h(static_cast<size_t>(rows) * cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j)
+      h[static_cast<size_t>(i) * cols + j] = height(ox + j * res, oy + i * res);
+  return polibot::msgs::encode_terrain_patch(1, ox, oy, res, rows, cols, h.data());
 }
 
-float patch_unknown_height() { return -9999.0f; }
+float patch_unknown_height() { return polibot::msgs::kUnknownHeight; }

@@ -1,5 +1,5 @@
 #pragma once
-// Builds encoded terrain_patch_t messages for the node tests.
+// Builds encoded terrain_patch_t messages for the node tests (with polibot_msgs' encoder).
 #include <cstdint>
 #include <functional>
 #include <vector>

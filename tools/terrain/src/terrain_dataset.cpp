@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "polibot/msgs/channels.hpp"
+
 namespace fs = std::filesystem;
 using namespace polibot::proprio;
 
@@ -316,7 +318,7 @@ Dataset dataset_from_sim_run(const SimRun& run, const ProprioConfig& config) {
     if (!log.good()) throw std::runtime_error(run.lcm_path + ": cannot open LCM log");
     const lcm::LogEvent* ev;
     while ((ev = log.readNextEvent()) != nullptr) {
-      if (ev->channel != "POLIBOT_SIM_TRUTH") continue;
+      if (ev->channel != msgs::kSimTruth) continue;
       sim_ground_truth_t msg;
       if (msg.decode(ev->data, 0, ev->datalen) < 0) continue;
       truth.push_back({msg.utime, msg.material[0], msg.material[1]});

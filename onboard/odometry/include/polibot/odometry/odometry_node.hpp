@@ -20,6 +20,7 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/odometry/kinematics.hpp"
 #include "polibot/odometry/monitors.hpp"
 #include "polibot/odometry/slip_ekf.hpp"
@@ -55,7 +56,7 @@ class OdometryNode final : public core::Node {
   explicit OdometryNode(const OdometryConfig& config);
   const char* name() const override { return "odometry"; }
   int64_t period_us() const override { return period_us_; }
-  std::vector<std::string> lcm_channels() const override { return {"POLIBOT_POSE_FIX"}; }
+  std::vector<std::string> lcm_channels() const override { return {msgs::kPoseFix}; }
   bool wants_can() const override { return true; }
   void on_can(const can::CanFrame& frame) override;
   void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "polibot/msgs/terrain_patch_view.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/laplace.hpp"
 #include "polibot/planner/planning_grid.hpp"
@@ -46,13 +47,8 @@ struct LocalPlannerParams {
 };
 
 // A perceived terrain patch (same layout as terrain_patch_t): row-major, row 0 at the lowest y.
-struct TerrainPatchView {
-  double origin_x_m = 0, origin_y_m = 0;  // centre of cell (0, 0), map frame
-  double resolution_m = 0;
-  int rows = 0, cols = 0, row_stride = 0;
-  const float* height_m = nullptr;  // unknown_height marks unseen cells
-  float unknown_height = -9999.0f;
-};
+// The perceived patch as the message contract defines it (polibot/msgs/terrain_patch_view.hpp).
+using TerrainPatchView = msgs::TerrainPatchView;
 
 struct LocalCycleResult {
   bool ok = false;     // a local path with >= 2 points was traced

@@ -27,7 +27,7 @@
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/world.hpp"
-#include "polibot/core/terrain_patch_decoder.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/local_planner.hpp"
@@ -136,7 +136,7 @@ class PlannerNode final : public core::Node {
   pose_t pose_scratch_{};  // every pose is decoded and checked here first
   bool have_pose_ = false;
   int64_t pose_rx_us_ = 0;
-  std::unique_ptr<core::TerrainPatchDecoder> patch_;
+  std::unique_ptr<msgs::TerrainPatchDecoder> patch_;
   bool patch_new_ = false;
   terrain_class_t terrain_{};
   terrain_class_t terrain_scratch_{};

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
 namespace polibot::planner {
 
@@ -32,7 +32,7 @@ struct PlanningGrid {
 };
 
 // DTM -> down-sample (integer factor, thesis: 3) -> slope map -> obstacle rule with α.
-PlanningGrid make_planning_grid(const Dtm& dtm, int downsample_factor, double alpha_rad);
+PlanningGrid make_planning_grid(const maps::Dtm& dtm, int downsample_factor, double alpha_rad);
 // Occupancy grid (planner row convention) -> grid with flat terrain and paved material.
 PlanningGrid make_planning_grid(const std::vector<uint8_t>& obstacle, int rows, int cols,
                                 double resolution_m);

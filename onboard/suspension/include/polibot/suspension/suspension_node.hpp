@@ -15,7 +15,7 @@
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/world.hpp"
-#include "polibot/core/terrain_patch_decoder.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 #include "polibot/pose_t.hpp"
 #include "polibot/suspension/geometry.hpp"
 #include "polibot/suspension/model.hpp"
@@ -72,7 +72,7 @@ class SuspensionNode final : public core::Node {
   polibot::pose_t pose_{};
   bool have_pose_ = false;
   int64_t pose_rx_us_ = 0;
-  std::unique_ptr<core::TerrainPatchDecoder> patch_;  // 100 kB decode buffer, allocated at init
+  std::unique_ptr<msgs::TerrainPatchDecoder> patch_;  // 100 kB decode buffer, allocated at init
   bool have_patch_ = false;
   int64_t patch_rx_us_ = 0;
   std::array<SampledTerrain, 2> terrain_;

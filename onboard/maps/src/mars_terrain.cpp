@@ -1,15 +1,15 @@
 // Synthetic Mars-like terrain. Written by hand because no packaged library makes planetary DTMs
 // with craters/rocks and a matching material layer; only value noise + analytic shapes are needed.
-#include "polibot/planner/mars_terrain.hpp"
+#include "polibot/maps/mars_terrain.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 
-namespace polibot::planner {
+namespace polibot::maps {
 namespace {
 
 // Uniform double in [a, b) from raw 64-bit draws: the standard distributions are
@@ -240,4 +240,4 @@ Dtm generate_mars_terrain(const MarsTerrainParams& params) {
   return generate_mars_scenario(params).dtm;
 }
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

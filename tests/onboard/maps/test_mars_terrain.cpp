@@ -4,14 +4,14 @@
 #include <cmath>
 #include <cstring>
 
-#include "polibot/planner/mars_terrain.hpp"
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/mars_terrain.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 
-namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
-pp::MarsTerrainParams small_params(uint64_t seed) {
-  pp::MarsTerrainParams p;
+maps::MarsTerrainParams small_params(uint64_t seed) {
+  maps::MarsTerrainParams p;
   p.seed = seed;
   p.size_m = 120.0;
   p.resolution_m = 0.5;
@@ -23,8 +23,8 @@ pp::MarsTerrainParams small_params(uint64_t seed) {
 }  // namespace
 
 TEST(MarsTerrain, SameSeedGivesIdenticalMap) {
-  const auto a = pp::generate_mars_scenario(small_params(7));
-  const auto b = pp::generate_mars_scenario(small_params(7));
+  const auto a = maps::generate_mars_scenario(small_params(7));
+  const auto b = maps::generate_mars_scenario(small_params(7));
   ASSERT_EQ(a.dtm.height_m.size(), b.dtm.height_m.size());
   EXPECT_EQ(std::memcmp(a.dtm.height_m.data(), b.dtm.height_m.data(), a.dtm.height_m.size() * 4),
             0);
@@ -34,24 +34,24 @@ TEST(MarsTerrain, SameSeedGivesIdenticalMap) {
 }
 
 TEST(MarsTerrain, DifferentSeedsDiffer) {
-  const auto a = pp::generate_mars_scenario(small_params(7));
-  const auto b = pp::generate_mars_scenario(small_params(8));
+  const auto a = maps::generate_mars_scenario(small_params(7));
+  const auto b = maps::generate_mars_scenario(small_params(8));
   EXPECT_NE(std::memcmp(a.dtm.height_m.data(), b.dtm.height_m.data(), a.dtm.height_m.size() * 4),
             0);
 }
 
 TEST(MarsTerrain, DefaultDemoMapMeetsItsContract) {
-  const pp::MarsTerrainParams p;
-  const auto t = pp::generate_mars_scenario(p);
+  const maps::MarsTerrainParams p;
+  const auto t = maps::generate_mars_scenario(p);
   EXPECT_EQ(t.dtm.rows, static_cast<int>(std::lround(p.size_m / p.resolution_m)));
   EXPECT_DOUBLE_EQ(t.dtm.resolution_m, p.resolution_m);
   const double d = std::hypot(t.goal_m[0] - t.start_m[0], t.goal_m[1] - t.start_m[1]);
   EXPECT_GE(d, p.min_start_goal_m);
   EXPECT_LE(d, p.max_start_goal_m);
-  const auto slope = pp::compute_slope(t.dtm);
-  const auto obs = pp::obstacle_map(t.dtm, slope, p.max_safe_slope_deg * M_PI / 180.0);
+  const auto slope = maps::compute_slope(t.dtm);
+  const auto obs = maps::obstacle_map(t.dtm, slope, p.max_safe_slope_deg * M_PI / 180.0);
   std::vector<int32_t> labels;
-  pp::label_components(obs, t.dtm.rows, t.dtm.cols, &labels);
+  maps::label_components(obs, t.dtm.rows, t.dtm.cols, &labels);
   const auto& m = t.dtm;
   const int ls = labels[m.index(m.row_of(t.start_m[1]), m.col_of(t.start_m[0]))];
   const int lg = labels[m.index(m.row_of(t.goal_m[1]), m.col_of(t.goal_m[0]))];
@@ -81,5 +81,5 @@ TEST(MarsTerrain, ImpossibleDistanceRangeThrows) {
   p.min_start_goal_m = 500.0;
   p.max_start_goal_m = 600.0;
   p.max_attempts = 3;
-  EXPECT_THROW(pp::generate_mars_scenario(p), std::runtime_error);
+  EXPECT_THROW(maps::generate_mars_scenario(p), std::runtime_error);
 }

@@ -1,5 +1,5 @@
 #pragma once
-// Seeded generators of hard planning maps (issue 20), library polibot_planner: dense uniform random
+// Seeded generators of hard planning maps (issue 20), library polibot_maps: dense uniform random
 // obstacle fields (the MovingAI `random512-40` kind) and perfect mazes with 1-cell corridors, plus
 // random query pairs on free cells. Occupancy in the planner's row convention (1 = obstacle,
 // rows*cols row-major). Deterministic: same arguments -> same map (std::mt19937_64, explicit seed).
@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace polibot::planner {
+namespace polibot::maps {
 
 // Every cell an obstacle with probability density (0..1).
 std::vector<uint8_t> random_obstacle_map(int rows, int cols, double density, uint64_t seed);
@@ -22,4 +22,4 @@ std::vector<uint8_t> maze_map(int rows, int cols, uint64_t seed);
 std::vector<std::array<int, 4>> random_queries(const std::vector<uint8_t>& obstacle, int rows,
                                                int cols, int n, uint64_t seed);
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
-namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
 
@@ -62,7 +62,7 @@ std::vector<float> ramp(int cols, int rows) {
 TEST(Dtm, GeoTiffInMetresKeepsPixelSizeAndFlipsRows) {
   const std::string p = tmp_path("m.tif");
   write_tiff(p, 5, 4, 0.5, "m", false, 0, ramp(5, 4));
-  const pp::Dtm d = pp::load_dtm(p);
+  const maps::Dtm d = maps::load_dtm(p);
   EXPECT_EQ(d.cols, 5);
   EXPECT_EQ(d.rows, 4);
   EXPECT_DOUBLE_EQ(d.resolution_m, 0.5);
@@ -75,7 +75,7 @@ TEST(Dtm, GeoTiffInMetresKeepsPixelSizeAndFlipsRows) {
 TEST(Dtm, VerticalUnitFeetIsConvertedToMetres) {
   const std::string p = tmp_path("ft.tif");
   write_tiff(p, 4, 4, 1.0, "ft", false, 0, ramp(4, 4));
-  const pp::Dtm d = pp::load_dtm(p);
+  const maps::Dtm d = maps::load_dtm(p);
   EXPECT_NEAR(d.height_m[d.index(0, 1)], 31 * 0.3048, 1e-4);
   EXPECT_NEAR(d.height_m[d.index(3, 3)], 3 * 0.3048, 1e-5);
 }
@@ -83,14 +83,14 @@ TEST(Dtm, VerticalUnitFeetIsConvertedToMetres) {
 TEST(Dtm, ProjectedFeetPixelSizeIsConvertedToMetres) {
   const std::string p = tmp_path("ftus.tif");
   write_tiff(p, 4, 4, 10.0, "m", false, 0, ramp(4, 4), true);
-  const pp::Dtm d = pp::load_dtm(p);
+  const maps::Dtm d = maps::load_dtm(p);
   EXPECT_NEAR(d.resolution_m, 10.0 * 1200.0 / 3937.0, 1e-9);
 }
 
 TEST(Dtm, UnknownVerticalUnitIsAnError) {
   const std::string p = tmp_path("fathom.tif");
   write_tiff(p, 4, 4, 1.0, "fathom", false, 0, ramp(4, 4));
-  EXPECT_THROW(pp::load_dtm(p), std::runtime_error);
+  EXPECT_THROW(maps::load_dtm(p), std::runtime_error);
 }
 
 TEST(Dtm, NodataBecomesUnknownNotZero) {
@@ -99,7 +99,7 @@ TEST(Dtm, NodataBecomesUnknownNotZero) {
   v[0] = -32767.f;  // file row 0 col 0 -> DTM row 3 col 0
   v[5] = std::nanf("");
   write_tiff(p, 4, 4, 1.0, "m", true, -32767.0, v);
-  const pp::Dtm d = pp::load_dtm(p);
+  const maps::Dtm d = maps::load_dtm(p);
   EXPECT_EQ(d.known[d.index(3, 0)], 0);
   EXPECT_TRUE(std::isnan(d.height_m[d.index(3, 0)]));
   EXPECT_EQ(d.known[d.index(2, 1)], 0);
@@ -111,7 +111,7 @@ TEST(Dtm, NodataBecomesUnknownNotZero) {
 
 TEST(Dtm, MissingFileNamesThePath) {
   try {
-    pp::load_dtm("/nonexistent/x.tif");
+    maps::load_dtm("/nonexistent/x.tif");
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.tif"), std::string::npos);
@@ -132,18 +132,18 @@ TEST(Dtm, SixteenBitPngUsesScaleAndPixelSize) {
   GDALClose(png);
   GDALClose(src);
   std::filesystem::remove(p + ".aux.xml");
-  pp::DtmLoadOptions o;
+  maps::DtmLoadOptions o;
   o.pixel_size_m = 0.2;
   o.png_scale_m = 0.01;
   o.png_offset_m = -1.0;
-  const pp::Dtm d = pp::load_dtm(p, o);
+  const maps::Dtm d = maps::load_dtm(p, o);
   EXPECT_DOUBLE_EQ(d.resolution_m, 0.2);
   EXPECT_NEAR(d.height_m[d.index(2, 0)], 100 * 0.01 - 1.0, 1e-6);  // first PNG line is the top
   EXPECT_NEAR(d.height_m[d.index(0, 2)], 900 * 0.01 - 1.0, 1e-6);
 }
 
 TEST(Dtm, GeoTiffAndMaterialRoundTrip) {
-  pp::Dtm d;
+  maps::Dtm d;
   d.resize(6, 7, 0.25);
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c < 7; ++c) {
@@ -153,10 +153,10 @@ TEST(Dtm, GeoTiffAndMaterialRoundTrip) {
   d.known[d.index(2, 3)] = 0;
   d.height_m[d.index(2, 3)] = std::nanf("");
   const std::string p = tmp_path("rt.tif"), pm = tmp_path("rt_mat.tif");
-  pp::save_dtm_geotiff(d, p);
-  pp::save_material_map(d, pm);
-  pp::Dtm e = pp::load_dtm(p);
-  pp::load_material_map(e, pm);
+  maps::save_dtm_geotiff(d, p);
+  maps::save_material_map(d, pm);
+  maps::Dtm e = maps::load_dtm(p);
+  maps::load_material_map(e, pm);
   ASSERT_EQ(e.rows, 6);
   ASSERT_EQ(e.cols, 7);
   EXPECT_DOUBLE_EQ(e.resolution_m, 0.25);
@@ -170,12 +170,12 @@ TEST(Dtm, GeoTiffAndMaterialRoundTrip) {
 }
 
 TEST(Dtm, MaterialMapOfWrongSizeIsAnError) {
-  pp::Dtm d;
+  maps::Dtm d;
   d.resize(4, 4, 1.0);
   d.material.assign(16, 0);
   const std::string pm = tmp_path("m4.tif");
-  pp::save_material_map(d, pm);
-  pp::Dtm e;
+  maps::save_material_map(d, pm);
+  maps::Dtm e;
   e.resize(5, 4, 1.0);
-  EXPECT_THROW(pp::load_material_map(e, pm), std::runtime_error);
+  EXPECT_THROW(maps::load_material_map(e, pm), std::runtime_error);
 }

@@ -1,9 +1,9 @@
-#include "polibot/planner/hard_maps.hpp"
+#include "polibot/maps/hard_maps.hpp"
 
 #include <random>
 #include <stdexcept>
 
-namespace polibot::planner {
+namespace polibot::maps {
 namespace {
 // Uniform in [0, 1) from the top 53 bits: the same numbers on every standard library (the
 // distributions of <random> are implementation-defined).
@@ -71,4 +71,4 @@ std::vector<std::array<int, 4>> random_queries(const std::vector<uint8_t>& obs, 
   return q;
 }
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

@@ -1,11 +1,11 @@
-#include "polibot/planner/terrain_analysis.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-namespace polibot::planner {
+namespace polibot::maps {
 
 Dtm downsample(const Dtm& in, int factor) {
   if (factor < 1) throw std::runtime_error("downsample: factor must be >= 1");
@@ -139,4 +139,4 @@ std::vector<float> clearance_cells(const std::vector<uint8_t>& obstacle, int row
   return out;
 }
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

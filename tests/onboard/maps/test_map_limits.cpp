@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "polibot/planner/dtm.hpp"
-#include "polibot/planner/movingai.hpp"
+#include "polibot/maps/dtm.hpp"
+#include "polibot/maps/movingai.hpp"
 
-namespace pp = polibot::planner;
+namespace maps = polibot::maps;
 
 namespace {
 std::string tmp(const std::string& name) {
@@ -66,26 +66,26 @@ std::string geotiff(const std::string& name, int cols, int rows, int bands, GDAL
 TEST(MapLimits, HugeMovingAiHeaderFailsBeforeAllocating) {
   const std::string p = write("huge.map", "type octile\nheight 40000\nwidth 40000\nmap\n....\n");
   const long before = max_rss_kb();
-  const std::string e = error_of([&] { pp::load_movingai_map(p); });
+  const std::string e = error_of([&] { maps::load_movingai_map(p); });
   EXPECT_NE(e.find("limit"), std::string::npos) << e;
   EXPECT_LT(max_rss_kb() - before, 100 * 1024) << "more than 100 MB taken";
   const std::string e2 = error_of([&] {
-    pp::load_movingai_map(write("huger.map", "type octile\nheight 100000\nwidth 100000\nmap\n"));
+    maps::load_movingai_map(write("huger.map", "type octile\nheight 100000\nwidth 100000\nmap\n"));
   });
   EXPECT_NE(e2.find("bad height"), std::string::npos) << e2;
 }
 
 TEST(MapLimits, MovingAiHeaderAndRowsMustBeExact) {
   const std::string frac = write("frac.map", "type octile\nheight 2.5\nwidth 3\nmap\n...\n...\n");
-  EXPECT_NE(error_of([&] { pp::load_movingai_map(frac); }).find("bad height"), std::string::npos);
+  EXPECT_NE(error_of([&] { maps::load_movingai_map(frac); }).find("bad height"), std::string::npos);
   const std::string longrow = write("long.map", "type octile\nheight 2\nwidth 3\nmap\n....\n...\n");
-  EXPECT_NE(error_of([&] { pp::load_movingai_map(longrow); }).find("width is 3"),
+  EXPECT_NE(error_of([&] { maps::load_movingai_map(longrow); }).find("width is 3"),
             std::string::npos);
 }
 
 TEST(MapLimits, ScenarioOutsideItsMapIsAnError) {
   const std::string p = write("out.scen", "version 1\n0\tm.map\t10\t10\t1\t1\t12\t3\t5.0\n");
-  const std::string e = error_of([&] { pp::load_movingai_scen(p); });
+  const std::string e = error_of([&] { maps::load_movingai_scen(p); });
   EXPECT_NE(e.find("outside"), std::string::npos) << e;
   EXPECT_NE(e.find("line 2"), std::string::npos) << e;
 }
@@ -94,7 +94,7 @@ TEST(MapLimits, ScenarioOutsideItsMapIsAnError) {
 TEST(MapLimits, HugeSparseGeoTiffFailsBeforeReading) {
   const std::string p = geotiff("huge.tif", 20000, 20000, 1, GDT_Float32, 1.0);
   const long before = max_rss_kb();
-  const std::string e = error_of([&] { pp::load_dtm(p); });
+  const std::string e = error_of([&] { maps::load_dtm(p); });
   EXPECT_NE(e.find("limit"), std::string::npos) << e;
   EXPECT_LT(max_rss_kb() - before, 100 * 1024);
 }
@@ -102,16 +102,16 @@ TEST(MapLimits, HugeSparseGeoTiffFailsBeforeReading) {
 TEST(MapLimits, AllNodataDemIsAnErrorNotAStartInObstacle) {
   const std::string p =
       geotiff("nodata.tif", 8, 8, 1, GDT_Float32, 1.0, std::vector<float>(64, -9999.0f));
-  EXPECT_NE(error_of([&] { pp::load_dtm(p); }).find("no cell has a known height"),
+  EXPECT_NE(error_of([&] { maps::load_dtm(p); }).find("no cell has a known height"),
             std::string::npos);
 }
 
 TEST(MapLimits, AbsurdPixelSizeComplexAndRgbRastersAreRejected) {
   const std::vector<float> flat(64, 1.0f);
   const std::string big = geotiff("px.tif", 8, 8, 1, GDT_Float32, 1e300, flat);
-  EXPECT_NE(error_of([&] { pp::load_dtm(big); }).find("pixel size"), std::string::npos);
+  EXPECT_NE(error_of([&] { maps::load_dtm(big); }).find("pixel size"), std::string::npos);
   const std::string cplx = geotiff("cplx.tif", 8, 8, 1, GDT_CFloat32, 1.0);
-  EXPECT_NE(error_of([&] { pp::load_dtm(cplx); }).find("complex"), std::string::npos);
+  EXPECT_NE(error_of([&] { maps::load_dtm(cplx); }).find("complex"), std::string::npos);
   GDALAllRegister();
   const std::string rgb = tmp("rgb.tif");
   char** opt = CSLSetNameValue(nullptr, "PHOTOMETRIC", "RGB");
@@ -121,11 +121,11 @@ TEST(MapLimits, AbsurdPixelSizeComplexAndRgbRastersAreRejected) {
   double gt[6] = {0, 1, 0, 8, 0, -1};
   ds->SetGeoTransform(gt);
   GDALClose(ds);
-  EXPECT_NE(error_of([&] { pp::load_dtm(rgb); }).find("colour"), std::string::npos);
+  EXPECT_NE(error_of([&] { maps::load_dtm(rgb); }).find("colour"), std::string::npos);
 }
 
 TEST(MapLimits, UnopenableFileHasAReason) {
   const std::string p = write("text.tif", "this is not a raster\n");
-  const std::string e = error_of([&] { pp::load_dtm(p); });
+  const std::string e = error_of([&] { maps::load_dtm(p); });
   EXPECT_GT(e.size(), std::string("DTM '" + p + "': GDAL cannot open it: ").size()) << e;
 }

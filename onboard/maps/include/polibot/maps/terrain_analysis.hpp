@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
-namespace polibot::planner {
+namespace polibot::maps {
 
 // Block-average down-sampling by an integer factor (thesis: 0.98 m -> 2.94 m, factor 3). Unknown
 // cells are ignored in the average; a block with no known cell stays unknown. The material is the
@@ -41,4 +41,4 @@ int label_components(const std::vector<uint8_t>& obstacle, int rows, int cols,
 // the map are not obstacles. Uses OpenCV's exact distance transform.
 std::vector<float> clearance_cells(const std::vector<uint8_t>& obstacle, int rows, int cols);
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

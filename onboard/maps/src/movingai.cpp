@@ -1,11 +1,11 @@
-#include "polibot/planner/movingai.hpp"
+#include "polibot/maps/movingai.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
-namespace polibot::planner {
+namespace polibot::maps {
 namespace {
 [[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
   throw std::runtime_error("MovingAI file '" + path + "' line " + std::to_string(line) + ": " +
@@ -131,4 +131,4 @@ std::vector<uint8_t> to_planner_grid(const MovingAiMap& m) {
   return g;
 }
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

@@ -1,4 +1,4 @@
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
@@ -9,7 +9,7 @@
 #include <memory>
 #include <stdexcept>
 
-namespace polibot::planner {
+namespace polibot::maps {
 namespace {
 
 constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
@@ -264,4 +264,4 @@ void load_material_map(Dtm& dtm, const std::string& path) {
   }
 }
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

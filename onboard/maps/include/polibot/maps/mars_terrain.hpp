@@ -6,9 +6,9 @@
 // (so the route needs real planning). Same params (incl. seed) -> bit-identical map.
 #include <cstdint>
 
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
-namespace polibot::planner {
+namespace polibot::maps {
 
 struct MarsTerrainParams {
   uint64_t seed = 1;
@@ -46,4 +46,4 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& params = {});
 // Just the map (same as generate_mars_scenario(params).dtm).
 Dtm generate_mars_terrain(const MarsTerrainParams& params = {});
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps

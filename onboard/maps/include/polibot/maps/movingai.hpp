@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace polibot::planner {
+namespace polibot::maps {
 
 // Limits checked from the header before anything is allocated (the largest maps of the MovingAI
 // benchmark sets are ~1.5k x 1.5k); map lines must be exactly `width` characters.
@@ -52,4 +52,4 @@ inline void to_movingai_point(const MovingAiMap& m, double mx, double my, double
   *y = m.height - my / res;
 }
 
-}  // namespace polibot::planner
+}  // namespace polibot::maps
