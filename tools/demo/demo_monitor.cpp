@@ -100,11 +100,11 @@ std::string watch_live(lcm::LCM& lcm, Monitor& mon, const Options& o, double& wa
 
 // Writes report.png (map when the DTM loads); exit code 0 when the goal was reached.
 int write_picture(const Monitor& mon, const Options& o) {
-  std::unique_ptr<polibot::planner::Dtm> dtm;
+  std::unique_ptr<polibot::maps::Dtm> dtm;
   if (!o.dtm_path.empty()) {
     try {
-      dtm = std::make_unique<polibot::planner::Dtm>(polibot::planner::load_dtm(o.dtm_path));
-      if (!o.materials_path.empty()) polibot::planner::load_material_map(*dtm, o.materials_path);
+      dtm = std::make_unique<polibot::maps::Dtm>(polibot::maps::load_dtm(o.dtm_path));
+      if (!o.materials_path.empty()) polibot::maps::load_material_map(*dtm, o.materials_path);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "polibot-demo-monitor: %s (report without map)\n", e.what());
       dtm.reset();

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "monitor_input.hpp"
-#include "polibot/planner/dtm.hpp"
+#include "polibot/maps/dtm.hpp"
 
 namespace cv {
 class Mat;
@@ -61,7 +61,7 @@ class Monitor {
   // Writes dir/summary.json and prints it.
   void write_summary(const std::string& dir, double wall_s, const std::string& end_reason) const;
   // Writes dir/report.png (the map panels when dtm is given).
-  void write_report(const std::string& dir, const planner::Dtm* dtm) const;
+  void write_report(const std::string& dir, const maps::Dtm* dtm) const;
   // Motor energy of the run (from the candump log, motor_energy()), reported in summary.json.
   void set_energy(const EnergyResult& e) { energy_ = e; }
 
@@ -118,11 +118,11 @@ class Monitor {
   void summary_inputs(JsonWriter& j) const;
   void summary_feedback(JsonWriter& j) const;
 
-  void draw_map(cv::Mat& img, const planner::Dtm& dtm, const Frame& f) const;
+  void draw_map(cv::Mat& img, const maps::Dtm& dtm, const Frame& f) const;
   void draw_paths(cv::Mat& img, const Frame& f) const;
-  void draw_potential(cv::Mat& img, const planner::Dtm& dtm, const Frame& f) const;
+  void draw_potential(cv::Mat& img, const maps::Dtm& dtm, const Frame& f) const;
   void draw_timelines(cv::Mat& img, const Frame& f) const;
-  void draw_feedback(cv::Mat& img, const planner::Dtm* dtm, const Frame& f) const;
+  void draw_feedback(cv::Mat& img, const maps::Dtm* dtm, const Frame& f) const;
 
   // scratch copies (decoded, checked, then applied)
   sim_ground_truth_t truth_in_{};

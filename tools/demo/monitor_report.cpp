@@ -24,7 +24,7 @@ struct Monitor::Frame {
 };
 
 // Left panel: hillshade tinted by material.
-void Monitor::draw_map(cv::Mat& img, const planner::Dtm& dtm, const Frame& f) const {
+void Monitor::draw_map(cv::Mat& img, const maps::Dtm& dtm, const Frame& f) const {
   cv::Mat map(dtm.rows, dtm.cols, CV_8UC3);
   const double res = dtm.resolution_m;
   for (int r = 0; r < dtm.rows; ++r)
@@ -80,7 +80,7 @@ void Monitor::draw_paths(cv::Mat& img, const Frame& f) const {
 
 // Right panel: the harmonic potential of the global plan from the start to the goal (the same
 // solver and obstacle rule as polibot-planner, default parameters), log-scaled, with obstacles.
-void Monitor::draw_potential(cv::Mat& img, const planner::Dtm& dtm, const Frame& f) const {
+void Monitor::draw_potential(cv::Mat& img, const maps::Dtm& dtm, const Frame& f) const {
   struct NoSinkage final : planner::SinkageModel {
     double sinkage_m(double, double, int) const override { return 0.0; }
   } no_sinkage;
@@ -179,7 +179,7 @@ void Monitor::draw_timelines(cv::Mat& img, const Frame& f) const {
 }
 
 // Felt terrain softer than the prior map (red rings), the first plan (magenta), numbered replans.
-void Monitor::draw_feedback(cv::Mat& img, const planner::Dtm* dtm, const Frame& f) const {
+void Monitor::draw_feedback(cv::Mat& img, const maps::Dtm* dtm, const Frame& f) const {
   if (!global_paths_.empty()) {
     const auto& p = global_paths_.front();
     for (int i = 1; i < p.n_points; ++i)
@@ -207,7 +207,7 @@ void Monitor::draw_feedback(cv::Mat& img, const planner::Dtm* dtm, const Frame& 
               cv::Point(5, f.map_px + 28), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
 }
 
-void Monitor::write_report(const std::string& dir, const planner::Dtm* dtm) const {
+void Monitor::write_report(const std::string& dir, const maps::Dtm* dtm) const {
   Frame f;
   cv::Mat img(f.map_px + 4 * f.plot_h + 50, 2 * f.map_px + 10, CV_8UC3, cv::Scalar(255, 255, 255));
   const bool with_map = dtm && dtm->rows > 0;
