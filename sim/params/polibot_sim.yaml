@@ -106,3 +106,6 @@ watchdog_timeout_s: 0.3
 pose_rate_hz: 50.0
 patch_rate_hz: 2.0
 patch_size_m: 40.0
+# A full patch (POLIBOT_TERRAIN_PATCH) every this many s, in between only the changed cells
+# (POLIBOT_TERRAIN_PATCH_DELTA); 0 = full patches only (as before the deltas). --patch-keyframe-s.
+patch_keyframe_s: 5.0

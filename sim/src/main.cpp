@@ -8,6 +8,8 @@
 //               [--pose-fix-until S]   (see polibot::sim::PoseOutput)
 //               [--silence-can NODE:FROM_S:DURATION_S]   (fault injection: no frames of NODE =
 //               motor_left|motor_right|imu|loadcell on the bus in that window of sim time)
+//               [--patch-keyframe-s S]   (a full terrain patch every S s, deltas in between;
+//               0 = full patches only; default: patch_keyframe_s of the params file)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //                        [--png-dir DIR | --no-png]   (default: PNGs next to the JSON)
 //
@@ -106,7 +108,7 @@ int usage() {
       "                   [--candump FILE] [--lcm-log FILE]\n"
       "                   [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M]\n"
       "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n"
-      "                   [--silence-can NODE:FROM_S:DURATION_S]\n"
+      "                   [--silence-can NODE:FROM_S:DURATION_S] [--patch-keyframe-s S]\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n"
       "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n");
   return 2;
@@ -163,6 +165,7 @@ struct RunArgs {
   double duration = -1.0, speed_factor = 1.0;
   polibot::sim::PoseOutput pose_output;
   polibot::sim::CanSilence silence;
+  double patch_keyframe_s = -1.0;  // < 0: the params file's
 };
 
 // false: unknown flag (usage).
@@ -205,6 +208,8 @@ bool parse_run_args(int argc, char** argv, RunArgs& r) {
       r.pose_output.fix_until_s = std::stod(next());
     else if (a == "--silence-can")
       r.silence = silence_arg(next());
+    else if (a == "--patch-keyframe-s")
+      r.patch_keyframe_s = number_arg(a, next());
     else
       return false;
   }
@@ -282,7 +287,8 @@ int main(int argc, char** argv) try {
   if (params_path.empty()) params_path = polibot::sim::default_params_path();
   polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, world_path);
   if (duration > 0) sc.duration_s = duration;
-  const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
+  polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
+  if (args.patch_keyframe_s >= 0) params.patch_keyframe_s = args.patch_keyframe_s;
   polibot::sim::Simulation sim(sc, params);
   if (!(pose_output.fix_rate_hz >= 0 && pose_output.fix_noise_m >= 0 &&
         pose_output.fix_yaw_noise_rad >= 0))

@@ -125,6 +125,7 @@ SimParams load_sim_params(const std::string& path) {
   p.pose_rate_hz = r.get_double("pose_rate_hz", 0.1, 1000);
   p.patch_rate_hz = r.get_double("patch_rate_hz", 0.01, 100);
   p.patch_size_m = r.get_double("patch_size_m", 1, 1000);
+  p.patch_keyframe_s = r.get_double("patch_keyframe_s", 0, 3600);
   r.finish();
   return p;
 }

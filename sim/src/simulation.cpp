@@ -22,6 +22,8 @@ struct Simulation::LcmBuffers {
   polibot::pose_t pose{};
   polibot::pose_fix_t fix{};
   msgs::TerrainPatchWriter patch;  // 100 kB, allocated once
+  // Keyframe or delta for each patch (SimParams::patch_keyframe_s); set in the constructor.
+  std::unique_ptr<msgs::TerrainPatchDeltaEncoder> patch_stream;
   int patch_cells = 0;
   double patch_res = 0.25;
   polibot::health_t health{};
@@ -113,6 +115,8 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   L.patch.reset(cells, cells, res);
   L.patch_cells = cells;
   L.patch_res = res;
+  L.patch_stream = std::make_unique<msgs::TerrainPatchDeltaEncoder>(
+      static_cast<int64_t>(std::llround(params_.patch_keyframe_s * 1e6)));
 }
 
 Simulation::~Simulation() = default;
@@ -376,7 +380,9 @@ void Simulation::publish_pose(core::MessageSink* lcm, const polibot::pose_t& p) 
   }
 }
 
-// Perceived terrain patch centred on the rover, 2 Hz.
+// Perceived terrain patch centred on the rover, 2 Hz: the full patch every patch_keyframe_s (and
+// the first), in between only what changed (POLIBOT_TERRAIN_PATCH_DELTA; the decoder rebuilds this
+// full patch bit for bit).
 void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p) {
   LcmBuffers& L = *lcm_;
   if (now_us_ >= next_patch_us_) {
@@ -396,7 +402,11 @@ void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p)
         row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : msgs::kUnknownHeight;
       }
     }
-    lcm->publish(msgs::kTerrainPatch, L.patch.stamp(now_us_, c0x, c0y));
+    const terrain_patch_t& full = L.patch.stamp(now_us_, c0x, c0y);
+    if (L.patch_stream->encode(full))
+      lcm->publish(msgs::kTerrainPatchDelta, L.patch_stream->delta());
+    else
+      lcm->publish(msgs::kTerrainPatch, full);
   }
 }
 

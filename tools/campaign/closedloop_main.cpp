@@ -6,7 +6,7 @@
 //                      [--after-finish S] [--candump 0|1] [--log all|monitor]
 //                      [--localization sim|odometry] [--odometry-params FILE]
 //                      [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
-//                      [--pose-fix-until S]
+//                      [--pose-fix-until S] [--patch-keyframe-s S]
 //
 // The simulator (polibot::sim::Simulation) and the onboard Node objects (proprio, suspension,
 // planner, and with --localization odometry the estimator — the same classes the polibot-<process> executables run, built by polibot_replay's
@@ -25,7 +25,8 @@
 // The run stops --after-finish S of sim time after the planner reports GOAL_REACHED or NO_PATH,
 // or at --timeout-sim. --localization odometry is the rover stack: the simulator publishes no
 // POLIBOT_POSE, polibot-odometry's node does, from the CAN frames and the simulator's absolute
-// fixes (--pose-fix-*, the simulator's PoseOutput; default none). Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
+// fixes (--pose-fix-*, the simulator's PoseOutput; default none). --patch-keyframe-s overrides the
+// simulator's patch_keyframe_s (0: full terrain patches only, no POLIBOT_TERRAIN_PATCH_DELTA). Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
 #include <time.h>
 
 #include <cmath>
@@ -69,6 +70,7 @@ struct Options {
   bool odometry = false;          // --localization odometry
   std::string odometry_params;    // "" = odometry.yaml of the config folder
   polibot::sim::PoseOutput pose;  // the simulator's localisation output
+  double patch_keyframe_s = -1.0;  // < 0: the sim params file's
 };
 
 // What polibot-demo-monitor reads (--log monitor): the terrain patches and the high-rate sensor
@@ -176,7 +178,8 @@ int usage() {
       "         [--world FILE] [--timeout-sim S] [--after-finish S] [--candump 0|1] [--log "
       "all|monitor]\n"
       "         [--localization sim|odometry] [--odometry-params FILE] [--pose-fix-rate HZ]\n"
-      "         [--pose-fix-noise M] [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n");
+      "         [--pose-fix-noise M] [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n"
+      "         [--patch-keyframe-s S]\n");
   return 2;
 }
 
@@ -219,6 +222,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.pose.fix_yaw_noise_rad = std::stod(v);
     else if (a == "--pose-fix-until")
       o.pose.fix_until_s = std::stod(v);
+    else if (a == "--patch-keyframe-s")
+      o.patch_keyframe_s = std::stod(v);
     else
       return false;
   }
@@ -228,6 +233,7 @@ bool parse(int argc, char** argv, Options& o) {
                       o.pose.fix_noise_m >= 0 && std::isfinite(o.pose.fix_yaw_noise_rad) &&
                       o.pose.fix_yaw_noise_rad >= 0 && std::isfinite(o.pose.fix_until_s);
   return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 &&
+         !(o.patch_keyframe_s > 3600) &&
          o.after_finish_s >= 0 && fix_ok;
 }
 
@@ -252,7 +258,8 @@ int main(int argc, char** argv) try {
   polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario, o.world);
   // The run ends on the planner's verdict or the time limit, never on the scenario's duration.
   sc.duration_s = o.timeout_sim_s;
-  const polibot::sim::SimParams sp = polibot::sim::load_sim_params(o.sim_params);
+  polibot::sim::SimParams sp = polibot::sim::load_sim_params(o.sim_params);
+  if (o.patch_keyframe_s >= 0) sp.patch_keyframe_s = o.patch_keyframe_s;
   polibot::sim::Simulation sim(sc, sp);
   sim.set_pose_output(o.pose);
 

@@ -2,9 +2,72 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
+#include "polibot/msgs/channels.hpp"
+
 namespace polibot::msgs {
+
+namespace {
+
+using Delta = terrain_patch_delta_t;
+// Byte offsets in an encoded terrain_patch_delta_t (8-byte fingerprint first): the counts are read
+// before lcm-gen's decode, which resizes its vectors to them before checking the buffer length.
+constexpr int kDeltaOffsetNRuns = 8 + 8 + 8 + 16 + 8 + 4 * 2;
+constexpr int kDeltaHeaderBytes = kDeltaOffsetNRuns + 4 + 4;
+
+int32_t read_be_i32(const uint8_t* p) {
+  return static_cast<int32_t>((uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) |
+                              (uint32_t{p[2]} << 8) | uint32_t{p[3]});
+}
+
+uint32_t bits_of(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+
+// A height the decoder accepts in a delta.
+bool height_ok(float h) {
+  return h == kUnknownHeight || std::fabs(h) <= TerrainPatchDecoder::kMaxAbsHeightM;
+}
+
+void reserve_delta(Delta& d) {
+  d.run_start.reserve(Delta::MAX_RUNS);
+  d.run_length.reserve(Delta::MAX_RUNS);
+  d.height_m.reserve(Delta::MAX_VALUES);
+}
+
+// The held patch p moved by (sr, sc) cells: out(r, c) = p(r + sr, c + sc), unknown outside p.
+// Every cell of out is written (beyond rows x cols: unknown), as TerrainPatchWriter leaves them.
+void shifted(const terrain_patch_t& p, int sr, int sc, terrain_patch_t& out) {
+  const int rows = p.rows, cols = p.cols;
+  const int c0 = std::clamp(-sc, 0, cols), c1 = std::clamp(cols - sc, 0, cols);
+  for (int r = 0; r < kPatchMaxCells; ++r) {
+    float* o = out.height_m[r];
+    const int src = r + sr;
+    if (r >= rows || src < 0 || src >= rows || c1 <= c0) {
+      std::fill(o, o + kPatchMaxCells, kUnknownHeight);
+      continue;
+    }
+    std::fill(o, o + c0, kUnknownHeight);
+    std::memcpy(o + c0, p.height_m[src] + c0 + sc, sizeof(float) * (c1 - c0));
+    std::fill(o + c1, o + kPatchMaxCells, kUnknownHeight);
+  }
+}
+
+// Cells the window moved by: from the origins, when they differ by a whole number of cells.
+bool cell_shift(double from_m, double to_m, double res, int16_t& shift) {
+  const double s = (to_m - from_m) / res;
+  if (!(std::fabs(s) < 16384.0)) return false;
+  const double k = std::nearbyint(s);
+  if (!(std::fabs(s - k) <= 1e-3)) return false;
+  shift = static_cast<int16_t>(k);
+  return true;
+}
+
+}  // namespace
 
 TerrainPatchView view_of(const terrain_patch_t& m) {
   TerrainPatchView v;
@@ -47,6 +110,168 @@ std::vector<uint8_t> encode_terrain_patch(int64_t utime, double origin_x_m, doub
   return buf;
 }
 
+TerrainPatchDeltaEncoder::TerrainPatchDeltaEncoder(int64_t keyframe_period_us)
+    : keyframe_period_us_(keyframe_period_us) {
+  reserve_delta(*delta_);
+}
+
+bool TerrainPatchDeltaEncoder::encode(const terrain_patch_t& full) {
+  const bool delta = keyframe_period_us_ > 0 && have_prev_ &&
+                     full.utime - keyframe_utime_ < keyframe_period_us_ && build_delta(full);
+  if (delta) {
+    ++deltas_;
+  } else {
+    ++keyframes_;
+    keyframe_utime_ = full.utime;
+  }
+  *prev_ = full;  // 100 kB copy, no allocation
+  have_prev_ = true;
+  return delta;
+}
+
+bool TerrainPatchDeltaEncoder::build_delta(const terrain_patch_t& full) {
+  const terrain_patch_t& p = *prev_;
+  Delta& d = *delta_;
+  if (full.utime <= p.utime || full.rows != p.rows || full.cols != p.cols ||
+      full.resolution_m != p.resolution_m || full.rows < 1 || full.cols < 1 ||
+      full.rows > kPatchMaxCells || full.cols > kPatchMaxCells)
+    return false;
+  if (!cell_shift(p.origin_m[0], full.origin_m[0], p.resolution_m, d.shift_cols) ||
+      !cell_shift(p.origin_m[1], full.origin_m[1], p.resolution_m, d.shift_rows))
+    return false;
+  const int rows = full.rows, cols = full.cols, sr = d.shift_rows, sc = d.shift_cols;
+  const int max_values = rows * cols / 4;
+  d.run_start.clear();
+  d.run_length.clear();
+  d.height_m.clear();
+  for (int r = 0; r < rows; ++r) {
+    const int src = r + sr;
+    for (int c = 0; c < cols; ++c) {
+      const float h = full.height_m[r][c];
+      const int sc_c = c + sc;
+      const float before = src >= 0 && src < rows && sc_c >= 0 && sc_c < cols
+                               ? p.height_m[src][sc_c]
+                               : kUnknownHeight;
+      if (bits_of(h) == bits_of(before)) continue;
+      if (!height_ok(h) || static_cast<int>(d.height_m.size()) >= max_values) return false;
+      const int32_t idx = r * cols + c;
+      if (!d.run_start.empty() && d.run_start.back() + d.run_length.back() == idx) {
+        ++d.run_length.back();
+      } else {
+        d.run_start.push_back(idx);
+        d.run_length.push_back(1);
+      }
+      d.height_m.push_back(h);
+    }
+  }
+  d.utime = full.utime;
+  d.base_utime = p.utime;
+  d.origin_m[0] = full.origin_m[0];
+  d.origin_m[1] = full.origin_m[1];
+  d.resolution_m = full.resolution_m;
+  d.rows = full.rows;
+  d.cols = full.cols;
+  d.n_runs = static_cast<int32_t>(d.run_start.size());
+  d.n_values = static_cast<int32_t>(d.height_m.size());
+  return true;
+}
+
+TerrainPatchDecoder::TerrainPatchDecoder() : msg_(std::make_unique<terrain_patch_t>()) {
+  reserve_delta(*delta_);
+}
+
+bool TerrainPatchDecoder::is_patch_channel(const char* channel) {
+  return std::strcmp(channel, kTerrainPatch) == 0 || std::strcmp(channel, kTerrainPatchDelta) == 0;
+}
+
+bool TerrainPatchDecoder::decode_channel(const char* channel, const uint8_t* data, int size) {
+  if (std::strcmp(channel, kTerrainPatch) == 0) return decode(data, size);
+  if (std::strcmp(channel, kTerrainPatchDelta) == 0) return decode_delta(data, size);
+  return false;
+}
+
+int64_t TerrainPatchDecoder::deltas_rejected() const {
+  int64_t n = 0;
+  for (int64_t r : rejected_) n += r;
+  return n;
+}
+
+const char* TerrainPatchDecoder::delta_counter_name(int i) {
+  static const char* const kNames[kNumDeltaCounters] = {
+      "patch_deltas_applied",          "patch_delta_rejected_decode",
+      "patch_delta_rejected_no_base",  "patch_delta_rejected_out_of_order",
+      "patch_delta_rejected_geometry", "patch_delta_rejected_shift",
+      "patch_delta_rejected_runs",     "patch_delta_rejected_height"};
+  return i >= 0 && i < kNumDeltaCounters ? kNames[i] : "";
+}
+
+int64_t TerrainPatchDecoder::delta_counter_value(int i) const {
+  if (i == 0) return deltas_applied_;
+  return i > 0 && i < kNumDeltaCounters ? rejected_[i - 1] : 0;
+}
+
+bool TerrainPatchDecoder::decode_delta(const uint8_t* data, int size) {
+  const DeltaReject r = apply_delta(data, size);
+  if (r != kRejectCount) {
+    ++rejected_[r];
+    return false;
+  }
+  ++deltas_applied_;
+  return true;
+}
+
+TerrainPatchDecoder::DeltaReject TerrainPatchDecoder::apply_delta(const uint8_t* data, int size) {
+  // Edge: counts within MAX_*, the size exactly what they say, then lcm-gen's decode (fingerprint).
+  if (data == nullptr || size < kDeltaHeaderBytes) return kRejectDecode;
+  const int64_t n_runs = read_be_i32(data + kDeltaOffsetNRuns);
+  const int64_t n_values = read_be_i32(data + kDeltaOffsetNRuns + 4);
+  if (n_runs < 0 || n_runs > Delta::MAX_RUNS || n_values < 0 || n_values > Delta::MAX_VALUES ||
+      size != kDeltaHeaderBytes + 8 * n_runs + 4 * n_values)
+    return kRejectDecode;
+  Delta& d = *delta_;
+  if (d.decode(data, 0, size) != size) return kRejectDecode;
+  const terrain_patch_t& base = *msg_;
+  if (!have_patch_) return kRejectNoBase;
+  if (d.utime <= base.utime) return kRejectOutOfOrder;
+  if (d.base_utime != base.utime) return kRejectNoBase;
+  if (d.rows != base.rows || d.cols != base.cols || d.resolution_m != base.resolution_m)
+    return kRejectGeometry;
+  const double res = base.resolution_m;
+  for (int i = 0; i < 2; ++i) {
+    const int shift = i == 0 ? d.shift_cols : d.shift_rows;
+    if (!(std::fabs(d.origin_m[i]) <= kMaxAbsOriginM) ||
+        !(std::fabs(d.origin_m[i] - (base.origin_m[i] + shift * res)) <= 1e-3 * res))
+      return kRejectShift;
+  }
+  const int64_t cells = int64_t{base.rows} * base.cols;
+  int64_t end = 0, sum = 0;
+  for (int64_t i = 0; i < n_runs; ++i) {
+    const int64_t s = d.run_start[i], len = d.run_length[i];
+    if (len < 1 || s < end || s > cells - len) return kRejectRuns;
+    end = s + len;
+    sum += len;
+  }
+  if (sum != n_values) return kRejectRuns;
+  for (int64_t i = 0; i < n_values; ++i)
+    if (!height_ok(d.height_m[i])) return kRejectHeight;
+  // Valid: build the new patch in the scratch buffer, then swap it in.
+  terrain_patch_t& out = *scratch_;
+  shifted(base, d.shift_rows, d.shift_cols, out);
+  out.utime = d.utime;
+  out.origin_m[0] = d.origin_m[0];
+  out.origin_m[1] = d.origin_m[1];
+  out.resolution_m = base.resolution_m;
+  out.rows = base.rows;
+  out.cols = base.cols;
+  const int cols = base.cols;
+  const float* v = d.height_m.data();
+  for (int64_t i = 0; i < n_runs; ++i)
+    for (int64_t k = d.run_start[i], e = k + d.run_length[i]; k < e; ++k)
+      out.height_m[k / cols][k % cols] = *v++;
+  std::swap(msg_, scratch_);
+  return kRejectCount;
+}
+
 bool TerrainPatchDecoder::decode(const uint8_t* data, int size) {
   terrain_patch_t& m = *scratch_;
   if (m.decode(data, 0, size) < 0) return false;
@@ -65,6 +290,7 @@ bool TerrainPatchDecoder::decode(const uint8_t* data, int size) {
       }
     }
   std::swap(msg_, scratch_);  // pointer swap: no copy of the 100 kB, no allocation
+  have_patch_ = true;
   return true;
 }
 

@@ -38,6 +38,8 @@ struct SimParams {
   double pose_rate_hz = 50.0;
   double patch_rate_hz = 2.0;
   double patch_size_m = 40.0;
+  // A full terrain patch every this many s of sim time, deltas in between; 0: full patches only.
+  double patch_keyframe_s = 5.0;
 };
 
 struct CommandProfile {

@@ -9,6 +9,7 @@ constexpr const char* kPose = "POLIBOT_POSE";                     // pose_t
 constexpr const char* kPoseFix = "POLIBOT_POSE_FIX";              // pose_fix_t
 constexpr const char* kOdometry = "POLIBOT_ODOMETRY";             // odometry_state_t
 constexpr const char* kTerrainPatch = "POLIBOT_TERRAIN_PATCH";    // terrain_patch_t
+constexpr const char* kTerrainPatchDelta = "POLIBOT_TERRAIN_PATCH_DELTA";  // terrain_patch_delta_t
 constexpr const char* kSensors = "POLIBOT_SENSORS";               // sensor_summary_t
 constexpr const char* kTerrain = "POLIBOT_TERRAIN";               // terrain_class_t
 constexpr const char* kSuspension = "POLIBOT_SUSPENSION";         // suspension_state_t

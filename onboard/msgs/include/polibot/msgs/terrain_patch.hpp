@@ -1,9 +1,13 @@
 #pragma once
-// POLIBOT_TERRAIN_PATCH (terrain_patch_t, 100 kB): the one encoder, decoder and view of the patch.
-// Writer and decoder hold their message on the heap, allocated once at construction, so a node's
-// step / on_lcm never puts it on the stack and never allocates.
+// POLIBOT_TERRAIN_PATCH (terrain_patch_t, 100 kB) and POLIBOT_TERRAIN_PATCH_DELTA
+// (terrain_patch_delta_t, what changed since the previous patch): the one encoder, decoder and view
+// of the patch. A sender publishes a full patch (keyframe) every few seconds and deltas in between
+// (TerrainPatchDeltaEncoder); TerrainPatchDecoder rebuilds from both exactly the full patch the
+// sender would have sent. Writer, encoder and decoder hold their messages on the heap, allocated
+// once at construction, so a node's step / on_lcm never puts them on the stack and never allocates.
 #include <cstdint>
 #include <memory>
+#include <polibot/terrain_patch_delta_t.hpp>
 #include <polibot/terrain_patch_t.hpp>
 #include <vector>
 
@@ -14,6 +18,8 @@ namespace polibot::msgs {
 static_assert(kPatchMaxCells == terrain_patch_t::MAX_CELLS, "terrain_patch_t.lcm MAX_CELLS");
 static_assert(kUnknownHeight == static_cast<float>(terrain_patch_t::UNKNOWN_HEIGHT),
               "terrain_patch_t.lcm UNKNOWN_HEIGHT");
+static_assert(terrain_patch_delta_t::MAX_VALUES == kPatchMaxCells * kPatchMaxCells,
+              "terrain_patch_delta_t.lcm MAX_VALUES");
 
 // The heights of a decoded message (row stride kPatchMaxCells).
 TerrainPatchView view_of(const terrain_patch_t& msg);
@@ -41,9 +47,47 @@ std::vector<uint8_t> encode_terrain_patch(int64_t utime, double origin_x_m, doub
                                           double resolution_m, int rows, int cols,
                                           const float* heights);
 
+// Sender side of the delta stream: given each full patch the sender would publish, decides whether
+// to publish it (a keyframe, on POLIBOT_TERRAIN_PATCH) or the delta from the previous patch (on
+// POLIBOT_TERRAIN_PATCH_DELTA). A keyframe goes out for the first patch, every keyframe_period_us
+// of patch time, when the size or resolution changed, when the window moved by a non-integer
+// number of cells, when time went backwards, when a changed height would be rejected by the decoder
+// (not finite, beyond kMaxAbsHeightM) and when the delta would carry more than a quarter of the
+// cells. keyframe_period_us <= 0: every patch is a keyframe (no deltas). Changed cells are found by
+// comparing bits, so the rebuilt patch is identical whatever the sender computed.
+class TerrainPatchDeltaEncoder {
+ public:
+  explicit TerrainPatchDeltaEncoder(int64_t keyframe_period_us);
+  // true: publish delta(); false: publish full itself. Remembers full as the new base either way.
+  bool encode(const terrain_patch_t& full);
+  const terrain_patch_delta_t& delta() const { return *delta_; }
+  int64_t keyframes() const { return keyframes_; }
+  int64_t deltas() const { return deltas_; }
+
+ private:
+  bool build_delta(const terrain_patch_t& full);
+  int64_t keyframe_period_us_;
+  std::unique_ptr<terrain_patch_t> prev_ = std::make_unique<terrain_patch_t>();
+  std::unique_ptr<terrain_patch_delta_t> delta_ = std::make_unique<terrain_patch_delta_t>();
+  bool have_prev_ = false;
+  int64_t keyframe_utime_ = 0;
+  int64_t keyframes_ = 0, deltas_ = 0;
+};
+
 class TerrainPatchDecoder {
  public:
-  TerrainPatchDecoder() : msg_(std::make_unique<terrain_patch_t>()) {}
+  TerrainPatchDecoder();
+  // Why a delta was rejected (never applied; the held patch stays).
+  enum DeltaReject {
+    kRejectDecode,      // bytes do not decode, counts beyond MAX_*, size disagrees with the counts
+    kRejectNoBase,      // no patch held, or base_utime is not the held patch (a message was lost)
+    kRejectOutOfOrder,  // utime not after the held patch's
+    kRejectGeometry,    // rows, cols or resolution differ from the held patch
+    kRejectShift,       // origin not finite, beyond kMaxAbsOriginM or not base origin + shift
+    kRejectRuns,        // a run out of the window, overlapping, unordered, or lengths != n_values
+    kRejectHeight,      // a height not finite or beyond kMaxAbsHeightM (and not UNKNOWN_HEIGHT)
+    kRejectCount
+  };
   // Limits of a valid patch (beyond them the message is rejected).
   static constexpr double kMinResolutionM = 1e-3, kMaxResolutionM = 100.0;
   static constexpr double kMaxAbsOriginM = 1e7;
@@ -53,7 +97,21 @@ class TerrainPatchDecoder {
   // not decode or fail validation. Cells whose height is not finite or beyond kMaxAbsHeightM are
   // set to UNKNOWN_HEIGHT (counted by cells_sanitized()).
   bool decode(const uint8_t* data, int size);
+  // Decodes a terrain_patch_delta_t and applies it to the held patch (see the .lcm). Returns false
+  // and counts the reason when it does not apply; the held patch then stays as it was.
+  bool decode_delta(const uint8_t* data, int size);
+  // A message of either patch channel: decode() for POLIBOT_TERRAIN_PATCH, decode_delta() for
+  // POLIBOT_TERRAIN_PATCH_DELTA, false for any other channel.
+  bool decode_channel(const char* channel, const uint8_t* data, int size);
+  static bool is_patch_channel(const char* channel);
   int64_t cells_sanitized() const { return cells_sanitized_; }
+  int64_t deltas_applied() const { return deltas_applied_; }
+  int64_t deltas_rejected(DeltaReject reason) const { return rejected_[reason]; }
+  int64_t deltas_rejected() const;  // all reasons
+  // Node counters of the delta path: "patch_deltas_applied", then "patch_delta_rejected_<reason>".
+  static constexpr int kNumDeltaCounters = 1 + kRejectCount;
+  static const char* delta_counter_name(int i);
+  int64_t delta_counter_value(int i) const;
   // The last valid patch (heights: msg().height_m[row][col], row 0 at the lowest y).
   const terrain_patch_t& msg() const { return *msg_; }
   TerrainPatchView view() const { return view_of(*msg_); }
@@ -62,7 +120,12 @@ class TerrainPatchDecoder {
  private:
   std::unique_ptr<terrain_patch_t> msg_;
   std::unique_ptr<terrain_patch_t> scratch_ = std::make_unique<terrain_patch_t>();
+  std::unique_ptr<terrain_patch_delta_t> delta_ = std::make_unique<terrain_patch_delta_t>();
+  DeltaReject apply_delta(const uint8_t* data, int size);
+  bool have_patch_ = false;
   int64_t cells_sanitized_ = 0;
+  int64_t deltas_applied_ = 0;
+  int64_t rejected_[kRejectCount] = {};
 };
 
 }  // namespace polibot::msgs
