@@ -23,10 +23,16 @@ vehicle:
   bristle_damping_n_s_m: 300.0
   wheel_samples: 24                   # terrain samples across each wheel's footprint
   span_samples: 10                    # terrain samples along each belt span
-  implicit_arms: true                 # backward-Euler arm coupling (removes the 1 ms arm mode; vehicle.cpp)
+  # Backward-Euler arm coupling (removes the light arms' 1 ms numerical mode; vehicle.cpp). OFF by
+  # default, measured 2026-12-20 (polibot-sim validate, full): 8 of 16 ride RMS figures within
+  # +-35 % of Tables 4.14-4.17 with it and without it, but on the demo map it raises the straight-
+  # driving track slip (truth mean 0.157 vs 0.133) and polibot-odometry's dead-reckoning drift from
+  # 1.2 % to 4.9 % of distance; with terrain feedback on the demo then stalls (41 immobilization
+  # hazards). Kept as an option (make bench's trade-off table times both).
+  implicit_arms: false
   # Chordal (shoe-pitch) excitation at W3/W6 and the sprocket: the bushing pitch is 0.026 m
   # (section 3.2.1). OFF (0): measured, it takes the strips VA rms from 0.047/0.095 to 0.096/0.27
-  # (thesis 0.049/0.100) and leaves the locked ditch at 0.21 (thesis 0.80); see notes/ride.md.
+  # (thesis 0.049/0.100) and leaves the locked ditch at 0.21 (thesis 0.80); sim/README.md.
   shoe_pitch_m: 0.0
   sprocket_teeth: 17                  # section 3.2.1
   belt_base_thickness_m: 0.008        # base under the 20 mm treads (section 3.2.1)

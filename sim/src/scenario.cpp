@@ -39,7 +39,7 @@ void read_vehicle(core::ParamReader& r, VehicleParams& vp) {
   vp.wheel_samples = static_cast<int>(v.get_int("wheel_samples", 4, 64));
   vp.span_samples = static_cast<int>(v.get_int("span_samples", 2, 64));
   vp.solver_iterations = static_cast<int>(v.get_int("solver_iterations", 1, 500));
-  vp.implicit_arms = v.get_bool("implicit_arms", true);
+  vp.implicit_arms = v.get_bool("implicit_arms", false);
   vp.shoe_pitch_m = v.get_double("shoe_pitch_m", 0.0, 0.2, 0.0);
   vp.sprocket_teeth = static_cast<int>(v.get_int("sprocket_teeth", 3, 100, 17));
   vp.belt_base_thickness_m = v.get_double("belt_base_thickness_m", 0.0, 0.05, 0.008);

@@ -78,7 +78,7 @@ struct VehicleParams {
   int solver_iterations = 20;
   // Backward-Euler coupling of the arms with the contact / belt / spring elements (vehicle.cpp,
   // implicit_arms): removes the arms' numerical mode at the 1 ms step. false: plain explicit.
-  bool implicit_arms = true;
+  bool implicit_arms = false;  // = params/polibot_sim.yaml (why off: there)
   // Shoe-pitch (chordal) excitation of the equivalent belt (vehicle.cpp, shoe_chordal /
   // sprocket_polygon): 26 mm bushing pitch, 17-tooth sprocket (section 3.2.1); 0: off.
   double shoe_pitch_m = 0.0;  // 0.026 = the real bushing pitch; off by default (notes/ride.md)
