@@ -524,12 +524,6 @@ void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
   n_cells_avoided_ += n;
 }
 
-bool PlannerNode::rover_in_avoided_region(double x, double y) const {
-  if (region_box_[3] <= 0) return false;
-  return std::abs(grid_.row_of(y) - region_box_[0]) <= region_box_[2] &&
-         std::abs(grid_.col_of(x) - region_box_[1]) <= region_box_[2];
-}
-
 bool PlannerNode::undo_last_avoided_region() {
   // The region cut the rover off from the goal (e.g. felt right at the start): it stays a cost
   // (softened material) but not an obstacle.
@@ -748,14 +742,8 @@ void PlannerNode::follow_local(int64_t now_us, const StepInput& in, double dgoal
     last_replan_us_ = now_us;
     ++n_replans_;
     ++status_.n_replans;
-    // The local window found no way for stuck_cycles: when the rover is inside the last avoided
-    // sand region, that region traps it (its felt corridor is too narrow for the local window, or
-    // the pose estimate drifted off it); it goes back to a cost, as when it cuts off the goal.
-    const bool undone = rover_in_avoided_region(in.x, in.y) && undo_last_avoided_region();
     plan_global(in.x, in.y, planner_status_t::STATE_REPLANNING,
                 planner_status_t::REASON_NEW_OBSTACLE);
-    if (undone) set_detail(status_, "local window blocked inside an avoided sand region: the "
-                                    "region is a cost again; replanned");
   }
   status_.path_remaining_m = global_remaining_length(in.x, in.y);
   m.publish_local = true;

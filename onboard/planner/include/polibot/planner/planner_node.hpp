@@ -169,7 +169,6 @@ class PlannerNode final : public core::Node {
   int spread_felt_class(int mat);
   void avoid_spread_region(int mat, int r0, int c0, int k);
   bool undo_last_avoided_region();
-  bool rover_in_avoided_region(double x, double y) const;  // within the last region's box
   double remaining_cost() const { return remaining_cost(cost_scale_); }
   double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
