@@ -26,7 +26,7 @@ vehicle:
   implicit_arms: true                 # backward-Euler arm coupling (removes the 1 ms arm mode; vehicle.cpp)
   # Chordal (shoe-pitch) excitation at W3/W6 and the sprocket: the bushing pitch is 0.026 m
   # (section 3.2.1). OFF (0): measured, it takes the strips VA rms from 0.047/0.095 to 0.096/0.27
-  # (thesis 0.049/0.100) and leaves the locked ditch at 0.21 (thesis 0.80); see notes/ride.md.
+  # (thesis 0.049/0.100) and leaves the locked ditch at 0.21 (thesis 0.80); sim/README.md.
   shoe_pitch_m: 0.0
   sprocket_teeth: 17                  # section 3.2.1
   belt_base_thickness_m: 0.008        # base under the 20 mm treads (section 3.2.1)

@@ -81,7 +81,7 @@ struct VehicleParams {
   bool implicit_arms = true;
   // Shoe-pitch (chordal) excitation of the equivalent belt (vehicle.cpp, shoe_chordal /
   // sprocket_polygon): 26 mm bushing pitch, 17-tooth sprocket (section 3.2.1); 0: off.
-  double shoe_pitch_m = 0.0;  // 0.026 = the real bushing pitch; off by default (notes/ride.md)
+  double shoe_pitch_m = 0.0;  // 0.026 = the real bushing pitch; off by default (sim/README.md)
   int sprocket_teeth = 17;
   double belt_base_thickness_m = 0.008;  // support base under the 20 mm treads (section 3.2.1)
   MotorParams motor;
