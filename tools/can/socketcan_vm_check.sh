@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the SocketCAN transport tests on a real vcan0 inside a qemu micro-VM (this CI kernel has no
 # AF_CAN). Uses the HIL VM image (kernel + initrd whose /init runs the kernel argument hil_cmd= in
-# a chroot of the host filesystem, results in /mnt — see the HIL issue / platform notes).
+# a chroot of the host filesystem, results in /mnt — tools/hil/README.md).
 #   tools/can/socketcan_vm_check.sh BUILD_DIR [VMLINUZ INITRD]
 # Checks: test_can_socketcan on vcan0, cansend -> polibot-candecode, polibot-canplay -> candump -L.
 set -euo pipefail
