@@ -12,6 +12,7 @@ DEBIAN_PACKAGES=(
   libhypre-dev  # BoomerAMG, side by side with the planner's solver in polibot-bench-planner (issue 13)
   can-utils liblinear-dev liblinear-tools libyaml-cpp-dev
   qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
+  graphviz   # dot: tools/docs/module_graph.sh renders docs/module_graph.png from CMake's --graphviz
   iproute2 util-linux python3-pip python3-venv
   dpkg-dev file   # make package: CPack runs dpkg-shlibdeps for Depends
   python3-yaml python3-matplotlib slurm-wlm munge   # polibot-campaign and its Slurm test
