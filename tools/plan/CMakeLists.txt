@@ -1,4 +1,4 @@
-# polibot-plan: offline planning tool (generate / plan / bench vs OMPL, PNG pictures).
+# polibot-plan: offline planning tool (generate / plan / bench vs OMPL / drive, PNG pictures).
 # OMPL's CMake config lists the boost .so dev symlinks (libboost_serialization.so, ...) and "ode"
 # among OMPL_LIBRARIES; on machines without libboost-serialization-dev / libboost-filesystem-dev
 # those files do not exist and linking polibot_ompl fails. libompl.so carries its own dependencies,

@@ -1,4 +1,4 @@
-// polibot-plan: offline planning tool (generate / plan / bench, see the usage text).
+// polibot-plan: offline planning tool (generate / plan / bench / drive, see the usage text).
 #include <cstdio>
 #include <exception>
 #include <string>
