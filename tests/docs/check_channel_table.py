@@ -233,40 +233,42 @@ def compare(code, doc):
     return problems
 
 
-def self_test(root, code):
-    """The check must notice each kind of drift on a mutated README."""
-    text = (root / README).read_text()
-    start = text.find("\n" + SECTION + "\n")
-    table_lines = [i for i, ln in enumerate(text.splitlines())
-                   if ln.startswith("| `POLIBOT_") and i > text[:start].count("\n")]
-    lines = text.splitlines()
+def self_test(readme_text, code):
+    """The check must notice each kind of drift on a mutated copy of the README."""
+    lines = readme_text.splitlines()
+    sec = lines.index(SECTION)
+    header = next(i for i in range(sec, len(lines)) if lines[i].startswith("|"))
+    row = header + 2  # the first channel row
+    names = [c.strip().lower() for c in lines[header].strip().strip("|").split("|")]
+    col = {n: names.index(n) + 1 for n in ("type", "published by", "read by")}  # +1: leading "|"
+    first = lines[row]
+    ch = re.search(r"`([A-Z0-9_]+)`", first).group(1)
     failures = []
 
-    def expect(name, mutated, needle):
+    def with_row(new_rows):
+        return "\n".join(lines[:row] + new_rows + lines[row + 1:])
+
+    def with_cell(name, value):
+        cells = first.split("|")
+        cells[col[name]] = value(cells[col[name]])
+        return with_row(["|".join(cells)])
+
+    def expect(what, mutated, needle):
         problems = compare(code, readme_table(mutated))
         if not any(needle in p for p in problems):
-            failures.append(f"self-test '{name}': expected a problem mentioning '{needle}', got "
+            failures.append(f"self-test '{what}': expected a problem mentioning '{needle}', got "
                             f"{problems or 'none'}")
 
-    first = lines[table_lines[0]]
-    ch = re.search(r"`([A-Z0-9_]+)`", first).group(1)
-    expect("row removed", "\n".join(l for i, l in enumerate(lines) if i != table_lines[0]), ch)
-    extra = first.replace(f"`{ch}`", "`POLIBOT_NOT_IN_CODE`", 1)
-    expect("row added", "\n".join(lines[:table_lines[0]] + [extra] + lines[table_lines[0]:]),
+    expect("row removed", with_row([]), f"{ch}: in {CHANNELS_HPP}")
+    expect("row added", with_row([first, first.replace(f"`{ch}`", "`POLIBOT_NOT_IN_CODE`", 1)]),
            "POLIBOT_NOT_IN_CODE")
-    cells = first.split("|")
-    cells[2] = " `wrong_t` "
-    expect("wrong type", "\n".join(lines[:table_lines[0]] + ["|".join(cells)] +
-                                   lines[table_lines[0] + 1:]), "wrong_t")
-    cells = first.split("|")
-    cells[3] = cells[3] + " polibot-nobody"
-    expect("wrong publisher", "\n".join(lines[:table_lines[0]] + ["|".join(cells)] +
-                                        lines[table_lines[0] + 1:]), "polibot-nobody")
-    cells = first.split("|")
-    cells[4] = " (nothing) "
-    mutated = "\n".join(lines[:table_lines[0]] + ["|".join(cells)] + lines[table_lines[0] + 1:])
+    expect("wrong type", with_cell("type", lambda c: " `wrong_t` "), "wrong_t")
+    expect("wrong publisher", with_cell("published by", lambda c: c + " polibot-nobody"),
+           "polibot-nobody")
+    expect("publisher only in parentheses", with_cell("published by", lambda c: f" ({c.strip()}) "),
+           f"{ch}: published by none")
     if code[ch][2]:
-        expect("reader removed", mutated, f"{ch}: read by none")
+        expect("reader removed", with_cell("read by", lambda c: " (nothing) "), f"{ch}: read by none")
     return failures
 
 
@@ -287,10 +289,10 @@ def main():
             for ch, (t, p, r) in code.items():
                 print(f"| `{ch}` | `{t}` | {fmt(p)} | {fmt(r)} |")
             return 0
-        readme = pathlib.Path(a.readme) if a.readme else root / README
-        problems = compare(code, readme_table(readme.read_text()))
+        readme = (pathlib.Path(a.readme) if a.readme else root / README).read_text()
+        problems = compare(code, readme_table(readme))
         if a.self_test:
-            problems += self_test(root, code)
+            problems += self_test(readme, code)
     except CheckError as e:
         print(f"check_channel_table: cannot check: {e}", file=sys.stderr)
         return 2
