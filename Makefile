@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 PREFIX ?= /usr/local
-.PHONY: all deps build test demo bench test-asan fuzz format clean install package
+.PHONY: all deps build test demo bench test-asan fuzz format lint clean install package
 
 all: build
 
@@ -45,6 +45,11 @@ test-asan: deps
 FUZZ_SECONDS ?= 600
 fuzz: deps
 	bash tools/fuzz/run_fuzz.sh long $(FUZZ_SECONDS)
+
+# Function length / cyclomatic complexity limits (issue 17): lizard -C 30 -L 100 -w onboard firmware
+# sim, failing on any warning. Checks only; it never reformats (that is `make format`).
+lint:
+	bash tests/lint/test_lint.sh
 
 format:
 	find firmware onboard sim tools tests -name '*.cpp' -o -name '*.hpp' | xargs clang-format -i

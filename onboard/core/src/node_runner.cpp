@@ -117,6 +117,332 @@ void assign_truncated(std::string& s, const char* text) {
   s.assign(text, std::min(std::strlen(text), s.capacity()));
 }
 
+// The process around one node: init (LCM, clocks, CAN, the health message), then a loop that reads
+// the clock, runs the steps that are due (inputs -> step -> timing), reports health and waits for
+// input. Everything the loop touches is made in the constructor or open(): the loop allocates only
+// inside the node's own callbacks.
+class NodeLoop {
+ public:
+  NodeLoop(Node& node, const NodeRunnerOptions& options)
+      : node_(node),
+        options_(options),
+        lcm_(options.lcm_url),
+        sim_clock_(static_cast<int64_t>(options.max_clock_jump_s * 1e6)),
+        clock_(options.sim_clock ? static_cast<const Clock&>(sim_clock_) : system_clock_),
+        router_(node, options.sim_clock ? &sim_clock_ : nullptr, clock_),
+        lcm_sink_(lcm_),
+        period_(node.period_us()),
+        duration_us_(static_cast<int64_t>(options.duration_s * 1e6)) {}
+  // 0, or the exit code when LCM or the CAN transport cannot be opened.
+  int open();
+  void run();
+
+ private:
+  void subscribe();
+  int open_can();
+  void init_health();
+  int64_t read_clock() const;
+  void update_schedule(int64_t now);
+  void run_due_steps(int64_t now, NodeOutputs& outputs);
+  void deliver_pending_can(int64_t until_us);
+  int64_t timed_step(NodeOutputs& outputs);
+  void record_step(int64_t dt, int64_t now);
+  void publish_health(int64_t now);
+  void fill_health_counters();
+  void set_health_state();
+  void wait_for_input();
+  void receive_can();
+
+  Node& node_;
+  const NodeRunnerOptions& options_;
+  lcm::LCM lcm_;
+  SystemClock system_clock_;
+  ManualClock sim_clock_;
+  const Clock& clock_;
+  LcmRouter router_;
+  LcmSink lcm_sink_;
+  NullCanSink null_can_;
+  CanSink* can_sink_ = &null_can_;
+#ifdef POLIBOT_HAVE_CAN_BUS
+  std::unique_ptr<can_bus::CanTransport> transport_;
+  std::unique_ptr<TransportCanSink> transport_sink_;
+  can::CanFrame frames_[kCanBatch];
+  bool bus_has_sim_time_ = false;
+  RingBuffer<can::CanFrame> pending_{8192};
+  int64_t pending_overflow_ = 0;
+#endif
+  // Health message prepared at init: only numbers change in the loop.
+  polibot::health_t health_;
+  Counter counters_[kMaxCounters];
+  int n_counters_ = 0;
+
+  TimingStats stats_;
+  const int64_t period_;
+  int64_t steps_ = 0, overruns_ = 0, allocs_in_steps_ = 0;
+  int64_t start_time_ = -1, next_step_ = -1, next_health_ = -1;
+  int64_t system_clock_backwards_ = 0, last_clock_rejects_ = 0;
+  const int64_t duration_us_;
+};
+
+int NodeLoop::open() {
+  if (!lcm_.good()) {
+    std::fprintf(stderr, "[%s] error: cannot open LCM provider '%s'\n", node_.name(),
+                 options_.lcm_url.c_str());
+    return 2;
+  }
+  subscribe();
+  if (const int rc = open_can(); rc != 0) return rc;
+  init_health();
+  return 0;
+}
+
+void NodeLoop::subscribe() {
+  // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
+  for (const auto& ch : node_.lcm_channels()) {
+    if (ch == msgs::kClock) router_.node_subscribed_to_clock_ = true;
+    lcm_subscribe(lcm_.getUnderlyingLCM(), ch.c_str(), &LcmRouter::on_message, &router_);
+  }
+  if (options_.sim_clock && !router_.node_subscribed_to_clock_)
+    lcm_subscribe(lcm_.getUnderlyingLCM(), msgs::kClock, &LcmRouter::on_message, &router_);
+}
+
+int NodeLoop::open_can() {
+#ifdef POLIBOT_HAVE_CAN_BUS
+  try {
+    transport_ = can_bus::open_can_transport(options_.can_url);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[%s] error: CAN transport '%s': %s\n", node_.name(),
+                 options_.can_url.c_str(), e.what());
+    return 2;
+  }
+  transport_sink_ = std::make_unique<TransportCanSink>(*transport_);
+  can_sink_ = transport_sink_.get();
+  // In sim-clock mode frames are delivered in time order up to each step time (like replay), so a
+  // step at sim time T sees exactly the frames stamped <= T however the OS interleaves the LCM
+  // clock and the CAN datagrams. The user-space bus carries the sender's (simulation) timestamps;
+  // SocketCAN stamps with the kernel's wall clock, so there frames get the sim time of arrival.
+  bus_has_sim_time_ = options_.can_url.rfind("udpbus:", 0) == 0;
+#endif
+  return 0;
+}
+
+void NodeLoop::init_health() {
+  health_.process = node_.name();
+  health_.pid = static_cast<int32_t>(getpid());
+  health_.period_us = node_.period_us();
+  n_counters_ = node_.counters(counters_, kMaxCounters);
+  constexpr int kRunnerCounters = 10;
+  health_.n_counters = n_counters_ + kRunnerCounters;
+  health_.counter_names.reserve(health_.n_counters);
+  for (int i = 0; i < n_counters_; ++i) health_.counter_names.push_back(counters_[i].name);
+  health_.counter_names.push_back("lcm_publish_failures");
+  health_.counter_names.push_back("clock_backwards");
+  health_.counter_names.push_back("clock_jumps_rejected");
+  health_.counter_names.push_back("clock_resyncs");
+  health_.counter_names.push_back("clock_decode_errors");
+  // The CAN transport's own counts (malformed datagrams / lines, lost frames, send failures).
+  health_.counter_names.push_back("can_transport_rx");
+  health_.counter_names.push_back("can_transport_rx_malformed");
+  health_.counter_names.push_back("can_transport_dropped");
+  health_.counter_names.push_back("can_transport_tx_errors");
+  health_.counter_names.push_back("can_pending_overflow");
+  health_.counter_values.assign(health_.n_counters, 0);
+  health_.detail.reserve(256);
+}
+
+void NodeLoop::run() {
+  NodeOutputs outputs{lcm_sink_, *can_sink_};
+  std::fprintf(stderr, "[%s] running: period %lld us, clock %s, lcm %s, can %s\n", node_.name(),
+               static_cast<long long>(period_), options_.sim_clock ? "sim" : "system",
+               options_.lcm_url.c_str(), options_.can_url.c_str());
+  while (!g_stop.load()) {
+    const int64_t now = read_clock();
+    update_schedule(now);
+    run_due_steps(now, outputs);
+    if (next_health_ >= 0 && now >= next_health_) publish_health(now);
+    if (duration_us_ > 0 && next_step_ >= 0 && now - start_time_ >= duration_us_) break;
+    wait_for_input();
+  }
+  std::fprintf(stderr, "[%s] stopped after %lld steps (%lld overruns, %lld allocations in steps)\n",
+               node_.name(), static_cast<long long>(steps_), static_cast<long long>(overruns_),
+               static_cast<long long>(allocs_in_steps_));
+}
+
+int64_t NodeLoop::read_clock() const {
+  int64_t now = clock_.now_us();
+  if (options_.sim_clock && now == 0) now = -1;  // no POLIBOT_CLOCK yet
+  return now;
+}
+
+void NodeLoop::update_schedule(int64_t now) {
+  if (now >= 0 && next_step_ < 0) {
+    start_time_ = now;
+    next_step_ = now;
+    next_health_ = now + kHealthPeriodUs;
+  }
+  if (router_.resynced_ && now >= 0) {
+    // The simulation clock took a new base (a restarted simulator): start the schedule there
+    // instead of stepping through the gap or waiting for the old time to come back.
+    router_.resynced_ = false;
+    start_time_ = now - (next_step_ - start_time_);  // --duration counts node time across it
+    next_step_ = now;
+    next_health_ = now + kHealthPeriodUs;
+  }
+  if (!options_.sim_clock && next_step_ >= 0 && next_step_ - now > 10 * period_) {
+    // The wall clock was set back (NTP, operator): resynchronise instead of freezing until the
+    // old time comes back; counted as a clock backwards step.
+    ++system_clock_backwards_;
+    next_step_ = now;
+    next_health_ = now + kHealthPeriodUs;
+  }
+}
+
+void NodeLoop::run_due_steps(int64_t now, NodeOutputs& outputs) {
+  // Step at every period boundary that has passed (sim time may jump several periods).
+  int guard = 0;
+  while (next_step_ >= 0 && now >= next_step_ && guard++ < 100) {
+    deliver_pending_can(next_step_);
+    const int64_t dt = timed_step(outputs);
+    record_step(dt, now);
+  }
+}
+
+void NodeLoop::deliver_pending_can(int64_t until_us) {
+#ifdef POLIBOT_HAVE_CAN_BUS
+  can::CanFrame f;
+  while (!pending_.empty() && pending_.oldest().timestamp_us <= until_us && pending_.pop(f))
+    node_.on_can(f);
+#else
+  (void)until_us;
+#endif
+}
+
+// One step at next_step_; returns its duration (us, monotonic) and counts its heap allocations.
+int64_t NodeLoop::timed_step(NodeOutputs& outputs) {
+  const int64_t t0 = SystemClock::monotonic_us();
+  AllocationScope scope;
+  node_.step(next_step_, outputs);
+  allocs_in_steps_ += static_cast<int64_t>(scope.allocations());
+  return SystemClock::monotonic_us() - t0;
+}
+
+void NodeLoop::record_step(int64_t dt, int64_t now) {
+  stats_.add(dt);
+  ++steps_;
+  if (dt > period_) ++overruns_;
+  next_step_ += period_;
+  if (!options_.sim_clock && now - next_step_ > 10 * period_) {
+    overruns_ += (now - next_step_) / period_;  // fell far behind: skip, count, resync
+    next_step_ = now + period_;
+  }
+}
+
+void NodeLoop::publish_health(int64_t now) {
+  next_health_ += kHealthPeriodUs;
+  fill_health_counters();
+  health_.utime = now;
+  health_.steps = steps_;
+  health_.overruns = overruns_;
+  health_.latency_p50_us = static_cast<int32_t>(stats_.percentile(50));
+  health_.latency_p99_us = static_cast<int32_t>(stats_.percentile(99));
+  health_.latency_max_us = static_cast<int32_t>(stats_.max_us());
+  health_.cpu_s = process_cpu_seconds();
+  health_.max_rss_kb = process_max_rss_kb();
+  health_.heap_allocs_in_steps = allocs_in_steps_;
+  set_health_state();
+  lcm_sink_.publish(msgs::kHealth, health_);
+  stats_.reset();
+}
+
+void NodeLoop::fill_health_counters() {
+  const int n = node_.counters(counters_, kMaxCounters);
+  for (int i = 0; i < std::min(n, n_counters_); ++i) health_.counter_values[i] = counters_[i].value;
+  health_.counter_values[n_counters_] = lcm_sink_.failures();
+  int k = n_counters_ + 1;
+  health_.counter_values[k++] = sim_clock_.backwards_count() + system_clock_backwards_;
+  health_.counter_values[k++] = sim_clock_.jump_count();
+  health_.counter_values[k++] = sim_clock_.resync_count();
+  health_.counter_values[k++] = router_.clock_decode_errors_;
+#ifdef POLIBOT_HAVE_CAN_BUS
+  const can_bus::CanTransport::Stats ts = transport_->stats();
+  health_.counter_values[k++] = static_cast<int64_t>(ts.rx);
+  health_.counter_values[k++] = static_cast<int64_t>(ts.rx_errors);
+  health_.counter_values[k++] = static_cast<int64_t>(ts.dropped);
+  health_.counter_values[k++] = static_cast<int64_t>(ts.tx_errors);
+  health_.counter_values[k++] = pending_overflow_;
+#endif
+}
+
+void NodeLoop::set_health_state() {
+  // Degraded, with the reason: the node cannot make progress, steps allocate or overrun, or
+  // the simulation clock was rejected since the last report.
+  const int64_t clock_rejects = sim_clock_.jump_count() + sim_clock_.backwards_count();
+  const char* problem = node_.health_problem();
+  health_.state = polibot::health_t::STATE_DEGRADED;
+  if (problem) {
+    assign_truncated(health_.detail, problem);
+  } else if (clock_rejects > last_clock_rejects_) {
+    assign_truncated(health_.detail, "simulation clock jumps rejected (POLIBOT_CLOCK)");
+  } else if (allocs_in_steps_ > 0) {
+    assign_truncated(health_.detail, "heap allocations inside steps");
+  } else if (overruns_ > steps_ / 10) {
+    assign_truncated(health_.detail, "more than 10 % of the steps overran their period");
+  } else {
+    health_.state = polibot::health_t::STATE_OK;
+    health_.detail.clear();
+  }
+  last_clock_rejects_ = clock_rejects;
+}
+
+void NodeLoop::wait_for_input() {
+  // Wait for input until the next step is due (system clock) or for the next message (sim).
+  int timeout_ms = 10;
+  if (!options_.sim_clock && next_step_ >= 0)
+    timeout_ms =
+        static_cast<int>(std::clamp<int64_t>((next_step_ - clock_.now_us()) / 1000, 0, 10));
+  pollfd fds[2];
+  int nfds = 0;
+  fds[nfds++] = pollfd{lcm_.getFileno(), POLLIN, 0};
+#ifdef POLIBOT_HAVE_CAN_BUS
+  const bool read_can = node_.wants_can() && transport_->poll_fd() >= 0;
+  if (read_can) fds[nfds++] = pollfd{transport_->poll_fd(), POLLIN, 0};
+#endif
+  const int ready = poll(fds, nfds, timeout_ms);
+  if (ready <= 0) return;
+  // Everything that is there now: all LCM messages (the sim clock advances), then every CAN
+  // frame (the simulator sends a tick's frames before that tick's clock message).
+  if (fds[0].revents & POLLIN) {
+    while (lcm_handle_timeout(lcm_.getUnderlyingLCM(), 0) > 0) {
+    }
+  }
+#ifdef POLIBOT_HAVE_CAN_BUS
+  if (read_can) receive_can();
+#endif
+}
+
+void NodeLoop::receive_can() {
+#ifdef POLIBOT_HAVE_CAN_BUS
+  while (true) {
+    const int n = transport_->receive(frames_, kCanBatch, 0);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i) {
+      if (!options_.sim_clock) {
+        node_.on_can(frames_[i]);
+        continue;
+      }
+      if (!bus_has_sim_time_) frames_[i].timestamp_us = clock_.now_us();
+      if (pending_.full()) {
+        can::CanFrame oldest;
+        pending_.pop(oldest);
+        node_.on_can(oldest);
+        ++pending_overflow_;
+      }
+      pending_.push(frames_[i]);
+    }
+  }
+#endif
+}
+
 }  // namespace
 
 int run_node(Node& node, const NodeRunnerOptions& options) {
@@ -127,228 +453,9 @@ int run_node(Node& node, const NodeRunnerOptions& options) {
   if (!rt.warnings.empty())
     std::fprintf(stderr, "[%s] warning: %s\n", node.name(), rt.warnings.c_str());
 
-  lcm::LCM lcm(options.lcm_url);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "[%s] error: cannot open LCM provider '%s'\n", node.name(),
-                 options.lcm_url.c_str());
-    return 2;
-  }
-  SystemClock system_clock;
-  const int64_t max_jump_us = static_cast<int64_t>(options.max_clock_jump_s * 1e6);
-  ManualClock sim_clock(max_jump_us);
-  const Clock& clock = options.sim_clock ? static_cast<const Clock&>(sim_clock) : system_clock;
-  LcmRouter router(node, options.sim_clock ? &sim_clock : nullptr, clock);
-  // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
-  for (const auto& ch : node.lcm_channels()) {
-    if (ch == msgs::kClock) router.node_subscribed_to_clock_ = true;
-    lcm_subscribe(lcm.getUnderlyingLCM(), ch.c_str(), &LcmRouter::on_message, &router);
-  }
-  if (options.sim_clock && !router.node_subscribed_to_clock_)
-    lcm_subscribe(lcm.getUnderlyingLCM(), msgs::kClock, &LcmRouter::on_message, &router);
-
-  LcmSink lcm_sink(lcm);
-  NullCanSink null_can;
-  CanSink* can_sink = &null_can;
-#ifdef POLIBOT_HAVE_CAN_BUS
-  std::unique_ptr<can_bus::CanTransport> transport;
-  std::unique_ptr<TransportCanSink> transport_sink;
-  try {
-    transport = can_bus::open_can_transport(options.can_url);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "[%s] error: CAN transport '%s': %s\n", node.name(),
-                 options.can_url.c_str(), e.what());
-    return 2;
-  }
-  transport_sink = std::make_unique<TransportCanSink>(*transport);
-  can_sink = transport_sink.get();
-  can::CanFrame frames[kCanBatch];
-  // In sim-clock mode frames are delivered in time order up to each step time (like replay), so a
-  // step at sim time T sees exactly the frames stamped <= T however the OS interleaves the LCM
-  // clock and the CAN datagrams. The user-space bus carries the sender's (simulation) timestamps;
-  // SocketCAN stamps with the kernel's wall clock, so there frames get the sim time of arrival.
-  const bool bus_has_sim_time = options.can_url.rfind("udpbus:", 0) == 0;
-  RingBuffer<can::CanFrame> pending(8192);
-  int64_t pending_overflow = 0;
-#endif
-  NodeOutputs outputs{lcm_sink, *can_sink};
-
-  // Health message prepared at init: only numbers change in the loop.
-  polibot::health_t health;
-  health.process = node.name();
-  health.pid = static_cast<int32_t>(getpid());
-  health.period_us = node.period_us();
-  Counter counters[kMaxCounters];
-  const int n_counters = node.counters(counters, kMaxCounters);
-  constexpr int kRunnerCounters = 10;
-  health.n_counters = n_counters + kRunnerCounters;
-  health.counter_names.reserve(health.n_counters);
-  for (int i = 0; i < n_counters; ++i) health.counter_names.push_back(counters[i].name);
-  health.counter_names.push_back("lcm_publish_failures");
-  health.counter_names.push_back("clock_backwards");
-  health.counter_names.push_back("clock_jumps_rejected");
-  health.counter_names.push_back("clock_resyncs");
-  health.counter_names.push_back("clock_decode_errors");
-  // The CAN transport's own counts (malformed datagrams / lines, lost frames, send failures).
-  health.counter_names.push_back("can_transport_rx");
-  health.counter_names.push_back("can_transport_rx_malformed");
-  health.counter_names.push_back("can_transport_dropped");
-  health.counter_names.push_back("can_transport_tx_errors");
-  health.counter_names.push_back("can_pending_overflow");
-  health.counter_values.assign(health.n_counters, 0);
-  health.detail.reserve(256);
-
-  TimingStats stats;
-  const int64_t period = node.period_us();
-  int64_t steps = 0, overruns = 0, allocs_in_steps = 0;
-  int64_t start_time = -1, next_step = -1, next_health = -1;
-  int64_t system_clock_backwards = 0, last_clock_rejects = 0;
-  const int64_t duration_us = static_cast<int64_t>(options.duration_s * 1e6);
-  std::fprintf(stderr, "[%s] running: period %lld us, clock %s, lcm %s, can %s\n", node.name(),
-               static_cast<long long>(period), options.sim_clock ? "sim" : "system",
-               options.lcm_url.c_str(), options.can_url.c_str());
-
-  while (!g_stop.load()) {
-    int64_t now = clock.now_us();
-    if (options.sim_clock && now == 0) now = -1;  // no POLIBOT_CLOCK yet
-    if (now >= 0 && next_step < 0) {
-      start_time = now;
-      next_step = now;
-      next_health = now + kHealthPeriodUs;
-    }
-    if (router.resynced_ && now >= 0) {
-      // The simulation clock took a new base (a restarted simulator): start the schedule there
-      // instead of stepping through the gap or waiting for the old time to come back.
-      router.resynced_ = false;
-      start_time = now - (next_step - start_time);  // --duration counts node time across it
-      next_step = now;
-      next_health = now + kHealthPeriodUs;
-    }
-    if (!options.sim_clock && next_step >= 0 && next_step - now > 10 * period) {
-      // The wall clock was set back (NTP, operator): resynchronise instead of freezing until the
-      // old time comes back; counted as a clock backwards step.
-      ++system_clock_backwards;
-      next_step = now;
-      next_health = now + kHealthPeriodUs;
-    }
-    // Step at every period boundary that has passed (sim time may jump several periods).
-    int guard = 0;
-    while (next_step >= 0 && now >= next_step && guard++ < 100) {
-#ifdef POLIBOT_HAVE_CAN_BUS
-      can::CanFrame f;
-      while (!pending.empty() && pending.oldest().timestamp_us <= next_step && pending.pop(f))
-        node.on_can(f);
-#endif
-      const int64_t t0 = SystemClock::monotonic_us();
-      AllocationScope scope;
-      node.step(next_step, outputs);
-      allocs_in_steps += static_cast<int64_t>(scope.allocations());
-      const int64_t dt = SystemClock::monotonic_us() - t0;
-      stats.add(dt);
-      ++steps;
-      if (dt > period) ++overruns;
-      next_step += period;
-      if (!options.sim_clock && now - next_step > 10 * period) {
-        overruns += (now - next_step) / period;  // fell far behind: skip, count, resync
-        next_step = now + period;
-      }
-    }
-    if (next_health >= 0 && now >= next_health) {
-      next_health += kHealthPeriodUs;
-      const int n = node.counters(counters, kMaxCounters);
-      for (int i = 0; i < std::min(n, n_counters); ++i)
-        health.counter_values[i] = counters[i].value;
-      health.counter_values[n_counters] = lcm_sink.failures();
-      int k = n_counters + 1;
-      health.counter_values[k++] = sim_clock.backwards_count() + system_clock_backwards;
-      health.counter_values[k++] = sim_clock.jump_count();
-      health.counter_values[k++] = sim_clock.resync_count();
-      health.counter_values[k++] = router.clock_decode_errors_;
-#ifdef POLIBOT_HAVE_CAN_BUS
-      const can_bus::CanTransport::Stats ts = transport->stats();
-      health.counter_values[k++] = static_cast<int64_t>(ts.rx);
-      health.counter_values[k++] = static_cast<int64_t>(ts.rx_errors);
-      health.counter_values[k++] = static_cast<int64_t>(ts.dropped);
-      health.counter_values[k++] = static_cast<int64_t>(ts.tx_errors);
-      health.counter_values[k++] = pending_overflow;
-#endif
-      health.utime = now;
-      health.steps = steps;
-      health.overruns = overruns;
-      health.latency_p50_us = static_cast<int32_t>(stats.percentile(50));
-      health.latency_p99_us = static_cast<int32_t>(stats.percentile(99));
-      health.latency_max_us = static_cast<int32_t>(stats.max_us());
-      health.cpu_s = process_cpu_seconds();
-      health.max_rss_kb = process_max_rss_kb();
-      health.heap_allocs_in_steps = allocs_in_steps;
-      // Degraded, with the reason: the node cannot make progress, steps allocate or overrun, or
-      // the simulation clock was rejected since the last report.
-      const int64_t clock_rejects = sim_clock.jump_count() + sim_clock.backwards_count();
-      const char* problem = node.health_problem();
-      health.state = polibot::health_t::STATE_DEGRADED;
-      if (problem) {
-        assign_truncated(health.detail, problem);
-      } else if (clock_rejects > last_clock_rejects) {
-        assign_truncated(health.detail, "simulation clock jumps rejected (POLIBOT_CLOCK)");
-      } else if (allocs_in_steps > 0) {
-        assign_truncated(health.detail, "heap allocations inside steps");
-      } else if (overruns > steps / 10) {
-        assign_truncated(health.detail, "more than 10 % of the steps overran their period");
-      } else {
-        health.state = polibot::health_t::STATE_OK;
-        health.detail.clear();
-      }
-      last_clock_rejects = clock_rejects;
-      lcm_sink.publish(msgs::kHealth, health);
-      stats.reset();
-    }
-    if (duration_us > 0 && next_step >= 0 && now - start_time >= duration_us) break;
-
-    // Wait for input until the next step is due (system clock) or for the next message (sim).
-    int timeout_ms = 10;
-    if (!options.sim_clock && next_step >= 0)
-      timeout_ms =
-          static_cast<int>(std::clamp<int64_t>((next_step - clock.now_us()) / 1000, 0, 10));
-    pollfd fds[2];
-    int nfds = 0;
-    fds[nfds++] = pollfd{lcm.getFileno(), POLLIN, 0};
-#ifdef POLIBOT_HAVE_CAN_BUS
-    const bool read_can = node.wants_can() && transport->poll_fd() >= 0;
-    if (read_can) fds[nfds++] = pollfd{transport->poll_fd(), POLLIN, 0};
-#endif
-    const int ready = poll(fds, nfds, timeout_ms);
-    if (ready <= 0) continue;
-    // Everything that is there now: all LCM messages (the sim clock advances), then every CAN
-    // frame (the simulator sends a tick's frames before that tick's clock message).
-    if (fds[0].revents & POLLIN) {
-      while (lcm_handle_timeout(lcm.getUnderlyingLCM(), 0) > 0) {
-      }
-    }
-#ifdef POLIBOT_HAVE_CAN_BUS
-    if (read_can) {
-      while (true) {
-        const int n = transport->receive(frames, kCanBatch, 0);
-        if (n <= 0) break;
-        for (int i = 0; i < n; ++i) {
-          if (!options.sim_clock) {
-            node.on_can(frames[i]);
-            continue;
-          }
-          if (!bus_has_sim_time) frames[i].timestamp_us = clock.now_us();
-          if (pending.full()) {
-            can::CanFrame oldest;
-            pending.pop(oldest);
-            node.on_can(oldest);
-            ++pending_overflow;
-          }
-          pending.push(frames[i]);
-        }
-      }
-    }
-#endif
-  }
-  std::fprintf(stderr, "[%s] stopped after %lld steps (%lld overruns, %lld allocations in steps)\n",
-               node.name(), static_cast<long long>(steps), static_cast<long long>(overruns),
-               static_cast<long long>(allocs_in_steps));
+  NodeLoop loop(node, options);
+  if (const int rc = loop.open(); rc != 0) return rc;
+  loop.run();
   return 0;
 }
 

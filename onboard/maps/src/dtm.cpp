@@ -90,102 +90,136 @@ double vertical_unit_to_m(const std::string& unit_in) {
   throw std::runtime_error("unknown vertical unit '" + unit_in + "'");
 }
 
-Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
-  DatasetPtr ds = open_raster(path);
-  const int cols = ds->GetRasterXSize();
-  const int rows = ds->GetRasterYSize();
+namespace {
+
+// The raster's size and the band: fails unless it can be a height map.
+GDALRasterBand* check_raster(GDALDataset& ds, const std::string& path,
+                             const DtmLoadOptions& options, int* rows_out, int* cols_out) {
+  const int cols = ds.GetRasterXSize();
+  const int rows = ds.GetRasterYSize();
   if (cols < 3 || rows < 3) fail(path, "raster smaller than 3x3");
   if (static_cast<int64_t>(cols) * rows > options.max_cells)
     fail(path, std::to_string(cols) + "x" + std::to_string(rows) +
                    " cells is more than the limit " + std::to_string(options.max_cells));
-  if (options.band < 1 || options.band > ds->GetRasterCount())
+  if (options.band < 1 || options.band > ds.GetRasterCount())
     fail(path, "band " + std::to_string(options.band) + " does not exist");
-  GDALRasterBand* band = ds->GetRasterBand(options.band);
+  GDALRasterBand* band = ds.GetRasterBand(options.band);
   if (GDALDataTypeIsComplex(band->GetRasterDataType()))
     fail(path, "complex-valued raster is not a height map");
   const GDALColorInterp ci = band->GetColorInterpretation();
   if (ci == GCI_PaletteIndex || ci == GCI_RedBand || ci == GCI_GreenBand || ci == GCI_BlueBand ||
       ci == GCI_AlphaBand)
     fail(path, "a colour image (RGB/palette/alpha bands) is not a height map");
+  *rows_out = rows;
+  *cols_out = cols;
+  return band;
+}
 
-  // ---- horizontal: pixel size in metres ----
-  double gt[6] = {0, 1, 0, 0, 0, 1};
-  const bool georef = ds->GetGeoTransform(gt) == CE_None;
+struct PixelGeometry {
   double dx_m = 0, dy_m = 0;
   bool north_up = true;
-  Dtm dtm;
+};
+
+// Pixel size in metres from a north-up geotransform gt; the origin and CRS into dtm.
+PixelGeometry georeferenced_pixels(GDALDataset& ds, const std::string& path, const double gt[6],
+                                   int rows, Dtm& dtm) {
+  PixelGeometry px;
+  if (gt[2] != 0.0 || gt[4] != 0.0) fail(path, "rotated geotransform is not supported");
+  px.north_up = gt[5] < 0;
+  double unit_m = 1.0;
+  const OGRSpatialReference* srs = ds.GetSpatialRef();
+  if (srs && srs->IsGeographic()) {
+    // Degrees -> metres on the CRS's own body (Mars CRSs carry the Mars radius).
+    OGRErr err = OGRERR_NONE;
+    const double radius = srs->GetSemiMajor(&err);
+    const double lat_c = (gt[3] + gt[5] * rows * 0.5) * M_PI / 180.0;
+    px.dx_m = std::fabs(gt[1]) * M_PI / 180.0 * radius * std::cos(lat_c);
+    px.dy_m = std::fabs(gt[5]) * M_PI / 180.0 * radius;
+  } else {
+    if (srs && srs->IsProjected()) unit_m = srs->GetLinearUnits();
+    px.dx_m = std::fabs(gt[1]) * unit_m;
+    px.dy_m = std::fabs(gt[5]) * unit_m;
+  }
+  dtm.geo_x0 = gt[0];
+  dtm.geo_y0 = px.north_up ? gt[3] + gt[5] * rows : gt[3];
+  if (const char* wkt = ds.GetProjectionRef()) dtm.projection_wkt = wkt;
+  return px;
+}
+
+// ---- horizontal: pixel size in metres ----
+PixelGeometry horizontal(GDALDataset& ds, const std::string& path, const DtmLoadOptions& options,
+                         int rows, Dtm& dtm) {
+  double gt[6] = {0, 1, 0, 0, 0, 1};
+  const bool georef = ds.GetGeoTransform(gt) == CE_None;
+  PixelGeometry px;
   if (georef) {
-    if (gt[2] != 0.0 || gt[4] != 0.0) fail(path, "rotated geotransform is not supported");
-    north_up = gt[5] < 0;
-    double unit_m = 1.0;
-    const OGRSpatialReference* srs = ds->GetSpatialRef();
-    if (srs && srs->IsGeographic()) {
-      // Degrees -> metres on the CRS's own body (Mars CRSs carry the Mars radius).
-      OGRErr err = OGRERR_NONE;
-      const double radius = srs->GetSemiMajor(&err);
-      const double lat_c = (gt[3] + gt[5] * rows * 0.5) * M_PI / 180.0;
-      dx_m = std::fabs(gt[1]) * M_PI / 180.0 * radius * std::cos(lat_c);
-      dy_m = std::fabs(gt[5]) * M_PI / 180.0 * radius;
-    } else {
-      if (srs && srs->IsProjected()) unit_m = srs->GetLinearUnits();
-      dx_m = std::fabs(gt[1]) * unit_m;
-      dy_m = std::fabs(gt[5]) * unit_m;
-    }
-    dtm.geo_x0 = gt[0];
-    dtm.geo_y0 = north_up ? gt[3] + gt[5] * rows : gt[3];
-    if (const char* wkt = ds->GetProjectionRef()) dtm.projection_wkt = wkt;
+    px = georeferenced_pixels(ds, path, gt, rows, dtm);
   } else {
     if (options.pixel_size_m <= 0) fail(path, "no georeferencing and no pixel_size_m given");
-    dx_m = dy_m = options.pixel_size_m;
-    north_up = true;  // image convention: first line is the top
+    px.dx_m = px.dy_m = options.pixel_size_m;
+    px.north_up = true;  // image convention: first line is the top
   }
+  const double dx_m = px.dx_m, dy_m = px.dy_m;
   if (!(dx_m >= kMinPixelM && dx_m <= kMaxPixelM))
     fail(path, "pixel size " + std::to_string(dx_m) + " m is outside [" +
                    std::to_string(kMinPixelM) + ", " + std::to_string(kMaxPixelM) + "] m");
   if (!(dx_m > 0) || std::fabs(dx_m - dy_m) > 0.01 * std::max(dx_m, dy_m))
     fail(path, "pixels are not square (" + std::to_string(dx_m) + " x " + std::to_string(dy_m) +
                    " m): reproject it first (gdalwarp -tr)");
+  return px;
+}
 
-  // ---- vertical: scale/offset, unit, nodata ----
-  int has_scale = 0, has_offset = 0, has_nodata = 0;
-  double scale = band->GetScale(&has_scale);
-  double offset = band->GetOffset(&has_offset);
-  if (!has_scale) scale = 1.0;
-  if (!has_offset) offset = 0.0;
-  const double nodata = band->GetNoDataValue(&has_nodata);
-  const std::string driver = ds->GetDriver() ? ds->GetDriver()->GetDescription() : "";
-  const bool is_png = driver == "PNG";
+struct VerticalScale {
+  double scale = 1.0, offset = 0.0, nodata = 0.0, unit_m = 0.0;
+  int has_nodata = 0;
+  bool is_png = false;
+};
+
+// ---- vertical: scale/offset, unit, nodata ----
+VerticalScale vertical(GDALDataset& ds, GDALRasterBand* band, const std::string& path,
+                       const DtmLoadOptions& options) {
+  VerticalScale vs;
+  int has_scale = 0, has_offset = 0;
+  vs.scale = band->GetScale(&has_scale);
+  vs.offset = band->GetOffset(&has_offset);
+  if (!has_scale) vs.scale = 1.0;
+  if (!has_offset) vs.offset = 0.0;
+  vs.nodata = band->GetNoDataValue(&vs.has_nodata);
+  const std::string driver = ds.GetDriver() ? ds.GetDriver()->GetDescription() : "";
+  vs.is_png = driver == "PNG";
   const char* unit_c = band->GetUnitType();
   std::string unit = unit_c ? unit_c : "";
   if (unit.empty()) unit = options.default_vertical_unit;
-  double unit_m = 0;
   try {
-    unit_m = vertical_unit_to_m(unit);
+    vs.unit_m = vertical_unit_to_m(unit);
   } catch (const std::exception& e) {
     fail(path, e.what());
   }
+  return vs;
+}
 
-  std::vector<double> raw(static_cast<size_t>(rows) * cols);
-  if (band->RasterIO(GF_Read, 0, 0, cols, rows, raw.data(), cols, rows, GDT_Float64, 0, 0) !=
-      CE_None)
-    fail(path, std::string("read failed: ") + CPLGetLastErrorMsg());
+// The height in metres of raw value v, or NaN when it is missing or not a height.
+double height_of(double v, const VerticalScale& vs, const DtmLoadOptions& options) {
+  const bool missing =
+      std::isnan(v) || (vs.has_nodata && v == vs.nodata) || v < -1e30 || v > 1e30;
+  if (missing) return kNan;
+  double h = (v * vs.scale + vs.offset) * vs.unit_m;
+  if (vs.is_png) h = h * options.png_scale_m + options.png_offset_m;
+  if (!std::isfinite(h) || std::fabs(h) > 1e6) return kNan;  // not a height on any planet
+  return h;
+}
 
-  dtm.resize(rows, cols, dx_m);
+// Raw file rows (fr) into DTM rows (r, south first); returns the number of known cells.
+int64_t fill_heights(const std::vector<double>& raw, bool north_up, const VerticalScale& vs,
+                     const DtmLoadOptions& options, Dtm& dtm) {
+  const int rows = dtm.rows, cols = dtm.cols;
   int64_t n_known = 0;
   for (int fr = 0; fr < rows; ++fr) {
     const int r = north_up ? rows - 1 - fr : fr;
     for (int c = 0; c < cols; ++c) {
-      const double v = raw[static_cast<size_t>(fr) * cols + c];
+      const double h = height_of(raw[static_cast<size_t>(fr) * cols + c], vs, options);
       const size_t i = dtm.index(r, c);
-      const bool missing = std::isnan(v) || (has_nodata && v == nodata) || v < -1e30 || v > 1e30;
-      if (missing) {
-        dtm.height_m[i] = kNan;
-        dtm.known[i] = 0;
-        continue;
-      }
-      double h = (v * scale + offset) * unit_m;
-      if (is_png) h = h * options.png_scale_m + options.png_offset_m;
-      if (!std::isfinite(h) || std::fabs(h) > 1e6) {  // not a height on any planet
+      if (std::isnan(h)) {
         dtm.height_m[i] = kNan;
         dtm.known[i] = 0;
         continue;
@@ -194,7 +228,27 @@ Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
       ++n_known;
     }
   }
-  if (n_known == 0) fail(path, "no cell has a known height (all nodata)");
+  return n_known;
+}
+
+}  // namespace
+
+Dtm load_dtm(const std::string& path, const DtmLoadOptions& options) {
+  DatasetPtr ds = open_raster(path);
+  int rows = 0, cols = 0;
+  GDALRasterBand* band = check_raster(*ds, path, options, &rows, &cols);
+  Dtm dtm;
+  const PixelGeometry px = horizontal(*ds, path, options, rows, dtm);
+  const VerticalScale vs = vertical(*ds, band, path, options);
+
+  std::vector<double> raw(static_cast<size_t>(rows) * cols);
+  if (band->RasterIO(GF_Read, 0, 0, cols, rows, raw.data(), cols, rows, GDT_Float64, 0, 0) !=
+      CE_None)
+    fail(path, std::string("read failed: ") + CPLGetLastErrorMsg());
+
+  dtm.resize(rows, cols, px.dx_m);
+  if (fill_heights(raw, px.north_up, vs, options, dtm) == 0)
+    fail(path, "no cell has a known height (all nodata)");
   return dtm;
 }
 

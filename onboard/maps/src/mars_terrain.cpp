@@ -83,10 +83,8 @@ bool segment_blocked(const std::vector<uint8_t>& obs, const Dtm& d, const double
   return false;
 }
 
-}  // namespace
-
-MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
-  // Written so that NaN fails every test (NaN compares false).
+// Written so that NaN fails every test (NaN compares false).
+void check_params(const MarsTerrainParams& p) {
   if (!(p.size_m > 0) || !(p.resolution_m > 0) || !std::isfinite(p.size_m) ||
       !std::isfinite(p.resolution_m) || !(p.size_m / p.resolution_m >= 16))
     throw std::runtime_error("generate_mars_terrain: size_m/resolution_m must give >= 16 cells");
@@ -97,139 +95,178 @@ MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
                              std::to_string(kMaxDtmCells) + " cells");
   if (p.min_start_goal_m > p.max_start_goal_m || p.max_start_goal_m <= 0)
     throw std::runtime_error("generate_mars_terrain: bad start-goal distance range");
+}
+
+// Rolling terrain: 4 octaves of value noise + a regional tilt.
+void rolling_terrain(std::mt19937_64& rng, const MarsTerrainParams& p, Dtm& d) {
+  const int n = d.rows;
+  std::vector<ValueNoise> octaves;
+  for (int o = 0; o < 4; ++o) octaves.emplace_back(rng, p.size_m, 60.0 / (1 << o));
+  const double tilt_dir = uni(rng, 0, 2 * M_PI);
+  const double tilt = std::tan(p.tilt_deg * M_PI / 180.0);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const double x = d.x_of(c), y = d.y_of(r);
+      double h = 0, amp = 1.0;
+      for (const auto& oc : octaves) {
+        h += amp * oc.at(x, y);
+        amp *= 0.45;
+      }
+      h = p.relief_m * h + tilt * (x * std::cos(tilt_dir) + y * std::sin(tilt_dir));
+      d.height_m[d.index(r, c)] = static_cast<float>(h);
+    }
+}
+
+// Start and goal 150-250 m apart, inside the margin. False if 200 draws found no such pair.
+bool place_start_goal(std::mt19937_64& rng, const MarsTerrainParams& p, double margin,
+                      MarsTerrain& out) {
+  bool placed = false;
+  for (int k = 0; k < 200 && !placed; ++k) {
+    out.start_m[0] = uni(rng, margin, p.size_m - margin);
+    out.start_m[1] = uni(rng, margin, p.size_m - margin);
+    const double dist = uni(rng, p.min_start_goal_m, p.max_start_goal_m);
+    const double ang = uni(rng, 0, 2 * M_PI);
+    out.goal_m[0] = out.start_m[0] + dist * std::cos(ang);
+    out.goal_m[1] = out.start_m[1] + dist * std::sin(ang);
+    placed = out.goal_m[0] > margin && out.goal_m[0] < p.size_m - margin &&
+             out.goal_m[1] > margin && out.goal_m[1] < p.size_m - margin;
+  }
+  return placed;
+}
+
+bool far_from_endpoints(const MarsTerrain& out, double x, double y, double r) {
+  return std::hypot(x - out.start_m[0], y - out.start_m[1]) > r &&
+         std::hypot(x - out.goal_m[0], y - out.goal_m[1]) > r;
+}
+
+// Craters: one across the start-goal segment (forces a detour), the rest scattered.
+void add_craters(std::mt19937_64& rng, const MarsTerrainParams& p, MarsTerrain& out,
+                 std::vector<uint8_t>* crater_floor) {
+  std::vector<Crater> craters;
+  {
+    const double t = uni(rng, 0.4, 0.6), off = uni(rng, -4.0, 4.0);
+    const double ux = std::cos(out.start_yaw_rad), uy = std::sin(out.start_yaw_rad);
+    craters.push_back({out.start_m[0] + t * (out.goal_m[0] - out.start_m[0]) - uy * off,
+                       out.start_m[1] + t * (out.goal_m[1] - out.start_m[1]) + ux * off,
+                       p.blocking_crater_radius_m, 0.3 * p.blocking_crater_radius_m});
+  }
+  for (int k = 0; k < p.n_craters; ++k) {
+    // Power-law-ish radius: many small, few large.
+    const double u = uni(rng, 0, 1);
+    const double rad =
+        p.crater_radius_min_m + (p.crater_radius_max_m - p.crater_radius_min_m) * u * u;
+    const double x = uni(rng, 0, p.size_m), y = uni(rng, 0, p.size_m);
+    const double depth = rad * 2.0 * uni(rng, 0.1, 0.18);
+    if (!far_from_endpoints(out, x, y, 2.0 * rad + 3.0)) continue;
+    craters.push_back({x, y, rad, depth});
+  }
+  for (const auto& k : craters) add_crater(out.dtm, k, crater_floor);
+}
+
+// One rounded boulder of radius rr at (rx, ry) and its gravel apron in *rock_mask.
+void add_boulder(Dtm& d, double rx, double ry, double rr, std::vector<uint8_t>* rock_mask) {
+  const int n = d.rows;
+  const double hr = 0.6 * rr;
+  const int c0 = std::max(0, d.col_of(rx - rr)), c1 = std::min(n - 1, d.col_of(rx + rr));
+  const int r0 = std::max(0, d.row_of(ry - rr)), r1 = std::min(n - 1, d.row_of(ry + rr));
+  for (int r = r0; r <= r1; ++r)
+    for (int c = c0; c <= c1; ++c) {
+      const double q = std::hypot(d.x_of(c) - rx, d.y_of(r) - ry) / rr;
+      if (q >= 1.0) continue;
+      d.height_m[d.index(r, c)] += static_cast<float>(hr * std::sqrt(1.0 - q * q));
+    }
+  // gravel apron around the field
+  const double apron = rr * 3;
+  const int a0 = std::max(0, d.col_of(rx - apron)), a1 = std::min(n - 1, d.col_of(rx + apron));
+  const int b0 = std::max(0, d.row_of(ry - apron)), b1 = std::min(n - 1, d.row_of(ry + apron));
+  for (int r = b0; r <= b1; ++r)
+    for (int c = a0; c <= a1; ++c) (*rock_mask)[d.index(r, c)] = 1;
+}
+
+// Rock fields: clusters of rounded boulders.
+void add_rock_fields(std::mt19937_64& rng, const MarsTerrainParams& p, MarsTerrain& out,
+                     std::vector<uint8_t>* rock_mask) {
+  for (int f = 0; f < p.n_rock_fields; ++f) {
+    const double fx = uni(rng, 0, p.size_m), fy = uni(rng, 0, p.size_m);
+    const double spread = uni(rng, 5.0, 12.0);
+    for (int k = 0; k < p.rocks_per_field; ++k) {
+      const double rx = fx + spread * (uni(rng, -1, 1) + uni(rng, -1, 1)) * 0.5;
+      const double ry = fy + spread * (uni(rng, -1, 1) + uni(rng, -1, 1)) * 0.5;
+      const double rr = uni(rng, p.rock_radius_min_m, p.rock_radius_max_m);
+      if (!far_from_endpoints(out, rx, ry, rr + 3.0)) continue;
+      add_boulder(out.dtm, rx, ry, rr, rock_mask);
+    }
+  }
+}
+
+// Materials: regolith in low-noise patches and crater floors, gravel around rocks and in
+// mid-noise patches, bedrock elsewhere. Thresholds from quantiles give the requested shares.
+void assign_materials(const MarsTerrainParams& p, const ValueNoise& mat_noise,
+                      const ValueNoise& mat_noise2, const std::vector<uint8_t>& crater_floor,
+                      const std::vector<uint8_t>& rock_mask, Dtm& d) {
+  const int n = d.rows;
+  std::vector<double> m(d.height_m.size());
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c)
+      m[d.index(r, c)] =
+          mat_noise.at(d.x_of(c), d.y_of(r)) + 0.3 * mat_noise2.at(d.x_of(c), d.y_of(r));
+  std::vector<double> sorted = m;
+  auto quant = [&](double q) {
+    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
+    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+    return sorted[k];
+  };
+  const double t_sand = quant(p.sand_fraction);
+  const double t_gravel = quant(std::min(1.0, p.sand_fraction + p.gravel_fraction));
+  for (size_t i = 0; i < m.size(); ++i) {
+    int8_t mat =
+        m[i] < t_sand ? kMaterialSand : (m[i] < t_gravel ? kMaterialGravel : kMaterialPaved);
+    if (rock_mask[i]) mat = kMaterialGravel;
+    if (crater_floor[i]) mat = kMaterialSand;
+    d.material[i] = mat;
+  }
+}
+
+// Feasibility under the slope rule (Eq. 3.47) at full resolution.
+bool feasible(const MarsTerrainParams& p, const MarsTerrain& out) {
+  const Dtm& d = out.dtm;
+  const int n = d.rows;
+  const SlopeMap slope = compute_slope(d);
+  const auto obs = obstacle_map(d, slope, p.max_safe_slope_deg * M_PI / 180.0);
+  const auto clear = clearance_cells(obs, n, n);
+  const int sr = d.row_of(out.start_m[1]), sc = d.col_of(out.start_m[0]);
+  const int gr = d.row_of(out.goal_m[1]), gc = d.col_of(out.goal_m[0]);
+  const double need = 1.0 / p.resolution_m;  // >= 1 m clearance at start and goal
+  if (clear[d.index(sr, sc)] < need || clear[d.index(gr, gc)] < need) return false;
+  std::vector<int32_t> labels;
+  label_components(obs, n, n, &labels);
+  if (labels[d.index(sr, sc)] != labels[d.index(gr, gc)]) return false;
+  return segment_blocked(obs, d, out.start_m, out.goal_m);
+}
+
+}  // namespace
+
+MarsTerrain generate_mars_scenario(const MarsTerrainParams& p) {
+  check_params(p);
   const int n = static_cast<int>(std::lround(p.size_m / p.resolution_m));
   std::mt19937_64 rng(p.seed);
   const double margin = std::min(15.0, 0.1 * p.size_m);
+  // Every attempt draws from the one generator in this order: terrain, material noise, start and
+  // goal, craters, rocks.
   for (int attempt = 1; attempt <= p.max_attempts; ++attempt) {
     MarsTerrain out;
     out.attempts = attempt;
     Dtm& d = out.dtm;
     d.resize(n, n, p.resolution_m);
-
-    // Rolling terrain: 4 octaves of value noise + a regional tilt.
-    std::vector<ValueNoise> octaves;
-    for (int o = 0; o < 4; ++o) octaves.emplace_back(rng, p.size_m, 60.0 / (1 << o));
-    const double tilt_dir = uni(rng, 0, 2 * M_PI);
-    const double tilt = std::tan(p.tilt_deg * M_PI / 180.0);
+    rolling_terrain(rng, p, d);
     ValueNoise mat_noise(rng, p.size_m, 25.0), mat_noise2(rng, p.size_m, 8.0);
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c) {
-        const double x = d.x_of(c), y = d.y_of(r);
-        double h = 0, amp = 1.0;
-        for (const auto& oc : octaves) {
-          h += amp * oc.at(x, y);
-          amp *= 0.45;
-        }
-        h = p.relief_m * h + tilt * (x * std::cos(tilt_dir) + y * std::sin(tilt_dir));
-        d.height_m[d.index(r, c)] = static_cast<float>(h);
-      }
-
-    // Start and goal 150-250 m apart, inside the margin.
-    bool placed = false;
-    for (int k = 0; k < 200 && !placed; ++k) {
-      out.start_m[0] = uni(rng, margin, p.size_m - margin);
-      out.start_m[1] = uni(rng, margin, p.size_m - margin);
-      const double dist = uni(rng, p.min_start_goal_m, p.max_start_goal_m);
-      const double ang = uni(rng, 0, 2 * M_PI);
-      out.goal_m[0] = out.start_m[0] + dist * std::cos(ang);
-      out.goal_m[1] = out.start_m[1] + dist * std::sin(ang);
-      placed = out.goal_m[0] > margin && out.goal_m[0] < p.size_m - margin &&
-               out.goal_m[1] > margin && out.goal_m[1] < p.size_m - margin;
-    }
-    if (!placed) continue;
+    if (!place_start_goal(rng, p, margin, out)) continue;
     out.start_yaw_rad = std::atan2(out.goal_m[1] - out.start_m[1], out.goal_m[0] - out.start_m[0]);
-    auto far_from_endpoints = [&](double x, double y, double r) {
-      return std::hypot(x - out.start_m[0], y - out.start_m[1]) > r &&
-             std::hypot(x - out.goal_m[0], y - out.goal_m[1]) > r;
-    };
-
-    // Craters: one across the start-goal segment (forces a detour), the rest scattered.
     std::vector<uint8_t> crater_floor(d.height_m.size(), 0), rock_mask(d.height_m.size(), 0);
-    std::vector<Crater> craters;
-    {
-      const double t = uni(rng, 0.4, 0.6), off = uni(rng, -4.0, 4.0);
-      const double ux = std::cos(out.start_yaw_rad), uy = std::sin(out.start_yaw_rad);
-      craters.push_back({out.start_m[0] + t * (out.goal_m[0] - out.start_m[0]) - uy * off,
-                         out.start_m[1] + t * (out.goal_m[1] - out.start_m[1]) + ux * off,
-                         p.blocking_crater_radius_m, 0.3 * p.blocking_crater_radius_m});
-    }
-    for (int k = 0; k < p.n_craters; ++k) {
-      // Power-law-ish radius: many small, few large.
-      const double u = uni(rng, 0, 1);
-      const double rad =
-          p.crater_radius_min_m + (p.crater_radius_max_m - p.crater_radius_min_m) * u * u;
-      const double x = uni(rng, 0, p.size_m), y = uni(rng, 0, p.size_m);
-      const double depth = rad * 2.0 * uni(rng, 0.1, 0.18);
-      if (!far_from_endpoints(x, y, 2.0 * rad + 3.0)) continue;
-      craters.push_back({x, y, rad, depth});
-    }
-    for (const auto& k : craters) add_crater(d, k, &crater_floor);
-
-    // Rock fields: clusters of rounded boulders.
-    for (int f = 0; f < p.n_rock_fields; ++f) {
-      const double fx = uni(rng, 0, p.size_m), fy = uni(rng, 0, p.size_m);
-      const double spread = uni(rng, 5.0, 12.0);
-      for (int k = 0; k < p.rocks_per_field; ++k) {
-        const double rx = fx + spread * (uni(rng, -1, 1) + uni(rng, -1, 1)) * 0.5;
-        const double ry = fy + spread * (uni(rng, -1, 1) + uni(rng, -1, 1)) * 0.5;
-        const double rr = uni(rng, p.rock_radius_min_m, p.rock_radius_max_m);
-        if (!far_from_endpoints(rx, ry, rr + 3.0)) continue;
-        const double hr = 0.6 * rr;
-        const int c0 = std::max(0, d.col_of(rx - rr)), c1 = std::min(n - 1, d.col_of(rx + rr));
-        const int r0 = std::max(0, d.row_of(ry - rr)), r1 = std::min(n - 1, d.row_of(ry + rr));
-        for (int r = r0; r <= r1; ++r)
-          for (int c = c0; c <= c1; ++c) {
-            const double q = std::hypot(d.x_of(c) - rx, d.y_of(r) - ry) / rr;
-            if (q >= 1.0) continue;
-            d.height_m[d.index(r, c)] += static_cast<float>(hr * std::sqrt(1.0 - q * q));
-          }
-        // gravel apron around the field
-        const double apron = rr * 3;
-        const int a0 = std::max(0, d.col_of(rx - apron)),
-                  a1 = std::min(n - 1, d.col_of(rx + apron));
-        const int b0 = std::max(0, d.row_of(ry - apron)),
-                  b1 = std::min(n - 1, d.row_of(ry + apron));
-        for (int r = b0; r <= b1; ++r)
-          for (int c = a0; c <= a1; ++c) rock_mask[d.index(r, c)] = 1;
-      }
-    }
-
-    // Materials: regolith in low-noise patches and crater floors, gravel around rocks and in
-    // mid-noise patches, bedrock elsewhere. Thresholds from quantiles give the requested shares.
-    std::vector<double> m(d.height_m.size());
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c)
-        m[d.index(r, c)] =
-            mat_noise.at(d.x_of(c), d.y_of(r)) + 0.3 * mat_noise2.at(d.x_of(c), d.y_of(r));
-    std::vector<double> sorted = m;
-    auto quant = [&](double q) {
-      const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()));
-      std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
-      return sorted[k];
-    };
-    const double t_sand = quant(p.sand_fraction);
-    const double t_gravel = quant(std::min(1.0, p.sand_fraction + p.gravel_fraction));
-    for (size_t i = 0; i < m.size(); ++i) {
-      int8_t mat =
-          m[i] < t_sand ? kMaterialSand : (m[i] < t_gravel ? kMaterialGravel : kMaterialPaved);
-      if (rock_mask[i]) mat = kMaterialGravel;
-      if (crater_floor[i]) mat = kMaterialSand;
-      d.material[i] = mat;
-    }
-
-    // Feasibility under the slope rule (Eq. 3.47) at full resolution.
-    const SlopeMap slope = compute_slope(d);
-    const auto obs = obstacle_map(d, slope, p.max_safe_slope_deg * M_PI / 180.0);
-    const auto clear = clearance_cells(obs, n, n);
-    const int sr = d.row_of(out.start_m[1]), sc = d.col_of(out.start_m[0]);
-    const int gr = d.row_of(out.goal_m[1]), gc = d.col_of(out.goal_m[0]);
-    const double need = 1.0 / p.resolution_m;  // >= 1 m clearance at start and goal
-    if (clear[d.index(sr, sc)] < need || clear[d.index(gr, gc)] < need) continue;
-    std::vector<int32_t> labels;
-    label_components(obs, n, n, &labels);
-    if (labels[d.index(sr, sc)] != labels[d.index(gr, gc)]) continue;
-    if (!segment_blocked(obs, d, out.start_m, out.goal_m)) continue;
-    return out;
+    add_craters(rng, p, out, &crater_floor);
+    add_rock_fields(rng, p, out, &rock_mask);
+    assign_materials(p, mat_noise, mat_noise2, crater_floor, rock_mask, d);
+    if (feasible(p, out)) return out;
   }
   throw std::runtime_error("generate_mars_terrain: no feasible layout in " +
                            std::to_string(p.max_attempts) + " attempts (seed " +

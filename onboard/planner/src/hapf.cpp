@@ -434,115 +434,168 @@ GlobalPlan GlobalPlanner::plan(const PlanningGrid& g, const double start[2], con
   return out;
 }
 
-void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const double goal[2],
-                         const HapfParams& P, const SinkageModel& sinkage, GlobalPlan* plan) {
-  GlobalPlan& out = *plan;
+namespace {
+
+// Texts go through a fixed buffer into the reserved detail string (no allocation).
+void fail(GlobalPlan& out, PlanStatus s, const char* buf) {
+  out.status = s;
+  out.detail.assign(buf);
+}
+
+void reset_plan(GlobalPlan& out) {
   out.status = PlanStatus::kSolverFailed;
   out.best = -1;
   out.solve = SolveStats{};
   out.detail.clear();
   out.set_candidate_count(0);
-  char buf[256];
-  // Texts go through a fixed buffer into the reserved detail string (no allocation).
-  auto fail = [&](PlanStatus s) {
-    out.status = s;
-    out.detail.assign(buf);
+}
+
+bool point_on_map(const PlanningGrid& g, const double p[2]) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && g.contains(p[0], p[1]);
+}
+
+// The request before any cell is looked at: both points on the map, the grid within the limits.
+PlanStatus check_request(const PlanningGrid& g, const double start[2], const double goal[2],
+                         int max_rows, int max_cols, char* buf, size_t len) {
+  if (!point_on_map(g, start)) {
+    std::snprintf(buf, len, "start off the map: (%.2f, %.2f) m, map is %.2f x %.2f m", start[0],
+                  start[1], g.cols * g.resolution_m, g.rows * g.resolution_m);
+    return PlanStatus::kStartOffMap;
+  }
+  if (!point_on_map(g, goal)) {
+    std::snprintf(buf, len, "goal off the map: (%.2f, %.2f) m, map is %.2f x %.2f m", goal[0],
+                  goal[1], g.cols * g.resolution_m, g.rows * g.resolution_m);
+    return PlanStatus::kGoalOffMap;
+  }
+  if (g.rows > max_rows || g.cols > max_cols) {
+    std::snprintf(buf, len, "grid %d x %d exceeds the planner's %d x %d", g.rows, g.cols,
+                  max_rows, max_cols);
+    return PlanStatus::kSolverFailed;
+  }
+  return PlanStatus::kOk;
+}
+
+// Start and goal in the same cell: the straight segment.
+void plan_direct(const PlanningGrid& g, const double start[2], const double goal[2],
+                 const SinkageModel& sinkage, GlobalPlan& out) {
+  out.set_candidate_count(1);
+  CandidatePath& p = out.candidates[0];
+  p.reached_goal = true;
+  p.method = PathMethod::kDirect;
+  p.points.push_back({start[0], start[1]});
+  p.points.push_back({goal[0], goal[1]});
+  p.metrics = path_metrics(g, p.points, sinkage);
+  out.best = 0;
+  out.status = PlanStatus::kOk;
+}
+
+void keep_line(const PlanningGrid& g, const double start[2],
+               const std::vector<std::array<double, 2>>& line, const SinkageModel& sinkage,
+               CandidatePath& p) {  // start point + the streamline
+  p.points.push_back({start[0], start[1]});
+  p.points.insert(p.points.end(), line.begin(), line.end());
+  p.metrics = path_metrics(g, p.points, sinkage);
+}
+
+bool any_reached(const std::vector<CandidatePath>& cands) {
+  bool any = false;
+  for (const auto& c : cands) any = any || c.reached_goal;
+  return any;
+}
+
+// Every one of 21 resampled points of a within tol of b's.
+bool same_path(const CandidatePath& a, const CandidatePath& b, double tol) {
+  auto at = [](const CandidatePath& p, double s) {
+    const size_t i = static_cast<size_t>(s * (p.points.size() - 1));
+    return p.points[i];
   };
-  if (!std::isfinite(start[0]) || !std::isfinite(start[1]) || !g.contains(start[0], start[1])) {
-    std::snprintf(buf, sizeof buf, "start off the map: (%.2f, %.2f) m, map is %.2f x %.2f m",
-                  start[0], start[1], g.cols * g.resolution_m, g.rows * g.resolution_m);
-    return fail(PlanStatus::kStartOffMap);
+  bool same = true;
+  for (int s = 0; s <= 20 && same; ++s) {
+    const auto pa = at(a, s / 20.0), pb = at(b, s / 20.0);
+    same = std::hypot(pa[0] - pb[0], pa[1] - pb[1]) <= tol;
   }
-  if (!std::isfinite(goal[0]) || !std::isfinite(goal[1]) || !g.contains(goal[0], goal[1])) {
-    std::snprintf(buf, sizeof buf, "goal off the map: (%.2f, %.2f) m, map is %.2f x %.2f m",
-                  goal[0], goal[1], g.cols * g.resolution_m, g.rows * g.resolution_m);
-    return fail(PlanStatus::kGoalOffMap);
+  return same;
+}
+
+// Mark duplicates (every resampled point within one cell of an earlier candidate's).
+void mark_duplicates(std::vector<CandidatePath>& cands, double tol) {
+  for (size_t i = 0; i < cands.size(); ++i)
+    for (size_t j = 0; j < i && cands[i].reached_goal; ++j) {
+      if (!cands[j].reached_goal || cands[j].duplicate) continue;
+      if (same_path(cands[i], cands[j], tol)) cands[i].duplicate = true;
+    }
+}
+
+}  // namespace
+
+PlanStatus GlobalPlanner::check_cells(const PlanningGrid& g, const PlanCells& e,
+                                      const HapfParams& P, GlobalPlan& out, char* buf,
+                                      size_t len) {
+  if (g.obstacle[g.index(e.sr, e.sc)]) {
+    std::snprintf(buf, len, "start cell (row %d, col %d) is an obstacle", e.sr, e.sc);
+    return PlanStatus::kStartInObstacle;
   }
-  if (g.rows > max_rows_ || g.cols > max_cols_) {
-    std::snprintf(buf, sizeof buf, "grid %d x %d exceeds the planner's %d x %d", g.rows, g.cols,
-                  max_rows_, max_cols_);
-    return fail(PlanStatus::kSolverFailed);
-  }
-  const int sr = g.row_of(start[1]), sc = g.col_of(start[0]);
-  const int gr = g.row_of(goal[1]), gc = g.col_of(goal[0]);
-  if (g.obstacle[g.index(sr, sc)]) {
-    std::snprintf(buf, sizeof buf, "start cell (row %d, col %d) is an obstacle", sr, sc);
-    return fail(PlanStatus::kStartInObstacle);
-  }
-  if (g.obstacle[g.index(gr, gc)]) {
-    std::snprintf(buf, sizeof buf, "goal cell (row %d, col %d) is an obstacle", gr, gc);
-    return fail(PlanStatus::kGoalInObstacle);
+  if (g.obstacle[g.index(e.gr, e.gc)]) {
+    std::snprintf(buf, len, "goal cell (row %d, col %d) is an obstacle", e.gr, e.gc);
+    return PlanStatus::kGoalInObstacle;
   }
   // The traversability rule: the start and goal cells must keep the clearance themselves.
   traversable_mask(g, TraversabilityRule{P.min_clearance_cells}, &traversable_);
-  if (!traversable_[g.index(sr, sc)] || !traversable_[g.index(gr, gc)]) {
-    const bool s_bad = !traversable_[g.index(sr, sc)];
-    std::snprintf(
-        buf, sizeof buf, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle",
-        s_bad ? "start" : "goal", s_bad ? sr : gr, s_bad ? sc : gc, P.min_clearance_cells);
-    return fail(s_bad ? PlanStatus::kStartInObstacle : PlanStatus::kGoalInObstacle);
+  if (!traversable_[g.index(e.sr, e.sc)] || !traversable_[g.index(e.gr, e.gc)]) {
+    const bool s_bad = !traversable_[g.index(e.sr, e.sc)];
+    std::snprintf(buf, len, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle",
+                  s_bad ? "start" : "goal", s_bad ? e.sr : e.gr, s_bad ? e.sc : e.gc,
+                  P.min_clearance_cells);
+    return s_bad ? PlanStatus::kStartInObstacle : PlanStatus::kGoalInObstacle;
   }
   out.component_cells =
-      flood_component(traversable_, g.rows, g.cols, sr, sc, &component_, &label_stack_);
-  if (!component_[g.index(gr, gc)]) {
-    std::snprintf(buf, sizeof buf,
+      flood_component(traversable_, g.rows, g.cols, e.sr, e.sc, &component_, &label_stack_);
+  if (!component_[g.index(e.gr, e.gc)]) {
+    std::snprintf(buf, len,
                   "goal unreachable: no 8-connected path without corner cutting keeping %.2f cells "
                   "from obstacles (the start's component has %d cells)",
                   P.min_clearance_cells, out.component_cells);
-    return fail(PlanStatus::kNoPath);
+    return PlanStatus::kNoPath;
   }
-  if (sr == gr && sc == gc) {
-    out.set_candidate_count(1);
-    CandidatePath& p = out.candidates[0];
-    p.reached_goal = true;
-    p.method = PathMethod::kDirect;
-    p.points.push_back({start[0], start[1]});
-    p.points.push_back({goal[0], goal[1]});
-    p.metrics = path_metrics(g, p.points, sinkage);
-    out.best = 0;
-    out.status = PlanStatus::kOk;
-    return;
-  }
+  return PlanStatus::kOk;
+}
+
+void GlobalPlanner::solve_potential(const PlanningGrid& g, const PlanCells& e,
+                                    const HapfParams& P, GlobalPlan& out) {
   rows_ = g.rows;
   cols_ = g.cols;
   const size_t n = static_cast<size_t>(rows_) * cols_;
   // Solve on the start's component only, without its dead ends: every other cell is a wall.
   live_.resize(n);
   out.backbone_cells =
-      backbone_.find(component_.data(), rows_, cols_, static_cast<int32_t>(g.index(sr, sc)),
-                     static_cast<int32_t>(g.index(gr, gc)), live_.data());
+      backbone_.find(component_.data(), rows_, cols_, static_cast<int32_t>(g.index(e.sr, e.sc)),
+                     static_cast<int32_t>(g.index(e.gr, e.gc)), live_.data());
   type_.assign(n, kCellObstacle);
   phi_.assign(n, 0.0);
   for (size_t i = 0; i < n; ++i)
     if (live_[i]) type_[i] = kCellFree;
-  type_[g.index(sr, sc)] = kCellDirichlet;
-  phi_[g.index(sr, sc)] = P.phi_start;  // Eq. 3.51
-  type_[g.index(gr, gc)] = kCellDirichlet;
-  phi_[g.index(gr, gc)] = P.phi_goal;  // Eq. 3.52
+  type_[g.index(e.sr, e.sc)] = kCellDirichlet;
+  phi_[g.index(e.sr, e.sc)] = P.phi_start;  // Eq. 3.51
+  type_[g.index(e.gr, e.gc)] = kCellDirichlet;
+  phi_[g.index(e.gr, e.gc)] = P.phi_goal;  // Eq. 3.52
   out.solve = solver_.solve(rows_, cols_, type_.data(), phi_.data(), P.solver);
   backbone_.fill_dead(live_.data(), phi_.data());  // exact constants in the dead ends
-  if (!std::isfinite(out.solve.relative_residual)) {
-    std::snprintf(buf, sizeof buf, "Laplace solver produced a non-finite residual (broken input)");
-    return fail(PlanStatus::kSolverFailed);
-  }
-  // An unconverged field is still used: the tracers only need φ to decrease toward the goal, and
-  // the grid-path fallback needs nothing of it for completeness.
+}
+
+void GlobalPlanner::trace_headings(const PlanningGrid& g, const double start[2],
+                                   const double goal[2], const PlanCells& e, const HapfParams& P,
+                                   const SinkageModel& sinkage, GlobalPlan& out) {
   const int max_points = max_streamline_points(rows_, cols_, P);
   const double tol_m = g.resolution_m;
-  const uint8_t* allowed = live_.data();    // the tracers stay on the backbone
-  auto keep_line = [&](CandidatePath& p) {  // start point + the streamline
-    p.points.push_back({start[0], start[1]});
-    p.points.insert(p.points.end(), line_.begin(), line_.end());
-    p.metrics = path_metrics(g, p.points, sinkage);
-  };
+  const uint8_t* allowed = live_.data();  // the tracers stay on the backbone
   out.set_candidate_count(static_cast<size_t>(std::max(0, P.n_headings)));
   for (int k = 0; k < P.n_headings; ++k) {
     CandidatePath& p = out.candidates[k];
     p.heading_rad = 2 * M_PI * k / P.n_headings;
     p.method = PathMethod::kStreamline;
-    const double x0 = (sc + 0.5) * g.resolution_m +
+    const double x0 = (e.sc + 0.5) * g.resolution_m +
                       P.start_offset_cells * g.resolution_m * std::cos(p.heading_rad);
-    const double y0 = (sr + 0.5) * g.resolution_m +
+    const double y0 = (e.sr + 0.5) * g.resolution_m +
                       P.start_offset_cells * g.resolution_m * std::sin(p.heading_rad);
     // A heading whose first point comes closer to an obstacle than the start itself is unusable.
     const double res = g.resolution_m;
@@ -555,53 +608,73 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
       continue;
     p.reached_goal = trace_streamline(g, phi_.data(), x0, y0, goal, tol_m, P.step_cells,
                                       P.min_clearance_cells, max_points, &line_, allowed);
-    if (p.reached_goal) keep_line(p);
+    if (p.reached_goal) keep_line(g, start, line_, sinkage, p);
   }
-  bool any = false;
-  for (const auto& c : out.candidates) any = any || c.reached_goal;
-  if (!any) {  // Fallback 1: steepest descent from the start cell centre itself.
-    out.set_candidate_count(out.candidates.size() + 1);
-    CandidatePath& p = out.candidates.back();
-    p.heading_rad = -1;
-    p.method = PathMethod::kSteepestDescent;
-    // As long as the component allows (a maze corridor can be far longer than the map's sides).
-    const int long_points = std::max(max_points, 2 * out.backbone_cells + 16);
-    p.reached_goal = trace_streamline(g, phi_.data(), (sc + 0.5) * g.resolution_m,
-                                      (sr + 0.5) * g.resolution_m, goal, tol_m, P.step_cells,
-                                      P.min_clearance_cells, long_points, &line_, allowed);
-    if (p.reached_goal) keep_line(p);
-    any = p.reached_goal;
+}
+
+bool GlobalPlanner::trace_steepest_descent(const PlanningGrid& g, const double start[2],
+                                           const double goal[2], const PlanCells& e,
+                                           const HapfParams& P, const SinkageModel& sinkage,
+                                           GlobalPlan& out) {
+  const int max_points = max_streamline_points(rows_, cols_, P);
+  const double tol_m = g.resolution_m;
+  const uint8_t* allowed = live_.data();  // the tracers stay on the backbone
+  out.set_candidate_count(out.candidates.size() + 1);
+  CandidatePath& p = out.candidates.back();
+  p.heading_rad = -1;
+  p.method = PathMethod::kSteepestDescent;
+  // As long as the component allows (a maze corridor can be far longer than the map's sides).
+  const int long_points = std::max(max_points, 2 * out.backbone_cells + 16);
+  p.reached_goal = trace_streamline(g, phi_.data(), (e.sc + 0.5) * g.resolution_m,
+                                    (e.sr + 0.5) * g.resolution_m, goal, tol_m, P.step_cells,
+                                    P.min_clearance_cells, long_points, &line_, allowed);
+  if (p.reached_goal) keep_line(g, start, line_, sinkage, p);
+  return p.reached_goal;
+}
+
+void GlobalPlanner::backbone_grid_path(const PlanningGrid& g, const double start[2],
+                                       const double goal[2], const PlanCells& e,
+                                       const SinkageModel& sinkage, GlobalPlan& out) {
+  CandidatePath& p = out.candidates.back();
+  p.method = PathMethod::kBackboneGridPath;
+  p.reached_goal = backbone_astar(g, e.sr, e.sc, e.gr, e.gc, &line_);
+  if (p.reached_goal) {  // the exact endpoints, then the cell centres
+    p.points.push_back({start[0], start[1]});
+    p.points.insert(p.points.end(), line_.begin(), line_.end());
+    p.points.push_back({goal[0], goal[1]});
+    p.metrics = path_metrics(g, p.points, sinkage);
   }
-  if (!any) {  // Fallback 2: the shortest grid path over the backbone (complete).
-    CandidatePath& p = out.candidates.back();
-    p.method = PathMethod::kBackboneGridPath;
-    p.reached_goal = backbone_astar(g, sr, sc, gr, gc, &line_);
-    if (p.reached_goal) {  // the exact endpoints, then the cell centres
-      p.points.push_back({start[0], start[1]});
-      p.points.insert(p.points.end(), line_.begin(), line_.end());
-      p.points.push_back({goal[0], goal[1]});
-      p.metrics = path_metrics(g, p.points, sinkage);
-    }
+}
+
+void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const double goal[2],
+                         const HapfParams& P, const SinkageModel& sinkage, GlobalPlan* plan) {
+  GlobalPlan& out = *plan;
+  reset_plan(out);
+  char buf[256];
+  PlanStatus s = check_request(g, start, goal, max_rows_, max_cols_, buf, sizeof buf);
+  if (s != PlanStatus::kOk) return fail(out, s, buf);
+  const PlanCells e{g.row_of(start[1]), g.col_of(start[0]), g.row_of(goal[1]), g.col_of(goal[0])};
+  s = check_cells(g, e, P, out, buf, sizeof buf);
+  if (s != PlanStatus::kOk) return fail(out, s, buf);
+  if (e.sr == e.gr && e.sc == e.gc) return plan_direct(g, start, goal, sinkage, out);
+  solve_potential(g, e, P, out);
+  if (!std::isfinite(out.solve.relative_residual)) {
+    std::snprintf(buf, sizeof buf, "Laplace solver produced a non-finite residual (broken input)");
+    return fail(out, PlanStatus::kSolverFailed, buf);
   }
-  // Mark duplicates (every resampled point within one cell of an earlier candidate's).
-  auto at = [](const CandidatePath& p, double s) {
-    const size_t i = static_cast<size_t>(s * (p.points.size() - 1));
-    return p.points[i];
-  };
-  for (size_t i = 0; i < out.candidates.size(); ++i)
-    for (size_t j = 0; j < i && out.candidates[i].reached_goal; ++j) {
-      if (!out.candidates[j].reached_goal || out.candidates[j].duplicate) continue;
-      bool same = true;
-      for (int s = 0; s <= 20 && same; ++s) {
-        const auto a = at(out.candidates[i], s / 20.0), b = at(out.candidates[j], s / 20.0);
-        same = std::hypot(a[0] - b[0], a[1] - b[1]) <= g.resolution_m;
-      }
-      if (same) out.candidates[i].duplicate = true;
-    }
+  // An unconverged field is still used: the tracers only need φ to decrease toward the goal, and
+  // the grid-path fallback needs nothing of it for completeness.
+  trace_headings(g, start, goal, e, P, sinkage, out);
+  bool any = any_reached(out.candidates);
+  // Fallback 1: steepest descent from the start cell centre itself.
+  if (!any) any = trace_steepest_descent(g, start, goal, e, P, sinkage, out);
+  // Fallback 2: the shortest grid path over the backbone (complete).
+  if (!any) backbone_grid_path(g, start, goal, e, sinkage, out);
+  mark_duplicates(out.candidates, g.resolution_m);
   score_candidates(out.candidates, P.weights, &out.best);
   if (out.best < 0) {  // unreachable: the A* fallback is complete on the backbone
     std::snprintf(buf, sizeof buf, "internal error: no path on the start's component");
-    return fail(PlanStatus::kSolverFailed);
+    return fail(out, PlanStatus::kSolverFailed, buf);
   }
   out.status = PlanStatus::kOk;
 }

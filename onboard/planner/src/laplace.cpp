@@ -680,40 +680,36 @@ void LaplaceSolver::vcycle(int l) {
   for (int s = 0; s < sweeps_; ++s) smooth(l, false);
 }
 
-SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double* phi,
-                                const LaplaceSettings& st) {
-  SolveStats out;
-  if (rows < 1 || cols < 1 || rows > max_rows_ || cols > max_cols_) return out;
-  sweeps_ = std::max(1, st.smoothing_sweeps);
+bool LaplaceSolver::setup_reusable(int rows, int cols, const uint8_t* type,
+                                   const LaplaceSettings& st) const {
   const size_t cells = static_cast<size_t>(rows) * cols;
-  // The operator depends on the cell types only: reuse the whole setup when they are unchanged.
-  const bool reuse = setup_valid_ && rows == last_rows_ && cols == last_cols_ &&
-                     st.max_levels == last_max_levels_ &&
-                     std::memcmp(last_type_.data(), type, cells) == 0;
-  if (!reuse) {
-    setup_valid_ = false;
-    build_fine(rows, cols, type, phi);
-    n_levels_ = 1;
-    const int cap = st.max_levels > 0 ? st.max_levels : static_cast<int>(levels_.size());
-    while (levels_[n_levels_ - 1].active > kCoarseMax &&
-           n_levels_ < static_cast<int>(levels_.size()) && n_levels_ < cap) {
-      interpolation(n_levels_ - 1);
-      galerkin(n_levels_ - 1);
-      ++n_levels_;
-    }
-    coarse_dense_ = levels_[n_levels_ - 1].active <= kCoarseMax;
-    if (levels_[0].active > 0 && coarse_dense_) coarse_factor();
-    last_max_levels_ = st.max_levels;
-    std::memcpy(last_type_.data(), type, cells);
-    last_rows_ = rows;
-    last_cols_ = cols;
-    setup_valid_ = true;
+  return setup_valid_ && rows == last_rows_ && cols == last_cols_ &&
+         st.max_levels == last_max_levels_ && std::memcmp(last_type_.data(), type, cells) == 0;
+}
+
+void LaplaceSolver::build_setup(int rows, int cols, const uint8_t* type, const double* phi,
+                                const LaplaceSettings& st) {
+  const size_t cells = static_cast<size_t>(rows) * cols;
+  setup_valid_ = false;
+  build_fine(rows, cols, type, phi);
+  n_levels_ = 1;
+  const int cap = st.max_levels > 0 ? st.max_levels : static_cast<int>(levels_.size());
+  while (levels_[n_levels_ - 1].active > kCoarseMax &&
+         n_levels_ < static_cast<int>(levels_.size()) && n_levels_ < cap) {
+    interpolation(n_levels_ - 1);
+    galerkin(n_levels_ - 1);
+    ++n_levels_;
   }
-  dirichlet_rhs(type, phi);
-  Level& F = levels_[0];
-  out.active_cells = F.active;
-  out.levels = n_levels_;
-  const size_t n = padded_size(rows, cols);
+  coarse_dense_ = levels_[n_levels_ - 1].active <= kCoarseMax;
+  if (levels_[0].active > 0 && coarse_dense_) coarse_factor();
+  last_max_levels_ = st.max_levels;
+  std::memcpy(last_type_.data(), type, cells);
+  last_rows_ = rows;
+  last_cols_ = cols;
+  setup_valid_ = true;
+}
+
+double LaplaceSolver::pcg_work_per_iteration(size_t n) const {
   // Work of one PCG iteration in fine-sweep equivalents: matvec 1, vector updates ~0.5, and per
   // V-cycle level 2 ν smoothing sweeps + residual + transfers (~0.5) scaled by the level's cells.
   double wu_iter = 1.5;
@@ -721,80 +717,109 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
     const double share = static_cast<double>(padded_size(levels_[l].rows, levels_[l].cols)) / n;
     wu_iter += (l + 1 < n_levels_ || !coarse_dense_ ? 2.0 * sweeps_ + 1.5 : 0.0) * share;
   }
-  if (F.active > 0) {
-    const double bnorm = std::sqrt(bnorm2_);
-    const double rr0 = fine_residual(px_.data(), pb_.data(), pr_.data());  // r = b - A x
-    double rel = bnorm > 0 ? std::sqrt(std::max(0.0, rr0)) / bnorm : 0.0;
-    const double rel0 = rel;
-    const bool direct_ok = st.direct_max_cells > 0 && F.active <= st.direct_max_cells;
-    int it = 0;
-    if (rel > st.tolerance && bnorm > 0) {
-      auto precondition = [&]() {  // pz = M^-1 pr
-        F.b.swap(pr_);
-        vcycle(0);
-        F.b.swap(pr_);
-        F.x.swap(pz_);
-      };
-      precondition();
-      std::copy_n(pz_.begin(), n, pp_.begin());
-      double rz = dot(pr_.data(), pz_.data(), n);
-      out.work_units = 1.0 + wu_iter;  // initial residual + preconditioning
-      for (it = 1; it <= st.max_iterations; ++it) {
-        if (st.max_work_units > 0 && out.work_units + wu_iter > st.max_work_units) {
-          --it;
-          break;
-        }
-        out.work_units += wu_iter;
-        const double pq = apply_fine(pp_.data(), pq_.data());
-        if (!(pq > 0)) break;
-        const double alpha = rz / pq;
-        double rr = 0;
-        double* __restrict xv = px_.data();
-        double* __restrict rv = pr_.data();
-        const double* __restrict pv = pp_.data();
-        const double* __restrict qv = pq_.data();
-        for (size_t i = 0; i < n; ++i) {
-          xv[i] += alpha * pv[i];
-          rv[i] -= alpha * qv[i];
-          rr += rv[i] * rv[i];
-        }
-        rel = std::sqrt(rr) / bnorm;
-        if (rel <= st.tolerance || it == st.max_iterations)
-          break;  // no preconditioning left unused
-        // The rate so far predicts the total: switch to the direct solver at once if the bound
-        // (or max_iterations) would be exceeded.
-        if (it % 8 == 0 && direct_ok) {
-          const double rate = std::pow(rel / rel0, 1.0 / it);
-          const double need_its =
-              rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
-          const double bound =
-              st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
-          if (need_its * wu_iter > bound) break;
-        }
-        precondition();
-        const double rz_new = dot(pr_.data(), pz_.data(), n);
-        const double beta = rz_new / rz;
-        rz = rz_new;
-        double* __restrict pw = pp_.data();
-        const double* __restrict zv = pz_.data();
-        for (size_t i = 0; i < n; ++i) pw[i] = zv[i] + beta * pw[i];
-      }
+  return wu_iter;
+}
+
+void LaplaceSolver::precondition() {  // pz = M^-1 pr
+  Level& F = levels_[0];
+  F.b.swap(pr_);
+  vcycle(0);
+  F.b.swap(pr_);
+  F.x.swap(pz_);
+}
+
+bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel0, double wu_iter,
+                                 const LaplaceSettings& st) const {
+  const double rate = std::pow(rel / rel0, 1.0 / it);
+  const double need_its = rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
+  const double bound = st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
+  return need_its * wu_iter > bound;
+}
+
+int LaplaceSolver::pcg(size_t n, double bnorm, double rel0, double wu_iter, bool direct_ok,
+                       const LaplaceSettings& st, double* rel_out, double* work_units) {
+  double rel = rel0;
+  int it = 0;
+  precondition();
+  std::copy_n(pz_.begin(), n, pp_.begin());
+  double rz = dot(pr_.data(), pz_.data(), n);
+  *work_units = 1.0 + wu_iter;  // initial residual + preconditioning
+  for (it = 1; it <= st.max_iterations; ++it) {
+    if (st.max_work_units > 0 && *work_units + wu_iter > st.max_work_units) {
+      --it;
+      break;
     }
-    out.iterations = std::max(0, std::min(it, st.max_iterations));
-    out.relative_residual = rel;
-    out.converged = rel <= st.tolerance;
-    double drel = 0;
-    if (!out.converged && direct_ok &&
-        direct_solve(&out.work_units, &out.direct_factor_nonzeros, &drel)) {
-      out.method = SolveMethod::kSparseCholesky;
-      rel = drel;
-      out.relative_residual = rel;
-      out.converged = rel <= std::max(st.tolerance, 1e-12);
+    *work_units += wu_iter;
+    const double pq = apply_fine(pp_.data(), pq_.data());
+    if (!(pq > 0)) break;
+    const double alpha = rz / pq;
+    double rr = 0;
+    double* __restrict xv = px_.data();
+    double* __restrict rv = pr_.data();
+    const double* __restrict pv = pp_.data();
+    const double* __restrict qv = pq_.data();
+    for (size_t i = 0; i < n; ++i) {
+      xv[i] += alpha * pv[i];
+      rv[i] -= alpha * qv[i];
+      rr += rv[i] * rv[i];
     }
-    out.budget_exhausted = !out.converged && std::isfinite(rel);
-  } else {
-    out.converged = true;
+    rel = std::sqrt(rr) / bnorm;
+    if (rel <= st.tolerance || it == st.max_iterations) break;  // no preconditioning left unused
+    // The rate so far predicts the total: switch to the direct solver at once if the bound
+    // (or max_iterations) would be exceeded.
+    if (it % 8 == 0 && direct_ok && pcg_hopeless(it, rel, rel0, wu_iter, st)) break;
+    precondition();
+    const double rz_new = dot(pr_.data(), pz_.data(), n);
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    double* __restrict pw = pp_.data();
+    const double* __restrict zv = pz_.data();
+    for (size_t i = 0; i < n; ++i) pw[i] = zv[i] + beta * pw[i];
   }
+  *rel_out = rel;
+  return it;
+}
+
+void LaplaceSolver::solve_active(size_t n, double wu_iter, const LaplaceSettings& st,
+                                 SolveStats* out) {
+  const Level& F = levels_[0];
+  const double bnorm = std::sqrt(bnorm2_);
+  const double rr0 = fine_residual(px_.data(), pb_.data(), pr_.data());  // r = b - A x
+  double rel = bnorm > 0 ? std::sqrt(std::max(0.0, rr0)) / bnorm : 0.0;
+  const bool direct_ok = st.direct_max_cells > 0 && F.active <= st.direct_max_cells;
+  int it = 0;
+  if (rel > st.tolerance && bnorm > 0)
+    it = pcg(n, bnorm, rel, wu_iter, direct_ok, st, &rel, &out->work_units);
+  out->iterations = std::max(0, std::min(it, st.max_iterations));
+  out->relative_residual = rel;
+  out->converged = rel <= st.tolerance;
+  double drel = 0;
+  if (!out->converged && direct_ok &&
+      direct_solve(&out->work_units, &out->direct_factor_nonzeros, &drel)) {
+    out->method = SolveMethod::kSparseCholesky;
+    rel = drel;
+    out->relative_residual = rel;
+    out->converged = rel <= std::max(st.tolerance, 1e-12);
+  }
+  out->budget_exhausted = !out->converged && std::isfinite(rel);
+}
+
+SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double* phi,
+                                const LaplaceSettings& st) {
+  SolveStats out;
+  if (rows < 1 || cols < 1 || rows > max_rows_ || cols > max_cols_) return out;
+  sweeps_ = std::max(1, st.smoothing_sweeps);
+  // The operator depends on the cell types only: reuse the whole setup when they are unchanged.
+  if (!setup_reusable(rows, cols, type, st)) build_setup(rows, cols, type, phi, st);
+  dirichlet_rhs(type, phi);
+  out.active_cells = levels_[0].active;
+  out.levels = n_levels_;
+  const size_t n = padded_size(rows, cols);
+  const double wu_iter = pcg_work_per_iteration(n);
+  if (levels_[0].active > 0)
+    solve_active(n, wu_iter, st, &out);
+  else
+    out.converged = true;
   copy_solution(rows, cols, type, px_.data(), phi);
   return out;
 }

@@ -159,6 +159,22 @@ class GlobalPlanner {
   bool backbone_astar(const PlanningGrid& g, int sr, int sc, int gr, int gc,
                       std::vector<std::array<double, 2>>* out);
   std::vector<std::array<double, 2>> line_;  // one streamline
+  // plan() phases, in order: check the cells, solve φ, trace the headings, the two fallbacks.
+  struct PlanCells {
+    int sr, sc, gr, gc;  // start and goal cells (row, col)
+  };
+  PlanStatus check_cells(const PlanningGrid& g, const PlanCells& e, const HapfParams& P,
+                         GlobalPlan& out, char* buf, size_t len);
+  void solve_potential(const PlanningGrid& g, const PlanCells& e, const HapfParams& P,
+                       GlobalPlan& out);
+  void trace_headings(const PlanningGrid& g, const double start[2], const double goal[2],
+                      const PlanCells& e, const HapfParams& P, const SinkageModel& sinkage,
+                      GlobalPlan& out);
+  bool trace_steepest_descent(const PlanningGrid& g, const double start[2], const double goal[2],
+                              const PlanCells& e, const HapfParams& P, const SinkageModel& sinkage,
+                              GlobalPlan& out);
+  void backbone_grid_path(const PlanningGrid& g, const double start[2], const double goal[2],
+                          const PlanCells& e, const SinkageModel& sinkage, GlobalPlan& out);
   int max_rows_ = 0, max_cols_ = 0;
   int rows_ = 0, cols_ = 0;
 };

@@ -124,6 +124,21 @@ class LaplaceSolver {
     // (r/2 + (q >> 1), c/2 + (q & 1)) at this level's point (r, c).
     std::vector<float> pw[4];
   };
+  // solve() phases: setup (kept while the cell types are unchanged), then PCG on the fine level
+  // with the multigrid V-cycle as preconditioner, then the optional sparse Cholesky fallback.
+  bool setup_reusable(int rows, int cols, const uint8_t* type, const LaplaceSettings& st) const;
+  void build_setup(int rows, int cols, const uint8_t* type, const double* phi,
+                   const LaplaceSettings& st);
+  double pcg_work_per_iteration(size_t n) const;
+  void solve_active(size_t n, double wu_iter, const LaplaceSettings& st, SolveStats* out);
+  // Returns the iteration count; *rel_out gets the last relative residual.
+  int pcg(size_t n, double bnorm, double rel0, double wu_iter, bool direct_ok,
+          const LaplaceSettings& st, double* rel_out, double* work_units);
+  void precondition();  // pz = M^-1 pr
+  // The convergence rate so far predicts that the bound (max_work_units or max_iterations) would
+  // be exceeded.
+  bool pcg_hopeless(int it, double rel, double rel0, double wu_iter,
+                    const LaplaceSettings& st) const;
   void build_fine(int rows, int cols, const uint8_t* type, const double* phi);
   void dirichlet_rhs(const uint8_t* type, const double* phi);
   // Writes the padded fine-level solution x back to phi (row-major, rows x cols): Dirichlet cells
