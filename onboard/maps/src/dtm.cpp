@@ -200,8 +200,7 @@ VerticalScale vertical(GDALDataset& ds, GDALRasterBand* band, const std::string&
 
 // The height in metres of raw value v, or NaN when it is missing or not a height.
 double height_of(double v, const VerticalScale& vs, const DtmLoadOptions& options) {
-  const bool missing =
-      std::isnan(v) || (vs.has_nodata && v == vs.nodata) || v < -1e30 || v > 1e30;
+  const bool missing = std::isnan(v) || (vs.has_nodata && v == vs.nodata) || v < -1e30 || v > 1e30;
   if (missing) return kNan;
   double h = (v * vs.scale + vs.offset) * vs.unit_m;
   if (vs.is_png) h = h * options.png_scale_m + options.png_offset_m;

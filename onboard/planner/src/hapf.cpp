@@ -468,8 +468,8 @@ PlanStatus check_request(const PlanningGrid& g, const double start[2], const dou
     return PlanStatus::kGoalOffMap;
   }
   if (g.rows > max_rows || g.cols > max_cols) {
-    std::snprintf(buf, len, "grid %d x %d exceeds the planner's %d x %d", g.rows, g.cols,
-                  max_rows, max_cols);
+    std::snprintf(buf, len, "grid %d x %d exceeds the planner's %d x %d", g.rows, g.cols, max_rows,
+                  max_cols);
     return PlanStatus::kSolverFailed;
   }
   return PlanStatus::kOk;
@@ -529,8 +529,7 @@ void mark_duplicates(std::vector<CandidatePath>& cands, double tol) {
 }  // namespace
 
 PlanStatus GlobalPlanner::check_cells(const PlanningGrid& g, const PlanCells& e,
-                                      const HapfParams& P, GlobalPlan& out, char* buf,
-                                      size_t len) {
+                                      const HapfParams& P, GlobalPlan& out, char* buf, size_t len) {
   if (g.obstacle[g.index(e.sr, e.sc)]) {
     std::snprintf(buf, len, "start cell (row %d, col %d) is an obstacle", e.sr, e.sc);
     return PlanStatus::kStartInObstacle;
@@ -560,8 +559,8 @@ PlanStatus GlobalPlanner::check_cells(const PlanningGrid& g, const PlanCells& e,
   return PlanStatus::kOk;
 }
 
-void GlobalPlanner::solve_potential(const PlanningGrid& g, const PlanCells& e,
-                                    const HapfParams& P, GlobalPlan& out) {
+void GlobalPlanner::solve_potential(const PlanningGrid& g, const PlanCells& e, const HapfParams& P,
+                                    GlobalPlan& out) {
   rows_ = g.rows;
   cols_ = g.cols;
   const size_t n = static_cast<size_t>(rows_) * cols_;
