@@ -333,6 +333,9 @@ int main(int argc, char** argv) try {
     std::fprintf(stderr, "polibot-sim: CAN node silenced %.1f..%.1f s: %llu frames not sent\n",
                  args.silence.from_us * 1e-6, args.silence.until_us * 1e-6,
                  static_cast<unsigned long long>(sim.frames_silenced()));
+  std::fprintf(stderr, "polibot-sim: terrain patches: %lld keyframes, %lld deltas\n",
+               static_cast<long long>(sim.patch_keyframes()),
+               static_cast<long long>(sim.patch_deltas()));
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::fprintf(stderr,

@@ -121,6 +121,9 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
 
 Simulation::~Simulation() = default;
 
+int64_t Simulation::patch_keyframes() const { return lcm_->patch_stream->keyframes(); }
+int64_t Simulation::patch_deltas() const { return lcm_->patch_stream->deltas(); }
+
 bool parse_can_node(const char* name, CanNode& out) {
   static const char* const kNames[] = {"motor_left", "motor_right", "imu", "loadcell"};
   for (int i = 0; i < static_cast<int>(CanNode::kCount); ++i)
@@ -389,14 +392,17 @@ void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p)
     next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
     const double res = L.patch_res;
     const int cells = L.patch_cells;
-    // Snap the window to the terrain grid so cells coincide with DTM cells.
-    const double c0x = (std::floor(p.position_m[0] / res - 0.5 * cells) + 0.5) * res;
-    const double c0y = (std::floor(p.position_m[1] / res - 0.5 * cells) + 0.5) * res;
+    // Snap the window to the terrain grid so cells coincide with DTM cells. A cell's position is
+    // computed from its grid index alone, so a terrain cell seen by two patches gets the same
+    // bits in both (what the delta encoder compares) whatever the resolution.
+    const double k0x = std::floor(p.position_m[0] / res - 0.5 * cells);
+    const double k0y = std::floor(p.position_m[1] / res - 0.5 * cells);
+    const double c0x = (k0x + 0.5) * res, c0y = (k0y + 0.5) * res;
     const Terrain& ter = *terrain_;
     for (int r = 0; r < cells; ++r) {
       float* row = L.patch.row(r);
       for (int c = 0; c < cells; ++c) {
-        const double x = c0x + c * res, y = c0y + r * res;
+        const double x = (k0x + c + 0.5) * res, y = (k0y + r + 0.5) * res;
         const bool inside =
             x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
         row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : msgs::kUnknownHeight;

@@ -4,7 +4,8 @@
 #   seeds:        tests/fuzz/corpus/<target>/      (checked in)
 #   regressions:  tests/fuzz/regressions/<target>/ (every crash ever found, run first, must pass)
 set(POLIBOT_FUZZ_TARGETS fuzz_can_codec fuzz_candump fuzz_udpbus fuzz_lcm_messages fuzz_lcm_log
-  fuzz_movingai fuzz_dtm fuzz_params fuzz_terrain_model fuzz_nodes fuzz_demo_monitor)
+  fuzz_movingai fuzz_dtm fuzz_params fuzz_terrain_model fuzz_nodes fuzz_demo_monitor
+  fuzz_terrain_patch_delta)
 if(POLIBOT_FUZZ)
   function(polibot_add_fuzzer name)
     add_executable(${name} ${name}.cpp)
@@ -25,6 +26,7 @@ if(POLIBOT_FUZZ)
   polibot_add_fuzzer(fuzz_terrain_model polibot_proprio)
   polibot_add_fuzzer(fuzz_nodes polibot_planner_node polibot_proprio_node polibot_suspension_node)
   polibot_add_fuzzer(fuzz_demo_monitor polibot_demo_monitor)
+  polibot_add_fuzzer(fuzz_terrain_patch_delta polibot_msgs polibot_lcmtypes)
   add_custom_target(polibot_fuzzers DEPENDS ${POLIBOT_FUZZ_TARGETS})
 else()
   # `make test`: builds the fuzzers in <build>-fuzz with clang and runs each for a few seconds on

@@ -1,5 +1,5 @@
-// LCM decoders of every type the onboard processes read (POLIBOT_POSE, POLIBOT_TERRAIN_PATCH via
-// the shared validating decoder, POLIBOT_TERRAIN, POLIBOT_CLOCK) and the ones tools read from logs
+// LCM decoders of every type the onboard processes read (POLIBOT_POSE, POLIBOT_TERRAIN_PATCH and
+// POLIBOT_TERRAIN_PATCH_DELTA via the shared validating decoder, POLIBOT_TERRAIN, POLIBOT_CLOCK) and the ones tools read from logs
 // (sensor_summary_t, drive_command_t, path_t,
 // sim_ground_truth_t). The first byte picks the type; the rest is the encoded message (often
 // starting with the right fingerprint, so decoding gets past the hash check). Decoded the way the
@@ -84,6 +84,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       static polibot::terrain_class_t t;
       if (polibot::core::terrain_class_strings_ok(buf.data(), static_cast<int>(buf.size())))
         polibot::core::decode_lcm(t, buf.data(), static_cast<int>(buf.size()));
+      break;
+    }
+    case 12: {  // POLIBOT_TERRAIN_PATCH_DELTA through the same decoder (no base held, or the
+                // patch case 1 left: most deltas are rejected, none may crash)
+      static polibot::msgs::TerrainPatchDecoder patch_delta;
+      std::vector<uint8_t> buf(8 + n);
+      const int64_t h = polibot::terrain_patch_delta_t::getHash();
+      for (int i = 0; i < 8; ++i)
+        buf[i] = static_cast<uint8_t>(static_cast<uint64_t>(h) >> (56 - 8 * i));
+      std::copy(d, d + n, buf.begin() + 8);
+      if (hash)
+        patch_delta.decode_delta(buf.data(), static_cast<int>(buf.size()));
+      else
+        patch_delta.decode_delta(d, static_cast<int>(n));
       break;
     }
     case 3:

@@ -1,15 +1,18 @@
 // The onboard nodes' on_lcm / on_can / step fed with fuzzed message sequences: poses (NaN, inf,
-// 1e20 yaw, off the map), terrain patches (absurd sizes, resolutions, heights), terrain classes,
+// 1e20 yaw, off the map), terrain patches (absurd sizes, resolutions, heights) and patch deltas
+// (on the last patch or not, any shift, runs and heights), terrain classes,
 // raw bytes on every channel, CAN frames, and steps with irregular time advances. The nodes are
 // built once (the planner on a small synthetic map) and keep their state from input to input.
 // Invariants: nothing crashes or hangs, and the planner's status and commands stay finite.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
 #include <polibot/pose_t.hpp>
 #include <polibot/terrain_class_t.hpp>
+#include <polibot/terrain_patch_delta_t.hpp>
 #include <polibot/terrain_patch_t.hpp>
 #include <vector>
 
@@ -41,6 +44,8 @@ struct Rig {
   NullCan can;
   core::NodeOutputs out{lcm, can};
   std::unique_ptr<terrain_patch_t> patch = std::make_unique<terrain_patch_t>();
+  std::unique_ptr<terrain_patch_delta_t> delta = std::make_unique<terrain_patch_delta_t>();
+  int64_t last_patch_utime = 0;  // of the last patch or delta sent
   std::vector<uint8_t> buf = std::vector<uint8_t>(200000);
   int64_t t = 1000000;
   double goal[2] = {0, 0};
@@ -118,9 +123,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   int steps = 0;
   static const char* const kNames[] = {"sand", "gravel", "paved", "unknown", "", "regolith x"};
   static const char* const kChannels[] = {"POLIBOT_POSE", "POLIBOT_TERRAIN_PATCH",
-                                          "POLIBOT_TERRAIN", "POLIBOT_CLOCK"};
+                                          "POLIBOT_TERRAIN", "POLIBOT_CLOCK",
+                                          "POLIBOT_TERRAIN_PATCH_DELTA"};
   while (!in.empty() && steps < 12) {
-    switch (in.u8() % 6) {
+    switch (in.u8() % 7) {
       case 0: {  // pose near the map, or anything
         pose_t p{};
         p.utime = r.t;
@@ -147,6 +153,38 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           for (int j = 0; j < terrain_patch_t::MAX_CELLS; ++j)
             m.height_m[i][j] = ((i * 7 + j * 3) & pattern) ? base : 0.01f * (i + j);
         lcm_to_all(r, "POLIBOT_TERRAIN_PATCH", encode(r, m));
+        r.last_patch_utime = m.utime;
+        break;
+      }
+      case 6: {  // terrain patch delta: on the last patch (often) or anything
+        terrain_patch_delta_t& d = *r.delta;
+        const uint8_t k = in.u8();
+        d.base_utime = (k & 1) ? r.last_patch_utime : in.get<int64_t>();
+        d.utime = (k & 2) ? d.base_utime + 1 + in.u8() : in.get<int64_t>();
+        const terrain_patch_t& p = *r.patch;
+        d.resolution_m = (k & 4) ? p.resolution_m : in.number(0.001);
+        d.rows = (k & 8) ? p.rows : static_cast<int16_t>(in.get<int16_t>() % 200);
+        d.cols = (k & 8) ? p.cols : static_cast<int16_t>(in.get<int16_t>() % 200);
+        d.shift_rows = static_cast<int16_t>(static_cast<int8_t>(in.u8()));
+        d.shift_cols = static_cast<int16_t>(static_cast<int8_t>(in.u8()));
+        d.origin_m[0] = (k & 16) ? p.origin_m[0] + d.shift_cols * p.resolution_m : in.number(0.01);
+        d.origin_m[1] = (k & 16) ? p.origin_m[1] + d.shift_rows * p.resolution_m : in.number(0.01);
+        d.n_runs = in.u8() % 8;
+        d.run_start.resize(d.n_runs);
+        d.run_length.resize(d.n_runs);
+        int32_t sum = 0, at = 0;
+        for (int i = 0; i < d.n_runs; ++i) {
+          at += (k & 32) ? in.u8() : in.get<int16_t>();
+          d.run_start[i] = at;
+          d.run_length[i] = (k & 64) ? 1 + in.u8() % 40 : in.get<int16_t>();
+          at += d.run_length[i];
+          sum += d.run_length[i];
+        }
+        d.n_values = (k & 128) ? std::clamp(sum, 0, 2000) : in.u8() * 8;
+        d.height_m.resize(d.n_values);
+        for (float& h : d.height_m) h = (in.u8() & 3) ? 0.01f * in.u8() : in.get<float>();
+        lcm_to_all(r, "POLIBOT_TERRAIN_PATCH_DELTA", encode(r, d));
+        r.last_patch_utime = d.utime;
         break;
       }
       case 2: {  // terrain class
@@ -160,7 +198,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         break;
       }
       case 3: {  // raw bytes on a channel
-        const char* ch = kChannels[in.u8() % 4];
+        const char* ch = kChannels[in.u8() % 5];
         const size_t n = std::min<size_t>(in.u8() * 4u, in.left());
         for (size_t i = 0; i < n; ++i) r.buf[i] = in.u8();
         lcm_to_all(r, ch, static_cast<int>(n));

@@ -2,8 +2,9 @@
 // clock (this process's CLOCK_MONOTONIC) for both ends of each measurement:
 //  * CAN frame in -> terrain class out: arrival of the last sensor frame of a window (the newest
 //    frame stamped <= terrain_class_t.utime on the bus) to the arrival of that POLIBOT_TERRAIN;
-//  * perceived patch in -> drive command out: arrival of a POLIBOT_TERRAIN_PATCH to the arrival of
-//    the next MOTOR_CMD frame on the CAN bus.
+//  * perceived patch in -> drive command out: arrival of a patch (a full POLIBOT_TERRAIN_PATCH or a
+//    POLIBOT_TERRAIN_PATCH_DELTA, decoded as the planner does: a delta that does not apply starts
+//    no measurement) to the arrival of the next MOTOR_CMD frame on the CAN bus.
 // Prints p50 / p99 / max in ms and writes them as JSON.
 //   polibot-latency-probe --duration S [--can URL] [--lcm URL] [--json FILE]
 #include <poll.h>
@@ -19,6 +20,7 @@
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/clock.hpp"
 #include "polibot/msgs/channels.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 
 namespace {
 struct Probe {
@@ -28,6 +30,7 @@ struct Probe {
   int head = 0, count = 0;
   std::vector<double> terrain_ms, command_ms;
   int64_t pending_patch_arrival = -1;
+  polibot::msgs::TerrainPatchDecoder patches;  // both patch channels, as the planner reads them
 
   void on_frame(const polibot::can::CanFrame& f, int64_t arrival) {
     if (f.id == 0x100) {  // MOTOR_CMD
@@ -91,13 +94,17 @@ int main(int argc, char** argv) {
           g_probe->on_terrain(m.utime, polibot::core::SystemClock::monotonic_us());
       },
       nullptr);
-  lcm_subscribe(
-      lcm.getUnderlyingLCM(), polibot::msgs::kTerrainPatch,
-      [](const lcm_recv_buf_t*, const char*, void*) {
-        if (g_probe->pending_patch_arrival < 0)
-          g_probe->pending_patch_arrival = polibot::core::SystemClock::monotonic_us();
-      },
-      nullptr);
+  for (const char* channel : {polibot::msgs::kTerrainPatch, polibot::msgs::kTerrainPatchDelta})
+    lcm_subscribe(
+        lcm.getUnderlyingLCM(), channel,
+        [](const lcm_recv_buf_t* rb, const char* ch, void*) {
+          const int64_t arrival = polibot::core::SystemClock::monotonic_us();
+          if (g_probe->patches.decode_channel(ch, static_cast<const uint8_t*>(rb->data),
+                                              static_cast<int>(rb->data_size)) &&
+              g_probe->pending_patch_arrival < 0)
+            g_probe->pending_patch_arrival = arrival;
+        },
+        nullptr);
   const int64_t end =
       polibot::core::SystemClock::monotonic_us() + static_cast<int64_t>(duration * 1e6);
   polibot::can::CanFrame frames[64];

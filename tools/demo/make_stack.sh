@@ -13,6 +13,8 @@
 #       timeout_wall=S, timeout_sim=S, scenario=FILE, sim_host_prefix=/onb_prefix= (command
 #       prefixes, e.g. "ip netns exec NS" for the two-host test), candump=0|1,
 #       sim_silence=NODE:FROM_S:DURATION_S (polibot-sim --silence-can: a CAN node silent, issue 16),
+#       patch_keyframe_s=S (polibot-sim --patch-keyframe-s: a full terrain patch every S s, deltas
+#       between; 0 = full patches only; default: the simulator's params file, 5 s),
 #       localization=odometry|sim (run_demo.sh: odometry; default here sim, as the system tests
 #       expect. odometry: the simulator publishes no POLIBOT_POSE, only
 #       a surveyed start fix on POLIBOT_POSE_FIX; polibot-odometry estimates the pose from CAN and
@@ -23,7 +25,7 @@ mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
 sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=sim
-sim_silence=
+sim_silence=; patch_keyframe_s=
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
@@ -31,7 +33,7 @@ for kv in "$@"; do
     timeout_sim) timeout_sim="$v" ;; scenario) scenario="$v" ;; candump) candump="$v" ;;
     sim_can) sim_can="$v" ;; sim_lcm) sim_lcm="$v" ;;
     planner_params) planner_params="$v" ;; sim_lcm_log) sim_lcm_log="$v" ;;
-    sim_silence) sim_silence="$v" ;;
+    sim_silence) sim_silence="$v" ;; patch_keyframe_s) patch_keyframe_s="$v" ;;
     without_sim) without_sim="$v" ;; localization) localization="$v" ;; world) world="$v" ;;
     *) echo "make_stack.sh: unknown key $k" >&2; exit 2 ;;
   esac
@@ -43,6 +45,7 @@ candump_args=""; [ "$candump" = 1 ] && candump_args=", --candump, $OUT/can.log"
 monitor_args=""; [ "$candump" = 1 ] && monitor_args=", --candump, $OUT/can.log"
 [ -n "$sim_lcm_log" ] && candump_args="$candump_args, --lcm-log, $sim_lcm_log"
 [ -n "$sim_silence" ] && candump_args="$candump_args, --silence-can, \"$sim_silence\""
+[ -n "$patch_keyframe_s" ] && candump_args="$candump_args, --patch-keyframe-s, \"$patch_keyframe_s\""
 planner_args=""; [ -n "$planner_params" ] && planner_args=", --params, $planner_params"
 pose_args=""
 case "$localization" in

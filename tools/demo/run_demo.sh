@@ -40,6 +40,9 @@ case "${FEEDBACK:-on}" in
   *) echo "[demo] FEEDBACK must be on or off" >&2; exit 2 ;;
 esac
 echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"
+# POLIBOT_DEMO_PATCH_KEYFRAME_S=S: a full terrain patch every S s (0: full patches only, a 6x
+# larger polibot.lcmlog); default the simulator's patch_keyframe_s (5 s), deltas in between.
+[ -n "${POLIBOT_DEMO_PATCH_KEYFRAME_S:-}" ] && extra+=("patch_keyframe_s=$POLIBOT_DEMO_PATCH_KEYFRAME_S")
 bash "$here/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" \
   "localization=${POLIBOT_DEMO_LOCALIZATION:-odometry}" "scenario=$scenario" "${extra[@]}" >/dev/null
 set +e

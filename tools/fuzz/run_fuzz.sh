@@ -29,7 +29,7 @@ if ! command -v "$CXX" >/dev/null || \
   exit 0
 fi
 rm -rf "$probe"
-targets=${FUZZ_TARGETS:-"fuzz_can_codec fuzz_candump fuzz_udpbus fuzz_lcm_messages fuzz_lcm_log fuzz_movingai fuzz_dtm fuzz_params fuzz_terrain_model fuzz_nodes fuzz_demo_monitor"}
+targets=${FUZZ_TARGETS:-"fuzz_can_codec fuzz_candump fuzz_udpbus fuzz_lcm_messages fuzz_lcm_log fuzz_movingai fuzz_dtm fuzz_params fuzz_terrain_model fuzz_nodes fuzz_demo_monitor fuzz_terrain_patch_delta"}
 
 if [ ! -f "$FB/build.ninja" ]; then
   mkdir -p "$FB"

@@ -2,7 +2,10 @@
 // on a synthetic map whose true terrain has rocks the global map does not know; the perceived
 // 40 m patches reveal them. Picture like Figs. 4.47-4.48: global path (red), driven trajectory
 // (blue), local sources (red dots), sinks (blue dots), the unknown rocks (orange).
-//   polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]
+// --patch-keyframe-s S: the patches go to the node as the simulator sends them, a full patch
+// (POLIBOT_TERRAIN_PATCH) every S s and deltas (POLIBOT_TERRAIN_PATCH_DELTA) in between; default 0:
+// full patches only. Either way the node sees the same patches (drive.json is the same).
+//   polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S] [--patch-keyframe-s S]
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -98,9 +101,15 @@ int cmd_drive(const Args& args) {
   std::vector<std::array<double, 2>> driven{{x, y}}, sources, sinks;
   std::set<std::pair<long, long>> seen_src, seen_sink;
   const int max_steps = static_cast<int>(args.num("max-steps", 6000));
+  const double keyframe_s = args.num("patch-keyframe-s", 0);
+  if (!(keyframe_s >= 0 && keyframe_s <= 3600))
+    throw std::runtime_error("--patch-keyframe-s: 0..3600 s");
   int step = 1;
   constexpr int kCells = msgs::kPatchMaxCells;  // 40 m of 0.25 m cells
-  std::vector<float> patch(kCells * kCells);
+  msgs::TerrainPatchWriter patch;
+  patch.reset(kCells, kCells, truth.resolution_m);
+  msgs::TerrainPatchDeltaEncoder stream(std::llround(keyframe_s * 1e6));
+  std::vector<uint8_t> b;
   for (; step < max_steps; ++step) {
     const int64_t t = step * 100000LL;
     const auto cmd = lcm.decode_all<drive_command_t>(msgs::kDriveCommand);
@@ -114,14 +123,24 @@ int cmd_drive(const Args& args) {
     send_pose(t);
     if (step % 5 == 0) {  // 2 Hz perception: 40 m of true heights around the rover
       const int r0 = truth.row_of(y) - kCells / 2, c0 = truth.col_of(x) - kCells / 2;
-      for (int rr = 0; rr < kCells; ++rr)
+      for (int rr = 0; rr < kCells; ++rr) {
+        float* row = patch.row(rr);
         for (int cc = 0; cc < kCells; ++cc)
-          patch[rr * kCells + cc] = truth.in_bounds(r0 + rr, c0 + cc)
-                                     ? truth.height_m[truth.index(r0 + rr, c0 + cc)]
-                                     : msgs::kUnknownHeight;
-      const auto b = msgs::encode_terrain_patch(t, truth.x_of(c0), truth.y_of(r0),
-                                                truth.resolution_m, kCells, kCells, patch.data());
-      node.on_lcm(msgs::kTerrainPatch, b.data(), static_cast<int>(b.size()), t);
+          row[cc] = truth.in_bounds(r0 + rr, c0 + cc)
+                        ? truth.height_m[truth.index(r0 + rr, c0 + cc)]
+                        : msgs::kUnknownHeight;
+      }
+      const terrain_patch_t& full = patch.stamp(t, truth.x_of(c0), truth.y_of(r0));
+      const bool delta = stream.encode(full);
+      if (delta) {
+        b.resize(stream.delta().getEncodedSize());
+        stream.delta().encode(b.data(), 0, static_cast<int>(b.size()));
+      } else {
+        b.resize(full.getEncodedSize());
+        full.encode(b.data(), 0, static_cast<int>(b.size()));
+      }
+      node.on_lcm(delta ? msgs::kTerrainPatchDelta : msgs::kTerrainPatch, b.data(),
+                  static_cast<int>(b.size()), t);
     }
     node.step(t, outs);
     // Marks deduplicated on a 0.5 m lattice (sources are re-derived every cycle).
@@ -181,7 +200,8 @@ int cmd_drive(const Args& args) {
      << ", \"n_replans\": " << node.status().n_replans << ", \"source_marks\": " << sources.size()
      << ", \"sink_marks\": " << sinks.size()
      << ", \"rock_radius_m\": 0.6, \"min_distance_to_rock_centre_m\": " << min_rock
-     << ", \"can_frames\": " << can.n << "}\n";
+     << ", \"can_frames\": " << can.n << ", \"patch_keyframes\": " << stream.keyframes()
+     << ", \"patch_deltas\": " << stream.deltas() << "}\n";
   std::printf(
       "drive: %s after %d steps (%.1f s), driven %.1f m, %d replans, %zu source and %zu sink marks "
       "-> %s/drive.png\n",

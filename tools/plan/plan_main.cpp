@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
       "       polibot-plan plan (--dem FILE | --map FILE.map) --start X Y --goal X Y --json FILE "
       "[--png PREFIX]\n"
       "       polibot-plan bench --map FILE.map [--scen FILE.scen] --json FILE [--budget S]\n"
-      "       polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]\n";
+      "       polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]\n"
+      "                          [--patch-keyframe-s S]   (0: full patches only, the default)\n";
   if (argc < 2) {
     std::fputs(usage, stderr);
     return 2;

@@ -57,12 +57,19 @@ void shifted(const terrain_patch_t& p, int sr, int sc, terrain_patch_t& out) {
   }
 }
 
-// Cells the window moved by: from the origins, when they differ by a whole number of cells.
+// The origin of a delta moved by shift cells from base_m (the decoder's check).
+bool shift_ok(double base_m, double to_m, int shift, double res) {
+  return std::fabs(to_m) <= TerrainPatchDecoder::kMaxAbsOriginM &&
+         std::fabs(to_m - (base_m + shift * res)) <= 1e-3 * res;
+}
+
+// Cells the window moved by: from the origins, when they differ by a whole number of cells (by
+// the decoder's own test, so the encoder never sends a delta the decoder would reject).
 bool cell_shift(double from_m, double to_m, double res, int16_t& shift) {
   const double s = (to_m - from_m) / res;
   if (!(std::fabs(s) < 16384.0)) return false;
-  const double k = std::nearbyint(s);
-  if (!(std::fabs(s - k) <= 1e-3)) return false;
+  const int k = static_cast<int>(std::nearbyint(s));
+  if (!shift_ok(from_m, to_m, k, res)) return false;
   shift = static_cast<int16_t>(k);
   return true;
 }
@@ -239,9 +246,7 @@ TerrainPatchDecoder::DeltaReject TerrainPatchDecoder::apply_delta(const uint8_t*
   const double res = base.resolution_m;
   for (int i = 0; i < 2; ++i) {
     const int shift = i == 0 ? d.shift_cols : d.shift_rows;
-    if (!(std::fabs(d.origin_m[i]) <= kMaxAbsOriginM) ||
-        !(std::fabs(d.origin_m[i] - (base.origin_m[i] + shift * res)) <= 1e-3 * res))
-      return kRejectShift;
+    if (!shift_ok(base.origin_m[i], d.origin_m[i], shift, res)) return kRejectShift;
   }
   const int64_t cells = int64_t{base.rows} * base.cols;
   int64_t end = 0, sum = 0;

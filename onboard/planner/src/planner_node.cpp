@@ -27,6 +27,7 @@ using maps::MarsTerrainParams;
 namespace {
 constexpr const char* kChPose = msgs::kPose;
 constexpr const char* kChPatch = msgs::kTerrainPatch;
+constexpr const char* kChPatchDelta = msgs::kTerrainPatchDelta;
 constexpr const char* kChTerrain = msgs::kTerrain;
 constexpr const char* kChStatus = msgs::kPlannerStatus;
 constexpr const char* kChGlobal = msgs::kPathGlobal;
@@ -243,7 +244,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
 PlannerNode::~PlannerNode() = default;
 
 std::vector<std::string> PlannerNode::lcm_channels() const {
-  return {kChPose, kChPatch, kChTerrain, kChOdometry};
+  return {kChPose, kChPatch, kChPatchDelta, kChTerrain, kChOdometry};
 }
 
 void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t utime) {
@@ -281,8 +282,10 @@ void PlannerNode::on_lcm(const char* ch, const uint8_t* data, int size, int64_t 
     }
     hazard_ = odo_.immobilized != 0;
     if (!hazard_) hazard_handled_ = false;
-  } else if (std::strcmp(ch, kChPatch) == 0) {
-    if (!patch_->decode(data, size)) {
+  } else if (msgs::TerrainPatchDecoder::is_patch_channel(ch)) {
+    // A full patch or a delta (the decoder rebuilds the same full patch; a rejected delta is
+    // counted per reason there and leaves the held patch as it was).
+    if (!patch_->decode_channel(ch, data, size)) {
       ++n_decode_errors_;
       return;
     }
@@ -834,8 +837,11 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"terrain_replans", n_terrain_replans_},
                                {"terrain_cells_avoided", n_cells_avoided_},
                                {"terrain_regions_undone", n_regions_undone_}};
-  const int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
+  int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
+  // The delta path of the patch decoder: applied, and rejected per reason.
+  for (int i = 0; i < msgs::TerrainPatchDecoder::kNumDeltaCounters && n < max; ++i)
+    out[n++] = {msgs::TerrainPatchDecoder::delta_counter_name(i), patch_->delta_counter_value(i)};
   return n;
 }
 

@@ -71,7 +71,7 @@ SuspensionNode::SuspensionNode(const SuspensionNodeConfig& config, const Polibot
 SuspensionNode::~SuspensionNode() = default;
 
 std::vector<std::string> SuspensionNode::lcm_channels() const {
-  return {kPoseChannel, kPatchChannel};
+  return {kPoseChannel, kPatchChannel, msgs::kTerrainPatchDelta};
 }
 
 void SuspensionNode::on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) {
@@ -90,10 +90,12 @@ void SuspensionNode::on_lcm(const char* channel, const uint8_t* data, int size, 
     }
     have_pose_ = true;
     pose_rx_us_ = utime;
-  } else if (std::strcmp(channel, kPatchChannel) == 0) {
-    if (!patch_->decode(data, size)) {
+  } else if (msgs::TerrainPatchDecoder::is_patch_channel(channel)) {
+    if (!patch_->decode_channel(channel, data, size)) {
       ++bad_messages_;
-      have_patch_ = false;
+      // A bad full patch drops the patch (as always); a rejected delta (counted per reason by the
+      // decoder) leaves the held, valid patch in use until patch_timeout_us after it arrived.
+      if (std::strcmp(channel, kPatchChannel) == 0) have_patch_ = false;
       return;
     }
     have_patch_ = true;
@@ -230,8 +232,11 @@ int SuspensionNode::counters(core::Counter* out, int max) const {
                                {"bad_messages", bad_messages_},
                                {"no_input_steps", no_input_steps_},
                                {"flat_terrain_fallbacks", flat_fallback_steps_}};
-  const int n = std::min(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
+  int n = std::min(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
+  // The delta path of the patch decoder: applied, and rejected per reason.
+  for (int i = 0; i < msgs::TerrainPatchDecoder::kNumDeltaCounters && n < max; ++i)
+    out[n++] = {msgs::TerrainPatchDecoder::delta_counter_name(i), patch_->delta_counter_value(i)};
   return n;
 }
 

@@ -1,6 +1,8 @@
 // polibot-fault-injector (test helper, issue 16): joins a running demo stack and injects faults at
 // seeded random simulation times: a POLIBOT_CLOCK far in the future, NaN poses and a 1e20-yaw
-// pose, a terrain patch with absurd values, bursts of corrupt CAN frames and malformed user-space
+// pose, a terrain patch with absurd values, terrain patch deltas that do not apply (one whose base
+// patch was never held, one with a NaN height on the newest patch), bursts of corrupt CAN frames
+// and malformed user-space
 // bus datagrams, SIGKILL of one process (its pid from its POLIBOT_HEALTH), and a CAN node silent
 // for a while. The silence is done by the simulator (polibot-sim --silence-can, the wiring fault
 // of the simulated rover): `--print-silence` prints the window this seed gives, for the sim's
@@ -26,6 +28,7 @@
 #include <polibot/clock_t.hpp>
 #include <polibot/health_t.hpp>
 #include <polibot/pose_t.hpp>
+#include <polibot/terrain_patch_delta_t.hpp>
 #include <polibot/terrain_patch_t.hpp>
 #include <random>
 #include <set>
@@ -42,6 +45,7 @@ void on_signal(int) { g_stop = 1; }
 
 struct State {
   int64_t sim_us = 0;
+  int64_t patch_utime = -1;  // utime of the newest terrain patch (full or delta) on the bus
   std::map<std::string, polibot::health_t> health;  // the last one per process
   // The largest value of each counter per process over every report (a restarted process starts
   // its counters at zero again).
@@ -61,6 +65,15 @@ void on_clock(const lcm_recv_buf_t* rb, const char*, void* u) {
   polibot::clock_t c;
   if (c.decode(rb->data, 0, static_cast<int>(rb->data_size)) > 0 && c.utime < 1000000000000LL)
     static_cast<State*>(u)->sim_us = std::max(static_cast<State*>(u)->sim_us, c.utime);
+}
+// Both patch types start with the 8-byte fingerprint and then utime (big-endian int64).
+void on_patch(const lcm_recv_buf_t* rb, const char*, void* u) {
+  if (rb->data_size < 16) return;
+  const uint8_t* d = static_cast<const uint8_t*>(rb->data);
+  uint64_t t = 0;
+  for (int i = 8; i < 16; ++i) t = (t << 8) | d[i];
+  State* st = static_cast<State*>(u);
+  st->patch_utime = std::max(st->patch_utime, static_cast<int64_t>(t));
 }
 void on_health(const lcm_recv_buf_t* rb, const char*, void* u) {
   polibot::health_t h;
@@ -121,10 +134,20 @@ bool parse_args(int argc, char** argv, Options& o) {
   return true;
 }
 
-enum Fault { kClockJump, kNanPose, kHugeYaw, kAbsurdPatch, kCorruptCan, kSilence, kKill, kCount };
-const char* const kFaultNames[] = {"clock jump",   "NaN poses",         "1e20 yaw pose",
-                                   "absurd patch", "corrupt CAN burst", "imu silent",
-                                   "kill"};
+enum Fault {
+  kClockJump,
+  kNanPose,
+  kHugeYaw,
+  kAbsurdPatch,
+  kBadDelta,
+  kCorruptCan,
+  kSilence,
+  kKill,
+  kCount
+};
+const char* const kFaultNames[] = {"clock jump",        "NaN poses",  "1e20 yaw pose",
+                                   "absurd patch",      "bad deltas", "corrupt CAN burst",
+                                   "imu silent",        "kill"};
 
 // The seeded schedule (sim time, s) of every fault.
 struct Schedule {
@@ -147,6 +170,8 @@ class Injector {
       : o_(o), lcm_(lcm), schedule_(o), rng_(o.seed ^ 0x5eed), bus_(open_bus(o.can_url)) {
     lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &on_clock, &st_);
     lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_HEALTH", &on_health, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH", &on_patch, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH_DELTA", &on_patch, &st_);
     silence_from_us_ = std::llround(schedule_.at[kSilence] * 1e6);
     silence_until_us_ = std::llround((schedule_.at[kSilence] + kSilenceS) * 1e6);
   }
@@ -203,6 +228,7 @@ class Injector {
     lcm_.publish("POLIBOT_POSE", &p);
   }
   void inject(Fault f, double t);
+  void bad_deltas(double t);
   void corrupt_can();
   void kill_victim(double t);
 
@@ -249,6 +275,9 @@ void Injector::inject(Fault f, double t) {
       lcm_.publish("POLIBOT_TERRAIN_PATCH", p.get());
       break;
     }
+    case kBadDelta:
+      bad_deltas(t);
+      break;
     case kCorruptCan:
       corrupt_can();
       break;
@@ -260,6 +289,33 @@ void Injector::inject(Fault f, double t) {
     default:
       break;
   }
+}
+
+// Two terrain patch deltas, each sent 3 times (a datagram may be lost on a loaded host), that no
+// reader may apply: one on a base patch nobody holds (base_utime between patch times: a lost
+// delta; rejected no_base), one on the newest patch with a NaN height (rejected height, or
+// out_of_order when a newer patch got there first). Retried a second later until a patch was seen.
+void Injector::bad_deltas(double t) {
+  if (st_.patch_utime < 0) {
+    done_[kBadDelta] = false;
+    schedule_.at[kBadDelta] = t + 1;
+    return;
+  }
+  auto d = std::make_unique<polibot::terrain_patch_delta_t>();
+  d->resolution_m = 0.25;
+  d->rows = d->cols = 160;
+  d->n_runs = 1;
+  d->n_values = 1;
+  d->run_start = {0};
+  d->run_length = {1};
+  d->height_m = {0.0f};
+  d->utime = st_.patch_utime + 10000000;
+  d->base_utime = st_.patch_utime - 1;
+  for (int k = 0; k < 3; ++k) lcm_.publish("POLIBOT_TERRAIN_PATCH_DELTA", d.get());
+  d->utime = st_.patch_utime + 1;
+  d->base_utime = st_.patch_utime;
+  d->height_m = {std::nanf("")};
+  for (int k = 0; k < 3; ++k) lcm_.publish("POLIBOT_TERRAIN_PATCH_DELTA", d.get());
 }
 
 // 200 frames of random bytes (bad CRC or repeated counters) and 50 malformed datagrams straight
@@ -309,7 +365,9 @@ void Injector::report() const {
     std::printf("[inject] health %s: state %d '%s'", name.c_str(), h.state, h.detail.c_str());
     for (const char* c :
          {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
-          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum", "can_silent_steps_imu"}) {
+          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum", "can_silent_steps_imu",
+          "patch_deltas_applied", "patch_delta_rejected_no_base",
+          "patch_delta_rejected_out_of_order", "patch_delta_rejected_height"}) {
       const auto m = st_.max_counter.find(name);
       const int64_t v = m == st_.max_counter.end() ? -1 : counter(m->second, c);
       if (v >= 0) std::printf(" %s=%lld", c, static_cast<long long>(v));

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 16: the demo stack with faults injected at seeded random simulation times (a POLIBOT_CLOCK
-# far in the future, NaN poses, a 1e20-yaw pose, a terrain patch with absurd values, a burst of
+# far in the future, NaN poses, a 1e20-yaw pose, a terrain patch with absurd values, terrain patch
+# deltas that do not apply (a lost base, a NaN height), a burst of
 # corrupt CAN frames and malformed bus datagrams, the IMU node silent for 8 s (the simulator's
 # --silence-can), SIGKILL of proprio). The stack must reach the goal or stop safely with the
 # reason, never hang, every fault must be counted by its victim (the silent node: proprio's health
@@ -33,7 +34,7 @@ cat "$out/logs/injector.log"
 grep -E "^Udp:" /proc/net/snmp | sed 's/^/[udp] /' || true  # datagrams lost in this namespace
 [ "$rc" != 124 ] || fail "the stack hung (killed after 240 s)"
 inj="$out/logs/injector.log"
-grep -q "7 of 7 faults injected" "$inj" || fail "not every fault was injected"
+grep -q "8 of 8 faults injected" "$inj" || fail "not every fault was injected"
 grep -q "proprio killed by signal Killed: restart 1" "$out/launch.log" || fail "proprio was not restarted"
 num() { sed -n "s/.*health $1:.* $2=\([0-9]*\).*/\1/p" "$inj" | head -1; }
 [ "$(num planner pose_rejected_nonfinite)" -ge 5 ] || fail "NaN poses not counted by the planner"
@@ -42,6 +43,15 @@ jumps=0
 for p in planner suspension proprio; do jumps=$((jumps + $(num $p clock_jumps_rejected || echo 0))); done
 [ "$jumps" -ge 2 ] || fail "the clock jump was not rejected by the nodes ($jumps)"
 [ "$(num proprio can_transport_rx_malformed)" -ge 1 ] || fail "malformed datagrams not counted"
+# the bad deltas: rejected (never applied) by both patch readers, counted per reason; the
+# simulator's own deltas were applied
+for p in planner suspension; do
+  [ "$(num $p patch_delta_rejected_no_base)" -ge 1 ] || fail "the delta on a lost base not counted by $p"
+  h=$(num $p patch_delta_rejected_height); o=$(num $p patch_delta_rejected_out_of_order)
+  bad=$(( ${h:-0} + ${o:-0} ))
+  [ "$bad" -ge 1 ] || fail "the NaN-height delta not counted by $p"
+  [ "$(num $p patch_deltas_applied)" -ge 10 ] || fail "$p applied no deltas of the simulator"
+done
 # the silent IMU node: not on the bus in its window, seen by proprio (health reason + counter)
 grep -q "imu frames on the bus: [1-9][0-9]* before .*, 0 in the silence, [1-9][0-9]* after" "$inj" \
   || fail "the IMU node was not silent in its window only"

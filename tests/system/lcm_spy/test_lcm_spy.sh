@@ -12,7 +12,7 @@ Xvfb "$display" -screen 0 1280x900x24 -nolisten tcp > "$out/xvfb.log" 2>&1 & xvf
 cleanup() { kill "$xvfb" 2>/dev/null || true; [ -n "${launch:-}" ] && kill "$launch" 2>/dev/null || true; }
 trap cleanup EXIT
 sleep 1
-channels="POLIBOT_CLOCK POLIBOT_SIM_TRUTH POLIBOT_POSE POLIBOT_TERRAIN_PATCH POLIBOT_SENSORS POLIBOT_TERRAIN POLIBOT_SUSPENSION POLIBOT_PLANNER_STATUS POLIBOT_PATH_GLOBAL POLIBOT_PATH_LOCAL POLIBOT_DRIVE_COMMAND POLIBOT_HEALTH"
+channels="POLIBOT_CLOCK POLIBOT_SIM_TRUTH POLIBOT_POSE POLIBOT_TERRAIN_PATCH POLIBOT_TERRAIN_PATCH_DELTA POLIBOT_SENSORS POLIBOT_TERRAIN POLIBOT_SUSPENSION POLIBOT_PLANNER_STATUS POLIBOT_PATH_GLOBAL POLIBOT_PATH_LOCAL POLIBOT_DRIVE_COMMAND POLIBOT_HEALTH"
 # lcm-spy first (so it sees the planner's one-off global path), then the stack.
 # tools/lcm-spy itself (run from another directory), in its --check mode.
 (cd / && DISPLAY="$display" POLIBOT_BUILD_DIR="$B" "$S/tools/lcm-spy" --check 28 "udpm://239.255.76.67:7667?ttl=0" $channels > "$out/spy_table.txt" 2> "$out/spy.log") & spy=$!

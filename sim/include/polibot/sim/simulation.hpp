@@ -95,6 +95,10 @@ class Simulation {
   const RideSample& ride() const { return ride_; }
   uint64_t frames_sent() const { return frames_sent_; }
   uint64_t commands_received() const { return commands_received_; }
+  // Terrain patches published so far: full (keyframes, POLIBOT_TERRAIN_PATCH) and deltas
+  // (POLIBOT_TERRAIN_PATCH_DELTA), SimParams::patch_keyframe_s.
+  int64_t patch_keyframes() const;
+  int64_t patch_deltas() const;
   // Health report fields for the process.
   int64_t steps() const { return steps_; }
   // Step-timing statistics the process measured (published on the next POLIBOT_HEALTH).

@@ -1,6 +1,7 @@
 #pragma once
 // polibot-suspension's Node: the analytical suspension model online (thesis 3.2.2, issue 5).
-// Inputs:  POLIBOT_POSE (pose_t), POLIBOT_TERRAIN_PATCH (terrain_patch_t, optional).
+// Inputs:  POLIBOT_POSE (pose_t), POLIBOT_TERRAIN_PATCH (terrain_patch_t, optional) and
+//          POLIBOT_TERRAIN_PATCH_DELTA (terrain_patch_delta_t, through msgs::TerrainPatchDecoder).
 // Output:  POLIBOT_SUSPENSION (suspension_state_t) every period (20 Hz).
 // Each step: sample the terrain under each track from the newest patch (flat ground when there
 // is none, it is stale, or a cell is unknown), warm-start the model of each side from its last
