@@ -15,6 +15,8 @@
 #       sim_silence=NODE:FROM_S:DURATION_S (polibot-sim --silence-can: a CAN node silent, issue 16),
 #       patch_keyframe_s=S (polibot-sim --patch-keyframe-s: a full terrain patch every S s, deltas
 #       between; 0 = full patches only; default: the simulator's params file, 5 s),
+#       log_exclude=REGEX (lcm-logger -v -c REGEX: polibot.lcmlog without the channels whose whole
+#       name matches; default: every channel),
 #       localization=odometry|sim (run_demo.sh: odometry; default here sim, as the system tests
 #       expect. odometry: the simulator publishes no POLIBOT_POSE, only
 #       a surveyed start fix on POLIBOT_POSE_FIX; polibot-odometry estimates the pose from CAN and
@@ -25,7 +27,7 @@ mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
 sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=sim
-sim_silence=; patch_keyframe_s=
+sim_silence=; patch_keyframe_s=; log_exclude=
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
@@ -34,6 +36,7 @@ for kv in "$@"; do
     sim_can) sim_can="$v" ;; sim_lcm) sim_lcm="$v" ;;
     planner_params) planner_params="$v" ;; sim_lcm_log) sim_lcm_log="$v" ;;
     sim_silence) sim_silence="$v" ;; patch_keyframe_s) patch_keyframe_s="$v" ;;
+    log_exclude) log_exclude="$v" ;;
     without_sim) without_sim="$v" ;; localization) localization="$v" ;; world) world="$v" ;;
     *) echo "make_stack.sh: unknown key $k" >&2; exit 2 ;;
   esac
@@ -47,6 +50,7 @@ monitor_args=""; [ "$candump" = 1 ] && monitor_args=", --candump, $OUT/can.log"
 [ -n "$sim_silence" ] && candump_args="$candump_args, --silence-can, \"$sim_silence\""
 [ -n "$patch_keyframe_s" ] && candump_args="$candump_args, --patch-keyframe-s, \"$patch_keyframe_s\""
 planner_args=""; [ -n "$planner_params" ] && planner_args=", --params, $planner_params"
+logger_args=""; [ -n "$log_exclude" ] && logger_args=", -v, -c, \"$log_exclude\""
 pose_args=""
 case "$localization" in
   odometry)
@@ -97,7 +101,7 @@ cat <<YAML
     required: true
     log: planner.log
   - name: logger
-    command: [lcm-logger, "--lcm-url=$lcm", --quiet, -f, "$OUT/polibot.lcmlog"]
+    command: [lcm-logger, "--lcm-url=$lcm", --quiet, -f$logger_args, "$OUT/polibot.lcmlog"]
     restart: false
     log: logger.log
   - name: monitor

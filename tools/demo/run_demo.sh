@@ -43,6 +43,9 @@ echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"
 # POLIBOT_DEMO_PATCH_KEYFRAME_S=S: a full terrain patch every S s (0: full patches only, a 6x
 # larger polibot.lcmlog); default the simulator's patch_keyframe_s (5 s), deltas in between.
 [ -n "${POLIBOT_DEMO_PATCH_KEYFRAME_S:-}" ] && extra+=("patch_keyframe_s=$POLIBOT_DEMO_PATCH_KEYFRAME_S")
+# POLIBOT_DEMO_LOG_EXCLUDE=REGEX: polibot.lcmlog without the channels whose whole name matches
+# (lcm-logger -v -c REGEX; README "Logging"); default every channel.
+[ -n "${POLIBOT_DEMO_LOG_EXCLUDE:-}" ] && extra+=("log_exclude=$POLIBOT_DEMO_LOG_EXCLUDE")
 bash "$here/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" \
   "localization=${POLIBOT_DEMO_LOCALIZATION:-odometry}" "scenario=$scenario" "${extra[@]}" >/dev/null
 set +e
