@@ -1,6 +1,6 @@
 // LCM decoders of every type the onboard processes read (POLIBOT_POSE, POLIBOT_TERRAIN_PATCH and
-// POLIBOT_TERRAIN_PATCH_DELTA via the shared validating decoder, POLIBOT_TERRAIN, POLIBOT_CLOCK) and the ones tools read from logs
-// (sensor_summary_t, drive_command_t, path_t,
+// POLIBOT_TERRAIN_PATCH_DELTA via the shared validating decoder, POLIBOT_TERRAIN, POLIBOT_CLOCK)
+// and the ones tools read from logs (sensor_summary_t, drive_command_t, path_t,
 // sim_ground_truth_t). The first byte picks the type; the rest is the encoded message (often
 // starting with the right fingerprint, so decoding gets past the hash check). Decoded the way the
 // processes decode them (core::decode_lcm: lcm-gen's string decode throws on a length of 0).

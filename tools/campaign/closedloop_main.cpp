@@ -26,7 +26,8 @@
 // or at --timeout-sim. --localization odometry is the rover stack: the simulator publishes no
 // POLIBOT_POSE, polibot-odometry's node does, from the CAN frames and the simulator's absolute
 // fixes (--pose-fix-*, the simulator's PoseOutput; default none). --patch-keyframe-s overrides the
-// simulator's patch_keyframe_s (0: full terrain patches only, no POLIBOT_TERRAIN_PATCH_DELTA). Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
+// simulator's patch_keyframe_s (0: full terrain patches only, no POLIBOT_TERRAIN_PATCH_DELTA).
+// Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
 #include <time.h>
 
 #include <cmath>
@@ -233,8 +234,7 @@ bool parse(int argc, char** argv, Options& o) {
                       o.pose.fix_noise_m >= 0 && std::isfinite(o.pose.fix_yaw_noise_rad) &&
                       o.pose.fix_yaw_noise_rad >= 0 && std::isfinite(o.pose.fix_until_s);
   return !o.scenario.empty() && !o.out_dir.empty() && o.timeout_sim_s > 0 &&
-         !(o.patch_keyframe_s > 3600) &&
-         o.after_finish_s >= 0 && fix_ok;
+         !(o.patch_keyframe_s > 3600) && o.after_finish_s >= 0 && fix_ok;
 }
 
 void write_timing(const Options& o, double wall, double init_cpu, double sim_cpu,

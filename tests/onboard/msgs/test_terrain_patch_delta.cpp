@@ -145,9 +145,10 @@ TEST(TerrainPatchDelta, KeyframeEveryPeriodOfPatchTime) {
   Sender sender;
   TerrainPatchDeltaEncoder enc(2000000);  // 2 s: every 4th patch
   std::vector<bool> delta;
-  for (int i = 0; i < 12; ++i) delta.push_back(enc.encode(sender.patch(world, i * kPeriodUs, 0, i)));
-  const std::vector<bool> expected = {false, true, true, true, false, true,
-                                      true,  true, false, true, true, true};
+  for (int i = 0; i < 12; ++i)
+    delta.push_back(enc.encode(sender.patch(world, i * kPeriodUs, 0, i)));
+  const std::vector<bool> expected = {false, true, true,  true, false, true,
+                                      true,  true, false, true, true,  true};
   EXPECT_EQ(delta, expected);
   EXPECT_EQ(enc.keyframes(), 3);
   EXPECT_EQ(enc.deltas(), 9);
@@ -215,20 +216,18 @@ INSTANTIATE_TEST_SUITE_P(
         KeyframeCase{"SizeChanged", [](terrain_patch_t& p) { p.rows = 100; }},
         KeyframeCase{"TimeWentBackwards", [](terrain_patch_t& p) { p.utime = -1; }},
         KeyframeCase{"SameTime", [](terrain_patch_t& p) { p.utime = 0; }},
-        KeyframeCase{"NaNChangedHeight",
-                     [](terrain_patch_t& p) {
-                       p.height_m[3][3] = std::numeric_limits<float>::quiet_NaN();
-                     }},
+        KeyframeCase{
+            "NaNChangedHeight",
+            [](terrain_patch_t& p) { p.height_m[3][3] = std::numeric_limits<float>::quiet_NaN(); }},
         KeyframeCase{"AbsurdChangedHeight", [](terrain_patch_t& p) { p.height_m[3][3] = 2e5f; }},
         KeyframeCase{"MoreThanAQuarterChanged",
                      [](terrain_patch_t& p) {
                        for (int r = 0; r < 41; ++r)
                          for (int c = 0; c < kCells; ++c) p.height_m[r][c] += 1.0f;
                      }},
-        KeyframeCase{"NonFiniteOrigin",
-                     [](terrain_patch_t& p) {
-                       p.origin_m[1] = std::numeric_limits<double>::infinity();
-                     }}),
+        KeyframeCase{
+            "NonFiniteOrigin",
+            [](terrain_patch_t& p) { p.origin_m[1] = std::numeric_limits<double>::infinity(); }}),
     [](const ::testing::TestParamInfo<KeyframeCase>& i) { return std::string(i.param.name); });
 
 namespace {
@@ -367,8 +366,7 @@ INSTANTIATE_TEST_SUITE_P(
                    }},
         RejectCase{"RunsOverlap", R::kRejectRuns,
                    [](DeltaRig& rig) {
-                     return spoil(rig,
-                                  [](terrain_patch_delta_t& d) { set_runs(d, 10, 5, 14, 2); });
+                     return spoil(rig, [](terrain_patch_delta_t& d) { set_runs(d, 10, 5, 14, 2); });
                    }},
         RejectCase{"RunsUnordered", R::kRejectRuns,
                    [](DeltaRig& rig) {
@@ -383,13 +381,11 @@ INSTANTIATE_TEST_SUITE_P(
                    }},
         RejectCase{"RunOfLengthZero", R::kRejectRuns,
                    [](DeltaRig& rig) {
-                     return spoil(rig,
-                                  [](terrain_patch_delta_t& d) { set_runs(d, 10, 0, 20, 2); });
+                     return spoil(rig, [](terrain_patch_delta_t& d) { set_runs(d, 10, 0, 20, 2); });
                    }},
         RejectCase{"NegativeRunStart", R::kRejectRuns,
                    [](DeltaRig& rig) {
-                     return spoil(rig,
-                                  [](terrain_patch_delta_t& d) { set_runs(d, -4, 2, 20, 2); });
+                     return spoil(rig, [](terrain_patch_delta_t& d) { set_runs(d, -4, 2, 20, 2); });
                    }},
         RejectCase{"LengthsDisagreeWithValues", R::kRejectRuns,
                    [](DeltaRig& rig) {

@@ -53,9 +53,9 @@ struct Scenario {
 const Scenario& scenario() {
   static Scenario s = [] {
     Scenario out;
-    out.dir = (std::filesystem::temp_directory_path() /
-               ("pb_patch_delta_" + std::to_string(::getpid())))
-                  .string();
+    out.dir =
+        (std::filesystem::temp_directory_path() / ("pb_patch_delta_" + std::to_string(::getpid())))
+            .string();
     std::filesystem::create_directories(out.dir);
     out.terrain = maps::generate_mars_scenario(pp::testing::small_mars_params());
     maps::save_dtm_geotiff(out.terrain.dtm, out.dir + "/dtm.tif");

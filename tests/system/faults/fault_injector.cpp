@@ -145,9 +145,9 @@ enum Fault {
   kKill,
   kCount
 };
-const char* const kFaultNames[] = {"clock jump",        "NaN poses",  "1e20 yaw pose",
-                                   "absurd patch",      "bad deltas", "corrupt CAN burst",
-                                   "imu silent",        "kill"};
+const char* const kFaultNames[] = {"clock jump",   "NaN poses",  "1e20 yaw pose",
+                                   "absurd patch", "bad deltas", "corrupt CAN burst",
+                                   "imu silent",   "kill"};
 
 // The seeded schedule (sim time, s) of every fault.
 struct Schedule {

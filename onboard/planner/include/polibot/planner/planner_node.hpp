@@ -3,9 +3,9 @@
 // on replanning, local rolling-grid planning every step (10 Hz), drive commands over CAN.
 //
 // Inputs: POLIBOT_POSE (pose_t), POLIBOT_TERRAIN_PATCH (terrain_patch_t) and
-// POLIBOT_TERRAIN_PATCH_DELTA (terrain_patch_delta_t, through the one msgs::TerrainPatchDecoder),
-// POLIBOT_TERRAIN (terrain_class_t). Outputs: POLIBOT_PLANNER_STATUS, POLIBOT_PATH_GLOBAL (on change),
-// POLIBOT_PATH_LOCAL, POLIBOT_DRIVE_COMMAND, and CAN MOTOR_CMD (0x100) every step.
+// POLIBOT_TERRAIN_PATCH_DELTA (terrain_patch_delta_t; both through msgs::TerrainPatchDecoder),
+// POLIBOT_TERRAIN (terrain_class_t). Outputs: POLIBOT_PLANNER_STATUS, POLIBOT_PATH_GLOBAL
+// (on change), POLIBOT_PATH_LOCAL, POLIBOT_DRIVE_COMMAND, and CAN MOTOR_CMD (0x100) every step.
 // States: IDLE (no pose yet) -> PLANNING -> DRIVING <-> REPLANNING -> GOAL_REACHED, or NO_PATH
 // with a reason (goal unreachable, start/goal in an obstacle or off the map, solver failure).
 // Terrain feedback (thesis §4.3, issue 19; replan.terrain_feedback, on by default): a terrain class
