@@ -68,7 +68,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1 || size > 300000) return 0;
   Rig& r = rig();
   static TerrainPatchDecoder dec;
-  if (!dec.decode(r.keyframe.data(), static_cast<int>(r.keyframe.size()))) __builtin_trap();
+  static int64_t applied_at_keyframe = -1;  // the keyframe is decoded again only after a change
+  if (dec.deltas_applied() != applied_at_keyframe) {
+    if (!dec.decode(r.keyframe.data(), static_cast<int>(r.keyframe.size()))) __builtin_trap();
+    applied_at_keyframe = dec.deltas_applied();
+  }
   const bool hash = (data[0] & 1) != 0;
   size_t pos = 1;
   for (int k = 0; k < 16 && pos + 2 <= size; ++k) {
