@@ -115,3 +115,7 @@ patch_size_m: 40.0
 # A full patch (POLIBOT_TERRAIN_PATCH) every this many s, in between only the changed cells
 # (POLIBOT_TERRAIN_PATCH_DELTA); 0 = full patches only (as before the deltas). --patch-keyframe-s.
 patch_keyframe_s: 5.0
+# Every patch a full one for the first this many s: the onboard processes start with the simulator
+# but are ready a few sim seconds later (init at 8x pace), their first patch must not wait for the
+# next keyframe (measured: the planner missed the first keyframe and drove 5 s without one).
+patch_keyframe_startup_s: 10.0

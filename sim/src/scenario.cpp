@@ -125,7 +125,8 @@ SimParams load_sim_params(const std::string& path) {
   p.pose_rate_hz = r.get_double("pose_rate_hz", 0.1, 1000);
   p.patch_rate_hz = r.get_double("patch_rate_hz", 0.01, 100);
   p.patch_size_m = r.get_double("patch_size_m", 1, 1000);
-  p.patch_keyframe_s = r.get_double("patch_keyframe_s", 0, 3600);
+  p.patch_keyframe_s = r.get_double("patch_keyframe_s", 0, 3600, 5.0);  // optional: older files
+  p.patch_keyframe_startup_s = r.get_double("patch_keyframe_startup_s", 0, 3600, 10.0);
   r.finish();
   return p;
 }

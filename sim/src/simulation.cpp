@@ -116,7 +116,8 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   L.patch_cells = cells;
   L.patch_res = res;
   L.patch_stream = std::make_unique<msgs::TerrainPatchDeltaEncoder>(
-      static_cast<int64_t>(std::llround(params_.patch_keyframe_s * 1e6)));
+      static_cast<int64_t>(std::llround(params_.patch_keyframe_s * 1e6)),
+      static_cast<int64_t>(std::llround(params_.patch_keyframe_startup_s * 1e6)));
 }
 
 Simulation::~Simulation() = default;

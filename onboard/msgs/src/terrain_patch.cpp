@@ -117,13 +117,15 @@ std::vector<uint8_t> encode_terrain_patch(int64_t utime, double origin_x_m, doub
   return buf;
 }
 
-TerrainPatchDeltaEncoder::TerrainPatchDeltaEncoder(int64_t keyframe_period_us)
-    : keyframe_period_us_(keyframe_period_us) {
+TerrainPatchDeltaEncoder::TerrainPatchDeltaEncoder(int64_t keyframe_period_us, int64_t startup_us)
+    : keyframe_period_us_(keyframe_period_us), startup_us_(startup_us) {
   reserve_delta(*delta_);
 }
 
 bool TerrainPatchDeltaEncoder::encode(const terrain_patch_t& full) {
+  if (!have_prev_) first_utime_ = full.utime;
   const bool delta = keyframe_period_us_ > 0 && have_prev_ &&
+                     full.utime - first_utime_ >= startup_us_ &&
                      full.utime - keyframe_utime_ < keyframe_period_us_ && build_delta(full);
   if (delta) {
     ++deltas_;

@@ -154,6 +154,20 @@ TEST(TerrainPatchDelta, KeyframeEveryPeriodOfPatchTime) {
   EXPECT_EQ(enc.deltas(), 9);
 }
 
+// Readers that start with the sender get a full patch as soon as they listen during the startup
+// time; the periodic keyframes count from the last of them.
+TEST(TerrainPatchDelta, EveryPatchOfTheStartupTimeIsAKeyframe) {
+  World world;
+  Sender sender;
+  TerrainPatchDeltaEncoder enc(2000000, 1500000);  // 1.5 s startup, then every 2 s
+  std::vector<bool> delta;
+  for (int i = 0; i < 10; ++i)
+    delta.push_back(enc.encode(sender.patch(world, 1000000 + i * kPeriodUs, 0, i)));
+  const std::vector<bool> expected = {false, false, false, true, true,
+                                      true,  false, true,  true, true};
+  EXPECT_EQ(delta, expected);
+}
+
 TEST(TerrainPatchDelta, PeriodZeroSendsFullPatchesOnly) {
   World world;
   Sender sender;

@@ -46,6 +46,7 @@ void on_signal(int) { g_stop = 1; }
 struct State {
   int64_t sim_us = 0;
   int64_t patch_utime = -1;  // utime of the newest terrain patch (full or delta) on the bus
+  double patch_origin_m[2] = {0, 0};  // and its origin
   std::map<std::string, polibot::health_t> health;  // the last one per process
   // The largest value of each counter per process over every report (a restarted process starts
   // its counters at zero again).
@@ -66,14 +67,26 @@ void on_clock(const lcm_recv_buf_t* rb, const char*, void* u) {
   if (c.decode(rb->data, 0, static_cast<int>(rb->data_size)) > 0 && c.utime < 1000000000000LL)
     static_cast<State*>(u)->sim_us = std::max(static_cast<State*>(u)->sim_us, c.utime);
 }
-// Both patch types start with the 8-byte fingerprint and then utime (big-endian int64).
-void on_patch(const lcm_recv_buf_t* rb, const char*, void* u) {
-  if (rb->data_size < 16) return;
+// Big-endian 8 bytes.
+uint64_t be64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return v;
+}
+// Both patch types: 8-byte fingerprint, utime, then the origin (full patch) or base_utime and the
+// origin (delta).
+void on_patch(const lcm_recv_buf_t* rb, const char* channel, void* u) {
+  const int at = std::strcmp(channel, "POLIBOT_TERRAIN_PATCH") == 0 ? 16 : 24;
+  if (rb->data_size < static_cast<uint32_t>(at + 16)) return;
   const uint8_t* d = static_cast<const uint8_t*>(rb->data);
-  uint64_t t = 0;
-  for (int i = 8; i < 16; ++i) t = (t << 8) | d[i];
+  const int64_t t = static_cast<int64_t>(be64(d + 8));
   State* st = static_cast<State*>(u);
-  st->patch_utime = std::max(st->patch_utime, static_cast<int64_t>(t));
+  if (t <= st->patch_utime) return;
+  st->patch_utime = t;
+  for (int i = 0; i < 2; ++i) {
+    const uint64_t bits = be64(d + at + 8 * i);
+    std::memcpy(&st->patch_origin_m[i], &bits, sizeof(double));
+  }
 }
 void on_health(const lcm_recv_buf_t* rb, const char*, void* u) {
   polibot::health_t h;
@@ -314,6 +327,8 @@ void Injector::bad_deltas(double t) {
   for (int k = 0; k < 3; ++k) lcm_.publish("POLIBOT_TERRAIN_PATCH_DELTA", d.get());
   d->utime = st_.patch_utime + 1;
   d->base_utime = st_.patch_utime;
+  d->origin_m[0] = st_.patch_origin_m[0];  // no shift: only the height is wrong
+  d->origin_m[1] = st_.patch_origin_m[1];
   d->height_m = {std::nanf("")};
   for (int k = 0; k < 3; ++k) lcm_.publish("POLIBOT_TERRAIN_PATCH_DELTA", d.get());
 }
@@ -367,7 +382,8 @@ void Injector::report() const {
          {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
           "can_transport_rx_malformed", "can_rx_rejected_bad_checksum", "can_silent_steps_imu",
           "patch_deltas_applied", "patch_delta_rejected_no_base",
-          "patch_delta_rejected_out_of_order", "patch_delta_rejected_height"}) {
+          "patch_delta_rejected_out_of_order", "patch_delta_rejected_height",
+          "patch_delta_rejected_shift"}) {
       const auto m = st_.max_counter.find(name);
       const int64_t v = m == st_.max_counter.end() ? -1 : counter(m->second, c);
       if (v >= 0) std::printf(" %s=%lld", c, static_cast<long long>(v));

@@ -5,7 +5,8 @@
 # the simulator's default (a keyframe every patch_keyframe_s, deltas between). Every message on
 # every other channel (planner status, paths, drive commands, suspension, odometry, truth...) must
 # be byte-identical, the deltas must all have been applied (the planner's and the suspension's
-# decoders rebuild the full patch), and the patch bytes must be at least 5x smaller.
+# decoders rebuild the full patch), and the patch bytes must be at least 3x smaller (over the
+# first 90 s, of which the first 10 s are all keyframes).
 set -euo pipefail
 B="$POLIBOT_BUILD_DIR"; S="$POLIBOT_SOURCE_DIR"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
@@ -48,10 +49,12 @@ print(f"full patches only: {n_full} patches, {size(full) / 1e6:.2f} MB; keyframe
       f"{n_key} + {n_delta}, {size(deltas) / 1e6:.2f} MB")
 if count(full, "POLIBOT_TERRAIN_PATCH_DELTA") != 0:
     bad.append("deltas sent with --patch-keyframe-s 0")
-if n_key + n_delta != n_full or n_delta < 4 * n_key:
+# the default: every patch a keyframe for the first patch_keyframe_startup_s (10 s), then one
+# every patch_keyframe_s (5 s)
+if n_key + n_delta != n_full or n_delta < 2 * n_key:
     bad.append("not one patch or delta per full patch, or too few deltas")
-if size(deltas) * 5 > size(full):
-    bad.append("patch bytes not 5x smaller")
+if size(deltas) * 3 > size(full):
+    bad.append("patch bytes not 3x smaller")
 if not any(e[1] == "POLIBOT_DRIVE_COMMAND" for e in rest_f):
     bad.append("no drive command in the run (the comparison compares nothing)")
 if len(rest_f) != len(rest_d):

@@ -40,6 +40,10 @@ struct SimParams {
   double patch_size_m = 40.0;
   // A full terrain patch every this many s of sim time, deltas in between; 0: full patches only.
   double patch_keyframe_s = 5.0;
+  // Every patch a keyframe for this many s of sim time from the first: the onboard processes start
+  // with the simulator but are ready a few sim seconds later (8x pace), and must not wait up to
+  // patch_keyframe_s for their first patch.
+  double patch_keyframe_startup_s = 10.0;
 };
 
 struct CommandProfile {

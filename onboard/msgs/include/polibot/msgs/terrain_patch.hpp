@@ -49,15 +49,18 @@ std::vector<uint8_t> encode_terrain_patch(int64_t utime, double origin_x_m, doub
 
 // Sender side of the delta stream: given each full patch the sender would publish, decides whether
 // to publish it (a keyframe, on POLIBOT_TERRAIN_PATCH) or the delta from the previous patch (on
-// POLIBOT_TERRAIN_PATCH_DELTA). A keyframe goes out for the first patch, every keyframe_period_us
-// of patch time, when the size or resolution changed, when the window moved by a non-integer
-// number of cells, when time went backwards, when a changed height would be rejected by the decoder
-// (not finite, beyond kMaxAbsHeightM) and when the delta would carry more than a quarter of the
-// cells. keyframe_period_us <= 0: every patch is a keyframe (no deltas). Changed cells are found by
-// comparing bits, so the rebuilt patch is identical whatever the sender computed.
+// POLIBOT_TERRAIN_PATCH_DELTA). A keyframe goes out for every patch of the first startup_us of
+// patch time (readers that start with the sender get a patch as soon as they listen, not up to a
+// keyframe period later), then every keyframe_period_us of patch time, when the size or
+// resolution changed, when the window moved by a non-integer number of cells, when time went
+// backwards, when a changed height would be rejected by the decoder (not finite, beyond
+// kMaxAbsHeightM) and when the delta would carry more than a quarter of the cells.
+// keyframe_period_us <= 0: every patch is a keyframe (no deltas). Changed cells are found by
+// comparing bits, so the rebuilt patch is identical whatever the sender computed (every field and
+// the valid rows x cols; cells beyond them are UNKNOWN_HEIGHT, as TerrainPatchWriter leaves them).
 class TerrainPatchDeltaEncoder {
  public:
-  explicit TerrainPatchDeltaEncoder(int64_t keyframe_period_us);
+  explicit TerrainPatchDeltaEncoder(int64_t keyframe_period_us, int64_t startup_us = 0);
   // true: publish delta(); false: publish full itself. Remembers full as the new base either way.
   bool encode(const terrain_patch_t& full);
   const terrain_patch_delta_t& delta() const { return *delta_; }
@@ -66,11 +69,11 @@ class TerrainPatchDeltaEncoder {
 
  private:
   bool build_delta(const terrain_patch_t& full);
-  int64_t keyframe_period_us_;
+  int64_t keyframe_period_us_, startup_us_;
   std::unique_ptr<terrain_patch_t> prev_ = std::make_unique<terrain_patch_t>();
   std::unique_ptr<terrain_patch_delta_t> delta_ = std::make_unique<terrain_patch_delta_t>();
   bool have_prev_ = false;
-  int64_t keyframe_utime_ = 0;
+  int64_t keyframe_utime_ = 0, first_utime_ = 0;
   int64_t keyframes_ = 0, deltas_ = 0;
 };
 
