@@ -371,6 +371,10 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   const int64_t t0 = mono_ ? mono_() : 0;
   const double start[2] = {x, y};
   gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+  // Whatever asked for the plan (terrain, stuck local planner, hazard), an avoided sand region
+  // that cuts the rover off from the goal is given back to cost and the plan tried once more.
+  if (plan_.status == PlanStatus::kNoPath && undo_avoided_regions())
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
   status_.global_solve_ms = mono_ ? (mono_() - t0) / 1000.0 : 0.0;
   planned_ = true;
   if (plan_.status != PlanStatus::kOk) {
@@ -497,7 +501,6 @@ int PlannerNode::spread_felt_class(int mat) {
 
 void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
   region_id_ = static_cast<uint8_t>(region_id_ % 255 + 1);  // 1..255: this region's cells
-  region_box_[3] = 0;
   if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
       1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
     return;
@@ -517,28 +520,22 @@ void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
       ++n;
     }
   // Rare event (a new region): update_clearance allocates, as the immobilization reaction's.
-  if (n > 0) {
-    update_clearance(grid_);
-    region_box_ = {r0, c0, k, n};
-  }
+  if (n > 0) update_clearance(grid_);
   n_cells_avoided_ += n;
 }
 
-bool PlannerNode::undo_last_avoided_region() {
-  // The region cut the rover off from the goal (e.g. felt right at the start): it stays a cost
-  // (softened material) but not an obstacle.
-  if (region_box_[3] <= 0) return false;
-  const int r0 = region_box_[0], c0 = region_box_[1], k = region_box_[2];
-  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
-    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
-      const size_t i = grid_.index(r, c);
-      if (soft_obstacle_[i] != region_id_) continue;
-      soft_obstacle_[i] = 0;
-      grid_.obstacle[i] = 0;
-    }
+bool PlannerNode::undo_avoided_regions() {
+  // The avoided regions cut the rover off from the goal (e.g. sand felt right at the start, or two
+  // regions that close a corridor between them): they stay a cost (softened material) but are no
+  // longer obstacles. Every region, not only the last: an older one may be the one that encloses.
+  if (n_cells_avoided_ <= 0) return false;
+  for (size_t i = 0; i < soft_obstacle_.size(); ++i) {
+    if (soft_obstacle_[i] == 0) continue;
+    soft_obstacle_[i] = 0;
+    grid_.obstacle[i] = 0;
+  }
   update_clearance(grid_);
-  n_cells_avoided_ -= region_box_[3];
-  region_box_[3] = 0;
+  n_cells_avoided_ = 0;
   ++n_regions_undone_;
   return true;
 }
@@ -704,8 +701,6 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
     ++status_.n_replans;
     ++n_terrain_replans_;
     plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
-    if (status_.state == planner_status_t::STATE_NO_PATH && undo_last_avoided_region())
-      plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
     if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;
       // The cost change, all with the replaced plan's scales (comparable numbers).

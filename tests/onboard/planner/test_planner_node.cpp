@@ -391,3 +391,41 @@ TEST(PlannerNode, IdleStepDoesNotAllocate) {
   for (int i = 1; i < 20; ++i) node.step(i * 100000, out);
   EXPECT_EQ(scope.allocations(), 0u);
 }
+
+namespace {
+std::vector<uint8_t> confident_sand_bytes() {
+  polibot::terrain_class_t tc{};
+  tc.class_id = tc.filtered_class_id = 2;
+  tc.class_name = tc.filtered_class_name = "sand";
+  tc.difficulty = tc.filtered_difficulty = polibot::terrain_class_t::DIFFICULTY_HIGH;
+  tc.filtered_probability = 1.0;
+  std::vector<uint8_t> buf(tc.getEncodedSize());
+  tc.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+}  // namespace
+
+// Sand felt right at the start on a map that says paved: the avoided region rings the rover (all
+// but 2 m around it). The terrain replan waits for the replan interval, so the replan that finds
+// the goal cut off is the stuck local planner's: it too must give the region back to cost and
+// drive on, not stop in NO_PATH (seen in a live two-host run).
+TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt) {
+  const auto& sc = small_scenario();
+  auto cfg = paved_map_config("paved_ring.tif");
+  cfg.terrain_ahead_m = 3.0;
+  cfg.terrain_radius_m = 1.5;
+  cfg.terrain_spread_m = 10.0;
+  cfg.terrain_avoid_sinkage_mm = 1e-3;  // any sand sinkage: the region becomes an obstacle
+  cfg.replan_min_interval_s = 2.0;
+  cfg.stuck_cycles_replan = 3;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 2);
+  const auto buf = confident_sand_bytes();
+  node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
+  drive(node, sim, lcm, can, 60);
+  EXPECT_NE(node.state(), +polibot::planner_status_t::STATE_NO_PATH) << node.status().reason_detail;
+  EXPECT_GE(node.status().n_replans, 1);
+}

@@ -25,8 +25,9 @@
 // (LocalPlanner::set_terrain_mask), except felt cells and 2 m around the rover and the goal: the
 // field then leads around the region (back out along the felt track when inside), where c4 alone
 // only re-ranks the N streamlines of an obstacle-only field (all of which may cross the region).
-// A region that leaves the goal unreachable (felt right at the start, say) is undone at once: it
-// stays softened material (a cost) but not an obstacle, and the plan is made again.
+// When avoided regions leave the goal unreachable (felt right at the start, say), whichever replan
+// found it (terrain, stuck local planner, immobilization), every region is undone at once: they
+// stay softened material (a cost) but not obstacles, and the plan is made again.
 // The planner replans (at most every min_interval_s) when the spread softened cells of the
 // remaining path (the map is wrong where the rover is going: c4 of Eq. 3.61 is a path mean, a local
 // patch hardly moves it), or when the weighted cost of the remaining path rises by more than the
@@ -168,7 +169,7 @@ class PlannerNode final : public core::Node {
   void paint_felt_corridor(int mat);
   int spread_felt_class(int mat);
   void avoid_spread_region(int mat, int r0, int c0, int k);
-  bool undo_last_avoided_region();
+  bool undo_avoided_regions();  // false: none to give back
   double remaining_cost() const { return remaining_cost(cost_scale_); }
   double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -187,7 +188,6 @@ class PlannerNode final : public core::Node {
   std::vector<uint8_t> felt_mark_;      // 1 = a felt cell (the spread never overrides it)
   std::vector<uint8_t> soft_obstacle_;  // region id (1..255) that made the cell an obstacle, 0 none
   uint8_t region_id_ = 0;
-  std::array<int, 4> region_box_ = {0, 0, 0, 0};  // last region: row, col, half-size, cells
   int last_spread_ = 0;                           // cells the last class softened by spreading
   bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
   double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
