@@ -11,7 +11,4 @@ add_library(polibot_node_runner src/node_runner.cpp src/lcm_sinks.cpp)
 target_include_directories(polibot_node_runner PUBLIC include)
 target_link_libraries(polibot_node_runner PUBLIC polibot_core polibot_lcmtypes PkgConfig::LCM)
 # polibot_can_bus is defined later (onboard/can_bus); target names resolve at generate time.
-if(EXISTS ${CMAKE_SOURCE_DIR}/onboard/can_bus/CMakeLists.txt)
-  target_link_libraries(polibot_node_runner PUBLIC polibot_can_bus)
-  target_compile_definitions(polibot_node_runner PRIVATE POLIBOT_HAVE_CAN_BUS=1)
-endif()
+target_link_libraries(polibot_node_runner PUBLIC polibot_can_bus)

@@ -16,12 +16,9 @@ target_link_libraries(polibot_proprio_node PUBLIC polibot_proprio polibot_core p
 polibot_config(params/proprio.yaml)
 polibot_share(DEST models FILES models/terrain_default.pbtm)
 
-# The process needs the lead's run_node_main (onboard/core/include/polibot/core/node_runner.hpp).
-if(EXISTS ${POLIBOT_SOURCE_DIR}/onboard/core/include/polibot/core/node_runner.hpp)
-  add_executable(polibot-proprio src/proprio_main.cpp)
-  target_link_libraries(polibot-proprio PRIVATE polibot_proprio_node polibot_node_runner)
-  polibot_install_programs(polibot-proprio)
-endif()
+add_executable(polibot-proprio src/proprio_main.cpp)
+target_link_libraries(polibot-proprio PRIVATE polibot_proprio_node polibot_node_runner)
+polibot_install_programs(polibot-proprio)
 
 add_executable(polibot-bench-proprio bench/bench_proprio.cpp)
 target_link_libraries(polibot-bench-proprio PRIVATE polibot_proprio_node)

@@ -246,3 +246,72 @@ TEST(SimFault, SilencedCanNodeSendsNoFramesInItsWindowOnly) {
   EXPECT_NEAR(status1_in, 100, 2);  // the motor controllers are not affected
   EXPECT_GE(s.frames_silenced(), 200u);
 }
+
+// Issue 17: the shipped YAML is the one source of the simulator's numbers; a header default that
+// disagrees with it (solver_iterations was 20 in vehicle.hpp, 10 in the YAML) would give a
+// different simulator to a library user who starts from SimParams{}.
+TEST(SimParams, HeaderDefaultsEqualTheShippedYaml) {
+  const sim::SimParams y = params();
+  const sim::SimParams d{};
+  const sim::VehicleParams &yv = y.vehicle, &dv = d.vehicle;
+#define POLIBOT_EXPECT_SAME(field) EXPECT_EQ(d.field, y.field) << #field
+#define POLIBOT_EXPECT_SAME_V(field) EXPECT_EQ(dv.field, yv.field) << "vehicle." #field
+  POLIBOT_EXPECT_SAME_V(total_mass_kg);
+  for (int i = 0; i < 3; ++i) POLIBOT_EXPECT_SAME_V(inertia_kg_m2[i]);
+  for (int i = 0; i < 4; ++i) POLIBOT_EXPECT_SAME_V(arm_mass_kg[i]);
+  POLIBOT_EXPECT_SAME_V(arm_gyration_m);
+  POLIBOT_EXPECT_SAME_V(spring_damping_n_s_m);
+  for (int i = 0; i < 3; ++i) POLIBOT_EXPECT_SAME_V(spring_preload_n[i]);
+  POLIBOT_EXPECT_SAME_V(spring_min_length_fraction);
+  EXPECT_NEAR(dv.max_arm_travel_rad, yv.max_arm_travel_rad, 1e-12);  // YAML in degrees
+  POLIBOT_EXPECT_SAME_V(belt_stiffness_n_m);
+  POLIBOT_EXPECT_SAME_V(belt_pretension_n);
+  POLIBOT_EXPECT_SAME_V(belt_mass_kg);
+  POLIBOT_EXPECT_SAME_V(sprocket_radius_m);
+  POLIBOT_EXPECT_SAME_V(span_modulus_max_n_m2);
+  POLIBOT_EXPECT_SAME_V(belt_bridge_m);
+  POLIBOT_EXPECT_SAME_V(belt_envelope_slope);
+  POLIBOT_EXPECT_SAME_V(bristle_stiffness_n_m);
+  POLIBOT_EXPECT_SAME_V(bristle_damping_n_s_m);
+  POLIBOT_EXPECT_SAME_V(wheel_samples);
+  POLIBOT_EXPECT_SAME_V(span_samples);
+  POLIBOT_EXPECT_SAME_V(solver_iterations);
+  POLIBOT_EXPECT_SAME_V(implicit_arms);
+  POLIBOT_EXPECT_SAME_V(shoe_pitch_m);
+  POLIBOT_EXPECT_SAME_V(sprocket_teeth);
+  POLIBOT_EXPECT_SAME_V(belt_base_thickness_m);
+  POLIBOT_EXPECT_SAME_V(motor.kt_nm_a);
+  POLIBOT_EXPECT_SAME_V(motor.ke_v_s_rad);
+  POLIBOT_EXPECT_SAME_V(motor.resistance_ohm);
+  POLIBOT_EXPECT_SAME_V(motor.gear_ratio);
+  POLIBOT_EXPECT_SAME_V(motor.efficiency);
+  POLIBOT_EXPECT_SAME_V(motor.rotor_inertia_kg_m2);
+  POLIBOT_EXPECT_SAME_V(motor.coulomb_friction_nm);
+  POLIBOT_EXPECT_SAME_V(motor.viscous_friction_nm_s);
+  POLIBOT_EXPECT_SAME(battery_voltage_v);
+  POLIBOT_EXPECT_SAME(battery_resistance_ohm);
+  POLIBOT_EXPECT_SAME(ambient_temperature_c);
+  POLIBOT_EXPECT_SAME(motor_thermal_resistance_k_w);
+  POLIBOT_EXPECT_SAME(motor_thermal_time_s);
+  POLIBOT_EXPECT_SAME(watchdog_timeout_s);
+  POLIBOT_EXPECT_SAME(sensor_rate_hz);
+  POLIBOT_EXPECT_SAME(pose_rate_hz);
+  POLIBOT_EXPECT_SAME(patch_rate_hz);
+  POLIBOT_EXPECT_SAME(patch_size_m);
+  POLIBOT_EXPECT_SAME(noise.accel_noise_m_s2);
+  POLIBOT_EXPECT_SAME(noise.accel_bias_m_s2);
+  POLIBOT_EXPECT_SAME(noise.gyro_noise_rad_s);
+  POLIBOT_EXPECT_SAME(noise.gyro_bias_rad_s);
+  POLIBOT_EXPECT_SAME(noise.current_noise_a);
+  POLIBOT_EXPECT_SAME(noise.current_bias_a);
+  POLIBOT_EXPECT_SAME(noise.voltage_noise_v);
+  POLIBOT_EXPECT_SAME(noise.force_noise_n);
+  POLIBOT_EXPECT_SAME(noise.force_bias_n);
+  POLIBOT_EXPECT_SAME(noise.torque_noise_nm);
+  POLIBOT_EXPECT_SAME(noise.torque_bias_nm);
+  POLIBOT_EXPECT_SAME(noise.pose_noise_m);
+  POLIBOT_EXPECT_SAME(noise.pose_yaw_noise_rad);
+  for (int i = 0; i < 3; ++i) POLIBOT_EXPECT_SAME(noise.imu_position_m[i]);
+#undef POLIBOT_EXPECT_SAME
+#undef POLIBOT_EXPECT_SAME_V
+}

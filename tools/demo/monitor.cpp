@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <fstream>
 
+#include "polibot/msgs/channels.hpp"
+
 namespace polibot::demo {
 
 const char* const kMonitorChannels[8] = {
-    "POLIBOT_SIM_TRUTH",  "POLIBOT_POSE",           "POLIBOT_ODOMETRY",    "POLIBOT_TERRAIN",
-    "POLIBOT_SUSPENSION", "POLIBOT_PLANNER_STATUS", "POLIBOT_PATH_GLOBAL", "POLIBOT_HEALTH"};
+    msgs::kSimTruth,   msgs::kPose,          msgs::kOdometry,   msgs::kTerrain,
+    msgs::kSuspension, msgs::kPlannerStatus, msgs::kPathGlobal, msgs::kHealth};
 
 namespace {
 const char* kMaterialNames[] = {"paved", "gravel", "sand"};
@@ -45,21 +47,21 @@ void Monitor::accept(const std::string& channel, M& scratch, const uint8_t* d, i
 }
 
 void Monitor::on_message(const std::string& ch, const uint8_t* d, int size) {
-  if (ch == "POLIBOT_SIM_TRUTH")
+  if (ch == msgs::kSimTruth)
     accept<sim_ground_truth_t>(ch, truth_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_POSE")
+  else if (ch == msgs::kPose)
     accept<pose_t>(ch, pose_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_ODOMETRY")
+  else if (ch == msgs::kOdometry)
     accept<odometry_state_t>(ch, odo_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_TERRAIN")
+  else if (ch == msgs::kTerrain)
     accept<terrain_class_t>(ch, terrain_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_SUSPENSION")
+  else if (ch == msgs::kSuspension)
     accept<suspension_state_t>(ch, susp_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_PLANNER_STATUS")
+  else if (ch == msgs::kPlannerStatus)
     accept<planner_status_t>(ch, status_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_PATH_GLOBAL")
+  else if (ch == msgs::kPathGlobal)
     accept<path_t>(ch, path_in_, d, size, &Monitor::apply);
-  else if (ch == "POLIBOT_HEALTH")
+  else if (ch == msgs::kHealth)
     accept<health_t>(ch, health_in_, d, size, &Monitor::apply);
 }
 

@@ -23,10 +23,8 @@
 #include "polibot/core/timing_stats.hpp"
 #include "polibot/core/world.hpp"
 
-#ifdef POLIBOT_HAVE_CAN_BUS
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/msgs/channels.hpp"
-#endif
 
 namespace polibot::core {
 namespace {
@@ -80,7 +78,6 @@ class NullCanSink final : public CanSink {
   int64_t dropped = 0;
 };
 
-#ifdef POLIBOT_HAVE_CAN_BUS
 class TransportCanSink final : public CanSink {
  public:
   explicit TransportCanSink(can_bus::CanTransport& t) : transport_(t) {}
@@ -89,7 +86,6 @@ class TransportCanSink final : public CanSink {
  private:
   can_bus::CanTransport& transport_;
 };
-#endif
 
 void usage(const char* process_name) {
   std::fprintf(
@@ -163,14 +159,12 @@ class NodeLoop {
   LcmSink lcm_sink_;
   NullCanSink null_can_;
   CanSink* can_sink_ = &null_can_;
-#ifdef POLIBOT_HAVE_CAN_BUS
   std::unique_ptr<can_bus::CanTransport> transport_;
   std::unique_ptr<TransportCanSink> transport_sink_;
   can::CanFrame frames_[kCanBatch];
   bool bus_has_sim_time_ = false;
   RingBuffer<can::CanFrame> pending_{8192};
   int64_t pending_overflow_ = 0;
-#endif
   // Health message prepared at init: only numbers change in the loop.
   polibot::health_t health_;
   Counter counters_[kMaxCounters];
@@ -207,7 +201,6 @@ void NodeLoop::subscribe() {
 }
 
 int NodeLoop::open_can() {
-#ifdef POLIBOT_HAVE_CAN_BUS
   try {
     transport_ = can_bus::open_can_transport(options_.can_url);
   } catch (const std::exception& e) {
@@ -222,7 +215,6 @@ int NodeLoop::open_can() {
   // clock and the CAN datagrams. The user-space bus carries the sender's (simulation) timestamps;
   // SocketCAN stamps with the kernel's wall clock, so there frames get the sim time of arrival.
   bus_has_sim_time_ = options_.can_url.rfind("udpbus:", 0) == 0;
-#endif
   return 0;
 }
 
@@ -308,13 +300,9 @@ void NodeLoop::run_due_steps(int64_t now, NodeOutputs& outputs) {
 }
 
 void NodeLoop::deliver_pending_can(int64_t until_us) {
-#ifdef POLIBOT_HAVE_CAN_BUS
   can::CanFrame f;
   while (!pending_.empty() && pending_.oldest().timestamp_us <= until_us && pending_.pop(f))
     node_.on_can(f);
-#else
-  (void)until_us;
-#endif
 }
 
 // One step at next_step_; returns its duration (us, monotonic) and counts its heap allocations.
@@ -363,14 +351,12 @@ void NodeLoop::fill_health_counters() {
   health_.counter_values[k++] = sim_clock_.jump_count();
   health_.counter_values[k++] = sim_clock_.resync_count();
   health_.counter_values[k++] = router_.clock_decode_errors_;
-#ifdef POLIBOT_HAVE_CAN_BUS
   const can_bus::CanTransport::Stats ts = transport_->stats();
   health_.counter_values[k++] = static_cast<int64_t>(ts.rx);
   health_.counter_values[k++] = static_cast<int64_t>(ts.rx_errors);
   health_.counter_values[k++] = static_cast<int64_t>(ts.dropped);
   health_.counter_values[k++] = static_cast<int64_t>(ts.tx_errors);
   health_.counter_values[k++] = pending_overflow_;
-#endif
 }
 
 void NodeLoop::set_health_state() {
@@ -403,10 +389,8 @@ void NodeLoop::wait_for_input() {
   pollfd fds[2];
   int nfds = 0;
   fds[nfds++] = pollfd{lcm_.getFileno(), POLLIN, 0};
-#ifdef POLIBOT_HAVE_CAN_BUS
   const bool read_can = node_.wants_can() && transport_->poll_fd() >= 0;
   if (read_can) fds[nfds++] = pollfd{transport_->poll_fd(), POLLIN, 0};
-#endif
   const int ready = poll(fds, nfds, timeout_ms);
   if (ready <= 0) return;
   // Everything that is there now: all LCM messages (the sim clock advances), then every CAN
@@ -415,13 +399,10 @@ void NodeLoop::wait_for_input() {
     while (lcm_handle_timeout(lcm_.getUnderlyingLCM(), 0) > 0) {
     }
   }
-#ifdef POLIBOT_HAVE_CAN_BUS
   if (read_can) receive_can();
-#endif
 }
 
 void NodeLoop::receive_can() {
-#ifdef POLIBOT_HAVE_CAN_BUS
   while (true) {
     const int n = transport_->receive(frames_, kCanBatch, 0);
     if (n <= 0) break;
@@ -440,7 +421,6 @@ void NodeLoop::receive_can() {
       pending_.push(frames_[i]);
     }
   }
-#endif
 }
 
 }  // namespace

@@ -2,7 +2,5 @@
 # failure recording, resume, report (a few 10 s lockstep runs).
 polibot_add_script_test(test_tools_campaign_unit
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_unit.py TIMEOUT 60)
-if(TARGET polibot-closedloop AND TARGET polibot-demo-monitor)
-  polibot_add_script_test(test_tools_campaign_runs
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_runs.py TIMEOUT 240)
-endif()
+polibot_add_script_test(test_tools_campaign_runs
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_runs.py TIMEOUT 240)

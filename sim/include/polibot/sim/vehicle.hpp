@@ -24,6 +24,7 @@
 //
 // The model allocates at construction only; step() is allocation-free and deterministic
 // (single-threaded Bullet world, fixed step, fixed creation order).
+#include <cmath>
 #include <memory>
 
 #include "polibot/sim/terrain.hpp"
@@ -51,6 +52,7 @@ struct MotorParams {
   double viscous_friction_nm_s = 2e-5;  // motor shaft
 };
 
+// Defaults = params/polibot_sim.yaml (test SimParams.HeaderDefaultsEqualTheShippedYaml).
 struct VehicleParams {
   double gravity_m_s2 = 9.81;   // g: set from the world description (Scenario::gravity_m_s2)
   double total_mass_kg = 97.0;  // section 4.2.4.1
@@ -58,9 +60,9 @@ struct VehicleParams {
   double arm_mass_kg[4] = {2.5, 1.2, 1.2, 1.5};  // FSA (with W2, W3), BFA (W4), BRA (W5), RSA (W6)
   double arm_gyration_m = 0.06;
   double spring_damping_n_s_m = 800.0;        // 0.8 N s/mm, section 4.2.4.2
-  double spring_preload_n[3] = {-1, -1, -1};  // S1..S3 override; < 0: geometry file value
+  double spring_preload_n[3] = {130.0, 0.0, 180.0};  // S1..S3 override; < 0: geometry file value
   double spring_min_length_fraction = 0.45;   // bump stop at this fraction of L_max
-  double max_arm_travel_rad = 0.2;            // mechanical stops around the calibration pose
+  double max_arm_travel_rad = 11.5 * M_PI / 180.0;  // stops around the calibration pose
   double belt_stiffness_n_m = 3e5;            // steel-cord belt, E*A/L (Table 3.11 scale)
   // Tension at L_nom. The geometry file states 150 N (multibody initial tension); with this
   // model 600 N at L_nom (about 340 N once settled) reproduces Table 4.7 (pitch, theta1..4,
@@ -75,7 +77,7 @@ struct VehicleParams {
   double bristle_damping_n_s_m = 300.0;
   int wheel_samples = 24;
   int span_samples = 10;
-  int solver_iterations = 20;
+  int solver_iterations = 10;
   // Backward-Euler coupling of the arms with the contact / belt / spring elements (vehicle.cpp,
   // implicit_arms): removes the arms' numerical mode at the 1 ms step. false: plain explicit.
   bool implicit_arms = false;  // = params/polibot_sim.yaml (why off: there)
