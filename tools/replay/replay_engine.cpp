@@ -18,11 +18,21 @@ namespace {
 class RoutingSink final : public core::MessageSink {
  public:
   RoutingSink(core::LcmLogSink& log, std::vector<core::Node*>& nodes,
-              std::vector<std::set<std::string>>& subscriptions, int64_t& count)
-      : log_(log), nodes_(nodes), subscriptions_(subscriptions), count_(count) {}
+              std::vector<std::set<std::string>>& subscriptions, std::set<std::string> declared,
+              ReplayStats& st)
+      : log_(log),
+        nodes_(nodes),
+        subscriptions_(subscriptions),
+        declared_(std::move(declared)),
+        st_(st) {}
   void publish_raw(const char* channel, const uint8_t* data, int size, int64_t utime) override {
     log_.publish_raw(channel, data, size, utime);
-    ++count_;
+    ++st_.messages_out;
+    if (!declared_.count(channel)) {
+      ++st_.undeclared_messages;  // the node's published_channels() is wrong: a bug to report
+      if (st_.undeclared_example.empty())
+        st_.undeclared_example = std::string(nodes_[self_]->name()) + " on " + channel;
+    }
     // Deliver immediately, in node order: deterministic, and the same as a live stack on one host
     // where the message arrives before the next step of the subscriber.
     for (size_t i = 0; i < nodes_.size(); ++i)
@@ -35,7 +45,8 @@ class RoutingSink final : public core::MessageSink {
   core::LcmLogSink& log_;
   std::vector<core::Node*>& nodes_;
   std::vector<std::set<std::string>>& subscriptions_;
-  int64_t& count_;
+  std::set<std::string> declared_;  // the node's published_channels()
+  ReplayStats& st_;
 };
 
 // Saturating int64 arithmetic: log times are untrusted, their differences must not overflow.
@@ -66,7 +77,6 @@ class CandumpSink final : public core::CanSink {
 }  // namespace
 
 ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
-                       const std::vector<std::string>& produced_channels,
                        const std::string& out_lcm_log, const std::string& out_candump) {
   ReplayStats st;
   std::unique_ptr<can_bus::CanTransport> can_in;
@@ -84,13 +94,18 @@ ReplayStats run_replay(const ReplayInputs& in, std::vector<core::Node*> nodes,
   std::vector<std::set<std::string>> subs(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i)
     for (const auto& c : nodes[i]->lcm_channels()) subs[i].insert(c);
-  const std::set<std::string> produced(produced_channels.begin(), produced_channels.end());
+  // What the replayed nodes produce (their declarations): recorded copies of it are dropped.
+  std::set<std::string> produced;
+  for (core::Node* n : nodes)
+    for (const auto& c : n->published_channels()) produced.insert(c);
 
   std::vector<std::unique_ptr<RoutingSink>> sinks;
   CandumpSink can_sink(can_out.get(), st.can_frames_out);
   std::vector<core::NodeOutputs> outputs;
   for (size_t i = 0; i < nodes.size(); ++i) {
-    sinks.push_back(std::make_unique<RoutingSink>(log, nodes, subs, st.messages_out));
+    const std::vector<std::string> pub = nodes[i]->published_channels();
+    sinks.push_back(std::make_unique<RoutingSink>(
+        log, nodes, subs, std::set<std::string>(pub.begin(), pub.end()), st));
     sinks.back()->self_ = i;
   }
   for (size_t i = 0; i < nodes.size(); ++i)

@@ -43,6 +43,8 @@ struct ReplayStats {
   int64_t skipped_time_us = 0;          // their total length
   int64_t candump_malformed_lines = 0;  // lines of the candump log that are not a frame
   LcmLogDamage lcm_damage;              // what the LCM log reader had to skip
+  int64_t undeclared_messages = 0;      // published on a channel the node does not declare
+  std::string undeclared_example;       // "<node> on <channel>", the first of them
   bool input_damaged() const { return candump_malformed_lines > 0 || lcm_damage.any(); }
 };
 
@@ -50,7 +52,6 @@ struct ReplayStats {
 // a missing file, an LCM log that is empty or not an LCM log. Damage inside the logs (bad lines,
 // truncated or corrupted LCM events) is skipped and reported in the stats.
 ReplayStats run_replay(const ReplayInputs& inputs, std::vector<core::Node*> nodes,
-                       const std::vector<std::string>& produced_channels,
                        const std::string& out_lcm_log, const std::string& out_candump);
 
 }  // namespace polibot::replay

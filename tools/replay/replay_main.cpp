@@ -73,7 +73,8 @@ int main(int argc, char** argv) {
           "usage: polibot-replay [--candump FILE] [--lcm-log FILE] --nodes a,b --out OUT.lcmlog\n"
           "                      [--out-candump FILE] [--params NAME=FILE] [--world FILE]\n"
           "                      [--start S] [--duration S] [--max-time-jump S]\n"
-          "exit status: 0 ok, 2 usage or unreadable input, 3 replayed but the input was damaged\n"
+          "exit status: 0 ok, 2 usage or unreadable input, 3 replayed but the input was damaged,\n"
+          "             4 a node published on a channel it does not declare (a bug)\n"
           "nodes available: %s\n",
           polibot::replay::available_nodes().c_str());
       return a == "--help" ? 0 : 2;
@@ -86,17 +87,15 @@ int main(int argc, char** argv) {
   }
   std::vector<std::unique_ptr<polibot::core::Node>> owned;
   std::vector<polibot::core::Node*> nodes;
-  std::vector<std::string> produced;
   try {
     std::stringstream ss(nodes_arg);
     std::string name;
     while (std::getline(ss, name, ',')) {
       auto made = polibot::replay::make_node(name, params.count(name) ? params[name] : "", world);
-      for (const auto& c : made.produced_channels) produced.push_back(c);
       nodes.push_back(made.node.get());
       owned.push_back(std::move(made.node));
     }
-    const auto st = polibot::replay::run_replay(in, nodes, produced, out, out_can);
+    const auto st = polibot::replay::run_replay(in, nodes, out, out_can);
     std::printf(
         "polibot-replay: %lld CAN frames, %lld LCM events in (%lld recorded outputs dropped), "
         "%lld steps, %lld messages out, %lld CAN frames out, log time %.3f s\n",
@@ -122,6 +121,13 @@ int main(int argc, char** argv) {
                    static_cast<long long>(d.bytes_skipped), static_cast<long long>(d.bad_headers),
                    d.truncated_tail ? ", truncated last event" : "");
       return 3;
+    }
+    if (st.undeclared_messages > 0) {
+      std::fprintf(stderr,
+                   "polibot-replay: %lld messages on channels their node does not declare in "
+                   "published_channels() (first: %s)\n",
+                   static_cast<long long>(st.undeclared_messages), st.undeclared_example.c_str());
+      return 4;
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "polibot-replay: %s\n", e.what());

@@ -6,18 +6,10 @@
 #include "polibot/core/resources.hpp"
 #include "polibot/core/world.hpp"
 #include "polibot/msgs/channels.hpp"
-#ifdef POLIBOT_HAVE_PROPRIO
 #include "polibot/proprio/proprio_node.hpp"
-#endif
-#ifdef POLIBOT_HAVE_SUSPENSION
 #include "polibot/suspension/suspension_node.hpp"
-#endif
-#ifdef POLIBOT_HAVE_PLANNER
 #include "polibot/planner/planner_node.hpp"
-#endif
-#ifdef POLIBOT_HAVE_ODOMETRY
 #include "polibot/odometry/odometry_node.hpp"
-#endif
 
 namespace polibot::replay {
 
@@ -35,61 +27,33 @@ core::World world_of(const std::string& given) {
 MadeNode make_node(const std::string& name, const std::string& params_path,
                    const std::string& world_path) {
   MadeNode m;
-#ifdef POLIBOT_HAVE_PROPRIO
   if (name == "proprio") {
     auto cfg = proprio::load_proprio_params(param_file(params_path, "proprio.yaml"));
     auto model = proprio::load_configured_model(cfg);
     m.node = std::make_unique<proprio::ProprioNode>(cfg, model);
-    m.produced_channels = {msgs::kTerrain, msgs::kSensors};
     return m;
   }
-#endif
-#ifdef POLIBOT_HAVE_SUSPENSION
   if (name == "suspension") {
     auto r = core::ParamReader::from_file(param_file(params_path, "suspension.yaml"));
     auto cfg = suspension::read_suspension_params(r, world_of(world_path));
     m.node = std::make_unique<suspension::SuspensionNode>(cfg);
-    m.produced_channels = {msgs::kSuspension};
     return m;
   }
-#endif
-#ifdef POLIBOT_HAVE_PLANNER
   if (name == "planner") {
     auto r = core::ParamReader::from_file(param_file(params_path, "planner.yaml"));
     auto cfg = planner::read_planner_config(r, world_of(world_path));
     // No monotonic clock: solve timings stay 0 so the replayed output is deterministic.
     m.node = std::make_unique<planner::PlannerNode>(cfg);
-    m.produced_channels = {msgs::kPlannerStatus, msgs::kPathGlobal, msgs::kPathLocal,
-                           msgs::kDriveCommand};
     return m;
   }
-#endif
-#ifdef POLIBOT_HAVE_ODOMETRY
   if (name == "odometry") {
     m.node = std::make_unique<odometry::OdometryNode>(
         odometry::load_odometry_params(param_file(params_path, "odometry.yaml")));
-    m.produced_channels = {msgs::kPose, msgs::kOdometry};
     return m;
   }
-#endif
   throw std::runtime_error("unknown node '" + name + "' (available: " + available_nodes() + ")");
 }
 
-std::string available_nodes() {
-  std::string s;
-#ifdef POLIBOT_HAVE_PROPRIO
-  s += "proprio ";
-#endif
-#ifdef POLIBOT_HAVE_SUSPENSION
-  s += "suspension ";
-#endif
-#ifdef POLIBOT_HAVE_PLANNER
-  s += "planner ";
-#endif
-#ifdef POLIBOT_HAVE_ODOMETRY
-  s += "odometry ";
-#endif
-  return s;
-}
+std::string available_nodes() { return "proprio suspension planner odometry"; }
 
 }  // namespace polibot::replay

@@ -9,8 +9,7 @@
 namespace polibot::replay {
 
 struct MadeNode {
-  std::unique_ptr<core::Node> node;
-  std::vector<std::string> produced_channels;  // LCM channels this node publishes
+  std::unique_ptr<core::Node> node;  // its channels: node->lcm_channels(), published_channels()
 };
 
 // params_path "" = <name>.yaml in the config folder, world_path "" = world.yaml there (as the

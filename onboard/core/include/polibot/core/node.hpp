@@ -71,6 +71,9 @@ class Node {
   virtual int64_t period_us() const = 0;
   // LCM channels to subscribe to; called once at init.
   virtual std::vector<std::string> lcm_channels() const { return {}; }
+  // LCM channels step() publishes (the runner's POLIBOT_HEALTH aside); called once at init. The
+  // declaration replay routes by (tools/replay: a publish on an undeclared channel is an error).
+  virtual std::vector<std::string> published_channels() const { return {}; }
   // True when the node reads the CAN bus.
   virtual bool wants_can() const { return false; }
   // A received CAN frame; frame.timestamp_us is on the node's clock. Must not allocate.

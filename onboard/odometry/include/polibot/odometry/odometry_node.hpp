@@ -57,6 +57,9 @@ class OdometryNode final : public core::Node {
   const char* name() const override { return "odometry"; }
   int64_t period_us() const override { return period_us_; }
   std::vector<std::string> lcm_channels() const override { return {msgs::kPoseFix}; }
+  std::vector<std::string> published_channels() const override {
+    return {msgs::kPose, msgs::kOdometry};
+  }
   bool wants_can() const override { return true; }
   void on_can(const can::CanFrame& frame) override;
   void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;

@@ -47,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "polibot/msgs/channels.hpp"
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
@@ -120,6 +121,9 @@ class PlannerNode final : public core::Node {
   const char* name() const override { return "planner"; }
   int64_t period_us() const override { return 100000; }
   std::vector<std::string> lcm_channels() const override;
+  std::vector<std::string> published_channels() const override {
+    return {msgs::kPlannerStatus, msgs::kPathGlobal, msgs::kPathLocal, msgs::kDriveCommand};
+  }
   void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;
   void step(int64_t now_us, core::NodeOutputs& out) override;
   int counters(core::Counter* out, int max) const override;

@@ -10,6 +10,7 @@
 #include <polibot/terrain_class_t.hpp>
 #include <string>
 
+#include "polibot/msgs/channels.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/proprio/can_sampler.hpp"
@@ -45,6 +46,9 @@ class ProprioNode final : public core::Node {
   ProprioNode(const ProprioConfig& config, const std::optional<Model>& model);
   const char* name() const override { return "proprio"; }
   int64_t period_us() const override { return period_us_; }
+  std::vector<std::string> published_channels() const override {
+    return {msgs::kTerrain, msgs::kSensors};
+  }
   bool wants_can() const override { return true; }
   void on_can(const can::CanFrame& frame) override;
   void step(int64_t now_us, core::NodeOutputs& out) override;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "polibot/msgs/channels.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/world.hpp"
@@ -55,6 +56,7 @@ class SuspensionNode final : public core::Node {
   const char* name() const override { return "suspension"; }
   int64_t period_us() const override { return config_.period_us; }
   std::vector<std::string> lcm_channels() const override;
+  std::vector<std::string> published_channels() const override { return {msgs::kSuspension}; }
   void on_lcm(const char* channel, const uint8_t* data, int size, int64_t utime) override;
   void step(int64_t now_us, core::NodeOutputs& out) override;
   int counters(core::Counter* out, int max) const override;
