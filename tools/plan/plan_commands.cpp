@@ -72,6 +72,53 @@ cv::Point to_px(const pp::PlanningGrid& g, double x, double y, int scale) {
                    static_cast<int>((g.rows - y / g.resolution_m) * scale));
 }
 
+const cv::Scalar kGreen(0, 160, 0), kRawBlue(220, 60, 0), kShortMagenta(200, 0, 200);
+
+// Obstacle map with material tint, scaled.
+cv::Mat map_image(const pp::PlanningGrid& g, int scale) {
+  cv::Mat img(g.rows, g.cols, CV_8UC3);
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const size_t i = g.index(r, c);
+      cv::Vec3b col(235, 235, 235);
+      if (g.material[i] == maps::kMaterialSand) col = cv::Vec3b(140, 230, 250);
+      if (g.material[i] == maps::kMaterialGravel) col = cv::Vec3b(200, 200, 200);
+      if (g.obstacle[i]) col = cv::Vec3b(30, 30, 30);
+      img.at<cv::Vec3b>(g.rows - 1 - r, c) = col;
+    }
+  cv::resize(img, img, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  return img;
+}
+
+void draw_poly(cv::Mat& img, const pp::PlanningGrid& g, int scale,
+               const std::vector<std::array<double, 2>>& pts, cv::Scalar color, int w) {
+  for (size_t i = 0; i + 1 < pts.size(); ++i)
+    cv::line(img, to_px(g, pts[i][0], pts[i][1], scale),
+             to_px(g, pts[i + 1][0], pts[i + 1][1], scale), color, w, cv::LINE_AA);
+}
+
+std::vector<std::array<double, 2>> grid_path_points(const pp::PlanningGrid& g,
+                                                    const pp::GridPath& p) {
+  std::vector<std::array<double, 2>> o;
+  if (!p.found) return o;
+  for (const auto& c : p.cells)
+    o.push_back({(c[1] + 0.5) * g.resolution_m, (c[0] + 0.5) * g.resolution_m});
+  return o;
+}
+
+// Top-left legend: optimal grid path, raw streamline and (n >= 3) the shortened path.
+void draw_legend(cv::Mat& img, int n) {
+  const char* names[3] = {"8-connected optimum", "HAPF streamline (raw)", "shortened"};
+  const cv::Scalar cols[3] = {kGreen, kRawBlue, kShortMagenta};
+  cv::rectangle(img, cv::Rect(2, 4, 190, 16 * n + 4), cv::Scalar(255, 255, 255), cv::FILLED);
+  for (int k = 0; k < n; ++k) {
+    const int y = 14 + 16 * k;
+    cv::line(img, cv::Point(6, y), cv::Point(26, y), cols[k], 2, cv::LINE_AA);
+    cv::putText(img, names[k], cv::Point(32, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+}
+
 void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g,
                    const pp::GlobalPlanner& planner, const pp::GlobalPlan& plan,
                    const pp::GridPath* optimal) {
@@ -103,40 +150,46 @@ void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g,
     cv::drawContours(field, contours, -1, cv::Scalar(40, 40, 40), 1);
   }
   cv::imwrite(prefix + "_field.png", field);
-  // Obstacle map with material tint, candidates red, best blue, optimal grid path green.
-  cv::Mat img(g.rows, g.cols, CV_8UC3);
-  for (int r = 0; r < g.rows; ++r)
-    for (int c = 0; c < g.cols; ++c) {
-      const size_t i = g.index(r, c);
-      cv::Vec3b col(235, 235, 235);
-      if (g.material[i] == maps::kMaterialSand) col = cv::Vec3b(140, 230, 250);
-      if (g.material[i] == maps::kMaterialGravel) col = cv::Vec3b(200, 200, 200);
-      if (g.obstacle[i]) col = cv::Vec3b(30, 30, 30);
-      img.at<cv::Vec3b>(g.rows - 1 - r, c) = col;
-    }
-  cv::resize(img, img, cv::Size(), scale, scale, cv::INTER_NEAREST);
-  auto poly = [&](const std::vector<std::array<double, 2>>& pts, cv::Scalar color, int w) {
-    for (size_t i = 0; i + 1 < pts.size(); ++i)
-      cv::line(img, to_px(g, pts[i][0], pts[i][1], scale),
-               to_px(g, pts[i + 1][0], pts[i + 1][1], scale), color, w, cv::LINE_AA);
-  };
-  if (optimal && optimal->found) {
-    std::vector<std::array<double, 2>> o;
-    for (const auto& c : optimal->cells)
-      o.push_back({(c[1] + 0.5) * g.resolution_m, (c[0] + 0.5) * g.resolution_m});
-    poly(o, cv::Scalar(0, 160, 0), 1);
-  }
+  // Obstacle map with material tint, candidates red, best (raw streamline) blue, its shortened
+  // path magenta, optimal grid path green.
+  cv::Mat img = map_image(g, scale);
+  if (optimal && optimal->found) draw_poly(img, g, scale, grid_path_points(g, *optimal), kGreen, 1);
   for (size_t k = 0; k < plan.candidates.size(); ++k)
     if (plan.candidates[k].reached_goal && static_cast<int>(k) != plan.best)
-      poly(plan.candidates[k].points, cv::Scalar(0, 0, 220), 1);
+      draw_poly(img, g, scale, plan.candidates[k].points, cv::Scalar(0, 0, 220), 1);
   if (const auto* b = plan.best_path()) {
-    poly(b->points, cv::Scalar(220, 60, 0), 2);
+    draw_poly(img, g, scale, b->points, kRawBlue, 2);
+    draw_poly(img, g, scale, plan.shortened, kShortMagenta, 2);
     cv::circle(img, to_px(g, b->points.front()[0], b->points.front()[1], scale), 4,
                cv::Scalar(0, 200, 0), -1);
     cv::circle(img, to_px(g, b->points.back()[0], b->points.back()[1], scale), 4,
                cv::Scalar(0, 0, 255), -1);
   }
+  draw_legend(img, plan.shortened.empty() ? 2 : 3);
   cv::imwrite(prefix + "_paths.png", img);
+}
+
+// One picture of a bench map: every query's optimal grid path (green), raw HAPF streamline (blue)
+// and shortened path (magenta).
+struct BenchDrawing {
+  std::vector<std::array<double, 2>> optimal, raw, shortened;
+};
+void draw_bench_picture(const std::string& path, const pp::PlanningGrid& g,
+                        const std::vector<BenchDrawing>& runs) {
+  const int scale = std::max(1, 800 / std::max(g.rows, g.cols));
+  cv::Mat img = map_image(g, scale);
+  for (const auto& r : runs) draw_poly(img, g, scale, r.optimal, kGreen, 1);
+  for (const auto& r : runs) draw_poly(img, g, scale, r.raw, kRawBlue, 2);
+  for (const auto& r : runs) draw_poly(img, g, scale, r.shortened, kShortMagenta, 2);
+  for (const auto& r : runs)
+    if (!r.raw.empty()) {
+      cv::circle(img, to_px(g, r.raw.front()[0], r.raw.front()[1], scale), 4,
+                 cv::Scalar(0, 200, 0), -1);
+      cv::circle(img, to_px(g, r.raw.back()[0], r.raw.back()[1], scale), 4, cv::Scalar(0, 0, 255),
+                 -1);
+    }
+  draw_legend(img, 3);
+  cv::imwrite(path, img);
 }
 
 // ---- OMPL baselines ---------------------------------------------------------------------------
@@ -232,6 +285,7 @@ int cmd_plan(const Args& args) {
   }
   pp::HapfParams hp;
   hp.n_headings = static_cast<int>(args.num("headings", 12));
+  if (args.has("no-shorten")) hp.shorten.enabled = false;
   if (args.has("weights")) {
     const auto w = args.nums("weights", 4);
     for (int k = 0; k < 4; ++k) hp.weights[k] = w[k];
@@ -256,6 +310,22 @@ int cmd_plan(const Args& args) {
     for (size_t i = 0; i < best->points.size(); ++i)
       js << (i ? ", " : "") << out_pt(best->points[i]);
   js << "],\n";
+  js << "  \"shortened_path\": [";
+  for (size_t i = 0; i < plan.shortened.size(); ++i)
+    js << (i ? ", " : "") << out_pt(plan.shortened[i]);
+  js << "],\n";
+  const pp::ShortenStats& ss = plan.shorten_stats;
+  js << "  \"shorten\": {\"enabled\": " << (hp.shorten.enabled ? "true" : "false")
+     << ", \"status\": \"" << pp::shorten_status_name(ss.status)
+     << "\", \"length_in_m\": " << jnum(ss.length_in_m)
+     << ", \"length_out_m\": " << jnum(ss.length_out_m)
+     << ", \"min_clearance_in_cells\": " << jnum(ss.clearance_in_cells)
+     << ", \"min_clearance_out_cells\": " << jnum(ss.clearance_out_cells)
+     << ", \"vertices\": " << ss.vertices << "},\n";
+  js << "  \"shortened_length_m\": "
+     << jnum(plan.shortened.empty() ? NAN : plan.shortened_metrics.length_m) << ",\n";
+  js << "  \"shortened_min_clearance_m\": "
+     << jnum(plan.shortened.empty() ? NAN : plan.shortened_metrics.min_clearance_m) << ",\n";
   js << "  \"length_m\": " << jnum(best ? best->metrics.length_m : NAN) << ",\n";
   js << "  \"min_clearance_m\": " << jnum(best ? best->metrics.min_clearance_m : NAN) << ",\n";
   js << "  \"costs\": {\"c1\": " << jnum(best ? best->c[0] : NAN)
@@ -304,6 +374,18 @@ int cmd_plan(const Args& args) {
         "ms\n",
         best->metrics.length_m, best->metrics.min_clearance_m, best->metrics.mean_slope,
         best->metrics.mean_sinkage_m, ms);
+    if (!plan.shortened.empty())
+      std::printf(
+          "shortened (followed): length %.2f m (%.4f of the raw streamline), min clearance %.3f "
+          "cells (raw %.3f), %d corners\n",
+          plan.shortened_metrics.length_m,
+          plan.shortened_metrics.length_m / std::max(1e-12, best->metrics.length_m),
+          plan.shorten_stats.clearance_out_cells, plan.shorten_stats.clearance_in_cells,
+          plan.shorten_stats.vertices);
+    else
+      std::printf("shortened: none (%s)\n", hp.shorten.enabled
+                                                 ? pp::shorten_status_name(plan.shorten_stats.status)
+                                                 : "hapf.shorten off");
   }
   if (args.has("png")) {
     pp::GridPath opt;
@@ -385,7 +467,18 @@ int cmd_bench(const Args& args) {
   auto sink = make_sinkage();
   pp::GlobalPlanner planner(g.rows, g.cols);
   pp::HapfParams hp;
+  // The raw plan is timed alone; the planner's own last phase (the same PathShortener) is run and
+  // timed separately below, so that both paths and both times are reported.
+  const pp::ShortenParams shorten_params = hp.shorten;
+  hp.shorten.enabled = false;
+  pp::PathShortener shortener;
   const pp::TraversabilityRule rule{hp.min_clearance_cells};
+  // Issue 13 item 4: raw vs shortened per query (clearance check, the shortener's own CPU).
+  struct ShortenAcc {
+    int n = 0, ok = 0, clearance_ok = 0, rule_ok = 0, keep_clearance_ok = 0;
+    std::vector<double> cpu, in_over_out, margin;
+  } sh;
+  std::vector<BenchDrawing> drawings;
   struct Acc {
     int n = 0, solved = 0, correct = 0;
     std::vector<double> ratio, cpu, clear;
@@ -458,14 +551,62 @@ int cmd_bench(const Args& args) {
         sh_clear = c.metrics.min_clearance_m;
       }
     record("hapf_shortest_candidate", b != nullptr, shortest, sh_clear, hapf_ms);
-    // The chosen path after string pulling within the same clearance (issue 13).
-    t0 = cpu_ms();
+    // The chosen path shortened within the same clearance (issue 13): what the planner follows.
     pp::ShortenStats ss;
-    const auto shortened = b ? pp::shorten_path(g, b->points, hp.min_clearance_cells, &ss)
-                             : std::vector<std::array<double, 2>>{};
-    const double short_ms = cpu_ms() - t0;
-    record("hapf_shortened", b != nullptr, b ? ss.length_out_m : NAN,
-           b ? pp::polyline_min_clearance_cells(g, shortened) : NAN, hapf_ms + short_ms);
+    std::vector<std::array<double, 2>> shortened;
+    double short_ms = 0;
+    if (b) {
+      shortened.reserve(b->points.size());
+      shortener.reserve(b->points.size());
+      t0 = cpu_ms();
+      shortener.shorten(g, b->points.data(), b->points.size(), hp.min_clearance_cells,
+                        shorten_params, &shortened, &ss);
+      short_ms = cpu_ms() - t0;
+      ++sh.n;
+      sh.cpu.push_back(short_ms);
+      if (ss.status == pp::ShortenStatus::kOk) {
+        ++sh.ok;
+        // Both measured the same way (exact segment distances), independent of the shortener.
+        const double cin = raw_clear, cout = pp::polyline_min_clearance_cells(g, shortened);
+        sh.clearance_ok += cout >= cin - 1e-9;
+        sh.rule_ok += cout >= std::min(cin, hp.min_clearance_cells) - 1e-9;
+        sh.margin.push_back(cout - cin);
+        sh.in_over_out.push_back(ss.length_out_m / std::max(1e-12, ss.length_in_m));
+      }
+    }
+    const bool have_short = b && ss.status == pp::ShortenStatus::kOk;
+    record("hapf_shortened", have_short, have_short ? ss.length_out_m : NAN,
+           have_short ? ss.clearance_out_cells : NAN, hapf_ms + short_ms);
+    {  // the shortener's view of this query, on the row just written
+      std::string r = rows.str();
+      r.erase(r.size() - 3);  // "},\n"
+      rows.str("");
+      rows << r << ", \"raw_length\": " << jnum(b ? b->metrics.length_m : NAN)
+           << ", \"raw_min_clearance_cells\": " << jnum(raw_clear)
+           << ", \"shorten_cpu_ms\": " << jnum(short_ms) << ", \"shorten_status\": \""
+           << (b ? pp::shorten_status_name(ss.status) : "-") << "\"},\n";
+    }
+    {  // the stricter variant: never below the streamline's own smallest clearance
+      pp::ShortenParams strict = shorten_params;
+      strict.keep_streamline_min_clearance = true;
+      pp::ShortenStats ks;
+      std::vector<std::array<double, 2>> kept;
+      double keep_ms = 0;
+      if (b) {
+        kept.reserve(b->points.size());
+        t0 = cpu_ms();
+        shortener.shorten(g, b->points.data(), b->points.size(), hp.min_clearance_cells, strict,
+                          &kept, &ks);
+        keep_ms = cpu_ms() - t0;
+      }
+      const bool have = b && ks.status == pp::ShortenStatus::kOk;
+      if (have) sh.keep_clearance_ok += ks.clearance_out_cells >= raw_clear - 1e-9;
+      record("hapf_shortened_keep_clearance", have, have ? ks.length_out_m : NAN,
+             have ? ks.clearance_out_cells : NAN, hapf_ms + keep_ms);
+    }
+    if (args.has("png"))
+      drawings.push_back({grid_path_points(g, opt), b ? b->points : std::vector<std::array<double, 2>>{},
+                          have_short ? shortened : std::vector<std::array<double, 2>>{}});
     if (!with_ompl) continue;
     for (const std::string n : {"rrt_star", "prm_star", "bit_star"}) {
       if (!solvable) {  // nothing to find: they can only run out of time
@@ -504,9 +645,37 @@ int cmd_bench(const Args& args) {
                              : std::accumulate(a.cpu.begin(), a.cpu.end(), 0.0) / a.cpu.size())
        << "}" << (++k < acc.size() ? ",\n" : "\n");
   }
+  // Raw vs shortened (issue 13 item 4).
+  const Acc& a_raw = acc["hapf"];
+  const Acc& a_short = acc["hapf_shortened"];
+  const double rrt_cpu = acc.count("rrt_star") ? median(acc["rrt_star"].cpu) : NAN;
+  const double short_total_cpu = median(a_short.cpu);
+  double min_margin = INFINITY;
+  for (double m : sh.margin) min_margin = std::min(min_margin, m);
+  js << "  },\n  \"shortening\": {\"queries\": " << sh.n << ", \"shortened_ok\": " << sh.ok
+     << ", \"raw_median_length_ratio\": " << jnum(median(a_raw.ratio))
+     << ", \"shortened_median_length_ratio\": " << jnum(median(a_short.ratio))
+     << ", \"shortened_max_length_ratio\": "
+     << jnum(a_short.ratio.empty() ? NAN
+                                   : *std::max_element(a_short.ratio.begin(), a_short.ratio.end()))
+     << ", \"median_shortened_over_raw\": " << jnum(median(sh.in_over_out))
+     << ", \"raw_success_rate\": " << jnum(a_raw.n ? double(a_raw.correct) / a_raw.n : NAN)
+     << ", \"shortened_success_rate\": "
+     << jnum(a_short.n ? double(a_short.correct) / a_short.n : NAN)
+     << ", \"median_shorten_cpu_ms\": " << jnum(median(sh.cpu)) << ", \"max_shorten_cpu_ms\": "
+     << jnum(sh.cpu.empty() ? NAN : *std::max_element(sh.cpu.begin(), sh.cpu.end()))
+     << ", \"clearance_not_below_min_rule_raw\": " << sh.rule_ok
+     << ", \"clearance_not_below_raw\": " << sh.clearance_ok
+     << ", \"keep_clearance_not_below_raw\": " << sh.keep_clearance_ok
+     << ", \"keep_clearance_median_length_ratio\": "
+     << jnum(median(acc["hapf_shortened_keep_clearance"].ratio))
+     << ", \"min_clearance_margin_cells\": " << jnum(sh.margin.empty() ? NAN : min_margin)
+     << ", \"median_hapf_plus_shorten_cpu_ms\": " << jnum(short_total_cpu)
+     << ", \"median_rrt_star_cpu_ms\": " << jnum(rrt_cpu)
+     << ", \"cpu_ratio_vs_rrt_star\": " << jnum(short_total_cpu / rrt_cpu) << "}";
   std::string r = rows.str();
   if (r.size() >= 2) r.erase(r.size() - 2, 1);  // trailing comma
-  js << "  },\n  \"runs\": [\n" << r << "  ]\n}\n";
+  js << ",\n  \"runs\": [\n" << r << "  ]\n}\n";
   write_text_file(args.str("json"), js.str());
   std::printf(
       "%s: %d queries, %d solvable under the rule (8-connected, no corner cutting, "
@@ -523,6 +692,20 @@ int cmd_bench(const Args& args) {
                 a.n ? static_cast<double>(a.correct) / a.n : 0.0, median(a.ratio), minc,
                 median(a.cpu));
   }
+  std::printf(
+      "shortening: median length ratio raw %.4f -> shortened %.4f (shortened/raw %.4f), success "
+      "%.3f -> %.3f; clearance: %d/%d not below min(rule %.2f, streamline's), %d/%d not below "
+      "the streamline's own minimum (min margin %+.3f cells; with keep_streamline_min_clearance "
+      "%d/%d, median ratio %.4f); shortener CPU median %.3f ms max %.3f ms; HAPF+shortening / "
+      "RRT* median CPU %.4f\n",
+      median(a_raw.ratio), median(a_short.ratio), median(sh.in_over_out),
+      a_raw.n ? double(a_raw.correct) / a_raw.n : NAN,
+      a_short.n ? double(a_short.correct) / a_short.n : NAN, sh.rule_ok, sh.ok,
+      hp.min_clearance_cells, sh.clearance_ok, sh.ok, sh.margin.empty() ? NAN : min_margin,
+      sh.keep_clearance_ok, sh.ok, median(acc["hapf_shortened_keep_clearance"].ratio),
+      median(sh.cpu), sh.cpu.empty() ? NAN : *std::max_element(sh.cpu.begin(), sh.cpu.end()),
+      short_total_cpu / rrt_cpu);
+  if (args.has("png")) draw_bench_picture(args.str("png") + "_bench_paths.png", g, drawings);
   return 0;
 }
 

@@ -10,8 +10,9 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: polibot-plan generate --seed N --out DIR [--size M] [--resolution M]\n"
       "       polibot-plan plan (--dem FILE | --map FILE.map) --start X Y --goal X Y --json FILE "
-      "[--png PREFIX]\n"
-      "       polibot-plan bench --map FILE.map [--scen FILE.scen] --json FILE [--budget S]\n"
+      "[--png PREFIX] [--no-shorten]\n"
+      "       polibot-plan bench (--map FILE.map [--scen FILE.scen] | --random N [--density D] | "
+      "--maze N) --json FILE [--budget S] [--png PREFIX] [--no-ompl]\n"
       "       polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]\n";
   if (argc < 2) {
     std::fputs(usage, stderr);

@@ -418,6 +418,8 @@ void GlobalPlanner::reserve_plan(const HapfParams& P, GlobalPlan* out) {
   line_.reserve(static_cast<size_t>(max_points));
   // n_headings streamlines + the steepest-descent fallback; +1 point for the start.
   out->reserve(P.n_headings + 1, static_cast<size_t>(max_points) + 1);
+  out->shortened.reserve(static_cast<size_t>(max_points) + 1);
+  shortener_.reserve(static_cast<size_t>(max_points) + 1);
 }
 
 bool GlobalPlanner::sample_phi(const PlanningGrid& grid, double x_m, double y_m,
@@ -448,6 +450,9 @@ void reset_plan(GlobalPlan& out) {
   out.solve = SolveStats{};
   out.detail.clear();
   out.set_candidate_count(0);
+  out.shortened.clear();
+  out.shortened_metrics = PathMetrics{};
+  out.shorten_stats = ShortenStats{};
 }
 
 bool point_on_map(const PlanningGrid& g, const double p[2]) {
@@ -645,6 +650,19 @@ void GlobalPlanner::backbone_grid_path(const PlanningGrid& g, const double start
   }
 }
 
+void GlobalPlanner::shorten_best(const PlanningGrid& g, const HapfParams& P,
+                                 const SinkageModel& sinkage, GlobalPlan& out) {
+  if (!P.shorten.enabled || out.best < 0) return;
+  const auto& pts = out.candidates[out.best].points;
+  const ShortenStatus s = shortener_.shorten(g, pts.data(), pts.size(), P.min_clearance_cells,
+                                             P.shorten, &out.shortened, &out.shorten_stats);
+  if (s != ShortenStatus::kOk) {
+    out.shortened.clear();  // path() falls back to the candidate itself
+    return;
+  }
+  out.shortened_metrics = path_metrics(g, out.shortened, sinkage);
+}
+
 void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const double goal[2],
                          const HapfParams& P, const SinkageModel& sinkage, GlobalPlan* plan) {
   GlobalPlan& out = *plan;
@@ -655,7 +673,10 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   const PlanCells e{g.row_of(start[1]), g.col_of(start[0]), g.row_of(goal[1]), g.col_of(goal[0])};
   s = check_cells(g, e, P, out, buf, sizeof buf);
   if (s != PlanStatus::kOk) return fail(out, s, buf);
-  if (e.sr == e.gr && e.sc == e.gc) return plan_direct(g, start, goal, sinkage, out);
+  if (e.sr == e.gr && e.sc == e.gc) {
+    plan_direct(g, start, goal, sinkage, out);
+    return shorten_best(g, P, sinkage, out);
+  }
   solve_potential(g, e, P, out);
   if (!std::isfinite(out.solve.relative_residual)) {
     std::snprintf(buf, sizeof buf, "Laplace solver produced a non-finite residual (broken input)");
@@ -676,6 +697,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
     return fail(out, PlanStatus::kSolverFailed, buf);
   }
   out.status = PlanStatus::kOk;
+  shorten_best(g, P, sinkage, out);  // the last phase: the best candidate made shorter
 }
 
 }  // namespace polibot::planner

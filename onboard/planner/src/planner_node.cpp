@@ -119,6 +119,19 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     if (std::fabs(sum - 1.0) > 1e-6) h.fail("weights", "weights must sum to 1 (Eq. 3.56)");
     c.hapf.solver.tolerance = h.get_double("tolerance", 1e-14, 1e-3, 1e-10);
     c.hapf.solver.max_iterations = static_cast<int>(h.get_int("max_iterations", 1, 100000, 400));
+    if (h.has("shorten")) {  // path shortening of the best candidate (path_shortening.hpp)
+      core::ParamReader s = h.child("shorten");
+      const ShortenParams d;
+      c.hapf.shorten.enabled = s.get_bool("enabled", d.enabled);
+      c.hapf.shorten.relax_passes =
+          static_cast<int>(s.get_int("relax_passes", 0, 1000, d.relax_passes));
+      c.hapf.shorten.smoothing_passes =
+          static_cast<int>(s.get_int("smoothing_passes", 0, 8, d.smoothing_passes));
+      c.hapf.shorten.resample_cells = s.get_double("resample_cells", 0.0, 100.0, d.resample_cells);
+      c.hapf.shorten.keep_streamline_min_clearance =
+          s.get_bool("keep_streamline_min_clearance", d.keep_streamline_min_clearance);
+      s.finish();
+    }
     h.finish();
   }
   {
@@ -399,7 +412,9 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
     return;
   }
   const CandidatePath& best = *plan_.best_path();
-  gpath_.assign(best.points.begin(), best.points.end());
+  // The shortened best candidate when the planner made one (hapf.shorten), else the candidate.
+  const auto& follow = plan_.path();
+  gpath_.assign(follow.begin(), follow.end());
   // Scales for the cost-rise test: the candidate set's ranges (as the normalization uses).
   double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
   for (const auto& c : plan_.candidates) {

@@ -8,3 +8,4 @@ polibot_add_gtest(test_planner_hard_maps test_hard_maps.cpp LIBS polibot_planner
 polibot_add_gtest(test_planner_solvers test_planner_solvers.cpp LIBS polibot_planner TIMEOUT 120)
 polibot_add_gtest(test_planner_node_hostile test_planner_node_hostile.cpp
   LIBS polibot_planner_node polibot_node_runner polibot_can_codec TIMEOUT 60)
+polibot_add_gtest(test_planner_shortening test_path_shortening.cpp LIBS polibot_planner polibot_core TIMEOUT 120)

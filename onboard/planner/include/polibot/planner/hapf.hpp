@@ -29,6 +29,7 @@
 
 #include "polibot/planner/backbone.hpp"
 #include "polibot/planner/laplace.hpp"
+#include "polibot/planner/path_shortening.hpp"
 #include "polibot/planner/planning_grid.hpp"
 #include "polibot/planner/sinkage_model.hpp"
 #include "polibot/planner/traversability.hpp"
@@ -48,6 +49,9 @@ struct HapfParams {
   // Default work bound of the global solve: ~60 PCG iterations of the V(2,2)-cycle (~12 WU each);
   // open terrain converges in 10-45 iterations, harder fields go to the fallback tracer.
   LaplaceSettings solver = default_solver();
+  // Post-processing of the best candidate (issue 13, path_shortening.hpp): GlobalPlan::shortened,
+  // held to min_clearance_cells and to the candidate's own clearance.
+  ShortenParams shorten;
   static LaplaceSettings default_solver() {
     LaplaceSettings s;
     s.max_work_units = 800;
@@ -104,6 +108,19 @@ struct GlobalPlan {
   int backbone_cells = 0;   // of those, the solve domain (backbone.hpp: dead ends removed)
   const CandidatePath* best_path() const { return best >= 0 ? &candidates[best] : nullptr; }
 
+  // The best candidate after path shortening (HapfParams::shorten; path_shortening.hpp), empty
+  // when shortening is off, the plan failed, or the shortener returned a non-OK status.
+  std::vector<std::array<double, 2>> shortened;
+  PathMetrics shortened_metrics;  // of `shortened` (same rules as the candidates' metrics)
+  ShortenStats shorten_stats;     // status, lengths, clearances in and out
+  // The path to follow: `shortened` when there is one, else the best candidate's points (empty
+  // without a best candidate).
+  const std::vector<std::array<double, 2>>& path() const {
+    static const std::vector<std::array<double, 2>> kNone;
+    if (!shortened.empty()) return shortened;
+    return best >= 0 ? candidates[best].points : kNone;
+  }
+
   // Buffers of candidates not in use, kept for the next plan into this object.
   std::vector<CandidatePath> spare;
   // Capacity for max_candidates candidates of max_points points each and a 256-byte detail, so
@@ -159,6 +176,9 @@ class GlobalPlanner {
   bool backbone_astar(const PlanningGrid& g, int sr, int sc, int gr, int gc,
                       std::vector<std::array<double, 2>>* out);
   std::vector<std::array<double, 2>> line_;  // one streamline
+  PathShortener shortener_;
+  void shorten_best(const PlanningGrid& g, const HapfParams& P, const SinkageModel& sinkage,
+                    GlobalPlan& out);
   // plan() phases, in order: check the cells, solve φ, trace the headings, the two fallbacks.
   struct PlanCells {
     int sr, sc, gr, gc;  // start and goal cells (row, col)
