@@ -285,7 +285,7 @@ int cmd_plan(const Args& args) {
   }
   pp::HapfParams hp;
   hp.n_headings = static_cast<int>(args.num("headings", 12));
-  if (args.has("no-shorten")) hp.shorten.enabled = false;
+  hp.shorten.enabled = !args.has("no-shorten");  // the tool shows both paths (planner default: off)
   if (args.has("weights")) {
     const auto w = args.nums("weights", 4);
     for (int k = 0; k < 4; ++k) hp.weights[k] = w[k];

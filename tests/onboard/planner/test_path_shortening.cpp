@@ -341,13 +341,15 @@ TEST(PathShortening, ReservedShortenerDoesNotAllocate) {
   EXPECT_GE(out.size(), 2u);
 }
 
-TEST(PathShortening, PlannerFollowsTheShortenedPathByDefault) {
+TEST(PathShortening, PlannerFollowsTheShortenedPathWhenEnabled) {
   const auto& c = cases().front();
   NoSinkage ns;
   pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
   const double st[2] = {c.raw.front()[0], c.raw.front()[1]};
   const double gl[2] = {c.raw.back()[0], c.raw.back()[1]};
-  const auto plan = planner.plan(c.grid, st, gl, pp::HapfParams{}, ns);
+  pp::HapfParams hp;
+  hp.shorten.enabled = true;
+  const auto plan = planner.plan(c.grid, st, gl, hp, ns);
   ASSERT_EQ(plan.status, pp::PlanStatus::kOk);
   EXPECT_EQ(plan.shorten_stats.status, pp::ShortenStatus::kOk);
   ASSERT_FALSE(plan.shortened.empty());
@@ -356,12 +358,11 @@ TEST(PathShortening, PlannerFollowsTheShortenedPathByDefault) {
   EXPECT_EQ(plan.shortened, pp::shorten_path(c.grid, plan.best_path()->points, 1.0));
 }
 
-TEST(PathShortening, PlannerWithShorteningOffFollowsTheRawStreamline) {
+TEST(PathShortening, PlannerByDefaultFollowsTheRawStreamline) {
   const auto& c = cases().front();
   NoSinkage ns;
   pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
-  pp::HapfParams hp;
-  hp.shorten.enabled = false;
+  const pp::HapfParams hp;  // hapf.shorten.enabled false (planner.yaml)
   const double st[2] = {c.raw.front()[0], c.raw.front()[1]};
   const double gl[2] = {c.raw.back()[0], c.raw.back()[1]};
   const auto plan = planner.plan(c.grid, st, gl, hp, ns);

@@ -193,6 +193,29 @@ TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
   EXPECT_GT(n, 10);
 }
 
+// hapf.shorten.enabled (off by default, see onboard/planner/README.md): the node follows the
+// shortened path, still reaches the goal, and the published global path is the shortened one.
+TEST(PlannerNode, WithPathShorteningDrivesTheShorterPathToTheGoal) {
+  const auto& sc = small_scenario();
+  auto on = small_config(), off = small_config();
+  on.hapf.shorten.enabled = true;
+  off.hapf.shorten.enabled = false;
+  float len[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    pp::PlannerNode node(k ? on : off);
+    RecordingSink lcm;
+    RecordingCan can;
+    Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+    drive(node, sim, lcm, can, 1);
+    len[k] = static_cast<float>(last_of<polibot::path_t>(lcm, "POLIBOT_PATH_GLOBAL").length_m);
+    if (!k) continue;
+    const int steps = drive(node, sim, lcm, can, 3000);
+    EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_GOAL_REACHED)
+        << "after " << steps << " steps";
+  }
+  EXPECT_LT(len[1], len[0]);
+}
+
 TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
   const auto& sc = small_scenario();
   // Enclose the goal in a cliff ring (steep walls) and save the map.

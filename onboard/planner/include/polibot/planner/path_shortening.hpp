@@ -63,7 +63,10 @@ namespace polibot::planner {
 constexpr double kClearanceCapCells = 64.0;
 
 struct ShortenParams {  // defaults = onboard/planner/params/planner.yaml, hapf.shorten
-  bool enabled = true;          // the planner (GlobalPlanner::plan) shortens its best candidate
+  // The planner (GlobalPlanner::plan) shortens its best candidate and the node follows that.
+  // Off: on the demo terrain the shortened path hugs the crater rim (cells just under the slope
+  // limit, sand) and the closed loop stalled (onboard/planner/README.md, "Path shortening").
+  bool enabled = false;
   int relax_passes = 24;        // step 2: vertex relaxation passes (0 = string pulling only)
   int smoothing_passes = 2;     // step 3: checked Chaikin passes (0 = none)
   double resample_cells = 0.5;  // step 4: output point spacing (0 = the corners only)
