@@ -183,8 +183,8 @@ void draw_bench_picture(const std::string& path, const pp::PlanningGrid& g,
   for (const auto& r : runs) draw_poly(img, g, scale, r.shortened, kShortMagenta, 2);
   for (const auto& r : runs)
     if (!r.raw.empty()) {
-      cv::circle(img, to_px(g, r.raw.front()[0], r.raw.front()[1], scale), 4,
-                 cv::Scalar(0, 200, 0), -1);
+      cv::circle(img, to_px(g, r.raw.front()[0], r.raw.front()[1], scale), 4, cv::Scalar(0, 200, 0),
+                 -1);
       cv::circle(img, to_px(g, r.raw.back()[0], r.raw.back()[1], scale), 4, cv::Scalar(0, 0, 255),
                  -1);
     }
@@ -376,7 +376,7 @@ int cmd_plan(const Args& args) {
         best->metrics.mean_sinkage_m, ms);
     if (!plan.shortened.empty())
       std::printf(
-          "shortened (followed): length %.2f m (%.4f of the raw streamline), min clearance %.3f "
+          "shortened: length %.2f m (%.4f of the raw streamline), min clearance %.3f "
           "cells (raw %.3f), %d corners\n",
           plan.shortened_metrics.length_m,
           plan.shortened_metrics.length_m / std::max(1e-12, best->metrics.length_m),
@@ -384,8 +384,8 @@ int cmd_plan(const Args& args) {
           plan.shorten_stats.vertices);
     else
       std::printf("shortened: none (%s)\n", hp.shorten.enabled
-                                                 ? pp::shorten_status_name(plan.shorten_stats.status)
-                                                 : "hapf.shorten off");
+                                                ? pp::shorten_status_name(plan.shorten_stats.status)
+                                                : "hapf.shorten off");
   }
   if (args.has("png")) {
     pp::GridPath opt;
@@ -605,7 +605,8 @@ int cmd_bench(const Args& args) {
              have ? ks.clearance_out_cells : NAN, hapf_ms + keep_ms);
     }
     if (args.has("png"))
-      drawings.push_back({grid_path_points(g, opt), b ? b->points : std::vector<std::array<double, 2>>{},
+      drawings.push_back({grid_path_points(g, opt),
+                          b ? b->points : std::vector<std::array<double, 2>>{},
                           have_short ? shortened : std::vector<std::array<double, 2>>{}});
     if (!with_ompl) continue;
     for (const std::string n : {"rrt_star", "prm_star", "bit_star"}) {

@@ -141,7 +141,8 @@ double polyline_min_clearance_cells(const PlanningGrid& g, const std::vector<P2>
 
 double polyline_length_m(const std::vector<P2>& p) {
   double l = 0;
-  for (size_t i = 0; i + 1 < p.size(); ++i) l += std::hypot(p[i + 1][0] - p[i][0], p[i + 1][1] - p[i][1]);
+  for (size_t i = 0; i + 1 < p.size(); ++i)
+    l += std::hypot(p[i + 1][0] - p[i][0], p[i + 1][1] - p[i][1]);
   return l;
 }
 
@@ -230,7 +231,8 @@ void PathShortener::subdivide(size_t cap) {
   size_t extra = 0;
   for (size_t k = 0; k + 1 < m; ++k)
     if (!v_[k].frozen)
-      extra += static_cast<size_t>(std::ceil(len_cells(v_[k].p, v_[k + 1].p) / kRelaxSpacingCells)) - 1;
+      extra +=
+          static_cast<size_t>(std::ceil(len_cells(v_[k].p, v_[k + 1].p) / kRelaxSpacingCells)) - 1;
   if (m + extra > cap) return;
   w_.clear();
   for (size_t k = 0; k + 1 < m; ++k) {
@@ -238,7 +240,8 @@ void PathShortener::subdivide(size_t cap) {
     if (v_[k].frozen) continue;
     const P2& a = v_[k].p;
     const P2& b = v_[k + 1].p;
-    const int parts = std::max(1, static_cast<int>(std::ceil(len_cells(a, b) / kRelaxSpacingCells)));
+    const int parts =
+        std::max(1, static_cast<int>(std::ceil(len_cells(a, b) / kRelaxSpacingCells)));
     for (int q = 1; q < parts; ++q) {
       const double s = static_cast<double>(q) / parts;
       w_.push_back({{a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])}, v_[k].need, false});
@@ -277,48 +280,48 @@ void PathShortener::chaikin_pass(const PlanningGrid& g, size_t cap, ShortenStats
   v_.swap(w_);
 }
 
-ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_t n,
-                                     double min_clear, const ShortenParams& prm,
-                                     std::vector<P2>* out, ShortenStats* stats) {
-  ShortenStats st;
-  out->clear();
-  auto finish = [&](ShortenStatus s) {
-    st.status = s;
-    if (stats) *stats = st;
-    return s;
-  };
+namespace {
+
+ShortenStatus check_input(const PlanningGrid& g, const P2* pts, size_t n, double min_clear,
+                          const ShortenParams& prm) {
   if (!grid_ok(g) || !std::isfinite(min_clear) || min_clear < 0 || prm.relax_passes < 0 ||
       prm.smoothing_passes < 0 || !std::isfinite(prm.resample_cells) || prm.resample_cells < 0 ||
       (n > 0 && pts == nullptr))
-    return finish(ShortenStatus::kBadArgument);
+    return ShortenStatus::kBadArgument;
   for (size_t i = 0; i < n; ++i)
-    if (!std::isfinite(pts[i][0]) || !std::isfinite(pts[i][1]))
-      return finish(ShortenStatus::kNonFinite);
+    if (!std::isfinite(pts[i][0]) || !std::isfinite(pts[i][1])) return ShortenStatus::kNonFinite;
   for (size_t i = 0; i < n; ++i)
-    if (!g.contains(pts[i][0], pts[i][1])) return finish(ShortenStatus::kOffMap);
-  if (n < 2) {
-    out->assign(pts, pts + n);
-    st.length_in_m = st.length_out_m = 0;
-    st.vertices = st.pulled_vertices = static_cast<int>(n);
-    if (n == 1) st.clearance_in_cells = st.clearance_out_cells = polyline_min_clearance_cells(g, *out);
-    return finish(ShortenStatus::kTooFewPoints);
-  }
+    if (!g.contains(pts[i][0], pts[i][1])) return ShortenStatus::kOffMap;
+  return n < 2 ? ShortenStatus::kTooFewPoints : ShortenStatus::kOk;
+}
+
+}  // namespace
+
+// Input segments: exact clearance (capped at max(rule, smallest so far): larger values change
+// neither need term), < 0 where the segment itself touches an obstacle cell or leaves the map.
+double PathShortener::measure_input(const PlanningGrid& g, const P2* pts, size_t n,
+                                    double min_clear, ShortenStats& st) {
   const double res = g.resolution_m;
-  auto cells = [res](const P2& p) { return P2{p[0] / res, p[1] / res}; };
-  // Input segments: exact clearance (capped at max(rule, smallest so far): larger values change
-  // neither need term), < 0 where the segment itself touches an obstacle cell or leaves the map.
   seg_clear_.clear();
   double c_in = kClearanceCapCells;
   for (size_t i = 0; i + 1 < n; ++i) {
     bool fr = true;
     const double cap = std::min(kClearanceCapCells, std::max(min_clear, c_in));
-    const double c = clearance_scan(g, cells(pts[i]), cells(pts[i + 1]), cap, -1.0, false, &fr);
+    const P2 a{pts[i][0] / res, pts[i][1] / res}, b{pts[i + 1][0] / res, pts[i + 1][1] / res};
+    const double c = clearance_scan(g, a, b, cap, -1.0, false, &fr);
     c_in = std::min(c_in, c);
     seg_clear_.push_back(fr ? c : -1.0);
     st.length_in_m += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
   }
   st.clearance_in_cells = c_in;
-  // Step 1: greedy string pulling over the input indices.
+  return c_in;
+}
+
+// Step 1: greedy string pulling over the input indices into v_.
+void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double min_clear,
+                         double c_in, bool keep_c_in, ShortenStats& st) {
+  const double res = g.resolution_m;
+  auto cells = [res](const P2& p) { return P2{p[0] / res, p[1] / res}; };
   v_.clear();
   const size_t last = n - 1;
   size_t i = 0;
@@ -328,12 +331,12 @@ ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_
       if (seg_clear_[k] < 0) return false;
       m = std::min(m, seg_clear_[k]);
     }
-    *need = std::min(min_clear, m);
-    if (prm.keep_streamline_min_clearance) *need = std::max(c_in, *need);
+    *need = keep_c_in ? std::max(c_in, std::min(min_clear, m)) : std::min(min_clear, m);
     return true;
   };
   auto ok = [&](size_t j, double* need) {
-    return need_of(i, j, need) && acceptable(g, cells(pts[i]), cells(pts[j]), *need, &st.segment_checks);
+    return need_of(i, j, need) &&
+           acceptable(g, cells(pts[i]), cells(pts[j]), *need, &st.segment_checks);
   };
   while (i < last) {
     if (seg_clear_[i] < 0) {  // a foreign segment that violates the rule: kept as it is
@@ -346,14 +349,13 @@ ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_
     need_of(i, i + 1, &good_need);
     while (good < last) {  // doubling: the farthest visible i + 2^k, then bisection
       const size_t j = std::min(last, i + step);
-      if (ok(j, &nd)) {
-        good = j;
-        good_need = nd;
-        step *= 2;
-      } else {
+      if (!ok(j, &nd)) {
         bad = j;
         break;
       }
+      good = j;
+      good_need = nd;
+      step *= 2;
     }
     while (bad != last + 1 && bad - good > 1) {
       const size_t mid = good + (bad - good) / 2;
@@ -369,17 +371,21 @@ ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_
   }
   v_.push_back({cells(pts[last]), 0.0, true});
   st.pulled_vertices = static_cast<int>(v_.size());
-  // Step 2: relaxation on corners <= kRelaxSpacingCells apart (so that a path wrapping an
-  // obstacle's clearance disk can bend around it in several corners), the chord test removing the
-  // ones that end up unneeded; step 3: smoothing (at most n vertices: the output fits the input's
-  // room).
+}
+
+// Steps 2 and 3: relaxation on corners <= kRelaxSpacingCells apart (so that a path wrapping an
+// obstacle's clearance disk can bend around it in several corners), the chord test removing the
+// ones that end up unneeded; then the checked Chaikin passes, each but the last relaxed again. At
+// most cap vertices (the output fits the input's room).
+void PathShortener::refine(const PlanningGrid& g, size_t cap, const ShortenParams& prm,
+                           ShortenStats& st) {
   if (prm.relax_passes > 0) {
-    subdivide(n);
+    subdivide(cap);
     for (int p = 0; p < prm.relax_passes; ++p)
       if (!relax_pass(g, st)) break;
   }
-  for (int p = 0; p < prm.smoothing_passes && v_.size() < n; ++p) {
-    chaikin_pass(g, n, st);
+  for (int p = 0; p < prm.smoothing_passes && v_.size() < cap; ++p) {
+    chaikin_pass(g, cap, st);
     if (p + 1 == prm.smoothing_passes) break;   // the last cuts stay (rounded corners)
     for (int q = 0; q < prm.relax_passes; ++q)  // the new corners relaxed again
       if (!relax_pass(g, st)) break;
@@ -388,15 +394,18 @@ ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_
   st.need_min_cells = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k + 1 < v_.size(); ++k)
     if (!v_[k].frozen) st.need_min_cells = std::min(st.need_min_cells, v_[k].need);
-  if (!std::isfinite(st.need_min_cells)) st.need_min_cells = c_in;
-  // Step 4: resampling, at most n points in all; the exact first and last input points.
+}
+
+// Step 4: resampling of v_ into *out, at most n points in all; the exact first and last points.
+void PathShortener::resample(const P2& first, const P2& last, size_t n, double res,
+                             const ShortenParams& prm, std::vector<P2>* out) const {
   const size_t m = v_.size();
   double total = 0;
   for (size_t k = 0; k + 1 < m; ++k) total += len_cells(v_[k].p, v_[k + 1].p);
   double spacing = 0;
   if (prm.resample_cells > 0 && n > m && total > 0)
     spacing = std::max(prm.resample_cells, total / static_cast<double>(n - m));
-  out->push_back(pts[0]);
+  out->push_back(first);
   for (size_t k = 0; k + 1 < m; ++k) {
     const P2& a = v_[k].p;
     const P2& b = v_[k + 1].p;
@@ -408,10 +417,32 @@ ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_
       out->push_back({(a[0] + s * (b[0] - a[0])) * res, (a[1] + s * (b[1] - a[1])) * res});
     }
   }
-  out->push_back(pts[last]);
-  st.length_out_m = polyline_length_m(*out);
-  st.clearance_out_cells = polyline_min_clearance_cells(g, *out);
-  return finish(ShortenStatus::kOk);
+  out->push_back(last);
+}
+
+ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_t n,
+                                     double min_clear, const ShortenParams& prm,
+                                     std::vector<P2>* out, ShortenStats* stats) {
+  ShortenStats st;
+  out->clear();
+  st.status = check_input(g, pts, n, min_clear, prm);
+  if (st.status == ShortenStatus::kTooFewPoints) {
+    out->assign(pts, pts + n);
+    st.vertices = st.pulled_vertices = static_cast<int>(n);
+    if (n == 1)
+      st.clearance_in_cells = st.clearance_out_cells = polyline_min_clearance_cells(g, *out);
+  }
+  if (st.status == ShortenStatus::kOk) {
+    const double c_in = measure_input(g, pts, n, min_clear, st);
+    pull(g, pts, n, min_clear, c_in, prm.keep_streamline_min_clearance, st);
+    refine(g, n, prm, st);
+    if (!std::isfinite(st.need_min_cells)) st.need_min_cells = c_in;
+    resample(pts[0], pts[n - 1], n, g.resolution_m, prm, out);
+    st.length_out_m = polyline_length_m(*out);
+    st.clearance_out_cells = polyline_min_clearance_cells(g, *out);
+  }
+  if (stats) *stats = st;
+  return st.status;
 }
 
 std::vector<P2> shorten_path(const PlanningGrid& g, const std::vector<P2>& pts, double min_clear,

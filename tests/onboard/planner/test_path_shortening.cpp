@@ -30,8 +30,8 @@ class NoSinkage : public pp::SinkageModel {
 struct Case {
   std::string what;
   pp::PlanningGrid grid;
-  Path raw;         // the planner's best candidate (raw streamline)
-  double optimal;   // 8-connected optimum under the rule, cells
+  Path raw;        // the planner's best candidate (raw streamline)
+  double optimal;  // 8-connected optimum under the rule, cells
 };
 
 // Raw streamlines of the planner (shortening off) on the shipped MovingAI maps and on two seeded
@@ -106,7 +106,8 @@ TEST(PathShortening, NeverLongerThanTheRawStreamline) {
   }
 }
 
-// Default: never closer than the rule's clearance, nor than the streamline itself where it had less.
+// Default: never closer than the rule's clearance, nor than the streamline itself where it had
+// less.
 TEST(PathShortening, NeverCloserThanTheRuleOrTheRawStreamlinesMinimum) {
   for (const auto& c : cases()) {
     const Path out = pp::shorten_path(c.grid, c.raw, 1.0);
@@ -312,8 +313,7 @@ TEST(PathShortening, BadGridOrClearanceIsABadArgument) {
   const auto g = empty_grid(10);
   EXPECT_EQ(s.shorten(g, two.data(), two.size(), std::nan(""), {}, &out),
             pp::ShortenStatus::kBadArgument);
-  EXPECT_EQ(s.shorten(g, two.data(), two.size(), -1.0, {}, &out),
-            pp::ShortenStatus::kBadArgument);
+  EXPECT_EQ(s.shorten(g, two.data(), two.size(), -1.0, {}, &out), pp::ShortenStatus::kBadArgument);
   pp::ShortenParams p;
   p.resample_cells = -0.5;
   EXPECT_EQ(s.shorten(g, two.data(), two.size(), 1.0, p, &out), pp::ShortenStatus::kBadArgument);

@@ -48,9 +48,9 @@
 // Determinism and memory: the result depends only on the inputs (no randomness, no clock, fixed
 // iteration order). Work space grows with the input only; after reserve(n) an input of <= n points
 // is shortened without heap allocation (out must have capacity >= n too). Time: O(n log n) segment
-// checks in (1), at most relax_passes * vertices * 33 per relaxation in (2); each check is linear in
-// the segment length (cells touched, a (2 need + 3)^2 window where the distance transform says an
-// obstacle may be within need).
+// checks in (1), at most relax_passes * vertices * 33 per relaxation in (2); each check is linear
+// in the segment length (cells touched, a (2 need + 3)^2 window where the distance transform says
+// an obstacle may be within need).
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -112,6 +112,14 @@ class PathShortener {
     double need;              // clearance the segment from this vertex to the next is held to
     bool frozen;              // that segment is an input segment kept as it was
   };
+  double measure_input(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n,
+                       double min_clear, ShortenStats& st);
+  void pull(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n, double min_clear,
+            double c_in, bool keep_c_in, ShortenStats& st);
+  void refine(const PlanningGrid& g, size_t cap, const ShortenParams& prm, ShortenStats& st);
+  void resample(const std::array<double, 2>& first, const std::array<double, 2>& last, size_t n,
+                double res, const ShortenParams& prm,
+                std::vector<std::array<double, 2>>* out) const;
   void subdivide(size_t cap);
   bool relax_pass(const PlanningGrid& g, ShortenStats& st);
   void chaikin_pass(const PlanningGrid& g, size_t cap, ShortenStats& st);
