@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -137,6 +138,65 @@ std::vector<float> clearance_cells(const std::vector<uint8_t>& obstacle, int row
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) out[static_cast<size_t>(r) * cols + c] = dist.at<float>(r, c);
   return out;
+}
+
+void ClearanceTransform::reserve(int rows, int cols) {
+  rows_ = std::max(rows, 1);
+  cols_ = std::max(cols, 1);
+  col_.assign(static_cast<size_t>(rows_) * cols_, 0.0);
+  z_.assign(static_cast<size_t>(std::max(rows_, cols_)) + 1, 0.0);
+  line_.assign(static_cast<size_t>(std::max(rows_, cols_)), 0.0);
+  v_.assign(static_cast<size_t>(std::max(rows_, cols_)), 0);
+}
+
+// d[q * stride] <- min over p with finite d[p * stride] of (q - p)^2 + d[p * stride] (infinity
+// when none): the lower envelope of the parabolas rooted at the finite samples.
+void ClearanceTransform::envelope_1d(double* d, int n, int stride) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double* f = line_.data();
+  for (int q = 0; q < n; ++q) line_[q] = d[static_cast<size_t>(q) * stride];
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (!(f[q] < kInf)) continue;
+    double s = -kInf;
+    while (k >= 0) {
+      const int p = v_[k];
+      s = ((f[q] + double(q) * q) - (f[p] + double(p) * p)) / (2.0 * (q - p));
+      if (s > z_[k]) break;
+      --k;
+    }
+    if (k < 0) s = -kInf;
+    ++k;
+    v_[k] = q;
+    z_[k] = s;
+  }
+  if (k < 0) return;  // no finite sample: the line stays infinite
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (j < k && z_[j + 1] < q) ++j;
+    const int p = v_[j];
+    d[static_cast<size_t>(q) * stride] = double(q - p) * (q - p) + f[p];
+  }
+}
+
+bool ClearanceTransform::compute(const uint8_t* obstacle, int rows, int cols, float* out) {
+  if (rows < 1 || cols < 1 || rows > rows_ || cols > cols_ ||
+      static_cast<size_t>(rows) * cols > col_.size())
+    return false;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr float kNone = 31622776.0f;  // cv::distanceTransform's distance when nothing is near
+  double* g = col_.data();
+  // Squared-distance seeds (0 at obstacles, infinity elsewhere), then the column and row passes.
+  for (size_t i = 0; i < static_cast<size_t>(rows) * cols; ++i) g[i] = obstacle[i] ? 0.0 : kInf;
+  for (int c = 0; c < cols; ++c) envelope_1d(g + c, rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    double* row = g + static_cast<size_t>(r) * cols;
+    envelope_1d(row, cols, 1);
+    float* o = out + static_cast<size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c)
+      o[c] = row[c] < kInf ? static_cast<float>(std::sqrt(row[c])) : kNone;
+  }
+  return true;
 }
 
 }  // namespace polibot::maps

@@ -217,6 +217,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   spread_mark_.assign(grid_.material.size(), -1);
   felt_mark_.assign(grid_.material.size(), 0);
   soft_obstacle_.assign(grid_.material.size(), 0);
+  clearance_ws_.reserve(grid_.rows, grid_.cols);  // obstacle changes in step(): no allocation
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
                            std::to_string(cfg_.goal_m[1]) + ") is off the map");
@@ -344,7 +345,7 @@ bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw
                                   double& omega) {
   if (hazard_ && !hazard_handled_ && backoff_until_us_ < 0) {
     // Raised: the cells ahead (where the tracks dig in / push) become obstacles, the rover's own
-    // cells stay free so the replan can start. Rare event: update_clearance allocates.
+    // cells stay free so the replan can start.
     hazard_handled_ = true;
     ++n_hazards_;
     backoff_until_us_ = now_us + static_cast<int64_t>(cfg_.hazard_backoff_s * 1e6);
@@ -360,7 +361,7 @@ bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw
         if (std::hypot(px - cx, py - cy) <= rad && std::hypot(px - x, py - y) > keep)
           grid_.obstacle[grid_.index(r, c)] = 1;
       }
-    update_clearance(grid_);
+    update_clearance(grid_, clearance_ws_);
     status_.reason = planner_status_t::REASON_NEW_OBSTACLE;
     set_detail(status_, "immobilized (track slip): backing off, replanning around");
   }
@@ -534,8 +535,7 @@ void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
       soft_obstacle_[i] = region_id_;
       ++n;
     }
-  // Rare event (a new region): update_clearance allocates, as the immobilization reaction's.
-  if (n > 0) update_clearance(grid_);
+  if (n > 0) update_clearance(grid_, clearance_ws_);
   n_cells_avoided_ += n;
 }
 
@@ -549,7 +549,7 @@ bool PlannerNode::undo_avoided_regions() {
     soft_obstacle_[i] = 0;
     grid_.obstacle[i] = 0;
   }
-  update_clearance(grid_);
+  update_clearance(grid_, clearance_ws_);
   n_cells_avoided_ = 0;
   ++n_regions_undone_;
   return true;

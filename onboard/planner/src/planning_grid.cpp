@@ -36,6 +36,12 @@ void update_clearance(PlanningGrid& g) {
   g.clearance = maps::clearance_cells(g.obstacle, g.rows, g.cols);
 }
 
+bool update_clearance(PlanningGrid& g, maps::ClearanceTransform& ws) {
+  const size_t n = static_cast<size_t>(g.rows) * g.cols;
+  if (g.clearance.size() != n || g.obstacle.size() != n) return false;
+  return ws.compute(g.obstacle.data(), g.rows, g.cols, g.clearance.data());
+}
+
 PlanningGrid make_planning_grid(const maps::Dtm& dtm, int downsample_factor, double alpha_rad) {
   const maps::Dtm d = maps::downsample(dtm, downsample_factor);
   PlanningGrid g;

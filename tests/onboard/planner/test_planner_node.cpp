@@ -452,3 +452,40 @@ TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt)
   EXPECT_NE(node.state(), +polibot::planner_status_t::STATE_NO_PATH) << node.status().reason_detail;
   EXPECT_GE(node.status().n_replans, 1);
 }
+
+namespace {
+int64_t counter_of(const pp::PlannerNode& node, const char* name) {
+  polibot::core::Counter c[64];
+  const int n = node.counters(c, 64);
+  for (int i = 0; i < n; ++i)
+    if (std::string(c[i].name) == name) return c[i].value;
+  return -1;
+}
+}  // namespace
+
+// Felt sand that becomes an avoided region changes obstacles and their clearance inside step():
+// fixed memory too (the clearance layer is recomputed in place, maps::ClearanceTransform).
+TEST(PlannerNode, AvoidedRegionStepDoesNotAllocate) {
+  const auto& sc = small_scenario();
+  auto cfg = paved_map_config("paved_avoid_alloc.tif");
+  cfg.terrain_ahead_m = 3.0;
+  cfg.terrain_radius_m = 1.5;
+  cfg.terrain_avoid_sinkage_mm = 1e-3;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can(4);
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 2);
+  const auto tbuf = confident_sand_bytes();
+  const auto pose = encode_pose(sim.x, sim.y, sim.yaw, sim.t);
+  NullSink null_lcm;
+  NodeOutputs out{null_lcm, can};
+  polibot::core::AllocationScope scope;
+  node.on_lcm("POLIBOT_TERRAIN", tbuf.data(), static_cast<int>(tbuf.size()), sim.t);
+  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
+  node.step(sim.t, out);
+  const size_t allocations = scope.allocations();
+  ASSERT_GT(counter_of(node, "terrain_cells_avoided") + counter_of(node, "terrain_regions_undone"),
+            0);
+  EXPECT_EQ(allocations, 0u);
+}

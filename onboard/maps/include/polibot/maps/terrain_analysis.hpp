@@ -41,4 +41,27 @@ int label_components(const std::vector<uint8_t>& obstacle, int rows, int cols,
 // the map are not obstacles. Uses OpenCV's exact distance transform.
 std::vector<float> clearance_cells(const std::vector<uint8_t>& obstacle, int rows, int cols);
 
+// The same distances as clearance_cells, into the caller's buffer and without allocating after
+// reserve(): for a planner that changes obstacles inside its real-time step (an immobilization, an
+// avoided sand region). Written by hand because OpenCV's distanceTransform allocates its work
+// buffers on every call. Exact Euclidean transform of Felzenszwalb & Huttenlocher ("Distance
+// Transforms of Sampled Functions", Theory of Computing 8, 2012): a 1-D lower envelope of
+// parabolas down each column, then along each row. Equal to clearance_cells cell for cell
+// (tested); a map without any obstacle gets OpenCV's value for "none" (sqrt(1e15) cells).
+class ClearanceTransform {
+ public:
+  void reserve(int rows, int cols);  // allocates; rows, cols >= 1
+  // out: rows * cols values, row-major. false (out untouched) when the grid exceeds the reserve.
+  bool compute(const uint8_t* obstacle, int rows, int cols, float* out);
+
+ private:
+  // One line: the samples are copied to line_ first, so d may be the line itself.
+  void envelope_1d(double* d, int n, int stride);
+  std::vector<double> col_;   // squared distances, rows * cols
+  std::vector<double> line_;  // the line being transformed, max(rows, cols)
+  std::vector<double> z_;    // envelope boundaries, n + 1
+  std::vector<int> v_;       // envelope parabola centres, n
+  int rows_ = 0, cols_ = 0;
+};
+
 }  // namespace polibot::maps

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "polibot/maps/dtm.hpp"
+#include "polibot/maps/terrain_analysis.hpp"
 
 namespace polibot::planner {
 
@@ -38,5 +39,8 @@ PlanningGrid make_planning_grid(const std::vector<uint8_t>& obstacle, int rows, 
                                 double resolution_m);
 // Recomputes the clearance layer after obstacles changed.
 void update_clearance(PlanningGrid& grid);
+// The same without allocating (real-time path): ws reserved for at least the grid's size (else
+// false and the layer is unchanged).
+bool update_clearance(PlanningGrid& grid, maps::ClearanceTransform& ws);
 
 }  // namespace polibot::planner
