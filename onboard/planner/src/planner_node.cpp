@@ -120,6 +120,19 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     if (std::fabs(sum - 1.0) > 1e-6) h.fail("weights", "weights must sum to 1 (Eq. 3.56)");
     c.hapf.solver.tolerance = h.get_double("tolerance", 1e-14, 1e-3, 1e-10);
     c.hapf.solver.max_iterations = static_cast<int>(h.get_int("max_iterations", 1, 100000, 400));
+    if (h.has("shorten")) {  // path shortening of the best candidate (path_shortening.hpp)
+      core::ParamReader s = h.child("shorten");
+      const ShortenParams d;
+      c.hapf.shorten.enabled = s.get_bool("enabled", d.enabled);
+      c.hapf.shorten.relax_passes =
+          static_cast<int>(s.get_int("relax_passes", 0, 1000, d.relax_passes));
+      c.hapf.shorten.smoothing_passes =
+          static_cast<int>(s.get_int("smoothing_passes", 0, 8, d.smoothing_passes));
+      c.hapf.shorten.resample_cells = s.get_double("resample_cells", 0.0, 100.0, d.resample_cells);
+      c.hapf.shorten.keep_streamline_min_clearance =
+          s.get_bool("keep_streamline_min_clearance", d.keep_streamline_min_clearance);
+      s.finish();
+    }
     h.finish();
   }
   {
@@ -205,6 +218,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   spread_mark_.assign(grid_.material.size(), -1);
   felt_mark_.assign(grid_.material.size(), 0);
   soft_obstacle_.assign(grid_.material.size(), 0);
+  clearance_ws_.reserve(grid_.rows, grid_.cols);  // obstacle changes in step(): no allocation
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
                            std::to_string(cfg_.goal_m[1]) + ") is off the map");
@@ -334,7 +348,7 @@ bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw
                                   double& omega) {
   if (hazard_ && !hazard_handled_ && backoff_until_us_ < 0) {
     // Raised: the cells ahead (where the tracks dig in / push) become obstacles, the rover's own
-    // cells stay free so the replan can start. Rare event: update_clearance allocates.
+    // cells stay free so the replan can start.
     hazard_handled_ = true;
     ++n_hazards_;
     backoff_until_us_ = now_us + static_cast<int64_t>(cfg_.hazard_backoff_s * 1e6);
@@ -350,7 +364,7 @@ bool PlannerNode::hazard_reaction(int64_t now_us, double x, double y, double yaw
         if (std::hypot(px - cx, py - cy) <= rad && std::hypot(px - x, py - y) > keep)
           grid_.obstacle[grid_.index(r, c)] = 1;
       }
-    update_clearance(grid_);
+    update_clearance(grid_, clearance_ws_);
     status_.reason = planner_status_t::REASON_NEW_OBSTACLE;
     set_detail(status_, "immobilized (track slip): backing off, replanning around");
   }
@@ -374,6 +388,10 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   const int64_t t0 = mono_ ? mono_() : 0;
   const double start[2] = {x, y};
   gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+  // Whatever asked for the plan (terrain, stuck local planner, hazard), an avoided sand region
+  // that cuts the rover off from the goal is given back to cost and the plan tried once more.
+  if (plan_.status == PlanStatus::kNoPath && undo_avoided_regions())
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
   status_.global_solve_ms = mono_ ? (mono_() - t0) / 1000.0 : 0.0;
   planned_ = true;
   if (plan_.status != PlanStatus::kOk) {
@@ -402,7 +420,9 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
     return;
   }
   const CandidatePath& best = *plan_.best_path();
-  gpath_.assign(best.points.begin(), best.points.end());
+  // The shortened best candidate when the planner made one (hapf.shorten), else the candidate.
+  const auto& follow = plan_.path();
+  gpath_.assign(follow.begin(), follow.end());
   // Scales for the cost-rise test: the candidate set's ranges (as the normalization uses).
   double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
   for (const auto& c : plan_.candidates) {
@@ -500,7 +520,6 @@ int PlannerNode::spread_felt_class(int mat) {
 
 void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
   region_id_ = static_cast<uint8_t>(region_id_ % 255 + 1);  // 1..255: this region's cells
-  region_box_[3] = 0;
   if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
       1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
     return;
@@ -519,29 +538,22 @@ void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
       soft_obstacle_[i] = region_id_;
       ++n;
     }
-  // Rare event (a new region): update_clearance allocates, as the immobilization reaction's.
-  if (n > 0) {
-    update_clearance(grid_);
-    region_box_ = {r0, c0, k, n};
-  }
+  if (n > 0) update_clearance(grid_, clearance_ws_);
   n_cells_avoided_ += n;
 }
 
-bool PlannerNode::undo_last_avoided_region() {
-  // The region cut the rover off from the goal (e.g. felt right at the start): it stays a cost
-  // (softened material) but not an obstacle.
-  if (region_box_[3] <= 0) return false;
-  const int r0 = region_box_[0], c0 = region_box_[1], k = region_box_[2];
-  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
-    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
-      const size_t i = grid_.index(r, c);
-      if (soft_obstacle_[i] != region_id_) continue;
-      soft_obstacle_[i] = 0;
-      grid_.obstacle[i] = 0;
-    }
-  update_clearance(grid_);
-  n_cells_avoided_ -= region_box_[3];
-  region_box_[3] = 0;
+bool PlannerNode::undo_avoided_regions() {
+  // The avoided regions cut the rover off from the goal (e.g. sand felt right at the start, or two
+  // regions that close a corridor between them): they stay a cost (softened material) but are no
+  // longer obstacles. Every region, not only the last: an older one may be the one that encloses.
+  if (n_cells_avoided_ <= 0) return false;
+  for (size_t i = 0; i < soft_obstacle_.size(); ++i) {
+    if (soft_obstacle_[i] == 0) continue;
+    soft_obstacle_[i] = 0;
+    grid_.obstacle[i] = 0;
+  }
+  update_clearance(grid_, clearance_ws_);
+  n_cells_avoided_ = 0;
   ++n_regions_undone_;
   return true;
 }
@@ -707,8 +719,6 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
     ++status_.n_replans;
     ++n_terrain_replans_;
     plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
-    if (status_.state == planner_status_t::STATE_NO_PATH && undo_last_avoided_region())
-      plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
     if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;
       // The cost change, all with the replaced plan's scales (comparable numbers).

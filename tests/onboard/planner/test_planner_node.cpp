@@ -193,6 +193,29 @@ TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
   EXPECT_GT(n, 10);
 }
 
+// hapf.shorten.enabled (off by default, see onboard/planner/README.md): the node follows the
+// shortened path, still reaches the goal, and the published global path is the shortened one.
+TEST(PlannerNode, WithPathShorteningDrivesTheShorterPathToTheGoal) {
+  const auto& sc = small_scenario();
+  auto on = small_config(), off = small_config();
+  on.hapf.shorten.enabled = true;
+  off.hapf.shorten.enabled = false;
+  float len[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    pp::PlannerNode node(k ? on : off);
+    RecordingSink lcm;
+    RecordingCan can;
+    Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+    drive(node, sim, lcm, can, 1);
+    len[k] = static_cast<float>(last_of<polibot::path_t>(lcm, "POLIBOT_PATH_GLOBAL").length_m);
+    if (!k) continue;
+    const int steps = drive(node, sim, lcm, can, 3000);
+    EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_GOAL_REACHED)
+        << "after " << steps << " steps";
+  }
+  EXPECT_LT(len[1], len[0]);
+}
+
 TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
   const auto& sc = small_scenario();
   // Enclose the goal in a cliff ring (steep walls) and save the map.
@@ -390,4 +413,79 @@ TEST(PlannerNode, IdleStepDoesNotAllocate) {
   polibot::core::AllocationScope scope;
   for (int i = 1; i < 20; ++i) node.step(i * 100000, out);
   EXPECT_EQ(scope.allocations(), 0u);
+}
+
+namespace {
+std::vector<uint8_t> confident_sand_bytes() {
+  polibot::terrain_class_t tc{};
+  tc.class_id = tc.filtered_class_id = 2;
+  tc.class_name = tc.filtered_class_name = "sand";
+  tc.difficulty = tc.filtered_difficulty = polibot::terrain_class_t::DIFFICULTY_HIGH;
+  tc.filtered_probability = 1.0;
+  std::vector<uint8_t> buf(tc.getEncodedSize());
+  tc.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+}  // namespace
+
+// Sand felt right at the start on a map that says paved: the avoided region rings the rover (all
+// but 2 m around it). The terrain replan waits for the replan interval, so the replan that finds
+// the goal cut off is the stuck local planner's: it too must give the region back to cost and
+// drive on, not stop in NO_PATH (seen in a live two-host run).
+TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt) {
+  const auto& sc = small_scenario();
+  auto cfg = paved_map_config("paved_ring.tif");
+  cfg.terrain_ahead_m = 3.0;
+  cfg.terrain_radius_m = 1.5;
+  cfg.terrain_spread_m = 10.0;
+  cfg.terrain_avoid_sinkage_mm = 1e-3;  // any sand sinkage: the region becomes an obstacle
+  cfg.replan_min_interval_s = 2.0;
+  cfg.stuck_cycles_replan = 3;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 2);
+  const auto buf = confident_sand_bytes();
+  node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
+  drive(node, sim, lcm, can, 60);
+  EXPECT_NE(node.state(), +polibot::planner_status_t::STATE_NO_PATH) << node.status().reason_detail;
+  EXPECT_GE(node.status().n_replans, 1);
+}
+
+namespace {
+int64_t counter_of(const pp::PlannerNode& node, const char* name) {
+  polibot::core::Counter c[64];
+  const int n = node.counters(c, 64);
+  for (int i = 0; i < n; ++i)
+    if (std::string(c[i].name) == name) return c[i].value;
+  return -1;
+}
+}  // namespace
+
+// Felt sand that becomes an avoided region changes obstacles and their clearance inside step():
+// fixed memory too (the clearance layer is recomputed in place, maps::ClearanceTransform).
+TEST(PlannerNode, AvoidedRegionStepDoesNotAllocate) {
+  const auto& sc = small_scenario();
+  auto cfg = paved_map_config("paved_avoid_alloc.tif");
+  cfg.terrain_ahead_m = 3.0;
+  cfg.terrain_radius_m = 1.5;
+  cfg.terrain_avoid_sinkage_mm = 1e-3;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can(4);
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 2);
+  const auto tbuf = confident_sand_bytes();
+  const auto pose = encode_pose(sim.x, sim.y, sim.yaw, sim.t);
+  NullSink null_lcm;
+  NodeOutputs out{null_lcm, can};
+  polibot::core::AllocationScope scope;
+  node.on_lcm("POLIBOT_TERRAIN", tbuf.data(), static_cast<int>(tbuf.size()), sim.t);
+  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
+  node.step(sim.t, out);
+  const size_t allocations = scope.allocations();
+  ASSERT_GT(counter_of(node, "terrain_cells_avoided") + counter_of(node, "terrain_regions_undone"),
+            0);
+  EXPECT_EQ(allocations, 0u);
 }
