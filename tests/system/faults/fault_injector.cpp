@@ -46,7 +46,7 @@ void on_signal(int) { g_stop = 1; }
 struct State {
   int64_t sim_us = 0;
   int64_t patch_utime = -1;  // utime of the newest terrain patch (full or delta) on the bus
-  double patch_origin_m[2] = {0, 0};  // and its origin
+  double patch_origin_m[2] = {0, 0};                // and its origin
   std::map<std::string, polibot::health_t> health;  // the last one per process
   // The largest value of each counter per process over every report (a restarted process starts
   // its counters at zero again).
@@ -378,12 +378,11 @@ void Injector::kill_victim(double t) {
 void Injector::report() const {
   for (const auto& [name, h] : st_.health) {
     std::printf("[inject] health %s: state %d '%s'", name.c_str(), h.state, h.detail.c_str());
-    for (const char* c :
-         {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
-          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum", "can_silent_steps_imu",
-          "patch_deltas_applied", "patch_delta_rejected_no_base",
-          "patch_delta_rejected_out_of_order", "patch_delta_rejected_height",
-          "patch_delta_rejected_shift"}) {
+    for (const char* c : {"pose_rejected_nonfinite", "pose_rejected_range", "clock_jumps_rejected",
+                          "can_transport_rx_malformed", "can_rx_rejected_bad_checksum",
+                          "can_silent_steps_imu", "patch_deltas_applied",
+                          "patch_delta_rejected_no_base", "patch_delta_rejected_out_of_order",
+                          "patch_delta_rejected_height", "patch_delta_rejected_shift"}) {
       const auto m = st_.max_counter.find(name);
       const int64_t v = m == st_.max_counter.end() ? -1 : counter(m->second, c);
       if (v >= 0) std::printf(" %s=%lld", c, static_cast<long long>(v));
