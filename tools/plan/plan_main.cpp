@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
       "[--png PREFIX] [--no-shorten]\n"
       "       polibot-plan bench (--map FILE.map [--scen FILE.scen] | --random N [--density D] | "
       "--maze N) --json FILE [--budget S] [--png PREFIX] [--no-ompl]\n"
-      "       polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]\n";
+      "       polibot-plan drive --seed N --out DIR [--rocks K] [--max-steps S]\n"
+      "                          [--patch-keyframe-s S]   (0: full patches only, the default)\n";
   if (argc < 2) {
     std::fputs(usage, stderr);
     return 2;
