@@ -14,7 +14,7 @@ std::string default_geometry_path() {
 
 namespace {
 // vehicle: (and its motor:) mapping.
-void read_vehicle(core::ParamReader& r, VehicleParams& vp) {
+void read_vehicle(core::ParamReader& r, VehicleModelParams& vp) {
   core::ParamReader v = r.child("vehicle");
   vp.total_mass_kg = v.get_double("total_mass_kg", 1, 1000);
   auto inertia = v.get_double_list("inertia_kg_m2", 0.01, 1000, 3);

@@ -168,7 +168,7 @@ struct Vehicle::Impl {
   }
 };
 
-Vehicle::Vehicle(const VehicleParams& params, const VehicleGeometry& geometry,
+Vehicle::Vehicle(const VehicleModelParams& params, const VehicleGeometry& geometry,
                  const Terrain& terrain, const Pose3& start)
     : p_(params), geo_(geometry), terrain_(terrain), impl_(std::make_unique<Impl>()) {
   if (p_.total_mass_kg <= 0 || p_.sprocket_radius_m <= 0 || p_.wheel_samples < 4 ||

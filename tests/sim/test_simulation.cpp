@@ -253,7 +253,7 @@ TEST(SimFault, SilencedCanNodeSendsNoFramesInItsWindowOnly) {
 TEST(SimParams, HeaderDefaultsEqualTheShippedYaml) {
   const sim::SimParams y = params();
   const sim::SimParams d{};
-  const sim::VehicleParams &yv = y.vehicle, &dv = d.vehicle;
+  const sim::VehicleModelParams &yv = y.vehicle, &dv = d.vehicle;
 #define POLIBOT_EXPECT_SAME(field) EXPECT_EQ(d.field, y.field) << #field
 #define POLIBOT_EXPECT_SAME_V(field) EXPECT_EQ(dv.field, yv.field) << "vehicle." #field
   POLIBOT_EXPECT_SAME_V(total_mass_kg);

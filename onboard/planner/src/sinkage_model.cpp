@@ -20,12 +20,9 @@ VehicleParams vehicle_params_from_world(const core::World& w) {
 }
 
 std::array<BekkerParams, 3> soil_table_from_world(const core::World& w) {
-  std::array<BekkerParams, 3> t{};
-  for (int m = 0; m < 3; ++m) {
-    const core::WorldSoil& s = w.soils[m];  // WorldMaterial order = kMaterialPaved..Sand
-    t[m] = {s.n, s.k_c, s.k_phi, s.rigid};
-  }
-  return t;
+  // WorldMaterial order = kMaterialPaved..Sand
+  static_assert(core::kWorldMaterials == 3, "paved, gravel, sand");
+  return w.soils;
 }
 
 BekkerSinkageModel::BekkerSinkageModel(const VehicleParams& v, const std::array<BekkerParams, 3>& m)
@@ -53,10 +50,8 @@ class SuspensionSinkageModel final : public SinkageModel {
   SuspensionSinkageModel(const std::array<BekkerParams, 3>& materials, double gravity_m_s2,
                          const std::string& geometry_file)
       : service_(polibot::suspension::load_geometry(geometry_file), options(gravity_m_s2)) {
-    for (int m = 0; m < 3; ++m) {
-      rigid_[m] = materials[m].rigid;
-      soil_[m] = {materials[m].n, materials[m].k_c, materials[m].k_phi};
-    }
+    for (int m = 0; m < 3; ++m) rigid_[m] = materials[m].rigid;
+    soil_ = materials;
   }
   double sinkage_m(double long_slope_rad, double lat_slope_rad, int material) const override {
     const int m = conservative_material(material);
@@ -73,7 +68,7 @@ class SuspensionSinkageModel final : public SinkageModel {
   }
   polibot::suspension::SinkageService service_;
   std::array<bool, 3> rigid_{};
-  std::array<polibot::suspension::BekkerParams, 3> soil_{};
+  std::array<BekkerParams, 3> soil_{};  // = polibot::suspension::BekkerParams
 };
 }  // namespace
 std::unique_ptr<SinkageModel> make_suspension_sinkage_model(

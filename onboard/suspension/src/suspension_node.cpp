@@ -37,7 +37,7 @@ SuspensionNodeConfig read_suspension_params(core::ParamReader& p, const core::Wo
   const core::WorldSoil& sand = world.soils[core::kWorldSand];
   if (sand.rigid || !(sand.k_phi > 0.0))
     throw core::ParamError(world.source + ": soils.sand must be a soft soil with k_phi > 0");
-  c.sinkage_bekker = {sand.n, sand.k_c, sand.k_phi};
+  c.sinkage_bekker = sand;
   return c;
 }
 

@@ -25,7 +25,7 @@ struct SensorNoise {
 };
 
 struct SimParams {
-  VehicleParams vehicle;
+  VehicleModelParams vehicle;
   MaterialProps materials[kMaterialCount];
   SensorNoise noise;
   double battery_voltage_v = 25.2;  // 6S LiPo, charged

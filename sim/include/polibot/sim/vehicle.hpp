@@ -52,8 +52,10 @@ struct MotorParams {
   double viscous_friction_nm_s = 2e-5;  // motor shaft
 };
 
+// The Bullet model's numbers (masses, springs, belt, contact sampling, solver, motors); the
+// stated vehicle dimensions the onboard processes share are core::WorldVehicle (params/world.yaml).
 // Defaults = params/polibot_sim.yaml (test SimParams.HeaderDefaultsEqualTheShippedYaml).
-struct VehicleParams {
+struct VehicleModelParams {
   double gravity_m_s2 = 9.81;   // g: set from the world description (Scenario::gravity_m_s2)
   double total_mass_kg = 97.0;  // section 4.2.4.1
   double inertia_kg_m2[3] = {8.1, 6.3, 10.1};    // Table 4.12, whole vehicle about its CoG
@@ -114,7 +116,7 @@ struct Pose3 {
 
 class Vehicle {
  public:
-  Vehicle(const VehicleParams& params, const VehicleGeometry& geometry, const Terrain& terrain,
+  Vehicle(const VehicleModelParams& params, const VehicleGeometry& geometry, const Terrain& terrain,
           const Pose3& start);
   ~Vehicle();
   Vehicle(const Vehicle&) = delete;
@@ -140,7 +142,7 @@ class Vehicle {
   double sim_time_s() const { return time_s_; }
   const Terrain& terrain() const { return terrain_; }
   const VehicleGeometry& geometry() const { return geo_; }
-  const VehicleParams& params() const { return p_; }
+  const VehicleModelParams& params() const { return p_; }
   double hull_mass_kg() const { return hull_mass_; }
 
  private:
@@ -150,7 +152,7 @@ class Vehicle {
   void build_hinges();
   void mass_properties(double hull_inertia[3]);
   void side_forces(int s, double dt, const double duty[2], double vbus);
-  VehicleParams p_;
+  VehicleModelParams p_;
   VehicleGeometry geo_;
   const Terrain& terrain_;
   std::unique_ptr<Impl> impl_;

@@ -12,11 +12,13 @@ namespace polibot::core {
 // Materials of the soil table, also the planner's material-map codes and terrain classes.
 enum WorldMaterial : int { kWorldPaved = 0, kWorldGravel = 1, kWorldSand = 2, kWorldMaterials = 3 };
 
+// Bekker pressure-sinkage parameters of a soil (Eq. 3.76, units of thesis section 4.3): the one type
+// of the concept; planner::BekkerParams and suspension::BekkerParams name it too.
 struct WorldSoil {
-  bool rigid = false;  // no sinkage
-  double n = 1.0;      // Bekker sinkage exponent
+  double n = 1.0;      // Bekker sinkage exponent (> 0)
   double k_c = 0.0;    // cohesive modulus, kN/m^(n+1)
   double k_phi = 0.0;  // frictional modulus, kN/m^(n+2)
+  bool rigid = false;  // no sinkage (paved / bedrock)
 };
 
 struct WorldVehicle {

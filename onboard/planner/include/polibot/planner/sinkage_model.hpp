@@ -26,12 +26,7 @@ inline int conservative_material(int material) {
   return (material >= 0 && material <= 2) ? material : 2;
 }
 
-struct BekkerParams {
-  double n = 1.0;      // sinkage exponent
-  double k_c = 0.0;    // cohesive modulus, kN/m^(n+1)
-  double k_phi = 0.0;  // frictional modulus, kN/m^(n+2)
-  bool rigid = false;  // no sinkage (paved / bedrock)
-};
+using BekkerParams = core::WorldSoil;  // the world's soil table entry (one type per concept)
 
 struct VehicleParams {
   double mass_kg = 0;            // m

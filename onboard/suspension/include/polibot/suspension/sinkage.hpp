@@ -16,6 +16,7 @@
 // (a rigid track rests at the depth of its most loaded point).
 #include <array>
 
+#include "polibot/core/world.hpp"
 #include "polibot/suspension/geometry.hpp"
 
 namespace polibot::suspension {
@@ -25,11 +26,8 @@ namespace polibot::suspension {
 //   k_c    cohesive modulus,   kN / m^(n+1)
 //   k_phi  frictional modulus, kN / m^(n+2)
 // (The thesis prints kN/m^(n-1) and kN/m^(n-2); the standard Bekker units above are meant.)
-struct BekkerParams {
-  double n;
-  double k_c;
-  double k_phi;
-};
+// (rigid is not read here: a caller with a rigid soil does not ask for its sinkage.)
+using BekkerParams = core::WorldSoil;
 
 // Terrain parameters are inputs, not constants of this library: the planner passes its per-material
 // table (planner.yaml + the regolith of thesis section 4.3 from thesis-reference.json) and the
