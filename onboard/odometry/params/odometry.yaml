@@ -22,6 +22,7 @@ vehicle:
 
 initial_pose:
   source: fix                  # fix: the first POLIBOT_POSE_FIX; params: x_m, y_m, yaw_rad below
+  yaw_when_fix_has_none: wait  # first fix without yaw (GNSS): wait for one with yaw; params: yaw_rad below
   x_m: 0.0
   y_m: 0.0
   yaw_rad: 0.0

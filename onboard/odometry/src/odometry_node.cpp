@@ -75,6 +75,8 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   {
     core::ParamReader i = p.child("initial_pose");
     c.initial_pose_from_fix = i.get_enum("source", {"fix", "params"}) == "fix";
+    c.initial_yaw_from_params =
+        i.get_enum("yaw_when_fix_has_none", {"wait", "params"}) == "params";
     InitialState& s = c.initial;
     s.x_m = i.get_double("x_m", -1e7, 1e7);
     s.y_m = i.get_double("y_m", -1e7, 1e7);
@@ -217,7 +219,15 @@ void OdometryNode::align_step(int64_t now_us, bool enc_ok, bool imu_ok) {
                     std::abs(gyro_[1]) < config_.align_max_rate_rad_s &&
                     std::abs(gyro_[2]) < config_.align_max_rate_rad_s;
   if (enc_ok && imu_ok && gyro_fresh_) aligner_.add(now_us, slow, gyro_, accel_);
-  if (aligner_.aligned() && (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
+  // A heading guessed silently would be a wrong pose published with confidence: wait for it.
+  const bool fix_lacks_yaw = config_.initial_pose_from_fix && !have_fix_ && fix_pending_ &&
+                             !pending_fix_.has_yaw && !config_.initial_yaw_from_params;
+  if (aligner_.aligned() && fix_lacks_yaw) {
+    set_status(odometry_state_t::STATUS_INITIALIZING,
+               "aligned: the initial fix has no yaw; waiting for a POLIBOT_POSE_FIX with yaw "
+               "(initial_pose.yaw_when_fix_has_none: params takes yaw_rad)");
+  } else if (aligner_.aligned() &&
+             (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
     initialize_filter(now_us);
   } else if (!enc_ok || !imu_ok) {
     set_status(odometry_state_t::STATUS_INITIALIZING,

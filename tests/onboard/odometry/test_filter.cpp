@@ -273,3 +273,43 @@ TEST(OdometryNode, SteadyStateStepDoesNotAllocate) {
   EXPECT_GT(lcm.count, 1000);
   EXPECT_EQ(allocs, 0u);
 }
+
+namespace {
+// The run with a GNSS-like start: every fix until the filter is up carries no yaw.
+void run_with_fixes_without_yaw(OdometryNode& node, const SynthRun& run, core::NodeOutputs& out) {
+  for (size_t k = 0, fi = 0; k < run.truth.size(); ++k) {
+    const TruthSample& t = run.truth[k];
+    const int64_t tick = t.t_us + 5000;
+    while (fi < run.frames.size() && run.frames[fi].timestamp_us <= tick)
+      node.on_can(run.frames[fi++]);
+    if (k % 100 == 0) send_fix(node, make_fix(tick, t.x, t.y, 0.5));
+    node.step(tick, out);
+  }
+}
+}  // namespace
+
+// A fix without yaw must not start the filter on a guessed heading (it took yaw_rad 0 with
+// σ 0.01 and drove off the wrong way): it waits for a fix with yaw and says so.
+TEST(OdometryNode, FirstFixWithoutYawWaitsForAHeadingAndSaysSo) {
+  OdometryNode node(default_config());
+  Outputs o;
+  const SynthRun run = synth_tracks({{8, 0, 0, 0, 0}});  // still, aligned after align_s
+  run_with_fixes_without_yaw(node, run, o.out);
+  EXPECT_FALSE(node.filter().initialized());
+  EXPECT_TRUE(o.lcm.decode_all<pose_t>("POLIBOT_POSE").empty());
+  const auto st = o.lcm.decode_all<odometry_state_t>("POLIBOT_ODOMETRY");
+  ASSERT_FALSE(st.empty());
+  EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_INITIALIZING});
+  EXPECT_NE(st.back().detail.find("no yaw"), std::string::npos) << st.back().detail;
+}
+
+TEST(OdometryNode, FirstFixWithoutYawTakesTheParamsHeadingWhenConfigured) {
+  OdometryConfig c = default_config();
+  c.initial_yaw_from_params = true;
+  OdometryNode node(c);
+  Outputs o;
+  const SynthRun run = synth_tracks({{8, 0, 0, 0, 0}});
+  run_with_fixes_without_yaw(node, run, o.out);
+  EXPECT_TRUE(node.filter().initialized());
+  EXPECT_FALSE(o.lcm.decode_all<pose_t>("POLIBOT_POSE").empty());
+}

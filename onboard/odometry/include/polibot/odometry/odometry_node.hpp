@@ -41,6 +41,9 @@ struct OdometryConfig {
   double steady_track_accel_m_s2 = 0.05;  // tracks steadier than this (and |r| below the next)
   double steady_yaw_rate_rad_s = 0.1;     // ... make the accelerometer a tilt reference
   bool initial_pose_from_fix = true;
+  // A first fix without yaw (a GNSS position): false waits for a fix with yaw (status
+  // INITIALIZING with the reason), true takes initial.yaw_rad / yaw_std_rad for the heading.
+  bool initial_yaw_from_params = false;
   InitialState initial;    // pose part used when !initial_pose_from_fix
   bool fuse_fixes = true;  // false: a fix only initialises (dead reckoning after)
   int64_t fix_max_age_us = 1000000;
