@@ -252,7 +252,7 @@ class Injector {
   std::unique_ptr<polibot::can_bus::CanTransport> bus_;
   State st_;
   bool done_[kCount] = {};
-  int nan_bursts_ = 0;
+  int nan_bursts_ = 0, yaw_bursts_ = 0;
   int64_t silence_from_us_ = 0, silence_until_us_ = 0;
   int64_t imu_in_window_ = 0, imu_before_ = 0, imu_after_ = 0;
 };
@@ -276,7 +276,13 @@ void Injector::inject(Fault f, double t) {
       }
       break;
     case kHugeYaw:
-      pose(10.0, 10.0, 1e20);
+      // 3 now and 3 in each of the next 2 s, as the NaN poses: one lost datagram on a loaded host
+      // (the kernel's UDP receive-buffer drops, printed below) must not hide the fault
+      for (int k = 0; k < 3; ++k) pose(10.0, 10.0, 1e20);
+      if (++yaw_bursts_ < 3) {
+        done_[f] = false;
+        schedule_.at[f] = t + 1.0;
+      }
       break;
     case kAbsurdPatch: {
       auto p = std::make_unique<polibot::terrain_patch_t>();
