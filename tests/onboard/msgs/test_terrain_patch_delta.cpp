@@ -108,7 +108,8 @@ TEST(TerrainPatchDelta, RoundTripIsBitIdenticalToTheFullPatches) {
     if (i % 7 == 3) world.h[(gr + 20) * 400 + gc + 20] += 0.01f;  // one cell refined
     const terrain_patch_t& full = sender.patch(world, t, gr, gc);
     if (i >= 50 && i < 60)  // a shadow: 3 rows unseen
-      for (int r = 40; r < 43; ++r) std::fill(sender.w.row(r), sender.w.row(r) + kCells, msgs::kUnknownHeight);
+      for (int r = 40; r < 43; ++r)
+        std::fill(sender.w.row(r), sender.w.row(r) + kCells, msgs::kUnknownHeight);
     if (i == 73) sender.w.row(5)[5] = std::numeric_limits<float>::quiet_NaN();
     send(enc, full, dec);
     const auto b = bytes_of(full);
