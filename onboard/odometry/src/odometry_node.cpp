@@ -75,8 +75,7 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   {
     core::ParamReader i = p.child("initial_pose");
     c.initial_pose_from_fix = i.get_enum("source", {"fix", "params"}) == "fix";
-    c.initial_yaw_from_params =
-        i.get_enum("yaw_when_fix_has_none", {"wait", "params"}) == "params";
+    c.initial_yaw_from_params = i.get_enum("yaw_when_fix_has_none", {"wait", "params"}) == "params";
     InitialState& s = c.initial;
     s.x_m = i.get_double("x_m", -1e7, 1e7);
     s.y_m = i.get_double("y_m", -1e7, 1e7);
@@ -226,8 +225,7 @@ void OdometryNode::align_step(int64_t now_us, bool enc_ok, bool imu_ok) {
     set_status(odometry_state_t::STATUS_INITIALIZING,
                "aligned: the initial fix has no yaw; waiting for a POLIBOT_POSE_FIX with yaw "
                "(initial_pose.yaw_when_fix_has_none: params takes yaw_rad)");
-  } else if (aligner_.aligned() &&
-             (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
+  } else if (aligner_.aligned() && (!config_.initial_pose_from_fix || have_fix_ || fix_pending_)) {
     initialize_filter(now_us);
   } else if (!enc_ok || !imu_ok) {
     set_status(odometry_state_t::STATUS_INITIALIZING,
