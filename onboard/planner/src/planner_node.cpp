@@ -519,7 +519,6 @@ int PlannerNode::spread_felt_class(int mat) {
 }
 
 void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
-  region_id_ = static_cast<uint8_t>(region_id_ % 255 + 1);  // 1..255: this region's cells
   if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
       1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
     return;
@@ -535,7 +534,7 @@ void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
           std::hypot(px - cfg_.goal_m[0], py - cfg_.goal_m[1]) <= kKeepM)
         continue;
       grid_.obstacle[i] = 1;
-      soft_obstacle_[i] = region_id_;
+      soft_obstacle_[i] = 1;
       ++n;
     }
   if (n > 0) update_clearance(grid_, clearance_ws_);

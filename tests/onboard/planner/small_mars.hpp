@@ -1,9 +1,17 @@
 #pragma once
 // The small synthetic map the planner-node tests drive on (60 m at 0.25 m, start-goal 35-45 m,
 // seed 3): one definition so the tests use the same map.
+#include "polibot/core/world.hpp"
 #include "polibot/maps/mars_terrain.hpp"
 
 namespace polibot::planner::testing {
+
+// The shipped world description with Mars gravity (the planner's sinkage cost on Mars).
+inline core::World mars_world() {
+  core::World w = core::load_world(core::default_world_path());
+  w.gravity_m_s2 = 3.721;
+  return w;
+}
 
 inline maps::MarsTerrainParams small_mars_params() {
   maps::MarsTerrainParams p;

@@ -26,12 +26,7 @@ using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
 
 namespace {
-// The shipped world description with Mars gravity (the planner's sinkage cost on Mars).
-polibot::core::World mars_world() {
-  polibot::core::World w = polibot::core::load_world(polibot::core::default_world_path());
-  w.gravity_m_s2 = 3.721;
-  return w;
-}
+using pp::testing::mars_world;
 
 class RecordingCan : public polibot::core::CanSink {
  public:

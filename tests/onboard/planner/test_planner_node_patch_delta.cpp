@@ -29,20 +29,7 @@ using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
 
 namespace {
-polibot::core::World mars_world() {
-  polibot::core::World w = polibot::core::load_world(polibot::core::default_world_path());
-  w.gravity_m_s2 = 3.721;
-  return w;
-}
-
-class RecordingCan : public polibot::core::CanSink {
- public:
-  bool send(const polibot::can::CanFrame& f) override {
-    frames.push_back(f);
-    return true;
-  }
-  std::vector<polibot::can::CanFrame> frames;
-};
+using pp::testing::mars_world;
 
 struct Scenario {
   std::string dir;
@@ -120,7 +107,7 @@ LoopRun drive(Patches mode) {
   const maps::Dtm& truth = sc.truth;
   pp::PlannerNode node(config());
   RecordingSink lcm;
-  RecordingCan can;
+  polibot::core::RecordingCanSink can(1000000);
   NodeOutputs out{lcm, can};
   pp::TrackKinematics k;
   const auto v = pp::vehicle_params_from_world(mars_world());
@@ -180,7 +167,7 @@ LoopRun drive(Patches mode) {
                       &vv, &w);
     for (int s = 0; s < 10; ++s) pp::integrate_pose(vv, w, 0.01, &x, &y, &yaw);
   }
-  run.frames = can.frames;
+  run.frames = can.frames_;
   run.keyframes = stream.keyframes();
   run.deltas = stream.deltas();
   run.deltas_applied = counter(node, "patch_deltas_applied");

@@ -192,8 +192,7 @@ class PlannerNode final : public core::Node {
   std::vector<int8_t> spread_mark_;     // softest class spread to each cell so far (-1 none)
   std::vector<uint8_t> felt_mark_;      // 1 = a felt cell (the spread never overrides it)
   maps::ClearanceTransform clearance_ws_;  // clearance after obstacle changes, no allocation
-  std::vector<uint8_t> soft_obstacle_;  // region id (1..255) that made the cell an obstacle, 0 none
-  uint8_t region_id_ = 0;
+  std::vector<uint8_t> soft_obstacle_;  // 1: an avoided sand region made the cell an obstacle
   int last_spread_ = 0;                           // cells the last class softened by spreading
   bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
   double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
