@@ -114,7 +114,11 @@ patch_rate_hz: 2.0
 patch_size_m: 40.0
 # A full patch (POLIBOT_TERRAIN_PATCH) every this many s, in between only the changed cells
 # (POLIBOT_TERRAIN_PATCH_DELTA); 0 = full patches only (as before the deltas). --patch-keyframe-s.
-patch_keyframe_s: 5.0
+# 10 s: a keyframe is ~100 kB, a delta ~0.5 kB; every 5 s the keyframes were 9.6 MB of an
+# 8-minute demo log, every 10 s 4.8 MB. Not longer: after a lost delta (a UDP drop under load) the
+# receivers ignore deltas until the next keyframe, and the suspension falls back to flat ground
+# 2 s after its last good patch; a late joiner (restart, lcm-spy) waits for the next keyframe too.
+patch_keyframe_s: 10.0
 # Every patch a full one for the first this many s: the onboard processes start with the simulator
 # but are ready a few sim seconds later (init at 8x pace), their first patch must not wait for the
 # next keyframe (measured: the planner missed the first keyframe and drove 5 s without one).

@@ -5,11 +5,15 @@
 //               [--mode realtime|lockstep] [--duration S] [--speed-factor X]
 //               [--candump FILE] [--lcm-log FILE]
 //               [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M] [--pose-fix-yaw-noise RAD]
-//               [--pose-fix-until S]   (see polibot::sim::PoseOutput)
+//               [--pose-fix-until S] [--truth-rate HZ]   (see polibot::sim::PoseOutput)
 //               [--silence-can NODE:FROM_S:DURATION_S]   (fault injection: no frames of NODE =
 //               motor_left|motor_right|imu|loadcell on the bus in that window of sim time)
 //               [--patch-keyframe-s S]   (a full terrain patch every S s, deltas in between;
 //               0 = full patches only; default: patch_keyframe_s of the params file)
+//               [--output-queue-kib K]   (realtime: frames and messages leave through a K KiB ring
+//               drained by an I/O thread, default 8192; 0: sent inside the step)
+//               [--rt-priority P]   (SCHED_FIFO priority P of the stepping thread; a warning and
+//               the default scheduler where it is not permitted)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //                        [--png-dir DIR | --no-png]   (default: PNGs next to the JSON)
 //
@@ -35,6 +39,8 @@
 
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/core/output_queue.hpp"
+#include "polibot/core/realtime.hpp"
 #include "polibot/core/resources.hpp"
 #include "polibot/core/timing_stats.hpp"
 #include "polibot/sim/simulation.hpp"
@@ -107,8 +113,10 @@ int usage() {
       "                   [--mode realtime|lockstep] [--duration S] [--speed-factor X]\n"
       "                   [--candump FILE] [--lcm-log FILE]\n"
       "                   [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M]\n"
-      "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S]\n"
+      "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S] [--truth-rate HZ]\n"
       "                   [--silence-can NODE:FROM_S:DURATION_S] [--patch-keyframe-s S]\n"
+      "                   [--output-queue-kib K]   (realtime sends off the step thread; 0: in it)\n"
+      "                   [--rt-priority P]   (SCHED_FIFO priority of the stepping thread)\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n"
       "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n");
   return 2;
@@ -166,6 +174,8 @@ struct RunArgs {
   polibot::sim::PoseOutput pose_output;
   polibot::sim::CanSilence silence;
   double patch_keyframe_s = -1.0;  // < 0: the params file's
+  double output_queue_kib = 8192;  // realtime output ring; 0: send inside the step
+  double rt_priority = 0;          // SCHED_FIFO priority of the stepping thread; 0: default
 };
 
 // false: unknown flag (usage).
@@ -206,25 +216,37 @@ bool parse_run_args(int argc, char** argv, RunArgs& r) {
       r.pose_output.fix_yaw_noise_rad = std::stod(next());
     else if (a == "--pose-fix-until")
       r.pose_output.fix_until_s = std::stod(next());
+    else if (a == "--truth-rate")
+      r.pose_output.truth_rate_hz = number_arg(a, next());
     else if (a == "--silence-can")
       r.silence = silence_arg(next());
     else if (a == "--patch-keyframe-s")
       r.patch_keyframe_s = number_arg(a, next());
+    else if (a == "--output-queue-kib")
+      r.output_queue_kib = number_arg(a, next());
+    else if (a == "--rt-priority")
+      r.rt_priority = number_arg(a, next());
     else
       return false;
   }
   return true;
 }
 
+struct LoopStats {
+  int64_t steps = 0;
+  int64_t overruns = 0;  // steps whose wall time x speed factor exceeded the physics step
+};
+
 // The stepping loop: CAN in, one step, timing / overruns into the health message, pacing.
-void run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport* transport,
-              BusSink& bus, polibot::core::MessageSink* out, bool realtime, double speed_factor) {
+LoopStats run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport* transport,
+                   polibot::core::CanSink& bus, polibot::core::MessageSink* out,
+                   polibot::core::OutputQueue* queue, bool realtime, double speed_factor) {
   CanFrame rx[64];
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_rtf_wall = wall0;
   int64_t last_rtf_sim = 0;
   polibot::core::TimingStats timing;
-  int64_t overruns = 0;
+  int64_t overruns = 0, steps = 0;
   while (!sim.done() && !g_stop.load()) {
     const auto s0 = std::chrono::steady_clock::now();
     if (transport) {
@@ -236,6 +258,7 @@ void run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport* tra
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - s0)
             .count();
     timing.add(step_us);
+    ++steps;
     if (realtime && step_us * speed_factor > sim.step_us()) ++overruns;
     if (sim.now_us() % 1000000 == 0) {  // report interval of the health message
       rusage ru{};
@@ -259,75 +282,103 @@ void run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport* tra
       if (realtime) {
         const auto target =
             wall0 + std::chrono::microseconds(static_cast<int64_t>(sim.now_us() / speed_factor));
+        if (queue) queue->wake();  // the sends of this 10 ms frame, while we sleep
         std::this_thread::sleep_until(target);
       }
     }
   }
+  return {steps, overruns};
 }
 
 }  // namespace
 
-int main(int argc, char** argv) try {
-  if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
-  RunArgs args;
-  if (!parse_run_args(argc, argv, args)) return usage();
-  const std::string& mode = args.mode;
-  const double speed_factor = args.speed_factor;
-  std::string scenario_path = args.scenario_path, params_path = args.params_path;
-  const std::string &world_path = args.world_path, &can_url = args.can_url, &lcm_url = args.lcm_url;
-  const std::string &candump_path = args.candump_path, &lcm_log_path = args.lcm_log_path;
-  const double duration = args.duration;
-  const polibot::sim::PoseOutput& pose_output = args.pose_output;
-  if (scenario_path.empty() || (mode != "realtime" && mode != "lockstep") || speed_factor <= 0)
-    return usage();
-
-  // A scenario is a file, or the name of a shipped one (share/polibot/scenarios/NAME.yaml).
-  if (!std::filesystem::exists(scenario_path) && scenario_path.find('/') == std::string::npos)
-    scenario_path = polibot::core::find_share("scenarios/" + scenario_path + ".yaml");
-  if (params_path.empty()) params_path = polibot::sim::default_params_path();
-  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, world_path);
-  if (duration > 0) sc.duration_s = duration;
-  polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
-  if (args.patch_keyframe_s >= 0) params.patch_keyframe_s = args.patch_keyframe_s;
-  polibot::sim::Simulation sim(sc, params);
-  if (!(pose_output.fix_rate_hz >= 0 && pose_output.fix_noise_m >= 0 &&
-        pose_output.fix_yaw_noise_rad >= 0))
-    throw std::runtime_error("--pose-fix-*: rates and noise must be >= 0");
-  sim.set_pose_output(pose_output);
-  sim.set_can_silence(args.silence);
-
+// Where the simulator's frames and messages go: CAN transport + candump log, live LCM + the
+// simulator's own LCM log, and in realtime mode the OutputQueue in front of them. Members are
+// declared in construction order (the queue last: it is destroyed, drained, first).
+struct Outputs {
   std::unique_ptr<polibot::can_bus::CanTransport> transport;
-  if (can_url != "none") transport = polibot::can_bus::open_can_transport(can_url);
   std::unique_ptr<polibot::can_bus::CandumpLogWriter> candump;
-  if (!candump_path.empty())
-    candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(candump_path, "vcan0");
   BusSink bus;
-  bus.transport = transport.get();
-  bus.log = candump.get();
-
   std::unique_ptr<lcm::LCM> lcm;
   std::unique_ptr<polibot::core::LcmSink> lcm_sink;
   std::unique_ptr<polibot::core::LcmLogSink> log_sink;
-  if (lcm_url != "none") {
-    lcm = std::make_unique<lcm::LCM>(lcm_url);
-    if (!lcm->good()) throw std::runtime_error("LCM init failed for " + lcm_url);
-    lcm_sink = std::make_unique<polibot::core::LcmSink>(*lcm);
-  }
-  if (!lcm_log_path.empty()) log_sink = std::make_unique<polibot::core::LcmLogSink>(lcm_log_path);
   TeeSink tee;
-  tee.a = lcm_sink.get();
-  tee.b = log_sink.get();
-  polibot::core::MessageSink* out = (tee.a || tee.b) ? &tee : nullptr;
+  std::unique_ptr<polibot::core::OutputQueue> queue;
+  polibot::core::CanSink* can = nullptr;       // what the loop sends frames to
+  polibot::core::MessageSink* msgs = nullptr;  // what the loop publishes to (null: nowhere)
+};
 
+void open_outputs(const RunArgs& args, Outputs& o) {
+  if (args.can_url != "none") o.transport = polibot::can_bus::open_can_transport(args.can_url);
+  if (!args.candump_path.empty())
+    o.candump = std::make_unique<polibot::can_bus::CandumpLogWriter>(args.candump_path, "vcan0");
+  o.bus.transport = o.transport.get();
+  o.bus.log = o.candump.get();
+  if (args.lcm_url != "none") {
+    o.lcm = std::make_unique<lcm::LCM>(args.lcm_url);
+    if (!o.lcm->good()) throw std::runtime_error("LCM init failed for " + args.lcm_url);
+    o.lcm_sink = std::make_unique<polibot::core::LcmSink>(*o.lcm);
+  }
+  if (!args.lcm_log_path.empty())
+    o.log_sink = std::make_unique<polibot::core::LcmLogSink>(args.lcm_log_path);
+  o.tee.a = o.lcm_sink.get();
+  o.tee.b = o.log_sink.get();
+  o.can = &o.bus;
+  o.msgs = (o.tee.a || o.tee.b) ? &o.tee : nullptr;
+  // Realtime: the sends leave the stepping thread through a fixed ring drained by one I/O thread
+  // (polibot::core::OutputQueue), so a sensor step does not pay 7 CAN + 2-3 LCM send syscalls
+  // inside its 125 us slot (1 ms at 8x). Lockstep keeps the sends in the step (same bytes either
+  // way; the queue keeps the order). Default 8 MiB: ~80 full terrain patches;
+  // --output-queue-kib 0 sends inside the step (the trade-off in sim/README.md). The transport's
+  // send (I/O thread) and receive (stepping thread) touch disjoint state.
+  if (!(args.output_queue_kib == 0 ||
+        (args.output_queue_kib >= 4 && args.output_queue_kib <= 1 << 20)))
+    throw std::runtime_error("--output-queue-kib: 0 (no queue) or 4..1048576");
+  if (args.mode == "realtime" && args.output_queue_kib > 0) {
+    o.queue = std::make_unique<polibot::core::OutputQueue>(
+        static_cast<size_t>(args.output_queue_kib) << 10, &o.bus, o.msgs);
+    o.can = &o.queue->can_sink();
+    if (o.msgs) o.msgs = &o.queue->message_sink();
+  }
+}
+
+// The simulator is the world: on a machine it shares with the stack it must not be preempted by
+// the processes it wakes with every frame. Applied to this thread only, after the output queue's
+// I/O thread exists (that one keeps the default scheduler: its latency matters less).
+void set_scheduling(const RunArgs& args) {
+  if (!(args.rt_priority >= 0 && args.rt_priority <= 99))
+    throw std::runtime_error("--rt-priority: 0 (default scheduler) or 1..99");
+  if (args.rt_priority > 0) {
+    const polibot::core::RealtimeResult rt =
+        polibot::core::setup_realtime(false, static_cast<int>(args.rt_priority));
+    if (!rt.warnings.empty()) std::fprintf(stderr, "polibot-sim: %s\n", rt.warnings.c_str());
+  }
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  const auto wall0 = std::chrono::steady_clock::now();
-  run_loop(sim, transport.get(), bus, out, mode == "realtime", speed_factor);
-  if (candump) candump->flush();
-  candump.reset();   // closes the candump log
-  log_sink.reset();  // closes the LCM log (whole events only)
+}
+
+// Drains and closes every output (whole records only), then reports the run on stderr.
+void close_and_report(const RunArgs& args, const polibot::sim::Simulation& sim,
+                      const std::string& name, const LoopStats& loop, Outputs& o, double wall) {
+  if (o.queue) {
+    o.queue->drain();
+    std::fprintf(stderr,
+                 "polibot-sim: output queue: %lld records, high water %zu of %zu KiB, %lld waits "
+                 "for space\n",
+                 static_cast<long long>(o.queue->records()), o.queue->high_water_bytes() >> 10,
+                 o.queue->capacity_bytes() >> 10, static_cast<long long>(o.queue->waits()));
+    o.queue.reset();  // joins the I/O thread: every frame and message has been sent
+  }
+  if (args.mode == "realtime")
+    std::fprintf(stderr, "polibot-sim: %lld of %lld steps over their %.0f us budget (%.2f %%)\n",
+                 static_cast<long long>(loop.overruns), static_cast<long long>(loop.steps),
+                 sim.step_us() / args.speed_factor,
+                 loop.steps > 0 ? 100.0 * static_cast<double>(loop.overruns) / loop.steps : 0.0);
+  if (o.candump) o.candump->flush();
+  o.candump.reset();   // closes the candump log
+  o.log_sink.reset();  // closes the LCM log (whole events only)
   if (g_stop.load()) std::fprintf(stderr, "polibot-sim: stopped by signal\n");
   if (args.silence.until_us > args.silence.from_us)
     std::fprintf(stderr, "polibot-sim: CAN node silenced %.1f..%.1f s: %llu frames not sent\n",
@@ -336,14 +387,50 @@ int main(int argc, char** argv) try {
   std::fprintf(stderr, "polibot-sim: terrain patches: %lld keyframes, %lld deltas\n",
                static_cast<long long>(sim.patch_keyframes()),
                static_cast<long long>(sim.patch_deltas()));
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   std::fprintf(stderr,
                "polibot-sim: %s %.1f s simulated in %.2f s wall (RTF %.1f), %llu CAN frames, %llu "
                "commands\n",
-               sc.name.c_str(), sim.now_us() * 1e-6, wall, sim.now_us() * 1e-6 / wall,
+               name.c_str(), sim.now_us() * 1e-6, wall, sim.now_us() * 1e-6 / wall,
                static_cast<unsigned long long>(sim.frames_sent()),
                static_cast<unsigned long long>(sim.commands_received()));
+}
+
+int main(int argc, char** argv) try {
+  if (argc >= 2 && std::strcmp(argv[1], "validate") == 0) return validate(argc, argv);
+  RunArgs args;
+  if (!parse_run_args(argc, argv, args)) return usage();
+  const polibot::sim::PoseOutput& pose_output = args.pose_output;
+  std::string scenario_path = args.scenario_path, params_path = args.params_path;
+  if (scenario_path.empty() || (args.mode != "realtime" && args.mode != "lockstep") ||
+      args.speed_factor <= 0)
+    return usage();
+
+  // A scenario is a file, or the name of a shipped one (share/polibot/scenarios/NAME.yaml).
+  if (!std::filesystem::exists(scenario_path) && scenario_path.find('/') == std::string::npos)
+    scenario_path = polibot::core::find_share("scenarios/" + scenario_path + ".yaml");
+  if (params_path.empty()) params_path = polibot::sim::default_params_path();
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, args.world_path);
+  if (args.duration > 0) sc.duration_s = args.duration;
+  polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
+  if (args.patch_keyframe_s >= 0) params.patch_keyframe_s = args.patch_keyframe_s;
+  polibot::sim::Simulation sim(sc, params);
+  if (!(pose_output.fix_rate_hz >= 0 && pose_output.fix_noise_m >= 0 &&
+        pose_output.fix_yaw_noise_rad >= 0))
+    throw std::runtime_error("--pose-fix-*: rates and noise must be >= 0");
+  if (!(pose_output.truth_rate_hz >= 0 && pose_output.truth_rate_hz <= params.sensor_rate_hz))
+    throw std::runtime_error("--truth-rate: 0 (every sensor tick) or up to the sensor rate");
+  sim.set_pose_output(pose_output);
+  sim.set_can_silence(args.silence);
+
+  Outputs out;
+  open_outputs(args, out);
+  set_scheduling(args);
+  const auto wall0 = std::chrono::steady_clock::now();
+  const LoopStats loop = run_loop(sim, out.transport.get(), *out.can, out.msgs, out.queue.get(),
+                                  args.mode == "realtime", args.speed_factor);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  close_and_report(args, sim, sc.name, loop, out, wall);
   return 0;
 } catch (const std::exception& e) {
   std::fprintf(stderr, "polibot-sim: %s\n", e.what());

@@ -287,6 +287,7 @@ void Simulation::sense(core::CanSink* /*can*/, core::MessageSink* /*lcm*/) {
 void Simulation::set_pose_output(const PoseOutput& o) {
   pose_output_ = o;
   next_fix_us_ = now_us_;
+  next_truth_us_ = now_us_;
 }
 
 void Simulation::publish_lcm(core::MessageSink* lcm) {
@@ -322,7 +323,12 @@ void Simulation::publish_lcm(core::MessageSink* lcm) {
         t.contacts > 0 ? t.material : polibot::sim_ground_truth_t::MATERIAL_UNKNOWN;
   }
   L.truth.distance_travelled_m = distance_m_;
-  lcm->publish(msgs::kSimTruth, L.truth);
+  if (pose_output_.truth_rate_hz <= 0) {
+    lcm->publish(msgs::kSimTruth, L.truth);
+  } else if (now_us_ >= next_truth_us_) {
+    next_truth_us_ += static_cast<int64_t>(std::llround(1e6 / pose_output_.truth_rate_hz));
+    lcm->publish(msgs::kSimTruth, L.truth);
+  }
   publish_pose(lcm, p);
   publish_patch(lcm, p);
   // Health, 1 Hz.

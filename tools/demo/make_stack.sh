@@ -15,6 +15,11 @@
 #       sim_silence=NODE:FROM_S:DURATION_S (polibot-sim --silence-can: a CAN node silent, issue 16),
 #       patch_keyframe_s=S (polibot-sim --patch-keyframe-s: a full terrain patch every S s, deltas
 #       between; 0 = full patches only; default: the simulator's params file, 5 s),
+#       sim_rt_priority=P (polibot-sim --rt-priority: SCHED_FIFO priority of the simulator's
+#       stepping thread; default 0, the default scheduler: on an overloaded machine a FIFO
+#       simulator keeps the world's pace while the stack falls behind and loses datagrams —
+#       test_system_faults failed 3 of 3 runs with 20 on a loaded 2-core machine, passed with 0),
+#       truth_rate=HZ (polibot-sim --truth-rate: POLIBOT_SIM_TRUTH rate; default every sensor tick),
 #       log_exclude=REGEX (lcm-logger -v -c REGEX: polibot.lcmlog without the channels whose whole
 #       name matches; default: every channel),
 #       localization=odometry|sim (run_demo.sh: odometry; default here sim, as the system tests
@@ -27,7 +32,7 @@ mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
 sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=sim
-sim_silence=; patch_keyframe_s=; log_exclude=
+sim_silence=; patch_keyframe_s=; log_exclude=; sim_rt_priority=0; truth_rate=
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
@@ -36,7 +41,8 @@ for kv in "$@"; do
     sim_can) sim_can="$v" ;; sim_lcm) sim_lcm="$v" ;;
     planner_params) planner_params="$v" ;; sim_lcm_log) sim_lcm_log="$v" ;;
     sim_silence) sim_silence="$v" ;; patch_keyframe_s) patch_keyframe_s="$v" ;;
-    log_exclude) log_exclude="$v" ;;
+    log_exclude) log_exclude="$v" ;; sim_rt_priority) sim_rt_priority="$v" ;;
+    truth_rate) truth_rate="$v" ;;
     without_sim) without_sim="$v" ;; localization) localization="$v" ;; world) world="$v" ;;
     *) echo "make_stack.sh: unknown key $k" >&2; exit 2 ;;
   esac
@@ -48,6 +54,8 @@ candump_args=""; [ "$candump" = 1 ] && candump_args=", --candump, $OUT/can.log"
 monitor_args=""; [ "$candump" = 1 ] && monitor_args=", --candump, $OUT/can.log"
 [ -n "$sim_lcm_log" ] && candump_args="$candump_args, --lcm-log, $sim_lcm_log"
 [ -n "$sim_silence" ] && candump_args="$candump_args, --silence-can, \"$sim_silence\""
+[ "$sim_rt_priority" != 0 ] && candump_args="$candump_args, --rt-priority, \"$sim_rt_priority\""
+[ -n "$truth_rate" ] && candump_args="$candump_args, --truth-rate, \"$truth_rate\""
 [ -n "$patch_keyframe_s" ] && candump_args="$candump_args, --patch-keyframe-s, \"$patch_keyframe_s\""
 planner_args=""; [ -n "$planner_params" ] && planner_args=", --params, $planner_params"
 logger_args=""; [ -n "$log_exclude" ] && logger_args=", -v, -c, \"$log_exclude\""

@@ -46,6 +46,10 @@ echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"
 # POLIBOT_DEMO_LOG_EXCLUDE=REGEX: polibot.lcmlog without the channels whose whole name matches
 # (lcm-logger -v -c REGEX; README "Logging"); default every channel.
 [ -n "${POLIBOT_DEMO_LOG_EXCLUDE:-}" ] && extra+=("log_exclude=$POLIBOT_DEMO_LOG_EXCLUDE")
+# The simulator's truth (scoring only: drift, slip, metres on sand) at 20 Hz, not the sensors'
+# 100 Hz: 4 MB instead of 19 MB of the log; the monitor scores the poses and slips whose time
+# stamps the truth has (POLIBOT_DEMO_TRUTH_RATE=0: every sensor tick).
+extra+=("truth_rate=${POLIBOT_DEMO_TRUTH_RATE:-20}")
 bash "$here/make_stack.sh" "$B" "$OUT" "can=$can" "speed=${POLIBOT_DEMO_SPEED:-8}" \
   "localization=${POLIBOT_DEMO_LOCALIZATION:-odometry}" "scenario=$scenario" "${extra[@]}" >/dev/null
 set +e

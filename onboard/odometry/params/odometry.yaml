@@ -1,6 +1,8 @@
 # polibot-odometry parameters (read with polibot::core::ParamReader; every key required).
 rate_hz: 100.0                 # filter step = the sensor frame rate
-publish_hz: 50.0               # POLIBOT_POSE and POLIBOT_ODOMETRY
+publish_hz: 50.0               # POLIBOT_POSE
+state_publish_hz: 10.0         # POLIBOT_ODOMETRY (the full estimate, 580 B: at 50 Hz 14 MB of an
+                               # 8-minute demo log; the planner reads only its hazard flag)
 stale_timeout_s: 0.1           # an encoder / IMU frame older than this is stale
 align_s: 5.0                   # rest time at start-up for the gyro bias, roll and pitch
 align_max_speed_m_s: 0.05      # alignment tolerates a slow creep (motors off on a slope) ...

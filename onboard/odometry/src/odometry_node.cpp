@@ -50,6 +50,8 @@ OdometryConfig read_odometry_params(core::ParamReader& p) {
   c.rate_hz = p.get_double("rate_hz", 10, 1000);
   const double publish_hz = p.get_double("publish_hz", 1, c.rate_hz);
   c.publish_every_steps = std::max(1, static_cast<int>(std::lround(c.rate_hz / publish_hz)));
+  const double state_hz = p.get_double("state_publish_hz", 0.1, c.rate_hz);
+  c.state_publish_every_steps = std::max(1, static_cast<int>(std::lround(c.rate_hz / state_hz)));
   c.stale_us = static_cast<int64_t>(std::llround(p.get_double("stale_timeout_s", 0.005, 10) * 1e6));
   c.align_s = p.get_double("align_s", 0.0, 600.0);
   c.stationary_speed_m_s = p.get_double("stationary_speed_m_s", 0.0, 1.0);
@@ -186,6 +188,7 @@ bool OdometryNode::encoders_fresh(int64_t now_us) const {
 }
 
 void OdometryNode::step(int64_t now_us, core::NodeOutputs& out) {
+  const int64_t prev_us = last_step_us_;
   const double dt = last_step_us_ < 0 ? 0.0 : static_cast<double>(now_us - last_step_us_) * 1e-6;
   last_step_us_ = now_us;
   const bool enc_ok = encoders_fresh(now_us);
@@ -203,8 +206,18 @@ void OdometryNode::step(int64_t now_us, core::NodeOutputs& out) {
     t.fresh = false;
   }
   gyro_fresh_ = accel_fresh_ = false;
-  if (steps_ % config_.publish_every_steps == 0) publish(now_us, out);
+  publish(due(prev_us, now_us, config_.state_publish_every_steps),
+          due(prev_us, now_us, config_.publish_every_steps), now_us, out);
   ++steps_;
+}
+
+// Publishing instants are the multiples of the period on the node's clock, not every n-th step
+// from whenever the node started: messages then share time stamps with other sources sampled on
+// the same clock (the simulator's truth at 20 Hz matches every POLIBOT_ODOMETRY at 10 Hz).
+bool OdometryNode::due(int64_t prev_us, int64_t now_us, int every_steps) const {
+  if (prev_us < 0) return true;
+  const int64_t period = std::max<int64_t>(1, std::llround(1e6 * every_steps / config_.rate_hz));
+  return now_us / period != prev_us / period;
 }
 
 void OdometryNode::align_step(int64_t now_us, bool enc_ok, bool imu_ok) {
@@ -408,11 +421,15 @@ void OdometryNode::set_status(int8_t status, const char* detail) {
   state_msg_.detail.assign(detail);  // fits the reserved capacity: no allocation
 }
 
-void OdometryNode::publish(int64_t now_us, core::NodeOutputs& out) {
+void OdometryNode::publish(bool state, bool pose, int64_t now_us, core::NodeOutputs& out) {
+  if (state) publish_state(now_us, out);
+  if (pose) publish_pose(now_us, out);
+}
+
+void OdometryNode::publish_state(int64_t now_us, core::NodeOutputs& out) {
   odometry_state_t& m = state_msg_;
   const StateVector& x = ekf_.state();
   const StateMatrix& P = ekf_.covariance();
-  const bool init = ekf_.initialized();
   m.utime = now_us;
   m.position_m[0] = x[kX];
   m.position_m[1] = x[kY];
@@ -452,7 +469,12 @@ void OdometryNode::publish(int64_t now_us, core::NodeOutputs& out) {
   m.encoder_gyro_pose[2] = enc_gyro_pose_.yaw_rad;
   m.distance_m = distance_m_;
   out.lcm.publish(msgs::kOdometry, m);
-  if (!init || status_ == odometry_state_t::STATUS_DIVERGED) return;
+}
+
+void OdometryNode::publish_pose(int64_t now_us, core::NodeOutputs& out) {
+  const StateVector& x = ekf_.state();
+  const StateMatrix& P = ekf_.covariance();
+  if (!ekf_.initialized() || status_ == odometry_state_t::STATUS_DIVERGED) return;
   pose_t& p = pose_msg_;
   p.utime = now_us;
   p.position_m[0] = x[kX];

@@ -32,6 +32,7 @@ constexpr const char* kChTerrain = msgs::kTerrain;
 constexpr const char* kChStatus = msgs::kPlannerStatus;
 constexpr const char* kChGlobal = msgs::kPathGlobal;
 constexpr const char* kChLocal = msgs::kPathLocal;
+constexpr int kLocalPathCapacity = 1024;  // points of the local planner's path buffer
 constexpr const char* kChDrive = msgs::kDriveCommand;
 constexpr const char* kChOdometry = msgs::kOdometry;
 
@@ -237,7 +238,8 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
   patch_ = std::make_unique<msgs::TerrainPatchDecoder>();
-  local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
+  // The local planner's own capacity, independent of the message's (publish_path decimates).
+  local_ = std::make_unique<LocalPlanner>(cfg_.local, kLocalPathCapacity);
   if (cfg_.terrain_avoid_sinkage_mm > 0) local_->set_terrain_mask(&soft_obstacle_);
   gpath_.reserve(static_cast<size_t>(16) * (grid_.rows + grid_.cols) + 64);
   // Strings decoded/assigned in the loop get their capacity now (no allocation later).

@@ -5,3 +5,4 @@ polibot_add_gtest(test_core_timing test_timing_stats.cpp test_clock.cpp LIBS pol
 polibot_add_gtest(test_core_node_runner test_node_runner.cpp LIBS polibot_node_runner NETNS TIMEOUT 60)
 polibot_add_gtest(test_core_world test_world.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_params_hostile test_params_hostile.cpp LIBS polibot_core)
+polibot_add_gtest(test_core_output_queue test_output_queue.cpp LIBS polibot_node_runner)

@@ -39,7 +39,7 @@ struct SimParams {
   double patch_rate_hz = 2.0;
   double patch_size_m = 40.0;
   // A full terrain patch every this many s of sim time, deltas in between; 0: full patches only.
-  double patch_keyframe_s = 5.0;
+  double patch_keyframe_s = 10.0;
   // Every patch a keyframe for this many s of sim time from the first: the onboard processes start
   // with the simulator but are ready a few sim seconds later (8x pace), and must not wait up to
   // patch_keyframe_s for their first patch.
@@ -64,8 +64,8 @@ struct Scenario {
   double settle_s = 1.0;  // at rest before the script starts; locking happens here
   Pose3 start;
   bool start_from_terrain = false;  // use the generated map's start pose (mars maps)
-  std::string geometry_path;  // the scenario's geometry_file, else the world's
-  double gravity_m_s2 = 0;    // g, from the world description
+  std::string geometry_path;        // the scenario's geometry_file, else the world's
+  double gravity_m_s2 = 0;          // g, from the world description
   std::string params_path;
   CommandProfile commands;
   std::string terrain_base;  // folder of the scenario file (the terrain mapping is re-read

@@ -45,13 +45,16 @@ struct RideSample {
 // POLIBOT_POSE of a localisation source, no fixes. The rover stack sets publish_pose = false (the
 // onboard estimator publishes POLIBOT_POSE) and may ask for absolute fixes on POLIBOT_POSE_FIX
 // (pose_fix_t: truth + Gaussian noise from a separate seeded generator, so the sensor noise does
-// not depend on these options). The truth stays on POLIBOT_SIM_TRUTH either way.
+// not depend on these options). The truth stays on POLIBOT_SIM_TRUTH either way, at truth_rate_hz.
 struct PoseOutput {
   bool publish_pose = true;
   double fix_rate_hz = 0.0;        // 0: no fixes
   double fix_noise_m = 0.5;        // 1-sigma per axis
   double fix_yaw_noise_rad = 0.0;  // > 0: the fix carries yaw with this 1-sigma
   double fix_until_s = -1.0;       // >= 0: no fixes after this simulated time
+  // POLIBOT_SIM_TRUTH rate, Hz; 0: every sensor tick (sensors.rate_hz). Scoring (metres on sand,
+  // drift, slip RMSE) needs far less than the sensors' 100 Hz; a live demo logs it at 20 Hz.
+  double truth_rate_hz = 0.0;
 };
 
 // A CAN node of the simulated rover (the firmware nodes whose frames the simulator sends).
@@ -127,6 +130,7 @@ class Simulation {
   PoseOutput pose_output_;
   std::mt19937_64 fix_rng_;  // fixes only (seed + 1): sensor noise is independent of the fixes
   int64_t next_fix_us_ = 0;
+  int64_t next_truth_us_ = 0;
   // sensor biases
   double accel_bias_[3] = {}, gyro_bias_[3] = {}, current_bias_[2] = {};
   double force_bias_[2] = {}, torque_bias_ = 0.0;

@@ -2,9 +2,10 @@
 // polibot-odometry as a core::Node: motor-controller STATUS1 frames (encoder counts, motor speed)
 // and IMU frames from CAN, optional absolute fixes on POLIBOT_POSE_FIX (pose_fix_t) ->
 // StaticAligner (start-up: gyro bias, roll, pitch) -> SlipEkf at 100 Hz -> POLIBOT_POSE (pose_t)
-// and POLIBOT_ODOMETRY (odometry_state_t) at publish_hz, hazard flag from ImmobilizationMonitor.
-// Zero heap allocations after construction (on_can, on_lcm, step). Parameters:
-// params/odometry.yaml (read_odometry_params). Health reasons are named counters (counters()).
+// and POLIBOT_ODOMETRY (odometry_state_t) at state_publish_hz, hazard flag from
+// ImmobilizationMonitor. Zero heap allocations after construction (on_can, on_lcm, step).
+// Parameters: params/odometry.yaml (read_odometry_params). Health reasons are named counters
+// (counters()).
 //
 // Start-up: the node publishes POLIBOT_ODOMETRY with STATUS_INITIALIZING (and no POLIBOT_POSE)
 // until (a) the tracks have been at rest for align_s and (b) an initial pose is known (from the
@@ -31,7 +32,8 @@ struct OdometryConfig {
   FilterConfig filter;
   HazardConfig hazard;
   double rate_hz = 100;
-  int publish_every_steps = 2;
+  int publish_every_steps = 2;         // POLIBOT_POSE every this many filter steps
+  int state_publish_every_steps = 10;  // POLIBOT_ODOMETRY every this many filter steps
   int64_t stale_us = 100000;
   double align_s = 5.0;
   double align_max_speed_m_s = 0.05;      // alignment: tracks slower than this ...
@@ -103,7 +105,10 @@ class OdometryNode final : public core::Node {
   void update_status(bool enc_ok, bool imu_ok);
   void integrate_baselines(double dt_s);
   void check_divergence(int64_t now_us);
-  void publish(int64_t now_us, core::NodeOutputs& out);
+  bool due(int64_t prev_us, int64_t now_us, int every_steps) const;
+  void publish(bool state, bool pose, int64_t now_us, core::NodeOutputs& out);
+  void publish_state(int64_t now_us, core::NodeOutputs& out);  // POLIBOT_ODOMETRY
+  void publish_pose(int64_t now_us, core::NodeOutputs& out);   // POLIBOT_POSE (once initialised)
   void set_status(int8_t status, const char* detail);
 
   OdometryConfig config_;
