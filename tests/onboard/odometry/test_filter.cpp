@@ -96,7 +96,7 @@ TEST(OdometryFilter, DifferentialSlipIsObservedFromTheGyroWithoutFixes) {
 
 TEST(OdometryFilter, CommonSlipConvergesWithFixesWhenThePriorIsOff) {
   OdometryConfig c = default_config();
-  c.filter.slip_time_constant_s = 0.0;  // no pull towards 0: the fixes alone reveal the slip
+  c.filter.slip_time_constant_s = 0.0;   // no pull towards 0: the fixes alone reveal the slip
   c.filter.common_slip_noise_m_s = 0.0;  // nor the common-mode prior
   OdometryNode node(c);
   Outputs o;

@@ -15,8 +15,8 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/lcm_sinks.hpp"
-#include "polibot/planner/kinematics.hpp"
 #include "polibot/maps/mars_terrain.hpp"
+#include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "small_mars.hpp"
 
@@ -60,15 +60,15 @@ const Scenario& small_scenario() {
 
 pp::PlannerNodeConfig small_config() {
   const Scenario& s = small_scenario();
-  std::string yaml =
-      "map: {dtm: " + s.dir + "/dtm.tif, materials: " + s.dir +
-      "/materials.tif, downsample: 2}\n"
-      "goal_m: [" +
-      std::to_string(s.terrain.goal_m[0]) + ", " + std::to_string(s.terrain.goal_m[1]) +
-      "]\n"
-      "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\n"
-      "local: {window_m: 20}\n"
-      "drive: {}\nreplan: {}\n";
+  std::string yaml = "map: {dtm: " + s.dir + "/dtm.tif, materials: " + s.dir +
+                     "/materials.tif, downsample: 2}\n"
+                     "goal_m: [" +
+                     std::to_string(s.terrain.goal_m[0]) + ", " +
+                     std::to_string(s.terrain.goal_m[1]) +
+                     "]\n"
+                     "hapf: {weights: [0.25, 0.25, 0.25, 0.25]}\n"
+                     "local: {window_m: 20}\n"
+                     "drive: {}\nreplan: {}\n";
   auto r = polibot::core::ParamReader::from_string(yaml, "test.yaml");
   return pp::read_planner_config(r, mars_world());
 }

@@ -119,8 +119,8 @@ TEST(SuspensionNode, BadParamIsNamed) {
 }
 
 TEST(SuspensionNode, ShippedSinkageSoilIsTheThesisRegolith) {
-  const YAML::Node r = YAML::LoadFile(POLIBOT_DATA_DIR
-                                      "/thesis-reference.json")["planning"]["regolith_bekker"];
+  const YAML::Node r =
+      YAML::LoadFile(POLIBOT_DATA_DIR "/thesis-reference.json")["planning"]["regolith_bekker"];
   const SuspensionNodeConfig c = config();
   EXPECT_DOUBLE_EQ(c.sinkage_bekker.n, r["n"].as<double>());
   EXPECT_DOUBLE_EQ(c.sinkage_bekker.k_c, r["k_c"].as<double>());

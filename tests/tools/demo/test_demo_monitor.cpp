@@ -185,13 +185,15 @@ TEST(DemoMonitorFeedback, ReplansAreListedWithTheirCostsAndTheTableIsBounded) {
   send(mon, "POLIBOT_PLANNER_STATUS", st);
   st.n_replans = 1;
   st.reason = planner_status_t::REASON_COST_INCREASE;
-  st.reason_detail = "terrain: sand felt \"here\", remaining cost 0.405 -> 0.685 (+0.280), "
-                     "new path 0.796; replanned";
+  st.reason_detail =
+      "terrain: sand felt \"here\", remaining cost 0.405 -> 0.685 (+0.280), "
+      "new path 0.796; replanned";
   send(mon, "POLIBOT_PLANNER_STATUS", st);
   std::string s = mon.summary_json(-1, "x");
   EXPECT_NE(s.find("\"reason\": \"COST_INCREASE\""), std::string::npos) << s;
-  EXPECT_NE(s.find("\"cost_before\": 0.4050, \"cost_after_felt\": 0.6850, \"cost_new_path\": 0.7960"),
-            std::string::npos)
+  EXPECT_NE(
+      s.find("\"cost_before\": 0.4050, \"cost_after_felt\": 0.6850, \"cost_new_path\": 0.7960"),
+      std::string::npos)
       << s;
   EXPECT_NE(s.find("sand felt \\\"here\\\""), std::string::npos) << s;
   for (int k = 2; k < 200; ++k) {
