@@ -20,6 +20,7 @@
 #include "polibot/core/params.hpp"
 #include "polibot/core/world.hpp"
 #include "polibot/maps/mars_terrain.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "polibot/proprio/proprio_node.hpp"
 #include "polibot/suspension/suspension_node.hpp"
@@ -122,9 +123,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes in(data, size);
   int steps = 0;
   static const char* const kNames[] = {"sand", "gravel", "paved", "unknown", "", "regolith x"};
-  static const char* const kChannels[] = {"POLIBOT_POSE", "POLIBOT_TERRAIN_PATCH",
-                                          "POLIBOT_TERRAIN", "POLIBOT_CLOCK",
-                                          "POLIBOT_TERRAIN_PATCH_DELTA"};
+  static const char* const kChannels[] = {msgs::kPose, msgs::kTerrainPatch, msgs::kTerrain,
+                                          msgs::kClock, msgs::kTerrainPatchDelta};
   while (!in.empty() && steps < 12) {
     switch (in.u8() % 7) {
       case 0: {  // pose near the map, or anything
@@ -136,7 +136,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         p.position_m[2] = in.number(0.01);
         for (double& a : p.rpy_rad) a = in.number(0.001);
         p.orientation[0] = 1;
-        lcm_to_all(r, "POLIBOT_POSE", encode(r, p));
+        lcm_to_all(r, msgs::kPose, encode(r, p));
         break;
       }
       case 1: {  // terrain patch
@@ -152,7 +152,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         for (int i = 0; i < terrain_patch_t::MAX_CELLS; ++i)
           for (int j = 0; j < terrain_patch_t::MAX_CELLS; ++j)
             m.height_m[i][j] = ((i * 7 + j * 3) & pattern) ? base : 0.01f * (i + j);
-        lcm_to_all(r, "POLIBOT_TERRAIN_PATCH", encode(r, m));
+        lcm_to_all(r, msgs::kTerrainPatch, encode(r, m));
         r.last_patch_utime = m.utime;
         break;
       }
@@ -183,7 +183,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         d.n_values = (k & 128) ? std::clamp(sum, 0, 2000) : in.u8() * 8;
         d.height_m.resize(d.n_values);
         for (float& h : d.height_m) h = (in.u8() & 3) ? 0.01f * in.u8() : in.get<float>();
-        lcm_to_all(r, "POLIBOT_TERRAIN_PATCH_DELTA", encode(r, d));
+        lcm_to_all(r, msgs::kTerrainPatchDelta, encode(r, d));
         r.last_patch_utime = d.utime;
         break;
       }
@@ -194,7 +194,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         c.class_name = kNames[in.u8() % 6];
         c.difficulty = static_cast<int8_t>(in.u8() % 5 - 1);
         c.confidence = in.number(0.01);
-        lcm_to_all(r, "POLIBOT_TERRAIN", encode(r, c));
+        lcm_to_all(r, msgs::kTerrain, encode(r, c));
         break;
       }
       case 3: {  // raw bytes on a channel

@@ -2,6 +2,7 @@ polibot_add_gtest(test_core_ring_buffer test_ring_buffer.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_params test_params.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_alloc_counter test_alloc_counter.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_timing test_timing_stats.cpp test_clock.cpp LIBS polibot_core)
-polibot_add_gtest(test_core_node_runner test_node_runner.cpp LIBS polibot_node_runner NETNS TIMEOUT 60)
+polibot_add_gtest(test_core_node_runner test_node_runner.cpp
+  LIBS polibot_node_runner polibot_msgs_view NETNS TIMEOUT 60)
 polibot_add_gtest(test_core_world test_world.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_params_hostile test_params_hostile.cpp LIBS polibot_core)

@@ -9,6 +9,9 @@
 #include <vector>
 
 #include "polibot/core/node_runner.hpp"
+#include "polibot/msgs/channels.hpp"
+
+namespace msgs = polibot::msgs;
 
 namespace {
 
@@ -56,7 +59,7 @@ TEST(NodeRunner, SystemClockStepsPeriodicallyAndPublishesHealth) {
   lcm::LCM listener(kUrl);
   ASSERT_TRUE(listener.good());
   HealthListener h;
-  lcm_subscribe(listener.getUnderlyingLCM(), "POLIBOT_HEALTH", &HealthListener::on_health, &h);
+  lcm_subscribe(listener.getUnderlyingLCM(), msgs::kHealth, &HealthListener::on_health, &h);
   std::thread runner([&] { polibot::core::run_node(node, opt); });
   lcm::LCM pub(kUrl);
   for (int i = 0; i < 20; ++i) {
@@ -97,7 +100,7 @@ TEST(NodeRunner, SimClockStepsOnSimulatedTime) {
     polibot::clock_t c;
     c.utime = 1000000 + i * 10000;
     c.realtime_factor = 10;
-    pub.publish("POLIBOT_CLOCK", &c);
+    pub.publish(msgs::kClock, &c);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   runner.join();
@@ -125,7 +128,7 @@ TEST(NodeRunner, SimClockIgnoresAFarFutureClock) {
     polibot::clock_t c;
     c.utime = i == 20 ? 10000000000000LL : 1000000 + i * 10000;
     c.realtime_factor = 10;
-    pub.publish("POLIBOT_CLOCK", &c);
+    pub.publish(msgs::kClock, &c);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   runner.join();
@@ -155,7 +158,7 @@ TEST(NodeRunner, SimClockResynchronisesAfterASimulatorRestart) {
     polibot::clock_t c;
     c.utime = t;
     c.realtime_factor = 10;
-    pub.publish("POLIBOT_CLOCK", &c);
+    pub.publish(msgs::kClock, &c);
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   runner.join();

@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "polibot/core/alloc_counter.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "test_util.hpp"
 
 using namespace polibot;
@@ -56,8 +57,8 @@ TEST(OdometryNode, NoPoseUntilAlignedAndInitialFix) {
   Outputs o;
   const SynthRun run = synth_tracks({{3, 0, 0, 0, 0}});  // 3 s < align_s
   run_node(node, run, o.out);
-  EXPECT_TRUE(o.lcm.decode_all<pose_t>("POLIBOT_POSE").empty());
-  const auto st = o.lcm.decode_all<odometry_state_t>("POLIBOT_ODOMETRY");
+  EXPECT_TRUE(o.lcm.decode_all<pose_t>(msgs::kPose).empty());
+  const auto st = o.lcm.decode_all<odometry_state_t>(msgs::kOdometry);
   ASSERT_FALSE(st.empty());
   EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_INITIALIZING});
   EXPECT_NE(st.back().detail.find("still"), std::string::npos) << st.back().detail;
@@ -70,7 +71,7 @@ TEST(OdometryFilter, StraightRunWithoutSlipTracksTruthAndCalibratesGyro) {
   so.gyro_bias_z = 0.003;
   const SynthRun run = synth_tracks({{7, 0, 0, 0, 0}, {60, 0.3, 0, 0, 0}}, so);
   run_node(node, run, o.out);
-  const auto poses = o.lcm.decode_all<pose_t>("POLIBOT_POSE");
+  const auto poses = o.lcm.decode_all<pose_t>(msgs::kPose);
   ASSERT_GT(poses.size(), 2000u);
   const TruthSample& t = run.truth.back();
   const double err = std::hypot(poses.back().position_m[0] - t.x, poses.back().position_m[1] - t.y);
@@ -194,10 +195,10 @@ TEST(OdometryNode, GarbageFramesAndBadFixesNeverReachThePose) {
       inf_cov.covariance[0][0] = INFINITY;
       send_fix(node, inf_cov);
       const uint8_t junk[5] = {1, 2, 3, 4, 5};
-      node.on_lcm("POLIBOT_POSE_FIX", junk, 5, t.t_us);
+      node.on_lcm(msgs::kPoseFix, junk, 5, t.t_us);
     }
   });
-  const auto poses = o.lcm.decode_all<pose_t>("POLIBOT_POSE");
+  const auto poses = o.lcm.decode_all<pose_t>(msgs::kPose);
   ASSERT_FALSE(poses.empty());
   for (const pose_t& p : poses) ASSERT_TRUE(all_finite(p));
   core::Counter cs[64];
@@ -224,11 +225,11 @@ TEST(OdometryNode, StaleImuDegradesWithAReason) {
                                      }),
                       no_imu.frames.end());
   run_node(node, no_imu, o.out);
-  const auto st = o.lcm.decode_all<odometry_state_t>("POLIBOT_ODOMETRY");
+  const auto st = o.lcm.decode_all<odometry_state_t>(msgs::kOdometry);
   ASSERT_FALSE(st.empty());
   EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_DEGRADED});
   EXPECT_NE(st.back().detail.find("IMU"), std::string::npos) << st.back().detail;
-  for (const pose_t& p : o.lcm.decode_all<pose_t>("POLIBOT_POSE")) ASSERT_TRUE(all_finite(p));
+  for (const pose_t& p : o.lcm.decode_all<pose_t>(msgs::kPose)) ASSERT_TRUE(all_finite(p));
   // Issue 16 (a CAN node silent): the health says so too, with the reason and the counter.
   ASSERT_NE(node.health_problem(), nullptr);
   EXPECT_NE(std::string(node.health_problem()).find("STALE_SENSOR: stale IMU"), std::string::npos)
@@ -265,7 +266,7 @@ TEST(OdometryNode, SteadyStateStepDoesNotAllocate) {
     if (!node.filter().initialized())
       send_fix(node, make_fix(tick, t.x, t.y, 0.01, true, t.yaw, 0.001));
     else if (k % 100 == 0)
-      node.on_lcm("POLIBOT_POSE_FIX", fix_bytes.data(), static_cast<int>(fix_bytes.size()), tick);
+      node.on_lcm(msgs::kPoseFix, fix_bytes.data(), static_cast<int>(fix_bytes.size()), tick);
     node.step(tick, out);
     if (k >= warm) allocs += scope.allocations();
   }
@@ -296,8 +297,8 @@ TEST(OdometryNode, FirstFixWithoutYawWaitsForAHeadingAndSaysSo) {
   const SynthRun run = synth_tracks({{8, 0, 0, 0, 0}});  // still, aligned after align_s
   run_with_fixes_without_yaw(node, run, o.out);
   EXPECT_FALSE(node.filter().initialized());
-  EXPECT_TRUE(o.lcm.decode_all<pose_t>("POLIBOT_POSE").empty());
-  const auto st = o.lcm.decode_all<odometry_state_t>("POLIBOT_ODOMETRY");
+  EXPECT_TRUE(o.lcm.decode_all<pose_t>(msgs::kPose).empty());
+  const auto st = o.lcm.decode_all<odometry_state_t>(msgs::kOdometry);
   ASSERT_FALSE(st.empty());
   EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_INITIALIZING});
   EXPECT_NE(st.back().detail.find("no yaw"), std::string::npos) << st.back().detail;
@@ -311,5 +312,5 @@ TEST(OdometryNode, FirstFixWithoutYawTakesTheParamsHeadingWhenConfigured) {
   const SynthRun run = synth_tracks({{8, 0, 0, 0, 0}});
   run_with_fixes_without_yaw(node, run, o.out);
   EXPECT_TRUE(node.filter().initialized());
-  EXPECT_FALSE(o.lcm.decode_all<pose_t>("POLIBOT_POSE").empty());
+  EXPECT_FALSE(o.lcm.decode_all<pose_t>(msgs::kPose).empty());
 }

@@ -5,6 +5,7 @@
 
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/node.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/odometry/odometry_node.hpp"
 #include "synthetic_tracks.hpp"
 
@@ -42,7 +43,7 @@ inline pose_fix_t make_fix(int64_t t, double x, double y, double sigma, bool wit
 inline void send_fix(OdometryNode& node, const pose_fix_t& f) {
   std::vector<uint8_t> b(f.getEncodedSize());
   f.encode(b.data(), 0, static_cast<int>(b.size()));
-  node.on_lcm("POLIBOT_POSE_FIX", b.data(), static_cast<int>(b.size()), f.utime);
+  node.on_lcm(msgs::kPoseFix, b.data(), static_cast<int>(b.size()), f.utime);
 }
 
 // Runs the node over a synthetic run like the live runner: frames with timestamp <= tick, then

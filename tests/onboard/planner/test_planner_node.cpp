@@ -16,12 +16,14 @@
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/maps/mars_terrain.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "small_mars.hpp"
 
 namespace pp = polibot::planner;
 namespace maps = polibot::maps;
+namespace msgs = polibot::msgs;
 using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
 
@@ -110,13 +112,13 @@ int drive(pp::PlannerNode& node, Sim& sim, RecordingSink& lcm, RecordingCan& can
   }();
   for (int i = 0; i < n; ++i) {
     const auto pose = encode_pose(sim.x, sim.y, sim.yaw, sim.t);
-    node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
+    node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), sim.t);
     lcm.clear();
     node.step(sim.t, out);
     if (node.state() == polibot::planner_status_t::STATE_GOAL_REACHED ||
         node.state() == polibot::planner_status_t::STATE_NO_PATH)
       return i;
-    const auto cmd = last_of<polibot::drive_command_t>(lcm, "POLIBOT_DRIVE_COMMAND");
+    const auto cmd = last_of<polibot::drive_command_t>(lcm, msgs::kDriveCommand);
     double v, w;
     pp::body_speeds(k, cmd.sprocket_speed_rad_s[0], cmd.sprocket_speed_rad_s[1], &v, &w);
     for (int s = 0; s < 10; ++s) pp::integrate_pose(v, w, 0.01, &sim.x, &sim.y, &sim.yaw);
@@ -139,7 +141,7 @@ TEST(PlannerNode, IdleWithoutPoseSendsStopFrame) {
   RecordingCan can;
   NodeOutputs out{lcm, can};
   node.step(1000, out);
-  const auto st = last_of<polibot::planner_status_t>(lcm, "POLIBOT_PLANNER_STATUS");
+  const auto st = last_of<polibot::planner_status_t>(lcm, msgs::kPlannerStatus);
   EXPECT_EQ(st.state, +polibot::planner_status_t::STATE_IDLE);
   EXPECT_EQ(st.reason, +polibot::planner_status_t::REASON_NO_POSE);
   ASSERT_EQ(can.frames.size(), 1u);
@@ -162,9 +164,9 @@ TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
   {
     NodeOutputs out{lcm, can};
     const auto pose = encode_pose(sim.x, sim.y, sim.yaw, 0);
-    node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 0);
+    node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), 0);
     node.step(0, out);
-    const auto g = last_of<polibot::path_t>(lcm, "POLIBOT_PATH_GLOBAL");
+    const auto g = last_of<polibot::path_t>(lcm, msgs::kPathGlobal);
     EXPECT_GT(g.n_points, 2);
     EXPECT_NEAR(g.x_m[g.n_points - 1], sc.terrain.goal_m[0], 1e-3);
     EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_DRIVING);
@@ -202,7 +204,7 @@ TEST(PlannerNode, WithPathShorteningDrivesTheShorterPathToTheGoal) {
     RecordingCan can;
     Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
     drive(node, sim, lcm, can, 1);
-    len[k] = static_cast<float>(last_of<polibot::path_t>(lcm, "POLIBOT_PATH_GLOBAL").length_m);
+    len[k] = static_cast<float>(last_of<polibot::path_t>(lcm, msgs::kPathGlobal).length_m);
     if (!k) continue;
     const int steps = drive(node, sim, lcm, can, 3000);
     EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_GOAL_REACHED)
@@ -236,7 +238,7 @@ TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
   NodeOutputs out{lcm, can};
   lcm.clear();
   node.step(sim.t + 100000, out);
-  const auto cmd = last_of<polibot::drive_command_t>(lcm, "POLIBOT_DRIVE_COMMAND");
+  const auto cmd = last_of<polibot::drive_command_t>(lcm, msgs::kDriveCommand);
   EXPECT_EQ(cmd.mode, +polibot::drive_command_t::MODE_STOP);
 }
 
@@ -285,8 +287,8 @@ TEST(PlannerNode, SteadyStateStepDoesNotAllocate) {
   polibot::core::AllocationScope scope;
   for (int i = 0; i < 20; ++i) {
     const int64_t t = sim.t + i * 100000;
-    node.on_lcm("POLIBOT_POSE", poses[i].data(), static_cast<int>(poses[i].size()), t);
-    if (i == 10) node.on_lcm("POLIBOT_TERRAIN", tbuf.data(), static_cast<int>(tbuf.size()), t);
+    node.on_lcm(msgs::kPose, poses[i].data(), static_cast<int>(poses[i].size()), t);
+    if (i == 10) node.on_lcm(msgs::kTerrain, tbuf.data(), static_cast<int>(tbuf.size()), t);
     node.step(t, out);
   }
   EXPECT_EQ(scope.allocations(), 0u);
@@ -304,7 +306,7 @@ TEST(PlannerNode, SameInputsGiveIdenticalOutputs) {
     NodeOutputs out{lcm, can};
     for (int i = 0; i < 30; ++i) {
       const auto pose = encode_pose(sim.x + 0.05 * i, sim.y + 0.02 * i, sim.yaw, i * 100000);
-      node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), i * 100000);
+      node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), i * 100000);
       node.step(i * 100000, out);
     }
     for (const auto& m : lcm.messages()) runs[k].push_back(m.data);
@@ -350,7 +352,7 @@ TEST(PlannerNode, SandFeltAheadRaisesTheCostAndReplans) {
   drive(node, sim, lcm, can, 2);
   ASSERT_EQ(node.status().n_replans, 0);
   const auto buf = sand_class_bytes();
-  node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
+  node.on_lcm(msgs::kTerrain, buf.data(), static_cast<int>(buf.size()), sim.t);
   drive(node, sim, lcm, can, 1);
   EXPECT_GE(node.status().n_replans, 1);
   EXPECT_EQ(node.status().reason, +polibot::planner_status_t::REASON_COST_INCREASE);
@@ -370,8 +372,8 @@ TEST(PlannerNode, ReplanStepDoesNotAllocate) {
   NullSink null_lcm;
   NodeOutputs out{null_lcm, can};
   polibot::core::AllocationScope scope;
-  node.on_lcm("POLIBOT_TERRAIN", tbuf.data(), static_cast<int>(tbuf.size()), sim.t);
-  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
+  node.on_lcm(msgs::kTerrain, tbuf.data(), static_cast<int>(tbuf.size()), sim.t);
+  node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), sim.t);
   node.step(sim.t, out);
   const size_t allocations = scope.allocations();
   ASSERT_EQ(node.status().n_replans, 1);
@@ -442,7 +444,7 @@ TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt)
   Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
   drive(node, sim, lcm, can, 2);
   const auto buf = confident_sand_bytes();
-  node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
+  node.on_lcm(msgs::kTerrain, buf.data(), static_cast<int>(buf.size()), sim.t);
   drive(node, sim, lcm, can, 60);
   EXPECT_NE(node.state(), +polibot::planner_status_t::STATE_NO_PATH) << node.status().reason_detail;
   EXPECT_GE(node.status().n_replans, 1);
@@ -476,8 +478,8 @@ TEST(PlannerNode, AvoidedRegionStepDoesNotAllocate) {
   NullSink null_lcm;
   NodeOutputs out{null_lcm, can};
   polibot::core::AllocationScope scope;
-  node.on_lcm("POLIBOT_TERRAIN", tbuf.data(), static_cast<int>(tbuf.size()), sim.t);
-  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
+  node.on_lcm(msgs::kTerrain, tbuf.data(), static_cast<int>(tbuf.size()), sim.t);
+  node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), sim.t);
   node.step(sim.t, out);
   const size_t allocations = scope.allocations();
   ASSERT_GT(counter_of(node, "terrain_cells_avoided") + counter_of(node, "terrain_regions_undone"),

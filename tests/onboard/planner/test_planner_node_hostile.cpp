@@ -18,11 +18,13 @@
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/world.hpp"
 #include "polibot/maps/mars_terrain.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/planner/planner_node.hpp"
 #include "small_mars.hpp"
 
 namespace pp = polibot::planner;
 namespace maps = polibot::maps;
+namespace msgs = polibot::msgs;
 using polibot::planner_status_t;
 using polibot::core::NodeOutputs;
 using polibot::core::RecordingSink;
@@ -93,7 +95,7 @@ struct Rig {
   int64_t t = 0;
   void pose(double x, double y, double yaw) {
     const auto b = encode_pose(x, y, yaw, t);
-    node.on_lcm("POLIBOT_POSE", b.data(), static_cast<int>(b.size()), t);
+    node.on_lcm(msgs::kPose, b.data(), static_cast<int>(b.size()), t);
   }
   void step() {
     node.step(t, out);
@@ -113,7 +115,7 @@ TEST(PlannerNodeHostile, HugeFiniteYawDoesNotHang) {
   r.step();
   EXPECT_EQ(counter(r.node, "pose_rejected_range"), 1);
   EXPECT_EQ(r.node.state(), +planner_status_t::STATE_DRIVING);
-  const auto st = r.lcm.decode_all<planner_status_t>("POLIBOT_PLANNER_STATUS").back();
+  const auto st = r.lcm.decode_all<planner_status_t>(msgs::kPlannerStatus).back();
   EXPECT_TRUE(std::isfinite(st.commanded_omega_rad_s));
 }
 
@@ -126,7 +128,7 @@ TEST(PlannerNodeHostile, TruncatedPoseLeavesTheLivePoseAlone) {
   const double d0 = r.node.status().distance_to_goal_m;
   auto bad = encode_pose(sc.terrain.goal_m[0], sc.terrain.goal_m[1], 0.0, r.t);
   bad.resize(40);  // hash + utime + x + part of y: decode fails after writing utime and x
-  r.node.on_lcm("POLIBOT_POSE", bad.data(), static_cast<int>(bad.size()), r.t);
+  r.node.on_lcm(msgs::kPose, bad.data(), static_cast<int>(bad.size()), r.t);
   r.step();
   EXPECT_EQ(counter(r.node, "pose_rejected_decode"), 1);
   EXPECT_NEAR(r.node.status().distance_to_goal_m, d0, 1e-9);
@@ -174,7 +176,7 @@ TEST(PlannerNodeHostile, NanPoseWhileDrivingNeverReachesTheStatus) {
   r.pose(sc.terrain.start_m[0], sc.terrain.start_m[1], inf);
   r.step();
   EXPECT_EQ(counter(r.node, "pose_rejected_nonfinite"), 2);
-  for (const auto& st : r.lcm.decode_all<planner_status_t>("POLIBOT_PLANNER_STATUS")) {
+  for (const auto& st : r.lcm.decode_all<planner_status_t>(msgs::kPlannerStatus)) {
     EXPECT_TRUE(std::isfinite(st.distance_to_goal_m));
     EXPECT_TRUE(std::isfinite(st.commanded_v_m_s));
     EXPECT_TRUE(std::isfinite(st.commanded_omega_rad_s));
@@ -193,7 +195,7 @@ TEST(PlannerNodeHostile, TerrainClassWithZeroStringLengthIsADecodeError) {
   // hash 8 + utime 8 + window_start 8 + class_id 1, then the class_name length (big-endian)
   b[25] = b[26] = b[27] = b[28] = 0;
   const int64_t before = counter(r.node, "lcm_decode_errors");
-  EXPECT_NO_THROW(r.node.on_lcm("POLIBOT_TERRAIN", b.data(), static_cast<int>(b.size()), 0));
+  EXPECT_NO_THROW(r.node.on_lcm(msgs::kTerrain, b.data(), static_cast<int>(b.size()), 0));
   EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
 }
 
@@ -211,7 +213,7 @@ TEST(PlannerNodeHostile, TerrainClassWithMinimumStringLengthIsADecodeError) {
   b[26] = b[27] = b[28] = 0;
   EXPECT_FALSE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
   const int64_t before = counter(r.node, "lcm_decode_errors");
-  r.node.on_lcm("POLIBOT_TERRAIN", b.data(), static_cast<int>(b.size()), 0);
+  r.node.on_lcm(msgs::kTerrain, b.data(), static_cast<int>(b.size()), 0);
   EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 1);
   c.encode(b.data(), 0, static_cast<int>(b.size()));
   EXPECT_TRUE(polibot::core::terrain_class_strings_ok(b.data(), static_cast<int>(b.size())));
@@ -247,7 +249,7 @@ TEST(PlannerNodeHostile, OdometryDetailLengthOutOfTheMessageIsADecodeError) {
   for (uint8_t first : {uint8_t{0}, uint8_t{0x80}}) {
     b[17] = first;  // detail length: after hash 8, utime 8, status 1
     b[18] = b[19] = b[20] = 0;
-    EXPECT_NO_THROW(r.node.on_lcm("POLIBOT_ODOMETRY", b.data(), static_cast<int>(b.size()), 0));
+    EXPECT_NO_THROW(r.node.on_lcm(msgs::kOdometry, b.data(), static_cast<int>(b.size()), 0));
   }
   EXPECT_EQ(counter(r.node, "lcm_decode_errors"), before + 2);
 }

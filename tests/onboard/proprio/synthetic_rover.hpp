@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "polibot/can/polibot_codec.hpp"
+#include "polibot/msgs/channels.hpp"
 
 namespace polibot::proprio::testing {
 
@@ -102,7 +103,7 @@ inline void write_truth_log(const std::vector<sim_ground_truth_t>& truth, const 
     lcm::LogEvent ev;
     ev.eventnum = n++;
     ev.timestamp = m.utime;
-    ev.channel = "POLIBOT_SIM_TRUTH";
+    ev.channel = msgs::kSimTruth;
     ev.datalen = static_cast<int32_t>(buf.size());
     ev.data = buf.data();
     log.writeEvent(&ev);

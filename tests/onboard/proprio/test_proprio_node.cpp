@@ -5,6 +5,7 @@
 
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/proprio/proprio_node.hpp"
 #include "synthetic_rover.hpp"
 #include "test_util.hpp"
@@ -75,8 +76,8 @@ TEST(ProprioNode, PublishesSensorsAt20HzAndTerrainPerHop) {
   Outputs o;
   const auto log = synth_drive({{0, 10.0}}, 0.1, 1);
   drive(node, log.frames, o.out);
-  const auto sensors = o.lcm.decode_all<sensor_summary_t>("POLIBOT_SENSORS");
-  const auto terrain = o.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN");
+  const auto sensors = o.lcm.decode_all<sensor_summary_t>(msgs::kSensors);
+  const auto terrain = o.lcm.decode_all<terrain_class_t>(msgs::kTerrain);
   EXPECT_NEAR(static_cast<double>(sensors.size()), 20 * 10, 1);
   EXPECT_NEAR(static_cast<double>(terrain.size()), 10, 1);
   const sensor_summary_t& s = sensors.back();
@@ -102,7 +103,7 @@ TEST(ProprioNode, ClassifiesWithAModelAndReportsDifficulty) {
   Outputs o;
   const auto log = synth_drive({{1, 6.0}}, 0.1, 2);  // gravel: sigma 0.7 -> z ~ 11
   drive(node, log.frames, o.out);
-  const auto terrain = o.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN");
+  const auto terrain = o.lcm.decode_all<terrain_class_t>(msgs::kTerrain);
   ASSERT_GE(terrain.size(), 3u);
   const terrain_class_t& t = terrain.back();
   EXPECT_EQ(t.reason, +terrain_class_t::REASON_OUT_OF_RANGE);  // z ~ 11 > max_abs_z 10: no guess
@@ -111,7 +112,7 @@ TEST(ProprioNode, ClassifiesWithAModelAndReportsDifficulty) {
   ProprioNode node2(config(), m);
   Outputs o2;
   drive(node2, log.frames, o2.out);
-  const auto t2 = o2.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN").back();
+  const auto t2 = o2.lcm.decode_all<terrain_class_t>(msgs::kTerrain).back();
   EXPECT_EQ(t2.reason, +terrain_class_t::REASON_OK);
   EXPECT_EQ(t2.class_name, "gravel");
   // The temporal filter, published next to the raw decision, agrees on a steady terrain.
@@ -140,7 +141,7 @@ TEST(ProprioNode, MissingLoadCellGivesUnknownWithReason) {
   for (const auto& f : log.frames)
     if (f.id != can::kIdLoadCell) no_lc.push_back(f);
   drive(node, no_lc, o.out);
-  const auto t = o.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN").back();
+  const auto t = o.lcm.decode_all<terrain_class_t>(msgs::kTerrain).back();
   EXPECT_EQ(t.reason, +terrain_class_t::REASON_MISSING_SENSOR);
   EXPECT_EQ(t.class_id, +terrain_class_t::CLASS_UNKNOWN);
   EXPECT_NE(t.reason_detail.find("load cell"), std::string::npos) << t.reason_detail;
@@ -158,7 +159,7 @@ TEST(ProprioNode, StaleImuGivesUnknownThenRecovers) {
           f.timestamp_us < t0 + 5000000))
       gap.push_back(f);
   drive(node, gap, o.out);
-  const auto t = o.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN");
+  const auto t = o.lcm.decode_all<terrain_class_t>(msgs::kTerrain);
   int stale = 0;
   for (const auto& w : t) stale += w.reason == terrain_class_t::REASON_STALE_SENSOR;
   EXPECT_GE(stale, 2);
@@ -215,7 +216,7 @@ TEST(ProprioNode, StandingStillGivesNotMoving) {
   ProprioNode node(config(), m);
   Outputs o;
   drive(node, synth_drive({{0, 4.0}}, 0.0, 5).frames, o.out);
-  const auto t = o.lcm.decode_all<terrain_class_t>("POLIBOT_TERRAIN").back();
+  const auto t = o.lcm.decode_all<terrain_class_t>(msgs::kTerrain).back();
   EXPECT_EQ(t.reason, +terrain_class_t::REASON_NOT_MOVING);
   EXPECT_EQ(t.class_id, +terrain_class_t::CLASS_UNKNOWN);
 }

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/proprio/proprio_node.hpp"
 #include "synthetic_rover.hpp"
 #include "terrain_dataset.hpp"
@@ -315,7 +316,7 @@ TEST(TerrainTool, SameFeaturesAndClassesOnlineAndOffline) {
       node.on_can(log.frames[i++]);
     node.step(tick, out);
   }
-  const auto online = sink.decode_all<terrain_class_t>("POLIBOT_TERRAIN");
+  const auto online = sink.decode_all<terrain_class_t>(msgs::kTerrain);
   const Classifier clf(model, HUGE_VAL);
   int matched = 0, correct = 0;
   for (const Window& w : offline.windows) {

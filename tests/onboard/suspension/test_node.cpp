@@ -8,10 +8,12 @@
 #include "patch_encoder.hpp"
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/pose_t.hpp"
 #include "polibot/suspension/suspension_node.hpp"
 
 using namespace polibot::suspension;
+namespace msgs = polibot::msgs;
 
 namespace {
 constexpr int kOk = polibot::suspension_state_t::STATUS_OK;
@@ -75,7 +77,7 @@ struct Outputs {
 void send_pose(SuspensionNode& node, double x, double y, double yaw, int64_t rx_us,
                double pitch = 0.0) {
   const auto pose = pose_bytes(x, y, yaw, pitch);
-  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), rx_us);
+  node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), rx_us);
 }
 
 void all_finite(const polibot::suspension_state_t& m) {
@@ -211,8 +213,8 @@ TEST(SuspensionNode, BumpUnderTheLeftFrontWheelPitchesOnlyTheLeftSide) {
     return (std::fabs(x - 5.304) < 0.06 && y > 5.2 && y < 5.4) ? 0.03f : 0.0f;
   });
   const auto pose = pose_bytes(5.0, 5.0, 0.0);
-  node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 1000);
-  node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 1000);
+  node.on_lcm(msgs::kTerrainPatch, patch.data(), static_cast<int>(patch.size()), 1000);
+  node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), 1000);
   node.step(2000, o.out);
   const auto m = o.sink.decode();
   EXPECT_EQ(m.status, kOk);
@@ -230,7 +232,7 @@ TEST(SuspensionNode, SolverFailureKeepsLastGoodStateAndCounts) {
   const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double) {
     return (x < 5.304 - 0.15 && x > 5.304 - 0.3) ? 0.4f : 0.0f;
   });
-  node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 2500);
+  node.on_lcm(msgs::kTerrainPatch, patch.data(), static_cast<int>(patch.size()), 2500);
   node.step(3000, o.out);
   const auto m = o.sink.decode();
   EXPECT_EQ(m.status, kStale);
@@ -244,10 +246,10 @@ TEST(SuspensionNode, GarbageAndNanMessagesAreCountedNotUsed) {
   SuspensionNode node(config());
   Outputs o;
   const uint8_t junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
-  node.on_lcm("POLIBOT_POSE", junk, 8, 1000);
-  node.on_lcm("POLIBOT_TERRAIN_PATCH", junk, 8, 1000);
+  node.on_lcm(msgs::kPose, junk, 8, 1000);
+  node.on_lcm(msgs::kTerrainPatch, junk, 8, 1000);
   const auto nan_pose = pose_bytes(std::nan(""), 1.0, 0.0);
-  node.on_lcm("POLIBOT_POSE", nan_pose.data(), static_cast<int>(nan_pose.size()), 1000);
+  node.on_lcm(msgs::kPose, nan_pose.data(), static_cast<int>(nan_pose.size()), 1000);
   node.step(2000, o.out);
   EXPECT_EQ(o.sink.decode().status, kNoInput);
   polibot::core::Counter c[8];
@@ -264,16 +266,15 @@ TEST(SuspensionNode, SteadyStateStepDoesNotAllocate) {
   const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double) {
     return static_cast<float>(0.01 * std::sin(3.0 * x));
   });
-  node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 1000);
+  node.on_lcm(msgs::kTerrainPatch, patch.data(), static_cast<int>(patch.size()), 1000);
   std::vector<std::vector<uint8_t>> poses;
   for (int k = 0; k < 10; ++k) poses.push_back(pose_bytes(5.0 + 0.01 * k, 5.0, 0.01 * k));
-  node.on_lcm("POLIBOT_POSE", poses[0].data(), static_cast<int>(poses[0].size()), 1000);
+  node.on_lcm(msgs::kPose, poses[0].data(), static_cast<int>(poses[0].size()), 1000);
   node.step(2000, o.out);  // warm-up
   polibot::core::AllocationScope scope;
   for (int k = 1; k < 10; ++k) {
-    node.on_lcm("POLIBOT_POSE", poses[k].data(), static_cast<int>(poses[k].size()),
-                2000 + k * 50000);
-    node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()),
+    node.on_lcm(msgs::kPose, poses[k].data(), static_cast<int>(poses[k].size()), 2000 + k * 50000);
+    node.on_lcm(msgs::kTerrainPatch, patch.data(), static_cast<int>(patch.size()),
                 2000 + k * 50000);
     node.step(2000 + k * 50000 + 10, o.out);
   }
@@ -291,15 +292,14 @@ TEST(SuspensionNode, SolverFailureStepDoesNotAllocate) {
   });
   send_pose(node, 5.0, 5.0, 0.0, 1000);
   node.step(2000, o.out);  // good state first
-  node.on_lcm("POLIBOT_TERRAIN_PATCH", wall.data(), static_cast<int>(wall.size()), 2500);
+  node.on_lcm(msgs::kTerrainPatch, wall.data(), static_cast<int>(wall.size()), 2500);
   node.step(3000, o.out);  // warm-up of the failure path
   ASSERT_EQ(o.sink.decode().status, kStale);
   const auto pose = pose_bytes(5.0, 5.0, 0.0);  // encoded before the scope (a vector)
   polibot::core::AllocationScope scope;
   for (int k = 1; k < 5; ++k) {
-    node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 3000 + k * 50000);
-    node.on_lcm("POLIBOT_TERRAIN_PATCH", wall.data(), static_cast<int>(wall.size()),
-                3000 + k * 50000);
+    node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), 3000 + k * 50000);
+    node.on_lcm(msgs::kTerrainPatch, wall.data(), static_cast<int>(wall.size()), 3000 + k * 50000);
     node.step(3000 + k * 50000 + 10, o.out);
   }
   EXPECT_EQ(scope.allocations(), 0u);
@@ -324,10 +324,10 @@ TEST(SuspensionNode, SameInputsGiveIdenticalBytes) {
     const auto patch = encode_patch(3.0, 3.0, 0.02, 160, 160, [](double x, double y) {
       return static_cast<float>(0.02 * std::sin(2.0 * x) * std::cos(y));
     });
-    node.on_lcm("POLIBOT_TERRAIN_PATCH", patch.data(), static_cast<int>(patch.size()), 1000);
+    node.on_lcm(msgs::kTerrainPatch, patch.data(), static_cast<int>(patch.size()), 1000);
     for (int k = 0; k < 5; ++k) {
       const auto pose = pose_bytes(5.0 + 0.05 * k, 5.0, 0.1);
-      node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), 1000 + k * 50000);
+      node.on_lcm(msgs::kPose, pose.data(), static_cast<int>(pose.size()), 1000 + k * 50000);
       node.step(1000 + k * 50000 + 5, o.out);
     }
     dst->assign(o.sink.last.begin(), o.sink.last.begin() + o.sink.size);

@@ -38,6 +38,9 @@
 
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/can_bus/can_transport.hpp"
+#include "polibot/msgs/channels.hpp"
+
+namespace msgs = polibot::msgs;
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -76,7 +79,7 @@ uint64_t be64(const uint8_t* p) {
 // Both patch types: 8-byte fingerprint, utime, then the origin (full patch) or base_utime and the
 // origin (delta).
 void on_patch(const lcm_recv_buf_t* rb, const char* channel, void* u) {
-  const int at = std::strcmp(channel, "POLIBOT_TERRAIN_PATCH") == 0 ? 16 : 24;
+  const int at = std::strcmp(channel, msgs::kTerrainPatch) == 0 ? 16 : 24;
   if (rb->data_size < static_cast<uint32_t>(at + 16)) return;
   const uint8_t* d = static_cast<const uint8_t*>(rb->data);
   const int64_t t = static_cast<int64_t>(be64(d + 8));
@@ -181,10 +184,10 @@ class Injector {
  public:
   Injector(const Options& o, lcm::LCM& lcm)
       : o_(o), lcm_(lcm), schedule_(o), rng_(o.seed ^ 0x5eed), bus_(open_bus(o.can_url)) {
-    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_CLOCK", &on_clock, &st_);
-    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_HEALTH", &on_health, &st_);
-    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH", &on_patch, &st_);
-    lcm_subscribe(lcm.getUnderlyingLCM(), "POLIBOT_TERRAIN_PATCH_DELTA", &on_patch, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), msgs::kClock, &on_clock, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), msgs::kHealth, &on_health, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), msgs::kTerrainPatch, &on_patch, &st_);
+    lcm_subscribe(lcm.getUnderlyingLCM(), msgs::kTerrainPatchDelta, &on_patch, &st_);
     silence_from_us_ = std::llround(schedule_.at[kSilence] * 1e6);
     silence_until_us_ = std::llround((schedule_.at[kSilence] + kSilenceS) * 1e6);
   }
@@ -238,7 +241,7 @@ class Injector {
     p.position_m[1] = y;
     p.rpy_rad[2] = yaw;
     p.orientation[0] = 1;
-    lcm_.publish("POLIBOT_POSE", &p);
+    lcm_.publish(msgs::kPose, &p);
   }
   void inject(Fault f, double t);
   void bad_deltas(double t);
@@ -263,7 +266,7 @@ void Injector::inject(Fault f, double t) {
       polibot::clock_t c{};
       c.utime = st_.sim_us + 10000000000000LL;  // +1e13 us
       c.realtime_factor = 1;
-      lcm_.publish("POLIBOT_CLOCK", &c);
+      lcm_.publish(msgs::kClock, &c);
       break;
     }
     case kNanPose:
@@ -291,7 +294,7 @@ void Injector::inject(Fault f, double t) {
       p->origin_m[1] = 0;
       p->resolution_m = 1e-300;
       p->rows = p->cols = 160;
-      lcm_.publish("POLIBOT_TERRAIN_PATCH", p.get());
+      lcm_.publish(msgs::kTerrainPatch, p.get());
       break;
     }
     case kBadDelta:
@@ -330,13 +333,13 @@ void Injector::bad_deltas(double t) {
   d->height_m = {0.0f};
   d->utime = st_.patch_utime + 10000000;
   d->base_utime = st_.patch_utime - 1;
-  for (int k = 0; k < 3; ++k) lcm_.publish("POLIBOT_TERRAIN_PATCH_DELTA", d.get());
+  for (int k = 0; k < 3; ++k) lcm_.publish(msgs::kTerrainPatchDelta, d.get());
   d->utime = st_.patch_utime + 1;
   d->base_utime = st_.patch_utime;
   d->origin_m[0] = st_.patch_origin_m[0];  // no shift: only the height is wrong
   d->origin_m[1] = st_.patch_origin_m[1];
   d->height_m = {std::nanf("")};
-  for (int k = 0; k < 3; ++k) lcm_.publish("POLIBOT_TERRAIN_PATCH_DELTA", d.get());
+  for (int k = 0; k < 3; ++k) lcm_.publish(msgs::kTerrainPatchDelta, d.get());
 }
 
 // 200 frames of random bytes (bad CRC or repeated counters) and 50 malformed datagrams straight

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "monitor.hpp"
+#include "polibot/msgs/channels.hpp"
 
 using namespace polibot;
 using polibot::demo::Monitor;
@@ -49,11 +50,11 @@ sim_ground_truth_t truth(int64_t utime) {
 
 TEST(DemoMonitorInput, HealthStringsAreCheckedAndEscaped) {
   Monitor mon;
-  send(mon, "POLIBOT_HEALTH", health("proprio", "STALE_SENSOR: \"imu\" \\ silent"));
-  send(mon, "POLIBOT_HEALTH", health("bad\nname", "x"));
-  send(mon, "POLIBOT_HEALTH", health("", "x"));
-  send(mon, "POLIBOT_HEALTH", health("ctl", std::string("a\x01") + "b"));
-  EXPECT_EQ(mon.rejects().count("POLIBOT_HEALTH", Reject::kBadString), 3);
+  send(mon, msgs::kHealth, health("proprio", "STALE_SENSOR: \"imu\" \\ silent"));
+  send(mon, msgs::kHealth, health("bad\nname", "x"));
+  send(mon, msgs::kHealth, health("", "x"));
+  send(mon, msgs::kHealth, health("ctl", std::string("a\x01") + "b"));
+  EXPECT_EQ(mon.rejects().count(msgs::kHealth, Reject::kBadString), 3);
   const std::string s = mon.summary_json(-1, "planner finished");
   EXPECT_NE(s.find("\"detail\": \"STALE_SENSOR: \\\"imu\\\" \\\\ silent\""), std::string::npos)
       << s;
@@ -67,17 +68,17 @@ TEST(DemoMonitorInput, StringLengthsOutsideTheMessageAreUndecodableNotACrash) {
   Monitor mon;
   auto b = encode(health("sim", "ok"));
   put_i32(b, 16, 0);  // process length 0: lcm-gen's decode threw std::length_error
-  mon.on_message("POLIBOT_HEALTH", b.data(), static_cast<int>(b.size()));
+  mon.on_message(msgs::kHealth, b.data(), static_cast<int>(b.size()));
   put_i32(b, 16, 0x80000000u);  // INT32_MIN: a 2 GB copy beyond the buffer
-  mon.on_message("POLIBOT_HEALTH", b.data(), static_cast<int>(b.size()));
+  mon.on_message(msgs::kHealth, b.data(), static_cast<int>(b.size()));
   planner_status_t st{};
   st.reason_detail = "ok";
   auto p = encode(st);
   put_i32(p, 18, 0x80000000u);  // reason_detail: after hash, utime, state, reason
-  mon.on_message("POLIBOT_PLANNER_STATUS", p.data(), static_cast<int>(p.size()));
-  mon.on_message("POLIBOT_PLANNER_STATUS", p.data(), 3);  // truncated
-  EXPECT_EQ(mon.rejects().count("POLIBOT_HEALTH", Reject::kUndecodable), 2);
-  EXPECT_EQ(mon.rejects().count("POLIBOT_PLANNER_STATUS", Reject::kUndecodable), 2);
+  mon.on_message(msgs::kPlannerStatus, p.data(), static_cast<int>(p.size()));
+  mon.on_message(msgs::kPlannerStatus, p.data(), 3);  // truncated
+  EXPECT_EQ(mon.rejects().count(msgs::kHealth, Reject::kUndecodable), 2);
+  EXPECT_EQ(mon.rejects().count(msgs::kPlannerStatus, Reject::kUndecodable), 2);
   EXPECT_FALSE(mon.finished());
 }
 
@@ -85,27 +86,27 @@ TEST(DemoMonitorInput, PathPointCountBeyondTheArrayIsRejected) {
   Monitor mon;
   path_t p{};
   p.n_points = 2000;  // the arrays hold 1024: the monitor read x_m[1999]
-  send(mon, "POLIBOT_PATH_GLOBAL", p);
+  send(mon, msgs::kPathGlobal, p);
   p.n_points = -3;
-  send(mon, "POLIBOT_PATH_GLOBAL", p);
+  send(mon, msgs::kPathGlobal, p);
   p.n_points = 2;
   p.x_m[1] = std::nanf("");
-  send(mon, "POLIBOT_PATH_GLOBAL", p);
-  EXPECT_EQ(mon.rejects().count("POLIBOT_PATH_GLOBAL", Reject::kOutOfRange), 2);
-  EXPECT_EQ(mon.rejects().count("POLIBOT_PATH_GLOBAL", Reject::kNonFinite), 1);
+  send(mon, msgs::kPathGlobal, p);
+  EXPECT_EQ(mon.rejects().count(msgs::kPathGlobal, Reject::kOutOfRange), 2);
+  EXPECT_EQ(mon.rejects().count(msgs::kPathGlobal, Reject::kNonFinite), 1);
 }
 
 TEST(DemoMonitorInput, TruthMaterialOutOfRangeAndTimeJumpsAreRejected) {
   Monitor mon;
-  send(mon, "POLIBOT_SIM_TRUTH", truth(1000000));
+  send(mon, msgs::kSimTruth, truth(1000000));
   auto bad = truth(1010000);
   bad.material[0] = bad.material[1] = 7;  // indexed a 3-entry name table when labelling windows
-  send(mon, "POLIBOT_SIM_TRUTH", bad);
-  send(mon, "POLIBOT_SIM_TRUTH", truth(1000000 + 10000000000000LL));  // +1e13 us ended the run
-  send(mon, "POLIBOT_SIM_TRUTH", truth(500000));                      // backwards
-  send(mon, "POLIBOT_SIM_TRUTH", truth(2000000));
-  EXPECT_EQ(mon.rejects().count("POLIBOT_SIM_TRUTH", Reject::kOutOfRange), 1);
-  EXPECT_EQ(mon.rejects().count("POLIBOT_SIM_TRUTH", Reject::kTime), 2);
+  send(mon, msgs::kSimTruth, bad);
+  send(mon, msgs::kSimTruth, truth(1000000 + 10000000000000LL));  // +1e13 us ended the run
+  send(mon, msgs::kSimTruth, truth(500000));                      // backwards
+  send(mon, msgs::kSimTruth, truth(2000000));
+  EXPECT_EQ(mon.rejects().count(msgs::kSimTruth, Reject::kOutOfRange), 1);
+  EXPECT_EQ(mon.rejects().count(msgs::kSimTruth, Reject::kTime), 2);
   EXPECT_DOUBLE_EQ(mon.sim_time_s(), 1.0);
 }
 
@@ -114,14 +115,14 @@ TEST(DemoMonitorInput, NonFiniteStatusIsRejectedAndTheSummaryHasNoNan) {
   planner_status_t st{};
   st.state = planner_status_t::STATE_DRIVING;
   st.distance_to_goal_m = std::nan("");
-  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  send(mon, msgs::kPlannerStatus, st);
   st.distance_to_goal_m = 10;
   st.state = 42;
-  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  send(mon, msgs::kPlannerStatus, st);
   st.state = planner_status_t::STATE_GOAL_REACHED;
-  send(mon, "POLIBOT_PLANNER_STATUS", st);
-  EXPECT_EQ(mon.rejects().count("POLIBOT_PLANNER_STATUS", Reject::kNonFinite), 1);
-  EXPECT_EQ(mon.rejects().count("POLIBOT_PLANNER_STATUS", Reject::kOutOfRange), 1);
+  send(mon, msgs::kPlannerStatus, st);
+  EXPECT_EQ(mon.rejects().count(msgs::kPlannerStatus, Reject::kNonFinite), 1);
+  EXPECT_EQ(mon.rejects().count(msgs::kPlannerStatus, Reject::kOutOfRange), 1);
   EXPECT_TRUE(mon.reached());
   const std::string s = mon.summary_json(-1, "planner finished");
   EXPECT_EQ(s.find("nan"), std::string::npos) << s;
@@ -129,22 +130,22 @@ TEST(DemoMonitorInput, NonFiniteStatusIsRejectedAndTheSummaryHasNoNan) {
 
 TEST(DemoMonitorInput, TablesKeyedByNamesFromTheBusAreBounded) {
   Monitor mon;
-  for (int i = 0; i < 40; ++i) send(mon, "POLIBOT_HEALTH", health("p" + std::to_string(i), ""));
-  send(mon, "POLIBOT_HEALTH", health("p0", "again"));  // a known process is still updated
-  EXPECT_EQ(mon.rejects().count("POLIBOT_HEALTH", Reject::kTooMany), 40 - demo::kMaxProcesses);
+  for (int i = 0; i < 40; ++i) send(mon, msgs::kHealth, health("p" + std::to_string(i), ""));
+  send(mon, msgs::kHealth, health("p0", "again"));  // a known process is still updated
+  EXPECT_EQ(mon.rejects().count(msgs::kHealth, Reject::kTooMany), 40 - demo::kMaxProcesses);
   terrain_class_t t{};
   t.class_id = terrain_class_t::CLASS_UNKNOWN;
   t.class_name = t.filtered_class_name = "unknown";
   for (int i = 0; i < 100; ++i) {
     t.reason_detail = "reason " + std::string(1, static_cast<char>('A' + i % 26)) +
                       std::string(1, static_cast<char>('a' + i / 26));
-    send(mon, "POLIBOT_TERRAIN", t);
+    send(mon, msgs::kTerrain, t);
   }
   // the same reason with other numbers is one entry
   t.reason_detail = "stale in 12 samples (limit 10): IMU gyro";
-  send(mon, "POLIBOT_TERRAIN", t);
+  send(mon, msgs::kTerrain, t);
   t.reason_detail = "stale in 7 samples (limit 10): IMU gyro";
-  send(mon, "POLIBOT_TERRAIN", t);
+  send(mon, msgs::kTerrain, t);
   const std::string s = mon.summary_json(-1, "x");
   EXPECT_NE(s.find("\"other\": " + std::to_string(102 - (demo::kMaxReasons - 1))),
             std::string::npos)
@@ -161,7 +162,7 @@ TEST(DemoMonitorInput, UnknownWindowReasonsAreCountedPerKind) {
                         "feature S10M4 is 14.9 sd from the training mean (limit 10.0)",
                         "feature S3M2 is -12.6 sd from the training mean (limit 10.0)"}) {
     t.reason_detail = d;
-    send(mon, "POLIBOT_TERRAIN", t);
+    send(mon, msgs::kTerrain, t);
   }
   const std::string s = mon.summary_json(-1, "x");
   EXPECT_NE(s.find("\"# samples out of range (x)\": 2"), std::string::npos) << s;
@@ -178,17 +179,17 @@ TEST(DemoMonitorInput, JsonStringEscapesEverythingJsonNeeds) {
 // terrain detail, the detail escaped), and the table is bounded.
 TEST(DemoMonitorFeedback, ReplansAreListedWithTheirCostsAndTheTableIsBounded) {
   Monitor mon;
-  send(mon, "POLIBOT_SIM_TRUTH", truth(1000000));
+  send(mon, msgs::kSimTruth, truth(1000000));
   planner_status_t st{};
   st.state = planner_status_t::STATE_DRIVING;
   st.distance_to_goal_m = 50;
-  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  send(mon, msgs::kPlannerStatus, st);
   st.n_replans = 1;
   st.reason = planner_status_t::REASON_COST_INCREASE;
   st.reason_detail =
       "terrain: sand felt \"here\", remaining cost 0.405 -> 0.685 (+0.280), "
       "new path 0.796; replanned";
-  send(mon, "POLIBOT_PLANNER_STATUS", st);
+  send(mon, msgs::kPlannerStatus, st);
   std::string s = mon.summary_json(-1, "x");
   EXPECT_NE(s.find("\"reason\": \"COST_INCREASE\""), std::string::npos) << s;
   EXPECT_NE(
@@ -198,7 +199,7 @@ TEST(DemoMonitorFeedback, ReplansAreListedWithTheirCostsAndTheTableIsBounded) {
   EXPECT_NE(s.find("sand felt \\\"here\\\""), std::string::npos) << s;
   for (int k = 2; k < 200; ++k) {
     st.n_replans = k;
-    send(mon, "POLIBOT_PLANNER_STATUS", st);
+    send(mon, msgs::kPlannerStatus, st);
   }
   s = mon.summary_json(-1, "x");
   size_t items = 0;
