@@ -248,6 +248,28 @@ PathMetrics path_metrics(const PlanningGrid& g, const std::array<double, 2>* pts
   return m;
 }
 
+namespace {
+double raw_cost(const PathMetrics& m, int k) {
+  switch (k) {
+    case 0:
+      return m.min_clearance_m;
+    case 1:
+      return m.length_m;
+    case 2:
+      return m.mean_slope;
+    default:
+      return m.mean_sinkage_m;
+  }
+}
+
+// c_k of one path given the set's range [lo, hi]: c1 rewards clearance (Eq. 3.58), c2..c4
+// penalize length, slope, sinkage (Eqs. 3.59-3.61); 0 when the set does not vary.
+double normalized_cost(int k, double v, double lo, double hi) {
+  const double range = hi - lo;
+  return range > 0 ? (k == 0 ? (hi - v) / range : (v - lo) / range) : 0.0;
+}
+}  // namespace
+
 void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& w,
                       int* best) {
   double lo[4], hi[4];
@@ -255,23 +277,11 @@ void score_candidates(std::vector<CandidatePath>& cands, const std::array<double
     lo[k] = std::numeric_limits<double>::infinity();
     hi[k] = -lo[k];
   }
-  auto raw = [](const CandidatePath& p, int k) {
-    switch (k) {
-      case 0:
-        return p.metrics.min_clearance_m;
-      case 1:
-        return p.metrics.length_m;
-      case 2:
-        return p.metrics.mean_slope;
-      default:
-        return p.metrics.mean_sinkage_m;
-    }
-  };
   for (const auto& p : cands)
     if (p.reached_goal)
       for (int k = 0; k < 4; ++k) {
-        lo[k] = std::min(lo[k], raw(p, k));
-        hi[k] = std::max(hi[k], raw(p, k));
+        lo[k] = std::min(lo[k], raw_cost(p.metrics, k));
+        hi[k] = std::max(hi[k], raw_cost(p.metrics, k));
       }
   *best = -1;
   double best_total = std::numeric_limits<double>::infinity();
@@ -282,18 +292,38 @@ void score_candidates(std::vector<CandidatePath>& cands, const std::array<double
       p.total = 1;
       continue;
     }
-    for (int k = 0; k < 4; ++k) {
-      const double range = hi[k] - lo[k];
-      const double v = raw(p, k);
-      // c1 rewards clearance (Eq. 3.58); c2..c4 penalize length, slope, sinkage (Eqs. 3.59-3.61).
-      p.c[k] = range > 0 ? (k == 0 ? (hi[k] - v) / range : (v - lo[k]) / range) : 0.0;
-    }
+    for (int k = 0; k < 4; ++k) p.c[k] = normalized_cost(k, raw_cost(p.metrics, k), lo[k], hi[k]);
     p.total = w[0] * p.c[0] + w[1] * p.c[1] + w[2] * p.c[2] + w[3] * p.c[3];  // Eq. 3.55
     if (p.total < best_total - 1e-15) {
       best_total = p.total;
       *best = static_cast<int>(i);
     }
   }
+}
+
+int best_of_pooled(const PathMetrics* m, int n, const std::array<double, 4>& w, double* totals) {
+  double lo[4], hi[4];
+  for (int k = 0; k < 4; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+  }
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k) {
+      lo[k] = std::min(lo[k], raw_cost(m[i], k));
+      hi[k] = std::max(hi[k], raw_cost(m[i], k));
+    }
+  int best = -1;
+  double best_total = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    double total = 0;
+    for (int k = 0; k < 4; ++k) total += w[k] * normalized_cost(k, raw_cost(m[i], k), lo[k], hi[k]);
+    if (totals) totals[i] = total;
+    if (total < best_total - 1e-15) {
+      best_total = total;
+      best = i;
+    }
+  }
+  return best;
 }
 
 void GlobalPlan::set_candidate_count(size_t n) {

@@ -218,6 +218,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   spread_mark_.assign(grid_.material.size(), -1);
   felt_mark_.assign(grid_.material.size(), 0);
   soft_obstacle_.assign(grid_.material.size(), 0);
+  avoid_pending_.assign(grid_.material.size(), 0);
   clearance_ws_.reserve(grid_.rows, grid_.cols);  // obstacle changes in step(): no allocation
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
@@ -236,6 +237,9 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   sinkage_ = make_suspension_sinkage_model(cfg_.bekker, cfg_.gravity_m_s2, cfg_.geometry_file);
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
+  gplanner_->reserve_plan(cfg_.hapf, &plan_alt_);
+  pooled_.reserve(plan_.candidates.capacity() + plan_alt_.candidates.capacity() + 8);
+  pooled_totals_.resize(pooled_.capacity());
   patch_ = std::make_unique<msgs::TerrainPatchDecoder>();
   local_ = std::make_unique<LocalPlanner>(cfg_.local, static_cast<int>(path_t::MAX_POINTS));
   if (cfg_.terrain_avoid_sinkage_mm > 0) local_->set_terrain_mask(&soft_obstacle_);
@@ -387,7 +391,11 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   status_.reason = reason;
   const int64_t t0 = mono_ ? mono_() : 0;
   const double start[2] = {x, y};
-  gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+  decision_detail_[0] = '\0';
+  if (n_pending_cells_ > 0)
+    plan_avoid_or_cross(start);
+  else
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
   // Whatever asked for the plan (terrain, stuck local planner, hazard), an avoided sand region
   // that cuts the rover off from the goal is given back to cost and the plan tried once more.
   if (plan_.status == PlanStatus::kNoPath && undo_avoided_regions())
@@ -519,26 +527,110 @@ int PlannerNode::spread_felt_class(int mat) {
 }
 
 void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
+  // Only marks the candidates: whether they are avoided or crossed is decided at the next plan
+  // (plan_avoid_or_cross), with the rover where it is then.
   if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
       1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
     return;
-  const double x = pose_.position_m[0], y = pose_.position_m[1], res = grid_.resolution_m;
-  constexpr double kKeepM = 2.0;  // around the rover (the replan starts there) and the goal
-  int n = 0;
   for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
     for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
       const size_t i = grid_.index(r, c);
+      if (spread_mark_[i] != mat || felt_mark_[i] || grid_.obstacle[i] || avoid_pending_[i])
+        continue;
+      avoid_pending_[i] = 1;
+      ++n_pending_cells_;
+    }
+}
+
+int PlannerNode::mark_pending_obstacles() {
+  const double x = pose_.position_m[0], y = pose_.position_m[1], res = grid_.resolution_m;
+  constexpr double kKeepM = 2.0;  // around the rover (the replan starts there) and the goal
+  int n = 0;
+  for (int r = 0; r < grid_.rows; ++r)
+    for (int c = 0; c < grid_.cols; ++c) {
+      const size_t i = grid_.index(r, c);
+      if (!avoid_pending_[i]) continue;
+      avoid_pending_[i] = 0;
       const double px = (c + 0.5) * res, py = (r + 0.5) * res;
-      if (spread_mark_[i] != mat || felt_mark_[i] || grid_.obstacle[i] ||
-          std::hypot(px - x, py - y) <= kKeepM ||
+      if (felt_mark_[i] || grid_.obstacle[i] || std::hypot(px - x, py - y) <= kKeepM ||
           std::hypot(px - cfg_.goal_m[0], py - cfg_.goal_m[1]) <= kKeepM)
         continue;
       grid_.obstacle[i] = 1;
-      soft_obstacle_[i] = 1;
+      soft_obstacle_[i] = 2;
       ++n;
     }
-  if (n > 0) update_clearance(grid_, clearance_ws_);
-  n_cells_avoided_ += n;
+  n_pending_cells_ = 0;
+  return n;
+}
+
+void PlannerNode::set_tentative_obstacles(bool on) {
+  for (size_t i = 0; i < soft_obstacle_.size(); ++i)
+    if (soft_obstacle_[i] == 2) grid_.obstacle[i] = on ? 1 : 0;
+  update_clearance(grid_, clearance_ws_);
+}
+
+void PlannerNode::settle_tentative(bool avoid) {
+  for (size_t i = 0; i < soft_obstacle_.size(); ++i)
+    if (soft_obstacle_[i] == 2) soft_obstacle_[i] = avoid ? 1 : 0;
+}
+
+bool PlannerNode::avoid_is_cheaper() {
+  // The rule of the header: both plans' goal-reaching candidates as one set, every metric on the
+  // crossing map (the grid's state now: the tentative obstacles are off).
+  pooled_.clear();
+  for (const auto& c : plan_alt_.candidates)
+    if (c.reached_goal && pooled_.size() < pooled_.capacity())
+      pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
+  const size_t n_avoid = pooled_.size();
+  for (const auto& c : plan_.candidates)
+    if (c.reached_goal && pooled_.size() < pooled_.capacity()) pooled_.push_back(c.metrics);
+  const int n = static_cast<int>(pooled_.size());
+  const int best = best_of_pooled(pooled_.data(), n, cfg_.hapf.weights, pooled_totals_.data());
+  double ta = std::numeric_limits<double>::infinity(), tc = ta;  // best total of each plan
+  for (int i = 0; i < n; ++i) {
+    double& t = static_cast<size_t>(i) < n_avoid ? ta : tc;
+    t = std::min(t, pooled_totals_[i]);
+  }
+  // Strictly cheaper to avoid; on a tie the rover crosses (no detour for nothing).
+  const bool avoid = best >= 0 && static_cast<size_t>(best) < n_avoid && ta < tc;
+  std::snprintf(decision_detail_, sizeof decision_detail_, "avoid %.3f vs cross %.3f: %s", ta, tc,
+                avoid ? "avoided" : "crossed");
+  return avoid;
+}
+
+void PlannerNode::plan_avoid_or_cross(const double start[2]) {
+  const int n = mark_pending_obstacles();
+  if (n == 0) {
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+    return;
+  }
+  update_clearance(grid_, clearance_ws_);
+  gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_alt_);  // avoiding
+  set_tentative_obstacles(false);
+  gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);  // crossing
+  bool avoid = false;
+  if (plan_alt_.status != PlanStatus::kOk) {
+    std::snprintf(decision_detail_, sizeof decision_detail_, "avoiding %s: crossed",
+                  plan_status_name(plan_alt_.status));
+  } else if (plan_.status != PlanStatus::kOk) {
+    avoid = true;  // not expected (the avoiding map has more obstacles), but then it is the plan
+    std::snprintf(decision_detail_, sizeof decision_detail_, "crossing %s: avoided",
+                  plan_status_name(plan_.status));
+  } else {
+    avoid = avoid_is_cheaper();
+  }
+  if (avoid) {
+    // Solved again so that the planner's last field (the local planner samples it) is the
+    // avoiding one; same map, same inputs: the same plan as plan_alt_.
+    set_tentative_obstacles(true);
+    settle_tentative(true);
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+    n_cells_avoided_ += n;
+    ++n_decisions_avoid_;
+  } else {
+    settle_tentative(false);
+    ++n_decisions_cross_;
+  }
 }
 
 bool PlannerNode::undo_avoided_regions() {
@@ -721,11 +813,12 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
     if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;
       // The cost change, all with the replaced plan's scales (comparable numbers).
-      char d[256];
+      char d[400];  // set_detail keeps what fits the reserved 256
       std::snprintf(d, sizeof d,
-                    "%s: remaining cost %.3f -> %.3f (%+.3f), new path %.3f; replanned",
+                    "%s: remaining cost %.3f -> %.3f (%+.3f), new path %.3f; replanned%s%s%s",
                     felt_detail_[0] ? felt_detail_ : "terrain", before, now_cost, now_cost - before,
-                    remaining_cost(old_scale));
+                    remaining_cost(old_scale), decision_detail_[0] ? " (" : "", decision_detail_,
+                    decision_detail_[0] ? ")" : "");
       set_detail(status_, d);
     }
   }
@@ -845,7 +938,9 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"terrain_cells_spread", n_cells_spread_},
                                {"terrain_replans", n_terrain_replans_},
                                {"terrain_cells_avoided", n_cells_avoided_},
-                               {"terrain_regions_undone", n_regions_undone_}};
+                               {"terrain_regions_undone", n_regions_undone_},
+                               {"terrain_decisions_avoid", n_decisions_avoid_},
+                               {"terrain_decisions_cross", n_decisions_cross_}};
   int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   // The delta path of the patch decoder: applied, and rejected per reason.

@@ -162,3 +162,51 @@ TEST(Hapf, SamePlanTwiceIsBitIdentical) {
   }
   EXPECT_EQ(a.phi(), b.phi());
 }
+
+namespace {
+pp::PathMetrics metrics(double clearance_m, double length_m, double slope, double sinkage_m) {
+  pp::PathMetrics m;
+  m.min_clearance_m = clearance_m;
+  m.length_m = length_m;
+  m.mean_slope = slope;
+  m.mean_sinkage_m = sinkage_m;
+  return m;
+}
+}  // namespace
+
+// best_of_pooled is the multi-path selection (score_candidates) over bare metrics: same totals,
+// same best, for a set of candidates that all reached the goal.
+TEST(Hapf, PooledScoringIsTheCandidateSelection) {
+  std::vector<pp::CandidatePath> cands(4);
+  const pp::PathMetrics m[4] = {metrics(1.0, 120, 0.05, 0.004), metrics(2.0, 150, 0.08, 0.002),
+                                metrics(0.5, 110, 0.03, 0.009), metrics(1.5, 180, 0.02, 0.001)};
+  for (int i = 0; i < 4; ++i) {
+    cands[i].reached_goal = true;
+    cands[i].metrics = m[i];
+  }
+  const std::array<double, 4> w = {0.15, 0.55, 0.15, 0.15};
+  int best = -1;
+  pp::score_candidates(cands, w, &best);
+  double totals[4];
+  EXPECT_EQ(pp::best_of_pooled(m, 4, w, totals), best);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(totals[i], cands[i].total) << i;
+  EXPECT_EQ(pp::best_of_pooled(m, 0, w, nullptr), -1);
+}
+
+// The avoid-or-cross rule's two sides, with the demo's weights (length 0.55, sinkage 0.15): a
+// crossing that sinks more but is much shorter than the detour wins ...
+TEST(Hapf, PooledScoringPrefersAShortCrossingToALongDetour) {
+  const std::array<double, 4> w = {0.15, 0.55, 0.15, 0.15};
+  // [0, 1): avoiding (170 m around, firm), [1, 2): crossing (100 m, 6 mm mean sinkage)
+  const pp::PathMetrics m[3] = {metrics(1.0, 170, 0.05, 0.002), metrics(1.0, 100, 0.05, 0.006),
+                                metrics(1.0, 190, 0.06, 0.003)};
+  EXPECT_EQ(pp::best_of_pooled(m, 3, w, nullptr), 1);
+}
+
+// ... and a detour that is hardly longer beats a crossing that sinks much more.
+TEST(Hapf, PooledScoringPrefersAShortDetourToADeepCrossing) {
+  const std::array<double, 4> w = {0.15, 0.55, 0.15, 0.15};
+  const pp::PathMetrics m[3] = {metrics(1.0, 104, 0.05, 0.002), metrics(1.0, 100, 0.05, 0.009),
+                                metrics(1.0, 190, 0.06, 0.003)};
+  EXPECT_EQ(pp::best_of_pooled(m, 3, w, nullptr), 0);
+}

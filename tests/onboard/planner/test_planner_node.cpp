@@ -423,10 +423,21 @@ std::vector<uint8_t> confident_sand_bytes() {
 }
 }  // namespace
 
-// Sand felt right at the start on a map that says paved: the avoided region rings the rover (all
-// but 2 m around it). The terrain replan waits for the replan interval, so the replan that finds
-// the goal cut off is the stuck local planner's: it too must give the region back to cost and
-// drive on, not stop in NO_PATH (seen in a live two-host run).
+namespace {
+int64_t counter_of(const pp::PlannerNode& node, const char* name) {
+  polibot::core::Counter c[64];
+  const int n = node.counters(c, 64);
+  for (int i = 0; i < n; ++i)
+    if (std::string(c[i].name) == name) return c[i].value;
+  return -1;
+}
+}  // namespace
+
+// Sand felt right at the start on a map that says paved: the candidate region rings the rover
+// (all but 2 m around it). The terrain replan waits for the replan interval (the next class, as
+// polibot-proprio sends one per window); its avoiding plan cannot reach the goal, so the region is
+// crossed: the rover drives on, never NO_PATH (seen in a live two-host run before the decision,
+// when the region was an obstacle at once and the stuck local planner's replan found it).
 TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt) {
   const auto& sc = small_scenario();
   auto cfg = paved_map_config("paved_ring.tif");
@@ -443,22 +454,17 @@ TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt)
   drive(node, sim, lcm, can, 2);
   const auto buf = confident_sand_bytes();
   node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
-  drive(node, sim, lcm, can, 60);
+  drive(node, sim, lcm, can, 25);
+  node.on_lcm("POLIBOT_TERRAIN", buf.data(), static_cast<int>(buf.size()), sim.t);
+  drive(node, sim, lcm, can, 35);
   EXPECT_NE(node.state(), +polibot::planner_status_t::STATE_NO_PATH) << node.status().reason_detail;
   EXPECT_GE(node.status().n_replans, 1);
+  EXPECT_EQ(counter_of(node, "terrain_decisions_cross"), 1);
 }
 
-namespace {
-int64_t counter_of(const pp::PlannerNode& node, const char* name) {
-  polibot::core::Counter c[64];
-  const int n = node.counters(c, 64);
-  for (int i = 0; i < n; ++i)
-    if (std::string(c[i].name) == name) return c[i].value;
-  return -1;
-}
-}  // namespace
 
-// Felt sand that becomes an avoided region changes obstacles and their clearance inside step():
+// Felt sand that becomes a candidate region (the avoid-or-cross decision toggles obstacles and
+// their clearance, three plans) inside step():
 // fixed memory too (the clearance layer is recomputed in place, maps::ClearanceTransform).
 TEST(PlannerNode, AvoidedRegionStepDoesNotAllocate) {
   const auto& sc = small_scenario();
@@ -480,7 +486,68 @@ TEST(PlannerNode, AvoidedRegionStepDoesNotAllocate) {
   node.on_lcm("POLIBOT_POSE", pose.data(), static_cast<int>(pose.size()), sim.t);
   node.step(sim.t, out);
   const size_t allocations = scope.allocations();
-  ASSERT_GT(counter_of(node, "terrain_cells_avoided") + counter_of(node, "terrain_regions_undone"),
+  // The region was a candidate for avoidance and decided in this step (avoided or crossed).
+  ASSERT_GT(counter_of(node, "terrain_decisions_avoid") + counter_of(node, "terrain_decisions_cross"),
             0);
   EXPECT_EQ(allocations, 0u);
+}
+
+namespace {
+std::vector<uint8_t> confident_paved_bytes() {
+  polibot::terrain_class_t tc{};
+  tc.class_id = tc.filtered_class_id = 0;
+  tc.class_name = tc.filtered_class_name = "paved";
+  tc.difficulty = tc.filtered_difficulty = polibot::terrain_class_t::DIFFICULTY_LOW;
+  tc.filtered_probability = 1.0;
+  std::vector<uint8_t> buf(tc.getEncodedSize());
+  tc.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+
+// The avoid-or-cross decision on the all-paved map: the rover drives 6 m feeling paved ground
+// (its felt track, the way back out), then feels confident sand; the 5 m region around it is a
+// candidate for avoidance (any sinkage) and the replan (no interval) decides at once.
+// Returns the node's counters of decisions: {avoid, cross}.
+std::array<int64_t, 2> decide_with_weights(const char* file, const std::array<double, 4>& w) {
+  const auto& sc = small_scenario();
+  auto cfg = paved_map_config(file);
+  cfg.terrain_ahead_m = 3.0;
+  cfg.terrain_radius_m = 1.5;
+  cfg.terrain_spread_m = 5.0;
+  cfg.terrain_avoid_sinkage_mm = 1e-3;
+  cfg.hapf.weights = w;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  const auto paved = confident_paved_bytes();
+  for (int i = 0; i < 15; ++i) {
+    node.on_lcm("POLIBOT_TERRAIN", paved.data(), static_cast<int>(paved.size()), sim.t);
+    drive(node, sim, lcm, can, 10);
+  }
+  EXPECT_EQ(
+      counter_of(node, "terrain_decisions_avoid") + counter_of(node, "terrain_decisions_cross"), 0);
+  const auto sand = confident_sand_bytes();
+  node.on_lcm("POLIBOT_TERRAIN", sand.data(), static_cast<int>(sand.size()), sim.t);
+  drive(node, sim, lcm, can, 1);
+  EXPECT_EQ(node.status().reason, +polibot::planner_status_t::REASON_COST_INCREASE)
+      << node.status().reason_detail;
+  return {counter_of(node, "terrain_decisions_avoid"), counter_of(node, "terrain_decisions_cross")};
+}
+}  // namespace
+
+// Mostly length (Eq. 3.55 with w2 = 0.9, w4 = 0.1: sinkage must count, or felt sand changes no
+// cost and nothing is replanned): crossing the region is the shorter way, so it is crossed (the
+// region stays a cost, no obstacle).
+TEST(PlannerNode, FeltSandIsCrossedWhenCrossingIsTheCheaperPath) {
+  const auto d = decide_with_weights("paved_cross.tif", {0.0, 0.9, 0.0, 0.1});
+  EXPECT_EQ(d[0], 0);
+  EXPECT_EQ(d[1], 1);
+}
+
+// Sinkage alone (w4 = 1): the way around on paved ground sinks less, so the region is avoided.
+TEST(PlannerNode, FeltSandIsAvoidedWhenAvoidingIsTheCheaperPath) {
+  const auto d = decide_with_weights("paved_avoid.tif", {0.0, 0.0, 0.0, 1.0});
+  EXPECT_EQ(d[0], 1);
+  EXPECT_EQ(d[1], 0);
 }

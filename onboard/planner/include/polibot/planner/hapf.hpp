@@ -138,6 +138,14 @@ PathMetrics path_metrics(const PlanningGrid& grid, const std::array<double, 2>* 
 // Normalizes c1..c4 over the candidates that reached the goal and sets total and best.
 void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& weights,
                       int* best);
+// The same selection over bare metrics: m[0..n) are scored as ONE candidate set (c1..c4
+// normalized with that set's ranges, Eqs. 3.58-3.61; weighted total C, Eq. 3.55), exactly as
+// score_candidates scores the candidates that reached the goal. Returns the index of the lowest C
+// (the first on ties), -1 when n <= 0; totals (optional, n entries) receives every C. Used to
+// compare paths of two different plans (the planner node's avoid-or-cross decision) in the units
+// the multi-path selection uses. No allocation.
+int best_of_pooled(const PathMetrics* m, int n, const std::array<double, 4>& weights,
+                   double* totals);
 
 class GlobalPlanner {
  public:

@@ -22,10 +22,22 @@
 //    the synthetic map (value noise on a 25 m lattice), bounded, so one misclassified stretch
 //    repaints at most π·10² m²; driving on extends it where the class keeps being felt.
 // With terrain_avoid_sinkage_mm > 0, spread cells whose class sinks at least that much (the
-// sinkage service, level ground) become obstacles of the global field and of the local window
-// (LocalPlanner::set_terrain_mask), except felt cells and 2 m around the rover and the goal: the
-// field then leads around the region (back out along the felt track when inside), where c4 alone
-// only re-ranks the N streamlines of an obstacle-only field (all of which may cross the region).
+// sinkage service, level ground) are candidates for avoidance: at the next global plan (whatever
+// asked for it) the planner decides, with its own cost function, whether to avoid or to cross
+// them (issue 19: a long detour around terrain that is cheap to cross loses time and energy):
+//  - the avoiding plan: the candidate cells (except felt cells and 2 m around the rover and the
+//    goal) are obstacles of the global field, which then leads around the region (back out along
+//    the felt track when inside), where c4 alone only re-ranks the N streamlines of an
+//    obstacle-only field (all of which may cross the region);
+//  - the crossing plan: the same map without those obstacles (the region is softened material,
+//    a cost: c4 of Eq. 3.61 with the felt class's sinkage);
+//  - rule: the candidates of both plans that reach the goal are scored as ONE candidate set
+//    (best_of_pooled: c1..c4 of Eqs. 3.58-3.61 normalized over the union, the weights of Eq.
+//    3.55), every metric measured on the crossing map (the region is soft ground, not rock: no
+//    clearance penalty for passing near it). The plan holding the cheapest path wins; ties cross.
+//    An avoiding plan that does not reach the goal loses. Avoided cells become obstacles of the
+//    global field and of the local window (LocalPlanner::set_terrain_mask); crossed ones stay a
+//    cost. The status detail says which won and the two best totals.
 // When avoided regions leave the goal unreachable (felt right at the start, say), whichever replan
 // found it (terrain, stuck local planner, immobilization), every region is undone at once: they
 // stay softened material (a cost) but not obstacles, and the plan is made again.
@@ -48,11 +60,11 @@
 #include <string>
 #include <vector>
 
-#include "polibot/msgs/channels.hpp"
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/core/node.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/world.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/msgs/terrain_patch.hpp"
 #include "polibot/planner/hapf.hpp"
 #include "polibot/planner/kinematics.hpp"
@@ -175,6 +187,13 @@ class PlannerNode final : public core::Node {
   int spread_felt_class(int mat);
   void avoid_spread_region(int mat, int r0, int c0, int k);
   bool undo_avoided_regions();  // false: none to give back
+  // The avoid-or-cross decision over the pending candidate cells (header comment): leaves the
+  // winning plan in plan_ (its field the planner's last solve) and the grid in its obstacle state.
+  void plan_avoid_or_cross(const double start[2]);
+  int mark_pending_obstacles();           // candidate cells -> tentative obstacles (value 2)
+  void set_tentative_obstacles(bool on);  // tentative cells on/off as obstacles
+  void settle_tentative(bool avoid);      // tentative cells -> avoided (1) or crossed (0)
+  bool avoid_is_cheaper();                // the pooled rule; fills decision_detail_
   double remaining_cost() const { return remaining_cost(cost_scale_); }
   double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -187,13 +206,20 @@ class PlannerNode final : public core::Node {
   PlannerNodeConfig cfg_;
   MonotonicUs mono_;
   PlanningGrid grid_;
-  std::vector<int8_t> prior_material_;  // the map's material layer at start (the prior)
-  char felt_detail_[160] = {};          // what the last terrain class changed (status detail)
-  std::vector<int8_t> spread_mark_;     // softest class spread to each cell so far (-1 none)
-  std::vector<uint8_t> felt_mark_;      // 1 = a felt cell (the spread never overrides it)
+  std::vector<int8_t> prior_material_;     // the map's material layer at start (the prior)
+  char felt_detail_[160] = {};             // what the last terrain class changed (status detail)
+  std::vector<int8_t> spread_mark_;        // softest class spread to each cell so far (-1 none)
+  std::vector<uint8_t> felt_mark_;         // 1 = a felt cell (the spread never overrides it)
   maps::ClearanceTransform clearance_ws_;  // clearance after obstacle changes, no allocation
-  std::vector<uint8_t> soft_obstacle_;  // 1: an avoided sand region made the cell an obstacle
-  int last_spread_ = 0;                           // cells the last class softened by spreading
+  std::vector<uint8_t> soft_obstacle_;     // 1: an avoided sand region made the cell an obstacle
+                                           // (2: tentatively, during the avoid-or-cross decision)
+  std::vector<uint8_t> avoid_pending_;     // 1: a candidate for avoidance, not decided yet
+  int64_t n_pending_cells_ = 0;            // cells with avoid_pending_ set
+  GlobalPlan plan_alt_;                    // the avoiding plan of the decision (reserved)
+  std::vector<PathMetrics> pooled_;        // the decision's candidate set (reserved)
+  std::vector<double> pooled_totals_;
+  char decision_detail_[96] = {};   // "avoid 0.412 vs cross 0.305: crossed" (last decision)
+  int last_spread_ = 0;             // cells the last class softened by spreading
   bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
   double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
   std::unique_ptr<GlobalPlanner> gplanner_;
@@ -236,6 +262,7 @@ class PlannerNode final : public core::Node {
   int64_t n_pose_off_map_ = 0, n_no_path_retries_ = 0, n_terrain_rejected_ = 0;
   int64_t n_cells_felt_ = 0, n_cells_spread_ = 0, n_terrain_replans_ = 0, n_cells_avoided_ = 0;
   int64_t n_regions_undone_ = 0;
+  int64_t n_decisions_avoid_ = 0, n_decisions_cross_ = 0;
   mutable char problem_[300] = {};
 };
 
