@@ -336,11 +336,16 @@ size_t PlannerNode::closest_global_index(double x, double y) const {
   return best;
 }
 
-double PlannerNode::remaining_cost(const std::array<double, 4>& scale) const {
-  if (gpath_.size() < 2) return 0;
+PathMetrics PlannerNode::remaining_metrics() const {
+  if (gpath_.size() < 2) return PathMetrics{};
   const size_t i0 =
       std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
-  const PathMetrics m = path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
+  return path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
+}
+
+double PlannerNode::remaining_cost(const std::array<double, 4>& scale) const {
+  if (gpath_.size() < 2) return 0;
+  const PathMetrics m = remaining_metrics();
   // Weighted raw costs scaled by the candidate ranges of the plan (c1 rewards clearance).
   return -cfg_.hapf.weights[0] * m.min_clearance_m / scale[0] +
          cfg_.hapf.weights[1] * m.length_m / scale[1] +
@@ -392,10 +397,8 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   const int64_t t0 = mono_ ? mono_() : 0;
   const double start[2] = {x, y};
   decision_detail_[0] = '\0';
-  if (n_pending_cells_ > 0)
-    plan_avoid_or_cross(start);
-  else
-    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+  plan_avoid_or_cross(start);
+  offer_keep_ = false;
   // Whatever asked for the plan (terrain, stuck local planner, hazard), an avoided sand region
   // that cuts the rover off from the goal is given back to cost and the plan tried once more.
   if (plan_.status == PlanStatus::kNoPath && undo_avoided_regions())
@@ -427,6 +430,18 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
     global_dirty_ = true;
     return;
   }
+  if (!kept_) adopt_plan();
+  cost_at_plan_ = remaining_cost();
+  local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
+  status_.state = planner_status_t::STATE_DRIVING;
+  status_.reason = reason;
+  set_detail(status_, reason == planner_status_t::REASON_NONE ? "planned"
+                      : kept_                                 ? "replanned: kept the path"
+                                                              : "replanned");
+  global_dirty_ = true;
+}
+
+void PlannerNode::adopt_plan() {
   const CandidatePath& best = *plan_.best_path();
   // The shortened best candidate when the planner made one (hapf.shorten), else the candidate.
   const auto& follow = plan_.path();
@@ -445,14 +460,8 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   const double fallback[4] = {grid_.resolution_m, std::max(1.0, best.metrics.length_m * 0.1), 0.05,
                               std::max(1e-4, best.metrics.mean_sinkage_m)};
   for (int k = 0; k < 4; ++k) cost_scale_[k] = hi[k] - lo[k] > 1e-12 ? hi[k] - lo[k] : fallback[k];
-  cost_at_plan_ = remaining_cost();
-  local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
-  status_.state = planner_status_t::STATE_DRIVING;
-  status_.reason = reason;
   for (int k = 0; k < 4; ++k) status_.path_costs[k] = best.c[k];
   status_.path_total_cost = best.total;
-  set_detail(status_, reason == planner_status_t::REASON_NONE ? "planned" : "replanned");
-  global_dirty_ = true;
 }
 
 bool PlannerNode::apply_terrain_class() {
@@ -574,52 +583,60 @@ void PlannerNode::settle_tentative(bool avoid) {
     if (soft_obstacle_[i] == 2) soft_obstacle_[i] = avoid ? 1 : 0;
 }
 
-bool PlannerNode::avoid_is_cheaper() {
-  // The rule of the header: both plans' goal-reaching candidates as one set, every metric on the
-  // crossing map (the grid's state now: the tentative obstacles are off).
+PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
+  // The rule of the header: the goal-reaching candidates of the avoiding plan, of the crossing plan
+  // and the path being followed as one set, every metric on the crossing map (the grid's state
+  // now: the tentative obstacles are off).
   pooled_.clear();
-  for (const auto& c : plan_alt_.candidates)
-    if (c.reached_goal && pooled_.size() < pooled_.capacity())
-      pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
+  if (with_avoid)
+    for (const auto& c : plan_alt_.candidates)
+      if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity())
+        pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
   const size_t n_avoid = pooled_.size();
   for (const auto& c : plan_.candidates)
-    if (c.reached_goal && pooled_.size() < pooled_.capacity()) pooled_.push_back(c.metrics);
+    if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) pooled_.push_back(c.metrics);
+  const size_t n_cross = pooled_.size() - n_avoid;
+  if (offer_keep_) pooled_.push_back(keep_metrics_);
   const int n = static_cast<int>(pooled_.size());
-  const int best = best_of_pooled(pooled_.data(), n, cfg_.hapf.weights, pooled_totals_.data());
-  double ta = std::numeric_limits<double>::infinity(), tc = ta;  // best total of each plan
+  best_of_pooled(pooled_.data(), n, cfg_.hapf.weights, pooled_totals_.data());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double t[3] = {kInf, kInf, kInf};  // best total of: avoiding, crossing, kept
   for (int i = 0; i < n; ++i) {
-    double& t = static_cast<size_t>(i) < n_avoid ? ta : tc;
-    t = std::min(t, pooled_totals_[i]);
+    const size_t u = static_cast<size_t>(i);
+    const int g = u < n_avoid ? 0 : u < n_avoid + n_cross ? 1 : 2;
+    t[g] = std::min(t[g], pooled_totals_[i]);
   }
-  // Strictly cheaper to avoid; on a tie the rover crosses (no detour for nothing).
-  const bool avoid = best >= 0 && static_cast<size_t>(best) < n_avoid && ta < tc;
-  std::snprintf(decision_detail_, sizeof decision_detail_, "avoid %.3f vs cross %.3f: %s", ta, tc,
-                avoid ? "avoided" : "crossed");
-  return avoid;
+  // Ties go to the least change: keep, then cross, then avoid (no detour for nothing).
+  const Choice ch = t[0] < std::min(t[1], t[2]) ? Choice::kAvoid
+                    : t[2] <= t[1]              ? Choice::kKeep
+                                                : Choice::kCross;
+  static const char* const kWon[] = {"avoided", "crossed", "kept the path"};
+  const size_t used = std::strlen(decision_detail_);
+  std::snprintf(decision_detail_ + used, sizeof decision_detail_ - used,
+                "avoid %.3f, cross %.3f, keep %.3f: %s", t[0], t[1], t[2],
+                kWon[static_cast<int>(ch)]);
+  return ch;
 }
 
 void PlannerNode::plan_avoid_or_cross(const double start[2]) {
-  const int n = mark_pending_obstacles();
-  if (n == 0) {
-    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
-    return;
+  const int n = mark_pending_obstacles();  // 0: no candidate cells, a plain (re)plan
+  if (n > 0) {
+    update_clearance(grid_, clearance_ws_);
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_alt_);  // avoiding
+    set_tentative_obstacles(false);
+    if (plan_alt_.status != PlanStatus::kOk)
+      std::snprintf(decision_detail_, sizeof decision_detail_, "avoiding %s; ",
+                    plan_status_name(plan_alt_.status));
   }
-  update_clearance(grid_, clearance_ws_);
-  gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_alt_);  // avoiding
-  set_tentative_obstacles(false);
   gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);  // crossing
-  bool avoid = false;
-  if (plan_alt_.status != PlanStatus::kOk) {
-    std::snprintf(decision_detail_, sizeof decision_detail_, "avoiding %s: crossed",
-                  plan_status_name(plan_alt_.status));
-  } else if (plan_.status != PlanStatus::kOk) {
-    avoid = true;  // not expected (the avoiding map has more obstacles), but then it is the plan
-    std::snprintf(decision_detail_, sizeof decision_detail_, "crossing %s: avoided",
-                  plan_status_name(plan_.status));
-  } else {
-    avoid = avoid_is_cheaper();
-  }
-  if (avoid) {
+  const bool avoid_ok = n > 0 && plan_alt_.status == PlanStatus::kOk;
+  Choice ch = Choice::kCross;
+  if (plan_.status != PlanStatus::kOk)
+    ch = avoid_ok ? Choice::kAvoid : Choice::kCross;  // (more obstacles: not expected to help)
+  else if (avoid_ok || offer_keep_)
+    ch = choose_pooled(avoid_ok);
+  kept_ = ch == Choice::kKeep;
+  if (ch == Choice::kAvoid) {
     // Solved again so that the planner's last field (the local planner samples it) is the
     // avoiding one; same map, same inputs: the same plan as plan_alt_.
     set_tentative_obstacles(true);
@@ -627,9 +644,9 @@ void PlannerNode::plan_avoid_or_cross(const double start[2]) {
     gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
     n_cells_avoided_ += n;
     ++n_decisions_avoid_;
-  } else {
+  } else if (n > 0) {
     settle_tentative(false);
-    ++n_decisions_cross_;
+    ++n_decisions_cross_;  // crossed with the new plan or with the kept one
   }
 }
 
@@ -809,6 +826,10 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
     ++n_replans_;
     ++status_.n_replans;
     ++n_terrain_replans_;
+    // The path being followed is a candidate too (the map changed, it did not become blocked):
+    // kept when no new path is cheaper (header: avoid or cross).
+    keep_metrics_ = remaining_metrics();
+    offer_keep_ = gpath_.size() >= 2;
     plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
     if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;

@@ -31,13 +31,18 @@
 //    obstacle-only field (all of which may cross the region);
 //  - the crossing plan: the same map without those obstacles (the region is softened material,
 //    a cost: c4 of Eq. 3.61 with the felt class's sinkage);
-//  - rule: the candidates of both plans that reach the goal are scored as ONE candidate set
-//    (best_of_pooled: c1..c4 of Eqs. 3.58-3.61 normalized over the union, the weights of Eq.
-//    3.55), every metric measured on the crossing map (the region is soft ground, not rock: no
-//    clearance penalty for passing near it). The plan holding the cheapest path wins; ties cross.
-//    An avoiding plan that does not reach the goal loses. Avoided cells become obstacles of the
-//    global field and of the local window (LocalPlanner::set_terrain_mask); crossed ones stay a
-//    cost. The status detail says which won and the two best totals.
+//  - on a terrain replan, the path being followed (from the rover on) is a third option: the map
+//    changed under it, it did not become blocked, and a new plan's streamlines start along the
+//    N fixed headings (turns on the spot, a different route) even where the old path was as good;
+//  - rule: the candidates of both plans that reach the goal and the followed path are scored as
+//    ONE candidate set (best_of_pooled: c1..c4 of Eqs. 3.58-3.61 normalized over the union, the
+//    weights of Eq. 3.55), every metric measured on the crossing map (the region is soft ground,
+//    not rock: no clearance penalty for passing near it). The option holding the cheapest path
+//    wins; ties go to the least change (keep, cross, avoid). An avoiding plan that does not reach
+//    the goal loses. Avoided cells become obstacles of the global field and of the local window
+//    (LocalPlanner::set_terrain_mask); crossed ones stay a cost. The status detail says which
+//    won and the three best totals. The same keep-or-replan rule applies to every terrain
+//    replan, also without candidate cells (a felt class that only changes the cost).
 // When avoided regions leave the goal unreachable (felt right at the start, say), whichever replan
 // found it (terrain, stuck local planner, immobilization), every region is undone at once: they
 // stay softened material (a cost) but not obstacles, and the plan is made again.
@@ -193,7 +198,10 @@ class PlannerNode final : public core::Node {
   int mark_pending_obstacles();           // candidate cells -> tentative obstacles (value 2)
   void set_tentative_obstacles(bool on);  // tentative cells on/off as obstacles
   void settle_tentative(bool avoid);      // tentative cells -> avoided (1) or crossed (0)
-  bool avoid_is_cheaper();                // the pooled rule; fills decision_detail_
+  enum class Choice { kAvoid = 0, kCross = 1, kKeep = 2 };
+  Choice choose_pooled(bool with_avoid);  // the pooled rule; appends to decision_detail_
+  void adopt_plan();                      // plan_'s best path becomes the path to follow
+  PathMetrics remaining_metrics() const;  // of the followed path from the rover on
   double remaining_cost() const { return remaining_cost(cost_scale_); }
   double remaining_cost(const std::array<double, 4>& scale) const;
   void command(double v, double omega, bool enable, int8_t mode, int64_t now_us,
@@ -218,7 +226,10 @@ class PlannerNode final : public core::Node {
   GlobalPlan plan_alt_;                    // the avoiding plan of the decision (reserved)
   std::vector<PathMetrics> pooled_;        // the decision's candidate set (reserved)
   std::vector<double> pooled_totals_;
-  char decision_detail_[96] = {};   // "avoid 0.412 vs cross 0.305: crossed" (last decision)
+  char decision_detail_[128] = {};  // "avoid 0.412, cross 0.305, keep 0.300: kept the path"
+  bool offer_keep_ = false;         // this plan may keep the followed path (terrain replans)
+  bool kept_ = false;               // the last plan kept it (gpath_ unchanged)
+  PathMetrics keep_metrics_;        // the followed path's remaining metrics (crossing map)
   int last_spread_ = 0;             // cells the last class softened by spreading
   bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
   double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
