@@ -462,7 +462,6 @@ TEST(PlannerNode, AvoidedRegionRingingTheRoverIsGivenBackWhicheverReplanFindsIt)
   EXPECT_EQ(counter_of(node, "terrain_decisions_cross"), 1);
 }
 
-
 // Felt sand that becomes a candidate region (the avoid-or-cross decision toggles obstacles and
 // their clearance, three plans) inside step():
 // fixed memory too (the clearance layer is recomputed in place, maps::ClearanceTransform).
@@ -550,4 +549,35 @@ TEST(PlannerNode, FeltSandIsAvoidedWhenAvoidingIsTheCheaperPath) {
   const auto d = decide_with_weights("paved_avoid.tif", {0.0, 0.0, 0.0, 1.0});
   EXPECT_EQ(d[0], 1);
   EXPECT_EQ(d[1], 0);
+}
+
+// A terrain replan whose new candidates are no cheaper than the path being followed keeps that
+// path (the pooled rule's third option): the global path is unchanged and the detail says so.
+// Length almost alone (w2 = 0.9, w4 = 0.1): the followed path, already aimed at the goal, is no
+// longer than the new streamlines on the all-paved map.
+TEST(PlannerNode, TerrainReplanKeepsTheFollowedPathWhenNoNewPathIsCheaper) {
+  const auto& sc = small_scenario();
+  auto cfg = paved_map_config("paved_keep.tif");
+  cfg.terrain_ahead_m = 3.0;
+  cfg.terrain_radius_m = 1.5;
+  cfg.terrain_spread_m = 5.0;
+  cfg.terrain_avoid_sinkage_mm = 1e-3;
+  cfg.hapf.weights = {0.0, 0.9, 0.0, 0.1};
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  const auto paved = confident_paved_bytes();
+  for (int i = 0; i < 15; ++i) {
+    node.on_lcm("POLIBOT_TERRAIN", paved.data(), static_cast<int>(paved.size()), sim.t);
+    drive(node, sim, lcm, can, 10);
+  }
+  const auto before = node.global_path();
+  const auto sand = confident_sand_bytes();
+  node.on_lcm("POLIBOT_TERRAIN", sand.data(), static_cast<int>(sand.size()), sim.t);
+  drive(node, sim, lcm, can, 1);
+  const std::string detail = node.status().reason_detail;
+  ASSERT_EQ(node.status().reason, +polibot::planner_status_t::REASON_COST_INCREASE) << detail;
+  EXPECT_NE(detail.find("kept the path"), std::string::npos) << detail;
+  EXPECT_EQ(node.global_path(), before);
 }
