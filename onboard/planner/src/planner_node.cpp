@@ -430,7 +430,11 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
     global_dirty_ = true;
     return;
   }
-  if (!kept_) adopt_plan();
+  if (!kept_) {
+    adopt_plan();
+    plan_start_[0] = x;
+    plan_start_[1] = y;
+  }
   cost_at_plan_ = remaining_cost();
   local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
   status_.state = planner_status_t::STATE_DRIVING;
@@ -636,6 +640,15 @@ void PlannerNode::plan_avoid_or_cross(const double start[2]) {
   else if (avoid_ok || offer_keep_)
     ch = choose_pooled(avoid_ok);
   kept_ = ch == Choice::kKeep;
+  if (kept_) {
+    // Keeping means keeping the field too: solved again from the followed plan's start, so the
+    // local planner goes on in the field it had (same obstacles: the tentative ones are off).
+    gplanner_->plan(grid_, plan_start_, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+    if (plan_.status != PlanStatus::kOk) {  // (not expected) then the new crossing plan
+      gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+      kept_ = false;
+    }
+  }
   if (ch == Choice::kAvoid) {
     // Solved again so that the planner's last field (the local planner samples it) is the
     // avoiding one; same map, same inputs: the same plan as plan_alt_.

@@ -42,7 +42,9 @@
 //    the goal loses. Avoided cells become obstacles of the global field and of the local window
 //    (LocalPlanner::set_terrain_mask); crossed ones stay a cost. The status detail says which
 //    won and the three best totals. The same keep-or-replan rule applies to every terrain
-//    replan, also without candidate cells (a felt class that only changes the cost).
+//    replan, also without candidate cells (a felt class that only changes the cost). A kept
+//    path keeps its field too (solved again from that plan's start, for the local planner).
+//    Up to four global solves in one step; lockstep runs do not see the time, live runs do.
 // When avoided regions leave the goal unreachable (felt right at the start, say), whichever replan
 // found it (terrain, stuck local planner, immobilization), every region is undone at once: they
 // stay softened material (a cost) but not obstacles, and the plan is made again.
@@ -230,6 +232,7 @@ class PlannerNode final : public core::Node {
   bool offer_keep_ = false;         // this plan may keep the followed path (terrain replans)
   bool kept_ = false;               // the last plan kept it (gpath_ unchanged)
   PathMetrics keep_metrics_;        // the followed path's remaining metrics (crossing map)
+  double plan_start_[2] = {0, 0};   // start of the followed plan (a kept path keeps its field)
   int last_spread_ = 0;             // cells the last class softened by spreading
   bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
   double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
