@@ -5,6 +5,9 @@
 # and cut at FEEDBACK_SIM_S of simulated time. Asserts: with feedback at least one terrain-triggered
 # replan (COST_INCREASE, detail "terrain: sand felt ..."), fewer metres driven on sand (simulator
 # truth) than without; without feedback no terrain replan at all (the switch works).
+# Since the avoid-cross-or-keep rule (planner_node.hpp) the planner crosses this sand (avoiding
+# means backing out and going west of the big crater): the less-sand margin comes from the first
+# decision's new crossing path, re-ranked by the felt sand's c4 (2026-12-22: 17.9 vs 20.7 m).
 set -euo pipefail
 B="$POLIBOT_BUILD_DIR"; S="$POLIBOT_SOURCE_DIR"
 # FEEDBACK_OUT=DIR keeps the runs (summaries, report.png) there instead of a removed temporary folder.
