@@ -219,6 +219,7 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   spread_mark_.assign(grid_.material.size(), -1);
   felt_mark_.assign(grid_.material.size(), 0);
   soft_obstacle_.assign(grid_.material.size(), 0);
+  avoid_pending_.assign(grid_.material.size(), 0);
   clearance_ws_.reserve(grid_.rows, grid_.cols);  // obstacle changes in step(): no allocation
   if (!grid_.contains(cfg_.goal_m[0], cfg_.goal_m[1]))
     throw core::ParamError("planner: goal_m (" + std::to_string(cfg_.goal_m[0]) + ", " +
@@ -237,6 +238,9 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   sinkage_ = make_suspension_sinkage_model(cfg_.bekker, cfg_.gravity_m_s2, cfg_.geometry_file);
   gplanner_ = std::make_unique<GlobalPlanner>(grid_.rows, grid_.cols);
   gplanner_->reserve_plan(cfg_.hapf, &plan_);  // (re)planning in step() allocates nothing
+  gplanner_->reserve_plan(cfg_.hapf, &plan_alt_);
+  pooled_.reserve(plan_.candidates.capacity() + plan_alt_.candidates.capacity() + 8);
+  pooled_totals_.resize(pooled_.capacity());
   patch_ = std::make_unique<msgs::TerrainPatchDecoder>();
   // The local planner's own capacity, independent of the message's (publish_path decimates).
   local_ = std::make_unique<LocalPlanner>(cfg_.local, kLocalPathCapacity);
@@ -334,11 +338,16 @@ size_t PlannerNode::closest_global_index(double x, double y) const {
   return best;
 }
 
-double PlannerNode::remaining_cost(const std::array<double, 4>& scale) const {
-  if (gpath_.size() < 2) return 0;
+PathMetrics PlannerNode::remaining_metrics() const {
+  if (gpath_.size() < 2) return PathMetrics{};
   const size_t i0 =
       std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
-  const PathMetrics m = path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
+  return path_metrics(grid_, gpath_.data() + i0, gpath_.size() - i0, *sinkage_);
+}
+
+double PlannerNode::remaining_cost(const std::array<double, 4>& scale) const {
+  if (gpath_.size() < 2) return 0;
+  const PathMetrics m = remaining_metrics();
   // Weighted raw costs scaled by the candidate ranges of the plan (c1 rewards clearance).
   return -cfg_.hapf.weights[0] * m.min_clearance_m / scale[0] +
          cfg_.hapf.weights[1] * m.length_m / scale[1] +
@@ -389,7 +398,9 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   status_.reason = reason;
   const int64_t t0 = mono_ ? mono_() : 0;
   const double start[2] = {x, y};
-  gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+  decision_detail_[0] = '\0';
+  plan_avoid_or_cross(start);
+  offer_keep_ = false;
   // Whatever asked for the plan (terrain, stuck local planner, hazard), an avoided sand region
   // that cuts the rover off from the goal is given back to cost and the plan tried once more.
   if (plan_.status == PlanStatus::kNoPath && undo_avoided_regions())
@@ -421,6 +432,22 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
     global_dirty_ = true;
     return;
   }
+  if (!kept_) {
+    adopt_plan();
+    plan_start_[0] = x;
+    plan_start_[1] = y;
+  }
+  cost_at_plan_ = remaining_cost();
+  local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
+  status_.state = planner_status_t::STATE_DRIVING;
+  status_.reason = reason;
+  set_detail(status_, reason == planner_status_t::REASON_NONE ? "planned"
+                      : kept_                                 ? "replanned: kept the path"
+                                                              : "replanned");
+  global_dirty_ = true;
+}
+
+void PlannerNode::adopt_plan() {
   const CandidatePath& best = *plan_.best_path();
   // The shortened best candidate when the planner made one (hapf.shorten), else the candidate.
   const auto& follow = plan_.path();
@@ -439,14 +466,8 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   const double fallback[4] = {grid_.resolution_m, std::max(1.0, best.metrics.length_m * 0.1), 0.05,
                               std::max(1e-4, best.metrics.mean_sinkage_m)};
   for (int k = 0; k < 4; ++k) cost_scale_[k] = hi[k] - lo[k] > 1e-12 ? hi[k] - lo[k] : fallback[k];
-  cost_at_plan_ = remaining_cost();
-  local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
-  status_.state = planner_status_t::STATE_DRIVING;
-  status_.reason = reason;
   for (int k = 0; k < 4; ++k) status_.path_costs[k] = best.c[k];
   status_.path_total_cost = best.total;
-  set_detail(status_, reason == planner_status_t::REASON_NONE ? "planned" : "replanned");
-  global_dirty_ = true;
 }
 
 bool PlannerNode::apply_terrain_class() {
@@ -521,26 +542,127 @@ int PlannerNode::spread_felt_class(int mat) {
 }
 
 void PlannerNode::avoid_spread_region(int mat, int r0, int c0, int k) {
+  // Only marks the candidates: whether they are avoided or crossed is decided at the next plan
+  // (plan_avoid_or_cross), with the rover where it is then.
   if (!(cfg_.terrain_avoid_sinkage_mm > 0) ||
       1e3 * sinkage_->sinkage_m(0.0, 0.0, mat) < cfg_.terrain_avoid_sinkage_mm)
     return;
-  const double x = pose_.position_m[0], y = pose_.position_m[1], res = grid_.resolution_m;
-  constexpr double kKeepM = 2.0;  // around the rover (the replan starts there) and the goal
-  int n = 0;
   for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
     for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
       const size_t i = grid_.index(r, c);
+      if (spread_mark_[i] != mat || felt_mark_[i] || grid_.obstacle[i] || avoid_pending_[i])
+        continue;
+      avoid_pending_[i] = 1;
+      ++n_pending_cells_;
+    }
+}
+
+int PlannerNode::mark_pending_obstacles() {
+  const double x = pose_.position_m[0], y = pose_.position_m[1], res = grid_.resolution_m;
+  constexpr double kKeepM = 2.0;  // around the rover (the replan starts there) and the goal
+  int n = 0;
+  for (int r = 0; r < grid_.rows; ++r)
+    for (int c = 0; c < grid_.cols; ++c) {
+      const size_t i = grid_.index(r, c);
+      if (!avoid_pending_[i]) continue;
+      avoid_pending_[i] = 0;
       const double px = (c + 0.5) * res, py = (r + 0.5) * res;
-      if (spread_mark_[i] != mat || felt_mark_[i] || grid_.obstacle[i] ||
-          std::hypot(px - x, py - y) <= kKeepM ||
+      if (felt_mark_[i] || grid_.obstacle[i] || std::hypot(px - x, py - y) <= kKeepM ||
           std::hypot(px - cfg_.goal_m[0], py - cfg_.goal_m[1]) <= kKeepM)
         continue;
       grid_.obstacle[i] = 1;
-      soft_obstacle_[i] = 1;
+      soft_obstacle_[i] = 2;
       ++n;
     }
-  if (n > 0) update_clearance(grid_, clearance_ws_);
-  n_cells_avoided_ += n;
+  n_pending_cells_ = 0;
+  return n;
+}
+
+void PlannerNode::set_tentative_obstacles(bool on) {
+  for (size_t i = 0; i < soft_obstacle_.size(); ++i)
+    if (soft_obstacle_[i] == 2) grid_.obstacle[i] = on ? 1 : 0;
+  update_clearance(grid_, clearance_ws_);
+}
+
+void PlannerNode::settle_tentative(bool avoid) {
+  for (size_t i = 0; i < soft_obstacle_.size(); ++i)
+    if (soft_obstacle_[i] == 2) soft_obstacle_[i] = avoid ? 1 : 0;
+}
+
+PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
+  // The rule of the header: the goal-reaching candidates of the avoiding plan, of the crossing plan
+  // and the path being followed as one set, every metric on the crossing map (the grid's state
+  // now: the tentative obstacles are off).
+  pooled_.clear();
+  if (with_avoid)
+    for (const auto& c : plan_alt_.candidates)
+      if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity())
+        pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
+  const size_t n_avoid = pooled_.size();
+  for (const auto& c : plan_.candidates)
+    if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) pooled_.push_back(c.metrics);
+  const size_t n_cross = pooled_.size() - n_avoid;
+  if (offer_keep_) pooled_.push_back(keep_metrics_);
+  const int n = static_cast<int>(pooled_.size());
+  best_of_pooled(pooled_.data(), n, cfg_.hapf.weights, pooled_totals_.data());
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double t[3] = {kInf, kInf, kInf};  // best total of: avoiding, crossing, kept
+  for (int i = 0; i < n; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    const int g = u < n_avoid ? 0 : u < n_avoid + n_cross ? 1 : 2;
+    t[g] = std::min(t[g], pooled_totals_[i]);
+  }
+  // Ties go to the least change: keep, then cross, then avoid (no detour for nothing).
+  const Choice ch = t[0] < std::min(t[1], t[2]) ? Choice::kAvoid
+                    : t[2] <= t[1]              ? Choice::kKeep
+                                                : Choice::kCross;
+  static const char* const kWon[] = {"avoided", "crossed", "kept the path"};
+  const size_t used = std::strlen(decision_detail_);
+  std::snprintf(decision_detail_ + used, sizeof decision_detail_ - used,
+                "avoid %.3f, cross %.3f, keep %.3f: %s", t[0], t[1], t[2],
+                kWon[static_cast<int>(ch)]);
+  return ch;
+}
+
+void PlannerNode::plan_avoid_or_cross(const double start[2]) {
+  const int n = mark_pending_obstacles();  // 0: no candidate cells, a plain (re)plan
+  if (n > 0) {
+    update_clearance(grid_, clearance_ws_);
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_alt_);  // avoiding
+    set_tentative_obstacles(false);
+    if (plan_alt_.status != PlanStatus::kOk)
+      std::snprintf(decision_detail_, sizeof decision_detail_, "avoiding %s; ",
+                    plan_status_name(plan_alt_.status));
+  }
+  gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);  // crossing
+  const bool avoid_ok = n > 0 && plan_alt_.status == PlanStatus::kOk;
+  Choice ch = Choice::kCross;
+  if (plan_.status != PlanStatus::kOk)
+    ch = avoid_ok ? Choice::kAvoid : Choice::kCross;  // (more obstacles: not expected to help)
+  else if (avoid_ok || offer_keep_)
+    ch = choose_pooled(avoid_ok);
+  kept_ = ch == Choice::kKeep;
+  if (kept_) {
+    // Keeping means keeping the field too: solved again from the followed plan's start, so the
+    // local planner goes on in the field it had (same obstacles: the tentative ones are off).
+    gplanner_->plan(grid_, plan_start_, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+    if (plan_.status != PlanStatus::kOk) {  // (not expected) then the new crossing plan
+      gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+      kept_ = false;
+    }
+  }
+  if (ch == Choice::kAvoid) {
+    // Solved again so that the planner's last field (the local planner samples it) is the
+    // avoiding one; same map, same inputs: the same plan as plan_alt_.
+    set_tentative_obstacles(true);
+    settle_tentative(true);
+    gplanner_->plan(grid_, start, cfg_.goal_m, cfg_.hapf, *sinkage_, &plan_);
+    n_cells_avoided_ += n;
+    ++n_decisions_avoid_;
+  } else if (n > 0) {
+    settle_tentative(false);
+    ++n_decisions_cross_;  // crossed with the new plan or with the kept one
+  }
 }
 
 bool PlannerNode::undo_avoided_regions() {
@@ -719,15 +841,20 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
     ++n_replans_;
     ++status_.n_replans;
     ++n_terrain_replans_;
+    // The path being followed is a candidate too (the map changed, it did not become blocked):
+    // kept when no new path is cheaper (header: avoid or cross).
+    keep_metrics_ = remaining_metrics();
+    offer_keep_ = gpath_.size() >= 2;
     plan_global(x, y, planner_status_t::STATE_REPLANNING, planner_status_t::REASON_COST_INCREASE);
     if (status_.state == planner_status_t::STATE_DRIVING) {
       status_.state = planner_status_t::STATE_REPLANNING;
       // The cost change, all with the replaced plan's scales (comparable numbers).
-      char d[256];
+      char d[400];  // set_detail keeps what fits the reserved 256
       std::snprintf(d, sizeof d,
-                    "%s: remaining cost %.3f -> %.3f (%+.3f), new path %.3f; replanned",
+                    "%s: remaining cost %.3f -> %.3f (%+.3f), new path %.3f; replanned%s%s%s",
                     felt_detail_[0] ? felt_detail_ : "terrain", before, now_cost, now_cost - before,
-                    remaining_cost(old_scale));
+                    remaining_cost(old_scale), decision_detail_[0] ? " (" : "", decision_detail_,
+                    decision_detail_[0] ? ")" : "");
       set_detail(status_, d);
     }
   }
@@ -847,7 +974,9 @@ int PlannerNode::counters(core::Counter* out, int max) const {
                                {"terrain_cells_spread", n_cells_spread_},
                                {"terrain_replans", n_terrain_replans_},
                                {"terrain_cells_avoided", n_cells_avoided_},
-                               {"terrain_regions_undone", n_regions_undone_}};
+                               {"terrain_regions_undone", n_regions_undone_},
+                               {"terrain_decisions_avoid", n_decisions_avoid_},
+                               {"terrain_decisions_cross", n_decisions_cross_}};
   int n = std::min<int>(max, static_cast<int>(sizeof(all) / sizeof(all[0])));
   for (int i = 0; i < n; ++i) out[i] = all[i];
   // The delta path of the patch decoder: applied, and rejected per reason.
