@@ -61,6 +61,7 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols)
   dmask_.assign(n0, 0);
   open_.assign(n0, 0);
   kind_.assign(n0, 0);
+  adopted_.assign(n0, 0);
   coarse_a_.setZero(kCoarseMax, kCoarseMax);
   coarse_rhs_.setZero(kCoarseMax);
   coarse_index_.assign(n0, -1);
@@ -227,20 +228,20 @@ void LaplaceSolver::interpolation(int l) {
   const long S = L.stride;
   const size_t n = padded_size(L.rows, L.cols);
   for (auto& pw : L.pw) std::fill_n(pw.begin(), n, 0.f);
+  std::fill_n(adopted_.begin(), padded_size((L.rows + 1) / 2, (L.cols + 1) / 2), 0);
   auto coef = [&](long p, int k) { return level_coef(l, p, k); };
   // Two-parent rule: weights = collapsed couplings / (diagonal minus the collapsed direction).
   // A weight toward a coarse position that is not an unknown is never used (its x is 0). Handing
   // it to the other parent instead (to keep constants exact along walls) was tried and cost 50 %
   // more iterations on rock fields.
   auto split = [](double a, double b, double den, float* wa, float* wb) {
-    if (!(den > 0)) return;  // e.g. a one-cell corridor across the coarse direction: smoother only
+    if (!(den > 0)) return;  // e.g. a one-cell corridor across the coarse direction: an orphan
     *wa = static_cast<float>(a / den);
     *wb = static_cast<float>(b / den);
   };
   float* pw0 = L.pw[0].data();
   float* pw1 = L.pw[1].data();
   float* pw2 = L.pw[2].data();
-  float* pw3 = L.pw[3].data();
   for (int r = 0; r < L.rows; ++r)
     for (int c = 0; c < L.cols; ++c) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
@@ -260,11 +261,26 @@ void LaplaceSolver::interpolation(int l) {
         split(cs, cn, den, &pw0[p], &pw2[p]);
       }
     }
+  four_parent_weights(l);
+  if (adopt_orphans(l)) four_parent_weights(l);
+}
+
+// Points between four coarse points (odd row and column): the average of their eight neighbours'
+// interpolations with their own stencil weights. Adopted points (adopted_ of their block) keep
+// their unit weight.
+void LaplaceSolver::four_parent_weights(int l) {
+  Level& L = levels_[l];
+  const long S = L.stride, SC = (L.cols + 1) / 2 + 2;
+  auto coef = [&](long p, int k) { return level_coef(l, p, k); };
+  float* pw0 = L.pw[0].data();
+  float* pw1 = L.pw[1].data();
+  float* pw2 = L.pw[2].data();
+  float* pw3 = L.pw[3].data();
   for (int r = 1; r < L.rows; r += 2)
     for (int c = 1; c < L.cols; c += 2) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
       const double d = L.diag[p];
-      if (d == 0) continue;
+      if (d == 0 || adopted_[static_cast<long>((r >> 1) + 1) * SC + (c >> 1) + 1] == p) continue;
       const double e = coef(p, 0), w = coef(p, 1), nn = coef(p, 2), s = coef(p, 3);
       double q0 = w * pw0[p - 1] + s * pw0[p - S] + coef(p, 7) * pw0[p - S - 1];
       double q1 = e * pw0[p + 1] + s * pw1[p - S] + coef(p, 6) * pw0[p - S + 1];
@@ -276,6 +292,34 @@ void LaplaceSolver::interpolation(int l) {
       pw2[p] = static_cast<float>(q2 * scale);
       pw3[p] = static_cast<float>(q3 * scale);
     }
+}
+
+// A point with no interpolation weight at all (an "orphan": e.g. a one-cell corridor along an odd
+// row, whose coarse positions are all walls) gets no coarse correction, so an error that is smooth
+// along such a corridor decays only by relaxation (the PCG stall on the Mars rock fields and along
+// narrow border strips). When the coarse point of the orphan's own 2x2 block has no fine point of
+// its own (a wall, Dirichlet or unreached cell), the orphan becomes that coarse point (weight 1,
+// like an aggregate representative), so the corridor is carried to the next level; the four-parent
+// weights are then recomputed so that its neighbours interpolate from it. Returns true if any
+// point was adopted.
+bool LaplaceSolver::adopt_orphans(int l) {
+  Level& L = levels_[l];
+  const long S = L.stride, SC = (L.cols + 1) / 2 + 2;
+  float* pw[4] = {L.pw[0].data(), L.pw[1].data(), L.pw[2].data(), L.pw[3].data()};
+  bool any = false;
+  for (int r = 0; r < L.rows; ++r)
+    for (int c = 0; c < L.cols; ++c) {
+      const long p = static_cast<long>(r + 1) * S + c + 1;
+      if (L.diag[p] == 0 || pw[0][p] != 0 || pw[1][p] != 0 || pw[2][p] != 0 || pw[3][p] != 0)
+        continue;
+      const long canon = static_cast<long>((r & ~1) + 1) * S + (c & ~1) + 1;
+      const long P = static_cast<long>((r >> 1) + 1) * SC + (c >> 1) + 1;
+      if (L.diag[canon] != 0 || adopted_[P] != 0) continue;
+      adopted_[P] = static_cast<int32_t>(p);
+      pw[0][p] = 1.f;
+      any = true;
+    }
+  return any;
 }
 
 // Galerkin coarse operator A_c = Pᵀ A P of level l into level l + 1. Every product
@@ -728,9 +772,9 @@ void LaplaceSolver::precondition() {  // pz = M^-1 pr
   F.x.swap(pz_);
 }
 
-bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel0, double wu_iter,
+bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel_then, int span, double wu_iter,
                                  const LaplaceSettings& st) const {
-  const double rate = std::pow(rel / rel0, 1.0 / it);
+  const double rate = std::pow(rel / rel_then, 1.0 / span);
   const double need_its = rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
   const double bound = st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
   return need_its * wu_iter > bound;
@@ -738,7 +782,7 @@ bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel0, double wu_iter
 
 int LaplaceSolver::pcg(size_t n, double bnorm, double rel0, double wu_iter, bool direct_ok,
                        const LaplaceSettings& st, double* rel_out, double* work_units) {
-  double rel = rel0;
+  double rel = rel0, rel_then = rel0;
   int it = 0;
   precondition();
   std::copy_n(pz_.begin(), n, pp_.begin());
@@ -765,9 +809,12 @@ int LaplaceSolver::pcg(size_t n, double bnorm, double rel0, double wu_iter, bool
     }
     rel = std::sqrt(rr) / bnorm;
     if (rel <= st.tolerance || it == st.max_iterations) break;  // no preconditioning left unused
-    // The rate so far predicts the total: switch to the direct solver at once if the bound
-    // (or max_iterations) would be exceeded.
-    if (it % 8 == 0 && direct_ok && pcg_hopeless(it, rel, rel0, wu_iter, st)) break;
+    // The rate predicts the total: switch to the direct solver at once if the bound (or
+    // max_iterations) would be exceeded. The rate is that of the last 4 iterations: the first
+    // iteration's drop (the point-source right-hand side is easy) says nothing about the
+    // asymptotic rate (on a 40 % random field it hid a stall for 24 iterations).
+    if (it % 8 == 4) rel_then = rel;
+    if (it % 8 == 0 && direct_ok && pcg_hopeless(it, rel, rel_then, 4, wu_iter, st)) break;
     precondition();
     const double rz_new = dot(pr_.data(), pz_.data(), n);
     const double beta = rz_new / rz;

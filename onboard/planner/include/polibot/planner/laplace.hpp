@@ -23,9 +23,13 @@
 //    coarse levels fix exactly the smooth error components that make plain relaxation stall far
 //    from the endpoints, where the potential is nearly flat (the vanishing-gradient problem). The
 //    stop criterion is the relative residual ||b - A φ||2 / ||b||2, the same for every solver.
-//    Known limit: on rough rock fields the slowest errors live in dead-end pockets behind one- or
-//    two-cell gaps, which a 2:1 coarse grid cannot represent (even the two-grid cycle needs ~30
-//    PCG iterations on the synthetic Mars maps against ~7 on open ground).
+//    A 2:1 coarse grid alone cannot represent a narrow corridor that lies between its coarse
+//    positions (a one-cell strip along an odd row of some level, e.g. along the map border or
+//    between a crater rim and a rock field): such "orphan" points would get no interpolation, and
+//    an error smooth along the corridor decayed by relaxation only (21 PCG iterations on the 680²
+//    Mars map). Where the coarse point of an orphan's 2x2 block has no fine point of its own (a
+//    wall), the orphan becomes that coarse point (adopt_orphans), which carries the corridor to
+//    the next level: 10 iterations on the same map.
 //    When the cell types equal those of the previous solve (the local planner between terrain
 //    updates), the operator, the hierarchy and the coarse factorization are reused and only the
 //    Dirichlet values and the warm start are read again.
@@ -57,12 +61,12 @@ struct LaplaceSettings {
   // real ratio solve_ms / sweep_ms. PCG stops before an iteration that would exceed the bound.
   double max_work_units = 0;
   // Sparse direct fallback (issue 20): when PCG does not reach the tolerance within the bound (or
-  // its convergence rate after 8 iterations predicts it will not), and the problem has at most
-  // this many unknowns, the solve finishes with a sparse Cholesky factorization (Eigen
-  // SimplicialLDLT, AMD ordering) of the same operator. That is exact on any topology (dense
-  // random fields near the percolation threshold, where the geometric coarsening stalls) but
-  // allocates (~12 bytes per fill entry; a 50 k-cell percolation backbone needs ~1.5 M entries).
-  // 0 = never (the default: the 10 Hz local cycle must not allocate).
+  // its convergence rate over the last 4 iterations, checked every 8, predicts it will not), and
+  // the problem has at most this many unknowns, the solve finishes with a sparse Cholesky
+  // factorization (Eigen SimplicialLDLT, AMD ordering) of the same operator. That is exact on any
+  // topology (dense random fields near the percolation threshold, where the geometric coarsening
+  // stalls) but allocates (~12 bytes per fill entry; a 50 k-cell percolation backbone needs ~1.5 M
+  // entries). 0 = never (the default: the 10 Hz local cycle must not allocate).
   int direct_max_cells = 0;
 };
 
@@ -135,9 +139,9 @@ class LaplaceSolver {
   int pcg(size_t n, double bnorm, double rel0, double wu_iter, bool direct_ok,
           const LaplaceSettings& st, double* rel_out, double* work_units);
   void precondition();  // pz = M^-1 pr
-  // The convergence rate so far predicts that the bound (max_work_units or max_iterations) would
-  // be exceeded.
-  bool pcg_hopeless(int it, double rel, double rel0, double wu_iter,
+  // The convergence rate over the last `span` iterations (from rel_then to rel) predicts that the
+  // bound (max_work_units or max_iterations) would be exceeded.
+  bool pcg_hopeless(int it, double rel, double rel_then, int span, double wu_iter,
                     const LaplaceSettings& st) const;
   void build_fine(int rows, int cols, const uint8_t* type, const double* phi);
   void dirichlet_rhs(const uint8_t* type, const double* phi);
@@ -145,6 +149,8 @@ class LaplaceSolver {
   // keep their value, cells outside the active set get 0.
   void copy_solution(int rows, int cols, const uint8_t* type, const double* x, double* phi) const;
   void interpolation(int l);
+  void four_parent_weights(int l);
+  bool adopt_orphans(int l);
   void galerkin(int l);
   void coarse_factor();
   // Sparse Cholesky of the fine operator on the active cells into px_; false if it failed.
@@ -170,6 +176,9 @@ class LaplaceSolver {
   std::vector<uint8_t> open_;  // padded: 1 = in bounds and not an obstacle
   std::vector<uint8_t> reached_;
   std::vector<uint8_t> kind_;  // padded cell kind during build_fine
+  // interpolation(): per coarse point (padded index of the next level), the padded index of the
+  // orphan fine point adopted as that coarse point, 0 = none (see adopt_orphans).
+  std::vector<int32_t> adopted_;
   // Finest level: the constant 9-point stencil (Eq. 3.49) with x = 0 at inactive cells is exact for
   // every "regular" cell; the few irregular ones (a free neighbour cut off by an obstacle corner)
   // are recomputed from their coupling mask in a second pass (cells of one colour never neighbour
