@@ -95,6 +95,25 @@ double LaplaceSolver::level_coef(int l, long p, int k) const {
   }
 }
 
+// All eight couplings -A(p, p + off[k]) of a cell (level_coef for k = 0..7, without the switch).
+void LaplaceSolver::level_coefs(int l, long p, double* a) const {
+  if (l == 0) {
+    const unsigned m = mask_[p];
+    for (int k = 0; k < 8; ++k) a[k] = (m >> k) & 1u ? kW[k] : 0.0;
+    return;
+  }
+  const Level& L = levels_[l];
+  const long S = L.stride;
+  a[0] = L.w[0][p];
+  a[1] = L.w[0][p - 1];
+  a[2] = L.w[1][p];
+  a[3] = L.w[1][p - S];
+  a[4] = L.w[2][p];
+  a[5] = L.w[3][p];
+  a[6] = L.w[3][p - S + 1];
+  a[7] = L.w[2][p - S - 1];
+}
+
 void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const double* phi) {
   Level& L = levels_[0];
   L.rows = rows;
@@ -322,9 +341,39 @@ bool LaplaceSolver::adopt_orphans(int l) {
   return any;
 }
 
+// Index tables of galerkin(). Pair {I, I + (dr, dc)}, t = 3 (dr + 1) + dc + 1: destination array
+// and offset from I (canonical slot: the lower cell of the pair holds E/N/NE/NW) and factor
+// (diagonal 1, else -1/2). base: window index (4 x 4, row-major, from (R - 1, C - 1)) of fine
+// neighbour k's parent 0, by the parity (r & 1, c & 1) of the fine point.
+struct LaplaceSolver::GalerkinTables {
+  double* dst[9];
+  long dst_off[9];
+  double dst_f[9];
+  int base[2][2][8];
+  explicit GalerkinTables(Level* C) {
+    const long SC = C->stride;
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int t = 3 * (dr + 1) + dc + 1;
+        const bool up = dr > 0 || (dr == 0 && dc > 0);
+        const int ur = up ? dr : -dr, uc = up ? dc : -dc;
+        const int slot = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
+        dst[t] = dr == 0 && dc == 0 ? C->diag.data() : C->w[slot].data();
+        dst_off[t] = up ? 0 : dr * SC + dc;
+        dst_f[t] = dr == 0 && dc == 0 ? 1.0 : -0.5;
+      }
+    for (int pr = 0; pr < 2; ++pr)
+      for (int pc = 0; pc < 2; ++pc)
+        for (int k = 0; k < 8; ++k)
+          base[pr][pc][k] = 4 * (((pr + kDr[k]) >> 1) + 1) + ((pc + kDc[k]) >> 1) + 1;
+  }
+};
+
 // Galerkin coarse operator A_c = Pᵀ A P of level l into level l + 1. Every product
 // P(f,I) A(f,g) P(g,J) is added to the slot of the pair {I, J}; each off-diagonal pair is reached
-// from both sides, so the slots get half of each product (exactly symmetric result).
+// from both sides, so the slots get half of each product (exactly symmetric result). This is most
+// of the setup cost (a third of a 10-iteration solve when written with per-term index arithmetic),
+// so the index work is done by tables (GalerkinTables).
 void LaplaceSolver::galerkin(int l) {
   const Level& F = levels_[l];
   Level& C = levels_[l + 1];
@@ -336,52 +385,41 @@ void LaplaceSolver::galerkin(int l) {
   for (auto& w : C.w) std::fill_n(w.begin(), nc, 0.0);
   const long S = F.stride, SC = C.stride;
   const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
-  auto coef = [&](long p, int k) { return level_coef(l, p, k); };
-  double* cd = C.diag.data();
-  double* cw[4] = {C.w[0].data(), C.w[1].data(), C.w[2].data(), C.w[3].data()};
   const float* pw[4] = {F.pw[0].data(), F.pw[1].data(), F.pw[2].data(), F.pw[3].data()};
-  // Pair {I, I + (dr, dc)} -> slot and owner offset (canonical: the lower cell, E/N/NE/NW).
-  int slot_of[3][3];
-  long owner_of[3][3];
-  for (int dr = -1; dr <= 1; ++dr)
-    for (int dc = -1; dc <= 1; ++dc) {
-      const bool up = dr > 0 || (dr == 0 && dc > 0);
-      const int ur = up ? dr : -dr, uc = up ? dc : -dc;
-      slot_of[dr + 1][dc + 1] = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
-      owner_of[dr + 1][dc + 1] = up ? 0 : dr * SC + dc;
-    }
+  GalerkinTables tab(&C);
   for (int r = 0; r < F.rows; ++r)
     for (int c = 0; c < F.cols; ++c) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
       const double d = F.diag[p];
       if (d == 0) continue;
-      const int R = r >> 1, Cc = c >> 1;
-      // v: (A P)(f, J) for J in the 4x4 coarse window starting at (R - 1, C - 1).
-      double v[4][4] = {};
-      for (int q = 0; q < 4; ++q) v[1 + (q >> 1)][1 + (q & 1)] += d * pw[q][p];
+      double a[8];
+      level_coefs(l, p, a);
+      // v: (A P)(f, J) for J in the window.
+      double v[16];
+      for (double& e : v) e = 0.0;
+      v[5] = d * pw[0][p];
+      v[6] = d * pw[1][p];
+      v[9] = d * pw[2][p];
+      v[10] = d * pw[3][p];
+      const int* bk = tab.base[r & 1][c & 1];
       for (int k = 0; k < 8; ++k) {
-        const double a = -coef(p, k);
-        if (a == 0) continue;
+        if (a[k] == 0) continue;
         const long g = p + off[k];
-        const int br = ((r + kDr[k]) >> 1) - R + 1, bc = ((c + kDc[k]) >> 1) - Cc + 1;  // 0..2
-        v[br][bc] += a * pw[0][g];
-        v[br][bc + 1] += a * pw[1][g];
-        v[br + 1][bc] += a * pw[2][g];
-        v[br + 1][bc + 1] += a * pw[3][g];
+        const int b0 = bk[k];
+        v[b0] -= a[k] * pw[0][g];
+        v[b0 + 1] -= a[k] * pw[1][g];
+        v[b0 + 4] -= a[k] * pw[2][g];
+        v[b0 + 5] -= a[k] * pw[3][g];
       }
       for (int q = 0; q < 4; ++q) {
         const double wi = pw[q][p];
         if (wi == 0) continue;
-        const int ir = 1 + (q >> 1), ic = 1 + (q & 1);  // I in the window
-        const long PI = static_cast<long>(R + (q >> 1) + 1) * SC + Cc + (q & 1) + 1;
-        for (int dr = -1; dr <= 1; ++dr)
-          for (int dc = -1; dc <= 1; ++dc) {
-            const double x = wi * v[ir + dr][ic + dc];
-            if (dr == 0 && dc == 0)
-              cd[PI] += x;
-            else
-              cw[slot_of[dr + 1][dc + 1]][PI + owner_of[dr + 1][dc + 1]] -= 0.5 * x;
-          }
+        const int iv = 4 * (1 + (q >> 1)) + 1 + (q & 1);  // I in the window
+        const long PI = static_cast<long>((r >> 1) + (q >> 1) + 1) * SC + (c >> 1) + (q & 1) + 1;
+        for (int t = 0; t < 9; ++t) {
+          const int jv = iv + 4 * (t / 3 - 1) + t % 3 - 1;
+          tab.dst[t][PI + tab.dst_off[t]] += tab.dst_f[t] * (wi * v[jv]);
+        }
       }
     }
   int active = 0;

@@ -151,6 +151,7 @@ class LaplaceSolver {
   void interpolation(int l);
   void four_parent_weights(int l);
   bool adopt_orphans(int l);
+  struct GalerkinTables;
   void galerkin(int l);
   void coarse_factor();
   // Sparse Cholesky of the fine operator on the active cells into px_; false if it failed.
@@ -168,6 +169,7 @@ class LaplaceSolver {
   double fine_residual(const double* x, const double* b, double* r) const;  // returns r · r
   double fine_coef(long p, int k) const;
   double level_coef(int l, long p, int k) const;
+  void level_coefs(int l, long p, double* a) const;  // a[k] = level_coef(l, p, k), k = 0..7
 
   int max_rows_, max_cols_;
   std::vector<Level> levels_;
