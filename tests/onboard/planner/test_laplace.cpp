@@ -182,3 +182,30 @@ TEST(Laplace, RebuildingTheSetupDoesNotAllocate) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_TRUE(s.converged);
 }
+
+TEST(Laplace, OneCellCorridorOnAnOddRowIsCarriedToTheCoarseLevels) {
+  // Row 63 (odd) is a one-cell dead-end corridor along the top border, open to the field only at
+  // its east end: every coarse position of the corridor is a wall of row 62, so without adopting
+  // its points as coarse points (adopt_orphans) the corridor had no interpolation and the PCG
+  // needed 25 iterations (15 with it).
+  const int n = 64;
+  Problem a{n, n, std::vector<uint8_t>(n * n, pp::kCellFree), std::vector<double>(n * n, 0.0)};
+  for (int c = 0; c < n - 6; ++c) a.type[(n - 2) * n + c] = pp::kCellObstacle;
+  const int s = (n / 5) * n + n / 5, g = (n / 2) * n + 4 * n / 5;
+  a.type[s] = a.type[g] = pp::kCellDirichlet;
+  a.phi[s] = 1e3;
+  a.phi[g] = -1e3;
+  Problem b = a;
+  pp::LaplaceSettings st;
+  st.tolerance = 1e-10;
+  pp::LaplaceSolver solver(n, n);
+  const auto sm = solver.solve(b.rows, b.cols, b.type.data(), b.phi.data(), st);
+  ASSERT_TRUE(sm.converged);
+  EXPECT_LE(sm.iterations, 18);
+  st.max_iterations = 2000000;
+  ASSERT_TRUE(pp::solve_jacobi(a.rows, a.cols, a.type.data(), a.phi.data(), st).converged);
+  double max_diff = 0;
+  for (size_t i = 0; i < a.phi.size(); ++i)
+    max_diff = std::max(max_diff, std::fabs(a.phi[i] - b.phi[i]));
+  EXPECT_LT(max_diff, 1e-3);
+}
