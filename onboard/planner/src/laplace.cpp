@@ -61,6 +61,7 @@ LaplaceSolver::LaplaceSolver(int max_rows, int max_cols)
   dmask_.assign(n0, 0);
   open_.assign(n0, 0);
   kind_.assign(n0, 0);
+  adopted_.assign(n0, 0);
   coarse_a_.setZero(kCoarseMax, kCoarseMax);
   coarse_rhs_.setZero(kCoarseMax);
   coarse_index_.assign(n0, -1);
@@ -92,6 +93,25 @@ double LaplaceSolver::level_coef(int l, long p, int k) const {
     default:
       return L.w[2][p - S - 1];
   }
+}
+
+// All eight couplings -A(p, p + off[k]) of a cell (level_coef for k = 0..7, without the switch).
+void LaplaceSolver::level_coefs(int l, long p, double* a) const {
+  if (l == 0) {
+    const unsigned m = mask_[p];
+    for (int k = 0; k < 8; ++k) a[k] = (m >> k) & 1u ? kW[k] : 0.0;
+    return;
+  }
+  const Level& L = levels_[l];
+  const long S = L.stride;
+  a[0] = L.w[0][p];
+  a[1] = L.w[0][p - 1];
+  a[2] = L.w[1][p];
+  a[3] = L.w[1][p - S];
+  a[4] = L.w[2][p];
+  a[5] = L.w[3][p];
+  a[6] = L.w[3][p - S + 1];
+  a[7] = L.w[2][p - S - 1];
 }
 
 void LaplaceSolver::build_fine(int rows, int cols, const uint8_t* type, const double* phi) {
@@ -227,20 +247,20 @@ void LaplaceSolver::interpolation(int l) {
   const long S = L.stride;
   const size_t n = padded_size(L.rows, L.cols);
   for (auto& pw : L.pw) std::fill_n(pw.begin(), n, 0.f);
+  std::fill_n(adopted_.begin(), padded_size((L.rows + 1) / 2, (L.cols + 1) / 2), 0);
   auto coef = [&](long p, int k) { return level_coef(l, p, k); };
   // Two-parent rule: weights = collapsed couplings / (diagonal minus the collapsed direction).
   // A weight toward a coarse position that is not an unknown is never used (its x is 0). Handing
   // it to the other parent instead (to keep constants exact along walls) was tried and cost 50 %
   // more iterations on rock fields.
   auto split = [](double a, double b, double den, float* wa, float* wb) {
-    if (!(den > 0)) return;  // e.g. a one-cell corridor across the coarse direction: smoother only
+    if (!(den > 0)) return;  // e.g. a one-cell corridor across the coarse direction: an orphan
     *wa = static_cast<float>(a / den);
     *wb = static_cast<float>(b / den);
   };
   float* pw0 = L.pw[0].data();
   float* pw1 = L.pw[1].data();
   float* pw2 = L.pw[2].data();
-  float* pw3 = L.pw[3].data();
   for (int r = 0; r < L.rows; ++r)
     for (int c = 0; c < L.cols; ++c) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
@@ -260,11 +280,26 @@ void LaplaceSolver::interpolation(int l) {
         split(cs, cn, den, &pw0[p], &pw2[p]);
       }
     }
+  four_parent_weights(l);
+  if (adopt_orphans(l)) four_parent_weights(l);
+}
+
+// Points between four coarse points (odd row and column): the average of their eight neighbours'
+// interpolations with their own stencil weights. Adopted points (adopted_ of their block) keep
+// their unit weight.
+void LaplaceSolver::four_parent_weights(int l) {
+  Level& L = levels_[l];
+  const long S = L.stride, SC = (L.cols + 1) / 2 + 2;
+  auto coef = [&](long p, int k) { return level_coef(l, p, k); };
+  float* pw0 = L.pw[0].data();
+  float* pw1 = L.pw[1].data();
+  float* pw2 = L.pw[2].data();
+  float* pw3 = L.pw[3].data();
   for (int r = 1; r < L.rows; r += 2)
     for (int c = 1; c < L.cols; c += 2) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
       const double d = L.diag[p];
-      if (d == 0) continue;
+      if (d == 0 || adopted_[static_cast<long>((r >> 1) + 1) * SC + (c >> 1) + 1] == p) continue;
       const double e = coef(p, 0), w = coef(p, 1), nn = coef(p, 2), s = coef(p, 3);
       double q0 = w * pw0[p - 1] + s * pw0[p - S] + coef(p, 7) * pw0[p - S - 1];
       double q1 = e * pw0[p + 1] + s * pw1[p - S] + coef(p, 6) * pw0[p - S + 1];
@@ -278,9 +313,67 @@ void LaplaceSolver::interpolation(int l) {
     }
 }
 
+// A point with no interpolation weight at all (an "orphan": e.g. a one-cell corridor along an odd
+// row, whose coarse positions are all walls) gets no coarse correction, so an error that is smooth
+// along such a corridor decays only by relaxation (the PCG stall on the Mars rock fields and along
+// narrow border strips). When the coarse point of the orphan's own 2x2 block has no fine point of
+// its own (a wall, Dirichlet or unreached cell), the orphan becomes that coarse point (weight 1,
+// like an aggregate representative), so the corridor is carried to the next level; the four-parent
+// weights are then recomputed so that its neighbours interpolate from it. Returns true if any
+// point was adopted.
+bool LaplaceSolver::adopt_orphans(int l) {
+  Level& L = levels_[l];
+  const long S = L.stride, SC = (L.cols + 1) / 2 + 2;
+  float* pw[4] = {L.pw[0].data(), L.pw[1].data(), L.pw[2].data(), L.pw[3].data()};
+  bool any = false;
+  for (int r = 0; r < L.rows; ++r)
+    for (int c = 0; c < L.cols; ++c) {
+      const long p = static_cast<long>(r + 1) * S + c + 1;
+      if (L.diag[p] == 0 || pw[0][p] != 0 || pw[1][p] != 0 || pw[2][p] != 0 || pw[3][p] != 0)
+        continue;
+      const long canon = static_cast<long>((r & ~1) + 1) * S + (c & ~1) + 1;
+      const long P = static_cast<long>((r >> 1) + 1) * SC + (c >> 1) + 1;
+      if (L.diag[canon] != 0 || adopted_[P] != 0) continue;
+      adopted_[P] = static_cast<int32_t>(p);
+      pw[0][p] = 1.f;
+      any = true;
+    }
+  return any;
+}
+
+// Index tables of galerkin(). Pair {I, I + (dr, dc)}, t = 3 (dr + 1) + dc + 1: destination array
+// and offset from I (canonical slot: the lower cell of the pair holds E/N/NE/NW) and factor
+// (diagonal 1, else -1/2). base: window index (4 x 4, row-major, from (R - 1, C - 1)) of fine
+// neighbour k's parent 0, by the parity (r & 1, c & 1) of the fine point.
+struct LaplaceSolver::GalerkinTables {
+  double* dst[9];
+  long dst_off[9];
+  double dst_f[9];
+  int base[2][2][8];
+  explicit GalerkinTables(Level* C) {
+    const long SC = C->stride;
+    for (int dr = -1; dr <= 1; ++dr)
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int t = 3 * (dr + 1) + dc + 1;
+        const bool up = dr > 0 || (dr == 0 && dc > 0);
+        const int ur = up ? dr : -dr, uc = up ? dc : -dc;
+        const int slot = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
+        dst[t] = dr == 0 && dc == 0 ? C->diag.data() : C->w[slot].data();
+        dst_off[t] = up ? 0 : dr * SC + dc;
+        dst_f[t] = dr == 0 && dc == 0 ? 1.0 : -0.5;
+      }
+    for (int pr = 0; pr < 2; ++pr)
+      for (int pc = 0; pc < 2; ++pc)
+        for (int k = 0; k < 8; ++k)
+          base[pr][pc][k] = 4 * (((pr + kDr[k]) >> 1) + 1) + ((pc + kDc[k]) >> 1) + 1;
+  }
+};
+
 // Galerkin coarse operator A_c = Pᵀ A P of level l into level l + 1. Every product
 // P(f,I) A(f,g) P(g,J) is added to the slot of the pair {I, J}; each off-diagonal pair is reached
-// from both sides, so the slots get half of each product (exactly symmetric result).
+// from both sides, so the slots get half of each product (exactly symmetric result). This is most
+// of the setup cost (a third of a 10-iteration solve when written with per-term index arithmetic),
+// so the index work is done by tables (GalerkinTables).
 void LaplaceSolver::galerkin(int l) {
   const Level& F = levels_[l];
   Level& C = levels_[l + 1];
@@ -292,52 +385,41 @@ void LaplaceSolver::galerkin(int l) {
   for (auto& w : C.w) std::fill_n(w.begin(), nc, 0.0);
   const long S = F.stride, SC = C.stride;
   const long off[8] = {1, -1, S, -S, S + 1, S - 1, -S + 1, -S - 1};
-  auto coef = [&](long p, int k) { return level_coef(l, p, k); };
-  double* cd = C.diag.data();
-  double* cw[4] = {C.w[0].data(), C.w[1].data(), C.w[2].data(), C.w[3].data()};
   const float* pw[4] = {F.pw[0].data(), F.pw[1].data(), F.pw[2].data(), F.pw[3].data()};
-  // Pair {I, I + (dr, dc)} -> slot and owner offset (canonical: the lower cell, E/N/NE/NW).
-  int slot_of[3][3];
-  long owner_of[3][3];
-  for (int dr = -1; dr <= 1; ++dr)
-    for (int dc = -1; dc <= 1; ++dc) {
-      const bool up = dr > 0 || (dr == 0 && dc > 0);
-      const int ur = up ? dr : -dr, uc = up ? dc : -dc;
-      slot_of[dr + 1][dc + 1] = ur == 0 ? 0 : (uc == 0 ? 1 : (uc > 0 ? 2 : 3));
-      owner_of[dr + 1][dc + 1] = up ? 0 : dr * SC + dc;
-    }
+  GalerkinTables tab(&C);
   for (int r = 0; r < F.rows; ++r)
     for (int c = 0; c < F.cols; ++c) {
       const long p = static_cast<long>(r + 1) * S + c + 1;
       const double d = F.diag[p];
       if (d == 0) continue;
-      const int R = r >> 1, Cc = c >> 1;
-      // v: (A P)(f, J) for J in the 4x4 coarse window starting at (R - 1, C - 1).
-      double v[4][4] = {};
-      for (int q = 0; q < 4; ++q) v[1 + (q >> 1)][1 + (q & 1)] += d * pw[q][p];
+      double a[8];
+      level_coefs(l, p, a);
+      // v: (A P)(f, J) for J in the window.
+      double v[16];
+      for (double& e : v) e = 0.0;
+      v[5] = d * pw[0][p];
+      v[6] = d * pw[1][p];
+      v[9] = d * pw[2][p];
+      v[10] = d * pw[3][p];
+      const int* bk = tab.base[r & 1][c & 1];
       for (int k = 0; k < 8; ++k) {
-        const double a = -coef(p, k);
-        if (a == 0) continue;
+        if (a[k] == 0) continue;
         const long g = p + off[k];
-        const int br = ((r + kDr[k]) >> 1) - R + 1, bc = ((c + kDc[k]) >> 1) - Cc + 1;  // 0..2
-        v[br][bc] += a * pw[0][g];
-        v[br][bc + 1] += a * pw[1][g];
-        v[br + 1][bc] += a * pw[2][g];
-        v[br + 1][bc + 1] += a * pw[3][g];
+        const int b0 = bk[k];
+        v[b0] -= a[k] * pw[0][g];
+        v[b0 + 1] -= a[k] * pw[1][g];
+        v[b0 + 4] -= a[k] * pw[2][g];
+        v[b0 + 5] -= a[k] * pw[3][g];
       }
       for (int q = 0; q < 4; ++q) {
         const double wi = pw[q][p];
         if (wi == 0) continue;
-        const int ir = 1 + (q >> 1), ic = 1 + (q & 1);  // I in the window
-        const long PI = static_cast<long>(R + (q >> 1) + 1) * SC + Cc + (q & 1) + 1;
-        for (int dr = -1; dr <= 1; ++dr)
-          for (int dc = -1; dc <= 1; ++dc) {
-            const double x = wi * v[ir + dr][ic + dc];
-            if (dr == 0 && dc == 0)
-              cd[PI] += x;
-            else
-              cw[slot_of[dr + 1][dc + 1]][PI + owner_of[dr + 1][dc + 1]] -= 0.5 * x;
-          }
+        const int iv = 4 * (1 + (q >> 1)) + 1 + (q & 1);  // I in the window
+        const long PI = static_cast<long>((r >> 1) + (q >> 1) + 1) * SC + (c >> 1) + (q & 1) + 1;
+        for (int t = 0; t < 9; ++t) {
+          const int jv = iv + 4 * (t / 3 - 1) + t % 3 - 1;
+          tab.dst[t][PI + tab.dst_off[t]] += tab.dst_f[t] * (wi * v[jv]);
+        }
       }
     }
   int active = 0;
@@ -728,9 +810,9 @@ void LaplaceSolver::precondition() {  // pz = M^-1 pr
   F.x.swap(pz_);
 }
 
-bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel0, double wu_iter,
+bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel_then, int span, double wu_iter,
                                  const LaplaceSettings& st) const {
-  const double rate = std::pow(rel / rel0, 1.0 / it);
+  const double rate = std::pow(rel / rel_then, 1.0 / span);
   const double need_its = rate < 1 ? it + std::log(st.tolerance / rel) / std::log(rate) : 1e30;
   const double bound = st.max_work_units > 0 ? st.max_work_units : st.max_iterations * wu_iter;
   return need_its * wu_iter > bound;
@@ -738,7 +820,7 @@ bool LaplaceSolver::pcg_hopeless(int it, double rel, double rel0, double wu_iter
 
 int LaplaceSolver::pcg(size_t n, double bnorm, double rel0, double wu_iter, bool direct_ok,
                        const LaplaceSettings& st, double* rel_out, double* work_units) {
-  double rel = rel0;
+  double rel = rel0, rel_then = rel0;
   int it = 0;
   precondition();
   std::copy_n(pz_.begin(), n, pp_.begin());
@@ -765,9 +847,12 @@ int LaplaceSolver::pcg(size_t n, double bnorm, double rel0, double wu_iter, bool
     }
     rel = std::sqrt(rr) / bnorm;
     if (rel <= st.tolerance || it == st.max_iterations) break;  // no preconditioning left unused
-    // The rate so far predicts the total: switch to the direct solver at once if the bound
-    // (or max_iterations) would be exceeded.
-    if (it % 8 == 0 && direct_ok && pcg_hopeless(it, rel, rel0, wu_iter, st)) break;
+    // The rate predicts the total: switch to the direct solver at once if the bound (or
+    // max_iterations) would be exceeded. The rate is that of the last 4 iterations: the first
+    // iteration's drop (the point-source right-hand side is easy) says nothing about the
+    // asymptotic rate (on a 40 % random field it hid a stall for 24 iterations).
+    if (it % 8 == 4) rel_then = rel;
+    if (it % 8 == 0 && direct_ok && pcg_hopeless(it, rel, rel_then, 4, wu_iter, st)) break;
     precondition();
     const double rz_new = dot(pr_.data(), pz_.data(), n);
     const double beta = rz_new / rz;
