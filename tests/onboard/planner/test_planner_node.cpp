@@ -413,15 +413,22 @@ TEST(PlannerNode, IdleStepDoesNotAllocate) {
 }
 
 namespace {
-std::vector<uint8_t> confident_sand_bytes() {
+// An encoded POLIBOT_TERRAIN message whose filtered class is certain (posterior 1).
+std::vector<uint8_t> confident_class_bytes(int8_t id, const char* name, int8_t difficulty) {
   polibot::terrain_class_t tc{};
-  tc.class_id = tc.filtered_class_id = 2;
-  tc.class_name = tc.filtered_class_name = "sand";
-  tc.difficulty = tc.filtered_difficulty = polibot::terrain_class_t::DIFFICULTY_HIGH;
+  tc.class_id = tc.filtered_class_id = id;
+  tc.class_name = tc.filtered_class_name = name;
+  tc.difficulty = tc.filtered_difficulty = difficulty;
   tc.filtered_probability = 1.0;
   std::vector<uint8_t> buf(tc.getEncodedSize());
   tc.encode(buf.data(), 0, static_cast<int>(buf.size()));
   return buf;
+}
+std::vector<uint8_t> confident_sand_bytes() {
+  return confident_class_bytes(2, "sand", polibot::terrain_class_t::DIFFICULTY_HIGH);
+}
+std::vector<uint8_t> confident_paved_bytes() {
+  return confident_class_bytes(0, "paved", polibot::terrain_class_t::DIFFICULTY_LOW);
 }
 }  // namespace
 
@@ -488,44 +495,44 @@ TEST(PlannerNode, AvoidedRegionStepDoesNotAllocate) {
   node.step(sim.t, out);
   const size_t allocations = scope.allocations();
   // The region was a candidate for avoidance and decided in this step (avoided or crossed).
-  ASSERT_GT(counter_of(node, "terrain_decisions_avoid") + counter_of(node, "terrain_decisions_cross"),
-            0);
+  ASSERT_GT(
+      counter_of(node, "terrain_decisions_avoid") + counter_of(node, "terrain_decisions_cross"), 0);
   EXPECT_EQ(allocations, 0u);
 }
 
 namespace {
-std::vector<uint8_t> confident_paved_bytes() {
-  polibot::terrain_class_t tc{};
-  tc.class_id = tc.filtered_class_id = 0;
-  tc.class_name = tc.filtered_class_name = "paved";
-  tc.difficulty = tc.filtered_difficulty = polibot::terrain_class_t::DIFFICULTY_LOW;
-  tc.filtered_probability = 1.0;
-  std::vector<uint8_t> buf(tc.getEncodedSize());
-  tc.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  return buf;
-}
-
 // The avoid-or-cross decision on the all-paved map: the rover drives 6 m feeling paved ground
 // (its felt track, the way back out), then feels confident sand; the 5 m region around it is a
 // candidate for avoidance (any sinkage) and the replan (no interval) decides at once.
 // Returns the node's counters of decisions: {avoid, cross}.
-std::array<int64_t, 2> decide_with_weights(const char* file, const std::array<double, 4>& w) {
-  const auto& sc = small_scenario();
+// The decision tests' node: the all-paved map, a 5 m candidate region around felt sand (any
+// sinkage), the given weights (Eq. 3.55).
+pp::PlannerNodeConfig decision_config(const char* file, const std::array<double, 4>& w) {
   auto cfg = paved_map_config(file);
   cfg.terrain_ahead_m = 3.0;
   cfg.terrain_radius_m = 1.5;
   cfg.terrain_spread_m = 5.0;
   cfg.terrain_avoid_sinkage_mm = 1e-3;
   cfg.hapf.weights = w;
-  pp::PlannerNode node(cfg);
-  RecordingSink lcm;
-  RecordingCan can;
-  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  return cfg;
+}
+
+// 15 s of driving that feels confident paved ground (the felt track, the way back out).
+void drive_feeling_paved(pp::PlannerNode& node, Sim& sim, RecordingSink& lcm, RecordingCan& can) {
   const auto paved = confident_paved_bytes();
   for (int i = 0; i < 15; ++i) {
     node.on_lcm(msgs::kTerrain, paved.data(), static_cast<int>(paved.size()), sim.t);
     drive(node, sim, lcm, can, 10);
   }
+}
+
+std::array<int64_t, 2> decide_with_weights(const char* file, const std::array<double, 4>& w) {
+  const auto& sc = small_scenario();
+  pp::PlannerNode node(decision_config(file, w));
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive_feeling_paved(node, sim, lcm, can);
   EXPECT_EQ(
       counter_of(node, "terrain_decisions_avoid") + counter_of(node, "terrain_decisions_cross"), 0);
   const auto sand = confident_sand_bytes();
@@ -559,21 +566,11 @@ TEST(PlannerNode, FeltSandIsAvoidedWhenAvoidingIsTheCheaperPath) {
 // longer than the new streamlines on the all-paved map.
 TEST(PlannerNode, TerrainReplanKeepsTheFollowedPathWhenNoNewPathIsCheaper) {
   const auto& sc = small_scenario();
-  auto cfg = paved_map_config("paved_keep.tif");
-  cfg.terrain_ahead_m = 3.0;
-  cfg.terrain_radius_m = 1.5;
-  cfg.terrain_spread_m = 5.0;
-  cfg.terrain_avoid_sinkage_mm = 1e-3;
-  cfg.hapf.weights = {0.0, 0.9, 0.0, 0.1};
-  pp::PlannerNode node(cfg);
+  pp::PlannerNode node(decision_config("paved_keep.tif", {0.0, 0.9, 0.0, 0.1}));
   RecordingSink lcm;
   RecordingCan can;
   Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
-  const auto paved = confident_paved_bytes();
-  for (int i = 0; i < 15; ++i) {
-    node.on_lcm(msgs::kTerrain, paved.data(), static_cast<int>(paved.size()), sim.t);
-    drive(node, sim, lcm, can, 10);
-  }
+  drive_feeling_paved(node, sim, lcm, can);
   const auto before = node.global_path();
   const auto sand = confident_sand_bytes();
   node.on_lcm(msgs::kTerrain, sand.data(), static_cast<int>(sand.size()), sim.t);
