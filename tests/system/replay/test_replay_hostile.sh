@@ -13,10 +13,12 @@ passed=0
 "$B/bin/polibot-sim" --scenario "$S/sim/scenarios/flat.yaml" --mode lockstep --can none \
   --lcm none --duration 4 --candump "$tmp/in.log" --lcm-log "$tmp/in.lcmlog" 2>/dev/null
 # replay NAME ARGS...: runs with a time and memory bound, keeps stdout+stderr and the exit code.
+source "$S/tests/common/memory_bound.sh"
+bound="$(memory_bound "$B/bin/polibot-replay" 4000000)"
 replay() {
   local name=$1; shift
   set +e
-  ( ulimit -v 4000000; timeout 60 "$B/bin/polibot-replay" --out "$tmp/$name.out.lcmlog" "$@" ) \
+  ( eval "$bound"; timeout 60 "$B/bin/polibot-replay" --out "$tmp/$name.out.lcmlog" "$@" ) \
     > "$tmp/$name.txt" 2>&1
   echo $? > "$tmp/$name.rc"
   set -e

@@ -8,11 +8,12 @@ B="$POLIBOT_BUILD_DIR/bin"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 passed=0
+source "$POLIBOT_SOURCE_DIR/tests/common/memory_bound.sh"
 # expect RC PATTERN CMD...: runs with a 20 s / 2 GB bound, checks the exit code and the output.
 expect() {
   local want=$1 pattern=$2; shift 2
   set +e
-  out=$( (ulimit -v 2000000; timeout 20 "$@") 2>&1 ); rc=$?
+  out=$( (eval "$(memory_bound "$1" 2000000)"; timeout 20 "$@") 2>&1 ); rc=$?
   set -e
   [ "$rc" = "$want" ] || fail "$* -> exit $rc (want $want): $out"
   grep -q -- "$pattern" <<<"$out" || fail "$* -> no '$pattern' in: $out"
