@@ -26,6 +26,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "polibot/core/realtime.hpp"
 #include "polibot/core/resources.hpp"
 #include "polibot/core/world.hpp"
 #include "polibot/maps/dtm.hpp"
@@ -257,9 +258,25 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+// Phase lines on stderr once the command has run for more than a second of CPU (a multi-million-
+// cell DTM): what is done, and the process's peak memory so far per planning-grid cell.
+struct Progress {
+  double t0 = cpu_ms();
+  void phase(const char* what, long cells) const {
+    const double s = (cpu_ms() - t0) * 1e-3;
+    if (s < 1.0) return;
+    const double kb = static_cast<double>(polibot::core::process_max_rss_kb());
+    std::fprintf(
+        stderr,
+        "polibot-plan: %s after %.1f s CPU; peak memory %.0f MB (%.0f B per cell, %ld cells)\n",
+        what, s, kb / 1024.0, cells > 0 ? kb * 1024.0 / static_cast<double>(cells) : 0.0, cells);
+  }
+};
+
 }  // namespace
 
 int cmd_plan(const Args& args) {
+  const Progress progress;
   const bool movingai = args.has("map");
   if (movingai == args.has("dem"))
     throw std::runtime_error("give exactly one of --dem FILE or --map FILE");
@@ -274,9 +291,12 @@ int cmd_plan(const Args& args) {
     o.png_scale_m = args.num("png-scale", 0.001);
     maps::Dtm d = maps::load_dtm(args.str("dem"), o);
     if (args.has("materials")) maps::load_material_map(d, args.str("materials"));
+    progress.phase("DEM loaded", static_cast<long>(d.rows) * d.cols);
     grid = pp::make_planning_grid(d, static_cast<int>(args.num("downsample", 1)),
                                   args.num("alpha", 20.0) * M_PI / 180.0);
   }
+  const long cells = static_cast<long>(grid.rows) * grid.cols;
+  progress.phase("planning grid built", cells);
   const auto s = args.nums("start", 2), gl = args.nums("goal", 2);
   double start[2] = {s[0], s[1]}, goal[2] = {gl[0], gl[1]};
   if (movingai) {  // MovingAI cell indices (x right, y down) -> map metres at the cell centre
@@ -295,6 +315,8 @@ int cmd_plan(const Args& args) {
   const double t0 = cpu_ms();
   const pp::GlobalPlan plan = planner.plan(grid, start, goal, hp, *sink);
   const double ms = cpu_ms() - t0;
+  progress.phase("planned", cells);
+  const long rss_kb = polibot::core::process_max_rss_kb();
   auto out_pt = [&](const std::array<double, 2>& p) {
     double x = p[0], y = p[1];
     if (movingai) maps::to_movingai_point(mai, p[0], p[1], 1.0, &x, &y);
@@ -304,6 +326,9 @@ int cmd_plan(const Args& args) {
   js << "{\n  \"status\": \"" << pp::plan_status_name(plan.status) << "\",\n  \"detail\": \""
      << plan.detail << "\",\n  \"frame\": \""
      << (movingai ? "movingai_cells_y_down" : "map_m_lower_left") << "\",\n";
+  js << "  \"cells\": " << cells << ", \"peak_rss_kb\": " << rss_kb << ", \"bytes_per_cell\": "
+     << jnum(cells > 0 ? 1024.0 * static_cast<double>(rss_kb) / static_cast<double>(cells) : NAN)
+     << ",\n";
   const auto* best = plan.best_path();
   js << "  \"path\": [";
   if (best)
