@@ -206,8 +206,8 @@ void OdometryNode::step(int64_t now_us, core::NodeOutputs& out) {
     t.fresh = false;
   }
   gyro_fresh_ = accel_fresh_ = false;
-  publish(due(prev_us, now_us, config_.state_publish_every_steps),
-          due(prev_us, now_us, config_.publish_every_steps), now_us, out);
+  if (due(prev_us, now_us, config_.state_publish_every_steps)) publish_state(now_us, out);
+  if (due(prev_us, now_us, config_.publish_every_steps)) publish_pose(now_us, out);
   ++steps_;
 }
 
@@ -419,11 +419,6 @@ void OdometryNode::set_status(int8_t status, const char* detail) {
   status_ = status;
   state_msg_.status = status;
   state_msg_.detail.assign(detail);  // fits the reserved capacity: no allocation
-}
-
-void OdometryNode::publish(bool state, bool pose, int64_t now_us, core::NodeOutputs& out) {
-  if (state) publish_state(now_us, out);
-  if (pose) publish_pose(now_us, out);
 }
 
 void OdometryNode::publish_state(int64_t now_us, core::NodeOutputs& out) {

@@ -28,6 +28,15 @@ bool all_finite(const pose_t& p) {
   for (int i = 0; i < 4; ++i) ok = ok && std::isfinite(p.orientation[i]);
   return ok;
 }
+
+// No POLIBOT_POSE yet, and the last POLIBOT_ODOMETRY says INITIALIZING with `why` in its detail.
+void expect_initializing_without_pose(const Outputs& o, const char* why) {
+  EXPECT_TRUE(o.lcm.decode_all<pose_t>(msgs::kPose).empty());
+  const auto st = o.lcm.decode_all<odometry_state_t>(msgs::kOdometry);
+  ASSERT_FALSE(st.empty());
+  EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_INITIALIZING});
+  EXPECT_NE(st.back().detail.find(why), std::string::npos) << st.back().detail;
+}
 }  // namespace
 
 TEST(OdometryNode, DefaultParameterFileLoads) {
@@ -57,11 +66,7 @@ TEST(OdometryNode, NoPoseUntilAlignedAndInitialFix) {
   Outputs o;
   const SynthRun run = synth_tracks({{3, 0, 0, 0, 0}});  // 3 s < align_s
   run_node(node, run, o.out);
-  EXPECT_TRUE(o.lcm.decode_all<pose_t>(msgs::kPose).empty());
-  const auto st = o.lcm.decode_all<odometry_state_t>(msgs::kOdometry);
-  ASSERT_FALSE(st.empty());
-  EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_INITIALIZING});
-  EXPECT_NE(st.back().detail.find("still"), std::string::npos) << st.back().detail;
+  expect_initializing_without_pose(o, "still");
 }
 
 TEST(OdometryFilter, StraightRunWithoutSlipTracksTruthAndCalibratesGyro) {
@@ -297,11 +302,7 @@ TEST(OdometryNode, FirstFixWithoutYawWaitsForAHeadingAndSaysSo) {
   const SynthRun run = synth_tracks({{8, 0, 0, 0, 0}});  // still, aligned after align_s
   run_with_fixes_without_yaw(node, run, o.out);
   EXPECT_FALSE(node.filter().initialized());
-  EXPECT_TRUE(o.lcm.decode_all<pose_t>(msgs::kPose).empty());
-  const auto st = o.lcm.decode_all<odometry_state_t>(msgs::kOdometry);
-  ASSERT_FALSE(st.empty());
-  EXPECT_EQ(static_cast<int>(st.back().status), int{odometry_state_t::STATUS_INITIALIZING});
-  EXPECT_NE(st.back().detail.find("no yaw"), std::string::npos) << st.back().detail;
+  expect_initializing_without_pose(o, "no yaw");
 }
 
 TEST(OdometryNode, FirstFixWithoutYawTakesTheParamsHeadingWhenConfigured) {

@@ -106,7 +106,6 @@ class OdometryNode final : public core::Node {
   void integrate_baselines(double dt_s);
   void check_divergence(int64_t now_us);
   bool due(int64_t prev_us, int64_t now_us, int every_steps) const;
-  void publish(bool state, bool pose, int64_t now_us, core::NodeOutputs& out);
   void publish_state(int64_t now_us, core::NodeOutputs& out);  // POLIBOT_ODOMETRY
   void publish_pose(int64_t now_us, core::NodeOutputs& out);   // POLIBOT_POSE (once initialised)
   void set_status(int8_t status, const char* detail);
