@@ -39,8 +39,10 @@
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/msgs/channels.hpp"
+#include "polibot/msgs/terrain_patch.hpp"
 
 namespace msgs = polibot::msgs;
+using Decoder = polibot::msgs::TerrainPatchDecoder;
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -85,11 +87,21 @@ void on_patch(const lcm_recv_buf_t* rb, const char* channel, void* u) {
   const int64_t t = static_cast<int64_t>(be64(d + 8));
   State* st = static_cast<State*>(u);
   if (t <= st->patch_utime) return;
-  st->patch_utime = t;
+  double origin[2];
   for (int i = 0; i < 2; ++i) {
     const uint64_t bits = be64(d + at + 8 * i);
-    std::memcpy(&st->patch_origin_m[i], &bits, sizeof(double));
+    std::memcpy(&origin[i], &bits, sizeof(double));
   }
+  // Only a patch the readers hold is "the newest": LCM loops the injector's own absurd patch back
+  // to it, and the readers reject that one by its origin. Tracking it made the NaN delta a
+  // lost-base one (rejected no_base, not height) whenever the bad deltas came within one patch
+  // period after the absurd patch (CI, seed 238).
+  if (!(std::fabs(origin[0]) <= Decoder::kMaxAbsOriginM) ||
+      !(std::fabs(origin[1]) <= Decoder::kMaxAbsOriginM))
+    return;
+  st->patch_utime = t;
+  st->patch_origin_m[0] = origin[0];
+  st->patch_origin_m[1] = origin[1];
 }
 void on_health(const lcm_recv_buf_t* rb, const char*, void* u) {
   polibot::health_t h;
