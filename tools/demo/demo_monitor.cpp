@@ -19,6 +19,7 @@
 #include <string>
 
 #include "monitor.hpp"
+#include "polibot/msgs/channels.hpp"
 
 namespace {
 
@@ -141,14 +142,16 @@ int main(int argc, char** argv) {
   }
   // Raw bytes through the LCM C API (docs/CONVENTIONS.md: the C++ wrapper trips UBSan); the
   // monitor decodes and checks them itself.
-  for (const char* channel : polibot::demo::kMonitorChannels)
-    lcm_subscribe(
+  for (const char* channel : polibot::demo::kMonitorChannels) {
+    lcm_subscription_t* sub = lcm_subscribe(
         lcm.getUnderlyingLCM(), channel,
         [](const lcm_recv_buf_t* rb, const char* ch, void* self) {
           static_cast<Monitor*>(self)->on_message(ch, static_cast<const uint8_t*>(rb->data),
                                                   static_cast<int>(rb->data_size));
         },
         mon.get());
+    lcm_subscription_set_queue_capacity(sub, polibot::msgs::subscriber_queue_capacity(channel));
+  }
   double wall_s = 0;
   const std::string end_reason = watch_live(lcm, *mon, o, wall_s);
   if (!o.candump_path.empty()) mon->set_energy(polibot::demo::motor_energy(o.candump_path));

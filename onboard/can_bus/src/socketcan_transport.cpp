@@ -58,6 +58,15 @@ class SocketCanTransport final : public detail::SocketTransport {
     addr.can_ifindex = static_cast<int>(index);
     if (bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) fail_errno("bind");
   }
+  void stop_receiving() override {
+    // No acceptance filter and no error frames: the kernel queues nothing for this socket.
+    const can_err_mask_t none = 0;
+    setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0);
+    setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &none, sizeof none);
+    can_frame cf;
+    while (recv(fd_, &cf, sizeof cf, MSG_DONTWAIT) >= 0) {  // what arrived before
+    }
+  }
   bool send(const CanFrame& f) override {
     can_frame cf{};
     if (f.flags & CanFrame::kFlagExtended) {

@@ -68,6 +68,14 @@ class UdpBusTransport final : public detail::SocketTransport {
     open_socket();
     join_group(o);
   }
+  void stop_receiving() override {
+    if (!receiving_) return;
+    receiving_ = false;
+    setsockopt(fd_, IPPROTO_IP, IP_DROP_MEMBERSHIP, &membership_, sizeof membership_);
+    uint8_t d[kDatagramBytes];
+    while (recv(fd_, d, sizeof d, MSG_DONTWAIT) >= 0) {  // what arrived before we left
+    }
+  }
   bool send(const CanFrame& f) override {
     uint8_t d[kDatagramBytes] = {
         'P', 'C', 'A', 'N', kVersion, f.flags, f.dlc > 8 ? uint8_t{8} : f.dlc, 0};
@@ -197,7 +205,9 @@ class UdpBusTransport final : public detail::SocketTransport {
       if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
         fail_errno("IP_ADD_MEMBERSHIP");
       }
+      membership_ = mreq;
     } else {
+      membership_ = mreq;
       if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &loopback, sizeof loopback) < 0) {
         fail_errno("IP_MULTICAST_IF");
       }
@@ -248,6 +258,8 @@ class UdpBusTransport final : public detail::SocketTransport {
   uint64_t sender_id_;
   sockaddr_in group_{};
   uint32_t seq_ = 0;
+  ip_mreq membership_{};  // the group joined (left again by stop_receiving)
+  bool receiving_ = true;
   Sender senders_[kSenders];
   uint64_t use_clock_ = 0;
 };

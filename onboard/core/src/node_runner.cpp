@@ -14,6 +14,7 @@
 #include <polibot/clock_t.hpp>
 #include <polibot/health_t.hpp>
 
+#include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/core/clock.hpp"
 #include "polibot/core/lcm_sinks.hpp"
@@ -22,8 +23,6 @@
 #include "polibot/core/ring_buffer.hpp"
 #include "polibot/core/timing_stats.hpp"
 #include "polibot/core/world.hpp"
-
-#include "polibot/can_bus/can_transport.hpp"
 #include "polibot/msgs/channels.hpp"
 
 namespace polibot::core {
@@ -194,10 +193,15 @@ void NodeLoop::subscribe() {
   // Subscriptions (and their regex compilation) happen here, at init, never in the loop.
   for (const auto& ch : node_.lcm_channels()) {
     if (ch == msgs::kClock) router_.node_subscribed_to_clock_ = true;
-    lcm_subscribe(lcm_.getUnderlyingLCM(), ch.c_str(), &LcmRouter::on_message, &router_);
+    lcm_subscription_t* sub =
+        lcm_subscribe(lcm_.getUnderlyingLCM(), ch.c_str(), &LcmRouter::on_message, &router_);
+    lcm_subscription_set_queue_capacity(sub, msgs::subscriber_queue_capacity(ch.c_str()));
   }
-  if (options_.sim_clock && !router_.node_subscribed_to_clock_)
-    lcm_subscribe(lcm_.getUnderlyingLCM(), msgs::kClock, &LcmRouter::on_message, &router_);
+  if (options_.sim_clock && !router_.node_subscribed_to_clock_) {
+    lcm_subscription_t* sub =
+        lcm_subscribe(lcm_.getUnderlyingLCM(), msgs::kClock, &LcmRouter::on_message, &router_);
+    lcm_subscription_set_queue_capacity(sub, msgs::subscriber_queue_capacity(msgs::kClock));
+  }
 }
 
 int NodeLoop::open_can() {
@@ -210,6 +214,9 @@ int NodeLoop::open_can() {
   }
   transport_sink_ = std::make_unique<TransportCanSink>(*transport_);
   can_sink_ = transport_sink_.get();
+  // A node that only sends (the planner's drive commands) must not keep an unread queue of every
+  // frame on the bus: it fills, and the kernel then drops (and counts) each later frame.
+  if (!node_.wants_can()) transport_->stop_receiving();
   // In sim-clock mode frames are delivered in time order up to each step time (like replay), so a
   // step at sim time T sees exactly the frames stamped <= T however the OS interleaves the LCM
   // clock and the CAN datagrams. The user-space bus carries the sender's (simulation) timestamps;

@@ -93,6 +93,21 @@ TEST(SocketCan, FramesTimestampsAndFiltersOnVcan0) {
   EXPECT_EQ(tx->stats().tx, 3u);
 }
 
+TEST(SocketCan, SendOnlyTransportReceivesNothingAndStillSends) {
+  const std::string why = socketcan_unavailable();
+  if (!why.empty()) GTEST_SKIP() << why;
+  auto send_only = pb::open_can_transport("socketcan:vcan0");
+  auto other = pb::open_can_transport("socketcan:vcan0");
+  send_only->stop_receiving();
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(other->send(frame(0x121, static_cast<uint8_t>(i))));
+  CanFrame got[8];
+  EXPECT_EQ(send_only->receive(got, 8, 100), 0);
+  EXPECT_EQ(send_only->stats().rx, 0u);
+  ASSERT_TRUE(send_only->send(frame(0x130, 7)));
+  ASSERT_EQ(receive_n(*other, got, 1), 1);
+  EXPECT_EQ(got[0].id, 0x130u);
+}
+
 TEST(SocketCan, BadOptionsAreRejectedAtInit) {
   // Option parsing happens before the socket is opened, so this runs everywhere.
   EXPECT_THROW(pb::open_can_transport("socketcan:vcan0?filter=0x100"), std::runtime_error);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -65,6 +66,35 @@ TEST(UdpBus, TwoTransportsInOneProcessSeeEachOtherButNotThemselves) {
   EXPECT_EQ(b->stats().rx, 1u);
   EXPECT_GE(a->poll_fd(), 0);
   EXPECT_STREQ(a->name(), url(17001).c_str());
+}
+
+// A send-only user (the planner's drive commands) keeps no queue of the bus's frames: nothing
+// waits in its socket after others sent, its own frames still reach the bus.
+TEST(UdpBus, SendOnlyTransportQueuesNothingAndStillSends) {
+  auto sender_only = pb::open_can_transport(url(17009));
+  auto other = pb::open_can_transport(url(17009));
+  ASSERT_TRUE(other->send(frame(0x120, 1, 1)));  // queued before: discarded by stop_receiving
+  CanFrame got[4];
+  for (int i = 0; i < 40; ++i) {
+    int queued = 0;
+    ASSERT_EQ(ioctl(sender_only->poll_fd(), FIONREAD, &queued), 0);
+    if (queued > 0) break;
+    usleep(5000);
+  }
+  sender_only->stop_receiving();
+  for (int i = 0; i < 500; ++i) ASSERT_TRUE(other->send(frame(0x121, 2, i)));
+  usleep(50000);
+  int queued = -1;
+  ASSERT_EQ(ioctl(sender_only->poll_fd(), FIONREAD, &queued), 0);
+  EXPECT_EQ(queued, 0);
+  EXPECT_EQ(sender_only->receive(got, 4, 50), 0);
+  EXPECT_EQ(sender_only->stats().rx, 0u);
+  ASSERT_TRUE(sender_only->send(frame(0x130, 3, 77)));
+  CanFrame all[512];
+  const int n = receive_n(*other, all, 1);
+  ASSERT_EQ(n, 1);
+  EXPECT_EQ(all[0].id, 0x130u);
+  EXPECT_EQ(all[0].timestamp_us, 77);
 }
 
 TEST(UdpBus, ThreeTransportsAllSeeEveryOtherFlagsAndOrderKept) {

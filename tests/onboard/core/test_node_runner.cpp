@@ -86,6 +86,46 @@ TEST(NodeRunner, SystemClockStepsPeriodicallyAndPublishesHealth) {
   EXPECT_EQ(last.counter_names[0], "received");
 }
 
+// A step that stalls (a global replan, a descheduled process) must not lose what arrived
+// meanwhile: liblcm keeps 30 messages per subscription by default and drops the rest silently
+// (the planner counted 1 of 20 NaN poses on a loaded host); the runner sets each subscription's
+// queue to msgs::subscriber_queue_capacity.
+class StallingNode : public CountingNode {
+ public:
+  void step(int64_t, polibot::core::NodeOutputs&) override {
+    // Not the first step: liblcm starts its receive thread (which empties the socket into the
+    // per-subscription queues) at the runner's first wait for input.
+    if (++steps < 10 || stalled.exchange(true)) return;
+    in_stall = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    in_stall = false;
+  }
+  std::atomic<bool> stalled{false}, in_stall{false};
+  int steps = 0;
+};
+
+TEST(NodeRunner, MessagesArrivingDuringALongStepAreAllDelivered) {
+  StallingNode node;
+  polibot::core::NodeRunnerOptions opt;
+  opt.lcm_url = kUrl;
+  opt.duration_s = 2.0;
+  opt.lock_memory = false;
+  std::thread runner([&] { polibot::core::run_node(node, opt); });
+  while (!node.in_stall) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  lcm::LCM pub(kUrl);
+  // 17x liblcm's default queue, at 2 kHz (the kernel's socket buffer is not what is tested)
+  constexpr int kSent = 500;
+  for (int i = 0; i < kSent; ++i) {
+    uint8_t payload[4] = {1, 2, 3, 4};
+    pub.publish("TEST_IN", payload, 4);
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  const bool sent_within_stall = node.in_stall;
+  runner.join();
+  ASSERT_TRUE(sent_within_stall) << "the publisher was too slow for the stall; test inconclusive";
+  EXPECT_EQ(node.received.load(), kSent);
+}
+
 TEST(NodeRunner, SimClockStepsOnSimulatedTime) {
   CountingNode node;
   polibot::core::NodeRunnerOptions opt;

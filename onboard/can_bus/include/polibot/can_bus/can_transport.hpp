@@ -55,6 +55,12 @@ class CanTransport {
   virtual int receive(CanFrame* out, int max_frames, int timeout_ms) = 0;
   // File descriptor to poll() for readability; -1 when there is none (candump file: always ready).
   virtual int poll_fd() const { return -1; }
+  // For a user that only sends: stop queueing the bus's frames for this transport, so an unread
+  // kernel queue neither fills (and drops every later frame, which the host's UDP / CAN drop
+  // counters would then show beside real losses) nor holds memory. udpbus: leaves the multicast
+  // group; socketcan: an empty acceptance filter (the kernel's send-only use, can.rst 4.1.1).
+  // Frames already queued are discarded. receive() returns 0 afterwards; send() is unchanged.
+  virtual void stop_receiving() {}
   virtual const char* name() const = 0;  // the URL it was opened with
   virtual Stats stats() const = 0;
 };
