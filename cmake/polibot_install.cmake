@@ -12,7 +12,7 @@ install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/lcm-spy DESTINATION ${CMAKE_INSTALL_B
 install(FILES ${POLIBOT_JAVA_DIR}/polibot_lcmtypes.jar ${POLIBOT_JAVA_DIR}/polibot_spycheck.jar
   DESTINATION ${POLIBOT_INSTALL_SHARE_DIR}/java COMPONENT runtime)
 polibot_share(DEST can FILES firmware/can/polibot.dbc)
-foreach(_script make_stack.sh run_demo.sh)   # staged too: the build tree runs them from share/
+foreach(_script make_stack.sh run_demo.sh zstd_logger.sh)   # staged too: the build tree runs them from share/
   configure_file(${CMAKE_SOURCE_DIR}/tools/demo/${_script} ${POLIBOT_STAGE_SHARE_DIR}/demo/${_script}
     COPYONLY)
   install(PROGRAMS ${CMAKE_SOURCE_DIR}/tools/demo/${_script}
@@ -40,7 +40,7 @@ set(CPACK_STRIP_FILES ON)
 # Shared-library dependencies from dpkg-shlibdeps, plus what the programs run but do not link.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-  "liblcm-bin, liblcm-java, libjchart2d-java, default-jre-headless | java-runtime-headless, can-utils, iproute2, python3, python3-yaml")
+  "liblcm-bin, liblcm-java, libjchart2d-java, default-jre-headless | java-runtime-headless, can-utils, iproute2, python3, python3-yaml, zstd")
 # polibot-campaign: the report's PNG page and the Slurm backend.
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-matplotlib, slurm-client")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_BINARY_DIR}/debian/conffiles)

@@ -14,6 +14,7 @@ DEBIAN_PACKAGES=(
   qemu-system-x86 busybox-static cpio kmod xvfb imagemagick x11-utils
   graphviz   # dot: tools/docs/module_graph.sh renders docs/module_graph.png from CMake's --graphviz
   iproute2 util-linux python3-pip python3-venv
+  zstd   # the demo's LCM log, compressed while written (tools/demo/zstd_logger.sh, issue 17)
   dpkg-dev file   # make package: CPack runs dpkg-shlibdeps for Depends
   python3-yaml python3-matplotlib slurm-wlm munge   # polibot-campaign and its Slurm test
   clang-14 libfuzzer-14-dev libclang-rt-14-dev

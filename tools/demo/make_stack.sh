@@ -22,6 +22,9 @@
 #       truth_rate=HZ (polibot-sim --truth-rate: POLIBOT_SIM_TRUTH rate; default every sensor tick),
 #       log_exclude=REGEX (lcm-logger -v -c REGEX: polibot.lcmlog without the channels whose whole
 #       name matches; default: every channel),
+#       log_zstd=0|1 (1: the LCM log compressed while written, polibot.lcmlog.zst, through
+#       zstd_logger.sh; `zstd -d` gives the plain log; default 0: polibot.lcmlog, which the tests
+#       and polibot-campaign read),
 #       localization=odometry|sim (run_demo.sh: odometry; default here sim, as the system tests
 #       expect. odometry: the simulator publishes no POLIBOT_POSE, only
 #       a surveyed start fix on POLIBOT_POSE_FIX; polibot-odometry estimates the pose from CAN and
@@ -32,7 +35,7 @@ mkdir -p "$OUT"; OUT="$(cd "$OUT" && pwd)"
 can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
 sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=sim
-sim_silence=; patch_keyframe_s=; log_exclude=; sim_rt_priority=0; truth_rate=
+sim_silence=; patch_keyframe_s=; log_exclude=; sim_rt_priority=0; truth_rate=; log_zstd=0
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
@@ -42,7 +45,7 @@ for kv in "$@"; do
     planner_params) planner_params="$v" ;; sim_lcm_log) sim_lcm_log="$v" ;;
     sim_silence) sim_silence="$v" ;; patch_keyframe_s) patch_keyframe_s="$v" ;;
     log_exclude) log_exclude="$v" ;; sim_rt_priority) sim_rt_priority="$v" ;;
-    truth_rate) truth_rate="$v" ;;
+    truth_rate) truth_rate="$v" ;; log_zstd) log_zstd="$v" ;;
     without_sim) without_sim="$v" ;; localization) localization="$v" ;; world) world="$v" ;;
     *) echo "make_stack.sh: unknown key $k" >&2; exit 2 ;;
   esac
@@ -59,6 +62,12 @@ monitor_args=""; [ "$candump" = 1 ] && monitor_args=", --candump, $OUT/can.log"
 [ -n "$patch_keyframe_s" ] && candump_args="$candump_args, --patch-keyframe-s, \"$patch_keyframe_s\""
 planner_args=""; [ -n "$planner_params" ] && planner_args=", --params, $planner_params"
 logger_args=""; [ -n "$log_exclude" ] && logger_args=", -v, -c, \"$log_exclude\""
+logger_command="lcm-logger, \"--lcm-url=$lcm\", --quiet, -f$logger_args, \"$OUT/polibot.lcmlog\""
+case "$log_zstd" in
+  0) ;;
+  1) logger_command="bash, \"$(cd "$(dirname "$0")" && pwd)/zstd_logger.sh\", \"$OUT/polibot.lcmlog.zst\", \"--lcm-url=$lcm\", --quiet$logger_args" ;;
+  *) echo "make_stack.sh: log_zstd must be 0 or 1" >&2; exit 2 ;;
+esac
 pose_args=""
 case "$localization" in
   odometry)
@@ -109,7 +118,7 @@ cat <<YAML
     required: true
     log: planner.log
   - name: logger
-    command: [lcm-logger, "--lcm-url=$lcm", --quiet, -f$logger_args, "$OUT/polibot.lcmlog"]
+    command: [$logger_command]
     restart: false
     log: logger.log
   - name: monitor

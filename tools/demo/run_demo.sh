@@ -3,7 +3,7 @@
 # synthetic Mars-like terrain while proprio, suspension and planner run as separate processes over
 # LCM and the CAN bus (SocketCAN vcan0 where it exists, the user-space bus otherwise). Console:
 # progress; at the end a summary, written also to build/demo/summary.json, with an LCM log
-# (polibot.lcmlog), a candump log (can.log) and a report picture (report.png) next to it.
+# (polibot.lcmlog.zst: zstd -d gives the LCM log), a candump log (can.log) and a report picture (report.png) next to it.
 set -euo pipefail
 # From the source tree: run_demo.sh BUILD_DIR (programs in BUILD_DIR/bin, outputs in
 # BUILD_DIR/demo). Installed: PREFIX/share/polibot/demo/run_demo.sh OUT_DIR (programs in PREFIX/bin).
@@ -41,11 +41,19 @@ case "${FEEDBACK:-on}" in
 esac
 echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"
 # POLIBOT_DEMO_PATCH_KEYFRAME_S=S: a full terrain patch every S s (0: full patches only, a 6x
-# larger polibot.lcmlog); default the simulator's patch_keyframe_s (5 s), deltas in between.
+# larger log); default the simulator's patch_keyframe_s (10 s), deltas in between.
 [ -n "${POLIBOT_DEMO_PATCH_KEYFRAME_S:-}" ] && extra+=("patch_keyframe_s=$POLIBOT_DEMO_PATCH_KEYFRAME_S")
 # POLIBOT_DEMO_LOG_EXCLUDE=REGEX: polibot.lcmlog without the channels whose whole name matches
 # (lcm-logger -v -c REGEX; README "Logging"); default every channel.
 [ -n "${POLIBOT_DEMO_LOG_EXCLUDE:-}" ] && extra+=("log_exclude=$POLIBOT_DEMO_LOG_EXCLUDE")
+# POLIBOT_DEMO_LOG=zstd|raw: the LCM log compressed while it is written (polibot.lcmlog.zst,
+# zstd_logger.sh; measured 2026-12-23: 46.5 MB raw, 17.5 MB at zstd -3; `zstd -d` gives the plain
+# LCM log) or plain (polibot.lcmlog). Default zstd.
+case "${POLIBOT_DEMO_LOG:-zstd}" in
+  zstd) extra+=("log_zstd=1"); lcm_log="$OUT/polibot.lcmlog.zst" ;;
+  raw) lcm_log="$OUT/polibot.lcmlog" ;;
+  *) echo "[demo] POLIBOT_DEMO_LOG must be zstd or raw" >&2; exit 2 ;;
+esac
 # The simulator's truth (scoring only: drift, slip, metres on sand) at 20 Hz, not the sensors'
 # 100 Hz: 4 MB instead of 19 MB of the log; the monitor scores the poses and slips whose time
 # stamps the truth has (POLIBOT_DEMO_TRUTH_RATE=0: every sensor tick).
@@ -56,5 +64,6 @@ set +e
 "$BIN/polibot-launch" "$OUT/stack.yaml" --bin-dir "$BIN" --log-dir "$OUT/logs"
 rc=$?
 set -e
-echo "[demo] outputs: $OUT/summary.json $OUT/report.png $OUT/polibot.lcmlog $OUT/can.log (process logs in $OUT/logs)"
+[ -f "$lcm_log" ] && echo "[demo] LCM log: $lcm_log ($(( $(stat -c %s "$lcm_log") / 1000000 )) MB)"
+echo "[demo] outputs: $OUT/summary.json $OUT/report.png $lcm_log $OUT/can.log (process logs in $OUT/logs)"
 exit $rc
