@@ -25,15 +25,15 @@
 #include "hypre_laplace.hpp"
 #include "plan_commands.hpp"
 #include "polibot/core/alloc_counter.hpp"
-#include "polibot/planner/backbone.hpp"
-#include "polibot/planner/hapf.hpp"
 #include "polibot/maps/hard_maps.hpp"
-#include "polibot/planner/laplace.hpp"
-#include "polibot/planner/local_planner.hpp"
 #include "polibot/maps/mars_terrain.hpp"
-#include "polibot/planner/planning_grid.hpp"
 #include "polibot/maps/terrain_analysis.hpp"
 #include "polibot/msgs/terrain_patch_view.hpp"
+#include "polibot/planner/backbone.hpp"
+#include "polibot/planner/hapf.hpp"
+#include "polibot/planner/laplace.hpp"
+#include "polibot/planner/local_planner.hpp"
+#include "polibot/planner/planning_grid.hpp"
 #include "polibot/planner/traversability.hpp"
 
 namespace pp = polibot::planner;
@@ -506,7 +506,9 @@ int main(int argc, char** argv) {
   for (const char* m : maps) {
     if (!part("movingai")) break;
     const std::string base = std::string(POLIBOT_SOURCE_DIR) + "/tests/onboard/planner/data/" + m;
-    const std::string out = (std::filesystem::temp_directory_path() / ("polibot_bench_planner_" + std::string(m) + ".json")).string();
+    const std::string out = (std::filesystem::temp_directory_path() /
+                             ("polibot_bench_planner_" + std::string(m) + ".json"))
+                                .string();
     std::vector<std::string> a = {"bench",  "bench", "--map",    base + ".map",
                                   "--json", out,     "--budget", std::to_string(budget)};
     std::vector<char*> av;
@@ -528,11 +530,11 @@ int main(int argc, char** argv) {
       {"--random", "512", "--density", "0.4", "--seed", "1"}, {"--maze", "257", "--seed", "1"}};
   for (const auto& h : hard) {
     if (!part("hard")) break;
-    const std::string out = (std::filesystem::temp_directory_path() /
-                             ("polibot_bench_planner_hard_" + h[1] + ".json"))
-                                .string();
-    std::vector<std::string> a = {"bench", "bench", "--queries", quick ? "8" : "20", "--json", out,
-                                  "--budget", std::to_string(budget)};
+    const std::string out =
+        (std::filesystem::temp_directory_path() / ("polibot_bench_planner_hard_" + h[1] + ".json"))
+            .string();
+    std::vector<std::string> a = {"bench",  "bench", "--queries", quick ? "8" : "20",
+                                  "--json", out,     "--budget",  std::to_string(budget)};
     a.insert(a.end(), h.begin(), h.end());
     std::vector<char*> av;
     for (auto& s : a) av.push_back(s.data());

@@ -258,13 +258,14 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-// Phase lines on stderr once the command has run for more than a second of CPU (a multi-million-
-// cell DTM): what is done, and the process's peak memory so far per planning-grid cell.
+// Phase lines on stderr once the command has run for more than `after_s` of CPU (1 s; a multi-
+// million-cell DTM): what is done, and the process's peak memory so far per planning-grid cell.
 struct Progress {
   double t0 = cpu_ms();
+  double after_s = 1.0;  // --progress-after S
   void phase(const char* what, long cells) const {
     const double s = (cpu_ms() - t0) * 1e-3;
-    if (s < 1.0) return;
+    if (s < after_s) return;
     const double kb = static_cast<double>(polibot::core::process_max_rss_kb());
     std::fprintf(
         stderr,
@@ -276,7 +277,11 @@ struct Progress {
 }  // namespace
 
 int cmd_plan(const Args& args) {
-  const Progress progress;
+  args.only({"map", "dem", "start", "goal", "json", "png", "no-shorten", "materials", "pixel-size",
+             "png-scale", "downsample", "alpha", "headings", "weights", "progress-after"});
+  Progress progress;
+  progress.after_s = args.num("progress-after", 1.0);
+  if (!(progress.after_s >= 0)) throw std::runtime_error("--progress-after must be >= 0 s");
   const bool movingai = args.has("map");
   if (movingai == args.has("dem"))
     throw std::runtime_error("give exactly one of --dem FILE or --map FILE");
@@ -477,6 +482,8 @@ BenchSetup bench_setup(const Args& args) {
 }
 
 int cmd_bench(const Args& args) {
+  args.only({"map", "scen", "random", "maze", "density", "queries", "seed", "max-scenarios", "json",
+             "budget", "png", "no-ompl", "verbose"});
   const double budget = args.num("budget", 0.5);
   const bool with_ompl = !args.has("no-ompl");
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);

@@ -2,6 +2,7 @@
 // Subcommands of polibot-plan (tools/plan). Each returns the process exit code and throws
 // std::runtime_error for bad arguments.
 #include <ctime>
+#include <initializer_list>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,6 +17,9 @@ struct Args {
   // number", never "stod").
   double num(const std::string& k, double def = 0, bool required = false) const;
   std::vector<double> nums(const std::string& k, size_t n) const;
+  // Throws std::runtime_error naming the first option not in `known` (a mistyped --downsampel
+  // must not be ignored silently) and listing the known ones.
+  void only(std::initializer_list<const char*> known) const;
   std::map<std::string, std::vector<std::string>> kv;
 };
 

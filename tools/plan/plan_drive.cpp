@@ -22,10 +22,10 @@
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/params.hpp"
 #include "polibot/core/resources.hpp"
-#include "polibot/planner/kinematics.hpp"
 #include "polibot/maps/mars_terrain.hpp"
 #include "polibot/msgs/channels.hpp"
 #include "polibot/msgs/terrain_patch.hpp"
+#include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/planner_node.hpp"
 
 namespace pp = polibot::planner;
@@ -44,6 +44,7 @@ class CountingCan : public core::CanSink {
 }  // namespace
 
 int cmd_drive(const Args& args) {
+  args.only({"out", "seed", "params", "world", "rocks", "max-steps", "patch-keyframe-s"});
   const std::string out = args.str("out");
   std::filesystem::create_directories(out);
   maps::MarsTerrainParams mp;
@@ -52,8 +53,8 @@ int cmd_drive(const Args& args) {
   maps::save_dtm_geotiff(terr.dtm, out + "/dtm.tif");
   maps::save_material_map(terr.dtm, out + "/materials.tif");
   auto r = core::ParamReader::from_file(args.str("params", core::find_config("planner.yaml")));
-  pp::PlannerNodeConfig cfg = pp::read_planner_config(
-      r, core::load_world(args.str("world", core::default_world_path())));
+  pp::PlannerNodeConfig cfg =
+      pp::read_planner_config(r, core::load_world(args.str("world", core::default_world_path())));
   cfg.dtm_path = out + "/dtm.tif";
   cfg.materials_path = out + "/materials.tif";
   cfg.goal_m[0] = terr.goal_m[0];

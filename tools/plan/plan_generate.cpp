@@ -36,6 +36,16 @@ Args::Args(int argc, char** argv, int first) {
   }
 }
 bool Args::has(const std::string& k) const { return kv.count(k) > 0; }
+void Args::only(std::initializer_list<const char*> known) const {
+  for (const auto& [k, v] : kv) {
+    bool ok = false;
+    for (const char* n : known) ok = ok || k == n;
+    if (ok) continue;
+    std::string list;
+    for (const char* n : known) list += std::string(list.empty() ? "" : ", ") + "--" + n;
+    throw std::runtime_error("unknown option --" + k + " (known: " + list + ")");
+  }
+}
 
 double parse_number(const std::string& flag, const std::string& text) {
   char* end = nullptr;
@@ -81,6 +91,7 @@ void write_text_file(const std::string& path, const std::string& text) {
 }
 
 int cmd_generate(const Args& args) {
+  args.only({"seed", "size", "resolution", "out"});
   maps::MarsTerrainParams p;
   const double seed = args.num("seed", 1);
   if (!(seed >= 0 && seed <= 9007199254740992.0 && seed == std::floor(seed)))
