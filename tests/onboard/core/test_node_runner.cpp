@@ -39,6 +39,16 @@ class CountingNode : public polibot::core::Node {
   }();
 };
 
+// The runner's options of these tests: the test network, no mlock, `duration_s` of the clock.
+polibot::core::NodeRunnerOptions options(double duration_s, bool sim_clock = false) {
+  polibot::core::NodeRunnerOptions opt;
+  opt.lcm_url = kUrl;
+  opt.sim_clock = sim_clock;
+  opt.duration_s = duration_s;
+  opt.lock_memory = false;
+  return opt;
+}
+
 struct HealthListener {
   static void on_health(const lcm_recv_buf_t* rbuf, const char*, void* self) {
     polibot::health_t msg;
@@ -52,10 +62,7 @@ struct HealthListener {
 
 TEST(NodeRunner, SystemClockStepsPeriodicallyAndPublishesHealth) {
   CountingNode node;
-  polibot::core::NodeRunnerOptions opt;
-  opt.lcm_url = kUrl;
-  opt.duration_s = 2.2;
-  opt.lock_memory = false;
+  const polibot::core::NodeRunnerOptions opt = options(2.2);
   lcm::LCM listener(kUrl);
   ASSERT_TRUE(listener.good());
   HealthListener h;
@@ -106,10 +113,7 @@ class StallingNode : public CountingNode {
 
 TEST(NodeRunner, MessagesArrivingDuringALongStepAreAllDelivered) {
   StallingNode node;
-  polibot::core::NodeRunnerOptions opt;
-  opt.lcm_url = kUrl;
-  opt.duration_s = 2.0;
-  opt.lock_memory = false;
+  const polibot::core::NodeRunnerOptions opt = options(2.0);
   std::thread runner([&] { polibot::core::run_node(node, opt); });
   while (!node.in_stall) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   lcm::LCM pub(kUrl);
@@ -128,11 +132,7 @@ TEST(NodeRunner, MessagesArrivingDuringALongStepAreAllDelivered) {
 
 TEST(NodeRunner, SimClockStepsOnSimulatedTime) {
   CountingNode node;
-  polibot::core::NodeRunnerOptions opt;
-  opt.lcm_url = kUrl;
-  opt.sim_clock = true;
-  opt.duration_s = 0.5;  // of simulated time
-  opt.lock_memory = false;
+  const polibot::core::NodeRunnerOptions opt = options(0.5, true);  // of simulated time
   std::thread runner([&] { polibot::core::run_node(node, opt); });
   lcm::LCM pub(kUrl);
   // Simulated time runs 10 ms per message, much faster than wall time.
@@ -157,11 +157,7 @@ TEST(NodeRunner, SimClockStepsOnSimulatedTime) {
 // the correct clocks.
 TEST(NodeRunner, SimClockIgnoresAFarFutureClock) {
   CountingNode node;
-  polibot::core::NodeRunnerOptions opt;
-  opt.lcm_url = kUrl;
-  opt.sim_clock = true;
-  opt.duration_s = 0.5;
-  opt.lock_memory = false;
+  const polibot::core::NodeRunnerOptions opt = options(0.5, true);
   std::thread runner([&] { polibot::core::run_node(node, opt); });
   lcm::LCM pub(kUrl);
   for (int i = 1; i <= 120 && node.step_times.size() < 51; ++i) {
@@ -184,11 +180,7 @@ TEST(NodeRunner, SimClockIgnoresAFarFutureClock) {
 // back. Now ten consistent clocks are a new time base and stepping resumes there.
 TEST(NodeRunner, SimClockResynchronisesAfterASimulatorRestart) {
   CountingNode node;
-  polibot::core::NodeRunnerOptions opt;
-  opt.lcm_url = kUrl;
-  opt.sim_clock = true;
-  opt.duration_s = 1.0;
-  opt.lock_memory = false;
+  const polibot::core::NodeRunnerOptions opt = options(1.0, true);
   std::thread runner([&] { polibot::core::run_node(node, opt); });
   lcm::LCM pub(kUrl);
   int64_t t = 50000000;  // 50 s
