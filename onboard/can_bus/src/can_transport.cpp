@@ -54,7 +54,7 @@ std::string errno_text(int err) {
 
 }  // namespace detail
 
-std::unique_ptr<CanTransport> open_can_transport(const std::string& url) {
+std::unique_ptr<CanTransport> open_can_transport(const std::string& url, CanDirection direction) {
   const size_t colon = url.find(':');
   if (colon == std::string::npos) {
     throw std::runtime_error(
@@ -63,8 +63,8 @@ std::unique_ptr<CanTransport> open_can_transport(const std::string& url) {
   }
   const std::string scheme = url.substr(0, colon);
   const std::string spec = url.substr(colon + 1);
-  if (scheme == "socketcan") return detail::open_socketcan(url, spec);
-  if (scheme == "udpbus") return detail::open_udpbus(url, spec);
+  if (scheme == "socketcan") return detail::open_socketcan(url, spec, direction);
+  if (scheme == "udpbus") return detail::open_udpbus(url, spec, direction);
   if (scheme == "candump") return detail::open_candump(url, spec);
   throw std::runtime_error("CAN bus URL '" + url + "': unknown scheme '" + scheme +
                            "' (socketcan, udpbus, candump)");

@@ -27,7 +27,8 @@ namespace {
 
 class SocketCanTransport final : public detail::SocketTransport {
  public:
-  SocketCanTransport(const std::string& url, const std::string& spec) : SocketTransport(url) {
+  SocketCanTransport(const std::string& url, const std::string& spec, CanDirection direction)
+      : SocketTransport(url) {
     std::string iface = spec;
     std::vector<can_filter> filters;
     const size_t q = spec.find('?');
@@ -45,6 +46,15 @@ class SocketCanTransport final : public detail::SocketTransport {
     if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
       fail_errno("CAN_RAW_ERR_FILTER");
     }
+    if (direction == CanDirection::kSendOnly) {
+      // No acceptance filter and no error frames: the kernel's send-only use (can.rst, RAW
+      // socket option CAN_RAW_FILTER): nothing is queued for this socket.
+      filters.clear();
+      const can_err_mask_t none = 0;
+      if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0) < 0 ||
+          setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &none, sizeof none) < 0)
+        fail_errno("CAN_RAW_FILTER (send only)");
+    }
     if (!filters.empty() &&
         setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
                    static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0) {
@@ -57,15 +67,6 @@ class SocketCanTransport final : public detail::SocketTransport {
     addr.can_family = AF_CAN;
     addr.can_ifindex = static_cast<int>(index);
     if (bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) fail_errno("bind");
-  }
-  void stop_receiving() override {
-    // No acceptance filter and no error frames: the kernel queues nothing for this socket.
-    const can_err_mask_t none = 0;
-    setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0);
-    setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &none, sizeof none);
-    can_frame cf;
-    while (recv(fd_, &cf, sizeof cf, MSG_DONTWAIT) >= 0) {  // what arrived before
-    }
   }
   bool send(const CanFrame& f) override {
     can_frame cf{};
@@ -176,8 +177,9 @@ class SocketCanTransport final : public detail::SocketTransport {
 }  // namespace
 
 namespace detail {
-std::unique_ptr<CanTransport> open_socketcan(const std::string& url, const std::string& spec) {
-  return std::make_unique<SocketCanTransport>(url, spec);
+std::unique_ptr<CanTransport> open_socketcan(const std::string& url, const std::string& spec,
+                                             CanDirection direction) {
+  return std::make_unique<SocketCanTransport>(url, spec, direction);
 }
 }  // namespace detail
 

@@ -13,8 +13,10 @@
 namespace polibot::can_bus::detail {
 
 // `spec` is the URL without its scheme ("vcan0?filter=...", "239.255.76.68:7668", "/path.log").
-std::unique_ptr<CanTransport> open_socketcan(const std::string& url, const std::string& spec);
-std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec);
+std::unique_ptr<CanTransport> open_socketcan(const std::string& url, const std::string& spec,
+                                             CanDirection direction);
+std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec,
+                                          CanDirection direction);
 std::unique_ptr<CanTransport> open_candump(const std::string& url, const std::string& spec);
 
 // Decodes one user-space-bus datagram (format in udpbus_transport.cpp). Returns false for anything

@@ -9,8 +9,10 @@
 // seq u32 | can id u32 | timestamp_us i64 | data[8].
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <net/if.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/random.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -55,7 +57,7 @@ uint64_t make_sender_id() {
 
 class UdpBusTransport final : public detail::SocketTransport {
  public:
-  UdpBusTransport(const std::string& url, const std::string& spec)
+  UdpBusTransport(const std::string& url, const std::string& spec, CanDirection direction)
       : SocketTransport(url), sender_id_(make_sender_id()) {
     const Options o = parse_spec(spec);
     std::memset(&group_, 0, sizeof group_);
@@ -65,15 +67,11 @@ class UdpBusTransport final : public detail::SocketTransport {
       fail("bad IPv4 address '" + o.host + "'");
     if (!IN_MULTICAST(ntohl(group_.sin_addr.s_addr)))
       fail("'" + o.host + "' is not a multicast group");
-    open_socket();
-    join_group(o);
-  }
-  void stop_receiving() override {
-    if (!receiving_) return;
-    receiving_ = false;
-    setsockopt(fd_, IPPROTO_IP, IP_DROP_MEMBERSHIP, &membership_, sizeof membership_);
-    uint8_t d[kDatagramBytes];
-    while (recv(fd_, d, sizeof d, MSG_DONTWAIT) >= 0) {  // what arrived before we left
+    if (direction == CanDirection::kSendOnly) {
+      open_send_only_socket(o);
+    } else {
+      open_socket();
+      join_group(o);
     }
   }
   bool send(const CanFrame& f) override {
@@ -205,23 +203,51 @@ class UdpBusTransport final : public detail::SocketTransport {
       if (setsockopt(fd_, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
         fail_errno("IP_ADD_MEMBERSHIP");
       }
-      membership_ = mreq;
     } else {
-      membership_ = mreq;
       if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &loopback, sizeof loopback) < 0) {
         fail_errno("IP_MULTICAST_IF");
       }
     }
+    set_sending(o);
+#ifdef IP_MULTICAST_ALL
+    const int zero = 0;
+    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero);
+#endif
+  }
+
+  // A socket that only sends: never bound to the group's port and never a member, so the bus's
+  // frames are never queued for it (leaving the group instead, IP_DROP_MEMBERSHIP, made the
+  // kernel deliver the group to one of the remaining members only on a veth: the two-host test).
+  void open_send_only_socket(const Options& o) {
+    fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) fail_errno("socket(AF_INET, SOCK_DGRAM)");
+    // Out of the interface the members joined on: the given one, else loopback where it is
+    // multicast-capable (join_group's fallback, the kernel's route, otherwise).
+    if ((o.explicit_iface || loopback_multicast()) &&
+        setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &o.iface, sizeof o.iface) < 0)
+      fail_errno("IP_MULTICAST_IF");
+    set_sending(o);
+  }
+
+  // True when the loopback interface carries multicast (IFF_MULTICAST), as join_group needs.
+  static bool loopback_multicast() {
+    const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd < 0) return false;
+    ifreq ifr{};
+    std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
+    const bool ok = ioctl(fd, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_MULTICAST);
+    close(fd);
+    return ok;
+  }
+
+  // TTL and loopback of our datagrams to the other sockets of this host.
+  void set_sending(const Options& o) {
     const unsigned char ttl = static_cast<unsigned char>(o.ttl);
     if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, sizeof ttl) < 0)
       fail_errno("IP_MULTICAST_TTL");
     const unsigned char loop = 1;
     if (setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_LOOP, &loop, sizeof loop) < 0)
       fail_errno("IP_MULTICAST_LOOP");
-#ifdef IP_MULTICAST_ALL
-    const int zero = 0;
-    setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_ALL, &zero, sizeof zero);
-#endif
   }
 
   // Fixed table of the senders seen recently; a sequence gap means datagrams were lost.
@@ -258,8 +284,6 @@ class UdpBusTransport final : public detail::SocketTransport {
   uint64_t sender_id_;
   sockaddr_in group_{};
   uint32_t seq_ = 0;
-  ip_mreq membership_{};  // the group joined (left again by stop_receiving)
-  bool receiving_ = true;
   Sender senders_[kSenders];
   uint64_t use_clock_ = 0;
 };
@@ -287,8 +311,9 @@ bool decode_udpbus_datagram(const uint8_t* d, size_t size, CanFrame& out, uint64
   return true;
 }
 
-std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec) {
-  return std::make_unique<UdpBusTransport>(url, spec);
+std::unique_ptr<CanTransport> open_udpbus(const std::string& url, const std::string& spec,
+                                          CanDirection direction) {
+  return std::make_unique<UdpBusTransport>(url, spec, direction);
 }
 }  // namespace detail
 

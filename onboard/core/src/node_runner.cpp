@@ -206,7 +206,11 @@ void NodeLoop::subscribe() {
 
 int NodeLoop::open_can() {
   try {
-    transport_ = can_bus::open_can_transport(options_.can_url);
+    // A node that only sends (the planner's drive commands) must not keep an unread queue of
+    // every frame on the bus: it fills, and the kernel then drops (and counts) each later frame.
+    transport_ = can_bus::open_can_transport(
+        options_.can_url, node_.wants_can() ? can_bus::CanDirection::kSendAndReceive
+                                            : can_bus::CanDirection::kSendOnly);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "[%s] error: CAN transport '%s': %s\n", node_.name(),
                  options_.can_url.c_str(), e.what());
@@ -214,9 +218,6 @@ int NodeLoop::open_can() {
   }
   transport_sink_ = std::make_unique<TransportCanSink>(*transport_);
   can_sink_ = transport_sink_.get();
-  // A node that only sends (the planner's drive commands) must not keep an unread queue of every
-  // frame on the bus: it fills, and the kernel then drops (and counts) each later frame.
-  if (!node_.wants_can()) transport_->stop_receiving();
   // In sim-clock mode frames are delivered in time order up to each step time (like replay), so a
   // step at sim time T sees exactly the frames stamped <= T however the OS interleaves the LCM
   // clock and the CAN datagrams. The user-space bus carries the sender's (simulation) timestamps;

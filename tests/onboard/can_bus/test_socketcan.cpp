@@ -96,9 +96,8 @@ TEST(SocketCan, FramesTimestampsAndFiltersOnVcan0) {
 TEST(SocketCan, SendOnlyTransportReceivesNothingAndStillSends) {
   const std::string why = socketcan_unavailable();
   if (!why.empty()) GTEST_SKIP() << why;
-  auto send_only = pb::open_can_transport("socketcan:vcan0");
+  auto send_only = pb::open_can_transport("socketcan:vcan0", pb::CanDirection::kSendOnly);
   auto other = pb::open_can_transport("socketcan:vcan0");
-  send_only->stop_receiving();
   for (int i = 0; i < 50; ++i) ASSERT_TRUE(other->send(frame(0x121, static_cast<uint8_t>(i))));
   CanFrame got[8];
   EXPECT_EQ(send_only->receive(got, 8, 100), 0);

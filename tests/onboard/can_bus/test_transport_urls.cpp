@@ -44,6 +44,7 @@ TEST(TransportUrls, DefaultBusUrlIsTheUdpBus) {
 }
 
 TEST(TransportUrls, LogWriterRejectsBadInterfaceAndPath) {
-  EXPECT_THROW(pb::CandumpLogWriter(testing::TempDir() + "polibot_x.log", "bad name"), std::runtime_error);
+  EXPECT_THROW(pb::CandumpLogWriter(testing::TempDir() + "polibot_x.log", "bad name"),
+               std::runtime_error);
   EXPECT_THROW(pb::CandumpLogWriter("/nonexistent/dir/x.log", "vcan0"), std::runtime_error);
 }

@@ -69,32 +69,30 @@ TEST(UdpBus, TwoTransportsInOneProcessSeeEachOtherButNotThemselves) {
 }
 
 // A send-only user (the planner's drive commands) keeps no queue of the bus's frames: nothing
-// waits in its socket after others sent, its own frames still reach the bus.
+// waits in its socket after others sent, its own frames still reach every receiver, and a
+// receiver beside it still gets the others' frames.
 TEST(UdpBus, SendOnlyTransportQueuesNothingAndStillSends) {
-  auto sender_only = pb::open_can_transport(url(17009));
+  auto receiver = pb::open_can_transport(url(17009));
+  auto send_only = pb::open_can_transport(url(17009), pb::CanDirection::kSendOnly);
   auto other = pb::open_can_transport(url(17009));
-  ASSERT_TRUE(other->send(frame(0x120, 1, 1)));  // queued before: discarded by stop_receiving
-  CanFrame got[4];
-  for (int i = 0; i < 40; ++i) {
-    int queued = 0;
-    ASSERT_EQ(ioctl(sender_only->poll_fd(), FIONREAD, &queued), 0);
-    if (queued > 0) break;
-    usleep(5000);
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_TRUE(other->send(frame(0x121, 2, i)));
+    if (i % 50 == 49) usleep(2000);  // paced: the receivers' socket buffers are not under test
   }
-  sender_only->stop_receiving();
-  for (int i = 0; i < 500; ++i) ASSERT_TRUE(other->send(frame(0x121, 2, i)));
-  usleep(50000);
-  int queued = -1;
-  ASSERT_EQ(ioctl(sender_only->poll_fd(), FIONREAD, &queued), 0);
-  EXPECT_EQ(queued, 0);
-  EXPECT_EQ(sender_only->receive(got, 4, 50), 0);
-  EXPECT_EQ(sender_only->stats().rx, 0u);
-  ASSERT_TRUE(sender_only->send(frame(0x130, 3, 77)));
   CanFrame all[512];
-  const int n = receive_n(*other, all, 1);
-  ASSERT_EQ(n, 1);
-  EXPECT_EQ(all[0].id, 0x130u);
-  EXPECT_EQ(all[0].timestamp_us, 77);
+  EXPECT_EQ(receive_n(*receiver, all, 500), 500);
+  int queued = -1;
+  ASSERT_EQ(ioctl(send_only->poll_fd(), FIONREAD, &queued), 0);
+  EXPECT_EQ(queued, 0);
+  CanFrame got[4];
+  EXPECT_EQ(send_only->receive(got, 4, 50), 0);
+  EXPECT_EQ(send_only->stats().rx, 0u);
+  ASSERT_TRUE(send_only->send(frame(0x130, 3, 77)));
+  ASSERT_EQ(receive_n(*other, got, 1), 1);
+  EXPECT_EQ(got[0].id, 0x130u);
+  EXPECT_EQ(got[0].timestamp_us, 77);
+  ASSERT_EQ(receive_n(*receiver, got, 1), 1);
+  EXPECT_EQ(got[0].id, 0x130u);
 }
 
 TEST(UdpBus, ThreeTransportsAllSeeEveryOtherFlagsAndOrderKept) {

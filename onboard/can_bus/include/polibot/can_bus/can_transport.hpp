@@ -55,19 +55,21 @@ class CanTransport {
   virtual int receive(CanFrame* out, int max_frames, int timeout_ms) = 0;
   // File descriptor to poll() for readability; -1 when there is none (candump file: always ready).
   virtual int poll_fd() const { return -1; }
-  // For a user that only sends: stop queueing the bus's frames for this transport, so an unread
-  // kernel queue neither fills (and drops every later frame, which the host's UDP / CAN drop
-  // counters would then show beside real losses) nor holds memory. udpbus: leaves the multicast
-  // group; socketcan: an empty acceptance filter (the kernel's send-only use, can.rst 4.1.1).
-  // Frames already queued are discarded. receive() returns 0 afterwards; send() is unchanged.
-  virtual void stop_receiving() {}
   virtual const char* name() const = 0;  // the URL it was opened with
   virtual Stats stats() const = 0;
 };
 
+// kSendOnly: for a user that never reads the bus (the planner's drive commands). The transport
+// queues none of the bus's frames, so an unread kernel queue neither fills (and drops every later
+// frame, which the host's UDP / CAN drop counters would then show beside real losses) nor holds
+// memory; receive() returns 0. udpbus: a socket that is no member of the group and not bound to
+// its port; socketcan: no acceptance filter, no error frames; candump: no difference.
+enum class CanDirection { kSendAndReceive, kSendOnly };
+
 // Opens a transport by URL (see above). Throws std::runtime_error on a malformed URL or when the
 // bus cannot be opened.
-std::unique_ptr<CanTransport> open_can_transport(const std::string& url);
+std::unique_ptr<CanTransport> open_can_transport(
+    const std::string& url, CanDirection direction = CanDirection::kSendAndReceive);
 
 // Writes frames in the `candump -L` format that candump writes and canplayer/log2asc/log2long read:
 //   (1690000000.123456) vcan0 123#DEADBEEF
