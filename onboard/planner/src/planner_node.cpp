@@ -593,16 +593,29 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
   // The rule of the header: the goal-reaching candidates of the avoiding plan, of the crossing plan
   // and the path being followed as one set, every metric on the crossing map (the grid's state
   // now: the tentative obstacles are off).
+  // Every option's L includes the length its first turn costs (realign_length_m): Eq. 3.55 scores
+  // paths as if the rover already stood on them, and a new path a few tenths of a metre
+  // "shorter" that starts behind the rover would cost a turn on the spot the old one does not.
   pooled_.clear();
   if (with_avoid)
     for (const auto& c : plan_alt_.candidates)
-      if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity())
+      if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) {
         pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
+        pooled_.back().length_m += realign_length_m(c.points.data(), c.points.size());
+      }
   const size_t n_avoid = pooled_.size();
   for (const auto& c : plan_.candidates)
-    if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) pooled_.push_back(c.metrics);
+    if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) {
+      pooled_.push_back(c.metrics);
+      pooled_.back().length_m += realign_length_m(c.points.data(), c.points.size());
+    }
   const size_t n_cross = pooled_.size() - n_avoid;
-  if (offer_keep_) pooled_.push_back(keep_metrics_);
+  if (offer_keep_) {
+    const size_t i0 = std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]),
+                               gpath_.size() - 2);
+    pooled_.push_back(keep_metrics_);
+    pooled_.back().length_m += realign_length_m(gpath_.data() + i0, gpath_.size() - i0);
+  }
   const int n = static_cast<int>(pooled_.size());
   best_of_pooled(pooled_.data(), n, cfg_.hapf.weights, pooled_totals_.data());
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -622,6 +635,25 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
                 "avoid %.3f, cross %.3f, keep %.3f: %s", t[0], t[1], t[2],
                 kWon[static_cast<int>(ch)]);
   return ch;
+}
+
+double PlannerNode::realign_length_m(const std::array<double, 2>* pts, size_t n) const {
+  // The heading error e to the point pursue() aims at (drive.lookahead_m along the path from its
+  // first point, the rover's place). Beyond turn_in_place_deg the rover turns on the spot at
+  // max_yaw_rate until |e| = turn_in_place_deg, then drives: it loses
+  // (|e| - turn_in_place) / max_yaw_rate seconds, i.e. max_speed times that in metres of L.
+  // (The curve below turn_in_place is driven at v cos e: not counted, so this is a lower bound.)
+  if (n < 2 || !(cfg_.max_yaw_rate_rad_s > 0)) return 0.0;
+  size_t i = 0;
+  double acc = 0;
+  while (i + 1 < n && acc < cfg_.pursuit_lookahead_m) {
+    acc += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
+    ++i;
+  }
+  const double e = std::fabs(wrap(std::atan2(pts[i][1] - pose_.position_m[1],
+                                             pts[i][0] - pose_.position_m[0]) -
+                                  pose_.rpy_rad[2]));
+  return cfg_.max_speed_m_s * std::max(0.0, e - cfg_.turn_in_place_rad) / cfg_.max_yaw_rate_rad_s;
 }
 
 void PlannerNode::plan_avoid_or_cross(const double start[2]) {

@@ -202,6 +202,9 @@ class PlannerNode final : public core::Node {
   void settle_tentative(bool avoid);      // tentative cells -> avoided (1) or crossed (0)
   enum class Choice { kAvoid = 0, kCross = 1, kKeep = 2 };
   Choice choose_pooled(bool with_avoid);  // the pooled rule; appends to decision_detail_
+  // Length the rover gives up turning on the spot onto a path from pts[i0] on (pursue's
+  // turn-in-place primitive): an option's cost of changing path, added to its L in the pool.
+  double realign_length_m(const std::array<double, 2>* pts, size_t n) const;
   void adopt_plan();                      // plan_'s best path becomes the path to follow
   PathMetrics remaining_metrics() const;  // of the followed path from the rover on
   double remaining_cost() const { return remaining_cost(cost_scale_); }
