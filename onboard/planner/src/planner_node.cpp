@@ -475,6 +475,7 @@ bool PlannerNode::apply_terrain_class() {
   status_.terrain_difficulty = terrain_.difficulty;
   felt_detail_[0] = '\0';
   last_spread_ = 0;
+  last_felt_sinkage_mm_ = 0;
   if (!cfg_.terrain_feedback) return false;
   const int mat = material_of(terrain_);
   if (mat == kMaterialUnknown) return true;  // nothing written; the cost is still re-checked
@@ -483,7 +484,7 @@ bool PlannerNode::apply_terrain_class() {
   paint_felt_corridor(mat);
   const int spread = last_spread_ = spread_felt_class(mat);
   // class -> soil (the world's table) -> sinkage (the suspension's service), level ground
-  const double z_mm = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
+  const double z_mm = last_felt_sinkage_mm_ = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
   std::snprintf(felt_detail_, sizeof felt_detail_,
                 "terrain: %s felt at (%.1f, %.1f) (sinkage %.1f mm), map said %s, %d cells spread",
                 material_name(mat), x, y, z_mm, material_name(prior), spread);
@@ -859,8 +860,14 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
   // A map error on the path: the spread softened cells the remaining path crosses. Eq. 3.61 is a
   // mean over the whole path, so 10 m of sand on 130 m moves the normalized cost by a few
   // hundredths, far below the threshold: the error itself is the replan reason (kept until the
-  // replan).
-  if (last_spread_ > 0 && now_cost > pre + 1e-9 && !map_error_pending_) {
+  // replan). Only for a class that sinks at least terrain_avoid_sinkage_mm (when set): what sinks
+  // less is by that parameter not worth leading the field around, so it is no reason for a detour
+  // either. It stays in c4 of every later plan, and the cost-rise threshold still applies; a
+  // replan for it could only re-rank by c4, whose normalization over the candidates' range gives
+  // gravel's 1.7 mm the full weight w4 (measured: a 45 m loop near the goal, README).
+  const bool worth_avoiding = !(cfg_.terrain_avoid_sinkage_mm > 0) ||
+                              last_felt_sinkage_mm_ >= cfg_.terrain_avoid_sinkage_mm;
+  if (last_spread_ > 0 && worth_avoiding && now_cost > pre + 1e-9 && !map_error_pending_) {
     map_error_pending_ = true;
     cost_before_error_ = pre;
   }
