@@ -580,3 +580,34 @@ TEST(PlannerNode, TerrainReplanKeepsTheFollowedPathWhenNoNewPathIsCheaper) {
   EXPECT_NE(detail.find("kept the path"), std::string::npos) << detail;
   EXPECT_EQ(node.global_path(), before);
 }
+
+// A confident class that sinks less than terrain_avoid_sinkage_mm (as gravel's 1.7 mm against the
+// shipped 5 mm in world.yaml) softens the map (felt and spread cells) but forces no map-error replan: by that
+// parameter it is not worth a detour. Sand on the same node, same place, does (the control).
+// Default felt corridor and spread; the all-paved map, so both classes are softer than the map and
+// spread. The cost-rise trigger is out of the way (threshold 10): on a map that sank nowhere the
+// plan's sinkage scale is a fallback and any felt sinkage is a large rise, which must replan.
+TEST(PlannerNode, FeltGravelBelowTheAvoidSinkageForcesNoReplanSandDoes) {
+  const auto& sc = small_scenario();
+  for (const bool sand : {false, true}) {
+    auto cfg = paved_map_config(sand ? "paved_gate_sand.tif" : "paved_gate_gravel.tif");
+    cfg.replan_cost_threshold = 10.0;
+    cfg.terrain_ahead_m = 3.0;
+    cfg.terrain_radius_m = 1.5;
+    cfg.terrain_avoid_sinkage_mm = 2.0;  // this world: gravel 0.6 mm, sand 3.7 mm (status detail)
+    pp::PlannerNode node(cfg);
+    RecordingSink lcm;
+    RecordingCan can;
+    Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+    drive_feeling_paved(node, sim, lcm, can);
+    ASSERT_EQ(node.status().n_replans, 0);
+    const auto felt =
+        sand ? confident_sand_bytes()
+             : confident_class_bytes(1, "gravel", polibot::terrain_class_t::DIFFICULTY_MEDIUM);
+    node.on_lcm(msgs::kTerrain, felt.data(), static_cast<int>(felt.size()), sim.t);
+    drive(node, sim, lcm, can, 1);
+    EXPECT_GT(counter_of(node, "terrain_cells_spread"), 0) << node.status().reason_detail;
+    EXPECT_EQ(node.status().n_replans, sand ? 1 : 0)
+        << (sand ? "sand" : "gravel") << ": " << node.status().reason_detail;
+  }
+}
