@@ -475,7 +475,7 @@ bool PlannerNode::apply_terrain_class() {
   status_.terrain_difficulty = terrain_.difficulty;
   felt_detail_[0] = '\0';
   last_spread_ = 0;
-  last_felt_sinkage_mm_ = 0;
+  felt_sinkage_mm_ = 0;
   if (!cfg_.terrain_feedback) return false;
   const int mat = material_of(terrain_);
   if (mat == kMaterialUnknown) return true;  // nothing written; the cost is still re-checked
@@ -484,7 +484,7 @@ bool PlannerNode::apply_terrain_class() {
   paint_felt_corridor(mat);
   const int spread = last_spread_ = spread_felt_class(mat);
   // class -> soil (the world's table) -> sinkage (the suspension's service), level ground
-  const double z_mm = last_felt_sinkage_mm_ = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
+  const double z_mm = felt_sinkage_mm_ = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
   std::snprintf(felt_detail_, sizeof felt_detail_,
                 "terrain: %s felt at (%.1f, %.1f) (sinkage %.1f mm), map said %s, %d cells spread",
                 material_name(mat), x, y, z_mm, material_name(prior), spread);
@@ -612,8 +612,8 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
     }
   const size_t n_cross = pooled_.size() - n_avoid;
   if (offer_keep_) {
-    const size_t i0 = std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]),
-                               gpath_.size() - 2);
+    const size_t i0 =
+        std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
     pooled_.push_back(keep_metrics_);
     pooled_.back().length_m += realign_length_m(gpath_.data() + i0, gpath_.size() - i0);
   }
@@ -651,9 +651,9 @@ double PlannerNode::realign_length_m(const std::array<double, 2>* pts, size_t n)
     acc += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
     ++i;
   }
-  const double e = std::fabs(wrap(std::atan2(pts[i][1] - pose_.position_m[1],
-                                             pts[i][0] - pose_.position_m[0]) -
-                                  pose_.rpy_rad[2]));
+  const double e =
+      std::fabs(wrap(std::atan2(pts[i][1] - pose_.position_m[1], pts[i][0] - pose_.position_m[0]) -
+                     pose_.rpy_rad[2]));
   return cfg_.max_speed_m_s * std::max(0.0, e - cfg_.turn_in_place_rad) / cfg_.max_yaw_rate_rad_s;
 }
 
@@ -865,8 +865,8 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
   // either. It stays in c4 of every later plan, and the cost-rise threshold still applies; a
   // replan for it could only re-rank by c4, whose normalization over the candidates' range gives
   // gravel's 1.7 mm the full weight w4 (measured: a 45 m loop near the goal, README).
-  const bool worth_avoiding = !(cfg_.terrain_avoid_sinkage_mm > 0) ||
-                              last_felt_sinkage_mm_ >= cfg_.terrain_avoid_sinkage_mm;
+  const bool worth_avoiding =
+      !(cfg_.terrain_avoid_sinkage_mm > 0) || felt_sinkage_mm_ >= cfg_.terrain_avoid_sinkage_mm;
   if (last_spread_ > 0 && worth_avoiding && now_cost > pre + 1e-9 && !map_error_pending_) {
     map_error_pending_ = true;
     cost_before_error_ = pre;

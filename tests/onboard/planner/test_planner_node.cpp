@@ -582,11 +582,12 @@ TEST(PlannerNode, TerrainReplanKeepsTheFollowedPathWhenNoNewPathIsCheaper) {
 }
 
 // A confident class that sinks less than terrain_avoid_sinkage_mm (as gravel's 1.7 mm against the
-// shipped 5 mm in world.yaml) softens the map (felt and spread cells) but forces no map-error replan: by that
-// parameter it is not worth a detour. Sand on the same node, same place, does (the control).
-// Default felt corridor and spread; the all-paved map, so both classes are softer than the map and
-// spread. The cost-rise trigger is out of the way (threshold 10): on a map that sank nowhere the
-// plan's sinkage scale is a fallback and any felt sinkage is a large rise, which must replan.
+// shipped 5 mm in world.yaml) softens the map (felt and spread cells) but forces no map-error
+// replan: by that parameter it is not worth a detour. Sand on the same node, same place, does (the
+// control). Default felt corridor and spread; the all-paved map, so both classes are softer than
+// the map and spread. The cost-rise trigger is out of the way (threshold 10): on a map that sank
+// nowhere the plan's sinkage scale is a fallback and any felt sinkage is a large rise, which must
+// replan.
 TEST(PlannerNode, FeltGravelBelowTheAvoidSinkageForcesNoReplanSandDoes) {
   const auto& sc = small_scenario();
   for (const bool sand : {false, true}) {

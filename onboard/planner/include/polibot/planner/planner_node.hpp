@@ -237,7 +237,7 @@ class PlannerNode final : public core::Node {
   PathMetrics keep_metrics_;        // the followed path's remaining metrics (crossing map)
   double plan_start_[2] = {0, 0};   // start of the followed plan (a kept path keeps its field)
   int last_spread_ = 0;             // cells the last class softened by spreading
-  double last_felt_sinkage_mm_ = 0;  // the last felt class's level-ground sinkage
+  double felt_sinkage_mm_ = 0;      // the last felt class's level-ground sinkage
   bool map_error_pending_ = false;  // softened cells on the remaining path, not replanned yet
   double cost_before_error_ = 0;    // remaining cost before that class (plan scales)
   std::unique_ptr<GlobalPlanner> gplanner_;
