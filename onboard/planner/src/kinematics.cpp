@@ -43,4 +43,18 @@ void integrate_pose(double v, double omega, double dt, double* x, double* y, dou
   *th += omega * dt;
 }
 
+double realign_length_m(const std::array<double, 2>* pts, size_t n, double x, double y, double yaw,
+                        const PursuitTurn& p) {
+  if (n < 2 || !(p.max_yaw_rate_rad_s > 0)) return 0.0;
+  size_t i = 0;
+  double acc = 0;
+  while (i + 1 < n && acc < p.lookahead_m) {
+    acc += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
+    ++i;
+  }
+  const double e =
+      std::fabs(std::remainder(std::atan2(pts[i][1] - y, pts[i][0] - x) - yaw, 2 * M_PI));
+  return p.max_speed_m_s * std::max(0.0, e - p.turn_in_place_rad) / p.max_yaw_rate_rad_s;
+}
+
 }  // namespace polibot::planner

@@ -639,22 +639,14 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
 }
 
 double PlannerNode::realign_length_m(const std::array<double, 2>* pts, size_t n) const {
-  // The heading error e to the point pursue() aims at (drive.lookahead_m along the path from its
-  // first point, the rover's place). Beyond turn_in_place_deg the rover turns on the spot at
-  // max_yaw_rate until |e| = turn_in_place_deg, then drives: it loses
-  // (|e| - turn_in_place) / max_yaw_rate seconds, i.e. max_speed times that in metres of L.
-  // (The curve below turn_in_place is driven at v cos e: not counted, so this is a lower bound.)
-  if (n < 2 || !(cfg_.max_yaw_rate_rad_s > 0)) return 0.0;
-  size_t i = 0;
-  double acc = 0;
-  while (i + 1 < n && acc < cfg_.pursuit_lookahead_m) {
-    acc += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
-    ++i;
-  }
-  const double e =
-      std::fabs(wrap(std::atan2(pts[i][1] - pose_.position_m[1], pts[i][0] - pose_.position_m[0]) -
-                     pose_.rpy_rad[2]));
-  return cfg_.max_speed_m_s * std::max(0.0, e - cfg_.turn_in_place_rad) / cfg_.max_yaw_rate_rad_s;
+  // The heading error to pursue()'s aim point, the rover where it is (kinematics.hpp).
+  PursuitTurn p;
+  p.lookahead_m = cfg_.pursuit_lookahead_m;
+  p.turn_in_place_rad = cfg_.turn_in_place_rad;
+  p.max_yaw_rate_rad_s = cfg_.max_yaw_rate_rad_s;
+  p.max_speed_m_s = cfg_.max_speed_m_s;
+  return planner::realign_length_m(pts, n, pose_.position_m[0], pose_.position_m[1],
+                                   pose_.rpy_rad[2], p);
 }
 
 void PlannerNode::plan_avoid_or_cross(const double start[2]) {

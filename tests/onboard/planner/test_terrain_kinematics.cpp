@@ -2,7 +2,9 @@
 // (Eqs. 3.65-3.71) with the sprocket limit from thesis-reference.json.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "polibot/planner/kinematics.hpp"
 #include "polibot/planner/sinkage_model.hpp"
@@ -104,4 +106,29 @@ TEST(Kinematics, TurnOnTheSpotHasOppositeTracks) {
   pp::integrate_pose(t.v_m_s, t.omega_rad_s, 1.0, &x, &y, &th);
   EXPECT_NEAR(x, 0.0, 1e-12);
   EXPECT_NEAR(th, 0.4, 1e-12);
+}
+
+// The re-alignment length of the avoid-cross-or-keep decision: nothing for a path ahead or within
+// turn_in_place, the turn on the spot beyond it as metres at max_speed.
+TEST(Kinematics, RealignLengthIsTheTurnOnTheSpotBeyondTurnInPlace) {
+  pp::PursuitTurn p;  // 1 m lookahead, 45 deg, 0.6 rad/s, 0.4 m/s (planner.yaml)
+  p.turn_in_place_rad = M_PI / 4;
+  auto line = [](double heading) {
+    std::vector<std::array<double, 2>> v;
+    for (int k = 0; k <= 10; ++k)
+      v.push_back({10.0 + 0.5 * k * std::cos(heading), 20.0 + 0.5 * k * std::sin(heading)});
+    return v;
+  };
+  const double yaw = 0.3;
+  const auto ahead = line(yaw), side = line(yaw + M_PI / 6), behind = line(yaw + M_PI);
+  EXPECT_EQ(pp::realign_length_m(ahead.data(), ahead.size(), 10.0, 20.0, yaw, p), 0.0);
+  EXPECT_EQ(pp::realign_length_m(side.data(), side.size(), 10.0, 20.0, yaw, p), 0.0);
+  // 180 deg: (pi - pi/4) / 0.6 rad/s = 3.93 s on the spot = 1.571 m at 0.4 m/s.
+  EXPECT_NEAR(pp::realign_length_m(behind.data(), behind.size(), 10.0, 20.0, yaw, p),
+              0.4 * (M_PI - M_PI / 4) / 0.6, 1e-9);
+  // A 90 deg turn to the right counts like one to the left.
+  const auto right = line(yaw - M_PI / 2), left = line(yaw + M_PI / 2);
+  EXPECT_NEAR(pp::realign_length_m(right.data(), right.size(), 10.0, 20.0, yaw, p),
+              pp::realign_length_m(left.data(), left.size(), 10.0, 20.0, yaw, p), 1e-12);
+  EXPECT_EQ(pp::realign_length_m(behind.data(), 1, 10.0, 20.0, yaw, p), 0.0);
 }
