@@ -475,6 +475,7 @@ bool PlannerNode::apply_terrain_class() {
   status_.terrain_difficulty = terrain_.difficulty;
   felt_detail_[0] = '\0';
   last_spread_ = 0;
+  felt_sinkage_mm_ = 0;
   if (!cfg_.terrain_feedback) return false;
   const int mat = material_of(terrain_);
   if (mat == kMaterialUnknown) return true;  // nothing written; the cost is still re-checked
@@ -483,7 +484,7 @@ bool PlannerNode::apply_terrain_class() {
   paint_felt_corridor(mat);
   const int spread = last_spread_ = spread_felt_class(mat);
   // class -> soil (the world's table) -> sinkage (the suspension's service), level ground
-  const double z_mm = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
+  const double z_mm = felt_sinkage_mm_ = 1e3 * sinkage_->sinkage_m(0.0, 0.0, mat);
   std::snprintf(felt_detail_, sizeof felt_detail_,
                 "terrain: %s felt at (%.1f, %.1f) (sinkage %.1f mm), map said %s, %d cells spread",
                 material_name(mat), x, y, z_mm, material_name(prior), spread);
@@ -593,16 +594,29 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
   // The rule of the header: the goal-reaching candidates of the avoiding plan, of the crossing plan
   // and the path being followed as one set, every metric on the crossing map (the grid's state
   // now: the tentative obstacles are off).
+  // Every option's L includes the length its first turn costs (realign_length_m): Eq. 3.55 scores
+  // paths as if the rover already stood on them, and a new path a few tenths of a metre
+  // "shorter" that starts behind the rover would cost a turn on the spot the old one does not.
   pooled_.clear();
   if (with_avoid)
     for (const auto& c : plan_alt_.candidates)
-      if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity())
+      if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) {
         pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
+        pooled_.back().length_m += realign_length_m(c.points.data(), c.points.size());
+      }
   const size_t n_avoid = pooled_.size();
   for (const auto& c : plan_.candidates)
-    if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) pooled_.push_back(c.metrics);
+    if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) {
+      pooled_.push_back(c.metrics);
+      pooled_.back().length_m += realign_length_m(c.points.data(), c.points.size());
+    }
   const size_t n_cross = pooled_.size() - n_avoid;
-  if (offer_keep_) pooled_.push_back(keep_metrics_);
+  if (offer_keep_) {
+    const size_t i0 =
+        std::min(closest_global_index(pose_.position_m[0], pose_.position_m[1]), gpath_.size() - 2);
+    pooled_.push_back(keep_metrics_);
+    pooled_.back().length_m += realign_length_m(gpath_.data() + i0, gpath_.size() - i0);
+  }
   const int n = static_cast<int>(pooled_.size());
   best_of_pooled(pooled_.data(), n, cfg_.hapf.weights, pooled_totals_.data());
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -622,6 +636,17 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
                 "avoid %.3f, cross %.3f, keep %.3f: %s", t[0], t[1], t[2],
                 kWon[static_cast<int>(ch)]);
   return ch;
+}
+
+double PlannerNode::realign_length_m(const std::array<double, 2>* pts, size_t n) const {
+  // The heading error to pursue()'s aim point, the rover where it is (kinematics.hpp).
+  PursuitTurn p;
+  p.lookahead_m = cfg_.pursuit_lookahead_m;
+  p.turn_in_place_rad = cfg_.turn_in_place_rad;
+  p.max_yaw_rate_rad_s = cfg_.max_yaw_rate_rad_s;
+  p.max_speed_m_s = cfg_.max_speed_m_s;
+  return planner::realign_length_m(pts, n, pose_.position_m[0], pose_.position_m[1],
+                                   pose_.rpy_rad[2], p);
 }
 
 void PlannerNode::plan_avoid_or_cross(const double start[2]) {
@@ -827,8 +852,14 @@ void PlannerNode::terrain_replan(int64_t now_us, double x, double y) {
   // A map error on the path: the spread softened cells the remaining path crosses. Eq. 3.61 is a
   // mean over the whole path, so 10 m of sand on 130 m moves the normalized cost by a few
   // hundredths, far below the threshold: the error itself is the replan reason (kept until the
-  // replan).
-  if (last_spread_ > 0 && now_cost > pre + 1e-9 && !map_error_pending_) {
+  // replan). Only for a class that sinks at least terrain_avoid_sinkage_mm (when set): what sinks
+  // less is by that parameter not worth leading the field around, so it is no reason for a detour
+  // either. It stays in c4 of every later plan, and the cost-rise threshold still applies; a
+  // replan for it could only re-rank by c4, whose normalization over the candidates' range gives
+  // gravel's 1.7 mm the full weight w4 (measured: a 45 m loop near the goal, README).
+  const bool worth_avoiding =
+      !(cfg_.terrain_avoid_sinkage_mm > 0) || felt_sinkage_mm_ >= cfg_.terrain_avoid_sinkage_mm;
+  if (last_spread_ > 0 && worth_avoiding && now_cost > pre + 1e-9 && !map_error_pending_) {
     map_error_pending_ = true;
     cost_before_error_ = pre;
   }
