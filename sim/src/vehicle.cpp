@@ -151,6 +151,9 @@ struct Vehicle::Impl {
   double motor_angle[2] = {};  // motor shaft angle, rad
   double belt_inertia = 0.0;   // reflected to the sprocket, kg m^2
   double pretension = 0.0;
+  // Belt lengthening by the terrain pushing the spans off their chords (taut-string spans),
+  // summed over the spans in one step and used by the next step's tension, m.
+  double span_detour_m[2] = {};
   // scratch (fixed size)
   Belt belt[2];
 
@@ -485,6 +488,9 @@ struct Vehicle::SidePass {
   double shoe_chordal(int w) const;
   void arc_contact(int w);
   void span_contact(int k);
+  void span_taut(int k, int wa, int wb, const btVector3& p0, const btVector3& p1,
+                 const btVector3& t3, const btVector3& n3, double down, double s0, double s1,
+                 const double* node, int nn, double along);
   void lateral_bristles();
   void belt_forces();
   void springs();
@@ -581,7 +587,9 @@ void Vehicle::SidePass::belt_tension() {
   compute_belt(belt, c2, r);
   tr.track_length_m = belt.length;
   t_base =
-      std::max(0.0, m.pretension + v.p_.belt_stiffness_n_m * (belt.length - v.geo_.track_length_m));
+      std::max(0.0, m.pretension + v.p_.belt_stiffness_n_m *
+                                       (belt.length + m.span_detour_m[s] - v.geo_.track_length_m));
+  m.span_detour_m[s] = 0.0;  // re-summed by span_contact for the next step
 }
 
 // Arc contact of the belt wrapped on wheel w (W2..W6): nearest point of a world-anchored terrain
@@ -655,15 +663,21 @@ void Vehicle::SidePass::arc_contact(int w) {
   // arm coupling the damping is integrated implicitly and the material's value applies as is (the
   // physics no longer depends on dt); locked, the carrier is the whole rigid vehicle.
   const double c_max = damping_cap(carrier);
+  // dFn/d(delta) = 2 b k sqrt(2 r delta). Damping: the material's, ramped in over the first mm
+  // (Adams-style), or (contact_damping_time_s > 0) the track rubber's stiffness-proportional
+  // damping c = t_c dFn/d(delta) where that is larger (Table 3.11: damping = 0.01 x stiffness).
+  const double k_tan = 2.0 * mp.modulus_n_m2 * std::sqrt(2.0 * rw * delta);
+  const double c_contact =
+      std::max(std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001),
+               std::min(v.p_.contact_damping_time_s * k_tan, c_max));
   double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
-              std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001) * delta_dot;
+              c_contact * delta_dot;
   fn = std::max(0.0, fn);
   if (fn <= 0.0) return;
-  if (implicit) {  // dFn/d(delta) = 2 b k sqrt(2 r delta)
+  if (implicit) {
     double g[4] = {};
     jac(carrier, c, n3, g);
-    add_element(2.0 * mp.modulus_n_m2 * std::sqrt(2.0 * rw * delta),
-                std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001), g);
+    add_element(k_tan, c_contact, g);
   }
   m.force_at(s, carrier, n3 * fn, c);
   if (w == 2) w3_force += n3 * fn;
@@ -705,6 +719,10 @@ void Vehicle::SidePass::span_contact(int k) {
     node[nn++] = sg;
   node[nn++] = s_hi;
   const double along = belt.span_len[k] / ds;  // span length per metre of heading
+  if (v.p_.span_taut_string) {
+    span_taut(k, wa, wb, p0, p1, t3, n3, down, s0, s1, node, nn, along);
+    return;
+  }
   for (int i = 0; i < nn; ++i) {
     const double w_lo = i > 0 ? node[i] - node[i - 1] : 0.0;
     const double w_hi = i + 1 < nn ? node[i + 1] - node[i] : 0.0;
@@ -735,6 +753,96 @@ void Vehicle::SidePass::span_contact(int k) {
       jac(m.wheel_body[wb], wc[wb], n3 * t, g);
       add_element(modulus * seg, c_span * seg * std::min(1.0, depth / 0.001), g);
     }
+    m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
+    m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
+    if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
+    if (wb == 2) w3_force += n3 * (fn * t);
+    wheel_n[wa] += fn * (1.0 - t);
+    wheel_n[wb] += fn * t;
+    ++mat_votes[mat];
+    ++contacts;
+    friction(vq, n3, t3, fn, mp, q);
+  }
+}
+
+// Taut-string span (span_taut_string). The belt between two wheels is a tensioned steel-cord
+// band with almost no bending stiffness (Table 3.11: 144 N mm/deg per shoe joint about the lateral
+// axis, i.e. a bending length sqrt(EI / T) of ~25 mm at T ~ 350 N), so terrain rising above the
+// span's chord (an edge of a ditch or step, a bump, an obstacle under the front incline) pushes
+// it off the chord and the belt runs over the upper convex hull of that terrain: straight between
+// the hull vertices, kinked at each. The ground carries a kink with the force T (sin a_in -
+// sin a_out) along the span normal (string statics; its sum is the pull T on the two wheels
+// towards the terrain), and the detour lengthens the belt, which raises T by k_belt x detour
+// (used by the next step's belt_tension: the steel cord is what makes the track stiff against a
+// sharp edge, where the line-pressure model with its cap gave way by centimetres). In series with
+// the rubber-on-ground compliance: a vertex never carries more than the material's contact
+// pressure over its node. Damping and friction as in the line-pressure model.
+void Vehicle::SidePass::span_taut(int k, int wa, int wb, const btVector3& p0, const btVector3& p1,
+                                  const btVector3& t3, const btVector3& n3, double down, double s0,
+                                  double s1, const double* node, int nn, double along) {
+  // Terrain depth above the chord at the nodes; hull over (u along the span, depth).
+  const double len = belt.span_len[k];
+  double u[72], d[72], tq[72];
+  int np = 0;
+  u[np] = 0.0;
+  d[np] = 0.0;
+  tq[np++] = 0.0;
+  for (int i = 0; i < nn; ++i) {
+    const double t = (node[i] - s0) / (s1 - s0);
+    if (t <= 1e-6 || t >= 1.0 - 1e-6) continue;
+    const btVector3 q = p0 + (p1 - p0) * t;
+    const double depth = (v.terrain_.height(q.x(), q.y()) - q.z()) * down;
+    if (depth <= 0.0) continue;
+    u[np] = t * len;
+    d[np] = depth;
+    tq[np++] = t;
+  }
+  if (np == 1) return;  // nothing above the chord
+  u[np] = len;
+  d[np] = 0.0;
+  tq[np++] = 1.0;
+  // Nodes in increasing u (the heading may run against the span direction).
+  for (int i = 1; i < np; ++i)
+    for (int j = i; j > 0 && u[j] < u[j - 1]; --j) {
+      std::swap(u[j], u[j - 1]);
+      std::swap(d[j], d[j - 1]);
+      std::swap(tq[j], tq[j - 1]);
+    }
+  // Upper convex hull (monotone chain).
+  int h[72];
+  int nh = 0;
+  for (int i = 0; i < np; ++i) {
+    while (nh >= 2 && (u[h[nh - 1]] - u[h[nh - 2]]) * (d[i] - d[h[nh - 2]]) -
+                              (d[h[nh - 1]] - d[h[nh - 2]]) * (u[i] - u[h[nh - 2]]) >=
+                          0.0)
+      --nh;
+    h[nh++] = i;
+  }
+  double path = 0.0;
+  for (int j = 1; j < nh; ++j) path += std::hypot(u[h[j]] - u[h[j - 1]], d[h[j]] - d[h[j - 1]]);
+  m.span_detour_m[s] += std::max(0.0, path - len);
+  const double pitch_sp = 0.2 / v.p_.span_samples;
+  for (int j = 1; j + 1 < nh; ++j) {
+    const int a = h[j - 1], i = h[j], b = h[j + 1];
+    const double lin = std::hypot(u[i] - u[a], d[i] - d[a]);
+    const double lout = std::hypot(u[b] - u[i], d[b] - d[i]);
+    double fn = t_base * ((d[i] - d[a]) / lin - (d[b] - d[i]) / lout);
+    if (!(fn > 0.0)) continue;
+    const double t = tq[i];
+    const btVector3 q = p0 + (p1 - p0) * t;
+    const int8_t mat = v.terrain_.material(q.x(), q.y());
+    const MaterialProps& mp = v.terrain_.props(mat);
+    const double seg = pitch_sp * along;
+    fn = std::min(fn, mp.modulus_n_m2 * d[i] * seg);
+    const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
+    const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
+    const btVector3 vq = va * (1.0 - t) + vbv * t;
+    const double depth_dot = -vq.dot(n3);
+    const double c_span = std::min(mp.damping_n_s_m / 0.3, std::min(damping_cap(m.wheel_body[wa]),
+                                                                    damping_cap(m.wheel_body[wb])) /
+                                                               std::max(len, 0.05));
+    fn = std::max(0.0, fn + c_span * seg * std::min(1.0, d[i] / 0.001) * depth_dot);
+    if (fn <= 0.0) continue;
     m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
     m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
     if (wa == 2) w3_force += n3 * (fn * (1.0 - t));

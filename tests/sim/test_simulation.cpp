@@ -269,6 +269,8 @@ TEST(SimParams, HeaderDefaultsEqualTheShippedYaml) {
   POLIBOT_EXPECT_SAME_V(belt_mass_kg);
   POLIBOT_EXPECT_SAME_V(sprocket_radius_m);
   POLIBOT_EXPECT_SAME_V(span_modulus_max_n_m2);
+  POLIBOT_EXPECT_SAME_V(span_taut_string);
+  POLIBOT_EXPECT_SAME_V(contact_damping_time_s);
   POLIBOT_EXPECT_SAME_V(belt_bridge_m);
   POLIBOT_EXPECT_SAME_V(belt_envelope_slope);
   POLIBOT_EXPECT_SAME_V(bristle_stiffness_n_m);

@@ -73,6 +73,16 @@ struct VehicleModelParams {
   double belt_mass_kg = 3.0;
   double sprocket_radius_m = 0.1;          // W1 pitch radius used for belt speed
   double span_modulus_max_n_m2 = 1.5e5;    // belt-span compliance cap (tension / bending)
+  // Span contact as a taut string (vehicle.cpp, span_contact): the belt between two wheels is
+  // pushed off its chord by the terrain and carries it by its tension (kink forces at the upper
+  // hull of the terrain under the span; the detour lengthens the belt, T rises with k_belt).
+  // false: the line-pressure model capped at span_modulus_max_n_m2.
+  bool span_taut_string = false;
+  // Contact damping of the track rubber as a time constant: c = t_c x the contact's tangent
+  // stiffness where that exceeds the material's damping (Table 3.11: the track force fields'
+  // damping is 0.01 x their stiffness). 0: the material damping only. Explicit arms cap it at
+  // 0.4 m / dt of the carrier (stability), so it takes effect with implicit_arms.
+  double contact_damping_time_s = 0.0;
   double belt_bridge_m = 0.12;             // gaps narrower than this are bridged under a wheel
   double belt_envelope_slope = 0.6;        // max ramp slope of the belt over sharp corners (0: off)
   double bristle_stiffness_n_m = 20000.0;  // lateral stiction bristle per track half (0: off)
