@@ -448,6 +448,7 @@ struct Vehicle::SidePass {
   double sum_slope = 0.0;  // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
   double sum_rr = 0.0;     // rolling-resistance normal-load weighted sum, N
   double wheel_n[6] = {};  // normal load attributed to each wheel, N
+  double wheel_delta[6] = {};  // contact penetration of each wheel's arc, m (0: no contact)
   double sink_sum = 0.0;
   int sink_cnt = 0;
   int contacts = 0;
@@ -682,6 +683,7 @@ void Vehicle::SidePass::arc_contact(int w) {
   m.force_at(s, carrier, n3 * fn, c);
   if (w == 2) w3_force += n3 * fn;
   wheel_n[w] += fn;
+  wheel_delta[w] = delta;
   if (w >= 2) {
     sink_sum += delta;
     ++sink_cnt;
@@ -791,7 +793,10 @@ void Vehicle::SidePass::span_taut(int k, int wa, int wb, const btVector3& p0, co
     const double t = (node[i] - s0) / (s1 - s0);
     if (t <= 1e-6 || t >= 1.0 - 1e-6) continue;
     const btVector3 q = p0 + (p1 - p0) * t;
-    const double depth = (v.terrain_.height(q.x(), q.y()) - q.z()) * down;
+    // Above the chord through the belt surface at the two wheels: the belt under a loaded wheel
+    // is pressed into the ground by that wheel's contact depth (already carried by its arc).
+    const double depth = (v.terrain_.height(q.x(), q.y()) - q.z()) * down -
+                         ((1.0 - t) * wheel_delta[wa] + t * wheel_delta[wb]);
     if (depth <= 0.0) continue;
     u[np] = t * len;
     d[np] = depth;
