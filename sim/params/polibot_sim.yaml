@@ -19,11 +19,13 @@ vehicle:
   span_modulus_max_n_m2: 150000.0     # belt span between wheels: tension/bending compliance cap
   # Taut-string spans (issue 15, vehicle.cpp span_taut): the span rides over the upper convex hull
   # of the terrain above its chord, kink forces from the tension, the detour lengthens the belt
-  # (T += k_belt x detour). OFF: measured 2026-12-23 (sim/README.md) it breaks the strips.
+  # (T += k_belt x detour). OFF: measured 2026-12-23 (sim/README.md "Ride validation") 8 of 16
+  # ride RMS figures within +-35 % alone, as without it; 9 of 16 with implicit_arms and
+  # contact_damping_time_s 0.01, but that set raised the demo's drift from 1.5 % to 10 %.
   span_taut_string: false
   # Track-rubber contact damping c = t_c x contact tangent stiffness (Table 3.11: the track force
   # fields' damping is 0.01 x their stiffness, i.e. t_c = 0.01 s); 0 = the material damping only.
-  # Needs implicit_arms (explicit arms cap contact damping at 0.4 m / dt). OFF (sim/README.md).
+  # Needs implicit_arms (explicit arms cap contact damping at 0.4 m / dt). OFF (see above).
   contact_damping_time_s: 0.0
   belt_bridge_m: 0.12                 # belt under a road wheel spans pits narrower than this as a taut chord (DESIGN)
   belt_envelope_slope: 0.6            # ...and runs over sharp corners as ramps of at most this slope (DESIGN)
