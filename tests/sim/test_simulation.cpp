@@ -218,6 +218,46 @@ TEST(SimRealtime, SteadyStateStepDoesNotAllocate) {
   EXPECT_GT(lcm.n, 0u);
 }
 
+// Issue 15, span_taut_string: on flat ground the taut spans carry (almost) nothing, so the rest
+// pose is the default model's; over the ditch edge the spans carry load and the belt detour
+// raises the tension; the step stays heap-free.
+TEST(SimTautSpans, FlatPoseUnchangedEdgeCarriedHeapFree) {
+  sim::SimParams taut = params();
+  taut.vehicle.span_taut_string = true;
+  double z[2];
+  for (int k = 0; k < 2; ++k) {
+    sim::Simulation s(scenario("static", 3.0), k == 0 ? params() : taut);
+    while (!s.done()) s.step(nullptr, nullptr);
+    double a[3];
+    s.vehicle().hull_position(a);
+    z[k] = a[2];
+  }
+  EXPECT_NEAR(z[1], z[0], 0.0005);  // 0.5 mm
+  // Locked over the ditch: the rigid rover rests on the edges through its spans; the detour of
+  // the belt over an edge raises the slack-side tension above the default model's.
+  double t_max[2] = {};
+  for (int k = 0; k < 2; ++k) {
+    sim::Scenario sc = scenario("ditch", 20.0);
+    sc.locked = true;
+    sim::Simulation s(sc, k == 0 ? params() : taut);
+    NullCanSink can;
+    NullMessageSink lcm;
+    for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
+    core::AllocationScope scope;
+    while (!s.done()) {
+      s.step(&can, &lcm);
+      t_max[k] = std::max(t_max[k], s.vehicle().side(0).tension_n[1]);
+      double a[3];
+      s.vehicle().hull_position(a);
+      ASSERT_TRUE(std::isfinite(a[2]));
+    }
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
+  std::printf("locked ditch: max slack-side tension default %.0f N, taut spans %.0f N\n", t_max[0],
+              t_max[1]);
+  EXPECT_GT(t_max[1], t_max[0]);
+}
+
 // Issue 16 ("a CAN node silent"): the silenced node's frames (data and heartbeat) are not sent in
 // the window, every other node's are, and the node is back on the bus after it.
 TEST(SimFault, SilencedCanNodeSendsNoFramesInItsWindowOnly) {
