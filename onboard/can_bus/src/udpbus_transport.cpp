@@ -9,10 +9,8 @@
 // seq u32 | can id u32 | timestamp_us i64 | data[8].
 #include <arpa/inet.h>
 #include <fcntl.h>
-#include <net/if.h>
 #include <netinet/in.h>
 #include <poll.h>
-#include <sys/ioctl.h>
 #include <sys/random.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -221,21 +219,25 @@ class UdpBusTransport final : public detail::SocketTransport {
   void open_send_only_socket(const Options& o) {
     fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
     if (fd_ < 0) fail_errno("socket(AF_INET, SOCK_DGRAM)");
-    // Out of the interface the members joined on: the given one, else loopback where it is
-    // multicast-capable (join_group's fallback, the kernel's route, otherwise).
-    if ((o.explicit_iface || loopback_multicast()) &&
+    // Out of the interface the members joined on: the given one, or loopback where join_group
+    // joins there (the kernel's route otherwise, as join_group's fallback).
+    if ((o.explicit_iface || joins_on(o.iface)) &&
         setsockopt(fd_, IPPROTO_IP, IP_MULTICAST_IF, &o.iface, sizeof o.iface) < 0)
       fail_errno("IP_MULTICAST_IF");
     set_sending(o);
   }
 
-  // True when the loopback interface carries multicast (IFF_MULTICAST), as join_group needs.
-  static bool loopback_multicast() {
+  // Whether join_group joins on `iface` (else it falls back to the kernel's route for the group):
+  // a throwaway socket tries the same membership. The loopback interface of the default network
+  // namespace takes it on some hosts and refuses it on others, and a sender must leave by the
+  // interface the members joined on (sent by the route instead, nothing arrived: make demo).
+  bool joins_on(const in_addr& iface) const {
     const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd < 0) return false;
-    ifreq ifr{};
-    std::strncpy(ifr.ifr_name, "lo", IFNAMSIZ - 1);
-    const bool ok = ioctl(fd, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_MULTICAST);
+    ip_mreq mreq{};
+    mreq.imr_multiaddr = group_.sin_addr;
+    mreq.imr_interface = iface;
+    const bool ok = setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) == 0;
     close(fd);
     return ok;
   }
