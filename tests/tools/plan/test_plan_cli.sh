@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # polibot-plan plan (issue 13 item 5): the phase lines with the memory per cell once the command
-# has run --progress-after S of CPU (1 s by default, so a small map prints none), --downsample K
+# has run --progress-after S of CPU (1 s by default), --downsample K
 # plans on a K x coarser grid (cells in the JSON), and a mistyped option is an error that names it.
 set -euo pipefail
 B="$POLIBOT_BUILD_DIR/bin"
@@ -13,10 +13,17 @@ for phase in "DEM loaded" "planning grid built" "planned"; do
   grep -Eq "^polibot-plan: $phase after [0-9.]+ s CPU; peak memory [0-9]+ MB \([0-9]+ B per cell, 640000 cells\)$" \
     "$tmp/a.err" || { cat "$tmp/a.err"; fail "no '$phase' progress line"; }
 done
-plan --json "$tmp/b.json" 2> "$tmp/b.err"
-! grep -q "after .* s CPU" "$tmp/b.err" || fail "progress lines on a plan shorter than 1 s of CPU"
+# The threshold gates the lines (no timing assumed: a Debug + ASan build takes ~9 s of CPU here)
+plan --json "$tmp/b.json" --progress-after 1e9 2> "$tmp/b.err"
+! grep -q "after .* s CPU" "$tmp/b.err" || fail "progress lines before --progress-after"
+plan --json "$tmp/f.json" 2> "$tmp/f.err"  # default 1 s: a line, if any, comes after >= 1 s
+python3 - "$tmp/f.err" <<'PY' || fail "a progress line before 1 s of CPU by default"
+import re, sys
+times = [float(t) for t in re.findall(r"after ([0-9.]+) s CPU", open(sys.argv[1]).read())]
+sys.exit(0 if all(t >= 1.0 for t in times) else 1)
+PY
 plan --json "$tmp/c.json" --downsample 2 2> /dev/null
-python3 - "$tmp/b.json" "$tmp/c.json" <<'PY' || fail "--downsample 2 did not plan on a quarter of the cells"
+python3 - "$tmp/f.json" "$tmp/c.json" <<'PY' || fail "--downsample 2 did not plan on a quarter of the cells"
 import json, sys
 full, half = (json.load(open(f)) for f in sys.argv[1:])
 print("cells: %d full, %d with --downsample 2" % (full["cells"], half["cells"]))
