@@ -442,12 +442,12 @@ struct Vehicle::SidePass {
   V2 c2[6];                           // wheel centres in the side plane (hull x, z from A)
   const double* r;                    // wheel radii
   Belt& belt;
-  double t_base = 0.0;     // slack-side belt tension, N
-  double vb = 0.0;         // belt surface speed relative to the hull, m/s
-  double sum_ft = 0.0;     // along-track ground force on the belt (forward > 0), N
-  double sum_slope = 0.0;  // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
-  double sum_rr = 0.0;     // rolling-resistance normal-load weighted sum, N
-  double wheel_n[6] = {};  // normal load attributed to each wheel, N
+  double t_base = 0.0;         // slack-side belt tension, N
+  double vb = 0.0;             // belt surface speed relative to the hull, m/s
+  double sum_ft = 0.0;         // along-track ground force on the belt (forward > 0), N
+  double sum_slope = 0.0;      // d(sum_ft)/d(vb), N s/m (for the semi-implicit belt update)
+  double sum_rr = 0.0;         // rolling-resistance normal-load weighted sum, N
+  double wheel_n[6] = {};      // normal load attributed to each wheel, N
   double wheel_delta[6] = {};  // contact penetration of each wheel's arc, m (0: no contact)
   double sink_sum = 0.0;
   int sink_cnt = 0;
@@ -489,6 +489,15 @@ struct Vehicle::SidePass {
   double shoe_chordal(int w) const;
   void arc_contact(int w);
   void span_contact(int k);
+  // A span point q at fraction t from wheel wa to wb: its velocity (interpolated between the two
+  // wheels), the span damping per metre (wheel damping / 0.3 m under both wheels' explicit-
+  // stability cap), and a normal force fn there shared by the two wheels (with the friction and
+  // bookkeeping of a contact).
+  btVector3 span_velocity(int wa, int wb, const btVector3& q, double t) const;
+  double span_damping(const MaterialProps& mp, int wa, int wb, double span_len) const;
+  void span_load(int wa, int wb, double t, const btVector3& q, const btVector3& vq,
+                 const btVector3& n3, const btVector3& t3, double fn, int8_t mat,
+                 const MaterialProps& mp);
   void span_taut(int k, int wa, int wb, const btVector3& p0, const btVector3& p1,
                  const btVector3& t3, const btVector3& n3, double down, double s0, double s1,
                  const double* node, int nn, double along);
@@ -738,14 +747,9 @@ void Vehicle::SidePass::span_contact(int k) {
     const int8_t mat = v.terrain_.material(q.x(), q.y());
     const MaterialProps& mp = v.terrain_.props(mat);
     const double modulus = std::min(mp.modulus_n_m2, v.p_.span_modulus_max_n_m2);
-    const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
-    const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
-    const btVector3 vq = va * (1.0 - t) + vbv * t;
+    const btVector3 vq = span_velocity(wa, wb, q, t);
     const double depth_dot = -vq.dot(n3);
-    // Span damping per metre = wheel damping / 0.3 m, with the same explicit-stability cap.
-    const double c_span = std::min(mp.damping_n_s_m / 0.3, std::min(damping_cap(m.wheel_body[wa]),
-                                                                    damping_cap(m.wheel_body[wb])) /
-                                                               std::max(belt.span_len[k], 0.05));
+    const double c_span = span_damping(mp, wa, wb, belt.span_len[k]);
     double fn = modulus * depth * seg + c_span * seg * std::min(1.0, depth / 0.001) * depth_dot;
     fn = std::max(0.0, fn);
     if (fn <= 0.0) continue;
@@ -755,16 +759,35 @@ void Vehicle::SidePass::span_contact(int k) {
       jac(m.wheel_body[wb], wc[wb], n3 * t, g);
       add_element(modulus * seg, c_span * seg * std::min(1.0, depth / 0.001), g);
     }
-    m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
-    m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
-    if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
-    if (wb == 2) w3_force += n3 * (fn * t);
-    wheel_n[wa] += fn * (1.0 - t);
-    wheel_n[wb] += fn * t;
-    ++mat_votes[mat];
-    ++contacts;
-    friction(vq, n3, t3, fn, mp, q);
+    span_load(wa, wb, t, q, vq, n3, t3, fn, mat, mp);
   }
+}
+
+btVector3 Vehicle::SidePass::span_velocity(int wa, int wb, const btVector3& q, double t) const {
+  const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
+  const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
+  return va * (1.0 - t) + vbv * t;
+}
+
+double Vehicle::SidePass::span_damping(const MaterialProps& mp, int wa, int wb,
+                                       double span_len) const {
+  return std::min(mp.damping_n_s_m / 0.3,
+                  std::min(damping_cap(m.wheel_body[wa]), damping_cap(m.wheel_body[wb])) /
+                      std::max(span_len, 0.05));
+}
+
+void Vehicle::SidePass::span_load(int wa, int wb, double t, const btVector3& q, const btVector3& vq,
+                                  const btVector3& n3, const btVector3& t3, double fn, int8_t mat,
+                                  const MaterialProps& mp) {
+  m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
+  m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
+  if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
+  if (wb == 2) w3_force += n3 * (fn * t);
+  wheel_n[wa] += fn * (1.0 - t);
+  wheel_n[wb] += fn * t;
+  ++mat_votes[mat];
+  ++contacts;
+  friction(vq, n3, t3, fn, mp, q);
 }
 
 // Taut-string span (span_taut_string). The belt between two wheels is a tensioned steel-cord
@@ -839,24 +862,12 @@ void Vehicle::SidePass::span_taut(int k, int wa, int wb, const btVector3& p0, co
     const MaterialProps& mp = v.terrain_.props(mat);
     const double seg = pitch_sp * along;
     fn = std::min(fn, mp.modulus_n_m2 * d[i] * seg);
-    const btVector3 va = m.velocity_at(s, m.wheel_body[wa], q);
-    const btVector3 vbv = m.velocity_at(s, m.wheel_body[wb], q);
-    const btVector3 vq = va * (1.0 - t) + vbv * t;
+    const btVector3 vq = span_velocity(wa, wb, q, t);
     const double depth_dot = -vq.dot(n3);
-    const double c_span = std::min(mp.damping_n_s_m / 0.3, std::min(damping_cap(m.wheel_body[wa]),
-                                                                    damping_cap(m.wheel_body[wb])) /
-                                                               std::max(len, 0.05));
+    const double c_span = span_damping(mp, wa, wb, len);
     fn = std::max(0.0, fn + c_span * seg * std::min(1.0, d[i] / 0.001) * depth_dot);
     if (fn <= 0.0) continue;
-    m.force_at(s, m.wheel_body[wa], n3 * (fn * (1.0 - t)), wc[wa]);
-    m.force_at(s, m.wheel_body[wb], n3 * (fn * t), wc[wb]);
-    if (wa == 2) w3_force += n3 * (fn * (1.0 - t));
-    if (wb == 2) w3_force += n3 * (fn * t);
-    wheel_n[wa] += fn * (1.0 - t);
-    wheel_n[wb] += fn * t;
-    ++mat_votes[mat];
-    ++contacts;
-    friction(vq, n3, t3, fn, mp, q);
+    span_load(wa, wb, t, q, vq, n3, t3, fn, mat, mp);
   }
 }
 
