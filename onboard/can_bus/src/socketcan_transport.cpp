@@ -42,20 +42,16 @@ class SocketCanTransport final : public detail::SocketTransport {
     if (fd_ < 0) fail_errno("socket(PF_CAN, SOCK_RAW, CAN_RAW)");
     const unsigned index = if_nametoindex(iface.c_str());
     if (index == 0) fail_errno(("interface '" + iface + "'").c_str());
-    const can_err_mask_t err_mask = CAN_ERR_MASK;
+    // Send only: no error frames and (below) no acceptance filter, the kernel's send-only use
+    // (can.rst, RAW socket option CAN_RAW_FILTER): nothing is queued for this socket.
+    const bool send_only = direction == CanDirection::kSendOnly;
+    const can_err_mask_t err_mask = send_only ? 0 : CAN_ERR_MASK;
     if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0) {
       fail_errno("CAN_RAW_ERR_FILTER");
     }
-    if (direction == CanDirection::kSendOnly) {
-      // No acceptance filter and no error frames: the kernel's send-only use (can.rst, RAW
-      // socket option CAN_RAW_FILTER): nothing is queued for this socket.
-      filters.clear();
-      const can_err_mask_t none = 0;
-      if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0) < 0 ||
-          setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &none, sizeof none) < 0)
-        fail_errno("CAN_RAW_FILTER (send only)");
-    }
-    if (!filters.empty() &&
+    if (send_only && setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0) < 0)
+      fail_errno("CAN_RAW_FILTER (send only)");
+    if (!send_only && !filters.empty() &&
         setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, filters.data(),
                    static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0) {
       fail_errno("CAN_RAW_FILTER");
