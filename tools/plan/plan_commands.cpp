@@ -504,10 +504,19 @@ int cmd_bench(const Args& args) {
   const pp::ShortenParams shorten_params = hp.shorten;
   hp.shorten.enabled = false;
   pp::PathShortener shortener;
+  // The strict reading of issue 13 item 4 as the planner runs it: every candidate shortened,
+  // each never below its own streamline's smallest clearance, the choice by cost among them.
+  pp::HapfParams hp_all = hp;
+  hp_all.shorten = shorten_params;
+  hp_all.shorten.enabled = true;
+  hp_all.shorten.keep_streamline_min_clearance = true;
+  hp_all.shorten.all_candidates = true;
+  pp::GlobalPlan plan_all;
   const pp::TraversabilityRule rule{hp.min_clearance_cells};
   // Issue 13 item 4: raw vs shortened per query (clearance check, the shortener's own CPU).
   struct ShortenAcc {
-    int n = 0, ok = 0, clearance_ok = 0, rule_ok = 0, keep_clearance_ok = 0;
+    int n = 0, ok = 0, clearance_ok = 0, rule_ok = 0, keep_clearance_ok = 0, all_ok = 0,
+        all_clearance_ok = 0;
     std::vector<double> cpu, in_over_out, margin;
   } sh;
   std::vector<BenchDrawing> drawings;
@@ -636,6 +645,22 @@ int cmd_bench(const Args& args) {
       record("hapf_shortened_keep_clearance", have, have ? ks.length_out_m : NAN,
              have ? ks.clearance_out_cells : NAN, hapf_ms + keep_ms);
     }
+    {  // all candidates shortened (strict clearance), then chosen: HAPF + all shortening timed
+      t0 = cpu_ms();
+      planner.plan(g, st, gl, hp_all, *sink, &plan_all);
+      const double all_ms = cpu_ms() - t0;
+      const pp::CandidatePath* w = plan_all.best_path();
+      const bool have = w && !plan_all.shortened.empty();
+      if (have) {
+        ++sh.all_ok;
+        // Measured independently of the shortener: never below the winner's own streamline.
+        sh.all_clearance_ok += pp::polyline_min_clearance_cells(g, plan_all.shortened) >=
+                               pp::polyline_min_clearance_cells(g, w->points) - 1e-9;
+      }
+      record("hapf_all_shortened_keep", w != nullptr,
+             have ? plan_all.shorten_stats.length_out_m : (w ? w->metrics.length_m : NAN),
+             have ? plan_all.shorten_stats.clearance_out_cells : NAN, all_ms);
+    }
     if (args.has("png"))
       drawings.push_back({grid_path_points(g, opt),
                           b ? b->points : std::vector<std::array<double, 2>>{},
@@ -700,6 +725,12 @@ int cmd_bench(const Args& args) {
      << ", \"clearance_not_below_min_rule_raw\": " << sh.rule_ok
      << ", \"clearance_not_below_raw\": " << sh.clearance_ok
      << ", \"keep_clearance_not_below_raw\": " << sh.keep_clearance_ok
+     << ", \"all_candidates_shortened\": " << sh.all_ok
+     << ", \"all_candidates_not_below_own_streamline\": " << sh.all_clearance_ok
+     << ", \"all_candidates_median_length_ratio\": "
+     << jnum(median(acc["hapf_all_shortened_keep"].ratio))
+     << ", \"all_candidates_median_cpu_over_rrt_star\": "
+     << jnum(median(acc["hapf_all_shortened_keep"].cpu) / rrt_cpu)
      << ", \"keep_clearance_median_length_ratio\": "
      << jnum(median(acc["hapf_shortened_keep_clearance"].ratio))
      << ", \"min_clearance_margin_cells\": " << jnum(sh.margin.empty() ? NAN : min_margin)
@@ -738,6 +769,12 @@ int cmd_bench(const Args& args) {
       sh.keep_clearance_ok, sh.ok, median(acc["hapf_shortened_keep_clearance"].ratio),
       median(sh.cpu), sh.cpu.empty() ? NAN : *std::max_element(sh.cpu.begin(), sh.cpu.end()),
       short_total_cpu / rrt_cpu);
+  std::printf(
+      "all candidates shortened (each never below its own streamline's smallest clearance), "
+      "chosen by cost: median length ratio %.4f, %d/%d shortened, %d/%d not below the winner's "
+      "streamline; HAPF+all shortening / RRT* median CPU %.4f\n",
+      median(acc["hapf_all_shortened_keep"].ratio), sh.all_ok, sh.n, sh.all_clearance_ok,
+      sh.all_ok, median(acc["hapf_all_shortened_keep"].cpu) / rrt_cpu);
   if (args.has("png")) draw_bench_picture(args.str("png") + "_bench_paths.png", g, drawings);
   return 0;
 }

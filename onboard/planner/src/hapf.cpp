@@ -280,8 +280,8 @@ void score_candidates(std::vector<CandidatePath>& cands, const std::array<double
   for (const auto& p : cands)
     if (p.reached_goal)
       for (int k = 0; k < 4; ++k) {
-        lo[k] = std::min(lo[k], raw_cost(p.metrics, k));
-        hi[k] = std::max(hi[k], raw_cost(p.metrics, k));
+        lo[k] = std::min(lo[k], raw_cost(p.scored_metrics(), k));
+        hi[k] = std::max(hi[k], raw_cost(p.scored_metrics(), k));
       }
   *best = -1;
   double best_total = std::numeric_limits<double>::infinity();
@@ -292,7 +292,8 @@ void score_candidates(std::vector<CandidatePath>& cands, const std::array<double
       p.total = 1;
       continue;
     }
-    for (int k = 0; k < 4; ++k) p.c[k] = normalized_cost(k, raw_cost(p.metrics, k), lo[k], hi[k]);
+    for (int k = 0; k < 4; ++k)
+      p.c[k] = normalized_cost(k, raw_cost(p.scored_metrics(), k), lo[k], hi[k]);
     p.total = w[0] * p.c[0] + w[1] * p.c[1] + w[2] * p.c[2] + w[3] * p.c[3];  // Eq. 3.55
     if (p.total < best_total - 1e-15) {
       best_total = p.total;
@@ -347,13 +348,19 @@ void GlobalPlan::set_candidate_count(size_t n) {
     c.total = 0;
     c.duplicate = false;
     c.method = PathMethod::kStreamline;
+    c.shortened.clear();
+    c.shortened_metrics = PathMetrics{};
+    c.shorten_stats = ShortenStats{};
   }
 }
 
 void GlobalPlan::reserve(int max_candidates, size_t max_points) {
   const size_t n = static_cast<size_t>(std::max(1, max_candidates));
   set_candidate_count(n);
-  for (auto& c : candidates) c.points.reserve(max_points);
+  for (auto& c : candidates) {
+    c.points.reserve(max_points);
+    c.shortened.reserve(max_points);
+  }
   spare.reserve(n);
   candidates.reserve(n);
   detail.reserve(256);
@@ -680,9 +687,33 @@ void GlobalPlanner::backbone_grid_path(const PlanningGrid& g, const double start
   }
 }
 
+// shorten.all_candidates: every candidate that reached the goal, before the choice.
+void GlobalPlanner::shorten_candidates(const PlanningGrid& g, const HapfParams& P,
+                                       const SinkageModel& sinkage, GlobalPlan& out) {
+  if (!P.shorten.enabled || !P.shorten.all_candidates) return;
+  for (auto& c : out.candidates) {
+    if (!c.reached_goal) continue;
+    const ShortenStatus s = shortener_.shorten(g, c.points.data(), c.points.size(),
+                                               P.min_clearance_cells, P.shorten, &c.shortened,
+                                               &c.shorten_stats);
+    if (s != ShortenStatus::kOk) {
+      c.shortened.clear();  // scored and followed as the raw streamline
+      continue;
+    }
+    c.shortened_metrics = path_metrics(g, c.shortened, sinkage);
+  }
+}
+
 void GlobalPlanner::shorten_best(const PlanningGrid& g, const HapfParams& P,
                                  const SinkageModel& sinkage, GlobalPlan& out) {
   if (!P.shorten.enabled || out.best < 0) return;
+  const CandidatePath& b = out.candidates[out.best];
+  if (P.shorten.all_candidates && !b.shortened.empty()) {  // shortened before the choice
+    out.shortened.assign(b.shortened.begin(), b.shortened.end());
+    out.shortened_metrics = b.shortened_metrics;
+    out.shorten_stats = b.shorten_stats;
+    return;
+  }
   const auto& pts = out.candidates[out.best].points;
   const ShortenStatus s = shortener_.shorten(g, pts.data(), pts.size(), P.min_clearance_cells,
                                              P.shorten, &out.shortened, &out.shorten_stats);
@@ -721,6 +752,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   // Fallback 2: the shortest grid path over the backbone (complete).
   if (!any) backbone_grid_path(g, start, goal, e, sinkage, out);
   mark_duplicates(out.candidates, g.resolution_m);
+  shorten_candidates(g, P, sinkage, out);
   score_candidates(out.candidates, P.weights, &out.best);
   if (out.best < 0) {  // unreachable: the A* fallback is complete on the backbone
     std::snprintf(buf, sizeof buf, "internal error: no path on the start's component");

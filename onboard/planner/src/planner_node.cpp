@@ -132,6 +132,7 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
       c.hapf.shorten.resample_cells = s.get_double("resample_cells", 0.0, 100.0, d.resample_cells);
       c.hapf.shorten.keep_streamline_min_clearance =
           s.get_bool("keep_streamline_min_clearance", d.keep_streamline_min_clearance);
+      c.hapf.shorten.all_candidates = s.get_bool("all_candidates", d.all_candidates);
       s.finish();
     }
     h.finish();
@@ -456,15 +457,16 @@ void PlannerNode::adopt_plan() {
   double lo[4] = {1e300, 1e300, 1e300, 1e300}, hi[4] = {-1e300, -1e300, -1e300, -1e300};
   for (const auto& c : plan_.candidates) {
     if (!c.reached_goal) continue;
-    const double v[4] = {c.metrics.min_clearance_m, c.metrics.length_m, c.metrics.mean_slope,
-                         c.metrics.mean_sinkage_m};
+    const PathMetrics& m = c.scored_metrics();
+    const double v[4] = {m.min_clearance_m, m.length_m, m.mean_slope, m.mean_sinkage_m};
     for (int k = 0; k < 4; ++k) {
       lo[k] = std::min(lo[k], v[k]);
       hi[k] = std::max(hi[k], v[k]);
     }
   }
-  const double fallback[4] = {grid_.resolution_m, std::max(1.0, best.metrics.length_m * 0.1), 0.05,
-                              std::max(1e-4, best.metrics.mean_sinkage_m)};
+  const PathMetrics& bm = best.scored_metrics();
+  const double fallback[4] = {grid_.resolution_m, std::max(1.0, bm.length_m * 0.1), 0.05,
+                              std::max(1e-4, bm.mean_sinkage_m)};
   for (int k = 0; k < 4; ++k) cost_scale_[k] = hi[k] - lo[k] > 1e-12 ? hi[k] - lo[k] : fallback[k];
   for (int k = 0; k < 4; ++k) status_.path_costs[k] = best.c[k];
   status_.path_total_cost = best.total;
@@ -601,14 +603,14 @@ PlannerNode::Choice PlannerNode::choose_pooled(bool with_avoid) {
   if (with_avoid)
     for (const auto& c : plan_alt_.candidates)
       if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) {
-        pooled_.push_back(path_metrics(grid_, c.points, *sinkage_));
-        pooled_.back().length_m += realign_length_m(c.points.data(), c.points.size());
+        pooled_.push_back(path_metrics(grid_, c.path(), *sinkage_));
+        pooled_.back().length_m += realign_length_m(c.path().data(), c.path().size());
       }
   const size_t n_avoid = pooled_.size();
   for (const auto& c : plan_.candidates)
     if (c.reached_goal && pooled_.size() + 1 < pooled_.capacity()) {
-      pooled_.push_back(c.metrics);
-      pooled_.back().length_m += realign_length_m(c.points.data(), c.points.size());
+      pooled_.push_back(c.scored_metrics());
+      pooled_.back().length_m += realign_length_m(c.path().data(), c.path().size());
     }
   const size_t n_cross = pooled_.size() - n_avoid;
   if (offer_keep_) {

@@ -3,6 +3,7 @@
 // the shipped MovingAI maps and on seeded random fields, or hand-made polylines.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -369,4 +370,86 @@ TEST(PathShortening, PlannerByDefaultFollowsTheRawStreamline) {
   ASSERT_EQ(plan.status, pp::PlanStatus::kOk);
   EXPECT_TRUE(plan.shortened.empty());
   EXPECT_EQ(plan.path(), plan.best_path()->points);
+}
+
+namespace {
+// The strict reading of issue 13 item 4 as the planner runs it (HapfParams::shorten.all_candidates
+// with keep_streamline_min_clearance): every candidate shortened, the choice made among them.
+pp::HapfParams all_candidates_params() {
+  pp::HapfParams hp;
+  hp.shorten.enabled = true;
+  hp.shorten.keep_streamline_min_clearance = true;
+  hp.shorten.all_candidates = true;
+  return hp;
+}
+
+pp::GlobalPlan plan_all(const Case& c) {
+  NoSinkage ns;
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  const double st[2] = {c.raw.front()[0], c.raw.front()[1]};
+  const double gl[2] = {c.raw.back()[0], c.raw.back()[1]};
+  return planner.plan(c.grid, st, gl, all_candidates_params(), ns);
+}
+}  // namespace
+
+TEST(PathShortening, AllCandidatesStrictMedianOnTheMovingAiMapsBeatsTheEightConnectedOptimum) {
+  std::vector<double> ratio;
+  for (const auto& c : cases()) {
+    if (c.what.rfind("random", 0) == 0 || !std::isfinite(c.optimal)) continue;
+    const auto plan = plan_all(c);
+    ASSERT_EQ(plan.status, pp::PlanStatus::kOk) << c.what;
+    ratio.push_back(pp::polyline_length_m(plan.path()) / c.optimal);
+  }
+  ASSERT_EQ(ratio.size(), 18u);
+  std::sort(ratio.begin(), ratio.end());
+  EXPECT_LE(0.5 * (ratio[8] + ratio[9]), 0.97);
+}
+
+TEST(PathShortening, AllCandidatesPathIsNeverBelowItsOwnStreamlinesClearance) {
+  for (const auto& c : cases()) {
+    const auto plan = plan_all(c);
+    ASSERT_EQ(plan.status, pp::PlanStatus::kOk) << c.what;
+    const double raw = pp::polyline_min_clearance_cells(c.grid, plan.best_path()->points);
+    EXPECT_GE(pp::polyline_min_clearance_cells(c.grid, plan.path()), raw - 1e-9) << c.what;
+  }
+}
+
+TEST(PathShortening, AllCandidatesChoiceIsTheLowestCostAmongTheShortenedPaths) {
+  for (const auto& c : cases()) {
+    const auto plan = plan_all(c);
+    ASSERT_EQ(plan.status, pp::PlanStatus::kOk) << c.what;
+    std::vector<pp::PathMetrics> m;
+    std::vector<int> index;
+    for (size_t i = 0; i < plan.candidates.size(); ++i)
+      if (plan.candidates[i].reached_goal) {
+        // Measured again from the followed points, not taken from the planner's own figures.
+        const auto& k = plan.candidates[i];
+        m.push_back(pp::path_metrics(c.grid, k.path(), NoSinkage{}));
+        index.push_back(static_cast<int>(i));
+      }
+    std::vector<double> totals(m.size());
+    const int b = pp::best_of_pooled(m.data(), static_cast<int>(m.size()),
+                                     all_candidates_params().weights, totals.data());
+    ASSERT_GE(b, 0) << c.what;
+    EXPECT_NEAR(totals[b], totals[std::find(index.begin(), index.end(), plan.best) - index.begin()],
+                1e-12)
+        << c.what;
+    EXPECT_EQ(plan.path(), plan.candidates[plan.best].shortened) << c.what;
+  }
+}
+
+TEST(PathShortening, AllCandidatesReservedPlanDoesNotAllocate) {
+  const auto& c = cases().front();
+  NoSinkage ns;
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  const auto hp = all_candidates_params();
+  pp::GlobalPlan plan;
+  planner.reserve_plan(hp, &plan);
+  const double st[2] = {c.raw.front()[0], c.raw.front()[1]};
+  const double gl[2] = {c.raw.back()[0], c.raw.back()[1]};
+  planner.plan(c.grid, st, gl, hp, ns, &plan);  // first plan: the solver's setup
+  polibot::core::AllocationScope scope;
+  planner.plan(c.grid, st, gl, hp, ns, &plan);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_FALSE(plan.shortened.empty());
 }

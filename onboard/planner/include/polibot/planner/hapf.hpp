@@ -96,6 +96,19 @@ struct CandidatePath {
   double total = 0;                        // C (Eq. 3.55)
   bool duplicate = false;                  // same as an earlier candidate (within a cell)
   PathMethod method = PathMethod::kStreamline;
+  // With HapfParams::shorten.all_candidates: this candidate shortened (empty when not shortened or
+  // the shortener returned a non-OK status), its metrics and the shortener's figures.
+  std::vector<std::array<double, 2>> shortened;
+  PathMetrics shortened_metrics;
+  ShortenStats shorten_stats;
+  // The metrics the choice is made on: the shortened path's when there is one.
+  const PathMetrics& scored_metrics() const {
+    return shortened.empty() ? metrics : shortened_metrics;
+  }
+  // The points to follow: the shortened path when there is one.
+  const std::vector<std::array<double, 2>>& path() const {
+    return shortened.empty() ? points : shortened;
+  }
 };
 
 struct GlobalPlan {
@@ -135,7 +148,8 @@ PathMetrics path_metrics(const PlanningGrid& grid, const std::vector<std::array<
                          const SinkageModel& sinkage);
 PathMetrics path_metrics(const PlanningGrid& grid, const std::array<double, 2>* pts, size_t n,
                          const SinkageModel& sinkage);
-// Normalizes c1..c4 over the candidates that reached the goal and sets total and best.
+// Normalizes c1..c4 over the candidates that reached the goal and sets total and best; each
+// candidate is scored on scored_metrics() (its shortened path's when it has one).
 void score_candidates(std::vector<CandidatePath>& cands, const std::array<double, 4>& weights,
                       int* best);
 // The same selection over bare metrics: m[0..n) are scored as ONE candidate set (c1..c4
@@ -185,6 +199,8 @@ class GlobalPlanner {
                       std::vector<std::array<double, 2>>* out);
   std::vector<std::array<double, 2>> line_;  // one streamline
   PathShortener shortener_;
+  void shorten_candidates(const PlanningGrid& g, const HapfParams& P, const SinkageModel& sinkage,
+                          GlobalPlan& out);
   void shorten_best(const PlanningGrid& g, const HapfParams& P, const SinkageModel& sinkage,
                     GlobalPlan& out);
   // plan() phases, in order: check the cells, solve φ, trace the headings, the two fallbacks.

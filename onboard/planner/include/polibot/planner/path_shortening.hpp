@@ -73,6 +73,13 @@ struct ShortenParams {  // defaults = onboard/planner/params/planner.yaml, hapf.
   // false: need = min(rule, c_ij) (the rule's clearance, or less where the input had less);
   // true: need = max(c_in, min(rule, c_ij)) (also never below the input's smallest clearance).
   bool keep_streamline_min_clearance = false;
+  // false: only the best candidate (by Eq. 3.55 on the raw streamlines) is shortened.
+  // true: every candidate that reached the goal is shortened (each held to its own clearances as
+  // above) and the choice by cost (Eq. 3.55) is made among the shortened paths, so a streamline
+  // that passes a gap closer (and was longer raw) can win once both are pulled tight. With
+  // keep_streamline_min_clearance, every path is still never below the clearance of the streamline
+  // it came from (measured on the MovingAI maps: onboard/planner/README.md "Path shortening").
+  bool all_candidates = false;
 };
 
 enum class ShortenStatus {
