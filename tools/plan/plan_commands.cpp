@@ -73,7 +73,8 @@ cv::Point to_px(const pp::PlanningGrid& g, double x, double y, int scale) {
                    static_cast<int>((g.rows - y / g.resolution_m) * scale));
 }
 
-const cv::Scalar kGreen(0, 160, 0), kRawBlue(220, 60, 0), kShortMagenta(200, 0, 200);
+const cv::Scalar kGreen(0, 160, 0), kRawBlue(220, 60, 0), kShortMagenta(200, 0, 200),
+    kAllOrange(0, 140, 255);
 
 // Obstacle map with material tint, scaled.
 cv::Mat map_image(const pp::PlanningGrid& g, int scale) {
@@ -107,11 +108,13 @@ std::vector<std::array<double, 2>> grid_path_points(const pp::PlanningGrid& g,
   return o;
 }
 
-// Top-left legend: optimal grid path, raw streamline and (n >= 3) the shortened path.
+// Top-left legend: optimal grid path, raw streamline, (n >= 3) the shortened path and (n >= 4)
+// the all-candidates strict-clearance path (bench).
 void draw_legend(cv::Mat& img, int n) {
-  const char* names[3] = {"8-connected optimum", "HAPF streamline (raw)", "shortened"};
-  const cv::Scalar cols[3] = {kGreen, kRawBlue, kShortMagenta};
-  cv::rectangle(img, cv::Rect(2, 4, 190, 16 * n + 4), cv::Scalar(255, 255, 255), cv::FILLED);
+  const char* names[4] = {"8-connected optimum", "HAPF streamline (raw)", "shortened",
+                          "all candidates, own clearance"};
+  const cv::Scalar cols[4] = {kGreen, kRawBlue, kShortMagenta, kAllOrange};
+  cv::rectangle(img, cv::Rect(2, 4, 230, 16 * n + 4), cv::Scalar(255, 255, 255), cv::FILLED);
   for (int k = 0; k < n; ++k) {
     const int y = 14 + 16 * k;
     cv::line(img, cv::Point(6, y), cv::Point(26, y), cols[k], 2, cv::LINE_AA);
@@ -171,9 +174,9 @@ void draw_pictures(const std::string& prefix, const pp::PlanningGrid& g,
 }
 
 // One picture of a bench map: every query's optimal grid path (green), raw HAPF streamline (blue)
-// and shortened path (magenta).
+// and shortened path (magenta); the all-candidates strict-clearance path (orange).
 struct BenchDrawing {
-  std::vector<std::array<double, 2>> optimal, raw, shortened;
+  std::vector<std::array<double, 2>> optimal, raw, shortened, all;
 };
 void draw_bench_picture(const std::string& path, const pp::PlanningGrid& g,
                         const std::vector<BenchDrawing>& runs) {
@@ -182,6 +185,7 @@ void draw_bench_picture(const std::string& path, const pp::PlanningGrid& g,
   for (const auto& r : runs) draw_poly(img, g, scale, r.optimal, kGreen, 1);
   for (const auto& r : runs) draw_poly(img, g, scale, r.raw, kRawBlue, 2);
   for (const auto& r : runs) draw_poly(img, g, scale, r.shortened, kShortMagenta, 2);
+  for (const auto& r : runs) draw_poly(img, g, scale, r.all, kAllOrange, 1);
   for (const auto& r : runs)
     if (!r.raw.empty()) {
       cv::circle(img, to_px(g, r.raw.front()[0], r.raw.front()[1], scale), 4, cv::Scalar(0, 200, 0),
@@ -189,7 +193,7 @@ void draw_bench_picture(const std::string& path, const pp::PlanningGrid& g,
       cv::circle(img, to_px(g, r.raw.back()[0], r.raw.back()[1], scale), 4, cv::Scalar(0, 0, 255),
                  -1);
     }
-  draw_legend(img, 3);
+  draw_legend(img, 4);
   cv::imwrite(path, img);
 }
 
@@ -664,7 +668,9 @@ int cmd_bench(const Args& args) {
     if (args.has("png"))
       drawings.push_back({grid_path_points(g, opt),
                           b ? b->points : std::vector<std::array<double, 2>>{},
-                          have_short ? shortened : std::vector<std::array<double, 2>>{}});
+                          have_short ? shortened : std::vector<std::array<double, 2>>{},
+                          plan_all.best_path() ? plan_all.path()
+                                               : std::vector<std::array<double, 2>>{}});
     if (!with_ompl) continue;
     for (const std::string n : {"rrt_star", "prm_star", "bit_star"}) {
       if (!solvable) {  // nothing to find: they can only run out of time
