@@ -666,11 +666,10 @@ int cmd_bench(const Args& args) {
              have ? plan_all.shorten_stats.clearance_out_cells : NAN, all_ms);
     }
     if (args.has("png"))
-      drawings.push_back({grid_path_points(g, opt),
-                          b ? b->points : std::vector<std::array<double, 2>>{},
-                          have_short ? shortened : std::vector<std::array<double, 2>>{},
-                          plan_all.best_path() ? plan_all.path()
-                                               : std::vector<std::array<double, 2>>{}});
+      drawings.push_back(
+          {grid_path_points(g, opt), b ? b->points : std::vector<std::array<double, 2>>{},
+           have_short ? shortened : std::vector<std::array<double, 2>>{},
+           plan_all.best_path() ? plan_all.path() : std::vector<std::array<double, 2>>{}});
     if (!with_ompl) continue;
     for (const std::string n : {"rrt_star", "prm_star", "bit_star"}) {
       if (!solvable) {  // nothing to find: they can only run out of time
@@ -779,8 +778,8 @@ int cmd_bench(const Args& args) {
       "all candidates shortened (each never below its own streamline's smallest clearance), "
       "chosen by cost: median length ratio %.4f, %d/%d shortened, %d/%d not below the winner's "
       "streamline; HAPF+all shortening / RRT* median CPU %.4f\n",
-      median(acc["hapf_all_shortened_keep"].ratio), sh.all_ok, sh.n, sh.all_clearance_ok,
-      sh.all_ok, median(acc["hapf_all_shortened_keep"].cpu) / rrt_cpu);
+      median(acc["hapf_all_shortened_keep"].ratio), sh.all_ok, sh.n, sh.all_clearance_ok, sh.all_ok,
+      median(acc["hapf_all_shortened_keep"].cpu) / rrt_cpu);
   if (args.has("png")) draw_bench_picture(args.str("png") + "_bench_paths.png", g, drawings);
   return 0;
 }

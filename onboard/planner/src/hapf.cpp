@@ -693,9 +693,9 @@ void GlobalPlanner::shorten_candidates(const PlanningGrid& g, const HapfParams& 
   if (!P.shorten.enabled || !P.shorten.all_candidates) return;
   for (auto& c : out.candidates) {
     if (!c.reached_goal) continue;
-    const ShortenStatus s = shortener_.shorten(g, c.points.data(), c.points.size(),
-                                               P.min_clearance_cells, P.shorten, &c.shortened,
-                                               &c.shorten_stats);
+    const ShortenStatus s =
+        shortener_.shorten(g, c.points.data(), c.points.size(), P.min_clearance_cells, P.shorten,
+                           &c.shortened, &c.shorten_stats);
     if (s != ShortenStatus::kOk) {
       c.shortened.clear();  // scored and followed as the raw streamline
       continue;

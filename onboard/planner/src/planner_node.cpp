@@ -86,6 +86,19 @@ const char* material_name(int m) {
 void set_detail(planner_status_t& s, const char* text) {
   s.reason_detail.assign(text, std::min<size_t>(std::strlen(text), s.reason_detail.capacity()));
 }
+
+// hapf.shorten: path shortening of the candidates (path_shortening.hpp).
+void read_shorten_params(core::ParamReader s, ShortenParams* out) {
+  const ShortenParams d;
+  out->enabled = s.get_bool("enabled", d.enabled);
+  out->relax_passes = static_cast<int>(s.get_int("relax_passes", 0, 1000, d.relax_passes));
+  out->smoothing_passes = static_cast<int>(s.get_int("smoothing_passes", 0, 8, d.smoothing_passes));
+  out->resample_cells = s.get_double("resample_cells", 0.0, 100.0, d.resample_cells);
+  out->keep_streamline_min_clearance =
+      s.get_bool("keep_streamline_min_clearance", d.keep_streamline_min_clearance);
+  out->all_candidates = s.get_bool("all_candidates", d.all_candidates);
+  s.finish();
+}
 }  // namespace
 
 PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& world) {
@@ -121,20 +134,7 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     if (std::fabs(sum - 1.0) > 1e-6) h.fail("weights", "weights must sum to 1 (Eq. 3.56)");
     c.hapf.solver.tolerance = h.get_double("tolerance", 1e-14, 1e-3, 1e-10);
     c.hapf.solver.max_iterations = static_cast<int>(h.get_int("max_iterations", 1, 100000, 400));
-    if (h.has("shorten")) {  // path shortening of the best candidate (path_shortening.hpp)
-      core::ParamReader s = h.child("shorten");
-      const ShortenParams d;
-      c.hapf.shorten.enabled = s.get_bool("enabled", d.enabled);
-      c.hapf.shorten.relax_passes =
-          static_cast<int>(s.get_int("relax_passes", 0, 1000, d.relax_passes));
-      c.hapf.shorten.smoothing_passes =
-          static_cast<int>(s.get_int("smoothing_passes", 0, 8, d.smoothing_passes));
-      c.hapf.shorten.resample_cells = s.get_double("resample_cells", 0.0, 100.0, d.resample_cells);
-      c.hapf.shorten.keep_streamline_min_clearance =
-          s.get_bool("keep_streamline_min_clearance", d.keep_streamline_min_clearance);
-      c.hapf.shorten.all_candidates = s.get_bool("all_candidates", d.all_candidates);
-      s.finish();
-    }
+    if (h.has("shorten")) read_shorten_params(h.child("shorten"), &c.hapf.shorten);
     h.finish();
   }
   {

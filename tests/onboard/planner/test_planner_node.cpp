@@ -192,10 +192,11 @@ TEST(PlannerNode, PlansDrivesAndReachesTheGoal) {
 
 // hapf.shorten.enabled (off by default, see onboard/planner/README.md): the node follows the
 // shortened path, still reaches the goal, and the published global path is the shortened one.
-TEST(PlannerNode, WithPathShorteningDrivesTheShorterPathToTheGoal) {
+// `on` (a shortening configuration) reaches the goal, and its first global path is shorter than
+// the raw streamline's of the same map with shortening off.
+void expect_shorter_path_to_goal(const pp::PlannerNodeConfig& on) {
   const auto& sc = small_scenario();
-  auto on = small_config(), off = small_config();
-  on.hapf.shorten.enabled = true;
+  auto off = small_config();
   off.hapf.shorten.enabled = false;
   float len[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
@@ -211,6 +212,22 @@ TEST(PlannerNode, WithPathShorteningDrivesTheShorterPathToTheGoal) {
         << "after " << steps << " steps";
   }
   EXPECT_LT(len[1], len[0]);
+}
+
+TEST(PlannerNode, WithPathShorteningDrivesTheShorterPathToTheGoal) {
+  auto on = small_config();
+  on.hapf.shorten.enabled = true;
+  expect_shorter_path_to_goal(on);
+}
+
+// hapf.shorten.all_candidates (every candidate shortened, each within its own streamline's
+// clearance, chosen among the shortened paths): the node follows the winner to the goal.
+TEST(PlannerNode, WithAllCandidatesShortenedDrivesAShorterPathToTheGoal) {
+  auto on = small_config();
+  on.hapf.shorten.enabled = true;
+  on.hapf.shorten.keep_streamline_min_clearance = true;
+  on.hapf.shorten.all_candidates = true;
+  expect_shorter_path_to_goal(on);
 }
 
 TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
