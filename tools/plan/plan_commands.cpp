@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -263,11 +264,16 @@ double median(std::vector<double> v) {
 }
 
 // Phase lines on stderr once the command has run for more than `after_s` of CPU (1 s; a multi-
-// million-cell DTM): what is done, and the process's peak memory so far per planning-grid cell.
+// million-cell DTM): what is done, and the process's peak memory so far per planning-grid cell;
+// inside the plan (the planner's ProgressHook: backbone, multigrid setup, PCG iterations, the
+// direct fallback, streamlines, shortening) at most one line per second of CPU.
 struct Progress {
   double t0 = cpu_ms();
   double after_s = 1.0;  // --progress-after S
-  void phase(const char* what, long cells) const {
+  double last_s = -1e9;  // CPU time of the last line from inside the plan
+  long cells = 0;        // planning-grid cells (memory per cell)
+  void phase(const char* what, long n_cells) {
+    cells = n_cells;
     const double s = (cpu_ms() - t0) * 1e-3;
     if (s < after_s) return;
     const double kb = static_cast<double>(polibot::core::process_max_rss_kb());
@@ -275,6 +281,21 @@ struct Progress {
         stderr,
         "polibot-plan: %s after %.1f s CPU; peak memory %.0f MB (%.0f B per cell, %ld cells)\n",
         what, s, kb / 1024.0, cells > 0 ? kb * 1024.0 / static_cast<double>(cells) : 0.0, cells);
+  }
+  static void hook(void* user, const char* phase, int step, int of, double value) {
+    Progress& p = *static_cast<Progress*>(user);
+    const double s = (cpu_ms() - p.t0) * 1e-3;
+    if (s < p.after_s || s - p.last_s < 1.0) return;
+    p.last_s = s;
+    char what[96];
+    if (std::strcmp(phase, "PCG") == 0)
+      std::snprintf(what, sizeof what, "planning: PCG iteration %d of at most %d, residual %.2e",
+                    step, of, value);
+    else if (of > 0)
+      std::snprintf(what, sizeof what, "planning: %s %d of %d", phase, step, of);
+    else
+      std::snprintf(what, sizeof what, "planning: %s", phase);
+    p.phase(what, p.cells);
   }
 };
 
@@ -319,6 +340,7 @@ int cmd_plan(const Args& args) {
     const auto w = args.nums("weights", 4);
     for (int k = 0; k < 4; ++k) hp.weights[k] = w[k];
   }
+  hp.solver.progress = {&Progress::hook, &progress};
   auto sink = make_sinkage();
   pp::GlobalPlanner planner(grid.rows, grid.cols);
   const double t0 = cpu_ms();

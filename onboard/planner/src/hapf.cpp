@@ -619,6 +619,7 @@ void GlobalPlanner::solve_potential(const PlanningGrid& g, const PlanCells& e, c
   phi_[g.index(e.sr, e.sc)] = P.phi_start;  // Eq. 3.51
   type_[g.index(e.gr, e.gc)] = kCellDirichlet;
   phi_[g.index(e.gr, e.gc)] = P.phi_goal;  // Eq. 3.52
+  P.solver.progress("backbone", out.backbone_cells, out.component_cells, 0.0);
   out.solve = solver_.solve(rows_, cols_, type_.data(), phi_.data(), P.solver);
   backbone_.fill_dead(live_.data(), phi_.data());  // exact constants in the dead ends
 }
@@ -631,6 +632,7 @@ void GlobalPlanner::trace_headings(const PlanningGrid& g, const double start[2],
   const uint8_t* allowed = live_.data();  // the tracers stay on the backbone
   out.set_candidate_count(static_cast<size_t>(std::max(0, P.n_headings)));
   for (int k = 0; k < P.n_headings; ++k) {
+    P.solver.progress("streamlines", k, P.n_headings, 0.0);
     CandidatePath& p = out.candidates[k];
     p.heading_rad = 2 * M_PI * k / P.n_headings;
     p.method = PathMethod::kStreamline;
@@ -693,6 +695,8 @@ void GlobalPlanner::shorten_candidates(const PlanningGrid& g, const HapfParams& 
   if (!P.shorten.enabled || !P.shorten.all_candidates) return;
   for (auto& c : out.candidates) {
     if (!c.reached_goal) continue;
+    P.solver.progress("shortening", static_cast<int>(&c - out.candidates.data()),
+                      static_cast<int>(out.candidates.size()), 0.0);
     const ShortenStatus s =
         shortener_.shorten(g, c.points.data(), c.points.size(), P.min_clearance_cells, P.shorten,
                            &c.shortened, &c.shorten_stats);

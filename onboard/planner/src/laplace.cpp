@@ -846,6 +846,7 @@ int LaplaceSolver::pcg(size_t n, double bnorm, double rel0, double wu_iter, bool
       rr += rv[i] * rv[i];
     }
     rel = std::sqrt(rr) / bnorm;
+    st.progress("PCG", it, st.max_iterations, rel);
     if (rel <= st.tolerance || it == st.max_iterations) break;  // no preconditioning left unused
     // The rate predicts the total: switch to the direct solver at once if the bound (or
     // max_iterations) would be exceeded. The rate is that of the last 4 iterations: the first
@@ -879,6 +880,7 @@ void LaplaceSolver::solve_active(size_t n, double wu_iter, const LaplaceSettings
   out->relative_residual = rel;
   out->converged = rel <= st.tolerance;
   double drel = 0;
+  if (!out->converged && direct_ok) st.progress("sparse Cholesky", 0, 0, rel);
   if (!out->converged && direct_ok &&
       direct_solve(&out->work_units, &out->direct_factor_nonzeros, &drel)) {
     out->method = SolveMethod::kSparseCholesky;
@@ -895,7 +897,10 @@ SolveStats LaplaceSolver::solve(int rows, int cols, const uint8_t* type, double*
   if (rows < 1 || cols < 1 || rows > max_rows_ || cols > max_cols_) return out;
   sweeps_ = std::max(1, st.smoothing_sweeps);
   // The operator depends on the cell types only: reuse the whole setup when they are unchanged.
-  if (!setup_reusable(rows, cols, type, st)) build_setup(rows, cols, type, phi, st);
+  if (!setup_reusable(rows, cols, type, st)) {
+    st.progress("multigrid setup", 0, 0, 0.0);
+    build_setup(rows, cols, type, phi, st);
+  }
   dirichlet_rhs(type, phi);
   out.active_cells = levels_[0].active;
   out.levels = n_levels_;

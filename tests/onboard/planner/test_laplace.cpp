@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <string>
 
 #include "polibot/core/alloc_counter.hpp"
 #include "polibot/planner/laplace.hpp"
@@ -112,6 +114,37 @@ TEST(Laplace, SolveDoesNotAllocate) {
   polibot::core::AllocationScope scope;
   solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), {});
   EXPECT_EQ(scope.allocations(), 0u);
+}
+
+// The progress hook (issue 13 item 5): the setup once, then one report per PCG iteration with
+// its residual; the last one is the residual the solve returns. No allocation either.
+TEST(Laplace, ProgressHookReportsTheSetupAndEveryIteration) {
+  struct Seen {
+    int setups = 0, iterations = 0, last_step = -1;
+    double last_residual = -1;
+  } seen;
+  pp::LaplaceSettings st;
+  st.progress = {[](void* u, const char* phase, int step, int, double value) {
+                   Seen& s = *static_cast<Seen*>(u);
+                   if (std::strcmp(phase, "multigrid setup") == 0) ++s.setups;
+                   if (std::strcmp(phase, "PCG") != 0) return;
+                   ++s.iterations;
+                   s.last_step = step;
+                   s.last_residual = value;
+                 },
+                 &seen};
+  Problem p = make_problem(96, 96, 5, 0.1);
+  pp::LaplaceSolver solver(96, 96);
+  const auto s = solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), st);
+  ASSERT_TRUE(s.converged);
+  EXPECT_EQ(seen.setups, 1);
+  EXPECT_EQ(seen.iterations, s.iterations);
+  EXPECT_EQ(seen.last_step, s.iterations);
+  EXPECT_DOUBLE_EQ(seen.last_residual, s.relative_residual);
+  polibot::core::AllocationScope scope;
+  solver.solve(p.rows, p.cols, p.type.data(), p.phi.data(), st);  // setup reused: no report
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(seen.setups, 1);
 }
 
 TEST(Laplace, ReusedSetupGivesTheSameFieldAsAFreshSolver) {

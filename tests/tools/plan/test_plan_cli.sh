@@ -13,6 +13,15 @@ for phase in "DEM loaded" "planning grid built" "planned"; do
   grep -Eq "^polibot-plan: $phase after [0-9.]+ s CPU; peak memory [0-9]+ MB \([0-9]+ B per cell, 640000 cells\)$" \
     "$tmp/a.err" || { cat "$tmp/a.err"; fail "no '$phase' progress line"; }
 done
+# From inside the plan (the planner's ProgressHook): the first report at once, then at most one
+# line per second of CPU.
+grep -Eq "^polibot-plan: planning: (backbone|multigrid setup|PCG iteration|streamlines)" \
+  "$tmp/a.err" || { cat "$tmp/a.err"; fail "no progress line from inside the plan"; }
+python3 - "$tmp/a.err" <<'PY' || fail "progress lines from inside the plan less than 1 s apart"
+import re, sys
+t = [float(x) for x in re.findall(r"^polibot-plan: planning: .* after ([0-9.]+) s CPU", open(sys.argv[1]).read(), re.M)]
+sys.exit(0 if all(b - a >= 1.0 - 1e-9 for a, b in zip(t, t[1:])) else 1)
+PY
 # The threshold gates the lines (no timing assumed: a Debug + ASan build takes ~9 s of CPU here)
 plan --json "$tmp/b.json" --progress-after 1e9 2> "$tmp/b.err"
 ! grep -q "after .* s CPU" "$tmp/b.err" || fail "progress lines before --progress-after"

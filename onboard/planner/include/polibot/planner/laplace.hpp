@@ -47,6 +47,20 @@ constexpr uint8_t kCellFree = 0;
 constexpr uint8_t kCellObstacle = 1;
 constexpr uint8_t kCellDirichlet = 2;
 
+// Optional progress report for long runs (issue 13 item 5: a plan on a multi-million-cell DTM
+// prints progress once it takes more than a second). A plain function pointer and a user pointer,
+// so a caller in the real-time path pays nothing and nothing allocates; fn == nullptr = none.
+// phase: a static text ("multigrid setup", "PCG", "sparse Cholesky", the planner's phases);
+// step / of: how far within the phase (PCG: iteration / max_iterations; of = 0 when unknown);
+// value: the phase's figure (PCG: the relative residual; else 0). Called from the solving thread.
+struct ProgressHook {
+  void (*fn)(void* user, const char* phase, int step, int of, double value) = nullptr;
+  void* user = nullptr;
+  void operator()(const char* phase, int step, int of, double value) const {
+    if (fn) fn(user, phase, step, of, value);
+  }
+};
+
 struct LaplaceSettings {
   double tolerance = 1e-10;  // relative residual
   int max_iterations = 400;  // PCG iterations (or Jacobi sweeps for solve_jacobi)
@@ -68,6 +82,7 @@ struct LaplaceSettings {
   // stalls) but allocates (~12 bytes per fill entry; a 50 k-cell percolation backbone needs ~1.5 M
   // entries). 0 = never (the default: the 10 Hz local cycle must not allocate).
   int direct_max_cells = 0;
+  ProgressHook progress;  // setup, every PCG iteration, the direct fallback (none by default)
 };
 
 enum class SolveMethod { kMultigridPcg = 0, kSparseCholesky };
