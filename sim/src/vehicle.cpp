@@ -454,7 +454,8 @@ struct Vehicle::SidePass {
   int contacts = 0;
   btVector3 w3_force{0, 0, 0};  // external force on the W3 wheel (load cell)
   int mat_votes[kMaterialCount] = {};
-  double lat_force[2] = {};  // lateral friction on the front / rear half of the track, N
+  double lat_force[2] = {};   // lateral friction on the front / rear half of the track, N
+  double long_force[2] = {};  // along-track friction on the front / rear half of the track, N
   // Implicit arm coupling (see implicit_arms()): stiffness K and damping C of the force elements
   // acting on the 4 arms, in the arms' absolute angles about their hull pivots (N m / rad).
   bool implicit = false;
@@ -553,7 +554,9 @@ void Vehicle::SidePass::friction(const btVector3& vel, const btVector3& n3, cons
   // Lateral friction reaches the hull through the wheel flanges and arms, the along-track part
   // through the belt (below): both are applied at the contact point on the hull.
   m.force_at(s, kNoBody, t3 * ft + lat * fl, point);
-  lat_force[(point - wc[0]).dot(es) > 0.5 * (wc[2] + wc[5] - 2.0 * wc[0]).dot(es) ? 0 : 1] += fl;
+  const int half = (point - wc[0]).dot(es) > 0.5 * (wc[2] + wc[5] - 2.0 * wc[0]).dot(es) ? 0 : 1;
+  lat_force[half] += fl;
+  long_force[half] += ft;
   sum_ft += ft;
   sum_slope += fn * 2.0 * mp.mu_static / mp.v_stiction_m_s;
   sum_rr += mp.rolling_resistance * fn;
@@ -886,7 +889,12 @@ void Vehicle::SidePass::lateral_bristles() {
     const btVector3 gp = wc[pts[k]] - zw * r[pts[k]];
     const double v_lat = m.velocity_at(s, kNoBody, gp).dot(lat_h);
     const MaterialProps& mp = v.terrain_.props(tr.material);
-    const double cap = std::max(0.0, mp.mu_static * n_half[k] - std::abs(lat_force[k]));
+    const double coulomb = mp.mu_static * n_half[k];
+    const double lateral_room =  // friction circle: what the along-track sliding leaves sideways
+        v.p_.bristle_friction_circle
+            ? std::sqrt(std::max(0.0, coulomb * coulomb - long_force[k] * long_force[k]))
+            : coulomb;
+    const double cap = std::max(0.0, lateral_room - std::abs(lat_force[k]));
     if (n_half[k] <= 0.0 || kb <= 0.0) {
       d = 0.0;
       continue;

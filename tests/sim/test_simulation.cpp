@@ -107,6 +107,29 @@ TEST(SimDrive, DrivesStraightAtTheCommandedSpeedOnFlatPaved) {
   EXPECT_LT(std::abs(rpy[2] - yaw0), 2.0 * M_PI / 180.0) << "yaw drift";
 }
 
+// The lateral bristles share the friction circle with the along-track friction (vehicle.hpp,
+// bristle_friction_circle): a skid-steer turn on the spot on sand (0.3 rad/s for 20 s) turns the
+// rover, slowly; with the former per-direction caps it has to break the full lateral stiction and
+// stays where it is.
+TEST(SimDrive, TurnOnTheSpotOnSandBreaksTheLateralStictionWithinTheFrictionCircle) {
+  double yaw_deg[2] = {0, 0};
+  for (int circle = 0; circle < 2; ++circle) {
+    sim::SimParams p = params();
+    p.vehicle.bristle_friction_circle = circle == 1;
+    sim::Simulation s(scenario("turn_in_place_sand", 26.0), p);
+    double rpy0[3] = {0, 0, 0};
+    while (!s.done()) {
+      s.step(nullptr, nullptr);
+      if (s.now_us() == 6000000) s.vehicle().hull_rpy(rpy0);  // the turn command starts
+    }
+    double rpy[3];
+    s.vehicle().hull_rpy(rpy);
+    yaw_deg[circle] = std::abs(std::remainder(rpy[2] - rpy0[2], 2 * M_PI)) * 180.0 / M_PI;
+  }
+  EXPECT_LT(yaw_deg[0], 2.0) << "per-direction caps";
+  EXPECT_GT(yaw_deg[1], 10.0) << "friction circle";
+}
+
 TEST(SimDrive, WatchdogStopsTheRoverWhenCommandsStop) {
   sim::Simulation s(scenario("watchdog", 10.0), params());
   double v_driving = 0.0;

@@ -107,7 +107,9 @@ def verdict(rows):
     by_seed = {}
     for r in rows:
         by_seed.setdefault(r["seed"], {})["on" if r["feedback"] else "off"] = r
-    out, all_ok = [], True
+    out, all_ok = [], bool(by_seed)  # no finished pair is no evidence: not met
+    if not by_seed:
+        out.append("no finished run to compare")
     for seed in sorted(by_seed):
         on, off = by_seed[seed].get("on"), by_seed[seed].get("off")
         if not on or not off or "failed" in on or "failed" in off:

@@ -61,18 +61,18 @@ struct VehicleModelParams {
   double inertia_kg_m2[3] = {8.1, 6.3, 10.1};    // Table 4.12, whole vehicle about its CoG
   double arm_mass_kg[4] = {2.5, 1.2, 1.2, 1.5};  // FSA (with W2, W3), BFA (W4), BRA (W5), RSA (W6)
   double arm_gyration_m = 0.06;
-  double spring_damping_n_s_m = 800.0;        // 0.8 N s/mm, section 4.2.4.2
+  double spring_damping_n_s_m = 800.0;               // 0.8 N s/mm, section 4.2.4.2
   double spring_preload_n[3] = {130.0, 0.0, 180.0};  // S1..S3 override; < 0: geometry file value
-  double spring_min_length_fraction = 0.45;   // bump stop at this fraction of L_max
-  double max_arm_travel_rad = 11.5 * M_PI / 180.0;  // stops around the calibration pose
-  double belt_stiffness_n_m = 3e5;            // steel-cord belt, E*A/L (Table 3.11 scale)
+  double spring_min_length_fraction = 0.45;          // bump stop at this fraction of L_max
+  double max_arm_travel_rad = 11.5 * M_PI / 180.0;   // stops around the calibration pose
+  double belt_stiffness_n_m = 3e5;                   // steel-cord belt, E*A/L (Table 3.11 scale)
   // Tension at L_nom. The geometry file states 150 N (multibody initial tension); with this
   // model 600 N at L_nom (about 340 N once settled) reproduces Table 4.7 (pitch, theta1..4,
   // spring forces of the geometry reconstruction), so that is the default. < 0: file value.
   double belt_pretension_n = 600.0;
   double belt_mass_kg = 3.0;
-  double sprocket_radius_m = 0.1;          // W1 pitch radius used for belt speed
-  double span_modulus_max_n_m2 = 1.5e5;    // belt-span compliance cap (tension / bending)
+  double sprocket_radius_m = 0.1;        // W1 pitch radius used for belt speed
+  double span_modulus_max_n_m2 = 1.5e5;  // belt-span compliance cap (tension / bending)
   // Span contact as a taut string (vehicle.cpp, span_contact): the belt between two wheels is
   // pushed off its chord by the terrain and carries it by its tension (kink forces at the upper
   // hull of the terrain under the span; the detour lengthens the belt, T rises with k_belt).
@@ -87,6 +87,11 @@ struct VehicleModelParams {
   double belt_envelope_slope = 0.6;        // max ramp slope of the belt over sharp corners (0: off)
   double bristle_stiffness_n_m = 20000.0;  // lateral stiction bristle per track half (0: off)
   double bristle_damping_n_s_m = 300.0;
+  // Friction circle for the lateral bristles: a track half sliding along its length at friction
+  // F_t can hold only sqrt((mu_s N)^2 - F_t^2) sideways (Coulomb friction bounds the resultant,
+  // not each direction). false: the lateral cap ignores the along-track friction (the former model:
+  // a skid-steer turn must break the full lateral stiction, so the rover cannot turn on sand).
+  bool bristle_friction_circle = true;
   int wheel_samples = 24;
   int span_samples = 10;
   int solver_iterations = 10;
