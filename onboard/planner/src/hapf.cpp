@@ -453,9 +453,10 @@ int GlobalPlanner::max_streamline_points(int rows, int cols, const HapfParams& P
 void GlobalPlanner::reserve_plan(const HapfParams& P, GlobalPlan* out) {
   const int max_points = max_streamline_points(max_rows_, max_cols_, P);
   line_.reserve(static_cast<size_t>(max_points));
-  // n_headings streamlines + the steepest-descent fallback; +1 point for the start.
-  out->reserve(P.n_headings + 1, static_cast<size_t>(max_points) + 1);
-  out->shortened.reserve(static_cast<size_t>(max_points) + 1);
+  // n_headings streamlines + the steepest-descent fallback; +1 point for the start, +1 for the
+  // start point before the escape cell (start escape).
+  out->reserve(P.n_headings + 1, static_cast<size_t>(max_points) + 2);
+  out->shortened.reserve(static_cast<size_t>(max_points) + 2);
   shortener_.reserve(static_cast<size_t>(max_points) + 1);
 }
 
@@ -486,6 +487,7 @@ void reset_plan(GlobalPlan& out) {
   out.best = -1;
   out.solve = SolveStats{};
   out.detail.clear();
+  out.escaped_m = 0;
   out.set_candidate_count(0);
   out.shortened.clear();
   out.shortened_metrics = PathMetrics{};
@@ -570,23 +572,67 @@ void mark_duplicates(std::vector<CandidatePath>& cands, double tol) {
 
 }  // namespace
 
-PlanStatus GlobalPlanner::check_cells(const PlanningGrid& g, const PlanCells& e,
+bool GlobalPlanner::escape_start(const PlanningGrid& g, const double start[2], const HapfParams& P,
+                                 PlanCells& e, GlobalPlan& out) {
+  const double radius = P.start_escape_m;
+  if (!std::isfinite(radius) || radius <= 0 || !traversable_[g.index(e.gr, e.gc)]) return false;
+  // The goal's component: the cell escaped to can reach the goal (and is the start's component).
+  const int cells =
+      flood_component(traversable_, g.rows, g.cols, e.gr, e.gc, &component_, &label_stack_);
+  const double res = g.resolution_m;
+  const int k = static_cast<int>(std::ceil(radius / res)) + 1;
+  int br = -1, bc = -1;
+  double bd = std::numeric_limits<double>::infinity();
+  for (int r = std::max(0, e.sr - k); r <= std::min(g.rows - 1, e.sr + k); ++r)
+    for (int c = std::max(0, e.sc - k); c <= std::min(g.cols - 1, e.sc + k); ++c) {
+      if (!component_[g.index(r, c)]) continue;
+      const double d = std::hypot((c + 0.5) * res - start[0], (r + 0.5) * res - start[1]);
+      if (d <= radius && d < bd) {  // scan order: ties keep the lowest row, then column
+        bd = d;
+        br = r;
+        bc = c;
+      }
+    }
+  if (br < 0) return false;
+  e.sr = br;
+  e.sc = bc;
+  out.escaped_m = std::max(bd, 1e-9);  // > 0 marks the escape even at the cell centre
+  out.component_cells = cells;
+  return true;
+}
+
+PlanStatus GlobalPlanner::check_cells(const PlanningGrid& g, const double start[2], PlanCells& e,
                                       const HapfParams& P, GlobalPlan& out, char* buf, size_t len) {
+  // The traversability rule: the start and goal cells must keep the clearance themselves.
+  traversable_mask(g, TraversabilityRule{P.min_clearance_cells}, &traversable_);
+  const PlanCells e0 = e;
+  if (!traversable_[g.index(e.sr, e.sc)] && escape_start(g, start, P, e, out)) {
+    std::snprintf(buf, len,
+                  "start escaped %.2f m: start cell (row %d, col %d) is %s; planned from cell "
+                  "(row %d, col %d)",
+                  out.escaped_m, e0.sr, e0.sc,
+                  g.obstacle[g.index(e0.sr, e0.sc)] ? "an obstacle" : "too close to an obstacle",
+                  e.sr, e.sc);
+    out.detail.assign(buf);
+    return PlanStatus::kOk;
+  }
+  const bool escape_on = std::isfinite(P.start_escape_m) && P.start_escape_m > 0;
+  char beyond[64] = "";
+  if (escape_on)
+    std::snprintf(beyond, sizeof beyond, " (no traversable cell within %.2f m)", P.start_escape_m);
   if (g.obstacle[g.index(e.sr, e.sc)]) {
-    std::snprintf(buf, len, "start cell (row %d, col %d) is an obstacle", e.sr, e.sc);
+    std::snprintf(buf, len, "start cell (row %d, col %d) is an obstacle%s", e.sr, e.sc, beyond);
     return PlanStatus::kStartInObstacle;
   }
   if (g.obstacle[g.index(e.gr, e.gc)]) {
     std::snprintf(buf, len, "goal cell (row %d, col %d) is an obstacle", e.gr, e.gc);
     return PlanStatus::kGoalInObstacle;
   }
-  // The traversability rule: the start and goal cells must keep the clearance themselves.
-  traversable_mask(g, TraversabilityRule{P.min_clearance_cells}, &traversable_);
   if (!traversable_[g.index(e.sr, e.sc)] || !traversable_[g.index(e.gr, e.gc)]) {
     const bool s_bad = !traversable_[g.index(e.sr, e.sc)];
-    std::snprintf(buf, len, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle",
+    std::snprintf(buf, len, "%s cell (row %d, col %d) is closer than %.2f cells to an obstacle%s",
                   s_bad ? "start" : "goal", s_bad ? e.sr : e.gr, s_bad ? e.sc : e.gc,
-                  P.min_clearance_cells);
+                  P.min_clearance_cells, s_bad ? beyond : "");
     return s_bad ? PlanStatus::kStartInObstacle : PlanStatus::kGoalInObstacle;
   }
   out.component_cells =
@@ -724,19 +770,38 @@ void GlobalPlanner::shorten_best(const PlanningGrid& g, const HapfParams& P,
   out.shortened_metrics = path_metrics(g, out.shortened, sinkage);
 }
 
-void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const double goal[2],
+namespace {
+// After a start escape: every path begins at the start point itself (then the escape cell's
+// centre, where the plan began). Within the reserved capacity (reserve_plan: +2 points).
+void prepend_start(const double start[2], GlobalPlan& out) {
+  const std::array<double, 2> p{start[0], start[1]};
+  for (auto& c : out.candidates) {
+    if (!c.reached_goal) continue;
+    c.points.insert(c.points.begin(), p);
+    if (!c.shortened.empty()) c.shortened.insert(c.shortened.begin(), p);
+  }
+  if (!out.shortened.empty()) out.shortened.insert(out.shortened.begin(), p);
+}
+}  // namespace
+
+void GlobalPlanner::plan(const PlanningGrid& g, const double start_pt[2], const double goal[2],
                          const HapfParams& P, const SinkageModel& sinkage, GlobalPlan* plan) {
   GlobalPlan& out = *plan;
   reset_plan(out);
   char buf[256];
-  PlanStatus s = check_request(g, start, goal, max_rows_, max_cols_, buf, sizeof buf);
+  PlanStatus s = check_request(g, start_pt, goal, max_rows_, max_cols_, buf, sizeof buf);
   if (s != PlanStatus::kOk) return fail(out, s, buf);
-  const PlanCells e{g.row_of(start[1]), g.col_of(start[0]), g.row_of(goal[1]), g.col_of(goal[0])};
-  s = check_cells(g, e, P, out, buf, sizeof buf);
+  PlanCells e{g.row_of(start_pt[1]), g.col_of(start_pt[0]), g.row_of(goal[1]), g.col_of(goal[0])};
+  s = check_cells(g, start_pt, e, P, out, buf, sizeof buf);
   if (s != PlanStatus::kOk) return fail(out, s, buf);
+  // After a start escape the plan is made from the escape cell's centre.
+  const double escape_centre[2] = {(e.sc + 0.5) * g.resolution_m, (e.sr + 0.5) * g.resolution_m};
+  const double* start = out.escaped_m > 0 ? escape_centre : start_pt;
   if (e.sr == e.gr && e.sc == e.gc) {
     plan_direct(g, start, goal, sinkage, out);
-    return shorten_best(g, P, sinkage, out);
+    shorten_best(g, P, sinkage, out);
+    if (out.escaped_m > 0) prepend_start(start_pt, out);
+    return;
   }
   solve_potential(g, e, P, out);
   if (!std::isfinite(out.solve.relative_residual)) {
@@ -760,6 +825,7 @@ void GlobalPlanner::plan(const PlanningGrid& g, const double start[2], const dou
   }
   out.status = PlanStatus::kOk;
   shorten_best(g, P, sinkage, out);  // the last phase: the best candidate made shorter
+  if (out.escaped_m > 0) prepend_start(start_pt, out);
 }
 
 }  // namespace polibot::planner

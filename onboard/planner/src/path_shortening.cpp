@@ -85,12 +85,49 @@ double clearance_scan(const PlanningGrid& g, const P2& a, const P2& b, double ca
   return best;
 }
 
-// The acceptance test of every output segment (cell units).
-bool acceptable(const PlanningGrid& g, const P2& a, const P2& b, double need, int* checks) {
+constexpr TerrainCap kAnyTerrain{std::numeric_limits<double>::infinity(), 1 << 20};
+
+int material_rank(int8_t m) { return m < 0 ? 0 : m; }  // unknown: paved (as the costs treat it)
+
+TerrainCap widest(const TerrainCap& x, const TerrainCap& y) {
+  return {std::max(x.slope, y.slope), std::max(x.material, y.material)};
+}
+
+// The terrain the segment's cells (supercover, on the map) have: largest Sl and material rank.
+TerrainCap terrain_of(const PlanningGrid& g, const P2& a, const P2& b) {
+  const size_t n = g.obstacle.size();
+  const bool has_sl = g.sl.size() == n, has_mat = g.material.size() == n;
+  TerrainCap t{0.0, 0};
+  supercover(a[0], a[1], b[0], b[1], [&](int r, int c) {
+    if (!g.in_bounds(r, c)) return true;
+    const size_t k = g.index(r, c);
+    if (has_sl) t.slope = std::max(t.slope, static_cast<double>(g.sl[k]));
+    if (has_mat) t.material = std::max(t.material, material_rank(g.material[k]));
+    return true;
+  });
+  return t;
+}
+
+// Every cell of the segment within the cap (cells off the map are the clearance scan's concern).
+bool terrain_within(const PlanningGrid& g, const P2& a, const P2& b, const TerrainCap& cap) {
+  if (std::isinf(cap.slope) && cap.material >= kAnyTerrain.material) return true;
+  const size_t n = g.obstacle.size();
+  const bool has_sl = g.sl.size() == n, has_mat = g.material.size() == n;
+  return supercover(a[0], a[1], b[0], b[1], [&](int r, int c) {
+    if (!g.in_bounds(r, c)) return true;
+    const size_t k = g.index(r, c);
+    if (has_sl && static_cast<double>(g.sl[k]) > cap.slope) return false;
+    return !(has_mat && material_rank(g.material[k]) > cap.material);
+  });
+}
+
+// The acceptance test of every output segment (cell units): clearance, then terrain hold.
+bool acceptable(const PlanningGrid& g, const P2& a, const P2& b, double need, const TerrainCap& cap,
+                int* checks) {
   ++*checks;
   bool fr = true;
   const double d = clearance_scan(g, a, b, std::max(need, 0.0), need - kEps, true, &fr);
-  return fr && d >= need - kEps;
+  return fr && d >= need - kEps && terrain_within(g, a, b, cap);
 }
 
 double len_cells(const P2& a, const P2& b) { return std::hypot(b[0] - a[0], b[1] - a[1]); }
@@ -148,6 +185,7 @@ double polyline_length_m(const std::vector<P2>& p) {
 
 void PathShortener::reserve(size_t max_points) {
   seg_clear_.reserve(max_points);
+  seg_cap_.reserve(max_points);
   v_.reserve(max_points);
   w_.reserve(max_points);
 }
@@ -165,8 +203,10 @@ bool PathShortener::relax_pass(const PlanningGrid& g, ShortenStats& st) {
       continue;
     }
     const double nm = std::min(A.need, P.need);
-    if (acceptable(g, A.p, B.p, nm, &st.segment_checks)) {
+    const TerrainCap cm = widest(A.cap, P.cap);
+    if (acceptable(g, A.p, B.p, nm, cm, &st.segment_checks)) {
       A.need = nm;
+      A.cap = cm;
       v_.erase(v_.begin() + static_cast<std::ptrdiff_t>(k));  // no allocation
       moved = true;
       continue;
@@ -183,8 +223,8 @@ bool PathShortener::relax_pass(const PlanningGrid& g, ShortenStats& st) {
       for (int it = 0; it < 8; ++it) {
         const double s = 0.5 * (lo + hi);
         const P2 p{P.p[0] + s * (q[0] - P.p[0]), P.p[1] + s * (q[1] - P.p[1])};
-        if (acceptable(g, A.p, p, A.need, &st.segment_checks) &&
-            acceptable(g, p, B.p, P.need, &st.segment_checks))
+        if (acceptable(g, A.p, p, A.need, A.cap, &st.segment_checks) &&
+            acceptable(g, p, B.p, P.need, P.cap, &st.segment_checks))
           lo = s;
         else
           hi = s;
@@ -206,8 +246,8 @@ bool PathShortener::relax_pass(const PlanningGrid& g, ShortenStats& st) {
       for (int it = 0; it < 8; ++it) {
         const double s = 0.5 * (lo + hi);
         const P2 p{P.p[0] + s * (T.p[0] - P.p[0]), P.p[1] + s * (T.p[1] - P.p[1])};
-        const bool fine = side ? acceptable(g, A.p, p, A.need, &st.segment_checks)
-                               : acceptable(g, p, B.p, P.need, &st.segment_checks);
+        const bool fine = side ? acceptable(g, A.p, p, A.need, A.cap, &st.segment_checks)
+                               : acceptable(g, p, B.p, P.need, P.cap, &st.segment_checks);
         if (fine)
           lo = s;
         else
@@ -244,7 +284,8 @@ void PathShortener::subdivide(size_t cap) {
         std::max(1, static_cast<int>(std::ceil(len_cells(a, b) / kRelaxSpacingCells)));
     for (int q = 1; q < parts; ++q) {
       const double s = static_cast<double>(q) / parts;
-      w_.push_back({{a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])}, v_[k].need, false});
+      w_.push_back(
+          {{a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])}, v_[k].need, false, v_[k].cap});
     }
   }
   w_.push_back(v_[m - 1]);
@@ -264,12 +305,13 @@ void PathShortener::chaikin_pass(const PlanningGrid& g, size_t cap, ShortenStats
     // Room for the cut and every remaining vertex.
     if (!A.frozen && !P.frozen && w_.size() + 2 + (m - k) <= cap) {
       const double nm = std::min(A.need, P.need);
+      const TerrainCap cm = widest(A.cap, P.cap);
       for (const double f : {0.25, 0.125}) {
         const P2 a{P.p[0] + f * (A.p[0] - P.p[0]), P.p[1] + f * (A.p[1] - P.p[1])};
         const P2 b{P.p[0] + f * (B.p[0] - P.p[0]), P.p[1] + f * (B.p[1] - P.p[1])};
-        if (!acceptable(g, a, b, nm, &st.segment_checks)) continue;
-        w_.push_back({a, nm, false});      // a-b: the new segment
-        w_.push_back({b, P.need, false});  // b-...: part of P-B
+        if (!acceptable(g, a, b, nm, cm, &st.segment_checks)) continue;
+        w_.push_back({a, nm, false, cm});         // a-b: the new segment
+        w_.push_back({b, P.need, false, P.cap});  // b-...: part of P-B
         cut = true;
         break;
       }
@@ -286,7 +328,7 @@ ShortenStatus check_input(const PlanningGrid& g, const P2* pts, size_t n, double
                           const ShortenParams& prm) {
   if (!grid_ok(g) || !std::isfinite(min_clear) || min_clear < 0 || prm.relax_passes < 0 ||
       prm.smoothing_passes < 0 || !std::isfinite(prm.resample_cells) || prm.resample_cells < 0 ||
-      (n > 0 && pts == nullptr))
+      !std::isfinite(prm.min_clearance_m) || prm.min_clearance_m < 0 || (n > 0 && pts == nullptr))
     return ShortenStatus::kBadArgument;
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(pts[i][0]) || !std::isfinite(pts[i][1])) return ShortenStatus::kNonFinite;
@@ -300,9 +342,10 @@ ShortenStatus check_input(const PlanningGrid& g, const P2* pts, size_t n, double
 // Input segments: exact clearance (capped at max(rule, smallest so far): larger values change
 // neither need term), < 0 where the segment itself touches an obstacle cell or leaves the map.
 double PathShortener::measure_input(const PlanningGrid& g, const P2* pts, size_t n,
-                                    double min_clear, ShortenStats& st) {
+                                    double min_clear, bool hold_terrain, ShortenStats& st) {
   const double res = g.resolution_m;
   seg_clear_.clear();
+  seg_cap_.clear();
   double c_in = kClearanceCapCells;
   for (size_t i = 0; i + 1 < n; ++i) {
     bool fr = true;
@@ -311,6 +354,7 @@ double PathShortener::measure_input(const PlanningGrid& g, const P2* pts, size_t
     const double c = clearance_scan(g, a, b, cap, -1.0, false, &fr);
     c_in = std::min(c_in, c);
     seg_clear_.push_back(fr ? c : -1.0);
+    seg_cap_.push_back(hold_terrain ? terrain_of(g, a, b) : kAnyTerrain);
     st.length_in_m += std::hypot(pts[i + 1][0] - pts[i][0], pts[i + 1][1] - pts[i][1]);
   }
   st.clearance_in_cells = c_in;
@@ -325,28 +369,32 @@ void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double 
   v_.clear();
   const size_t last = n - 1;
   size_t i = 0;
+  TerrainCap cap{0.0, 0}, good_cap{0.0, 0};
   auto need_of = [&](size_t a, size_t b, double* need) {  // segments a..b-1 replaced
     double m = std::numeric_limits<double>::infinity();
+    cap = {0.0, 0};
     for (size_t k = a; k < b; ++k) {
       if (seg_clear_[k] < 0) return false;
       m = std::min(m, seg_clear_[k]);
+      cap = widest(cap, seg_cap_[k]);
     }
     *need = keep_c_in ? std::max(c_in, std::min(min_clear, m)) : std::min(min_clear, m);
     return true;
   };
   auto ok = [&](size_t j, double* need) {
     return need_of(i, j, need) &&
-           acceptable(g, cells(pts[i]), cells(pts[j]), *need, &st.segment_checks);
+           acceptable(g, cells(pts[i]), cells(pts[j]), *need, cap, &st.segment_checks);
   };
   while (i < last) {
     if (seg_clear_[i] < 0) {  // a foreign segment that violates the rule: kept as it is
-      v_.push_back({cells(pts[i]), -1.0, true});
+      v_.push_back({cells(pts[i]), -1.0, true, kAnyTerrain});
       ++i;
       continue;
     }
     size_t good = i + 1, bad = last + 1, step = 2;
     double good_need = 0, nd = 0;
     need_of(i, i + 1, &good_need);
+    good_cap = cap;
     while (good < last) {  // doubling: the farthest visible i + 2^k, then bisection
       const size_t j = std::min(last, i + step);
       if (!ok(j, &nd)) {
@@ -355,6 +403,7 @@ void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double 
       }
       good = j;
       good_need = nd;
+      good_cap = cap;
       step *= 2;
     }
     while (bad != last + 1 && bad - good > 1) {
@@ -362,14 +411,15 @@ void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double 
       if (ok(mid, &nd)) {
         good = mid;
         good_need = nd;
+        good_cap = cap;
       } else {
         bad = mid;
       }
     }
-    v_.push_back({cells(pts[i]), good_need, false});
+    v_.push_back({cells(pts[i]), good_need, false, good_cap});
     i = good;
   }
-  v_.push_back({cells(pts[last]), 0.0, true});
+  v_.push_back({cells(pts[last]), 0.0, true, kAnyTerrain});
   st.pulled_vertices = static_cast<int>(v_.size());
 }
 
@@ -433,7 +483,9 @@ ShortenStatus PathShortener::shorten(const PlanningGrid& g, const P2* pts, size_
       st.clearance_in_cells = st.clearance_out_cells = polyline_min_clearance_cells(g, *out);
   }
   if (st.status == ShortenStatus::kOk) {
-    const double c_in = measure_input(g, pts, n, min_clear, st);
+    // The rule's clearance, raised to the metric clearance the rover needs (min_clearance_m).
+    min_clear = std::max(min_clear, prm.min_clearance_m / g.resolution_m);
+    const double c_in = measure_input(g, pts, n, min_clear, prm.hold_terrain, st);
     pull(g, pts, n, min_clear, c_in, prm.keep_streamline_min_clearance, st);
     refine(g, n, prm, st);
     if (!std::isfinite(st.need_min_cells)) st.need_min_cells = c_in;

@@ -97,6 +97,8 @@ void read_shorten_params(core::ParamReader s, ShortenParams* out) {
   out->keep_streamline_min_clearance =
       s.get_bool("keep_streamline_min_clearance", d.keep_streamline_min_clearance);
   out->all_candidates = s.get_bool("all_candidates", d.all_candidates);
+  out->hold_terrain = s.get_bool("hold_terrain", d.hold_terrain);
+  out->min_clearance_m = s.get_double("min_clearance_m", 0.0, 20.0, d.min_clearance_m);
   s.finish();
 }
 }  // namespace
@@ -134,6 +136,8 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     if (std::fabs(sum - 1.0) > 1e-6) h.fail("weights", "weights must sum to 1 (Eq. 3.56)");
     c.hapf.solver.tolerance = h.get_double("tolerance", 1e-14, 1e-3, 1e-10);
     c.hapf.solver.max_iterations = static_cast<int>(h.get_int("max_iterations", 1, 100000, 400));
+    // Bounded start escape (HapfParams::start_escape_m): 0 = off.
+    c.hapf.start_escape_m = h.get_double("start_escape_m", 0.0, 20.0, 1.5);
     if (h.has("shorten")) read_shorten_params(h.child("shorten"), &c.hapf.shorten);
     h.finish();
   }
@@ -442,9 +446,16 @@ void PlannerNode::plan_global(double x, double y, int8_t state_while, int8_t rea
   local_->set_global(&grid_, gplanner_.get(), &gpath_, cfg_.goal_m, cfg_.hapf.phi_goal);
   status_.state = planner_status_t::STATE_DRIVING;
   status_.reason = reason;
-  set_detail(status_, reason == planner_status_t::REASON_NONE ? "planned"
-                      : kept_                                 ? "replanned: kept the path"
-                                                              : "replanned");
+  const char* what = reason == planner_status_t::REASON_NONE ? "planned"
+                     : kept_                                 ? "replanned: kept the path"
+                                                             : "replanned";
+  if (plan_.escaped_m > 0) {  // the plan's detail says how far the start escaped
+    char text[320];
+    std::snprintf(text, sizeof text, "%s; %s", what, plan_.detail.c_str());
+    set_detail(status_, text);
+  } else {
+    set_detail(status_, what);
+  }
   global_dirty_ = true;
 }
 

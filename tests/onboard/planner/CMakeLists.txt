@@ -1,5 +1,5 @@
 polibot_add_gtest(test_planner_laplace test_laplace.cpp LIBS polibot_planner polibot_core TIMEOUT 120)
-polibot_add_gtest(test_planner_hapf test_hapf.cpp test_terrain_kinematics.cpp LIBS polibot_planner TIMEOUT 120)
+polibot_add_gtest(test_planner_hapf test_hapf.cpp test_terrain_kinematics.cpp LIBS polibot_planner polibot_core TIMEOUT 120)
 polibot_add_gtest(test_planner_node test_planner_node.cpp
   LIBS polibot_planner_node polibot_msgs_view polibot_node_runner polibot_can_codec TIMEOUT 180)
 polibot_add_gtest(test_planner_local test_local_planner.cpp LIBS polibot_planner polibot_core TIMEOUT 60)

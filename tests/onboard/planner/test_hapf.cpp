@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "polibot/core/alloc_counter.hpp"
 #include "polibot/maps/movingai.hpp"
 #include "polibot/planner/grid_search.hpp"
 #include "polibot/planner/hapf.hpp"
@@ -209,4 +210,65 @@ TEST(Hapf, PooledScoringPrefersAShortDetourToADeepCrossing) {
   const pp::PathMetrics m[3] = {metrics(1.0, 104, 0.05, 0.002), metrics(1.0, 100, 0.05, 0.009),
                                 metrics(1.0, 190, 0.06, 0.003)};
   EXPECT_EQ(pp::best_of_pooled(m, 3, w, nullptr), 0);
+}
+
+// Start escape (HapfParams::start_escape_m): a start one cell inside a wall next to free space.
+TEST(Hapf, StartInAnObstacleCellNextToFreeSpacePlansFromTheNearestFreeCell) {
+  const Case c = load("wall_gap");
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  const double wall[2] = {20.5, 5.5}, ok[2] = {2.5, 2.5};
+  ASSERT_TRUE(c.grid.obstacle[c.grid.index(5, 20)]);
+  pp::HapfParams hp;
+  hp.start_escape_m = 1.5;
+  const auto plan = planner.plan(c.grid, wall, ok, hp, sink);
+  ASSERT_EQ(plan.status, pp::PlanStatus::kOk) << plan.detail;
+  EXPECT_NEAR(plan.escaped_m, 1.0, 1e-9);  // the centre of column 19 or 21, same row
+  EXPECT_NE(plan.detail.find("escaped 1.00 m"), std::string::npos) << plan.detail;
+  const auto& path = plan.path();
+  ASSERT_GE(path.size(), 3u);
+  EXPECT_EQ(path[0][0], wall[0]);  // the path begins at the rover's actual position
+  EXPECT_EQ(path[0][1], wall[1]);
+  const int r = c.grid.row_of(path[1][1]), col = c.grid.col_of(path[1][0]);
+  EXPECT_FALSE(c.grid.obstacle[c.grid.index(r, col)]);  // then the free cell escaped to
+  EXPECT_NEAR(std::hypot(path[1][0] - wall[0], path[1][1] - wall[1]), 1.0, 1e-9);
+  EXPECT_NEAR(path.back()[0], ok[0], 1e-9);
+  EXPECT_NEAR(path.back()[1], ok[1], 1e-9);
+}
+
+TEST(Hapf, StartDeepInsideAWallBeyondTheEscapeRadiusIsStillStartInObstacle) {
+  const int n = 32;
+  std::vector<uint8_t> obs(n * n, 0);
+  for (int r = 8; r < 24; ++r)
+    for (int col = 8; col < 24; ++col) obs[r * n + col] = 1;  // a 16 x 16 block
+  const auto g = pp::make_planning_grid(obs, n, n, 1.0);
+  pp::GlobalPlanner planner(n, n);
+  FlatSinkage sink;
+  const double deep[2] = {16.5, 16.5}, ok[2] = {2.5, 2.5};  // 8 cells from the block's edge
+  pp::HapfParams hp;
+  hp.start_escape_m = 1.5;
+  const auto plan = planner.plan(g, deep, ok, hp, sink);
+  EXPECT_EQ(plan.status, pp::PlanStatus::kStartInObstacle);
+  EXPECT_EQ(plan.escaped_m, 0.0);
+  EXPECT_NE(plan.detail.find("no traversable cell within 1.50 m"), std::string::npos)
+      << plan.detail;
+}
+
+TEST(Hapf, ReservedPlanWithAStartEscapeDoesNotAllocate) {
+  const Case c = load("wall_gap");
+  pp::GlobalPlanner planner(c.grid.rows, c.grid.cols);
+  FlatSinkage sink;
+  const double wall[2] = {20.5, 5.5}, ok[2] = {2.5, 2.5};
+  pp::HapfParams hp;
+  hp.start_escape_m = 1.5;
+  hp.shorten.enabled = true;
+  hp.shorten.all_candidates = true;
+  pp::GlobalPlan plan;
+  planner.reserve_plan(hp, &plan);
+  planner.plan(c.grid, wall, ok, hp, sink, &plan);  // first plan: the solver's setup
+  polibot::core::AllocationScope scope;
+  planner.plan(c.grid, wall, ok, hp, sink, &plan);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_GT(plan.escaped_m, 0.0);
+  EXPECT_EQ(plan.path().front()[0], wall[0]);
 }

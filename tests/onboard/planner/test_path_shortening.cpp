@@ -453,3 +453,70 @@ TEST(PathShortening, AllCandidatesReservedPlanDoesNotAllocate) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_FALSE(plan.shortened.empty());
 }
+
+namespace {
+// An empty 40 x 40 grid with a square of cells (rows and columns 10..29) that are steep (Sl 0.3,
+// under any slope limit, not obstacles) or of sand; an L-shaped input around it on flat paved
+// ground; the straight chord crosses it.
+pp::PlanningGrid grid_with_square(bool steep) {
+  auto g = empty_grid(40);
+  for (int r = 10; r < 30; ++r)
+    for (int c = 10; c < 30; ++c) {
+      if (steep) g.sl[g.index(r, c)] = 0.3f;
+      if (!steep) g.material[g.index(r, c)] = polibot::maps::kMaterialSand;
+    }
+  return g;
+}
+const Path kAroundTheSquare = {{5.5, 5.5}, {5.5, 34.5}, {34.5, 34.5}};
+
+// The largest Sl / material of the cells under dense samples (0.01 cell apart) of the path.
+std::array<double, 2> worst_terrain(const pp::PlanningGrid& g, const Path& p) {
+  std::array<double, 2> w{0, 0};
+  for (size_t i = 0; i + 1 < p.size(); ++i)
+    for (int q = 0; q <= 4000; ++q) {
+      const double s = q / 4000.0;
+      const int r = g.row_of(p[i][1] + s * (p[i + 1][1] - p[i][1]));
+      const int c = g.col_of(p[i][0] + s * (p[i + 1][0] - p[i][0]));
+      w[0] = std::max(w[0], static_cast<double>(g.sl[g.index(r, c)]));
+      w[1] = std::max(w[1], static_cast<double>(g.material[g.index(r, c)]));
+    }
+  return w;
+}
+}  // namespace
+
+TEST(PathShortening, TerrainHoldNeverCutsAcrossSteeperCellsThanTheStreamlineCrossed) {
+  const auto g = grid_with_square(true);
+  ASSERT_EQ(worst_terrain(g, kAroundTheSquare)[0], 0.0);
+  pp::ShortenParams p;  // hold_terrain by default
+  const Path out = pp::shorten_path(g, kAroundTheSquare, 1.0, nullptr, p);
+  EXPECT_EQ(worst_terrain(g, out)[0], 0.0);
+  EXPECT_LT(pp::polyline_length_m(out), pp::polyline_length_m(kAroundTheSquare));
+}
+
+TEST(PathShortening, TerrainHoldNeverCutsAcrossSofterSoilThanTheStreamlineCrossed) {
+  const auto g = grid_with_square(false);
+  ASSERT_EQ(worst_terrain(g, kAroundTheSquare)[1], 0.0);
+  const Path out = pp::shorten_path(g, kAroundTheSquare, 1.0);
+  EXPECT_EQ(worst_terrain(g, out)[1], 0.0);
+  EXPECT_LT(pp::polyline_length_m(out), pp::polyline_length_m(kAroundTheSquare));
+}
+
+TEST(PathShortening, WithoutTheTerrainHoldTheChordCrossesTheSteepCells) {
+  const auto g = grid_with_square(true);
+  pp::ShortenParams p;
+  p.hold_terrain = false;
+  const Path out = pp::shorten_path(g, kAroundTheSquare, 1.0, nullptr, p);
+  EXPECT_GT(worst_terrain(g, out)[0], 0.0);  // the test above is not vacuous
+}
+
+TEST(PathShortening, MetricClearanceIsKeptWhereTheStreamlineHadIt) {
+  const auto g = wall_grid();
+  const Path detour = {{5.5, 10.5}, {33.5, 18.5}, {33.5, 22.5}, {5.5, 30.5}};
+  const double raw = pp::polyline_min_clearance_cells(g, detour);
+  ASSERT_GE(raw, 2.0);
+  pp::ShortenParams p;
+  p.min_clearance_m = 2.0;  // 1 m cells: 2 cells
+  const Path out = pp::shorten_path(g, detour, 1.0, nullptr, p);
+  EXPECT_GE(pp::polyline_min_clearance_cells(g, out), 2.0 - 1e-9);
+  EXPECT_LT(pp::polyline_length_m(out), pp::polyline_length_m(detour));
+}

@@ -259,9 +259,20 @@ TEST(PlannerNode, UnreachableGoalIsNoPathDetected) {
   EXPECT_EQ(cmd.mode, +polibot::drive_command_t::MODE_STOP);
 }
 
+namespace {
+// The first obstacle cell in row-major order (a cell next to free space on the small map).
+int first_obstacle_cell(const pp::PlanningGrid& g) {
+  for (size_t i = 0; i < g.obstacle.size(); ++i)
+    if (g.obstacle[i]) return static_cast<int>(i);
+  return -1;
+}
+}  // namespace
+
 TEST(PlannerNode, StartInObstacleAndGoalOffMapAreClearErrors) {
   const auto& sc = small_scenario();
-  pp::PlannerNode node(small_config());
+  auto no_escape = small_config();
+  no_escape.hapf.start_escape_m = 0;  // hapf.start_escape_m off: the start cell's error as is
+  pp::PlannerNode node(no_escape);
   const auto& g = node.grid();
   // Find an obstacle cell for the start.
   int oi = -1;
@@ -278,6 +289,20 @@ TEST(PlannerNode, StartInObstacleAndGoalOffMapAreClearErrors) {
   cfg.goal_m[0] = -5.0;
   EXPECT_THROW(pp::PlannerNode bad(cfg), polibot::core::ParamError);
   (void)sc;
+}
+
+TEST(PlannerNode, StartInAnObstacleCellNextToFreeSpaceEscapesAndDrives) {
+  pp::PlannerNode node(small_config());  // hapf.start_escape_m: 1.5 m by default
+  const auto& g = node.grid();
+  const int oi = first_obstacle_cell(g);
+  ASSERT_GE(oi, 0);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{(oi % g.cols + 0.5) * g.resolution_m, (oi / g.cols + 0.5) * g.resolution_m, 0};
+  drive(node, sim, lcm, can, 2);
+  EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_DRIVING);
+  EXPECT_NE(node.status().reason_detail.find("start escaped"), std::string::npos)
+      << node.status().reason_detail;
 }
 
 TEST(PlannerNode, SteadyStateStepDoesNotAllocate) {

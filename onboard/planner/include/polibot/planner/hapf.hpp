@@ -46,6 +46,14 @@ struct HapfParams {
   // The traversability rule's clearance (traversability.hpp): streamline points and the cells of
   // the solve domain keep at least this from obstacle centres.
   double min_clearance_cells = 1.0;
+  // Bounded start escape (m; 0 or not finite = off): when the start point's cell is an obstacle
+  // or closer than min_clearance_cells to one (the rover drifted a cell into a slope-limit cell),
+  // the plan is made from the traversable cell of the goal's component whose centre is nearest to
+  // the start point, if that centre is within start_escape_m of it (ties: lowest row, then
+  // column); every path then begins at the start point itself, followed by that cell centre.
+  // GlobalPlan::escaped_m and detail say so. Beyond the radius: START_IN_OBSTACLE as without.
+  // Library default off (the planner node's default is planner.yaml hapf.start_escape_m).
+  double start_escape_m = 0.0;
   // Default work bound of the global solve: ~60 PCG iterations of the V(2,2)-cycle (~12 WU each);
   // open terrain converges in 10-45 iterations, harder fields go to the fallback tracer.
   LaplaceSettings solver = default_solver();
@@ -119,6 +127,10 @@ struct GlobalPlan {
   SolveStats solve;
   int component_cells = 0;  // traversable cells reachable from the start
   int backbone_cells = 0;   // of those, the solve domain (backbone.hpp: dead ends removed)
+  // > 0: the start point was not traversable and the plan was made from the cell centre this far
+  // away (HapfParams::start_escape_m); the candidates' metrics are those of the paths from that
+  // centre, the points (and every shortened path) begin with the start point itself.
+  double escaped_m = 0;
   const CandidatePath* best_path() const { return best >= 0 ? &candidates[best] : nullptr; }
 
   // The best candidate after path shortening (HapfParams::shorten; path_shortening.hpp), empty
@@ -207,8 +219,13 @@ class GlobalPlanner {
   struct PlanCells {
     int sr, sc, gr, gc;  // start and goal cells (row, col)
   };
-  PlanStatus check_cells(const PlanningGrid& g, const PlanCells& e, const HapfParams& P,
-                         GlobalPlan& out, char* buf, size_t len);
+  // May move the start cell (start escape, HapfParams::start_escape_m) and set out.escaped_m.
+  PlanStatus check_cells(const PlanningGrid& g, const double start[2], PlanCells& e,
+                         const HapfParams& P, GlobalPlan& out, char* buf, size_t len);
+  // The start escape: the nearest traversable cell of the goal's component within the radius
+  // into e.sr, e.sc (component_ = that component); false when there is none or it is off.
+  bool escape_start(const PlanningGrid& g, const double start[2], const HapfParams& P, PlanCells& e,
+                    GlobalPlan& out);
   void solve_potential(const PlanningGrid& g, const PlanCells& e, const HapfParams& P,
                        GlobalPlan& out);
   void trace_headings(const PlanningGrid& g, const double start[2], const double goal[2],

@@ -80,6 +80,16 @@ struct ShortenParams {  // defaults = onboard/planner/params/planner.yaml, hapf.
   // keep_streamline_min_clearance, every path is still never below the clearance of the streamline
   // it came from (measured on the MovingAI maps: onboard/planner/README.md "Path shortening").
   bool all_candidates = false;
+  // Terrain hold: a segment that replaces the input's points i..j touches no cell whose slope
+  // magnitude Sl exceeds the largest Sl of the cells the input's segments i..j-1 touch, nor a
+  // cell of a softer material (paved/unknown < gravel < sand) than the softest they touch: the
+  // shortened path never trades the slope and soil the streamline chose for length. On flat
+  // single-material grids (MovingAI) it changes nothing.
+  bool hold_terrain = true;
+  // Clearance (m, from obstacle cell centres) the shortened path keeps where the input had it:
+  // the rule's clearance in the need terms above becomes max(min_clearance_cells, this / cell
+  // size). 0 = the rule's.
+  double min_clearance_m = 0.0;
 };
 
 enum class ShortenStatus {
@@ -103,6 +113,13 @@ struct ShortenStats {
   int segment_checks = 0;          // segments tested
 };
 
+// Terrain hold of one segment (ShortenParams::hold_terrain): the largest slope magnitude (rise
+// over run) and material rank (0 paved/unknown, 1 gravel, 2 sand) a segment may touch.
+struct TerrainCap {
+  double slope;
+  int material;
+};
+
 class PathShortener {
  public:
   explicit PathShortener(size_t max_points = 0) { reserve(max_points); }
@@ -118,9 +135,10 @@ class PathShortener {
     std::array<double, 2> p;  // cell units
     double need;              // clearance the segment from this vertex to the next is held to
     bool frozen;              // that segment is an input segment kept as it was
+    TerrainCap cap;           // terrain hold of that segment (ShortenParams::hold_terrain)
   };
   double measure_input(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n,
-                       double min_clear, ShortenStats& st);
+                       double min_clear, bool hold_terrain, ShortenStats& st);
   void pull(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n, double min_clear,
             double c_in, bool keep_c_in, ShortenStats& st);
   void refine(const PlanningGrid& g, size_t cap, const ShortenParams& prm, ShortenStats& st);
@@ -130,7 +148,8 @@ class PathShortener {
   void subdivide(size_t cap);
   bool relax_pass(const PlanningGrid& g, ShortenStats& st);
   void chaikin_pass(const PlanningGrid& g, size_t cap, ShortenStats& st);
-  std::vector<double> seg_clear_;  // per input segment: exact clearance, < 0 = not acceptable
+  std::vector<double> seg_clear_;    // per input segment: exact clearance, < 0 = not acceptable
+  std::vector<TerrainCap> seg_cap_;  // per input segment: the terrain its cells have
   std::vector<Vertex> v_, w_;
 };
 
