@@ -19,6 +19,13 @@
 //    its segments i..j-1 (exact point-to-segment distances to the obstacle centres, capped at
 //    kClearanceCapCells). With keep_streamline_min_clearance, need = max(c_in, that), c_in = the
 //    smallest clearance over the whole input.
+//  - with ShortenParams::hold_terrain (default), touches no cell whose slope magnitude Sl is above,
+//    or whose material rank (paved / unknown 0, gravel 1, sand 2) is above, the largest over the
+//    cells (same supercover) of the input's segments i..j-1 it replaces (for corners moved by the
+//    relaxation and the Chaikin cuts the caps of the segments they replace, combined as the need
+//    terms are): the shortened path never trades the streamline's slope or soil for length;
+//  - with ShortenParams::min_clearance_m > 0, min_clearance_cells in the need terms is raised to
+//    max(min_clearance_cells, min_clearance_m / resolution_m).
 // Hence the output keeps the traversability rule's clearance (traversability.hpp) wherever the
 // input did, is never closer than the input where the input itself had less, and min clearance
 // out >= min(min_clearance_cells, min clearance in); with keep_streamline_min_clearance, min
