@@ -520,3 +520,13 @@ TEST(PathShortening, MetricClearanceIsKeptWhereTheStreamlineHadIt) {
   EXPECT_GE(pp::polyline_min_clearance_cells(g, out), 2.0 - 1e-9);
   EXPECT_LT(pp::polyline_length_m(out), pp::polyline_length_m(detour));
 }
+
+TEST(PathShortening, TerrainHoldChangesNothingOnFlatSingleMaterialMaps) {
+  pp::ShortenParams off;
+  off.hold_terrain = false;
+  for (const auto& c : cases()) {  // MovingAI and random fields: flat, paved
+    const Path with = pp::shorten_path(c.grid, c.raw, 1.0);
+    const Path without = pp::shorten_path(c.grid, c.raw, 1.0, nullptr, off);
+    EXPECT_EQ(with, without) << c.what;
+  }
+}
