@@ -19,6 +19,13 @@
 //    its segments i..j-1 (exact point-to-segment distances to the obstacle centres, capped at
 //    kClearanceCapCells). With keep_streamline_min_clearance, need = max(c_in, that), c_in = the
 //    smallest clearance over the whole input.
+//  - with ShortenParams::hold_terrain (default), touches no cell whose slope magnitude Sl is above,
+//    or whose material rank (paved / unknown 0, gravel 1, sand 2) is above, the largest over the
+//    cells (same supercover) of the input's segments i..j-1 it replaces (for corners moved by the
+//    relaxation and the Chaikin cuts the caps of the segments they replace, combined as the need
+//    terms are): the shortened path never trades the streamline's slope or soil for length;
+//  - with ShortenParams::min_clearance_m > 0, min_clearance_cells in the need terms is raised to
+//    max(min_clearance_cells, min_clearance_m / resolution_m).
 // Hence the output keeps the traversability rule's clearance (traversability.hpp) wherever the
 // input did, is never closer than the input where the input itself had less, and min clearance
 // out >= min(min_clearance_cells, min clearance in); with keep_streamline_min_clearance, min
@@ -64,8 +71,10 @@ constexpr double kClearanceCapCells = 64.0;
 
 struct ShortenParams {  // defaults = onboard/planner/params/planner.yaml, hapf.shorten
   // The planner (GlobalPlanner::plan) shortens its best candidate and the node follows that.
-  // Off: on the demo terrain the shortened path hugs the crater rim (cells just under the slope
-  // limit, sand) and the closed loop stalled (onboard/planner/README.md, "Path shortening").
+  // Off: on the demo terrain the shortened path hugged the crater rim (cells just under the slope
+  // limit, sand) and the closed loop stalled; with hold_terrain (+ keep_streamline_min_clearance,
+  // all_candidates) it reached the goal on seeds 1-3, faster, but +0.4 % energy on seed 3
+  // (2026-12-23, onboard/planner/README.md, "Path shortening").
   bool enabled = false;
   int relax_passes = 24;        // step 2: vertex relaxation passes (0 = string pulling only)
   int smoothing_passes = 2;     // step 3: checked Chaikin passes (0 = none)
@@ -80,6 +89,16 @@ struct ShortenParams {  // defaults = onboard/planner/params/planner.yaml, hapf.
   // keep_streamline_min_clearance, every path is still never below the clearance of the streamline
   // it came from (measured on the MovingAI maps: onboard/planner/README.md "Path shortening").
   bool all_candidates = false;
+  // Terrain hold: a segment that replaces the input's points i..j touches no cell whose slope
+  // magnitude Sl exceeds the largest Sl of the cells the input's segments i..j-1 touch, nor a
+  // cell of a softer material (paved/unknown < gravel < sand) than the softest they touch: the
+  // shortened path never trades the slope and soil the streamline chose for length. On flat
+  // single-material grids (MovingAI) it changes nothing.
+  bool hold_terrain = true;
+  // Clearance (m, from obstacle cell centres) the shortened path keeps where the input had it:
+  // the rule's clearance in the need terms above becomes max(min_clearance_cells, this / cell
+  // size). 0 = the rule's.
+  double min_clearance_m = 0.0;
 };
 
 enum class ShortenStatus {
@@ -103,6 +122,13 @@ struct ShortenStats {
   int segment_checks = 0;          // segments tested
 };
 
+// Terrain hold of one segment (ShortenParams::hold_terrain): the largest slope magnitude (rise
+// over run) and material rank (0 paved/unknown, 1 gravel, 2 sand) a segment may touch.
+struct TerrainCap {
+  double slope;
+  int material;
+};
+
 class PathShortener {
  public:
   explicit PathShortener(size_t max_points = 0) { reserve(max_points); }
@@ -118,9 +144,10 @@ class PathShortener {
     std::array<double, 2> p;  // cell units
     double need;              // clearance the segment from this vertex to the next is held to
     bool frozen;              // that segment is an input segment kept as it was
+    TerrainCap cap;           // terrain hold of that segment (ShortenParams::hold_terrain)
   };
   double measure_input(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n,
-                       double min_clear, ShortenStats& st);
+                       double min_clear, bool hold_terrain, ShortenStats& st);
   void pull(const PlanningGrid& g, const std::array<double, 2>* pts, size_t n, double min_clear,
             double c_in, bool keep_c_in, ShortenStats& st);
   void refine(const PlanningGrid& g, size_t cap, const ShortenParams& prm, ShortenStats& st);
@@ -130,7 +157,8 @@ class PathShortener {
   void subdivide(size_t cap);
   bool relax_pass(const PlanningGrid& g, ShortenStats& st);
   void chaikin_pass(const PlanningGrid& g, size_t cap, ShortenStats& st);
-  std::vector<double> seg_clear_;  // per input segment: exact clearance, < 0 = not acceptable
+  std::vector<double> seg_clear_;    // per input segment: exact clearance, < 0 = not acceptable
+  std::vector<TerrainCap> seg_cap_;  // per input segment: the terrain its cells have
   std::vector<Vertex> v_, w_;
 };
 
