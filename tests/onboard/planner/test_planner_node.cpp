@@ -266,6 +266,19 @@ int first_obstacle_cell(const pp::PlanningGrid& g) {
     if (g.obstacle[i]) return static_cast<int>(i);
   return -1;
 }
+
+// Puts the rover at the centre of the map's first obstacle cell and lets the node plan (2 steps);
+// false when the map has no obstacle cell.
+bool start_on_first_obstacle_cell(pp::PlannerNode& node) {
+  const auto& g = node.grid();
+  const int oi = first_obstacle_cell(g);
+  if (oi < 0) return false;
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{(oi % g.cols + 0.5) * g.resolution_m, (oi / g.cols + 0.5) * g.resolution_m, 0};
+  drive(node, sim, lcm, can, 2);
+  return true;
+}
 }  // namespace
 
 TEST(PlannerNode, StartInObstacleAndGoalOffMapAreClearErrors) {
@@ -273,16 +286,7 @@ TEST(PlannerNode, StartInObstacleAndGoalOffMapAreClearErrors) {
   auto no_escape = small_config();
   no_escape.hapf.start_escape_m = 0;  // hapf.start_escape_m off: the start cell's error as is
   pp::PlannerNode node(no_escape);
-  const auto& g = node.grid();
-  // Find an obstacle cell for the start.
-  int oi = -1;
-  for (size_t i = 0; i < g.obstacle.size() && oi < 0; ++i)
-    if (g.obstacle[i]) oi = static_cast<int>(i);
-  ASSERT_GE(oi, 0);
-  RecordingSink lcm;
-  RecordingCan can;
-  Sim sim{(oi % g.cols + 0.5) * g.resolution_m, (oi / g.cols + 0.5) * g.resolution_m, 0};
-  drive(node, sim, lcm, can, 2);
+  ASSERT_TRUE(start_on_first_obstacle_cell(node));
   EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_NO_PATH);
   EXPECT_EQ(node.status().reason, +polibot::planner_status_t::REASON_START_IN_OBSTACLE);
   auto cfg = small_config();
@@ -293,13 +297,7 @@ TEST(PlannerNode, StartInObstacleAndGoalOffMapAreClearErrors) {
 
 TEST(PlannerNode, StartInAnObstacleCellNextToFreeSpaceEscapesAndDrives) {
   pp::PlannerNode node(small_config());  // hapf.start_escape_m: 1.5 m by default
-  const auto& g = node.grid();
-  const int oi = first_obstacle_cell(g);
-  ASSERT_GE(oi, 0);
-  RecordingSink lcm;
-  RecordingCan can;
-  Sim sim{(oi % g.cols + 0.5) * g.resolution_m, (oi / g.cols + 0.5) * g.resolution_m, 0};
-  drive(node, sim, lcm, can, 2);
+  ASSERT_TRUE(start_on_first_obstacle_cell(node));
   EXPECT_EQ(node.state(), +polibot::planner_status_t::STATE_DRIVING);
   EXPECT_NE(node.status().reason_detail.find("start escaped"), std::string::npos)
       << node.status().reason_detail;
