@@ -38,7 +38,7 @@ void read_vehicle(core::ParamReader& r, VehicleModelParams& vp) {
   vp.belt_envelope_slope = v.get_double("belt_envelope_slope", 0, 100.0);
   vp.bristle_stiffness_n_m = v.get_double("bristle_stiffness_n_m", 0, 1e7);
   vp.bristle_damping_n_s_m = v.get_double("bristle_damping_n_s_m", 0, 1e5);
-  vp.bristle_friction_circle = v.get_bool("bristle_friction_circle", true);
+  vp.bristle_friction_circle = v.get_bool("bristle_friction_circle", false);
   vp.wheel_samples = static_cast<int>(v.get_int("wheel_samples", 4, 64));
   vp.span_samples = static_cast<int>(v.get_int("span_samples", 2, 64));
   vp.solver_iterations = static_cast<int>(v.get_int("solver_iterations", 1, 500));

@@ -91,7 +91,7 @@ struct VehicleModelParams {
   // F_t can hold only sqrt((mu_s N)^2 - F_t^2) sideways (Coulomb friction bounds the resultant,
   // not each direction). false: the lateral cap ignores the along-track friction (the former model:
   // a skid-steer turn must break the full lateral stiction, so the rover cannot turn on sand).
-  bool bristle_friction_circle = true;
+  bool bristle_friction_circle = false;
   int wheel_samples = 24;
   int span_samples = 10;
   int solver_iterations = 10;
