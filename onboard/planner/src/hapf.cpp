@@ -764,7 +764,7 @@ void GlobalPlanner::shorten_best(const PlanningGrid& g, const HapfParams& P,
     out.shorten_stats = b.shorten_stats;
     return;
   }
-  const auto& pts = out.candidates[out.best].points;
+  const auto& pts = b.points;
   const ShortenStatus s = shortener_.shorten(g, pts.data(), pts.size(), P.min_clearance_cells,
                                              P.shorten, &out.shortened, &out.shorten_stats);
   if (s != ShortenStatus::kOk) {

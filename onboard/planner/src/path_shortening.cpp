@@ -369,21 +369,21 @@ void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double 
   v_.clear();
   const size_t last = n - 1;
   size_t i = 0;
-  TerrainCap cap{0.0, 0}, good_cap{0.0, 0};
-  auto need_of = [&](size_t a, size_t b, double* need) {  // segments a..b-1 replaced
+  // Segments a..b-1 replaced: the clearance need and the terrain cap of the replacing segment.
+  auto need_of = [&](size_t a, size_t b, double* need, TerrainCap* cap) {
     double m = std::numeric_limits<double>::infinity();
-    cap = {0.0, 0};
+    *cap = {0.0, 0};
     for (size_t k = a; k < b; ++k) {
       if (seg_clear_[k] < 0) return false;
       m = std::min(m, seg_clear_[k]);
-      cap = widest(cap, seg_cap_[k]);
+      *cap = widest(*cap, seg_cap_[k]);
     }
     *need = keep_c_in ? std::max(c_in, std::min(min_clear, m)) : std::min(min_clear, m);
     return true;
   };
-  auto ok = [&](size_t j, double* need) {
-    return need_of(i, j, need) &&
-           acceptable(g, cells(pts[i]), cells(pts[j]), *need, cap, &st.segment_checks);
+  auto ok = [&](size_t j, double* need, TerrainCap* cap) {
+    return need_of(i, j, need, cap) &&
+           acceptable(g, cells(pts[i]), cells(pts[j]), *need, *cap, &st.segment_checks);
   };
   while (i < last) {
     if (seg_clear_[i] < 0) {  // a foreign segment that violates the rule: kept as it is
@@ -393,11 +393,11 @@ void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double 
     }
     size_t good = i + 1, bad = last + 1, step = 2;
     double good_need = 0, nd = 0;
-    need_of(i, i + 1, &good_need);
-    good_cap = cap;
+    TerrainCap good_cap{0.0, 0}, cap{0.0, 0};
+    need_of(i, i + 1, &good_need, &good_cap);
     while (good < last) {  // doubling: the farthest visible i + 2^k, then bisection
       const size_t j = std::min(last, i + step);
-      if (!ok(j, &nd)) {
+      if (!ok(j, &nd, &cap)) {
         bad = j;
         break;
       }
@@ -408,7 +408,7 @@ void PathShortener::pull(const PlanningGrid& g, const P2* pts, size_t n, double 
     }
     while (bad != last + 1 && bad - good > 1) {
       const size_t mid = good + (bad - good) / 2;
-      if (ok(mid, &nd)) {
+      if (ok(mid, &nd, &cap)) {
         good = mid;
         good_need = nd;
         good_cap = cap;

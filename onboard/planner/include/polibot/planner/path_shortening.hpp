@@ -71,10 +71,10 @@ constexpr double kClearanceCapCells = 64.0;
 
 struct ShortenParams {  // defaults = onboard/planner/params/planner.yaml, hapf.shorten
   // The planner (GlobalPlanner::plan) shortens its best candidate and the node follows that.
-  // Off: on the demo terrain the shortened path hugged the crater rim (cells just under the slope
-  // limit, sand) and the closed loop stalled; with hold_terrain (+ keep_streamline_min_clearance,
-  // all_candidates) it reached the goal on seeds 1-3, faster, but +0.4 % energy on seed 3
-  // (2026-12-23, onboard/planner/README.md, "Path shortening").
+  // Off: with hold_terrain (+ keep_streamline_min_clearance, all_candidates) the demo map's closed
+  // loop reaches the goal faster on seeds 1-3, but with terrain feedback on mars_hidden_sand the
+  // shortened avoiding options lose badly (seed 1 stuck; 2026-12-23, onboard/planner/README.md,
+  // "Path shortening").
   bool enabled = false;
   int relax_passes = 24;        // step 2: vertex relaxation passes (0 = string pulling only)
   int smoothing_passes = 2;     // step 3: checked Chaikin passes (0 = none)
