@@ -28,3 +28,8 @@ target_compile_definitions(polibot-sim-probe PRIVATE POLIBOT_SOURCE_DIR="${POLIB
 polibot_config(params/polibot_sim.yaml)
 file(GLOB _scenarios CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
 polibot_share(DEST scenarios FILES ${_scenarios})
+# Sites shipped beside their scenarios (a scenario's relative dtm_file / material_file is relative
+# to the scenario file): climb_hidden_sand's DTM and prior material map, made by
+# scenarios/maps/make_climb_site.py.
+file(GLOB _site_maps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/maps/*.tif)
+polibot_share(DEST scenarios/maps FILES ${_site_maps})

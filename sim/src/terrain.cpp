@@ -60,9 +60,14 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       }
       return path;
     };
-    const std::string dtm_path = expand(r.get_string("dtm_file"));
-    const std::string mat_path =
-        r.has("material_file") ? expand(r.get_string("material_file")) : "";
+    // A path that does not start with ${POLIBOT_MAP_DIR} is relative to the scenario file's
+    // folder (a site shipped beside its scenario, e.g. scenarios/maps/climb_dtm.tif).
+    auto path_of = [&](const std::string& key) {
+      const std::string raw = r.get_string(key);
+      return raw.rfind("${", 0) == 0 ? expand(raw) : r.get_path(key);
+    };
+    const std::string dtm_path = path_of("dtm_file");
+    const std::string mat_path = r.has("material_file") ? path_of("material_file") : "";
     const bool generate = r.get_bool("generate_mars_if_missing", false);
     const int64_t mars_seed = r.get_int("mars_seed", 0, INT64_MAX, 1);
     if (generate) {

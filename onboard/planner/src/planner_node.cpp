@@ -177,7 +177,8 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.replan_min_interval_s = p.get_double("min_interval_s", 0.0, 600.0, 5.0);
     c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
     c.terrain_feedback = p.get_bool("terrain_feedback", true);
-    c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 100.0, 10.0);
+    c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 200.0, 80.0);
+    c.terrain_spread_unit = p.get_bool("terrain_spread_unit", true);
     c.terrain_spread_min_probability =
         p.get_double("terrain_spread_min_probability", 0.0, 1.0, 0.8);
     c.terrain_avoid_sinkage_mm = p.get_double("terrain_avoid_sinkage_mm", 0.0, 1000.0, 5.0);
@@ -223,6 +224,8 @@ PlannerNode::PlannerNode(const PlannerNodeConfig& cfg, MonotonicUs mono)
   prior_material_ = grid_.material;
   spread_mark_.assign(grid_.material.size(), -1);
   felt_mark_.assign(grid_.material.size(), 0);
+  unit_queue_.assign(grid_.material.size(), 0);
+  unit_visit_.assign(grid_.material.size(), 0);
   soft_obstacle_.assign(grid_.material.size(), 0);
   avoid_pending_.assign(grid_.material.size(), 0);
   clearance_ws_.reserve(grid_.rows, grid_.cols);  // obstacle changes in step(): no allocation
@@ -537,21 +540,57 @@ int PlannerNode::spread_felt_class(int mat) {
       !(terrain_.filtered_probability >= cfg_.terrain_spread_min_probability) || prior < 0 ||
       mat <= prior || spread_mark_[grid_.index(r0, c0)] >= mat)
     return 0;
-  const double res = grid_.resolution_m, rad = cfg_.terrain_spread_m;
-  const int k = static_cast<int>(std::ceil(rad / res)) + 1;
+  const int k = static_cast<int>(std::ceil(cfg_.terrain_spread_m / grid_.resolution_m)) + 1;
+  const int n_region = spread_region(r0, c0, k);
   int n = 0;
-  for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
-    for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c) {
-      if (std::hypot((c + 0.5) * res - x, (r + 0.5) * res - y) > rad) continue;
-      const size_t i = grid_.index(r, c);
-      spread_mark_[i] = std::max<int8_t>(spread_mark_[i], static_cast<int8_t>(mat));
-      int8_t& m = grid_.material[i];
-      if (m < 0 || m >= mat || felt_mark_[i]) continue;  // what was felt beats what is inferred
-      m = static_cast<int8_t>(mat);
-      ++n;
-    }
+  for (int q = 0; q < n_region; ++q) {
+    const size_t i = static_cast<size_t>(unit_queue_[q]);
+    spread_mark_[i] = std::max<int8_t>(spread_mark_[i], static_cast<int8_t>(mat));
+    int8_t& m = grid_.material[i];
+    if (m < 0 || m >= mat || felt_mark_[i]) continue;  // what was felt beats what is inferred
+    m = static_cast<int8_t>(mat);
+    ++n;
+  }
   n_cells_spread_ += n;
   if (n > 0) avoid_spread_region(mat, r0, c0, k);
+  return n;
+}
+
+int PlannerNode::spread_region(int r0, int c0, int k) {
+  // The disk of terrain_spread_m around the rover, or (terrain_spread_unit) the part of it that
+  // is the rover's prior material unit: a 4-connected flood fill over cells of the same prior
+  // material, breadth first through the reserved queue (no allocation; each cell enters once).
+  const double x = pose_.position_m[0], y = pose_.position_m[1];
+  const double res = grid_.resolution_m, rad = cfg_.terrain_spread_m;
+  auto inside = [&](int r, int c) {
+    return std::hypot((c + 0.5) * res - x, (r + 0.5) * res - y) <= rad;
+  };
+  int n = 0;
+  if (!cfg_.terrain_spread_unit) {
+    for (int r = std::max(0, r0 - k); r <= std::min(grid_.rows - 1, r0 + k); ++r)
+      for (int c = std::max(0, c0 - k); c <= std::min(grid_.cols - 1, c0 + k); ++c)
+        if (inside(r, c)) unit_queue_[n++] = static_cast<int32_t>(grid_.index(r, c));
+    return n;
+  }
+  if (++unit_stamp_ == 0) {  // the stamps wrapped: clear once every 2^32 fills
+    std::fill(unit_visit_.begin(), unit_visit_.end(), 0u);
+    unit_stamp_ = 1;
+  }
+  const int8_t unit = prior_material_[grid_.index(r0, c0)];
+  unit_queue_[n++] = static_cast<int32_t>(grid_.index(r0, c0));
+  unit_visit_[grid_.index(r0, c0)] = unit_stamp_;
+  constexpr int kDr[4] = {1, -1, 0, 0}, kDc[4] = {0, 0, 1, -1};
+  for (int head = 0; head < n; ++head) {
+    const int r = unit_queue_[head] / grid_.cols, c = unit_queue_[head] % grid_.cols;
+    for (int d = 0; d < 4; ++d) {
+      const int rr = r + kDr[d], cc = c + kDc[d];
+      if (rr < 0 || cc < 0 || rr >= grid_.rows || cc >= grid_.cols || !inside(rr, cc)) continue;
+      const size_t j = grid_.index(rr, cc);
+      if (unit_visit_[j] == unit_stamp_ || prior_material_[j] != unit) continue;
+      unit_visit_[j] = unit_stamp_;
+      unit_queue_[n++] = static_cast<int32_t>(j);
+    }
+  }
   return n;
 }
 

@@ -621,6 +621,63 @@ TEST(PlannerNode, TerrainReplanKeepsTheFollowedPathWhenNoNewPathIsCheaper) {
   EXPECT_EQ(node.global_path(), before);
 }
 
+namespace {
+// A gravel map with a paved lane 6 m wide along the y axis through the start (the prior: a unit the
+// imagery calls paved). Sand felt at the start spreads within `radius_m`; returns, over the cells
+// the spread turned to sand (the felt corridor excepted: it is sand either way), how many lie in the
+// lane and how many outside it.
+std::array<int64_t, 2> spread_in_and_out_of_lane(bool unit, double radius_m, const char* file) {
+  const auto& sc = small_scenario();
+  maps::Dtm d = sc.terrain.dtm;
+  const double x0 = sc.terrain.start_m[0];
+  for (int r = 0; r < d.rows; ++r)
+    for (int c = 0; c < d.cols; ++c)
+      d.material[static_cast<size_t>(r) * d.cols + c] =
+          std::abs((c + 0.5) * d.resolution_m - x0) <= 3.0 ? maps::kMaterialPaved
+                                                           : maps::kMaterialGravel;
+  maps::save_material_map(d, sc.dir + "/" + file);
+  auto cfg = small_config();
+  cfg.materials_path = sc.dir + "/" + file;
+  cfg.terrain_ahead_m = 0.0;
+  cfg.terrain_radius_m = 0.5;
+  cfg.terrain_spread_m = radius_m;
+  cfg.terrain_spread_unit = unit;
+  pp::PlannerNode node(cfg);
+  RecordingSink lcm;
+  RecordingCan can;
+  Sim sim{sc.terrain.start_m[0], sc.terrain.start_m[1], sc.terrain.start_yaw_rad};
+  drive(node, sim, lcm, can, 1);
+  const auto sand = confident_sand_bytes();
+  node.on_lcm(msgs::kTerrain, sand.data(), static_cast<int>(sand.size()), sim.t);
+  drive(node, sim, lcm, can, 1);
+  const auto& g = node.grid();
+  std::array<int64_t, 2> n{0, 0};
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c) {
+      const size_t i = g.index(r, c);
+      if (g.material[i] != maps::kMaterialSand || node.prior_material()[i] == maps::kMaterialSand)
+        continue;
+      const double dx = (c + 0.5) * g.resolution_m - sim.x, dy = (r + 0.5) * g.resolution_m - sim.y;
+      if (std::hypot(dx, dy) <= 1.5) continue;  // the felt corridor, under the rover
+      ++n[node.prior_material()[i] == maps::kMaterialPaved ? 0 : 1];
+    }
+  return n;
+}
+}  // namespace
+
+// terrain_spread_unit: sand felt in a lane the prior calls paved applies to the lane (the prior's
+// material unit under the rover) as far as the radius, never to the gravel beside it, which the
+// disk of the same radius softens too. The lane is longer than the radius: the unit reaches it.
+TEST(PlannerNode, FeltSandSpreadsOverThePriorUnitUnderTheRoverNotTheGroundBesideIt) {
+  const auto unit = spread_in_and_out_of_lane(true, 20.0, "lane_unit.tif");
+  const auto disk = spread_in_and_out_of_lane(false, 20.0, "lane_disk.tif");
+  EXPECT_GT(unit[0], 0);
+  EXPECT_EQ(unit[1], 0) << "gravel cells beside the lane took the felt sand";
+  EXPECT_GT(disk[1], 0) << "the disk did not reach the gravel beside the lane (no control)";
+  // Along the lane the unit reaches as far as the radius: the lane part of the disk is the unit's.
+  EXPECT_EQ(unit[0], disk[0]);
+}
+
 // A confident class that sinks less than terrain_avoid_sinkage_mm (as gravel's 1.7 mm against the
 // shipped 5 mm in world.yaml) softens the map (felt and spread cells) but forces no map-error
 // replan: by that parameter it is not worth a detour. Sand on the same node, same place, does (the

@@ -14,13 +14,20 @@
 //  - the felt cells: under the rover and terrain_ahead_m ahead, terrain_radius_m wide;
 //  - the region it applies to: when the temporal filter's class (posterior >=
 //    terrain_spread_min_probability) disagrees with the prior material map under the rover, the map
-//    is taken to be wrong around there: every cell within terrain_spread_m of the rover whose
-//    material is firmer than the felt one takes it, except felt cells (the firm track the rover
-//    came by stays firm: the way back out is known) (softening only: believing firm ground that
-//    is soft can bog the rover down, the converse costs a detour). A class felt inside a region it
-//    already spread to is no news (no new region). 10 m by default: about half a material unit of
-//    the synthetic map (value noise on a 25 m lattice), bounded, so one misclassified stretch
-//    repaints at most π·10² m²; driving on extends it where the class keeps being felt.
+//    is taken to be wrong around there. The region (replan.terrain_spread_unit, default): the
+//    prior map's material unit under the rover, i.e. the cells 4-connected to it through cells of
+//    the same prior material, within terrain_spread_m (80 m): imagery draws a unit's boundary
+//    better than it names its material, so a unit found wrong at one point is taken to be wrong
+//    throughout; the radius bounds what one misclassified stretch repaints (at most π·80² m² of
+//    one unit). terrain_spread_unit false: every cell within terrain_spread_m (the disk; 10 m was
+//    the default before 2026-12-23, about half a material unit of the synthetic map, value noise
+//    on a 25 m lattice). Either way only cells firmer than the felt class take it, felt cells
+//    excepted (the firm track the rover came by stays firm: the way back out is known) (softening
+//    only: believing firm ground that is soft can bog the rover down, the converse costs a
+//    detour). A class felt inside a region it already spread to is no news (no new region);
+//    driving on extends it where the class keeps being felt. Measured (README "When the map is
+//    wrong"): on climb_hidden_sand the unit at 80 m makes feedback pay on seeds 1-3 where the disk
+//    (10, 40, 80 m) and the unit at 10 or 40 m do not.
 // With terrain_avoid_sinkage_mm > 0, spread cells whose class sinks at least that much (the
 // sinkage service, level ground) are candidates for avoidance: at the next global plan (whatever
 // asked for it) the planner decides, with its own cost function, whether to avoid or to cross
@@ -112,7 +119,8 @@ struct PlannerNodeConfig {
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
   bool terrain_feedback = true;                 // false: terrain classes never change the map
-  double terrain_spread_m = 10.0;               // region a disagreeing felt class applies to
+  double terrain_spread_m = 80.0;               // region a disagreeing felt class applies to
+  bool terrain_spread_unit = true;   // true: that region is the prior's material unit within it
   double terrain_spread_min_probability = 0.8;  // filtered-class posterior needed to spread
   double terrain_avoid_sinkage_mm = 5.0;  // > 0: spread cells sinking this much become obstacles
   int stuck_cycles_replan = 30;           // local planner without a path this many cycles -> replan
@@ -192,6 +200,7 @@ class PlannerNode final : public core::Node {
   bool apply_terrain_class();
   void paint_felt_corridor(int mat);
   int spread_felt_class(int mat);
+  int spread_region(int r0, int c0, int k);  // fills unit_queue_ with the region's cells
   void avoid_spread_region(int mat, int r0, int c0, int k);
   bool undo_avoided_regions();  // false: none to give back
   // The avoid-or-cross decision over the pending candidate cells (header comment): leaves the
@@ -223,6 +232,9 @@ class PlannerNode final : public core::Node {
   char felt_detail_[160] = {};             // what the last terrain class changed (status detail)
   std::vector<int8_t> spread_mark_;        // softest class spread to each cell so far (-1 none)
   std::vector<uint8_t> felt_mark_;         // 1 = a felt cell (the spread never overrides it)
+  std::vector<int32_t> unit_queue_;        // flood fill of terrain_spread_unit (reserved: cells)
+  std::vector<uint32_t> unit_visit_;       // cell visited by the fill whose stamp it holds
+  uint32_t unit_stamp_ = 0;
   maps::ClearanceTransform clearance_ws_;  // clearance after obstacle changes, no allocation
   std::vector<uint8_t> soft_obstacle_;     // 1: an avoided sand region made the cell an obstacle
                                            // (2: tentatively, during the avoid-or-cross decision)
