@@ -26,9 +26,10 @@ World load_world(const std::string& path) {
   World w;
   w.source = path;
   w.gravity_m_s2 = r.get_double("gravity_m_s2", 0.1, 30.0);
-  w.geometry_file = resolve_resource(r.get_string("geometry_file"),
-                                     std::filesystem::path(path).parent_path().string(),
-                                     path + ": parameter '" + r.full_key("geometry_file") + "'");
+  w.geometry_file =
+      resolve_resource(r.get_string("geometry_file"),
+                       std::filesystem::path(r.source_of("geometry_file")).parent_path().string(),
+                       path + ": parameter '" + r.full_key("geometry_file") + "'");
   {
     ParamReader v = r.child("vehicle");
     w.vehicle.mass_kg = v.get_double("mass_kg", 1.0, 1e5);

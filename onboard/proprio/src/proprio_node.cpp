@@ -32,9 +32,10 @@ ProprioConfig read_proprio_params(core::ParamReader& p) {
   // A named model must exist (beside this file, else in the share folder): a wrong path is an
   // error at start, never a silent UNKNOWN. No model_file at all: windows are UNKNOWN (no model).
   if (p.has("model_file"))
-    c.model_path = core::resolve_resource(p.get_string("model_file"),
-                                          std::filesystem::path(p.source()).parent_path().string(),
-                                          p.source() + ": " + p.full_key("model_file"));
+    c.model_path = core::resolve_resource(
+        p.get_string("model_file"),
+        std::filesystem::path(p.source_of("model_file")).parent_path().string(),
+        p.source() + ": " + p.full_key("model_file"));
   c.require_model = p.get_bool("require_model", false);
   core::ParamReader v = p.child("vehicle");
   VehicleConstants& k = c.pipeline.vehicle;

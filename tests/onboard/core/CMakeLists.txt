@@ -6,4 +6,5 @@ polibot_add_gtest(test_core_node_runner test_node_runner.cpp
   LIBS polibot_node_runner polibot_msgs_view NETNS TIMEOUT 60)
 polibot_add_gtest(test_core_world test_world.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_params_hostile test_params_hostile.cpp LIBS polibot_core)
+polibot_add_gtest(test_core_params_overlay test_params_overlay.cpp LIBS polibot_core)
 polibot_add_gtest(test_core_output_queue test_output_queue.cpp LIBS polibot_node_runner)

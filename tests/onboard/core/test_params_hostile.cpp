@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "polibot/core/params.hpp"
 
@@ -52,5 +54,25 @@ TEST(ParamsHostile, PathKeyNamingAMissingFileNamesTheKey) {
     FAIL() << "missing key accepted";
   } catch (const ParamError& e) {
     EXPECT_NE(std::string(e.what()).find("'map.dtm': missing"), std::string::npos) << e.what();
+  }
+}
+
+// Overlays (`base:`): a base that is no regular file (a folder, a device that never ends), an
+// empty or null base and a base that names the overlay itself are errors, never a hang.
+TEST(ParamsHostile, BaseThatIsNotARegularFileIsAnError) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::TempDir()) / "params_hostile_base";
+  std::filesystem::create_directories(dir / "folder.yaml");
+  const std::vector<std::string> bases = {"folder.yaml", "/dev/zero", "/dev/null",   "''",
+                                          "~",           "{a: 1}",    "overlay.yaml"};
+  for (const std::string& b : bases) {
+    std::ofstream(dir / "overlay.yaml") << "base: " << b << "\nx: 1\n";
+    try {
+      ParamReader::from_file((dir / "overlay.yaml").string());
+      FAIL() << "base " << b << " accepted";
+    } catch (const ParamError& e) {
+      EXPECT_NE(std::string(e.what()).find((dir / "overlay.yaml").string()), std::string::npos)
+          << e.what();
+    }
   }
 }
