@@ -16,6 +16,9 @@
 //               the default scheduler where it is not permitted)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //                        [--png-dir DIR | --no-png]   (default: PNGs next to the JSON)
+//   polibot-sim --scenario FILE|NAME --print-planner-params | --print-terrain-files
+//               (no run: the scenario's planner_params, absolute, or an empty line; the dtm
+//               terrain's dtm_file and material_file, one line each, for bash tools; exit 0)
 //
 // realtime: paced to the wall clock (x speed-factor); lockstep: as fast as possible, deterministic
 // when the commands come from the scenario's scripted profile (same scenario + seed -> the same
@@ -117,6 +120,11 @@ int usage() {
       "                   [--silence-can NODE:FROM_S:DURATION_S] [--patch-keyframe-s S]\n"
       "                   [--output-queue-kib K]   (realtime sends off the step thread; 0: in it)\n"
       "                   [--rt-priority P]   (SCHED_FIFO priority of the stepping thread)\n"
+      "       polibot-sim --scenario FILE|NAME --print-planner-params   (the scenario's\n"
+      "                   planner_params as an absolute path, or an empty line; no run)\n"
+      "       polibot-sim --scenario FILE|NAME --print-terrain-files   (two lines: the dtm\n"
+      "                   terrain's dtm_file and material_file, absolute or "
+      "${POLIBOT_MAP_DIR}/...)\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n"
       "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n");
   return 2;
@@ -176,6 +184,7 @@ struct RunArgs {
   double patch_keyframe_s = -1.0;  // < 0: the params file's
   double output_queue_kib = 8192;  // realtime output ring; 0: send inside the step
   double rt_priority = 0;          // SCHED_FIFO priority of the stepping thread; 0: default
+  bool print_planner_params = false, print_terrain_files = false;  // print and exit (no run)
 };
 
 // false: unknown flag (usage).
@@ -226,6 +235,10 @@ bool parse_run_args(int argc, char** argv, RunArgs& r) {
       r.output_queue_kib = number_arg(a, next());
     else if (a == "--rt-priority")
       r.rt_priority = number_arg(a, next());
+    else if (a == "--print-planner-params")
+      r.print_planner_params = true;
+    else if (a == "--print-terrain-files")
+      r.print_terrain_files = true;
     else
       return false;
   }
@@ -410,6 +423,13 @@ int main(int argc, char** argv) try {
     scenario_path = polibot::core::find_share("scenarios/" + scenario_path + ".yaml");
   if (params_path.empty()) params_path = polibot::sim::default_params_path();
   polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario_path, args.world_path);
+  // For bash tools (make_stack.sh): what the scenario says about its site, no simulation.
+  if (args.print_planner_params || args.print_terrain_files) {
+    if (args.print_planner_params) std::printf("%s\n", sc.planner_params_path.c_str());
+    if (args.print_terrain_files)
+      std::printf("%s\n%s\n", sc.site_dtm_file.c_str(), sc.site_material_file.c_str());
+    return 0;
+  }
   if (args.duration > 0) sc.duration_s = args.duration;
   polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
   if (args.patch_keyframe_s >= 0) params.patch_keyframe_s = args.patch_keyframe_s;

@@ -1,6 +1,7 @@
 #include "polibot/sim/scenario.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "polibot/core/resources.hpp"
 #include "polibot/core/world.hpp"
@@ -91,6 +92,20 @@ void read_materials(core::ParamReader& r, MaterialProps* materials) {
   mats.finish();
 }
 
+// The site's map files of a dtm terrain (Scenario::site_dtm_file). Reads without finish(): the
+// terrain mapping is checked in full by Terrain::from_params.
+void read_site_map_files(core::ParamReader t, Scenario& s) {
+  if (!t.has("type") || t.get_string("type") != "dtm") return;
+  auto site_path = [&t](const std::string& key) -> std::string {
+    if (!t.has(key)) return "";
+    const std::string p = t.get_string(key);
+    if (p.empty() || p.rfind("${POLIBOT_MAP_DIR}", 0) == 0) return p;
+    return std::filesystem::absolute(t.get_path(key)).lexically_normal();
+  };
+  s.site_dtm_file = site_path("dtm_file");
+  s.site_material_file = site_path("material_file");
+}
+
 }  // namespace
 
 SimParams load_sim_params(const std::string& path) {
@@ -174,8 +189,11 @@ Scenario load_scenario(const std::string& path, const std::string& world_path) {
         throw core::ParamError(c.full_key("t_s") + ": must be non-decreasing");
     c.finish();
   }
+  if (r.has("planner_params"))
+    s.planner_params_path =
+        std::filesystem::absolute(r.get_existing_path("planner_params")).lexically_normal();
   if (!r.has("terrain")) throw core::ParamError(path + ": terrain: required mapping");
-  r.child("terrain");  // marked read here; Terrain::from_params checks its keys when built
+  read_site_map_files(r.child("terrain"), s);  // Terrain::from_params checks all keys when built
   const auto slash = path.find_last_of('/');
   s.terrain_base = slash == std::string::npos ? "." : path.substr(0, slash);
   r.finish();

@@ -15,3 +15,6 @@ add_dependencies(test_sim_bus polibot-sim)
 polibot_add_script_test(test_sim_signal_stop
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_signal_stop.sh
   TIMEOUT 60)
+polibot_add_script_test(test_sim_cli_site_params
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/site_params.sh
+  TIMEOUT 60)

@@ -380,3 +380,29 @@ TEST(SimParams, HeaderDefaultsEqualTheShippedYaml) {
 #undef POLIBOT_EXPECT_SAME
 #undef POLIBOT_EXPECT_SAME_V
 }
+
+// A scenario that brings its site: planner_params resolved against the scenario file (absolute),
+// "" when absent, a missing file an error naming the key; the dtm terrain's map files as the
+// site's tools see them (relative -> the scenario's folder, ${POLIBOT_MAP_DIR} kept).
+TEST(Scenario, PlannerParamsAndSiteMapFiles) {
+  const std::string fixtures = POLIBOT_SOURCE_DIR "/tests/fixtures/site/";
+  const sim::Scenario flat = sim::load_scenario(fixtures + "site_flat.yaml");
+  EXPECT_EQ(flat.planner_params_path, fixtures + "planner_site.yaml");
+  EXPECT_EQ(flat.site_dtm_file, "");
+  EXPECT_EQ(sim::load_scenario(kScenarios + "flat.yaml").planner_params_path, "");
+  const sim::Scenario dtm = sim::load_scenario(fixtures + "site_dtm.yaml");
+  EXPECT_EQ(dtm.planner_params_path, "");
+  EXPECT_EQ(dtm.site_dtm_file, fixtures + "maps/site_dtm.tif");
+  EXPECT_EQ(dtm.site_material_file, "${POLIBOT_MAP_DIR}/site_materials.tif");
+
+  const std::string bad = testing::TempDir() + "scenario_bad_planner_params.yaml";
+  std::ofstream(bad) << "name: bad\nduration_s: 1\nstart: {}\nplanner_params: none.yaml\n"
+                        "terrain: {type: flat}\n";
+  try {
+    sim::load_scenario(bad);
+    FAIL() << "missing planner_params file accepted";
+  } catch (const core::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("parameter 'planner_params'"), std::string::npos)
+        << e.what();
+  }
+}

@@ -70,6 +70,16 @@ struct Scenario {
   CommandProfile commands;
   std::string terrain_base;  // folder of the scenario file (the terrain mapping is re-read
                              // from `source` when the terrain is built)
+  // `planner_params: FILE` (optional; "" when absent): the planner parameters (the site's prior
+  // map, material map and goal) a stack running this scenario uses unless the user gives their
+  // own. Resolved relative to the scenario file, must exist; absolute. The simulator itself does
+  // nothing with it: the tools (make_stack.sh, polibot-closedloop, polibot-campaign) read it.
+  std::string planner_params_path;
+  // The `terrain:` dtm_file / material_file of a `type: dtm` terrain as the site's tools see them
+  // (e.g. the demo monitor's --dtm / --materials): a relative path made absolute against the
+  // scenario's folder, a "${POLIBOT_MAP_DIR}/..." path kept verbatim (the caller knows its map
+  // folder). "" for other terrain types or when absent. Not what the simulator loads (Terrain).
+  std::string site_dtm_file, site_material_file;
 };
 
 SimParams load_sim_params(const std::string& path);
