@@ -2,6 +2,8 @@
 //
 //   polibot-closedloop --scenario FILE --out DIR [--sim-params FILE] [--proprio-params FILE]
 //                      [--suspension-params FILE] [--planner-params FILE] [--world FILE]
+//                      (--planner-params default: the scenario's planner_params, else the
+//                      planner.yaml of the config folder)
 //                      [--timeout-sim S]
 //                      [--after-finish S] [--candump 0|1] [--log all|monitor]
 //                      [--localization sim|odometry] [--odometry-params FILE]
@@ -256,6 +258,9 @@ int main(int argc, char** argv) try {
   std::filesystem::create_directories(o.out_dir);
   const double wall0 = wall_s(), init0 = thread_cpu_s();
   polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario, o.world);
+  // A scenario that brings its site (planner_params: its prior map and goal) runs with them
+  // unless --planner-params says otherwise; neither: the planner's default file.
+  if (o.params[2].empty()) o.params[2] = sc.planner_params_path;
   // The run ends on the planner's verdict or the time limit, never on the scenario's duration.
   sc.duration_s = o.timeout_sim_s;
   polibot::sim::SimParams sp = polibot::sim::load_sim_params(o.sim_params);

@@ -5,7 +5,14 @@ then the side-by-side table of what each run cost, from each run's summary.json 
 monitor: simulator truth and the motor energy it integrates from the run's candump).
 
   tools/campaign/feedback_ab.py --build-dir build --out DIR [--seeds 1 2 3 4] [--workers 2]
-                                [--timeout-sim S] [--scenario FILE] [--report-only]
+                                [--timeout-sim S] [--scenario FILE] [--campaign FILE_OR_NAME]
+                                [--report-only]
+
+--campaign: the A/B's campaign file (default terrain_feedback_ab, shipped); a name without a
+folder is looked up as NAME.yaml in tools/campaign/campaigns/, then in share/polibot/campaigns/
+of the build. It must vary planner.replan.terrain_feedback over true and false. A scenario that
+brings its site (planner_params) runs with its own planner parameters unless the campaign sets
+files.planner (polibot-campaign).
 
 Writes DIR/ab.json and DIR/ab.md (the table; also printed). Exit code 0 when every run finished,
 1 when a run failed (its reason is in the table), 2 on bad usage. Whether the goal of the issue is
@@ -35,20 +42,42 @@ def find_campaign_tool(build):
     raise SystemExit(f"feedback_ab: polibot-campaign not found in {build}/bin")
 
 
+def find_campaign(name, build):
+    """A campaign file: an existing path as given, else NAME(.yaml) in the source tree's
+    campaigns/ or the build's (or install's) share/polibot/campaigns/."""
+    if os.path.isfile(name):
+        return os.path.realpath(name)
+    if os.sep not in name:
+        file = name if name.endswith(".yaml") else name + ".yaml"
+        for d in (os.path.join(HERE, "campaigns"),
+                  os.path.join(build, "share", "polibot", "campaigns")):
+            if os.path.isfile(os.path.join(d, file)):
+                return os.path.join(d, file)
+    raise SystemExit(f"feedback_ab: campaign {name} not found (a file, or a name in "
+                     f"{os.path.join(HERE, 'campaigns')} or {build}/share/polibot/campaigns)")
+
+
 def write_campaign(args):
+    """The campaign with this A/B's seeds (and timeout, scenario) in DIR. Its files: that exist
+    relative to the original campaign's folder are made absolute (the copy lives elsewhere)."""
     import yaml
-    src = os.path.join(HERE, "campaigns", "terrain_feedback_ab.yaml")
-    if not os.path.exists(src):  # installed: share/polibot/campaigns
-        src = os.path.join(args.build_dir, "share", "polibot", "campaigns", "terrain_feedback_ab.yaml")
+    src = find_campaign(args.campaign, args.build_dir)
     with open(src) as f:
         c = yaml.safe_load(f)
+    if not isinstance(c, dict):
+        raise SystemExit(f"feedback_ab: {src}: not a campaign (a mapping)")
+    files = c.setdefault("files", {})
+    for key, rel in list(files.items()):
+        cand = os.path.join(os.path.dirname(src), str(rel))
+        if not os.path.isabs(str(rel)) and os.path.exists(cand):
+            files[key] = os.path.realpath(cand)
     c["seeds"] = [int(s) for s in args.seeds]
     if args.timeout_sim:
         c["timeout_sim_s"] = float(args.timeout_sim)
     if args.scenario:
-        c["files"]["scenario"] = os.path.abspath(args.scenario)
+        files["scenario"] = os.path.abspath(args.scenario)
     os.makedirs(args.out, exist_ok=True)
-    path = os.path.join(args.out, "terrain_feedback_ab.yaml")
+    path = os.path.join(args.out, os.path.basename(src))
     with open(path, "w") as f:
         yaml.safe_dump(c, f, sort_keys=False)
     return path
@@ -136,6 +165,8 @@ def main(argv):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--timeout-sim", type=float, default=0)
     ap.add_argument("--scenario", default="")
+    ap.add_argument("--campaign", default="terrain_feedback_ab",
+                    help="campaign file or name (default: the shipped terrain_feedback_ab)")
     ap.add_argument("--report-only", action="store_true", help="only the table of DIR")
     args = ap.parse_args(argv)
     tool = find_campaign_tool(args.build_dir)

@@ -9,6 +9,9 @@
   polibot-campaign manifest DIR                               DIR/manifest.txt for polibot-terrain
   polibot-campaign run-one DIR RUN_ID                         one run (what every backend calls)
   polibot-campaign run-task DIR --list FILE --index I         one Slurm array task
+  polibot-campaign params FILE [--get KEY.PATH]               a parameter file with its `base:`
+                          chain merged (as the processes read it), as YAML; --get: one value
+                          (JSON, a string as is)
 
 Common options: --build-dir B (the tree with bin/, etc/polibot/ and share/polibot/: a build tree
 or an install prefix; default: the folder above this program). Base files come from there: the
@@ -223,28 +226,133 @@ def absolutize(doc, base_dir):
     return doc
 
 
+MAX_BASE_DEPTH = 8  # as ParamReader (polibot/core/params.hpp)
+
+
+def resolve_base(spec, overlay_path):
+    """`base: FILE` of an overlay: absolute as given; relative: beside the overlay, then in the
+    config folder, then in the share folder (ParamReader::from_file's order)."""
+    if not isinstance(spec, str) or not spec:
+        raise CampaignError(f"{overlay_path}: parameter 'base': expected a parameter file name")
+    if os.path.isabs(spec):
+        cands = [spec]
+    else:
+        cands = [os.path.join(os.path.dirname(overlay_path), spec)]
+        for kind in ("config", "share"):
+            try:
+                cands.append(os.path.join(layout_dir(kind), spec))
+            except CampaignError:  # no such folder: not a candidate
+                pass
+    for cand in cands:
+        if os.path.isfile(cand):
+            return os.path.normpath(cand)
+    raise CampaignError(f"{overlay_path}: base '{spec}' not found (looked in "
+                        f"{', '.join(os.path.normpath(x) for x in cands)})")
+
+
+def deep_merge(base, overlay):
+    """Mappings merge key by key, recursively; anything else in the overlay replaces."""
+    out = dict(base)
+    for k, v in overlay.items():
+        out[k] = deep_merge(out[k], v) if isinstance(out.get(k), dict) and isinstance(
+            v, dict) else v
+    return out
+
+
+def load_params_doc(path, chain=()):
+    """A parameter file with its `base:` chain merged under it, as ParamReader::from_file reads
+    it (same lookup, merge, depth limit, cycle check). Each file's relative file references are
+    made absolute against its own folder first (absolutize), so the merged document is valid
+    anywhere, e.g. as a copy in a run folder."""
+    if any(os.path.realpath(c) == os.path.realpath(path) for c in chain):
+        raise CampaignError(f"{chain[0]}: base files form a cycle: "
+                            f"{' -> '.join(list(chain) + [path])}")
+    if len(chain) > MAX_BASE_DEPTH:
+        raise CampaignError(f"{chain[0]}: more than {MAX_BASE_DEPTH} nested base files: "
+                            f"{' -> '.join(list(chain) + [path])}")
+    try:
+        with open(path) as f:
+            doc = yaml.safe_load(f)
+    except (OSError, yaml.YAMLError) as e:
+        raise CampaignError(f"{path}: {e}")
+    if not isinstance(doc, dict):
+        raise CampaignError(f"{path}: top level must be a mapping of key: value")
+    spec = doc.pop("base", None)
+    doc = absolutize(doc, os.path.dirname(os.path.realpath(path)))
+    if spec is None:
+        return doc
+    return deep_merge(load_params_doc(resolve_base(spec, path), chain + (path,)), doc)
+
+
+def site_paths(scenario, scenario_dir):
+    """A scenario's own references made absolute against its folder: planner_params (must exist)
+    and the dtm terrain's dtm_file / material_file (a "${POLIBOT_MAP_DIR}/..." path stays: the
+    simulator expands it per run). The run folder's copy then names the same files."""
+    pp = scenario.get("planner_params")
+    if pp is not None:
+        pp = str(pp) if os.path.isabs(str(pp)) else os.path.join(scenario_dir, str(pp))
+        if not os.path.isfile(pp):
+            raise CampaignError(f"scenario: parameter 'planner_params': '{pp}' does not exist")
+        scenario["planner_params"] = os.path.normpath(pp)
+    terrain = scenario.get("terrain")
+    if isinstance(terrain, dict) and terrain.get("type") == "dtm":
+        for key in ("dtm_file", "material_file"):
+            v = terrain.get(key)
+            if isinstance(v, str) and v and not v.startswith(("/", "$")):
+                terrain[key] = os.path.normpath(os.path.join(scenario_dir, v))
+    return scenario
+
+
+def site_map_files(scenario, maps):
+    """(dtm, materials) of the scenario's dtm terrain for the demo monitor, "${POLIBOT_MAP_DIR}"
+    expanded to this run's map folder `maps` (None: not a dtm terrain / no material file)."""
+    terrain = scenario.get("terrain")
+    if not isinstance(terrain, dict) or terrain.get("type") != "dtm":
+        return None, None
+    out = []
+    for key in ("dtm_file", "material_file"):
+        v = terrain.get(key)
+        if isinstance(v, str) and v.startswith("${POLIBOT_MAP_DIR}"):
+            v = maps + v[len("${POLIBOT_MAP_DIR}"):]
+        out.append(v or None)
+    return tuple(out)
+
+
+def base_file(c, key, docs):
+    """The file a run's `key` document starts from: the campaign's files.KEY (absolute, or
+    relative to the campaign file, then share, config); for the planner without one, the
+    scenario's planner_params; else the default of the build/install layout. Second value: it is
+    a site's file (the run folder gets its merged copy)."""
+    if key in c["files"]:
+        rel = c["files"][key]
+        cands = [rel] if os.path.isabs(rel) else [
+            os.path.join(c["_dir"], rel), os.path.join(layout_dir("share"), rel),
+            os.path.join(layout_dir("config"), rel)]
+        return next((p for p in cands if os.path.exists(p)), cands[0]), False
+    if key == "planner" and docs["scenario"].get("planner_params"):
+        return docs["scenario"]["planner_params"], True
+    kind, rel = DEFAULT_FILES[key]
+    return os.path.join(layout_dir(kind), rel), False
+
+
 def apply_params(c, src, params):
-    """Base files (campaign `files:` or the defaults) with the run's parameters applied.
+    """Base files (campaign `files:`, the scenario's planner_params, or the defaults; `base:`
+    chains merged) with the run's parameters applied.
     Aliases: seed -> scenario.seed; map_seed -> scenario.terrain.mars_seed and
     planner.map.synthetic_seed (the simulator and the planner must load the same map);
-    payload_kg -> sim.vehicle.total_mass_kg += payload. Other names are FILE.dotted.key."""
-    docs = {}
-    for key in FILE_KEYS:
-        if key in c["files"]:  # absolute, or relative to the campaign file, then share, config
-            rel = c["files"][key]
-            cands = [rel] if os.path.isabs(rel) else [
-                os.path.join(c["_dir"], rel), os.path.join(layout_dir("share"), rel),
-                os.path.join(layout_dir("config"), rel)]
-            path = next((p for p in cands if os.path.exists(p)), cands[0])
-        else:
-            kind, rel = DEFAULT_FILES[key]
-            path = os.path.join(layout_dir(kind), rel)
+    payload_kg -> sim.vehicle.total_mass_kg += payload. Other names are FILE.dotted.key.
+    A planner from the scenario's planner_params counts as touched (written to the run folder)."""
+    docs, touched = {}, set()
+    for key in FILE_KEYS:  # scenario first: the planner may come from it
+        path, from_site = base_file(c, key, docs)
         try:
-            with open(path) as f:
-                docs[key] = absolutize(yaml.safe_load(f), os.path.dirname(os.path.realpath(path)))
-        except (OSError, yaml.YAMLError) as e:
+            docs[key] = load_params_doc(path)
+        except CampaignError as e:
             raise CampaignError(f"files.{key}: {e}")
-    touched = set()
+        if key == "scenario":
+            site_paths(docs[key], os.path.dirname(os.path.realpath(path)))
+        if from_site:
+            touched.add(key)
     for name, value in sorted(params.items()):
         if c["engine"] == "command":
             continue  # command campaigns only substitute {name} into the command line
@@ -281,6 +389,8 @@ def write_run_files(c, src, run, run_dir):
                 yaml.safe_dump(docs[key], f, sort_keys=False)
     with open(os.path.join(run_dir, "params.json"), "w") as f:
         json.dump({"id": run["id"], "params": run["params"]}, f, indent=1, sort_keys=True)
+    # The demo monitor scores on the site's own map (engine_commands).
+    files["monitor_maps"] = site_map_files(docs["scenario"], os.path.join(run_dir, "maps"))
     return files, touched
 
 
@@ -316,9 +426,7 @@ def tail(path, n=6):
 def engine_commands(c, build, src, run, run_dir, files, touched):
     """The command lines of one run (each: argv list)."""
     bin_dir = os.path.join(build, "bin")
-    maps = os.path.join(run_dir, "maps")
-    dtm = os.path.join(maps, "mars_default_dtm.tif")
-    mats = os.path.join(maps, "mars_default_materials.tif")
+    dtm, mats = files.get("monitor_maps") or (None, None)
     timeout_sim = str(c["timeout_sim_s"])
     if c["engine"] == "lockstep":
         cl = [os.path.join(bin_dir, "polibot-closedloop"), "--scenario", files["scenario"],
@@ -331,8 +439,10 @@ def engine_commands(c, build, src, run, run_dir, files, touched):
             if key in files:
                 cl += [flag, files[key]]
         mon = [os.path.join(bin_dir, "polibot-demo-monitor"), "--lcm-log",
-               os.path.join(run_dir, "polibot.lcmlog"), "--out", run_dir, "--dtm", dtm,
-               "--materials", mats, "--timeout-sim", timeout_sim]
+               os.path.join(run_dir, "polibot.lcmlog"), "--out", run_dir,
+               "--timeout-sim", timeout_sim]
+        if dtm:  # not a dtm terrain: the monitor scores without a map
+            mon += ["--dtm", dtm] + (["--materials", mats] if mats else [])
         if "candump" in c["logs"]:  # motor energy from the motor-controller frames
             mon += ["--candump", os.path.join(run_dir, "can.log")]
         return [cl, mon]
@@ -800,6 +910,21 @@ def manifest(out_dir):
     print(f"[campaign] {len(lines)} runs in {path} (polibot-terrain dataset --manifest {path})")
 
 
+def print_params(path, dotted):
+    """`polibot-campaign params`: for bash tools (make_stack.sh checks a planner file's
+    replan.terrain_feedback through its base chain) and for a look at what an overlay amounts to."""
+    doc = load_params_doc(path)
+    if not dotted:
+        yaml.safe_dump(doc, sys.stdout, sort_keys=False)
+        return
+    node = doc
+    for k in dotted.split("."):
+        if not isinstance(node, dict) or k not in node:
+            raise CampaignError(f"{path}: no key '{dotted}'")
+        node = node[k]
+    print(node if isinstance(node, str) else json.dumps(node))  # true / 0.4 / [1, 2] / {...}
+
+
 # ----------------------------------------------------------------------------------------------
 # Command line
 
@@ -831,8 +956,15 @@ def main(argv):
     s.add_argument("dir")
     s.add_argument("--list", required=True)
     s.add_argument("--index", type=int, required=True)
+    s = sub.add_parser("params")
+    s.add_argument("file")
+    s.add_argument("--get", help="dotted key; prints its value (YAML), exit 2 when absent")
     args = ap.parse_args(argv)
     try:
+        if args.cmd == "params":  # no bin/ needed: bases resolve in the layout's folders
+            BUILD = os.path.realpath(args.build_dir or DEFAULT_BUILD or "build")
+            print_params(args.file, args.get)
+            return 0
         if args.cmd in ("status", "report"):
             out_dir = os.path.realpath(args.dir)
             if args.cmd == "report":

@@ -22,21 +22,14 @@ echo "[demo] CAN transport: $can (SocketCAN needs AF_CAN + vcan0; this kernel: $
 # stack on the simulator's noisy pose instead.
 # Scenario: SCENARIO=name (a file of the share folder's scenarios/, default mars_default), e.g.
 # `make demo SCENARIO=mars_hidden_sand` (the prior map is wrong: sand the map calls gravel/bedrock,
-# issue 19). FEEDBACK=off runs the planner with replan.terrain_feedback false (the A/B's B side).
+# issue 19). A scenario with planner_params brings its own prior map and goal (make_stack.sh).
+# FEEDBACK=off runs the planner with replan.terrain_feedback false (the A/B's B side).
 scenario="${SCENARIO:-mars_default}"
 extra=()
 case "${FEEDBACK:-on}" in
-  on) ;;
-  off)
-    pl=""
-    for d in "${POLIBOT_CONFIG_DIR:-}" "$B/etc/polibot" "$here/../../../etc/polibot" /etc/polibot; do
-      [ -n "$d" ] && [ -f "$d/planner.yaml" ] && { pl="$d/planner.yaml"; break; }
-    done
-    [ -n "$pl" ] || { echo "[demo] planner.yaml not found in the config folders" >&2; exit 2; }
-    grep -q "^  terrain_feedback: true" "$pl" || { echo "[demo] $pl has no replan.terrain_feedback key" >&2; exit 2; }
-    sed 's/^  terrain_feedback: true/  terrain_feedback: false/' "$pl" > "$OUT/planner.yaml"
-    # relative paths in the copied file stay valid: none are used by the default map
-    extra+=("planner_params=$OUT/planner.yaml") ;;
+  # off: make_stack.sh writes an overlay of the planner parameters in use (the scenario's
+  # planner_params, else planner.yaml of the config folder) with replan.terrain_feedback false.
+  on|off) extra+=("terrain_feedback=${FEEDBACK:-on}") ;;
   *) echo "[demo] FEEDBACK must be on or off" >&2; exit 2 ;;
 esac
 echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"

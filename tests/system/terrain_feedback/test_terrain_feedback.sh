@@ -16,14 +16,19 @@ else tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT; fi
 fail() { echo "FAIL: $*"; exit 1; }
 sim_s="${FEEDBACK_SIM_S:-120}"
 
-# The shipped scenario with the start moved onto the prior path ~20 m before the sand.
-sed 's/^start: {from_terrain: true}/start: {x_m: 154.8, y_m: 35.3, yaw_deg: 52.0}/' \
+# The shipped scenario with the start moved onto the prior path ~20 m before the sand: an overlay
+# of it (params.hpp `base:`), so its own relative paths stay valid.
+printf 'base: "%s"\nstart: {from_terrain: false, x_m: 154.8, y_m: 35.3, yaw_deg: 52.0}\n' \
   "$S/sim/scenarios/mars_hidden_sand.yaml" > "$tmp/scenario.yaml"
-grep -q "x_m: 154.8" "$tmp/scenario.yaml" || fail "could not set the start in the scenario"
-pl="$B/etc/polibot/planner.yaml"
-grep -q "^  terrain_feedback: true" "$pl" || fail "$pl has no replan.terrain_feedback: true"
-cp "$pl" "$tmp/planner_on.yaml"
-sed 's/^  terrain_feedback: true/  terrain_feedback: false/' "$pl" > "$tmp/planner_off.yaml"
+# On: the planner parameters the site runs with (its planner_params, else planner.yaml); off: the
+# same with replan.terrain_feedback false, an overlay (no edited copy).
+pl="$("$B/bin/polibot-sim" --scenario "$tmp/scenario.yaml" --print-planner-params)" ||
+  fail "cannot read the scenario overlay"
+[ -n "$pl" ] || pl="$B/etc/polibot/planner.yaml"
+fb="$("$B/bin/polibot-campaign" params "$pl" --get replan.terrain_feedback)" || fb="absent"
+[ "$fb" = true ] || fail "$pl: replan.terrain_feedback is $fb, not true"
+printf 'base: "%s"\n' "$pl" > "$tmp/planner_on.yaml"
+printf 'base: "%s"\nreplan: {terrain_feedback: false}\n' "$pl" > "$tmp/planner_off.yaml"
 
 run() {  # $1 = on|off
   mkdir -p "$tmp/$1"
