@@ -11,7 +11,8 @@
 //   config: $POLIBOT_CONFIG_DIR, <exe>/../etc/polibot, <exe>/../../etc/polibot (/usr/bin -> /etc)
 //   data:   $POLIBOT_SHARE_DIR,   <exe>/../share/polibot
 // A path named in a params file is resolved by resolve_resource(): absolute as given; relative:
-// first beside the params file, then under the share folder. Every function throws
+// first beside the params file (of an overlay, the file that gave the value:
+// ParamReader::source_of), then under the share folder. Every function throws
 // std::runtime_error naming each place it looked when nothing is found (init-time only: these
 // touch the filesystem and allocate, never call them from a real-time step).
 #include <string>
