@@ -624,8 +624,8 @@ TEST(PlannerNode, TerrainReplanKeepsTheFollowedPathWhenNoNewPathIsCheaper) {
 namespace {
 // A gravel map with a paved lane 6 m wide along the y axis through the start (the prior: a unit the
 // imagery calls paved). Sand felt at the start spreads within `radius_m`; returns, over the cells
-// the spread turned to sand (the felt corridor excepted: it is sand either way), how many lie in the
-// lane and how many outside it.
+// the spread turned to sand (the felt corridor excepted: it is sand either way), how many lie in
+// the lane and how many outside it.
 std::array<int64_t, 2> spread_in_and_out_of_lane(bool unit, double radius_m, const char* file) {
   const auto& sc = small_scenario();
   maps::Dtm d = sc.terrain.dtm;

@@ -1,1 +1,2 @@
-polibot_add_script_test(test_system_terrain_feedback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_terrain_feedback.sh TIMEOUT 400 LABELS system)
+polibot_add_script_test(test_system_terrain_feedback COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_terrain_feedback.sh mars TIMEOUT 400 LABELS system)
+polibot_add_script_test(test_system_terrain_feedback_climb COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_terrain_feedback.sh climb TIMEOUT 600 LABELS system)

@@ -118,9 +118,9 @@ struct PlannerNodeConfig {
   double terrain_ahead_m = 3.0;
   double terrain_radius_m = 1.5;
   double replan_min_interval_s = 5.0;
-  bool terrain_feedback = true;                 // false: terrain classes never change the map
-  double terrain_spread_m = 80.0;               // region a disagreeing felt class applies to
-  bool terrain_spread_unit = true;   // true: that region is the prior's material unit within it
+  bool terrain_feedback = true;     // false: terrain classes never change the map
+  double terrain_spread_m = 80.0;   // region a disagreeing felt class applies to
+  bool terrain_spread_unit = true;  // true: that region is the prior's material unit within it
   double terrain_spread_min_probability = 0.8;  // filtered-class posterior needed to spread
   double terrain_avoid_sinkage_mm = 5.0;  // > 0: spread cells sinking this much become obstacles
   int stuck_cycles_replan = 30;           // local planner without a path this many cycles -> replan
@@ -228,12 +228,12 @@ class PlannerNode final : public core::Node {
   PlannerNodeConfig cfg_;
   MonotonicUs mono_;
   PlanningGrid grid_;
-  std::vector<int8_t> prior_material_;     // the map's material layer at start (the prior)
-  char felt_detail_[160] = {};             // what the last terrain class changed (status detail)
-  std::vector<int8_t> spread_mark_;        // softest class spread to each cell so far (-1 none)
-  std::vector<uint8_t> felt_mark_;         // 1 = a felt cell (the spread never overrides it)
-  std::vector<int32_t> unit_queue_;        // flood fill of terrain_spread_unit (reserved: cells)
-  std::vector<uint32_t> unit_visit_;       // cell visited by the fill whose stamp it holds
+  std::vector<int8_t> prior_material_;  // the map's material layer at start (the prior)
+  char felt_detail_[160] = {};          // what the last terrain class changed (status detail)
+  std::vector<int8_t> spread_mark_;     // softest class spread to each cell so far (-1 none)
+  std::vector<uint8_t> felt_mark_;      // 1 = a felt cell (the spread never overrides it)
+  std::vector<int32_t> unit_queue_;     // flood fill of terrain_spread_unit (reserved: cells)
+  std::vector<uint32_t> unit_visit_;    // cell visited by the fill whose stamp it holds
   uint32_t unit_stamp_ = 0;
   maps::ClearanceTransform clearance_ws_;  // clearance after obstacle changes, no allocation
   std::vector<uint8_t> soft_obstacle_;     // 1: an avoided sand region made the cell an obstacle
