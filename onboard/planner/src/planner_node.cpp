@@ -177,8 +177,8 @@ PlannerNodeConfig read_planner_config(core::ParamReader& r, const core::World& w
     c.replan_min_interval_s = p.get_double("min_interval_s", 0.0, 600.0, 5.0);
     c.stuck_cycles_replan = static_cast<int>(p.get_int("stuck_cycles", 1, 100000, 30));
     c.terrain_feedback = p.get_bool("terrain_feedback", true);
-    c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 200.0, 80.0);
-    c.terrain_spread_unit = p.get_bool("terrain_spread_unit", true);
+    c.terrain_spread_m = p.get_double("terrain_spread_m", 0.0, 200.0, 10.0);
+    c.terrain_spread_unit = p.get_bool("terrain_spread_unit", false);
     c.terrain_spread_min_probability =
         p.get_double("terrain_spread_min_probability", 0.0, 1.0, 0.8);
     c.terrain_avoid_sinkage_mm = p.get_double("terrain_avoid_sinkage_mm", 0.0, 1000.0, 5.0);

@@ -14,20 +14,20 @@
 //  - the felt cells: under the rover and terrain_ahead_m ahead, terrain_radius_m wide;
 //  - the region it applies to: when the temporal filter's class (posterior >=
 //    terrain_spread_min_probability) disagrees with the prior material map under the rover, the map
-//    is taken to be wrong around there. The region (replan.terrain_spread_unit, default): the
-//    prior map's material unit under the rover, i.e. the cells 4-connected to it through cells of
-//    the same prior material, within terrain_spread_m (80 m): imagery draws a unit's boundary
-//    better than it names its material, so a unit found wrong at one point is taken to be wrong
-//    throughout; the radius bounds what one misclassified stretch repaints (at most π·80² m² of
-//    one unit). terrain_spread_unit false: every cell within terrain_spread_m (the disk; 10 m was
-//    the default before 2026-12-23, about half a material unit of the synthetic map, value noise
-//    on a 25 m lattice). Either way only cells firmer than the felt class take it, felt cells
-//    excepted (the firm track the rover came by stays firm: the way back out is known) (softening
-//    only: believing firm ground that is soft can bog the rover down, the converse costs a
-//    detour). A class felt inside a region it already spread to is no news (no new region);
-//    driving on extends it where the class keeps being felt. Measured (README "When the map is
-//    wrong"): on climb_hidden_sand the unit at 80 m makes feedback pay on seeds 1-3 where the disk
-//    (10, 40, 80 m) and the unit at 10 or 40 m do not.
+//    is taken to be wrong around there. The region: every cell within terrain_spread_m of the rover
+//    (the disk, default; 10 m: about half a material unit of the synthetic map, value noise on a
+//    25 m lattice, bounded, so one misclassified stretch repaints at most π·10² m²), or, with
+//    replan.terrain_spread_unit, the prior map's material unit under the rover: the cells
+//    4-connected to it through cells of the same prior material, within terrain_spread_m. That is
+//    for a prior map whose units are drawn boundaries (imagery draws a unit's boundary better than
+//    it names its material, so a unit found wrong at one point is wrong throughout); the synthetic
+//    map's units are noise, not boundaries. Either way only cells firmer than the felt class take
+//    it, felt cells excepted (the firm track the rover came by stays firm: the way back out is
+//    known) (softening only: believing firm ground that is soft can bog the rover down, the
+//    converse costs a detour). A class felt inside a region it already spread to is no news (no
+//    new region); driving on extends it where the class keeps being felt. Measured (README "When
+//    the map is wrong"): on climb_hidden_sand, whose planner file sets the unit at 80 m, only that
+//    makes feedback pay; the disk (10, 40, 80 m) and the unit at 10 or 40 m do not.
 // With terrain_avoid_sinkage_mm > 0, spread cells whose class sinks at least that much (the
 // sinkage service, level ground) are candidates for avoidance: at the next global plan (whatever
 // asked for it) the planner decides, with its own cost function, whether to avoid or to cross
