@@ -109,14 +109,20 @@ def locations(args):
 # Campaign file -> runs
 
 
-def load_campaign(path):
+def load_mapping(path, not_a_mapping="not a mapping"):
+    """A YAML file whose top level is a mapping; CampaignError naming the file otherwise."""
     try:
         with open(path) as f:
-            c = yaml.safe_load(f)
+            doc = yaml.safe_load(f)
     except (OSError, yaml.YAMLError) as e:
         raise CampaignError(f"{path}: {e}")
-    if not isinstance(c, dict):
-        raise CampaignError(f"{path}: not a mapping")
+    if not isinstance(doc, dict):
+        raise CampaignError(f"{path}: {not_a_mapping}")
+    return doc
+
+
+def load_campaign(path):
+    c = load_mapping(path)
     known = {"name", "engine", "description", "files", "parameters", "sample", "sample_seed",
              "seeds", "timeout_sim_s", "limits", "logs", "stack", "command", "slurm",
              "success_key"}
@@ -270,13 +276,7 @@ def load_params_doc(path, chain=()):
     if len(chain) > MAX_BASE_DEPTH:
         raise CampaignError(f"{chain[0]}: more than {MAX_BASE_DEPTH} nested base files: "
                             f"{' -> '.join(list(chain) + [path])}")
-    try:
-        with open(path) as f:
-            doc = yaml.safe_load(f)
-    except (OSError, yaml.YAMLError) as e:
-        raise CampaignError(f"{path}: {e}")
-    if not isinstance(doc, dict):
-        raise CampaignError(f"{path}: top level must be a mapping of key: value")
+    doc = load_mapping(path, "top level must be a mapping of key: value")
     spec = doc.pop("base", None)
     doc = absolutize(doc, os.path.dirname(os.path.realpath(path)))
     if spec is None:

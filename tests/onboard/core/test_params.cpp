@@ -3,21 +3,11 @@
 #include <cstdio>
 #include <fstream>
 
+#include "param_error_of.hpp"
 #include "polibot/core/params.hpp"
 
 using polibot::core::ParamError;
 using polibot::core::ParamReader;
-
-namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ParamError& e) {
-    return e.what();
-  }
-  return "";
-}
-}  // namespace
 
 TEST(Params, ReadsTypedValuesAndDefaults) {
   auto r = ParamReader::from_string("window_s: 2.0\nhop: 50\nname: abc\nflag: true\n", "t.yaml");

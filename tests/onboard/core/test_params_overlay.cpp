@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "param_error_of.hpp"
 #include "polibot/core/params.hpp"
 
 namespace fs = std::filesystem;
@@ -16,14 +17,6 @@ using polibot::core::ParamError;
 using polibot::core::ParamReader;
 
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ParamError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // A fresh folder per test (tests of one binary may run in any order).
 fs::path fresh_dir(const std::string& name) {
