@@ -96,14 +96,8 @@ void read_materials(core::ParamReader& r, MaterialProps* materials) {
 // terrain mapping is checked in full by Terrain::from_params.
 void read_site_map_files(core::ParamReader t, Scenario& s) {
   if (!t.has("type") || t.get_string("type") != "dtm") return;
-  auto site_path = [&t](const std::string& key) -> std::string {
-    if (!t.has(key)) return "";
-    const std::string p = t.get_string(key);
-    if (p.empty() || p.rfind("${POLIBOT_MAP_DIR}", 0) == 0) return p;
-    return std::filesystem::absolute(t.get_path(key)).lexically_normal();
-  };
-  s.site_dtm_file = site_path("dtm_file");
-  s.site_material_file = site_path("material_file");
+  s.site_dtm_file = terrain_file_path(t, "dtm_file");
+  s.site_material_file = terrain_file_path(t, "material_file");
 }
 
 }  // namespace

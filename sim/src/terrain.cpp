@@ -28,6 +28,13 @@ double lattice(int64_t i, int64_t j, uint64_t seed) {
 
 }  // namespace
 
+std::string terrain_file_path(core::ParamReader& terrain, const std::string& key) {
+  if (!terrain.has(key)) return "";
+  const std::string p = terrain.get_string(key);
+  if (p.empty() || p.rfind("${POLIBOT_MAP_DIR}", 0) == 0) return p;
+  return std::filesystem::absolute(terrain.get_path(key)).lexically_normal().string();
+}
+
 Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
                              uint64_t seed, double bridge_m, double envelope_slope) {
   Terrain t;
@@ -60,14 +67,10 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
       }
       return path;
     };
-    // A path that does not start with ${POLIBOT_MAP_DIR} is relative to the scenario file's
-    // folder (a site shipped beside its scenario, e.g. scenarios/maps/climb_dtm.tif).
-    auto path_of = [&](const std::string& key) {
-      const std::string raw = r.get_string(key);
-      return raw.rfind("${", 0) == 0 ? expand(raw) : r.get_path(key);
-    };
-    const std::string dtm_path = path_of("dtm_file");
-    const std::string mat_path = r.has("material_file") ? path_of("material_file") : "";
+    // A site shipped beside its scenario (scenarios/maps/climb_dtm.tif) or the map folder's.
+    const std::string dtm_path = expand(terrain_file_path(r, "dtm_file"));
+    const std::string mat_path =
+        r.has("material_file") ? expand(terrain_file_path(r, "material_file")) : "";
     const bool generate = r.get_bool("generate_mars_if_missing", false);
     const int64_t mars_seed = r.get_int("mars_seed", 0, INT64_MAX, 1);
     if (generate) {

@@ -78,7 +78,8 @@ struct Scenario {
   // The `terrain:` dtm_file / material_file of a `type: dtm` terrain as the site's tools see them
   // (e.g. the demo monitor's --dtm / --materials): a relative path made absolute against the
   // scenario's folder, a "${POLIBOT_MAP_DIR}/..." path kept verbatim (the caller knows its map
-  // folder). "" for other terrain types or when absent. Not what the simulator loads (Terrain).
+  // folder). "" for other terrain types or when absent. The simulator loads the same paths
+  // (terrain_file_path, with ${POLIBOT_MAP_DIR} expanded).
   std::string site_dtm_file, site_material_file;
 };
 

@@ -36,6 +36,11 @@ struct MaterialProps {
   double roughness_corr_m = 0.02;    // its correlation length
 };
 
+// A dtm terrain's file key (`dtm_file`, `material_file`) as the scenario names it: a path that
+// starts with "${POLIBOT_MAP_DIR}" verbatim (the caller knows its map folder), any other made
+// absolute against the folder of the file that gave the value (the scenario). "" when absent.
+std::string terrain_file_path(core::ParamReader& terrain, const std::string& key);
+
 class Terrain {
  public:
   // `r` is the scenario's `terrain` mapping; `materials` the simulator's material table; `seed`
