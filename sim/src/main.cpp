@@ -10,6 +10,8 @@
 //               motor_left|motor_right|imu|loadcell on the bus in that window of sim time)
 //               [--patch-keyframe-s S]   (a full terrain patch every S s, deltas in between;
 //               0 = full patches only; default: patch_keyframe_s of the params file)
+//               [--patch-rows-per-step N]   (terrain patch rows sampled per step; default 4 in
+//               realtime, spreading the 2 Hz patch over 40 steps; 0 and lockstep: in one step)
 //               [--output-queue-kib K]   (realtime: frames and messages leave through a K KiB ring
 //               drained by an I/O thread, default 8192; 0: sent inside the step)
 //               [--rt-priority P]   (SCHED_FIFO priority P of the stepping thread; a warning and
@@ -46,6 +48,7 @@
 #include "polibot/core/realtime.hpp"
 #include "polibot/core/resources.hpp"
 #include "polibot/core/timing_stats.hpp"
+#include "polibot/msgs/terrain_patch_view.hpp"
 #include "polibot/sim/simulation.hpp"
 #include "polibot/sim/validation.hpp"
 
@@ -118,6 +121,7 @@ int usage() {
       "                   [--no-pose] [--pose-fix-rate HZ] [--pose-fix-noise M]\n"
       "                   [--pose-fix-yaw-noise RAD] [--pose-fix-until S] [--truth-rate HZ]\n"
       "                   [--silence-can NODE:FROM_S:DURATION_S] [--patch-keyframe-s S]\n"
+      "                   [--patch-rows-per-step N]   (realtime default 4; 0: patch in one step)\n"
       "                   [--output-queue-kib K]   (realtime sends off the step thread; 0: in it)\n"
       "                   [--rt-priority P]   (SCHED_FIFO priority of the stepping thread)\n"
       "       polibot-sim --scenario FILE|NAME --print-planner-params   (the scenario's\n"
@@ -181,9 +185,10 @@ struct RunArgs {
   double duration = -1.0, speed_factor = 1.0;
   polibot::sim::PoseOutput pose_output;
   polibot::sim::CanSilence silence;
-  double patch_keyframe_s = -1.0;  // < 0: the params file's
-  double output_queue_kib = 8192;  // realtime output ring; 0: send inside the step
-  double rt_priority = 0;          // SCHED_FIFO priority of the stepping thread; 0: default
+  double patch_keyframe_s = -1.0;   // < 0: the params file's
+  double patch_rows_per_step = -1;  // < 0: 4 in realtime, 0 (whole patch in one step) in lockstep
+  double output_queue_kib = 8192;   // realtime output ring; 0: send inside the step
+  double rt_priority = 0;           // SCHED_FIFO priority of the stepping thread; 0: default
   bool print_planner_params = false, print_terrain_files = false;  // print and exit (no run)
 };
 
@@ -231,6 +236,8 @@ bool parse_run_args(int argc, char** argv, RunArgs& r) {
       r.silence = silence_arg(next());
     else if (a == "--patch-keyframe-s")
       r.patch_keyframe_s = number_arg(a, next());
+    else if (a == "--patch-rows-per-step")
+      r.patch_rows_per_step = number_arg(a, next());
     else if (a == "--output-queue-kib")
       r.output_queue_kib = number_arg(a, next());
     else if (a == "--rt-priority")
@@ -248,18 +255,36 @@ bool parse_run_args(int argc, char** argv, RunArgs& r) {
 struct LoopStats {
   int64_t steps = 0;
   int64_t overruns = 0;  // steps whose wall time x speed factor exceeded the physics step
+  // Realtime only: steps by wall time, bucket k = [2^(k+3), 2^(k+4)) us (k 0: < 16 us, last: all
+  // above), so a reader tells compute-bound overruns (just over the budget) from preemption
+  // (a time slice of another process: milliseconds).
+  static constexpr int kBuckets = 12;
+  int64_t step_hist[kBuckets] = {};
+  int64_t sensor_overruns = 0;  // of the overruns: on a sensor step (sensing + all sends)
+  int64_t frames = 0;           // 10 ms pacing frames
+  int64_t late_frames = 0;      // frames that ended after their wall-clock target (world behind)
+  void add_step(int64_t us) {
+    int k = 0;
+    while (k < kBuckets - 1 && us >= (int64_t{16} << k)) ++k;
+    ++step_hist[k];
+  }
 };
 
 // The stepping loop: CAN in, one step, timing / overruns into the health message, pacing.
+// fifo: the stepping thread runs at SCHED_FIFO. Then a frame that ends behind the wall clock
+// still sleeps a quarter of its wall time (the catch-up takes at most ~80 % of the core), so a
+// simulator that cannot keep the pace on a loaded machine slows down instead of starving the
+// processes that share its core (with the default scheduler the kernel does that).
 LoopStats run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport* transport,
                    polibot::core::CanSink& bus, polibot::core::MessageSink* out,
-                   polibot::core::OutputQueue* queue, bool realtime, double speed_factor) {
+                   polibot::core::OutputQueue* queue, bool realtime, double speed_factor,
+                   bool fifo) {
   CanFrame rx[64];
   const auto wall0 = std::chrono::steady_clock::now();
   auto last_rtf_wall = wall0;
   int64_t last_rtf_sim = 0;
   polibot::core::TimingStats timing;
-  int64_t overruns = 0, steps = 0;
+  LoopStats st;
   while (!sim.done() && !g_stop.load()) {
     const auto s0 = std::chrono::steady_clock::now();
     if (transport) {
@@ -271,14 +296,20 @@ LoopStats run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - s0)
             .count();
     timing.add(step_us);
-    ++steps;
-    if (realtime && step_us * speed_factor > sim.step_us()) ++overruns;
+    ++st.steps;
+    if (realtime) {
+      st.add_step(step_us);
+      if (step_us * speed_factor > sim.step_us()) {
+        ++st.overruns;
+        if (sim.now_us() % 10000 == 0) ++st.sensor_overruns;
+      }
+    }
     if (sim.now_us() % 1000000 == 0) {  // report interval of the health message
       rusage ru{};
       getrusage(RUSAGE_SELF, &ru);
       sim.set_timing(static_cast<int32_t>(timing.percentile(50)),
                      static_cast<int32_t>(timing.percentile(99)),
-                     static_cast<int32_t>(timing.max_us()), overruns,
+                     static_cast<int32_t>(timing.max_us()), st.overruns,
                      ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
                          1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec),
                      ru.ru_maxrss);
@@ -296,11 +327,19 @@ LoopStats run_loop(polibot::sim::Simulation& sim, polibot::can_bus::CanTransport
         const auto target =
             wall0 + std::chrono::microseconds(static_cast<int64_t>(sim.now_us() / speed_factor));
         if (queue) queue->wake();  // the sends of this 10 ms frame, while we sleep
-        std::this_thread::sleep_until(target);
+        ++st.frames;
+        if (now > target) {
+          ++st.late_frames;
+          if (fifo)
+            std::this_thread::sleep_for(
+                std::chrono::microseconds(static_cast<int64_t>(0.25 * 10000 / speed_factor)));
+        } else {
+          std::this_thread::sleep_until(target);
+        }
       }
     }
   }
-  return {steps, overruns};
+  return st;
 }
 
 }  // namespace
@@ -358,18 +397,39 @@ void open_outputs(const RunArgs& args, Outputs& o) {
 // The simulator is the world: on a machine it shares with the stack it must not be preempted by
 // the processes it wakes with every frame. Applied to this thread only, after the output queue's
 // I/O thread exists (that one keeps the default scheduler: its latency matters less).
-void set_scheduling(const RunArgs& args) {
+// Returns whether the stepping thread runs at SCHED_FIFO.
+bool set_scheduling(const RunArgs& args) {
   if (!(args.rt_priority >= 0 && args.rt_priority <= 99))
     throw std::runtime_error("--rt-priority: 0 (default scheduler) or 1..99");
+  bool fifo = false;
   if (args.rt_priority > 0) {
     const polibot::core::RealtimeResult rt =
         polibot::core::setup_realtime(false, static_cast<int>(args.rt_priority));
     if (!rt.warnings.empty()) std::fprintf(stderr, "polibot-sim: %s\n", rt.warnings.c_str());
+    fifo = rt.fifo_scheduling;
   }
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  return fifo;
+}
+
+// One line: step wall times by bucket, and the 10 ms frames that ended behind the wall clock.
+void report_step_histogram(const LoopStats& loop) {
+  std::fprintf(stderr, "polibot-sim: step wall time (us):");
+  for (int k = 0; k < LoopStats::kBuckets; ++k) {
+    if (loop.step_hist[k] == 0) continue;
+    if (k == LoopStats::kBuckets - 1)
+      std::fprintf(stderr, " >=%d:%lld", 8 << k, static_cast<long long>(loop.step_hist[k]));
+    else
+      std::fprintf(stderr, " <%d:%lld", 16 << k, static_cast<long long>(loop.step_hist[k]));
+  }
+  std::fprintf(stderr,
+               "; %lld of the overruns on a sensor step; %lld of %lld 10 ms frames ended behind "
+               "the wall clock\n",
+               static_cast<long long>(loop.sensor_overruns),
+               static_cast<long long>(loop.late_frames), static_cast<long long>(loop.frames));
 }
 
 // Drains and closes every output (whole records only), then reports the run on stderr.
@@ -389,6 +449,7 @@ void close_and_report(const RunArgs& args, const polibot::sim::Simulation& sim,
                  static_cast<long long>(loop.overruns), static_cast<long long>(loop.steps),
                  sim.step_us() / args.speed_factor,
                  loop.steps > 0 ? 100.0 * static_cast<double>(loop.overruns) / loop.steps : 0.0);
+  if (args.mode == "realtime") report_step_histogram(loop);
   if (o.candump) o.candump->flush();
   o.candump.reset();   // closes the candump log
   o.log_sink.reset();  // closes the LCM log (whole events only)
@@ -397,9 +458,12 @@ void close_and_report(const RunArgs& args, const polibot::sim::Simulation& sim,
     std::fprintf(stderr, "polibot-sim: CAN node silenced %.1f..%.1f s: %llu frames not sent\n",
                  args.silence.from_us * 1e-6, args.silence.until_us * 1e-6,
                  static_cast<unsigned long long>(sim.frames_silenced()));
-  std::fprintf(stderr, "polibot-sim: terrain patches: %lld keyframes, %lld deltas\n",
+  std::fprintf(stderr,
+               "polibot-sim: terrain patches: %lld keyframes, %lld deltas, %lld finished early "
+               "(the next came due)\n",
                static_cast<long long>(sim.patch_keyframes()),
-               static_cast<long long>(sim.patch_deltas()));
+               static_cast<long long>(sim.patch_deltas()),
+               static_cast<long long>(sim.patch_catchups()));
   std::fprintf(stderr,
                "polibot-sim: %s %.1f s simulated in %.2f s wall (RTF %.1f), %llu CAN frames, %llu "
                "commands\n",
@@ -441,13 +505,21 @@ int main(int argc, char** argv) try {
     throw std::runtime_error("--truth-rate: 0 (every sensor tick) or up to the sensor rate");
   sim.set_pose_output(pose_output);
   sim.set_can_silence(args.silence);
+  // Realtime: the 2 Hz patch's 25,600 terrain samples (~0.6 ms) spread over 40 steps of the
+  // 125 us budget at 8x instead of one; lockstep keeps it in one step (the same bytes as ever).
+  const double rows = args.patch_rows_per_step >= 0 ? args.patch_rows_per_step
+                      : args.mode == "realtime"     ? 4
+                                                    : 0;
+  if (!(rows >= 0 && rows <= polibot::msgs::kPatchMaxCells && rows == std::floor(rows)))
+    throw std::runtime_error("--patch-rows-per-step: an integer 0..patch cells");
+  sim.set_patch_rows_per_step(static_cast<int>(rows));
 
   Outputs out;
   open_outputs(args, out);
-  set_scheduling(args);
+  const bool fifo = set_scheduling(args);
   const auto wall0 = std::chrono::steady_clock::now();
   const LoopStats loop = run_loop(sim, out.transport.get(), *out.can, out.msgs, out.queue.get(),
-                                  args.mode == "realtime", args.speed_factor);
+                                  args.mode == "realtime", args.speed_factor, fifo);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   close_and_report(args, sim, sc.name, loop, out, wall);

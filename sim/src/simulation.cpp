@@ -293,6 +293,7 @@ void Simulation::set_pose_output(const PoseOutput& o) {
 void Simulation::publish_lcm(core::MessageSink* lcm) {
   LcmBuffers& L = *lcm_;
   const bool sensor_tick = (now_us_ % sensor_period_us_) == 0;
+  if (patch_rows_per_step_ > 0) advance_patch(lcm, sensor_tick);
   if (!sensor_tick) return;
   const Vehicle& veh = *vehicle_;
   // POLIBOT_CLOCK every sensor tick.
@@ -392,35 +393,95 @@ void Simulation::publish_pose(core::MessageSink* lcm, const polibot::pose_t& p) 
 
 // Perceived terrain patch centred on the rover, 2 Hz: the full patch every patch_keyframe_s (and
 // the first), in between only what changed (POLIBOT_TERRAIN_PATCH_DELTA; the decoder rebuilds this
-// full patch bit for bit).
+// full patch bit for bit). All in the step it comes due, or spread over the next steps
+// (set_patch_rows_per_step, advance_patch); a patch not yet sent when the next comes due is
+// finished first.
 void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p) {
   LcmBuffers& L = *lcm_;
-  if (now_us_ >= next_patch_us_) {
-    next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
-    const double res = L.patch_res;
-    const int cells = L.patch_cells;
-    // Snap the window to the terrain grid so cells coincide with DTM cells. A cell's position is
-    // computed from its grid index alone, so a terrain cell seen by two patches gets the same
-    // bits in both (what the delta encoder compares) whatever the resolution.
-    const double k0x = std::floor(p.position_m[0] / res - 0.5 * cells);
-    const double k0y = std::floor(p.position_m[1] / res - 0.5 * cells);
-    const double c0x = (k0x + 0.5) * res, c0y = (k0y + 0.5) * res;
-    const Terrain& ter = *terrain_;
-    for (int r = 0; r < cells; ++r) {
-      float* row = L.patch.row(r);
-      for (int c = 0; c < cells; ++c) {
-        const double x = (k0x + c + 0.5) * res, y = (k0y + r + 0.5) * res;
-        const bool inside =
-            x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
-        row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : msgs::kUnknownHeight;
-      }
-    }
-    const terrain_patch_t& full = L.patch.stamp(now_us_, c0x, c0y);
-    if (L.patch_stream->encode(full))
-      lcm->publish(msgs::kTerrainPatchDelta, L.patch_stream->delta());
-    else
-      lcm->publish(msgs::kTerrainPatch, full);
+  if (now_us_ < next_patch_us_) return;
+  next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
+  if (patch_phase_ != PatchPhase::kIdle) {
+    ++patch_catchups_;
+    if (patch_phase_ == PatchPhase::kSampling) sample_patch_rows(L.patch_cells);
+    while (patch_phase_ == PatchPhase::kEncode) encode_patch(msgs::kPatchMaxCells);
+    send_patch(lcm);
   }
+  // Snap the window to the terrain grid so cells coincide with DTM cells. A cell's position is
+  // computed from its grid index alone, so a terrain cell seen by two patches gets the same
+  // bits in both (what the delta encoder compares) whatever the resolution.
+  patch_k0x_ = std::floor(p.position_m[0] / L.patch_res - 0.5 * L.patch_cells);
+  patch_k0y_ = std::floor(p.position_m[1] / L.patch_res - 0.5 * L.patch_cells);
+  patch_utime_ = now_us_;
+  patch_row_next_ = 0;
+  patch_phase_ = PatchPhase::kSampling;
+  if (patch_rows_per_step_ > 0) return;  // the next steps (advance_patch)
+  sample_patch_rows(L.patch_cells);
+  while (patch_phase_ == PatchPhase::kEncode) encode_patch(msgs::kPatchMaxCells);
+  send_patch(lcm);
+}
+
+// One slice of a patch spread over steps: rows of samples, then rows of the keyframe / delta
+// encoding (4x as many: comparing or copying a row is cheaper than sampling it), then the send in
+// a step that is not a sensor step (those carry the sensor frames and messages already).
+void Simulation::advance_patch(core::MessageSink* lcm, bool sensor_tick) {
+  switch (patch_phase_) {
+    case PatchPhase::kSampling:
+      sample_patch_rows(patch_rows_per_step_);
+      break;
+    case PatchPhase::kEncode:
+      encode_patch(4 * patch_rows_per_step_);
+      break;
+    case PatchPhase::kSend:
+      if (!sensor_tick) send_patch(lcm);
+      break;
+    case PatchPhase::kIdle:
+      break;
+  }
+}
+
+// The next `rows` rows of the patch being sampled (then: encode).
+void Simulation::sample_patch_rows(int rows) {
+  LcmBuffers& L = *lcm_;
+  const double res = L.patch_res;
+  const int cells = L.patch_cells;
+  const Terrain& ter = *terrain_;
+  const int r_end = std::min(cells, patch_row_next_ + rows);
+  for (int r = patch_row_next_; r < r_end; ++r) {
+    float* row = L.patch.row(r);
+    for (int c = 0; c < cells; ++c) {
+      const double x = (patch_k0x_ + c + 0.5) * res, y = (patch_k0y_ + r + 0.5) * res;
+      const bool inside =
+          x >= ter.x_min() && x <= ter.x_max() && y >= ter.y_min() && y <= ter.y_max();
+      row[c] = inside ? static_cast<float>(ter.base_height(x, y)) : msgs::kUnknownHeight;
+    }
+  }
+  patch_row_next_ = r_end;
+  if (patch_row_next_ >= cells) patch_phase_ = PatchPhase::kEncode;
+}
+
+// Up to `rows` rows of the keyframe / delta encoding of the sampled patch, stamped on the first
+// call (then: send).
+void Simulation::encode_patch(int rows) {
+  LcmBuffers& L = *lcm_;
+  if (!patch_encoding_) {
+    const double res = L.patch_res;
+    const double c0x = (patch_k0x_ + 0.5) * res, c0y = (patch_k0y_ + 0.5) * res;
+    L.patch_stream->begin(L.patch.stamp(patch_utime_, c0x, c0y));
+    patch_encoding_ = true;
+  }
+  if (!L.patch_stream->advance(rows)) return;
+  patch_encoding_ = false;
+  patch_is_delta_ = L.patch_stream->is_delta();
+  patch_phase_ = PatchPhase::kSend;
+}
+
+void Simulation::send_patch(core::MessageSink* lcm) {
+  LcmBuffers& L = *lcm_;
+  if (patch_is_delta_)
+    lcm->publish(msgs::kTerrainPatchDelta, L.patch_stream->delta());
+  else
+    lcm->publish(msgs::kTerrainPatch, L.patch.msg());
+  patch_phase_ = PatchPhase::kIdle;
 }
 
 }  // namespace polibot::sim

@@ -1,18 +1,21 @@
 // Simulator behaviour tests (issue 3): determinism, straight driving at the commanded speed,
 // command watchdog, suspension vs locked on the bump, material signatures, CAN output decodes,
-// allocation-free steady-state step.
+// allocation-free steady-state step, the terrain patch spread over steps.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "polibot/can/polibot_codec.hpp"
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/alloc_counter.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/sim/simulation.hpp"
 
 using namespace polibot;
@@ -239,6 +242,58 @@ TEST(SimRealtime, SteadyStateStepDoesNotAllocate) {
   for (int i = 0; i < 2000; ++i) s.step(&can, &lcm);
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_GT(lcm.n, 0u);
+}
+
+// Realtime spreads the 2 Hz terrain patch over steps (set_patch_rows_per_step): the same patch
+// messages, byte for byte and in the same order, each published some steps after the step it came
+// due in (whose stamp it keeps), and the steady-state step stays heap-free.
+struct PatchCapture final : core::MessageSink {
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> patches;
+  std::vector<int64_t> published_at_step;
+  int64_t step = 0;
+  void publish_raw(const char* ch, const uint8_t* d, int n, int64_t) override {
+    if (std::strcmp(ch, msgs::kTerrainPatch) != 0 && std::strcmp(ch, msgs::kTerrainPatchDelta) != 0)
+      return;
+    patches.emplace_back(ch, std::vector<uint8_t>(d, d + n));
+    published_at_step.push_back(step);
+  }
+};
+
+PatchCapture patch_run(int rows_per_step) {
+  sim::Simulation s(scenario("flat", 6.0), params());
+  s.set_patch_rows_per_step(rows_per_step);
+  NullCanSink can;
+  PatchCapture lcm;
+  while (!s.done()) {
+    s.step(&can, &lcm);
+    ++lcm.step;
+  }
+  return lcm;
+}
+
+TEST(SimPatch, SpreadOverStepsPublishesTheSamePatchesLater) {
+  const PatchCapture inline_run = patch_run(0), spread = patch_run(4);
+  ASSERT_GE(inline_run.patches.size(), 10u);
+  // the last patch may come due too close to the end to be finished
+  ASSERT_GE(spread.patches.size() + 1, inline_run.patches.size());
+  ASSERT_LE(spread.patches.size(), inline_run.patches.size());
+  for (size_t i = 0; i < spread.patches.size(); ++i) {
+    EXPECT_EQ(spread.patches[i], inline_run.patches[i]) << "patch " << i;
+    // 160 rows at 4 a step, the encoding at 16 rows a step, then the send: >= 40 steps later
+    EXPECT_GE(spread.published_at_step[i], inline_run.published_at_step[i] + 40) << i;
+  }
+}
+
+TEST(SimPatch, SpreadPatchStepIsHeapFree) {
+  sim::Simulation s(scenario("flat", 6.0), params());
+  s.set_patch_rows_per_step(4);
+  NullCanSink can;
+  NullMessageSink lcm;
+  for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
+  core::AllocationScope scope;
+  for (int i = 0; i < 2000; ++i) s.step(&can, &lcm);  // 4 patches: sampling, encoding, sends
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(s.patch_catchups(), 0);
 }
 
 // Issue 15, span_taut_string: on flat ground the taut spans carry (almost) nothing, so the rest

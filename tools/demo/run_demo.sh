@@ -36,6 +36,12 @@ echo "[demo] scenario: $scenario, terrain feedback: ${FEEDBACK:-on}"
 # POLIBOT_DEMO_PATCH_KEYFRAME_S=S: a full terrain patch every S s (0: full patches only, a 6x
 # larger log); default the simulator's patch_keyframe_s (10 s), deltas in between.
 [ -n "${POLIBOT_DEMO_PATCH_KEYFRAME_S:-}" ] && extra+=("patch_keyframe_s=$POLIBOT_DEMO_PATCH_KEYFRAME_S")
+# POLIBOT_DEMO_SIM_RT_PRIORITY=P: the simulator's stepping thread at SCHED_FIFO priority P
+# (polibot-sim --rt-priority), default 20; 0: the default scheduler. The simulator is the world:
+# with the default scheduler the stack's processes, woken by every message, preempt its steps
+# (2-4 % of the steps over their 125 us budget at 8x on 2 cores, sim/README.md "Speed"). Needs
+# CAP_SYS_NICE or an RLIMIT_RTPRIO: without it the simulator warns and runs on the default one.
+extra+=("sim_rt_priority=${POLIBOT_DEMO_SIM_RT_PRIORITY:-20}")
 # POLIBOT_DEMO_LOG_EXCLUDE=REGEX: polibot.lcmlog without the channels whose whole name matches
 # (lcm-logger -v -c REGEX; README "Logging"); default every channel.
 [ -n "${POLIBOT_DEMO_LOG_EXCLUDE:-}" ] && extra+=("log_exclude=$POLIBOT_DEMO_LOG_EXCLUDE")

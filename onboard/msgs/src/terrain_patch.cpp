@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <utility>
 
@@ -123,22 +124,68 @@ TerrainPatchDeltaEncoder::TerrainPatchDeltaEncoder(int64_t keyframe_period_us, i
 }
 
 bool TerrainPatchDeltaEncoder::encode(const terrain_patch_t& full) {
+  begin(full);
+  while (!advance(kPatchMaxCells)) {
+  }
+  return delta_ok_;
+}
+
+void TerrainPatchDeltaEncoder::begin(const terrain_patch_t& full) {
+  full_ = &full;
+  compare_row_ = 0;
+  copy_row_ = 0;
   if (!have_prev_) first_utime_ = full.utime;
-  const bool delta = keyframe_period_us_ > 0 && have_prev_ &&
-                     full.utime - first_utime_ >= startup_us_ &&
-                     full.utime - keyframe_utime_ < keyframe_period_us_ && build_delta(full);
-  if (delta) {
+  delta_ok_ = keyframe_period_us_ > 0 && have_prev_ && full.utime - first_utime_ >= startup_us_ &&
+              full.utime - keyframe_utime_ < keyframe_period_us_ && delta_header(full);
+}
+
+// Compares first (the delta reads rows of the previous patch shifted by the window's move), then
+// remembers `full` row by row as the new base (the 100 kB copy, no allocation).
+bool TerrainPatchDeltaEncoder::advance(int rows) {
+  const terrain_patch_t& full = *full_;
+  rows = std::max(1, rows);
+  if (delta_ok_ && compare_row_ < full.rows) {
+    const int r1 = std::min<int>(full.rows, compare_row_ + rows);
+    delta_ok_ = compare_rows(compare_row_, r1);
+    compare_row_ = r1;
+    return false;
+  }
+  const int r1 = std::min(kPatchMaxCells, copy_row_ + rows);
+  std::memcpy(prev_->height_m[copy_row_], full.height_m[copy_row_],
+              sizeof(full.height_m[0]) * static_cast<size_t>(r1 - copy_row_));
+  copy_row_ = r1;
+  if (copy_row_ < kPatchMaxCells) return false;
+  finish();
+  return true;
+}
+
+void TerrainPatchDeltaEncoder::finish() {
+  const terrain_patch_t& full = *full_;
+  if (delta_ok_) {
+    Delta& d = *delta_;
+    d.n_runs = static_cast<int32_t>(d.run_start.size());
+    d.n_values = static_cast<int32_t>(d.height_m.size());
     ++deltas_;
   } else {
     ++keyframes_;
     keyframe_utime_ = full.utime;
   }
-  *prev_ = full;  // 100 kB copy, no allocation
+  // Every field but the heights (copied by advance): what `*prev_ = full` copied.
+  static_assert(offsetof(terrain_patch_t, height_m) == 8 + 2 * 8 + 8 + 2 + 2 &&
+                    sizeof(terrain_patch_t) == 102440,
+                "terrain_patch_t gained a field: remember it here");
+  prev_->utime = full.utime;
+  prev_->origin_m[0] = full.origin_m[0];
+  prev_->origin_m[1] = full.origin_m[1];
+  prev_->resolution_m = full.resolution_m;
+  prev_->rows = full.rows;
+  prev_->cols = full.cols;
   have_prev_ = true;
-  return delta;
+  full_ = nullptr;
 }
 
-bool TerrainPatchDeltaEncoder::build_delta(const terrain_patch_t& full) {
+// Whether a delta can carry `full` at all (geometry, time, a whole-cell shift); fills the header.
+bool TerrainPatchDeltaEncoder::delta_header(const terrain_patch_t& full) {
   const terrain_patch_t& p = *prev_;
   Delta& d = *delta_;
   if (full.utime <= p.utime || full.rows != p.rows || full.cols != p.cols ||
@@ -148,12 +195,28 @@ bool TerrainPatchDeltaEncoder::build_delta(const terrain_patch_t& full) {
   if (!cell_shift(p.origin_m[0], full.origin_m[0], p.resolution_m, d.shift_cols) ||
       !cell_shift(p.origin_m[1], full.origin_m[1], p.resolution_m, d.shift_rows))
     return false;
-  const int rows = full.rows, cols = full.cols, sr = d.shift_rows, sc = d.shift_cols;
-  const int max_values = rows * cols / 4;
   d.run_start.clear();
   d.run_length.clear();
   d.height_m.clear();
-  for (int r = 0; r < rows; ++r) {
+  d.utime = full.utime;
+  d.base_utime = p.utime;
+  d.origin_m[0] = full.origin_m[0];
+  d.origin_m[1] = full.origin_m[1];
+  d.resolution_m = full.resolution_m;
+  d.rows = full.rows;
+  d.cols = full.cols;
+  return true;
+}
+
+// Rows [r0, r1) of the delta: runs of the cells whose bits changed. false: no delta (a changed
+// height the decoder would reject, or more than a quarter of the cells).
+bool TerrainPatchDeltaEncoder::compare_rows(int r0, int r1) {
+  const terrain_patch_t& full = *full_;
+  const terrain_patch_t& p = *prev_;
+  Delta& d = *delta_;
+  const int rows = full.rows, cols = full.cols, sr = d.shift_rows, sc = d.shift_cols;
+  const int max_values = rows * cols / 4;
+  for (int r = r0; r < r1; ++r) {
     const int src = r + sr;
     for (int c = 0; c < cols; ++c) {
       const float h = full.height_m[r][c];
@@ -173,15 +236,6 @@ bool TerrainPatchDeltaEncoder::build_delta(const terrain_patch_t& full) {
       d.height_m.push_back(h);
     }
   }
-  d.utime = full.utime;
-  d.base_utime = p.utime;
-  d.origin_m[0] = full.origin_m[0];
-  d.origin_m[1] = full.origin_m[1];
-  d.resolution_m = full.resolution_m;
-  d.rows = full.rows;
-  d.cols = full.cols;
-  d.n_runs = static_cast<int32_t>(d.run_start.size());
-  d.n_values = static_cast<int32_t>(d.height_m.size());
   return true;
 }
 

@@ -204,6 +204,38 @@ TEST(TerrainPatchDelta, MovedWindowCarriesOnlyTheEnteringCells) {
   EXPECT_LT(bytes_of(enc.delta()).size(), 2500u);  // vs 102 kB for the full patch
 }
 
+// The sliced form (begin, then advance(rows) until true) makes the same decision and the same
+// delta as encode() for every patch of a moving window with changes, a NaN cell (a keyframe) and
+// a window that jumps (a keyframe), whatever the slice: 1, 7 or 50 rows per call.
+TEST(TerrainPatchDelta, SlicedEncodeMatchesEncodeBitForBit) {
+  for (const int slice : {1, 7, 50}) {
+    World world;
+    Sender sender;
+    TerrainPatchDeltaEncoder whole(5000000), sliced(5000000);
+    int deltas = 0;
+    for (int i = 0; i < 30; ++i) {
+      world.h[(20 + i) * 400 + 60] += 0.05f;
+      const int gc = i == 17 ? 200 : 10 + i;  // a jump: more than a quarter of the cells change
+      auto full = std::make_unique<terrain_patch_t>(sender.patch(world, i * kPeriodUs, 10, gc));
+      if (i == 9) full->height_m[5][5] = std::numeric_limits<float>::quiet_NaN();
+      const bool d_whole = whole.encode(*full);
+      sliced.begin(*full);
+      int calls = 1;
+      while (!sliced.advance(slice)) ++calls;
+      ASSERT_EQ(sliced.is_delta(), d_whole) << "slice " << slice << " patch " << i;
+      if (d_whole) {
+        EXPECT_EQ(bytes_of(sliced.delta()), bytes_of(whole.delta())) << "patch " << i;
+        ++deltas;
+      }
+      EXPECT_GE(calls, kCells / slice) << "slice " << slice;  // it did work in slices
+    }
+    EXPECT_EQ(sliced.keyframes(), whole.keyframes());
+    EXPECT_EQ(sliced.deltas(), whole.deltas());
+    EXPECT_GT(deltas, 20);
+    EXPECT_GE(whole.keyframes(), 4);  // first, NaN, jump, period
+  }
+}
+
 // The cases in which the encoder sends a keyframe instead of a delta.
 struct KeyframeCase {
   const char* name;

@@ -102,6 +102,15 @@ class Simulation {
   // (POLIBOT_TERRAIN_PATCH_DELTA), SimParams::patch_keyframe_s.
   int64_t patch_keyframes() const;
   int64_t patch_deltas() const;
+  // Rows of the 2 Hz terrain patch sampled per step. 0 (the default, and lockstep's): the whole
+  // patch in the step it comes due. A few rows (realtime) spread its 160 x 160 terrain samples
+  // (~0.6 ms, alone over a 125 us step budget at 8x) over tens of steps. Either way the patch
+  // keeps the pose and the stamp of the step it came due and its cells get the same bits; only
+  // the step it is published in differs. Precondition: rows >= 0.
+  void set_patch_rows_per_step(int rows) { patch_rows_per_step_ = rows; }
+  // Patches that came due while the previous one was still being sampled (that one was then
+  // finished in one step).
+  int64_t patch_catchups() const { return patch_catchups_; }
   // Health report fields for the process.
   int64_t steps() const { return steps_; }
   // Step-timing statistics the process measured (published on the next POLIBOT_HEALTH).
@@ -114,6 +123,10 @@ class Simulation {
   void publish_lcm(core::MessageSink* lcm);
   void publish_pose(core::MessageSink* lcm, const polibot::pose_t& truth);
   void publish_patch(core::MessageSink* lcm, const polibot::pose_t& truth);
+  void advance_patch(core::MessageSink* lcm, bool sensor_tick);
+  void sample_patch_rows(int rows);
+  void encode_patch(int rows);
+  void send_patch(core::MessageSink* lcm);
   int flush_tx(core::CanSink* can);
 
   Scenario scenario_;
@@ -144,6 +157,18 @@ class Simulation {
   int64_t next_sensor_us_ = 0;
   int64_t next_pose_us_ = 0;
   int64_t next_patch_us_ = 0;
+  // A patch spread over steps (patch_rows_per_step_ > 0) goes through its phases one step at a
+  // time: the rows, then the keyframe / delta encoding, then the send; its first grid index
+  // (k0x, k0y) and stamp are those of the step it came due.
+  enum class PatchPhase { kIdle, kSampling, kEncode, kSend };
+  PatchPhase patch_phase_ = PatchPhase::kIdle;
+  bool patch_is_delta_ = false;
+  bool patch_encoding_ = false;  // TerrainPatchDeltaEncoder::begin called, advance not done
+  int patch_rows_per_step_ = 0;
+  int patch_row_next_ = 0;
+  double patch_k0x_ = 0.0, patch_k0y_ = 0.0;
+  int64_t patch_utime_ = 0;
+  int64_t patch_catchups_ = 0;
   int64_t next_health_us_ = 0;
   int64_t next_command_us_ = 0;
   double duty_[2] = {};

@@ -63,13 +63,27 @@ class TerrainPatchDeltaEncoder {
   explicit TerrainPatchDeltaEncoder(int64_t keyframe_period_us, int64_t startup_us = 0);
   // true: publish delta(); false: publish full itself. Remembers full as the new base either way.
   bool encode(const terrain_patch_t& full);
+  // encode() in slices, for a sender with a time budget per step (the simulator at 8x: comparing
+  // and remembering 2 x 100 kB of cells costs more than its 125 us step when the caches are cold):
+  // begin(full), then advance(rows) until it returns true, each call comparing or copying up to
+  // `rows` rows (rows >= 1); then is_delta() is what encode(full) returns and delta() the same
+  // message. Precondition: `full` is not changed or destroyed until advance() returned true.
+  void begin(const terrain_patch_t& full);
+  bool advance(int rows);
+  bool is_delta() const { return delta_ok_; }
   const terrain_patch_delta_t& delta() const { return *delta_; }
   int64_t keyframes() const { return keyframes_; }
   int64_t deltas() const { return deltas_; }
 
  private:
-  bool build_delta(const terrain_patch_t& full);
+  bool delta_header(const terrain_patch_t& full);
+  bool compare_rows(int r0, int r1);
+  void finish();
   int64_t keyframe_period_us_, startup_us_;
+  // The patch being encoded (begin .. advance true): next row to compare, next row to remember.
+  const terrain_patch_t* full_ = nullptr;
+  int compare_row_ = 0, copy_row_ = 0;
+  bool delta_ok_ = false;
   std::unique_ptr<terrain_patch_t> prev_ = std::make_unique<terrain_patch_t>();
   std::unique_ptr<terrain_patch_delta_t> delta_ = std::make_unique<terrain_patch_delta_t>();
   bool have_prev_ = false;
