@@ -29,6 +29,7 @@ struct Trace {
   double static_vals[7] = {};
   double feature_x = 0.0;
   double feature_len = 0.0;
+  double profile_rms = 0.0;  // m, over the feature (random profiles), Terrain::profile_rms_m
 };
 
 // Static configuration (Table 4.7 variables) from the final state, thesis conventions.
@@ -62,6 +63,7 @@ Trace run(const std::string& file, const RunSpec& rs) {
   Trace tr;
   tr.feature_x = sim.terrain().feature_x_m();
   tr.feature_len = sim.terrain().feature_length_m();
+  tr.profile_rms = sim.terrain().profile_rms_m();
   const auto w0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   const int64_t decim = std::max<int64_t>(1, 10000 / sim.step_us());
@@ -329,6 +331,8 @@ struct Runner {
   void dynamic_case(const Case& c);
   void sensitivity(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
+  void iso_f_sweep(const Case& c, const Trace tr[2]);
+  void key_variant(const Case& c, const char* key, double value);
 };
 
 // Static (Table 4.7): unlocked and locked give the same rest pose.
@@ -384,6 +388,7 @@ void Runner::dynamic_case(const Case& c) {
   if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w);
   if (o.sensitivity) sensitivity(c, tr);
   if (o.sensitivity && !o.reduced && n == "ditch") ditch_length_sweep(c);
+  if (o.sensitivity && !o.reduced && n == "iso_f") iso_f_sweep(c, tr);
 }
 
 // The window end (how far past the obstacle the run is measured) is not in the thesis: the RMS
@@ -417,20 +422,39 @@ void Runner::sensitivity(const Case& c, const Trace tr[2]) {
 // Ditch length: Fig. 4.36's dimensions are not in the text; "shorter than the wheelbase" (630 mm
 // first to last road wheel) with the depth = W3 radius. 0.4 m is used; 0.3 and 0.5 m bracket it.
 void Runner::ditch_length_sweep(const Case& c) {
-  for (double len : {0.3, 0.5}) {
-    const std::string f = scenario_variant(path(c.file), "ditch_length_m", len);
-    Trace tr[2] = {timed(f, false, -1), timed(f, true, -1)};
-    std::filesystem::remove(f);
-    Windowed w[2];
-    for (int l = 0; l < 2; ++l) {
-      double x0, x1;
-      case_window(c, tr[l], kEndMargin, &x0, &x1);
-      w[l] = window(tr[l], c.v, x0, x1);
-    }
-    for (const MetricDef& m : c.metrics)
-      rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", "ditch_length_m", len, false,
-                                 w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+  for (double len : {0.3, 0.5}) key_variant(c, "ditch_length_m", len);
+}
+
+// ISO F: the thesis gives the class, not the band nor the realisation. The band's upper limit
+// (10 cycles/m used: a 0.1 m wavelength, the shoe pitch's order) is swept over 5 and 20
+// cycles/m, and the next two seeds show how much one 12 m realisation moves the RMS (with the
+// profile's own RMS; the thesis's profile: 38.3 mm, Fig. 4.41).
+void Runner::iso_f_sweep(const Case& c, const Trace tr[2]) {
+  const double seed = static_cast<double>(load_scenario(path(c.file)).seed);
+  rep.sensitivity.push_back(
+      {c.name, "profile_rms_m", "seed", seed, true, tr[0].profile_rms, tr[1].profile_rms});
+  for (double n_max : {5.0, 20.0}) key_variant(c, "n_max_cycles_m", n_max);
+  for (double other : {seed + 1.0, seed + 2.0}) key_variant(c, "seed", other);
+}
+
+// Both runs of case c with one scenario key replaced; its RMS figures into the sensitivity rows
+// (and the profile's RMS, for random profiles).
+void Runner::key_variant(const Case& c, const char* key, double value) {
+  const std::string f = scenario_variant(path(c.file), key, value);
+  Trace tr[2] = {timed(f, false, -1), timed(f, true, -1)};
+  std::filesystem::remove(f);
+  Windowed w[2];
+  for (int l = 0; l < 2; ++l) {
+    double x0, x1;
+    case_window(c, tr[l], kEndMargin, &x0, &x1);
+    w[l] = window(tr[l], c.v, x0, x1);
   }
+  for (const MetricDef& m : c.metrics)
+    rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", key, value, false,
+                               w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+  if (tr[0].profile_rms > 0.0)
+    rep.sensitivity.push_back(
+        {c.name, "profile_rms_m", key, value, false, tr[0].profile_rms, tr[1].profile_rms});
 }
 
 }  // namespace

@@ -4,9 +4,9 @@
 // locked in lockstep, computes the thesis metrics from the hull CoG motion sampled at the IMU rate
 // (100 Hz velocity differences, the signal an on-board IMU gives) inside a window around the
 // obstacle, and writes them side by side with the thesis values read at run time from
-// thesis-reference.json. Metric windows and definitions: validation.cpp; the windows the thesis
-// does not document are also swept (window_sensitivity) so a reader sees how much a figure
-// depends on that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
+// thesis-reference.json. Metric windows and definitions: validation.cpp; what the thesis does not
+// document (windows, the ditch length, the ISO F band and realisation) is also swept
+// (window_sensitivity) so a reader sees how much a figure depends on that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
 #include <string>
 #include <vector>
 
@@ -16,13 +16,13 @@ struct ValidationOptions {
   std::string scenario_dir;    // folder with bump.yaml, ditch.yaml, ...
   std::string params_path;     // polibot_sim.yaml
   std::string reference_json;  // thesis-reference.json
-  bool reduced = false;        // shorter ISO run, no ditch-length sweep (for make test)
+  bool reduced = false;        // shorter ISO run, no ditch-length / ISO F sweeps (make test)
   bool verbose = true;         // print the table to stdout
   std::string png_dir;         // non-empty: write <png_dir>/validate_<scenario>.png
   // Variants for the trade-off table of polibot-bench-sim (defaults: as the files say).
   double physics_dt_s = -1.0;  // > 0: override every scenario's physics step
   int implicit_arms = -1;      // 0 / 1: override the params file's vehicle.implicit_arms
-  bool sensitivity = true;     // window sweeps (and, full runs, the ditch-length sweep)
+  bool sensitivity = true;     // window sweeps (full runs: + ditch length, ISO F band and seed)
 };
 
 struct ValidationRow {
