@@ -2,15 +2,16 @@
 name: iso_f
 seed: 8608
 # Profile length and window: not stated in the thesis. 12 m of profile (24 s at 0.5 m/s, 1 m fade
-# in/out) is long enough that the RMS of a class-F realisation is within a few % of its ensemble
-# value for the 0.11..10 cycles/m band; window = the whole run at speed (the thesis shows the
-# whole run in Fig. 4.42); the profile-only window is also reported (window_sensitivity).
+# in/out); window = the whole run at speed (the thesis shows the whole run in Fig. 4.42); the
+# profile-only window is also reported (window_sensitivity). 12 m is NOT long enough for the
+# profile's RMS to be near its ensemble value: the band starts at 0.11 cycles/m (9 m waves), and
+# the next two seeds give a profile RMS of 39.1 and 59.3 mm (this one 43.9 mm).
 # Band and realisation: not stated either (the thesis gives the class and the profile's RMS,
 # 0.0383 m, §4.2.4). n_max 10 cycles/m (a 0.1 m wavelength) is used; the full validation also
-# runs n_max 5 and 20 and the next two seeds (window_sensitivity): measured 2026-12-23, VA rms unlocked / locked 1.35 / 1.49 (n_max 5),
-# 1.69 / 2.20 (10, this file), 2.10 / 3.18 (20: both within ±35 % of 2.61 / 3.75); seeds 8609 and
-# 8610: 1.71 / 2.43 and 1.79 / 2.52 with profile RMS 39.1 and 59.3 mm (this seed: 43.9 mm). So
-# the ISO F miss is as much the undocumented band as the model.
+# runs n_max 5 and 20 and the next two seeds (window_sensitivity). Measured 2026-12-23, VA rms
+# unlocked / locked: 1.35 / 1.49 (n_max 5), 1.69 / 2.20 (10, this file), 2.10 / 3.18 (20: both
+# within ±35 % of 2.61 / 3.75); seeds 8609 and 8610: 1.71 / 2.43 and 1.79 / 2.52. So the ISO F
+# miss is as much the undocumented band as the model.
 duration_s: 27.0
 settle_s: 1.0
 suspension: unlocked
