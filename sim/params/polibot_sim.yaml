@@ -29,6 +29,13 @@ vehicle:
   contact_damping_time_s: 0.0
   belt_bridge_m: 0.12                 # belt under a road wheel spans pits narrower than this as a taut chord (DESIGN)
   belt_envelope_slope: 0.6            # ...and runs over sharp corners as ramps of at most this slope (DESIGN)
+  # Load-dependent belt wrap (vehicle.cpp wrap_update, sim/README.md): instead of the fixed slope
+  # above, the belt under each road wheel leaves a corner at the angle a, sin a = N / (sides T)
+  # (string of tension T with a point load N), from the last steps' wheel load and tension
+  # low-passed with belt_wrap_time_s. OFF: measured 2026-12-23, sim/README.md.
+  belt_wrap_from_load: false
+  belt_wrap_sides: 2.0
+  belt_wrap_time_s: 0.02
   bristle_stiffness_n_m: 20000.0      # lateral stiction bristle per track half (holds a parked rover)
   bristle_damping_n_s_m: 300.0
   # true: the lateral bristles hold only what the along-track friction leaves of mu_s N (friction

@@ -37,6 +37,9 @@ void read_vehicle(core::ParamReader& r, VehicleModelParams& vp) {
   vp.contact_damping_time_s = v.get_double("contact_damping_time_s", 0.0, 1.0, 0.0);
   vp.belt_bridge_m = v.get_double("belt_bridge_m", 0, 1.0);
   vp.belt_envelope_slope = v.get_double("belt_envelope_slope", 0, 100.0);
+  vp.belt_wrap_from_load = v.get_bool("belt_wrap_from_load", false);
+  vp.belt_wrap_sides = v.get_double("belt_wrap_sides", 0.5, 4.0, 2.0);
+  vp.belt_wrap_time_s = v.get_double("belt_wrap_time_s", 0.0, 1.0, 0.02);
   vp.bristle_stiffness_n_m = v.get_double("bristle_stiffness_n_m", 0, 1e7);
   vp.bristle_damping_n_s_m = v.get_double("bristle_damping_n_s_m", 0, 1e5);
   vp.bristle_friction_circle = v.get_bool("bristle_friction_circle", false);

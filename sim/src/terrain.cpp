@@ -36,7 +36,8 @@ std::string terrain_file_path(core::ParamReader& terrain, const std::string& key
 }
 
 Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
-                             uint64_t seed, double bridge_m, double envelope_slope) {
+                             uint64_t seed, double bridge_m, double envelope_slope,
+                             int wrap_levels) {
   Terrain t;
   for (int i = 0; i < kMaterialCount; ++i) t.materials_[i] = materials[i];
   t.seed_ = seed;
@@ -125,7 +126,12 @@ Terrain Terrain::from_params(core::ParamReader& r, const MaterialProps materials
 
   // Procedural profiles along x, constant across y.
   t.build_profile(r);
-  t.close_profile(bridge_m, envelope_slope);
+  if (wrap_levels > 0) {
+    t.close_profile(bridge_m, 0.0);  // bridged only: the slope is the load's (wrap table)
+    t.build_wrap_table(bridge_m, wrap_levels);
+  } else {
+    t.close_profile(bridge_m, envelope_slope);
+  }
   return t;
 }
 
@@ -298,6 +304,47 @@ void Terrain::close_profile(double bridge_m, double envelope_slope) {
     }
     profile_closed_.swap(env);
   }
+}
+
+// Load-dependent belt wrap (belt_wrap_from_load): the slope-limited dilation of close_profile()
+// for wrap_levels + 1 slopes at once, built once (a per-step rebuild of the profile would cost
+// O(n) per wheel; a per-sample scan of the window 121 terrain samples per wheel sample).
+void Terrain::build_wrap_table(double bridge_m, int levels) {
+  const int n = static_cast<int>(profile_closed_.size());
+  const int wd = 2 * std::max(0, static_cast<int>(std::lround(0.5 * bridge_m / profile_dx_)));
+  wrap_levels_ = levels;
+  wrap_table_.assign(static_cast<size_t>(levels + 1) * n, 0.0);
+  for (int k = 0; k <= levels; ++k) {
+    double* row = &wrap_table_[static_cast<size_t>(k) * n];
+    if (k == levels || wd == 0) {  // q = 1: the belt wraps any corner (vertical ramp)
+      std::copy(profile_closed_.begin(), profile_closed_.end(), row);
+      continue;
+    }
+    const double q = static_cast<double>(k) / levels;
+    const double ds = q / std::sqrt(1.0 - q * q) * profile_dx_;  // tan(asin q) per sample
+    for (int i = 0; i < n; ++i) {
+      double m = profile_closed_[i];
+      for (int j = std::max(0, i - wd); j <= std::min(n - 1, i + wd); ++j)
+        m = std::max(m, profile_closed_[j] - ds * std::abs(j - i));
+      row[i] = m;
+    }
+  }
+}
+
+double Terrain::wheel_height_wrapped(double x, double y, double q) const {
+  if (is_dtm_ || wrap_levels_ <= 0) return wheel_height(x, y);
+  const int n = static_cast<int>(profile_closed_.size());
+  const double u = std::clamp((x - profile_x0_) / profile_dx_, 0.0, n - 1.0);
+  const int i = std::min(static_cast<int>(u), n - 2);
+  const double f = u - i;
+  const double ql = std::clamp(q, 0.0, 1.0) * wrap_levels_;
+  const int k = std::min(static_cast<int>(ql), wrap_levels_ - 1);
+  const double g = ql - k;
+  const double* r0 = &wrap_table_[static_cast<size_t>(k) * n + i];
+  const double* r1 = r0 + n;
+  const double h0 = r0[0] * (1.0 - f) + r0[1] * f;
+  const double h1 = r1[0] * (1.0 - f) + r1[1] * f;
+  return h0 * (1.0 - g) + h1 * g + roughness(x, y, props(material(x, y)));
 }
 
 double Terrain::closed_at(double x) const {

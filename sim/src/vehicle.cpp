@@ -154,6 +154,9 @@ struct Vehicle::Impl {
   // Belt lengthening by the terrain pushing the spans off their chords (taut-string spans),
   // summed over the spans in one step and used by the next step's tension, m.
   double span_detour_m[2] = {};
+  // Load-dependent belt wrap (belt_wrap_from_load): per side and wheel, the low-passed sine of the
+  // angle the belt may wrap a corner under the wheel, q = N / (sides T), used by the next step.
+  double wrap_q[2][6] = {};
   // scratch (fixed size)
   Belt belt[2];
 
@@ -449,6 +452,7 @@ struct Vehicle::SidePass {
   double sum_rr = 0.0;         // rolling-resistance normal-load weighted sum, N
   double wheel_n[6] = {};      // normal load attributed to each wheel, N
   double wheel_delta[6] = {};  // contact penetration of each wheel's arc, m (0: no contact)
+  double arc_n[6] = {};        // normal load of each wheel's own arc contact (no span share), N
   double sink_sum = 0.0;
   int sink_cnt = 0;
   int contacts = 0;
@@ -507,6 +511,7 @@ struct Vehicle::SidePass {
   void springs();
   void drive(const double duty[2], double vbus);
   void truth();
+  void wrap_update();
 };
 
 Vehicle::SidePass::SidePass(Vehicle& vehicle, int side, double step)
@@ -625,7 +630,9 @@ void Vehicle::SidePass::arc_contact(int w) {
     const double sk = s_first + k * pitch_s;
     if (sk > rw) break;
     const btVector3 q = c + es * sk;
-    const double hk = v.terrain_.wheel_height(q.x(), q.y());
+    const double hk = v.p_.belt_wrap_from_load
+                          ? v.terrain_.wheel_height_wrapped(q.x(), q.y(), m.wrap_q[s][w])
+                          : v.terrain_.wheel_height(q.x(), q.y());
     if (std::abs(sk) <= 0.5 * pitch_s) h_centre = std::max(h_centre, hk);
     if (k > 0) {
       // distance from (0, c.z) to the segment (prev_s, prev_h)-(sk, hk)
@@ -695,6 +702,7 @@ void Vehicle::SidePass::arc_contact(int w) {
   m.force_at(s, carrier, n3 * fn, c);
   if (w == 2) w3_force += n3 * fn;
   wheel_n[w] += fn;
+  arc_n[w] = fn;
   wheel_delta[w] = delta;
   if (w >= 2) {
     sink_sum += delta;
@@ -1095,6 +1103,27 @@ void Vehicle::SidePass::truth() {
   tr.joint_rad[3] = std::atan2(-(N.x - D.x), N.z - D.z);
 }
 
+// Load-dependent belt wrap (belt_wrap_from_load). A string of tension T (the slack-side belt
+// tension t_base, the one the ground run carries) loaded by a point force N leaves the load point
+// at the angle a with sides x T sin a = N, so the belt under a wheel can follow a terrain corner
+// down only as steeply as tan a: a wheel pressing hard follows the belt into a pit, one that has
+// lost its load (a locked rover tipping over an edge) is held level by a straight belt and the
+// vehicle pivots on the corner. The steel-cord belt has almost no bending stiffness (Table 3.11,
+// section 3.2.1), so the string balance is the whole of it. The wheel's own arc load of this step
+// sets the next step's q through a first-order lag of belt_wrap_time_s: the loop (q -> ramp height
+// -> contact depth -> N -> q) has a gain of k_contact x distance / T (~30 at 0.2 m past a corner
+// on paved), so a one-step update would flip between the two extremes every step.
+void Vehicle::SidePass::wrap_update() {
+  if (!v.p_.belt_wrap_from_load) return;
+  const double tension = t_base;
+  const double a = v.p_.belt_wrap_time_s > dt ? dt / v.p_.belt_wrap_time_s : 1.0;
+  for (int w = 1; w < 6; ++w) {
+    const double target =
+        tension > 1.0 ? std::min(1.0, arc_n[w] / (v.p_.belt_wrap_sides * tension)) : 1.0;
+    m.wrap_q[s][w] += a * (target - m.wrap_q[s][w]);
+  }
+}
+
 void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
   SidePass pass(*this, s, dt);
   pass.belt_tension();
@@ -1106,6 +1135,7 @@ void Vehicle::side_forces(int s, double dt, const double duty[2], double vbus) {
   pass.implicit_arms();
   pass.drive(duty, vbus);
   pass.truth();
+  pass.wrap_update();
 }
 
 void Vehicle::hull_position(double out[3]) const {

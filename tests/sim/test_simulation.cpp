@@ -336,6 +336,9 @@ TEST(SimParams, HeaderDefaultsEqualTheShippedYaml) {
   POLIBOT_EXPECT_SAME_V(contact_damping_time_s);
   POLIBOT_EXPECT_SAME_V(belt_bridge_m);
   POLIBOT_EXPECT_SAME_V(belt_envelope_slope);
+  POLIBOT_EXPECT_SAME_V(belt_wrap_from_load);
+  POLIBOT_EXPECT_SAME_V(belt_wrap_sides);
+  POLIBOT_EXPECT_SAME_V(belt_wrap_time_s);
   POLIBOT_EXPECT_SAME_V(bristle_stiffness_n_m);
   POLIBOT_EXPECT_SAME_V(bristle_damping_n_s_m);
   POLIBOT_EXPECT_SAME_V(wheel_samples);

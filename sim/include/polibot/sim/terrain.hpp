@@ -19,6 +19,11 @@
 
 namespace polibot::sim {
 
+// Number of steps in q = sin(wrap angle) of the load-dependent belt wrap table (belt_wrap_from_load;
+// Terrain::wheel_height_wrapped): 32 keeps the interpolation error of the ramp height below 1 mm
+// for q <= 0.9 within the 0.24 m window.
+constexpr int kBeltWrapLevels = 32;
+
 enum MaterialId : int8_t { kPaved = 0, kGravel = 1, kSand = 2, kMaterialCount = 3 };
 
 // Ground-contact properties of one material (per unit track width where noted).
@@ -47,8 +52,12 @@ class Terrain {
   // the scenario seed. Reads (and checks) every key; the caller finish()es r.
   // bridge_m: the belt bridges terrain concavities narrower than this; envelope_slope: it leaves
   // sharp convex corners as ramps of at most this slope within 2 bridge_m (see wheel_height()).
+  // wrap_levels > 0 (belt_wrap_from_load): the envelope slope is chosen per query instead (see
+  // wheel_height_wrapped()); envelope_slope is then ignored and wheel_height() is the bridged
+  // profile (+ roughness) only.
   static Terrain from_params(core::ParamReader& r, const MaterialProps materials[kMaterialCount],
-                             uint64_t seed, double bridge_m = 0.0, double envelope_slope = 0.0);
+                             uint64_t seed, double bridge_m = 0.0, double envelope_slope = 0.0,
+                             int wrap_levels = 0);
 
   double height(double x, double y) const;       // with material roughness, m
   double base_height(double x, double y) const;  // without roughness, m
@@ -57,6 +66,13 @@ class Terrain {
   // spans them taut, then slope-limited around sharp corners (the belt runs off an edge or onto a
   // bump as a ramp), plus the material roughness. Equals height() for DTM terrain.
   double wheel_height(double x, double y) const;
+  // The same with the envelope slope set by the load on the wheel (belt_wrap_from_load): the belt
+  // leaves a corner at the angle a whose sine is q = N / (sides T) (a string of tension T bent by
+  // a point load N), so the bridged profile is enveloped with slope tan(asin(q)) within 2
+  // bridge_m: q = 0 (unloaded wheel) holds the belt level with the highest corner in reach, q = 1
+  // follows the bridged profile. Tabulated at wrap_levels + 1 values of q when the terrain is
+  // built and interpolated linearly in q (const, allocation-free). Equals height() for DTM terrain.
+  double wheel_height_wrapped(double x, double y, double q) const;
   int8_t material(double x, double y) const;  // MaterialId
   const MaterialProps& props(int8_t m) const {
     return materials_[m < 0 || m >= kMaterialCount ? 0 : m];
@@ -84,6 +100,7 @@ class Terrain {
   void strips_profile(core::ParamReader& r, int n);
   void iso8608_profile(core::ParamReader& r, int n, double length);
   void close_profile(double bridge_m, double envelope_slope);  // profile_closed_
+  void build_wrap_table(double bridge_m, int levels);          // wrap_table_ from profile_closed_
   double profile_at(double x) const;
   double closed_at(double x) const;
   double roughness(double x, double y, const MaterialProps& p) const;
@@ -96,6 +113,10 @@ class Terrain {
   double profile_dx_ = 0.002;
   std::vector<double> profile_;
   std::vector<double> profile_closed_;
+  // belt_wrap_from_load: row k (k = 0..wrap_levels_) is the bridged profile enveloped with slope
+  // tan(asin(k / wrap_levels_)), rows of profile_closed_.size() each (row wrap_levels_: bridged).
+  int wrap_levels_ = 0;
+  std::vector<double> wrap_table_;
   // DTM grid (type dtm)
   bool is_dtm_ = false;
   int rows_ = 0, cols_ = 0;

@@ -85,6 +85,15 @@ struct VehicleModelParams {
   double contact_damping_time_s = 0.0;
   double belt_bridge_m = 0.12;             // gaps narrower than this are bridged under a wheel
   double belt_envelope_slope = 0.6;        // max ramp slope of the belt over sharp corners (0: off)
+  // Load-dependent belt wrap instead of the fixed slope (vehicle.cpp, wrap_update): a belt of
+  // tension T under a wheel pressing with load N bends round a corner by the angle a with
+  // sin a = N / (belt_wrap_sides T) (string with a point load: 2 = both sides of the wheel share
+  // it), so a loaded wheel follows the belt down a pit edge and an unloaded one is held up by a
+  // straight belt. N and T of the previous steps, low-passed with belt_wrap_time_s (the lagged
+  // feedback has a loop gain k_contact u / T >> 1, so an unfiltered one-step update oscillates).
+  bool belt_wrap_from_load = false;
+  double belt_wrap_sides = 2.0;
+  double belt_wrap_time_s = 0.02;
   double bristle_stiffness_n_m = 20000.0;  // lateral stiction bristle per track half (0: off)
   double bristle_damping_n_s_m = 300.0;
   // Friction circle for the lateral bristles: a track half sliding along its length at friction
