@@ -492,6 +492,8 @@ struct Vehicle::SidePass {
   void belt_tension();
   double sprocket_polygon() const;
   double shoe_chordal(int w) const;
+  void arc_geometry(int w, double q, double& delta, double& ns, double& nz) const;
+  double wrap_solve(int w, double& delta, double& ns, double& nz) const;
   void arc_contact(int w);
   void span_contact(int k);
   // A span point q at fraction t from wheel wa to wb: its velocity (interpolated between the two
@@ -610,9 +612,11 @@ void Vehicle::SidePass::belt_tension() {
   m.span_detour_m[s] = 0.0;  // re-summed by span_contact for the next step
 }
 
-// Arc contact of the belt wrapped on wheel w (W2..W6): nearest point of a world-anchored terrain
-// polyline, Bekker n = 1 pressure integrated over the chord, capped damping, friction.
-void Vehicle::SidePass::arc_contact(int w) {
+// Contact geometry of the belt wrapped on wheel w against a world-anchored terrain polyline:
+// depth (before the shoe-pitch term) and the contact normal (ns along the heading, nz up).
+// q < 0: the default terrain (Terrain::wheel_height); else the load-dependent wrap with this q.
+void Vehicle::SidePass::arc_geometry(int w, double q, double& delta, double& ns,
+                                     double& nz) const {
   const int nw = v.p_.wheel_samples;
   const double rw = r[w];
   const btVector3& c = wc[w];
@@ -629,10 +633,9 @@ void Vehicle::SidePass::arc_contact(int w) {
   for (int k = 0; k <= nw; ++k) {
     const double sk = s_first + k * pitch_s;
     if (sk > rw) break;
-    const btVector3 q = c + es * sk;
-    const double hk = v.p_.belt_wrap_from_load
-                          ? v.terrain_.wheel_height_wrapped(q.x(), q.y(), m.wrap_q[s][w])
-                          : v.terrain_.wheel_height(q.x(), q.y());
+    const btVector3 qp = c + es * sk;
+    const double hk = q < 0.0 ? v.terrain_.wheel_height(qp.x(), qp.y())
+                              : v.terrain_.wheel_height_wrapped(qp.x(), qp.y(), q);
     if (std::abs(sk) <= 0.5 * pitch_s) h_centre = std::max(h_centre, hk);
     if (k > 0) {
       // distance from (0, c.z) to the segment (prev_s, prev_h)-(sk, hk)
@@ -650,7 +653,6 @@ void Vehicle::SidePass::arc_contact(int w) {
     prev_s = sk;
     prev_h = hk;
   }
-  double delta, ns, nz;
   if (h_centre > c.z()) {  // centre below the surface: push straight up
     delta = rw + (h_centre - c.z());
     ns = 0.0;
@@ -666,6 +668,55 @@ void Vehicle::SidePass::arc_contact(int w) {
       nz = 1.0;
     }
   }
+}
+
+// Load-dependent belt wrap solved within the step (belt_wrap_from_load, belt_wrap_time_s 0):
+// the q = sin a at which the wheel's elastic contact load N(q) balances the string,
+// q = min(1, N(q) / (sides T)). N falls as q rises (a steeper wrap lowers the ramp), the right
+// side rises, so the root is unique: bisection on [0, 1] (10 halvings, q to 0.001), skipped
+// where no corner is within reach (the q = 0 and q = 1 geometries agree). Returns q and leaves
+// the geometry of that q in delta / ns / nz.
+double Vehicle::SidePass::wrap_solve(int w, double& delta, double& ns, double& nz) const {
+  const MaterialProps& mp = v.terrain_.props(v.terrain_.material(wc[w].x(), wc[w].y()));
+  const double rw = r[w];
+  const double cap = v.p_.belt_wrap_sides * std::max(t_base, 1.0);
+  auto excess = [&](double q, double& d, double& a, double& b) {
+    arc_geometry(w, q, d, a, b);
+    const double dd = std::clamp(d + shoe_chordal(w), 0.0, rw);
+    const double n_el = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * dd * std::sqrt(dd);
+    return q - std::min(1.0, n_el / cap);
+  };
+  double d1, a1, b1;
+  arc_geometry(w, 1.0, d1, a1, b1);
+  double d0, a0, b0;
+  if (excess(0.0, d0, a0, b0) >= 0.0 || (d0 == d1 && a0 == a1 && b0 == b1)) {
+    delta = d0;  // no load at q = 0 (nothing to wrap) or no corner in reach
+    ns = a0;
+    nz = b0;
+    return 0.0;
+  }
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 10; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    double d, a, b;
+    (excess(mid, d, a, b) < 0.0 ? lo : hi) = mid;
+  }
+  arc_geometry(w, hi, delta, ns, nz);
+  return hi;
+}
+
+// Arc contact of the belt wrapped on wheel w (W2..W6): nearest point of a world-anchored terrain
+// polyline, Bekker n = 1 pressure integrated over the chord, capped damping, friction.
+void Vehicle::SidePass::arc_contact(int w) {
+  const double rw = r[w];
+  const btVector3& c = wc[w];
+  double delta, ns, nz;
+  if (!v.p_.belt_wrap_from_load)
+    arc_geometry(w, -1.0, delta, ns, nz);
+  else if (v.p_.belt_wrap_time_s > 0.0)
+    arc_geometry(w, m.wrap_q[s][w], delta, ns, nz);
+  else
+    m.wrap_q[s][w] = wrap_solve(w, delta, ns, nz);
   delta += shoe_chordal(w);
   if (delta <= 0.0) return;
   delta = std::min(delta, rw);
@@ -1114,9 +1165,9 @@ void Vehicle::SidePass::truth() {
 // -> contact depth -> N -> q) has a gain of k_contact x distance / T (~30 at 0.2 m past a corner
 // on paved), so a one-step update would flip between the two extremes every step.
 void Vehicle::SidePass::wrap_update() {
-  if (!v.p_.belt_wrap_from_load) return;
+  if (!v.p_.belt_wrap_from_load || v.p_.belt_wrap_time_s <= 0.0) return;  // 0: wrap_solve
   const double tension = t_base;
-  const double a = v.p_.belt_wrap_time_s > dt ? dt / v.p_.belt_wrap_time_s : 1.0;
+  const double a = std::min(1.0, dt / v.p_.belt_wrap_time_s);
   for (int w = 1; w < 6; ++w) {
     const double target =
         tension > 1.0 ? std::min(1.0, arc_n[w] / (v.p_.belt_wrap_sides * tension)) : 1.0;
