@@ -281,6 +281,57 @@ TEST(SimTautSpans, FlatPoseUnchangedEdgeCarriedHeapFree) {
   EXPECT_GT(t_max[1], t_max[0]);
 }
 
+// Issue 15, belt_wrap_from_load: the belt under a wheel leaves the ditch's first edge (x 3.0 m,
+// 65 mm deep) at the angle a with sin a = q: level with the corner for an unloaded wheel (q 0),
+// down the wall for q 1, tan a x distance in between; the default terrain keeps its fixed 0.6.
+TEST(SimBeltWrap, RampUnderAWheelFollowsItsLoad) {
+  const sim::SimParams p = params();
+  core::ParamReader root = core::ParamReader::from_file(kScenarios + "ditch.yaml");
+  core::ParamReader tr = root.child("terrain");
+  const sim::Terrain t = sim::Terrain::from_params(tr, p.materials, 1, p.vehicle.belt_bridge_m,
+                                                   p.vehicle.belt_envelope_slope,
+                                                   sim::kBeltWrapLevels);
+  const double x = 3.1, y = 0.0, rough = t.height(x, y) - t.base_height(x, y);
+  EXPECT_NEAR(t.wheel_height_wrapped(x, y, 0.0) - rough, 0.0, 1e-6);  // held level
+  EXPECT_NEAR(t.wheel_height_wrapped(x, y, 1.0) - rough, -0.065, 1e-6);  // wraps the wall
+  EXPECT_NEAR(t.wheel_height_wrapped(x, y, 0.5) - rough, -0.1 * std::tan(std::asin(0.5)), 0.0015);
+  // Monotone in q: a harder-pressed wheel never rests higher.
+  for (int k = 1; k <= 20; ++k)
+    EXPECT_LE(t.wheel_height_wrapped(x, y, k / 20.0), t.wheel_height_wrapped(x, y, (k - 1) / 20.0));
+}
+
+// ...and in the vehicle: locked over the ditch the wheels that lose their load as the rigid rover
+// tips are held up by the straight belt, so the hull dips less than with the fixed 0.6 ramps
+// (measured 2026-12-23: that is also why the option makes the locked ditch smoother, not
+// rougher, sim/README.md); heap-free and finite.
+TEST(SimBeltWrap, LockedDitchHullHeldUpByTheBeltHeapFree) {
+  double z_min[3] = {1e9, 1e9, 1e9};
+  for (int k = 0; k < 3; ++k) {
+    sim::SimParams p = params();
+    p.vehicle.belt_wrap_from_load = k > 0;
+    p.vehicle.belt_wrap_time_s = k == 2 ? 0.0 : p.vehicle.belt_wrap_time_s;  // 2: solved
+    sim::Scenario sc = scenario("ditch", 16.0);
+    sc.locked = true;
+    sim::Simulation s(sc, p);
+    NullCanSink can;
+    NullMessageSink lcm;
+    for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
+    core::AllocationScope scope;
+    while (!s.done()) {
+      s.step(&can, &lcm);
+      double a[3];
+      s.vehicle().hull_position(a);
+      ASSERT_TRUE(std::isfinite(a[2]));
+      z_min[k] = std::min(z_min[k], a[2]);
+    }
+    EXPECT_EQ(scope.allocations(), 0u);
+  }
+  std::printf("locked ditch: lowest hull z default %.4f m, wrap lagged %.4f m, solved %.4f m\n",
+              z_min[0], z_min[1], z_min[2]);
+  EXPECT_GT(z_min[1], z_min[0] + 0.003);
+  EXPECT_GT(z_min[2], z_min[0] + 0.003);
+}
+
 // Issue 16 ("a CAN node silent"): the silenced node's frames (data and heartbeat) are not sent in
 // the window, every other node's are, and the node is back on the bus after it.
 TEST(SimFault, SilencedCanNodeSendsNoFramesInItsWindowOnly) {
