@@ -29,10 +29,12 @@ vehicle:
   contact_damping_time_s: 0.0
   belt_bridge_m: 0.12                 # belt under a road wheel spans pits narrower than this as a taut chord (DESIGN)
   belt_envelope_slope: 0.6            # ...and runs over sharp corners as ramps of at most this slope (DESIGN)
-  # Load-dependent belt wrap (vehicle.cpp wrap_update, sim/README.md): instead of the fixed slope
-  # above, the belt under each road wheel leaves a corner at the angle a, sin a = N / (sides T)
-  # (string of tension T with a point load N), from the last steps' wheel load and tension
-  # low-passed with belt_wrap_time_s. OFF: measured 2026-12-23, sim/README.md.
+  # Load-dependent belt wrap (issue 15; vehicle.cpp wrap_update / wrap_solve, sim/README.md):
+  # instead of the fixed slope above, the belt under each road wheel leaves a corner at the angle
+  # a, sin a = N / (sides T) (string of tension T with a point load N); time > 0: from the last
+  # steps' wheel load and tension low-passed with this time constant, 0: solved within the step.
+  # OFF: measured 2026-12-23 (validate, full) 7 of 16 within +-35 % (8 off); the locked ditch VA
+  # falls to 0.034 (0.221 off, thesis 0.80): the belt holds the tipping rigid rover up.
   belt_wrap_from_load: false
   belt_wrap_sides: 2.0
   belt_wrap_time_s: 0.02

@@ -9,7 +9,7 @@
 //     for physics steps 0.25 .. 2 ms with the explicit and the implicit arm coupling;
 //  3. contact-sampling trade-off on the bump (bounce-acceleration RMS vs RTF).
 //
-//   polibot-bench-sim [--json FILE] [--seconds S] [--quick]
+//   polibot-bench-sim [--json FILE] [--seconds S] [--quick] [--params FILE]
 // (make bench runs it pinned to one core with --json; the full validation report is run by
 // tools/run_benchmarks.sh as `polibot-sim validate`.)
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
@@ -165,10 +165,10 @@ Result bare_bullet(const polibot::sim::Terrain& terrain, const polibot::sim::Veh
 }
 
 // Reduced validation for each (step, arm coupling) variant: RTF and every RMS figure.
-std::string tradeoff_table(bool quick) {
+std::string tradeoff_table(bool quick, const std::string& params_path) {
   polibot::sim::ValidationOptions o;
   o.scenario_dir = polibot::core::find_share("scenarios");
-  o.params_path = polibot::sim::default_params_path();
+  o.params_path = params_path;
   o.reference_json = polibot::core::find_share("data/thesis-reference.json");
   o.reduced = true;
   o.verbose = false;
@@ -230,9 +230,13 @@ int main(int argc, char** argv) {
   double seconds = 20.0;
   bool quick = false;
   std::string json;
+  // --params: a variant's parameter file (e.g. an overlay `base: polibot_sim.yaml`) for the
+  // simulator runs and the trade-off table; the bare-Bullet anchor does not depend on it.
+  std::string params_path = polibot::sim::default_params_path();
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-      std::printf("usage: polibot-bench-sim [--json FILE] [--seconds S] [--quick]\n");
+      std::printf(
+          "usage: polibot-bench-sim [--json FILE] [--seconds S] [--quick] [--params FILE]\n");
       return 0;
     }
     if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
@@ -241,14 +245,15 @@ int main(int argc, char** argv) {
       seconds = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--quick"))
       quick = true;
+    else if (!std::strcmp(argv[i], "--params") && i + 1 < argc)
+      params_path = argv[++i];
     else {
       std::fprintf(stderr, "polibot-bench-sim: unknown argument '%s' (--help)\n", argv[i]);
       return 2;
     }
   }
   const std::string dir = polibot::core::find_share("scenarios") + "/";
-  const polibot::sim::SimParams params =
-      polibot::sim::load_sim_params(polibot::sim::default_params_path());
+  const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
   std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
   const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples,
                          params.vehicle.span_samples, seconds);
@@ -272,7 +277,7 @@ int main(int argc, char** argv) {
       "cells: bare RTF %.1f CPU, ratio %.2f\n",
       ref.rtf, ref.rtf_cpu, bare.rtf, bare.rtf_cpu, ratio, bare_coarse.rtf_cpu,
       bare_coarse.rtf_cpu > 0 ? ref.rtf_cpu / bare_coarse.rtf_cpu : 0.0);
-  const std::string tradeoff = tradeoff_table(quick);
+  const std::string tradeoff = tradeoff_table(quick, params_path);
 
   std::printf("# contact sampling on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2), dt 1 ms\n");
   std::printf("%8s %8s %8s %10s\n", "wheel_n", "span_n", "RTFcpu", "BA_rms");

@@ -49,12 +49,10 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
   {
     core::ParamReader root = core::ParamReader::from_file(scenario_.source);
     core::ParamReader tr = root.child("terrain");
-    terrain_ = std::make_unique<Terrain>(Terrain::from_params(tr, params_.materials, scenario_.seed,
-                                                              params_.vehicle.belt_bridge_m,
-                                                              params_.vehicle.belt_envelope_slope,
-                                                              params_.vehicle.belt_wrap_from_load
-                                                                  ? kBeltWrapLevels
-                                                                  : 0));
+    terrain_ = std::make_unique<Terrain>(
+        Terrain::from_params(tr, params_.materials, scenario_.seed, params_.vehicle.belt_bridge_m,
+                             params_.vehicle.belt_envelope_slope,
+                             params_.vehicle.belt_wrap_from_load ? kBeltWrapLevels : 0));
     tr.finish();
   }
   if (scenario_.start_from_terrain) {

@@ -615,8 +615,7 @@ void Vehicle::SidePass::belt_tension() {
 // Contact geometry of the belt wrapped on wheel w against a world-anchored terrain polyline:
 // depth (before the shoe-pitch term) and the contact normal (ns along the heading, nz up).
 // q < 0: the default terrain (Terrain::wheel_height); else the load-dependent wrap with this q.
-void Vehicle::SidePass::arc_geometry(int w, double q, double& delta, double& ns,
-                                     double& nz) const {
+void Vehicle::SidePass::arc_geometry(int w, double q, double& delta, double& ns, double& nz) const {
   const int nw = v.p_.wheel_samples;
   const double rw = r[w];
   const btVector3& c = wc[w];

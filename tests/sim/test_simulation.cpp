@@ -288,11 +288,11 @@ TEST(SimBeltWrap, RampUnderAWheelFollowsItsLoad) {
   const sim::SimParams p = params();
   core::ParamReader root = core::ParamReader::from_file(kScenarios + "ditch.yaml");
   core::ParamReader tr = root.child("terrain");
-  const sim::Terrain t = sim::Terrain::from_params(tr, p.materials, 1, p.vehicle.belt_bridge_m,
-                                                   p.vehicle.belt_envelope_slope,
-                                                   sim::kBeltWrapLevels);
+  const sim::Terrain t =
+      sim::Terrain::from_params(tr, p.materials, 1, p.vehicle.belt_bridge_m,
+                                p.vehicle.belt_envelope_slope, sim::kBeltWrapLevels);
   const double x = 3.1, y = 0.0, rough = t.height(x, y) - t.base_height(x, y);
-  EXPECT_NEAR(t.wheel_height_wrapped(x, y, 0.0) - rough, 0.0, 1e-6);  // held level
+  EXPECT_NEAR(t.wheel_height_wrapped(x, y, 0.0) - rough, 0.0, 1e-6);     // held level
   EXPECT_NEAR(t.wheel_height_wrapped(x, y, 1.0) - rough, -0.065, 1e-6);  // wraps the wall
   EXPECT_NEAR(t.wheel_height_wrapped(x, y, 0.5) - rough, -0.1 * std::tan(std::asin(0.5)), 0.0015);
   // Monotone in q: a harder-pressed wheel never rests higher.

@@ -19,9 +19,9 @@
 
 namespace polibot::sim {
 
-// Number of steps in q = sin(wrap angle) of the load-dependent belt wrap table (belt_wrap_from_load;
-// Terrain::wheel_height_wrapped): 32 keeps the interpolation error of the ramp height below 1 mm
-// for q <= 0.9 within the 0.24 m window.
+// Number of steps in q = sin(wrap angle) of the load-dependent belt wrap table
+// (belt_wrap_from_load; Terrain::wheel_height_wrapped): 32 keeps the interpolation error of the
+// ramp height below 1 mm for q <= 0.9 within the 0.24 m window.
 constexpr int kBeltWrapLevels = 32;
 
 enum MaterialId : int8_t { kPaved = 0, kGravel = 1, kSand = 2, kMaterialCount = 3 };

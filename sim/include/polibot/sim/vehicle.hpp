@@ -83,14 +83,16 @@ struct VehicleModelParams {
   // damping is 0.01 x their stiffness). 0: the material damping only. Explicit arms cap it at
   // 0.4 m / dt of the carrier (stability), so it takes effect with implicit_arms.
   double contact_damping_time_s = 0.0;
-  double belt_bridge_m = 0.12;             // gaps narrower than this are bridged under a wheel
-  double belt_envelope_slope = 0.6;        // max ramp slope of the belt over sharp corners (0: off)
-  // Load-dependent belt wrap instead of the fixed slope (vehicle.cpp, wrap_update): a belt of
-  // tension T under a wheel pressing with load N bends round a corner by the angle a with
-  // sin a = N / (belt_wrap_sides T) (string with a point load: 2 = both sides of the wheel share
-  // it), so a loaded wheel follows the belt down a pit edge and an unloaded one is held up by a
-  // straight belt. N and T of the previous steps, low-passed with belt_wrap_time_s (the lagged
-  // feedback has a loop gain k_contact u / T >> 1, so an unfiltered one-step update oscillates).
+  double belt_bridge_m = 0.12;       // gaps narrower than this are bridged under a wheel
+  double belt_envelope_slope = 0.6;  // max ramp slope of the belt over sharp corners (0: off)
+  // Load-dependent belt wrap instead of the fixed slope (vehicle.cpp, wrap_update / wrap_solve):
+  // a belt of tension T under a wheel pressing with load N bends round a corner by the angle a
+  // with sin a = N / (belt_wrap_sides T) (string with a point load: 2 = both sides of the wheel
+  // share it), so a loaded wheel follows the belt down a pit edge and an unloaded one is held up
+  // by a straight belt. belt_wrap_time_s > 0: N and T of the previous steps, low-passed with this
+  // time constant (the lagged feedback has a loop gain k_contact u / T >> 1: unfiltered it
+  // oscillates); 0: solved within the step (bisection on q per wheel near a corner, ~2.5x the
+  // cost on obstacle runs). Off by default: it makes the locked ditch smoother (sim/README.md).
   bool belt_wrap_from_load = false;
   double belt_wrap_sides = 2.0;
   double belt_wrap_time_s = 0.02;
