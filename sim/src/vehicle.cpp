@@ -154,8 +154,9 @@ struct Vehicle::Impl {
   // Belt lengthening by the terrain pushing the spans off their chords (taut-string spans),
   // summed over the spans in one step and used by the next step's tension, m.
   double span_detour_m[2] = {};
-  // Load-dependent belt wrap (belt_wrap_from_load): per side and wheel, the low-passed sine of the
-  // angle the belt may wrap a corner under the wheel, q = N / (sides T), used by the next step.
+  // Load-dependent belt wrap (belt_wrap_from_load): per side and wheel, the sine of the angle the
+  // belt may wrap a corner under the wheel, q = N / (sides T): low-passed and used by the next
+  // step (belt_wrap_time_s > 0) or this step's solution (0; kept for the truth / debugging).
   double wrap_q[2][6] = {};
   // scratch (fixed size)
   Belt belt[2];
@@ -1157,9 +1158,11 @@ void Vehicle::SidePass::truth() {
 // tension t_base, the one the ground run carries) loaded by a point force N leaves the load point
 // at the angle a with sides x T sin a = N, so the belt under a wheel can follow a terrain corner
 // down only as steeply as tan a: a wheel pressing hard follows the belt into a pit, one that has
-// lost its load (a locked rover tipping over an edge) is held level by a straight belt and the
-// vehicle pivots on the corner. The steel-cord belt has almost no bending stiffness (Table 3.11,
-// section 3.2.1), so the string balance is the whole of it. The wheel's own arc load of this step
+// lost its load (a locked rover tipping over an edge) is held level by a straight belt (the
+// hope of issue 15 was that the rover then pivots on the corner and drops; measured, the held-up
+// wheels carry it instead and the locked ditch gets smoother, sim/README.md). The steel-cord belt
+// has almost no bending stiffness (Table 3.11, section 3.2.1), so the string balance is the whole
+// of it. The wheel's own arc load of this step
 // sets the next step's q through a first-order lag of belt_wrap_time_s: the loop (q -> ramp height
 // -> contact depth -> N -> q) has a gain of k_contact x distance / T (~30 at 0.2 m past a corner
 // on paved), so a one-step update would flip between the two extremes every step.
