@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -296,6 +297,27 @@ TEST(SimPatch, SpreadPatchStepIsHeapFree) {
   EXPECT_EQ(s.patch_catchups(), 0);
 }
 
+// The ditch with the suspension locked, 3 s to settle, then to the end heap-free with a finite
+// hull; each step after the settling: on_step(sim, hull z).
+static void locked_ditch_run(const sim::SimParams& p, double duration_s,
+                             const std::function<void(const sim::Simulation&, double)>& on_step) {
+  sim::Scenario sc = scenario("ditch", duration_s);
+  sc.locked = true;
+  sim::Simulation s(sc, p);
+  NullCanSink can;
+  NullMessageSink lcm;
+  for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
+  core::AllocationScope scope;
+  while (!s.done()) {
+    s.step(&can, &lcm);
+    double a[3];
+    s.vehicle().hull_position(a);
+    ASSERT_TRUE(std::isfinite(a[2]));
+    on_step(s, a[2]);
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
 // Issue 15, span_taut_string: on flat ground the taut spans carry (almost) nothing, so the rest
 // pose is the default model's; over the ditch edge the spans carry load and the belt detour
 // raises the tension; the step stays heap-free.
@@ -314,23 +336,10 @@ TEST(SimTautSpans, FlatPoseUnchangedEdgeCarriedHeapFree) {
   // Locked over the ditch: the rigid rover rests on the edges through its spans; the detour of
   // the belt over an edge raises the slack-side tension above the default model's.
   double t_max[2] = {};
-  for (int k = 0; k < 2; ++k) {
-    sim::Scenario sc = scenario("ditch", 20.0);
-    sc.locked = true;
-    sim::Simulation s(sc, k == 0 ? params() : taut);
-    NullCanSink can;
-    NullMessageSink lcm;
-    for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
-    core::AllocationScope scope;
-    while (!s.done()) {
-      s.step(&can, &lcm);
+  for (int k = 0; k < 2; ++k)
+    locked_ditch_run(k == 0 ? params() : taut, 20.0, [&](const sim::Simulation& s, double) {
       t_max[k] = std::max(t_max[k], s.vehicle().side(0).tension_n[1]);
-      double a[3];
-      s.vehicle().hull_position(a);
-      ASSERT_TRUE(std::isfinite(a[2]));
-    }
-    EXPECT_EQ(scope.allocations(), 0u);
-  }
+    });
   std::printf("locked ditch: max slack-side tension default %.0f N, taut spans %.0f N\n", t_max[0],
               t_max[1]);
   EXPECT_GT(t_max[1], t_max[0]);
@@ -365,21 +374,8 @@ TEST(SimBeltWrap, LockedDitchHullHeldUpByTheBeltHeapFree) {
     sim::SimParams p = params();
     p.vehicle.belt_wrap_from_load = k > 0;
     p.vehicle.belt_wrap_time_s = k == 2 ? 0.0 : p.vehicle.belt_wrap_time_s;  // 2: solved
-    sim::Scenario sc = scenario("ditch", 16.0);
-    sc.locked = true;
-    sim::Simulation s(sc, p);
-    NullCanSink can;
-    NullMessageSink lcm;
-    for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
-    core::AllocationScope scope;
-    while (!s.done()) {
-      s.step(&can, &lcm);
-      double a[3];
-      s.vehicle().hull_position(a);
-      ASSERT_TRUE(std::isfinite(a[2]));
-      z_min[k] = std::min(z_min[k], a[2]);
-    }
-    EXPECT_EQ(scope.allocations(), 0u);
+    locked_ditch_run(p, 16.0,
+                     [&](const sim::Simulation&, double z) { z_min[k] = std::min(z_min[k], z); });
   }
   std::printf("locked ditch: lowest hull z default %.4f m, wrap lagged %.4f m, solved %.4f m\n",
               z_min[0], z_min[1], z_min[2]);
