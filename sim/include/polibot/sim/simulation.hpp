@@ -176,7 +176,6 @@ class Simulation {
   double bus_voltage_v_ = 24.0;
   double temperature_c_[2] = {};
   double prev_imu_vel_[3] = {};
-  double prev_cog_vel_[3] = {};
   bool have_prev_ = false;
   bool locked_applied_ = false;
   double distance_m_ = 0.0;
