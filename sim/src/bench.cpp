@@ -7,7 +7,10 @@
 //     shared machine;
 //  2. the fidelity/speed trade-off: the reduced validation (every RMS figure of Tables 4.14-4.17)
 //     for physics steps 0.25 .. 2 ms with the explicit and the implicit arm coupling;
-//  3. contact-sampling trade-off on the bump (bounce-acceleration RMS vs RTF).
+//  3. contact-sampling trade-off on the bump (bounce-acceleration RMS vs RTF);
+//  4. the 2 Hz terrain patch on the Mars map: the heaviest step with the patch built in one step
+//     (lockstep) and spread over steps (realtime's --patch-rows-per-step 4), as ratios to the
+//     median step of the same run.
 //
 //   polibot-bench-sim [--json FILE] [--seconds S] [--quick] [--params FILE]
 // (make bench runs it pinned to one core with --json; the full validation report is run by
@@ -15,6 +18,7 @@
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
 #include <btBulletDynamicsCommon.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -226,6 +230,39 @@ std::string tradeoff_table(bool quick, const std::string& params_path) {
 }
 }  // namespace
 
+struct NullMessages final : polibot::core::MessageSink {
+  void publish_raw(const char*, const uint8_t*, int, int64_t) override {}
+};
+
+struct StepTimes {
+  double median_us, p999_us, max_us;
+};
+
+// Step wall times of `seconds` on the Mars map (rover at rest; every patch sampled, encoded and
+// "sent" to a sink that drops it), the patch built in one step (rows 0) or spread.
+StepTimes patch_step_times(const std::string& scenario, const polibot::sim::SimParams& params,
+                           int rows_per_step, double seconds) {
+  polibot::sim::Scenario sc = polibot::sim::load_scenario(scenario);
+  sc.duration_s = seconds;
+  polibot::sim::Simulation sim(sc, params);
+  sim.set_patch_rows_per_step(rows_per_step);
+  polibot::can_bus::CandumpLogWriter log("/dev/null", "vcan0");
+  LogSink sink;
+  sink.log = &log;
+  NullMessages lcm;
+  std::vector<double> us;
+  us.reserve(static_cast<size_t>(seconds * 1e6 / sim.step_us()) + 1);
+  while (!sim.done()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.step(&sink, &lcm);
+    us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  auto at = [&](double q) { return us[static_cast<size_t>(q * (us.size() - 1))]; };
+  return {at(0.5), at(0.999), us.back()};
+}
+
 int main(int argc, char** argv) {
   double seconds = 20.0;
   bool quick = false;
@@ -294,6 +331,17 @@ int main(int argc, char** argv) {
                   rows.empty() ? "" : ",\n", s[0], s[1], r.rtf, r.rtf_cpu, r.ba_rms);
     rows += b;
   }
+  // 4. The terrain patch: one step vs spread (what realtime does, sim/README.md "Speed").
+  std::printf("# terrain patch on the Mars map (2 Hz, 160 x 160 cells), rover at rest, dt 1 ms\n");
+  const double patch_s = quick ? 5.0 : 20.0;
+  const StepTimes one = patch_step_times(dir + "mars_default.yaml", params, 0, patch_s);
+  const StepTimes spread = patch_step_times(dir + "mars_default.yaml", params, 4, patch_s);
+  std::printf(
+      "patch in one step: median step %.1f us, p99.9 %.1f us, heaviest %.1f us (%.1fx the "
+      "median)\nspread, 4 rows a step: median step %.1f us, p99.9 %.1f us, heaviest %.1f us "
+      "(%.1fx the median)\n",
+      one.median_us, one.p999_us, one.max_us, one.max_us / one.median_us, spread.median_us,
+      spread.p999_us, spread.max_us, spread.max_us / spread.median_us);
   if (!json.empty()) {
     std::ofstream f(json);
     f << "{\n  \"realtime_factor\": " << ref.rtf
@@ -306,7 +354,10 @@ int main(int argc, char** argv) {
       << ",\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
       << "  \"tradeoff_validation\": [\n"
       << tradeoff << "\n  ],\n  \"tradeoff_sampling_bump\": [\n"
-      << rows << "\n  ]\n}\n";
+      << rows << "\n  ],\n  \"patch_steps_mars\": {\"one_step\": {\"median_us\": " << one.median_us
+      << ", \"p999_us\": " << one.p999_us << ", \"max_us\": " << one.max_us
+      << "}, \"spread_4_rows\": {\"median_us\": " << spread.median_us
+      << ", \"p999_us\": " << spread.p999_us << ", \"max_us\": " << spread.max_us << "}}\n}\n";
   }
   return 0;
 }
