@@ -403,9 +403,7 @@ void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p)
   next_patch_us_ += static_cast<int64_t>(1e6 / params_.patch_rate_hz);
   if (patch_phase_ != PatchPhase::kIdle) {
     ++patch_catchups_;
-    if (patch_phase_ == PatchPhase::kSampling) sample_patch_rows(L.patch_cells);
-    while (patch_phase_ == PatchPhase::kEncode) encode_patch(msgs::kPatchMaxCells);
-    send_patch(lcm);
+    finish_patch(lcm);
   }
   // Snap the window to the terrain grid so cells coincide with DTM cells. A cell's position is
   // computed from its grid index alone, so a terrain cell seen by two patches gets the same
@@ -415,10 +413,14 @@ void Simulation::publish_patch(core::MessageSink* lcm, const polibot::pose_t& p)
   patch_utime_ = now_us_;
   patch_row_next_ = 0;
   patch_phase_ = PatchPhase::kSampling;
-  if (patch_rows_per_step_ > 0) return;  // the next steps (advance_patch)
-  sample_patch_rows(L.patch_cells);
+  if (patch_rows_per_step_ == 0) finish_patch(lcm);  // else: the next steps (advance_patch)
+}
+
+// Every phase left of the patch, in this step.
+void Simulation::finish_patch(core::MessageSink* lcm) {
+  if (patch_phase_ == PatchPhase::kSampling) sample_patch_rows(lcm_->patch_cells);
   while (patch_phase_ == PatchPhase::kEncode) encode_patch(msgs::kPatchMaxCells);
-  send_patch(lcm);
+  if (patch_phase_ == PatchPhase::kSend) send_patch(lcm);
 }
 
 // One slice of a patch spread over steps: rows of samples, then rows of the keyframe / delta
@@ -457,28 +459,21 @@ void Simulation::sample_patch_rows(int rows) {
     }
   }
   patch_row_next_ = r_end;
-  if (patch_row_next_ >= cells) patch_phase_ = PatchPhase::kEncode;
+  if (patch_row_next_ < cells) return;
+  // Sampled: stamp it and start the keyframe / delta encoding.
+  const double c0x = (patch_k0x_ + 0.5) * res, c0y = (patch_k0y_ + 0.5) * res;
+  L.patch_stream->begin(L.patch.stamp(patch_utime_, c0x, c0y));
+  patch_phase_ = PatchPhase::kEncode;
 }
 
-// Up to `rows` rows of the keyframe / delta encoding of the sampled patch, stamped on the first
-// call (then: send).
+// Up to `rows` rows of the keyframe / delta encoding (then: send).
 void Simulation::encode_patch(int rows) {
-  LcmBuffers& L = *lcm_;
-  if (!patch_encoding_) {
-    const double res = L.patch_res;
-    const double c0x = (patch_k0x_ + 0.5) * res, c0y = (patch_k0y_ + 0.5) * res;
-    L.patch_stream->begin(L.patch.stamp(patch_utime_, c0x, c0y));
-    patch_encoding_ = true;
-  }
-  if (!L.patch_stream->advance(rows)) return;
-  patch_encoding_ = false;
-  patch_is_delta_ = L.patch_stream->is_delta();
-  patch_phase_ = PatchPhase::kSend;
+  if (lcm_->patch_stream->advance(rows)) patch_phase_ = PatchPhase::kSend;
 }
 
 void Simulation::send_patch(core::MessageSink* lcm) {
   LcmBuffers& L = *lcm_;
-  if (patch_is_delta_)
+  if (L.patch_stream->is_delta())
     lcm->publish(msgs::kTerrainPatchDelta, L.patch_stream->delta());
   else
     lcm->publish(msgs::kTerrainPatch, L.patch.msg());

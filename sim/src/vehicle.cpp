@@ -123,6 +123,12 @@ double friction_mu(double v, const MaterialProps& m) {
 
 btVector3 bt(double x, double y, double z) { return btVector3(x, y, z); }
 
+// Elastic normal load of a wheel's arc contact of depth delta, N: Bekker n = 1 pressure
+// integrated over the chord, (4/3) sqrt(2 r) b k delta^1.5 (modulus = b k).
+double arc_elastic_load(const MaterialProps& mp, double r, double delta) {
+  return mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * r) * delta * std::sqrt(delta);
+}
+
 }  // namespace
 
 struct Vehicle::Impl {
@@ -683,7 +689,7 @@ double Vehicle::SidePass::wrap_solve(int w, double& delta, double& ns, double& n
   auto excess = [&](double q, double& d, double& a, double& b) {
     arc_geometry(w, q, d, a, b);
     const double dd = std::clamp(d + shoe_chordal(w), 0.0, rw);
-    const double n_el = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * dd * std::sqrt(dd);
+    const double n_el = arc_elastic_load(mp, rw, dd);
     return q - std::min(1.0, n_el / cap);
   };
   double d1, a1, b1;
@@ -741,8 +747,7 @@ void Vehicle::SidePass::arc_contact(int w) {
   const double c_contact =
       std::max(std::min(mp.damping_n_s_m, c_max) * std::min(1.0, delta / 0.001),
                std::min(v.p_.contact_damping_time_s * k_tan, c_max));
-  double fn = mp.modulus_n_m2 * (4.0 / 3.0) * std::sqrt(2.0 * rw) * delta * std::sqrt(delta) +
-              c_contact * delta_dot;
+  double fn = arc_elastic_load(mp, rw, delta) + c_contact * delta_dot;
   fn = std::max(0.0, fn);
   if (fn <= 0.0) return;
   if (implicit) {

@@ -127,6 +127,7 @@ class Simulation {
   void sample_patch_rows(int rows);
   void encode_patch(int rows);
   void send_patch(core::MessageSink* lcm);
+  void finish_patch(core::MessageSink* lcm);
   int flush_tx(core::CanSink* can);
 
   Scenario scenario_;
@@ -162,8 +163,6 @@ class Simulation {
   // (k0x, k0y) and stamp are those of the step it came due.
   enum class PatchPhase { kIdle, kSampling, kEncode, kSend };
   PatchPhase patch_phase_ = PatchPhase::kIdle;
-  bool patch_is_delta_ = false;
-  bool patch_encoding_ = false;  // TerrainPatchDeltaEncoder::begin called, advance not done
   int patch_rows_per_step_ = 0;
   int patch_row_next_ = 0;
   double patch_k0x_ = 0.0, patch_k0y_ = 0.0;
