@@ -23,7 +23,9 @@ namespace polibot::sim {
 namespace {
 
 struct Trace {
-  std::vector<double> t, x, vz, vx, wy, za;  // 100 Hz
+  std::vector<double> t, x, vz, vx, wy, za;  // every physics step (run), or decimated (at_stride)
+  int64_t step_us = 0;                       // sample period of the vectors
+  int imu_stride = 1;                        // steps per 100 Hz IMU sample
   double sim_s = 0.0, wall_s = 0.0, cpu_s = 0.0;
   // static configuration at the end of the run (left side)
   double static_vals[7] = {};
@@ -66,21 +68,19 @@ Trace run(const std::string& file, const RunSpec& rs) {
   tr.profile_rms = sim.terrain().profile_rms_m();
   const auto w0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
-  const int64_t decim = std::max<int64_t>(1, 10000 / sim.step_us());
-  int64_t k = 0;
+  tr.step_us = sim.step_us();
+  tr.imu_stride = static_cast<int>(std::max<int64_t>(1, 10000 / sim.step_us()));
   while (!sim.done()) {
     sim.step(nullptr, nullptr);
-    if (++k % decim == 0) {
-      const RideSample& r = sim.ride();
-      double a[3];
-      sim.vehicle().hull_position(a);
-      tr.t.push_back(r.t_s);
-      tr.x.push_back(r.x_a_m);
-      tr.vz.push_back(r.cog_vz_m_s);
-      tr.vx.push_back(r.cog_vx_m_s);
-      tr.wy.push_back(r.pitch_rate_rad_s);
-      tr.za.push_back(a[2] - sim.terrain().base_height(a[0], a[1]));
-    }
+    const RideSample& r = sim.ride();
+    double a[3];
+    sim.vehicle().hull_position(a);
+    tr.t.push_back(r.t_s);
+    tr.x.push_back(r.x_a_m);
+    tr.vz.push_back(r.cog_vz_m_s);
+    tr.vx.push_back(r.cog_vx_m_s);
+    tr.wy.push_back(r.pitch_rate_rad_s);
+    tr.za.push_back(a[2] - sim.terrain().base_height(a[0], a[1]));
   }
   tr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   tr.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -88,6 +88,24 @@ Trace run(const std::string& file, const RunSpec& rs) {
   static_configuration(sim.vehicle(), tr.static_vals);
   return tr;
 }
+
+// Every stride-th sample of a full-rate trace (the k-th step, k = 1, 2, ..., kept when
+// k % stride == 0): stride = imu_stride is the 100 Hz signal of the tables.
+Trace at_stride(const Trace& full, int stride) {
+  Trace d = full;
+  for (std::vector<double>* v : {&d.t, &d.x, &d.vz, &d.vx, &d.wy, &d.za}) v->clear();
+  for (size_t i = static_cast<size_t>(stride) - 1; i < full.t.size(); i += stride) {
+    d.t.push_back(full.t[i]);
+    d.x.push_back(full.x[i]);
+    d.vz.push_back(full.vz[i]);
+    d.vx.push_back(full.vx[i]);
+    d.wy.push_back(full.wy[i]);
+    d.za.push_back(full.za[i]);
+  }
+  d.step_us = full.step_us * stride;
+  return d;
+}
+Trace imu_rate(const Trace& full) { return at_stride(full, full.imu_stride); }
 
 struct Stat {
   double rms = NAN, p2p = NAN;
@@ -330,6 +348,8 @@ struct Runner {
   void static_case();
   void dynamic_case(const Case& c);
   void sensitivity(const Case& c, const Trace tr[2]);
+  void rate_sweep(const Case& c, const Trace full[2]);
+  void lead_sweep(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
   void iso_f_sweep(const Case& c, const Trace tr[2]);
   void key_variant(const Case& c, const char* key, double value);
@@ -337,7 +357,7 @@ struct Runner {
 
 // Static (Table 4.7): unlocked and locked give the same rest pose.
 void Runner::static_case() {
-  Trace u = timed(path("static.yaml"), false, -1);
+  Trace u = imu_rate(timed(path("static.yaml"), false, -1));
   const char* names[7] = {"X_A_mm",     "Z_A_mm",     "theta_deg", "theta1_deg",
                           "theta2_deg", "theta3_deg", "theta4_deg"};
   const YAML::Node real = thesis["table_4_7_static"]["real_robot"];
@@ -351,7 +371,8 @@ void Runner::static_case() {
 void Runner::dynamic_case(const Case& c) {
   const std::string n = c.name;
   const double cap = o.reduced && n == "iso_f" ? 12.0 : -1.0;
-  Trace tr[2] = {timed(path(c.file), false, cap), timed(path(c.file), true, cap)};
+  const Trace full[2] = {timed(path(c.file), false, cap), timed(path(c.file), true, cap)};
+  const Trace tr[2] = {imu_rate(full[0]), imu_rate(full[1])};
   Windowed w[2];
   for (int l = 0; l < 2; ++l) {
     double x0, x1;
@@ -387,6 +408,8 @@ void Runner::dynamic_case(const Case& c) {
   }
   if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w);
   if (o.sensitivity) sensitivity(c, tr);
+  if (o.sensitivity) rate_sweep(c, full);
+  if (o.sensitivity) lead_sweep(c, tr);
   if (o.sensitivity && !o.reduced && n == "ditch") ditch_length_sweep(c);
   if (o.sensitivity && !o.reduced && n == "iso_f") iso_f_sweep(c, tr);
 }
@@ -419,6 +442,61 @@ void Runner::sensitivity(const Case& c, const Trace tr[2]) {
   }
 }
 
+// The output rate: the thesis's accelerations are multibody outputs at a rate it does not give;
+// the tables use what a 100 Hz IMU sees (100 Hz velocity differences). An impact's peak and a
+// spiky signal's RMS grow with the rate (a velocity difference over 1 / rate averages the
+// acceleration over that interval), so the sweep shows RMS and peak-to-peak at 20 .. 1000 Hz
+// (rates that are whole multiples of the physics step only).
+void Runner::rate_sweep(const Case& c, const Trace full[2]) {
+  for (double hz : {20.0, 50.0, 100.0, 200.0, 1000.0}) {
+    const double steps = 1e6 / (hz * static_cast<double>(full[0].step_us));
+    const int stride = static_cast<int>(std::lround(steps));
+    if (stride < 1 || std::abs(steps - stride) > 1e-9) continue;
+    Windowed w[2];
+    for (int l = 0; l < 2; ++l) {
+      const Trace d = at_stride(full[l], stride);
+      double x0, x1;
+      case_window(c, d, kEndMargin, &x0, &x1);
+      w[l] = window(d, c.v, x0, x1);
+    }
+    const bool chosen = stride == full[0].imu_stride;
+    for (const MetricDef& m : c.metrics) {
+      rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", "output_rate_hz", hz, chosen,
+                                 w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+      if (!is_strips(c))
+        rep.sensitivity.push_back({c.name, std::string(m.name) + "_p2p", "output_rate_hz", hz,
+                                   chosen, w[0].st[m.sig].p2p, w[1].st[m.sig].p2p});
+    }
+  }
+}
+
+// The window start: the tables measure from the first sample at speed (the runs start 0.6 m or
+// more before the obstacle: the bump's stated 900 mm lead); a window that starts when the front
+// is only this close to the obstacle holds less flat road, so a transient's RMS grows. Not for
+// ISO F and the strips (whole runs / on the feature). The row of the value used gives the lead
+// of the unlocked run (front of the vehicle to the obstacle at the first sample at speed).
+void Runner::lead_sweep(const Case& c, const Trace tr[2]) {
+  if (is_strips(c) || c.len > 1e8) return;
+  double used = NAN;
+  for (size_t i = 0; i < tr[0].t.size(); ++i)
+    if (tr[0].vx[i] >= 0.95 * c.v) {
+      used = tr[0].feature_x - kFront - tr[0].x[i];
+      break;
+    }
+  for (double lead : {used, 0.3, 0.1}) {
+    Windowed w[2];
+    for (int l = 0; l < 2; ++l) {
+      double x0, x1;
+      case_window(c, tr[l], kEndMargin, &x0, &x1);
+      if (lead != used) x0 = tr[l].feature_x - kFront - lead;
+      w[l] = window(tr[l], c.v, x0, x1);
+    }
+    for (const MetricDef& m : c.metrics)
+      rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", "window_lead_m", lead,
+                                 lead == used, w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+  }
+}
+
 // Ditch length: Fig. 4.36's dimensions are not in the text; "shorter than the wheelbase" (630 mm
 // first to last road wheel) with the depth = W3 radius. 0.4 m is used; 0.3 and 0.5 m bracket it.
 void Runner::ditch_length_sweep(const Case& c) {
@@ -441,7 +519,7 @@ void Runner::iso_f_sweep(const Case& c, const Trace tr[2]) {
 // (and the profile's RMS, for random profiles).
 void Runner::key_variant(const Case& c, const char* key, double value) {
   const std::string f = scenario_variant(path(c.file), key, value);
-  Trace tr[2] = {timed(f, false, -1), timed(f, true, -1)};
+  const Trace tr[2] = {imu_rate(timed(f, false, -1)), imu_rate(timed(f, true, -1))};
   std::filesystem::remove(f);
   Windowed w[2];
   for (int l = 0; l < 2; ++l) {

@@ -2,7 +2,8 @@
 # Runs `polibot-sim validate --reduced` and checks the JSON report's structure: every thesis
 # scenario present with the _unlocked/_locked/_thesis_unlocked/_thesis_locked keys and a
 # positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
-# bump (the values themselves are reported, not asserted against the thesis).
+# bump (the values themselves are reported, not asserted against the thesis); the output-rate and
+# window-start sweeps.
 set -eu
 dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
 trap 'rm -rf "$dir"' EXIT
@@ -25,5 +26,29 @@ for sc, metric in need.items():
     assert s[metric + "_unlocked"] is not None, (sc, metric)
 b = d["scenarios"]["bump"]
 assert b["BA_m_s2_rms_unlocked"] < b["BA_m_s2_rms_locked"], b
+# The undocumented output rate and window start are swept; the rows of the values used are the
+# main table's figures, and a velocity difference over 50 ms averages the step's landing impact,
+# so its peak-to-peak at 20 Hz is below the one at 1000 Hz.
+rows = d["window_sensitivity"]
+def row(sc, metric, param, value=None, chosen=None):
+    got = [r for r in rows if r["scenario"] == sc and r["metric"] == metric and r["parameter"] == param
+           and (value is None or r["value"] == value) and (chosen is None or r["chosen"] == chosen)]
+    assert len(got) == 1, (sc, metric, param, value, chosen, got)
+    return got[0]
+for sc, metric in (("bump", "BA_m_s2_rms"), ("ditch", "LA_rms"), ("step", "VA_rms"),
+                   ("ditch", "VA_p2p"), ("iso_f", "VA_rms")):
+    r = row(sc, metric, "output_rate_hz", chosen=True)
+    assert r["value"] == 100, r
+    for lk in ("unlocked", "locked"):
+        assert r[lk] == d["scenarios"][sc][metric + "_" + lk], (r, lk)
+for sc, metric in (("bump", "AV_deg_s_rms"), ("ditch", "VA_rms"), ("step", "VA_rms")):
+    r = row(sc, metric, "window_lead_m", chosen=True)
+    assert r["value"] > 0.3, r
+    for lk in ("unlocked", "locked"):
+        assert r[lk] == d["scenarios"][sc][metric + "_" + lk], (r, lk)
+    assert row(sc, metric, "window_lead_m", value=0.1)["unlocked"] is not None
+for lk in ("unlocked", "locked"):
+    assert (row("step", "VA_p2p", "output_rate_hz", value=20)[lk] <
+            row("step", "VA_p2p", "output_rate_hz", value=1000)[lk]), lk
 print("validate --reduced OK, RTF", d["realtime_factor"])
 PY

@@ -5,8 +5,9 @@
 // (100 Hz velocity differences, the signal an on-board IMU gives) inside a window around the
 // obstacle, and writes them side by side with the thesis values read at run time from
 // thesis-reference.json. Metric windows and definitions: validation.cpp; what the thesis does not
-// document (windows, the ditch length, the ISO F band and realisation) is also swept
-// (window_sensitivity) so a reader sees how much a figure depends on that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
+// document (window end and start, the output rate, the ditch length, the ISO F band and
+// realisation) is also swept (window_sensitivity) so a reader sees how much a figure depends on
+// that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
 #include <string>
 #include <vector>
 
@@ -30,10 +31,11 @@ struct ValidationRow {
   double unlocked, locked, th_unlocked, th_locked;
 };
 
-// How one metric moves with an undocumented choice (window end margin, ditch length).
+// How one metric moves with an undocumented choice (window end margin / lead, output rate, ditch
+// length, ISO F band and seed).
 struct SensitivityRow {
   std::string scenario, metric, parameter;
-  double value;  // the parameter's value (m)
+  double value;  // the parameter's value, in the unit its name ends with (_m, _hz, ...)
   bool chosen;   // the value the main table uses
   double unlocked, locked;
 };
