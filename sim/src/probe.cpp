@@ -27,6 +27,13 @@ int main(int argc, char** argv) {
       v.hull_rpy(rpy);
       const SideTruth& l = v.side(0);
       const SideTruth& r = v.side(1);
+      if (getenv("CSV")) {  // t, x, z, pitch, vx, vz, wy, N3..N6 (left)
+        std::printf("%.3f %.4f %.4f %.2f %.4f %.4f %.3f %.0f %.0f %.0f %.0f\n", s.now_us() * 1e-6,
+                    a[0], a[2], rpy[1] * 57.3, s.ride().cog_vx_m_s, s.ride().cog_vz_m_s,
+                    s.ride().pitch_rate_rad_s, l.normal_load_n[0], l.normal_load_n[1],
+                    l.normal_load_n[2], l.normal_load_n[3]);
+        continue;
+      }
       std::printf(
           "t=%5.2f wy=%7.2f vz=%7.4f x=%.3f y=%.4f z=%.4f pitch=%5.2f yaw=%6.3f vx=%.4f "
           "duty=%.3f/%.3f w=%.2f/%.2f i=%.2f/%.2f T=%.0f/%.0f N=%.0f %.0f %.0f %.0f sink=%.4f "
