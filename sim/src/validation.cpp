@@ -535,7 +535,37 @@ void Runner::key_variant(const Case& c, const char* key, double value) {
         {c.name, "profile_rms_m", key, value, false, tr[0].profile_rms, tr[1].profile_rms});
 }
 
+bool within_35(double v, double t) {
+  return std::isfinite(v) && std::isfinite(t) && std::abs(v - t) <= 0.35 * std::abs(t);
+}
+
 }  // namespace
+
+ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
+  ValidationGoals g;
+  const std::vector<std::pair<std::string, std::string>> ratio_of = {
+      {"bump", "BA_m_s2_rms"}, {"ditch", "VA_rms"}, {"step", "VA_rms"}, {"iso_f", "VA_rms"}};
+  for (const ValidationRow& r : rows) {
+    const bool table = r.scenario == "bump" || r.scenario == "ditch" || r.scenario == "step" ||
+                       r.scenario == "iso_f";
+    const bool rms = r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0;
+    if (table && rms)
+      for (const auto& [v, t] : {std::pair{r.unlocked, r.th_unlocked}, {r.locked, r.th_locked}}) {
+        ++g.rms_figures;
+        g.rms_within += within_35(v, t) ? 1 : 0;
+      }
+    if (r.scenario == "static" && std::isfinite(r.th_unlocked) && r.th_unlocked != 0.0) {
+      const double dev = std::abs(r.unlocked / r.th_unlocked - 1.0) * 100.0;
+      g.static_max_deviation_pct = std::isfinite(g.static_max_deviation_pct)
+                                       ? std::max(g.static_max_deviation_pct, dev)
+                                       : dev;
+    }
+    for (const auto& [sc, m] : ratio_of)
+      if (r.scenario == sc && r.metric == m)
+        g.ratios.push_back({sc, m, r.unlocked / r.locked, r.th_unlocked / r.th_locked});
+  }
+  return g;
+}
 
 ValidationReport validate_against_thesis(const ValidationOptions& o) {
   Runner r{o, load_sim_params(o.params_path), YAML::LoadFile(o.reference_json), {}};
@@ -580,7 +610,16 @@ std::string validation_json(const ValidationReport& rep) {
        << ", \"chosen\": " << (s.chosen ? "true" : "false") << ", \"unlocked\": " << num(s.unlocked)
        << ", \"locked\": " << num(s.locked) << "}";
   }
-  js << "\n  ]\n}\n";
+  const ValidationGoals g = validation_goals(rep.rows);
+  js << "\n  ],\n  \"goals\": {\"rms_within_35_pct\": " << g.rms_within
+     << ", \"rms_figures\": " << g.rms_figures
+     << ", \"static_max_deviation_pct\": " << num(g.static_max_deviation_pct)
+     << ", \"suspension_ratio\": [";
+  for (size_t i = 0; i < g.ratios.size(); ++i)
+    js << (i ? ", " : "") << "{\"scenario\": \"" << g.ratios[i].scenario << "\", \"metric\": \""
+       << g.ratios[i].metric << "\", \"ours\": " << num(g.ratios[i].ours)
+       << ", \"thesis\": " << num(g.ratios[i].thesis) << "}";
+  js << "]}\n}\n";
   return js.str();
 }
 
@@ -589,7 +628,7 @@ void print_validation_table(const ValidationReport& rep) {
               "locked", "thesis_l", "within +-35%");
   auto ok = [](double v, double t) {
     if (!std::isfinite(t) || !std::isfinite(v)) return std::string("-");
-    return std::abs(v - t) <= 0.35 * std::abs(t) ? std::string("yes") : std::string("NO");
+    return within_35(v, t) ? std::string("yes") : std::string("NO");
   };
   for (const ValidationRow& r : rep.rows)
     std::printf("%-11s %-14s %11.4g %11.4g %11.4g %11.4g  %s/%s\n", r.scenario.c_str(),
@@ -601,6 +640,15 @@ void print_validation_table(const ValidationReport& rep) {
       std::printf("%-11s %-14s %-20s %6.2f%s %11.4g %11.4g\n", s.scenario.c_str(), s.metric.c_str(),
                   s.parameter.c_str(), s.value, s.chosen ? "*" : " ", s.unlocked, s.locked);
   }
+  const ValidationGoals g = validation_goals(rep.rows);
+  std::printf(
+      "# goals: %d of %d RMS figures (Tables 4.14-4.17) within +-35 %%; static (Table 4.7) "
+      "largest deviation %.1f %%\n# unlocked / locked RMS, ours (thesis):",
+      g.rms_within, g.rms_figures, g.static_max_deviation_pct);
+  for (const SuspensionRatio& r : g.ratios)
+    std::printf(" %s %s %.2f (%.2f)%s", r.scenario.c_str(), r.metric.c_str(), r.ours, r.thesis,
+                r.ours < 1.0 ? "" : " NOT LOWERED");
+  std::printf("\n");
   std::printf("lockstep real-time factor over the validation runs: %.1f (%.1f on CPU time)\n",
               rep.realtime_factor, rep.cpu_realtime_factor);
 }

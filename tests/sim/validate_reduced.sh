@@ -3,7 +3,7 @@
 # scenario present with the _unlocked/_locked/_thesis_unlocked/_thesis_locked keys and a
 # positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
 # bump (the values themselves are reported, not asserted against the thesis); the output-rate and
-# window-start sweeps.
+# window-start sweeps; and the goal summary (count within +-35 %, ratios, static deviation).
 set -eu
 dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
 trap 'rm -rf "$dir"' EXIT
@@ -47,6 +47,21 @@ for sc, metric in (("bump", "AV_deg_s_rms"), ("ditch", "VA_rms"), ("step", "VA_r
     for lk in ("unlocked", "locked"):
         assert r[lk] == d["scenarios"][sc][metric + "_" + lk], (r, lk)
     assert row(sc, metric, "window_lead_m", value=0.1)["unlocked"] is not None
+# The goal summary agrees with the figures it summarises (recomputed here from the scenarios).
+g = d["goals"]
+figs = [(s[k + "_" + lk], s[k + "_thesis_" + lk]) for sc in ("bump", "ditch", "step", "iso_f")
+        for s in [d["scenarios"][sc]] for k in {m[:-len("_unlocked")] for m in s
+        if m.endswith("_rms_unlocked")} for lk in ("unlocked", "locked")]
+assert g["rms_figures"] == len(figs) == 16, (g, len(figs))
+assert g["rms_within_35_pct"] == sum(abs(v - t) <= 0.35 * abs(t) for v, t in figs), g
+st = d["scenarios"]["static"]
+dev = max(abs(st[k] / st[k.replace("_unlocked", "_thesis_unlocked")] - 1) * 100
+          for k in st if k.endswith("_unlocked") and "_thesis_" not in k)
+assert abs(g["static_max_deviation_pct"] - dev) < 1e-3, (g, dev)
+for r in g["suspension_ratio"]:
+    s = d["scenarios"][r["scenario"]]
+    assert abs(r["ours"] - s[r["metric"] + "_unlocked"] / s[r["metric"] + "_locked"]) < 1e-4, r
+assert [r["scenario"] for r in g["suspension_ratio"]] == ["bump", "ditch", "step", "iso_f"], g
 for lk in ("unlocked", "locked"):
     assert (row("step", "VA_p2p", "output_rate_hz", value=20)[lk] <
             row("step", "VA_p2p", "output_rate_hz", value=1000)[lk]), lk

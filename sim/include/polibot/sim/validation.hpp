@@ -8,6 +8,7 @@
 // document (window end and start, the output rate, the ditch length, the ISO F band and
 // realisation) is also swept (window_sensitivity) so a reader sees how much a figure depends on
 // that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,20 @@ struct SensitivityRow {
   double unlocked, locked;
 };
 
+// The goals of issue 15 as the rows give them: the RMS figures of Tables 4.14-4.17 within +-35 %
+// of the thesis, the unlocked / locked RMS ratio of bump BA, ditch VA, step VA and ISO F VA (the
+// suspension lowers the RMS where it is < 1), and the largest deviation from Table 4.7.
+struct SuspensionRatio {
+  std::string scenario, metric;
+  double ours, thesis;  // unlocked / locked
+};
+struct ValidationGoals {
+  int rms_within = 0, rms_figures = 0;  // within +-35 % of the thesis, of the figures compared
+  double static_max_deviation_pct = NAN;
+  std::vector<SuspensionRatio> ratios;
+};
+ValidationGoals validation_goals(const std::vector<ValidationRow>& rows);
+
 struct ValidationReport {
   bool reduced = false;
   double realtime_factor = 0.0;  // lockstep, wall clock, over all runs
@@ -51,7 +66,7 @@ struct ValidationReport {
 // Runs the scenarios. Throws on missing files.
 ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, scenarios.<name>.<metric>_{unlocked,locked,
-// thesis_unlocked,thesis_locked}, window_sensitivity[].
+// thesis_unlocked,thesis_locked}, window_sensitivity[], goals (validation_goals).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
