@@ -347,6 +347,7 @@ struct Runner {
   }
   void static_case();
   void dynamic_case(const Case& c);
+  void sweeps(const Case& c, const Trace full[2], const Trace tr[2]);
   void sensitivity(const Case& c, const Trace tr[2]);
   void rate_sweep(const Case& c, const Trace full[2]);
   void lead_sweep(const Case& c, const Trace tr[2]);
@@ -407,11 +408,17 @@ void Runner::dynamic_case(const Case& c) {
     th_rms.push_back({th[0][0], th[0][1]});
   }
   if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w);
-  if (o.sensitivity) sensitivity(c, tr);
-  if (o.sensitivity) rate_sweep(c, full);
-  if (o.sensitivity) lead_sweep(c, tr);
-  if (o.sensitivity && !o.reduced && n == "ditch") ditch_length_sweep(c);
-  if (o.sensitivity && !o.reduced && n == "iso_f") iso_f_sweep(c, tr);
+  if (o.sensitivity) sweeps(c, full, tr);
+}
+
+// Every sweep of the undocumented choices for case c (full: physics-step traces, tr: 100 Hz).
+void Runner::sweeps(const Case& c, const Trace full[2], const Trace tr[2]) {
+  const std::string n = c.name;
+  sensitivity(c, tr);
+  rate_sweep(c, full);
+  lead_sweep(c, tr);
+  if (!o.reduced && n == "ditch") ditch_length_sweep(c);
+  if (!o.reduced && n == "iso_f") iso_f_sweep(c, tr);
 }
 
 // The window end (how far past the obstacle the run is measured) is not in the thesis: the RMS
