@@ -23,6 +23,13 @@ vehicle:
   # ride RMS figures within +-35 % alone, as without it; 9 of 16 with implicit_arms and
   # contact_damping_time_s 0.01, but that set raised the demo's drift from 1.5 % to 10 %.
   span_taut_string: false
+  # The locked vehicle's belt as a fixed loop (vehicle.hpp): taut spans and no envelope ramps in
+  # locked runs only. OFF: measured 2026-12-23 (full validate) 11 of 16 ride RMS figures within
+  # +-35 % and all four unlocked/locked ratios below 1 (0.47, 0.91, 0.45, 0.63), but the ramps
+  # and capped spans it drops are just as unphysical on the unlocked vehicle, and dropped on both
+  # (taut spans, envelope 0) the count is 8 and the ditch ratio 1.16: per lock state it is a fit
+  # to the score, not a model (sim/README.md "Ride validation").
+  locked_belt_fixed_loop: false
   # Track-rubber contact damping c = t_c x contact tangent stiffness (Table 3.11: the track force
   # fields' damping is 0.01 x their stiffness, i.e. t_c = 0.01 s); 0 = the material damping only.
   # Needs implicit_arms (explicit arms cap contact damping at 0.4 m / dt). OFF (see above).

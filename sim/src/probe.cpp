@@ -27,11 +27,15 @@ int main(int argc, char** argv) {
       v.hull_rpy(rpy);
       const SideTruth& l = v.side(0);
       const SideTruth& r = v.side(1);
-      if (getenv("CSV")) {  // t, x, z, pitch, vx, vz, wy, N3..N6 (left)
-        std::printf("%.3f %.4f %.4f %.2f %.4f %.4f %.3f %.0f %.0f %.0f %.0f\n", s.now_us() * 1e-6,
-                    a[0], a[2], rpy[1] * 57.3, s.ride().cog_vx_m_s, s.ride().cog_vz_m_s,
-                    s.ride().pitch_rate_rad_s, l.normal_load_n[0], l.normal_load_n[1],
-                    l.normal_load_n[2], l.normal_load_n[3]);
+      if (getenv("CSV")) {  // t, x, z, pitch, vx, vz, wy, N3..N6, S1..S3, theta1..4 (left)
+        std::printf(
+            "%.3f %.4f %.4f %.2f %.4f %.4f %.3f %.0f %.0f %.0f %.0f %.0f %.0f %.0f %.2f %.2f %.2f "
+            "%.2f\n",
+            s.now_us() * 1e-6, a[0], a[2], rpy[1] * 57.3, s.ride().cog_vx_m_s, s.ride().cog_vz_m_s,
+            s.ride().pitch_rate_rad_s, l.normal_load_n[0], l.normal_load_n[1], l.normal_load_n[2],
+            l.normal_load_n[3], l.spring_force_n[0], l.spring_force_n[1], l.spring_force_n[2],
+            l.joint_rad[0] * 57.3, l.joint_rad[1] * 57.3, l.joint_rad[2] * 57.3,
+            l.joint_rad[3] * 57.3);
         continue;
       }
       std::printf(

@@ -34,6 +34,7 @@ void read_vehicle(core::ParamReader& r, VehicleModelParams& vp) {
   vp.sprocket_radius_m = v.get_double("sprocket_radius_m", 0.01, 1.0);
   vp.span_modulus_max_n_m2 = v.get_double("span_modulus_max_n_m2", 0, 1e10);
   vp.span_taut_string = v.get_bool("span_taut_string", false);
+  vp.locked_belt_fixed_loop = v.get_bool("locked_belt_fixed_loop", false);
   vp.contact_damping_time_s = v.get_double("contact_damping_time_s", 0.0, 1.0, 0.0);
   vp.belt_bridge_m = v.get_double("belt_bridge_m", 0, 1.0);
   vp.belt_envelope_slope = v.get_double("belt_envelope_slope", 0, 100.0);

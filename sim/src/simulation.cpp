@@ -46,6 +46,10 @@ Simulation::Simulation(const Scenario& scenario, const SimParams& params)
       rng_(scenario.seed),
       fix_rng_(scenario.seed + 1),
       lcm_(std::make_unique<LcmBuffers>()) {
+  if (scenario_.locked && params_.vehicle.locked_belt_fixed_loop) {  // vehicle.hpp
+    params_.vehicle.span_taut_string = true;
+    params_.vehicle.belt_envelope_slope = 0.0;
+  }
   {
     core::ParamReader root = core::ParamReader::from_file(scenario_.source);
     core::ParamReader tr = root.child("terrain");

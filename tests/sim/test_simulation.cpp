@@ -348,6 +348,39 @@ TEST(SimTautSpans, FlatPoseUnchangedEdgeCarriedHeapFree) {
 // Issue 15, belt_wrap_from_load: the belt under a wheel leaves the ditch's first edge (x 3.0 m,
 // 65 mm deep) at the angle a with sin a = q: level with the corner for an unloaded wheel (q 0),
 // down the wall for q 1, tan a x distance in between; the default terrain keeps its fixed 0.6.
+// Issue 15, locked_belt_fixed_loop: a locked run is exactly one with taut spans and no envelope
+// ramps (bit for bit), an unlocked run exactly the default's; over the ditch the locked hull,
+// no longer held up by the ramp behind the first edge, pivots on it and drops lower.
+TEST(SimFixedLoop, LockedRunIsTautWithoutRampsUnlockedUntouched) {
+  sim::SimParams loop = params();
+  loop.vehicle.locked_belt_fixed_loop = true;
+  sim::SimParams same = params();
+  same.vehicle.span_taut_string = true;
+  same.vehicle.belt_envelope_slope = 0.0;
+  const sim::SimParams def = params();
+  std::vector<double> z[3];
+  const sim::SimParams* ps[3] = {&loop, &same, &def};
+  for (int k = 0; k < 3; ++k) {
+    z[k].reserve(16000);  // the run counts heap allocations around its steps
+    locked_ditch_run(*ps[k], 16.0, [&](const sim::Simulation&, double hz) { z[k].push_back(hz); });
+  }
+  EXPECT_EQ(z[0], z[1]);
+  ASSERT_FALSE(z[2].empty());
+  EXPECT_LT(*std::min_element(z[0].begin(), z[0].end()),
+            *std::min_element(z[2].begin(), z[2].end()) - 0.005);
+  std::vector<double> u[2];
+  for (int k = 0; k < 2; ++k) {
+    sim::Simulation s(scenario("ditch", 12.0), k == 0 ? loop : def);
+    while (!s.done()) {
+      s.step(nullptr, nullptr);
+      double a[3];
+      s.vehicle().hull_position(a);
+      u[k].push_back(a[2]);
+    }
+  }
+  EXPECT_EQ(u[0], u[1]);
+}
+
 TEST(SimBeltWrap, RampUnderAWheelFollowsItsLoad) {
   const sim::SimParams p = params();
   core::ParamReader root = core::ParamReader::from_file(kScenarios + "ditch.yaml");
@@ -435,6 +468,7 @@ TEST(SimParams, HeaderDefaultsEqualTheShippedYaml) {
   POLIBOT_EXPECT_SAME_V(sprocket_radius_m);
   POLIBOT_EXPECT_SAME_V(span_modulus_max_n_m2);
   POLIBOT_EXPECT_SAME_V(span_taut_string);
+  POLIBOT_EXPECT_SAME_V(locked_belt_fixed_loop);
   POLIBOT_EXPECT_SAME_V(contact_damping_time_s);
   POLIBOT_EXPECT_SAME_V(belt_bridge_m);
   POLIBOT_EXPECT_SAME_V(belt_envelope_slope);

@@ -78,6 +78,15 @@ struct VehicleModelParams {
   // hull of the terrain under the span; the detour lengthens the belt, T rises with k_belt).
   // false: the line-pressure model capped at span_modulus_max_n_m2.
   bool span_taut_string = false;
+  // The locked vehicle's belt as a fixed loop (issue 15; simulation.cpp): with every wheel, the
+  // tensioner included, fixed in the hull, the belt is a loop of fixed length round a rigid
+  // polygon: taut-string spans (span_taut_string) and no envelope ramps (belt_envelope_slope 0),
+  // so a road wheel beyond an edge hangs on the chord and the vehicle pivots on the corner.
+  // Unlocked runs keep the parameters as given. OFF: the ramps and the capped spans are external
+  // supports on the unlocked vehicle too, so a physics that drops them for one lock state drops
+  // them for both (then 8 of 16, the ditch ratio 1.16); per lock state it is a fit to the score
+  // (sim/README.md "Ride validation").
+  bool locked_belt_fixed_loop = false;
   // Contact damping of the track rubber as a time constant: c = t_c x the contact's tangent
   // stiffness where that exceeds the material's damping (Table 3.11: the track force fields'
   // damping is 0.01 x their stiffness). 0: the material damping only. Explicit arms cap it at
