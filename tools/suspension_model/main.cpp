@@ -5,7 +5,7 @@
 //   compare-x --out DIR [--check] Figs. 4.17-4.18: step under the first road wheel, Polibot vs X
 //   wall --out DIR [--check]      Fig. 4.9: pitch vs idler displacement on a vertical wall
 //   reconstruct                   prints d1..d15, alpha1..alpha4 from the design choices
-//   identify [--samples N] [--seed S] [--trends] [--json FILE]
+//   identify [--samples N] [--seed S] [--trends] [--json FILE] [--write-geometries DIR]
 //       identifiability of the held-out tables: samples the undetermined design choices, keeps
 //       every reconstruction that closes Table 4.7 and is physical, prints the spread of the
 //       held-out error (Tables 4.8-4.9) over them
@@ -29,9 +29,9 @@
 #include <string>
 #include <vector>
 
+#include "polibot/core/resources.hpp"
 #include "polibot/suspension/geometry.hpp"
 #include "polibot/suspension/model.hpp"
-#include "polibot/core/resources.hpp"
 #include "polibot/suspension/validation.hpp"
 #include "polibot/suspension/xshaped.hpp"
 #include "reconstruct.hpp"
@@ -69,9 +69,7 @@ Args parse_args(int argc, char** argv) {
   return a;
 }
 
-std::string default_reference() {
-  return polibot::core::find_share("data/thesis-reference.json");
-}
+std::string default_reference() { return polibot::core::find_share("data/thesis-reference.json"); }
 
 // Shortest decimal form of a table-key number (80 -> "80", 55 -> "55").
 std::string fmt_number(double v) {
@@ -636,15 +634,39 @@ double heldout_error_pct(const ValidationScenarios& s, const YAML::Node& ref, do
   return sum / 6.0;
 }
 
+// A geometry file for g: the base file with its dimensions, angles, idler radius and calibration
+// pretension replaced (the other keys as in the base), for runs of other tools on that geometry.
+void write_geometry_file(const std::string& base_path, const PolibotGeometry& g,
+                         const std::string& out) {
+  YAML::Node n = YAML::LoadFile(base_path);
+  for (int i = 1; i <= 15; ++i) n["dimensions_mm"]["d" + std::to_string(i)] = g.d_m[i] * 1e3;
+  for (int i = 1; i <= 4; ++i)
+    n["angles_deg"]["alpha" + std::to_string(i)] = g.alpha_rad[i] * kRad2Deg;
+  n["wheel_radius_mm"]["r2"] = g.wheel_radius_m[2] * 1e3;
+  n["calibration"]["pretension_n"] = g.calibration_pretension_n;
+  YAML::Emitter e;
+  e.SetDoublePrecision(9);
+  e << n;
+  std::ofstream f(out);
+  f << "# Written by polibot-suspension-model identify --write-geometries: one geometry of the\n"
+       "# family that closes Table 4.7 (Fig. A.1 is not in the thesis).\n"
+    << e.c_str() << "\n";
+  if (!f) throw std::runtime_error("cannot write " + out);
+}
+
 // The undetermined Fig. A.1 design choices are drawn uniformly from wide mechanical ranges; each
 // draw is reconstructed (loops and springs closed at the measured Table 4.7 baseline, as for the
 // shipped file) and kept when the geometry check passes, all four validation scenarios solve
 // and the baseline track tension is positive with four wheels down. The spread of the held-out
 // error over the kept geometries says how much Table 4.7 determines Tables 4.8-4.9.
 int cmd_identify(const Args& a) {
-  const PolibotGeometry base = load_geometry(a.get("geometry", default_geometry_path()));
+  const std::string base_path = a.get("geometry", default_geometry_path());
+  const PolibotGeometry base = load_geometry(base_path);
   const std::string ref_path = a.get("reference", default_reference());
   const YAML::Node ref = YAML::LoadFile(ref_path);
+  // --write-geometries DIR: every kept (physical) geometry as DIR/geometry_<n>.yaml.
+  const std::string write_dir = a.flag("write-geometries") ? a.get("write-geometries", "") : "";
+  if (!write_dir.empty()) std::filesystem::create_directories(write_dir);
   double payload_kg = 0.0, obstacle_m = 0.0;
   validation_inputs_from_reference(ref_path, payload_kg, obstacle_m);
   const long samples = std::stol(a.get("samples", "4000"));
@@ -705,6 +727,9 @@ int cmd_identify(const Args& a) {
     if (!s.all_ok() || !(s.baseline.t2_n > 0.0) || s.baseline.n_contact < 4) continue;
     const double e = heldout_error_pct(s, ref, payload_kg, obstacle_m);
     errors.push_back(e);
+    if (!write_dir.empty())
+      write_geometry_file(base_path, g,
+                          write_dir + "/geometry_" + std::to_string(errors.size()) + ".yaml");
     if (trends) {
       const TrendResult t = evaluate_trends(run_sweeps(g));
       if (t.pass) {
@@ -785,7 +810,7 @@ int main(int argc, char** argv) {
         stderr,
         "usage: polibot-suspension-model validate [--json FILE] | sweep --out DIR [--check] |"
         " compare-x --out DIR [--check] | wall --out DIR [--check] | reconstruct |"
-        " identify [--samples N] [--seed S] [--trends] [--json FILE]\n"
+        " identify [--samples N] [--seed S] [--trends] [--json FILE] [--write-geometries DIR]\n"
         "  common: --geometry FILE (default %s) --reference FILE\n",
         default_geometry_path().c_str());
     return 2;

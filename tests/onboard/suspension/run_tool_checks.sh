@@ -1,6 +1,7 @@
 #!/bin/sh
 # make test: polibot-suspension-model validate / sweep / compare-x / wall with the thesis trend
-# checks (--check), and the validate JSON layout of issue 5.
+# checks (--check), the validate JSON layout of issue 5, and identify (determinism, spread,
+# --write-geometries).
 set -eu
 tool="$POLIBOT_BUILD_DIR/bin/polibot-suspension-model"
 out=$(mktemp -d)
@@ -43,5 +44,19 @@ assert p["max_pct"] > p["min_pct"], d
 assert d["trend_consistent"]["n"] <= p["n"] and d["trend_consistent_w6"]["n"] <= d["trend_consistent"]["n"], d
 print("identify: %d physical geometries, held-out %.1f-%.1f %% (median %.1f %%)" % (
     p["n"], p["min_pct"], p["max_pct"], p["median_pct"]))
+PY
+# --write-geometries: one complete geometry file per physical geometry, each closing Table 4.7 again
+# when read back (the baseline error is the reconstruction's, not the shipped file's).
+"$tool" identify --samples 3000 --seed 7 --json "$out/id3.json" --write-geometries "$out/geos"
+n=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['physical']['n'])" "$out/id3.json")
+test "$(ls "$out/geos" | wc -l)" -eq "$n"
+"$tool" validate --geometry "$out/geos/geometry_1.yaml" --json "$out/geo1.json" >/dev/null
+python3 - "$out/geo1.json" "$out/validate.json" <<'PY'
+import json, sys
+g, shipped = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert g["baseline_mean_rel_err_vs_real_pct"] < 0.05, g["baseline_mean_rel_err_vs_real_pct"]
+assert g["heldout_mean_rel_err_vs_real_pct"] != shipped["heldout_mean_rel_err_vs_real_pct"], g
+print("identify --write-geometries: geometry_1 closes Table 4.7, held-out %.1f %%"
+      % g["heldout_mean_rel_err_vs_real_pct"])
 PY
 echo "suspension tool checks passed"
