@@ -654,6 +654,40 @@ void write_geometry_file(const std::string& base_path, const PolibotGeometry& g,
   if (!f) throw std::runtime_error("cannot write " + out);
 }
 
+// The spread of held-out errors over a set of geometries (identify): count, count <= 5 %, and
+// the min, p10, median, p90 and max (%; -1 when empty).
+struct ErrorSpread {
+  size_t n = 0;
+  long within = 0;
+  double q[5] = {-1, -1, -1, -1, -1};
+};
+ErrorSpread error_spread(std::vector<double> v) {
+  ErrorSpread r;
+  std::sort(v.begin(), v.end());
+  r.n = v.size();
+  r.within = std::count_if(v.begin(), v.end(), [](double e) { return e <= 5.0; });
+  const double qs[5] = {0.0, 0.1, 0.5, 0.9, 1.0};
+  if (!v.empty())
+    for (int i = 0; i < 5; ++i) r.q[i] = v[static_cast<size_t>(qs[i] * (v.size() - 1))];
+  return r;
+}
+void print_spread(const char* name, const ErrorSpread& r) {
+  if (r.n == 0) {
+    std::printf("  %-28s     0 geometries\n", name);
+    return;
+  }
+  std::printf(
+      "  %-28s %5zu geometries: held-out mean |rel err| vs real min %.2f %%, p10 %.2f %%, "
+      "median %.2f %%, p90 %.2f %%, max %.2f %%; %ld <= 5 %%\n",
+      name, r.n, r.q[0], r.q[1], r.q[2], r.q[3], r.q[4], r.within);
+}
+void put_spread(std::ostream& js, const char* key, const ErrorSpread& r) {
+  const char* names[] = {"min", "p10", "median", "p90", "max"};
+  js << ", \"" << key << "\": {\"n\": " << r.n << ", \"within_5pct\": " << r.within;
+  for (int i = 0; i < 5; ++i) js << ", \"" << names[i] << "_pct\": " << r.q[i];
+  js << "}";
+}
+
 // The undetermined Fig. A.1 design choices are drawn uniformly from wide mechanical ranges; each
 // draw is reconstructed (loops and springs closed at the measured Table 4.7 baseline, as for the
 // shipped file) and kept when the geometry check passes, all four validation scenarios solve
@@ -740,54 +774,24 @@ int cmd_identify(const Args& a) {
   }
   const double shipped = heldout_error_pct(run_validation_scenarios(base, payload_kg, obstacle_m),
                                            ref, payload_kg, obstacle_m);
-  struct Spread {
-    size_t n = 0;
-    long within = 0;
-    double q[5] = {-1, -1, -1, -1, -1};  // min, p10, median, p90, max (%)
-  };
-  auto spread = [](std::vector<double> v) {
-    Spread r;
-    std::sort(v.begin(), v.end());
-    r.n = v.size();
-    r.within = std::count_if(v.begin(), v.end(), [](double e) { return e <= 5.0; });
-    const double qs[5] = {0.0, 0.1, 0.5, 0.9, 1.0};
-    if (!v.empty())
-      for (int i = 0; i < 5; ++i) r.q[i] = v[static_cast<size_t>(qs[i] * (v.size() - 1))];
-    return r;
-  };
-  const Spread all = spread(errors), tr = spread(trend_errors), w6 = spread(w6_errors);
-  auto print = [](const char* name, const Spread& r) {
-    if (r.n == 0) {
-      std::printf("  %-28s     0 geometries\n", name);
-      return;
-    }
-    std::printf(
-        "  %-28s %5zu geometries: held-out mean |rel err| vs real min %.2f %%, p10 %.2f %%, "
-        "median %.2f %%, p90 %.2f %%, max %.2f %%; %ld <= 5 %%\n",
-        name, r.n, r.q[0], r.q[1], r.q[2], r.q[3], r.q[4], r.within);
-  };
+  const ErrorSpread all = error_spread(errors), tr = error_spread(trend_errors),
+                    w6 = error_spread(w6_errors);
   std::printf(
       "identify: %ld draws, %ld reconstructed (close Table 4.7); shipped geometry %.2f %%\n",
       samples, reconstructed, shipped);
-  print("physical", all);
+  print_spread("physical", all);
   if (trends) {
-    print("+ all 4.2.2 trend checks", tr);
-    print("+ W6 lifts (as the thesis)", w6);
+    print_spread("+ all 4.2.2 trend checks", tr);
+    print_spread("+ W6 lifts (as the thesis)", w6);
   }
   if (a.flag("json")) {
     std::ofstream js(a.get("json", ""));
     js << "{\"samples\": " << samples << ", \"seed\": " << seed
        << ", \"reconstructed\": " << reconstructed << ", \"shipped_pct\": " << shipped;
-    auto put = [&](const char* key, const Spread& r) {
-      const char* names[] = {"min", "p10", "median", "p90", "max"};
-      js << ", \"" << key << "\": {\"n\": " << r.n << ", \"within_5pct\": " << r.within;
-      for (int i = 0; i < 5; ++i) js << ", \"" << names[i] << "_pct\": " << r.q[i];
-      js << "}";
-    };
-    put("physical", all);
+    put_spread(js, "physical", all);
     if (trends) {
-      put("trend_consistent", tr);
-      put("trend_consistent_w6", w6);
+      put_spread(js, "trend_consistent", tr);
+      put_spread(js, "trend_consistent_w6", w6);
     }
     js << "}\n";
     if (!js) throw std::runtime_error("cannot write " + a.get("json", ""));
