@@ -22,10 +22,10 @@
 namespace polibot::sim {
 namespace {
 
-struct Trace {
-  std::vector<double> t, x, vz, vx, wy, za;  // every physics step (run), or decimated (at_stride)
-  int64_t step_us = 0;                       // sample period of the vectors
-  int imu_stride = 1;                        // steps per 100 Hz IMU sample
+// What a run records besides its sampled series.
+struct TraceInfo {
+  int64_t step_us = 0;  // sample period of the series
+  int imu_stride = 1;   // physics steps per 100 Hz IMU sample
   double sim_s = 0.0, wall_s = 0.0, cpu_s = 0.0;
   // static configuration at the end of the run (left side)
   double static_vals[7] = {};
@@ -33,6 +33,11 @@ struct Trace {
   double feature_len = 0.0;
   double profile_rms = 0.0;  // m, over the feature (random profiles), Terrain::profile_rms_m
 };
+struct Trace : TraceInfo {
+  std::vector<double> t, x, vz, vx, wy, za;  // every physics step (run), or decimated (at_stride)
+};
+constexpr std::vector<double> Trace::*kSeries[] = {&Trace::t,  &Trace::x,  &Trace::vz,
+                                                   &Trace::vx, &Trace::wy, &Trace::za};
 
 // Static configuration (Table 4.7 variables) from the final state, thesis conventions.
 void static_configuration(const Vehicle& v, double out[7]) {
@@ -92,16 +97,11 @@ Trace run(const std::string& file, const RunSpec& rs) {
 // Every stride-th sample of a full-rate trace (the k-th step, k = 1, 2, ..., kept when
 // k % stride == 0): stride = imu_stride is the 100 Hz signal of the tables.
 Trace at_stride(const Trace& full, int stride) {
-  Trace d = full;
-  for (std::vector<double>* v : {&d.t, &d.x, &d.vz, &d.vx, &d.wy, &d.za}) v->clear();
-  for (size_t i = static_cast<size_t>(stride) - 1; i < full.t.size(); i += stride) {
-    d.t.push_back(full.t[i]);
-    d.x.push_back(full.x[i]);
-    d.vz.push_back(full.vz[i]);
-    d.vx.push_back(full.vx[i]);
-    d.wy.push_back(full.wy[i]);
-    d.za.push_back(full.za[i]);
-  }
+  Trace d;
+  static_cast<TraceInfo&>(d) = full;
+  for (auto series : kSeries)
+    for (size_t i = static_cast<size_t>(stride) - 1; i < (full.*series).size(); i += stride)
+      (d.*series).push_back((full.*series)[i]);
   d.step_us = full.step_us * stride;
   return d;
 }
@@ -490,6 +490,7 @@ void Runner::lead_sweep(const Case& c, const Trace tr[2]) {
       used = tr[0].feature_x - kFront - tr[0].x[i];
       break;
     }
+  if (!std::isfinite(used)) return;  // never at speed: no window to move
   for (double lead : {used, 0.3, 0.1}) {
     Windowed w[2];
     for (int l = 0; l < 2; ++l) {
@@ -553,8 +554,8 @@ ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
   const std::vector<std::pair<std::string, std::string>> ratio_of = {
       {"bump", "BA_m_s2_rms"}, {"ditch", "VA_rms"}, {"step", "VA_rms"}, {"iso_f", "VA_rms"}};
   for (const ValidationRow& r : rows) {
-    const bool table = r.scenario == "bump" || r.scenario == "ditch" || r.scenario == "step" ||
-                       r.scenario == "iso_f";
+    const bool table = std::any_of(ratio_of.begin(), ratio_of.end(),
+                                   [&](const auto& sm) { return sm.first == r.scenario; });
     const bool rms = r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0;
     if (table && rms)
       for (const auto& [v, t] : {std::pair{r.unlocked, r.th_unlocked}, {r.locked, r.th_locked}}) {
