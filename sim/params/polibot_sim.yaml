@@ -13,7 +13,11 @@ vehicle:
   spring_min_length_fraction: 0.45    # bump stop at 0.45 L_max (not stated; beyond the static range)
   max_arm_travel_deg: 11.5            # arm travel stops around the calibration pose (not stated; DESIGN)
   belt_stiffness_n_m: 300000.0        # steel-cord belt E*A/L: 550 MPa x 120x9 mm^2 / 2 m (Table 3.11 data)
-  belt_pretension_n: 600.0            # tension at L_nom; settles to ~350 N, reproduces Table 4.7
+  # Tension at L_nom; settles to ~450 N at rest. Calibrated 2026-12-24 to Table 4.7 (the smallest
+  # largest deviation of the static pose, 1.74 %, tools/sim_calibration/calibrate_pretension.sh;
+  # 600 N gave 2.48 %). The thesis gives no equivalent-belt tension (its multibody runs start
+  # from 150 N, which this model's reconstructed levers cannot hold at the Table 4.7 pose).
+  belt_pretension_n: 720.0
   belt_mass_kg: 3.0
   sprocket_radius_m: 0.1              # W1 diameter 200 mm (section 3.2.1)
   span_modulus_max_n_m2: 150000.0     # belt span between wheels: tension/bending compliance cap

@@ -66,10 +66,11 @@ struct VehicleModelParams {
   double spring_min_length_fraction = 0.45;          // bump stop at this fraction of L_max
   double max_arm_travel_rad = 11.5 * M_PI / 180.0;   // stops around the calibration pose
   double belt_stiffness_n_m = 3e5;                   // steel-cord belt, E*A/L (Table 3.11 scale)
-  // Tension at L_nom. The geometry file states 150 N (multibody initial tension); with this
-  // model 600 N at L_nom (about 340 N once settled) reproduces Table 4.7 (pitch, theta1..4,
-  // spring forces of the geometry reconstruction), so that is the default. < 0: file value.
-  double belt_pretension_n = 600.0;
+  // Tension at L_nom. The thesis's multibody runs start from 150 N; with this model 720 N at
+  // L_nom (about 450 N once settled) puts the static pose closest to Table 4.7 (largest
+  // deviation 1.74 %, tools/sim_calibration/calibrate_pretension.sh), so that is the default.
+  // < 0: the geometry file's calibration value.
+  double belt_pretension_n = 720.0;
   double belt_mass_kg = 3.0;
   double sprocket_radius_m = 0.1;        // W1 pitch radius used for belt speed
   double span_modulus_max_n_m2 = 1.5e5;  // belt-span compliance cap (tension / bending)
