@@ -27,6 +27,9 @@
 #       stepping thread; default 0, the default scheduler: on an overloaded machine a FIFO
 #       simulator keeps the world's pace while the stack falls behind and loses datagrams —
 #       test_system_faults failed 3 of 3 runs with 20 on a loaded 2-core machine, passed with 0),
+#       stack_sched=normal|batch|idle (polibot-launch `sched:` of every process but the simulator;
+#       default normal. batch: a woken onboard process does not preempt the running simulator
+#       step, the unprivileged stand-in for sim_rt_priority, see run_demo.sh),
 #       truth_rate=HZ (polibot-sim --truth-rate: POLIBOT_SIM_TRUTH rate; default every sensor tick),
 #       log_exclude=REGEX (lcm-logger -v -c REGEX: polibot.lcmlog without the channels whose whole
 #       name matches; default: every channel),
@@ -44,7 +47,7 @@ can="udpbus:239.255.76.68:7668"; lcm="udpm://239.255.76.67:7667?ttl=0"; speed=8
 timeout_wall=240; timeout_sim=900; scenario="mars_default"; candump=1; world="world.yaml"
 sim_can=""; sim_lcm=""; planner_params=""; sim_lcm_log=""; without_sim=0; localization=sim
 sim_silence=; patch_keyframe_s=; log_exclude=; sim_rt_priority=0; truth_rate=; log_zstd=0
-terrain_feedback=on
+terrain_feedback=on; stack_sched=normal
 for kv in "$@"; do
   k="${kv%%=*}"; v="${kv#*=}"
   case "$k" in
@@ -54,7 +57,7 @@ for kv in "$@"; do
     planner_params) planner_params="$v" ;; sim_lcm_log) sim_lcm_log="$v" ;;
     sim_silence) sim_silence="$v" ;; patch_keyframe_s) patch_keyframe_s="$v" ;;
     log_exclude) log_exclude="$v" ;; sim_rt_priority) sim_rt_priority="$v" ;;
-    truth_rate) truth_rate="$v" ;; log_zstd) log_zstd="$v" ;;
+    truth_rate) truth_rate="$v" ;; log_zstd) log_zstd="$v" ;; stack_sched) stack_sched="$v" ;;
     without_sim) without_sim="$v" ;; localization) localization="$v" ;; world) world="$v" ;;
     terrain_feedback) terrain_feedback="$v" ;;
     *) echo "make_stack.sh: unknown key $k" >&2; exit 2 ;;
@@ -181,4 +184,9 @@ cat <<YAML
     restart: false
 YAML
 } > "$OUT/stack.yaml"
+case "$stack_sched" in
+  normal) ;;
+  batch|idle) sed -i "/^  - name: /{/^  - name: sim\$/!s/\$/\n    sched: $stack_sched/}" "$OUT/stack.yaml" ;;
+  *) die "stack_sched must be normal, batch or idle" ;;
+esac
 echo "$OUT/stack.yaml"

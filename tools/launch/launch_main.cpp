@@ -22,7 +22,13 @@
 //       log: proprio.log       # optional: stdout+stderr to this file (relative to --log-dir)
 //       env: ["KEY=VALUE"]     # optional extra environment
 //       world: true            # optional: pass the stack's --world (default: by program name)
+//       sched: normal          # optional Linux scheduling policy of the process: normal
+//                              # (SCHED_OTHER, default), batch (SCHED_BATCH: a woken process does
+//                              # not preempt the running one) or idle (SCHED_IDLE); no privilege
+//                              # needed. A policy the kernel refuses: a warning in the process's
+//                              # log, and it runs on the normal one.
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -50,6 +56,7 @@ struct Process {
   std::vector<std::string> command;
   std::vector<std::string> env;
   std::string log_path;
+  int sched_policy = SCHED_OTHER;  // sched_setscheduler policy, set in the child before exec
   bool restart = true;
   bool required = false;
   int max_restarts = 5;
@@ -100,6 +107,15 @@ void add_world(Process& p, const std::string& world, const std::string& stack_pa
   p.command.push_back(world);
 }
 
+// `sched:` of a process: normal | batch | idle (the policies an unprivileged process may take).
+int sched_policy(const std::string& v, const std::string& stack_path, const std::string& name) {
+  if (v == "normal") return SCHED_OTHER;
+  if (v == "batch") return SCHED_BATCH;
+  if (v == "idle") return SCHED_IDLE;
+  throw polibot::core::ParamError(stack_path + ": process '" + name + "': sched must be normal, " +
+                                  "batch or idle, not '" + v + "'");
+}
+
 pid_t spawn(const Process& p) {
   const pid_t pid = fork();
   if (pid < 0) return -1;
@@ -114,6 +130,12 @@ pid_t spawn(const Process& p) {
       }
     }
     for (const auto& e : p.env) putenv(const_cast<char*>(e.c_str()));
+    if (p.sched_policy != SCHED_OTHER) {
+      sched_param sp{};  // priority 0: the only one SCHED_BATCH / SCHED_IDLE take
+      if (sched_setscheduler(0, p.sched_policy, &sp) != 0)
+        std::fprintf(stderr, "polibot-launch: %s: scheduling policy refused (%s); normal policy\n",
+                     p.name.c_str(), std::strerror(errno));
+    }
     std::vector<char*> argv;
     for (const auto& a : p.command) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -174,6 +196,7 @@ int main(int argc, char** argv) {
       const std::string log = pr.get_string("log", std::string());
       if (!log.empty()) p.log_path = (std::filesystem::path(log_dir) / log).string();
       if (pr.has("env")) p.env = pr.get_string_list("env");
+      p.sched_policy = sched_policy(pr.get_string("sched", "normal"), stack_path, p.name);
       const bool wants_world = pr.get_bool("world", reads_world(p.command));
       pr.finish();
       if (!world.empty() && wants_world) add_world(p, world, stack_path);

@@ -2,7 +2,8 @@
 # tools/demo/make_stack.sh and a scenario's site: the planner runs with the scenario's
 # planner_params unless planner_params= is given, the demo monitor scores on the scenario's dtm
 # terrain files (${POLIBOT_MAP_DIR} = OUT/maps), and terrain_feedback=off writes a two-key overlay
-# of the planner file in use (no edited copy), refusing a base whose terrain feedback is not on.
+# of the planner file in use (no edited copy), refusing a base whose terrain feedback is not on;
+# stack_sched=batch puts every process but the simulator on `sched: batch`.
 # Writes stack files only; runs nothing but polibot-sim --print-* and polibot-campaign params.
 set -euo pipefail
 B="$POLIBOT_BUILD_DIR"; S="$POLIBOT_SOURCE_DIR"
@@ -61,4 +62,19 @@ if bash "$S/tools/demo/make_stack.sh" "$B" "$tmp/off3" "scenario=$fx/site_flat.y
   fail "terrain_feedback=off accepted a base with terrain feedback off"
 fi
 grep -q "replan.terrain_feedback is false, not true" "$tmp/off3.log" || fail "message: $(cat "$tmp/off3.log")"
-echo "PASS: make_stack.sh takes the site's planner parameters and map, feedback off as an overlay"
+# stack_sched: every process but the simulator gets the policy; the default names none; a bad
+# value is refused.
+bash "$S/tools/demo/make_stack.sh" "$B" "$tmp/sched" stack_sched=batch localization=odometry > /dev/null
+python3 - "$tmp/sched/stack.yaml" <<'PY' || fail "stack_sched=batch: $(cat "$tmp/sched/stack.yaml")"
+import sys, yaml
+procs = yaml.safe_load(open(sys.argv[1]))["processes"]
+assert len(procs) >= 6, procs
+for p in procs:
+    assert p.get("sched") == (None if p["name"] == "sim" else "batch"), p
+PY
+! grep -q "sched:" "$tmp/off2/stack.yaml" || fail "default stack names a sched"
+if bash "$S/tools/demo/make_stack.sh" "$B" "$tmp/sched2" stack_sched=fifo > "$tmp/sched2.log" 2>&1; then
+  fail "stack_sched=fifo accepted"
+fi
+grep -q "stack_sched must be normal, batch or idle" "$tmp/sched2.log" || fail "message: $(cat "$tmp/sched2.log")"
+echo "PASS: make_stack.sh takes the site's planner parameters and map, feedback off as an overlay, stack_sched"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # polibot-launch: restarts a dying process with a log line and a counter, stops the stack when the
-# stop_when process ends, stops everything cleanly on SIGTERM, and rejects a bad stack file.
+# stop_when process ends, stops everything cleanly on SIGTERM, rejects a bad stack file, and
+# starts a process on the scheduling policy its `sched:` names.
 set -euo pipefail
 launch="$POLIBOT_BUILD_DIR/bin/polibot-launch"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
@@ -77,4 +78,32 @@ gaps = [b - a for a, b in zip(t, t[1:])]
 print("gaps between starts:", ["%.2f" % g for g in gaps])
 sys.exit(0 if all(g >= d - 0.02 for g, d in zip(gaps, [0.2, 0.4, 0.8])) else 1)
 PY
-echo "4 passed, 0 failed"
+# 5. sched: the child runs on the named policy (/proc/PID/stat field 41: 0 normal, 3 batch,
+# 5 idle); a policy that is not one of the three is a configuration error naming it
+cat > "$tmp/stack5.yaml" <<YAML
+stop_when: last
+processes:
+  - name: b
+    sched: batch
+    command: [sh, -c, "cut -d' ' -f41 /proc/self/stat > $tmp/policy_b"]
+    restart: false
+  - name: i
+    sched: idle
+    command: [sh, -c, "cut -d' ' -f41 /proc/self/stat > $tmp/policy_i"]
+    restart: false
+  - name: n
+    command: [sh, -c, "cut -d' ' -f41 /proc/self/stat > $tmp/policy_n"]
+    restart: false
+  - name: last
+    command: [sleep, "0.5"]
+YAML
+"$launch" "$tmp/stack5.yaml" > "$tmp/out5" 2>&1 || { cat "$tmp/out5"; fail "sched stack failed"; }
+[ "$(cat "$tmp/policy_b")" = 3 ] || fail "sched: batch ran on policy $(cat "$tmp/policy_b")"
+[ "$(cat "$tmp/policy_i")" = 5 ] || fail "sched: idle ran on policy $(cat "$tmp/policy_i")"
+[ "$(cat "$tmp/policy_n")" = 0 ] || fail "default policy is $(cat "$tmp/policy_n")"
+printf 'processes:\n  - name: x\n    sched: fifo\n    command: [true]\n' > "$tmp/bad5.yaml"
+set +e; out="$("$launch" "$tmp/bad5.yaml" 2>&1)"; rc=$?; set -e
+[ "$rc" = 2 ] || fail "sched: fifo should exit 2, got $rc"
+echo "$out" | grep -q "process 'x': sched must be normal, batch or idle, not 'fifo'" ||
+  fail "bad sched not named: $out"
+echo "5 passed, 0 failed"
