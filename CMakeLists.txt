@@ -19,9 +19,16 @@ file(MAKE_DIRECTORY ${POLIBOT_JAVA_DIR})
 
 option(POLIBOT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 add_compile_options(-Wall -Wextra -Werror)
+# Every test's TIMEOUT is multiplied by POLIBOT_TEST_TIMEOUT_FACTOR (cmake/polibot.cmake). The
+# sanitizer build (`make test-asan`: Debug, -O0) runs the simulator-heavy tests 20-75x slower than
+# RelWithDebInfo (measured 2026-12-24: closed-loop site 1.5 s -> over 60 s, planner hostile
+# 1.75 s -> 132 s), so there the factor is 10: a timeout guards against a hang, not speed.
 if(POLIBOT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  set(POLIBOT_TEST_TIMEOUT_FACTOR 10)
+else()
+  set(POLIBOT_TEST_TIMEOUT_FACTOR 1)
 endif()
 # libFuzzer targets (tests/fuzz, clang only): every library is built with coverage instrumentation
 # and ASan/UBSan; tests/fuzz links the fuzz executables with -fsanitize=fuzzer. Driven by

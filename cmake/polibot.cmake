@@ -1,6 +1,7 @@
 # Small helpers shared by every module.
 
 # polibot_add_gtest(NAME src... LIBS lib... [NETNS] [LABELS l...] [TIMEOUT s])
+# (TIMEOUT s is multiplied by POLIBOT_TEST_TIMEOUT_FACTOR: 10 in the sanitizer build, else 1.)
 # NETNS runs the test inside a private network namespace (unshare -n) with a loopback multicast
 # route, so LCM traffic never leaves the machine (see tools/netns_run.sh).
 function(polibot_add_gtest name)
@@ -14,6 +15,7 @@ function(polibot_add_gtest name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${POLIBOT_TEST_TIMEOUT_FACTOR}")
   if(T_NETNS)
     add_test(NAME ${name} COMMAND ${CMAKE_SOURCE_DIR}/tools/netns_run.sh $<TARGET_FILE:${name}>)
   else()
@@ -28,6 +30,7 @@ function(polibot_add_script_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${POLIBOT_TEST_TIMEOUT_FACTOR}")
   if(T_NETNS)
     add_test(NAME ${name} COMMAND ${CMAKE_SOURCE_DIR}/tools/netns_run.sh ${T_COMMAND})
   else()
