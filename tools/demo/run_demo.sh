@@ -46,8 +46,7 @@ extra+=("sim_rt_priority=${POLIBOT_DEMO_SIM_RT_PRIORITY:-20}")
 # simulator (polibot-launch `sched:`, make_stack.sh stack_sched), default batch. A woken
 # SCHED_BATCH process does not preempt the running one, so the stack no longer cuts into the
 # simulator's steps; it needs no privilege, so it also holds where the FIFO priority above is
-# refused. Measured 2026-12-24 (quiet, 8x, 2 cores, simulator on the default scheduler): stack
-# normal 4.98 % and 1.47 % of the steps over budget, batch 0.37 % and 0.09 % (sim/README.md "Speed").
+# refused. Measured both ways: sim/README.md "Speed".
 extra+=("stack_sched=${POLIBOT_DEMO_STACK_SCHED:-batch}")
 # POLIBOT_DEMO_LOG_EXCLUDE=REGEX: polibot.lcmlog without the channels whose whole name matches
 # (lcm-logger -v -c REGEX; README "Logging"); default every channel.

@@ -66,9 +66,8 @@ struct VehicleModelParams {
   double spring_min_length_fraction = 0.45;          // bump stop at this fraction of L_max
   double max_arm_travel_rad = 11.5 * M_PI / 180.0;   // stops around the calibration pose
   double belt_stiffness_n_m = 3e5;                   // steel-cord belt, E*A/L (Table 3.11 scale)
-  // Tension at L_nom. The thesis's multibody runs start from 150 N; with this model 720 N at
-  // L_nom (about 450 N once settled) puts the static pose closest to Table 4.7 (largest
-  // deviation 1.74 %, tools/sim_calibration/calibrate_pretension.sh), so that is the default.
+  // Tension at L_nom, calibrated to the static pose of Table 4.7 by
+  // tools/sim_calibration/calibrate_pretension.sh (the value and its run: polibot_sim.yaml).
   // < 0: the geometry file's calibration value.
   double belt_pretension_n = 720.0;
   double belt_mass_kg = 3.0;
