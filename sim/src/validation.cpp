@@ -575,6 +575,94 @@ ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
   return g;
 }
 
+namespace {
+
+bool is_goal_figure(const ValidationRow& r) {
+  static const char* kGoal[] = {"bump", "ditch", "step", "iso_f"};
+  const bool table = std::any_of(std::begin(kGoal), std::end(kGoal),
+                                 [&](const char* sc) { return r.scenario == sc; });
+  return table && r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0;
+}
+
+// One figure (a row, one lock state) against its range over the swept choices.
+FigureVerdict figure_verdict(const ValidationRow& r, bool locked,
+                             const std::vector<SensitivityRow>& sens) {
+  FigureVerdict f{r.scenario,
+                  r.metric,
+                  locked ? "locked" : "unlocked",
+                  locked ? r.locked : r.unlocked,
+                  locked ? r.th_locked : r.th_unlocked,
+                  0.0,
+                  0.0,
+                  "",
+                  ""};
+  f.lowest = f.highest = f.ours;
+  bool reached = within_35(f.ours, f.thesis);
+  double best = std::abs(f.ours / f.thesis - 1.0);
+  for (const SensitivityRow& s : sens) {
+    if (s.scenario != r.scenario || s.metric != r.metric || s.chosen) continue;
+    const double v = locked ? s.locked : s.unlocked;
+    if (!std::isfinite(v)) continue;
+    f.lowest = std::min(f.lowest, v);
+    f.highest = std::max(f.highest, v);
+    reached = reached || within_35(v, f.thesis);
+    if (std::abs(v / f.thesis - 1.0) < best) {
+      best = std::abs(v / f.thesis - 1.0);
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%s=%g", s.parameter.c_str(), s.value);
+      f.nearest = buf;
+    }
+  }
+  f.verdict = within_35(f.ours, f.thesis) ? "within" : reached ? "window" : "model";
+  if (f.nearest.empty()) f.nearest = "as used";
+  return f;
+}
+
+}  // namespace
+
+ValidationVerdicts validation_verdicts(const ValidationReport& rep) {
+  ValidationVerdicts out;
+  for (const ValidationRow& r : rep.rows) {
+    if (!is_goal_figure(r)) continue;
+    for (bool locked : {false, true}) {
+      out.figures.push_back(figure_verdict(r, locked, rep.sensitivity));
+      const std::string& v = out.figures.back().verdict;
+      ++(v == "within" ? out.within : v == "window" ? out.window : out.model);
+    }
+  }
+  for (const SensitivityRow& s : rep.sensitivity) {
+    if (s.chosen || std::any_of(out.choices.begin(), out.choices.end(), [&](const ChoiceCount& c) {
+          return c.parameter == s.parameter && c.value == s.value;
+        }))
+      continue;
+    if (std::none_of(out.figures.begin(), out.figures.end(), [&](const FigureVerdict& f) {
+          return f.scenario == s.scenario && f.metric == s.metric;
+        }))
+      continue;  // a peak-to-peak or profile row: not a choice any figure takes
+    ChoiceCount cc{s.parameter, s.value, 0};
+    for (const FigureVerdict& f : out.figures) {
+      double v = f.ours;
+      for (const SensitivityRow& t : rep.sensitivity)
+        if (t.scenario == f.scenario && t.metric == f.metric && t.parameter == s.parameter &&
+            t.value == s.value)
+          v = f.mode == "locked" ? t.locked : t.unlocked;
+      cc.within += within_35(v, f.thesis) ? 1 : 0;
+    }
+    out.choices.push_back(cc);
+  }
+  for (const SuspensionRatio& g : validation_goals(rep.rows).ratios) {
+    RatioRange rr{g.scenario, g.metric, g.ours, g.ours};
+    for (const SensitivityRow& s : rep.sensitivity)
+      if (s.scenario == g.scenario && s.metric == g.metric && !s.chosen && s.locked != 0.0 &&
+          std::isfinite(s.unlocked / s.locked)) {
+        rr.lowest = std::min(rr.lowest, s.unlocked / s.locked);
+        rr.highest = std::max(rr.highest, s.unlocked / s.locked);
+      }
+    out.ratios.push_back(rr);
+  }
+  return out;
+}
+
 ValidationReport validate_against_thesis(const ValidationOptions& o) {
   Runner r{o, load_sim_params(o.params_path), YAML::LoadFile(o.reference_json), {}};
   if (o.implicit_arms >= 0) r.params.vehicle.implicit_arms = o.implicit_arms != 0;
@@ -623,13 +711,57 @@ std::string validation_json(const ValidationReport& rep) {
      << ", \"rms_figures\": " << g.rms_figures
      << ", \"static_max_deviation_pct\": " << num(g.static_max_deviation_pct)
      << ", \"suspension_ratio\": [";
+  const ValidationVerdicts vv = validation_verdicts(rep);
   for (size_t i = 0; i < g.ratios.size(); ++i)
     js << (i ? ", " : "") << "{\"scenario\": \"" << g.ratios[i].scenario << "\", \"metric\": \""
        << g.ratios[i].metric << "\", \"ours\": " << num(g.ratios[i].ours)
-       << ", \"thesis\": " << num(g.ratios[i].thesis) << "}";
+       << ", \"thesis\": " << num(g.ratios[i].thesis)
+       << ", \"lowest\": " << num(vv.ratios[i].lowest)
+       << ", \"highest\": " << num(vv.ratios[i].highest) << "}";
+  js << "],\n    \"figure_verdicts\": {\"within\": " << vv.within << ", \"window\": " << vv.window
+     << ", \"model\": " << vv.model << "},\n    \"figures\": [";
+  for (size_t i = 0; i < vv.figures.size(); ++i) {
+    const FigureVerdict& f = vv.figures[i];
+    js << (i ? ",\n" : "\n") << "      {\"scenario\": \"" << f.scenario << "\", \"metric\": \""
+       << f.metric << "\", \"mode\": \"" << f.mode << "\", \"ours\": " << num(f.ours)
+       << ", \"thesis\": " << num(f.thesis) << ", \"lowest\": " << num(f.lowest)
+       << ", \"highest\": " << num(f.highest) << ", \"verdict\": \"" << f.verdict
+       << "\", \"nearest\": \"" << f.nearest << "\"}";
+  }
+  js << "],\n    \"choices\": [";
+  for (size_t i = 0; i < vv.choices.size(); ++i)
+    js << (i ? ", " : "") << "{\"parameter\": \"" << vv.choices[i].parameter
+       << "\", \"value\": " << num(vv.choices[i].value) << ", \"within\": " << vv.choices[i].within
+       << "}";
   js << "]}\n}\n";
   return js.str();
 }
+
+namespace {
+
+// The verdict table: which misses a plausible window / rate / length would explain.
+void print_verdicts(const ValidationVerdicts& vv) {
+  std::printf(
+      "# each RMS figure over the undocumented choices (one at a time): within / window (within "
+      "+-35 %% at some choice) / model (at none): %d / %d / %d\n",
+      vv.within, vv.window, vv.model);
+  for (const FigureVerdict& f : vv.figures)
+    std::printf("%-11s %-14s %-8s %9.4g (thesis %9.4g) range %9.4g .. %-9.4g %-6s nearest %s\n",
+                f.scenario.c_str(), f.metric.c_str(), f.mode.c_str(), f.ours, f.thesis, f.lowest,
+                f.highest, f.verdict.c_str(), f.nearest.c_str());
+  std::printf("# within +-35 %% with one choice applied wherever it applies (the rest as used):");
+  for (const ChoiceCount& c : vv.choices)
+    std::printf(" %s=%g %d", c.parameter.c_str(), c.value, c.within);
+  std::printf("\n# unlocked / locked over the same choices:");
+  for (const RatioRange& r : vv.ratios)
+    std::printf(" %s %s %.2f .. %.2f%s", r.scenario.c_str(), r.metric.c_str(), r.lowest, r.highest,
+                r.highest < 1.0  ? " (lowered at every choice)"
+                : r.lowest < 1.0 ? " (lowered at some)"
+                                 : " (NOT LOWERED at any)");
+  std::printf("\n");
+}
+
+}  // namespace
 
 void print_validation_table(const ValidationReport& rep) {
   std::printf("%-11s %-14s %11s %11s %11s %11s  %s\n", "scenario", "metric", "unlocked", "thesis_u",
@@ -657,6 +789,7 @@ void print_validation_table(const ValidationReport& rep) {
     std::printf(" %s %s %.2f (%.2f)%s", r.scenario.c_str(), r.metric.c_str(), r.ours, r.thesis,
                 r.ours < 1.0 ? "" : " NOT LOWERED");
   std::printf("\n");
+  print_verdicts(validation_verdicts(rep));
   std::printf("lockstep real-time factor over the validation runs: %.1f (%.1f on CPU time)\n",
               rep.realtime_factor, rep.cpu_realtime_factor);
 }

@@ -18,3 +18,5 @@ polibot_add_script_test(test_sim_signal_stop
 polibot_add_script_test(test_sim_cli_site_params
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/site_params.sh
   TIMEOUT 60)
+polibot_add_gtest(test_sim_validation_verdicts test_validation_verdicts.cpp
+  LIBS polibot_sim TIMEOUT 30)

@@ -3,7 +3,8 @@
 # scenario present with the _unlocked/_locked/_thesis_unlocked/_thesis_locked keys and a
 # positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
 # bump (the values themselves are reported, not asserted against the thesis); the output-rate and
-# window-start sweeps; and the goal summary (count within +-35 %, ratios, static deviation).
+# window-start sweeps; the goal summary (count within +-35 %, ratios, static deviation); and the
+# per-figure verdicts (within / window / model) over the swept choices.
 set -eu
 dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
 trap 'rm -rf "$dir"' EXIT
@@ -65,5 +66,38 @@ assert [r["scenario"] for r in g["suspension_ratio"]] == ["bump", "ditch", "step
 for lk in ("unlocked", "locked"):
     assert (row("step", "VA_p2p", "output_rate_hz", value=20)[lk] <
             row("step", "VA_p2p", "output_rate_hz", value=1000)[lk]), lk
+# The per-figure verdicts (issue 15 item 3) recomputed from the main table and the sweeps: the
+# range spans the figure and every swept choice of that metric; "window" means some swept choice
+# (not the one used) is within +-35 % of the thesis and the one used is not; "model", none is.
+figs = g["figures"]
+assert len(figs) == 16, len(figs)
+within = lambda v, t: abs(v - t) <= 0.35 * abs(t)
+for f in figs:
+    s = d["scenarios"][f["scenario"]]
+    assert f["ours"] == s[f["metric"] + "_" + f["mode"]], f
+    assert f["thesis"] == s[f["metric"] + "_thesis_" + f["mode"]], f
+    swept = [r[f["mode"]] for r in rows if r["scenario"] == f["scenario"]
+             and r["metric"] == f["metric"] and not r["chosen"]]
+    assert swept, f
+    assert abs(f["lowest"] - min(swept + [f["ours"]])) < 1e-9 * max(1, abs(f["lowest"])), f
+    assert abs(f["highest"] - max(swept + [f["ours"]])) < 1e-9 * max(1, abs(f["highest"])), f
+    want = ("within" if within(f["ours"], f["thesis"]) else
+            "window" if any(within(v, f["thesis"]) for v in swept) else "model")
+    assert f["verdict"] == want, (f, want)
+v = g["figure_verdicts"]
+assert v["within"] == g["rms_within_35_pct"], (v, g)
+assert v["within"] + v["window"] + v["model"] == 16, v
+for r in g["suspension_ratio"]:
+    assert r["lowest"] <= r["ours"] <= r["highest"], r
+# One choice applied to every figure it has a row for, the others as used.
+assert g["choices"], g
+for c in g["choices"]:
+    n = 0
+    for f in figs:
+        got = [r[f["mode"]] for r in rows if r["scenario"] == f["scenario"] and
+               r["metric"] == f["metric"] and r["parameter"] == c["parameter"] and
+               r["value"] == c["value"]]
+        n += within(got[0] if got else f["ours"], f["thesis"])
+    assert c["within"] == n, (c, n)
 print("validate --reduced OK, RTF", d["realtime_factor"])
 PY

@@ -55,6 +55,40 @@ struct ValidationGoals {
 };
 ValidationGoals validation_goals(const std::vector<ValidationRow>& rows);
 
+struct ValidationReport;
+
+// Whether a miss is the window's or the model's (issue 15 item 3): every RMS figure of the goal
+// against the range it takes over the undocumented choices that window_sensitivity sweeps, one
+// at a time (window end and start, output rate, ditch length, ISO F window, band and seed).
+// A reduced report sweeps fewer choices, so its ranges are narrower.
+struct FigureVerdict {
+  std::string scenario, metric, mode;  // metric as in the rows (..._rms); mode unlocked / locked
+  double ours, thesis;                 // the main table's figure and the thesis's
+  double lowest, highest;              // over the value used and every swept choice
+  std::string verdict;  // "within" (+-35 % as used), "window" (within at some swept choice),
+                        // "model" (at none: the window cannot explain the miss)
+  std::string nearest;  // the choice that comes nearest the thesis: "parameter=value"
+};
+// The unlocked / locked ratio of a goal metric over the same choices (both runs at each).
+struct RatioRange {
+  std::string scenario, metric;
+  double lowest, highest;
+};
+// One swept choice applied to every figure it applies to (the others as used): how many of
+// the figures are then within +-35 %, i.e. whether one window explains several misses at once.
+struct ChoiceCount {
+  std::string parameter;
+  double value;
+  int within;
+};
+struct ValidationVerdicts {
+  std::vector<FigureVerdict> figures;
+  std::vector<RatioRange> ratios;
+  std::vector<ChoiceCount> choices;       // in the order the sweeps first give them
+  int within = 0, window = 0, model = 0;  // counts of the verdicts
+};
+ValidationVerdicts validation_verdicts(const ValidationReport& report);
+
 struct ValidationReport {
   bool reduced = false;
   double realtime_factor = 0.0;  // lockstep, wall clock, over all runs
@@ -66,7 +100,8 @@ struct ValidationReport {
 // Runs the scenarios. Throws on missing files.
 ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, scenarios.<name>.<metric>_{unlocked,locked,
-// thesis_unlocked,thesis_locked}, window_sensitivity[], goals (validation_goals).
+// thesis_unlocked,thesis_locked}, window_sensitivity[], goals (validation_goals; plus
+// figures[] and figure_verdicts from validation_verdicts, and lowest / highest per ratio).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
