@@ -7,6 +7,10 @@ seed: 1
 duration_s: 8.5
 settle_s: 1.0
 suspension: unlocked
+# The sprocket turns at the scripted speed whatever the load, as in the thesis's ride runs ("an
+# imposed angular velocity to the sprocket", section 4.2.5.1, stated for the bump and used for
+# every ride scenario); the rover's own motor drive is reported beside it (validate, `drive` 0).
+drive: sprocket_speed
 start: {x_m: 1.920, y_m: 0.0, yaw_deg: 0.0}
 terrain:
   type: step

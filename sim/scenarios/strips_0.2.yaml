@@ -4,6 +4,9 @@ seed: 1
 duration_s: 21.0
 settle_s: 1.0
 suspension: unlocked
+# Imposed sprocket speed, as in the thesis's multibody runs (the strips run reproduces the field
+# test's measured motor speeds, Fig. 4.24; section 4.2.5.1 states the imposed drive).
+drive: sprocket_speed
 start: {x_m: 2.420, y_m: 0.0, yaw_deg: 0.0}
 terrain:
   type: strips

@@ -160,6 +160,8 @@ Scenario load_scenario(const std::string& path, const std::string& world_path) {
   s.physics_dt_s = r.get_double("physics_dt_s", 1e-4, 0.005, 0.001);
   s.locked = r.get_enum("suspension", {"unlocked", "locked"}, "unlocked") == "locked";
   s.settle_s = r.get_double("settle_s", 0.0, 100.0, 1.0);
+  s.imposed_sprocket_speed =
+      r.get_enum("drive", {"motor", "sprocket_speed"}, "motor") == "sprocket_speed";
   s.geometry_path = r.has("geometry_file") ? r.get_path("geometry_file") : world.geometry_file;
   s.params_path = r.has("params_file") ? r.get_path("params_file") : default_params_path();
   {

@@ -185,6 +185,23 @@ void Simulation::scripted_command(core::CanSink* can) {
   receive_can(f);
 }
 
+// The imposed drive (Scenario::imposed_sprocket_speed): the script's speed ramped at its accel
+// limit every physics step (not at the 10 Hz command rate: a staircase would jerk the hull).
+void Simulation::impose_drive() {
+  const CommandProfile& cp = scenario_.commands;
+  const double t = (now_us_ - settle_us_) * 1e-6;
+  int k = -1;
+  for (size_t i = 0; i < cp.t_s.size(); ++i)
+    if (cp.t_s[i] <= t) k = static_cast<int>(i);
+  const bool on = cp.scripted && t >= 0.0 && t < cp.end_s && k >= 0;
+  const double v_target = on ? cp.v_m_s[k] : 0.0, w = on ? cp.yaw_rate_rad_s[k] : 0.0;
+  const double dv = cp.accel_limit_m_s2 * scenario_.physics_dt_s;
+  imposed_v_ += std::clamp(v_target - imposed_v_, -dv, dv);
+  const double half_b = 0.5 * geometry_.track_gauge_m, rs = params_.vehicle.sprocket_radius_m;
+  const double omega[2] = {(imposed_v_ - w * half_b) / rs, (imposed_v_ + w * half_b) / rs};
+  vehicle_->impose_sprocket_speed(omega);
+}
+
 int Simulation::flush_tx(core::CanSink* can) {
   int total = 0;
   auto drain = [&](auto& node, CanNode id) {
@@ -212,6 +229,7 @@ int Simulation::step(core::CanSink* can, core::MessageSink* lcm) {
     locked_applied_ = true;
   }
   scripted_command(can);
+  if (scenario_.imposed_sprocket_speed) impose_drive();
   // Firmware control step with the measurements it would read: encoder, current, bus voltage.
   const MotorParams& mo = params_.vehicle.motor;
   for (int s = 0; s < 2; ++s) {

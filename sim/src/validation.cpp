@@ -232,7 +232,8 @@ void case_window(const Case& c, const Trace& tr, double end_margin, double* x0, 
 }
 
 // Scenario file with one terrain key replaced (for the undocumented-length sweeps).
-std::string scenario_variant(const std::string& file, const std::string& key, double value) {
+std::string scenario_variant(const std::string& file, const std::string& key,
+                             const std::string& text) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error("cannot read " + file);
   std::ostringstream out;
@@ -241,7 +242,7 @@ std::string scenario_variant(const std::string& file, const std::string& key, do
   while (std::getline(in, line)) {
     const auto p = line.find(key + ":");
     if (p != std::string::npos && line.find_first_not_of(' ') == p) {
-      line = line.substr(0, p) + key + ": " + num(value);
+      line = line.substr(0, p) + key + ": " + text;
       found = true;
     }
     out << line << "\n";
@@ -353,7 +354,8 @@ struct Runner {
   void lead_sweep(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
   void iso_f_sweep(const Case& c, const Trace tr[2]);
-  void key_variant(const Case& c, const char* key, double value);
+  // text: the key's replacement when it is not the number (the row still records value).
+  void key_variant(const Case& c, const char* key, double value, const char* text = nullptr);
 };
 
 // Static (Table 4.7): unlocked and locked give the same rest pose.
@@ -419,6 +421,10 @@ void Runner::sweeps(const Case& c, const Trace full[2], const Trace tr[2]) {
   lead_sweep(c, tr);
   if (!o.reduced && n == "ditch") ditch_length_sweep(c);
   if (!o.reduced && n == "iso_f") iso_f_sweep(c, tr);
+  // The drive: the ride scenarios impose the sprocket speed as the thesis's runs do (section
+  // 4.2.5.1, stated for the bump); the rover's own drive (DC motor under the firmware's speed
+  // loop, which yields to load) is the alternative, row value 0 (1 = imposed, the value used).
+  if (!o.reduced && !is_strips(c)) key_variant(c, "drive", 0.0, "motor");
 }
 
 // The window end (how far past the obstacle the run is measured) is not in the thesis: the RMS
@@ -525,8 +531,8 @@ void Runner::iso_f_sweep(const Case& c, const Trace tr[2]) {
 
 // Both runs of case c with one scenario key replaced; its RMS figures into the sensitivity rows
 // (and the profile's RMS, for random profiles).
-void Runner::key_variant(const Case& c, const char* key, double value) {
-  const std::string f = scenario_variant(path(c.file), key, value);
+void Runner::key_variant(const Case& c, const char* key, double value, const char* text) {
+  const std::string f = scenario_variant(path(c.file), key, text ? text : num(value));
   const Trace tr[2] = {imu_rate(timed(f, false, -1)), imu_rate(timed(f, true, -1))};
   std::filesystem::remove(f);
   Windowed w[2];

@@ -431,6 +431,12 @@ void Vehicle::lock_suspension() {
   locked_ = true;
 }
 
+void Vehicle::impose_sprocket_speed(const double omega_rad_s[2]) {
+  imposed_drive_ = true;
+  for (int s = 0; s < 2; ++s)
+    imposed_omega_[s] = std::isfinite(omega_rad_s[s]) ? omega_rad_s[s] : 0.0;
+}
+
 void Vehicle::step(double dt, const double duty[2], double bus_voltage_v) {
   battery_current_a_ = 0.0;
   for (int s = 0; s < 2; ++s) side_forces(s, dt, duty, bus_voltage_v);
@@ -1115,7 +1121,10 @@ void Vehicle::SidePass::drive(const double duty[2], double vbus) {
       mo.gear_ratio * mo.gear_ratio * mo.efficiency *
           (mo.kt_nm_a * mo.ke_v_s_rad / mo.resistance_ohm + mo.viscous_friction_nm_s) +
       rs * rs * sum_slope + rs * sum_rr * rs / 0.01;
-  m.omega[s] += dt * tau_net / (m.belt_inertia + dt * slope);
+  if (v.imposed_drive_)
+    m.omega[s] = v.imposed_omega_[s];  // a motion constraint: the load does not slow it
+  else
+    m.omega[s] += dt * tau_net / (m.belt_inertia + dt * slope);
   m.motor_angle[s] += dt * mo.gear_ratio * m.omega[s];
   v.battery_current_a_ += duty[s] * i_a;
   tr.current_a = i_a;

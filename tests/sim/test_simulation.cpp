@@ -111,6 +111,38 @@ TEST(SimDrive, DrivesStraightAtTheCommandedSpeedOnFlatPaved) {
   EXPECT_LT(std::abs(rpy[2] - yaw0), 2.0 * M_PI / 180.0) << "yaw drift";
 }
 
+// `drive: sprocket_speed` (the thesis's ride runs): after the ramp the sprockets turn at the
+// scripted speed exactly while the rover drives off the step; the motor drive yields to the load.
+namespace {
+double worst_sprocket_error(bool imposed) {
+  sim::Scenario sc = scenario("step", 4.0);  // settle 1 s, 0.5 m/s reached at 1.5 s, edge ~3 s
+  sc.imposed_sprocket_speed = imposed;
+  sim::Simulation s(sc, params());
+  const double target = 0.5 / params().vehicle.sprocket_radius_m;
+  double worst = 0.0;
+  while (!s.done()) {
+    s.step(nullptr, nullptr);
+    if (s.now_us() > 1600000)
+      for (int side = 0; side < 2; ++side)
+        worst = std::max(worst, std::abs(s.vehicle().side(side).sprocket_speed_rad_s - target));
+  }
+  return worst / target;
+}
+}  // namespace
+
+TEST(SimDrive, ImposedSprocketSpeedHoldsTheScriptedSpeedUnderLoad) {
+  EXPECT_LT(worst_sprocket_error(true), 1e-12);
+  EXPECT_GT(worst_sprocket_error(false), 1e-3);  // the firmware's speed loop does not
+}
+
+TEST(Scenario, DriveMustBeMotorOrSprocketSpeed) {
+  EXPECT_TRUE(sim::load_scenario(kScenarios + "step.yaml").imposed_sprocket_speed);
+  EXPECT_FALSE(sim::load_scenario(kScenarios + "flat.yaml").imposed_sprocket_speed);
+  const std::string bad = testing::TempDir() + "scenario_bad_drive.yaml";
+  std::ofstream(bad) << "name: bad\nduration_s: 1\nstart: {}\ndrive: wheels\n";
+  EXPECT_THROW(sim::load_scenario(bad), std::exception);
+}
+
 // The lateral bristles share the friction circle with the along-track friction (vehicle.hpp,
 // bristle_friction_circle): a skid-steer turn on the spot on sand (0.3 rad/s for 20 s) turns the
 // rover, slowly; with the former per-direction caps it has to break the full lateral stiction and

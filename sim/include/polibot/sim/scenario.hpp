@@ -60,7 +60,13 @@ struct Scenario {
   uint64_t seed = 1;
   double duration_s = 20.0;
   double physics_dt_s = 0.001;
-  bool locked = false;    // locked-suspension mode
+  bool locked = false;  // locked-suspension mode
+  // `drive: sprocket_speed`: the sprockets turn at the scripted speed exactly (ramped at the
+  // script's accel limit every physics step), whatever the load: the drive of the thesis's
+  // multibody ride runs ("an imposed angular velocity to the sprocket", section 4.2.5.1). The
+  // firmware still runs and reports, its duty is not applied. Default `motor`: the DC-motor model
+  // driven by the firmware's speed loop (what the rover has).
+  bool imposed_sprocket_speed = false;
   double settle_s = 1.0;  // at rest before the script starts; locking happens here
   Pose3 start;
   bool start_from_terrain = false;  // use the generated map's start pose (mars maps)

@@ -119,6 +119,7 @@ class Simulation {
 
  private:
   void scripted_command(core::CanSink* can);
+  void impose_drive();
   void sense(core::CanSink* can, core::MessageSink* lcm);
   void publish_lcm(core::MessageSink* lcm);
   void publish_pose(core::MessageSink* lcm, const polibot::pose_t& truth);
@@ -171,7 +172,8 @@ class Simulation {
   int64_t next_health_us_ = 0;
   int64_t next_command_us_ = 0;
   double duty_[2] = {};
-  double script_v_ = 0.0;  // ramped scripted speed, m/s
+  double script_v_ = 0.0;   // ramped scripted speed, m/s
+  double imposed_v_ = 0.0;  // ramped speed of the imposed drive, m/s
   double bus_voltage_v_ = 24.0;
   double temperature_c_[2] = {};
   double prev_imu_vel_[3] = {};

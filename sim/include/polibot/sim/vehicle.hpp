@@ -159,6 +159,9 @@ class Vehicle {
 
   // One physics step of dt with the motor PWM duties (-1..1, left, right) and bus voltage.
   void step(double dt, const double duty[2], double bus_voltage_v);
+  // Imposed drive: from the next step the sprockets turn at omega_rad_s (left, right) exactly,
+  // the motor duty is ignored (Scenario::imposed_sprocket_speed). Finite values only.
+  void impose_sprocket_speed(const double omega_rad_s[2]);
   // Fix every suspension hinge at its current angle (locked-suspension mode).
   void lock_suspension();
   bool locked() const { return locked_; }
@@ -196,6 +199,8 @@ class Vehicle {
   double battery_current_a_ = 0.0;
   double time_s_ = 0.0;
   bool locked_ = false;
+  bool imposed_drive_ = false;
+  double imposed_omega_[2] = {};
 };
 
 }  // namespace polibot::sim
