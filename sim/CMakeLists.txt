@@ -25,7 +25,7 @@ add_executable(polibot-sim-probe EXCLUDE_FROM_ALL src/probe.cpp)
 target_link_libraries(polibot-sim-probe PRIVATE polibot_sim)
 target_compile_definitions(polibot-sim-probe PRIVATE POLIBOT_SOURCE_DIR="${POLIBOT_SOURCE_DIR}")
 
-polibot_config(params/polibot_sim.yaml)
+polibot_config(params/polibot_sim.yaml params/polibot_sim_taut_belt.yaml)
 file(GLOB _scenarios CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.yaml)
 polibot_share(DEST scenarios FILES ${_scenarios})
 # Sites shipped beside their scenarios (a scenario's relative dtm_file / material_file is relative

@@ -23,6 +23,10 @@ for b in "$build"/bin/polibot-bench-*; do
 done
 # Full-length validation / evaluation reports (the tests run reduced versions).
 [ -x "$build/bin/polibot-sim" ] && run sim-validate "$build/bin/polibot-sim" validate --json "$out/sim_validate.json"
+# The same with the taut-belt overlay (sim/params/polibot_sim_taut_belt.yaml: why it is not the
+# default there), side by side with the default's report.
+[ -x "$build/bin/polibot-sim" ] && run sim-validate-taut-belt "$build/bin/polibot-sim" validate \
+  --json "$out/sim_validate_taut_belt.json" --params "$build/etc/polibot/polibot_sim_taut_belt.yaml"
 [ -x "$build/bin/polibot-suspension-model" ] && run suspension-validate "$build/bin/polibot-suspension-model" validate --json "$out/suspension_validate.json"
 [ -x "$build/bin/polibot-suspension-model" ] && run suspension-identify "$build/bin/polibot-suspension-model" identify --samples 150000 --seed 2 --trends --json "$out/suspension_identify.json"
 [ -x "$build/bin/polibot-terrain" ] && [ -d data/vulpi ] && run terrain-eval-vulpi "$build/bin/polibot-terrain" eval --data data/vulpi --repeats 10 --nested-repeats 2 --n-train 5 --json "$out/terrain_eval_vulpi.json"
