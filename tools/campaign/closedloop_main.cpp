@@ -27,7 +27,9 @@
 // The run stops --after-finish S of sim time after the planner reports GOAL_REACHED or NO_PATH,
 // or at --timeout-sim. --localization odometry is the rover stack: the simulator publishes no
 // POLIBOT_POSE, polibot-odometry's node does, from the CAN frames and the simulator's absolute
-// fixes (--pose-fix-*, the simulator's PoseOutput; default none). --patch-keyframe-s overrides the
+// fixes (--pose-fix-*, the simulator's PoseOutput; default none: an estimator that starts on a
+// fix then needs --pose-fix-rate, and --pose-fix-yaw-noise unless odometry.yaml takes the yaw
+// from its params; checked before the run, exit 2). --patch-keyframe-s overrides the
 // simulator's patch_keyframe_s (0: full terrain patches only, no POLIBOT_TERRAIN_PATCH_DELTA).
 // Exit code 0 when the run completed (whatever its outcome), 2 on bad input.
 #include <time.h>
@@ -45,6 +47,8 @@
 
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
+#include "polibot/core/resources.hpp"
+#include "polibot/odometry/odometry_node.hpp"
 #include "polibot/sim/simulation.hpp"
 #include "polibot/msgs/channels.hpp"
 #include "replay_registry.hpp"
@@ -252,9 +256,30 @@ void write_timing(const Options& o, double wall, double init_cpu, double sim_cpu
 
 }  // namespace
 
+// --localization odometry: an estimator that starts on the simulator's fixes must get one it can
+// start from, or it publishes no pose and the planner never drives (the run would only time
+// out). Checked before anything runs: no fixes at all, or fixes without yaw while the params
+// wait for a fix with yaw (initial_pose.yaw_when_fix_has_none: wait), is a usage error.
+void check_odometry_can_start(const Options& o) {
+  if (!o.odometry) return;
+  const std::string path =
+      o.odometry_params.empty() ? polibot::core::find_config("odometry.yaml") : o.odometry_params;
+  const polibot::odometry::OdometryConfig c = polibot::odometry::load_odometry_params(path);
+  if (!c.initial_pose_from_fix) return;  // starts from its params
+  if (!(o.pose.fix_rate_hz > 0))
+    throw std::runtime_error("--localization odometry: " + path +
+                             " starts on the first pose fix (initial_pose.source: fix), but "
+                             "there are none: give --pose-fix-rate HZ (and --pose-fix-until S)");
+  if (!(o.pose.fix_yaw_noise_rad > 0) && !c.initial_yaw_from_params)
+    throw std::runtime_error("--localization odometry: the fixes carry no yaw and " + path +
+                             " waits for one with yaw (initial_pose.yaw_when_fix_has_none: "
+                             "wait): give --pose-fix-yaw-noise RAD (> 0) or set it to params");
+}
+
 int main(int argc, char** argv) try {
   Options o;
   if (!parse(argc, argv, o)) return usage();
+  check_odometry_can_start(o);
   std::filesystem::create_directories(o.out_dir);
   const double wall0 = wall_s(), init0 = thread_cpu_s();
   polibot::sim::Scenario sc = polibot::sim::load_scenario(o.scenario, o.world);

@@ -6,3 +6,5 @@ polibot_add_script_test(test_tools_campaign_runs
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_runs.py TIMEOUT 240)
 polibot_add_script_test(test_tools_closedloop_site_params
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_closedloop_site.sh TIMEOUT 60)
+polibot_add_script_test(test_tools_closedloop_odometry_start
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_closedloop_odometry_start.sh TIMEOUT 60)
