@@ -11,13 +11,13 @@
 //                      [--pose-fix-until S] [--patch-keyframe-s S]
 //
 // The simulator (polibot::sim::Simulation) and the onboard Node objects (proprio, suspension,
-// planner, and with --localization odometry the estimator — the same classes the polibot-<process> executables run, built by polibot_replay's
-// make_node) are stepped in one thread in lockstep: after each 1 ms physics step every node whose
-// period boundary has passed is stepped, in a fixed order. The simulator's CAN frames and LCM
-// messages reach the nodes before their next step (as on one host); a node's LCM output reaches the
-// other nodes at once (as in polibot-replay); its CAN output (MOTOR_CMD) reaches the simulator
-// before the next physics step. No sockets, no threads, no wall clock in the loop, so the same
-// files + seeds give byte-identical outputs.
+// planner, and with --localization odometry the estimator — the same classes the polibot-<process>
+// executables run, built by polibot_replay's make_node) are stepped in one thread in lockstep:
+// after each 1 ms physics step every node whose period boundary has passed is stepped, in a fixed
+// order. The simulator's CAN frames and LCM messages reach the nodes before their next step (as on
+// one host); a node's LCM output reaches the other nodes at once (as in polibot-replay); its CAN
+// output (MOTOR_CMD) reaches the simulator before the next physics step. No sockets, no threads, no
+// wall clock in the loop, so the same files + seeds give byte-identical outputs.
 //
 // Outputs in DIR: polibot.lcmlog (every message on its sim time; the demo monitor turns it into
 // summary.json with --lcm-log; `--log monitor` keeps only the channels the monitor reads, a
@@ -48,9 +48,9 @@
 #include "polibot/can_bus/can_transport.hpp"
 #include "polibot/core/lcm_sinks.hpp"
 #include "polibot/core/resources.hpp"
+#include "polibot/msgs/channels.hpp"
 #include "polibot/odometry/odometry_node.hpp"
 #include "polibot/sim/simulation.hpp"
-#include "polibot/msgs/channels.hpp"
 #include "replay_registry.hpp"
 
 namespace {
@@ -74,16 +74,16 @@ struct Options {
   double after_finish_s = 1.5;
   bool candump = false;
   bool log_all = true;
-  bool odometry = false;          // --localization odometry
-  std::string odometry_params;    // "" = odometry.yaml of the config folder
-  polibot::sim::PoseOutput pose;  // the simulator's localisation output
+  bool odometry = false;           // --localization odometry
+  std::string odometry_params;     // "" = odometry.yaml of the config folder
+  polibot::sim::PoseOutput pose;   // the simulator's localisation output
   double patch_keyframe_s = -1.0;  // < 0: the sim params file's
 };
 
 // What polibot-demo-monitor reads (--log monitor): the terrain patches and the high-rate sensor
 // channels are most of a full log.
 const char* kMonitorChannels[] = {polibot::msgs::kSimTruth,   polibot::msgs::kTerrain,
-                                  polibot::msgs::kSuspension,  polibot::msgs::kPlannerStatus,
+                                  polibot::msgs::kSuspension, polibot::msgs::kPlannerStatus,
                                   polibot::msgs::kPathGlobal, polibot::msgs::kHealth};
 bool monitor_channel(const char* channel) {
   for (const char* c : kMonitorChannels)
