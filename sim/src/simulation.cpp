@@ -156,24 +156,37 @@ void Simulation::receive_can(const can::CanFrame& frame) {
   for (auto& mc : mc_) mc->on_can(frame);
 }
 
+// The script's set point at t (s after settling): the last segment started at or before t;
+// false (no set point) before the first one.
+bool Simulation::script_set_point(double t, double& v, double& w) const {
+  const CommandProfile& cp = scenario_.commands;
+  int k = -1;
+  for (size_t i = 0; i < cp.t_s.size(); ++i)
+    if (cp.t_s[i] <= t) k = static_cast<int>(i);
+  v = k >= 0 ? cp.v_m_s[k] : 0.0;
+  w = k >= 0 ? cp.yaw_rate_rad_s[k] : 0.0;
+  return k >= 0;
+}
+
+// Sprocket speeds (left, right), rad/s, of a skid-steer motion at v (m/s) and yaw rate w (rad/s).
+void Simulation::sprocket_speeds(double v, double w, double out[2]) const {
+  const double half_b = 0.5 * geometry_.track_gauge_m, rs = params_.vehicle.sprocket_radius_m;
+  out[0] = (v - w * half_b) / rs;
+  out[1] = (v + w * half_b) / rs;
+}
+
 void Simulation::scripted_command(core::CanSink* can) {
   const CommandProfile& cp = scenario_.commands;
   if (!cp.scripted || now_us_ < next_command_us_) return;
   next_command_us_ += static_cast<int64_t>(std::llround(cp.period_s * 1e6));
   const double t = (now_us_ - settle_us_) * 1e-6;
   if (t >= cp.end_s) return;
-  int k = -1;
-  for (size_t i = 0; i < cp.t_s.size(); ++i)
-    if (cp.t_s[i] <= t) k = static_cast<int>(i);
-  const double v_target = k >= 0 ? cp.v_m_s[k] : 0.0;
-  const double w = k >= 0 ? cp.yaw_rate_rad_s[k] : 0.0;
+  double v_target, w;
+  script_set_point(t, v_target, w);
   const double dv = cp.accel_limit_m_s2 * cp.period_s;
   script_v_ += std::clamp(v_target - script_v_, -dv, dv);
-  const double v = script_v_;
-  const double half_b = 0.5 * geometry_.track_gauge_m, rs = params_.vehicle.sprocket_radius_m;
   can::MotorCommand cmd{};
-  cmd.speed_target_rad_s[0] = (v - w * half_b) / rs;
-  cmd.speed_target_rad_s[1] = (v + w * half_b) / rs;
+  sprocket_speeds(script_v_, w, cmd.speed_target_rad_s);
   cmd.enable = true;
   cmd.mode = can::kModeSpeed;
   can::CanFrame f;
@@ -190,15 +203,12 @@ void Simulation::scripted_command(core::CanSink* can) {
 void Simulation::impose_drive() {
   const CommandProfile& cp = scenario_.commands;
   const double t = (now_us_ - settle_us_) * 1e-6;
-  int k = -1;
-  for (size_t i = 0; i < cp.t_s.size(); ++i)
-    if (cp.t_s[i] <= t) k = static_cast<int>(i);
-  const bool on = cp.scripted && t >= 0.0 && t < cp.end_s && k >= 0;
-  const double v_target = on ? cp.v_m_s[k] : 0.0, w = on ? cp.yaw_rate_rad_s[k] : 0.0;
+  double v_target = 0.0, w = 0.0;
+  if (cp.scripted && t >= 0.0 && t < cp.end_s) script_set_point(t, v_target, w);  // else at rest
   const double dv = cp.accel_limit_m_s2 * scenario_.physics_dt_s;
   imposed_v_ += std::clamp(v_target - imposed_v_, -dv, dv);
-  const double half_b = 0.5 * geometry_.track_gauge_m, rs = params_.vehicle.sprocket_radius_m;
-  const double omega[2] = {(imposed_v_ - w * half_b) / rs, (imposed_v_ + w * half_b) / rs};
+  double omega[2];
+  sprocket_speeds(imposed_v_, w, omega);
   vehicle_->impose_sprocket_speed(omega);
 }
 

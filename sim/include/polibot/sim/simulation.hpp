@@ -120,6 +120,8 @@ class Simulation {
  private:
   void scripted_command(core::CanSink* can);
   void impose_drive();
+  bool script_set_point(double t, double& v, double& w) const;
+  void sprocket_speeds(double v, double w, double out[2]) const;
   void sense(core::CanSink* can, core::MessageSink* lcm);
   void publish_lcm(core::MessageSink* lcm);
   void publish_pose(core::MessageSink* lcm, const polibot::pose_t& truth);
