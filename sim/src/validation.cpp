@@ -553,17 +553,23 @@ bool within_35(double v, double t) {
   return std::isfinite(v) && std::isfinite(t) && std::abs(v - t) <= 0.35 * std::abs(t);
 }
 
+// The goal's ratios (scenario, metric), one per table; their scenarios are the goal's tables.
+const std::pair<const char*, const char*> kGoalRatios[] = {
+    {"bump", "BA_m_s2_rms"}, {"ditch", "VA_rms"}, {"step", "VA_rms"}, {"iso_f", "VA_rms"}};
+
+// An RMS figure of Tables 4.14-4.17 (the goal counts these).
+bool is_goal_figure(const ValidationRow& r) {
+  const bool table = std::any_of(std::begin(kGoalRatios), std::end(kGoalRatios),
+                                 [&](const auto& sm) { return r.scenario == sm.first; });
+  return table && r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0;
+}
+
 }  // namespace
 
 ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
   ValidationGoals g;
-  const std::vector<std::pair<std::string, std::string>> ratio_of = {
-      {"bump", "BA_m_s2_rms"}, {"ditch", "VA_rms"}, {"step", "VA_rms"}, {"iso_f", "VA_rms"}};
   for (const ValidationRow& r : rows) {
-    const bool table = std::any_of(ratio_of.begin(), ratio_of.end(),
-                                   [&](const auto& sm) { return sm.first == r.scenario; });
-    const bool rms = r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0;
-    if (table && rms)
+    if (is_goal_figure(r))
       for (const auto& [v, t] : {std::pair{r.unlocked, r.th_unlocked}, {r.locked, r.th_locked}}) {
         ++g.rms_figures;
         g.rms_within += within_35(v, t) ? 1 : 0;
@@ -574,7 +580,7 @@ ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
                                        ? std::max(g.static_max_deviation_pct, dev)
                                        : dev;
     }
-    for (const auto& [sc, m] : ratio_of)
+    for (const auto& [sc, m] : kGoalRatios)
       if (r.scenario == sc && r.metric == m)
         g.ratios.push_back({sc, m, r.unlocked / r.locked, r.th_unlocked / r.th_locked});
   }
@@ -582,13 +588,6 @@ ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
 }
 
 namespace {
-
-bool is_goal_figure(const ValidationRow& r) {
-  static const char* kGoal[] = {"bump", "ditch", "step", "iso_f"};
-  const bool table = std::any_of(std::begin(kGoal), std::end(kGoal),
-                                 [&](const char* sc) { return r.scenario == sc; });
-  return table && r.metric.size() > 4 && r.metric.compare(r.metric.size() - 4, 4, "_rms") == 0;
-}
 
 // One figure (a row, one lock state) against its range over the swept choices.
 FigureVerdict figure_verdict(const ValidationRow& r, bool locked,
