@@ -260,10 +260,10 @@ void write_timing(const Options& o, double wall, double init_cpu, double sim_cpu
 // start from, or it publishes no pose and the planner never drives (the run would only time
 // out). Checked before anything runs: no fixes at all, or fixes without yaw while the params
 // wait for a fix with yaw (initial_pose.yaw_when_fix_has_none: wait), is a usage error.
+// Precondition: o.odometry_params resolved (not "").
 void check_odometry_can_start(const Options& o) {
   if (!o.odometry) return;
-  const std::string path =
-      o.odometry_params.empty() ? polibot::core::find_config("odometry.yaml") : o.odometry_params;
+  const std::string& path = o.odometry_params;
   const polibot::odometry::OdometryConfig c = polibot::odometry::load_odometry_params(path);
   if (!c.initial_pose_from_fix) return;  // starts from its params
   if (!(o.pose.fix_rate_hz > 0))
@@ -279,6 +279,9 @@ void check_odometry_can_start(const Options& o) {
 int main(int argc, char** argv) try {
   Options o;
   if (!parse(argc, argv, o)) return usage();
+  // The file the odometry node reads (make_node below), resolved once: "" = the config folder's.
+  if (o.odometry && o.odometry_params.empty())
+    o.odometry_params = polibot::core::find_config("odometry.yaml");
   check_odometry_can_start(o);
   std::filesystem::create_directories(o.out_dir);
   const double wall0 = wall_s(), init0 = thread_cpu_s();
