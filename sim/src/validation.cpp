@@ -32,12 +32,14 @@ struct TraceInfo {
   double feature_x = 0.0;
   double feature_len = 0.0;
   double profile_rms = 0.0;  // m, over the feature (random profiles), Terrain::profile_rms_m
+  double gravity = 0.0;      // m/s^2, the scenario's world
 };
 struct Trace : TraceInfo {
-  std::vector<double> t, x, vz, vx, wy, za;  // every physics step (run), or decimated (at_stride)
+  // every physics step (run), or decimated (at_stride); pitch: hull pitch, rad (hull_rpy)
+  std::vector<double> t, x, vz, vx, wy, za, pitch;
 };
-constexpr std::vector<double> Trace::*kSeries[] = {&Trace::t,  &Trace::x,  &Trace::vz,
-                                                   &Trace::vx, &Trace::wy, &Trace::za};
+constexpr std::vector<double> Trace::*kSeries[] = {&Trace::t,  &Trace::x,  &Trace::vz,   &Trace::vx,
+                                                   &Trace::wy, &Trace::za, &Trace::pitch};
 
 // Static configuration (Table 4.7 variables) from the final state, thesis conventions.
 void static_configuration(const Vehicle& v, double out[7]) {
@@ -71,6 +73,7 @@ Trace run(const std::string& file, const RunSpec& rs) {
   tr.feature_x = sim.terrain().feature_x_m();
   tr.feature_len = sim.terrain().feature_length_m();
   tr.profile_rms = sim.terrain().profile_rms_m();
+  tr.gravity = sc.gravity_m_s2;
   const auto w0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   tr.step_us = sim.step_us();
@@ -78,14 +81,16 @@ Trace run(const std::string& file, const RunSpec& rs) {
   while (!sim.done()) {
     sim.step(nullptr, nullptr);
     const RideSample& r = sim.ride();
-    double a[3];
+    double a[3], rpy[3];
     sim.vehicle().hull_position(a);
+    sim.vehicle().hull_rpy(rpy);
     tr.t.push_back(r.t_s);
     tr.x.push_back(r.x_a_m);
     tr.vz.push_back(r.cog_vz_m_s);
     tr.vx.push_back(r.cog_vx_m_s);
     tr.wy.push_back(r.pitch_rate_rad_s);
     tr.za.push_back(a[2] - sim.terrain().base_height(a[0], a[1]));
+    tr.pitch.push_back(rpy[1]);
   }
   tr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   tr.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -134,20 +139,38 @@ struct Windowed {
   Stat st[kSigCount];
 };
 
+// Frame of the translational accelerations (BA / VA, LA). The thesis does not say which frame its
+// multibody outputs are resolved in: kWorld (used): the CoG's acceleration along the world
+// vertical and the initial heading; kHullImu: what a hull-fixed accelerometer reads, the specific
+// force (acceleration minus gravity) in the pitched hull frame, as the prototype's IMU measured
+// the strips' vertical acceleration that validated the model (section 4.2.4.2). The hull's pitch
+// theta then puts g sin(theta) into the longitudinal signal. Rates are frame-independent here.
+enum class SignalFrame { kWorld, kHullImu };
+
 // Signals inside the window: from the first sample at 95 % of the commanded speed (the thesis
 // runs start at speed) while x0 <= x_A <= x1. Velocity and its 100 Hz difference (what a 100 Hz
 // IMU sees): bounce velocity / acceleration, longitudinal acceleration, pitch rate / acceleration.
-Windowed window(const Trace& tr, double v_cmd, double x0, double x1) {
+// g: gravity, m/s^2 (kHullImu only).
+Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
+                SignalFrame frame = SignalFrame::kWorld, double g = 0.0) {
   Windowed w;
   bool started = false;
   for (size_t i = 1; i < tr.t.size(); ++i) {
     if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
     if (!started || tr.x[i] < x0 || tr.x[i] > x1) continue;
     const double dt = tr.t[i] - tr.t[i - 1];
+    double ax = (tr.vx[i] - tr.vx[i - 1]) / dt, az = (tr.vz[i] - tr.vz[i - 1]) / dt;
+    if (frame == SignalFrame::kHullImu) {
+      // f_body = R_y(theta)^T (a + g e_z), hull_rpy's pitch (getEulerZYX, nose down > 0)
+      const double th = tr.pitch[i], c = std::cos(th), s = std::sin(th);
+      const double fx = ax, fz = az + g;
+      ax = c * fx - s * fz;
+      az = s * fx + c * fz;
+    }
     w.t.push_back(tr.t[i]);
     w.sig[kBV].push_back(tr.vz[i]);
-    w.sig[kBA].push_back((tr.vz[i] - tr.vz[i - 1]) / dt);
-    w.sig[kLA].push_back((tr.vx[i] - tr.vx[i - 1]) / dt);
+    w.sig[kBA].push_back(az);
+    w.sig[kLA].push_back(ax);
     w.sig[kAV].push_back(tr.wy[i] * 180.0 / M_PI);
     w.sig[kAA].push_back((tr.wy[i] - tr.wy[i - 1]) / dt * 180.0 / M_PI);
   }
@@ -352,6 +375,7 @@ struct Runner {
   void sensitivity(const Case& c, const Trace tr[2]);
   void rate_sweep(const Case& c, const Trace full[2]);
   void lead_sweep(const Case& c, const Trace tr[2]);
+  void frame_sweep(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
   void iso_f_sweep(const Case& c, const Trace tr[2]);
   // text: the key's replacement when it is not the number (the row still records value).
@@ -419,6 +443,7 @@ void Runner::sweeps(const Case& c, const Trace full[2], const Trace tr[2]) {
   sensitivity(c, tr);
   rate_sweep(c, full);
   lead_sweep(c, tr);
+  frame_sweep(c, tr);
   if (!o.reduced && n == "ditch") ditch_length_sweep(c);
   if (!o.reduced && n == "iso_f") iso_f_sweep(c, tr);
   // The drive: the ride scenarios impose the sprocket speed as the thesis's runs do (section
@@ -508,6 +533,24 @@ void Runner::lead_sweep(const Case& c, const Trace tr[2]) {
     for (const MetricDef& m : c.metrics)
       rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", "window_lead_m", lead,
                                  lead == used, w[0].st[m.sig].rms, w[1].st[m.sig].rms});
+  }
+}
+
+// The accelerations' frame (SignalFrame): the world frame is used; the hull-fixed IMU's specific
+// force (value 1) is the alternative. Only the translational accelerations move (BA / VA, LA).
+void Runner::frame_sweep(const Case& c, const Trace tr[2]) {
+  for (SignalFrame f : {SignalFrame::kWorld, SignalFrame::kHullImu}) {
+    Windowed w[2];
+    for (int l = 0; l < 2; ++l) {
+      double x0, x1;
+      case_window(c, tr[l], kEndMargin, &x0, &x1);
+      w[l] = window(tr[l], c.v, x0, x1, f, tr[l].gravity);
+    }
+    for (const MetricDef& m : c.metrics)
+      if (m.sig == kBA || m.sig == kLA)
+        rep.sensitivity.push_back({c.name, std::string(m.name) + "_rms", "signal_frame",
+                                   f == SignalFrame::kHullImu ? 1.0 : 0.0, f == SignalFrame::kWorld,
+                                   w[0].st[m.sig].rms, w[1].st[m.sig].rms});
   }
 }
 

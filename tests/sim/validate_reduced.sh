@@ -48,6 +48,19 @@ for sc, metric in (("bump", "AV_deg_s_rms"), ("ditch", "VA_rms"), ("step", "VA_r
     for lk in ("unlocked", "locked"):
         assert r[lk] == d["scenarios"][sc][metric + "_" + lk], (r, lk)
     assert row(sc, metric, "window_lead_m", value=0.1)["unlocked"] is not None
+# The accelerations' frame: world (used, the table's figures) and the hull IMU's specific force;
+# only translational accelerations have the row, and resolving gravity in the pitched hull moves
+# the ditch's longitudinal RMS (the rover pitches over both edges).
+for sc, metric in (("bump", "BA_m_s2_rms"), ("ditch", "VA_rms"), ("ditch", "LA_rms"),
+                   ("step", "VA_rms"), ("iso_f", "VA_rms"), ("strips_0.1", "VA_rms")):
+    r = row(sc, metric, "signal_frame", chosen=True)
+    assert r["value"] == 0, r
+    for lk in ("unlocked", "locked"):
+        assert r[lk] == d["scenarios"][sc][metric + "_" + lk], (r, lk)
+    assert row(sc, metric, "signal_frame", value=1)["locked"] is not None
+for lk in ("unlocked", "locked"):
+    assert row("ditch", "LA_rms", "signal_frame", value=1)[lk] != d["scenarios"]["ditch"]["LA_rms_" + lk]
+assert not [r for r in rows if r["parameter"] == "signal_frame" and r["metric"] == "AV_deg_s_rms"]
 # The goal summary agrees with the figures it summarises (recomputed here from the scenarios).
 g = d["goals"]
 figs = [(s[k + "_" + lk], s[k + "_thesis_" + lk]) for sc in ("bump", "ditch", "step", "iso_f")
