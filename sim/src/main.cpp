@@ -18,6 +18,7 @@
 //               the default scheduler where it is not permitted)
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //                        [--png-dir DIR | --no-png]   (default: PNGs next to the JSON)
+//                        [--physics-dt S]   (every scenario at this physics step, s)
 //   polibot-sim --scenario FILE|NAME --print-planner-params | --print-terrain-files
 //               (no run: the scenario's planner_params, absolute, or an empty line; the dtm
 //               terrain's dtm_file and material_file, one line each, for bash tools; exit 0)
@@ -33,6 +34,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -130,7 +132,9 @@ int usage() {
       "                   terrain's dtm_file and material_file, absolute or "
       "${POLIBOT_MAP_DIR}/...)\n"
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n"
-      "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n");
+      "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n"
+      "                            [--physics-dt S]   (every scenario at this step: "
+      "convergence)\n");
   return 2;
 }
 
@@ -161,7 +165,13 @@ int validate(int argc, char** argv) {
       png_dir = next();
     else if (a == "--no-png")
       no_png = true;
-    else
+    else if (a == "--physics-dt") {  // convergence checks: every scenario at this step
+      const std::string v = next();
+      char* end = nullptr;
+      o.physics_dt_s = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(o.physics_dt_s >= 1e-5 && o.physics_dt_s <= 0.01))
+        throw std::runtime_error("--physics-dt: '" + v + "' is not a step in 1e-5 .. 0.01 s");
+    } else
       return usage();
   }
   if (json_path.empty()) return usage();

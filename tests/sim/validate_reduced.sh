@@ -4,7 +4,7 @@
 # positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
 # bump (the values themselves are reported, not asserted against the thesis); the output-rate and
 # window-start sweeps; the goal summary (count within +-35 %, ratios, static deviation); and the
-# per-figure verdicts (within / window / model) over the swept choices.
+# per-figure verdicts (within / window / model) over the swept choices; --physics-dt bounds.
 set -eu
 dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
 trap 'rm -rf "$dir"' EXIT
@@ -114,3 +114,11 @@ for c in g["choices"]:
     assert c["within"] == n, (c, n)
 print("validate --reduced OK, RTF", d["realtime_factor"])
 PY
+# An absurd physics step is refused before anything runs, with the flag named, and no report.
+bad="$dir/bad.json"
+if "$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$bad" --reduced --physics-dt 0.5 \
+  2>"$dir/bad.err"; then
+  echo "--physics-dt 0.5 accepted"; exit 1
+fi
+grep -q -- "--physics-dt" "$dir/bad.err" || { echo "no --physics-dt in: $(cat "$dir/bad.err")"; exit 1; }
+test ! -e "$bad" || { echo "$bad written"; exit 1; }
