@@ -9,6 +9,12 @@ seed: 1
 # which the run is 8.5 s long.
 duration_s: 8.5
 settle_s: 1.0
+# Physics step 0.25 ms: where the thesis-comparison figures converge (full validate 2026-12-24,
+# --physics-dt: Tables 4.14-4.17 figures within 1.1 % of a 0.1 ms run, the strips within 2 %).
+# At the 1 ms default the explicit arms' stability cap on the contact damping (0.4 m/dt of an
+# arm) and the arm mode move them by up to +22 % (locked ditch VA), +17 % (locked bump BA) and
+# +51 % (strips 0.1 m/s): that is discretisation, not the model (make bench: trade-off table).
+physics_dt_s: 0.00025
 suspension: unlocked
 # The sprocket turns at the scripted speed whatever the load, as in the thesis's ride runs ("an
 # imposed angular velocity to the sprocket", section 4.2.5.1, stated for the bump and used for

@@ -19,6 +19,7 @@
 //   polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]
 //                        [--png-dir DIR | --no-png]   (default: PNGs next to the JSON)
 //                        [--physics-dt S]   (every scenario at this physics step, s)
+//                        [--only NAME[,NAME...]]   (these scenarios only: static, bump, ...)
 //   polibot-sim --scenario FILE|NAME --print-planner-params | --print-terrain-files
 //               (no run: the scenario's planner_params, absolute, or an empty line; the dtm
 //               terrain's dtm_file and material_file, one line each, for bash tools; exit 0)
@@ -40,6 +41,7 @@
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -165,7 +167,10 @@ int validate(int argc, char** argv) {
       png_dir = next();
     else if (a == "--no-png")
       no_png = true;
-    else if (a == "--physics-dt") {  // convergence checks: every scenario at this step
+    else if (a == "--only") {  // comma-separated scenario names (calibration: static only)
+      std::stringstream ss(next());
+      for (std::string n; std::getline(ss, n, ',');) o.only.push_back(n);
+    } else if (a == "--physics-dt") {  // convergence checks: every scenario at this step
       const std::string v = next();
       char* end = nullptr;
       o.physics_dt_s = std::strtod(v.c_str(), &end);

@@ -715,8 +715,17 @@ ValidationReport validate_against_thesis(const ValidationOptions& o) {
   Runner r{o, load_sim_params(o.params_path), YAML::LoadFile(o.reference_json), {}};
   if (o.implicit_arms >= 0) r.params.vehicle.implicit_arms = o.implicit_arms != 0;
   r.rep.reduced = o.reduced;
-  r.static_case();
-  for (const Case& c : cases()) r.dynamic_case(c);
+  auto selected = [&](const std::string& n) {
+    return o.only.empty() || std::find(o.only.begin(), o.only.end(), n) != o.only.end();
+  };
+  for (const std::string& n : o.only)
+    if (n != "static" &&
+        std::none_of(cases().begin(), cases().end(), [&](const Case& c) { return n == c.name; }))
+      throw std::invalid_argument("validate: unknown scenario '" + n +
+                                  "' (static, bump, ditch, step, iso_f, strips_0.1, strips_0.2)");
+  if (selected("static")) r.static_case();
+  for (const Case& c : cases())
+    if (selected(c.name)) r.dynamic_case(c);
   r.rep.realtime_factor = r.wall_total > 0 ? r.sim_total / r.wall_total : 0.0;
   r.rep.cpu_realtime_factor = r.cpu_total > 0 ? r.sim_total / r.cpu_total : 0.0;
   return r.rep;

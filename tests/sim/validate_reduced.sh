@@ -4,7 +4,8 @@
 # positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
 # bump (the values themselves are reported, not asserted against the thesis); the output-rate and
 # window-start sweeps; the goal summary (count within +-35 %, ratios, static deviation); and the
-# per-figure verdicts (within / window / model) over the swept choices; --physics-dt bounds.
+# per-figure verdicts (within / window / model) over the swept choices; --physics-dt bounds and
+# --only.
 set -eu
 dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
 trap 'rm -rf "$dir"' EXIT
@@ -121,4 +122,13 @@ if "$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$bad" --reduced --physi
   echo "--physics-dt 0.5 accepted"; exit 1
 fi
 grep -q -- "--physics-dt" "$dir/bad.err" || { echo "no --physics-dt in: $(cat "$dir/bad.err")"; exit 1; }
+test ! -e "$bad" || { echo "$bad written"; exit 1; }
+# --only: the named scenarios alone; an unknown name is refused before anything runs.
+"$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$dir/static.json" --no-png --only static >/dev/null
+python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['scenarios']; assert list(s) == ['static'], list(s)" \
+  "$dir/static.json"
+if "$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$bad" --only static,bumpx 2>"$dir/bad.err"; then
+  echo "--only bumpx accepted"; exit 1
+fi
+grep -q "unknown scenario 'bumpx'" "$dir/bad.err" || { echo "no name in: $(cat "$dir/bad.err")"; exit 1; }
 test ! -e "$bad" || { echo "$bad written"; exit 1; }

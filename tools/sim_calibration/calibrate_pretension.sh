@@ -2,10 +2,10 @@
 # Calibrates the simulator's belt pretension (vehicle.belt_pretension_n) against the static pose of
 # Table 4.7 (issue 15). The thesis gives neither the equivalent belt's pretension nor the spring
 # levers (Fig. A.1 is not in the thesis), so the pretension is the simulator's one free static
-# parameter: this runs the reduced `polibot-sim validate` per candidate, reads the static table's
+# parameter: this runs `polibot-sim validate --only static` per candidate, reads the static table's
 # largest relative deviation (JSON goals.static_max_deviation_pct) and the pose, and prints the
 # candidate with the smallest largest deviation. The candidates are a grid (the deviation is not
-# smooth enough in the pretension for a bracketing search to pay: ~8 s per run).
+# smooth enough in the pretension for a bracketing search to pay; ~1 s per run).
 #
 # usage: tools/sim_calibration/calibrate_pretension.sh [BUILD_DIR] [FROM_N] [TO_N] [STEP_N]
 #   defaults: build 500 800 20; parameters from $PARAMS (default sim/params/polibot_sim.yaml);
@@ -27,7 +27,7 @@ mkdir -p "$out"
 run_one() {  # pretension (N) -> $out/p<N>.json
   local p=$1
   sed -E "s/^(  belt_pretension_n: )[0-9.eE+-]+/\1$p.0/" "$params" >"$out/p$p.yaml"
-  "$sim" validate --reduced --no-png --json "$out/p$p.json" --params "$out/p$p.yaml" \
+  "$sim" validate --only static --no-png --json "$out/p$p.json" --params "$out/p$p.yaml" \
     >"$out/p$p.txt" 2>&1 || echo "calibrate_pretension: $p N failed (see $out/p$p.txt)" >&2
 }
 export -f run_one

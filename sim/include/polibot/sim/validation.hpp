@@ -25,6 +25,9 @@ struct ValidationOptions {
   double physics_dt_s = -1.0;  // > 0: override every scenario's physics step
   int implicit_arms = -1;      // 0 / 1: override the params file's vehicle.implicit_arms
   bool sensitivity = true;     // window sweeps (full runs: + ditch length, ISO F band and seed)
+  // Non-empty: only these scenarios ("static", "bump", "ditch", "step", "iso_f", "strips_0.1",
+  // "strips_0.2"); an unknown name throws std::invalid_argument before anything runs.
+  std::vector<std::string> only;
 };
 
 struct ValidationRow {
