@@ -1,4 +1,7 @@
 # polibot-sim parameters (read with polibot::core::ParamReader; every key required).
+# The "of 16 within +-35 %" counts in the comments below were measured at the 1 ms step; the ride
+# scenarios run at 0.25 ms since 2026-12-24 (converged): the counts there are in sim/README.md
+# "At the converged step" (default 6, taut-belt overlay 9).
 # The linkage geometry is NOT here: it comes from the shared geometry file
 # (onboard/suspension/params/polibot_geometry.yaml), one source of truth with the suspension model.
 vehicle:
