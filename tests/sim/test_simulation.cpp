@@ -338,7 +338,7 @@ static void locked_ditch_run(const sim::SimParams& p, double duration_s,
   sim::Simulation s(sc, p);
   NullCanSink can;
   NullMessageSink lcm;
-  for (int i = 0; i < 3000; ++i) s.step(&can, &lcm);
+  while (s.now_us() < 3000000) s.step(&can, &lcm);  // 3 s whatever the scenario's physics step
   core::AllocationScope scope;
   while (!s.done()) {
     s.step(&can, &lcm);
@@ -393,7 +393,8 @@ TEST(SimFixedLoop, LockedRunIsTautWithoutRampsUnlockedUntouched) {
   std::vector<double> z[3];
   const sim::SimParams* ps[3] = {&loop, &same, &def};
   for (int k = 0; k < 3; ++k) {
-    z[k].reserve(16000);  // the run counts heap allocations around its steps
+    // the run counts heap allocations around its steps: room for every step of the 16 s
+    z[k].reserve(static_cast<size_t>(16.0 / scenario("ditch", 16.0).physics_dt_s) + 1);
     locked_ditch_run(*ps[k], 16.0, [&](const sim::Simulation&, double hz) { z[k].push_back(hz); });
   }
   EXPECT_EQ(z[0], z[1]);
