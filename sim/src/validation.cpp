@@ -384,7 +384,9 @@ struct Runner {
 
 // Static (Table 4.7): unlocked and locked give the same rest pose.
 void Runner::static_case() {
-  Trace u = imu_rate(timed(path("static.yaml"), false, -1));
+  const Trace full = timed(path("static.yaml"), false, -1);
+  rep.physics_dt_s.push_back({"static", full.step_us * 1e-6});
+  const Trace u = imu_rate(full);
   const char* names[7] = {"X_A_mm",     "Z_A_mm",     "theta_deg", "theta1_deg",
                           "theta2_deg", "theta3_deg", "theta4_deg"};
   const YAML::Node real = thesis["table_4_7_static"]["real_robot"];
@@ -400,6 +402,7 @@ void Runner::dynamic_case(const Case& c) {
   const double cap = o.reduced && n == "iso_f" ? 12.0 : -1.0;
   const Trace full[2] = {timed(path(c.file), false, cap), timed(path(c.file), true, cap)};
   const Trace tr[2] = {imu_rate(full[0]), imu_rate(full[1])};
+  rep.physics_dt_s.push_back({n, full[0].step_us * 1e-6});
   Windowed w[2];
   for (int l = 0; l < 2; ++l) {
     double x0, x1;
@@ -741,7 +744,11 @@ std::string validation_json(const ValidationReport& rep) {
   std::ostringstream js;
   js << "{\n  \"realtime_factor\": " << num(rep.realtime_factor)
      << ",\n  \"realtime_factor_cpu_time\": " << num(rep.cpu_realtime_factor)
-     << ",\n  \"reduced\": " << (rep.reduced ? "true" : "false") << ",\n  \"scenarios\": {\n";
+     << ",\n  \"reduced\": " << (rep.reduced ? "true" : "false") << ",\n  \"physics_dt_s\": {";
+  for (size_t i = 0; i < rep.physics_dt_s.size(); ++i)
+    js << (i ? ", " : "") << "\"" << rep.physics_dt_s[i].first
+       << "\": " << num(rep.physics_dt_s[i].second);
+  js << "},\n  \"scenarios\": {\n";
   for (size_t i = 0; i < order.size(); ++i) {
     js << "    \"" << order[i] << "\": {\n";
     const auto& rs = by[order[i]];
@@ -847,6 +854,9 @@ void print_validation_table(const ValidationReport& rep) {
                 r.ours < 1.0 ? "" : " NOT LOWERED");
   std::printf("\n");
   print_verdicts(validation_verdicts(rep));
+  std::printf("physics step, ms:");
+  for (const auto& [name, dt] : rep.physics_dt_s) std::printf(" %s %g", name.c_str(), dt * 1e3);
+  std::printf("\n");
   std::printf("lockstep real-time factor over the validation runs: %.1f (%.1f on CPU time)\n",
               rep.realtime_factor, rep.cpu_realtime_factor);
 }

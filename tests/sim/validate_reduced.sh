@@ -28,6 +28,13 @@ for sc, metric in need.items():
     assert s[metric + "_unlocked"] is not None, (sc, metric)
 b = d["scenarios"]["bump"]
 assert b["BA_m_s2_rms_unlocked"] < b["BA_m_s2_rms_locked"], b
+# The physics step each scenario ran at, as its file declares it (the ride scenarios' converged
+# 0.25 ms: sim/README.md "At the converged step").
+import os, re
+for sc in need:
+    text = open(os.path.join(os.environ["POLIBOT_SOURCE_DIR"], "sim/scenarios", sc + ".yaml")).read()
+    m = re.search(r"^physics_dt_s: ([0-9.e-]+)", text, re.M)
+    assert d["physics_dt_s"][sc] == float(m.group(1) if m else 0.001), (sc, d["physics_dt_s"])
 # The undocumented output rate and window start are swept; the rows of the values used are the
 # main table's figures, and a velocity difference over 50 ms averages the step's landing impact,
 # so its peak-to-peak at 20 Hz is below the one at 1000 Hz.
@@ -125,8 +132,8 @@ grep -q -- "--physics-dt" "$dir/bad.err" || { echo "no --physics-dt in: $(cat "$
 test ! -e "$bad" || { echo "$bad written"; exit 1; }
 # --only: the named scenarios alone; an unknown name is refused before anything runs.
 "$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$dir/static.json" --no-png --only static >/dev/null
-python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['scenarios']; assert list(s) == ['static'], list(s)" \
-  "$dir/static.json"
+python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert list(j['scenarios']) == ['static'] \
+  and list(j['physics_dt_s']) == ['static'], j" "$dir/static.json"
 if "$POLIBOT_BUILD_DIR/bin/polibot-sim" validate --json "$bad" --only static,bumpx 2>"$dir/bad.err"; then
   echo "--only bumpx accepted"; exit 1
 fi

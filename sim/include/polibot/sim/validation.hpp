@@ -10,6 +10,7 @@
 // that choice. Optionally one PNG per scenario (time series, thesis RMS levels).
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace polibot::sim {
@@ -98,13 +99,16 @@ struct ValidationReport {
   double cpu_realtime_factor = 0.0;
   std::vector<ValidationRow> rows;
   std::vector<SensitivityRow> sensitivity;
+  // Physics step of each scenario's main runs, s (the scenario's physics_dt_s, or --physics-dt).
+  std::vector<std::pair<std::string, double>> physics_dt_s;
 };
 
 // Runs the scenarios. Throws on missing files.
 ValidationReport validate_against_thesis(const ValidationOptions& options);
-// The JSON document: realtime_factor, reduced, scenarios.<name>.<metric>_{unlocked,locked,
-// thesis_unlocked,thesis_locked}, window_sensitivity[], goals (validation_goals; plus
-// figures[] and figure_verdicts from validation_verdicts, and lowest / highest per ratio).
+// The JSON document: realtime_factor, reduced, physics_dt_s.<name>,
+// scenarios.<name>.<metric>_{unlocked,locked, thesis_unlocked,thesis_locked}, window_sensitivity[],
+// goals (validation_goals; plus figures[] and figure_verdicts from validation_verdicts, and lowest
+// / highest per ratio).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
