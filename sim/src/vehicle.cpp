@@ -496,10 +496,14 @@ struct Vehicle::SidePass {
   void implicit_arms();
   btVector3 to_world(V2 p) const { return ex * p.x + ez * p.z; }  // side plane -> world direction
   double carrier_mass(int b) const { return b == kNoBody ? v.hull_mass_ : v.p_.arm_mass_kg[b]; }
-  // Largest contact damping on a body (N s/m): the explicit stability cap 0.4 m / dt (legacy
-  // explicit mode), none when the arms are coupled implicitly (and locked, the carrier is the
-  // whole rigid vehicle, for which 0.4 m / dt is far above any material damping).
-  double damping_cap(int b) const { return v.p_.implicit_arms ? 1e30 : 0.4 * carrier_mass(b) / dt; }
+  // Largest contact damping on a body (N s/m): the explicit stability cap 0.4 m / dt of a free
+  // arm (legacy explicit mode); none when the arms are coupled implicitly or locked (the carrier
+  // is then the whole rigid vehicle, for which 0.4 m / dt is far above any material damping).
+  // Measured 2026-12-24: with the arm's cap a locked 1 ms run was 17 % off the converged bump BA
+  // and 22 % off the ditch VA; without it within 7 % (sim/README.md "At the converged step").
+  double damping_cap(int b) const {
+    return v.p_.implicit_arms || v.locked_ ? 1e30 : 0.4 * carrier_mass(b) / dt;
+  }
   void friction(const btVector3& vel, const btVector3& n3, const btVector3& t3, double fn,
                 const MaterialProps& mp, const btVector3& point);
   void belt_tension();

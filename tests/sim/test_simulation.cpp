@@ -383,6 +383,37 @@ TEST(SimTautSpans, FlatPoseUnchangedEdgeCarriedHeapFree) {
 // Issue 15, locked_belt_fixed_loop: a locked run is exactly one with taut spans and no envelope
 // ramps (bit for bit), an unlocked run exactly the default's; over the ditch the locked hull,
 // no longer held up by the ramp behind the first edge, pivots on it and drops lower.
+// RMS of the CoG's 100 Hz vertical-velocity differences over a run of the bump (the locked
+// suspension) at physics step dt, from 2 s (at speed) to the end.
+static double locked_bump_ba_rms(double dt) {
+  sim::Scenario sc = scenario("bump", -1.0);
+  sc.locked = true;
+  sc.physics_dt_s = dt;
+  sim::Simulation s(sc, params());
+  double prev = 0.0, sum2 = 0.0, sum = 0.0;
+  int n = 0;
+  while (!s.done()) {
+    s.step(nullptr, nullptr);
+    if (s.now_us() % 10000 != 0) continue;
+    const double vz = s.ride().cog_vz_m_s, a = (vz - prev) / 0.01;
+    prev = vz;
+    if (s.now_us() <= 2000000) continue;
+    sum += a;
+    sum2 += a * a;
+    ++n;
+  }
+  return std::sqrt(sum2 / n - (sum / n) * (sum / n));
+}
+
+// The explicit cap on contact damping (0.4 m/dt of the carrier) protects a free light arm; a
+// locked arm is part of the rigid vehicle, so a locked run is not capped and its 1 ms result
+// agrees with the 0.25 ms one (with the arm's cap the 1 ms bump BA was 17 % high).
+TEST(SimLocked, ContactDampingIsNotCappedByTheArm) {
+  const double coarse = locked_bump_ba_rms(0.001), fine = locked_bump_ba_rms(0.00025);
+  EXPECT_GT(fine, 1.0);  // the bump excites the locked hull (thesis 2.67 m/s^2)
+  EXPECT_NEAR(coarse / fine, 1.0, 0.05) << coarse << " vs " << fine;
+}
+
 TEST(SimFixedLoop, LockedRunIsTautWithoutRampsUnlockedUntouched) {
   sim::SimParams loop = params();
   loop.vehicle.locked_belt_fixed_loop = true;
