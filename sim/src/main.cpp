@@ -136,7 +136,9 @@ int usage() {
       "       polibot-sim validate --json FILE [--reduced] [--scenario-dir DIR] [--params FILE]\n"
       "                            [--png-dir DIR | --no-png]   (PNGs: validate_<scenario>.png)\n"
       "                            [--physics-dt S]   (every scenario at this step: "
-      "convergence)\n");
+      "convergence)\n"
+      "                            [--only NAME[,NAME...]]   (static bump ditch step iso_f "
+      "strips_0.1 strips_0.2)\n");
   return 2;
 }
 

@@ -721,11 +721,12 @@ ValidationReport validate_against_thesis(const ValidationOptions& o) {
   auto selected = [&](const std::string& n) {
     return o.only.empty() || std::find(o.only.begin(), o.only.end(), n) != o.only.end();
   };
+  std::string known = "static";
+  for (const Case& c : cases()) known += std::string(", ") + c.name;
   for (const std::string& n : o.only)
     if (n != "static" &&
         std::none_of(cases().begin(), cases().end(), [&](const Case& c) { return n == c.name; }))
-      throw std::invalid_argument("validate: unknown scenario '" + n +
-                                  "' (static, bump, ditch, step, iso_f, strips_0.1, strips_0.2)");
+      throw std::invalid_argument("validate: unknown scenario '" + n + "' (" + known + ")");
   if (selected("static")) r.static_case();
   for (const Case& c : cases())
     if (selected(c.name)) r.dynamic_case(c);

@@ -377,12 +377,6 @@ TEST(SimTautSpans, FlatPoseUnchangedEdgeCarriedHeapFree) {
   EXPECT_GT(t_max[1], t_max[0]);
 }
 
-// Issue 15, belt_wrap_from_load: the belt under a wheel leaves the ditch's first edge (x 3.0 m,
-// 65 mm deep) at the angle a with sin a = q: level with the corner for an unloaded wheel (q 0),
-// down the wall for q 1, tan a x distance in between; the default terrain keeps its fixed 0.6.
-// Issue 15, locked_belt_fixed_loop: a locked run is exactly one with taut spans and no envelope
-// ramps (bit for bit), an unlocked run exactly the default's; over the ditch the locked hull,
-// no longer held up by the ramp behind the first edge, pivots on it and drops lower.
 // RMS of the CoG's 100 Hz vertical-velocity differences over a run of the bump (the locked
 // suspension) at physics step dt, from 2 s (at speed) to the end.
 static double locked_bump_ba_rms(double dt) {
@@ -414,6 +408,9 @@ TEST(SimLocked, ContactDampingIsNotCappedByTheArm) {
   EXPECT_NEAR(coarse / fine, 1.0, 0.05) << coarse << " vs " << fine;
 }
 
+// Issue 15, locked_belt_fixed_loop: a locked run is exactly one with taut spans and no envelope
+// ramps (bit for bit), an unlocked run exactly the default's; over the ditch the locked hull,
+// no longer held up by the ramp behind the first edge, pivots on it and drops lower.
 TEST(SimFixedLoop, LockedRunIsTautWithoutRampsUnlockedUntouched) {
   sim::SimParams loop = params();
   loop.vehicle.locked_belt_fixed_loop = true;
@@ -445,6 +442,9 @@ TEST(SimFixedLoop, LockedRunIsTautWithoutRampsUnlockedUntouched) {
   EXPECT_EQ(u[0], u[1]);
 }
 
+// Issue 15, belt_wrap_from_load: the belt under a wheel leaves the ditch's first edge (x 3.0 m,
+// 65 mm deep) at the angle a with sin a = q: level with the corner for an unloaded wheel (q 0),
+// down the wall for q 1, tan a x distance in between; the default terrain keeps its fixed 0.6.
 TEST(SimBeltWrap, RampUnderAWheelFollowsItsLoad) {
   const sim::SimParams p = params();
   core::ParamReader root = core::ParamReader::from_file(kScenarios + "ditch.yaml");

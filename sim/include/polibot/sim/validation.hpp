@@ -106,9 +106,9 @@ struct ValidationReport {
 // Runs the scenarios. Throws on missing files.
 ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, physics_dt_s.<name>,
-// scenarios.<name>.<metric>_{unlocked,locked, thesis_unlocked,thesis_locked}, window_sensitivity[],
-// goals (validation_goals; plus figures[] and figure_verdicts from validation_verdicts, and lowest
-// / highest per ratio).
+// scenarios.<name>.<metric>_{unlocked,locked,thesis_unlocked,thesis_locked},
+// window_sensitivity[], goals (validation_goals; plus figures[] and figure_verdicts from
+// validation_verdicts, and lowest / highest per ratio).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
