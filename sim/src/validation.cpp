@@ -135,7 +135,7 @@ Stat stats(const std::vector<double>& s) {
 // The five signals of the thesis tables inside a window, and their statistics.
 enum Sig { kBV = 0, kBA = 1, kLA = 2, kAV = 3, kAA = 4, kSigCount = 5 };
 struct Windowed {
-  std::vector<double> t, sig[kSigCount];
+  std::vector<double> t, x, sig[kSigCount];  // x: of A, m
   Stat st[kSigCount];
 };
 
@@ -168,6 +168,7 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
       az = s * fx + c * fz;
     }
     w.t.push_back(tr.t[i]);
+    w.x.push_back(tr.x[i]);
     w.sig[kBV].push_back(tr.vz[i]);
     w.sig[kBA].push_back(az);
     w.sig[kLA].push_back(ax);
@@ -377,6 +378,7 @@ struct Runner {
   void lead_sweep(const Case& c, const Trace tr[2]);
   void frame_sweep(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
+  void phase_shares(const Case& c, const Trace& tr, const Windowed w[2]);
   void iso_f_sweep(const Case& c, const Trace tr[2]);
   // text: the key's replacement when it is not the number (the row still records value).
   void key_variant(const Case& c, const char* key, double value, const char* text = nullptr);
@@ -437,7 +439,29 @@ void Runner::dynamic_case(const Case& c) {
     th_rms.push_back({th[0][0], th[0][1]});
   }
   if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w);
+  if (c.len < 1e8) phase_shares(c, tr[0], w);
   if (o.sensitivity) sweeps(c, full, tr);
+}
+
+// The crossing's phases (PhaseShare) for every RMS figure of an obstacle case.
+void Runner::phase_shares(const Case& c, const Trace& tr, const Windowed w[2]) {
+  const double len = c.len < 0 ? tr.feature_len : c.len, fx = tr.feature_x;
+  // By the first and last road wheels (the raised idler passes over a ditch untouched): W3's
+  // centre X_A = 0.304 m ahead of A (Table 4.7), W6's 0.630 - 0.304 m behind (section 4.2.3).
+  constexpr double kW3 = 0.304, kW6 = 0.326;
+  const double a = fx - kW3, b = fx + len - kW3, r0 = fx + kW6, r1 = fx + len + kW6;
+  const char* names[5] = {"approach", "front", "straddle", "rear", "out"};
+  const std::vector<double> edges = {-1e9, a, std::min(b, r0), std::max(b, r0), r1, 1e9};
+  for (const MetricDef& m : c.metrics) {
+    const std::vector<double> u = mean_square_shares(w[0].x, w[0].sig[m.sig], edges);
+    const std::vector<double> l = mean_square_shares(w[1].x, w[1].sig[m.sig], edges);
+    for (int k = 0; k < 5; ++k)
+      rep.phases.push_back({c.name, std::string(m.name) + "_rms",
+                            // a ditch shorter than the vehicle has no pure "straddle": the
+                            // middle interval is then both ends over it (named front+rear)
+                            k == 2 && b > r0 ? "front+rear" : names[k], edges[k], edges[k + 1],
+                            u[k], l[k]});
+  }
 }
 
 // Every sweep of the undocumented choices for case c (full: physics-step traces, tr: 100 Hz).
@@ -612,6 +636,30 @@ bool is_goal_figure(const ValidationRow& r) {
 
 }  // namespace
 
+std::vector<double> mean_square_shares(const std::vector<double>& x, const std::vector<double>& s,
+                                       const std::vector<double>& edges) {
+  std::vector<double> share(edges.size() > 1 ? edges.size() - 1 : 0, 0.0);
+  if (s.empty() || share.empty()) return share;
+  double mean = 0.0;
+  for (double v : s) mean += v;
+  mean /= static_cast<double>(s.size());
+  double total = 0.0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const double d2 = (s[i] - mean) * (s[i] - mean);
+    total += d2;
+    for (size_t k = 0; k < share.size(); ++k)
+      if (x[i] >= edges[k] && x[i] < edges[k + 1]) {
+        share[k] += d2;
+        break;
+      }
+  }
+  if (total > 0.0)
+    for (double& v : share) v /= total;
+  else
+    std::fill(share.begin(), share.end(), 0.0);
+  return share;
+}
+
 ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
   ValidationGoals g;
   for (const ValidationRow& r : rows) {
@@ -771,6 +819,14 @@ std::string validation_json(const ValidationReport& rep) {
        << ", \"chosen\": " << (s.chosen ? "true" : "false") << ", \"unlocked\": " << num(s.unlocked)
        << ", \"locked\": " << num(s.locked) << "}";
   }
+  js << "\n  ],\n  \"phases\": [";
+  for (size_t i = 0; i < rep.phases.size(); ++i) {
+    const PhaseShare& p = rep.phases[i];
+    js << (i ? ",\n" : "\n") << "    {\"scenario\": \"" << p.scenario << "\", \"metric\": \""
+       << p.metric << "\", \"phase\": \"" << p.phase << "\", \"x0_m\": " << num(p.x0_m)
+       << ", \"x1_m\": " << num(p.x1_m) << ", \"unlocked\": " << num(p.unlocked)
+       << ", \"locked\": " << num(p.locked) << "}";
+  }
   const ValidationGoals g = validation_goals(rep.rows);
   js << "\n  ],\n  \"goals\": {\"rms_within_35_pct\": " << g.rms_within
      << ", \"rms_figures\": " << g.rms_figures
@@ -844,6 +900,20 @@ void print_validation_table(const ValidationReport& rep) {
     for (const SensitivityRow& s : rep.sensitivity)
       std::printf("%-11s %-14s %-20s %6.2f%s %11.4g %11.4g\n", s.scenario.c_str(), s.metric.c_str(),
                   s.parameter.c_str(), s.value, s.chosen ? "*" : " ", s.unlocked, s.locked);
+  }
+  if (!rep.phases.empty())
+    std::printf(
+        "# where each RMS comes from: share of its mean square per phase of the crossing "
+        "(x of A), unlocked / locked\n");
+  for (size_t i = 0; i < rep.phases.size(); ++i) {
+    const PhaseShare& p = rep.phases[i];
+    const bool first =
+        i == 0 || rep.phases[i - 1].metric != p.metric || rep.phases[i - 1].scenario != p.scenario;
+    if (first) std::printf("%-11s %-14s", p.scenario.c_str(), p.metric.c_str());
+    std::printf(" %s %.2f/%.2f", p.phase.c_str(), p.unlocked, p.locked);
+    const bool last = i + 1 == rep.phases.size() || rep.phases[i + 1].metric != p.metric ||
+                      rep.phases[i + 1].scenario != p.scenario;
+    if (last) std::printf("\n");
   }
   const ValidationGoals g = validation_goals(rep.rows);
   std::printf(

@@ -20,3 +20,5 @@ polibot_add_script_test(test_sim_cli_site_params
   TIMEOUT 60)
 polibot_add_gtest(test_sim_validation_verdicts test_validation_verdicts.cpp
   LIBS polibot_sim TIMEOUT 30)
+polibot_add_gtest(test_sim_validation_phases test_validation_phases.cpp
+  LIBS polibot_sim TIMEOUT 30)

@@ -4,8 +4,8 @@
 # positive realtime_factor; a PNG per scenario; and that the suspension lowers the vertical-acceleration RMS on the
 # bump (the values themselves are reported, not asserted against the thesis); the output-rate and
 # window-start sweeps; the goal summary (count within +-35 %, ratios, static deviation); and the
-# per-figure verdicts (within / window / model) over the swept choices; --physics-dt bounds and
-# --only.
+# per-figure verdicts (within / window / model) over the swept choices; the phase shares of the
+# obstacle figures; --physics-dt bounds and --only.
 set -eu
 dir="$(mktemp -d "${TMPDIR:-/tmp}/polibot_sim_validate_XXXXXX")"
 trap 'rm -rf "$dir"' EXIT
@@ -69,6 +69,19 @@ for sc, metric in (("bump", "BA_m_s2_rms"), ("ditch", "VA_rms"), ("ditch", "LA_r
 for lk in ("unlocked", "locked"):
     assert row("ditch", "LA_rms", "signal_frame", value=1)[lk] != d["scenarios"]["ditch"]["LA_rms_" + lk]
 assert not [r for r in rows if r["parameter"] == "signal_frame" and r["metric"] == "AV_deg_s_rms"]
+# Where each obstacle figure's RMS comes from: five phases of the crossing per RMS figure of the
+# bump, the ditch and the step, contiguous in x, their shares of the mean square summing to 1
+# (the window starts before the obstacle and ends past it); none for the flat runs.
+ph = d["phases"]
+for sc in ("bump", "ditch", "step"):
+    for metric in {m[:-len("_unlocked")] for m in d["scenarios"][sc] if m.endswith("_rms_unlocked")}:
+        p = [r for r in ph if r["scenario"] == sc and r["metric"] == metric]
+        assert [r["phase"] for r in p][0] == "approach" and p[-1]["phase"] == "out" and len(p) == 5, p
+        assert all(p[i]["x1_m"] == p[i + 1]["x0_m"] for i in range(4)), p
+        for lk in ("unlocked", "locked"):
+            assert abs(sum(r[lk] for r in p) - 1.0) < 1e-5, (sc, metric, lk, p)  # JSON: 6 digits
+            assert all(0.0 <= r[lk] <= 1.0 for r in p), p
+assert not [r for r in ph if r["scenario"] in ("iso_f", "strips_0.1", "strips_0.2", "static")]
 # The goal summary agrees with the figures it summarises (recomputed here from the scenarios).
 g = d["goals"]
 figs = [(s[k + "_" + lk], s[k + "_thesis_" + lk]) for sc in ("bump", "ditch", "step", "iso_f")

@@ -93,12 +93,30 @@ struct ValidationVerdicts {
 };
 ValidationVerdicts validation_verdicts(const ValidationReport& report);
 
+// Where a transient's RMS comes from: the share of a figure's mean square (sum of the squared
+// deviations from the window's mean) in each phase of the obstacle crossing, by the position x
+// of A, i.e. of the first and last road wheels W3 / W6: approach (W3 before the obstacle), front
+// (W3 over it), straddle (W3 past it, W6 not yet on it; "front+rear" when the obstacle is longer
+// than the wheelbase: both over it), rear (W6 over it), out (W6 past it). Shares of one figure
+// sum to 1 (0 each for a flat signal).
+struct PhaseShare {
+  std::string scenario, metric, phase;
+  double x0_m, x1_m;        // the phase's span of x_A
+  double unlocked, locked;  // share of the mean square, 0..1
+};
+// Pure helper: share of sum((s - mean(s))^2) in each interval [edges[k], edges[k+1]) of x
+// (edges ascending; samples outside every interval count in none). Preconditions: x and s of
+// equal length. Returns edges.size() - 1 shares (all 0 when the signal is constant or empty).
+std::vector<double> mean_square_shares(const std::vector<double>& x, const std::vector<double>& s,
+                                       const std::vector<double>& edges);
+
 struct ValidationReport {
   bool reduced = false;
   double realtime_factor = 0.0;  // lockstep, wall clock, over all runs
   double cpu_realtime_factor = 0.0;
   std::vector<ValidationRow> rows;
   std::vector<SensitivityRow> sensitivity;
+  std::vector<PhaseShare> phases;  // bump, ditch, step (the obstacle crossings)
   // Physics step of each scenario's main runs, s (the scenario's physics_dt_s, or --physics-dt).
   std::vector<std::pair<std::string, double>> physics_dt_s;
 };
@@ -107,8 +125,8 @@ struct ValidationReport {
 ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, physics_dt_s.<name>,
 // scenarios.<name>.<metric>_{unlocked,locked,thesis_unlocked,thesis_locked},
-// window_sensitivity[], goals (validation_goals; plus figures[] and figure_verdicts from
-// validation_verdicts, and lowest / highest per ratio).
+// window_sensitivity[], phases[] (PhaseShare), goals (validation_goals; plus figures[] and
+// figure_verdicts from validation_verdicts, and lowest / highest per ratio).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
