@@ -279,10 +279,26 @@ std::string scenario_variant(const std::string& file, const std::string& key,
   return path;
 }
 
+// Phases of an obstacle crossing (PhaseShare): the x_A edges approach | front | straddle (or
+// front+rear) | rear | out, by the first and last road wheels (the raised idler passes over a
+// ditch untouched): W3's centre X_A = 0.304 m ahead of A (Table 4.7), W6's 0.630 - 0.304 m
+// behind (section 4.2.3). Empty for the flat runs (len > 1e8).
+constexpr const char* kPhaseNames[5] = {"approach", "front", "straddle", "rear", "out"};
+std::vector<double> crossing_edges(double fx, double len) {
+  if (len > 1e8) return {};
+  constexpr double kW3 = 0.304, kW6 = 0.326;
+  const double a = fx - kW3, b = fx + len - kW3, r0 = fx + kW6, r1 = fx + len + kW6;
+  return {-1e9, a, std::min(b, r0), std::max(b, r0), r1, 1e9};
+}
+// The middle phase's name: an obstacle longer than W3..W6 has both ends over it there.
+const char* phase_name(int k, double len) {
+  return k == 2 && len > 0.304 + 0.326 ? "front+rear" : kPhaseNames[k];
+}
+
 // ---- PNG per scenario: the windowed signals, unlocked (blue) and locked (red), with the
 // thesis RMS as dashed +-levels (the thesis's figures are images; their numbers are the tables).
 void draw_panel(cv::Mat& img, cv::Rect box, const std::string& title, const Windowed w[2], Sig sig,
-                const double th_rms[2]) {
+                const double th_rms[2], const std::vector<double>& edges = {}) {
   cv::rectangle(img, box, cv::Scalar(0, 0, 0), 1);
   double t0 = 1e300, t1 = -1e300, lo = 1e300, hi = -1e300;
   for (int l = 0; l < 2; ++l)
@@ -303,6 +319,16 @@ void draw_panel(cv::Mat& img, cv::Rect box, const std::string& title, const Wind
         box.x + static_cast<int>((t - t0) / (t1 - t0) * (box.width - 1)),
         box.y + box.height - 1 - static_cast<int>((v - lo) / (hi - lo) * (box.height - 1)));
   };
+  // Phase edges (grey): where the unlocked run's x_A first reaches each inner edge.
+  for (size_t k = 1; k + 1 < edges.size(); ++k)
+    for (size_t i = 0; i < w[0].x.size(); ++i)
+      if (w[0].x[i] >= edges[k]) {
+        const double t = w[0].t[i] - w[0].t.front();
+        cv::line(img, px(t, lo), px(t, hi), cv::Scalar(160, 160, 160), 1);
+        cv::putText(img, kPhaseNames[k], px(t, lo) + cv::Point(3, -4), cv::FONT_HERSHEY_SIMPLEX,
+                    0.35, cv::Scalar(120, 120, 120), 1, cv::LINE_AA);
+        break;
+      }
   const cv::Scalar col[2] = {cv::Scalar(200, 80, 0), cv::Scalar(0, 0, 210)};  // BGR
   for (int l = 0; l < 2; ++l) {
     for (size_t i = 1; i < w[l].t.size(); ++i)
@@ -324,15 +350,18 @@ void draw_panel(cv::Mat& img, cv::Rect box, const std::string& title, const Wind
 
 void write_png(const std::string& dir, const std::string& name,
                const std::vector<std::string>& titles, const std::vector<Sig>& sigs,
-               const std::vector<std::array<double, 2>>& th_rms, const Windowed w[2]) {
+               const std::vector<std::array<double, 2>>& th_rms, const Windowed w[2],
+               const std::vector<double>& edges) {
   const int n = static_cast<int>(sigs.size());
   cv::Mat img(40 + 200 * n, 900, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(img, name + ": unlocked (blue), locked (red); dashed: thesis rms (+-)",
+  cv::putText(img,
+              name + ": unlocked (blue), locked (red); dashed: thesis rms (+-)" +
+                  (edges.empty() ? "" : "; grey: phase starts (unlocked run)"),
               cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
   for (int i = 0; i < n; ++i) {
     const double r[2] = {th_rms[i][0], th_rms[i][1]};
-    draw_panel(img, cv::Rect(10, 40 + 200 * i, 880, 190), titles[i], w, sigs[i], r);
+    draw_panel(img, cv::Rect(10, 40 + 200 * i, 880, 190), titles[i], w, sigs[i], r, edges);
   }
   std::filesystem::create_directories(dir);
   cv::imwrite(dir + "/validate_" + name + ".png", img);
@@ -378,7 +407,8 @@ struct Runner {
   void lead_sweep(const Case& c, const Trace tr[2]);
   void frame_sweep(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
-  void phase_shares(const Case& c, const Trace& tr, const Windowed w[2]);
+  void phase_shares(const Case& c, double len, const std::vector<double>& edges,
+                    const Windowed w[2]);
   void iso_f_sweep(const Case& c, const Trace tr[2]);
   // text: the key's replacement when it is not the number (the row still records value).
   void key_variant(const Case& c, const char* key, double value, const char* text = nullptr);
@@ -438,29 +468,22 @@ void Runner::dynamic_case(const Case& c) {
     sigs.push_back(m.sig);
     th_rms.push_back({th[0][0], th[0][1]});
   }
-  if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w);
-  if (c.len < 1e8) phase_shares(c, tr[0], w);
+  const double len = c.len < 0 ? tr[0].feature_len : c.len;
+  const std::vector<double> edges = crossing_edges(tr[0].feature_x, len);
+  if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w, edges);
+  if (!edges.empty()) phase_shares(c, len, edges, w);
   if (o.sensitivity) sweeps(c, full, tr);
 }
 
 // The crossing's phases (PhaseShare) for every RMS figure of an obstacle case.
-void Runner::phase_shares(const Case& c, const Trace& tr, const Windowed w[2]) {
-  const double len = c.len < 0 ? tr.feature_len : c.len, fx = tr.feature_x;
-  // By the first and last road wheels (the raised idler passes over a ditch untouched): W3's
-  // centre X_A = 0.304 m ahead of A (Table 4.7), W6's 0.630 - 0.304 m behind (section 4.2.3).
-  constexpr double kW3 = 0.304, kW6 = 0.326;
-  const double a = fx - kW3, b = fx + len - kW3, r0 = fx + kW6, r1 = fx + len + kW6;
-  const char* names[5] = {"approach", "front", "straddle", "rear", "out"};
-  const std::vector<double> edges = {-1e9, a, std::min(b, r0), std::max(b, r0), r1, 1e9};
+void Runner::phase_shares(const Case& c, double len, const std::vector<double>& edges,
+                          const Windowed w[2]) {
   for (const MetricDef& m : c.metrics) {
     const std::vector<double> u = mean_square_shares(w[0].x, w[0].sig[m.sig], edges);
     const std::vector<double> l = mean_square_shares(w[1].x, w[1].sig[m.sig], edges);
     for (int k = 0; k < 5; ++k)
-      rep.phases.push_back({c.name, std::string(m.name) + "_rms",
-                            // a ditch shorter than the vehicle has no pure "straddle": the
-                            // middle interval is then both ends over it (named front+rear)
-                            k == 2 && b > r0 ? "front+rear" : names[k], edges[k], edges[k + 1],
-                            u[k], l[k]});
+      rep.phases.push_back({c.name, std::string(m.name) + "_rms", phase_name(k, len), edges[k],
+                            edges[k + 1], u[k], l[k]});
   }
 }
 
