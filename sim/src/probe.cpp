@@ -27,6 +27,18 @@ int main(int argc, char** argv) {
       v.hull_rpy(rpy);
       const SideTruth& l = v.side(0);
       const SideTruth& r = v.side(1);
+      if (getenv("CSV2")) {  // t, x, pitch, N3..N6, T1, T2, S1..S3, L1..L3 (mm), L_track (mm),
+                             // traction
+        std::printf(
+            "%.3f %.4f %.2f %.0f %.0f %.0f %.0f %.0f %.0f %.0f %.0f %.0f %.1f %.1f %.1f %.2f "
+            "%.0f\n",
+            s.now_us() * 1e-6, a[0], rpy[1] * 57.3, l.normal_load_n[0], l.normal_load_n[1],
+            l.normal_load_n[2], l.normal_load_n[3], l.tension_n[0], l.tension_n[1],
+            l.spring_force_n[0], l.spring_force_n[1], l.spring_force_n[2],
+            l.spring_length_m[0] * 1e3, l.spring_length_m[1] * 1e3, l.spring_length_m[2] * 1e3,
+            l.track_length_m * 1e3, l.traction_n);
+        continue;
+      }
       if (getenv("CSV")) {  // t, x, z, pitch, vx, vz, wy, N3..N6, S1..S3, theta1..4 (left)
         std::printf(
             "%.3f %.4f %.4f %.2f %.4f %.4f %.3f %.0f %.0f %.0f %.0f %.0f %.0f %.0f %.2f %.2f %.2f "
