@@ -307,6 +307,12 @@ int main(int argc, char** argv) {
         bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds, 0.05);
   }
   const double ratio = bare.rtf_cpu > 0 ? ref.rtf_cpu / bare.rtf_cpu : 0.0;
+  // The same flat run at the step the thesis-comparison scenarios declare (bump.yaml's
+  // physics_dt_s, 0.25 ms: where their figures converge), against the same 1 kHz anchor.
+  const double ride_dt = polibot::sim::load_scenario(dir + "bump.yaml").physics_dt_s;
+  const Result ride = run(dir + "flat.yaml", params, ride_dt, params.vehicle.wheel_samples,
+                          params.vehicle.span_samples, seconds);
+  const double ratio_ride = bare.rtf_cpu > 0 ? ride.rtf_cpu / bare.rtf_cpu : 0.0;
   std::printf(
       "flat 0.1 m/s, dt 1 ms: simulator RTF %.1f wall, %.1f CPU; bare Bullet (hull + 12 hinged "
       "wheels, heightfield, default solver, 1 kHz) RTF %.1f wall, %.1f CPU\n"
@@ -314,6 +320,11 @@ int main(int argc, char** argv) {
       "cells: bare RTF %.1f CPU, ratio %.2f\n",
       ref.rtf, ref.rtf_cpu, bare.rtf, bare.rtf_cpu, ratio, bare_coarse.rtf_cpu,
       bare_coarse.rtf_cpu > 0 ? ref.rtf_cpu / bare_coarse.rtf_cpu : 0.0);
+  std::printf(
+      "at the ride scenarios' step (%.2f ms, bump.yaml): simulator RTF %.1f CPU, ratio to the "
+      "same bare Bullet %.2f (50 mm cells: %.2f)\n",
+      ride_dt * 1e3, ride.rtf_cpu, ratio_ride,
+      bare_coarse.rtf_cpu > 0 ? ride.rtf_cpu / bare_coarse.rtf_cpu : 0.0);
   const std::string tradeoff = tradeoff_table(quick, params_path);
 
   std::printf("# contact sampling on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2), dt 1 ms\n");
@@ -351,6 +362,9 @@ int main(int argc, char** argv) {
       << ",\n  \"ratio_to_bare_bullet_cpu_time\": " << ratio
       << ",\n  \"bare_bullet_50mm_cells_realtime_factor_cpu_time\": " << bare_coarse.rtf_cpu
       << ",\n  \"ratio_to_bare_bullet_goal\": 3"
+      << ",\n  \"ride_step_s\": " << ride_dt
+      << ",\n  \"realtime_factor_cpu_time_at_ride_step\": " << ride.rtf_cpu
+      << ",\n  \"ratio_to_bare_bullet_cpu_time_at_ride_step\": " << ratio_ride
       << ",\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
       << "  \"tradeoff_validation\": [\n"
       << tradeoff << "\n  ],\n  \"tradeoff_sampling_bump\": [\n"
