@@ -284,15 +284,15 @@ std::string scenario_variant(const std::string& file, const std::string& key,
 // ditch untouched): W3's centre X_A = 0.304 m ahead of A (Table 4.7), W6's 0.630 - 0.304 m
 // behind (section 4.2.3). Empty for the flat runs (len > 1e8).
 constexpr const char* kPhaseNames[5] = {"approach", "front", "straddle", "rear", "out"};
+constexpr double kW3 = 0.304, kW6 = 0.326;  // m, W3 ahead of / W6 behind A
 std::vector<double> crossing_edges(double fx, double len) {
   if (len > 1e8) return {};
-  constexpr double kW3 = 0.304, kW6 = 0.326;
   const double a = fx - kW3, b = fx + len - kW3, r0 = fx + kW6, r1 = fx + len + kW6;
   return {-1e9, a, std::min(b, r0), std::max(b, r0), r1, 1e9};
 }
 // The middle phase's name: an obstacle longer than W3..W6 has both ends over it there.
 const char* phase_name(int k, double len) {
-  return k == 2 && len > 0.304 + 0.326 ? "front+rear" : kPhaseNames[k];
+  return k == 2 && len > kW3 + kW6 ? "front+rear" : kPhaseNames[k];
 }
 
 // ---- PNG per scenario: the windowed signals, unlocked (blue) and locked (red), with the
@@ -661,6 +661,9 @@ bool is_goal_figure(const ValidationRow& r) {
 
 std::vector<double> mean_square_shares(const std::vector<double>& x, const std::vector<double>& s,
                                        const std::vector<double>& edges) {
+  if (x.size() != s.size())
+    throw std::invalid_argument("mean_square_shares: " + std::to_string(x.size()) +
+                                " positions for " + std::to_string(s.size()) + " samples");
   std::vector<double> share(edges.size() > 1 ? edges.size() - 1 : 0, 0.0);
   if (s.empty() || share.empty()) return share;
   double mean = 0.0;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <vector>
 
 #include "polibot/sim/validation.hpp"
@@ -46,6 +47,10 @@ TEST(MeanSquareShares, SamplesOutsideTheEdgesCountInNoPhase) {
 TEST(MeanSquareShares, AFlatOrEmptySignalHasNoShares) {
   EXPECT_EQ(mean_square_shares({0.5, 1.5}, {2.0, 2.0}, kEdges), std::vector<double>(3, 0.0));
   EXPECT_EQ(mean_square_shares({}, {}, kEdges), std::vector<double>(3, 0.0));
+}
+
+TEST(MeanSquareShares, PositionsAndSamplesOfDifferentLengthsAreRefused) {
+  EXPECT_THROW(mean_square_shares({0.5}, {1.0, 2.0}, kEdges), std::invalid_argument);
 }
 
 }  // namespace

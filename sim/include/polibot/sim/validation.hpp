@@ -105,8 +105,9 @@ struct PhaseShare {
   double unlocked, locked;  // share of the mean square, 0..1
 };
 // Pure helper: share of sum((s - mean(s))^2) in each interval [edges[k], edges[k+1]) of x
-// (edges ascending; samples outside every interval count in none). Preconditions: x and s of
-// equal length. Returns edges.size() - 1 shares (all 0 when the signal is constant or empty).
+// (edges ascending; samples outside every interval count in none). Returns edges.size() - 1
+// shares (all 0 when the signal is constant or empty). Throws std::invalid_argument when x and
+// s differ in length.
 std::vector<double> mean_square_shares(const std::vector<double>& x, const std::vector<double>& s,
                                        const std::vector<double>& edges);
 
