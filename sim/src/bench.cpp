@@ -263,6 +263,52 @@ StepTimes patch_step_times(const std::string& scenario, const polibot::sim::SimP
   return {at(0.5), at(0.999), us.back()};
 }
 
+// 1. The whole simulator against the bare-Bullet anchor (issue 15's speed goal), at 1 ms and at
+// the ride scenarios' step; printed here, written to the JSON by main.
+struct Anchor {
+  Result ref{}, bare{}, bare_coarse{}, ride{};
+  double ratio = 0.0, ride_dt = 0.0, ratio_ride = 0.0;
+};
+Anchor anchor_comparison(const std::string& dir, const polibot::sim::SimParams& params,
+                         double seconds) {
+  Anchor a;
+  std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
+  const int wn = params.vehicle.wheel_samples, sn = params.vehicle.span_samples;
+  a.ref = run(dir + "flat.yaml", params, 0.001, wn, sn, seconds);
+  // The anchor on the same terrain (the flat scenario's paved ground, with its roughness).
+  // The anchor's heightfield: 20 mm cells (the scale of the thesis obstacles: a 70 mm bump, a
+  // 60 mm strip); 50 mm cells shown too, since the anchor's cost depends on it.
+  {
+    polibot::sim::Scenario sc = polibot::sim::load_scenario(dir + "flat.yaml");
+    sc.duration_s = 0.01;
+    polibot::sim::Simulation sim(sc, params);
+    const auto& g = sim.vehicle().geometry();
+    a.bare = bare_bullet(sim.terrain(), g, sc.start.x, 0.1, seconds, 0.02);
+    a.bare_coarse = bare_bullet(sim.terrain(), g, sc.start.x, 0.1, seconds, 0.05);
+  }
+  auto ratio_to = [](const Result& r, const Result& b) {
+    return b.rtf_cpu > 0 ? r.rtf_cpu / b.rtf_cpu : 0.0;
+  };
+  a.ratio = ratio_to(a.ref, a.bare);
+  // The same flat run at the step the thesis-comparison scenarios declare (bump.yaml's
+  // physics_dt_s, 0.25 ms: where their figures converge), against the same 1 kHz anchor.
+  a.ride_dt = polibot::sim::load_scenario(dir + "bump.yaml").physics_dt_s;
+  a.ride = run(dir + "flat.yaml", params, a.ride_dt, wn, sn, seconds);
+  a.ratio_ride = ratio_to(a.ride, a.bare);
+  std::printf(
+      "flat 0.1 m/s, dt 1 ms: simulator RTF %.1f wall, %.1f CPU; bare Bullet (hull + 12 hinged "
+      "wheels, heightfield, default solver, 1 kHz) RTF %.1f wall, %.1f CPU\n"
+      "ratio simulator / bare Bullet (CPU time) = %.2f  (issue 15 goal: >= 3); with 50 mm "
+      "cells: bare RTF %.1f CPU, ratio %.2f\n",
+      a.ref.rtf, a.ref.rtf_cpu, a.bare.rtf, a.bare.rtf_cpu, a.ratio, a.bare_coarse.rtf_cpu,
+      ratio_to(a.ref, a.bare_coarse));
+  std::printf(
+      "at the ride scenarios' step (%.2f ms, bump.yaml): simulator RTF %.1f CPU, ratio to the "
+      "same bare Bullet %.2f (50 mm cells: %.2f)\n",
+      a.ride_dt * 1e3, a.ride.rtf_cpu, a.ratio_ride, ratio_to(a.ride, a.bare_coarse));
+  return a;
+}
+
 int main(int argc, char** argv) {
   double seconds = 20.0;
   bool quick = false;
@@ -291,40 +337,9 @@ int main(int argc, char** argv) {
   }
   const std::string dir = polibot::core::find_share("scenarios") + "/";
   const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
-  std::printf("# lockstep, all sensors + firmware + CAN frames -> candump writer, one core\n");
-  const Result ref = run(dir + "flat.yaml", params, 0.001, params.vehicle.wheel_samples,
-                         params.vehicle.span_samples, seconds);
-  // The anchor on the same terrain (the flat scenario's paved ground, with its roughness).
-  // The anchor's heightfield: 20 mm cells (the scale of the thesis obstacles: a 70 mm bump, a
-  // 60 mm strip); 50 mm cells shown too, since the anchor's cost depends on it.
-  Result bare{}, bare_coarse{};
-  {
-    polibot::sim::Scenario sc = polibot::sim::load_scenario(dir + "flat.yaml");
-    sc.duration_s = 0.01;
-    polibot::sim::Simulation sim(sc, params);
-    bare = bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds, 0.02);
-    bare_coarse =
-        bare_bullet(sim.terrain(), sim.vehicle().geometry(), sc.start.x, 0.1, seconds, 0.05);
-  }
-  const double ratio = bare.rtf_cpu > 0 ? ref.rtf_cpu / bare.rtf_cpu : 0.0;
-  // The same flat run at the step the thesis-comparison scenarios declare (bump.yaml's
-  // physics_dt_s, 0.25 ms: where their figures converge), against the same 1 kHz anchor.
-  const double ride_dt = polibot::sim::load_scenario(dir + "bump.yaml").physics_dt_s;
-  const Result ride = run(dir + "flat.yaml", params, ride_dt, params.vehicle.wheel_samples,
-                          params.vehicle.span_samples, seconds);
-  const double ratio_ride = bare.rtf_cpu > 0 ? ride.rtf_cpu / bare.rtf_cpu : 0.0;
-  std::printf(
-      "flat 0.1 m/s, dt 1 ms: simulator RTF %.1f wall, %.1f CPU; bare Bullet (hull + 12 hinged "
-      "wheels, heightfield, default solver, 1 kHz) RTF %.1f wall, %.1f CPU\n"
-      "ratio simulator / bare Bullet (CPU time) = %.2f  (issue 15 goal: >= 3); with 50 mm "
-      "cells: bare RTF %.1f CPU, ratio %.2f\n",
-      ref.rtf, ref.rtf_cpu, bare.rtf, bare.rtf_cpu, ratio, bare_coarse.rtf_cpu,
-      bare_coarse.rtf_cpu > 0 ? ref.rtf_cpu / bare_coarse.rtf_cpu : 0.0);
-  std::printf(
-      "at the ride scenarios' step (%.2f ms, bump.yaml): simulator RTF %.1f CPU, ratio to the "
-      "same bare Bullet %.2f (50 mm cells: %.2f)\n",
-      ride_dt * 1e3, ride.rtf_cpu, ratio_ride,
-      bare_coarse.rtf_cpu > 0 ? ride.rtf_cpu / bare_coarse.rtf_cpu : 0.0);
+  const Anchor an = anchor_comparison(dir, params, seconds);
+  const Result &ref = an.ref, &bare = an.bare, &bare_coarse = an.bare_coarse, &ride = an.ride;
+  const double ratio = an.ratio, ratio_ride = an.ratio_ride, ride_dt = an.ride_dt;
   const std::string tradeoff = tradeoff_table(quick, params_path);
 
   std::printf("# contact sampling on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2), dt 1 ms\n");
