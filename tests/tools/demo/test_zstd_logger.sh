@@ -11,8 +11,14 @@ url='udpm://239.255.76.67:7667?ttl=0'
 setsid bash "$S/tools/demo/zstd_logger.sh" "$tmp/run.lcmlog.zst" "--lcm-url=$url" --quiet \
   > "$tmp/logger.out" 2>&1 &
 pid=$!
-sleep 1  # lcm-logger subscribed
-# 2000 short LCM packets (LC02 header, channel, payload = sequence number), paced at 4 kHz
+# Wait until lcm-logger has bound the LCM port (under make test's parallel load its start can
+# take over a second), then one more 0.2 s for the multicast join.
+for _ in $(seq 100); do ss -Hnul 'sport = :7667' | grep -q . && break; sleep 0.1; done
+ss -Hnul 'sport = :7667' | grep -q . || { cat "$tmp/logger.out"; fail "lcm-logger never bound the LCM port"; }
+sleep 0.2
+# 2000 short LCM packets (LC02 header, channel, payload = sequence number), paced at 1 kHz: the
+# logger's socket buffer must hold what arrives while make test's other jobs keep it off the CPU
+# (at 4 kHz a lone-clone make test lost 9 of 2000 datagrams, 2026-12-24).
 python3 - <<'PY'
 import socket, struct, time
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -20,7 +26,7 @@ s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 0)
 for i in range(2000):
     s.sendto(struct.pack(">II", 0x4C433032, i) + b"TEST_ZSTD\0" + struct.pack(">I", i) + bytes(96),
              ("239.255.76.67", 7667))
-    time.sleep(0.00025)
+    time.sleep(0.001)
 PY
 sleep 0.5
 kill -TERM -- "-$pid"
@@ -40,6 +46,9 @@ while i < len(d):
     i += 28 + cl + dl
 assert i == len(d), "the log ends in a partial event"
 print("events: %d TEST_ZSTD of 2000 sent" % len(seqs))
+missing = sorted(set(range(2000)) - set(seqs))
+if missing:
+    print("missing: %d, first %s, last %d" % (len(missing), missing[:10], missing[-1]))
 sys.exit(0 if seqs == list(range(2000)) else 1)
 PY
 echo "1 passed, 0 failed"
