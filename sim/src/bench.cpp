@@ -338,8 +338,6 @@ int main(int argc, char** argv) {
   const std::string dir = polibot::core::find_share("scenarios") + "/";
   const polibot::sim::SimParams params = polibot::sim::load_sim_params(params_path);
   const Anchor an = anchor_comparison(dir, params, seconds);
-  const Result &ref = an.ref, &bare = an.bare, &bare_coarse = an.bare_coarse, &ride = an.ride;
-  const double ratio = an.ratio, ratio_ride = an.ratio_ride, ride_dt = an.ride_dt;
   const std::string tradeoff = tradeoff_table(quick, params_path);
 
   std::printf("# contact sampling on the bump at 0.55 m/s (BA rms at 100 Hz, m/s^2), dt 1 ms\n");
@@ -370,16 +368,16 @@ int main(int argc, char** argv) {
       spread.p999_us, spread.max_us, spread.max_us / spread.median_us);
   if (!json.empty()) {
     std::ofstream f(json);
-    f << "{\n  \"realtime_factor\": " << ref.rtf
-      << ",\n  \"realtime_factor_cpu_time\": " << ref.rtf_cpu
-      << ",\n  \"bare_bullet_realtime_factor\": " << bare.rtf
-      << ",\n  \"bare_bullet_realtime_factor_cpu_time\": " << bare.rtf_cpu
-      << ",\n  \"ratio_to_bare_bullet_cpu_time\": " << ratio
-      << ",\n  \"bare_bullet_50mm_cells_realtime_factor_cpu_time\": " << bare_coarse.rtf_cpu
+    f << "{\n  \"realtime_factor\": " << an.ref.rtf
+      << ",\n  \"realtime_factor_cpu_time\": " << an.ref.rtf_cpu
+      << ",\n  \"bare_bullet_realtime_factor\": " << an.bare.rtf
+      << ",\n  \"bare_bullet_realtime_factor_cpu_time\": " << an.bare.rtf_cpu
+      << ",\n  \"ratio_to_bare_bullet_cpu_time\": " << an.ratio
+      << ",\n  \"bare_bullet_50mm_cells_realtime_factor_cpu_time\": " << an.bare_coarse.rtf_cpu
       << ",\n  \"ratio_to_bare_bullet_goal\": 3"
-      << ",\n  \"ride_step_s\": " << ride_dt
-      << ",\n  \"realtime_factor_cpu_time_at_ride_step\": " << ride.rtf_cpu
-      << ",\n  \"ratio_to_bare_bullet_cpu_time_at_ride_step\": " << ratio_ride
+      << ",\n  \"ride_step_s\": " << an.ride_dt
+      << ",\n  \"realtime_factor_cpu_time_at_ride_step\": " << an.ride.rtf_cpu
+      << ",\n  \"ratio_to_bare_bullet_cpu_time_at_ride_step\": " << an.ratio_ride
       << ",\n  \"scenario\": \"flat 0.1 m/s lockstep, all sensors + firmware + CAN -> candump\",\n"
       << "  \"tradeoff_validation\": [\n"
       << tradeoff << "\n  ],\n  \"tradeoff_sampling_bump\": [\n"

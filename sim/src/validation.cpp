@@ -33,6 +33,9 @@ struct TraceInfo {
   double feature_len = 0.0;
   double profile_rms = 0.0;  // m, over the feature (random profiles), Terrain::profile_rms_m
   double gravity = 0.0;      // m/s^2, the scenario's world
+  // W3's centre ahead of A and W6's behind it along the ground at the calibration pitch, m
+  // (the geometry file's wheels; the phases of a crossing)
+  double w3_ahead_m = 0.0, w6_behind_m = 0.0;
 };
 struct Trace : TraceInfo {
   // every physics step (run), or decimated (at_stride); pitch: hull pitch, rad (hull_rpy)
@@ -40,6 +43,11 @@ struct Trace : TraceInfo {
 };
 constexpr std::vector<double> Trace::*kSeries[] = {&Trace::t,  &Trace::x,  &Trace::vz,   &Trace::vx,
                                                    &Trace::wy, &Trace::za, &Trace::pitch};
+
+// Wheel i's centre along the ground from A, hull pitched by th (x forward), m.
+double ground_x(const VehicleGeometry& g, int i, double th) {
+  return g.wheel[i].x * std::cos(th) + g.wheel[i].z * std::sin(th);
+}
 
 // Static configuration (Table 4.7 variables) from the final state, thesis conventions.
 void static_configuration(const Vehicle& v, double out[7]) {
@@ -49,7 +57,7 @@ void static_configuration(const Vehicle& v, double out[7]) {
   const VehicleGeometry& g = v.geometry();
   // W3 centre forward of A in the ground frame: hull (x, z) rotated by the pitch.
   const double th = rpy[1];
-  const double x3 = g.wheel[2].x * std::cos(th) + g.wheel[2].z * std::sin(th);
+  const double x3 = ground_x(g, 2, th);
   out[0] = x3 * 1000.0;  // X_A: A is x3 behind the W3 contact point
   out[1] = (a[2] - v.terrain().base_height(a[0], a[1])) * 1000.0;
   out[2] = th * 180.0 / M_PI;
@@ -74,6 +82,9 @@ Trace run(const std::string& file, const RunSpec& rs) {
   tr.feature_len = sim.terrain().feature_length_m();
   tr.profile_rms = sim.terrain().profile_rms_m();
   tr.gravity = sc.gravity_m_s2;
+  const VehicleGeometry& g = sim.vehicle().geometry();
+  tr.w3_ahead_m = ground_x(g, 2, g.calibration_pitch_rad);
+  tr.w6_behind_m = -ground_x(g, 5, g.calibration_pitch_rad);
   const auto w0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   tr.step_us = sim.step_us();
@@ -281,18 +292,17 @@ std::string scenario_variant(const std::string& file, const std::string& key,
 
 // Phases of an obstacle crossing (PhaseShare): the x_A edges approach | front | straddle (or
 // front+rear) | rear | out, by the first and last road wheels (the raised idler passes over a
-// ditch untouched): W3's centre X_A = 0.304 m ahead of A (Table 4.7), W6's 0.630 - 0.304 m
-// behind (section 4.2.3). Empty for the flat runs (len > 1e8).
+// ditch untouched), W3 w3 ahead of A and W6 w6 behind it (TraceInfo). Empty for the flat runs
+// (len > 1e8).
 constexpr const char* kPhaseNames[5] = {"approach", "front", "straddle", "rear", "out"};
-constexpr double kW3 = 0.304, kW6 = 0.326;  // m, W3 ahead of / W6 behind A
-std::vector<double> crossing_edges(double fx, double len) {
+std::vector<double> crossing_edges(double fx, double len, double w3, double w6) {
   if (len > 1e8) return {};
-  const double a = fx - kW3, b = fx + len - kW3, r0 = fx + kW6, r1 = fx + len + kW6;
+  const double a = fx - w3, b = fx + len - w3, r0 = fx + w6, r1 = fx + len + w6;
   return {-1e9, a, std::min(b, r0), std::max(b, r0), r1, 1e9};
 }
 // The middle phase's name: an obstacle longer than W3..W6 has both ends over it there.
-const char* phase_name(int k, double len) {
-  return k == 2 && len > kW3 + kW6 ? "front+rear" : kPhaseNames[k];
+const char* phase_name(int k, bool longer_than_vehicle) {
+  return k == 2 && longer_than_vehicle ? "front+rear" : kPhaseNames[k];
 }
 
 // ---- PNG per scenario: the windowed signals, unlocked (blue) and locked (red), with the
@@ -407,7 +417,7 @@ struct Runner {
   void lead_sweep(const Case& c, const Trace tr[2]);
   void frame_sweep(const Case& c, const Trace tr[2]);
   void ditch_length_sweep(const Case& c);
-  void phase_shares(const Case& c, double len, const std::vector<double>& edges,
+  void phase_shares(const Case& c, bool longer_than_vehicle, const std::vector<double>& edges,
                     const Windowed w[2]);
   void iso_f_sweep(const Case& c, const Trace tr[2]);
   // text: the key's replacement when it is not the number (the row still records value).
@@ -469,21 +479,23 @@ void Runner::dynamic_case(const Case& c) {
     th_rms.push_back({th[0][0], th[0][1]});
   }
   const double len = c.len < 0 ? tr[0].feature_len : c.len;
-  const std::vector<double> edges = crossing_edges(tr[0].feature_x, len);
+  const std::vector<double> edges =
+      crossing_edges(tr[0].feature_x, len, tr[0].w3_ahead_m, tr[0].w6_behind_m);
   if (!o.png_dir.empty()) write_png(o.png_dir, n, titles, sigs, th_rms, w, edges);
-  if (!edges.empty()) phase_shares(c, len, edges, w);
+  if (!edges.empty()) phase_shares(c, len > tr[0].w3_ahead_m + tr[0].w6_behind_m, edges, w);
   if (o.sensitivity) sweeps(c, full, tr);
 }
 
 // The crossing's phases (PhaseShare) for every RMS figure of an obstacle case.
-void Runner::phase_shares(const Case& c, double len, const std::vector<double>& edges,
+void Runner::phase_shares(const Case& c, bool longer_than_vehicle, const std::vector<double>& edges,
                           const Windowed w[2]) {
   for (const MetricDef& m : c.metrics) {
     const std::vector<double> u = mean_square_shares(w[0].x, w[0].sig[m.sig], edges);
     const std::vector<double> l = mean_square_shares(w[1].x, w[1].sig[m.sig], edges);
     for (int k = 0; k < 5; ++k)
-      rep.phases.push_back({c.name, std::string(m.name) + "_rms", phase_name(k, len), edges[k],
-                            edges[k + 1], u[k], l[k]});
+      rep.phases.push_back({c.name, std::string(m.name) + "_rms",
+                            phase_name(k, longer_than_vehicle), edges[k], edges[k + 1], u[k],
+                            l[k]});
   }
 }
 
@@ -679,10 +691,8 @@ std::vector<double> mean_square_shares(const std::vector<double>& x, const std::
         break;
       }
   }
-  if (total > 0.0)
+  if (total > 0.0)  // a flat signal leaves every share at 0
     for (double& v : share) v /= total;
-  else
-    std::fill(share.begin(), share.end(), 0.0);
   return share;
 }
 
