@@ -39,10 +39,13 @@ struct TraceInfo {
 };
 struct Trace : TraceInfo {
   // every physics step (run), or decimated (at_stride); pitch: hull pitch, rad (hull_rpy)
-  std::vector<double> t, x, vz, vx, wy, za, pitch;
+  // top1..top3: 1 while spring S1..S3 (left side) is at its top-out (SpringTopOut), else 0
+  std::vector<double> t, x, vz, vx, wy, za, pitch, top1, top2, top3;
 };
-constexpr std::vector<double> Trace::*kSeries[] = {&Trace::t,  &Trace::x,  &Trace::vz,   &Trace::vx,
-                                                   &Trace::wy, &Trace::za, &Trace::pitch};
+constexpr std::vector<double> Trace::*kSeries[] = {
+    &Trace::t,  &Trace::x,     &Trace::vz,   &Trace::vx,   &Trace::wy,
+    &Trace::za, &Trace::pitch, &Trace::top1, &Trace::top2, &Trace::top3};
+constexpr std::vector<double> Trace::*kTopOut[3] = {&Trace::top1, &Trace::top2, &Trace::top3};
 
 // Wheel i's centre along the ground from A, hull pitched by th (x forward), m.
 double ground_x(const VehicleGeometry& g, int i, double th) {
@@ -102,6 +105,11 @@ Trace run(const std::string& file, const RunSpec& rs) {
     tr.wy.push_back(r.pitch_rate_rad_s);
     tr.za.push_back(a[2] - sim.terrain().base_height(a[0], a[1]));
     tr.pitch.push_back(rpy[1]);
+    const SideTruth& left = sim.vehicle().side(0);
+    for (int k = 0; k < 3; ++k) {
+      const bool top = left.spring_length_m[k] >= g.spring[k].l_max_m - kTopOutMarginM;
+      (tr.*kTopOut[k]).push_back(top ? 1.0 : 0.0);
+    }
   }
   tr.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   tr.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
@@ -148,6 +156,7 @@ enum Sig { kBV = 0, kBA = 1, kLA = 2, kAV = 3, kAA = 4, kSigCount = 5 };
 struct Windowed {
   std::vector<double> t, x, sig[kSigCount];  // x: of A, m
   Stat st[kSigCount];
+  double top_out[3] = {NAN, NAN, NAN};  // share of the window's samples with S1..S3 topped out
 };
 
 // Frame of the translational accelerations (BA / VA, LA). The thesis does not say which frame its
@@ -165,6 +174,7 @@ enum class SignalFrame { kWorld, kHullImu };
 Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
                 SignalFrame frame = SignalFrame::kWorld, double g = 0.0) {
   Windowed w;
+  double top[3] = {};
   bool started = false;
   for (size_t i = 1; i < tr.t.size(); ++i) {
     if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
@@ -185,8 +195,11 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
     w.sig[kLA].push_back(ax);
     w.sig[kAV].push_back(tr.wy[i] * 180.0 / M_PI);
     w.sig[kAA].push_back((tr.wy[i] - tr.wy[i - 1]) / dt * 180.0 / M_PI);
+    for (int k = 0; k < 3; ++k)
+      if (i < (tr.*kTopOut[k]).size()) top[k] += (tr.*kTopOut[k])[i];
   }
   for (int k = 0; k < kSigCount; ++k) w.st[k] = stats(w.sig[k]);
+  for (int k = 0; k < 3; ++k) w.top_out[k] = w.t.empty() ? NAN : top[k] / w.t.size();
   return w;
 }
 
@@ -451,6 +464,7 @@ void Runner::dynamic_case(const Case& c) {
     case_window(c, tr[l], kEndMargin, &x0, &x1);
     w[l] = window(tr[l], c.v, x0, x1);
   }
+  rep.top_out.push_back({n, {w[0].top_out[0], w[0].top_out[1], w[0].top_out[2]}});
   std::vector<std::string> titles;
   std::vector<Sig> sigs;
   std::vector<std::array<double, 2>> th_rms;
@@ -863,6 +877,12 @@ std::string validation_json(const ValidationReport& rep) {
        << ", \"x1_m\": " << num(p.x1_m) << ", \"unlocked\": " << num(p.unlocked)
        << ", \"locked\": " << num(p.locked) << "}";
   }
+  js << "\n  ],\n  \"spring_top_out\": [";
+  for (size_t i = 0; i < rep.top_out.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      js << (i || k ? ",\n" : "\n") << "    {\"scenario\": \"" << rep.top_out[i].scenario
+         << "\", \"spring\": \"S" << k + 1 << "\", \"unlocked\": " << num(rep.top_out[i].share[k])
+         << "}";
   const ValidationGoals g = validation_goals(rep.rows);
   js << "\n  ],\n  \"goals\": {\"rms_within_35_pct\": " << g.rms_within
      << ", \"rms_figures\": " << g.rms_figures
@@ -951,6 +971,12 @@ void print_validation_table(const ValidationReport& rep) {
                       rep.phases[i + 1].scenario != p.scenario;
     if (last) std::printf("\n");
   }
+  if (!rep.top_out.empty())
+    std::printf(
+        "# unlocked: share of the window with each spring at its top-out (the arm on its stop)\n");
+  for (const SpringTopOut& t : rep.top_out)
+    std::printf("%-11s S1 %.2f  S2 %.2f  S3 %.2f\n", t.scenario.c_str(), t.share[0], t.share[1],
+                t.share[2]);
   const ValidationGoals g = validation_goals(rep.rows);
   std::printf(
       "# goals: %d of %d RMS figures (Tables 4.14-4.17) within +-35 %%; static (Table 4.7) "

@@ -82,6 +82,16 @@ for sc in ("bump", "ditch", "step"):
             assert abs(sum(r[lk] for r in p) - 1.0) < 1e-5, (sc, metric, lk, p)  # JSON: 6 digits
             assert all(0.0 <= r[lk] <= 1.0 for r in p), p
 assert not [r for r in ph if r["scenario"] in ("iso_f", "strips_0.1", "strips_0.2", "static")]
+# How much each spring works (SpringTopOut): one share per spring and dynamic scenario, in 0..1;
+# every scenario's bogie spring leaves its top-out at some point (the bump, the ditch and the step
+# load the middle wheels), so the diagnostic is not a constant.
+to = d["spring_top_out"]
+dyn = [sc for sc in d["scenarios"] if sc != "static"]
+assert sorted((r["scenario"], r["spring"]) for r in to) == sorted(
+    (sc, s) for sc in dyn for s in ("S1", "S2", "S3")), to
+assert all(r["unlocked"] is not None and 0.0 <= r["unlocked"] <= 1.0 for r in to), to
+for sc in ("bump", "ditch", "step"):
+    assert [r for r in to if r["scenario"] == sc and r["spring"] == "S1"][0]["unlocked"] < 1.0, to
 # The goal summary agrees with the figures it summarises (recomputed here from the scenarios).
 g = d["goals"]
 figs = [(s[k + "_" + lk], s[k + "_thesis_" + lk]) for sc in ("bump", "ditch", "step", "iso_f")

@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # How much of the simulator's ride miss (issue 15) the unknown suspension geometry can explain:
 # draws the family of Fig. A.1 geometries that close Table 4.7 (polibot-suspension-model identify
-# --write-geometries), runs the full `polibot-sim validate` on each (a private config folder with
-# that geometry file, POLIBOT_CONFIG_DIR) and prints, per geometry and over the family, the count of
-# Tables 4.14-4.17 RMS figures within +-35 %, the four unlocked/locked ratios and the static
-# deviation, over the geometries on which the simulator rests near Table 4.7 (STATIC_MAX_PCT, 10).
-# A study tool (about 25 s per geometry and core), not part of make test.
+# --write-geometries), rests the simulator on each (a private config folder with that geometry
+# file, POLIBOT_CONFIG_DIR; `validate --only static`), runs the full `polibot-sim validate` on
+# those that rest within STATIC_MAX_PCT (10) % of Table 4.7 and prints, per geometry and over the
+# family, the count of Tables 4.14-4.17 RMS figures within +-35 %, the four unlocked/locked
+# ratios, the static deviation and the unlocked bump's share with the front spring at its
+# top-out. A study tool (a few s per geometry to rest, ~2 min per full run and core at the ride
+# scenarios' 0.25 ms step), not part of make test.
 #
 # usage: tools/suspension_model/geometry_family_ride.sh [BUILD_DIR] [SAMPLES] [MAX_GEOMETRIES] [SEED]
-#   defaults: build 30000 40 2; output in $OUT (default a new folder under /tmp).
+#   defaults: build 30000 40 2; output in $OUT (default a new folder under /tmp); JOBS (2) at once.
 set -euo pipefail
 build=${1:-build}
 samples=${2:-30000}
@@ -25,17 +27,25 @@ mkdir -p "$out/geometries"
 "$bin/polibot-suspension-model" identify --samples "$samples" --seed "$seed" \
   --write-geometries "$out/geometries" | tee "$out/identify.txt"
 mapfile -t files < <(ls "$out/geometries" | sort -t_ -k2 -n | head -n "$max")
-run_one() {  # geometry file name -> $out/<name>.json
-  local f=$1 cfg="$out/cfg_${1%.yaml}"
+run_one() {  # geometry file name -> $out/static_<name>.json, and $out/<name>.json if it rests
+  local f=$1 cfg="$out/cfg_${1%.yaml}" n=${1%.yaml}
   rm -rf "$cfg" && cp -r "$etc" "$cfg" && cp "$out/geometries/$f" "$cfg/polibot_geometry.yaml"
-  POLIBOT_CONFIG_DIR="$cfg" "$bin/polibot-sim" validate --json "$out/${f%.yaml}.json" --no-png \
-    >"$out/${f%.yaml}.txt" 2>&1 || echo "geometry_family_ride: $f failed (see $out/${f%.yaml}.txt)" >&2
+  # The static pose first (seconds): the full validation (minutes) only where it rests near
+  # Table 4.7, the only geometries the summary counts.
+  if POLIBOT_CONFIG_DIR="$cfg" "$bin/polibot-sim" validate --only static --no-png \
+      --json "$out/static_$n.json" >"$out/static_$n.txt" 2>&1 &&
+     python3 -c 'import json,sys; d=json.load(open(sys.argv[1]))["goals"]["static_max_deviation_pct"];
+sys.exit(0 if d is not None and d <= float(sys.argv[2]) else 1)' "$out/static_$n.json" "$static_max"; then
+    POLIBOT_CONFIG_DIR="$cfg" "$bin/polibot-sim" validate --json "$out/$n.json" --no-png \
+      >"$out/$n.txt" 2>&1 || echo "geometry_family_ride: $f failed (see $out/$n.txt)" >&2
+  fi
   rm -rf "$cfg"
 }
 export -f run_one
-export out etc bin
+static_max=${STATIC_MAX_PCT:-10}
+export out etc bin static_max
 printf '%s\n' "${files[@]}" | xargs -P "${JOBS:-2}" -I{} bash -c 'run_one {}'
-python3 - "$out" "${STATIC_MAX_PCT:-10}" <<'PY'
+python3 - "$out" "$static_max" <<'PY'
 # Only geometries on which the simulator rests within STATIC_MAX_PCT of Table 4.7 are summarised:
 # the simulator's own parameters (belt pretension, arm travel stops) were set on the shipped
 # geometry, and on many others the vehicle does not rest near Table 4.7 (or folds its arms).
@@ -55,14 +65,19 @@ for p in sorted(glob.glob(os.path.join(out, "geometry_*.json")),
          for x in g["suspension_ratio"]}
     av = d["scenarios"]["bump"]["AV_deg_s_rms_unlocked"]
     dv = d["scenarios"]["ditch"]["VA_rms_locked"]
+    # the front spring's share of the unlocked bump at its top-out (spring_top_out; older JSON: nan)
+    s3 = [x["unlocked"] for x in d.get("spring_top_out", [])
+          if x["scenario"] == "bump" and x["spring"] == "S3"]
     rows.append((os.path.basename(p)[:-5], g["rms_within_35_pct"], r,
-                 g["static_max_deviation_pct"], av, dv))
-print("geometry        within  bump   ditch  step   iso_f  static%  bumpAV_u  ditchVA_l")
-for name, n, r, st, av, dv in rows:
+                 g["static_max_deviation_pct"], av, dv, s3[0] if s3 else float("nan")))
+print("geometry        within  bump   ditch  step   iso_f  static%  bumpAV_u  ditchVA_l  bumpS3top")
+for name, n, r, st, av, dv, s3 in rows:
     print(f"{name:15s} {n:4d}   {f(r['bump'], '.2f')}  {f(r['ditch'], '5.2f')}  {f(r['step'], '.2f')}"
-          f"  {f(r['iso_f'], '.2f')}  {f(st, '6.1f')}  {f(av, '8.2f')}  {f(dv, '8.3f')}")
+          f"  {f(r['iso_f'], '.2f')}  {f(st, '6.1f')}  {f(av, '8.2f')}  {f(dv, '8.3f')}  {f(s3, '9.2f')}")
 ok = [x for x in rows if x[3] is not None and x[3] <= static_max]
-print(f"{len(rows)} geometries run, {len(ok)} rest within {static_max:g} % of Table 4.7 in the simulator")
+n_static = len(glob.glob(os.path.join(out, "static_geometry_*.json")))
+print(f"{n_static} geometries rested, {len(rows)} within {static_max:g} % of Table 4.7 run in full"
+      f" ({len(ok)} summarised)")
 if ok:
     ns = [x[1] for x in ok]
     right = sum(all(v < 1 for v in x[2].values()) for x in ok)

@@ -688,6 +688,23 @@ void put_spread(std::ostream& js, const char* key, const ErrorSpread& r) {
   js << "}";
 }
 
+// A geometry's front spring "works" at rest when it is at least this far in from its top-out
+// (5 mm = 60 N at 12 N/mm, about a tenth of its share of the weight): issue 15's ride diagnosis.
+constexpr double kS3WorkingMm = 5.0;
+
+// min / p10 / median / p90 / max of a spring travel over the kept geometries, mm.
+void print_travel(const char* name, std::vector<double> v) {
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double f) { return v[static_cast<size_t>(f * (v.size() - 1))]; };
+  const long working =
+      std::count_if(v.begin(), v.end(), [](double x) { return x >= kS3WorkingMm; });
+  std::printf(
+      "  %-28s %5zu geometries: min %.2f, p10 %.2f, median %.2f, p90 %.2f, max %.2f; %ld >= %.0f "
+      "mm\n",
+      name, v.size(), q(0.0), q(0.1), q(0.5), q(0.9), q(1.0), working, kS3WorkingMm);
+}
+
 // The undetermined Fig. A.1 design choices are drawn uniformly from wide mechanical ranges; each
 // draw is reconstructed (loops and springs closed at the measured Table 4.7 baseline, as for the
 // shipped file) and kept when the geometry check passes, all four validation scenarios solve
@@ -728,6 +745,10 @@ int cmd_identify(const Args& a) {
   // (Table 4.6 springs, as the thesis model), and of those the ones lifting W6 as the thesis does.
   const bool trends = a.flag("trends");
   std::vector<double> errors, trend_errors, w6_errors;
+  // The front spring's working travel (issue 15: in the shipped reconstruction S3 sits 0.4 mm
+  // from its top-out at rest, so the front arm hardly works): S3's compression past the top-out
+  // (L_max - L_3, mm) at the baseline and with the obstacle under W3, per kept geometry.
+  std::vector<double> s3_rest_mm, s3_w3_mm, s3_working_errors;
   long reconstructed = 0;
   for (long k = 0; k < samples; ++k) {
     double v[11];
@@ -761,6 +782,10 @@ int cmd_identify(const Args& a) {
     if (!s.all_ok() || !(s.baseline.t2_n > 0.0) || s.baseline.n_contact < 4) continue;
     const double e = heldout_error_pct(s, ref, payload_kg, obstacle_m);
     errors.push_back(e);
+    const double lmax3 = g.spring[2].l_max_m;
+    s3_rest_mm.push_back(1e3 * (lmax3 - s.baseline.spring_length_m[2]));
+    s3_w3_mm.push_back(1e3 * (lmax3 - s.obstacle_w3.spring_length_m[2]));
+    if (s3_rest_mm.back() >= kS3WorkingMm) s3_working_errors.push_back(e);
     if (!write_dir.empty())
       write_geometry_file(base_path, g,
                           write_dir + "/geometry_" + std::to_string(errors.size()) + ".yaml");
@@ -780,6 +805,10 @@ int cmd_identify(const Args& a) {
       "identify: %ld draws, %ld reconstructed (close Table 4.7); shipped geometry %.2f %%\n",
       samples, reconstructed, shipped);
   print_spread("physical", all);
+  print_travel("S3 compression at rest, mm", s3_rest_mm);
+  print_travel("S3 compression, W3 obstacle", s3_w3_mm);
+  const ErrorSpread s3w = error_spread(s3_working_errors);
+  print_spread("+ S3 >= 5 mm in at rest", s3w);
   if (trends) {
     print_spread("+ all 4.2.2 trend checks", tr);
     print_spread("+ W6 lifts (as the thesis)", w6);
@@ -789,6 +818,7 @@ int cmd_identify(const Args& a) {
     js << "{\"samples\": " << samples << ", \"seed\": " << seed
        << ", \"reconstructed\": " << reconstructed << ", \"shipped_pct\": " << shipped;
     put_spread(js, "physical", all);
+    put_spread(js, "s3_working", s3w);
     if (trends) {
       put_spread(js, "trend_consistent", tr);
       put_spread(js, "trend_consistent_w6", w6);

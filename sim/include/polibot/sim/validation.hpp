@@ -111,13 +111,25 @@ struct PhaseShare {
 std::vector<double> mean_square_shares(const std::vector<double>& x, const std::vector<double>& s,
                                        const std::vector<double>& edges);
 
+// How much the unlocked suspension works: the share of a run's window (the samples its figures
+// are computed from) during which each spring of the left side sits at its top-out (within
+// kTopOutMarginM of L_max: extended against the arm's travel stop, i.e. that arm carries its load
+// through the stop, not the spring). Issue 15's diagnosis: in the shipped reconstruction the
+// front spring S3 does this for most of every ride run.
+constexpr double kTopOutMarginM = 0.0005;
+struct SpringTopOut {
+  std::string scenario;
+  double share[3];  // S1 (bogie), S2 (rear), S3 (front), 0..1, unlocked run
+};
+
 struct ValidationReport {
   bool reduced = false;
   double realtime_factor = 0.0;  // lockstep, wall clock, over all runs
   double cpu_realtime_factor = 0.0;
   std::vector<ValidationRow> rows;
   std::vector<SensitivityRow> sensitivity;
-  std::vector<PhaseShare> phases;  // bump, ditch, step (the obstacle crossings)
+  std::vector<PhaseShare> phases;     // bump, ditch, step (the obstacle crossings)
+  std::vector<SpringTopOut> top_out;  // every dynamic scenario
   // Physics step of each scenario's main runs, s (the scenario's physics_dt_s, or --physics-dt).
   std::vector<std::pair<std::string, double>> physics_dt_s;
 };
@@ -126,8 +138,9 @@ struct ValidationReport {
 ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, physics_dt_s.<name>,
 // scenarios.<name>.<metric>_{unlocked,locked,thesis_unlocked,thesis_locked},
-// window_sensitivity[], phases[] (PhaseShare), goals (validation_goals; plus figures[] and
-// figure_verdicts from validation_verdicts, and lowest / highest per ratio).
+// window_sensitivity[], phases[] (PhaseShare), spring_top_out[] (SpringTopOut), goals
+// (validation_goals; plus figures[] and figure_verdicts from validation_verdicts, and lowest /
+// highest per ratio).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
