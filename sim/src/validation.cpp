@@ -29,6 +29,7 @@ struct TraceInfo {
   double sim_s = 0.0, wall_s = 0.0, cpu_s = 0.0;
   // static configuration at the end of the run (left side)
   double static_vals[7] = {};
+  double normal_load_n[4] = {};  // N3..N6 at the end of the run (left side)
   double feature_x = 0.0;
   double feature_len = 0.0;
   double profile_rms = 0.0;  // m, over the feature (random profiles), Terrain::profile_rms_m
@@ -115,6 +116,7 @@ Trace run(const std::string& file, const RunSpec& rs) {
   tr.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   tr.sim_s = sc.duration_s;
   static_configuration(sim.vehicle(), tr.static_vals);
+  for (int i = 0; i < 4; ++i) tr.normal_load_n[i] = sim.vehicle().side(0).normal_load_n[i];
   return tr;
 }
 
@@ -446,6 +448,7 @@ void Runner::static_case() {
                           "theta2_deg", "theta3_deg", "theta4_deg"};
   const YAML::Node real = thesis["table_4_7_static"]["real_robot"];
   const bool have = real && real.IsSequence();
+  for (int i = 0; i < 4; ++i) rep.static_normal_load_n[i] = full.normal_load_n[i];
   for (int i = 0; i < 7; ++i)
     rep.rows.push_back({"static", names[i], u.static_vals[i], u.static_vals[i],
                         have ? real[i].as<double>() : NAN, NAN});
@@ -847,7 +850,9 @@ std::string validation_json(const ValidationReport& rep) {
   for (size_t i = 0; i < rep.physics_dt_s.size(); ++i)
     js << (i ? ", " : "") << "\"" << rep.physics_dt_s[i].first
        << "\": " << num(rep.physics_dt_s[i].second);
-  js << "},\n  \"scenarios\": {\n";
+  js << "},\n  \"static_normal_load_n\": [";
+  for (int i = 0; i < 4; ++i) js << (i ? ", " : "") << num(rep.static_normal_load_n[i]);
+  js << "],\n  \"scenarios\": {\n";
   for (size_t i = 0; i < order.size(); ++i) {
     js << "    \"" << order[i] << "\": {\n";
     const auto& rs = by[order[i]];
@@ -971,6 +976,10 @@ void print_validation_table(const ValidationReport& rep) {
                       rep.phases[i + 1].scenario != p.scenario;
     if (last) std::printf("\n");
   }
+  if (std::isfinite(rep.static_normal_load_n[0]))
+    std::printf("static rest loads N3..N6 (left side), N: %.0f %.0f %.0f %.0f\n",
+                rep.static_normal_load_n[0], rep.static_normal_load_n[1],
+                rep.static_normal_load_n[2], rep.static_normal_load_n[3]);
   if (!rep.top_out.empty())
     std::printf(
         "# unlocked: share of the window with each spring at its top-out (the arm on its stop)\n");

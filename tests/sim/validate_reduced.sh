@@ -92,6 +92,11 @@ assert sorted((r["scenario"], r["spring"]) for r in to) == sorted(
 assert all(r["unlocked"] is not None and 0.0 <= r["unlocked"] <= 1.0 for r in to), to
 for sc in ("bump", "ditch", "step"):
     assert [r for r in to if r["scenario"] == sc and r["spring"] == "S1"][0]["unlocked"] < 1.0, to
+# The rest loads N3..N6 of the static run: finite, none negative, and (one side) they carry about
+# half the weight (96.2 kg x 9.81 / 2 = 472 N; the arms and the belt tension are internal).
+nl = d["static_normal_load_n"]
+assert len(nl) == 4 and all(v is not None and v >= 0.0 for v in nl), nl
+assert 0.9 * 472 < sum(nl) < 1.1 * 472, nl
 # The goal summary agrees with the figures it summarises (recomputed here from the scenarios).
 g = d["goals"]
 figs = [(s[k + "_" + lk], s[k + "_thesis_" + lk]) for sc in ("bump", "ditch", "step", "iso_f")

@@ -130,6 +130,9 @@ struct ValidationReport {
   std::vector<SensitivityRow> sensitivity;
   std::vector<PhaseShare> phases;     // bump, ditch, step (the obstacle crossings)
   std::vector<SpringTopOut> top_out;  // every dynamic scenario
+  // Static run's rest loads N3..N6 (left side), N: whether the rover rests on its four road
+  // wheels as the thesis's baseline does (section 4.2.2, n_cont = 4). NaN without a static run.
+  double static_normal_load_n[4] = {NAN, NAN, NAN, NAN};
   // Physics step of each scenario's main runs, s (the scenario's physics_dt_s, or --physics-dt).
   std::vector<std::pair<std::string, double>> physics_dt_s;
 };
@@ -138,7 +141,8 @@ struct ValidationReport {
 ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, physics_dt_s.<name>,
 // scenarios.<name>.<metric>_{unlocked,locked,thesis_unlocked,thesis_locked},
-// window_sensitivity[], phases[] (PhaseShare), spring_top_out[] (SpringTopOut), goals
+// static_normal_load_n[4], window_sensitivity[], phases[] (PhaseShare), spring_top_out[]
+// (SpringTopOut), goals
 // (validation_goals; plus figures[] and figure_verdicts from validation_verdicts, and lowest /
 // highest per ratio).
 std::string validation_json(const ValidationReport& report);
