@@ -5,8 +5,9 @@
 # file, POLIBOT_CONFIG_DIR; `validate --only static`), runs the full `polibot-sim validate` on
 # those that rest within STATIC_MAX_PCT (10) % of Table 4.7 and prints, per geometry and over the
 # family, the count of Tables 4.14-4.17 RMS figures within +-35 %, the four unlocked/locked
-# ratios, the static deviation and the unlocked bump's share with the front spring at its
-# top-out. A study tool (a few s per geometry to rest, ~2 min per full run and core at the ride
+# ratios, the static deviation, the unlocked bump's share with the front spring at its top-out,
+# the rest load N3 and the strips (geometry_family_summary.py, which reruns on an $OUT folder).
+# A study tool (seconds per geometry to rest, ~2 min per full run and core at the ride
 # scenarios' 0.25 ms step), not part of make test.
 #
 # usage: tools/suspension_model/geometry_family_ride.sh [BUILD_DIR] [SAMPLES] [MAX_GEOMETRIES] [SEED]
@@ -45,45 +46,5 @@ export -f run_one
 static_max=${STATIC_MAX_PCT:-10}
 export out etc bin static_max
 printf '%s\n' "${files[@]}" | xargs -P "${JOBS:-2}" -I{} bash -c 'run_one {}'
-python3 - "$out" "$static_max" <<'PY'
-# Only geometries on which the simulator rests within STATIC_MAX_PCT of Table 4.7 are summarised:
-# the simulator's own parameters (belt pretension, arm travel stops) were set on the shipped
-# geometry, and on many others the vehicle does not rest near Table 4.7 (or folds its arms).
-import glob, json, math, os, statistics, sys
-out, static_max = sys.argv[1], float(sys.argv[2])
-def f(v, spec):
-    return format(v, spec) if isinstance(v, (int, float)) and math.isfinite(v) else "nan"
-rows = []
-for p in sorted(glob.glob(os.path.join(out, "geometry_*.json")),
-                key=lambda p: int(p.rsplit("_", 1)[1].split(".")[0])):
-    try:
-        d = json.load(open(p))
-    except (OSError, ValueError):
-        continue
-    g = d["goals"]
-    r = {x["scenario"]: x["ours"] if x["ours"] is not None else float("nan")
-         for x in g["suspension_ratio"]}
-    av = d["scenarios"]["bump"]["AV_deg_s_rms_unlocked"]
-    dv = d["scenarios"]["ditch"]["VA_rms_locked"]
-    # the front spring's share of the unlocked bump at its top-out (spring_top_out; older JSON: nan)
-    s3 = [x["unlocked"] for x in d.get("spring_top_out", [])
-          if x["scenario"] == "bump" and x["spring"] == "S3"]
-    rows.append((os.path.basename(p)[:-5], g["rms_within_35_pct"], r,
-                 g["static_max_deviation_pct"], av, dv, s3[0] if s3 else float("nan")))
-print("geometry        within  bump   ditch  step   iso_f  static%  bumpAV_u  ditchVA_l  bumpS3top")
-for name, n, r, st, av, dv, s3 in rows:
-    print(f"{name:15s} {n:4d}   {f(r['bump'], '.2f')}  {f(r['ditch'], '5.2f')}  {f(r['step'], '.2f')}"
-          f"  {f(r['iso_f'], '.2f')}  {f(st, '6.1f')}  {f(av, '8.2f')}  {f(dv, '8.3f')}  {f(s3, '9.2f')}")
-ok = [x for x in rows if x[3] is not None and x[3] <= static_max]
-n_static = len(glob.glob(os.path.join(out, "static_geometry_*.json")))
-print(f"{n_static} geometries rested, {len(rows)} within {static_max:g} % of Table 4.7 run in full"
-      f" ({len(ok)} summarised)")
-if ok:
-    ns = [x[1] for x in ok]
-    right = sum(all(v < 1 for v in x[2].values()) for x in ok)
-    print(f"  of those: within +-35 % min {min(ns)}, median {statistics.median(ns)}, max {max(ns)} of 16;"
-          f" all four ratios below 1 in {right}; ditch ratio {min(x[2]['ditch'] for x in ok):.2f}"
-          f"..{max(x[2]['ditch'] for x in ok):.2f}; unlocked bump AV {min(x[4] for x in ok):.1f}"
-          f"..{max(x[4] for x in ok):.1f} deg/s")
-PY
+python3 "$(dirname "$0")/geometry_family_summary.py" "$out" "$static_max"
 echo "geometry_family_ride: results in $out"
