@@ -197,8 +197,7 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
     w.sig[kLA].push_back(ax);
     w.sig[kAV].push_back(tr.wy[i] * 180.0 / M_PI);
     w.sig[kAA].push_back((tr.wy[i] - tr.wy[i - 1]) / dt * 180.0 / M_PI);
-    for (int k = 0; k < 3; ++k)
-      if (i < (tr.*kTopOut[k]).size()) top[k] += (tr.*kTopOut[k])[i];
+    for (int k = 0; k < 3; ++k) top[k] += (tr.*kTopOut[k])[i];
   }
   for (int k = 0; k < kSigCount; ++k) w.st[k] = stats(w.sig[k]);
   for (int k = 0; k < 3; ++k) w.top_out[k] = w.t.empty() ? NAN : top[k] / w.t.size();

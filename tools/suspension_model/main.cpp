@@ -689,7 +689,8 @@ void put_spread(std::ostream& js, const char* key, const ErrorSpread& r) {
 }
 
 // A geometry's front spring "works" at rest when it is at least this far in from its top-out
-// (5 mm = 60 N at 12 N/mm, about a tenth of its share of the weight): issue 15's ride diagnosis.
+// (5 mm = 60 N above the preload at 12 N/mm; the shipped reconstruction's S3 is 0.4 mm in):
+// issue 15's ride diagnosis.
 constexpr double kS3WorkingMm = 5.0;
 
 // min / p10 / median / p90 / max of a spring travel over the kept geometries, mm.
@@ -797,14 +798,18 @@ int cmd_identify(const Args& a) {
       }
     }
   }
-  const double shipped = heldout_error_pct(run_validation_scenarios(base, payload_kg, obstacle_m),
-                                           ref, payload_kg, obstacle_m);
+  const ValidationScenarios shipped_s = run_validation_scenarios(base, payload_kg, obstacle_m);
+  const double shipped = heldout_error_pct(shipped_s, ref, payload_kg, obstacle_m);
   const ErrorSpread all = error_spread(errors), tr = error_spread(trend_errors),
                     w6 = error_spread(w6_errors);
   std::printf(
       "identify: %ld draws, %ld reconstructed (close Table 4.7); shipped geometry %.2f %%\n",
       samples, reconstructed, shipped);
   print_spread("physical", all);
+  std::printf(
+      "  shipped geometry: S3 %.2f mm in from its top-out at rest, %.2f mm with the W3 obstacle\n",
+      1e3 * (base.spring[2].l_max_m - shipped_s.baseline.spring_length_m[2]),
+      1e3 * (base.spring[2].l_max_m - shipped_s.obstacle_w3.spring_length_m[2]));
   print_travel("S3 compression at rest, mm", s3_rest_mm);
   print_travel("S3 compression, W3 obstacle", s3_w3_mm);
   const ErrorSpread s3w = error_spread(s3_working_errors);

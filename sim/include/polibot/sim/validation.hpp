@@ -142,9 +142,8 @@ ValidationReport validate_against_thesis(const ValidationOptions& options);
 // The JSON document: realtime_factor, reduced, physics_dt_s.<name>,
 // scenarios.<name>.<metric>_{unlocked,locked,thesis_unlocked,thesis_locked},
 // static_normal_load_n[4], window_sensitivity[], phases[] (PhaseShare), spring_top_out[]
-// (SpringTopOut), goals
-// (validation_goals; plus figures[] and figure_verdicts from validation_verdicts, and lowest /
-// highest per ratio).
+// (SpringTopOut), goals (validation_goals; plus figures[] and figure_verdicts from
+// validation_verdicts, and lowest / highest per ratio).
 std::string validation_json(const ValidationReport& report);
 void print_validation_table(const ValidationReport& report);
 
