@@ -93,10 +93,14 @@ assert all(r["unlocked"] is not None and 0.0 <= r["unlocked"] <= 1.0 for r in to
 for sc in ("bump", "ditch", "step"):
     assert [r for r in to if r["scenario"] == sc and r["spring"] == "S1"][0]["unlocked"] < 1.0, to
 # The rest loads N3..N6 of the static run: finite, none negative, and (one side) they carry about
-# half the weight (96.2 kg x 9.81 / 2 = 472 N; the arms and the belt tension are internal).
+# half the simulated vehicle's weight (total_mass_kg of the shipped params x 9.81 / 2; the arms
+# and the belt tension are internal).
 nl = d["static_normal_load_n"]
 assert len(nl) == 4 and all(v is not None and v >= 0.0 for v in nl), nl
-assert 0.9 * 472 < sum(nl) < 1.1 * 472, nl
+mass = float(re.search(r"^\s*total_mass_kg:\s*([0-9.eE+-]+)", open(os.path.join(
+    os.environ["POLIBOT_SOURCE_DIR"], "sim/params/polibot_sim.yaml")).read(), re.M).group(1))
+half = mass * 9.81 / 2
+assert 0.9 * half < sum(nl) < 1.1 * half, (nl, half)
 # The goal summary agrees with the figures it summarises (recomputed here from the scenarios).
 g = d["goals"]
 figs = [(s[k + "_" + lk], s[k + "_thesis_" + lk]) for sc in ("bump", "ditch", "step", "iso_f")

@@ -693,17 +693,17 @@ void put_spread(std::ostream& js, const char* key, const ErrorSpread& r) {
 // issue 15's ride diagnosis.
 constexpr double kS3WorkingMm = 5.0;
 
-// min / p10 / median / p90 / max of a spring travel over the kept geometries, mm.
-void print_travel(const char* name, std::vector<double> v) {
+// min / p10 / median / p90 / max of a spring travel over the kept geometries, mm (the quantiles
+// of error_spread), and how many are at least kS3WorkingMm in.
+void print_travel(const char* name, const std::vector<double>& v) {
   if (v.empty()) return;
-  std::sort(v.begin(), v.end());
-  auto q = [&](double f) { return v[static_cast<size_t>(f * (v.size() - 1))]; };
+  const ErrorSpread r = error_spread(v);
   const long working =
       std::count_if(v.begin(), v.end(), [](double x) { return x >= kS3WorkingMm; });
   std::printf(
       "  %-28s %5zu geometries: min %.2f, p10 %.2f, median %.2f, p90 %.2f, max %.2f; %ld >= %.0f "
       "mm\n",
-      name, v.size(), q(0.0), q(0.1), q(0.5), q(0.9), q(1.0), working, kS3WorkingMm);
+      name, r.n, r.q[0], r.q[1], r.q[2], r.q[3], r.q[4], working, kS3WorkingMm);
 }
 
 // The undetermined Fig. A.1 design choices are drawn uniformly from wide mechanical ranges; each
