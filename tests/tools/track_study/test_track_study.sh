@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# polibot-track-study on flat ground for 6 s (2 s at rest, then 0.1 m/s): the loop of 56 shoes
+# is within 2 % of the geometry file's L_nom, the sprocket drives the hull at the commanded speed
+# (window mean within 0.07..0.14 m/s: a slipping drive or a broken chain falls outside), the run
+# reports the window as not completed (exit 1: 6 s is too short for it), two runs print the same
+# bytes, and bad options exit 2.
+set -euo pipefail
+bin=${POLIBOT_BUILD_DIR:?}/bin/polibot-track-study
+geo=${POLIBOT_BUILD_DIR}/etc/polibot/polibot_geometry.yaml
+fail() { echo "FAIL: $*" >&2; exit 1; }
+run() { set +e; "$bin" --geometry "$geo" --flat --duration 6 "$@"; echo "exit $?"; set -e; }
+a=$(run)
+echo "$a"
+b=$(run)
+[ "$a" = "$b" ] || fail "two identical runs differ"
+echo "$a" | grep -q "^exit 1$" || fail "expected exit 1 (window not completed in 6 s)"
+echo "$a" | grep -q "WINDOW NOT COMPLETED" || fail "the incomplete window is not reported"
+python3 - "$a" <<'PY'
+import re, sys
+out = sys.argv[1]
+m = re.search(r"loop ([0-9.]+) m \(L_nom ([0-9.]+) m\)", out)
+assert m, "no loop length line"
+loop, nom = float(m.group(1)), float(m.group(2))
+assert abs(loop / nom - 1) < 0.02, f"loop {loop} m vs L_nom {nom} m"
+m = re.search(r"VA rms ([0-9.]+) .* vx mean ([0-9.]+)", out)
+assert m, "no VA / vx line"
+va, vx = float(m.group(1)), float(m.group(2))
+assert 0.07 <= vx <= 0.14, f"window mean speed {vx} m/s, commanded 0.1"
+assert 0 < va < 50, f"VA rms {va}"
+print(f"loop {loop} m (L_nom {nom}), mean speed {vx} m/s, VA rms {va}")
+PY
+set +e
+"$bin" >/dev/null 2>&1; [ $? -eq 2 ] || fail "no arguments: expected exit 2"
+"$bin" --geometry "$geo" --shoes 3 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--shoes 3: expected exit 2"
+"$bin" --geometry "$geo" --dt nan >/dev/null 2>&1; [ $? -eq 2 ] || fail "--dt nan: expected exit 2"
+"$bin" --geometry /nonexistent.yaml --flat >/dev/null 2>&1; [ $? -eq 2 ] || fail "missing geometry: expected exit 2"
+"$bin" --geometry "$geo" --bogus 1 >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown option: expected exit 2"
+set -e
+echo PASS
