@@ -1,26 +1,28 @@
-// polibot-track-study: the LOCKED rover on a segmented track (issue 15 study; not installed).
+// polibot-track-study: the rover on a segmented track (issue 15 study; not installed).
 //
 // Question: does a track of discrete shoes (the thesis's multibody track: 56 segments per track,
-// section 3.2.3 / Table 3.11) make the locked rover's ditch crossing as rough as Table 4.15
-// (VA 0.799, LA 1.137 m/s^2 rms), where the simulator's equivalent belt gives 0.21 / 0.25?
+// section 3.2.3 / Table 3.11) give the ditch crossing of Table 4.15 (VA 0.799 / 0.559, LA
+// 1.137 / 0.772 m/s^2 rms, locked / unlocked), where the simulator's equivalent belt gives the
+// wrong sign (the locked run 0.21, smoother than the unlocked 0.57)?
 //
 // Model (one side, planar, x forward, z up; a straight run is symmetric, so one track carries
-// half the vehicle): the locked hull carries W3..W6 as frictionless rims (the road wheels turn on
-// bearings) at the geometry file's calibration pose; the sprocket W1 turns on a hinge at an
-// imposed speed (as the thesis's ride runs, section 4.2.5.1) and drives the shoes by friction;
-// the idler W2 sits on a slider pushed out by a constant force (the track tensioner between the
-// FSA's two sliding bodies, section 3.2.3.2); the shoes are 8 mm bases with one 20 mm tread bar
-// (section 3.2.1) on pin joints; --bend > 0 adds Table 3.11's bending stiffness as a Bullet
-// spring (off by default: with it the chain creeps round the wheels by itself, see Options).
-// Bullet does the bodies, joints and contacts; this file only builds them and measures the hull.
-// It is a study: a half vehicle, locked only, and every contact a Bullet contact, not the
-// simulator's terramechanics.
+// half the vehicle): the hull and the four arms on hinges with the springs S1..S3 (the
+// simulator's topology and parameters), road wheels as frictionless rims (they turn on
+// bearings), all at the geometry file's calibration pose; locked = the hinges held after the
+// settle. The sprocket W1 turns on a hinge at an imposed speed (as the thesis's ride runs,
+// section 4.2.5.1) and drives the shoes by friction; the idler W2 sits on a slider of the FSA
+// pushed out by a constant force (the track tensioner, section 3.2.3.2); the shoes are 8 mm bases
+// with one 20 mm tread bar (section 3.2.1) on pin joints; --bend > 0 adds Table 3.11's bending
+// stiffness as a Bullet spring (off by default: with it the chain creeps round the wheels by
+// itself, see Options). Bullet does the bodies, joints and contacts; this file only builds them,
+// applies the springs and measures the hull. It is a study: a half vehicle, and every contact a
+// Bullet contact, not the simulator's terramechanics.
 //
-// Output: VA / LA rms and peak-to-peak of the hull CoG (world frame, 10 ms velocity differences
-// at 100 Hz, as the simulator's IMU) over the validation's ditch window (from 95 % of the speed
-// until W6 is 0.9 m past the far edge); with --flat the same window on flat ground.
-// Exit status: 0 when the window was completed, 1 when the rover did not get through it, 2 on a
-// usage error (or an unreadable geometry file).
+// Output: VA / LA rms and peak-to-peak of the hull (world frame, 10 ms velocity differences at
+// 100 Hz, as the simulator's IMU) over the validation's windows: ditch and flat from 95 % of the
+// speed until W6 is 0.9 m past the far edge; strips from W6 0.1 m onto them until W3 reaches the
+// last one. Exit status: 0 when the window was completed, 1 when the rover did not get through
+// it, 2 on a usage error (or an unreadable geometry file).
 #include <BulletDynamics/ConstraintSolver/btGeneric6DofSpring2Constraint.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -38,18 +40,19 @@ namespace {
 using polibot::sim::VehicleGeometry;
 
 struct Options {
-  std::string geometry;      // the shared geometry file (onboard/suspension/params)
-  double dt = 0.00025;       // s, the ride scenarios' step
-  int iterations = 60;       // sequential-impulse iterations (a 56-link loop needs many)
-  double speed = 0.1;        // m/s, Table 4.15
-  double ditch_len = 0.4;    // m, sim/scenarios/ditch.yaml's choice
-  double depth = 0.065;      // m, = r3 (section 4.2.5.2)
-  bool flat = false;         // no ditch: the track's own excitation on flat ground
-  double duration = 32.0;    // s, the longest a run may take
-  double tensioner_n = 300;  // N, idler slider force (sets the track tension)
-  double track_kg = 3.0;     // kg per track (sim param belt_mass_kg)
-  int shoes = 56;            // section 3.2.3
-  double tread_m = 0.02;     // tread bar height (section 3.2.1); 0: flat shoes
+  std::string geometry;           // the shared geometry file (onboard/suspension/params)
+  double dt = 0.00025;            // s, the ride scenarios' step
+  int iterations = 60;            // sequential-impulse iterations (a 56-link loop needs many)
+  double speed = 0.1;             // m/s, Table 4.15
+  double ditch_len = 0.4;         // m, sim/scenarios/ditch.yaml's choice
+  double depth = 0.065;           // m, = r3 (section 4.2.5.2)
+  std::string terrain = "ditch";  // ditch | flat (the track's own excitation) | strips
+  bool locked = true;             // false: the suspension works (arms on springs)
+  double duration = 32.0;         // s, the longest a run may take
+  double tensioner_n = 300;       // N, idler slider force (sets the track tension)
+  double track_kg = 3.0;          // kg per track (sim param belt_mass_kg)
+  int shoes = 56;                 // section 3.2.3
+  double tread_m = 0.02;          // tread bar height (section 3.2.1); 0: flat shoes
   // Pin bending stiffness; Table 3.11: 144.32 N mm/deg = 8.27 N m/rad. Off by default: with it
   // (a Bullet spring, and before that an explicit torque) the chain creeps round the wheels by
   // itself (the hull at -0.03 m/s with the sprocket held still), which is numerical.
@@ -62,8 +65,13 @@ struct Options {
   // ~100 N: tangent stiffness 2 K delta ~ 9e6 N/m, damping ~3e3 N s/m.
   double contact_k = 9e6, contact_c = 3e3;
   double wheel_k = 0, wheel_c = 0;  // wheel-shoe contact spring-damper (0: rigid)
-  bool trace = false;               // a state line every 0.1 s
-  std::string csv;                  // 100 Hz window samples: t, vx, vz, ax, az, pitch
+  // Suspension (unlocked runs): the simulator's parameters (sim/params/polibot_sim.yaml).
+  double arm_kg[4] = {2.5, 1.2, 1.2, 1.5};    // FSA (+W2, W3), BFA (+W4), BRA (+W5), RSA (+W6)
+  double preload_n[3] = {130.0, 0.0, 180.0};  // S1, S2, S3, the multibody's (section 4.2.4.2)
+  double spring_damping = 800.0;              // N s/m, 0.8 N s/mm (section 4.2.4.2)
+  double travel_rad = 11.5 * M_PI / 180.0;    // arm travel stops (sim: max_arm_travel_deg)
+  bool trace = false;                         // a state line every 0.1 s
+  std::string csv;                            // 100 Hz window samples: t, vx, vz, ax, az, pitch
 };
 
 enum : int { kGround = 1, kShoe = 2, kWheel = 4 };
@@ -176,6 +184,7 @@ class TrackStudy {
     world_.getSolverInfo().m_splitImpulse = 1;
     world_.getSolverInfo().m_splitImpulsePenetrationThreshold = 0.0;
     build_ground();
+    layout_pins();
     build_vehicle();
     build_track();
   }
@@ -191,9 +200,14 @@ class TrackStudy {
   }
   btVector3 hull_point(double hx, double hz) const { return hull0_ * btVector3(hx, 0, hz); }
   void build_ground();
+  void layout_pins();
   void build_vehicle();
+  btRigidBody* add_arm(int a, const btVector3& com, int wheel, const btVector3& pivot,
+                       btRigidBody* parent);
   void build_idler();
   void build_track();
+  void springs();
+  void lock_suspension();
   void add_shoe(const btVector3& a, const btVector3& b);
   void add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p);
   void apply_forces(double v);
@@ -211,10 +225,18 @@ class TrackStudy {
   std::vector<btTypedConstraint*> joints_;
   btTransform hull0_;  // the hull frame (origin A) at the start
   btRigidBody* hull_ = nullptr;
+  btRigidBody* arm_[4] = {};          // FSA, BFA, BRA, RSA
+  btHingeConstraint* hinge_[4] = {};  // D hull-FSA, F hull-BFA, F BFA-BRA, E hull-RSA
+  struct Spring {  // S1 (J on BFA, H on BRA), S2 (C hull, L RSA), S3 (B hull, N FSA)
+    btRigidBody* body[2];
+    btVector3 local[2];  // attachment points in the bodies' CoM frames
+    double l_max, k, preload;
+  } spring_[3];
+  std::vector<btVector3> pin_;  // pin positions at the start (world)
   btRigidBody* sprocket_ = nullptr;
   btRigidBody* idler_ = nullptr;
   btHingeConstraint* drive_ = nullptr;
-  btVector3 slide_;  // tensioner direction, world
+  btVector3 slide_;  // tensioner direction in the FSA's frame
   std::vector<btRigidBody*> shoe_;
   double pitch_ = 0;
   double edge0_ = 3.0, edge1_ = 3.4;  // ditch edges, m
@@ -265,8 +287,19 @@ void TrackStudy::build_ground() {
     if (o_.contact_k > 0) b->setContactStiffnessAndDamping(o_.contact_k, o_.contact_c);
   };
   edge1_ = edge0_ + o_.ditch_len;
-  if (o_.flat) {
+  if (o_.terrain == "flat") {
     box(-5, 20, 0);
+  } else if (o_.terrain == "strips") {
+    // Section 4.2.4.2: 60 mm strips 100 mm apart, 65..125 mm high; as sim/src/terrain.cpp's
+    // strips (16, rising by equal steps and falling back: Fig. 4.23's sequence is not given).
+    box(-5, 20, 0);
+    const int count = 16, half = count / 2;
+    for (int k = 0; k < count; ++k) {
+      const int up = k < half ? k : count - 1 - k;
+      const double x = edge0_ + k * 0.16;
+      box(x, x + 0.06, 0.065 + 0.06 * std::min(1.0, up / double(half - 1)));
+    }
+    edge1_ = edge0_ + count * 0.16;
   } else {
     box(-5, edge0_, 0);
     box(edge0_, edge1_, -o_.depth);
@@ -274,42 +307,111 @@ void TrackStudy::build_ground() {
   }
 }
 
-// The locked hull (half the vehicle less its track) with W3..W6 as rims in a compound whose
-// frame is the CoG, and the sprocket W1 on its driven hinge. The hull starts at the geometry
-// file's calibration pitch and height; build_track() lifts it onto the shoes.
-void TrackStudy::build_vehicle() {
+// The pins round the wheels at the calibration pose (hull frame at A: x 1.92 m, or 2.42 m on
+// the strips, as the scenario files), and the vehicle lifted so the lowest tread is 1 mm clear
+// (the inflated rims lift the pins).
+void TrackStudy::layout_pins() {
   hull0_.setIdentity();
   hull0_.setRotation(btQuaternion(btVector3(0, 1, 0), g_.calibration_pitch_rad));
-  hull0_.setOrigin(btVector3(1.92, 0, g_.calibration_z_a_m));  // A, as sim/scenarios/ditch.yaml
-  auto* comp = new btCompoundShape();
-  for (int i = 2; i < 6; ++i) {
-    btTransform lt;
-    lt.setIdentity();
-    lt.setOrigin(btVector3(g_.wheel[i].x - g_.cog.x, 0, g_.wheel[i].z - g_.cog.z));
-    auto* rim = new btSphereShape(g_.radius_m[i]);  // planar: a sphere is the wheel's circle
-    shapes_.emplace_back(rim);
-    comp->addChildShape(lt, rim);
+  hull0_.setOrigin(btVector3(o_.terrain == "strips" ? 2.42 : 1.92, 0, g_.calibration_z_a_m));
+  std::vector<Circle> circ;
+  for (int i = 0; i < 6; ++i) {
+    const btVector3 c = hull_point(g_.wheel[i].x, g_.wheel[i].z);
+    circ.push_back({c.x(), c.z(), g_.radius_m[i]});
   }
-  btTransform cogT = hull0_;
-  cogT.setOrigin(hull_point(g_.cog.x, g_.cog.z));
-  const double m_hull = 0.5 * 97.0 - o_.track_kg;      // section 4.2.4.1, half, less the track
-  const btVector3 inertia(1.0, 0.5 * 6.3 - 0.3, 1.0);  // Table 4.12 Iyy / 2 less the track's
-  hull_ = add(comp, m_hull, cogT, kWheel, kShoe, 0.0, &inertia);
-  btTransform spT = hull0_;
-  spT.setOrigin(hull_point(g_.wheel[0].x, g_.wheel[0].z));
-  sprocket_ = add(new btSphereShape(g_.radius_m[0]), 1.0, spT, kWheel, kShoe, o_.sprocket_mu);
+  pin_ = pins_on_envelope(circ, o_.shoes, &pitch_);
+  double zmin = 1e9;
+  for (const auto& p : pin_) zmin = std::min(zmin, p.z());
+  const double base = o_.terrain == "strips" ? 0.065 : 0.0;  // the first strip's top
+  const btVector3 lift(0, 0, base + kShoeBase + o_.tread_m + 0.001 - zmin);
+  for (auto& p : pin_) p += lift;
+  hull0_.setOrigin(hull0_.getOrigin() + lift);
+}
+
+// Hull, the four arms on their hinges (the simulator's topology: D, F, F on the bogie, E), the
+// sprocket W1 on its driven hinge, the idler W2 on the FSA's tensioner slider, the springs.
+// Masses: half of 97 kg (section 4.2.4.1) less the track, the arms (the simulator's 2.5 / 1.2 /
+// 1.2 / 1.5 kg, CoMs at the mean of the hinge and the wheel centres, as vehicle.cpp), 1 kg
+// sprocket, 0.5 kg idler; the hull's CoM puts the side's CoG at Table 4.6's, its inertia makes
+// the side's Iyy half of Table 4.12's 6.3 kg m^2 (at least 0.3).
+void TrackStudy::build_vehicle() {
+  auto w = [&](int i) { return hull_point(g_.wheel[i].x, g_.wheel[i].z); };
+  auto pt = [&](const polibot::sim::Point2& p) { return hull_point(p.x, p.z); };
+  const btVector3 com[4] = {
+      (pt(g_.hinge_d) + w(1) + w(2)) / 3.0, (pt(g_.hinge_f) + 2.0 * w(3)) / 3.0,
+      (pt(g_.hinge_f) + 2.0 * w(4)) / 3.0, (pt(g_.hinge_e) + 2.0 * w(5)) / 3.0};
+  const double side = 0.5 * 97.0, g2 = 0.06 * 0.06;
+  const btVector3 cog = pt(g_.cog);
+  double m_hull = side - o_.track_kg - 1.0 - 0.5, iyy = 0.5 * 6.3;
+  btVector3 moment = cog * side - w(0) * 1.0 - w(1) * 0.5;
+  for (const auto& p : pin_) moment -= p * (o_.track_kg / o_.shoes);
+  for (int a = 0; a < 4; ++a) {
+    m_hull -= o_.arm_kg[a];
+    moment -= com[a] * o_.arm_kg[a];
+    iyy -= o_.arm_kg[a] * ((com[a] - cog).length2() + g2);
+  }
+  for (const auto& p : pin_) iyy -= (o_.track_kg / o_.shoes) * (p - cog).length2();
+  const btVector3 hull_com = moment / m_hull;
+  iyy = std::max(0.3, iyy - m_hull * (hull_com - cog).length2());
+  btTransform t = hull0_;
+  t.setOrigin(hull_com);
+  const btVector3 inertia(1.0, iyy, 1.0);
+  hull_ = add(new btSphereShape(0.01), m_hull, t, 0, 0, 0.0, &inertia);  // collides with nothing
+  arm_[0] = add_arm(0, com[0], 2, pt(g_.hinge_d), hull_);
+  arm_[1] = add_arm(1, com[1], 3, pt(g_.hinge_f), hull_);
+  arm_[2] = add_arm(2, com[2], 4, pt(g_.hinge_f), arm_[1]);
+  arm_[3] = add_arm(3, com[3], 5, pt(g_.hinge_e), hull_);
+  t.setOrigin(w(0));
+  sprocket_ = add(new btSphereShape(g_.radius_m[0]), 1.0, t, kWheel, kShoe, o_.sprocket_mu);
   const btVector3 axis(0, 1, 0);
-  drive_ = new btHingeConstraint(*hull_, *sprocket_,
-                                 hull_->getCenterOfMassTransform().inverse() * spT.getOrigin(),
-                                 btVector3(0, 0, 0), axis, axis);
+  drive_ =
+      new btHingeConstraint(*hull_, *sprocket_, hull_->getCenterOfMassTransform().inverse() * w(0),
+                            btVector3(0, 0, 0), axis, axis);
   add_joint(drive_);
   build_idler();
+  const polibot::sim::Point2 ends[3][2] = {{g_.j, g_.h}, {g_.c, g_.l}, {g_.b, g_.n}};
+  btRigidBody* on[3][2] = {{arm_[1], arm_[2]}, {hull_, arm_[3]}, {hull_, arm_[0]}};
+  for (int k = 0; k < 3; ++k) {
+    Spring& sp = spring_[k];
+    for (int e = 0; e < 2; ++e) {
+      sp.body[e] = on[k][e];
+      sp.local[e] = on[k][e]->getCenterOfMassTransform().inverse() * pt(ends[k][e]);
+    }
+    sp.l_max = g_.spring[k].l_max_m;
+    sp.k = g_.spring[k].stiffness_n_m;
+    sp.preload = o_.preload_n[k];
+  }
   if (o_.wheel_k > 0)
-    for (btRigidBody* b : {hull_, sprocket_, idler_})
+    for (btRigidBody* b : {sprocket_, idler_, arm_[0], arm_[1], arm_[2], arm_[3]})
       b->setContactStiffnessAndDamping(o_.wheel_k, o_.wheel_c);
 }
 
-// The idler W2 on a slider along W3 -> W2, +-30 mm (the tensioner).
+// Arm a (CoM com, carrying road wheel `wheel` as a frictionless rim) hinged to parent at pivot,
+// within +-travel of the calibration pose.
+btRigidBody* TrackStudy::add_arm(int a, const btVector3& com, int wheel, const btVector3& pivot,
+                                 btRigidBody* parent) {
+  auto* comp = new btCompoundShape();
+  btTransform lt;
+  lt.setIdentity();
+  lt.setOrigin(hull_point(g_.wheel[wheel].x, g_.wheel[wheel].z) - com);
+  auto* rim = new btSphereShape(g_.radius_m[wheel]);  // planar: a sphere is the wheel's circle
+  shapes_.emplace_back(rim);
+  comp->addChildShape(lt, rim);
+  btTransform t = hull0_;
+  t.setOrigin(com);
+  const double ia = o_.arm_kg[a] * 0.06 * 0.06;  // the simulator's arm_gyration_m
+  const btVector3 inertia(ia, ia, ia);
+  btRigidBody* arm = add(comp, o_.arm_kg[a], t, kWheel, kShoe, 0.0, &inertia);
+  const btVector3 axis(0, 1, 0);
+  hinge_[a] =
+      new btHingeConstraint(*parent, *arm, parent->getCenterOfMassTransform().inverse() * pivot,
+                            arm->getCenterOfMassTransform().inverse() * pivot, axis, axis);
+  hinge_[a]->setLimit(-o_.travel_rad, o_.travel_rad);
+  add_joint(hinge_[a]);
+  return arm;
+}
+
+// The idler W2 on a slider of the FSA along W3 -> W2, +-30 mm (the tensioner).
 void TrackStudy::build_idler() {
   btTransform idT = hull0_;
   idT.setOrigin(hull_point(g_.wheel[1].x, g_.wheel[1].z));
@@ -317,11 +419,12 @@ void TrackStudy::build_idler() {
   slide_ = idT.getOrigin() - hull_point(g_.wheel[2].x, g_.wheel[2].z);
   slide_.normalize();
   const btVector3 xw = slide_, yw(0, 1, 0), zw = xw.cross(yw);
+  slide_ = arm_[0]->getCenterOfMassTransform().getBasis().transpose() * xw;
   const btMatrix3x3 basis(xw.x(), yw.x(), zw.x(), xw.y(), yw.y(), zw.y(), xw.z(), yw.z(), zw.z());
   const btTransform fw(basis, idT.getOrigin());
-  auto* sl =
-      new btSliderConstraint(*hull_, *idler_, hull_->getCenterOfMassTransform().inverse() * fw,
-                             idler_->getCenterOfMassTransform().inverse() * fw, true);
+  btRigidBody* fsa = arm_[0];
+  auto* sl = new btSliderConstraint(*fsa, *idler_, fsa->getCenterOfMassTransform().inverse() * fw,
+                                    idler_->getCenterOfMassTransform().inverse() * fw, true);
   sl->setLowerLinLimit(-0.03);
   sl->setUpperLinLimit(0.03);
   sl->setLowerAngLimit(0);
@@ -330,27 +433,42 @@ void TrackStudy::build_idler() {
 }
 
 void TrackStudy::build_track() {
-  std::vector<Circle> circ;
-  for (int i = 0; i < 6; ++i) {
-    const btVector3 c = hull_point(g_.wheel[i].x, g_.wheel[i].z);
-    circ.push_back({c.x(), c.z(), g_.radius_m[i]});
-  }
-  std::vector<btVector3> pin = pins_on_envelope(circ, o_.shoes, &pitch_);
-  // The inflated rims lift the pins: move the vehicle so the lowest tread is 1 mm clear.
-  double zmin = 1e9;
-  for (const auto& p : pin) zmin = std::min(zmin, p.z());
-  const btVector3 lift(0, 0, kShoeBase + o_.tread_m + 0.001 - zmin);
-  for (auto& p : pin) p += lift;
-  for (btRigidBody* b : {hull_, sprocket_, idler_}) {
-    btTransform t = b->getCenterOfMassTransform();
-    t.setOrigin(t.getOrigin() + lift);
-    b->setCenterOfMassTransform(t);
-    b->getMotionState()->setWorldTransform(t);
-  }
-  hull0_.setOrigin(hull0_.getOrigin() + lift);
-  for (int i = 0; i < o_.shoes; ++i) add_shoe(pin[i], pin[(i + 1) % o_.shoes]);
+  for (int i = 0; i < o_.shoes; ++i) add_shoe(pin_[i], pin_[(i + 1) % o_.shoes]);
   for (int i = 0; i < o_.shoes; ++i)
-    add_pin(shoe_[i], shoe_[(i + 1) % o_.shoes], pin[(i + 1) % o_.shoes]);
+    add_pin(shoe_[i], shoe_[(i + 1) % o_.shoes], pin_[(i + 1) % o_.shoes]);
+}
+
+// Spring-dampers S1..S3 as the simulator's (vehicle.cpp springs): preload + k (L_max - L) - c L'
+// below L_max, never pulling; at the top-out (L > L_max) and the bump stop (L < 0.45 L_max, the
+// simulator's spring_min_length_fraction) a stiff stop (2e5 N/m) holds the arm.
+void TrackStudy::springs() {
+  const double k_stop = 2e5;
+  for (const Spring& sp : spring_) {
+    const btVector3 p0 = sp.body[0]->getCenterOfMassTransform() * sp.local[0];
+    const btVector3 p1 = sp.body[1]->getCenterOfMassTransform() * sp.local[1];
+    btVector3 d = p1 - p0;
+    const double len = d.length();
+    d /= len;
+    const btVector3 v0 =
+        sp.body[0]->getVelocityInLocalPoint(p0 - sp.body[0]->getCenterOfMassPosition());
+    const btVector3 v1 =
+        sp.body[1]->getVelocityInLocalPoint(p1 - sp.body[1]->getCenterOfMassPosition());
+    const double ldot = (v1 - v0).dot(d);
+    double f = std::max(
+        0.0, sp.preload + sp.k * (sp.l_max - std::min(len, sp.l_max)) - o_.spring_damping * ldot);
+    if (len > sp.l_max) f -= k_stop * (len - sp.l_max);
+    if (len < 0.45 * sp.l_max) f += k_stop * (0.45 * sp.l_max - len);
+    sp.body[1]->applyForce(d * f, p1 - sp.body[1]->getCenterOfMassPosition());
+    sp.body[0]->applyForce(-d * f, p0 - sp.body[0]->getCenterOfMassPosition());
+  }
+}
+
+// Locked: every hinge held at its angle (after the settle, as the simulator does).
+void TrackStudy::lock_suspension() {
+  for (btHingeConstraint* h : hinge_) {
+    const double phi = h->getHingeAngle();
+    h->setLimit(phi, phi);
+  }
 }
 
 // A shoe from pin a to pin b: the 8 mm base and one 20 mm tread bar across it (section 3.2.1;
@@ -410,9 +528,11 @@ void TrackStudy::add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p) {
 
 void TrackStudy::apply_forces(double v) {
   drive_->enableAngularMotor(true, -v / g_.radius_m[0], 1e3 * o_.dt);  // hinge sign: measured
-  idler_->applyCentralForce(slide_ * o_.tensioner_n);
-  hull_->applyForce(-slide_ * o_.tensioner_n,
-                    idler_->getCenterOfMassPosition() - hull_->getCenterOfMassPosition());
+  const btVector3 slide = arm_[0]->getCenterOfMassTransform().getBasis() * slide_;
+  idler_->applyCentralForce(slide * o_.tensioner_n);
+  arm_[0]->applyForce(-slide * o_.tensioner_n,
+                      idler_->getCenterOfMassPosition() - arm_[0]->getCenterOfMassPosition());
+  springs();
 }
 
 void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc) const {
@@ -432,18 +552,27 @@ void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc
 int TrackStudy::run() {
   std::printf("# %d shoes, pitch %.1f mm, %.3f kg each, loop %.3f m (L_nom %.3f m), %s\n", o_.shoes,
               pitch_ * 1e3, o_.track_kg / o_.shoes, pitch_ * o_.shoes, g_.track_length_m,
-              o_.flat ? "flat ground" : "ditch");
+              o_.terrain.c_str());
+  std::printf("# suspension %s\n", o_.locked ? "locked (after the settle)" : "unlocked");
   const double settle = 2.0, ramp = 0.5;  // s at rest, s to the speed
   const int n_steps = static_cast<int>(std::lround(o_.duration / o_.dt));
   const int every = static_cast<int>(std::lround(0.01 / o_.dt));  // 100 Hz samples
-  const btVector3 w6_local(g_.wheel[5].x - g_.cog.x, 0, g_.wheel[5].z - g_.cog.z);
-  const double x_end = edge1_ + 0.9;  // W6 0.9 m past the far edge
+  // W3 / W6 at their calibration offsets from A (as the validation's windows, x of A).
+  const btTransform inv = hull_->getCenterOfMassTransform().inverse();
+  const btVector3 w3_local = inv * hull_point(g_.wheel[2].x, g_.wheel[2].z);
+  const btVector3 w6_local = inv * hull_point(g_.wheel[5].x, g_.wheel[5].z);
+  // Ditch / flat: until W6 is 0.9 m past the far edge. Strips (validation.cpp case_window):
+  // from W6 0.1 m past the first strip's start until W3 reaches the last strip's end.
+  const bool strips = o_.terrain == "strips";
+  const double x_start = strips ? edge0_ + 0.1 : -1e9;
+  const double x_end = strips ? edge1_ : edge1_ + 0.9;
   FILE* csv = o_.csv.empty() ? nullptr : std::fopen(o_.csv.c_str(), "w");
   btVector3 v_prev = hull_->getLinearVelocity();
   Stats va, la, vx;
   bool at_speed = false, done = false;
   for (int k = 0; k < n_steps && !done; ++k) {
     const double t = k * o_.dt;
+    if (o_.locked && k == static_cast<int>(std::lround(settle / o_.dt))) lock_suspension();
     apply_forces(t < settle ? 0.0 : o_.speed * std::min(1.0, (t - settle) / ramp));
     world_.stepSimulation(o_.dt, 0, o_.dt);
     if ((k + 1) % every) continue;
@@ -451,9 +580,10 @@ int TrackStudy::run() {
     const btVector3 acc = (vel - v_prev) / 0.01;
     v_prev = vel;
     const double x_w6 = (hull_->getCenterOfMassTransform() * w6_local).x();
+    const double x_lead = strips ? (hull_->getCenterOfMassTransform() * w3_local).x() : x_w6;
     at_speed = at_speed || (t > settle && vel.x() >= 0.95 * o_.speed);
-    done = at_speed && x_w6 >= x_end;
-    if (at_speed && !done) {
+    done = at_speed && x_lead >= x_end;
+    if (at_speed && !done && x_w6 >= x_start) {
       va.add(acc.z());
       la.add(acc.x());
       vx.add(vel.x());
@@ -468,8 +598,8 @@ int TrackStudy::run() {
               va.rms(), va.p2p(), la.rms(), la.p2p(), vx.mean(), va.n,
               done ? "" : "; WINDOW NOT COMPLETED: the rover did not get through");
   std::printf(
-      "# Table 4.15 locked: VA 0.799 / 9.04, LA 1.137 / 14.69; the simulator's belt, "
-      "locked: 0.212 / 0.253 rms\n");
+      "# thesis rms: ditch (Table 4.15) VA 0.799 / 0.559, LA 1.137 / 0.772 locked / unlocked; "
+      "strips unlocked (section 4.2.4.2) 0.049 at 0.1 m/s, 0.100 at 0.2 m/s\n");
   return done ? 0 : 1;
 }
 
@@ -509,6 +639,8 @@ bool parse_value(const std::string& a, const char* v, Options& o) {
   }
   if (a == "--geometry")
     o.geometry = v;
+  else if (a == "--terrain")
+    o.terrain = v;
   else if (a == "--csv")
     o.csv = v;
   else if (a == "--iterations")
@@ -523,14 +655,17 @@ bool parse_value(const std::string& a, const char* v, Options& o) {
 bool parse(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--flat" || a == "--trace") {
-      (a == "--flat" ? o.flat : o.trace) = true;
+    if (a == "--flat" || a == "--trace" || a == "--unlocked") {
+      if (a == "--flat") o.terrain = "flat";
+      if (a == "--trace") o.trace = true;
+      if (a == "--unlocked") o.locked = false;
       continue;
     }
     if (i + 1 >= argc || !parse_value(a, argv[i + 1], o)) return false;
     ++i;
   }
-  return !o.geometry.empty() && o.shoes >= 8 && o.shoes <= 400 && o.iterations > 0 &&
+  const bool terrain = o.terrain == "ditch" || o.terrain == "flat" || o.terrain == "strips";
+  return terrain && !o.geometry.empty() && o.shoes >= 8 && o.shoes <= 400 && o.iterations > 0 &&
          o.iterations <= 10000;
 }
 
@@ -540,7 +675,8 @@ int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, o)) {
     std::fprintf(stderr,
-                 "usage: polibot-track-study --geometry polibot_geometry.yaml [--flat] [--trace] "
+                 "usage: polibot-track-study --geometry polibot_geometry.yaml [--flat | --terrain "
+                 "ditch|flat|strips] [--unlocked] [--trace] "
                  "[--csv F] [--dt S] [--iterations N] [--speed M_S] [--ditch-length M] "
                  "[--duration S] [--tension N] [--track-kg KG] [--shoes N] [--tread M] "
                  "[--bend NM_RAD] [--bend-damping NMS_RAD] [--friction MU] [--sprocket-mu MU] "

@@ -35,5 +35,7 @@ set +e
 "$bin" --geometry "$geo" --dt nan >/dev/null 2>&1; [ $? -eq 2 ] || fail "--dt nan: expected exit 2"
 "$bin" --geometry /nonexistent.yaml --flat >/dev/null 2>&1; [ $? -eq 2 ] || fail "missing geometry: expected exit 2"
 "$bin" --geometry "$geo" --bogus 1 >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown option: expected exit 2"
+"$bin" --geometry "$geo" --terrain moon >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown terrain: expected exit 2"
+"$bin" --geometry "$geo" --tension -5 >/dev/null 2>&1; [ $? -eq 2 ] || fail "negative tension: expected exit 2"
 set -e
 echo PASS
