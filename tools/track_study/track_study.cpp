@@ -58,8 +58,11 @@ struct Options {
   // itself (the hull at -0.03 m/s with the sprocket held still), which is numerical.
   double bend_nm_rad = 0.0;
   double bend_damping = 0.0;  // N m s/rad; Table 3.11: 1.44 N mm s/deg = 0.083
-  double friction = 0.9;      // shoe-ground, the thesis's mu_s (Bullet multiplies the bodies')
-  double sprocket_mu = 5.0;   // sprocket-shoe: a stand-in for the teeth, high enough not to slip
+  // How --bend acts: 1 a Bullet 6-dof spring (creeps, see above), 2 a torque-limited servo of
+  // each pin hinge towards straight (bend_servo).
+  double bend_mode = 2;
+  double friction = 0.9;     // shoe-ground, the thesis's mu_s (Bullet multiplies the bodies')
+  double sprocket_mu = 5.0;  // sprocket-shoe: a stand-in for the teeth, high enough not to slip
   // Shoe-ground contact as a spring-damper inside the solver (0: a rigid contact). The thesis's
   // penalty contact (K 2e5 N/mm^2, e 2, c_max 2e3 N s/mm at 1 mm, Eqs. 4.6-4.7) at a shoe's
   // ~100 N: tangent stiffness 2 K delta ~ 9e6 N/m, damping ~3e3 N s/m.
@@ -207,6 +210,7 @@ class TrackStudy {
   void build_idler();
   void build_track();
   void springs();
+  void bend_servo();
   void lock_suspension();
   void add_shoe(const btVector3& a, const btVector3& b);
   void add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p);
@@ -238,6 +242,7 @@ class TrackStudy {
   btHingeConstraint* drive_ = nullptr;
   btVector3 slide_;  // tensioner direction in the FSA's frame
   std::vector<btRigidBody*> shoe_;
+  std::vector<btHingeConstraint*> pins_;  // shoe-shoe hinges with the bending servo
   double pitch_ = 0;
   double edge0_ = 3.0, edge1_ = 3.4;  // ditch edges, m
 };
@@ -503,10 +508,20 @@ void TrackStudy::add_shoe(const btVector3& a, const btVector3& b) {
 // Pin joint at p: a hinge about y, or (bending stiffness given) a spring about y inside the
 // solver whose rest state is the straight chain (frames in each shoe's own axes).
 void TrackStudy::add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p) {
-  if (o_.bend_nm_rad <= 0) {
+  if (o_.bend_nm_rad <= 0) {  // the default: a plain pin (the results in README.md)
     const btVector3 axis(0, 1, 0);
     add_joint(new btHingeConstraint(*a, *b, a->getCenterOfMassTransform().inverse() * p,
                                     b->getCenterOfMassTransform().inverse() * p, axis, axis));
+    return;
+  }
+  if (o_.bend_mode == 2) {
+    // Frames in each shoe's own axes (hinge z = body y): the hinge angle is the bend, 0 straight.
+    const btQuaternion z_to_y(btVector3(1, 0, 0), -M_PI / 2);
+    btTransform fa(z_to_y, a->getCenterOfMassTransform().inverse() * p);
+    btTransform fb(z_to_y, b->getCenterOfMassTransform().inverse() * p);
+    auto* h = new btHingeConstraint(*a, *b, fa, fb);
+    add_joint(h);
+    pins_.push_back(h);
     return;
   }
   btTransform fa, fb;
@@ -526,6 +541,19 @@ void TrackStudy::add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p) {
   add_joint(j);
 }
 
+// Bending stiffness as a servo in the solver (bend_mode 2): each pin's motor drives its bend
+// back towards straight at the rate bend / t_c (t_c = 0.01 s, Table 3.11's damping-to-stiffness
+// ratio) with at most the elastic torque k |bend|. It never pushes harder than the spring would,
+// and the solver applies it implicitly, so it cannot pump energy into the chain as an explicit
+// torque did.
+void TrackStudy::bend_servo() {
+  const double tc = 0.01;
+  for (btHingeConstraint* h : pins_) {
+    const double bend = h->getHingeAngle();
+    h->enableAngularMotor(true, -bend / tc, o_.bend_nm_rad * std::fabs(bend) * o_.dt);
+  }
+}
+
 void TrackStudy::apply_forces(double v) {
   drive_->enableAngularMotor(true, -v / g_.radius_m[0], 1e3 * o_.dt);  // hinge sign: measured
   const btVector3 slide = arm_[0]->getCenterOfMassTransform().getBasis() * slide_;
@@ -533,6 +561,7 @@ void TrackStudy::apply_forces(double v) {
   arm_[0]->applyForce(-slide * o_.tensioner_n,
                       idler_->getCenterOfMassPosition() - arm_[0]->getCenterOfMassPosition());
   springs();
+  if (o_.bend_mode == 2 && o_.bend_nm_rad > 0) bend_servo();
 }
 
 void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc) const {
@@ -621,6 +650,7 @@ std::vector<NumOption> numeric_options(Options& o) {
           {"--tread", &o.tread_m, 0, 0.1},
           {"--bend", &o.bend_nm_rad, 0, big},
           {"--bend-damping", &o.bend_damping, 0, big},
+          {"--bend-mode", &o.bend_mode, 1, 2},
           {"--friction", &o.friction, 0, 10},
           {"--sprocket-mu", &o.sprocket_mu, 0, 10},
           {"--contact-k", &o.contact_k, 0, big},

@@ -3,7 +3,8 @@
 # is within 2 % of the geometry file's L_nom, the sprocket drives the hull at the commanded speed
 # (window mean within 0.07..0.14 m/s: a slipping drive or a broken chain falls outside), the run
 # reports the window as not completed (exit 1: 6 s is too short for it), two runs print the same
-# bytes, and bad options exit 2.
+# bytes, the bending stiffness does not drive the chain with the sprocket held, and bad options
+# exit 2.
 set -euo pipefail
 bin=${POLIBOT_BUILD_DIR:?}/bin/polibot-track-study
 geo=${POLIBOT_BUILD_DIR}/etc/polibot/polibot_geometry.yaml
@@ -28,6 +29,17 @@ va, vx = float(m.group(1)), float(m.group(2))
 assert 0.07 <= vx <= 0.14, f"window mean speed {vx} m/s, commanded 0.1"
 assert 0 < va < 50, f"VA rms {va}"
 print(f"loop {loop} m (L_nom {nom}), mean speed {vx} m/s, VA rms {va}")
+PY
+# The pins' bending stiffness (Table 3.11, as a torque-limited servo) must not drive the chain:
+# with the sprocket held still the unlocked rover stays put and quiet.
+c=$(run --speed 0 --bend 8.27 --unlocked --duration 4)
+python3 - "$c" <<'PY'
+import re, sys
+m = re.search(r"VA rms ([0-9.]+) .* vx mean (-?[0-9.]+)", sys.argv[1])
+assert m, "no VA / vx line"
+va, vx = float(m.group(1)), float(m.group(2))
+assert abs(vx) < 0.005 and va < 0.1, f"held sprocket: mean speed {vx} m/s, VA rms {va}"
+print(f"held sprocket with bending stiffness: mean speed {vx} m/s, VA rms {va}")
 PY
 set +e
 "$bin" >/dev/null 2>&1; [ $? -eq 2 ] || fail "no arguments: expected exit 2"
