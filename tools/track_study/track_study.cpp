@@ -48,18 +48,19 @@ struct Options {
   double depth = 0.065;           // m, = r3 (section 4.2.5.2)
   std::string terrain = "ditch";  // ditch | flat (the track's own excitation) | strips
   bool locked = true;             // false: the suspension works (arms on springs)
-  double duration = 32.0;         // s, the longest a run may take
+  double duration = 40.0;         // s, the longest a run may take (the strips need ~33 s)
   double tensioner_n = 300;       // N, idler slider force (sets the track tension)
   double track_kg = 3.0;          // kg per track (sim param belt_mass_kg)
   int shoes = 56;                 // section 3.2.3
   double tread_m = 0.02;          // tread bar height (section 3.2.1); 0: flat shoes
-  // Pin bending stiffness; Table 3.11: 144.32 N mm/deg = 8.27 N m/rad. Off by default: with it
-  // (a Bullet spring, and before that an explicit torque) the chain creeps round the wheels by
-  // itself (the hull at -0.03 m/s with the sprocket held still), which is numerical.
+  // Pin bending stiffness; Table 3.11: 144.32 N mm/deg = 8.27 N m/rad per 36.5 mm pin (EI / pitch:
+  // scale with 56 / shoes). 0 (off) by default, as the README's first runs. As an explicit torque
+  // or a Bullet 6-dof spring (bend_mode 1) the chain crept round the wheels by itself (the hull
+  // at -0.03 m/s with the sprocket held still), which is numerical; bend_mode 2 does not.
   double bend_nm_rad = 0.0;
   double bend_damping = 0.0;  // N m s/rad; Table 3.11: 1.44 N mm s/deg = 0.083
-  // How --bend acts: 1 a Bullet 6-dof spring (creeps, see above), 2 a torque-limited servo of
-  // each pin hinge towards straight (bend_servo).
+  // How --bend acts: 1 a Bullet 6-dof spring (creeps, see above), 2 (default) a torque-limited
+  // servo of each pin hinge towards straight (bend_servo).
   double bend_mode = 2;
   double friction = 0.9;     // shoe-ground, the thesis's mu_s (Bullet multiplies the bodies')
   double sprocket_mu = 5.0;  // sprocket-shoe: a stand-in for the teeth, high enough not to slip
@@ -68,7 +69,7 @@ struct Options {
   // ~100 N: tangent stiffness 2 K delta ~ 9e6 N/m, damping ~3e3 N s/m.
   double contact_k = 9e6, contact_c = 3e3;
   double wheel_k = 0, wheel_c = 0;  // wheel-shoe contact spring-damper (0: rigid)
-  // Suspension (unlocked runs): the simulator's parameters (sim/params/polibot_sim.yaml).
+  // Suspension: the simulator's parameters (sim/params/polibot_sim.yaml).
   double arm_kg[4] = {2.5, 1.2, 1.2, 1.5};    // FSA (+W2, W3), BFA (+W4), BRA (+W5), RSA (+W6)
   double preload_n[3] = {130.0, 0.0, 180.0};  // S1, S2, S3, the multibody's (section 4.2.4.2)
   double spring_damping = 800.0;              // N s/m, 0.8 N s/mm (section 4.2.4.2)
