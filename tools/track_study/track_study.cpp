@@ -96,7 +96,12 @@ struct Piece {
 };
 
 // The loop round circles in order W1 W2 W3 W4 W5 W6 (clockwise seen with x right, z up: the top
-// run goes forward): outer tangent spans and the arcs between them.
+// run goes forward): outer tangent spans and the arcs between them. The same geometry as the
+// simulator's belt (sim/src/vehicle.cpp compute_belt, private to that file), kept as a copy on
+// purpose: sharing compute_belt was tried (the simulator then validated bit for bit), but the
+// study's pin layout shifted below 0.1 mm (the printed loop and pitch did not change) and the
+// chaotic 56-body chain turned that into other figures (6 s on flat ground: VA 0.891 -> 1.064).
+// Every figure in README.md used this layout.
 std::vector<Piece> envelope(const std::vector<Circle>& e) {
   const int k = static_cast<int>(e.size());
   std::vector<Piece> span(k);
@@ -627,9 +632,7 @@ int TrackStudy::run() {
   std::printf("VA rms %.3f p2p %.2f  LA rms %.3f p2p %.2f  vx mean %.3f  (%d samples%s)\n",
               va.rms(), va.p2p(), la.rms(), la.p2p(), vx.mean(), va.n,
               done ? "" : "; WINDOW NOT COMPLETED: the rover did not get through");
-  std::printf(
-      "# thesis rms: ditch (Table 4.15) VA 0.799 / 0.559, LA 1.137 / 0.772 locked / unlocked; "
-      "strips unlocked (section 4.2.4.2) 0.049 at 0.1 m/s, 0.100 at 0.2 m/s\n");
+  std::printf("# the thesis's figures beside these: README.md (Table 4.15, section 4.2.4.2)\n");
   return done ? 0 : 1;
 }
 
