@@ -18,6 +18,12 @@
 // applies the springs and measures the hull. It is a study: a half vehicle, and every contact a
 // Bullet contact, not the simulator's terramechanics.
 //
+// Diagnostics of the chain's own excitation (README.md "Where the chain's excitation comes
+// from"): --teeth (the sprocket holds the pins in tooth seats instead of driving by friction),
+// --drive-gain / --sprocket-inertia (a speed loop through the drivetrain's inertia instead of an
+// imposed speed), --tow (the hull towed, the sprocket free), --idler-r (another idler radius),
+// --pin-erp / --pin-cfm (soft pin rows).
+//
 // Output: VA / LA rms and peak-to-peak of the hull (world frame, 10 ms velocity differences at
 // 100 Hz, as the simulator's IMU) over the validation's windows: ditch and flat from 95 % of the
 // speed until W6 is 0.9 m past the far edge; strips from W6 0.1 m onto them until W3 reaches the
@@ -30,6 +36,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -74,8 +81,28 @@ struct Options {
   double preload_n[3] = {130.0, 0.0, 180.0};  // S1, S2, S3, the multibody's (section 4.2.4.2)
   double spring_damping = 800.0;              // N s/m, 0.8 N s/mm (section 4.2.4.2)
   double travel_rad = 11.5 * M_PI / 180.0;    // arm travel stops (sim: max_arm_travel_deg)
-  bool trace = false;                         // a state line every 0.1 s
-  std::string csv;                            // 100 Hz window samples: t, vx, vz, ax, az, pitch
+  bool trace = false;                         // a state line every trace_every x 10 ms
+  int trace_every = 10;
+  // Diagnostic: tow the hull at the speed (a horizontal P force) with the sprocket free, so the
+  // chain is driven by the ground, not the sprocket (where does the chain's excitation come from?)
+  bool tow = false;
+  // Sprocket drive as a speed loop through the drivetrain's inertia instead of an imposed speed:
+  // torque drive_gain (omega_ref - omega) on a sprocket of inertia sprocket_inertia (the rotor's
+  // reflected inertia, rotor x tau^2). 0: the imposed speed (a hinge motor), as the thesis's runs.
+  double drive_gain = 0;        // N m s/rad
+  double sprocket_inertia = 0;  // kg m^2; 0: a 1 kg sphere (0.004 kg m^2)
+  // The sprocket drives the pins as teeth do (bushings in tooth seats): a pin entering the
+  // sprocket's wrap on its pitch circle is pinned to the sprocket (a point-to-point joint) until
+  // it leaves the wrap, instead of the friction drive (the sprocket's friction is then 0).
+  bool teeth = false;
+  // Compliant pins: the plain pin hinge's rows as soft constraints (Bullet's ERP and CFM). A
+  // spring k with damper c at the step h is ERP = h k / (c + h k) and, Bullet's CFM acting in
+  // units of the row's effective mass m_eff, CFM = m_eff / (h (c + h k)). Table 3.11's shear
+  // field (918 N/mm, 9.17 N s/mm; every field has c / k = 0.01 s) at 0.25 ms on two 54 g shoes
+  // (m_eff ~ 0.027 kg): ERP 0.024, CFM 0.011. 0 / 0: rigid pins (Bullet's defaults).
+  double pin_erp = 0, pin_cfm = 0;
+  double idler_r = 0;  // m, > 0 replaces the geometry file's idler radius r2 (DESIGN, 39.9 mm)
+  std::string csv;     // 100 Hz window samples: t, vx, vz, ax, az, pitch
 };
 
 enum : int { kGround = 1, kShoe = 2, kWheel = 4 };
@@ -187,6 +214,7 @@ class TrackStudy {
  public:
   explicit TrackStudy(const Options& o)
       : o_(o), g_(polibot::sim::load_vehicle_geometry(o.geometry)) {
+    if (o.idler_r > 0) g_.radius_m[1] = o.idler_r;
     world_.setGravity(btVector3(0, 0, -9.81));
     world_.getSolverInfo().m_numIterations = o.iterations;
     // Split impulse at every depth: penetration recovery must not add momentum to 54 g shoes.
@@ -218,6 +246,7 @@ class TrackStudy {
   void springs();
   void bend_servo();
   void lock_suspension();
+  double sprocket_angle(const btVector3& p, double* radius) const;
   void add_shoe(const btVector3& a, const btVector3& b);
   void add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p);
   void apply_forces(double v);
@@ -250,10 +279,23 @@ class TrackStudy {
   std::vector<btRigidBody*> shoe_;
   std::vector<btHingeConstraint*> pins_;  // shoe-shoe hinges with the bending servo
   double pitch_ = 0;
+  // Tooth drive (--teeth): pin j joins shoe_[j] and shoe_[j+1] at pin_local_[j] in shoe_[j]'s
+  // frame; seat_[j] is its joint to the sprocket while engaged (else null). The wrap in the hull
+  // frame: angle in_ (first pin on the sprocket at the start), sector wrap_ (signed by dir_).
+  std::vector<btVector3> pin_local_;
+  std::vector<btPoint2PointConstraint*> seat_;
+  double seat_r_ = 0, in_ = 0, wrap_ = 0, dir_ = 1;
+  void setup_teeth();
+  void teeth_step();
   double edge0_ = 3.0, edge1_ = 3.4;  // ditch edges, m
 };
 
 TrackStudy::~TrackStudy() {
+  for (auto* j : seat_) {
+    if (!j) continue;
+    world_.removeConstraint(j);
+    delete j;
+  }
   for (auto* j : joints_) {
     world_.removeConstraint(j);
     delete j;
@@ -373,7 +415,9 @@ void TrackStudy::build_vehicle() {
   arm_[2] = add_arm(2, com[2], 4, pt(g_.hinge_f), arm_[1]);
   arm_[3] = add_arm(3, com[3], 5, pt(g_.hinge_e), hull_);
   t.setOrigin(w(0));
-  sprocket_ = add(new btSphereShape(g_.radius_m[0]), 1.0, t, kWheel, kShoe, o_.sprocket_mu);
+  const btVector3 sprocket_in(o_.sprocket_inertia, o_.sprocket_inertia, o_.sprocket_inertia);
+  sprocket_ = add(new btSphereShape(g_.radius_m[0]), 1.0, t, kWheel, kShoe, o_.sprocket_mu,
+                  o_.sprocket_inertia > 0 ? &sprocket_in : nullptr);
   const btVector3 axis(0, 1, 0);
   drive_ =
       new btHingeConstraint(*hull_, *sprocket_, hull_->getCenterOfMassTransform().inverse() * w(0),
@@ -447,6 +491,71 @@ void TrackStudy::build_track() {
   for (int i = 0; i < o_.shoes; ++i) add_shoe(pin_[i], pin_[(i + 1) % o_.shoes]);
   for (int i = 0; i < o_.shoes; ++i)
     add_pin(shoe_[i], shoe_[(i + 1) % o_.shoes], pin_[(i + 1) % o_.shoes]);
+  if (o_.teeth) setup_teeth();
+}
+
+// A point's angle about the sprocket's centre in the hull's frame (x forward, z up), and its
+// distance from the centre.
+double TrackStudy::sprocket_angle(const btVector3& p, double* radius) const {
+  const btVector3 rel = hull_->getCenterOfMassTransform().getBasis().transpose() *
+                        (p - sprocket_->getCenterOfMassPosition());
+  *radius = std::hypot(rel.x(), rel.z());
+  return std::atan2(rel.z(), rel.x());
+}
+
+// The wrap from the pins that sit on the sprocket's pitch circle at the start (in loop order,
+// the order the chain runs in).
+void TrackStudy::setup_teeth() {
+  sprocket_->setFriction(0.0);
+  const int n = o_.shoes;
+  std::vector<int> on;
+  double r = 0;
+  for (int i = 0; i < n; ++i) {
+    pin_local_.push_back(shoe_[i]->getCenterOfMassTransform().inverse() * pin_[(i + 1) % n]);
+    seat_.push_back(nullptr);
+  }
+  double rmin = 1e9;  // the pins on the wrap sit on the pitch circle, those off it farther out
+  for (int i = 0; i < n; ++i) {
+    sprocket_angle(pin_[i], &r);
+    rmin = std::min(rmin, r);
+  }
+  for (int i = 0; i < n; ++i) {
+    sprocket_angle(pin_[(i + 1) % n], &r);
+    if (std::fabs(r - rmin) < 5e-4) on.push_back(i);
+  }
+  if (on.size() < 2) throw std::runtime_error("tooth drive: fewer than two pins on the sprocket");
+  // The run may wrap past index n-1: start at the pin whose predecessor is not on the sprocket.
+  int first = on.front(), last = on.back();
+  for (size_t k = 1; k < on.size(); ++k)
+    if (on[k] != on[k - 1] + 1) first = on[k], last = on[k - 1];
+  seat_r_ = rmin;
+  in_ = sprocket_angle(pin_[(first + 1) % n], &r);
+  const double out = sprocket_angle(pin_[(last + 1) % n], &r);
+  const double d = std::remainder(out - in_, 2 * M_PI);
+  dir_ = d < 0 ? -1 : 1;
+  wrap_ = std::fabs(d);
+  std::printf("# tooth drive: %zu pins on the sprocket, seat radius %.1f mm, wrap %.0f deg\n",
+              on.size(), seat_r_ * 1e3, wrap_ * 57.2958);
+}
+
+// Engage a pin that has reached the pitch circle inside the wrap; release it past the exit.
+void TrackStudy::teeth_step() {
+  const double step = 2 * std::asin(0.5 * pitch_ / seat_r_);  // one pitch, rad
+  for (size_t j = 0; j < seat_.size(); ++j) {
+    const btVector3 p = shoe_[j]->getCenterOfMassTransform() * pin_local_[j];
+    double r = 0;
+    const double s = dir_ * std::remainder(sprocket_angle(p, &r) - in_, 2 * M_PI);
+    if (seat_[j] && (s > wrap_ + 0.1 * step || std::fabs(r - seat_r_) > 0.01)) {
+      world_.removeConstraint(seat_[j]);
+      delete seat_[j];
+      seat_[j] = nullptr;
+    } else if (!seat_[j] && s > -0.1 * step && s < wrap_ - 0.5 * step &&
+               std::fabs(r - seat_r_) < 0.003) {
+      seat_[j] = new btPoint2PointConstraint(*shoe_[j], *sprocket_, pin_local_[j],
+                                             sprocket_->getCenterOfMassTransform().inverse() * p);
+      world_.addConstraint(seat_[j], true);
+    }
+  }
 }
 
 // Spring-dampers S1..S3 as the simulator's (vehicle.cpp springs): preload + k (L_max - L) - c L'
@@ -515,9 +624,17 @@ void TrackStudy::add_shoe(const btVector3& a, const btVector3& b) {
 // solver whose rest state is the straight chain (frames in each shoe's own axes).
 void TrackStudy::add_pin(btRigidBody* a, btRigidBody* b, const btVector3& p) {
   if (o_.bend_nm_rad <= 0) {  // the default: a plain pin (the results in README.md)
+    const btVector3 pa = a->getCenterOfMassTransform().inverse() * p;
+    const btVector3 pb = b->getCenterOfMassTransform().inverse() * p;
+    if (o_.pin_erp > 0 || o_.pin_cfm > 0) {  // a ball joint (planar bodies: a pin) with soft rows
+      auto* j = new btPoint2PointConstraint(*a, *b, pa, pb);  // the hinge ignores a row CFM
+      if (o_.pin_erp > 0) j->setParam(BT_CONSTRAINT_ERP, o_.pin_erp);
+      if (o_.pin_cfm > 0) j->setParam(BT_CONSTRAINT_CFM, o_.pin_cfm);
+      add_joint(j);
+      return;
+    }
     const btVector3 axis(0, 1, 0);
-    add_joint(new btHingeConstraint(*a, *b, a->getCenterOfMassTransform().inverse() * p,
-                                    b->getCenterOfMassTransform().inverse() * p, axis, axis));
+    add_joint(new btHingeConstraint(*a, *b, pa, pb, axis, axis));
     return;
   }
   if (o_.bend_mode == 2) {
@@ -561,13 +678,25 @@ void TrackStudy::bend_servo() {
 }
 
 void TrackStudy::apply_forces(double v) {
-  drive_->enableAngularMotor(true, -v / g_.radius_m[0], 1e3 * o_.dt);  // hinge sign: measured
+  if (o_.tow) {  // 2,000 N per m/s of speed error on the hull, the sprocket turning freely
+    drive_->enableAngularMotor(false, 0, 0);
+    hull_->applyCentralForce(btVector3(2000.0 * (v - hull_->getLinearVelocity().x()), 0, 0));
+  } else if (o_.drive_gain > 0) {  // torque about +y on the sprocket, the reaction on the hull
+    const double w = sprocket_->getAngularVelocity().y() - hull_->getAngularVelocity().y();
+    const double tau = o_.drive_gain * (v / g_.radius_m[0] - w);
+    drive_->enableAngularMotor(false, 0, 0);
+    sprocket_->applyTorque(btVector3(0, tau, 0));
+    hull_->applyTorque(btVector3(0, -tau, 0));
+  } else {
+    drive_->enableAngularMotor(true, -v / g_.radius_m[0], 1e3 * o_.dt);  // hinge sign: measured
+  }
   const btVector3 slide = arm_[0]->getCenterOfMassTransform().getBasis() * slide_;
   idler_->applyCentralForce(slide * o_.tensioner_n);
   arm_[0]->applyForce(-slide * o_.tensioner_n,
                       idler_->getCenterOfMassPosition() - arm_[0]->getCenterOfMassPosition());
   springs();
   if (o_.bend_mode == 2 && o_.bend_nm_rad > 0) bend_servo();
+  if (o_.teeth) teeth_step();
 }
 
 void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc) const {
@@ -579,9 +708,12 @@ void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc
     if (z > 0.35) vt += sh->getLinearVelocity().x(), ++nt;
   }
   std::printf(
-      "%.2f x %.4f z %.4f pitch %.2f vx %.3f az %.2f ax %.2f shoes vx bottom %.3f top %.3f\n", t,
-      hull_->getCenterOfMassPosition().x(), hull_->getCenterOfMassPosition().z(),
-      pitch_of(hull_) * 57.2958, vel.x(), acc.z(), acc.x(), nb ? vb / nb : NAN, nt ? vt / nt : NAN);
+      "%.2f x %.4f z %.4f pitch %.2f vx %.3f az %.2f ax %.2f shoes vx bottom %.3f top %.3f arms "
+      "mrad %.2f %.2f %.2f %.2f\n",
+      t, hull_->getCenterOfMassPosition().x(), hull_->getCenterOfMassPosition().z(),
+      pitch_of(hull_) * 57.2958, vel.x(), acc.z(), acc.x(), nb ? vb / nb : NAN, nt ? vt / nt : NAN,
+      hinge_[0]->getHingeAngle() * 1e3, hinge_[1]->getHingeAngle() * 1e3,
+      hinge_[2]->getHingeAngle() * 1e3, hinge_[3]->getHingeAngle() * 1e3);
 }
 
 int TrackStudy::run() {
@@ -626,7 +758,7 @@ int TrackStudy::run() {
         std::fprintf(csv, "%.3f %.5f %.5f %.4f %.4f %.4f\n", t + o_.dt, vel.x(), vel.z(), acc.x(),
                      acc.z(), pitch_of(hull_));
     }
-    if (o_.trace && (k + 1) % (every * 10) == 0) trace_line(t + o_.dt, vel, acc);
+    if (o_.trace && (k + 1) % (every * o_.trace_every) == 0) trace_line(t + o_.dt, vel, acc);
   }
   if (csv) std::fclose(csv);
   std::printf("VA rms %.3f p2p %.2f  LA rms %.3f p2p %.2f  vx mean %.3f  (%d samples%s)\n",
@@ -660,7 +792,12 @@ std::vector<NumOption> numeric_options(Options& o) {
           {"--contact-k", &o.contact_k, 0, big},
           {"--contact-c", &o.contact_c, 0, big},
           {"--wheel-k", &o.wheel_k, 0, big},
-          {"--wheel-c", &o.wheel_c, 0, big}};
+          {"--wheel-c", &o.wheel_c, 0, big},
+          {"--idler-r", &o.idler_r, 0, 0.2},
+          {"--pin-erp", &o.pin_erp, 0, 1},
+          {"--pin-cfm", &o.pin_cfm, 0, 1e3},
+          {"--drive-gain", &o.drive_gain, 0, 1e6},
+          {"--sprocket-inertia", &o.sprocket_inertia, 0, 100}};
 }
 
 // One "--flag value" pair; false on an unknown flag or a value that is not a number in range.
@@ -677,6 +814,8 @@ bool parse_value(const std::string& a, const char* v, Options& o) {
     o.terrain = v;
   else if (a == "--csv")
     o.csv = v;
+  else if (a == "--trace-every")
+    o.trace_every = std::max(1, std::atoi(v));
   else if (a == "--iterations")
     o.iterations = std::atoi(v);
   else if (a == "--shoes")
@@ -689,7 +828,9 @@ bool parse_value(const std::string& a, const char* v, Options& o) {
 bool parse(int argc, char** argv, Options& o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--flat" || a == "--trace" || a == "--unlocked") {
+    if (a == "--flat" || a == "--trace" || a == "--unlocked" || a == "--tow" || a == "--teeth") {
+      if (a == "--tow") o.tow = true;
+      if (a == "--teeth") o.teeth = true;
       if (a == "--flat") o.terrain = "flat";
       if (a == "--trace") o.trace = true;
       if (a == "--unlocked") o.locked = false;
@@ -714,7 +855,9 @@ int main(int argc, char** argv) {
                  "[--csv F] [--dt S] [--iterations N] [--speed M_S] [--ditch-length M] "
                  "[--duration S] [--tension N] [--track-kg KG] [--shoes N] [--tread M] "
                  "[--bend NM_RAD] [--bend-damping NMS_RAD] [--friction MU] [--sprocket-mu MU] "
-                 "[--contact-k N_M] [--contact-c NS_M] [--wheel-k N_M] [--wheel-c NS_M]\n");
+                 "[--contact-k N_M] [--contact-c NS_M] [--wheel-k N_M] [--wheel-c NS_M] "
+                 "[--teeth] [--tow] [--drive-gain NMS_RAD] [--sprocket-inertia KGM2] "
+                 "[--idler-r M] [--pin-erp ERP] [--pin-cfm CFM] [--trace-every N]\n");
     return 2;
   }
   try {

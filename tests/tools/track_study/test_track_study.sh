@@ -3,8 +3,9 @@
 # is within 2 % of the geometry file's L_nom, the sprocket drives the hull at the commanded speed
 # (window mean within 0.07..0.14 m/s: a slipping drive or a broken chain falls outside), the run
 # reports the window as not completed (exit 1: 6 s is too short for it), two runs print the same
-# bytes, the bending stiffness does not drive the chain with the sprocket held, and bad options
-# exit 2.
+# bytes, the bending stiffness does not drive the chain with the sprocket held, the tooth drive
+# engages at least three pins and drives the hull at the speed as the friction drive does, a towed
+# hull keeps the speed with the sprocket free, and bad options exit 2.
 set -euo pipefail
 bin=${POLIBOT_BUILD_DIR:?}/bin/polibot-track-study
 geo=${POLIBOT_BUILD_DIR}/etc/polibot/polibot_geometry.yaml
@@ -41,7 +42,22 @@ va, vx = float(m.group(1)), float(m.group(2))
 assert abs(vx) < 0.005 and va < 0.1, f"held sprocket: mean speed {vx} m/s, VA rms {va}"
 print(f"held sprocket with bending stiffness: mean speed {vx} m/s, VA rms {va}")
 PY
+# The diagnostic drives: pins in tooth seats (--teeth), and the hull towed (--tow).
+t=$(run --teeth --duration 5)
+w=$(run --tow --duration 5)
+python3 - "$t" "$w" <<'PY'
+import re, sys
+teeth, tow = sys.argv[1], sys.argv[2]
+m = re.search(r"tooth drive: ([0-9]+) pins on the sprocket", teeth)
+assert m and int(m.group(1)) >= 3, "the tooth drive does not report three or more seated pins"
+for name, out in (("teeth", teeth), ("tow", tow)):
+    m = re.search(r"vx mean (-?[0-9.]+)", out)
+    assert m, f"{name}: no vx line"
+    assert 0.07 <= float(m.group(1)) <= 0.14, f"{name}: window mean speed {m.group(1)} m/s"
+    print(f"{name}: mean speed {m.group(1)} m/s")
+PY
 set +e
+"$bin" --geometry "$geo" --idler-r 0.5 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--idler-r 0.5: expected exit 2"
 "$bin" >/dev/null 2>&1; [ $? -eq 2 ] || fail "no arguments: expected exit 2"
 "$bin" --geometry "$geo" --shoes 3 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--shoes 3: expected exit 2"
 "$bin" --geometry "$geo" --dt nan >/dev/null 2>&1; [ $? -eq 2 ] || fail "--dt nan: expected exit 2"
