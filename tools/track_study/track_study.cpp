@@ -210,6 +210,33 @@ struct Stats {
   double mean() const { return n ? sum / n : NAN; }
 };
 
+// The ditch's RMS split into the crossing's phases by where the first and last road wheels are
+// (as polibot-sim validate's `phases`, from the wheels' actual x here): approach (W3 before the
+// ditch), front (W3 over it), straddle (W3 past it, W6 not yet on it), rear (W6 over it), out.
+struct Phases {
+  double va[5] = {}, la[5] = {};
+  static int of(double x_w3, double x_w6, double e0, double e1) {
+    if (x_w3 < e0) return 0;
+    if (x_w3 < e1) return 1;
+    if (x_w6 < e0) return 2;
+    return x_w6 < e1 ? 3 : 4;
+  }
+  void add(int p, double az, double ax) {
+    va[p] += az * az;
+    la[p] += ax * ax;
+  }
+  void print() const {
+    double sv = 0, sl = 0;
+    for (int i = 0; i < 5; ++i) sv += va[i], sl += la[i];
+    if (sv <= 0 || sl <= 0) return;
+    std::printf("phases (approach front straddle rear out) VA shares");
+    for (double v : va) std::printf(" %.2f", v / sv);
+    std::printf("  LA shares");
+    for (double v : la) std::printf(" %.2f", v / sl);
+    std::printf("\n");
+  }
+};
+
 class TrackStudy {
  public:
   explicit TrackStudy(const Options& o)
@@ -736,6 +763,7 @@ int TrackStudy::run() {
   FILE* csv = o_.csv.empty() ? nullptr : std::fopen(o_.csv.c_str(), "w");
   btVector3 v_prev = hull_->getLinearVelocity();
   Stats va, la, vx;
+  Phases phases;
   bool at_speed = false, done = false;
   for (int k = 0; k < n_steps && !done; ++k) {
     const double t = k * o_.dt;
@@ -747,12 +775,14 @@ int TrackStudy::run() {
     const btVector3 acc = (vel - v_prev) / 0.01;
     v_prev = vel;
     const double x_w6 = (hull_->getCenterOfMassTransform() * w6_local).x();
-    const double x_lead = strips ? (hull_->getCenterOfMassTransform() * w3_local).x() : x_w6;
+    const double x_w3 = (hull_->getCenterOfMassTransform() * w3_local).x();
+    const double x_lead = strips ? x_w3 : x_w6;
     at_speed = at_speed || (t > settle && vel.x() >= 0.95 * o_.speed);
     done = at_speed && x_lead >= x_end;
     if (at_speed && !done && x_w6 >= x_start) {
       va.add(acc.z());
       la.add(acc.x());
+      phases.add(Phases::of(x_w3, x_w6, edge0_, edge1_), acc.z(), acc.x());
       vx.add(vel.x());
       if (csv)
         std::fprintf(csv, "%.3f %.5f %.5f %.4f %.4f %.4f\n", t + o_.dt, vel.x(), vel.z(), acc.x(),
@@ -764,6 +794,7 @@ int TrackStudy::run() {
   std::printf("VA rms %.3f p2p %.2f  LA rms %.3f p2p %.2f  vx mean %.3f  (%d samples%s)\n",
               va.rms(), va.p2p(), la.rms(), la.p2p(), vx.mean(), va.n,
               done ? "" : "; WINDOW NOT COMPLETED: the rover did not get through");
+  if (o_.terrain == "ditch") phases.print();
   std::printf("# the thesis's figures beside these: README.md (Table 4.15, section 4.2.4.2)\n");
   return done ? 0 : 1;
 }

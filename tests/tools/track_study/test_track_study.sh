@@ -5,7 +5,8 @@
 # reports the window as not completed (exit 1: 6 s is too short for it), two runs print the same
 # bytes, the bending stiffness does not drive the chain with the sprocket held, the tooth drive
 # engages at least three pins and drives the hull at the speed as the friction drive does, a towed
-# hull keeps the speed with the sprocket free, and bad options exit 2.
+# hull keeps the speed with the sprocket free, a ditch run short of the ditch puts its whole
+# mean square in the approach phase, and bad options exit 2.
 set -euo pipefail
 bin=${POLIBOT_BUILD_DIR:?}/bin/polibot-track-study
 geo=${POLIBOT_BUILD_DIR}/etc/polibot/polibot_geometry.yaml
@@ -55,6 +56,21 @@ for name, out in (("teeth", teeth), ("tow", tow)):
     assert m, f"{name}: no vx line"
     assert 0.07 <= float(m.group(1)) <= 0.14, f"{name}: window mean speed {m.group(1)} m/s"
     print(f"{name}: mean speed {m.group(1)} m/s")
+PY
+# The ditch's phase split: in 6 s W3 is still 0.4 m short of the ditch, so the whole mean
+# square is the approach's.
+set +e
+d=$("$bin" --geometry "$geo" --duration 6)
+set -e
+python3 - "$d" <<'PY'
+import re, sys
+m = re.search(r"VA shares ([0-9. ]+)  LA shares ([0-9. ]+)", sys.argv[1])
+assert m, "no phases line on the ditch"
+for name, grp in (("VA", m.group(1)), ("LA", m.group(2))):
+    sh = [float(x) for x in grp.split()]
+    assert len(sh) == 5 and abs(sum(sh) - 1) < 0.03, f"{name} shares {sh}"
+    assert sh[0] == 1.0, f"{name}: W3 before the ditch, yet shares {sh}"
+print("ditch phases before W3 reaches it: all approach")
 PY
 set +e
 "$bin" --geometry "$geo" --idler-r 0.5 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--idler-r 0.5: expected exit 2"
