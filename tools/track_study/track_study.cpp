@@ -101,6 +101,7 @@ struct Options {
   // field (918 N/mm, 9.17 N s/mm; every field has c / k = 0.01 s) at 0.25 ms on two 54 g shoes
   // (m_eff ~ 0.027 kg): ERP 0.024, CFM 0.011. 0 / 0: rigid pins (Bullet's defaults).
   double pin_erp = 0, pin_cfm = 0;
+  double idler_travel = 0.03;  // m, the idler slider's travel each way (0: the idler fixed)
   double idler_r = 0;  // m, > 0 replaces the geometry file's idler radius r2 (DESIGN, 39.9 mm)
   std::string csv;     // 100 Hz window samples: t, vx, vz, ax, az, pitch
 };
@@ -306,6 +307,7 @@ class TrackStudy {
   std::vector<btRigidBody*> shoe_;
   std::vector<btHingeConstraint*> pins_;  // shoe-shoe hinges with the bending servo
   double pitch_ = 0;
+  btVector3 a_local_;  // point A in the hull's CoM frame
   // Tooth drive (--teeth): pin j joins shoe_[j] and shoe_[j+1] at pin_local_[j] in shoe_[j]'s
   // frame; seat_[j] is its joint to the sprocket while engaged (else null). The wrap in the hull
   // frame: angle in_ (first pin on the sprocket at the start), sector wrap_ (signed by dir_).
@@ -437,6 +439,7 @@ void TrackStudy::build_vehicle() {
   t.setOrigin(hull_com);
   const btVector3 inertia(1.0, iyy, 1.0);
   hull_ = add(new btSphereShape(0.01), m_hull, t, 0, 0, 0.0, &inertia);  // collides with nothing
+  a_local_ = hull_->getCenterOfMassTransform().inverse() * hull0_.getOrigin();
   arm_[0] = add_arm(0, com[0], 2, pt(g_.hinge_d), hull_);
   arm_[1] = add_arm(1, com[1], 3, pt(g_.hinge_f), hull_);
   arm_[2] = add_arm(2, com[2], 4, pt(g_.hinge_f), arm_[1]);
@@ -507,8 +510,8 @@ void TrackStudy::build_idler() {
   btRigidBody* fsa = arm_[0];
   auto* sl = new btSliderConstraint(*fsa, *idler_, fsa->getCenterOfMassTransform().inverse() * fw,
                                     idler_->getCenterOfMassTransform().inverse() * fw, true);
-  sl->setLowerLinLimit(-0.03);
-  sl->setUpperLinLimit(0.03);
+  sl->setLowerLinLimit(-o_.idler_travel);
+  sl->setUpperLinLimit(o_.idler_travel);
   sl->setLowerAngLimit(0);
   sl->setUpperAngLimit(0);
   add_joint(sl);
@@ -727,6 +730,7 @@ void TrackStudy::apply_forces(double v) {
 }
 
 void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc) const {
+  const btVector3 a = hull_->getCenterOfMassTransform() * a_local_;  // point A (hull frame origin)
   double vb = 0, vt = 0;
   int nb = 0, nt = 0;
   for (auto* sh : shoe_) {
@@ -736,11 +740,11 @@ void TrackStudy::trace_line(double t, const btVector3& vel, const btVector3& acc
   }
   std::printf(
       "%.2f x %.4f z %.4f pitch %.2f vx %.3f az %.2f ax %.2f shoes vx bottom %.3f top %.3f arms "
-      "mrad %.2f %.2f %.2f %.2f\n",
+      "mrad %.2f %.2f %.2f %.2f A %.4f %.4f\n",
       t, hull_->getCenterOfMassPosition().x(), hull_->getCenterOfMassPosition().z(),
       pitch_of(hull_) * 57.2958, vel.x(), acc.z(), acc.x(), nb ? vb / nb : NAN, nt ? vt / nt : NAN,
       hinge_[0]->getHingeAngle() * 1e3, hinge_[1]->getHingeAngle() * 1e3,
-      hinge_[2]->getHingeAngle() * 1e3, hinge_[3]->getHingeAngle() * 1e3);
+      hinge_[2]->getHingeAngle() * 1e3, hinge_[3]->getHingeAngle() * 1e3, a.x(), a.z());
 }
 
 int TrackStudy::run() {
@@ -825,6 +829,7 @@ std::vector<NumOption> numeric_options(Options& o) {
           {"--wheel-k", &o.wheel_k, 0, big},
           {"--wheel-c", &o.wheel_c, 0, big},
           {"--idler-r", &o.idler_r, 0, 0.2},
+          {"--idler-travel", &o.idler_travel, 0, 0.1},
           {"--pin-erp", &o.pin_erp, 0, 1},
           {"--pin-cfm", &o.pin_cfm, 0, 1e3},
           {"--drive-gain", &o.drive_gain, 0, 1e6},
@@ -880,15 +885,16 @@ bool parse(int argc, char** argv, Options& o) {
 int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, o)) {
-    std::fprintf(stderr,
-                 "usage: polibot-track-study --geometry polibot_geometry.yaml [--flat | --terrain "
-                 "ditch|flat|strips] [--unlocked] [--trace] "
-                 "[--csv F] [--dt S] [--iterations N] [--speed M_S] [--ditch-length M] "
-                 "[--duration S] [--tension N] [--track-kg KG] [--shoes N] [--tread M] "
-                 "[--bend NM_RAD] [--bend-damping NMS_RAD] [--friction MU] [--sprocket-mu MU] "
-                 "[--contact-k N_M] [--contact-c NS_M] [--wheel-k N_M] [--wheel-c NS_M] "
-                 "[--teeth] [--tow] [--drive-gain NMS_RAD] [--sprocket-inertia KGM2] "
-                 "[--idler-r M] [--pin-erp ERP] [--pin-cfm CFM] [--trace-every N]\n");
+    std::fprintf(
+        stderr,
+        "usage: polibot-track-study --geometry polibot_geometry.yaml [--flat | --terrain "
+        "ditch|flat|strips] [--unlocked] [--trace] "
+        "[--csv F] [--dt S] [--iterations N] [--speed M_S] [--ditch-length M] "
+        "[--duration S] [--tension N] [--track-kg KG] [--shoes N] [--tread M] "
+        "[--bend NM_RAD] [--bend-damping NMS_RAD] [--friction MU] [--sprocket-mu MU] "
+        "[--contact-k N_M] [--contact-c NS_M] [--wheel-k N_M] [--wheel-c NS_M] "
+        "[--teeth] [--tow] [--drive-gain NMS_RAD] [--sprocket-inertia KGM2] "
+        "[--idler-r M] [--idler-travel M] [--pin-erp ERP] [--pin-cfm CFM] [--trace-every N]\n");
     return 2;
   }
   try {
