@@ -212,8 +212,9 @@ struct Stats {
 };
 
 // The ditch's RMS split into the crossing's phases by where the first and last road wheels are
-// (as polibot-sim validate's `phases`, from the wheels' actual x here): approach (W3 before the
-// ditch), front (W3 over it), straddle (W3 past it, W6 not yet on it), rear (W6 over it), out.
+// (as polibot-sim validate's `phases`: W3 and W6 at their calibration offsets in the hull frame,
+// so the arms' travel does not move the boundaries): approach (W3 before the ditch), front (W3
+// over it), straddle (W3 past it, W6 not yet on it), rear (W6 over it), out (W6 past it).
 struct Phases {
   double va[5] = {}, la[5] = {};
   static int of(double x_w3, double x_w6, double e0, double e1) {
