@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 #include "polibot/sim/simulation.hpp"
 
@@ -159,6 +160,8 @@ struct Windowed {
   std::vector<double> t, x, sig[kSigCount];  // x: of A, m
   Stat st[kSigCount];
   double top_out[3] = {NAN, NAN, NAN};  // share of the window's samples with S1..S3 topped out
+  bool completed = false;               // the run got past x1 (or the window is open-ended)
+  double x_reached = -1e300;            // farthest x of A after reaching the speed, m
 };
 
 // Frame of the translational accelerations (BA / VA, LA). The thesis does not say which frame its
@@ -178,8 +181,11 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
   Windowed w;
   double top[3] = {};
   bool started = false;
+  w.completed = x1 > 1e8;  // open-ended (ISO F, flat): the window is the run
   for (size_t i = 1; i < tr.t.size(); ++i) {
     if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
+    if (started) w.x_reached = std::max(w.x_reached, tr.x[i]);
+    if (started && tr.x[i] > x1) w.completed = true;
     if (!started || tr.x[i] < x0 || tr.x[i] > x1) continue;
     const double dt = tr.t[i] - tr.t[i - 1];
     double ax = (tr.vx[i] - tr.vx[i - 1]) / dt, az = (tr.vz[i] - tr.vz[i - 1]) / dt;
@@ -465,6 +471,8 @@ void Runner::dynamic_case(const Case& c) {
     double x0, x1;
     case_window(c, tr[l], kEndMargin, &x0, &x1);
     w[l] = window(tr[l], c.v, x0, x1);
+    if (!w[l].completed)
+      rep.incomplete_windows.push_back({n, l == 0 ? "unlocked" : "locked", w[l].x_reached, x1});
   }
   rep.top_out.push_back({n, {w[0].top_out[0], w[0].top_out[1], w[0].top_out[2]}});
   std::vector<std::string> titles;
@@ -485,11 +493,11 @@ void Runner::dynamic_case(const Case& c) {
       }
     }
     const std::string base = m.name;
-    rep.rows.push_back(
-        {n, base + "_rms", w[0].st[m.sig].rms, w[1].st[m.sig].rms, th[0][0], th[0][1]});
+    rep.rows.push_back({n, base + "_rms", w[0].st[m.sig].rms, w[1].st[m.sig].rms, th[0][0],
+                        th[0][1], w[0].completed, w[1].completed});
     if (!is_strips(c))
-      rep.rows.push_back(
-          {n, base + "_p2p", w[0].st[m.sig].p2p, w[1].st[m.sig].p2p, th[1][0], th[1][1]});
+      rep.rows.push_back({n, base + "_p2p", w[0].st[m.sig].p2p, w[1].st[m.sig].p2p, th[1][0],
+                          th[1][1], w[0].completed, w[1].completed});
     titles.push_back(base);
     sigs.push_back(m.sig);
     th_rms.push_back({th[0][0], th[0][1]});
@@ -716,9 +724,10 @@ ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
   ValidationGoals g;
   for (const ValidationRow& r : rows) {
     if (is_goal_figure(r))
-      for (const auto& [v, t] : {std::pair{r.unlocked, r.th_unlocked}, {r.locked, r.th_locked}}) {
+      for (const auto& [v, t, done] : {std::tuple{r.unlocked, r.th_unlocked, r.complete_unlocked},
+                                       {r.locked, r.th_locked, r.complete_locked}}) {
         ++g.rms_figures;
-        g.rms_within += within_35(v, t) ? 1 : 0;
+        g.rms_within += done && within_35(v, t) ? 1 : 0;  // a stalled run measures nothing
       }
     if (r.scenario == "static" && std::isfinite(r.th_unlocked) && r.th_unlocked != 0.0) {
       const double dev = std::abs(r.unlocked / r.th_unlocked - 1.0) * 100.0;
@@ -728,7 +737,8 @@ ValidationGoals validation_goals(const std::vector<ValidationRow>& rows) {
     }
     for (const auto& [sc, m] : kGoalRatios)
       if (r.scenario == sc && r.metric == m)
-        g.ratios.push_back({sc, m, r.unlocked / r.locked, r.th_unlocked / r.th_locked});
+        g.ratios.push_back({sc, m, r.unlocked / r.locked, r.th_unlocked / r.th_locked,
+                            r.complete_unlocked && r.complete_locked});
   }
   return g;
 }
@@ -765,6 +775,7 @@ FigureVerdict figure_verdict(const ValidationRow& r, bool locked,
     }
   }
   f.verdict = within_35(f.ours, f.thesis) ? "within" : reached ? "window" : "model";
+  if (!(locked ? r.complete_locked : r.complete_unlocked)) f.verdict = "incomplete";
   if (f.nearest.empty()) f.nearest = "as used";
   return f;
 }
@@ -778,7 +789,10 @@ ValidationVerdicts validation_verdicts(const ValidationReport& rep) {
     for (bool locked : {false, true}) {
       out.figures.push_back(figure_verdict(r, locked, rep.sensitivity));
       const std::string& v = out.figures.back().verdict;
-      ++(v == "within" ? out.within : v == "window" ? out.window : out.model);
+      ++(v == "within"   ? out.within
+         : v == "window" ? out.window
+         : v == "model"  ? out.model
+                         : out.incomplete);
     }
   }
   for (const SensitivityRow& s : rep.sensitivity) {
@@ -898,9 +912,11 @@ std::string validation_json(const ValidationReport& rep) {
        << g.ratios[i].metric << "\", \"ours\": " << num(g.ratios[i].ours)
        << ", \"thesis\": " << num(g.ratios[i].thesis)
        << ", \"lowest\": " << num(vv.ratios[i].lowest)
-       << ", \"highest\": " << num(vv.ratios[i].highest) << "}";
+       << ", \"highest\": " << num(vv.ratios[i].highest)
+       << ", \"complete\": " << (g.ratios[i].complete ? "true" : "false") << "}";
   js << "],\n    \"figure_verdicts\": {\"within\": " << vv.within << ", \"window\": " << vv.window
-     << ", \"model\": " << vv.model << "},\n    \"figures\": [";
+     << ", \"model\": " << vv.model << ", \"incomplete\": " << vv.incomplete
+     << "},\n    \"figures\": [";
   for (size_t i = 0; i < vv.figures.size(); ++i) {
     const FigureVerdict& f = vv.figures[i];
     js << (i ? ",\n" : "\n") << "      {\"scenario\": \"" << f.scenario << "\", \"metric\": \""
@@ -914,7 +930,14 @@ std::string validation_json(const ValidationReport& rep) {
     js << (i ? ", " : "") << "{\"parameter\": \"" << vv.choices[i].parameter
        << "\", \"value\": " << num(vv.choices[i].value) << ", \"within\": " << vv.choices[i].within
        << "}";
-  js << "]}\n}\n";
+  js << "]},\n  \"incomplete_windows\": [";
+  for (size_t i = 0; i < rep.incomplete_windows.size(); ++i) {
+    const IncompleteWindow& iw = rep.incomplete_windows[i];
+    js << (i ? ", " : "") << "{\"scenario\": \"" << iw.scenario << "\", \"mode\": \"" << iw.mode
+       << "\", \"x_reached_m\": " << num(iw.x_reached_m) << ", \"x_end_m\": " << num(iw.x_end_m)
+       << "}";
+  }
+  js << "]\n}\n";
   return js.str();
 }
 
@@ -924,8 +947,9 @@ namespace {
 void print_verdicts(const ValidationVerdicts& vv) {
   std::printf(
       "# each RMS figure over the undocumented choices (one at a time): within / window (within "
-      "+-35 %% at some choice) / model (at none): %d / %d / %d\n",
-      vv.within, vv.window, vv.model);
+      "+-35 %% at some choice) / model (at none) / incomplete (the run did not get through): %d / "
+      "%d / %d / %d\n",
+      vv.within, vv.window, vv.model, vv.incomplete);
   for (const FigureVerdict& f : vv.figures)
     std::printf("%-11s %-14s %-8s %9.4g (thesis %9.4g) range %9.4g .. %-9.4g %-6s nearest %s\n",
                 f.scenario.c_str(), f.metric.c_str(), f.mode.c_str(), f.ours, f.thesis, f.lowest,
@@ -992,8 +1016,15 @@ void print_validation_table(const ValidationReport& rep) {
       g.rms_within, g.rms_figures, g.static_max_deviation_pct);
   for (const SuspensionRatio& r : g.ratios)
     std::printf(" %s %s %.2f (%.2f)%s", r.scenario.c_str(), r.metric.c_str(), r.ours, r.thesis,
-                r.ours < 1.0 ? "" : " NOT LOWERED");
+                !r.complete    ? " WINDOW NOT COMPLETED"
+                : r.ours < 1.0 ? ""
+                               : " NOT LOWERED");
   std::printf("\n");
+  for (const IncompleteWindow& iw : rep.incomplete_windows)
+    std::printf(
+        "# WINDOW NOT COMPLETED: %s %s reached x_A %.3f m of the window's %.3f m (stalled, or the "
+        "run ended first): its figures are over a stuck rover and count as not within\n",
+        iw.scenario.c_str(), iw.mode.c_str(), iw.x_reached_m, iw.x_end_m);
   print_verdicts(validation_verdicts(rep));
   std::printf("physics step, ms:");
   for (const auto& [name, dt] : rep.physics_dt_s) std::printf(" %s %g", name.c_str(), dt * 1e3);

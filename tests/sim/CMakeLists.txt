@@ -18,6 +18,9 @@ polibot_add_script_test(test_sim_signal_stop
 polibot_add_script_test(test_sim_cli_site_params
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/site_params.sh
   TIMEOUT 60)
+polibot_add_script_test(test_sim_validate_incomplete
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validate_incomplete.sh
+  TIMEOUT 300)
 polibot_add_gtest(test_sim_validation_verdicts test_validation_verdicts.cpp
   LIBS polibot_sim TIMEOUT 30)
 polibot_add_gtest(test_sim_validation_phases test_validation_phases.cpp

@@ -72,5 +72,31 @@ TEST(ValidationVerdicts, NotAGoalFigureIsIgnored) {
   EXPECT_EQ(validation_verdicts(rep).figures.size(), 2u);
 }
 
+// A run that did not get through its window (stalled) measures nothing: its figure is never
+// within, its verdict is "incomplete", and a ratio over it is marked incomplete.
+TEST(ValidationVerdicts, StalledRunIsIncompleteNotWithin) {
+  ValidationReport rep = report_with(1.1, 0.9, 1.0, 1.0);  // both within +-35 % of 1.0
+  rep.rows[0].complete_locked = false;
+  const ValidationVerdicts v = validation_verdicts(rep);
+  EXPECT_EQ(figure(v, "unlocked").verdict, "within");
+  EXPECT_EQ(figure(v, "locked").verdict, "incomplete");
+  EXPECT_EQ(v.within, 1);
+  EXPECT_EQ(v.incomplete, 1);
+  const ValidationGoals g = validation_goals(rep.rows);
+  EXPECT_EQ(g.rms_figures, 2);
+  EXPECT_EQ(g.rms_within, 1);
+  ASSERT_EQ(g.ratios.size(), 1u);
+  EXPECT_FALSE(g.ratios[0].complete);
+}
+
+TEST(ValidationVerdicts, CompletedRunsCountAsBefore) {
+  const ValidationReport rep = report_with(1.1, 0.9, 1.0, 1.0);
+  const ValidationGoals g = validation_goals(rep.rows);
+  EXPECT_EQ(g.rms_within, 2);
+  ASSERT_EQ(g.ratios.size(), 1u);
+  EXPECT_TRUE(g.ratios[0].complete);
+  EXPECT_EQ(validation_verdicts(rep).incomplete, 0);
+}
+
 }  // namespace
 }  // namespace polibot::sim

@@ -34,6 +34,10 @@ struct ValidationOptions {
 struct ValidationRow {
   std::string scenario, metric;
   double unlocked, locked, th_unlocked, th_locked;
+  // False when that run did not get through its window (it stalled, or the scenario ended
+  // first): its figure is then over a stuck rover, counts as not within and has the verdict
+  // "incomplete".
+  bool complete_unlocked = true, complete_locked = true;
 };
 
 // How one metric moves with an undocumented choice (window end margin / lead, output rate, ditch
@@ -50,7 +54,8 @@ struct SensitivityRow {
 // suspension lowers the RMS where it is < 1), and the largest deviation from Table 4.7.
 struct SuspensionRatio {
   std::string scenario, metric;
-  double ours, thesis;  // unlocked / locked
+  double ours, thesis;   // unlocked / locked
+  bool complete = true;  // both runs got through their windows (else the ratio measures nothing)
 };
 struct ValidationGoals {
   int rms_within = 0, rms_figures = 0;  // within +-35 % of the thesis, of the figures compared
@@ -88,8 +93,8 @@ struct ChoiceCount {
 struct ValidationVerdicts {
   std::vector<FigureVerdict> figures;
   std::vector<RatioRange> ratios;
-  std::vector<ChoiceCount> choices;       // in the order the sweeps first give them
-  int within = 0, window = 0, model = 0;  // counts of the verdicts
+  std::vector<ChoiceCount> choices;                       // in the order the sweeps first give them
+  int within = 0, window = 0, model = 0, incomplete = 0;  // counts of the verdicts
 };
 ValidationVerdicts validation_verdicts(const ValidationReport& report);
 
@@ -122,8 +127,16 @@ struct SpringTopOut {
   double share[3];  // S1 (bogie), S2 (rear), S3 (front), 0..1, unlocked run
 };
 
+// A run that did not reach the end of its window (x of A): the rover stalled on the obstacle or
+// the scenario's duration ran out first.
+struct IncompleteWindow {
+  std::string scenario, mode;  // mode: unlocked / locked
+  double x_reached_m, x_end_m;
+};
+
 struct ValidationReport {
   bool reduced = false;
+  std::vector<IncompleteWindow> incomplete_windows;
   double realtime_factor = 0.0;  // lockstep, wall clock, over all runs
   double cpu_realtime_factor = 0.0;
   std::vector<ValidationRow> rows;
