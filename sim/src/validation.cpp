@@ -160,8 +160,10 @@ struct Windowed {
   std::vector<double> t, x, sig[kSigCount];  // x: of A, m
   Stat st[kSigCount];
   double top_out[3] = {NAN, NAN, NAN};  // share of the window's samples with S1..S3 topped out
-  bool completed = false;               // the run got past x1 (or the window is open-ended)
-  double x_reached = -1e300;            // farthest x of A after reaching the speed, m
+  // The run got past x1; an open-ended window (ISO F) is complete unless the rover averaged
+  // under half the commanded speed over it (stalled).
+  bool completed = false;
+  double x_reached = NAN;  // farthest x of A after reaching the speed, m (NaN: never at speed)
 };
 
 // Frame of the translational accelerations (BA / VA, LA). The thesis does not say which frame its
@@ -181,10 +183,10 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
   Windowed w;
   double top[3] = {};
   bool started = false;
-  w.completed = x1 > 1e8;  // open-ended (ISO F, flat): the window is the run
+  double vx_sum = 0.0;
   for (size_t i = 1; i < tr.t.size(); ++i) {
     if (!started && tr.vx[i] >= 0.95 * v_cmd) started = true;
-    if (started) w.x_reached = std::max(w.x_reached, tr.x[i]);
+    if (started) w.x_reached = std::isnan(w.x_reached) ? tr.x[i] : std::max(w.x_reached, tr.x[i]);
     if (started && tr.x[i] > x1) w.completed = true;
     if (!started || tr.x[i] < x0 || tr.x[i] > x1) continue;
     const double dt = tr.t[i] - tr.t[i - 1];
@@ -198,6 +200,7 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
     }
     w.t.push_back(tr.t[i]);
     w.x.push_back(tr.x[i]);
+    vx_sum += tr.vx[i];
     w.sig[kBV].push_back(tr.vz[i]);
     w.sig[kBA].push_back(az);
     w.sig[kLA].push_back(ax);
@@ -205,6 +208,7 @@ Windowed window(const Trace& tr, double v_cmd, double x0, double x1,
     w.sig[kAA].push_back((tr.wy[i] - tr.wy[i - 1]) / dt * 180.0 / M_PI);
     for (int k = 0; k < 3; ++k) top[k] += (tr.*kTopOut[k])[i];
   }
+  if (x1 > 1e8) w.completed = !w.t.empty() && vx_sum / w.t.size() >= 0.5 * v_cmd;
   for (int k = 0; k < kSigCount; ++k) w.st[k] = stats(w.sig[k]);
   for (int k = 0; k < 3; ++k) w.top_out[k] = w.t.empty() ? NAN : top[k] / w.t.size();
   return w;
@@ -472,7 +476,8 @@ void Runner::dynamic_case(const Case& c) {
     case_window(c, tr[l], kEndMargin, &x0, &x1);
     w[l] = window(tr[l], c.v, x0, x1);
     if (!w[l].completed)
-      rep.incomplete_windows.push_back({n, l == 0 ? "unlocked" : "locked", w[l].x_reached, x1});
+      rep.incomplete_windows.push_back(
+          {n, l == 0 ? "unlocked" : "locked", w[l].x_reached, x1 > 1e8 ? NAN : x1});
   }
   rep.top_out.push_back({n, {w[0].top_out[0], w[0].top_out[1], w[0].top_out[2]}});
   std::vector<std::string> titles;
@@ -1021,10 +1026,16 @@ void print_validation_table(const ValidationReport& rep) {
                                : " NOT LOWERED");
   std::printf("\n");
   for (const IncompleteWindow& iw : rep.incomplete_windows)
-    std::printf(
-        "# WINDOW NOT COMPLETED: %s %s reached x_A %.3f m of the window's %.3f m (stalled, or the "
-        "run ended first): its figures are over a stuck rover and count as not within\n",
-        iw.scenario.c_str(), iw.mode.c_str(), iw.x_reached_m, iw.x_end_m);
+    if (std::isnan(iw.x_end_m))
+      std::printf(
+          "# WINDOW NOT COMPLETED: %s %s averaged under half the commanded speed over its "
+          "open-ended window (stalled; x_A reached %.3f m): its figures count as not within\n",
+          iw.scenario.c_str(), iw.mode.c_str(), iw.x_reached_m);
+    else
+      std::printf(
+          "# WINDOW NOT COMPLETED: %s %s reached x_A %.3f m of the window's %.3f m (stalled, or "
+          "the run ended first): its figures are over a stuck rover and count as not within\n",
+          iw.scenario.c_str(), iw.mode.c_str(), iw.x_reached_m, iw.x_end_m);
   print_verdicts(validation_verdicts(rep));
   std::printf("physics step, ms:");
   for (const auto& [name, dt] : rep.physics_dt_s) std::printf(" %s %g", name.c_str(), dt * 1e3);

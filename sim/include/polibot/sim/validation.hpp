@@ -128,10 +128,12 @@ struct SpringTopOut {
 };
 
 // A run that did not reach the end of its window (x of A): the rover stalled on the obstacle or
-// the scenario's duration ran out first.
+// the scenario's duration ran out first. An open-ended window (ISO F) counts as incomplete when
+// the rover averaged under half the commanded speed over it; its x_end_m is then NaN.
 struct IncompleteWindow {
   std::string scenario, mode;  // mode: unlocked / locked
-  double x_reached_m, x_end_m;
+  double x_reached_m;          // farthest x of A after reaching the speed (NaN: never at speed)
+  double x_end_m;              // the window's end
 };
 
 struct ValidationReport {
