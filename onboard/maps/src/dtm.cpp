@@ -93,6 +93,26 @@ double vertical_unit_to_m(const std::string& unit_in) {
 namespace {
 
 // The raster's size and the band: fails unless it can be a height map.
+// GDAL reads a band block by block, and a pixel-interleaved file stores every band in each
+// block, so the memory one RasterIO needs follows from the header alone. A malformed header
+// (found by fuzz_dtm: a 324-byte TIFF claiming 32,769 bands of 65,284 x 1 blocks) would have GDAL
+// allocate 8.6 GB for the first row; reject it before reading.
+void check_block(GDALDataset& ds, GDALRasterBand& band, const std::string& path,
+                 const DtmLoadOptions& options) {
+  int bx = 0, by = 0;
+  band.GetBlockSize(&bx, &by);
+  const char* il = ds.GetMetadataItem("INTERLEAVE", "IMAGE_STRUCTURE");
+  const int64_t bands = il && EQUAL(il, "PIXEL") ? ds.GetRasterCount() : 1;
+  // In double: the product of four header fields can exceed int64.
+  const double bytes = static_cast<double>(std::max(bx, 1)) * std::max(by, 1) * bands *
+                       std::max(GDALGetDataTypeSizeBytes(band.GetRasterDataType()), 1);
+  const int64_t limit = std::max(kMaxDtmBlockBytes, 8 * options.max_cells);
+  if (bytes > static_cast<double>(limit))
+    fail(path, "a storage block of " + std::to_string(bx) + "x" + std::to_string(by) + " x " +
+                   std::to_string(bands) + " band(s) is " + std::to_string(bytes) +
+                   " bytes, more than the limit " + std::to_string(limit));
+}
+
 GDALRasterBand* check_raster(GDALDataset& ds, const std::string& path,
                              const DtmLoadOptions& options, int* rows_out, int* cols_out) {
   const int cols = ds.GetRasterXSize();
@@ -104,6 +124,7 @@ GDALRasterBand* check_raster(GDALDataset& ds, const std::string& path,
   if (options.band < 1 || options.band > ds.GetRasterCount())
     fail(path, "band " + std::to_string(options.band) + " does not exist");
   GDALRasterBand* band = ds.GetRasterBand(options.band);
+  check_block(ds, *band, path, options);
   if (GDALDataTypeIsComplex(band->GetRasterDataType()))
     fail(path, "complex-valued raster is not a height map");
   const GDALColorInterp ci = band->GetColorInterpretation();

@@ -99,6 +99,36 @@ TEST(MapLimits, HugeSparseGeoTiffFailsBeforeReading) {
   EXPECT_LT(max_rss_kb() - before, 100 * 1024);
 }
 
+// fuzz_dtm found it (2026-12-24): a 324-byte TIFF whose header claims 32,769 pixel-interleaved
+// bands of 65,284 x 1 blocks, so GDAL's first block read is an 8.6 GB allocation. It is rejected
+// from the header, with the block in the message, before any of that memory is asked for.
+TEST(MapLimits, PixelInterleavedBlockBeyondTheLimitFailsBeforeReading) {
+  const std::string hex =
+      "49492a00080000000e00000103000100000004ffff00010103000100000004000000020103000100000020000000"
+      "0301"
+      "03000100000001000000060103000100000001000000110104000100000004010000150103000100000001800000"
+      "1601"
+      "030001000000040000001701040001000000400000001c0103000100000001000000530103000100000002000000"
+      "0e83"
+      "0c0003000000bc00000082c40c0006000000d400000081a4020006000000b6000000000000002d30303030000000"
+      "0000"
+      "0000e03f000000000000e03f00000000000000000000000011010400010000000401000015010300010000000100"
+      "0000"
+      "1601030001000000040000001701040001000000400000001c010300010000000100000053010300010000000200"
+      "0000"
+      "0e830c0003000000bc00000082c40c00064e4f4441544100050000000600000007000000";
+  std::string bytes;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2)
+    bytes.push_back(static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  ASSERT_EQ(bytes.size(), 324u);
+  const std::string p = write("bands.tif", bytes);
+  const long before = max_rss_kb();
+  const std::string e = error_of([&] { maps::load_dtm(p); });
+  EXPECT_NE(e.find("storage block"), std::string::npos) << e;
+  EXPECT_NE(e.find("32769 band"), std::string::npos) << e;
+  EXPECT_LT(max_rss_kb() - before, 100 * 1024);
+}
+
 TEST(MapLimits, AllNodataDemIsAnErrorNotAStartInObstacle) {
   const std::string p =
       geotiff("nodata.tif", 8, 8, 1, GDT_Float32, 1.0, std::vector<float>(64, -9999.0f));

@@ -24,6 +24,8 @@ constexpr int8_t kMaterialSand = 2;  // sand / regolith
 // Largest map any loader or generator accepts (4096 x 4096 cells: ~0.3 GB while loading). The
 // size is checked from the header, before anything is allocated.
 constexpr int64_t kMaxDtmCells = int64_t{4096} * 4096;
+// Floor of the largest storage block load_dtm lets GDAL read (bytes); see load_dtm.
+constexpr int64_t kMaxDtmBlockBytes = int64_t{64} << 20;
 // Pixel sizes a DTM may have (m).
 constexpr double kMinPixelM = 1e-3, kMaxPixelM = 1e5;
 
@@ -71,8 +73,11 @@ struct DtmLoadOptions {
 // radius of the CRS at the map centre), the band scale/offset, the vertical unit reported by
 // GetUnitType() (m, cm, km, ft, US survey ft) and nodata (and NaN / < -1e30 fill values) ->
 // unknown. Rejected (std::runtime_error naming the file and the reason): more than max_cells
-// cells, pixels outside [kMinPixelM, kMaxPixelM], complex or multi-band colour (RGB/palette)
-// rasters, rasters with no known height at all.
+// cells, a storage block GDAL would have to allocate that is larger than
+// max(kMaxDtmBlockBytes, 8 x max_cells) bytes (a pixel-interleaved file's block holds every
+// band: a header claiming 32,769 bands would make one row an 8.6 GB read), pixels outside
+// [kMinPixelM, kMaxPixelM], complex or multi-band colour (RGB/palette) rasters, rasters with no
+// known height at all.
 Dtm load_dtm(const std::string& path, const DtmLoadOptions& options = {});
 
 // Metres per unit for a vertical-unit string as GDAL reports it; throws for unknown units.
