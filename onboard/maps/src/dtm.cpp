@@ -319,6 +319,8 @@ void load_material_map(Dtm& dtm, const std::string& path) {
     fail(path, "material map is " + std::to_string(ds->GetRasterXSize()) + "x" +
                    std::to_string(ds->GetRasterYSize()) + ", DTM is " + std::to_string(dtm.cols) +
                    "x" + std::to_string(dtm.rows));
+  if (ds->GetRasterCount() < 1) fail(path, "material map has no raster band");
+  check_block(*ds, *ds->GetRasterBand(1), path, DtmLoadOptions{});
   if (GDALDataTypeIsComplex(ds->GetRasterBand(1)->GetRasterDataType()))
     fail(path, "complex-valued raster is not a material map");
   double gt[6] = {0, 1, 0, 0, 0, -1};

@@ -126,6 +126,11 @@ TEST(MapLimits, PixelInterleavedBlockBeyondTheLimitFailsBeforeReading) {
   const std::string e = error_of([&] { maps::load_dtm(p); });
   EXPECT_NE(e.find("storage block"), std::string::npos) << e;
   EXPECT_NE(e.find("32769 band"), std::string::npos) << e;
+  // The same file as the material layer of a DTM of its size (65,284 x 4) is rejected alike.
+  maps::Dtm dtm;
+  dtm.resize(4, 65284, 1.0);
+  const std::string m = error_of([&] { maps::load_material_map(dtm, p); });
+  EXPECT_NE(m.find("storage block"), std::string::npos) << m;
   EXPECT_LT(max_rss_kb() - before, 100 * 1024);
 }
 
