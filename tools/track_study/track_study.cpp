@@ -837,6 +837,15 @@ std::vector<NumOption> numeric_options(Options& o) {
           {"--sprocket-inertia", &o.sprocket_inertia, 0, 100}};
 }
 
+// A whole number in [lo, hi] (the whole of v: "12x" or "" is not one).
+bool parse_int(const char* v, long lo, long hi, int* out) {
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (end == v || *end != '\0' || n < lo || n > hi) return false;
+  *out = static_cast<int>(n);
+  return true;
+}
+
 // One "--flag value" pair; false on an unknown flag or a value that is not a number in range.
 bool parse_value(const std::string& a, const char* v, Options& o) {
   for (const NumOption& n : numeric_options(o)) {
@@ -852,11 +861,11 @@ bool parse_value(const std::string& a, const char* v, Options& o) {
   else if (a == "--csv")
     o.csv = v;
   else if (a == "--trace-every")
-    o.trace_every = std::max(1, std::atoi(v));
+    return parse_int(v, 1, 100000, &o.trace_every);
   else if (a == "--iterations")
-    o.iterations = std::atoi(v);
+    return parse_int(v, 1, 10000, &o.iterations);
   else if (a == "--shoes")
-    o.shoes = std::atoi(v);
+    return parse_int(v, 8, 400, &o.shoes);
   else
     return false;
   return true;
@@ -877,8 +886,7 @@ bool parse(int argc, char** argv, Options& o) {
     ++i;
   }
   const bool terrain = o.terrain == "ditch" || o.terrain == "flat" || o.terrain == "strips";
-  return terrain && !o.geometry.empty() && o.shoes >= 8 && o.shoes <= 400 && o.iterations > 0 &&
-         o.iterations <= 10000;
+  return terrain && !o.geometry.empty();
 }
 
 }  // namespace

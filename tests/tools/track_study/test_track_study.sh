@@ -76,6 +76,8 @@ set +e
 "$bin" --geometry "$geo" --idler-r 0.5 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--idler-r 0.5: expected exit 2"
 "$bin" >/dev/null 2>&1; [ $? -eq 2 ] || fail "no arguments: expected exit 2"
 "$bin" --geometry "$geo" --shoes 3 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--shoes 3: expected exit 2"
+"$bin" --geometry "$geo" --iterations 12x >/dev/null 2>&1; [ $? -eq 2 ] || fail "--iterations 12x: expected exit 2"
+"$bin" --geometry "$geo" --trace-every abc >/dev/null 2>&1; [ $? -eq 2 ] || fail "--trace-every abc: expected exit 2"
 "$bin" --geometry "$geo" --dt nan >/dev/null 2>&1; [ $? -eq 2 ] || fail "--dt nan: expected exit 2"
 "$bin" --geometry /nonexistent.yaml --flat >/dev/null 2>&1; [ $? -eq 2 ] || fail "missing geometry: expected exit 2"
 "$bin" --geometry "$geo" --bogus 1 >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown option: expected exit 2"
